@@ -48,20 +48,77 @@
  */
 #define NART_ABI_VERSION 1
 
+#if !defined(NART_CAPACITY_SMALL)
+/**
+ * Which capacity set the header describes: `NART_CAPACITY_SET_DEFAULT`, or
+ * `NART_CAPACITY_SET_SMALL` when `NART_CAPACITY_SMALL` is defined. Compare
+ * with `nart_capacity_set()` at start-up to catch a header/library mismatch.
+ */
+#define NART_CAPACITY_SET NART_CAPACITY_SET_DEFAULT
+#endif
+
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * Which capacity set the header describes: `NART_CAPACITY_SET_DEFAULT`, or
+ * `NART_CAPACITY_SET_SMALL` when `NART_CAPACITY_SMALL` is defined. Compare
+ * with `nart_capacity_set()` at start-up to catch a header/library mismatch.
+ */
+#define NART_CAPACITY_SET NART_CAPACITY_SET_SMALL
+#endif
+
+/**
+ * Capacity set of ground stations and companion computers: 8 agents,
+ * 1024 cells (32 x 32), 256 steps.
+ */
+#define NART_CAPACITY_SET_DEFAULT 0
+
+/**
+ * Capacity set of microcontrollers (`NART_CAPACITY_SMALL`): 4 agents,
+ * 256 cells (16 x 16), 96 steps; the planner state fits in 64 KiB.
+ */
+#define NART_CAPACITY_SET_SMALL 1
+
+#if !defined(NART_CAPACITY_SMALL)
 /**
  * Most agents (UAVs and external entities together) in one mission.
  */
 #define NART_MAX_AGENTS 8
+#endif
 
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * Most agents (UAVs and external entities together) in one mission.
+ */
+#define NART_MAX_AGENTS 4
+#endif
+
+#if !defined(NART_CAPACITY_SMALL)
 /**
  * Most cells of a grid (`width * height`, valid or not).
  */
 #define NART_MAX_CELLS 1024
+#endif
 
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * Most cells of a grid (`width * height`, valid or not).
+ */
+#define NART_MAX_CELLS 256
+#endif
+
+#if !defined(NART_CAPACITY_SMALL)
 /**
  * Most cells in one path (step 0 included): the longest mission, in steps.
  */
 #define NART_MAX_STEPS 256
+#endif
+
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * Most cells in one path (step 0 included): the longest mission, in steps.
+ */
+#define NART_MAX_STEPS 96
+#endif
 
 /**
  * Most vertices of the area of interest.
@@ -108,38 +165,86 @@
  */
 #define NART_OVERRIDE_REWARD 8
 
+#if !defined(NART_CAPACITY_SMALL)
 /**
  * An upper bound of `nart_planner_size()` on every supported target: size
  * a static buffer with it when the size must be known at compile time.
  */
 #define NART_PLANNER_SIZE_MAX 262144
+#endif
+
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * An upper bound of `nart_planner_size()` on every supported target: size
+ * a static buffer with it when the size must be known at compile time.
+ */
+#define NART_PLANNER_SIZE_MAX 49152
+#endif
 
 /**
  * An upper bound of `nart_planner_align()` on every supported target.
  */
 #define NART_PLANNER_ALIGN_MAX 16
 
+#if !defined(NART_CAPACITY_SMALL)
 /**
  * Worst-case size of a mission message (either form, envelope included),
  * bytes: a buffer this long holds any mission.
  */
 #define NART_MISSION_MAX_BYTES 4527
+#endif
 
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * Worst-case size of a mission message (either form, envelope included),
+ * bytes: a buffer this long holds any mission.
+ */
+#define NART_MISSION_MAX_BYTES 1326
+#endif
+
+#if !defined(NART_CAPACITY_SMALL)
 /**
  * Worst-case size of a plan message (envelope included), bytes.
  */
 #define NART_PLAN_MAX_BYTES 6181
+#endif
 
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * Worst-case size of a plan message (envelope included), bytes.
+ */
+#define NART_PLAN_MAX_BYTES 1177
+#endif
+
+#if !defined(NART_CAPACITY_SMALL)
 /**
  * Worst-case size of a knowledge-snapshot message (envelope included), bytes.
  */
 #define NART_KNOWLEDGE_MAX_BYTES 8222
+#endif
 
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * Worst-case size of a knowledge-snapshot message (envelope included), bytes.
+ */
+#define NART_KNOWLEDGE_MAX_BYTES 1054
+#endif
+
+#if !defined(NART_CAPACITY_SMALL)
 /**
  * Worst-case size of any message, bytes: the largest of
  * `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
  */
 #define NART_MESSAGE_MAX_BYTES 8222
+#endif
+
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * Worst-case size of any message, bytes: the largest of
+ * `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
+ */
+#define NART_MESSAGE_MAX_BYTES 1326
+#endif
 
 /**
  * `nart_message_kind`: a mission, its POC map exact.
@@ -161,11 +266,21 @@
  */
 #define NART_MESSAGE_KIND_KNOWLEDGE 4
 
+#if !defined(NART_CAPACITY_SMALL)
 /**
  * An upper bound of `nart_replan_scratch_size()` on every supported target:
  * size a static buffer with it when the size must be known at compile time.
  */
 #define NART_REPLAN_SCRATCH_SIZE_MAX 81920
+#endif
+
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * An upper bound of `nart_replan_scratch_size()` on every supported target:
+ * size a static buffer with it when the size must be known at compile time.
+ */
+#define NART_REPLAN_SCRATCH_SIZE_MAX 16384
+#endif
 
 /**
  * An upper bound of `nart_replan_scratch_align()` on every supported target.
@@ -937,6 +1052,17 @@ extern "C" {
  * Allocates nothing, does not block, thread-safe.
  */
 const char *nart_version(void);
+
+/**
+ * The capacity set the library was built with: `NART_CAPACITY_SET_DEFAULT`
+ * or `NART_CAPACITY_SET_SMALL` (feature `small`). Equal to the header's
+ * `NART_CAPACITY_SET` when the C code was compiled with the matching
+ * `NART_CAPACITY_SMALL` setting; otherwise the header's `NART_MAX_*` and
+ * size macros do not describe this library.
+ *
+ * Allocates nothing, does not block, thread-safe.
+ */
+uint32_t nart_capacity_set(void);
 
 /**
  * The library's binary-interface version (`NART_ABI_VERSION` of the

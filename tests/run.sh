@@ -144,6 +144,19 @@ stage_tests() {
     fi
 }
 
+stage_small() {
+    # The microcontroller capacities (feature `small`: 4 agents, 16 x 16
+    # cells, 96 steps) that tests/firmware/run.sh builds for the target:
+    # lints, and the core's and the C ABI's tests again (the f32-vs-f64
+    # accuracy tests need 5 agents and report as skipped here).
+    cargo clippy -p nartplan-core -p nartplan-ffi --features nartplan-ffi/small --all-targets -- -D warnings
+    if cargo nextest --version >/dev/null 2>&1; then
+        cargo nextest run -p nartplan-core -p nartplan-ffi --features nartplan-ffi/small --no-fail-fast
+    else
+        cargo test -p nartplan-core -p nartplan-ffi --features nartplan-ffi/small --no-fail-fast
+    fi
+}
+
 stage_doctests() {
     # nextest does not run doctests.
     cargo test --workspace --doc
@@ -203,6 +216,7 @@ else
     run_stage fmt        "cargo fmt --all -- --check"
     run_stage clippy     "cargo clippy --workspace --all-targets -- -D warnings"
     run_stage tests      "workspace tests (cargo nextest run, or cargo test)"
+    run_stage small      "core and C ABI with the microcontroller capacities (feature small)"
     run_stage doctests   "cargo test --workspace --doc"
     run_stage bare_metal "core for ${BARE_TARGET} (no std, no alloc)"
     run_stage cli_smoke  "CLI: nartplan eval examples/env-a.toml examples/env-a.plan.json"

@@ -273,7 +273,7 @@ mod tests {
         assert!(matches!(
             Grid::new(40, 40, 1.0, None),
             Err(Error::CapacityExceeded {
-                limit: 1024,
+                limit: crate::MAX_CELLS,
                 requested: 1600,
                 ..
             })

@@ -696,29 +696,49 @@ fn reference_matches_spec_by_hand() {
 }
 
 #[test]
+#[cfg_attr(
+    feature = "small",
+    ignore = "needs the default capacities (5 agents, long walks); f32 accuracy does not depend on them"
+)]
 fn f32_core_matches_f64_reference_baseline_a() {
     run_case(&CASES[0]);
 }
 
 #[test]
+#[cfg_attr(
+    feature = "small",
+    ignore = "needs the default capacities (5 agents, long walks); f32 accuracy does not depend on them"
+)]
 fn f32_core_matches_f64_reference_mug() {
     let st = run_case(&CASES[1]);
     assert!(st.usable_links > 0, "no plan had an exchange");
 }
 
 #[test]
+#[cfg_attr(
+    feature = "small",
+    ignore = "needs the default capacities (5 agents, long walks); f32 accuracy does not depend on them"
+)]
 fn f32_core_matches_f64_reference_s_ee() {
     let st = run_case(&CASES[2]);
     assert!(st.usable_links > 0, "no plan had an exchange");
 }
 
 #[test]
+#[cfg_attr(
+    feature = "small",
+    ignore = "needs the default capacities (5 agents, long walks); f32 accuracy does not depend on them"
+)]
 fn f32_core_matches_f64_reference_m_ee1() {
     let st = run_case(&CASES[3]);
     assert!(st.usable_links > 0, "no plan had an exchange");
 }
 
 #[test]
+#[cfg_attr(
+    feature = "small",
+    ignore = "needs the default capacities (5 agents, long walks); f32 accuracy does not depend on them"
+)]
 fn f32_core_matches_f64_reference_m_ee2() {
     let st = run_case(&CASES[4]);
     assert!(st.usable_links > 0, "no plan had an exchange");

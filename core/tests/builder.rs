@@ -107,17 +107,19 @@ fn poc_values() {
 fn grid_errors() {
     assert_eq!(build(&with_uav(0, 3)).err(), Some(Error::EmptyGrid));
     assert_eq!(build(&with_uav(3, 0)).err(), Some(Error::EmptyGrid));
-    // 33 x 32 = 1056 cells > 1024.
+    // The largest square grid: 32 x 32 = 1024 cells (16 x 16 = 256 with the
+    // feature `small`); one more column is too many.
+    let side = if cfg!(feature = "small") { 16 } else { 32 };
+    assert_eq!(side * side, MAX_CELLS as u16);
     assert_eq!(
-        build(&with_uav(33, 32)).err(),
+        build(&with_uav(side + 1, side)).err(),
         Some(Error::CapacityExceeded {
             what: Item::Cells,
             limit: MAX_CELLS,
-            requested: 1056
+            requested: if cfg!(feature = "small") { 272 } else { 1056 }
         })
     );
-    // 32 x 32 fits.
-    assert!(build(&with_uav(32, 32)).is_ok());
+    assert!(build(&with_uav(side, side)).is_ok());
     let none = [false; 4];
     let mut b = with_uav(2, 2);
     b.valid = Some(&none);
@@ -152,7 +154,7 @@ fn capacities() {
         Some(Error::CapacityExceeded {
             what: Item::Agents,
             limit: MAX_AGENTS,
-            requested: 9
+            requested: if cfg!(feature = "small") { 5 } else { 9 }
         })
     );
     assert_eq!(
@@ -160,10 +162,10 @@ fn capacities() {
         Some(Error::CapacityExceeded {
             what: Item::Agents,
             limit: MAX_AGENTS,
-            requested: 9
+            requested: if cfg!(feature = "small") { 5 } else { 9 }
         })
     );
-    assert!(build(&b).is_ok(), "8 agents fit");
+    assert!(build(&b).is_ok(), "MAX_AGENTS agents fit");
 
     let mut b = with_uav(3, 3);
     b.mobile_entity().unwrap().mobile_entity().unwrap();
@@ -216,7 +218,7 @@ fn capacities() {
         Some(Error::CapacityExceeded {
             what: Item::PlanPaths,
             limit: MAX_AGENTS,
-            requested: 9
+            requested: if cfg!(feature = "small") { 5 } else { 9 }
         })
     );
 }

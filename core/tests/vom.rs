@@ -57,18 +57,20 @@ fn update_period_other_than_one() {
 
 #[test]
 fn overflow_safe_for_long_tau() {
-    // n = 1, L = 256: e^256 overflows f32 in the original form. delta = 255:
-    // (2 e^(-1) - e^(-256)) / (1 - e^(-256)) - 1 = 2/e - 1 = -0.264241.
+    // n = 1, L = MAX_STEPS (256, or 96 with the feature `small`): e^256 and
+    // e^96 both overflow f32 (max 3.4e38) in the original form. delta = L - 1:
+    // (2 e^(-1) - e^(-L)) / (1 - e^(-L)) - 1 = 2/e - 1 = -0.264241 (e^(-L) < 1e-41).
     let v = Vom::new(1, 1.0).unwrap();
+    let l = nartplan_core::MAX_STEPS as u16;
     close(
-        v.vom(256, 255),
+        v.vom(l, l - 1),
         -0.26424111765711533,
         1e-6,
-        "VoM(255), tau 256",
+        "VoM(L - 1), tau = L",
     );
-    assert_eq!(v.vom(256, 0), -1.0);
+    assert_eq!(v.vom(l, 0), -1.0);
     for delta in 0..=300u16 {
-        let x = v.vom(256, delta);
+        let x = v.vom(l, delta);
         assert!(
             x.is_finite() && (-1.0..=1.0).contains(&x),
             "VoM({delta}) = {x}"

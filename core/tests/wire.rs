@@ -401,24 +401,28 @@ fn buffer_too_small_names_the_size() {
 #[test]
 #[cfg_attr(miri, ignore = "32 x 32 missions: too slow under Miri")]
 fn worst_case_sizes_hold_for_maximal_messages() {
-    // Mission: 32 x 32 with one invalid cell (mask and exact map sent), 8 agents,
-    // 16 AoI vertices, every value distinct.
+    // Mission: the largest square grid (32 x 32; 16 x 16 with the feature
+    // `small`) with one invalid cell (mask and exact map sent), MAX_AGENTS
+    // agents, 16 AoI vertices, every value distinct.
+    let side: u16 = if cfg!(feature = "small") { 16 } else { 32 };
+    assert_eq!(side as usize * side as usize, MAX_CELLS);
     let mut valid = vec![true; MAX_CELLS];
     valid[MAX_CELLS / 2] = false;
     let values: Vec<f32> = (0..MAX_CELLS).map(|c| 1e-4 + c as f32 * 1e-7).collect();
-    let mut b = MissionBuilder::new(32, 32, 200.0);
+    let mut b = MissionBuilder::new(side, side, 200.0);
     b.valid = Some(&valid);
     b.poc = PocSource::Table {
         values: &values,
         total: Some(0.9),
     };
     b.cooperation.n_meetings = u32::MAX;
-    for i in 0..7 {
-        b.uav_at(31 - i, 31).unwrap();
+    let last = i32::from(side) - 1;
+    for i in 0..MAX_AGENTS as i32 - 1 {
+        b.uav_at(last - i, last).unwrap();
     }
     b.mobile_entity().unwrap();
     for k in 0..16 {
-        b.aoi_vertex(if k % 2 == 0 { k } else { 31 }, k).unwrap();
+        b.aoi_vertex(if k % 2 == 0 { k } else { last }, k).unwrap();
     }
     let m = build(&b).unwrap();
     for form in [Form::Full, Form::Compact] {
@@ -431,16 +435,27 @@ fn worst_case_sizes_hold_for_maximal_messages() {
         );
         decode_mission(&msg).unwrap();
     }
-    // Plan: 8 paths of 256 cells, cells >= 128 (two-byte varints).
-    let path: Vec<u16> = (0..MAX_STEPS as u16).map(|s| 1023 - s).collect();
+    // Plan: MAX_AGENTS paths of MAX_STEPS cells, cells >= 128 (two-byte varints).
+    let path: Vec<u16> = (0..MAX_STEPS as u16)
+        .map(|s| MAX_CELLS as u16 - 1 - s)
+        .collect();
     let paths: Vec<&[u16]> = (0..MAX_AGENTS).map(|_| &path[..]).collect();
     let plan = Plan::from_slices(&paths).unwrap();
-    let msg = encode_plan(&plan, 32, 32);
+    let msg = encode_plan(&plan, side, side);
     assert!(msg.len() <= wire::PLAN_MAX_BYTES);
     assert_eq!(wire::decode_plan(&msg).unwrap().plan, plan);
-    // Knowledge: 8 agents x 1024 cells, steps at their largest.
+    // Knowledge: MAX_AGENTS agents x MAX_CELLS cells, steps at their largest.
     let k = pattern_knowledge(MAX_AGENTS, MAX_CELLS);
-    let s = wire::snapshot(&k, 7, MAX_AGENTS, MAX_CELLS, u16::MAX, u16::MAX, u16::MAX).unwrap();
+    let s = wire::snapshot(
+        &k,
+        MAX_AGENTS - 1,
+        MAX_AGENTS,
+        MAX_CELLS,
+        u16::MAX,
+        u16::MAX,
+        u16::MAX,
+    )
+    .unwrap();
     let msg = encode_knowledge(&s);
     assert!(msg.len() <= wire::KNOWLEDGE_MAX_BYTES);
     assert_eq!(*decode_knowledge(&msg).unwrap(), s);

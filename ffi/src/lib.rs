@@ -47,12 +47,46 @@ pub const NART_VERSION: &str = "0.1.0";
 /// signature or a status number changes incompatibly.
 pub const NART_ABI_VERSION: u32 = 1;
 
+// Capacities: two sets (nartplan-core's capacity.rs). The default one, and
+// the feature `small` for microcontrollers; in the header the second is
+// selected by defining NART_CAPACITY_SMALL, and `nart_capacity_set` tells which
+// one a library was built with.
+
+/// Which capacity set the header describes: `NART_CAPACITY_SET_DEFAULT`, or
+/// `NART_CAPACITY_SET_SMALL` when `NART_CAPACITY_SMALL` is defined. Compare
+/// with `nart_capacity_set()` at start-up to catch a header/library mismatch.
+#[cfg(not(feature = "small"))]
+pub const NART_CAPACITY_SET: u32 = NART_CAPACITY_SET_DEFAULT;
+/// Which capacity set the header describes: `NART_CAPACITY_SET_DEFAULT`, or
+/// `NART_CAPACITY_SET_SMALL` when `NART_CAPACITY_SMALL` is defined. Compare
+/// with `nart_capacity_set()` at start-up to catch a header/library mismatch.
+#[cfg(feature = "small")]
+pub const NART_CAPACITY_SET: u32 = NART_CAPACITY_SET_SMALL;
+/// Capacity set of ground stations and companion computers: 8 agents,
+/// 1024 cells (32 x 32), 256 steps.
+pub const NART_CAPACITY_SET_DEFAULT: u32 = 0;
+/// Capacity set of microcontrollers (`NART_CAPACITY_SMALL`): 4 agents,
+/// 256 cells (16 x 16), 96 steps; the planner state fits in 64 KiB.
+pub const NART_CAPACITY_SET_SMALL: u32 = 1;
+
 /// Most agents (UAVs and external entities together) in one mission.
+#[cfg(not(feature = "small"))]
 pub const NART_MAX_AGENTS: usize = 8;
+/// Most agents (UAVs and external entities together) in one mission.
+#[cfg(feature = "small")]
+pub const NART_MAX_AGENTS: usize = 4;
 /// Most cells of a grid (`width * height`, valid or not).
+#[cfg(not(feature = "small"))]
 pub const NART_MAX_CELLS: usize = 1024;
+/// Most cells of a grid (`width * height`, valid or not).
+#[cfg(feature = "small")]
+pub const NART_MAX_CELLS: usize = 256;
 /// Most cells in one path (step 0 included): the longest mission, in steps.
+#[cfg(not(feature = "small"))]
 pub const NART_MAX_STEPS: usize = 256;
+/// Most cells in one path (step 0 included): the longest mission, in steps.
+#[cfg(feature = "small")]
+pub const NART_MAX_STEPS: usize = 96;
 /// Most vertices of the area of interest.
 pub const NART_MAX_AOI_VERTICES: usize = 16;
 /// Most mobile external entities in one mission.
@@ -117,6 +151,18 @@ static VERSION_CSTR: &str = concat!(env!("CARGO_PKG_VERSION"), "\0");
 #[no_mangle]
 pub extern "C" fn nart_version() -> *const c_char {
     VERSION_CSTR.as_ptr().cast()
+}
+
+/// The capacity set the library was built with: `NART_CAPACITY_SET_DEFAULT`
+/// or `NART_CAPACITY_SET_SMALL` (feature `small`). Equal to the header's
+/// `NART_CAPACITY_SET` when the C code was compiled with the matching
+/// `NART_CAPACITY_SMALL` setting; otherwise the header's `NART_MAX_*` and
+/// size macros do not describe this library.
+///
+/// Allocates nothing, does not block, thread-safe.
+#[no_mangle]
+pub extern "C" fn nart_capacity_set() -> u32 {
+    NART_CAPACITY_SET
 }
 
 /// The library's binary-interface version (`NART_ABI_VERSION` of the

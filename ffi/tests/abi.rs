@@ -9,13 +9,39 @@ fn header() -> String {
     std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
+/// The value of `#define name` as a C compiler sees it for this build's
+/// capacity set: inside `#if defined(NART_CAPACITY_SMALL)` blocks only with
+/// the feature `small`, inside `#if !defined(NART_CAPACITY_SMALL)` only without.
 fn define(h: &str, name: &str) -> String {
     let prefix = format!("#define {name} ");
-    h.lines()
-        .find_map(|l| l.strip_prefix(&prefix))
-        .unwrap_or_else(|| panic!("no #define {name} in include/nartplan.h"))
-        .trim()
-        .to_string()
+    let small = cfg!(feature = "small");
+    let mut block: Option<bool> = None;
+    let mut found = None;
+    for l in h.lines() {
+        match l.trim() {
+            "#if defined(NART_CAPACITY_SMALL)" => block = Some(true),
+            "#if !defined(NART_CAPACITY_SMALL)" => block = Some(false),
+            "#endif" => block = None,
+            _ => {
+                if let Some(v) = l.strip_prefix(&prefix) {
+                    if block.is_none_or(|b| b == small) {
+                        assert!(
+                            found.is_none(),
+                            "#define {name} twice for this capacity set"
+                        );
+                        found = Some(v.trim().to_string());
+                    }
+                }
+            }
+        }
+    }
+    let v = found.unwrap_or_else(|| panic!("no #define {name} in include/nartplan.h"));
+    // A macro defined as another macro (NART_CAPACITY_SET): its value.
+    if v.starts_with("NART_") {
+        define(h, &v)
+    } else {
+        v
+    }
 }
 
 #[test]
@@ -70,6 +96,7 @@ fn capacity_macros_match_the_core() {
         ("NART_PLAN_MAX_BYTES", wire::PLAN_MAX_BYTES),
         ("NART_KNOWLEDGE_MAX_BYTES", wire::KNOWLEDGE_MAX_BYTES),
         ("NART_MESSAGE_MAX_BYTES", wire::MAX_MESSAGE_BYTES),
+        ("NART_CAPACITY_SET", nartplan::nart_capacity_set() as usize),
     ] {
         assert_eq!(define(&h, name), v.to_string(), "{name}");
     }

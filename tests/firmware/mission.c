@@ -26,6 +26,16 @@ nart_status fw_init(void *mem, size_t len, FILE *err, nart_planner **out)
 {
     struct nart_mission_config cfg;
     nart_planner *p = NULL;
+    /* The header's capacity set (NART_CAPACITY_SMALL defined or not) must be
+     * the library's, or NART_MAX_* and the buffer sizes describe another build. */
+    if (nart_capacity_set() != NART_CAPACITY_SET) {
+        fprintf(err, "FAIL: the library has capacity set %lu, the header %lu (define NART_CAPACITY_SMALL "
+                     "exactly when linking a library built with the feature small)\n",
+                (unsigned long)nart_capacity_set(), (unsigned long)NART_CAPACITY_SET);
+        return NART_INVALID_ARGUMENT;
+    }
+    fprintf(stdout, "capacity set %lu: %lu agents, %lu cells, %lu steps\n", (unsigned long)NART_CAPACITY_SET,
+            (unsigned long)NART_MAX_AGENTS, (unsigned long)NART_MAX_CELLS, (unsigned long)NART_MAX_STEPS);
     CHECK(NULL, nart_mission_config_default(&cfg));
     cfg.width = 16;
     cfg.height = 16;

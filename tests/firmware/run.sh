@@ -84,8 +84,12 @@ HOST_CC="${CC:-$(command -v gcc || command -v cc)}"
 # the host's (release, as tests/c/run.sh builds it).
 # ---------------------------------------------------------------------------
 
+# The target's library has the microcontroller capacities (feature `small`:
+# 4 agents, 16 x 16 cells, 96 steps) and the firmware is compiled with
+# -DNART_CAPACITY_SMALL to match; the host reference keeps the default ones,
+# so equal digests also show that results do not depend on the capacities.
 run cargo rustc -p nartplan-ffi --lib --profile firmware --target "${BARE_TARGET}" \
-    --no-default-features --features panic-handler --crate-type staticlib ||
+    --no-default-features --features panic-handler,small --crate-type staticlib ||
     die "cargo could not build libnartplan.a for ${BARE_TARGET}"
 FW_LIB="${TARGET_DIR}/${BARE_TARGET}/firmware/libnartplan.a"
 [[ -f "${FW_LIB}" ]] || die "${FW_LIB} was not produced"
@@ -105,7 +109,7 @@ read -r -a NATIVE <<<"${NATIVE_LIBS}"
 
 ARM_FLAGS=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -O2 -g -std=c11
     -ffunction-sections -fdata-sections -Wall -Wextra -Werror
-    -I"${ROOT}/include" -DFW_BUDGET="${FW_BUDGET}" -DFW_REPLAN_BUDGET="${FW_REPLAN_BUDGET}")
+    -I"${ROOT}/include" -DNART_CAPACITY_SMALL -DFW_BUDGET="${FW_BUDGET}" -DFW_REPLAN_BUDGET="${FW_REPLAN_BUDGET}")
 # nano + rdimon: newlib-nano's small stdio, semihosting syscalls. No crt0:
 # startup.c is the reset handler (vectors at 0x0, .data, .bss, FPU, stack paint).
 ARM_LINK=(--specs=nano.specs --specs=rdimon.specs -nostartfiles -T "${HERE}/an386.ld"
@@ -126,6 +130,14 @@ run "${HOST_CC}" -std=c11 -Wall -Wextra -Werror -pedantic -O2 -I"${ROOT}/include
 echo
 echo "== footprint (arm-none-eabi-size; text = flash, data + bss = static RAM)"
 arm-none-eabi-size "${OUT}/fw.elf" "${OUT}/fw-noplanner.elf"
+# The issue's budgets for a paper-scale mission: library code within 128 KiB
+# of flash (text with the planner minus text without), planner state within
+# 64 KiB of RAM (checked below from the firmware's nart_planner_size()).
+fw_text="$(arm-none-eabi-size "${OUT}/fw.elf" | awk 'NR == 2 { print $1 }')"
+bare_text="$(arm-none-eabi-size "${OUT}/fw-noplanner.elf" | awk 'NR == 2 { print $1 }')"
+lib_text=$((fw_text - bare_text))
+echo "library code: ${lib_text} bytes of flash (budget 131072)"
+[[ ${lib_text} -le 131072 ]] || die "the library's code is ${lib_text} bytes of flash, over the 128 KiB budget"
 
 # ---------------------------------------------------------------------------
 # Run
@@ -158,6 +170,10 @@ if [[ ${fw_rc} -eq 124 ]]; then
 fi
 [[ ${fw_rc} -eq 0 ]] || die "the firmware exited with ${fw_rc} (2: static buffer too small; 3: stack overflow; >= 100: a nart_status; 90: a fault)"
 grep -qx "firmware OK" "${OUT}/qemu.txt" || die "the firmware did not print 'firmware OK'"
+planner_bytes="$(sed -n 's/^planner size \([0-9]*\) bytes.*/\1/p' "${OUT}/qemu.txt")"
+[[ -n "${planner_bytes}" ]] || die "the firmware did not print its planner size"
+echo "planner state: ${planner_bytes} bytes of RAM (budget 65536)"
+[[ ${planner_bytes} -le 65536 ]] || die "the planner state is ${planner_bytes} bytes, over the 64 KiB budget"
 
 grep '^digest ' "${OUT}/host.txt" >"${OUT}/digest-host.txt" || true
 grep '^digest ' "${OUT}/qemu.txt" >"${OUT}/digest-fw.txt" || true

@@ -13,14 +13,32 @@ use nartplan_core::wire::{self, Form, Kind, WireError};
 
 /// Worst-case size of a mission message (either form, envelope included),
 /// bytes: a buffer this long holds any mission.
+#[cfg(not(feature = "small"))]
 pub const NART_MISSION_MAX_BYTES: usize = 4527;
+/// Worst-case size of a mission message (either form, envelope included),
+/// bytes: a buffer this long holds any mission.
+#[cfg(feature = "small")]
+pub const NART_MISSION_MAX_BYTES: usize = 1326;
 /// Worst-case size of a plan message (envelope included), bytes.
+#[cfg(not(feature = "small"))]
 pub const NART_PLAN_MAX_BYTES: usize = 6181;
+/// Worst-case size of a plan message (envelope included), bytes.
+#[cfg(feature = "small")]
+pub const NART_PLAN_MAX_BYTES: usize = 1177;
 /// Worst-case size of a knowledge-snapshot message (envelope included), bytes.
+#[cfg(not(feature = "small"))]
 pub const NART_KNOWLEDGE_MAX_BYTES: usize = 8222;
+/// Worst-case size of a knowledge-snapshot message (envelope included), bytes.
+#[cfg(feature = "small")]
+pub const NART_KNOWLEDGE_MAX_BYTES: usize = 1054;
 /// Worst-case size of any message, bytes: the largest of
 /// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
+#[cfg(not(feature = "small"))]
 pub const NART_MESSAGE_MAX_BYTES: usize = 8222;
+/// Worst-case size of any message, bytes: the largest of
+/// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
+#[cfg(feature = "small")]
+pub const NART_MESSAGE_MAX_BYTES: usize = 1326;
 
 /// `nart_message_kind`: a mission, its POC map exact.
 pub const NART_MESSAGE_KIND_MISSION: u32 = 1;
