@@ -1835,6 +1835,25 @@ nart_status nart_planner_merge_knowledge(struct nart_planner *p,
 nart_status nart_rendezvous_default(struct nart_rendezvous *out);
 
 /**
+ * Sets the planner's knowledge table to what every agent knows after the
+ * exchanges of step `step` when the team flies the current plan (SPEC
+ * sections 5 and 7): the knowledge at a rendezvous in the middle of the
+ * mission. Then `nart_replan` with `knowledge_agent` set uses one agent's
+ * view of it, and `nart_planner_encode_knowledge` sends it. A `step` at or
+ * past the end of the plan gives the end of the plan (as `nart_evaluate`
+ * leaves it).
+ *
+ * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE`
+ * (no plan). Allocates nothing, does not block (about one exact
+ * evaluation). Not thread-safe for the same planner (it writes the
+ * knowledge table).
+ *
+ * # Safety
+ * `p` is NULL or a live planner not used by another thread during the call.
+ */
+nart_status nart_planner_knowledge_at(struct nart_planner *p, uint16_t step);
+
+/**
  * Writes to `*out` the state UAV `uav` has at step `s0` if it flew the
  * current plan exactly: its cell at `s0`, the direction of its last move
  * (-1 at step 0), `E0` minus the energy of its path up to `s0` (at least

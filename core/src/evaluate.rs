@@ -543,6 +543,19 @@ impl Knowledge {
         }
     }
 
+    /// One step of SPEC sections 5 and 7: every active explorer's own visit
+    /// of its cell, then the step's simultaneous exchanges.
+    fn record_step(&mut self, m: &Mission, v: &StepValues) {
+        let n = m.agents.len().min(MAX_AGENTS);
+        for (i, a) in m.agents.iter().enumerate().take(n) {
+            if v.active[i] && a.explorer {
+                let c = (v.cell[i] as usize).min(MAX_CELLS - 1);
+                self.hc[i][i][c] = self.hc[i][i][c].saturating_add(1);
+            }
+        }
+        self.exchange(&v.partners[..n], m.grid.len());
+    }
+
     /// `EAK_i`: mean over valid cells of `P_detect(i, c)`.
     pub fn eak(&self, m: &Mission, i: usize) -> f32 {
         let n = m.agents.len();
@@ -556,23 +569,27 @@ impl Knowledge {
     }
 }
 
+/// Merges knowledge step by step (up to `last_step`, inclusive) and, with a
+/// visitor, shows it every step with its EAK. One observer type for
+/// [`metrics_with`] and [`knowledge_at`], so the step loop is compiled once
+/// for both (flash on a microcontroller).
 struct KnowledgeObserver<'k, 'v> {
     k: &'k mut Knowledge,
-    visitor: &'v mut dyn FnMut(&StepRecord),
+    last_step: usize,
+    visitor: Option<&'v mut dyn FnMut(&StepRecord)>,
 }
 
 impl Observer for KnowledgeObserver<'_, '_> {
     const LINKS: bool = true;
     fn step(&mut self, m: &Mission, s: usize, poc_gain: f32, v: &StepValues) {
-        let n = m.agents.len().min(MAX_AGENTS);
-        // Own visits, then the exchanges of this step.
-        for (i, a) in m.agents.iter().enumerate() {
-            if v.active[i] && a.explorer {
-                let c = (v.cell[i] as usize).min(MAX_CELLS - 1);
-                self.k.hc[i][i][c] = self.k.hc[i][i][c].saturating_add(1);
-            }
+        if s > self.last_step {
+            return;
         }
-        self.k.exchange(&v.partners[..n], m.grid.len());
+        self.k.record_step(m, v);
+        let Some(visitor) = self.visitor.as_mut() else {
+            return;
+        };
+        let n = m.agents.len().min(MAX_AGENTS);
         let undefined = |x: f32| if x > NO_LINK { x } else { f32::NAN };
         let mut agents = [AgentStep::default(); MAX_AGENTS];
         for (i, a) in agents.iter_mut().enumerate().take(n) {
@@ -590,7 +607,7 @@ impl Observer for KnowledgeObserver<'_, '_> {
                 reports: v.reports[i],
             };
         }
-        (self.visitor)(&StepRecord {
+        visitor(&StepRecord {
             step: s as u16,
             poc_gain,
             agents: &agents[..n],
@@ -665,7 +682,8 @@ pub fn metrics_with(
     let obj = {
         let mut obs = KnowledgeObserver {
             k: knowledge,
-            visitor: &mut wrap,
+            last_step: usize::MAX,
+            visitor: Some(&mut wrap),
         };
         run(m, plan, evaluator, &mut obs)
     };
@@ -722,4 +740,33 @@ pub fn metrics_with(
     }
     out.eart = eart / explorers.max(1) as f32;
     Ok(out)
+}
+
+/// What every agent knows after the exchanges of step `step` when the team
+/// flies `plan` (SPEC sections 5 and 7): the knowledge a UAV holds at a
+/// rendezvous in the middle of the mission, the input of a replan there
+/// ([`crate::plan::replan`]). Steps count from the mission's first step; a
+/// `step` at or past the end gives the end of the plan (what [`metrics`]
+/// leaves in its table).
+///
+/// Validates `plan` first (the error names the problem; `knowledge` is then
+/// untouched). `knowledge` is cleared and filled; `evaluator` is working
+/// memory, as in [`metrics_with`]. Takes about as long as one exact
+/// evaluation.
+pub fn knowledge_at(
+    m: &Mission,
+    plan: &Plan,
+    step: u16,
+    knowledge: &mut Knowledge,
+    evaluator: &mut Evaluator,
+) -> Result<()> {
+    m.validate_plan(plan)?;
+    knowledge.clear();
+    let mut obs = KnowledgeObserver {
+        k: knowledge,
+        last_step: step as usize,
+        visitor: None,
+    };
+    run(m, plan, evaluator, &mut obs);
+    Ok(())
 }

@@ -43,7 +43,9 @@ pub mod wire;
 
 pub use capacity::*;
 pub use error::{Error, Item, Param, Result};
-pub use evaluate::{metrics, AgentStep, Evaluator, Knowledge, Metrics, Objective, StepRecord};
+pub use evaluate::{
+    knowledge_at, metrics, AgentStep, Evaluator, Knowledge, Metrics, Objective, StepRecord,
+};
 pub use grid::{Cell, Grid};
 pub use mission::{
     Agent, AgentKind, AgentSpec, AgentStart, KnownVisits, LastExchange, Mission, MissionBuilder,

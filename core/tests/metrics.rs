@@ -12,7 +12,9 @@
 mod common;
 use common::*;
 use nartplan_core::reward::cooperation_reward;
-use nartplan_core::{Cooperation, Evaluator, MissionBuilder, PocSource, Reward, UseCase};
+use nartplan_core::{
+    Cooperation, Evaluator, Knowledge, MissionBuilder, PocSource, Reward, UseCase,
+};
 
 const CSI_0: f64 = 0.8275862187871573;
 const CSI_10: f64 = 0.4444445679012071;
@@ -460,6 +462,65 @@ fn information_travels_one_hop_per_step() {
     assert_eq!(mt.reports.as_slice(), &[1, 2, 1]);
     // EART = mean(4/1, 4/2, 4/1) = 10/3.
     close(mt.eart, 10.0 / 3.0, 1e-6, "EART");
+}
+
+#[test]
+fn knowledge_at_a_step_of_the_mission() {
+    // The mission and plan of information_travels_one_hop_per_step: A-B
+    // exchange at step 1, B-C at step 2. What each agent knows after step s:
+    //  s = 0: its own start cell (A 0, B 7, C 19), nothing of the others;
+    //  s = 1: own cells of steps 0..=1 (A 0 1, B 2 7, C 14 19); A and B each
+    //         other's (exchange at 1); C nothing of A or B;
+    //  s = 2: own 0..=2 (A 0 1 5, B 2 7 8, C 9 14 19); B-C exchange: C gets B's
+    //         0..=2 and, through B, A's 0..=1; B gets C's 0..=2; A as at s = 1;
+    //  s >= 3: the end of the plan (as metrics leaves it).
+    let mut b = MissionBuilder::new(5, 5, 10.0);
+    b.altitude_step_m = 0.0;
+    b.radio = distance_radio(12.0);
+    b.uav().unwrap().uav().unwrap().uav().unwrap();
+    let m = build(&b).unwrap();
+    let p = plan(&[&[0, 1, 5, 10], &[7, 2, 8, 13], &[19, 14, 9, 4]]);
+    let mut ev = Box::new(Evaluator::new());
+    let mut k = knowledge();
+    let mut at = |k: &mut Knowledge, step: u16| -> [[Vec<usize>; 3]; 3] {
+        nartplan_core::knowledge_at(&m, &p, step, k, &mut ev).unwrap();
+        let known = |i: usize, n: usize| (0..25).filter(|&c| k.hc[i][n][c] > 0).collect();
+        [0, 1, 2].map(|i| [0, 1, 2].map(|n| known(i, n)))
+    };
+    let none = Vec::<usize>::new;
+    assert_eq!(
+        at(&mut k, 0),
+        [
+            [vec![0], none(), none()],
+            [none(), vec![7], none()],
+            [none(), none(), vec![19]]
+        ]
+    );
+    assert_eq!(
+        at(&mut k, 1),
+        [
+            [vec![0, 1], vec![2, 7], none()],
+            [vec![0, 1], vec![2, 7], none()],
+            [none(), none(), vec![14, 19]]
+        ]
+    );
+    assert_eq!(
+        at(&mut k, 2),
+        [
+            [vec![0, 1, 5], vec![2, 7], none()],
+            [vec![0, 1], vec![2, 7, 8], vec![9, 14, 19]],
+            [vec![0, 1], vec![2, 7, 8], vec![9, 14, 19]]
+        ]
+    );
+    let (_, _, end) = run_metrics(&m, &p);
+    for step in [3, 4, u16::MAX] {
+        at(&mut k, step);
+        assert!(k.hc == end.hc, "step {step}: the end of the plan");
+    }
+    // A plan that is not valid for the mission is an error, the table untouched.
+    k.hc[0][0][0] = 42;
+    assert!(nartplan_core::knowledge_at(&m, &plan(&[&[0, 24]]), 0, &mut k, &mut ev).is_err());
+    assert_eq!(k.hc[0][0][0], 42);
 }
 
 #[test]

@@ -1,7 +1,7 @@
 /*
  * Replanning at a rendezvous through the C API (issue 5): environment A is
  * planned, the UAVs' states at s0 = 30 taken with nart_uav_state_at, the
- * knowledge from nart_evaluate's table (and, separately, as visit counts),
+ * knowledge at s0 from nart_planner_knowledge_at (and, separately, as visit counts),
  * and the rest replanned with a budget. Checks: the paths up to s0 are
  * unchanged, the result's "after" score is at least "before", a lost UAV's
  * path ends at s0, the planner's plan and objective are the new whole plan,
@@ -168,6 +168,7 @@ int main(void) {
         EXPECT(nart_uav_state_at(q, 0, 1, &probe), NART_WRONG_STATE);
         EXPECT(nart_replan_scratch_init(scratch_mem, sizeof scratch_mem, &sc), NART_OK);
         EXPECT(nart_replan(q, sc, &rv, &rrun, NULL, NULL, &rr), NART_WRONG_STATE);
+        EXPECT(nart_planner_knowledge_at(q, 1), NART_WRONG_STATE);
         EXPECT(nart_planner_deinit(q), NART_OK);
     }
 
@@ -187,6 +188,23 @@ int main(void) {
         lx[u].relay = S0;
     }
     EXPECT(nart_evaluate(p, &m), NART_OK);
+
+    /* The knowledge at the rendezvous. Past the end of the plan it is the
+     * table nart_evaluate leaves; at S0 it differs (each UAV's own visits
+     * after S0 are not in it). Compared through agent 0's knowledge message. */
+    EXPECT(nart_planner_knowledge_at(NULL, S0), NART_NULL_POINTER);
+    {
+        static uint8_t at_end[NART_KNOWLEDGE_MAX_BYTES], past[NART_KNOWLEDGE_MAX_BYTES],
+            at_s0[NART_KNOWLEDGE_MAX_BYTES];
+        size_t n_end = 0, n_past = 0, n_s0 = 0;
+        EXPECT(nart_planner_encode_knowledge(p, 0, S0, S0, S0, at_end, sizeof at_end, &n_end), NART_OK);
+        EXPECT(nart_planner_knowledge_at(p, UINT16_MAX), NART_OK);
+        EXPECT(nart_planner_encode_knowledge(p, 0, S0, S0, S0, past, sizeof past, &n_past), NART_OK);
+        CHECK(n_past == n_end && memcmp(past, at_end, n_end) == 0);
+        EXPECT(nart_planner_knowledge_at(p, S0), NART_OK);
+        EXPECT(nart_planner_encode_knowledge(p, 0, S0, S0, S0, at_s0, sizeof at_s0, &n_s0), NART_OK);
+        CHECK(n_s0 != n_end || memcmp(at_s0, at_end, n_end) != 0);
+    }
 
     rv.s0 = S0;
     rv.states = st;
@@ -277,7 +295,7 @@ int main(void) {
     read_paths(p, after, len_after);
     CHECK(same_paths());
 
-    /* A replan from the knowledge table (agent 0's view). */
+    /* A replan from the knowledge table at S0 (agent 0's view). */
     EXPECT(nart_planner_objective(p, &obj), NART_OK);
     EXPECT(nart_replan(p, sc, &rv, &rrun, NULL, NULL, &rr), NART_BUDGET_REACHED);
     printf("     before J %.6f, after J %.6f, %llu candidates, repaired %u\n", (double)rr.before.j,
@@ -302,7 +320,7 @@ int main(void) {
         memcpy(first, after, sizeof after);
         memcpy(first_len, len_after, sizeof len_after);
         EXPECT(restore(p), NART_OK);
-        EXPECT(nart_evaluate(p, &m), NART_OK);
+        EXPECT(nart_planner_knowledge_at(p, S0), NART_OK);
         EXPECT(nart_replan(p, sc, &rv, &rrun, NULL, NULL, &rr2), NART_BUDGET_REACHED);
         CHECK(rr.before.j == rr2.before.j && rr.after.j == rr2.after.j && rr.after.e == rr2.after.e &&
               rr.candidates == rr2.candidates && rr.repaired == rr2.repaired);

@@ -34,7 +34,7 @@ int main(void)
     if (s != NART_OK) {
         return (int)s;
     }
-    s = fw_rendezvous(p, &rendezvous, stderr);
+    s = fw_rendezvous(p, &rendezvous, stdout, stderr);
     if (s != NART_OK) {
         return (int)s;
     }

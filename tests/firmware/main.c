@@ -112,7 +112,7 @@ int main(void)
 
     /* Phase 2: a rendezvous at step FW_S0, the rest replanned. */
     phase_begin(&t0);
-    s = fw_rendezvous(p, &rendezvous, stderr);
+    s = fw_rendezvous(p, &rendezvous, stdout, stderr);
     if (s != NART_OK) {
         return (int)s;
     }

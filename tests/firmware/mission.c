@@ -136,14 +136,20 @@ nart_status fw_report(nart_planner *p, nart_status plan_status, FILE *out, FILE 
     return NART_OK;
 }
 
-nart_status fw_rendezvous(nart_planner *p, struct fw_rendezvous *rv, FILE *err)
+nart_status fw_rendezvous(nart_planner *p, struct fw_rendezvous *rv, FILE *out, FILE *err)
 {
-    struct nart_metrics m;
-    size_t n_uavs = 0;
+    static uint8_t msg[NART_KNOWLEDGE_MAX_BYTES];
+    size_t n_uavs = 0, len = 0;
+    uint64_t h;
 
-    /* An exact evaluation first (the knowledge table, unused here: it holds
-     * the end of the plan, not step FW_S0). */
-    CHECK(p, nart_evaluate(p, &m));
+    /* What UAV 0 knows at FW_S0 through the plan's own exchanges, sent as
+     * its knowledge message: digested to compare the targets. (The replan
+     * below assumes all three meet at FW_S0, so it uses every visit.) */
+    CHECK(p, nart_planner_knowledge_at(p, FW_S0));
+    CHECK(p, nart_planner_encode_knowledge(p, 0, FW_S0, FW_S0, FW_S0, msg, sizeof msg, &len));
+    h = fw_fnv1a64(FW_FNV_OFFSET, msg, len);
+    fprintf(out, "digest knowledge at s0 %u agent 0 message %lu bytes fnv1a64 0x%08lx%08lx\n", (unsigned)FW_S0,
+            (unsigned long)len, (unsigned long)(h >> 32), (unsigned long)(h & 0xffffffffu));
     CHECK(p, nart_planner_uav_count(p, &n_uavs));
     for (size_t u = 0; u < n_uavs; u++) {
         CHECK(p, nart_uav_state_at(p, u, FW_S0, &rv->states[u]));

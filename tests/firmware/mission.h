@@ -54,9 +54,10 @@ struct fw_rendezvous {
 
 /* Fills `*rv` for a rendezvous of all UAVs at FW_S0 as planned: each UAV's
  * state from nart_uav_state_at, the known visits counted from the paths of
- * steps 0..=FW_S0 (nart_evaluate's knowledge table holds the end of the
- * plan, not step FW_S0), every last exchange at FW_S0. */
-nart_status fw_rendezvous(nart_planner *p, struct fw_rendezvous *rv, FILE *err);
+ * steps 0..=FW_S0 (all three meet, so each knows all of them), every last
+ * exchange at FW_S0. Prints a digest line of UAV 0's knowledge message at
+ * FW_S0 (nart_planner_knowledge_at: the plan's own exchanges). */
+nart_status fw_rendezvous(nart_planner *p, struct fw_rendezvous *rv, FILE *out, FILE *err);
 
 /* Replans from `rv` with `budget` candidates (seed FW_REPLAN_SEED,
  * FW_REPLAN_CHAINS chains), the replan scratch in `scratch_mem`

@@ -193,6 +193,24 @@ impl nart_planner {
         }
     }
 
+    fn knowledge_at(&mut self, step: u16) -> Result<(), nart_status> {
+        if self.stage != Stage::Planned {
+            return Err(self.fail((
+                NART_WRONG_STATE,
+                "nart_planner_knowledge_at needs a plan: call nart_plan or nart_set_plan first",
+            )));
+        }
+        self.clear_error();
+        nartplan_core::knowledge_at(
+            &self.mission,
+            &self.best,
+            step,
+            &mut self.knowledge,
+            self.chain.evaluator_mut(),
+        )
+        .map_err(|e| self.fail_core(NART_INVALID_PLAN, &e))
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn replan(
         &mut self,
@@ -361,6 +379,32 @@ pub unsafe extern "C" fn nart_rendezvous_default(out: *mut nart_rendezvous) -> n
         // SAFETY: `out` is non-NULL; the caller promises it is writable.
         unsafe { write_out(out, v) }
     })
+}
+
+/// Sets the planner's knowledge table to what every agent knows after the
+/// exchanges of step `step` when the team flies the current plan (SPEC
+/// sections 5 and 7): the knowledge at a rendezvous in the middle of the
+/// mission. Then `nart_replan` with `knowledge_agent` set uses one agent's
+/// view of it, and `nart_planner_encode_knowledge` sends it. A `step` at or
+/// past the end of the plan gives the end of the plan (as `nart_evaluate`
+/// leaves it).
+///
+/// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE`
+/// (no plan). Allocates nothing, does not block (about one exact
+/// evaluation). Not thread-safe for the same planner (it writes the
+/// knowledge table).
+///
+/// # Safety
+/// `p` is NULL or a live planner not used by another thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn nart_planner_knowledge_at(p: *mut nart_planner, step: u16) -> nart_status {
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        with_planner(p, |pl| match pl.knowledge_at(step) {
+            Ok(()) => NART_OK,
+            Err(s) => s,
+        })
+    }
 }
 
 /// Writes to `*out` the state UAV `uav` has at step `s0` if it flew the
