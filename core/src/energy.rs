@@ -104,6 +104,28 @@ impl MoveCosts {
     }
 }
 
+/// How far a path's f32 energy may exceed its budget and still be within it,
+/// units: `2 (moves + 1) ulp(budget)`.
+///
+/// Summing the same move costs in another grouping (a replanned path: the
+/// flown part to the rendezvous, then the new rest, checked against the
+/// remaining energy) changes the f32 total by at most `moves + 1` units in
+/// the last place of the partial sums (each addition rounds by half an ulp,
+/// for the whole path and for each part; the remaining energy `E0 - past` by
+/// another half); the factor 2 covers partial sums that end in the next
+/// binade above `budget`. About 0.06 units for `E0 = 2000` and 256 moves: a
+/// 400th of a 200 m move.
+pub fn summation_tolerance(budget: f32, moves: usize) -> f32 {
+    if !(budget.is_finite() && budget > 0.0) {
+        return 0.0;
+    }
+    let next = f32::from_bits(budget.to_bits() + 1);
+    if !next.is_finite() {
+        return 0.0;
+    }
+    2.0 * (moves as f32 + 1.0) * (next - budget)
+}
+
 /// The first step `s >= 1` whose cell is not an 8-neighbour of the cell at `s - 1`.
 pub fn first_bad_step(grid: &Grid, path: &[Cell]) -> Option<usize> {
     path.windows(2)

@@ -11,7 +11,7 @@ use crate::capacity::{
     MAX_PAIRS, MAX_STEPS,
 };
 use crate::detection::Sensor;
-use crate::energy::{first_bad_step, nominal_moves, EnergyModel, MoveCosts};
+use crate::energy::{self, first_bad_step, nominal_moves, EnergyModel, MoveCosts};
 use crate::error::{check_range, Error, Item, Param, Result};
 use crate::evaluate::Knowledge;
 use crate::grid::{Cell, Grid};
@@ -795,7 +795,9 @@ impl Mission {
 
     /// Checks a plan against the mission: one non-empty path per UAV of at most
     /// [`Mission::path_capacity`] cells, valid cells, 8-adjacent steps, fixed starts
-    /// honoured, energy (from the UAV's start heading) within its budget.
+    /// honoured, energy (from the UAV's start heading) within its budget up
+    /// to the rounding of f32 sums ([`energy::summation_tolerance`]: a
+    /// replanned path, summed as past then rest, may differ by a few ulps).
     /// Returns each UAV's energy use, units.
     pub fn validate_plan(&self, plan: &Plan) -> Result<Vec<f32, MAX_AGENTS>> {
         if plan.paths.len() != self.n_uavs() {
@@ -843,7 +845,7 @@ impl Mission {
                 .path_energy_from(&self.grid, path, self.uav_heading(u))
                 .unwrap_or(f32::INFINITY);
             let budget = self.uav_budget(u);
-            if e > budget {
+            if e > budget + energy::summation_tolerance(budget, path.len() - 1) {
                 return Err(Error::OverBudget {
                     uav,
                     used: e,

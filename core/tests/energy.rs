@@ -132,3 +132,41 @@ fn energy_model_validation() {
         );
     }
 }
+
+#[test]
+fn summation_tolerance_is_a_few_ulps() {
+    use nartplan_core::energy::summation_tolerance;
+    // ulp(2000) = 2^(10 - 23) = 1 / 8192; 2 (moves + 1) ulps.
+    assert_eq!(summation_tolerance(2000.0, 0), 2.0 / 8192.0);
+    assert_eq!(summation_tolerance(2000.0, 255), 512.0 / 8192.0);
+    // ulp(1) = 2^-23.
+    assert_eq!(summation_tolerance(1.0, 3), 8.0 * f32::EPSILON);
+    for bad in [0.0, -1.0, f32::NAN, f32::INFINITY, f32::MAX] {
+        assert_eq!(summation_tolerance(bad, 10), 0.0, "{bad}");
+    }
+}
+
+#[test]
+fn a_path_within_rounding_of_its_budget_is_valid() {
+    // 3 x 1 of 10 m cells, no turn cost, 0.1 per metre: each straight move
+    // costs 1.0 (0.1f32 * 10 = 1.0000000149, rounded to 1.0), the path 2.0.
+    // A budget 1 ulp below 2.0 is within the tolerance (6 ulps); one 10^6
+    // ulps (0.12 units) below is not.
+    let path: &[u16] = &[0, 1, 2];
+    for (below, ok) in [(1u32, true), (0, true), (1_000_000, false)] {
+        let mut b = nartplan_core::MissionBuilder::new(3, 1, 10.0);
+        b.energy.per_metre = 0.1;
+        b.energy.per_degree = 0.0;
+        let e = 2.0f32;
+        b.energy.budget = f32::from_bits(e.to_bits() - below);
+        b.uav().unwrap();
+        let m = common::build(&b).unwrap();
+        let r = m.validate_plan(&common::plan(&[path]));
+        assert_eq!(
+            r.is_ok(),
+            ok,
+            "budget {} for energy {e}: {r:?}",
+            b.energy.budget
+        );
+    }
+}

@@ -208,6 +208,8 @@ fn check_whole_plan(m: &Mission, p: &Plan) {
         let e0 = m.energy().budget;
         assert!(e <= e0 * (1.0 + 1e-6), "uav{u} uses {e} > {e0}");
     }
+    m.validate_plan(p)
+        .expect("the whole new plan is a valid plan of the mission");
 }
 
 fn same_objective(a: &Objective, b: &Objective) -> bool {
@@ -601,6 +603,30 @@ fn less_energy_than_planned_repairs_the_remainder() {
         .unwrap();
     assert!(e <= c.states[1].energy);
     assert!(rest.len() < c.plan.paths[1].len() - S0 as usize);
+}
+
+/// A battery reading above the model's (E0 at the rendezvous, more than E0
+/// minus the flown energy) is capped: the remainder's budget is what E0
+/// leaves, and the whole new plan is valid for the mission.
+#[test]
+fn more_energy_than_the_model_is_capped_at_e0() {
+    let mut c = Case::new(UseCase::Mug, 23, &[]);
+    let model: Vec<f32> = c.states.iter().map(|st| st.energy).collect();
+    let e0 = c.m.energy().budget;
+    for st in c.states.iter_mut() {
+        st.energy = e0;
+    }
+    let mut scratch = Box::new(ReplanScratch::new());
+    let (out, o) = c.run(&c.at(None), &cfg(Some(600), 5), &mut scratch);
+    assert!(o.replanned.score() >= o.current.score());
+    check_whole_plan(&c.m, &out);
+    for (u, left) in model.iter().enumerate() {
+        // E0 minus the flown path's energy, summed here from the costs.
+        let flown = &c.plan.paths[u][..=S0 as usize];
+        let used = c.m.moves().path_energy(c.m.grid(), flown).unwrap();
+        assert_eq!(scratch.mission().uav_budget(u), e0 - used);
+        assert_eq!(*left, e0 - used, "state_at gives the same remaining energy");
+    }
 }
 
 /// Bad inputs are rejected with errors naming the input and the limit.

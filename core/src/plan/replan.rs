@@ -5,7 +5,9 @@
 //!    its plan's cell at `s0`, with its plan's heading).
 //! 2. The *remainder mission* is built into the scratch
 //!    ([`Mission::remainder_into`]): the lost UAVs left out, every other UAV
-//!    starting at its `s0` cell with its heading and remaining energy, the POC
+//!    starting at its `s0` cell with its heading and remaining energy (capped
+//!    at what `E0` leaves after its flown path, so the whole new plan stays
+//!    within `E0`: a battery reading above the model's is not spent), the POC
 //!    map discounted by the known visits (`POC'(c) = POC(c) (1 - pod)^v(c)`, so
 //!    the others take over a lost UAV's unsearched area) or replaced by an
 //!    updated map, steps, VoM and discount taken at absolute steps.
@@ -23,7 +25,7 @@
 //!    (cut after `s0`: it takes no part in the rest, and its recorded past is
 //!    unchanged).
 
-use crate::capacity::{MAX_CELLS, MAX_STEPS};
+use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS};
 use crate::error::{Error, Item, Result};
 use crate::evaluate::Objective;
 use crate::mission::{Mission, Remainder, RestPoc};
@@ -127,20 +129,26 @@ pub fn state_at(m: &Mission, plan: &Plan, u: usize, s0: u16) -> Result<UavState>
             len: path.len() as u16,
         });
     };
-    let flown = path.get(..=s).unwrap_or(&[]);
-    let used = m
-        .moves()
-        .path_energy_from(m.grid(), flown, m.uav_heading(u))
-        .ok_or(Error::NotAdjacent {
-            uav: u as u8,
-            step: s0,
-        })?;
+    let energy = energy_left(m, path, u, s).ok_or(Error::NotAdjacent {
+        uav: u as u8,
+        step: s0,
+    })?;
     Ok(UavState {
         cell,
         heading: heading_at(m, path, s),
-        energy: (m.uav_budget(u) - used).max(0.0),
+        energy,
         flying: true,
     })
+}
+
+/// `E0` (UAV `u`'s budget in `m`) minus the energy of `path` up to step `s`,
+/// at least 0; `None` when two steps of it are not adjacent.
+fn energy_left(m: &Mission, path: &[u16], u: usize, s: usize) -> Option<f32> {
+    let flown = path.get(..=s).unwrap_or(path);
+    let used = m
+        .moves()
+        .path_energy_from(m.grid(), flown, m.uav_heading(u))?;
+    Some((m.uav_budget(u) - used).max(0.0))
 }
 
 /// The past (steps before `s0`; a lost UAV's up to `s0`) and the new future
@@ -232,6 +240,37 @@ pub fn replan(
         }
     }
 
+    // Each flying UAV's remaining energy, capped at what E0 leaves after its
+    // flown path, so the whole new plan stays within E0 (up to the rounding
+    // `validate_plan` allows): a battery reading above the model's prediction
+    // cannot be spent in it. States from `state_at` are at the cap already.
+    let lost = UavState {
+        cell: 0,
+        heading: None,
+        energy: 0.0,
+        flying: false,
+    };
+    let mut uavs = [lost; MAX_AGENTS];
+    for (u, (path, st)) in at
+        .plan
+        .paths
+        .iter()
+        .zip(at.states)
+        .enumerate()
+        .take(MAX_AGENTS)
+    {
+        uavs[u] = *st;
+        if st.flying {
+            // `at.plan` is valid, so its paths are adjacent. An energy outside
+            // [0, E0] (or NaN) stays, for remainder_into's error.
+            let left = energy_left(m, path, u, s0).unwrap_or(0.0);
+            if st.energy > left && st.energy <= m.uav_budget(u) {
+                uavs[u].energy = left;
+            }
+        }
+    }
+    let uavs = &uavs[..at.states.len().min(MAX_AGENTS)];
+
     // The remainder mission.
     let poc = match at.poc {
         Some(map) => RestPoc::Map(map),
@@ -240,7 +279,7 @@ pub fn replan(
     m.remainder_into(
         &Remainder {
             s0: at.s0,
-            uavs: at.states,
+            uavs,
             last_exchange: at.last_exchange,
             poc,
             start_visited: true,
