@@ -398,6 +398,7 @@ impl fmt::Display for Error {
             ),
             Error::OutOfRange { what, value, min, max, inclusive } => {
                 let (l, r) = if inclusive { ('[', ']') } else { ('(', ')') };
+                let (value, min, max) = (Num(value), Num(min), Num(max));
                 write!(f, "{what} = {value} is out of range: must be in {l}{min}, {max}{r}")
             }
             Error::EmptyGrid => f.write_str("the grid has no cells (width or height is 0)"),
@@ -408,10 +409,11 @@ impl fmt::Display for Error {
             ),
             Error::InvalidPoc { x, y, value } => write!(
                 f,
-                "POC of cell ({x}, {y}) is {value}: must be finite and >= 0"
+                "POC of cell ({x}, {y}) is {}: must be finite and >= 0",
+                Num(value)
             ),
             Error::PocTotalAboveOne { total } => {
-                write!(f, "the POC map sums to {total}: must be at most 1")
+                write!(f, "the POC map sums to {}: must be at most 1", Num(total))
             }
             Error::CellOffGrid { x, y, width, height } => write!(
                 f,
@@ -453,7 +455,9 @@ impl fmt::Display for Error {
             ),
             Error::OverBudget { uav, used, budget } => write!(
                 f,
-                "path of uav{uav} needs {used} energy units, over its budget of {budget}"
+                "path of uav{uav} needs {} energy units, over its budget of {}",
+                Num(used),
+                Num(budget)
             ),
             Error::EntityMismatch { agent, step } => write!(
                 f,
@@ -533,5 +537,178 @@ pub(crate) fn check_range(
             max,
             inclusive,
         })
+    }
+}
+
+/// An `f32` in an error message: 6 significant digits, trailing zeros
+/// dropped; plain for `1e-4 <= |x| < 1e7` (`0.648`, `2000`, `-3.5`), else
+/// `d.ddddde±k` (`1e12`, `1.23457e7`); `NaN`, `inf`, `-inf`, `0`.
+///
+/// Written here because core's float formatting (shortest round-trip
+/// digits) costs about 17 KB of flash on a Cortex-M4, 13 % of the library;
+/// an error message needs the value, not its last bit. Scaling by powers of
+/// ten in f32 (exact up to 10^10, applied in such steps) keeps the relative
+/// error below 1e-6, under the 6th digit.
+pub(crate) struct Num(pub f32);
+
+/// 10^0 ..= 10^10, all exact in f32.
+const POW10: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+
+/// `x * 10^p` in f32, in exact steps of at most 10^10.
+fn scale10(mut x: f32, mut p: i32) -> f32 {
+    while p > 10 {
+        x *= 1e10;
+        p -= 10;
+    }
+    while p < -10 {
+        x /= 1e10;
+        p += 10;
+    }
+    if p >= 0 {
+        x * POW10[p as usize]
+    } else {
+        x / POW10[(-p) as usize]
+    }
+}
+
+/// The 6 significant digits `d` (`100000 <= d <= 999999`) and the decimal
+/// exponent `k` of a finite `a > 0`: `a ≈ d * 10^(k - 5)`.
+fn digits6(a: f32) -> (u32, i32) {
+    let bits = a.to_bits();
+    let exp = ((bits >> 23) & 0xff) as i32;
+    let e2 = if exp == 0 {
+        // Subnormal: the highest set bit of the mantissa.
+        -149 + (31 - (bits & 0x7f_ffff).leading_zeros() as i32)
+    } else {
+        exp - 127
+    };
+    // floor(e2 log10 2): the decimal exponent, or one less.
+    let mut k = (e2 * 30103).div_euclid(100_000);
+    let mut scaled = scale10(a, 5 - k);
+    if scaled >= 1e6 {
+        k += 1;
+        scaled = scale10(a, 5 - k);
+    }
+    let mut d = (scaled + 0.5) as u32;
+    if d >= 1_000_000 {
+        // 999999.5 and up rounded to 10^6.
+        d /= 10;
+        k += 1;
+    }
+    (d.max(100_000), k)
+}
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x.is_nan() {
+            return f.write_str("NaN");
+        }
+        if x < 0.0 {
+            f.write_str("-")?;
+        }
+        let a = x.abs();
+        if a.is_infinite() {
+            return f.write_str("inf");
+        }
+        if a == 0.0 {
+            return f.write_str("0");
+        }
+        let (d, k) = digits6(a);
+        let mut buf = [b'0'; 6];
+        let mut v = d;
+        for b in buf.iter_mut().rev() {
+            *b = b'0' + (v % 10) as u8;
+            v /= 10;
+        }
+        let used = 6 - buf.iter().rev().take_while(|&&b| b == b'0').count();
+        let digits = |r: core::ops::Range<usize>| core::str::from_utf8(&buf[r]).unwrap_or("?");
+        if (-4..7).contains(&k) {
+            if k < 0 {
+                f.write_str("0.")?;
+                for _ in 0..(-k - 1) {
+                    f.write_str("0")?;
+                }
+                f.write_str(digits(0..used))
+            } else {
+                let int = (k + 1) as usize;
+                if int >= 6 {
+                    f.write_str(digits(0..6))?;
+                    (6..int).try_for_each(|_| f.write_str("0"))
+                } else {
+                    f.write_str(digits(0..int))?;
+                    if used > int {
+                        f.write_str(".")?;
+                        f.write_str(digits(int..used))?;
+                    }
+                    Ok(())
+                }
+            }
+        } else {
+            f.write_str(digits(0..1))?;
+            if used > 1 {
+                f.write_str(".")?;
+                f.write_str(digits(1..used))?;
+            }
+            write!(f, "e{k}")
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::Num;
+    use std::string::{String, ToString};
+
+    fn show(x: f32) -> String {
+        Num(x).to_string()
+    }
+
+    #[test]
+    fn numbers_by_hand() {
+        for (x, want) in [
+            (0.648f32, "0.648"),
+            (2000.0, "2000"),
+            (2001.3, "2001.3"),
+            (-3.5, "-3.5"),
+            (2.56, "2.56"),
+            (1.0, "1"),
+            (0.1, "0.1"),
+            (0.0001, "0.0001"),
+            (0.00001, "1e-5"),
+            (1e12, "1e12"),
+            (2.412e9, "2.412e9"),
+            (12345678.0, "1.23457e7"),
+            (9999999.0, "1e7"),
+            (999999.94, "1000000"),
+            (99999.94, "99999.9"),
+            (123456.0, "123456"),
+            (1234567.0, "1234570"),
+            (0.0, "0"),
+            (-0.0, "0"),
+            (f32::NAN, "NaN"),
+            (f32::INFINITY, "inf"),
+            (f32::NEG_INFINITY, "-inf"),
+            (f32::MAX, "3.40282e38"),
+            (f32::MIN_POSITIVE, "1.17549e-38"),
+            (1e-45, "1.4013e-45"),
+        ] {
+            assert_eq!(show(x), want, "{x:e}");
+        }
+    }
+
+    #[test]
+    fn six_digits_everywhere() {
+        // Read back, every printed value is within half a unit of its 6th
+        // significant digit (5e-6 relative; 6e-6 allows the f32 scaling).
+        let mut bits = 1u32;
+        while bits < 0x7f80_0000 {
+            let x = f32::from_bits(bits);
+            let back: f64 = show(x).parse().unwrap();
+            let rel = (back - x as f64).abs() / x as f64;
+            assert!(rel <= 6e-6, "{x:e} printed as {} ({rel:e})", show(x));
+            bits += 0x1234;
+        }
     }
 }
