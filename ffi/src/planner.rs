@@ -511,14 +511,30 @@ unsafe fn init_in_place(p: *mut nart_planner, cfg: &nart_mission_config, heap: b
             buf: [0; NART_ERROR_CAPACITY],
             len: 0,
         });
-        addr_of_mut!((*p).mission).write(Mission::new());
         addr_of_mut!((*p).best).write(Plan::new());
         addr_of_mut!((*p).staging).write(Plan::new());
-        addr_of_mut!((*p).knowledge).write(Knowledge::new());
-        addr_of_mut!((*p).snap).write(KnowledgeSnapshot::new());
-        addr_of_mut!((*p).chain).write(Chain::new());
+        // All zero bytes is `Knowledge::new()`: a struct of plain `u8` tables.
+        addr_of_mut!((*p).knowledge).write_bytes(0, 1);
+        write_big(addr_of_mut!((*p).mission), Mission::new);
+        write_big(addr_of_mut!((*p).snap), KnowledgeSnapshot::new);
+        write_big(addr_of_mut!((*p).chain), Chain::new);
         addr_of_mut!((*p).magic).write(MAGIC);
     }
+}
+
+/// Writes `make()` to `*dst` in a frame of its own: the compiler builds the
+/// value in a stack temporary before copying it, and one function writing
+/// every big field keeps all those temporaries alive at once (141 KB of
+/// stack on the Cortex-M4 with the default capacities). One call per field
+/// makes the peak the largest field alone.
+///
+/// # Safety
+/// `dst` is valid for writes of one `T` and aligned; its old contents are
+/// not dropped.
+#[inline(never)]
+unsafe fn write_big<T>(dst: *mut T, make: fn() -> T) {
+    // SAFETY: the caller's contract.
+    unsafe { dst.write(make()) }
 }
 
 /// Runs `f` on the planner behind `p` after the NULL, handle and poison
