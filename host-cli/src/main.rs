@@ -4,7 +4,7 @@ use std::io::Write as _;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use nartplan_cli::cmd::{eval, experiment, export, link, pack, plan, render};
+use nartplan_cli::cmd::{eval, experiment, export, link, pack, plan, render, replan};
 
 /// Mission planning for sparse, cooperative UAV teams.
 #[derive(Parser, Debug)]
@@ -24,6 +24,8 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Optimise a mission's paths (simulated annealing, SPEC 11) and write the plan.
     Plan(plan::PlanArgs),
+    /// Replan the rest of a plan at a rendezvous of the UAVs at step s0 (lost UAVs, updated POC).
+    Replan(replan::ReplanArgs),
     /// Run the paper's experiments: use cases, ablation, weights (SPEC 14, 15).
     Experiment(experiment::ExperimentArgs),
     /// Pack a mission (TOML) or a plan (JSON) into a binary radio message.
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
         Command::Profiles(a) => link::list_profiles(a.json),
         Command::Eval(a) => eval::run(a),
         Command::Plan(a) => plan::run(a),
+        Command::Replan(a) => replan::run(a),
         Command::Experiment(a) => experiment::run(a),
         Command::Pack(a) => pack::run_pack(a),
         Command::Unpack(a) => pack::run_unpack(a),

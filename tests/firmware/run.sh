@@ -15,6 +15,9 @@
 #   FW_BUDGET     candidates of the plan (default 20000)
 #   FW_REPLAN_BUDGET  candidates of the replan at the rendezvous (default 5000)
 #   QEMU_TIMEOUT  seconds before QEMU is killed (default 120)
+#   FW_CAPACITY   small (default: the microcontroller capacities, checked
+#                 against the issue's budgets) or default (the library's
+#                 default capacities, for comparison: budgets reported only)
 # Besides the check it prints the footprint (arm-none-eabi-size of the
 # firmware and of a firmware without the planner), the planner's size, the
 # stack peak of each phase and the guest instructions of each phase
@@ -30,6 +33,12 @@ BARE_TARGET="thumbv7em-none-eabihf"
 FW_BUDGET="${FW_BUDGET:-20000}"
 FW_REPLAN_BUDGET="${FW_REPLAN_BUDGET:-5000}"
 QEMU_TIMEOUT="${QEMU_TIMEOUT:-120}"
+FW_CAPACITY="${FW_CAPACITY:-small}"
+case "${FW_CAPACITY}" in
+    small) FW_FEATURES="panic-handler,small"; FW_DEFINES=(-DNART_CAPACITY_SMALL) ;;
+    default) FW_FEATURES="panic-handler"; FW_DEFINES=() ;;
+    *) echo "FW_CAPACITY must be small or default, not '${FW_CAPACITY}'" >&2; exit 2 ;;
+esac
 export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
 exec </dev/null
 mkdir -p "${OUT}"
@@ -89,7 +98,7 @@ HOST_CC="${CC:-$(command -v gcc || command -v cc)}"
 # -DNART_CAPACITY_SMALL to match; the host reference keeps the default ones,
 # so equal digests also show that results do not depend on the capacities.
 run cargo rustc -p nartplan-ffi --lib --profile firmware --target "${BARE_TARGET}" \
-    --no-default-features --features panic-handler,small --crate-type staticlib ||
+    --no-default-features --features "${FW_FEATURES}" --crate-type staticlib ||
     die "cargo could not build libnartplan.a for ${BARE_TARGET}"
 FW_LIB="${TARGET_DIR}/${BARE_TARGET}/firmware/libnartplan.a"
 [[ -f "${FW_LIB}" ]] || die "${FW_LIB} was not produced"
@@ -109,7 +118,7 @@ read -r -a NATIVE <<<"${NATIVE_LIBS}"
 
 ARM_FLAGS=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -O2 -g -std=c11
     -ffunction-sections -fdata-sections -Wall -Wextra -Werror
-    -I"${ROOT}/include" -DNART_CAPACITY_SMALL -DFW_BUDGET="${FW_BUDGET}" -DFW_REPLAN_BUDGET="${FW_REPLAN_BUDGET}")
+    -I"${ROOT}/include" "${FW_DEFINES[@]}" -DFW_BUDGET="${FW_BUDGET}" -DFW_REPLAN_BUDGET="${FW_REPLAN_BUDGET}")
 # nano + rdimon: newlib-nano's small stdio, semihosting syscalls. No crt0:
 # startup.c is the reset handler (vectors at 0x0, .data, .bss, FPU, stack paint).
 ARM_LINK=(--specs=nano.specs --specs=rdimon.specs -nostartfiles -T "${HERE}/an386.ld"
@@ -137,7 +146,13 @@ fw_text="$(arm-none-eabi-size "${OUT}/fw.elf" | awk 'NR == 2 { print $1 }')"
 bare_text="$(arm-none-eabi-size "${OUT}/fw-noplanner.elf" | awk 'NR == 2 { print $1 }')"
 lib_text=$((fw_text - bare_text))
 echo "library code: ${lib_text} bytes of flash (budget 131072)"
-[[ ${lib_text} -le 131072 ]] || die "the library's code is ${lib_text} bytes of flash, over the 128 KiB budget"
+over_budget() {
+    if [[ "${FW_CAPACITY}" == small ]]; then
+        die "$1"
+    fi
+    echo "note (FW_CAPACITY=default, not checked): $1"
+}
+[[ ${lib_text} -le 131072 ]] || over_budget "the library's code is ${lib_text} bytes of flash, over the 128 KiB budget"
 
 # ---------------------------------------------------------------------------
 # Run
@@ -173,7 +188,7 @@ grep -qx "firmware OK" "${OUT}/qemu.txt" || die "the firmware did not print 'fir
 planner_bytes="$(sed -n 's/^planner size \([0-9]*\) bytes.*/\1/p' "${OUT}/qemu.txt")"
 [[ -n "${planner_bytes}" ]] || die "the firmware did not print its planner size"
 echo "planner state: ${planner_bytes} bytes of RAM (budget 65536)"
-[[ ${planner_bytes} -le 65536 ]] || die "the planner state is ${planner_bytes} bytes, over the 64 KiB budget"
+[[ ${planner_bytes} -le 65536 ]] || over_budget "the planner state is ${planner_bytes} bytes, over the 64 KiB budget"
 
 grep '^digest ' "${OUT}/host.txt" >"${OUT}/digest-host.txt" || true
 grep '^digest ' "${OUT}/qemu.txt" >"${OUT}/digest-fw.txt" || true

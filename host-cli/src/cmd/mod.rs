@@ -7,3 +7,4 @@ pub mod link;
 pub mod pack;
 pub mod plan;
 pub mod render;
+pub mod replan;

@@ -1,0 +1,245 @@
+//! `nartplan replan`: the UAVs meet at step `s0` of a plan; replan the rest
+//! of the mission with what they know then (SPEC 11, replanning), as the
+//! aircraft would on board, and write the new whole plan.
+//!
+//! The rendezvous is the one the Cortex-M firmware test simulates: every
+//! agent exchanges at `s0`, so each knows every explorer's visits of steps
+//! `0..=s0` and its last exchanges are at `s0`; each UAV is where the plan
+//! puts it at `s0`, with the plan's heading and `E0` minus its flown energy.
+//! `--lost` drops UAVs (the others take over their area), `--poc` replaces
+//! the prior by an updated map (an area cleared, a new sighting).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{anyhow, bail, Result};
+use clap::Args;
+use nartplan_core::plan::replan::{replan, state_at, Rendezvous, ReplanScratch};
+use nartplan_core::plan::{Chain, PlannerConfig, Schedule};
+use nartplan_core::{Cell, Knowledge, KnownVisits, LastExchange, Objective};
+use serde_json::{json, Map, Value};
+
+use crate::cmd::eval;
+use crate::cmd::plan::{parameters_json, progress_bar, write_atomically};
+use crate::mission_file::load_mission;
+use crate::plan_file::{load_plan, plan_file, to_json_text};
+use crate::report::{emit, metrics_json, num};
+use crate::search::{outcome_name, total_candidates};
+
+/// Arguments of `nartplan replan`.
+#[derive(Args, Debug)]
+pub struct ReplanArgs {
+    /// The mission file (TOML).
+    pub mission: PathBuf,
+    /// The current plan (JSON), valid for the mission.
+    pub plan: PathBuf,
+    /// The rendezvous step s0: everything up to it stays as planned.
+    #[arg(long, value_name = "S0")]
+    pub at: u16,
+    /// A UAV (index, as in the plan's "uav<index>") lost at s0: its path ends
+    /// there and the others take over its area. Repeat for more.
+    #[arg(long, value_name = "UAV")]
+    pub lost: Vec<usize>,
+    /// A mission file on the same grid whose POC map is the updated prior for
+    /// the rest (instead of the mission's map discounted by the visits so far).
+    #[arg(long, value_name = "MISSION.toml")]
+    pub poc: Option<PathBuf>,
+    /// Seed of the random streams.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Annealing chains (the first starts from the current plan's rest).
+    #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u32).range(1..))]
+    pub chains: u32,
+    /// Cap on candidates evaluated, all chains together (default: the whole schedule).
+    #[arg(long, value_name = "CANDIDATES")]
+    pub budget: Option<u64>,
+    /// Write the new plan file (JSON) here; it is written whole or not at all.
+    #[arg(short = 'o', long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Print the new plan file (JSON) on stdout instead of a summary.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// `J`, `E` and the penalty of an objective as JSON.
+fn objective_json(o: &Objective) -> Value {
+    json!({ "J": num(o.j), "E": num(o.e), "penalty": num(o.penalty) })
+}
+
+/// Runs `nartplan replan`.
+pub fn run(args: &ReplanArgs) -> Result<()> {
+    let lm = load_mission(&args.mission)?;
+    let m = &*lm.mission;
+    let (file, current) = load_plan(&args.plan, m)?;
+    m.validate_plan(&current).map_err(|e| {
+        anyhow!(
+            "{}: {}",
+            args.plan.display(),
+            eval::describe_plan_error(&e, m, &file, &current)
+        )
+    })?;
+    let n_uavs = m.n_uavs();
+    for &u in &args.lost {
+        if u >= n_uavs {
+            bail!(
+                "--lost {u}: the mission has {n_uavs} UAVs (indices 0 to {})",
+                n_uavs - 1
+            );
+        }
+    }
+    let s0 = args.at;
+    let mut states = Vec::with_capacity(n_uavs);
+    for u in 0..n_uavs {
+        let mut st = state_at(m, &current, u, s0).map_err(|e| {
+            anyhow!(
+                "--at {s0}: {e} (every UAV must still be flying at the rendezvous; the plan's shortest path has {} cells)",
+                current.paths.iter().map(|p| p.len()).min().unwrap_or(0)
+            )
+        })?;
+        st.flying = !args.lost.contains(&u);
+        states.push(st);
+    }
+    // Everyone meets at s0: each knows every explorer's visits of steps 0..=s0.
+    let mut visits = vec![0u16; m.grid().len()];
+    for (i, a) in m.agents().iter().enumerate() {
+        if !a.explorer {
+            continue;
+        }
+        for s in 0..=s0 as usize {
+            let cell: Option<Cell> = match a.kind {
+                nartplan_core::AgentKind::Uav => current.paths[a.uav as usize].get(s).copied(),
+                _ => m.entity_cell(i, s),
+            };
+            if let Some(c) = cell {
+                visits[c as usize] = visits[c as usize].saturating_add(1);
+            }
+        }
+    }
+    let last = vec![LastExchange { etd: s0, relay: s0 }; m.agents().len()];
+    let updated = match &args.poc {
+        None => None,
+        Some(path) => {
+            let other = load_mission(path)?;
+            let g = other.mission.grid();
+            if (g.width(), g.height()) != (m.grid().width(), m.grid().height()) {
+                bail!(
+                    "--poc {}: its grid is {} x {}, the mission's {} x {}",
+                    path.display(),
+                    g.width(),
+                    g.height(),
+                    m.grid().width(),
+                    m.grid().height()
+                );
+            }
+            Some(
+                (0..g.len())
+                    .map(|c| other.mission.poc(c as Cell))
+                    .collect::<Vec<f32>>(),
+            )
+        }
+    };
+    let at = Rendezvous {
+        plan: &current,
+        s0,
+        states: &states,
+        visits: KnownVisits::Counts(&visits),
+        last_exchange: &last,
+        poc: updated.as_deref(),
+    };
+    let cfg = PlannerConfig {
+        schedule: Schedule::PAPER,
+        chains: args.chains,
+        budget: args.budget,
+        seed: args.seed,
+    };
+    let mut scratch = Box::new(ReplanScratch::new());
+    let mut chain = Box::new(Chain::new());
+    let mut new_plan = nartplan_core::Plan::new();
+    let bar = progress_bar(args.quiet, total_candidates(&cfg));
+    let t0 = std::time::Instant::now();
+    let o = replan(
+        m,
+        &at,
+        &cfg,
+        &mut scratch,
+        &mut chain,
+        &mut new_plan,
+        &mut |p| {
+            bar.set_position(p.done);
+            true
+        },
+    );
+    let wall = t0.elapsed();
+    bar.finish_and_clear();
+    let o = o.map_err(|e| anyhow!("cannot replan at step {s0}: {e}"))?;
+    let mut knowledge = Box::new(Knowledge::new());
+    let metrics = nartplan_core::metrics(m, &new_plan, &mut knowledge, &mut |_| {})
+        .map_err(|e| anyhow!("internal error: the replanned plan is not valid: {e}"))?;
+
+    let mut extra = Map::new();
+    extra.insert("metrics".into(), Value::Object(metrics_json(&metrics)));
+    extra.insert("seed".into(), Value::from(cfg.seed));
+    extra.insert("parameters".into(), parameters_json(&cfg));
+    extra.insert("outcome".into(), Value::from(outcome_name(o.outcome)));
+    extra.insert(
+        "replan".into(),
+        json!({
+            "from": args.plan.display().to_string(),
+            "s0": s0,
+            "lost": args.lost,
+            "poc": args.poc.as_ref().map(|p| p.display().to_string()),
+            "before": objective_json(&o.current),
+            "after": objective_json(&o.replanned),
+            "repaired": o.repaired,
+            "candidates": o.candidates,
+        }),
+    );
+    let text = to_json_text(&plan_file(m, &new_plan, extra));
+    if let Some(path) = &args.output {
+        write_atomically(path, &text)?;
+    }
+    if args.json {
+        return emit(&text);
+    }
+    let shown = args
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("(not saved: give -o FILE)"));
+    let mut out = eval::table(&lm, &shown, &metrics);
+    let _ = writeln!(out);
+    let _ = writeln!(
+        out,
+        "replan   at step {s0} of {}, lost UAVs {:?}, prior {}",
+        args.plan.display(),
+        args.lost,
+        args.poc.as_ref().map_or(
+            "the mission's map discounted by the visits so far".to_string(),
+            |p| format!("the map of {}", p.display())
+        )
+    );
+    let _ = writeln!(
+        out,
+        "rest     J {:.6} before, {:.6} after ({:+.6}){}",
+        o.current.j,
+        o.replanned.j,
+        o.replanned.j - o.current.j,
+        if o.repaired {
+            ", the current rest repaired to fit the energy"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(
+        out,
+        "search   seed {}, {} chains, {} ({} candidates in {:.2} s)",
+        cfg.seed,
+        cfg.chains,
+        outcome_name(o.outcome),
+        o.candidates,
+        wall.as_secs_f64()
+    );
+    emit(&out)
+}

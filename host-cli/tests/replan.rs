@@ -1,0 +1,205 @@
+//! End-to-end tests of `nartplan replan`: the past of every UAV is the input
+//! plan's, a lost UAV's path ends at s0, the rest never scores lower, the new
+//! plan evaluates (through `nartplan eval`) to the J the file records, the
+//! run is deterministic, an updated POC map is taken, and bad inputs fail
+//! with messages naming them and write nothing. Budgets are small so the
+//! debug build stays fast.
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn bin() -> Command {
+    Command::cargo_bin("nartplan").expect("binary")
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples")
+        .join(name)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("nartplan-replan-tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn ok(o: Output) -> Output {
+    assert!(
+        o.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn read_json(p: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+/// The cells of agent `name` in a plan file.
+fn cells(plan: &Value, name: &str) -> Vec<Value> {
+    plan["agents"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a["name"] == name)
+        .unwrap_or_else(|| panic!("no agent {name}"))["cells"]
+        .as_array()
+        .unwrap()
+        .clone()
+}
+
+/// Replans env A's example plan at step 30 into `name` with `extra` options.
+fn replan_to(name: &str, extra: &[&str]) -> PathBuf {
+    let out = scratch(name);
+    let _ = std::fs::remove_file(&out);
+    let (mission, plan) = (example("env-a.toml"), example("env-a.plan.json"));
+    let mut args = vec![
+        "replan",
+        mission.to_str().unwrap(),
+        plan.to_str().unwrap(),
+        "--at",
+        "30",
+        "--budget",
+        "2000",
+        "--chains",
+        "3",
+        "--quiet",
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    ok(run(&args));
+    out
+}
+
+#[test]
+fn past_kept_rest_never_worse_and_the_file_evaluates_to_its_j() {
+    let out = replan_to("a.json", &["--seed", "4"]);
+    let new = read_json(&out);
+    let old = read_json(&example("env-a.plan.json"));
+    for u in ["uav0", "uav1", "uav2"] {
+        let (a, b) = (cells(&old, u), cells(&new, u));
+        assert_eq!(a[..=30], b[..=30], "{u}: steps 0..=30 changed");
+    }
+    let r = &new["replan"];
+    assert_eq!(r["s0"], 30);
+    let (before, after) = (
+        r["before"]["J"].as_f64().unwrap(),
+        r["after"]["J"].as_f64().unwrap(),
+    );
+    assert!(after >= before, "rest J {after} < {before}");
+    assert!(r["candidates"].as_u64().unwrap() <= 2000);
+    // `eval` of the new file gives the J the file records.
+    let o = ok(run(&[
+        "eval",
+        example("env-a.toml").to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--json",
+    ]));
+    let e: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["J"], new["metrics"]["J"]);
+}
+
+#[test]
+fn deterministic() {
+    let a = replan_to("det-1.json", &["--seed", "9"]);
+    let b = replan_to("det-2.json", &["--seed", "9"]);
+    assert_eq!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+}
+
+#[test]
+fn a_lost_uav_stops_at_s0() {
+    let out = replan_to("lost.json", &["--lost", "1"]);
+    let new = read_json(&out);
+    let old = read_json(&example("env-a.plan.json"));
+    let lost = cells(&new, "uav1");
+    assert_eq!(lost.len(), 31, "steps 0..=30");
+    assert_eq!(lost[..], cells(&old, "uav1")[..=30]);
+    assert_eq!(new["replan"]["lost"], serde_json::json!([1]));
+}
+
+#[test]
+fn an_updated_poc_map_is_taken() {
+    // The whole probability in the top row (y = 15): a new sighting there.
+    let text = std::fs::read_to_string(example("env-a.toml")).unwrap();
+    let mut rows = vec![format!("[{}]", vec!["0.01"; 16].join(", "))];
+    rows.extend((0..15).map(|_| format!("[{}]", vec!["0.0"; 16].join(", "))));
+    let table = format!(
+        "[poc]\nkind = \"table\"\nvalues = [{}]\n",
+        rows.join(",\n  ")
+    );
+    let start = text.find("[poc]").unwrap();
+    let end = start + text[start..].find("[sensor]").unwrap();
+    let updated = scratch("sighting.toml");
+    std::fs::write(
+        &updated,
+        format!("{}{}\n{}", &text[..start], table, &text[end..]),
+    )
+    .unwrap();
+    let out = replan_to("sighting.json", &["--poc", updated.to_str().unwrap()]);
+    let new = read_json(&out);
+    assert_eq!(
+        new["replan"]["poc"].as_str().unwrap(),
+        updated.display().to_string()
+    );
+    // Only the top row has probability: after s0, the rest's E is what the
+    // UAVs' visits of the top row gain, so it is positive only if they go there.
+    let after_e = new["replan"]["after"]["E"].as_f64().unwrap();
+    let top_visits = ["uav0", "uav1", "uav2"]
+        .iter()
+        .flat_map(|u| cells(&new, u)[31..].to_vec())
+        .filter(|c| c[1] == 15)
+        .count();
+    assert_eq!(
+        after_e > 0.0,
+        top_visits > 0,
+        "E {after_e}, {top_visits} visits"
+    );
+    assert!(top_visits > 0, "nobody heads for the sighting");
+}
+
+#[test]
+fn bad_inputs_name_the_problem_and_write_nothing() {
+    let small = scratch("small.toml");
+    let text = std::fs::read_to_string(example("env-a.toml")).unwrap();
+    std::fs::write(&small, text.replace("width = 16", "width = 15")).unwrap();
+    for (extra, needle) in [
+        (vec!["--at", "300"], "step 300"),
+        (vec!["--at", "30", "--lost", "3"], "--lost 3"),
+        (
+            vec!["--at", "30", "--lost", "0", "--lost", "1", "--lost", "2"],
+            "every UAV is lost",
+        ),
+        (
+            vec!["--at", "30", "--poc", small.to_str().unwrap()],
+            "15 x 16",
+        ),
+        (vec!["--at", "30", "--chains", "0"], "--chains"),
+    ] {
+        let out = scratch("never.json");
+        let _ = std::fs::remove_file(&out);
+        let (mission, plan) = (example("env-a.toml"), example("env-a.plan.json"));
+        let mut args = vec![
+            "replan",
+            mission.to_str().unwrap(),
+            plan.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(&extra);
+        let o = run(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{extra:?} succeeded");
+        assert!(err.contains(needle), "{extra:?}: {err:?} lacks {needle:?}");
+        assert!(!out.exists(), "{extra:?} wrote a file");
+    }
+}
