@@ -567,6 +567,28 @@ unsafe fn with_planner(
     status
 }
 
+/// The frame of a setter: [`with_planner`], then back to "configuring" with
+/// the last error cleared, then `f`, which changes the settings or returns
+/// the failing status (recorded as the last error with `fail`/`fail_core`).
+///
+/// # Safety
+/// As [`with_planner`].
+unsafe fn configure(
+    p: *mut nart_planner,
+    f: impl FnOnce(&mut nart_planner) -> Result<(), nart_status>,
+) -> nart_status {
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        with_planner(p, |pl| {
+            pl.touch();
+            match f(pl) {
+                Ok(()) => NART_OK,
+                Err(s) => s,
+            }
+        })
+    }
+}
+
 /// As [`with_planner`], read-only.
 ///
 /// # Safety
@@ -852,8 +874,7 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
     }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
+        configure(p, |pl| {
             let cells = pl.cells();
             if cells > MAX_CELLS {
                 let e = Error::CapacityExceeded {
@@ -861,28 +882,25 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
                     limit: MAX_CELLS,
                     requested: cells,
                 };
-                return pl.fail_core(NART_CAPACITY_EXCEEDED, &e);
+                return Err(pl.fail_core(NART_CAPACITY_EXCEEDED, &e));
             }
             if n != cells {
                 let e = Error::CellCountMismatch {
                     expected: cells,
                     got: n,
                 };
-                return pl.fail_core(NART_INVALID_ARGUMENT, &e);
+                return Err(pl.fail_core(NART_INVALID_ARGUMENT, &e));
             }
             // SAFETY: `mask` is non-NULL and (caller contract) holds `n` bytes.
-            let values = match slice_in(mask, n) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
+            let values = slice_in(mask, n)?;
             if values.iter().any(|&v| v > 1) {
-                return pl.fail((NART_INVALID_ARGUMENT, "valid mask values must be 0 or 1"));
+                return Err(pl.fail((NART_INVALID_ARGUMENT, "valid mask values must be 0 or 1")));
             }
             for (dst, &v) in pl.mask.iter_mut().zip(values) {
                 *dst = v == 1;
             }
             pl.has_mask = true;
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -897,10 +915,9 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
 pub unsafe extern "C" fn nart_planner_clear_valid_mask(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
+        configure(p, |pl| {
             pl.has_mask = false;
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -920,13 +937,12 @@ pub unsafe extern "C" fn nart_planner_set_poc_uniform(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
+        configure(p, |pl| {
             if !(0.0..=1.0).contains(&total) {
-                return pl.fail((NART_OUT_OF_RANGE, "POC total must be in [0, 1]"));
+                return Err(pl.fail((NART_OUT_OF_RANGE, "POC total must be in [0, 1]")));
             }
             pl.poc = PocKind::Uniform { total };
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -956,8 +972,7 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
     }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
+        configure(p, |pl| {
             let cells = pl.cells();
             if n > MAX_CELLS {
                 let e = Error::CapacityExceeded {
@@ -965,26 +980,23 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
                     limit: MAX_CELLS,
                     requested: n,
                 };
-                return pl.fail_core(NART_CAPACITY_EXCEEDED, &e);
+                return Err(pl.fail_core(NART_CAPACITY_EXCEEDED, &e));
             }
             if n != cells {
                 let e = Error::CellCountMismatch {
                     expected: cells,
                     got: n,
                 };
-                return pl.fail_core(NART_INVALID_ARGUMENT, &e);
+                return Err(pl.fail_core(NART_INVALID_ARGUMENT, &e));
             }
             if total.is_nan() || total > 1.0 {
-                return pl.fail((
+                return Err(pl.fail((
                     NART_OUT_OF_RANGE,
                     "POC total must be in [0, 1], or negative for none",
-                ));
+                )));
             }
             // SAFETY: `values` is non-NULL and (caller contract) holds `n` floats.
-            let v = match slice_in(values, n) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
+            let v = slice_in(values, n)?;
             if let Some(i) = v.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
                 let w = pl.cfg.width.max(1) as usize;
                 let e = Error::InvalidPoc {
@@ -992,14 +1004,14 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
                     y: (i / w) as u16,
                     value: v[i],
                 };
-                return pl.fail_core(NART_OUT_OF_RANGE, &e);
+                return Err(pl.fail_core(NART_OUT_OF_RANGE, &e));
             }
             pl.poc_values[..n].copy_from_slice(v);
             pl.poc_len = n;
             pl.poc = PocKind::Table {
                 total: (total >= 0.0).then_some(total),
             };
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -1028,30 +1040,26 @@ pub unsafe extern "C" fn nart_planner_set_poc_gaussians(
     }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
+        configure(p, |pl| {
             if n > NART_MAX_GAUSSIANS {
-                return pl.fail((
+                return Err(pl.fail((
                     NART_CAPACITY_EXCEEDED,
                     "more POC components than NART_MAX_GAUSSIANS",
-                ));
+                )));
             }
             if !(0.0..=1.0).contains(&total) {
-                return pl.fail((NART_OUT_OF_RANGE, "POC total must be in [0, 1]"));
+                return Err(pl.fail((NART_OUT_OF_RANGE, "POC total must be in [0, 1]")));
             }
             // SAFETY: `components` is non-NULL and (caller contract) holds `n` values.
-            let c = match slice_in(components, n) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
+            let c = slice_in(components, n)?;
             let finite = |g: &nart_gaussian| {
                 g.x.is_finite() && g.y.is_finite() && g.sigma.is_finite() && g.weight.is_finite()
             };
             if !c.iter().all(finite) {
-                return pl.fail((
+                return Err(pl.fail((
                     NART_OUT_OF_RANGE,
                     "a POC component has a NaN or infinite field",
-                ));
+                )));
             }
             pl.gaussians.clear();
             for g in c {
@@ -1064,7 +1072,7 @@ pub unsafe extern "C" fn nart_planner_set_poc_gaussians(
                 });
             }
             pl.poc = PocKind::Mixture { total };
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -1089,13 +1097,10 @@ pub unsafe extern "C" fn nart_planner_set_radio(
     };
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
-            if let Err(f) = radio.check() {
-                return pl.fail(f);
-            }
+        configure(p, |pl| {
+            radio.check().map_err(|f| pl.fail(f))?;
             pl.cfg.radio = radio;
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -1143,13 +1148,10 @@ pub unsafe extern "C" fn nart_planner_set_cooperation(
     };
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
-            if let Err(f) = c.check() {
-                return pl.fail(f);
-            }
+        configure(p, |pl| {
+            c.check().map_err(|f| pl.fail(f))?;
             pl.cfg.cooperation = c;
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -1168,13 +1170,10 @@ pub unsafe extern "C" fn nart_planner_set_use_case(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
-            if let Err(f) = use_case_of(use_case) {
-                return pl.fail(f);
-            }
+        configure(p, |pl| {
+            use_case_of(use_case).map_err(|f| pl.fail(f))?;
             pl.cfg.cooperation.use_case = use_case;
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -1195,20 +1194,19 @@ pub unsafe extern "C" fn nart_planner_set_weights(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
+        configure(p, |pl| {
             let ok = |w: f32| w.is_finite() && w.abs() <= 1.0e6;
             if !(ok(w1) && ok(w2)) {
-                return pl.fail((
+                return Err(pl.fail((
                     NART_OUT_OF_RANGE,
                     "cooperation weights must be finite, |w| <= 1e6",
-                ));
+                )));
             }
             let c = &mut pl.cfg.cooperation;
             c.w1 = w1;
             c.w2 = w2;
             c.overrides |= NART_OVERRIDE_W1 | NART_OVERRIDE_W2;
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -1224,14 +1222,11 @@ pub unsafe extern "C" fn nart_planner_set_weights(
 pub unsafe extern "C" fn nart_planner_set_role_based(p: *mut nart_planner, on: u32) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
-            if let Err(f) = flag_of(on, "role_based must be 0 or 1") {
-                return pl.fail(f);
-            }
+        configure(p, |pl| {
+            flag_of(on, "role_based must be 0 or 1").map_err(|f| pl.fail(f))?;
             pl.cfg.cooperation.role_based = on;
             pl.cfg.cooperation.overrides |= NART_OVERRIDE_ROLE_BASED;
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -1250,14 +1245,11 @@ pub unsafe extern "C" fn nart_planner_set_reward(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
-            if let Err(f) = reward_of(reward) {
-                return pl.fail(f);
-            }
+        configure(p, |pl| {
+            reward_of(reward).map_err(|f| pl.fail(f))?;
             pl.cfg.cooperation.reward = reward;
             pl.cfg.cooperation.overrides |= NART_OVERRIDE_REWARD;
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -1370,10 +1362,9 @@ pub unsafe extern "C" fn nart_planner_add_mobile_entity(p: *mut nart_planner) ->
 pub unsafe extern "C" fn nart_planner_clear_agents(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
+        configure(p, |pl| {
             pl.agents.clear();
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -1395,11 +1386,8 @@ pub unsafe extern "C" fn nart_planner_add_aoi_vertex(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
-            if let Err(s) = pl.check_cell(x, y) {
-                return s;
-            }
+        configure(p, |pl| {
+            pl.check_cell(x, y)?;
             let n = pl.aoi.len();
             if pl.aoi.push((x, y)).is_err() {
                 let e = Error::CapacityExceeded {
@@ -1407,9 +1395,9 @@ pub unsafe extern "C" fn nart_planner_add_aoi_vertex(
                     limit: MAX_AOI_VERTICES,
                     requested: n + 1,
                 };
-                return pl.fail_core(NART_CAPACITY_EXCEEDED, &e);
+                return Err(pl.fail_core(NART_CAPACITY_EXCEEDED, &e));
             }
-            NART_OK
+            Ok(())
         })
     }
 }
@@ -1424,10 +1412,9 @@ pub unsafe extern "C" fn nart_planner_add_aoi_vertex(
 pub unsafe extern "C" fn nart_planner_clear_aoi(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            pl.touch();
+        configure(p, |pl| {
             pl.aoi.clear();
-            NART_OK
+            Ok(())
         })
     }
 }
