@@ -702,13 +702,15 @@ mod tests {
     fn six_digits_everywhere() {
         // Read back, every printed value is within half a unit of its 6th
         // significant digit (5e-6 relative; 6e-6 allows the f32 scaling).
+        // Every 4,660th positive finite f32 (about 459,000; 1,792 under Miri).
+        let stride = if cfg!(miri) { 0x12_3456 } else { 0x1234 };
         let mut bits = 1u32;
         while bits < 0x7f80_0000 {
             let x = f32::from_bits(bits);
             let back: f64 = show(x).parse().unwrap();
             let rel = (back - x as f64).abs() / x as f64;
             assert!(rel <= 6e-6, "{x:e} printed as {} ({rel:e})", show(x));
-            bits += 0x1234;
+            bits += stride;
         }
     }
 }
