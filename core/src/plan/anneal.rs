@@ -4,7 +4,7 @@ use crate::capacity::{MAX_AGENTS, MAX_CELLS};
 use crate::error::Result;
 use crate::evaluate::{Evaluator, Objective};
 use crate::mission::Mission;
-use crate::path::Plan;
+use crate::path::{copy_path, Plan};
 use crate::plan::attraction::{initial_plan, AttractionScratch};
 use crate::plan::moves::{self, below, unit, MOVES};
 use crate::plan::{PlannerConfig, Schedule};
@@ -149,8 +149,8 @@ impl Chain {
     }
 
     fn start_from_current(&mut self, m: &Mission, schedule: &Schedule, budget: u64) {
-        self.candidate.clone_from(&self.current);
-        self.best.clone_from(&self.current);
+        self.candidate.copy_from(&self.current);
+        self.best.copy_from(&self.current);
         self.cur = self.evaluator.objective(m, &self.current);
         self.best_obj = self.cur;
         self.initial = self.cur;
@@ -208,16 +208,16 @@ impl Chain {
                 for u in 0..n_uavs {
                     if changed & (1 << u) != 0 {
                         if accept {
-                            self.current.paths[u].clone_from(&self.candidate.paths[u]);
+                            copy_path(&mut self.current.paths[u], &self.candidate.paths[u]);
                         } else {
-                            self.candidate.paths[u].clone_from(&self.current.paths[u]);
+                            copy_path(&mut self.candidate.paths[u], &self.current.paths[u]);
                         }
                     }
                 }
                 if accept {
                     self.cur = obj;
                     if obj.score() > self.best_obj.score() {
-                        self.best.clone_from(&self.current);
+                        self.best.copy_from(&self.current);
                         self.best_obj = obj;
                     }
                 }
