@@ -12,7 +12,6 @@ use crate::grid::Cell;
 use crate::mission::{AgentKind, Mission};
 use crate::mission::{PAIR_I_EXPLORER, PAIR_I_RELAY, PAIR_J_EXPLORER, PAIR_J_RELAY, PAIR_UAVS};
 use crate::path::Plan;
-use crate::reward::reward_term;
 use heapless::Vec;
 
 const _: () = assert!(MAX_AGENTS <= 32, "partner sets are u32 bit masks");
@@ -270,7 +269,9 @@ pub(crate) fn run<O: Observer>(
         // Pass 2: links, pair by pair.
         for i in 0..n {
             let l = life[i] as usize;
-            for g in 0..3 {
+            // Group 2 (anybody) is only kept for observers.
+            let groups = if O::LINKS { 3 } else { 2 };
+            for g in 0..groups {
                 ev.best[i][g][..l].fill(NO_LINK);
             }
             ev.partners[i][..l].fill(0);
@@ -326,7 +327,7 @@ pub(crate) fn run<O: Observer>(
         // Steps and lifetimes are absolute: a remainder mission starts at step s0
         // with each agent's last exchanges and its whole mission's lifetime.
         let (w1, w2, role_based) = (coop.w1, coop.w2, coop.role_based);
-        let reward = coop.reward;
+        let factors = coop.reward.factors();
         ev.reward[..max_len].fill(0.0);
         let s0 = m.s0;
         for i in 0..n {
@@ -350,12 +351,12 @@ pub(crate) fn run<O: Observer>(
                     let mut c = 0.0f32;
                     if reward_on {
                         let te = if has_etd {
-                            reward_term(reward, w1, vom_etd, ce)
+                            factors.term(w1, vom_etd, ce)
                         } else {
                             0.0
                         };
                         let tr = if has_relay {
-                            reward_term(reward, w2, vom_relay, cr)
+                            factors.term(w2, vom_relay, cr)
                         } else {
                             0.0
                         };

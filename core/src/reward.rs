@@ -182,25 +182,50 @@ impl Cooperation {
     }
 }
 
+impl Reward {
+    /// Which factors of `w * VoM * CSI` this variant keeps, decided once for many terms.
+    #[inline]
+    pub const fn factors(self) -> RewardFactors {
+        RewardFactors {
+            on: !matches!(self, Reward::None),
+            vom: matches!(self, Reward::Vom | Reward::Both),
+            csi: matches!(self, Reward::Csi | Reward::Both),
+        }
+    }
+}
+
+/// The factors an ablation variant keeps ([`Reward::factors`]): the
+/// evaluator's step loop takes them once instead of matching the variant
+/// at every term.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RewardFactors {
+    /// Any term at all (`false` for [`Reward::None`]).
+    pub on: bool,
+    /// VoM is a factor (else replaced by 1).
+    pub vom: bool,
+    /// CSI is a factor (else replaced by 1).
+    pub csi: bool,
+}
+
+impl RewardFactors {
+    /// One term `w * VoM * CSI` with the factors this variant drops replaced by 1.
+    #[inline(always)]
+    pub fn term(self, w: f32, vom: f32, csi: f32) -> f32 {
+        let v = if self.vom { vom } else { 1.0 };
+        let c = if self.csi { csi } else { 1.0 };
+        if self.on {
+            w * (v * c)
+        } else {
+            0.0
+        }
+    }
+}
+
 /// One term `w * VoM * CSI` of the cooperation reward, with the ablation
 /// variant's factors replaced by 1 (SPEC section 9).
 #[inline(always)]
 pub fn reward_term(reward: Reward, w: f32, vom: f32, csi: f32) -> f32 {
-    let v = if matches!(reward, Reward::Vom | Reward::Both) {
-        vom
-    } else {
-        1.0
-    };
-    let c = if matches!(reward, Reward::Csi | Reward::Both) {
-        csi
-    } else {
-        1.0
-    };
-    if reward == Reward::None {
-        0.0
-    } else {
-        w * (v * c)
-    }
+    reward.factors().term(w, vom, csi)
 }
 
 /// The cooperation reward `C_i(s)` of one agent at one step.
