@@ -232,27 +232,36 @@ pub(crate) fn run<O: Observer>(
         }
     }
 
-    // Pass 1: positions and detection gains, step by step, agents in order.
+    // Agent `i`'s cell at step `s < life[i]`: its path's, or the entity's.
+    let cell_at = |i: usize, s: usize| match paths[i].get(s) {
+        Some(&c) => c,
+        None => m.entity_cell(i, s).unwrap_or(0),
+    };
+
+    // Pass 1: positions, agent by agent.
+    for i in 0..n {
+        let l = life[i] as usize;
+        let (xs, ys) = (&mut ev.xs[i][..l], &mut ev.ys[i][..l]);
+        for s in 0..l {
+            let (x, y) = m.grid.xy(cell_at(i, s));
+            xs[s] = x;
+            ys[s] = y;
+        }
+    }
+    // Detection gains, step by step, explorers in order (visit order matters).
     for s in 0..max_len {
         let mut poc_gain = 0.0f32;
-        let counting = if s == 0 { explorers_at_0 } else { explorers };
-        for i in 0..n {
-            if s >= life[i] as usize {
+        let mut counting = if s == 0 { explorers_at_0 } else { explorers };
+        while counting != 0 {
+            let i = counting.trailing_zeros() as usize;
+            counting &= counting - 1;
+            if s >= life.get(i).map_or(0, |&l| l as usize) {
                 continue;
             }
-            let c = match paths[i].get(s) {
-                Some(&c) => c,
-                None => m.entity_cell(i, s).unwrap_or(0),
-            };
-            let (x, y) = m.grid.xy(c);
-            ev.xs[i][s] = x;
-            ev.ys[i][s] = y;
-            if counting & (1 << i) != 0 {
-                let c = (c as usize).min(MAX_CELLS - 1);
-                let k = ev.visits[c];
-                poc_gain += m.sensor.gain(k, m.poc[c]);
-                ev.visits[c] = k.saturating_add(1);
-            }
+            let c = (cell_at(i, s) as usize).min(MAX_CELLS - 1);
+            let k = ev.visits[c];
+            poc_gain += m.sensor.gain(k, m.poc[c]);
+            ev.visits[c] = k.saturating_add(1);
         }
         ev.gain[s] = poc_gain;
     }
