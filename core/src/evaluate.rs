@@ -12,7 +12,6 @@ use crate::grid::Cell;
 use crate::mission::{AgentKind, Mission};
 use crate::mission::{PAIR_I_EXPLORER, PAIR_I_RELAY, PAIR_J_EXPLORER, PAIR_J_RELAY, PAIR_UAVS};
 use crate::path::Plan;
-use crate::reward::reward_term;
 use heapless::Vec;
 
 const _: () = assert!(MAX_AGENTS <= 32, "partner sets are u32 bit masks");
@@ -233,27 +232,36 @@ pub(crate) fn run<O: Observer>(
         }
     }
 
-    // Pass 1: positions and detection gains, step by step, agents in order.
+    // Agent `i`'s cell at step `s < life[i]`: its path's, or the entity's.
+    let cell_at = |i: usize, s: usize| match paths[i].get(s) {
+        Some(&c) => c,
+        None => m.entity_cell(i, s).unwrap_or(0),
+    };
+
+    // Pass 1: positions, agent by agent.
+    for i in 0..n {
+        let l = life[i] as usize;
+        let (xs, ys) = (&mut ev.xs[i][..l], &mut ev.ys[i][..l]);
+        for s in 0..l {
+            let (x, y) = m.grid.xy(cell_at(i, s));
+            xs[s] = x;
+            ys[s] = y;
+        }
+    }
+    // Detection gains, step by step, explorers in order (visit order matters).
     for s in 0..max_len {
         let mut poc_gain = 0.0f32;
-        let counting = if s == 0 { explorers_at_0 } else { explorers };
-        for i in 0..n {
-            if s >= life[i] as usize {
+        let mut counting = if s == 0 { explorers_at_0 } else { explorers };
+        while counting != 0 {
+            let i = counting.trailing_zeros() as usize;
+            counting &= counting - 1;
+            if s >= life.get(i).map_or(0, |&l| l as usize) {
                 continue;
             }
-            let c = match paths[i].get(s) {
-                Some(&c) => c,
-                None => m.entity_cell(i, s).unwrap_or(0),
-            };
-            let (x, y) = m.grid.xy(c);
-            ev.xs[i][s] = x;
-            ev.ys[i][s] = y;
-            if counting & (1 << i) != 0 {
-                let c = (c as usize).min(MAX_CELLS - 1);
-                let k = ev.visits[c];
-                poc_gain += m.sensor.gain(k, m.poc[c]);
-                ev.visits[c] = k.saturating_add(1);
-            }
+            let c = (cell_at(i, s) as usize).min(MAX_CELLS - 1);
+            let k = ev.visits[c];
+            poc_gain += m.sensor.gain(k, m.poc[c]);
+            ev.visits[c] = k.saturating_add(1);
         }
         ev.gain[s] = poc_gain;
     }
@@ -270,7 +278,9 @@ pub(crate) fn run<O: Observer>(
         // Pass 2: links, pair by pair.
         for i in 0..n {
             let l = life[i] as usize;
-            for g in 0..3 {
+            // Group 2 (anybody) is only kept for observers.
+            let groups = if O::LINKS { 3 } else { 2 };
+            for g in 0..groups {
                 ev.best[i][g][..l].fill(NO_LINK);
             }
             ev.partners[i][..l].fill(0);
@@ -326,7 +336,7 @@ pub(crate) fn run<O: Observer>(
         // Steps and lifetimes are absolute: a remainder mission starts at step s0
         // with each agent's last exchanges and its whole mission's lifetime.
         let (w1, w2, role_based) = (coop.w1, coop.w2, coop.role_based);
-        let reward = coop.reward;
+        let factors = coop.reward.factors();
         ev.reward[..max_len].fill(0.0);
         let s0 = m.s0;
         for i in 0..n {
@@ -350,12 +360,12 @@ pub(crate) fn run<O: Observer>(
                     let mut c = 0.0f32;
                     if reward_on {
                         let te = if has_etd {
-                            reward_term(reward, w1, vom_etd, ce)
+                            factors.term(w1, vom_etd, ce)
                         } else {
                             0.0
                         };
                         let tr = if has_relay {
-                            reward_term(reward, w2, vom_relay, cr)
+                            factors.term(w2, vom_relay, cr)
                         } else {
                             0.0
                         };
