@@ -10,12 +10,12 @@ use std::time::{Duration, Instant};
 use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use nartplan_core::plan::{PlannerConfig, Schedule};
-use nartplan_core::Knowledge;
+use nartplan_core::plan::{Outcome, PlannerConfig, Schedule};
+use nartplan_core::{Knowledge, Metrics, Plan};
 use serde_json::{json, Map, Value};
 
 use crate::cmd::eval;
-use crate::mission_file::load_mission;
+use crate::mission_file::{load_mission, LoadedMission};
 use crate::plan_file::{plan_file, to_json_text};
 use crate::report::{emit, metrics_json, num};
 use crate::search::{default_threads, outcome_name, search, total_candidates, SearchResult};
@@ -182,6 +182,46 @@ pub fn run_search(
     Ok((r?, wall))
 }
 
+/// The end of `plan` and `replan`: evaluates `plan` (it came from the
+/// planner, so an error is internal), writes its plan file (the FORMATS
+/// plan, then `metrics`, `seed`, `parameters`, `outcome` and the keys
+/// `extra` makes from the metrics) to `output` if given, and prints it with
+/// `json`. Returns the metrics table for the summary to extend, or `None`
+/// once the JSON is printed.
+pub fn write_plan_file(
+    lm: &LoadedMission,
+    plan: &Plan,
+    cfg: &PlannerConfig,
+    outcome: Outcome,
+    extra: impl FnOnce(&Metrics) -> Map<String, Value>,
+    output: Option<&Path>,
+    json: bool,
+) -> Result<Option<String>> {
+    let m = &*lm.mission;
+    let mut knowledge = Box::new(Knowledge::new());
+    let metrics = nartplan_core::metrics(m, plan, &mut knowledge, &mut |_| {})
+        .map_err(|e| anyhow!("internal error: the planner returned an invalid plan: {e}"))?;
+    let mut keys = Map::new();
+    keys.insert("metrics".into(), Value::Object(metrics_json(&metrics)));
+    keys.insert("seed".into(), Value::from(cfg.seed));
+    keys.insert("parameters".into(), parameters_json(cfg));
+    keys.insert("outcome".into(), Value::from(outcome_name(outcome)));
+    keys.extend(extra(&metrics));
+    let text = to_json_text(&plan_file(m, plan, keys));
+    if let Some(path) = output {
+        write_atomically(path, &text)?;
+    }
+    if json {
+        emit(&text)?;
+        return Ok(None);
+    }
+    let shown = output.map_or_else(
+        || PathBuf::from("(not saved: give -o FILE)"),
+        Path::to_path_buf,
+    );
+    Ok(Some(eval::table(lm, &shown, &metrics)))
+}
+
 /// Runs `nartplan plan`.
 pub fn run(args: &PlanArgs) -> Result<()> {
     let lm = load_mission(&args.mission)?;
@@ -189,35 +229,28 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     let cfg = args.search.config(args.search.seed)?;
     let (r, wall) = run_search(m, &cfg, &args.search)?;
     let w = &r.winner;
-    let mut knowledge = Box::new(Knowledge::new());
-    let metrics = nartplan_core::metrics(m, &w.plan, &mut knowledge, &mut |_| {})
-        .map_err(|e| anyhow!("internal error: the planner returned an invalid plan: {e}"))?;
-
-    let mut extra = Map::new();
-    extra.insert("metrics".into(), Value::Object(metrics_json(&metrics)));
-    extra.insert("seed".into(), Value::from(cfg.seed));
-    extra.insert("parameters".into(), parameters_json(&cfg));
-    extra.insert("outcome".into(), Value::from(outcome_name(r.outcome)));
-    extra.insert(
-        "missed_rendezvous".into(),
-        Value::from(metrics.missed_rendezvous),
-    );
-    extra.insert("initial_J".into(), num(w.initial.j));
-    extra.insert("chain".into(), Value::from(w.index));
-    extra.insert("candidates".into(), Value::from(r.evaluated));
-    let text = to_json_text(&plan_file(m, &w.plan, extra));
-    if let Some(path) = &args.output {
-        write_atomically(path, &text)?;
-    }
-    if args.json {
-        return emit(&text);
-    }
-
-    let shown = args
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("(not saved: give -o FILE)"));
-    let mut o = eval::table(&lm, &shown, &metrics);
+    let written = write_plan_file(
+        &lm,
+        &w.plan,
+        &cfg,
+        r.outcome,
+        |metrics| {
+            let mut extra = Map::new();
+            extra.insert(
+                "missed_rendezvous".into(),
+                Value::from(metrics.missed_rendezvous),
+            );
+            extra.insert("initial_J".into(), num(w.initial.j));
+            extra.insert("chain".into(), Value::from(w.index));
+            extra.insert("candidates".into(), Value::from(r.evaluated));
+            extra
+        },
+        args.output.as_deref(),
+        args.json,
+    )?;
+    let Some(mut o) = written else {
+        return Ok(());
+    };
     let secs = wall.as_secs_f64();
     let threads = args.search.threads().min(cfg.chains as usize);
     let _ = writeln!(o);

@@ -16,14 +16,14 @@ use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use nartplan_core::plan::replan::{replan, state_at, Rendezvous, ReplanScratch};
 use nartplan_core::plan::{Chain, PlannerConfig, Schedule};
-use nartplan_core::{Cell, Knowledge, KnownVisits, LastExchange, Objective};
+use nartplan_core::{Cell, KnownVisits, LastExchange, Objective};
 use serde_json::{json, Map, Value};
 
 use crate::cmd::eval;
-use crate::cmd::plan::{parameters_json, progress_bar, write_atomically};
+use crate::cmd::plan::{progress_bar, write_plan_file};
 use crate::mission_file::load_mission;
-use crate::plan_file::{load_plan, plan_file, to_json_text};
-use crate::report::{emit, metrics_json, num};
+use crate::plan_file::load_plan;
+use crate::report::{emit, num};
 use crate::search::{outcome_name, total_candidates};
 
 /// Arguments of `nartplan replan`.
@@ -175,40 +175,34 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
     let wall = t0.elapsed();
     bar.finish_and_clear();
     let o = o.map_err(|e| anyhow!("cannot replan at step {s0}: {e}"))?;
-    let mut knowledge = Box::new(Knowledge::new());
-    let metrics = nartplan_core::metrics(m, &new_plan, &mut knowledge, &mut |_| {})
-        .map_err(|e| anyhow!("internal error: the replanned plan is not valid: {e}"))?;
-
-    let mut extra = Map::new();
-    extra.insert("metrics".into(), Value::Object(metrics_json(&metrics)));
-    extra.insert("seed".into(), Value::from(cfg.seed));
-    extra.insert("parameters".into(), parameters_json(&cfg));
-    extra.insert("outcome".into(), Value::from(outcome_name(o.outcome)));
-    extra.insert(
-        "replan".into(),
-        json!({
-            "from": args.plan.display().to_string(),
-            "s0": s0,
-            "lost": args.lost,
-            "poc": args.poc.as_ref().map(|p| p.display().to_string()),
-            "before": objective_json(&o.current),
-            "after": objective_json(&o.replanned),
-            "repaired": o.repaired,
-            "candidates": o.candidates,
-        }),
-    );
-    let text = to_json_text(&plan_file(m, &new_plan, extra));
-    if let Some(path) = &args.output {
-        write_atomically(path, &text)?;
-    }
-    if args.json {
-        return emit(&text);
-    }
-    let shown = args
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("(not saved: give -o FILE)"));
-    let mut out = eval::table(&lm, &shown, &metrics);
+    let written = write_plan_file(
+        &lm,
+        &new_plan,
+        &cfg,
+        o.outcome,
+        |_| {
+            let mut extra = Map::new();
+            extra.insert(
+                "replan".into(),
+                json!({
+                    "from": args.plan.display().to_string(),
+                    "s0": s0,
+                    "lost": args.lost,
+                    "poc": args.poc.as_ref().map(|p| p.display().to_string()),
+                    "before": objective_json(&o.current),
+                    "after": objective_json(&o.replanned),
+                    "repaired": o.repaired,
+                    "candidates": o.candidates,
+                }),
+            );
+            extra
+        },
+        args.output.as_deref(),
+        args.json,
+    )?;
+    let Some(mut out) = written else {
+        return Ok(());
+    };
     let _ = writeln!(out);
     let _ = writeln!(
         out,
