@@ -135,13 +135,19 @@ stage_clippy() {
     cargo clippy --workspace --all-targets -- -D warnings
 }
 
-stage_tests() {
+# run_tests ARGS...: the tests selected by ARGS with cargo-nextest, or with
+# cargo test (saying so) where nextest is not installed.
+run_tests() {
     if cargo nextest --version >/dev/null 2>&1; then
-        cargo nextest run --workspace --no-fail-fast
+        cargo nextest run "$@" --no-fail-fast
     else
         echo "cargo-nextest not installed: using cargo test"
-        cargo test --workspace --no-fail-fast
+        cargo test "$@" --no-fail-fast
     fi
+}
+
+stage_tests() {
+    run_tests --workspace
 }
 
 stage_small() {
@@ -150,11 +156,7 @@ stage_small() {
     # lints, and the core's and the C ABI's tests again (the f32-vs-f64
     # accuracy tests need 5 agents and report as skipped here).
     cargo clippy -p nartplan-core -p nartplan-ffi --features nartplan-ffi/small --all-targets -- -D warnings
-    if cargo nextest --version >/dev/null 2>&1; then
-        cargo nextest run -p nartplan-core -p nartplan-ffi --features nartplan-ffi/small --no-fail-fast
-    else
-        cargo test -p nartplan-core -p nartplan-ffi --features nartplan-ffi/small --no-fail-fast
-    fi
+    run_tests -p nartplan-core -p nartplan-ffi --features nartplan-ffi/small
 }
 
 stage_doctests() {
