@@ -221,6 +221,19 @@ impl nart_planner {
     }
 
     /// A setter's common part: back to "configuring".
+    /// Clears the last error if the planner holds a plan; otherwise fails
+    /// with `NART_WRONG_STATE`, naming `function` (the C entry point).
+    fn require_plan(&mut self, function: &str) -> Result<(), nart_status> {
+        if self.stage != Stage::Planned {
+            return Err(self.fail_with(
+                NART_WRONG_STATE,
+                format_args!("{function} needs a plan: call nart_plan or nart_set_plan first"),
+            ));
+        }
+        self.clear_error();
+        Ok(())
+    }
+
     fn touch(&mut self) {
         self.stage = Stage::Configuring;
         self.clear_error();
@@ -431,13 +444,7 @@ impl nart_planner {
     }
 
     fn metrics(&mut self) -> Result<nart_metrics, nart_status> {
-        if self.stage != Stage::Planned {
-            return Err(self.fail((
-                NART_WRONG_STATE,
-                "nart_evaluate needs a plan: call nart_plan or nart_set_plan first",
-            )));
-        }
-        self.clear_error();
+        self.require_plan("nart_evaluate")?;
         let m = nartplan_core::evaluate::metrics_with(
             &self.mission,
             &self.best,

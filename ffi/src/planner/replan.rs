@@ -171,13 +171,7 @@ fn state_of(s: &nart_uav_state) -> Result<UavState, Fail> {
 
 impl nart_planner {
     fn uav_state_at(&mut self, uav: usize, s0: u16) -> Result<nart_uav_state, nart_status> {
-        if self.stage != Stage::Planned {
-            return Err(self.fail((
-                NART_WRONG_STATE,
-                "nart_uav_state_at needs a plan: call nart_plan or nart_set_plan first",
-            )));
-        }
-        self.clear_error();
+        self.require_plan("nart_uav_state_at")?;
         if uav >= self.mission.n_uavs() {
             return Err(self.fail((NART_OUT_OF_RANGE, "uav is not a UAV index of the mission")));
         }
@@ -194,13 +188,7 @@ impl nart_planner {
     }
 
     fn knowledge_at(&mut self, step: u16) -> Result<(), nart_status> {
-        if self.stage != Stage::Planned {
-            return Err(self.fail((
-                NART_WRONG_STATE,
-                "nart_planner_knowledge_at needs a plan: call nart_plan or nart_set_plan first",
-            )));
-        }
-        self.clear_error();
+        self.require_plan("nart_planner_knowledge_at")?;
         nartplan_core::knowledge_at(
             &self.mission,
             &self.best,
@@ -225,13 +213,7 @@ impl nart_planner {
         progress: nart_progress_fn,
         user: *mut c_void,
     ) -> Result<(nart_replan_result, nart_status), nart_status> {
-        if self.stage != Stage::Planned {
-            return Err(self.fail((
-                NART_WRONG_STATE,
-                "nart_replan needs a plan: call nart_plan or nart_set_plan first",
-            )));
-        }
-        self.clear_error();
+        self.require_plan("nart_replan")?;
         let n_uavs = self.mission.n_uavs();
         let n_agents = self.mission.agents().len();
         if states.len() != n_uavs {
