@@ -110,7 +110,7 @@ stage_setup() {
         if have apt-get && [[ $(id -u) -eq 0 ]]; then
             echo "installing Debian packages: ${pkgs[*]}"
             apt-get update -q
-            DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${pkgs[@]}"
+            DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${pkgs[@]}"
         else
             echo "WARNING: missing ${pkgs[*]} and cannot apt-get install them (not root or no apt-get);"
             echo "WARNING: the stages that need them will fail or say SKIPPED"
