@@ -23,7 +23,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::output::write_atomic;
+use crate::output::{is_stdout, write_output};
 use crate::trace::Trace;
 
 /// Stroke width of an agent's path in a map, pixels.
@@ -92,9 +92,11 @@ fn heat(t: f64) -> RGBColor {
     RGBColor(ch(0), ch(1), ch(2))
 }
 
-/// Writes an SVG document drawn by `draw` (given the root area) to `path`.
+/// Writes an SVG document drawn by `draw` (given the root area) to `path`
+/// (`-`: standard output) with [`write_output`], never over one of `inputs`.
 fn write_svg(
     path: &Path,
+    inputs: &[&Path],
     size: (u32, u32),
     draw: impl FnOnce(&DrawingArea<SVGBackend, Shift>) -> Result<()>,
 ) -> Result<()> {
@@ -103,6 +105,7 @@ fn write_svg(
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     match ext.as_deref() {
+        _ if is_stdout(path) => {}
         Some("svg") => {}
         Some(other) => bail!(
             "{}: cannot write .{other} files, only SVG (.svg)",
@@ -117,7 +120,7 @@ fn write_svg(
         draw(&root)?;
         root.present()?;
     }
-    write_atomic(path, text.as_bytes())
+    write_output(path, text.as_bytes(), inputs)
 }
 
 /// A "nice" length for a scale bar: 1, 2 or 5 times a power of ten, at most `max`.
@@ -159,8 +162,9 @@ fn centre_m(m: &Mission, c: Cell) -> (f64, f64) {
     ((x as f64 + 0.5) * s, (y as f64 + 0.5) * s)
 }
 
-/// Renders a plan on its mission's POC map into an SVG file at `path`.
-pub fn render_map(path: &Path, scene: &MapScene) -> Result<()> {
+/// Renders a plan on its mission's POC map into an SVG file at `path`
+/// (`-`: standard output), never over one of `inputs`.
+pub fn render_map(path: &Path, inputs: &[&Path], scene: &MapScene) -> Result<()> {
     let m = scene.mission;
     let tr = scene.trace;
     let grid = m.grid();
@@ -182,7 +186,7 @@ pub fn render_map(path: &Path, scene: &MapScene) -> Result<()> {
         .fold(0.0f64, f64::max);
     let scale_top = if max_poc > 0.0 { max_poc } else { 1.0 };
 
-    write_svg(path, size, |root| {
+    write_svg(path, inputs, size, |root| {
         // Title: files and use case, then the main metrics.
         let x = &tr.metrics;
         let title_style = ("sans-serif", 22).into_font().color(&BLACK);
@@ -709,8 +713,9 @@ fn runs(values: impl Iterator<Item = (usize, f32)>) -> Vec<Vec<(f64, f64)>> {
 
 /// Plots every agent's VoM, CSI and EAK over the mission (three stacked
 /// panels, one line per agent), with a vertical line at each step where an
-/// exchange happens, into an SVG file at `path`. `title`: the top line.
-pub fn plot_series(path: &Path, trace: &Trace, title: &str) -> Result<()> {
+/// exchange happens, into an SVG file at `path` (`-`: standard output),
+/// never over one of `inputs`. `title`: the top line.
+pub fn plot_series(path: &Path, inputs: &[&Path], trace: &Trace, title: &str) -> Result<()> {
     let (line1, line2) = title.split_once('\n').unwrap_or((title, ""));
     let n_steps = trace.len().max(2);
     let size = (1100u32, 1000u32);
@@ -719,7 +724,7 @@ pub fn plot_series(path: &Path, trace: &Trace, title: &str) -> Result<()> {
         v.dedup();
         v
     };
-    write_svg(path, size, |root| {
+    write_svg(path, inputs, size, |root| {
         root.draw(&Text::new(
             line1.to_string(),
             (16, 10),
@@ -849,7 +854,7 @@ pub fn experiment_chart(
     let legend_rows = rows.len().div_ceil(4) as u32;
     let (w, ph) = (1200u32, 300u32);
     let size = (w, 60 + ph * panel_rows as u32 + 30 * legend_rows + 20);
-    write_svg(path, size, |root| {
+    write_svg(path, &[], size, |root| {
         root.draw(&Text::new(
             title.to_string(),
             (16, 12),

@@ -13,13 +13,15 @@
 //! | [`search`] | the planner's chains on host threads |
 //! | [`trace`] | a plan's per-step trace (cells, VoM, CSI, EAK, exchanges) |
 //! | [`charts`] | SVG pictures: maps, series, experiment charts |
-//! | [`output`] | atomic file writes |
+//! | [`input`] | the bounded reader of every input file, short parse errors |
+//! | [`output`] | the one safe, atomic writer of every output file |
 //! | [`cmd`] | one module per command |
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod charts;
 pub mod cmd;
+pub mod input;
 pub mod mission_file;
 pub mod output;
 pub mod plan_file;

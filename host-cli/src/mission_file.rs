@@ -21,6 +21,8 @@ use nartplan_core::{
 };
 use serde::Deserialize;
 
+use crate::input::{read_text, toml_error, MISSION_FILE_MAX_BYTES};
+
 /// Side of a cell when `grid.cell_m` is left out, metres (the paper's setting, SPEC 4).
 pub const DEFAULT_CELL_M: f32 = 200.0;
 /// Range of the distance-only link model when `radio.range_m` is left out, metres (SPEC 6).
@@ -358,8 +360,7 @@ impl LoadedMission {
 /// where it applies, the key, row, agent or cell at fault.
 pub fn load_mission(path: impl AsRef<Path>) -> Result<LoadedMission> {
     let path = path.as_ref();
-    let source = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read mission file {}", path.display()))?;
+    let source = read_text(path, MISSION_FILE_MAX_BYTES, "mission file")?;
     let spec = parse_mission(&source).with_context(|| path.display().to_string())?;
     let mission = spec
         .build()
@@ -374,8 +375,7 @@ pub fn load_mission(path: impl AsRef<Path>) -> Result<LoadedMission> {
 
 /// Parses the text of a mission file into its owned inputs (not yet validated by the core).
 pub fn parse_mission(text: &str) -> Result<MissionSpec> {
-    let file: MissionFile =
-        toml::from_str(text).map_err(|e| anyhow!("{}", e.to_string().trim_end()))?;
+    let file: MissionFile = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
     spec_from_file(&file)
 }
 
@@ -383,8 +383,7 @@ pub fn parse_mission(text: &str) -> Result<MissionSpec> {
 /// mission file is accepted too; its use case then decides the default mode).
 /// Returns the resolved parameters.
 pub fn parse_radio_file(text: &str) -> Result<RadioParams> {
-    let file: MissionFile =
-        toml::from_str(text).map_err(|e| anyhow!("{}", e.to_string().trim_end()))?;
+    let file: MissionFile = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
     let use_case = use_case_of(file.cooperation.as_ref())?;
     radio_params(file.radio.as_ref(), use_case)
 }

@@ -15,6 +15,8 @@ use nartplan_core::{AgentKind, Cell, Mission, Plan, MAX_STEPS};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
+use crate::input::{json_error, read_text, PLAN_FILE_MAX_BYTES};
+
 /// The `format` value of a plan file.
 pub const FORMAT: &str = "nartplan-plan";
 /// The `version` this program reads and writes.
@@ -49,7 +51,7 @@ pub struct PlanFile {
 impl PlanFile {
     /// Parses the JSON text of a plan file and checks `format` and `version`.
     pub fn parse(text: &str) -> Result<PlanFile> {
-        let f: PlanFile = serde_json::from_str(text).map_err(|e| anyhow!("{e}"))?;
+        let f: PlanFile = serde_json::from_str(text).map_err(|e| json_error(text, &e))?;
         if f.format != FORMAT {
             bail!("\"format\" is \"{}\", expected \"{FORMAT}\"", f.format);
         }
@@ -270,8 +272,7 @@ pub fn to_json_text(f: &PlanFile) -> String {
 /// Reads a plan file and converts it for mission `m`; errors name the file.
 pub fn load_plan(path: impl AsRef<Path>, m: &Mission) -> Result<(PlanFile, Plan)> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read plan file {}", path.display()))?;
+    let text = read_text(path, PLAN_FILE_MAX_BYTES, "plan file")?;
     let f = PlanFile::parse(&text).with_context(|| path.display().to_string())?;
     let plan = f.to_plan(m).with_context(|| path.display().to_string())?;
     Ok((f, plan))

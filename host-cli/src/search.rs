@@ -17,6 +17,39 @@ use nartplan_core::{Mission, Objective, Plan};
 /// Candidates a chain evaluates between two updates of the progress counter.
 const SLICE: u64 = 4096;
 
+/// Most worker threads of `--threads` (a host has fewer cores; each thread
+/// holds one chain's working memory, about 50 KiB).
+pub const MAX_THREADS: usize = 256;
+
+/// Most chains of `--chains` the CLI accepts: each keeps its result (one
+/// plan) until the winner is picked, and each costs an attraction start.
+pub const MAX_CHAINS: u32 = 4096;
+
+/// `--budget`: 0 (like `budget = 0` in the C API) and none both mean no
+/// cap, the whole schedule.
+pub fn budget_cap(budget: Option<u64>) -> Option<u64> {
+    budget.filter(|&b| b != 0)
+}
+
+/// `cfg` checked by [`PlannerConfig::validate`], then against [`MAX_CHAINS`];
+/// errors name `--chains` / `--budget` and the limit. Call it before
+/// allocating anything per chain.
+pub fn checked_config(cfg: PlannerConfig) -> Result<PlannerConfig> {
+    cfg.validate().map_err(|e| {
+        anyhow!(
+            "invalid planner configuration (--chains {}, --budget): {e}",
+            cfg.chains
+        )
+    })?;
+    if cfg.chains > MAX_CHAINS {
+        return Err(anyhow!(
+            "--chains {} is more than the most chains, {MAX_CHAINS}",
+            cfg.chains
+        ));
+    }
+    Ok(cfg)
+}
+
 /// What one chain found.
 #[derive(Clone, Debug)]
 pub struct ChainResult {
@@ -97,9 +130,14 @@ pub fn search(
     done: &AtomicU64,
     on_tick: &mut dyn FnMut(),
 ) -> Result<SearchResult> {
-    cfg.validate()
-        .map_err(|e| anyhow!("planner configuration: {e}"))?;
+    let cfg = &checked_config(*cfg)?;
+    if threads > MAX_THREADS {
+        return Err(anyhow!(
+            "--threads {threads} is more than the most threads, {MAX_THREADS}"
+        ));
+    }
     let n = cfg.chains as usize;
+    // Never more threads than chains; storage per chain only after the checks.
     let threads = threads.clamp(1, n);
     let mut results: Vec<Option<ChainResult>> = vec![None; n];
     if threads == 1 {
@@ -111,10 +149,12 @@ pub fn search(
         let next = AtomicU32::new(0);
         let slots = Mutex::new(&mut results);
         let failure: Mutex<Option<anyhow::Error>> = Mutex::new(None);
-        std::thread::scope(|s| {
-            let workers: Vec<_> = (0..threads)
-                .map(|_| {
-                    s.spawn(|| {
+        let spawned = std::thread::scope(|s| -> Result<()> {
+            let mut workers = Vec::with_capacity(threads);
+            for i in 0..threads {
+                let worker = std::thread::Builder::new()
+                    .name(format!("chains-{i}"))
+                    .spawn_scoped(s, || {
                         let mut chain = Box::new(Chain::new());
                         loop {
                             let c = next.fetch_add(1, Ordering::Relaxed);
@@ -134,14 +174,23 @@ pub fn search(
                                 }
                             }
                         }
-                    })
-                })
-                .collect();
+                    });
+                match worker {
+                    Ok(w) => workers.push(w),
+                    Err(e) => {
+                        // Stop the workers already running; the scope joins them.
+                        next.store(cfg.chains, Ordering::Relaxed);
+                        return Err(anyhow!("cannot start worker thread {i} of {threads}: {e}"));
+                    }
+                }
+            }
             while !workers.iter().all(|w| w.is_finished()) {
                 on_tick();
                 std::thread::sleep(std::time::Duration::from_millis(100));
             }
+            Ok(())
         });
+        spawned?;
         if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
             return Err(e);
         }
@@ -186,7 +235,7 @@ pub fn outcome_name(o: Outcome) -> &'static str {
 
 /// The number of threads to use by default: the host's available parallelism.
 pub fn default_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(MAX_THREADS))
 }
 
 #[cfg(test)]

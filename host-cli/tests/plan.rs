@@ -322,6 +322,6 @@ fn bad_experiment_inputs_are_refused() {
     fails_with(&["experiment", "--case", "mug"], "--env");
     fails_with(
         &["experiment", "merge", "no-such-file.json"],
-        "error: cannot read no-such-file.json",
+        "error: cannot read experiment output no-such-file.json",
     );
 }

@@ -1,14 +1,15 @@
 //! `nartplan eval`: every metric of SPEC 13 for a plan of a mission.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use nartplan_core::{Error as CoreError, Knowledge, Metrics, Mission, Plan, StepRecord};
 use serde_json::{Map, Value};
 
 use crate::mission_file::{load_mission, LoadedMission};
+use crate::output::{check_target, is_stdout, write_output};
 use crate::plan_file::{agent_names, load_plan, plan_file, to_json_text, PlanFile};
 use crate::report::{emit, metrics_json};
 
@@ -22,10 +23,12 @@ pub struct EvalArgs {
     /// Print the metrics as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Write the per-step, per-agent series (VoM, CSI, EAK, reports, partners) as CSV.
+    /// Write the per-step, per-agent series (VoM, CSI, EAK, reports, partners) as CSV
+    /// (`-`: standard output). Never over a device, a FIFO or an input.
     #[arg(long, value_name = "FILE")]
     pub series: Option<PathBuf>,
-    /// Write the plan back out, every agent at every step, with its `"metrics"`.
+    /// Write the plan back out, every agent at every step, with its `"metrics"`
+    /// (`-`: standard output). Never over a device, a FIFO or an input.
     #[arg(short = 'o', long, value_name = "FILE")]
     pub output: Option<PathBuf>,
 }
@@ -152,21 +155,37 @@ pub fn evaluate(
 
 /// Runs `nartplan eval`.
 pub fn run(args: &EvalArgs) -> Result<()> {
+    let inputs: [&Path; 2] = [&args.mission, &args.plan];
+    let outputs: Vec<&Path> = args
+        .series
+        .iter()
+        .chain(&args.output)
+        .map(|p| p.as_path())
+        .collect();
+    for out in &outputs {
+        check_target(out, &inputs)?;
+    }
+    let on_stdout = outputs.iter().filter(|p| is_stdout(p)).count();
+    if on_stdout > 1 || (on_stdout == 1 && args.json) {
+        bail!("only one of --series -, -o - and --json can use standard output");
+    }
     let lm = load_mission(&args.mission)?;
     let (file, plan) = load_plan(&args.plan, &lm.mission)?;
     let mut series = args.series.as_ref().map(|_| String::new());
     let metrics = evaluate(&lm, &file, &plan, &args.plan, series.as_mut())?;
     if let (Some(path), Some(text)) = (&args.series, &series) {
-        std::fs::write(path, text)
-            .with_context(|| format!("cannot write series file {}", path.display()))?;
+        write_output(path, text.as_bytes(), &inputs).context("series file")?;
     }
     let mj = metrics_json(&metrics);
     if let Some(path) = &args.output {
         let mut extra: Map<String, Value> = file.extra.clone();
         extra.insert("metrics".into(), Value::Object(mj.clone()));
         let out = plan_file(&lm.mission, &plan, extra);
-        std::fs::write(path, to_json_text(&out))
-            .with_context(|| format!("cannot write plan file {}", path.display()))?;
+        write_output(path, to_json_text(&out).as_bytes(), &inputs).context("plan file")?;
+    }
+    if on_stdout == 1 {
+        // Standard output carries the series or the plan file: no table.
+        return Ok(());
     }
     if args.json {
         return emit(&format!(

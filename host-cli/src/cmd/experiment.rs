@@ -26,6 +26,7 @@ use serde_json::{json, Map, Value};
 
 use crate::cmd::plan::{parameters_json, SearchArgs};
 use crate::mission_file::{MissionSpec, PocSpec};
+use crate::output::check_target;
 use crate::report::{emit, num};
 use crate::search::{outcome_name, search, total_candidates};
 
@@ -608,7 +609,11 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
         .clone()
         .ok_or_else(|| anyhow!("--case is required"))?;
     let rows = rows(&case)?;
+    trial_seeds_fit(args.search.seed, args.trials)?;
     let cfg0 = args.search.config(args.search.seed)?;
+    if let Some(path) = &args.plot {
+        check_target(path, &[])?;
+    }
     let header = Header {
         env,
         case,
@@ -630,13 +635,16 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
         Mutex::new((0..jobs.len()).map(|_| None).collect());
     let threads = args.search.threads().clamp(1, jobs.len().max(1));
     let t0 = Instant::now();
-    std::thread::scope(|s| {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| loop {
+    let spawned = std::thread::scope(|s| -> Result<()> {
+        let mut workers = Vec::with_capacity(threads);
+        for i in 0..threads {
+            let worker = std::thread::Builder::new()
+                .name(format!("trials-{i}"))
+                .spawn_scoped(s, || loop {
                     let j = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&(r, t)) = jobs.get(j) else { break };
-                    let seed = args.search.seed.wrapping_add(t as u64);
+                    // Cannot pass u64::MAX: trial_seeds_fit checked seed + trials - 1.
+                    let seed = args.search.seed + u64::from(t);
                     let res = run_trial(env, &rows[r], t, args, seed, &done);
                     let failed = res.is_err();
                     results.lock().unwrap_or_else(|e| e.into_inner())[j] = Some(res);
@@ -644,16 +652,25 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
                         next.store(jobs.len(), Ordering::Relaxed);
                         break;
                     }
-                })
-            })
-            .collect();
+                });
+            match worker {
+                Ok(w) => workers.push(w),
+                Err(e) => {
+                    // Stop the workers already running; the scope joins them.
+                    next.store(jobs.len(), Ordering::Relaxed);
+                    return Err(anyhow!("cannot start worker thread {i} of {threads}: {e}"));
+                }
+            }
+        }
         while !workers.iter().all(|w| w.is_finished()) {
             bar.set_position(done.load(Ordering::Relaxed));
             std::thread::sleep(std::time::Duration::from_millis(100));
         }
+        Ok(())
     });
     let wall = t0.elapsed();
     bar.finish_and_clear();
+    spawned?;
 
     let mut per_row: Vec<Vec<Trial>> = vec![Vec::new(); rows.len()];
     let results = results.into_inner().unwrap_or_else(|e| e.into_inner());
@@ -700,6 +717,21 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
     emit(&o)
 }
 
+/// Checks that the trial seeds `seed + t`, `t < trials`, do not pass
+/// `u64::MAX` (they would wrap to 0, 1, ...): an error naming `--seed` and `--trials`.
+pub fn trial_seeds_fit(seed: u64, trials: u32) -> Result<()> {
+    let last = u64::from(trials.saturating_sub(1));
+    if seed.checked_add(last).is_none() {
+        bail!(
+            "--seed {seed} with --trials {trials}: the trial seeds seed + t (t < {trials}) would pass \
+             2^64 - 1 = {} and wrap; give --seed at most {}",
+            u64::MAX,
+            u64::MAX - last
+        );
+    }
+    Ok(())
+}
+
 /// The header of a shard output read back.
 fn header_of(v: &Value) -> Result<Header> {
     let s = |k: &str| {
@@ -732,8 +764,13 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
     let mut found: Vec<BTreeMap<u32, (Trial, String)>> = Vec::new();
     for path in &args.files {
         let label = path.display().to_string();
-        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {label}"))?;
-        let v: Value = serde_json::from_str(&text).map_err(|e| anyhow!("{label}: {e}"))?;
+        let text = crate::input::read_text(
+            path,
+            crate::input::EXPERIMENT_FILE_MAX_BYTES,
+            "experiment output",
+        )?;
+        let v: Value = serde_json::from_str(&text)
+            .map_err(|e| crate::input::json_error(&text, &e).context(label.clone()))?;
         let h = header_of(&v).with_context(|| label.clone())?;
         let rows = v
             .get("rows")
@@ -799,13 +836,17 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
                         h0.trials
                     );
                 }
-                if t.seed != h0.seed.wrapping_add(t.trial as u64) {
+                let expected = h0.seed.checked_add(u64::from(t.trial));
+                if expected != Some(t.seed) {
                     bail!(
                         "{label}: row {}: trial {} has seed {}, expected {}",
                         names[ri],
                         t.trial,
                         t.seed,
-                        h0.seed.wrapping_add(t.trial as u64)
+                        expected.map_or_else(
+                            || "none (seed + trial is past 2^64 - 1)".to_string(),
+                            |s| s.to_string()
+                        )
                     );
                 }
                 if let Some((_, other)) = found[ri].get(&t.trial) {

@@ -28,7 +28,7 @@ use nartplan_core::Mission;
 use serde_json::{json, Value};
 
 use crate::mission_file::load_mission;
-use crate::output::write_atomic;
+use crate::output::{is_stdout, write_output};
 use crate::plan_file::{agent_names, load_plan};
 use crate::report::emit;
 
@@ -43,6 +43,24 @@ pub const MAV_TYPE_QUADROTOR: u8 = 2;
 /// Cruise and hover speed written to the `.plan` files, m/s (the speed of
 /// the energy model's measured coefficients, SPEC 4).
 pub const SPEED_M_S: f64 = 10.0;
+
+/// Lowest home altitude (the ALT of `--origin`), metres above mean sea level
+/// (the lowest land, the Dead Sea shore, is at about -430 m).
+pub const HOME_ALT_MIN_M: f64 = -500.0;
+/// Highest home altitude, metres above mean sea level (above any airfield).
+pub const HOME_ALT_MAX_M: f64 = 9_000.0;
+/// Lowest `--base-alt` and lowest waypoint altitude, metres relative to home;
+/// a waypoint must also stay at or above [`HOME_ALT_MIN_M`] above mean sea level.
+pub const REL_ALT_MIN_M: f64 = -500.0;
+/// Highest `--base-alt` and highest waypoint altitude, metres relative to home.
+pub const REL_ALT_MAX_M: f64 = 10_000.0;
+/// The grid must stay within this latitude, degrees north or south: it is
+/// placed by geodesics from the origin, which near a pole would wrap over it.
+pub const MAX_GRID_LAT_DEG: f64 = 89.5;
+/// The shortest degree of latitude on WGS84 (at the equator,
+/// `a (1 - e^2) pi / 180`), metres: a point `d` metres from the origin is
+/// at most `d / METRES_PER_DEG_LAT_MIN` degrees of latitude away.
+pub const METRES_PER_DEG_LAT_MIN: f64 = 110_574.0;
 
 /// The origin of `--origin LAT,LON[,ALT]`: degrees, degrees, metres above mean sea level.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,6 +99,11 @@ pub fn parse_origin(s: &str) -> Result<Origin, String> {
     }
     if !(-180.0..=180.0).contains(&lon) {
         return Err(format!("longitude {lon} is outside -180..180 degrees"));
+    }
+    if !(HOME_ALT_MIN_M..=HOME_ALT_MAX_M).contains(&alt) {
+        return Err(format!(
+            "home altitude {alt} m is outside {HOME_ALT_MIN_M}..{HOME_ALT_MAX_M} m above mean sea level"
+        ));
     }
     Ok(Origin { lat, lon, alt })
 }
@@ -281,6 +304,69 @@ pub fn wpl_text(home: Origin, wps: &[Waypoint]) -> String {
     o
 }
 
+/// Checks that the grid placed at `origin` stays within [`MAX_GRID_LAT_DEG`]
+/// of latitude: every point of it lies within `D` metres of the origin (`D`
+/// the distance to the farthest grid corner), so the rule is
+/// `|LAT| + D / METRES_PER_DEG_LAT_MIN <= MAX_GRID_LAT_DEG`.
+pub fn check_grid_latitude(m: &Mission, origin: Origin, origin_at: OriginAt) -> Result<()> {
+    let g = m.grid();
+    let (w, h) = (
+        g.width() as f64 * g.cell_m() as f64,
+        g.height() as f64 * g.cell_m() as f64,
+    );
+    let d = match origin_at {
+        OriginAt::Corner => w.hypot(h),
+        OriginAt::Centre => (w / 2.0).hypot(h / 2.0),
+    };
+    let max_lat = MAX_GRID_LAT_DEG - d / METRES_PER_DEG_LAT_MIN;
+    if origin.lat.abs() > max_lat {
+        bail!(
+            "--origin latitude {} is too near a pole for this grid: it reaches {:.0} m from its origin, \
+             and the grid must stay within {MAX_GRID_LAT_DEG} degrees of latitude \
+             (|LAT| + {:.0} m / {METRES_PER_DEG_LAT_MIN} m per degree <= {MAX_GRID_LAT_DEG}), \
+             so |LAT| must be at most {max_lat:.4} degrees",
+            origin.lat,
+            d,
+            d
+        );
+    }
+    Ok(())
+}
+
+/// Checks `--base-alt` and every waypoint altitude (relative to home) against
+/// [`REL_ALT_MIN_M`]..[`REL_ALT_MAX_M`], and that no waypoint is below
+/// [`HOME_ALT_MIN_M`] above mean sea level.
+pub fn check_altitudes(
+    all: &[(String, Vec<Waypoint>)],
+    origin: Origin,
+    base_alt: f64,
+) -> Result<()> {
+    if !(REL_ALT_MIN_M..=REL_ALT_MAX_M).contains(&base_alt) {
+        bail!("--base-alt {base_alt} m is outside {REL_ALT_MIN_M}..{REL_ALT_MAX_M} m above home");
+    }
+    for (name, wps) in all {
+        for w in wps {
+            if !(REL_ALT_MIN_M..=REL_ALT_MAX_M).contains(&w.alt) {
+                bail!(
+                    "{name} would fly at {} m above home (--base-alt plus its altitude level), \
+                     outside {REL_ALT_MIN_M}..{REL_ALT_MAX_M} m",
+                    w.alt
+                );
+            }
+            if origin.alt + w.alt < HOME_ALT_MIN_M {
+                bail!(
+                    "{name} would fly at {} m above mean sea level (home {} m, {} m above home), \
+                     below {HOME_ALT_MIN_M} m",
+                    origin.alt + w.alt,
+                    origin.alt,
+                    w.alt
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Creates `dir` if it does not exist; an error if it exists and is not a directory.
 fn ensure_dir(dir: &Path) -> Result<()> {
     if dir.exists() {
@@ -307,7 +393,10 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     if !args.base_alt.is_finite() {
         bail!("--base-alt must be a number of metres");
     }
-    ensure_dir(&args.output)?;
+    if is_stdout(&args.output) {
+        bail!("-o - (standard output) is not possible: export writes one file per UAV into a directory");
+    }
+    check_grid_latitude(&lm.mission, args.origin, args.origin_at)?;
     let all = waypoints(
         &lm.mission,
         &plan,
@@ -315,6 +404,8 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         args.origin_at,
         args.base_alt,
     );
+    check_altitudes(&all, args.origin, args.base_alt)?;
+    ensure_dir(&args.output)?;
     let mut report = String::new();
     for (name, wps) in &all {
         let (path, text) = match args.format {
@@ -330,7 +421,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
                 wpl_text(args.origin, wps),
             ),
         };
-        write_atomic(&path, text.as_bytes())?;
+        write_output(&path, text.as_bytes(), &[&args.mission, &args.plan])?;
         let _ = writeln!(
             report,
             "{}  {} waypoints at {} m above home",

@@ -52,8 +52,7 @@ pub fn resolve_radio(arg: &str) -> Result<(RadioParams, String)> {
             names.join(", ")
         );
     }
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read radio file {}", path.display()))?;
+    let text = crate::input::read_text(path, crate::input::MISSION_FILE_MAX_BYTES, "radio file")?;
     let p = parse_radio_file(&text).with_context(|| path.display().to_string())?;
     Ok((p, path.display().to_string()))
 }

@@ -12,14 +12,18 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use nartplan_core::reward::USE_CASES;
 use nartplan_core::wire::{self, Form, Kind, KnowledgeSnapshot};
 use nartplan_core::{AgentKind, LinkMode, Mission, Plan};
 use serde_json::{json, Map, Value};
 
+use crate::input::{
+    read_bytes, read_text, MESSAGE_MAX_BYTES, MISSION_FILE_MAX_BYTES, PLAN_FILE_MAX_BYTES,
+};
 use crate::mission_file::load_mission;
+use crate::output::{check_target, write_output};
 use crate::plan_file::{load_plan, plan_file, to_json_text, PlanAgent, PlanFile, FORMAT, VERSION};
 use crate::report::emit;
 
@@ -28,7 +32,8 @@ use crate::report::emit;
 pub struct PackArgs {
     /// A mission file (`.toml`) or a plan file (`.json`, needs `--mission`).
     pub input: PathBuf,
-    /// The binary message to write.
+    /// The binary message to write (`-`: standard output); written whole or
+    /// not at all, never over a device, a FIFO or an input.
     #[arg(short = 'o', long, value_name = "FILE")]
     pub output: PathBuf,
     /// The mission of a plan file.
@@ -45,7 +50,8 @@ pub struct PackArgs {
 pub struct UnpackArgs {
     /// The binary message.
     pub input: PathBuf,
-    /// Where to write the mission TOML / plan JSON (default: standard output).
+    /// Where to write the mission TOML / plan JSON (default or `-`: standard
+    /// output); written whole or not at all, never over a device, a FIFO or an input.
     #[arg(short = 'o', long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// For a plan: the mission it is for (validates the plan, adds external entities).
@@ -58,8 +64,8 @@ fn is_plan_file(path: &Path) -> Result<bool> {
         Some("json") => Ok(true),
         Some("toml") => Ok(false),
         _ => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
+            let limit = MISSION_FILE_MAX_BYTES.max(PLAN_FILE_MAX_BYTES);
+            let text = read_text(path, limit, "mission or plan file")?;
             Ok(text.trim_start().starts_with('{'))
         }
     }
@@ -67,6 +73,9 @@ fn is_plan_file(path: &Path) -> Result<bool> {
 
 /// Runs `nartplan pack`.
 pub fn run_pack(a: &PackArgs) -> Result<()> {
+    let mut inputs: Vec<&Path> = vec![&a.input];
+    inputs.extend(a.mission.as_deref());
+    check_target(&a.output, &inputs)?;
     let mut buf = vec![0u8; wire::MAX_MESSAGE_BYTES];
     let (n, what) = if is_plan_file(&a.input)? {
         if a.compact {
@@ -103,8 +112,7 @@ pub fn run_pack(a: &PackArgs) -> Result<()> {
             },
         )
     };
-    std::fs::write(&a.output, &buf[..n])
-        .with_context(|| format!("cannot write {}", a.output.display()))?;
+    write_output(&a.output, &buf[..n], &inputs)?;
     eprintln_quiet(&format!(
         "packed {what} into {} ({n} bytes)",
         a.output.display()
@@ -119,8 +127,12 @@ fn eprintln_quiet(s: &str) {
 
 /// Runs `nartplan unpack`.
 pub fn run_unpack(a: &UnpackArgs) -> Result<()> {
-    let bytes =
-        std::fs::read(&a.input).with_context(|| format!("cannot read {}", a.input.display()))?;
+    let mut inputs: Vec<&Path> = vec![&a.input];
+    inputs.extend(a.mission.as_deref());
+    if let Some(p) = &a.output {
+        check_target(p, &inputs)?;
+    }
+    let bytes = read_bytes(&a.input, MESSAGE_MAX_BYTES, "message")?;
     let name = a.input.display().to_string();
     let env = wire::open(&bytes).map_err(|e| anyhow!("{name}: {e}"))?;
     let text = match env.kind {
@@ -166,7 +178,7 @@ pub fn run_unpack(a: &UnpackArgs) -> Result<()> {
         }
     };
     match &a.output {
-        Some(p) => std::fs::write(p, text).with_context(|| format!("cannot write {}", p.display())),
+        Some(p) => write_output(p, text.as_bytes(), &inputs),
         None => emit(&text),
     }
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{anyhow, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nartplan_core::plan::{Outcome, PlannerConfig, Schedule};
@@ -16,9 +16,13 @@ use serde_json::{json, Map, Value};
 
 use crate::cmd::eval;
 use crate::mission_file::{load_mission, LoadedMission};
+use crate::output::{check_target, is_stdout, write_output};
 use crate::plan_file::{plan_file, to_json_text};
 use crate::report::{emit, metrics_json, num};
-use crate::search::{default_threads, outcome_name, search, total_candidates, SearchResult};
+use crate::search::{
+    budget_cap, checked_config, default_threads, outcome_name, search, total_candidates,
+    SearchResult, MAX_THREADS,
+};
 
 /// The annealing options shared by `plan` and `experiment`.
 #[derive(Args, Debug, Clone)]
@@ -26,13 +30,15 @@ pub struct SearchArgs {
     /// Seed of the random streams (trial t of an experiment uses seed + t).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Independent annealing chains (SPEC 11; paper: 15).
-    #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u32).range(1..))]
+    /// Independent annealing chains (SPEC 11; paper: 15; 1 to 4096).
+    #[arg(long, default_value_t = 15)]
     pub chains: u32,
-    /// Worker threads (default: the available parallelism). Does not change the result.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    /// Worker threads, 1 to 256, never more than the chains (default: the
+    /// available parallelism). Does not change the result.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_THREADS as i64))]
     pub threads: Option<u32>,
-    /// Cap on candidates evaluated, all chains together (default: the whole schedule).
+    /// Cap on candidates evaluated, all chains together; 0 means no cap, the
+    /// whole schedule, as `budget = 0` in the C API (default: no cap).
     #[arg(long, value_name = "CANDIDATES")]
     pub budget: Option<u64>,
     /// Initial temperature T_init (default: the paper's 1.83e-3).
@@ -64,23 +70,26 @@ impl SearchArgs {
         }
     }
 
-    /// The planner configuration for seed `seed`, checked.
+    /// The planner configuration for seed `seed`, checked ([`checked_config`]);
+    /// `--budget 0` is no cap.
     pub fn config(&self, seed: u64) -> Result<PlannerConfig> {
-        let cfg = PlannerConfig {
-            schedule: self.schedule(),
-            chains: self.chains,
-            budget: self.budget,
-            seed,
-        };
-        cfg.validate().map_err(|e| {
+        let schedule = self.schedule();
+        schedule.validate().map_err(|e| {
             anyhow!("invalid schedule (--t-init, --t-end, --alpha, --per-level): {e}")
         })?;
-        Ok(cfg)
+        checked_config(PlannerConfig {
+            schedule,
+            chains: self.chains,
+            budget: budget_cap(self.budget),
+            seed,
+        })
     }
 
-    /// Worker threads to use.
+    /// Worker threads to use (at most [`MAX_THREADS`]).
     pub fn threads(&self) -> usize {
-        self.threads.map_or_else(default_threads, |t| t as usize)
+        self.threads
+            .map_or_else(default_threads, |t| t as usize)
+            .min(MAX_THREADS)
     }
 
     /// A progress bar on stderr over `total` candidates, hidden with
@@ -133,7 +142,8 @@ pub fn schedule_json(s: &Schedule) -> Value {
 pub struct PlanArgs {
     /// The mission file (TOML).
     pub mission: PathBuf,
-    /// Write the plan file (JSON) here; it is written whole or not at all.
+    /// Write the plan file (JSON) here (`-`: standard output); it is written
+    /// whole or not at all, and never over a device, a FIFO or an input.
     #[arg(short = 'o', long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// Print the plan file (JSON) on stdout instead of a summary.
@@ -142,26 +152,6 @@ pub struct PlanArgs {
     /// Search options.
     #[command(flatten)]
     pub search: SearchArgs,
-}
-
-/// Writes `text` to `path` through a temporary file in the same directory
-/// and a rename, so an interrupted run leaves no half-written file.
-pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| anyhow!("{}: not a file name", path.display()))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp{}", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
-    if let Err(e) = std::fs::write(&tmp, text) {
-        let _ = std::fs::remove_file(&tmp);
-        bail!("cannot write {}: {e}", tmp.display());
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        anyhow!("cannot write {}: {e}", path.display())
-    })
 }
 
 /// Runs the chains of `cfg` for mission `m` with a progress bar; returns the
@@ -185,16 +175,17 @@ pub fn run_search(
 /// The end of `plan` and `replan`: evaluates `plan` (it came from the
 /// planner, so an error is internal), writes its plan file (the FORMATS
 /// plan, then `metrics`, `seed`, `parameters`, `outcome` and the keys
-/// `extra` makes from the metrics) to `output` if given, and prints it with
-/// `json`. Returns the metrics table for the summary to extend, or `None`
-/// once the JSON is printed.
+/// `extra` makes from the metrics) to `output` if given (a path, `-` for
+/// stdout, and the inputs it must not overwrite; [`write_output`]), and
+/// prints it with `json`. Returns the metrics table for the summary to
+/// extend, or `None` once the JSON is printed.
 pub fn write_plan_file(
     lm: &LoadedMission,
     plan: &Plan,
     cfg: &PlannerConfig,
     outcome: Outcome,
     extra: impl FnOnce(&Metrics) -> Map<String, Value>,
-    output: Option<&Path>,
+    output: Option<(&Path, &[&Path])>,
     json: bool,
 ) -> Result<Option<String>> {
     let m = &*lm.mission;
@@ -208,8 +199,13 @@ pub fn write_plan_file(
     keys.insert("outcome".into(), Value::from(outcome_name(outcome)));
     keys.extend(extra(&metrics));
     let text = to_json_text(&plan_file(m, plan, keys));
-    if let Some(path) = output {
-        write_atomically(path, &text)?;
+    let to_stdout = output.is_some_and(|(p, _)| is_stdout(p));
+    if let Some((path, inputs)) = output {
+        write_output(path, text.as_bytes(), inputs)?;
+    }
+    if to_stdout {
+        // `-o -` is the plan file on stdout, as `--json`: printed once, no summary.
+        return Ok(None);
     }
     if json {
         emit(&text)?;
@@ -217,18 +213,22 @@ pub fn write_plan_file(
     }
     let shown = output.map_or_else(
         || PathBuf::from("(not saved: give -o FILE)"),
-        Path::to_path_buf,
+        |(p, _)| p.to_path_buf(),
     );
     Ok(Some(eval::table(lm, &shown, &metrics)))
 }
 
 /// Runs `nartplan plan`.
 pub fn run(args: &PlanArgs) -> Result<()> {
+    if let Some(out) = &args.output {
+        check_target(out, &[&args.mission])?;
+    }
     let lm = load_mission(&args.mission)?;
     let m = &*lm.mission;
     let cfg = args.search.config(args.search.seed)?;
     let (r, wall) = run_search(m, &cfg, &args.search)?;
     let w = &r.winner;
+    let inputs = [args.mission.as_path()];
     let written = write_plan_file(
         &lm,
         &w.plan,
@@ -245,7 +245,7 @@ pub fn run(args: &PlanArgs) -> Result<()> {
             extra.insert("candidates".into(), Value::from(r.evaluated));
             extra
         },
-        args.output.as_deref(),
+        args.output.as_deref().map(|p| (p, &inputs[..])),
         args.json,
     )?;
     let Some(mut o) = written else {

@@ -8,6 +8,7 @@ use clap::Args;
 
 use crate::charts::{plot_series, render_map, MapScene};
 use crate::mission_file::{load_mission, LoadedMission};
+use crate::output::check_target;
 use crate::plan_file::load_plan;
 use crate::trace::Trace;
 
@@ -18,7 +19,7 @@ pub struct PictureArgs {
     pub mission: PathBuf,
     /// The plan file (JSON).
     pub plan: PathBuf,
-    /// The picture to write (SVG, `.svg`).
+    /// The picture to write (SVG, `.svg`; `-`: standard output). Never one of the inputs.
     #[arg(short = 'o', long, value_name = "FILE.svg")]
     pub output: PathBuf,
 }
@@ -41,6 +42,7 @@ fn title(lm: &LoadedMission, plan: &Path) -> String {
 }
 
 fn load(args: &PictureArgs) -> Result<(LoadedMission, Trace)> {
+    check_target(&args.output, &[&args.mission, &args.plan])?;
     let lm = load_mission(&args.mission)?;
     let (file, plan) = load_plan(&args.plan, &lm.mission)?;
     let trace = Trace::of(&lm, &file, &plan, &args.plan)?;
@@ -56,7 +58,7 @@ pub fn run_render(args: &PictureArgs) -> Result<()> {
         trace: &trace,
         title: title(&lm, &args.plan),
     };
-    render_map(&args.output, &scene)
+    render_map(&args.output, &[&args.mission, &args.plan], &scene)
 }
 
 /// Runs `nartplan plot`: per-agent VoM, CSI and EAK over the mission.
@@ -71,5 +73,5 @@ pub fn run_plot(args: &PictureArgs) -> Result<()> {
         x.etr,
         x.eart
     );
-    plot_series(&args.output, &trace, &t)
+    plot_series(&args.output, &[&args.mission, &args.plan], &trace, &t)
 }

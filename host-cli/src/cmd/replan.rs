@@ -22,9 +22,10 @@ use serde_json::{json, Map, Value};
 use crate::cmd::eval;
 use crate::cmd::plan::{progress_bar, write_plan_file};
 use crate::mission_file::load_mission;
+use crate::output::check_target;
 use crate::plan_file::load_plan;
 use crate::report::{emit, num};
-use crate::search::{outcome_name, total_candidates};
+use crate::search::{budget_cap, checked_config, outcome_name, total_candidates};
 
 /// Arguments of `nartplan replan`.
 #[derive(Args, Debug)]
@@ -47,13 +48,15 @@ pub struct ReplanArgs {
     /// Seed of the random streams.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Annealing chains (the first starts from the current plan's rest).
-    #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u32).range(1..))]
+    /// Annealing chains (the first starts from the current plan's rest; 1 to 4096).
+    #[arg(long, default_value_t = 15)]
     pub chains: u32,
-    /// Cap on candidates evaluated, all chains together (default: the whole schedule).
+    /// Cap on candidates evaluated, all chains together; 0 means no cap, the
+    /// whole schedule, as `budget = 0` in the C API (default: no cap).
     #[arg(long, value_name = "CANDIDATES")]
     pub budget: Option<u64>,
-    /// Write the new plan file (JSON) here; it is written whole or not at all.
+    /// Write the new plan file (JSON) here (`-`: standard output); it is written
+    /// whole or not at all, and never over a device, a FIFO or an input.
     #[arg(short = 'o', long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// Print the new plan file (JSON) on stdout instead of a summary.
@@ -71,6 +74,11 @@ fn objective_json(o: &Objective) -> Value {
 
 /// Runs `nartplan replan`.
 pub fn run(args: &ReplanArgs) -> Result<()> {
+    let mut inputs: Vec<&std::path::Path> = vec![&args.mission, &args.plan];
+    inputs.extend(args.poc.as_deref());
+    if let Some(out) = &args.output {
+        check_target(out, &inputs)?;
+    }
     let lm = load_mission(&args.mission)?;
     let m = &*lm.mission;
     let (file, current) = load_plan(&args.plan, m)?;
@@ -149,12 +157,12 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
         last_exchange: &last,
         poc: updated.as_deref(),
     };
-    let cfg = PlannerConfig {
+    let cfg = checked_config(PlannerConfig {
         schedule: Schedule::PAPER,
         chains: args.chains,
-        budget: args.budget,
+        budget: budget_cap(args.budget),
         seed: args.seed,
-    };
+    })?;
     let mut scratch = Box::new(ReplanScratch::new());
     let mut chain = Box::new(Chain::new());
     let mut new_plan = nartplan_core::Plan::new();
@@ -197,7 +205,7 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
             );
             extra
         },
-        args.output.as_deref(),
+        args.output.as_deref().map(|p| (p, &inputs[..])),
         args.json,
     )?;
     let Some(mut out) = written else {

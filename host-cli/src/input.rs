@@ -1,0 +1,210 @@
+//! The one reader of every input file of the CLI, with a stated size limit
+//! per kind of file, and short parse-error messages.
+//!
+//! [`read_bytes`] reads at most `limit + 1` bytes (`take`), so `/dev/zero`,
+//! a FIFO or a huge file stops at the limit and fails at once with the limit
+//! in the message, instead of filling memory. The limits of mission and plan
+//! files follow the core's capacity constants ([`MAX_CELLS`], [`MAX_AGENTS`],
+//! [`MAX_STEPS`]) with a per-cell, per-agent and per-step allowance, so a
+//! larger capacity set raises them by itself; a message can be no longer than
+//! the core's largest encoded message ([`wire::MAX_MESSAGE_BYTES`]).
+//!
+//! Parse errors ([`toml_error`], [`json_error`]) give the line and column and
+//! at most [`EXCERPT_CHARS`] characters of the offending line (marked `...`
+//! where cut), never a whole long line.
+
+use std::io::Read as _;
+use std::path::Path;
+
+use anyhow::{anyhow, bail, Context, Result};
+use nartplan_core::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS};
+use nartplan_core::wire;
+
+/// Bytes of a mission file besides its per-cell and per-agent parts: the
+/// fixed tables, comments and layout, bytes.
+pub const MISSION_FIXED_BYTES: u64 = 64 * 1024;
+/// Allowance per grid cell in a mission file (a `poc.values` entry, a
+/// `grid.valid` character, a Gaussian component), bytes; a value written
+/// out in full takes under 20.
+pub const MISSION_BYTES_PER_CELL: u64 = 128;
+/// Allowance per `[[agent]]` table of a mission file, bytes.
+pub const MISSION_BYTES_PER_AGENT: u64 = 1024;
+/// Largest mission file (or radio file) read, bytes: what the largest
+/// mission of this capacity set needs, with room (200 KiB with the default set).
+pub const MISSION_FILE_MAX_BYTES: u64 = MISSION_FIXED_BYTES
+    + MISSION_BYTES_PER_CELL * MAX_CELLS as u64
+    + MISSION_BYTES_PER_AGENT * MAX_AGENTS as u64;
+
+/// Bytes of a plan file besides its cells: metrics, seed, parameters and
+/// other keys, bytes.
+pub const PLAN_FIXED_BYTES: u64 = 64 * 1024;
+/// Allowance per agent and step of a plan file (one `[x, y]` cell: 10 bytes
+/// as `nartplan` writes it, about 40 pretty-printed one number a line), bytes.
+pub const PLAN_BYTES_PER_STEP: u64 = 64;
+/// Largest plan file read, bytes: every agent at every step, with room
+/// (192 KiB with the default set).
+pub const PLAN_FILE_MAX_BYTES: u64 =
+    PLAN_FIXED_BYTES + PLAN_BYTES_PER_STEP * (MAX_AGENTS * MAX_STEPS) as u64;
+
+/// Largest binary message read by `unpack`, bytes: the core's largest
+/// encoded message (mission, plan or knowledge snapshot).
+pub const MESSAGE_MAX_BYTES: u64 = wire::MAX_MESSAGE_BYTES as u64;
+
+/// Largest `experiment --json` output read by `experiment merge`, bytes
+/// (64 MiB: about 100,000 trials of `--case all`).
+pub const EXPERIMENT_FILE_MAX_BYTES: u64 = 64 * 1024 * 1024;
+
+/// Most characters of an offending line quoted in a parse error.
+pub const EXCERPT_CHARS: usize = 80;
+/// Most characters of a parser's own message quoted in a parse error.
+const MESSAGE_CHARS: usize = 160;
+
+/// Reads the whole of `path`, which must hold at most `limit` bytes; `what`
+/// names the kind of file in errors ("mission file"). Fails as soon as the
+/// limit is passed, with the limit in the message.
+pub fn read_bytes(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>> {
+    let shown = path.display();
+    let too_large =
+        || anyhow!("{what} {shown} is larger than {limit} bytes, the most a {what} may hold");
+    let file = std::fs::File::open(path).with_context(|| format!("cannot read {what} {shown}"))?;
+    if let Ok(meta) = file.metadata() {
+        if meta.is_dir() {
+            bail!("cannot read {what} {shown}: it is a directory");
+        }
+        if meta.is_file() && meta.len() > limit {
+            return Err(too_large());
+        }
+    }
+    let mut bytes = Vec::new();
+    file.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("cannot read {what} {shown}"))?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large());
+    }
+    Ok(bytes)
+}
+
+/// [`read_bytes`], as UTF-8 text.
+pub fn read_text(path: &Path, limit: u64, what: &str) -> Result<String> {
+    let bytes = read_bytes(path, limit, what)?;
+    String::from_utf8(bytes).map_err(|e| {
+        anyhow!(
+            "cannot read {what} {}: not UTF-8 text (byte {})",
+            path.display(),
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
+/// `s` cut to at most `max` characters, `...` marking a cut.
+fn cut(s: &str, max: usize) -> String {
+    if s.chars().count() <= max {
+        return s.to_string();
+    }
+    let mut out: String = s.chars().take(max).collect();
+    out.push_str("...");
+    out
+}
+
+/// Line `line` (1-based) of `text` around column `col` (1-based,
+/// characters): at most [`EXCERPT_CHARS`] characters, `...` where cut.
+pub fn excerpt(text: &str, line: usize, col: usize) -> String {
+    let Some(l) = text.lines().nth(line.saturating_sub(1)) else {
+        return String::new();
+    };
+    let n = l.chars().count();
+    if n <= EXCERPT_CHARS {
+        return l.to_string();
+    }
+    let start = col
+        .saturating_sub(1)
+        .saturating_sub(EXCERPT_CHARS / 2)
+        .min(n - EXCERPT_CHARS);
+    let body: String = l.chars().skip(start).take(EXCERPT_CHARS).collect();
+    format!(
+        "{}{body}{}",
+        if start > 0 { "..." } else { "" },
+        if start + EXCERPT_CHARS < n { "..." } else { "" }
+    )
+}
+
+/// A short message for a TOML error in `text`: the parser's message (cut),
+/// line and column, and an excerpt of the line.
+pub fn toml_error(text: &str, e: &toml::de::Error) -> anyhow::Error {
+    let msg = cut(e.message().trim_end(), MESSAGE_CHARS);
+    let Some(span) = e.span() else {
+        return anyhow!("{msg}");
+    };
+    let start = span.start.min(text.len());
+    let before = text.get(..start).unwrap_or("");
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    anyhow!(
+        "TOML error at line {line}, column {col}: {msg}\n  | {}",
+        excerpt(text, line, col)
+    )
+}
+
+/// A short message for a JSON error in `text`: the parser's message (cut),
+/// line and column, and an excerpt of the line.
+pub fn json_error(text: &str, e: &serde_json::Error) -> anyhow::Error {
+    let full = e.to_string();
+    // serde_json ends its message with " at line L column C"; give that once.
+    let msg = full
+        .rsplit_once(" at line ")
+        .map_or(full.as_str(), |(m, _)| m);
+    let msg = cut(msg, MESSAGE_CHARS);
+    if e.line() == 0 {
+        return anyhow!("JSON error: {msg}");
+    }
+    anyhow!(
+        "JSON error at line {}, column {}: {msg}\n  | {}",
+        e.line(),
+        e.column(),
+        excerpt(text, e.line(), e.column())
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn limits_follow_the_capacity_set() {
+        // Default set: 64 KiB + 128 B x 1024 cells + 1 KiB x 8 agents = 200 KiB;
+        // small set: 64 KiB + 128 B x 256 + 1 KiB x 4 = 100 KiB.
+        // 64 KiB + 64 B x 8 agents x 256 steps = 192 KiB.
+        if MAX_CELLS == 1024 && MAX_AGENTS == 8 && MAX_STEPS == 256 {
+            assert_eq!(MISSION_FILE_MAX_BYTES, 200 * 1024);
+            assert_eq!(PLAN_FILE_MAX_BYTES, 192 * 1024);
+        } else {
+            assert_eq!(MISSION_FILE_MAX_BYTES, 100 * 1024);
+        }
+        assert_eq!(MESSAGE_MAX_BYTES, wire::MAX_MESSAGE_BYTES as u64);
+    }
+
+    #[test]
+    fn excerpts_are_short_and_marked() {
+        let line = "a".repeat(1000);
+        let text = format!("x = 1\n{line}\n");
+        let e = excerpt(&text, 2, 500);
+        assert_eq!(e.len(), 3 + EXCERPT_CHARS + 3);
+        assert!(e.starts_with("...") && e.ends_with("..."));
+        assert_eq!(excerpt(&text, 1, 1), "x = 1");
+        // At the start of a long line: cut at the end only.
+        let e = excerpt(&text, 2, 1);
+        assert!(!e.starts_with("...") && e.ends_with("..."));
+    }
+
+    #[test]
+    fn reads_stop_at_the_limit() {
+        let e = read_bytes(Path::new("/dev/zero"), 100, "message").unwrap_err();
+        assert!(e.to_string().contains("larger than 100 bytes"), "{e}");
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("f");
+        std::fs::write(&p, [1u8; 100]).unwrap();
+        assert_eq!(read_bytes(&p, 100, "file").unwrap().len(), 100);
+        assert!(read_bytes(&p, 99, "file").is_err());
+    }
+}
