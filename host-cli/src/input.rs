@@ -129,6 +129,16 @@ pub fn excerpt(text: &str, line: usize, col: usize) -> String {
     )
 }
 
+/// `head`, then the excerpt of line `line` on a line of its own if it is not empty.
+fn with_excerpt(head: String, text: &str, line: usize, col: usize) -> anyhow::Error {
+    let ex = excerpt(text, line, col);
+    if ex.trim().is_empty() {
+        anyhow!("{head}")
+    } else {
+        anyhow!("{head}\n  | {ex}")
+    }
+}
+
 /// A short message for a TOML error in `text`: the parser's message (cut),
 /// line and column, and an excerpt of the line.
 pub fn toml_error(text: &str, e: &toml::de::Error) -> anyhow::Error {
@@ -140,9 +150,11 @@ pub fn toml_error(text: &str, e: &toml::de::Error) -> anyhow::Error {
     let before = text.get(..start).unwrap_or("");
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    anyhow!(
-        "TOML error at line {line}, column {col}: {msg}\n  | {}",
-        excerpt(text, line, col)
+    with_excerpt(
+        format!("TOML error at line {line}, column {col}: {msg}"),
+        text,
+        line,
+        col,
     )
 }
 
@@ -158,11 +170,15 @@ pub fn json_error(text: &str, e: &serde_json::Error) -> anyhow::Error {
     if e.line() == 0 {
         return anyhow!("JSON error: {msg}");
     }
-    anyhow!(
-        "JSON error at line {}, column {}: {msg}\n  | {}",
+    with_excerpt(
+        format!(
+            "JSON error at line {}, column {}: {msg}",
+            e.line(),
+            e.column()
+        ),
+        text,
         e.line(),
         e.column(),
-        excerpt(text, e.line(), e.column())
     )
 }
 

@@ -297,4 +297,35 @@ mod tests {
         assert_eq!(done.load(Ordering::Relaxed), r.evaluated);
         assert_eq!(total_candidates(&cfg()), 1234);
     }
+
+    #[test]
+    fn limits_are_checked_before_any_chain_runs() {
+        let m = mission();
+        let huge = PlannerConfig {
+            chains: u32::MAX,
+            ..cfg()
+        };
+        let e = search(&m, &huge, 1, &AtomicU64::new(0), &mut || {}).unwrap_err();
+        assert!(e.to_string().contains("--chains 4294967295"), "{e}");
+        let at = PlannerConfig {
+            chains: MAX_CHAINS,
+            ..cfg()
+        };
+        assert!(checked_config(at).is_ok());
+        let over = PlannerConfig {
+            chains: MAX_CHAINS + 1,
+            ..cfg()
+        };
+        assert!(checked_config(over).is_err());
+        let e = search(&m, &cfg(), MAX_THREADS + 1, &AtomicU64::new(0), &mut || {}).unwrap_err();
+        assert!(e.to_string().contains("--threads 257"), "{e}");
+        assert!(default_threads() <= MAX_THREADS);
+    }
+
+    #[test]
+    fn budget_zero_is_no_cap() {
+        assert_eq!(budget_cap(Some(0)), None);
+        assert_eq!(budget_cap(None), None);
+        assert_eq!(budget_cap(Some(7)), Some(7));
+    }
 }

@@ -893,6 +893,16 @@ mod tests {
     use super::*;
 
     #[test]
+    fn trial_seeds_must_not_wrap() {
+        assert!(trial_seeds_fit(u64::MAX, 1).is_ok());
+        assert!(trial_seeds_fit(u64::MAX - 2, 3).is_ok());
+        let e = trial_seeds_fit(u64::MAX - 1, 3).unwrap_err().to_string();
+        assert!(e.contains("--seed") && e.contains("--trials"), "{e}");
+        assert!(e.contains("at most 18446744073709551613"), "{e}");
+        assert!(trial_seeds_fit(0, u32::MAX).is_ok());
+    }
+
+    #[test]
     fn shards_partition_the_trials() {
         let s = parse_shard("2/4").unwrap();
         let mine: Vec<u32> = (0..10).filter(|&t| s.has(t)).collect();
