@@ -139,6 +139,41 @@ fn an_output_over_an_input_is_refused() {
         &["eval", p(&m), p(&plan), "--series", p(&plan_link)],
         &["same file as the input", "p.json"],
     );
+    // unpack -o over its message, render -o over the plan.
+    let bin_file = d.path().join("m.bin");
+    ok(&run(&["pack", p(&m), "-o", p(&bin_file)]));
+    let message = std::fs::read(&bin_file).unwrap();
+    fails_with(
+        &["unpack", p(&bin_file), "-o", p(&bin_file)],
+        &["same file as the input"],
+    );
+    assert_eq!(std::fs::read(&bin_file).unwrap(), message);
+    let svg = d.path().join("p.svg");
+    std::fs::hard_link(&plan, &svg).unwrap();
+    fails_with(
+        &["render", p(&m), p(&plan), "-o", p(&svg)],
+        &["same file as the input"],
+    );
+    // export: a UAV's file that is the plan (a hard link) is refused before
+    // any file is written.
+    let out = d.path().join("exp");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::hard_link(&plan, out.join("uav1.waypoints")).unwrap();
+    fails_with(
+        &[
+            "export",
+            p(&m),
+            p(&plan),
+            "--format",
+            "wpl",
+            "--origin",
+            "38.7,-9.1",
+            "-o",
+            p(&out),
+        ],
+        &["same file as the input"],
+    );
+    assert!(!out.join("uav0.waypoints").exists());
     assert_eq!(std::fs::read(&m).unwrap(), mission);
     assert_eq!(std::fs::read(&plan).unwrap(), plan_bytes);
     assert!(std::fs::symlink_metadata(&sym)
@@ -252,6 +287,8 @@ fn dash_o_dash_is_standard_output() {
 
     let o = run(&["pack", p(&m), "-o", "-"]);
     assert_eq!(&ok(&o).stdout[..4], b"NART");
+    let o = run(&["render", p(&m), p(&plan), "-o", "-"]);
+    assert!(String::from_utf8_lossy(&ok(&o).stdout).contains("<svg"));
 
     let o = run(&["eval", p(&m), p(&plan), "-o", "-"]);
     let v: Value = serde_json::from_slice(&ok(&o).stdout).unwrap();

@@ -28,7 +28,7 @@ use nartplan_core::Mission;
 use serde_json::{json, Value};
 
 use crate::mission_file::load_mission;
-use crate::output::{is_stdout, write_output};
+use crate::output::{check_target, is_stdout, write_output};
 use crate::plan_file::{agent_names, load_plan};
 use crate::report::emit;
 
@@ -406,22 +406,26 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     );
     check_altitudes(&all, args.origin, args.base_alt)?;
     ensure_dir(&args.output)?;
+    let inputs: [&Path; 2] = [&args.mission, &args.plan];
+    let file_of = |name: &str| match args.format {
+        Format::Qgc => args.output.join(format!("{name}.plan")),
+        Format::Wpl => args.output.join(format!("{name}.waypoints")),
+    };
+    // Every target checked before the first is written.
+    for (name, _) in &all {
+        check_target(&file_of(name), &inputs)?;
+    }
     let mut report = String::new();
     for (name, wps) in &all {
-        let (path, text) = match args.format {
-            Format::Qgc => (
-                args.output.join(format!("{name}.plan")),
-                format!(
-                    "{}\n",
-                    serde_json::to_string_pretty(&qgc_plan(args.origin, wps, args.firmware))?
-                ),
+        let path = file_of(name);
+        let text = match args.format {
+            Format::Qgc => format!(
+                "{}\n",
+                serde_json::to_string_pretty(&qgc_plan(args.origin, wps, args.firmware))?
             ),
-            Format::Wpl => (
-                args.output.join(format!("{name}.waypoints")),
-                wpl_text(args.origin, wps),
-            ),
+            Format::Wpl => wpl_text(args.origin, wps),
         };
-        write_output(&path, text.as_bytes(), &[&args.mission, &args.plan])?;
+        write_output(&path, text.as_bytes(), &inputs)?;
         let _ = writeln!(
             report,
             "{}  {} waypoints at {} m above home",
