@@ -104,7 +104,8 @@ pub struct ExperimentArgs {
     /// `all` (the seven), `ablation` (MUG reward variants) or `weights` (M-EE1 w1/w2 sweep).
     #[arg(long, required = true, value_name = "NAME|all|ablation|weights")]
     pub case: Option<String>,
-    /// Trials per row; trial t uses seed + t.
+    /// Trials per row; trial t uses seed + t (an error if seed + trials - 1
+    /// would pass 2^64 - 1).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
     pub trials: u32,
     /// Print JSON (always, with per-trial results, for `--shard`).
