@@ -10,7 +10,7 @@
 //!
 //! | SPEC section | module |
 //! |---|---|
-//! | 2 environment | [`grid`], [`poc`] |
+//! | 2 environment | [`grid`], [`poc`], [`geo`] (where the grid lies on Earth) |
 //! | 3 agents | [`mission`] |
 //! | 4 motion and energy | [`energy`], [`path`] |
 //! | 5 detection and knowledge | [`detection`], [`evaluate::Knowledge`] |
@@ -30,6 +30,7 @@ pub mod detection;
 pub mod energy;
 pub mod error;
 pub mod evaluate;
+pub mod geo;
 pub mod grid;
 pub mod mission;
 pub mod path;
@@ -46,6 +47,7 @@ pub use error::{Error, Item, Param, Result};
 pub use evaluate::{
     knowledge_at, metrics, AgentStep, Evaluator, Knowledge, Metrics, Objective, StepRecord,
 };
+pub use geo::GeoFrame;
 pub use grid::{Cell, Grid};
 pub use mission::{
     Agent, AgentKind, AgentSpec, AgentStart, KnownVisits, LastExchange, Mission, MissionBuilder,

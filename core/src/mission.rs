@@ -14,6 +14,7 @@ use crate::detection::Sensor;
 use crate::energy::{self, first_bad_step, nominal_moves, EnergyModel, MoveCosts};
 use crate::error::{check_range, Error, Item, Param, Result};
 use crate::evaluate::Knowledge;
+use crate::geo::GeoFrame;
 use crate::grid::{Cell, Grid};
 use crate::path::Plan;
 use crate::poc::{self, Gaussian};
@@ -231,6 +232,8 @@ pub struct MissionBuilder<'a> {
     pub aoi: Vec<(i32, i32), MAX_AOI_VERTICES>,
     /// Agents, in order.
     pub agents: Vec<AgentSpec, MAX_AGENTS>,
+    /// Where the grid lies on Earth, if known (carried along, not used in planning).
+    pub geo: Option<GeoFrame>,
 }
 
 impl<'a> MissionBuilder<'a> {
@@ -251,7 +254,14 @@ impl<'a> MissionBuilder<'a> {
             cooperation: Cooperation::NONE,
             aoi: Vec::new(),
             agents: Vec::new(),
+            geo: None,
         }
+    }
+
+    /// Sets where the grid lies on Earth.
+    pub fn geo_frame(&mut self, frame: GeoFrame) -> &mut Self {
+        self.geo = Some(frame);
+        self
     }
 
     fn push_agent(&mut self, a: AgentSpec) -> Result<&mut Self> {
@@ -470,6 +480,7 @@ impl<'a> MissionBuilder<'a> {
         out.route = route;
         out.rendezvous = rendezvous;
         out.s0 = 0;
+        out.geo = self.geo;
         out.start = [AgentStart {
             energy: self.energy.budget,
             ..AgentStart::FRESH
@@ -538,6 +549,7 @@ pub struct Mission {
     pub(crate) s0: u16,
     /// Where each agent starts, by agent index.
     pub(crate) start: [AgentStart; MAX_AGENTS],
+    pub(crate) geo: Option<GeoFrame>,
 }
 
 impl Default for Mission {
@@ -572,6 +584,7 @@ impl Mission {
             miss_penalty: 0.0,
             s0: 0,
             start: [AgentStart::FRESH; MAX_AGENTS],
+            geo: None,
         }
     }
 
@@ -645,6 +658,10 @@ impl Mission {
     /// The grid.
     pub fn grid(&self) -> &Grid {
         &self.grid
+    }
+    /// Where the grid lies on Earth, if the mission says.
+    pub fn geo(&self) -> Option<&GeoFrame> {
+        self.geo.as_ref()
     }
     /// POC of a cell (0 for invalid cells).
     pub fn poc(&self, c: Cell) -> f32 {
@@ -1020,6 +1037,7 @@ impl Mission {
         out.cooperation = self.cooperation;
         out.vom = self.vom.clone();
         out.altitude_step_m = self.altitude_step_m;
+        out.geo = self.geo;
         out.agents.clear();
         out.start = [AgentStart::FRESH; MAX_AGENTS];
         let mut n_uavs = 0u8;
