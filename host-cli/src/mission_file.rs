@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
 use nartplan_core::energy::EnergyModel;
+use nartplan_core::geo::GeoFrame;
 use nartplan_core::poc::Gaussian;
 use nartplan_core::{
     AgentKind, AgentSpec, Cooperation, LinkMode, Mission, MissionBuilder, PocSource, RadioParams,
@@ -45,6 +46,20 @@ pub struct MissionFile {
     /// `[[agent]]`, in mission order.
     #[serde(default)]
     pub agent: Vec<AgentSection>,
+    /// `[geo]`: where the grid lies on Earth.
+    pub geo: Option<GeoSection>,
+}
+
+/// `[geo]`: the grid's corner on WGS84, its rotation and the home altitude.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeoSection {
+    /// `[lat, lon]` of the grid's corner `(0 m, 0 m)`, degrees (WGS84).
+    pub origin: [f64; 2],
+    /// The grid's +y axis, degrees clockwise from true north (default 0).
+    pub rotation_deg: Option<f64>,
+    /// Home altitude that altitudes are relative to, metres (default 0).
+    pub home_alt_m: Option<f64>,
 }
 
 /// `[grid]`.
@@ -289,6 +304,8 @@ pub struct MissionSpec {
     pub aoi: Vec<(i32, i32)>,
     /// Agents in mission order.
     pub agents: Vec<AgentSpec>,
+    /// Where the grid lies on Earth (`[geo]`), if given.
+    pub geo: Option<GeoFrame>,
 }
 
 impl MissionSpec {
@@ -312,6 +329,7 @@ impl MissionSpec {
         b.energy = self.energy;
         b.radio = self.radio;
         b.cooperation = self.cooperation;
+        b.geo = self.geo;
         for &(x, y) in &self.aoi {
             b.aoi_vertex(x, y).map_err(|e| anyhow!("grid.aoi: {e}"))?;
         }
@@ -625,6 +643,19 @@ pub fn spec_from_file(f: &MissionFile) -> Result<MissionSpec> {
         }
     };
 
+    let geo = match &f.geo {
+        None => None,
+        Some(g) => Some(
+            GeoFrame::new(
+                g.origin[0],
+                g.origin[1],
+                g.rotation_deg.unwrap_or(0.0),
+                g.home_alt_m.unwrap_or(0.0),
+            )
+            .map_err(|e| anyhow!("{e}"))?,
+        ),
+    };
+
     let pod = f.sensor.as_ref().and_then(|s| s.pod).unwrap_or(0.63);
     let mut energy = EnergyModel::PAPER;
     if let Some(e) = &f.energy {
@@ -705,6 +736,7 @@ pub fn spec_from_file(f: &MissionFile) -> Result<MissionSpec> {
         cooperation,
         aoi,
         agents,
+        geo,
     })
 }
 
@@ -740,6 +772,33 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("row 2 (y = 0), column 1"), "{e}");
+    }
+
+    #[test]
+    fn geo_table_is_read() {
+        let s = parse_mission(
+            "[grid]\nwidth = 2\nheight = 2\n[geo]\norigin = [69.5, -9.25]\nrotation_deg = 30.0\n",
+        )
+        .unwrap();
+        let g = s.geo.unwrap();
+        assert_eq!(
+            (
+                g.origin_lat_deg,
+                g.origin_lon_deg,
+                g.rotation_deg,
+                g.home_alt_m
+            ),
+            (69.5, -9.25, 30.0, 0.0)
+        );
+        let e = parse_mission("[grid]\nwidth = 2\nheight = 2\n[geo]\norigin = [95.0, 0.0]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("latitude 95"), "{e}");
+        let e =
+            parse_mission("[grid]\nwidth = 2\nheight = 2\n[geo]\norigin = [1.0, 0.0]\nrot = 1\n")
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains("rot"), "{e}");
     }
 
     #[test]

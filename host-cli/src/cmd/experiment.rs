@@ -261,6 +261,7 @@ pub fn mission_spec(env: Env, row: &Row, trial: u32) -> MissionSpec {
         cooperation,
         aoi: Vec::new(),
         agents,
+        geo: None,
     }
 }
 

@@ -2,15 +2,32 @@
 //! QGroundControl `.plan` file (JSON) or a MAVLink waypoint list
 //! (`QGC WPL 110` text).
 //!
-//! Grid to WGS84: the grid's x axis points east, its y axis north, and the
-//! origin given with `--origin` is the grid corner (or its centre with
-//! `--origin-at centre`). The centre of cell `(x, y)` lies
-//! `((x + 0.5) cell_m, (y + 0.5) cell_m)` metres east and north of the corner
-//! (SPEC 2); it is placed on the WGS84 ellipsoid by the direct geodesic
-//! problem from the origin (distance `sqrt(e^2 + n^2)`, azimuth
-//! `atan2(e, n)`), i.e. the grid is an azimuthal equidistant map about the
-//! origin, which agrees with a local tangent plane to well under a
-//! millimetre over a few kilometres.
+//! Grid to WGS84: the mission's `[geo]` frame (FORMATS.md), or `--origin`,
+//! which overrides the frame's origin and home altitude (the rotation is
+//! the mission's, 0 without a frame). The origin is the grid corner (or,
+//! for `--origin`, the grid's centre with `--origin-at centre`). The centre
+//! of cell `(x, y)` lies at grid metres `((x + 0.5) cell_m, (y + 0.5) cell_m)`
+//! from the corner (SPEC 2), turned by the frame's rotation into east and
+//! north of the local tangent plane at the origin and placed on the WGS84
+//! ellipsoid by the core's [`nartplan_core::geo`] (the same plane `nartplan
+//! grid` rasterised the area in). Until this version export placed points
+//! by the direct geodesic from the origin (an azimuthal equidistant map);
+//! the two agree to `s^3 / (6 R^2)`: under 2 mm over the 3.2 km of the
+//! paper's environments, 3.3 cm at 20 km.
+//!
+//! Flown in step (`--cruise-speed V`): every step lasts `T = cell_m / V`
+//! seconds, and each leg is flown at its length over `T` (a diagonal leg,
+//! `sqrt(2) cell_m`, at `sqrt(2) V`), so that every UAV reaches step `s`'s
+//! waypoint `s T` seconds after its step-0 waypoint. With `--max-speed`,
+//! when a leg would need more, `T` grows for every UAV to
+//! `longest leg / max speed`. A `MAV_CMD_DO_CHANGE_SPEED` (178, ground
+//! speed) item goes before the first leg and before each leg whose speed
+//! differs from the one before. The times count neither acceleration nor
+//! the transit to the start cell. The energy model is not changed by the
+//! speeds: SPEC 4's coefficients were measured at 10 m/s, so the plan's
+//! energy estimate holds for legs flown near 10 m/s and is only indicative
+//! at other speeds (a multirotor's energy per metre grows away from its
+//! best-range speed).
 //!
 //! Each waypoint is a `MAV_CMD_NAV_WAYPOINT` (16) in
 //! `MAV_FRAME_GLOBAL_RELATIVE_ALT` (3): UAV `i` flies at `dz * (i + 1)`
@@ -23,7 +40,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
-use geographiclib_rs::{DirectGeodesic, Geodesic};
+use nartplan_core::geo::GeoFrame;
 use nartplan_core::Mission;
 use serde_json::{json, Value};
 
@@ -34,6 +51,11 @@ use crate::report::emit;
 
 /// `MAV_CMD_NAV_WAYPOINT`.
 pub const MAV_CMD_NAV_WAYPOINT: u16 = 16;
+/// `MAV_CMD_DO_CHANGE_SPEED`: param 1 speed type (1 = ground speed), param 2 speed (m/s),
+/// param 3 throttle (-1 = no change).
+pub const MAV_CMD_DO_CHANGE_SPEED: u16 = 178;
+/// `MAV_FRAME_MISSION`: the frame of commands that are not positions.
+pub const MAV_FRAME_MISSION: u8 = 2;
 /// `MAV_FRAME_GLOBAL` (absolute altitude, metres above mean sea level): the home item.
 pub const MAV_FRAME_GLOBAL: u8 = 0;
 /// `MAV_FRAME_GLOBAL_RELATIVE_ALT` (altitude relative to home, metres): the waypoints.
@@ -133,10 +155,11 @@ pub struct ExportArgs {
     /// The plan file (JSON).
     pub plan: PathBuf,
     /// Where the grid is: latitude and longitude in degrees (WGS84), and
-    /// optionally the home altitude in metres above mean sea level.
+    /// optionally the home altitude in metres above mean sea level. Default:
+    /// the mission's `[geo]` frame; given, it overrides the frame's origin.
     #[arg(long, value_name = "LAT,LON[,ALT]", value_parser = parse_origin, allow_hyphen_values = true)]
-    pub origin: Origin,
-    /// Which point of the grid the origin is.
+    pub origin: Option<Origin>,
+    /// Which point of the grid `--origin` is.
     #[arg(long, value_enum, default_value = "corner")]
     pub origin_at: OriginAt,
     /// `qgc`: QGroundControl `.plan` files; `wpl`: `QGC WPL 110` waypoint lists.
@@ -156,6 +179,15 @@ pub struct ExportArgs {
     /// Autopilot family of the `.plan` files (`firmwareType`).
     #[arg(long, value_enum, default_value = "px4")]
     pub firmware: Firmware,
+    /// Fly in step: every step lasts `cell_m / M_S` seconds, each leg at
+    /// its length over that time (diagonals faster by sqrt 2), written as
+    /// `MAV_CMD_DO_CHANGE_SPEED` items.
+    #[arg(long, value_name = "M_S")]
+    pub cruise_speed: Option<f64>,
+    /// Highest leg speed with `--cruise-speed`, m/s: above it the step
+    /// time grows for every UAV.
+    #[arg(long, value_name = "M_S", requires = "cruise_speed")]
+    pub max_speed: Option<f64>,
 }
 
 /// One waypoint: degrees, degrees, metres relative to home.
@@ -169,23 +201,14 @@ pub struct Waypoint {
     pub alt: f64,
 }
 
-/// The point `east_m`, `north_m` metres from `(lat, lon)` on the WGS84
-/// ellipsoid (direct geodesic problem), degrees.
-pub fn offset_wgs84(lat: f64, lon: f64, east_m: f64, north_m: f64) -> (f64, f64) {
-    let s = east_m.hypot(north_m);
-    if s == 0.0 {
-        return (lat, lon);
-    }
-    let azi = east_m.atan2(north_m).to_degrees();
-    let (lat2, lon2): (f64, f64) = Geodesic::wgs84().direct(lat, lon, azi, s);
-    (lat2, lon2)
-}
-
-/// Every UAV's waypoints: `(agent name, waypoints)`, UAV 0 first.
+/// Every UAV's waypoints: `(agent name, waypoints)`, UAV 0 first. Cell
+/// centres are at grid metres `((x + 0.5) cell_m - e0, (y + 0.5) cell_m - n0)`
+/// from the frame's origin, `(e0, n0)` the origin's place on the grid
+/// (`(0, 0)` for the corner).
 pub fn waypoints(
     m: &Mission,
     plan: &nartplan_core::Plan,
-    origin: Origin,
+    frame: &GeoFrame,
     origin_at: OriginAt,
     base_alt: f64,
 ) -> Vec<(String, Vec<Waypoint>)> {
@@ -209,9 +232,10 @@ pub fn waypoints(
                 .iter()
                 .map(|&c| {
                     let (x, y) = grid.xy(c);
-                    let e = (x as f64 + 0.5) * cell_m - e0;
-                    let n = (y as f64 + 0.5) * cell_m - n0;
-                    let (lat, lon) = offset_wgs84(origin.lat, origin.lon, e, n);
+                    let (lat, lon) = frame.grid_to_latlon(
+                        (x as f64 + 0.5) * cell_m - e0,
+                        (y as f64 + 0.5) * cell_m - n0,
+                    );
                     Waypoint { lat, lon, alt }
                 })
                 .collect();
@@ -226,13 +250,85 @@ pub fn waypoints(
         .collect()
 }
 
-/// A QGroundControl `.plan` document for one UAV.
-pub fn qgc_plan(home: Origin, wps: &[Waypoint], firmware: Firmware) -> Value {
-    let items: Vec<Value> = wps
+/// Leg speeds for flying in step: the step time, seconds, and for every UAV
+/// the speed of each leg `k` (from waypoint `k` to `k + 1`), m/s.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InStep {
+    /// Duration of every step, seconds.
+    pub step_s: f64,
+    /// `speeds[u][k]`: UAV `u`'s speed from waypoint `k` to `k + 1`, m/s.
+    pub speeds: Vec<Vec<f64>>,
+}
+
+/// The leg speeds of `--cruise-speed` / `--max-speed` (module docs): a leg
+/// between 8-neighbour cells is `cell_m` or `sqrt(2) cell_m` long (SPEC 4).
+pub fn in_step(
+    m: &Mission,
+    plan: &nartplan_core::Plan,
+    cruise_m_s: f64,
+    max_m_s: Option<f64>,
+) -> InStep {
+    let grid = m.grid();
+    let cell_m = grid.cell_m() as f64;
+    let lengths: Vec<Vec<f64>> = plan
+        .paths
+        .iter()
+        .map(|p| {
+            p.windows(2)
+                .map(|w| {
+                    let (a, b) = (grid.xy(w[0]), grid.xy(w[1]));
+                    let (dx, dy) = (a.0 as f64 - b.0 as f64, a.1 as f64 - b.1 as f64);
+                    dx.hypot(dy) * cell_m
+                })
+                .collect()
+        })
+        .collect();
+    let longest = lengths.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
+    let mut step_s = cell_m / cruise_m_s;
+    if let Some(vmax) = max_m_s {
+        step_s = step_s.max(longest / vmax);
+    }
+    let speeds = lengths
+        .iter()
+        .map(|ls| ls.iter().map(|l| l / step_s).collect())
+        .collect();
+    InStep { step_s, speeds }
+}
+
+/// One item of an exported mission.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Item {
+    /// Fly to a waypoint.
+    Waypoint(Waypoint),
+    /// `MAV_CMD_DO_CHANGE_SPEED` to this ground speed, m/s.
+    Speed(f64),
+}
+
+/// The items of one UAV: its waypoints, with a speed change before the
+/// first leg and before each leg whose speed differs from the previous one.
+pub fn items(wps: &[Waypoint], speeds: Option<&[f64]>) -> Vec<Item> {
+    let mut out = Vec::with_capacity(wps.len() + 1);
+    let mut current: Option<f64> = None;
+    for (k, w) in wps.iter().enumerate() {
+        if let Some(v) = k.checked_sub(1).and_then(|j| speeds.and_then(|s| s.get(j))) {
+            if current != Some(*v) {
+                out.push(Item::Speed(*v));
+                current = Some(*v);
+            }
+        }
+        out.push(Item::Waypoint(*w));
+    }
+    out
+}
+
+/// A QGroundControl `.plan` document for one UAV; `cruise_m_s` is written
+/// as its cruise and hover speed.
+pub fn qgc_plan(home: Origin, items: &[Item], firmware: Firmware, cruise_m_s: f64) -> Value {
+    let items: Vec<Value> = items
         .iter()
         .enumerate()
-        .map(|(k, w)| {
-            json!({
+        .map(|(k, it)| match it {
+            Item::Waypoint(w) => json!({
                 "AMSLAltAboveTerrain": null,
                 "Altitude": w.alt,
                 "AltitudeMode": 1,
@@ -242,7 +338,15 @@ pub fn qgc_plan(home: Origin, wps: &[Waypoint], firmware: Firmware) -> Value {
                 "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
                 "params": [0, 0, 0, null, w.lat, w.lon, w.alt],
                 "type": "SimpleItem"
-            })
+            }),
+            Item::Speed(v) => json!({
+                "autoContinue": true,
+                "command": MAV_CMD_DO_CHANGE_SPEED,
+                "doJumpId": k + 1,
+                "frame": MAV_FRAME_MISSION,
+                "params": [1, v, -1, 0, 0, 0, 0],
+                "type": "SimpleItem"
+            }),
         })
         .collect();
     json!({
@@ -255,8 +359,8 @@ pub fn qgc_plan(home: Origin, wps: &[Waypoint], firmware: Firmware) -> Value {
             "version": 2,
             "firmwareType": firmware.mav_autopilot(),
             "vehicleType": MAV_TYPE_QUADROTOR,
-            "cruiseSpeed": SPEED_M_S,
-            "hoverSpeed": SPEED_M_S,
+            "cruiseSpeed": cruise_m_s,
+            "hoverSpeed": cruise_m_s,
             "globalPlanAltitudeMode": 1,
             "plannedHomePosition": [home.lat, home.lon, home.alt],
             "items": items
@@ -265,18 +369,34 @@ pub fn qgc_plan(home: Origin, wps: &[Waypoint], firmware: Firmware) -> Value {
 }
 
 /// A `QGC WPL 110` waypoint list for one UAV: the home position as item 0
-/// (absolute altitude), then one waypoint per step (altitude relative to home).
-pub fn wpl_text(home: Origin, wps: &[Waypoint]) -> String {
+/// (absolute altitude), then its items (waypoints with altitudes relative
+/// to home, speed changes).
+pub fn wpl_text(home: Origin, items: &[Item]) -> String {
     let mut o = String::from("QGC WPL 110\n");
-    let mut line = |k: usize, current: u8, frame: u8, lat: f64, lon: f64, alt: f64| {
+    let waypoint = |o: &mut String, k: usize, current: u8, frame: u8, w: Waypoint| {
         let _ = writeln!(
             o,
-            "{k}\t{current}\t{frame}\t{MAV_CMD_NAV_WAYPOINT}\t0\t0\t0\t0\t{lat:.9}\t{lon:.9}\t{alt:.3}\t1"
+            "{k}\t{current}\t{frame}\t{MAV_CMD_NAV_WAYPOINT}\t0\t0\t0\t0\t{:.9}\t{:.9}\t{:.3}\t1",
+            w.lat, w.lon, w.alt
         );
     };
-    line(0, 1, MAV_FRAME_GLOBAL, home.lat, home.lon, home.alt);
-    for (k, w) in wps.iter().enumerate() {
-        line(k + 1, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, w.lat, w.lon, w.alt);
+    let h = Waypoint {
+        lat: home.lat,
+        lon: home.lon,
+        alt: home.alt,
+    };
+    waypoint(&mut o, 0, 1, MAV_FRAME_GLOBAL, h);
+    for (k, it) in items.iter().enumerate() {
+        match it {
+            Item::Waypoint(w) => waypoint(&mut o, k + 1, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, *w),
+            Item::Speed(v) => {
+                let _ = writeln!(
+                    o,
+                    "{}\t0\t{MAV_FRAME_MISSION}\t{MAV_CMD_DO_CHANGE_SPEED}\t1\t{v:.6}\t-1\t0\t0\t0\t0\t1",
+                    k + 1
+                );
+            }
+        }
     }
     o
 }
@@ -307,27 +427,38 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     if !args.base_alt.is_finite() {
         bail!("--base-alt must be a number of metres");
     }
+    let (frame, home, origin_at) = frame_of(args, &lm.mission)?;
+    let timing = match args.cruise_speed {
+        None => None,
+        Some(v) => {
+            check_speed("--cruise-speed", v)?;
+            if let Some(vmax) = args.max_speed {
+                check_speed("--max-speed", vmax)?;
+            }
+            Some(in_step(&lm.mission, &plan, v, args.max_speed))
+        }
+    };
     ensure_dir(&args.output)?;
-    let all = waypoints(
-        &lm.mission,
-        &plan,
-        args.origin,
-        args.origin_at,
-        args.base_alt,
-    );
+    let all = waypoints(&lm.mission, &plan, &frame, origin_at, args.base_alt);
+    let cruise = args.cruise_speed.unwrap_or(SPEED_M_S);
     let mut report = String::new();
-    for (name, wps) in &all {
+    for (u, (name, wps)) in all.iter().enumerate() {
+        let speeds = timing
+            .as_ref()
+            .and_then(|t| t.speeds.get(u))
+            .map(Vec::as_slice);
+        let its = items(wps, speeds);
         let (path, text) = match args.format {
             Format::Qgc => (
                 args.output.join(format!("{name}.plan")),
                 format!(
                     "{}\n",
-                    serde_json::to_string_pretty(&qgc_plan(args.origin, wps, args.firmware))?
+                    serde_json::to_string_pretty(&qgc_plan(home, &its, args.firmware, cruise))?
                 ),
             ),
             Format::Wpl => (
                 args.output.join(format!("{name}.waypoints")),
-                wpl_text(args.origin, wps),
+                wpl_text(home, &its),
             ),
         };
         write_atomic(&path, text.as_bytes())?;
@@ -339,7 +470,55 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             wps.first().map_or(0.0, |w| w.alt)
         );
     }
+    if let Some(t) = &timing {
+        let _ = writeln!(
+            report,
+            "in step: {:.3} s per step, leg speeds {:.3} to {:.3} m/s",
+            t.step_s,
+            t.speeds
+                .iter()
+                .flatten()
+                .fold(f64::INFINITY, |a, &b| a.min(b)),
+            t.speeds.iter().flatten().fold(0.0f64, |a, &b| a.max(b))
+        );
+    }
     emit(&report)
+}
+
+fn check_speed(what: &str, v: f64) -> Result<()> {
+    if !(v.is_finite() && v > 0.0 && v <= 1000.0) {
+        bail!("{what} {v}: a speed is a number of m/s in (0, 1000]");
+    }
+    Ok(())
+}
+
+/// The frame waypoints are placed in, the home position, and which grid
+/// point the frame's origin is: `--origin` (with the mission's rotation, if
+/// it has a frame), else the mission's `[geo]` frame (its corner).
+pub fn frame_of(args: &ExportArgs, m: &Mission) -> Result<(GeoFrame, Origin, OriginAt)> {
+    let rotation = m.geo().map_or(0.0, |g| g.rotation_deg);
+    match (args.origin, m.geo()) {
+        (Some(o), _) => {
+            let f = GeoFrame::new(o.lat, o.lon, rotation, o.alt)
+                .map_err(|e| anyhow!("--origin: {e}"))?;
+            Ok((f, o, args.origin_at))
+        }
+        (None, Some(g)) => {
+            if args.origin_at != OriginAt::Corner {
+                bail!("--origin-at applies to --origin: the mission's [geo] origin is the grid corner");
+            }
+            let home = Origin {
+                lat: g.origin_lat_deg,
+                lon: g.origin_lon_deg,
+                alt: g.home_alt_m,
+            };
+            Ok((*g, home, OriginAt::Corner))
+        }
+        (None, None) => bail!(
+            "{}: the mission has no [geo] frame: give --origin LAT,LON[,ALT] (or make the mission with `nartplan grid`)",
+            args.mission.display()
+        ),
+    }
 }
 
 #[cfg(test)]
@@ -362,18 +541,49 @@ mod tests {
         assert!(parse_origin("1,x").unwrap_err().contains("longitude"));
     }
 
+    fn frame(lat: f64, lon: f64, rot: f64) -> GeoFrame {
+        GeoFrame::new(lat, lon, rot, 0.0).unwrap()
+    }
+
     #[test]
-    fn one_degree_of_latitude() {
-        // A meridian degree centred on latitude phi is, on WGS84,
-        // 111 132.954 - 559.822 cos 2phi + 1.175 cos 4phi metres (the
-        // meridian arc series): 111 131.779 m at 45 N. Going that far north
-        // from 44.5 N lands on 45.5 N within a few centimetres.
-        let (lat, lon) = offset_wgs84(44.5, 7.0, 0.0, 111_131.779);
-        assert!((lat - 45.5).abs() < 1e-6, "{lat}");
-        assert!((lon - 7.0).abs() < 1e-12);
-        // 1 km east at the equator: 1000 / 6378137 rad of longitude.
-        let (lat, lon) = offset_wgs84(0.0, 0.0, 1000.0, 0.0);
+    fn ten_kilometres_north_and_east() {
+        // North along the meridian: the WGS84 meridian radius at 45 N is
+        // M = a (1 - e^2) / (1 - e^2 sin^2 45)^1.5 = 6 367 381.8 m, so
+        // 10 km is 10 000 / M rad = 0.0899817 degrees (the tangent plane's
+        // s^3 / (6 R^2) = 4 mm is 4e-8 degrees).
+        let (lat, lon) = frame(45.0, 7.0, 0.0).grid_to_latlon(0.0, 10_000.0);
+        assert!((lat - 45.0899817).abs() < 1e-6, "{lat}");
+        assert!((lon - 7.0).abs() < 1e-12, "{lon}");
+        // 1 km east on the equator: 1000 / 6378137 rad of longitude.
+        let (lat, lon) = frame(0.0, 0.0, 0.0).grid_to_latlon(1000.0, 0.0);
         assert!(lat.abs() < 1e-12);
         assert!((lon - (1000.0f64 / 6_378_137.0).to_degrees()).abs() < 1e-10);
+        // Rotated by 90 degrees the grid's +y is east.
+        let (lat, lon) = frame(0.0, 0.0, 90.0).grid_to_latlon(0.0, 1000.0);
+        assert!(lat.abs() < 1e-9);
+        assert!((lon - (1000.0f64 / 6_378_137.0).to_degrees()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn speed_items_before_changed_legs() {
+        let w = |k: f64| Waypoint {
+            lat: k,
+            lon: 0.0,
+            alt: 0.0,
+        };
+        let wps = [w(0.0), w(1.0), w(2.0), w(3.0)];
+        let it = items(&wps, Some(&[10.0, 10.0, 14.0]));
+        assert_eq!(
+            it,
+            vec![
+                Item::Waypoint(w(0.0)),
+                Item::Speed(10.0),
+                Item::Waypoint(w(1.0)),
+                Item::Waypoint(w(2.0)),
+                Item::Speed(14.0),
+                Item::Waypoint(w(3.0)),
+            ]
+        );
+        assert_eq!(items(&wps, None).len(), 4);
     }
 }
