@@ -13,6 +13,7 @@
 //! | [`search`] | the planner's chains on host threads |
 //! | [`trace`] | a plan's per-step trace (cells, VoM, CSI, EAK, exchanges) |
 //! | [`charts`] | SVG pictures: maps, series, experiment charts |
+//! | [`map`] | from a map (GeoJSON, QGC .plan) to a grid: area, rasterising, POC from points |
 //! | [`output`] | atomic file writes |
 //! | [`cmd`] | one module per command |
 #![forbid(unsafe_code)]
@@ -20,6 +21,7 @@
 
 pub mod charts;
 pub mod cmd;
+pub mod map;
 pub mod mission_file;
 pub mod output;
 pub mod plan_file;

@@ -4,7 +4,7 @@ use std::io::Write as _;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use nartplan_cli::cmd::{eval, experiment, export, link, pack, plan, render, replan};
+use nartplan_cli::cmd::{eval, experiment, export, grid, link, pack, plan, render, replan};
 
 /// Mission planning for sparse, cooperative UAV teams.
 #[derive(Parser, Debug)]
@@ -38,6 +38,8 @@ enum Command {
     Plot(render::PictureArgs),
     /// Write one mission per UAV for ground-control software (QGroundControl .plan or QGC WPL 110).
     Export(export::ExportArgs),
+    /// Make a mission file from a map: a GeoJSON or QGroundControl .plan area, no-fly zones, a POC.
+    Grid(grid::GridArgs),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
         Command::Render(a) => render::run_render(a),
         Command::Plot(a) => render::run_plot(a),
         Command::Export(a) => export::run(a),
+        Command::Grid(a) => grid::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,6 +3,7 @@
 pub mod eval;
 pub mod experiment;
 pub mod export;
+pub mod grid;
 pub mod link;
 pub mod pack;
 pub mod plan;

@@ -1,0 +1,272 @@
+//! `nartplan grid`: a mission file from a map (FORMATS.md).
+//!
+//! The search area is read from GeoJSON or a QGroundControl `.plan`
+//! ([`crate::map::area`]), rasterised in the local tangent plane of the grid's
+//! corner ([`crate::map::raster`]) and written as a mission file with its
+//! `[geo]` frame, the `valid` rows, a POC and `--uavs` UAVs. Every other
+//! setting is left to the mission file's defaults (SPEC).
+//!
+//! POC: uniform by default, with `total = --total` (default 1.0: a search
+//! area drawn on a map is taken to hold the target unless told otherwise;
+//! the FORMATS default of 0.648 is the paper's environments'); with `--poc`,
+//! a Gaussian mixture from point features ([`crate::map::poc`]), scaled to the
+//! same total.
+//!
+//! Nothing is written unless the whole mission builds: the text is parsed
+//! back and validated by the core first.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{anyhow, bail, Context, Result};
+use clap::{ArgAction, Args};
+
+use crate::map::area::{load_area, load_no_fly, NamedPolygon};
+use crate::map::poc::load_points;
+use crate::map::raster::{rasterise, Raster};
+use crate::mission_file::parse_mission;
+use crate::output::write_atomic;
+use crate::report::emit;
+
+/// A camera footprint: flying height, horizontal field of view, overlap.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Footprint {
+    /// Height above ground, metres.
+    pub alt_m: f64,
+    /// Horizontal field of view, degrees.
+    pub hfov_deg: f64,
+    /// Overlap of neighbouring footprints, percent.
+    pub overlap_pct: f64,
+}
+
+impl Footprint {
+    /// The cell side this footprint covers: `2 (1 - overlap) ALT tan(HFOV / 2)`, metres.
+    pub fn cell_m(&self) -> f64 {
+        2.0 * (1.0 - self.overlap_pct / 100.0)
+            * self.alt_m
+            * (self.hfov_deg.to_radians() / 2.0).tan()
+    }
+}
+
+/// Parses `ALT_M,HFOV_DEG,OVERLAP_PCT`.
+pub fn parse_footprint(s: &str) -> Result<Footprint, String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("expected ALT_M,HFOV_DEG,OVERLAP_PCT (three numbers), got \"{s}\""))?;
+    let [alt_m, hfov_deg, overlap_pct] = v[..] else {
+        return Err(format!(
+            "expected ALT_M,HFOV_DEG,OVERLAP_PCT (three numbers), got \"{s}\""
+        ));
+    };
+    if !(alt_m.is_finite() && alt_m > 0.0) {
+        return Err(format!("altitude {alt_m} m must be above 0"));
+    }
+    if !(hfov_deg > 0.0 && hfov_deg < 180.0) {
+        return Err(format!(
+            "field of view {hfov_deg} degrees must be in 0..180 (exclusive)"
+        ));
+    }
+    if !(0.0..100.0).contains(&overlap_pct) {
+        return Err(format!("overlap {overlap_pct} % must be in 0..100"));
+    }
+    Ok(Footprint {
+        alt_m,
+        hfov_deg,
+        overlap_pct,
+    })
+}
+
+fn parse_cell(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 1.0e6 => Ok(v),
+        _ => Err(format!(
+            "a cell side is a number of metres in (0, 1e6], got \"{s}\""
+        )),
+    }
+}
+
+/// Arguments of `nartplan grid`.
+#[derive(Args, Debug)]
+#[command(group(clap::ArgGroup::new("side").required(true).args(["cell", "footprint"])))]
+pub struct GridArgs {
+    /// The search area: GeoJSON (Polygon / MultiPolygon features, lon/lat;
+    /// holes are no-fly) or a QGroundControl `.plan` (its survey polygon or
+    /// inclusion geofence; exclusion geofences are no-fly).
+    pub area: PathBuf,
+    /// Side of a cell, metres.
+    #[arg(long, value_name = "M", value_parser = parse_cell)]
+    pub cell: Option<f64>,
+    /// Cell side from a camera footprint: `2 (1 - overlap) ALT tan(HFOV / 2)`.
+    #[arg(long, value_name = "ALT_M,HFOV_DEG,OVERLAP_PCT", value_parser = parse_footprint)]
+    pub footprint: Option<Footprint>,
+    /// No-fly zones: GeoJSON polygon files (repeatable, several per flag).
+    #[arg(long, value_name = "F.geojson", num_args = 1.., action = ArgAction::Append)]
+    pub no_fly: Vec<PathBuf>,
+    /// The grid's +y axis, degrees clockwise from true north (0: x east, y north).
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub rotation: f64,
+    /// POC from GeoJSON Point features with properties `weight` and `sigma_m`
+    /// (a Gaussian mixture in metres); default uniform.
+    #[arg(long, value_name = "F.geojson")]
+    pub poc: Option<PathBuf>,
+    /// Total probability that the target is in the area (`poc.total`).
+    #[arg(long, value_name = "P", default_value_t = 1.0)]
+    pub total: f32,
+    /// Number of UAVs (`[[agent]]` entries).
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    pub uavs: usize,
+    /// Home altitude that the mission's altitudes are relative to, metres (`geo.home_alt_m`).
+    #[arg(
+        long,
+        value_name = "M",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub home_alt: f64,
+    /// The mission file to write (default: standard output).
+    #[arg(short = 'o', long, value_name = "mission.toml")]
+    pub output: Option<PathBuf>,
+}
+
+/// A number as TOML reads it back exactly (shortest round-trip form, with a point).
+fn toml_f64(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// The mission file of a raster.
+pub fn mission_text(r: &Raster, source: &str, poc: &str, uavs: usize) -> Result<String> {
+    let mut s = String::new();
+    writeln!(
+        s,
+        "# Made by `nartplan grid` from {source}: {} x {} cells of {} m, {} valid.",
+        r.width,
+        r.height,
+        r.cell_m,
+        r.valid.iter().filter(|&&v| v).count()
+    )?;
+    writeln!(s, "\n[grid]\nwidth = {}\nheight = {}", r.width, r.height)?;
+    writeln!(s, "cell_m = {}", toml_f64(r.cell_m as f32 as f64))?;
+    writeln!(s, "valid = [")?;
+    let w = r.width as usize;
+    for y in (0..r.height as usize).rev() {
+        let row: String = r.valid[y * w..(y + 1) * w]
+            .iter()
+            .map(|&v| if v { '.' } else { '#' })
+            .collect();
+        writeln!(s, "  \"{row}\",")?;
+    }
+    writeln!(s, "]")?;
+    let f = &r.frame;
+    writeln!(
+        s,
+        "\n[geo]\norigin = [{}, {}]\nrotation_deg = {}\nhome_alt_m = {}",
+        toml_f64(f.origin_lat_deg),
+        toml_f64(f.origin_lon_deg),
+        toml_f64(f.rotation_deg),
+        toml_f64(f.home_alt_m)
+    )?;
+    writeln!(s, "\n[poc]\n{poc}")?;
+    for _ in 0..uavs {
+        writeln!(s, "\n[[agent]]\nkind = \"uav\"")?;
+    }
+    Ok(s)
+}
+
+/// Runs `nartplan grid`.
+pub fn run(args: &GridArgs) -> Result<()> {
+    let cell_m = match (args.cell, args.footprint) {
+        (Some(c), _) => c,
+        (None, Some(fp)) => fp.cell_m(),
+        (None, None) => bail!("give --cell M or --footprint ALT_M,HFOV_DEG,OVERLAP_PCT"),
+    };
+    if !(cell_m.is_finite() && cell_m > 0.0) {
+        bail!("the cell side {cell_m} m is not a positive number of metres");
+    }
+    if !args.rotation.is_finite() || !(-360.0..=360.0).contains(&args.rotation) {
+        bail!("--rotation {} must be in -360..360 degrees", args.rotation);
+    }
+    if args.uavs == 0 || args.uavs > nartplan_core::MAX_AGENTS {
+        bail!(
+            "--uavs {}: a mission has 1 to {} UAVs",
+            args.uavs,
+            nartplan_core::MAX_AGENTS
+        );
+    }
+    let map = load_area(&args.area)?;
+    let mut no_fly: Vec<NamedPolygon> = map.no_fly.clone();
+    for f in &args.no_fly {
+        no_fly.extend(load_no_fly(f)?);
+    }
+    let r = rasterise(
+        &map.area,
+        &no_fly,
+        args.rotation,
+        args.home_alt,
+        cell_m,
+        nartplan_core::MAX_CELLS,
+    )
+    .with_context(|| args.area.display().to_string())?;
+    let poc = match &args.poc {
+        None => format!(
+            "kind = \"uniform\"\ntotal = {}",
+            toml_f64(args.total as f64)
+        ),
+        Some(p) => {
+            let pts = load_points(p, &r.frame)?;
+            let comps: Vec<String> = pts
+                .iter()
+                .map(|q| {
+                    let g = q.in_cells(r.cell_m);
+                    format!(
+                        "  {{ x = {:?}, y = {:?}, sigma = {:?}, weight = {:?} }},",
+                        g.x, g.y, g.sigma, g.weight
+                    )
+                })
+                .collect();
+            format!(
+                "kind = \"gaussian-mixture\"\ntotal = {}\n# from {}: points in grid cells (x = metres / cell_m - 0.5), sigma = sigma_m / cell_m\ncomponents = [\n{}\n]",
+                toml_f64(args.total as f64),
+                p.display(),
+                comps.join("\n")
+            )
+        }
+    };
+    let source = args
+        .area
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let text = mission_text(&r, &source, &poc, args.uavs)?;
+    // The mission must load as written: parse it back and build it.
+    parse_mission(&text)
+        .and_then(|spec| spec.build().map(|_| ()))
+        .map_err(|e| {
+            anyhow!(
+                "the mission made from {} is invalid: {e:#}",
+                args.area.display()
+            )
+        })?;
+    match &args.output {
+        Some(path) => {
+            write_atomic(path, text.as_bytes())?;
+            emit(&format!(
+                "{}  {} x {} cells of {:.3} m, {} valid, corner at {:.7}, {:.7}\n",
+                path.display(),
+                r.width,
+                r.height,
+                r.cell_m,
+                r.valid.iter().filter(|&&v| v).count(),
+                r.frame.origin_lat_deg,
+                r.frame.origin_lon_deg
+            ))
+        }
+        None => emit(&text),
+    }
+}

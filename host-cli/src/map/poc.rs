@@ -1,0 +1,104 @@
+//! A POC map from point features: each GeoJSON Point with properties
+//! `weight` (relative, default 1) and `sigma_m` (metres, required) is an
+//! isotropic Gaussian centred there. In the mission file's cell units
+//! (`poc.components`, density taken at cell centres, a cell's centre at its
+//! index: `nartplan_core::poc::gaussian_mixture`) a point at grid metres
+//! `(X, Y)` is the component `x = X / cell_m - 0.5`, `y = Y / cell_m - 0.5`,
+//! `sigma = sigma_m / cell_m`; the weights carry over unchanged, since every
+//! component's density is scaled by the same `cell_m^2`.
+
+use std::path::Path;
+
+use anyhow::{anyhow, bail, Result};
+use geojson::{GeoJson, Value as GeoValue};
+use nartplan_core::geo::GeoFrame;
+use nartplan_core::poc::Gaussian;
+
+use super::area::read_text;
+
+/// One Gaussian in metres of the grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointSource {
+    /// Centre, grid metres from the corner.
+    pub x_m: f64,
+    /// Centre, grid metres from the corner.
+    pub y_m: f64,
+    /// Standard deviation, metres.
+    pub sigma_m: f64,
+    /// Relative weight.
+    pub weight: f64,
+}
+
+impl PointSource {
+    /// The component in cell-index units of `cell_m`-metre cells.
+    pub fn in_cells(&self, cell_m: f64) -> Gaussian {
+        Gaussian {
+            x: (self.x_m / cell_m - 0.5) as f32,
+            y: (self.y_m / cell_m - 0.5) as f32,
+            sigma: (self.sigma_m / cell_m) as f32,
+            weight: self.weight as f32,
+        }
+    }
+}
+
+/// Reads the point features of a GeoJSON file into the frame's metres.
+pub fn load_points(path: &Path, frame: &GeoFrame) -> Result<Vec<PointSource>> {
+    let name = path.display().to_string();
+    let text = read_text(path, "POC file")?;
+    let gj: GeoJson = text
+        .parse()
+        .map_err(|e| anyhow!("{name}: not GeoJSON: {e}"))?;
+    let features = match gj {
+        GeoJson::FeatureCollection(fc) => fc.features,
+        GeoJson::Feature(f) => vec![f],
+        GeoJson::Geometry(_) => {
+            bail!("{name}: a bare geometry has no `sigma_m`: give Point features with properties `weight` and `sigma_m`")
+        }
+    };
+    let mut out = Vec::new();
+    for (i, f) in features.iter().enumerate() {
+        let what = format!("{name} feature {i}");
+        let g = f
+            .geometry
+            .as_ref()
+            .ok_or_else(|| anyhow!("{what}: has no geometry"))?;
+        let p = match &g.value {
+            GeoValue::Point(p) if p.len() >= 2 => p,
+            other => bail!("{what}: a {} is not a Point", other.type_name()),
+        };
+        let (lon, lat) = (p[0], p[1]);
+        if !(-90.0..=90.0).contains(&lat) || !(-180.0..=180.0).contains(&lon) {
+            bail!("{what}: [{lon}, {lat}] is not a longitude, latitude in degrees");
+        }
+        let prop = |k: &str| f.properties.as_ref().and_then(|m| m.get(k));
+        let num = |k: &str| -> Result<Option<f64>> {
+            match prop(k) {
+                None => Ok(None),
+                Some(v) => v
+                    .as_f64()
+                    .map(Some)
+                    .ok_or_else(|| anyhow!("{what}: property `{k}` must be a number, got {v}")),
+            }
+        };
+        let sigma_m = num("sigma_m")?
+            .ok_or_else(|| anyhow!("{what}: property `sigma_m` (metres) is required"))?;
+        if !(sigma_m.is_finite() && sigma_m > 0.0) {
+            bail!("{what}: sigma_m = {sigma_m} must be a positive number of metres");
+        }
+        let weight = num("weight")?.unwrap_or(1.0);
+        if !(weight.is_finite() && weight >= 0.0) {
+            bail!("{what}: weight = {weight} must be a number >= 0");
+        }
+        let (x_m, y_m) = frame.latlon_to_grid(lat, lon);
+        out.push(PointSource {
+            x_m,
+            y_m,
+            sigma_m,
+            weight,
+        });
+    }
+    if out.is_empty() {
+        bail!("{name}: no Point feature");
+    }
+    Ok(out)
+}
