@@ -96,7 +96,7 @@ pub struct GridArgs {
     /// inclusion geofence; exclusion geofences are no-fly).
     pub area: PathBuf,
     /// Side of a cell, metres.
-    #[arg(long, value_name = "M", value_parser = parse_cell)]
+    #[arg(long, value_name = "M", value_parser = parse_cell, allow_hyphen_values = true)]
     pub cell: Option<f64>,
     /// Cell side from a camera footprint: `2 (1 - overlap) ALT tan(HFOV / 2)`.
     #[arg(long, value_name = "ALT_M,HFOV_DEG,OVERLAP_PCT", value_parser = parse_footprint)]
@@ -152,7 +152,7 @@ pub fn mission_text(r: &Raster, source: &str, poc: &str, uavs: usize) -> Result<
         r.valid.iter().filter(|&&v| v).count()
     )?;
     writeln!(s, "\n[grid]\nwidth = {}\nheight = {}", r.width, r.height)?;
-    writeln!(s, "cell_m = {}", toml_f64(r.cell_m as f32 as f64))?;
+    writeln!(s, "cell_m = {:?}", r.cell_m as f32)?;
     writeln!(s, "valid = [")?;
     let w = r.width as usize;
     for y in (0..r.height as usize).rev() {
@@ -186,6 +186,8 @@ pub fn run(args: &GridArgs) -> Result<()> {
         (None, Some(fp)) => fp.cell_m(),
         (None, None) => bail!("give --cell M or --footprint ALT_M,HFOV_DEG,OVERLAP_PCT"),
     };
+    // The mission holds cell_m as f32: rasterise with the value it will read.
+    let cell_m = cell_m as f32 as f64;
     if !(cell_m.is_finite() && cell_m > 0.0) {
         bail!("the cell side {cell_m} m is not a positive number of metres");
     }
@@ -231,8 +233,8 @@ pub fn run(args: &GridArgs) -> Result<()> {
                 })
                 .collect();
             format!(
-                "kind = \"gaussian-mixture\"\ntotal = {}\n# from {}: points in grid cells (x = metres / cell_m - 0.5), sigma = sigma_m / cell_m\ncomponents = [\n{}\n]",
-                toml_f64(args.total as f64),
+                "kind = \"gaussian-mixture\"\ntotal = {:?}\n# from {}: points in grid cells (x = metres / cell_m - 0.5), sigma = sigma_m / cell_m\ncomponents = [\n{}\n]",
+                args.total,
                 p.display(),
                 comps.join("\n")
             )

@@ -19,8 +19,9 @@ pub struct LinkArgs {
     /// A built-in profile name (see --list) or a TOML file with a `[radio]` table.
     #[arg(long, value_name = "PROFILE|FILE", required_unless_present = "list")]
     pub radio: Option<String>,
-    /// Distance to evaluate, metres (repeatable; default: a set around the range).
-    #[arg(long = "distance", value_name = "M")]
+    /// Distances to evaluate, metres (repeatable, several per flag:
+    /// `--distance 10 20`; default: a set around the range).
+    #[arg(long = "distance", value_name = "M", num_args = 1.., action = clap::ArgAction::Append)]
     pub distances: Vec<f32>,
     /// Print JSON: `{"range_m": R, "links": [{"distance_m", "erp_dbm", "csi", "usable"}]}`.
     #[arg(long)]

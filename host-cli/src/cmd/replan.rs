@@ -37,8 +37,9 @@ pub struct ReplanArgs {
     #[arg(long, value_name = "S0")]
     pub at: u16,
     /// A UAV (index, as in the plan's "uav<index>") lost at s0: its path ends
-    /// there and the others take over its area. Repeat for more.
-    #[arg(long, value_name = "UAV")]
+    /// there and the others take over its area. Repeatable, several per
+    /// flag: `--lost 0 2`.
+    #[arg(long, value_name = "UAV", num_args = 1.., action = clap::ArgAction::Append)]
     pub lost: Vec<usize>,
     /// A mission file on the same grid whose POC map is the updated prior for
     /// the rest (instead of the mission's map discounted by the visits so far).

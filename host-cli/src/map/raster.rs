@@ -78,6 +78,13 @@ pub fn fit_frame(
             .map_err(|e| anyhow!("the grid's corner: {e}"))?;
         b = bbox(&frame, area)?;
     }
+    // The origin as written to the mission file: rounded to 1e-10 degrees
+    // (10 micrometres), so the file holds no digits of iteration noise.
+    let round = |v: f64| (v * 1e10).round() / 1e10 + 0.0; // + 0.0: no -0.0
+    let (lat, lon) = frame.grid_to_latlon(b.0, b.1);
+    frame = GeoFrame::new(round(lat), round(lon), rotation_deg, home_alt_m)
+        .map_err(|e| anyhow!("the grid's corner: {e}"))?;
+    b = bbox(&frame, area)?;
     Ok((frame, b.2.max(0.0), b.3.max(0.0)))
 }
 

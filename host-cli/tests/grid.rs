@@ -1,0 +1,670 @@
+//! `nartplan grid` (a mission from a map), the frame carried to `export`,
+//! flying in step, and repeatable options taking several values.
+//!
+//! Expected grids are worked out by hand from the WGS84 radii: east of a
+//! corner at latitude `phi`, a longitude difference `dlon` spans
+//! `N cos(phi) sin(dlon)` metres in the corner's tangent plane
+//! (`N = a / sqrt(1 - e^2 sin^2 phi)`), and a latitude difference spans
+//! about `M dlat` (`M = a (1 - e^2) / (1 - e^2 sin^2 phi)^1.5`); the boxes
+//! below keep every cell edge well away from the area's edges.
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use assert_cmd::Command;
+use clap::Parser;
+use geographiclib_rs::{Geodesic, InverseGeodesic};
+use serde_json::Value;
+
+const A: f64 = 6_378_137.0;
+const E2: f64 = 0.006_694_379_990_141_317;
+
+fn bin() -> Command {
+    Command::cargo_bin("nartplan").expect("binary")
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
+}
+
+/// A fresh scratch directory of this test binary.
+fn scratch_dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("grid-tests")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn ok(o: Output) -> Output {
+    assert!(
+        o.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Runs `grid` and parses the mission file it writes.
+fn grid(args: &[&str], dir: &Path) -> (PathBuf, toml::Value) {
+    let out = dir.join("mission.toml");
+    let mut a: Vec<&str> = vec!["grid"];
+    a.extend_from_slice(args);
+    a.extend_from_slice(&["-o", s(&out)]);
+    ok(run(&a));
+    let t = toml::Value::Table(toml::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap());
+    (out, t)
+}
+
+fn size(t: &toml::Value) -> (i64, i64) {
+    (
+        t["grid"]["width"].as_integer().unwrap(),
+        t["grid"]["height"].as_integer().unwrap(),
+    )
+}
+
+/// `valid` rows, top row first, as written.
+fn rows(t: &toml::Value) -> Vec<String> {
+    t["grid"]["valid"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_str().unwrap().to_string())
+        .collect()
+}
+
+/// Is cell (x, y) valid (y = 0 is the bottom row)?
+fn valid(t: &toml::Value, x: usize, y: usize) -> bool {
+    let r = rows(t);
+    r[r.len() - 1 - y].as_bytes()[x] == b'.'
+}
+
+fn n_valid(t: &toml::Value) -> usize {
+    rows(t).iter().map(|r| r.matches('.').count()).sum()
+}
+
+fn origin(t: &toml::Value) -> (f64, f64) {
+    let o = t["geo"]["origin"].as_array().unwrap();
+    (o[0].as_float().unwrap(), o[1].as_float().unwrap())
+}
+
+fn n_radius(phi_deg: f64) -> f64 {
+    A / (1.0 - E2 * phi_deg.to_radians().sin().powi(2)).sqrt()
+}
+
+fn m_radius(phi_deg: f64) -> f64 {
+    A * (1.0 - E2) / (1.0 - E2 * phi_deg.to_radians().sin().powi(2)).powf(1.5)
+}
+
+fn polygon_file(dir: &Path, name: &str, rings: &[&[(f64, f64)]]) -> PathBuf {
+    let rings: Vec<String> = rings
+        .iter()
+        .map(|r| {
+            let pts: Vec<String> = r
+                .iter()
+                .map(|(lon, lat)| format!("[{lon}, {lat}]"))
+                .collect();
+            format!("[{}]", pts.join(", "))
+        })
+        .collect();
+    write(
+        dir,
+        name,
+        &format!(
+            r#"{{"type": "Feature", "properties": {{}}, "geometry": {{"type": "Polygon", "coordinates": [{}]}}}}"#,
+            rings.join(", ")
+        ),
+    )
+}
+
+fn rect(lon0: f64, lat0: f64, lon1: f64, lat1: f64) -> Vec<(f64, f64)> {
+    vec![
+        (lon0, lat0),
+        (lon1, lat0),
+        (lon1, lat1),
+        (lon0, lat1),
+        (lon0, lat0),
+    ]
+}
+
+#[test]
+fn a_polygon_with_a_hole() {
+    // 0.02 x 0.02 degrees at 45 N: N cos 45 sin(0.02 deg) = 1576.9 m east
+    // (8 cells of 200 m), M * 0.02 deg = 2222.6 m north (12 cells, the top
+    // row's centres at 2300 m outside). The hole spans 630.8..946.1 m east
+    // (centres 700, 900: x = 3, 4) and 889.0..1333.6 m north (y = 4, 5, 6).
+    let dir = scratch_dir("hole");
+    let (_, t) = grid(&[s(&fixture("square_hole.geojson")), "--cell", "200"], &dir);
+    let e = n_radius(45.0) * 45f64.to_radians().cos() * 0.02f64.to_radians().sin();
+    let n = m_radius(45.0) * 0.02f64.to_radians();
+    assert_eq!((e / 200.0).ceil() as i64, 8);
+    assert_eq!((n / 200.0).ceil() as i64, 12);
+    assert_eq!(size(&t), (8, 12));
+    let mut want = vec!["########".to_string()];
+    for y in (0..11).rev() {
+        want.push(
+            if (4..=6).contains(&y) {
+                "...##..."
+            } else {
+                "........"
+            }
+            .to_string(),
+        );
+    }
+    assert_eq!(rows(&t), want);
+    let (lat, lon) = origin(&t);
+    assert!(
+        (lat - 45.0).abs() < 1e-9 && (lon - 10.0).abs() < 1e-9,
+        "{lat} {lon}"
+    );
+    assert_eq!(t["geo"]["rotation_deg"].as_float(), Some(0.0));
+    // Uniform POC of total 1 by default, three UAVs.
+    assert_eq!(t["poc"]["kind"].as_str(), Some("uniform"));
+    assert_eq!(t["poc"]["total"].as_float(), Some(1.0));
+    assert_eq!(t["agent"].as_array().unwrap().len(), 3);
+}
+
+#[test]
+fn a_multipolygon_and_a_concave_area() {
+    let dir = scratch_dir("multi");
+    // Two squares of 0.009 degrees on the equator, 0.009 degrees apart:
+    // 1001.9 m east each (a * 0.009 deg; 5 centres, 100..900 m), 995.2 m
+    // north (M(0) = a (1 - e^2): 5 rows); the whole box is 0.027 deg =
+    // 3005.6 m (16 columns), the second square's centres 2100..2900 m.
+    let f = write(
+        &dir,
+        "multi.geojson",
+        r#"{"type": "MultiPolygon", "coordinates": [
+            [[[0, 0], [0.009, 0], [0.009, 0.009], [0, 0.009], [0, 0]]],
+            [[[0.018, 0], [0.027, 0], [0.027, 0.009], [0.018, 0.009], [0.018, 0]]]]}"#,
+    );
+    let (_, t) = grid(&[s(&f), "--cell", "200", "--uavs", "2"], &dir);
+    assert_eq!(size(&t), (16, 5));
+    assert_eq!(n_valid(&t), 50);
+    for y in 0..5 {
+        for x in 0..16 {
+            assert_eq!(valid(&t, x, y), x <= 4 || (10..=14).contains(&x), "{x} {y}");
+        }
+    }
+    assert_eq!(t["agent"].as_array().unwrap().len(), 2);
+
+    // An L: 0.0179 deg square (1992.7 m east, 1979.3 m north: 10 x 10)
+    // without its upper-right quarter above 0.009 deg (1001.9 m east,
+    // 995.2 m north): 100 - 25 cells.
+    let l = polygon_file(
+        &dir,
+        "l.geojson",
+        &[&[
+            (0.0, 0.0),
+            (0.0179, 0.0),
+            (0.0179, 0.009),
+            (0.009, 0.009),
+            (0.009, 0.0179),
+            (0.0, 0.0179),
+            (0.0, 0.0),
+        ]],
+    );
+    let (_, t) = grid(&[s(&l), "--cell", "200"], &dir);
+    assert_eq!(size(&t), (10, 10));
+    assert_eq!(n_valid(&t), 75);
+    assert!(!valid(&t, 7, 7) && valid(&t, 7, 2) && valid(&t, 2, 7));
+}
+
+#[test]
+fn far_north_rotation_and_footprint() {
+    let dir = scratch_dir("north");
+    // 0.05 x 0.012 degrees at 69.6 N, 18.9 E. The corner is the south-west
+    // vertex; the box's east side is the south-east vertex at
+    // N cos(phi) sin(0.05 deg), its north side the north-east vertex, whose
+    // tangent-plane north is -sin(phi0) (p1 cos dlon - p0) + cos(phi0) (z1 - z0)
+    // with p = N cos(phi), z = N (1 - e^2) sin(phi).
+    let (phi0, phi1, dlon) = (69.6f64, 69.612f64, 0.05f64);
+    let f = polygon_file(
+        &dir,
+        "north.geojson",
+        &[&rect(18.9, phi0, 18.9 + dlon, phi1)],
+    );
+    let footprint = "120,60,25"; // 2 (1 - 0.25) 120 tan 30 = 103.923 m
+    let side = 2.0 * 0.75 * 120.0 * 30f64.to_radians().tan();
+    let side = side as f32 as f64;
+    let (_, t) = grid(&[s(&f), "--footprint", footprint], &dir);
+    assert_eq!(
+        t["grid"]["cell_m"].as_float().map(|v| v as f32),
+        Some(side as f32)
+    );
+    let (p0, z0) = (
+        n_radius(phi0) * phi0.to_radians().cos(),
+        n_radius(phi0) * (1.0 - E2) * phi0.to_radians().sin(),
+    );
+    let (p1, z1) = (
+        n_radius(phi1) * phi1.to_radians().cos(),
+        n_radius(phi1) * (1.0 - E2) * phi1.to_radians().sin(),
+    );
+    let east = p0 * dlon.to_radians().sin();
+    let north = -phi0.to_radians().sin() * (p1 * dlon.to_radians().cos() - p0)
+        + phi0.to_radians().cos() * (z1 - z0);
+    assert_eq!(
+        size(&t),
+        ((east / side).ceil() as i64, (north / side).ceil() as i64)
+    );
+    let (lat, lon) = origin(&t);
+    assert!(
+        (lat - phi0).abs() < 1e-9 && (lon - 18.9).abs() < 1e-9,
+        "{lat} {lon}"
+    );
+    assert!(valid(&t, 0, 0));
+
+    // Rotated by 90 degrees the grid's +y points east and +x south: the
+    // box turns (width from north-south, height from east-west) and the
+    // corner moves to the north-west vertex (within the parallel's bulge of
+    // east^2 tan(phi) / (2 N) = 0.35 m there).
+    let dir = scratch_dir("north-rot");
+    let (_, r) = grid(&[s(&f), "--cell", "200", "--rotation", "90"], &dir);
+    assert_eq!(
+        size(&r),
+        ((north / 200.0).ceil() as i64, (east / 200.0).ceil() as i64)
+    );
+    let (lat, lon) = origin(&r);
+    assert!(
+        (lat - phi1).abs() < 1e-5 && (lon - 18.9).abs() < 1e-9,
+        "{lat} {lon}"
+    );
+    assert_eq!(r["geo"]["rotation_deg"].as_float(), Some(90.0));
+}
+
+#[test]
+fn a_qgroundcontrol_plan_and_its_geofences() {
+    // The survey polygon (69.645..69.659 N, 18.92..18.97 E: 1941.2 m x
+    // 1561.8 m, 10 x 8 cells) minus its exclusion geofence (557.8..1004.1 m
+    // north: y = 3, 4; 776.5..1164.7 m east: x = 4, 5).
+    let dir = scratch_dir("plan");
+    let (_, t) = grid(&[s(&fixture("survey.plan")), "--cell", "200"], &dir);
+    assert_eq!(size(&t), (10, 8));
+    for y in 0..8 {
+        for x in 0..10 {
+            let barred = (3..=4).contains(&y) && (4..=5).contains(&x);
+            assert_eq!(valid(&t, x, y), !barred, "{x} {y}");
+        }
+    }
+    // The inclusion geofence alone is an area too.
+    let fence = write(
+        &dir,
+        "fence.plan",
+        r#"{"fileType": "Plan", "version": 1, "groundStation": "QGroundControl",
+            "mission": {"items": [], "version": 2},
+            "geoFence": {"version": 2, "circles": [], "polygons": [
+                {"inclusion": true, "version": 1,
+                 "polygon": [[0, 0], [0, 0.009], [0.009, 0.009], [0.009, 0]]}]},
+            "rallyPoints": {"points": [], "version": 2}}"#,
+    );
+    let (_, t) = grid(&[s(&fence), "--cell", "200"], &dir);
+    assert_eq!(size(&t), (6, 5));
+    assert_eq!(n_valid(&t), 25);
+}
+
+#[test]
+fn no_fly_files_several_per_flag_and_poc_points() {
+    let dir = scratch_dir("nofly");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    // Two no-fly squares over cells (0, 0) and (9, 9) (centres at 100 m and 1900 m).
+    let z1 = polygon_file(&dir, "z1.geojson", &[&rect(0.0, 0.0, 0.0015, 0.0015)]);
+    let z2 = polygon_file(&dir, "z2.geojson", &[&rect(0.0165, 0.0165, 0.0179, 0.0179)]);
+    let poc = write(
+        &dir,
+        "poc.geojson",
+        r#"{"type": "FeatureCollection", "features": [
+            {"type": "Feature", "properties": {"weight": 0.25, "sigma_m": 400},
+             "geometry": {"type": "Point", "coordinates": [0, 0]}}]}"#,
+    );
+    let (_, a) = grid(
+        &[
+            s(&area),
+            "--cell",
+            "200",
+            "--no-fly",
+            s(&z1),
+            s(&z2),
+            "--poc",
+            s(&poc),
+            "--total",
+            "0.8",
+        ],
+        &dir,
+    );
+    let (_, b) = grid(
+        &[
+            s(&area),
+            "--cell",
+            "200",
+            "--no-fly",
+            s(&z1),
+            "--no-fly",
+            s(&z2),
+            "--poc",
+            s(&poc),
+            "--total",
+            "0.8",
+        ],
+        &dir,
+    );
+    assert_eq!(rows(&a), rows(&b));
+    assert_eq!(n_valid(&a), 98);
+    assert!(!valid(&a, 0, 0) && !valid(&a, 9, 9) && valid(&a, 1, 0));
+    // A point at the corner itself, sigma 400 m: in cell units (centre of
+    // cell (x, y) at index x) x = y = 0 / 200 - 0.5, sigma = 2.
+    assert_eq!(a["poc"]["kind"].as_str(), Some("gaussian-mixture"));
+    assert_eq!(a["poc"]["total"].as_float(), Some(0.8));
+    let c = &a["poc"]["components"][0];
+    for (k, want) in [("x", -0.5), ("y", -0.5), ("sigma", 2.0), ("weight", 0.25)] {
+        assert!((c[k].as_float().unwrap() - want).abs() < 1e-6, "{k}: {c}");
+    }
+}
+
+#[test]
+fn bad_inputs_are_named_and_nothing_is_written() {
+    let dir = scratch_dir("bad");
+    let out = dir.join("never.toml");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let point = write(
+        &dir,
+        "point.geojson",
+        r#"{"type": "Point", "coordinates": [0, 0]}"#,
+    );
+    let bow = polygon_file(
+        &dir,
+        "bow.geojson",
+        &[&[
+            (0.0, 0.0),
+            (0.01, 0.01),
+            (0.01, 0.0),
+            (0.0, 0.01),
+            (0.0, 0.0),
+        ]],
+    );
+    let cover = polygon_file(&dir, "cover.geojson", &[&rect(-0.001, -0.001, 0.02, 0.02)]);
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec![s(&point), "--cell", "200"],
+            vec!["point.geojson", "Point is not a polygon"],
+        ),
+        (
+            vec![s(&bow), "--cell", "200"],
+            vec!["bow.geojson", "self-intersection"],
+        ),
+        (
+            vec![s(&area), "--cell", "200", "--no-fly", s(&cover)],
+            vec!["a.geojson", "no cell centre", "cover.geojson"],
+        ),
+        // 1992.7 m / 10 m = 200 x 198 = 39600 cells.
+        (
+            vec![s(&area), "--cell", "10"],
+            vec![
+                "a.geojson",
+                "200 x 198",
+                "39600 cells",
+                "capacity of 1024",
+                "at least",
+            ],
+        ),
+        (vec![s(&area)], vec!["--cell"]),
+        (vec![s(&area), "--cell", "-5"], vec!["cell side"]),
+        (
+            vec![s(&area), "--footprint", "100,200,10"],
+            vec!["field of view"],
+        ),
+        (
+            vec![s(&area), "--cell", "200", "--uavs", "0"],
+            vec!["--uavs 0"],
+        ),
+    ];
+    for (args, needles) in cases {
+        let mut a = vec!["grid"];
+        a.extend_from_slice(&args);
+        a.extend_from_slice(&["-o", s(&out)]);
+        let o = run(&a);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?} passed");
+        for n in needles {
+            assert!(err.contains(n), "{args:?}: {n:?} not in {err}");
+        }
+        assert!(!out.exists(), "{args:?} wrote a file");
+    }
+}
+
+/// Every step's planned arrival time of every UAV in a `.plan` export:
+/// sums of leg length (geodesic between the waypoints) over leg speed
+/// (the last `MAV_CMD_DO_CHANGE_SPEED`).
+fn arrival_times(plan_file: &Path) -> Vec<f64> {
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(plan_file).unwrap()).unwrap();
+    let g = Geodesic::wgs84();
+    let mut t = vec![0.0];
+    let mut speed = f64::NAN;
+    let mut last: Option<(f64, f64)> = None;
+    for it in doc["mission"]["items"].as_array().unwrap() {
+        let p = &it["params"];
+        match it["command"].as_u64().unwrap() {
+            178 => {
+                assert_eq!(p[0].as_f64(), Some(1.0), "ground speed");
+                speed = p[1].as_f64().unwrap();
+            }
+            16 => {
+                let here = (p[4].as_f64().unwrap(), p[5].as_f64().unwrap());
+                if let Some(prev) = last {
+                    let d: f64 = g.inverse(prev.0, prev.1, here.0, here.1);
+                    t.push(t[t.len() - 1] + d / speed);
+                }
+                last = Some(here);
+            }
+            c => panic!("unexpected command {c}"),
+        }
+    }
+    t
+}
+
+#[test]
+fn the_worked_example_flies_in_step() {
+    // The README's flow: map -> mission -> plan -> QGroundControl files.
+    let dir = scratch_dir("example");
+    let ex = root().join("examples");
+    let mission = dir.join("search.toml");
+    let plan = dir.join("search.plan.json");
+    let out = dir.join("qgc");
+    ok(run(&[
+        "grid",
+        s(&ex.join("search-area.geojson")),
+        "--cell",
+        "200",
+        "--no-fly",
+        s(&ex.join("search-nofly.geojson")),
+        "--poc",
+        s(&ex.join("search-poc.geojson")),
+        "-o",
+        s(&mission),
+    ]));
+    ok(run(&[
+        "plan",
+        s(&mission),
+        "--budget",
+        "20000",
+        "--seed",
+        "1",
+        "-o",
+        s(&plan),
+    ]));
+    let e: Value =
+        serde_json::from_slice(&ok(run(&["eval", s(&mission), s(&plan), "--json"])).stdout)
+            .unwrap();
+    assert!(e["TPOC"].as_f64().unwrap() > 0.0);
+    ok(run(&[
+        "export",
+        s(&mission),
+        s(&plan),
+        "--format",
+        "qgc",
+        "-o",
+        s(&out),
+        "--cruise-speed",
+        "10",
+    ]));
+    // Every step lasts 200 m / 10 m/s = 20 s: step k is reached at 20 k s
+    // by every UAV, diagonal legs flown at 14.142 m/s.
+    let mut diagonal = false;
+    for u in 0..3 {
+        let f = out.join(format!("uav{u}.plan"));
+        let doc: Value = serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+        diagonal |= doc["mission"]["items"].as_array().unwrap().iter().any(|i| {
+            i["command"] == 178 && (i["params"][1].as_f64().unwrap() - 14.142_135_6).abs() < 1e-6
+        });
+        for (k, t) in arrival_times(&f).iter().enumerate() {
+            assert!((t - 20.0 * k as f64).abs() < 0.01, "uav{u} step {k}: {t} s");
+        }
+    }
+    assert!(diagonal, "the plan has diagonal legs");
+    // With --max-speed 12 a diagonal leg (282.84 m) sets the step time:
+    // 282.84 / 12 = 23.570 s for every UAV, straight legs at 8.485 m/s.
+    let out2 = dir.join("qgc-max");
+    ok(run(&[
+        "export",
+        s(&mission),
+        s(&plan),
+        "--format",
+        "qgc",
+        "-o",
+        s(&out2),
+        "--cruise-speed",
+        "10",
+        "--max-speed",
+        "12",
+    ]));
+    let step = 200.0 * 2f64.sqrt() / 12.0;
+    for u in 0..3 {
+        for (k, t) in arrival_times(&out2.join(format!("uav{u}.plan")))
+            .iter()
+            .enumerate()
+        {
+            assert!((t - step * k as f64).abs() < 0.01, "uav{u} step {k}: {t} s");
+        }
+    }
+    // The first waypoint is its cell's centre in the mission's frame: the
+    // frame's corner is the area's south-west vertex (38.72 N, 9.205 W),
+    // and no --origin was needed.
+    let p: Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    let c0 = &p["agents"][0]["cells"][0];
+    let (x, y) = (c0[0].as_f64().unwrap(), c0[1].as_f64().unwrap());
+    let doc: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("uav0.plan")).unwrap()).unwrap();
+    assert_eq!(
+        doc["mission"]["plannedHomePosition"],
+        serde_json::json!([38.72, -9.205, 0.0])
+    );
+    let w = doc["mission"]["items"][0]["params"].clone();
+    let (lat, lon) = (w[4].as_f64().unwrap(), w[5].as_f64().unwrap());
+    let north = (lat - 38.72).to_radians() * m_radius(38.72);
+    let east = (lon + 9.205).to_radians() * n_radius(38.72) * 38.72f64.to_radians().cos();
+    assert!((east - (x + 0.5) * 200.0).abs() < 1.0, "{east} {x}");
+    assert!((north - (y + 0.5) * 200.0).abs() < 1.0, "{north} {y}");
+    // A WPL export of the same carries the same speed items (command 178).
+    let out3 = dir.join("wpl");
+    ok(run(&[
+        "export",
+        s(&mission),
+        s(&plan),
+        "--format",
+        "wpl",
+        "-o",
+        s(&out3),
+        "--cruise-speed",
+        "10",
+    ]));
+    let wpl = std::fs::read_to_string(out3.join("uav0.waypoints")).unwrap();
+    assert!(wpl.lines().any(|l| l.split('\t').nth(3) == Some("178")));
+}
+
+#[test]
+fn export_needs_a_frame_or_an_origin() {
+    let o = run(&[
+        "export",
+        s(&root().join("examples/env-a.toml")),
+        s(&root().join("examples/env-a.plan.json")),
+        "--format",
+        "qgc",
+        "-o",
+        s(&scratch_dir("no-frame")),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no [geo] frame") && err.contains("--origin"),
+        "{err}"
+    );
+}
+
+#[derive(Parser, Debug)]
+struct Link {
+    #[command(flatten)]
+    a: nartplan_cli::cmd::link::LinkArgs,
+}
+
+#[derive(Parser, Debug)]
+struct Replan {
+    #[command(flatten)]
+    a: nartplan_cli::cmd::replan::ReplanArgs,
+}
+
+#[test]
+fn repeatable_options_take_several_values() {
+    let one = |args: &[&str]| -> Value {
+        let mut a = vec!["link", "--radio", "802.11g"];
+        a.extend_from_slice(args);
+        a.push("--json");
+        serde_json::from_slice(&ok(run(&a)).stdout).unwrap()
+    };
+    let a = one(&["--distance", "10", "20"]);
+    let b = one(&["--distance", "10", "--distance", "20"]);
+    assert_eq!(a, b);
+    let d: Vec<f64> = a["links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["distance_m"].as_f64().unwrap())
+        .collect();
+    assert_eq!(d, vec![10.0, 20.0]);
+    let l = Link::try_parse_from([
+        "t",
+        "--radio",
+        "x",
+        "--distance",
+        "1",
+        "2",
+        "--distance",
+        "3",
+    ])
+    .unwrap();
+    assert_eq!(l.a.distances, vec![1.0, 2.0, 3.0]);
+    let r = Replan::try_parse_from([
+        "t", "m.toml", "p.json", "--at", "3", "--lost", "0", "2", "--lost", "1",
+    ])
+    .unwrap();
+    assert_eq!(r.a.lost, vec![0, 2, 1]);
+}
