@@ -150,6 +150,29 @@ pub struct MapScene<'a> {
     pub trace: &'a Trace,
     /// The title's first line (e.g. the files and the use case).
     pub title: String,
+    /// How the map's axes are labelled.
+    pub axes: MapAxes,
+}
+
+/// Axis labels of [`render_map`]: descriptions and the length of one tick unit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MapAxes {
+    /// Description of the x axis.
+    pub x_desc: String,
+    /// Description of the y axis.
+    pub y_desc: String,
+    /// Metres per axis unit (1: metres; `cell_m`: cells).
+    pub unit_m: f64,
+}
+
+impl Default for MapAxes {
+    fn default() -> Self {
+        MapAxes {
+            x_desc: "east of the grid corner (m)".into(),
+            y_desc: "north of the grid corner (m)".into(),
+            unit_m: 1.0,
+        }
+    }
 }
 
 /// Centre of cell `c`, metres east and north of the grid corner.
@@ -210,12 +233,12 @@ pub fn render_map(path: &Path, scene: &MapScene) -> Result<()> {
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc("east of the grid corner (m)")
-            .y_desc("north of the grid corner (m)")
+            .x_desc(scene.axes.x_desc.as_str())
+            .y_desc(scene.axes.y_desc.as_str())
             .label_style(("sans-serif", 13))
             .axis_desc_style(("sans-serif", 14))
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| format!("{v:.0}"))
+            .x_label_formatter(&|v| format!("{:.0}", v / scene.axes.unit_m))
+            .y_label_formatter(&|v| format!("{:.0}", v / scene.axes.unit_m))
             .draw()?;
 
         // Heat map and invalid cells.

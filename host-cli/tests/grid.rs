@@ -584,6 +584,25 @@ fn the_worked_example_flies_in_step() {
     let east = (lon + 9.205).to_radians() * n_radius(38.72) * 38.72f64.to_radians().cos();
     assert!((east - (x + 0.5) * 200.0).abs() < 1.0, "{east} {x}");
     assert!((north - (y + 0.5) * 200.0).abs() < 1.0, "{north} {y}");
+    // render names the frame's corner on its metre axes, or counts cells.
+    let svg = dir.join("search.svg");
+    ok(run(&["render", s(&mission), s(&plan), "-o", s(&svg)]));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("east of the grid corner 38.72000 N, 9.20500 W (m)"),
+        "axis"
+    );
+    ok(run(&[
+        "render",
+        s(&mission),
+        s(&plan),
+        "-o",
+        s(&svg),
+        "--axes",
+        "cells",
+    ]));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("x (cells)") && text.contains("y (cells)"));
     // A WPL export of the same carries the same speed items (command 178).
     let out3 = dir.join("wpl");
     ok(run(&[

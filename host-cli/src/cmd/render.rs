@@ -4,9 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
-use clap::Args;
+use clap::{Args, ValueEnum};
+use nartplan_core::Mission;
 
-use crate::charts::{plot_series, render_map, MapScene};
+use crate::charts::{plot_series, render_map, MapAxes, MapScene};
 use crate::mission_file::{load_mission, LoadedMission};
 use crate::plan_file::load_plan;
 use crate::trace::Trace;
@@ -21,6 +22,56 @@ pub struct PictureArgs {
     /// The picture to write (SVG, `.svg`).
     #[arg(short = 'o', long, value_name = "FILE.svg")]
     pub output: PathBuf,
+    /// Axis labels of `render`: metres from the grid corner (with a `[geo]`
+    /// frame: along the grid's axes, the corner's latitude and longitude
+    /// named), or cell indices.
+    #[arg(long, value_enum, default_value = "metres")]
+    pub axes: AxesUnit,
+}
+
+/// Unit of `render --axes`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum AxesUnit {
+    /// Metres from the grid corner.
+    Metres,
+    /// Cell indices.
+    Cells,
+}
+
+/// The map's axis labels for a mission: with a frame, metres along the
+/// grid's axes from its corner on WGS84 (a rotated grid's x is not east).
+pub fn map_axes(m: &Mission, unit: AxesUnit) -> MapAxes {
+    match (unit, m.geo()) {
+        (AxesUnit::Cells, _) => MapAxes {
+            x_desc: "x (cells)".into(),
+            y_desc: "y (cells)".into(),
+            unit_m: m.grid().cell_m() as f64,
+        },
+        (AxesUnit::Metres, None) => MapAxes::default(),
+        (AxesUnit::Metres, Some(g)) => {
+            let hemi = |v: f64, p: char, n: char| {
+                format!("{:.5} {}", v.abs(), if v < 0.0 { n } else { p })
+            };
+            let corner = format!(
+                "{}, {}",
+                hemi(g.origin_lat_deg, 'N', 'S'),
+                hemi(g.origin_lon_deg, 'E', 'W')
+            );
+            if g.rotation_deg == 0.0 {
+                MapAxes {
+                    x_desc: format!("east of the grid corner {corner} (m)"),
+                    y_desc: "north of the grid corner (m)".into(),
+                    unit_m: 1.0,
+                }
+            } else {
+                MapAxes {
+                    x_desc: format!("grid x from the corner {corner} (m)"),
+                    y_desc: format!("grid y, {} deg clockwise from north (m)", g.rotation_deg),
+                    unit_m: 1.0,
+                }
+            }
+        }
+    }
 }
 
 fn file_name(p: &Path) -> String {
@@ -55,6 +106,7 @@ pub fn run_render(args: &PictureArgs) -> Result<()> {
         mission: &lm.mission,
         trace: &trace,
         title: title(&lm, &args.plan),
+        axes: map_axes(&lm.mission, args.axes),
     };
     render_map(&args.output, &scene)
 }
