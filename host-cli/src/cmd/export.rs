@@ -12,7 +12,7 @@
 //! ellipsoid by the core's [`nartplan_core::geo`] (the same plane `nartplan
 //! grid` rasterised the area in). Until this version export placed points
 //! by the direct geodesic from the origin (an azimuthal equidistant map);
-//! the two agree to `s^3 / (6 R^2)`: under 2 mm over the 3.2 km of the
+//! the two agree to `s^3 / (6 R^2)`: 0.35 mm at most over the 3.2 km of the
 //! paper's environments, 3.3 cm at 20 km.
 //!
 //! Flown in step (`--cruise-speed V`): every step lasts `T = cell_m / V`
