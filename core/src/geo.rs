@@ -75,18 +75,17 @@ impl core::fmt::Display for GeoError {
         match *self {
             GeoError::Latitude { value, limit } => write!(
                 f,
-                "geo.origin latitude {value} degrees is outside -{limit}..{limit} (no grid at a pole)"
+                "origin latitude {value} degrees is outside -{limit}..{limit} (no grid at a pole)"
             ),
             GeoError::Longitude { value } => {
-                write!(f, "geo.origin longitude {value} degrees is outside -180..180")
+                write!(f, "origin longitude {value} degrees is outside -180..180")
             }
             GeoError::Rotation { value } => {
-                write!(f, "geo.rotation_deg {value} is outside -360..360 degrees")
+                write!(f, "rotation {value} degrees is outside -360..360")
             }
-            GeoError::HomeAltitude { value, limit } => write!(
-                f,
-                "geo.home_alt_m {value} metres is outside -{limit}..{limit}"
-            ),
+            GeoError::HomeAltitude { value, limit } => {
+                write!(f, "home altitude {value} m is outside -{limit}..{limit}")
+            }
         }
     }
 }

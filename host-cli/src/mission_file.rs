@@ -652,7 +652,7 @@ pub fn spec_from_file(f: &MissionFile) -> Result<MissionSpec> {
                 g.rotation_deg.unwrap_or(0.0),
                 g.home_alt_m.unwrap_or(0.0),
             )
-            .map_err(|e| anyhow!("{e}"))?,
+            .map_err(|e| anyhow!("[geo]: {e}"))?,
         ),
     };
 
