@@ -639,6 +639,79 @@ fn export_needs_a_frame_or_an_origin() {
     );
 }
 
+#[test]
+fn export_takes_the_rotation_from_the_frame() {
+    // Rotation 90: the grid's +y points east and +x south, so the centre of
+    // cell (0, 0), grid metres (100, 100), is 100 m east and 100 m south of
+    // the corner: 141.42 m at azimuth 135 deg. Cell (1, 0) is (300, 100):
+    // 316.23 m at azimuth 180 - atan(100 / 300) = 161.57 deg.
+    let dir = scratch_dir("rotated");
+    let m = write(
+        &dir,
+        "m.toml",
+        "[grid]\nwidth = 4\nheight = 4\ncell_m = 200.0\n\
+         [geo]\norigin = [69.65, 18.95]\nrotation_deg = 90.0\nhome_alt_m = 12.5\n\
+         [[agent]]\nkind = \"uav\"\n",
+    );
+    let p = write(
+        &dir,
+        "p.json",
+        r#"{"format": "nartplan-plan", "version": 1,
+            "agents": [{"name": "uav0", "kind": "uav", "cells": [[0, 0], [1, 0]]}]}"#,
+    );
+    let g = Geodesic::wgs84();
+    let check = |out: &Path, lat0: f64, lon0: f64, home_alt: f64| {
+        let doc: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("uav0.plan")).unwrap()).unwrap();
+        assert_eq!(
+            doc["mission"]["plannedHomePosition"],
+            serde_json::json!([lat0, lon0, home_alt])
+        );
+        let items = doc["mission"]["items"].as_array().unwrap();
+        for (k, (dist, azi)) in [
+            (100f64.hypot(100.0), 135.0),
+            (
+                300f64.hypot(100.0),
+                180.0 - (100f64 / 300.0).atan().to_degrees(),
+            ),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let w = &items[k]["params"];
+            let (s12, azi1, _azi2, _a12): (f64, f64, f64, f64) =
+                g.inverse(lat0, lon0, w[4].as_f64().unwrap(), w[5].as_f64().unwrap());
+            assert!((s12 - dist).abs() < 0.01, "{k}: {s12} m");
+            assert!((azi1 - azi).abs() < 1e-4, "{k}: {azi1} deg");
+        }
+    };
+    let out = dir.join("frame");
+    ok(run(&[
+        "export",
+        s(&m),
+        s(&p),
+        "--format",
+        "qgc",
+        "-o",
+        s(&out),
+    ]));
+    check(&out, 69.65, 18.95, 12.5);
+    // --origin overrides the corner and home, the rotation stays the mission's.
+    let out = dir.join("origin");
+    ok(run(&[
+        "export",
+        s(&m),
+        s(&p),
+        "--format",
+        "qgc",
+        "-o",
+        s(&out),
+        "--origin",
+        "45.5,-73.5,30",
+    ]));
+    check(&out, 45.5, -73.5, 30.0);
+}
+
 #[derive(Parser, Debug)]
 struct Link {
     #[command(flatten)]

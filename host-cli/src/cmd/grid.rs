@@ -194,6 +194,13 @@ pub fn run(args: &GridArgs) -> Result<()> {
     if !args.rotation.is_finite() || !(-360.0..=360.0).contains(&args.rotation) {
         bail!("--rotation {} must be in -360..360 degrees", args.rotation);
     }
+    if !args.home_alt.is_finite() || args.home_alt.abs() > nartplan_core::geo::MAX_HOME_ALT_M {
+        bail!(
+            "--home-alt {} must be a number of metres within {}",
+            args.home_alt,
+            nartplan_core::geo::MAX_HOME_ALT_M
+        );
+    }
     if args.uavs == 0 || args.uavs > nartplan_core::MAX_AGENTS {
         bail!(
             "--uavs {}: a mission has 1 to {} UAVs",
