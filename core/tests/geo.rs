@@ -45,6 +45,7 @@ fn tangent_plane_agrees_with_the_direct_geodesic_within_10_cm() {
             }
         }
     }
+    println!("worst distance from the geodesic: {worst:.4} m");
     // The tangent plane shortens a distance s by about s^3 / (6 R^2):
     // 3.3 cm at 20 km; the worst case is of that order, not zero.
     assert!(worst > 0.005 && worst < 0.06, "worst {worst} m");
