@@ -50,6 +50,11 @@ pub const PLAN_FILE_MAX_BYTES: u64 =
 /// encoded message (mission, plan or knowledge snapshot).
 pub const MESSAGE_MAX_BYTES: u64 = wire::MAX_MESSAGE_BYTES as u64;
 
+/// Largest map file read by `grid` (GeoJSON areas, no-fly zones and POC
+/// points, QGroundControl `.plan` files), bytes (16 MiB: a detailed GIS
+/// polygon of several hundred thousand vertices).
+pub const MAP_FILE_MAX_BYTES: u64 = 16 * 1024 * 1024;
+
 /// Largest `experiment --json` output read by `experiment merge`, bytes
 /// (64 MiB: about 100,000 trials of `--case all`).
 pub const EXPERIMENT_FILE_MAX_BYTES: u64 = 64 * 1024 * 1024;

@@ -15,6 +15,7 @@
 //! | [`charts`] | SVG pictures: maps, series, experiment charts |
 //! | [`input`] | the bounded reader of every input file, short parse errors |
 //! | [`output`] | the one safe, atomic writer of every output file |
+//! | [`map`] | from a map (GeoJSON, QGC .plan) to a grid: area, rasterising, POC from points |
 //! | [`cmd`] | one module per command |
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -22,6 +23,7 @@
 pub mod charts;
 pub mod cmd;
 pub mod input;
+pub mod map;
 pub mod mission_file;
 pub mod output;
 pub mod plan_file;
