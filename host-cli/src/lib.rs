@@ -14,6 +14,7 @@
 //! | [`trace`] | a plan's per-step trace (cells, VoM, CSI, EAK, exchanges) |
 //! | [`charts`] | SVG pictures: maps, series, experiment charts |
 //! | [`output`] | atomic file writes |
+//! | [`sim`] | Monte Carlo flights of a plan (`simulate`): trials, statistics, curves |
 //! | [`cmd`] | one module per command |
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -25,4 +26,5 @@ pub mod output;
 pub mod plan_file;
 pub mod report;
 pub mod search;
+pub mod sim;
 pub mod trace;

@@ -4,7 +4,7 @@ use std::io::Write as _;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use nartplan_cli::cmd::{eval, experiment, export, link, pack, plan, render, replan};
+use nartplan_cli::cmd::{eval, experiment, export, link, pack, plan, render, replan, simulate};
 
 /// Mission planning for sparse, cooperative UAV teams.
 #[derive(Parser, Debug)]
@@ -26,6 +26,8 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Replan the rest of a plan at a rendezvous of the UAVs at step s0 (lost UAVs, updated POC).
     Replan(replan::ReplanArgs),
+    /// Fly a plan many times (Monte Carlo): target, detections, shadowed links, lost UAVs.
+    Simulate(simulate::SimulateArgs),
     /// Run the paper's experiments: use cases, ablation, weights (SPEC 14, 15).
     Experiment(experiment::ExperimentArgs),
     /// Pack a mission (TOML) or a plan (JSON) into a binary radio message.
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => eval::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Replan(a) => replan::run(a),
+        Command::Simulate(a) => simulate::run(a),
         Command::Experiment(a) => experiment::run(a),
         Command::Pack(a) => pack::run_pack(a),
         Command::Unpack(a) => pack::run_unpack(a),

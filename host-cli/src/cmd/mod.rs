@@ -8,3 +8,4 @@ pub mod pack;
 pub mod plan;
 pub mod render;
 pub mod replan;
+pub mod simulate;

@@ -1,0 +1,636 @@
+//! `nartplan simulate`: Monte Carlo flights of a plan ([`crate::sim`]) —
+//! detection probability and time, how often and how fast the detection
+//! reaches the team (or the entity), exchanges per trial; and
+//! `nartplan simulate merge`, which combines `--shard` outputs exactly.
+
+use std::fmt::Write as _;
+use std::io::IsTerminal as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use anyhow::{anyhow, bail, Context, Result};
+use clap::{Args, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use nartplan_core::Plan;
+use serde_json::{json, Map, Value};
+
+use crate::cmd::experiment::Shard;
+use crate::mission_file::{load_mission, LoadedMission};
+use crate::plan_file::load_plan;
+use crate::report::emit;
+use crate::search::default_threads;
+use crate::sim::plot::{check_svg_path, curves_svg, Curves};
+use crate::sim::stats::Tally;
+use crate::sim::{Flight, Scratch, TrialResult};
+
+/// What the UAVs do in flight.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Policy {
+    /// Fly the plan as it is.
+    Static,
+    /// Replan when UAVs meet (SPEC 11a) — not implemented yet.
+    Replan,
+}
+
+impl Policy {
+    fn name(self) -> &'static str {
+        match self {
+            Policy::Static => "static",
+            Policy::Replan => "replan",
+        }
+    }
+}
+
+/// `--lose UAV@STEP`: UAV index (as in the plan's "uav<index>") and step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Loss {
+    /// UAV index.
+    pub uav: usize,
+    /// First step the UAV is out of the mission.
+    pub step: u16,
+}
+
+fn parse_loss(s: &str) -> Result<Loss, String> {
+    let bad = || format!("\"{s}\" is not UAV@STEP (e.g. 1@30: UAV 1 lost from step 30 on)");
+    let (u, st) = s.split_once('@').ok_or_else(bad)?;
+    Ok(Loss {
+        uav: u.trim().parse().map_err(|_| bad())?,
+        step: st.trim().parse().map_err(|_| bad())?,
+    })
+}
+
+fn parse_shard(s: &str) -> Result<Shard, String> {
+    let bad = || format!("\"{s}\" is not K/N with 1 <= K <= N (e.g. 2/4)");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let k: u32 = k.trim().parse().map_err(|_| bad())?;
+    let n: u32 = n.trim().parse().map_err(|_| bad())?;
+    if n == 0 || k == 0 || k > n {
+        return Err(bad());
+    }
+    Ok(Shard { k, n })
+}
+
+fn parse_sigma(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && (0.0..=100.0).contains(&x) => Ok(x),
+        _ => Err(format!(
+            "\"{s}\" is not a standard deviation in [0, 100] dB"
+        )),
+    }
+}
+
+/// Arguments of `nartplan simulate`.
+#[derive(Args, Debug)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SimulateArgs {
+    /// `merge`: combine the JSON outputs of `--shard` runs.
+    #[command(subcommand)]
+    pub command: Option<SimulateCommand>,
+    /// The mission file (TOML).
+    #[arg(required = true)]
+    pub mission: Option<PathBuf>,
+    /// The plan file (JSON), valid for the mission.
+    #[arg(required = true)]
+    pub plan: Option<PathBuf>,
+    /// Flights (trials); trial t draws from its own random stream of --seed.
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub trials: u64,
+    /// Seed of the trials' random streams.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// static: fly the plan; replan: UAVs that meet replan (SPEC 11a; not implemented yet).
+    #[arg(long, value_enum, default_value_t = Policy::Static)]
+    pub policy: Policy,
+    /// UAV lost from step STEP on (no detections, no links), e.g. 1@30. Repeatable.
+    #[arg(long, value_name = "UAV@STEP", num_args = 1.., value_parser = parse_loss)]
+    pub lose: Vec<Loss>,
+    /// Log-normal shadowing of every link, dB (metres of range in distance mode);
+    /// 0: the planner's deterministic rule (usable iff csi >= 0).
+    #[arg(long, value_name = "DB", default_value_t = 0.0, value_parser = parse_sigma)]
+    pub shadowing_sigma: f64,
+    /// Candidates of each replan (with --policy replan).
+    #[arg(long, value_name = "CANDIDATES")]
+    pub budget: Option<u64>,
+    /// Worker threads (default: the available parallelism). Does not change the result.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    pub threads: Option<u32>,
+    /// Run only trials t with t % N == K - 1 (1-based K) and print JSON for `simulate merge`.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    pub shard: Option<Shard>,
+    /// Draw the detection and report curves (cumulative fraction of trials per step) (SVG).
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// With --plot: also draw the curves of these `simulate --json` outputs. Repeatable.
+    #[arg(long, value_name = "RESULT.json", num_args = 1.., requires = "plot")]
+    pub compare: Vec<PathBuf>,
+    /// With --plot: this run's name in the legend (default: the plan file's name).
+    #[arg(long, value_name = "TEXT")]
+    pub label: Option<String>,
+    /// Print JSON (always, with the histograms, for --shard).
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// Subcommands of `nartplan simulate`.
+#[derive(Subcommand, Debug)]
+pub enum SimulateCommand {
+    /// Combine the JSON outputs of `simulate --shard K/N` runs into the whole run's result.
+    Merge(MergeArgs),
+}
+
+/// Arguments of `nartplan simulate merge`.
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The shard outputs (JSON), one per shard 1..N.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Reads the mission and the plan, and checks the plan (the one place that
+/// reads the command's inputs).
+fn load_inputs(mission: &Path, plan: &Path) -> Result<(LoadedMission, Plan)> {
+    let lm = load_mission(mission)?;
+    let (file, p) = load_plan(plan, &lm.mission)?;
+    lm.mission.validate_plan(&p).map_err(|e| {
+        anyhow!(
+            "{}: invalid plan: {}",
+            plan.display(),
+            crate::cmd::eval::describe_plan_error(&e, &lm.mission, &file, &p)
+        )
+    })?;
+    Ok((lm, p))
+}
+
+/// Reads a JSON result file (the one place that reads them).
+fn read_json(path: &Path) -> Result<Value> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+/// Writes an output file (the one place that writes them).
+fn write_file(path: &Path, text: &str) -> Result<()> {
+    crate::output::write_atomic(path, text.as_bytes())
+}
+
+/// 64-bit FNV-1a of `bytes`, as 16 hex digits: identifies inputs in shard files.
+fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// What identifies a run (what shards must share).
+#[derive(Clone, Debug, PartialEq)]
+struct Header {
+    policy: Policy,
+    seed: u64,
+    sigma: f64,
+    lose: Vec<String>,
+    mission_id: String,
+    plan_id: String,
+    steps: u64,
+    /// Trials of the whole run.
+    trials: u64,
+}
+
+impl Header {
+    fn to_json(&self, o: &mut Map<String, Value>) {
+        o.insert("seed".into(), Value::from(self.seed));
+        o.insert("shadowing_sigma_db".into(), json!(self.sigma));
+        o.insert("lose".into(), json!(self.lose));
+        o.insert("mission_fnv1a".into(), json!(self.mission_id));
+        o.insert("plan_fnv1a".into(), json!(self.plan_id));
+        o.insert("steps".into(), Value::from(self.steps));
+    }
+
+    fn from_json(v: &Value) -> Result<Header> {
+        let not = "not a `simulate --json` output";
+        let s = |k: &str| {
+            v.get(k)
+                .and_then(Value::as_str)
+                .map(str::to_string)
+                .ok_or_else(|| anyhow!("no \"{k}\" string: {not}"))
+        };
+        let u = |k: &str| {
+            v.get(k)
+                .and_then(Value::as_u64)
+                .ok_or_else(|| anyhow!("no integer \"{k}\": {not}"))
+        };
+        let policy = match s("policy")?.as_str() {
+            "static" => Policy::Static,
+            "replan" => Policy::Replan,
+            p => bail!("\"policy\" {p} is not static or replan"),
+        };
+        let lose = v
+            .get("lose")
+            .and_then(Value::as_array)
+            .ok_or_else(|| anyhow!("no \"lose\" list: {not}"))?
+            .iter()
+            .map(|x| x.as_str().map(str::to_string))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| anyhow!("\"lose\" is not a list of strings"))?;
+        Ok(Header {
+            policy,
+            seed: u("seed")?,
+            sigma: v
+                .get("shadowing_sigma_db")
+                .and_then(Value::as_f64)
+                .ok_or_else(|| anyhow!("no \"shadowing_sigma_db\": {not}"))?,
+            lose,
+            mission_id: s("mission_fnv1a")?,
+            plan_id: s("plan_fnv1a")?,
+            steps: u("steps")?,
+            trials: match v.get("run_trials") {
+                Some(_) => u("run_trials")?,
+                None => u("trials")?,
+            },
+        })
+    }
+}
+
+/// The JSON result: the FORMATS keys first, then intervals, header and histograms.
+fn output_json(h: &Header, shard: Option<Shard>, t: &Tally) -> Value {
+    let mut stats = Map::new();
+    t.summary(&mut stats);
+    let mut o = Map::new();
+    o.insert("trials".into(), Value::from(t.trials));
+    o.insert("policy".into(), json!(h.policy.name()));
+    for k in [
+        "detected",
+        "detection_step",
+        "reported",
+        "report_delay",
+        "exchanges",
+    ] {
+        o.insert(k.into(), stats.remove(k).unwrap_or(Value::Null));
+    }
+    o.insert("replans".into(), json!(0.0));
+    o.insert("plans_agree".into(), json!(true));
+    o.extend(stats);
+    h.to_json(&mut o);
+    if let Some(s) = shard {
+        o.insert("shard".into(), json!(format!("{}/{}", s.k, s.n)));
+        o.insert("run_trials".into(), Value::from(h.trials));
+    }
+    o.insert("histograms".into(), t.histograms_json());
+    Value::Object(o)
+}
+
+fn pct(x: Option<f64>) -> String {
+    x.map_or("-".into(), |x| format!("{:.1} %", 100.0 * x))
+}
+
+/// The readable table.
+fn table(h: &Header, t: &Tally) -> String {
+    let v = output_json(h, None, t);
+    let g = |k: &str| v.get(k).and_then(Value::as_f64);
+    let sub = |k: &str, s: &str| {
+        let x = v.get(k).and_then(|x| x.get(s));
+        match (x.and_then(Value::as_u64), x.and_then(Value::as_f64)) {
+            (Some(i), _) => i.to_string(),
+            (None, Some(f)) => format!("{f:.1}"),
+            _ => "-".into(),
+        }
+    };
+    let ci = |k: &str, scale: f64, unit: &str| match v.get(k).and_then(Value::as_array) {
+        Some(a) if a.len() == 2 => format!(
+            "[{:.1}, {:.1}]{unit}",
+            a[0].as_f64().unwrap_or(f64::NAN) * scale,
+            a[1].as_f64().unwrap_or(f64::NAN) * scale
+        ),
+        _ => String::new(),
+    };
+    let mut o = String::new();
+    let lose = if h.lose.is_empty() {
+        "none".to_string()
+    } else {
+        h.lose.join(", ")
+    };
+    let _ = writeln!(
+        o,
+        "{} trials, policy {}, seed {}, shadowing {} dB, lost: {lose}, {} steps",
+        t.trials,
+        h.policy.name(),
+        h.seed,
+        h.sigma,
+        h.steps
+    );
+    let _ = writeln!(
+        o,
+        "detected                {:>8}   95% {}",
+        pct(g("detected")),
+        ci("detected_ci95", 100.0, " %")
+    );
+    let _ = writeln!(
+        o,
+        "detection step          mean {} {}  p50 {}  p90 {}",
+        sub("detection_step", "mean"),
+        ci("detection_step_mean_ci95", 1.0, ""),
+        sub("detection_step", "p50"),
+        sub("detection_step", "p90")
+    );
+    let _ = writeln!(
+        o,
+        "reported                {:>8}   95% {}",
+        pct(g("reported")),
+        ci("reported_ci95", 100.0, " %")
+    );
+    let _ = writeln!(
+        o,
+        "reported if detected    {:>8}   95% {}",
+        pct(g("reported_given_detected")),
+        ci("reported_given_detected_ci95", 100.0, " %")
+    );
+    let _ = writeln!(
+        o,
+        "report delay, steps     mean {} {}  p90 {}",
+        sub("report_delay", "mean"),
+        ci("report_delay_mean_ci95", 1.0, ""),
+        sub("report_delay", "p90")
+    );
+    let _ = writeln!(
+        o,
+        "exchanges per trial     mean {} {}",
+        g("exchanges").map_or("-".into(), |x| format!("{x:.2}")),
+        ci("exchanges_ci95", 1.0, "")
+    );
+    o
+}
+
+fn progress_bar(quiet: bool, total: u64) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {human_pos}/{human_len} trials  ETA {eta}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar
+}
+
+/// Flies `trials` (trial numbers) of `flight` on `threads` threads; the
+/// results in the order of `trials`.
+pub fn fly(
+    flight: &Flight,
+    seed: u64,
+    trials: &[u64],
+    threads: usize,
+    bar: &ProgressBar,
+) -> Result<Vec<TrialResult>> {
+    const CHUNK: usize = 32;
+    let next = AtomicUsize::new(0);
+    let done = AtomicU64::new(0);
+    let results: Mutex<Vec<TrialResult>> = Mutex::new(vec![TrialResult::default(); trials.len()]);
+    let failure: Mutex<Option<anyhow::Error>> = Mutex::new(None);
+    let threads = threads.clamp(1, trials.len().div_ceil(CHUNK).max(1));
+    std::thread::scope(|s| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut scratch = Scratch::new();
+                    let mut local = Vec::with_capacity(CHUNK);
+                    loop {
+                        let start = next.fetch_add(CHUNK, Ordering::Relaxed);
+                        if start >= trials.len() {
+                            break;
+                        }
+                        let end = (start + CHUNK).min(trials.len());
+                        local.clear();
+                        for &t in &trials[start..end] {
+                            match flight.run(seed, t, &mut scratch) {
+                                Ok(r) => local.push(r),
+                                Err(e) => {
+                                    *failure.lock().unwrap_or_else(|e| e.into_inner()) = Some(e);
+                                    next.store(trials.len(), Ordering::Relaxed);
+                                    return;
+                                }
+                            }
+                        }
+                        results.lock().unwrap_or_else(|e| e.into_inner())[start..end]
+                            .copy_from_slice(&local);
+                        done.fetch_add((end - start) as u64, Ordering::Relaxed);
+                    }
+                })
+            })
+            .collect();
+        while !workers.iter().all(|w| w.is_finished()) {
+            bar.set_position(done.load(Ordering::Relaxed));
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+    });
+    bar.finish_and_clear();
+    if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        return Err(e);
+    }
+    Ok(results.into_inner().unwrap_or_else(|e| e.into_inner()))
+}
+
+/// The curves of a JSON result read back (for `--compare`).
+fn curves_of(v: &Value, label: String) -> Result<Curves> {
+    let h = Header::from_json(v)?;
+    let t = Tally::from_histograms_json(
+        v.get("histograms")
+            .ok_or_else(|| anyhow!("no \"histograms\": not a `simulate --json` output"))?,
+    )?;
+    let (detected, reported) = t.curves(h.steps as usize);
+    Ok(Curves {
+        label,
+        detected,
+        reported,
+    })
+}
+
+fn file_label(p: &Path) -> String {
+    p.file_stem()
+        .map(|s| s.to_string_lossy().trim_end_matches(".plan").to_string())
+        .unwrap_or_default()
+}
+
+/// Runs `nartplan simulate` (and `simulate merge`).
+pub fn run(args: &SimulateArgs) -> Result<()> {
+    if let Some(SimulateCommand::Merge(m)) = &args.command {
+        return merge(m);
+    }
+    if args.policy == Policy::Replan {
+        bail!("--policy replan is not implemented yet: only --policy static (fly the plan as it is) is");
+    }
+    let (mission, plan_path) = match (&args.mission, &args.plan) {
+        (Some(m), Some(p)) => (m, p),
+        _ => bail!("give the mission file and the plan file"),
+    };
+    if let Some(p) = &args.plot {
+        check_svg_path(p)?;
+    }
+    let (lm, plan) = load_inputs(mission, plan_path)?;
+    let m = &*lm.mission;
+    let n_uavs = m.n_uavs();
+    for l in &args.lose {
+        if l.uav >= n_uavs {
+            bail!(
+                "--lose {}@{}: the mission has {n_uavs} UAVs (indices 0 to {})",
+                l.uav,
+                l.step,
+                n_uavs.saturating_sub(1)
+            );
+        }
+    }
+    let lose: Vec<(usize, u16)> = args.lose.iter().map(|l| (l.uav, l.step)).collect();
+    let flight = Flight::new(m, &plan, args.shadowing_sigma, &lose);
+    let header = Header {
+        policy: args.policy,
+        seed: args.seed,
+        sigma: args.shadowing_sigma,
+        lose: args
+            .lose
+            .iter()
+            .map(|l| format!("{}@{}", l.uav, l.step))
+            .collect(),
+        mission_id: fnv1a(lm.source.bytes()),
+        plan_id: fnv1a(
+            plan.paths
+                .iter()
+                .flat_map(|p| p.iter().flat_map(|c| c.to_le_bytes()).chain([0xff, 0xff])),
+        ),
+        steps: flight.steps() as u64,
+        trials: args.trials,
+    };
+    let trials: Vec<u64> = (0..args.trials)
+        .filter(|&t| {
+            args.shard
+                .is_none_or(|s| t % s.n as u64 == (s.k - 1) as u64)
+        })
+        .collect();
+    let threads = args.threads.map_or_else(default_threads, |t| t as usize);
+    let bar = progress_bar(args.quiet, trials.len() as u64);
+    let results = fly(&flight, args.seed, &trials, threads, &bar)?;
+    let mut tally = Tally::default();
+    for r in &results {
+        tally.add(r);
+    }
+    if let Some(path) = &args.plot {
+        let (detected, reported) = tally.curves(flight.steps());
+        let mut runs = vec![Curves {
+            label: args.label.clone().unwrap_or_else(|| file_label(plan_path)),
+            detected,
+            reported,
+        }];
+        for c in &args.compare {
+            let v = read_json(c)?;
+            runs.push(curves_of(&v, file_label(c)).with_context(|| c.display().to_string())?);
+        }
+        let title = format!(
+            "{} trials, shadowing {} dB, lost: {}: detected (solid) and reported (dashed) by each step",
+            args.trials,
+            args.shadowing_sigma,
+            if header.lose.is_empty() {
+                "none".into()
+            } else {
+                header.lose.join(", ")
+            }
+        );
+        write_file(path, &curves_svg(&title, &runs)?)?;
+    }
+    if args.json || args.shard.is_some() {
+        let v = output_json(&header, args.shard, &tally);
+        return emit(&format!("{}\n", serde_json::to_string_pretty(&v)?));
+    }
+    emit(&table(&header, &tally))
+}
+
+/// Runs `nartplan simulate merge`.
+pub fn merge(args: &MergeArgs) -> Result<()> {
+    let mut first: Option<(Header, u32, String)> = None;
+    let mut seen: Vec<Option<String>> = Vec::new();
+    let mut tally = Tally::default();
+    for path in &args.files {
+        let label = path.display().to_string();
+        let v = read_json(path)?;
+        let h = Header::from_json(&v).with_context(|| label.clone())?;
+        let shard = v
+            .get("shard")
+            .and_then(Value::as_str)
+            .and_then(|s| parse_shard(s).ok())
+            .ok_or_else(|| anyhow!("{label}: no \"shard\": not a `simulate --shard K/N` output"))?;
+        let t = Tally::from_histograms_json(
+            v.get("histograms")
+                .ok_or_else(|| anyhow!("{label}: no \"histograms\""))?,
+        )
+        .with_context(|| label.clone())?;
+        let expected = (0..h.trials)
+            .filter(|x| x % shard.n as u64 == (shard.k - 1) as u64)
+            .count() as u64;
+        if t.trials != expected {
+            bail!(
+                "{label}: shard {}/{} of {} trials should hold {expected} trials, it holds {}",
+                shard.k,
+                shard.n,
+                h.trials,
+                t.trials
+            );
+        }
+        match &first {
+            None => {
+                seen = vec![None; shard.n as usize];
+                first = Some((h.clone(), shard.n, label.clone()));
+            }
+            Some((h0, n0, f0)) => {
+                if &h != h0 || shard.n != *n0 {
+                    bail!(
+                        "{label}: not the same run as {f0} (mission, plan, trials, seed, policy, shadowing, losses and shard count must agree)"
+                    );
+                }
+            }
+        }
+        let slot = &mut seen[shard.k as usize - 1];
+        if let Some(other) = slot {
+            bail!("{label}: shard {}/{} is also {other}", shard.k, shard.n);
+        }
+        *slot = Some(label);
+        tally.merge(&t);
+    }
+    let (h, n, _) = first.ok_or_else(|| anyhow!("no files to merge"))?;
+    let missing: Vec<String> = (1..=n)
+        .filter(|k| seen[*k as usize - 1].is_none())
+        .map(|k| format!("{k}/{n}"))
+        .collect();
+    if !missing.is_empty() {
+        bail!("shards {} are missing", missing.join(", "));
+    }
+    if args.json {
+        let v = output_json(&h, None, &tally);
+        return emit(&format!("{}\n", serde_json::to_string_pretty(&v)?));
+    }
+    emit(&table(&h, &tally))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_losses_and_shards() {
+        assert_eq!(parse_loss("1@30"), Ok(Loss { uav: 1, step: 30 }));
+        for bad in ["1", "a@3", "1@-2", "@4"] {
+            assert!(parse_loss(bad).is_err(), "{bad}");
+        }
+        assert_eq!(parse_shard("2/3"), Ok(Shard { k: 2, n: 3 }));
+        assert!(parse_shard("4/3").is_err());
+        assert!(parse_sigma("-1").is_err() && parse_sigma("nan").is_err());
+        assert_eq!(parse_sigma("6"), Ok(6.0));
+    }
+}
