@@ -31,14 +31,16 @@
 //! detections, no links. External entities live to the plan's longest UAV
 //! path (SPEC 3), lost UAVs included, as in the plan.
 //!
-//! Trial `t` draws from its own stream ([`trial_rng`]), so results do not
+//! Trial `t` draws from its own streams ([`trial_rng`]), so results do not
 //! depend on the number of threads or on sharding.
 
 pub mod plot;
 pub mod stats;
 
 use anyhow::{anyhow, Result};
-use nartplan_core::wire::{decode_knowledge_for, encode_knowledge, KnowledgeSnapshot};
+use nartplan_core::wire::{
+    decode_knowledge_for, encode_knowledge, KnowledgeSnapshot, KNOWLEDGE_MAX_BYTES,
+};
 use nartplan_core::{AgentKind, Cell, Knowledge, Mission, Plan, MAX_AGENTS, MAX_STEPS};
 use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -54,10 +56,15 @@ fn splitmix64(x: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// The random stream of trial `trial` for seed `seed`: xoshiro256++ seeded
-/// (`seed_from_u64`) with `splitmix64(splitmix64(seed) ^ trial)`.
-pub fn trial_rng(seed: u64, trial: u64) -> TrialRng {
-    TrialRng::seed_from_u64(splitmix64(splitmix64(seed) ^ trial))
+/// The random streams of trial `trial` for seed `seed`: xoshiro256++ seeded
+/// (`seed_from_u64`) with `splitmix64(splitmix64(seed) ^ trial)` for the
+/// target and the detections, and the same advanced by one jump (2^128
+/// steps) for the links, so that shadowing never changes what is detected.
+pub fn trial_rng(seed: u64, trial: u64) -> (TrialRng, TrialRng) {
+    let detect = TrialRng::seed_from_u64(splitmix64(splitmix64(seed) ^ trial));
+    let mut links = detect.clone();
+    links.jump();
+    (detect, links)
 }
 
 /// A uniform `f64` in `[0, 1)` from the top 53 bits of one `u64`.
@@ -87,6 +94,7 @@ pub fn exchange_messages(
     msgs: &mut [Vec<u8>],
     snap: &mut KnowledgeSnapshot,
 ) -> Result<()> {
+    let mut lens = [0usize; MAX_AGENTS];
     let n = m.agents().len();
     let cells = m.grid().len();
     for i in 0..n {
@@ -96,17 +104,18 @@ pub fn exchange_messages(
         snap.capture(k, i, n, cells, step, last[i], last[i])
             .map_err(|e| anyhow!("internal error: knowledge of agent {i}: {e}"))?;
         let buf = &mut msgs[i];
-        buf.resize(nartplan_core::wire::KNOWLEDGE_MAX_BYTES, 0);
-        let len = encode_knowledge(snap, buf)
+        if buf.len() < KNOWLEDGE_MAX_BYTES {
+            buf.resize(KNOWLEDGE_MAX_BYTES, 0);
+        }
+        lens[i] = encode_knowledge(snap, buf)
             .map_err(|e| anyhow!("internal error: encoding agent {i}'s knowledge: {e}"))?;
-        buf.truncate(len);
     }
     for i in 0..n {
         let mut p = partners[i];
         while p != 0 {
             let j = p.trailing_zeros() as usize;
             p &= p - 1;
-            decode_knowledge_for(&msgs[j], m, snap)
+            decode_knowledge_for(&msgs[j][..lens[j]], m, snap)
                 .map_err(|e| anyhow!("internal error: agent {j}'s message: {e}"))?;
             nartplan_core::wire::merge_into(k, i, snap)
                 .map_err(|e| anyhow!("internal error: merging agent {j}'s message: {e}"))?;
@@ -263,11 +272,16 @@ impl<'a> Flight<'a> {
     // Agent indices address several per-agent tables at once.
     #[allow(clippy::needless_range_loop)]
     pub fn run(&self, seed: u64, trial: u64, scratch: &mut Scratch) -> Result<TrialResult> {
-        let mut rng = trial_rng(seed, trial);
+        let (mut rng, mut link_rng) = trial_rng(seed, trial);
         let m = self.m;
         let n = self.cells.len();
         let k = &mut *scratch.k;
-        k.clear();
+        let cells = m.grid().len();
+        for row in k.hc.iter_mut().take(n) {
+            for counts in row.iter_mut().take(n) {
+                counts[..cells].fill(0);
+            }
+        }
         let mut out = TrialResult {
             target: self.draw_target(&mut rng),
             ..TrialResult::default()
@@ -300,7 +314,7 @@ impl<'a> Flight<'a> {
                 let (a, b) = (self.cells[i][s], self.cells[j][s]);
                 let usable = if self.sigma > 0.0 {
                     let p = phi(m.margin(a, b, level) as f64 / self.sigma);
-                    unit(&mut rng) < p
+                    unit(&mut link_rng) < p
                 } else {
                     m.csi(a, b, level) >= 0.0
                 };
@@ -373,9 +387,10 @@ mod tests {
 
     #[test]
     fn streams_differ_per_trial_and_repeat() {
-        let a = trial_rng(7, 0).next_u64();
-        let b = trial_rng(7, 1).next_u64();
+        let a = trial_rng(7, 0).0.next_u64();
+        let b = trial_rng(7, 1).0.next_u64();
         assert_ne!(a, b);
-        assert_eq!(a, trial_rng(7, 0).next_u64());
+        assert_eq!(a, trial_rng(7, 0).0.next_u64());
+        assert_ne!(a, trial_rng(7, 0).1.next_u64());
     }
 }
