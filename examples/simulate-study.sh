@@ -3,19 +3,19 @@
 # Monte Carlo"): environments A and B; Baseline A, MUG, S-EE and M-EE1; links
 # with no shadowing and with 6 dB of log-normal shadowing; no loss and UAV 1
 # lost at step 30. One plan per environment and use case (seed 1, the paper's
-# whole schedule: 15 chains; BUDGET=200000 for a quick run), then 2,000
+# whole schedule: 15 chains; BUDGET=200000 for a quick run), then 10,000
 # flights per cell (seed 0; TRIALS=... to change).
 #
 #   examples/simulate-study.sh [OUT_DIR]     (default: docs/simulate-study)
 #
-# Writes the missions, the plans and one JSON result per cell into OUT_DIR,
-# and prints the README's table. Needs `nartplan` on PATH (or NARTPLAN=...)
-# and `jq`.
+# Writes the missions, the plans and one JSON result per cell into OUT_DIR
+# (existing plans and results are kept), and prints the README's table.
+# Needs `nartplan` on PATH (or NARTPLAN=...) and `jq`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-docs/simulate-study}
 nartplan=${NARTPLAN:-nartplan}
-trials=${TRIALS:-2000}
+trials=${TRIALS:-10000}
 budget=()
 [ -z "${BUDGET:-}" ] || budget=(--budget "$BUDGET")
 mkdir -p "$out"
@@ -39,21 +39,27 @@ for env in a b; do
     done
 done
 
-printf '| env | case | shadowing | loss | detected | detection step mean / p50 / p90 | reported | reported if detected | report delay mean / p90 | exchanges |\n'
-printf '|---|---|---|---|---|---|---|---|---|---|\n'
+row='
+def pc(x): if x == null then "-" else "\(x * 1000 | round / 10)%" end;
+def r1(x): if x == null then "-" else "\(x * 10 | round / 10)" end;
+def n(x): if x == null then "-" else "\(x)" end;
+"| \($env) | \($case) | \($s) | \($l) | \($tpoc) | \(pc(.detected)) | \(r1(.detection_step.mean)) / \(n(.detection_step.p50)) / \(n(.detection_step.p90)) | \(pc(.reported)) | \(pc(.reported_given_detected)) | \(r1(.report_delay.mean)) / \(n(.report_delay.p90)) | \(r1(.exchanges)) |"'
+printf '| env | case | shadowing | loss | plan TPOC | detected | detection step mean / p50 / p90 | reported | reported if detected | report delay mean / p90 | exchanges |\n'
+printf '|---|---|---|---|---|---|---|---|---|---|---|\n'
 for env in a b; do
     for case in $cases; do
+        m="$out/env-$env-$case.toml"
+        p="$out/env-$env-$case.plan.json"
+        tpoc=$(jq -r '.metrics.TPOC * 10 | round / 10' "$p")%
         for sigma in 0 6; do
             for loss in none 1@30; do
-                m="$out/env-$env-$case.toml"
-                p="$out/env-$env-$case.plan.json"
                 r="$out/env-$env-$case-s$sigma-lose-${loss/@/at}.json"
                 lose=()
                 [ "$loss" = none ] || lose=(--lose "$loss")
                 [ -s "$r" ] || "$nartplan" simulate "$m" "$p" --trials "$trials" --seed 0 \
                     --shadowing-sigma "$sigma" "${lose[@]}" --quiet --json >"$r"
                 jq -r --arg env "$env" --arg case "$case" --arg s "$sigma dB" --arg l "$loss" \
-                    '"| \($env) | \($case) | \($s) | \($l) | \(.detected * 1000 | round / 10)% | \(.detection_step.mean * 10 | round / 10) / \(.detection_step.p50) / \(.detection_step.p90) | \(.reported * 1000 | round / 10)% | \(.reported_given_detected * 1000 | round / 10)% | \(.report_delay.mean * 10 | round / 10) / \(.report_delay.p90) | \(.exchanges * 10 | round / 10) |"' "$r"
+                    --arg tpoc "$tpoc" "$row" "$r"
             done
         done
     done

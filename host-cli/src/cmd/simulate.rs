@@ -273,7 +273,7 @@ fn output_json(h: &Header, shard: Option<Shard>, t: &Tally) -> Value {
         "report_delay",
         "exchanges",
     ] {
-        o.insert(k.into(), stats.remove(k).unwrap_or(Value::Null));
+        o.insert(k.into(), stats.shift_remove(k).unwrap_or(Value::Null));
     }
     o.insert("replans".into(), json!(0.0));
     o.insert("plans_agree".into(), json!(true));
