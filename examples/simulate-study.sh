@@ -64,3 +64,8 @@ for env in a b; do
         done
     done
 done
+
+# The curves of one cell: environment A, MUG against Baseline A, no shadowing, no loss.
+"$nartplan" simulate "$out/env-a-mug.toml" "$out/env-a-mug.plan.json" --trials "$trials" --seed 0 \
+    --quiet --label "env A, MUG" --plot docs/simulate-env-a-mug-vs-baseline-a.svg \
+    --compare "$out/env-a-baseline-a-s0-lose-none.json" "$out/env-a-s-ee-s0-lose-none.json" >/dev/null
