@@ -379,3 +379,13 @@ fn bad_inputs_are_named() {
     assert!(err(&["simulate", m, p, "--shadowing-sigma=-1"]).contains("standard deviation"));
     assert!(err(&["simulate", m, p, "--plot", "a.png"]).contains("only SVG"));
 }
+
+#[test]
+fn help_gives_the_formats_usage() {
+    let out = ok(run(&["simulate", "--help"]));
+    assert!(out.contains(
+        "nartplan simulate <mission.toml> <plan.json> [--trials N] [--seed N] [--policy static|replan] [--lose UAV@STEP ...] [--shadowing-sigma DB] [--budget CANDIDATES] [--threads N] [--shard K/N] [--plot FILE] [--json]"
+    ));
+    assert!(out.contains("nartplan simulate merge <files...>"));
+    assert!(ok(run(&["--help"])).contains("simulate"));
+}

@@ -82,7 +82,11 @@ fn parse_sigma(s: &str) -> Result<f64, String> {
 
 /// Arguments of `nartplan simulate`.
 #[derive(Args, Debug)]
-#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+#[command(
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    override_usage = "nartplan simulate <mission.toml> <plan.json> [--trials N] [--seed N] [--policy static|replan] [--lose UAV@STEP ...] [--shadowing-sigma DB] [--budget CANDIDATES] [--threads N] [--shard K/N] [--plot FILE] [--json]\n       nartplan simulate merge <files...>"
+)]
 pub struct SimulateArgs {
     /// `merge`: combine the JSON outputs of `--shard` runs.
     #[command(subcommand)]
@@ -94,13 +98,13 @@ pub struct SimulateArgs {
     #[arg(required = true)]
     pub plan: Option<PathBuf>,
     /// Flights (trials); trial t draws from its own random stream of --seed.
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
     pub trials: u64,
     /// Seed of the trials' random streams.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, value_name = "N", default_value_t = 0)]
     pub seed: u64,
     /// static: fly the plan; replan: UAVs that meet replan (SPEC 11a; not implemented yet).
-    #[arg(long, value_enum, default_value_t = Policy::Static)]
+    #[arg(long, value_name = "static|replan", value_enum, default_value_t = Policy::Static)]
     pub policy: Policy,
     /// UAV lost from step STEP on (no detections, no links), e.g. 1@30. Repeatable.
     #[arg(long, value_name = "UAV@STEP", num_args = 1.., value_parser = parse_loss)]
@@ -113,13 +117,13 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "CANDIDATES")]
     pub budget: Option<u64>,
     /// Worker threads (default: the available parallelism). Does not change the result.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     pub threads: Option<u32>,
     /// Run only trials t with t % N == K - 1 (1-based K) and print JSON for `simulate merge`.
     #[arg(long, value_name = "K/N", value_parser = parse_shard)]
     pub shard: Option<Shard>,
     /// Draw the detection and report curves (cumulative fraction of trials per step) (SVG).
-    #[arg(long, value_name = "FILE.svg")]
+    #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
     /// With --plot: also draw the curves of these `simulate --json` outputs. Repeatable.
     #[arg(long, value_name = "RESULT.json", num_args = 1.., requires = "plot")]
