@@ -575,9 +575,9 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
                 .ok_or_else(|| anyhow!("{label}: no \"histograms\""))?,
         )
         .with_context(|| label.clone())?;
-        let expected = (0..h.trials)
-            .filter(|x| x % shard.n as u64 == (shard.k - 1) as u64)
-            .count() as u64;
+        // Trials t < trials with t mod n = k - 1.
+        let (k, n) = (shard.k as u64, shard.n as u64);
+        let expected = h.trials / n + u64::from(h.trials % n >= k);
         if t.trials != expected {
             bail!(
                 "{label}: shard {}/{} of {} trials should hold {expected} trials, it holds {}",

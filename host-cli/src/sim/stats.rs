@@ -41,8 +41,9 @@ pub struct Tally {
     pub exchanges: Histogram,
 }
 
+/// Values counted (saturating: a histogram read from a file may hold anything).
 fn count(h: &Histogram) -> u64 {
-    h.values().sum()
+    h.values().fold(0u64, |a, &c| a.saturating_add(c))
 }
 
 /// Mean and sample standard deviation of a histogram (`None` when empty; sd
@@ -73,7 +74,7 @@ pub fn percentile(h: &Histogram, q: f64) -> Option<u32> {
     let rank = ((q * n as f64).ceil() as u64).clamp(1, n);
     let mut seen = 0u64;
     for (&v, &c) in h {
-        seen += c;
+        seen = seen.saturating_add(c);
         if seen >= rank {
             return Some(v);
         }
@@ -125,7 +126,8 @@ fn hist_from(v: Option<&Value>, key: &str) -> Result<Histogram> {
             .and_then(|x| u32::try_from(x).ok())
             .ok_or_else(bad)?;
         let c = p[1].as_u64().ok_or_else(bad)?;
-        *h.entry(value).or_insert(0) += c;
+        let slot = h.entry(value).or_insert(0);
+        *slot = slot.saturating_add(c);
     }
     Ok(h)
 }
@@ -150,7 +152,7 @@ impl Tally {
 
     /// Adds another tally (a shard).
     pub fn merge(&mut self, o: &Tally) {
-        self.trials += o.trials;
+        self.trials = self.trials.saturating_add(o.trials);
         for (mine, theirs) in [
             (&mut self.detection, &o.detection),
             (&mut self.report, &o.report),
@@ -158,7 +160,8 @@ impl Tally {
             (&mut self.exchanges, &o.exchanges),
         ] {
             for (&v, &c) in theirs {
-                *mine.entry(v).or_insert(0) += c;
+                let slot = mine.entry(v).or_insert(0);
+                *slot = slot.saturating_add(c);
             }
         }
     }
