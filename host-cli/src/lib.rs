@@ -16,6 +16,7 @@
 //! | [`input`] | the bounded reader of every input file, short parse errors |
 //! | [`output`] | the one safe, atomic writer of every output file |
 //! | [`map`] | from a map (GeoJSON, QGC .plan) to a grid: area, rasterising, POC from points |
+//! | [`sim`] | Monte Carlo flights of a plan (`simulate`): trials, statistics, curves |
 //! | [`cmd`] | one module per command |
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -29,4 +30,5 @@ pub mod output;
 pub mod plan_file;
 pub mod report;
 pub mod search;
+pub mod sim;
 pub mod trace;
