@@ -188,6 +188,7 @@ stage_c_abi() {
     # C11 and C++17 callers, error statuses, sanitizers, double include,
     # zero heap allocations, pkg-config, CMake, the header regeneration check.
     bash tests/c/run.sh
+    bash tests/cpp/run.sh
 }
 
 stage_firmware() {

@@ -1,0 +1,242 @@
+#!/usr/bin/env bash
+# Tests of the C++17 wrapper (include/nartplan.hpp) and of the installed
+# library (the top-level CMakeLists.txt):
+#
+#   bash tests/cpp/run.sh
+#
+# Steps (a failed step does not stop the others; the script ends with
+# "N passed, M failed, K skipped" and exits non-zero when any step failed):
+#   readme      the C++ example of ffi/README.md is tests/cpp/example.cpp
+#   example     tests/cpp/example.cpp plans environment A through the wrapper;
+#               its digest must equal the Rust API's (ffi/examples/env_a_digest.rs),
+#               itself equal to the C example's (tests/c/run.sh)
+#   wrapper     tests/cpp/wrapper.cpp with exceptions and with -fno-exceptions:
+#               results equal the C API's bit for bit, errors, moves, progress
+#   sanitizers  wrapper (both builds) and example under -fsanitize=address,undefined
+#   include     nartplan.hpp in two translation units linked together
+#   install     cmake --install into a temporary prefix; files, symlinks, SONAME;
+#               a C and a C++ program built against the prefix only, with
+#               pkg-config and with find_package(nartplan 0.1), shared and static
+# Outputs go to $CARGO_TARGET_DIR/cpp-tests (default target/cpp-tests). Needs
+# cargo, a C11 and a C++17 compiler (CC, CXX; default gcc, g++); the install
+# step needs cmake, pkg-config and readelf (skipped, loudly, without them).
+set -euo pipefail
+
+cd "$(dirname "$0")/../.."
+ROOT="$(pwd)"
+TARGET="${CARGO_TARGET_DIR:-${ROOT}/target}"
+OUT="${TARGET}/cpp-tests"
+CC="${CC:-gcc}"
+CXX="${CXX:-g++}"
+WARN=(-Wall -Wextra -Werror -pedantic)
+LIB="${TARGET}/release/libnartplan.a"
+exec </dev/null
+mkdir -p "${OUT}"
+
+run() {
+    printf '+ %s\n' "$*" >&2
+    "$@"
+}
+
+PASSED=()
+FAILED=()
+SKIPPED=()
+SKIP_NOTE="${OUT}/.skip"
+
+step() {
+    local name="$1" rc
+    printf '\n=== cpp-tests: %s\n' "${name}"
+    rm -f "${SKIP_NOTE}"
+    set +e
+    ( set -euo pipefail; "step_${name}" )
+    rc=$?
+    set -e
+    if [[ ${rc} -eq 0 ]]; then
+        PASSED+=("${name}")
+        printf '=== %s: PASSED\n' "${name}"
+    elif [[ ${rc} -eq 200 ]]; then
+        SKIPPED+=("${name}")
+        printf '=== %s: SKIPPED (%s)\n' "${name}" "$(cat "${SKIP_NOTE}" 2>/dev/null)"
+    else
+        FAILED+=("${name}")
+        printf '=== %s: FAILED (exit %s)\n' "${name}" "${rc}"
+    fi
+}
+
+skip() {
+    printf '%s' "$*" >"${SKIP_NOTE}"
+    printf 'SKIPPED: %s\n' "$*"
+    exit 200
+}
+
+# The same build commands as tests/c/run.sh (so that one does not rebuild the other's).
+printf '=== cpp-tests: build\n'
+printf '+ %s\n' "cargo rustc --release -p nartplan-ffi --lib --crate-type staticlib -- --print native-static-libs" >&2
+NATIVE_LIBS="$(cargo rustc --release -p nartplan-ffi --lib --crate-type staticlib -- \
+    --print native-static-libs 2>&1 | sed -n 's/.*native-static-libs: //p' | tail -n1)"
+run cargo build --release -p nartplan-ffi --lib --example env_a_digest
+if [[ -z "${NATIVE_LIBS}" ]]; then
+    NATIVE_LIBS="-lpthread -ldl -lm"
+    echo "rustc did not print native-static-libs: using the documented ${NATIVE_LIBS}"
+fi
+read -r -a NATIVE <<<"${NATIVE_LIBS}"
+run "${TARGET}/release/examples/env_a_digest" >"${OUT}/digest-rust.txt"
+
+cc_cxx() {
+    local out="$1"
+    shift
+    run "${CXX}" -std=c++17 "${WARN[@]}" -I"${ROOT}/include" "$@" "${LIB}" "${NATIVE[@]}" -o "${out}"
+}
+same_digest() {
+    if diff -u "${OUT}/digest-rust.txt" "$1"; then
+        echo "identical to the Rust API's digest: $1"
+    else
+        echo "ERROR: $1 differs from the Rust API's digest (diff above)" >&2
+        return 1
+    fi
+}
+
+step_readme() {
+    awk '/^```cpp$/{on=1; next} /^```$/{on=0} on' ffi/README.md >"${OUT}/readme-example.cpp"
+    if ! diff -u tests/cpp/example.cpp "${OUT}/readme-example.cpp"; then
+        echo "ERROR: the C++ example in ffi/README.md differs from tests/cpp/example.cpp" >&2
+        return 1
+    fi
+    echo "ffi/README.md's C++ example is tests/cpp/example.cpp"
+}
+
+step_example() {
+    cc_cxx "${OUT}/example" tests/cpp/example.cpp
+    run "${OUT}/example" >"${OUT}/digest-example.txt"
+    same_digest "${OUT}/digest-example.txt"
+}
+
+step_wrapper() {
+    cc_cxx "${OUT}/wrapper" tests/cpp/wrapper.cpp -DNART_HAS_HEAP
+    run "${OUT}/wrapper" | grep -v '^     comparing'
+    cc_cxx "${OUT}/wrapper-noexc" tests/cpp/wrapper.cpp -DNART_HAS_HEAP -fno-exceptions
+    run "${OUT}/wrapper-noexc" | grep -v '^     comparing'
+}
+
+step_sanitizers() {
+    printf 'int main() { return 0; }\n' >"${OUT}/san.cpp"
+    if ! "${CXX}" -fsanitize=address,undefined "${OUT}/san.cpp" -o "${OUT}/san" 2>/dev/null ||
+        ! "${OUT}/san"; then
+        skip "${CXX} cannot build or run -fsanitize=address,undefined programs on this host"
+    fi
+    local san=(-g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+    export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
+    export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+    cc_cxx "${OUT}/wrapper-san" tests/cpp/wrapper.cpp -DNART_HAS_HEAP "${san[@]}"
+    run "${OUT}/wrapper-san" | tail -n 1
+    cc_cxx "${OUT}/wrapper-noexc-san" tests/cpp/wrapper.cpp -DNART_HAS_HEAP -fno-exceptions "${san[@]}"
+    run "${OUT}/wrapper-noexc-san" | tail -n 1
+    cc_cxx "${OUT}/example-san" tests/cpp/example.cpp "${san[@]}"
+    run "${OUT}/example-san" >"${OUT}/digest-example-san.txt"
+    same_digest "${OUT}/digest-example-san.txt"
+}
+
+step_include() {
+    cc_cxx "${OUT}/tu" tests/cpp/tu_a.cpp tests/cpp/tu_b.cpp
+    run "${OUT}/tu"
+}
+
+step_install() {
+    local tool
+    for tool in cmake pkg-config readelf; do
+        command -v "${tool}" >/dev/null 2>&1 || skip "${tool} is not installed"
+    done
+    local build="${OUT}/install-build" prefix="${OUT}/prefix" version
+    version="$(cargo pkgid -p nartplan-ffi | sed 's/.*@//')"
+    rm -rf "${build}" "${prefix}"
+    # The project builds through cargo (in this target directory) and installs.
+    run cmake -S . -B "${build}" -DNARTPLAN_CARGO_TARGET_DIR="${TARGET}" >"${OUT}/install-configure.log" ||
+        { cat "${OUT}/install-configure.log"; return 1; }
+    run cmake --build "${build}" >"${OUT}/install-build.log" 2>&1 ||
+        { cat "${OUT}/install-build.log"; return 1; }
+    run cmake --install "${build}" --prefix "${prefix}"
+
+    # What is installed, and the shared library's name chain.
+    local f
+    for f in include/nartplan.h include/nartplan.hpp lib/libnartplan.a "lib/libnartplan.so.${version}" \
+        lib/pkgconfig/nartplan.pc lib/cmake/nartplan/nartplanConfig.cmake \
+        lib/cmake/nartplan/nartplanConfigVersion.cmake; do
+        [[ -f "${prefix}/${f}" && ! -L "${prefix}/${f}" ]] || { echo "ERROR: ${f} missing" >&2; return 1; }
+    done
+    [[ "$(readlink "${prefix}/lib/libnartplan.so.0")" == "libnartplan.so.${version}" ]]
+    [[ "$(readlink "${prefix}/lib/libnartplan.so")" == "libnartplan.so.0" ]]
+    cmp include/nartplan.h "${prefix}/include/nartplan.h"
+    cmp include/nartplan.hpp "${prefix}/include/nartplan.hpp"
+    run readelf -d "${prefix}/lib/libnartplan.so.${version}" | grep SONAME
+    readelf -d "${prefix}/lib/libnartplan.so.${version}" | grep -q 'Library soname: \[libnartplan.so.0\]'
+    run cat "${prefix}/lib/pkgconfig/nartplan.pc"
+    grep -qx "prefix=${prefix}" "${prefix}/lib/pkgconfig/nartplan.pc"
+    grep -qx "Libs.private: ${NATIVE_LIBS}" "${prefix}/lib/pkgconfig/nartplan.pc"
+
+    # pkg-config, from the prefix only.
+    export PKG_CONFIG_PATH="${prefix}/lib/pkgconfig"
+    [[ "$(pkg-config --modversion nartplan)" == "${version}" ]]
+    local cflags libs slibs
+    cflags="$(pkg-config --cflags nartplan)"
+    libs="$(pkg-config --libs nartplan)"
+    slibs="$(pkg-config --static --libs nartplan)"
+    echo "pkg-config --cflags: ${cflags}; --libs: ${libs}; --static --libs: ${slibs}"
+    local lang src std comp
+    for lang in c cxx; do
+        if [[ ${lang} == c ]]; then src=tests/c/example.c std=c11 comp="${CC}"; else
+            src=tests/cpp/example.cpp std=c++17 comp="${CXX}"; fi
+        # shellcheck disable=SC2086
+        run "${comp}" -std=${std} "${WARN[@]}" ${cflags} "${src}" ${libs} -o "${OUT}/pc-${lang}-shared"
+        readelf -d "${OUT}/pc-${lang}-shared" | grep -q 'Shared library: \[libnartplan.so.0\]'
+        LD_LIBRARY_PATH="${prefix}/lib" run "${OUT}/pc-${lang}-shared" >"${OUT}/digest-pc-${lang}-shared.txt"
+        same_digest "${OUT}/digest-pc-${lang}-shared.txt"
+        # shellcheck disable=SC2086
+        run "${comp}" -std=${std} "${WARN[@]}" ${cflags} "${src}" \
+            -Wl,-Bstatic -lnartplan -Wl,-Bdynamic ${slibs/-lnartplan/} -o "${OUT}/pc-${lang}-static"
+        ! readelf -d "${OUT}/pc-${lang}-static" | grep -q libnartplan
+        run "${OUT}/pc-${lang}-static" >"${OUT}/digest-pc-${lang}-static.txt"
+        same_digest "${OUT}/digest-pc-${lang}-static.txt"
+    done
+
+    # CMake, from the prefix only: find_package(nartplan 0.1 REQUIRED).
+    local consumer="${OUT}/install-consumer"
+    rm -rf "${consumer}"
+    run cmake -S tests/cpp/install -B "${consumer}" -DCMAKE_PREFIX_PATH="${prefix}" \
+        -DCMAKE_C_COMPILER="${CC}" -DCMAKE_CXX_COMPILER="${CXX}" >"${OUT}/consumer.log" ||
+        { cat "${OUT}/consumer.log"; return 1; }
+    run cmake --build "${consumer}"
+    local exe
+    for exe in example_c example_c_static example_cxx example_cxx_static; do
+        if [[ ${exe} == *_static ]]; then
+            ! readelf -d "${consumer}/${exe}" | grep -q libnartplan
+        else
+            readelf -d "${consumer}/${exe}" | grep -q 'Shared library: \[libnartplan.so.0\]'
+        fi
+        LD_LIBRARY_PATH="${prefix}/lib" run "${consumer}/${exe}" >"${OUT}/digest-cmake-${exe}.txt"
+        same_digest "${OUT}/digest-cmake-${exe}.txt"
+    done
+    # SameMinorVersion: 0.1 is found, 0.2 and 1.0 are not.
+    local want
+    for want in 0.2 1.0; do
+        if cmake -S tests/cpp/install -B "${consumer}-${want}" -DCMAKE_PREFIX_PATH="${prefix}" \
+            -DNARTPLAN_WANT="${want}" >"${OUT}/consumer-${want}.log" 2>&1; then
+            echo "ERROR: find_package(nartplan ${want}) accepted version ${version}" >&2
+            return 1
+        fi
+        echo "find_package(nartplan ${want}) rejects ${version}, as it should"
+    done
+}
+
+step readme
+step example
+step wrapper
+step sanitizers
+step include
+step install
+
+printf '\n=== cpp-tests summary\n'
+printf 'passed : %s\n' "${PASSED[*]:-}"
+printf 'failed : %s\n' "${FAILED[*]:-}"
+printf 'skipped: %s\n' "${SKIPPED[*]:-}"
+printf '%s passed, %s failed, %s skipped\n' "${#PASSED[@]}" "${#FAILED[@]}" "${#SKIPPED[@]}"
+[[ ${#FAILED[@]} -eq 0 ]]
