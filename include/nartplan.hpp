@@ -512,6 +512,7 @@ class replan_scratch {
             detail::capture(nullptr, st, "nart_replan_scratch_init"));
         return replan_scratch(s);
     }
+    /** Ends the scratch (`reset()`). */
     ~replan_scratch() { reset(); }
     replan_scratch(const replan_scratch &) = delete;
     replan_scratch &operator=(const replan_scratch &) = delete;
@@ -583,6 +584,7 @@ class planner {
     }
 #endif
 
+    /** Ends the planner (`reset()`). */
     ~planner() { reset(); }
     planner(const planner &) = delete;
     planner &operator=(const planner &) = delete;

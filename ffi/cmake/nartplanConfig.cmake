@@ -1,18 +1,25 @@
-# CMake package file of libnartplan: provides the imported target
-# nartplan::nartplan (the static library, its header and its system libraries).
+# CMake package file of libnartplan in the build tree (the installed package
+# is made by the top-level CMakeLists.txt, see ffi/README.md): provides the
+# imported target nartplan::nartplan (the static library, its header and its
+# system libraries) and nartplan::nartplan_static (the same).
 #
-#   find_package(nartplan CONFIG REQUIRED PATHS <repo>/ffi/cmake)
+#   find_package(nartplan 0.1 CONFIG REQUIRED PATHS <repo>/ffi/cmake)
 #   target_link_libraries(app PRIVATE nartplan::nartplan)
 #
 # By default the library is looked for in the build tree next to this file
-# (<repo>/target/release/libnartplan.a, built by
-# `cargo build --release -p nartplan-ffi`) and the header in <repo>/include;
+# (<repo>/target/release/libnartplan.a, or $CARGO_TARGET_DIR/release when that
+# is set, built by `cargo build --release -p nartplan-ffi`) and the header in
+# <repo>/include;
 # set NARTPLAN_LIBRARY and NARTPLAN_INCLUDE_DIR to point elsewhere (e.g. a
 # cross build: target/thumbv7em-none-eabihf/release/libnartplan.a).
 get_filename_component(_nartplan_root "${CMAKE_CURRENT_LIST_DIR}/../.." ABSOLUTE)
 
 if(NOT NARTPLAN_LIBRARY)
-  set(NARTPLAN_LIBRARY "${_nartplan_root}/target/release/libnartplan.a")
+  if(DEFINED ENV{CARGO_TARGET_DIR} AND NOT "$ENV{CARGO_TARGET_DIR}" STREQUAL "")
+    set(NARTPLAN_LIBRARY "$ENV{CARGO_TARGET_DIR}/release/libnartplan.a")
+  else()
+    set(NARTPLAN_LIBRARY "${_nartplan_root}/target/release/libnartplan.a")
+  endif()
 endif()
 if(NOT NARTPLAN_INCLUDE_DIR)
   set(NARTPLAN_INCLUDE_DIR "${_nartplan_root}/include")
@@ -24,7 +31,7 @@ if(NOT EXISTS "${NARTPLAN_LIBRARY}")
   return()
 endif()
 
-set(nartplan_VERSION 0.1.0)
+# nartplan_VERSION comes from nartplanConfigVersion.cmake (find_package sets it).
 
 if(NOT TARGET nartplan::nartplan)
   add_library(nartplan::nartplan STATIC IMPORTED)
@@ -38,5 +45,10 @@ if(NOT TARGET nartplan::nartplan)
     set_property(TARGET nartplan::nartplan PROPERTY
       INTERFACE_COMPILE_DEFINITIONS NART_HAS_HEAP)
   endif()
+endif()
+if(NOT TARGET nartplan::nartplan_static)
+  add_library(nartplan::nartplan_static INTERFACE IMPORTED)
+  set_property(TARGET nartplan::nartplan_static PROPERTY
+    INTERFACE_LINK_LIBRARIES nartplan::nartplan)
 endif()
 set(nartplan_FOUND TRUE)

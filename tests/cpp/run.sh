@@ -17,6 +17,7 @@
 #   install     cmake --install into a temporary prefix; files, symlinks, SONAME;
 #               a C and a C++ program built against the prefix only, with
 #               pkg-config and with find_package(nartplan 0.1), shared and static
+#   buildtree   find_package(nartplan 0.1) from the build tree's ffi/cmake (not 0.2)
 # Outputs go to $CARGO_TARGET_DIR/cpp-tests (default target/cpp-tests). Needs
 # cargo, a C11 and a C++17 compiler (CC, CXX; default gcc, g++); the install
 # step needs cmake, pkg-config and readelf (skipped, loudly, without them).
@@ -86,6 +87,18 @@ cc_cxx() {
     local out="$1"
     shift
     run "${CXX}" -std=c++17 "${WARN[@]}" -I"${ROOT}/include" "$@" "${LIB}" "${NATIVE[@]}" -o "${out}"
+}
+# links_shared EXE yes|no: whether EXE needs libnartplan.so.0 (its SONAME) at run time.
+links_shared() {
+    readelf -d "$1" >"${OUT}/readelf.txt"
+    if grep -q 'Shared library: \[libnartplan.so.0\]' "${OUT}/readelf.txt"; then
+        [[ "$2" == yes ]] || { echo "ERROR: $1 needs libnartplan.so.0 (linked shared)" >&2; return 1; }
+        echo "$1 is linked to libnartplan.so.0"
+    else
+        [[ "$2" == no ]] || { echo "ERROR: $1 does not need libnartplan.so.0" >&2; return 1; }
+        grep -q libnartplan "${OUT}/readelf.txt" && { echo "ERROR: $1 needs another libnartplan" >&2; return 1; }
+        echo "$1 is linked statically"
+    fi
 }
 same_digest() {
     if diff -u "${OUT}/digest-rust.txt" "$1"; then
@@ -167,8 +180,9 @@ step_install() {
     [[ "$(readlink "${prefix}/lib/libnartplan.so")" == "libnartplan.so.0" ]]
     cmp include/nartplan.h "${prefix}/include/nartplan.h"
     cmp include/nartplan.hpp "${prefix}/include/nartplan.hpp"
-    run readelf -d "${prefix}/lib/libnartplan.so.${version}" | grep SONAME
-    readelf -d "${prefix}/lib/libnartplan.so.${version}" | grep -q 'Library soname: \[libnartplan.so.0\]'
+    run readelf -d "${prefix}/lib/libnartplan.so.${version}" >"${OUT}/readelf-so.txt"
+    grep SONAME "${OUT}/readelf-so.txt"
+    grep -q 'Library soname: \[libnartplan.so.0\]' "${OUT}/readelf-so.txt"
     run cat "${prefix}/lib/pkgconfig/nartplan.pc"
     grep -qx "prefix=${prefix}" "${prefix}/lib/pkgconfig/nartplan.pc"
     grep -qx "Libs.private: ${NATIVE_LIBS}" "${prefix}/lib/pkgconfig/nartplan.pc"
@@ -187,13 +201,13 @@ step_install() {
             src=tests/cpp/example.cpp std=c++17 comp="${CXX}"; fi
         # shellcheck disable=SC2086
         run "${comp}" -std=${std} "${WARN[@]}" ${cflags} "${src}" ${libs} -o "${OUT}/pc-${lang}-shared"
-        readelf -d "${OUT}/pc-${lang}-shared" | grep -q 'Shared library: \[libnartplan.so.0\]'
+        links_shared "${OUT}/pc-${lang}-shared" yes
         LD_LIBRARY_PATH="${prefix}/lib" run "${OUT}/pc-${lang}-shared" >"${OUT}/digest-pc-${lang}-shared.txt"
         same_digest "${OUT}/digest-pc-${lang}-shared.txt"
         # shellcheck disable=SC2086
         run "${comp}" -std=${std} "${WARN[@]}" ${cflags} "${src}" \
             -Wl,-Bstatic -lnartplan -Wl,-Bdynamic ${slibs/-lnartplan/} -o "${OUT}/pc-${lang}-static"
-        ! readelf -d "${OUT}/pc-${lang}-static" | grep -q libnartplan
+        links_shared "${OUT}/pc-${lang}-static" no
         run "${OUT}/pc-${lang}-static" >"${OUT}/digest-pc-${lang}-static.txt"
         same_digest "${OUT}/digest-pc-${lang}-static.txt"
     done
@@ -207,11 +221,8 @@ step_install() {
     run cmake --build "${consumer}"
     local exe
     for exe in example_c example_c_static example_cxx example_cxx_static; do
-        if [[ ${exe} == *_static ]]; then
-            ! readelf -d "${consumer}/${exe}" | grep -q libnartplan
-        else
-            readelf -d "${consumer}/${exe}" | grep -q 'Shared library: \[libnartplan.so.0\]'
-        fi
+        if [[ ${exe} == *_static ]]; then links_shared "${consumer}/${exe}" no; else
+            links_shared "${consumer}/${exe}" yes; fi
         LD_LIBRARY_PATH="${prefix}/lib" run "${consumer}/${exe}" >"${OUT}/digest-cmake-${exe}.txt"
         same_digest "${OUT}/digest-cmake-${exe}.txt"
     done
@@ -227,12 +238,36 @@ step_install() {
     done
 }
 
+step_buildtree() {
+    command -v cmake >/dev/null 2>&1 || skip "cmake is not installed"
+    # The build-tree package (ffi/cmake) answers find_package(nartplan 0.1) too
+    # (its targets are both the static library).
+    local consumer="${OUT}/buildtree-consumer"
+    rm -rf "${consumer}"
+    run cmake -S tests/cpp/install -B "${consumer}" -Dnartplan_DIR="${ROOT}/ffi/cmake" \
+        -DNARTPLAN_LIBRARY="${LIB}" -DCMAKE_C_COMPILER="${CC}" -DCMAKE_CXX_COMPILER="${CXX}" \
+        >"${OUT}/buildtree.log" || { cat "${OUT}/buildtree.log"; return 1; }
+    run cmake --build "${consumer}"
+    local exe
+    for exe in example_c example_cxx_static; do
+        run "${consumer}/${exe}" >"${OUT}/digest-buildtree-${exe}.txt"
+        same_digest "${OUT}/digest-buildtree-${exe}.txt"
+    done
+    if cmake -S tests/cpp/install -B "${consumer}-0.2" -Dnartplan_DIR="${ROOT}/ffi/cmake" \
+        -DNARTPLAN_LIBRARY="${LIB}" -DNARTPLAN_WANT=0.2 >"${OUT}/buildtree-0.2.log" 2>&1; then
+        echo "ERROR: the build-tree package accepted a request for 0.2" >&2
+        return 1
+    fi
+    echo "the build-tree package rejects a request for 0.2"
+}
+
 step readme
 step example
 step wrapper
 step sanitizers
 step include
 step install
+step buildtree
 
 printf '\n=== cpp-tests summary\n'
 printf 'passed : %s\n' "${PASSED[*]:-}"

@@ -309,6 +309,7 @@ void test_move() {
     nart_planner *handle = a.get();
     nart::planner b(std::move(a));
     CHECK(!a && a.get() == nullptr && b && b.get() == handle);
+    EXPECT_ERR(a.build(), NART_NULL_POINTER, "");  // a moved-from planner is empty
     U(b.plan(run_config(5, 2000, 1)));
     // Move-assigning over a live planner ends it: its memory can be reused.
     nart::planner c = cxx_planner(storage_c, env_a());
