@@ -282,6 +282,8 @@ step_pkgconfig() {
     # -L target/release -lnartplan picks the shared library there (libnartplan.so).
     # shellcheck disable=SC2086
     run "${CC}" -std=c11 "${WARN[@]}" ${cflags} tests/c/example.c ${libs} -o "${OUT}/example-pc"
+    # Its SONAME is libnartplan.so.0 (ffi/build.rs): the name the loader looks for.
+    ln -sf libnartplan.so "${ROOT}/target/release/libnartplan.so.0"
     LD_LIBRARY_PATH="${ROOT}/target/release" run "${OUT}/example-pc" >"${OUT}/digest-pc.txt"
     same_digest "${OUT}/digest-pc.txt"
     # And statically, with the private libraries: pkg-config --static.
