@@ -10,7 +10,8 @@
 #   example     tests/cpp/example.cpp plans environment A through the wrapper;
 #               its digest must equal the Rust API's (ffi/examples/env_a_digest.rs),
 #               itself equal to the C example's (tests/c/run.sh)
-#   wrapper     tests/cpp/wrapper.cpp with exceptions and with -fno-exceptions:
+#   wrapper     tests/cpp/wrapper.cpp with exceptions, with -fno-exceptions and
+#               with -DNART_HPP_NO_EXCEPTIONS (result types, exceptions on):
 #               results equal the C API's bit for bit, errors, moves, progress
 #   sanitizers  wrapper (both builds) and example under -fsanitize=address,undefined
 #   include     nartplan.hpp in two translation units linked together
@@ -129,6 +130,9 @@ step_wrapper() {
     run "${OUT}/wrapper" | grep -v '^     comparing'
     cc_cxx "${OUT}/wrapper-noexc" tests/cpp/wrapper.cpp -DNART_HAS_HEAP -fno-exceptions
     run "${OUT}/wrapper-noexc" | grep -v '^     comparing'
+    # Result types chosen with exceptions on: a throwing callback is still rethrown.
+    cc_cxx "${OUT}/wrapper-result" tests/cpp/wrapper.cpp -DNART_HAS_HEAP -DNART_HPP_NO_EXCEPTIONS
+    run "${OUT}/wrapper-result" | grep -v '^     comparing'
 }
 
 step_sanitizers() {
