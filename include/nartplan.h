@@ -26,6 +26,20 @@
 /** Version of the library as a string, "MAJOR.MINOR.PATCH" (nart_version() returns the library's). */
 #define NART_VERSION NART_STRINGIFY(NART_VERSION_MAJOR) "." NART_STRINGIFY(NART_VERSION_MINOR) "." NART_STRINGIFY(NART_VERSION_PATCH)
 
+/*
+ * Link names by capacity set. The two sets have different layouts (the
+ * planner, nart_metrics, ...), so a program must be compiled with the set its
+ * library was built with. The entry points that give a planner or a replan
+ * scratch have other link names in a library built with the feature `small`
+ * (suffix _small), and under NART_CAPACITY_SMALL these macros call those: a
+ * program compiled for the other set fails to link instead of corrupting memory.
+ */
+#if defined(NART_CAPACITY_SMALL)
+#define nart_planner_init nart_planner_init_small
+#define nart_planner_new nart_planner_new_small
+#define nart_replan_scratch_init nart_replan_scratch_init_small
+#endif
+
 
 /**
  * Major version of the library (the `MAJOR` of `MAJOR.MINOR.PATCH`).
@@ -289,13 +303,17 @@
 
 /**
  * The planner (opaque to C). Lives in memory the caller provides; see
- * `nart_planner_size`, `nart_planner_align`, `nart_planner_init`.
+ * `nart_planner_size`, `nart_planner_align`, `nart_planner_init`. Every
+ * call on it holds its call guard: one that cannot (another call is inside)
+ * returns `NART_WRONG_STATE` and touches nothing else.
  */
 typedef struct nart_planner nart_planner;
 
 /**
  * The replan's working memory (opaque to C). Lives in memory the caller
- * provides; see `nart_replan_scratch_size`, `_align`, `_init`.
+ * provides; see `nart_replan_scratch_size`, `_align`, `_init`. As the
+ * planner, it has a call guard: a replan or deinit while another call holds
+ * the scratch returns `NART_WRONG_STATE` and touches nothing else.
  */
 typedef struct nart_replan_scratch nart_replan_scratch;
 
@@ -595,8 +613,9 @@ typedef struct nart_agent_spec {
  * Progress callback of `nart_plan`: `done` of at most `total` candidates
  * evaluated so far (all chains). Return nonzero to go on, 0 to cancel.
  * Called from the thread that called `nart_plan`, every few thousand
- * candidates. It must not call into the same planner, and must not unwind
- * (a C++ exception) or `longjmp` out.
+ * candidates. Calls it makes on the planner being planned (or on the
+ * replan scratch in use) return `NART_WRONG_STATE` and change nothing; it
+ * may use other planners. It must not unwind (a C++ exception) or `longjmp` out.
  */
 typedef int32_t (*nart_progress_fn)(void *user, uint64_t done, uint64_t total);
 
@@ -952,7 +971,9 @@ typedef struct nart_replan_result {
 
 /**
  * The call is not allowed in the planner's current state (e.g. planning
- * before `nart_planner_build`, reading a path before planning).
+ * before `nart_planner_build`, reading a path before planning), or the
+ * planner (or replan scratch) is inside another call: re-entrant from a
+ * progress callback, or from another thread. Nothing was changed.
  */
 #define NART_WRONG_STATE 104
 
@@ -1162,6 +1183,7 @@ size_t nart_planner_size(void);
  */
 size_t nart_planner_align(void);
 
+#if !defined(NART_CAPACITY_SMALL)
 /**
  * Initialises a planner for `cfg` in the caller's memory `mem` of `len`
  * bytes (at least `nart_planner_size()`, aligned to `nart_planner_align()`;
@@ -1184,34 +1206,58 @@ size_t nart_planner_align(void);
  * `mem` is NULL or valid for writes of `len` bytes and not otherwise used
  * while the planner lives; `cfg` is NULL or points to a readable
  * `nart_mission_config`; `out` is NULL or points to a writable pointer.
+ * `mem` is not a live planner (end it first: initialising over a planner
+ * inside a call is not detected).
  */
 nart_status nart_planner_init(void *mem,
                               size_t len,
                               const struct nart_mission_config *cfg,
                               struct nart_planner **out);
+#endif
+
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * `nart_planner_init` of a library built with the microcontroller capacities
+ * (feature `small`): the header calls it under `NART_CAPACITY_SMALL`,
+ * so a program compiled for the other capacity set does not link.
+ * As `nart_planner_init` in every other respect.
+ *
+ * # Safety
+ * As `nart_planner_init`.
+ */
+nart_status nart_planner_init_small(void *mem,
+                                    size_t len,
+                                    const struct nart_mission_config *cfg,
+                                    struct nart_planner **out);
+#endif
 
 /**
  * Ends a planner made by `nart_planner_init`: afterwards its memory is
  * the caller's again and the handle is invalid (`NART_INVALID_HANDLE`).
+ * Calling it again, or calling any planner function on the ended planner
+ * while its memory is left as it was, returns `NART_INVALID_HANDLE`.
  *
- * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE` (not a live planner),
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`
+ * (not a live planner: never initialised or already ended),
  * `NART_WRONG_STATE` (a heap planner from `nart_planner_new`: use
- * `nart_planner_free`). Allocates nothing, does not block; not thread-safe
- * for the same planner.
+ * `nart_planner_free`; or the planner is inside another call, e.g. this is
+ * its own progress callback: nothing is done). Allocates nothing, does not
+ * block.
  *
  * # Safety
  * `p` is NULL or a pointer given by `nart_planner_init` whose memory is still valid.
  */
 nart_status nart_planner_deinit(struct nart_planner *p);
 
-#if defined(NART_HAS_HEAP)
+#if (defined(NART_HAS_HEAP) && !defined(NART_CAPACITY_SMALL))
 /**
  * Allocates a planner on the heap and initialises it for `cfg`, as
  * `nart_planner_init` does. **Hosted builds only** (feature `std`): a
  * bare-metal library does not have this symbol. Pair with `nart_planner_free`.
  *
  * Returns as `nart_planner_init`, plus `NART_OUT_OF_MEMORY`. Allocates
- * (one block of `nart_planner_size()` bytes), does not block, thread-safe.
+ * (one block of `nart_planner_size()` bytes, and room in the registry of
+ * live heap planners), does not block, thread-safe.
  *
  * # Safety
  * `cfg` is NULL or points to a readable `nart_mission_config`; `out` is NULL
@@ -1220,17 +1266,35 @@ nart_status nart_planner_deinit(struct nart_planner *p);
 nart_status nart_planner_new(const struct nart_mission_config *cfg, struct nart_planner **out);
 #endif
 
+#if (defined(NART_HAS_HEAP) && defined(NART_CAPACITY_SMALL))
+/**
+ * `nart_planner_new` of a library built with the microcontroller capacities
+ * (feature `small`): the header calls it under `NART_CAPACITY_SMALL`,
+ * so a program compiled for the other capacity set does not link.
+ * As `nart_planner_new` in every other respect.
+ *
+ * # Safety
+ * As `nart_planner_new`.
+ */
+nart_status nart_planner_new_small(const struct nart_mission_config *cfg,
+                                   struct nart_planner **out);
+#endif
+
 #if defined(NART_HAS_HEAP)
 /**
  * Frees a planner made by `nart_planner_new`. **Hosted builds only.**
  * NULL is accepted and does nothing (`NART_OK`).
  *
- * Returns `NART_INVALID_HANDLE` (not a live planner), `NART_WRONG_STATE`
- * (a planner made by `nart_planner_init`: use `nart_planner_deinit`).
- * Frees memory, does not block; not thread-safe for the same planner.
+ * Returns `NART_INVALID_HANDLE` (not a live heap planner: freed already, a
+ * planner made by `nart_planner_init` — end it with `nart_planner_deinit` —
+ * or any other pointer; the pointer is looked up in the library's registry
+ * of live heap planners and its memory not touched), `NART_WRONG_STATE`
+ * (the planner is inside another call, e.g. this is its own progress
+ * callback: nothing is done). Frees memory, does not block (it takes the
+ * registry's lock).
  *
  * # Safety
- * `p` is NULL or a pointer given by `nart_planner_new` and not freed yet.
+ * None beyond the call being from C: any pointer value is accepted.
  */
 nart_status nart_planner_free(struct nart_planner *p);
 #endif
@@ -1241,11 +1305,18 @@ nart_status nart_planner_free(struct nart_planner *p);
  * ..."`) into `buf` of `len` bytes, NUL-terminated; the empty string
  * when the last call succeeded. At most `NART_ERROR_CAPACITY` bytes.
  *
- * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, or
- * `NART_BUFFER_TOO_SMALL` when the text was truncated (`buf` then holds the
- * truncated, NUL-terminated text; `len == 0` writes nothing). Allocates
- * nothing, does not block; may run concurrently with other readers of the
- * same planner.
+ * While the planner is inside another call (from that call's progress
+ * callback, or from another thread) it returns `NART_WRONG_STATE` and
+ * copies a fixed text saying so (the library's own, not the planner's: it
+ * does not race with the call in progress). A call refused that way leaves
+ * no trace in the planner: afterwards this returns the text of the last
+ * call that ran (the one that was in progress, once it has returned).
+ *
+ * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE`
+ * (inside another call, see above), or `NART_BUFFER_TOO_SMALL` when the
+ * text was truncated (`buf` then holds the truncated, NUL-terminated text;
+ * `len == 0` writes nothing). Allocates nothing, does not block; may run
+ * concurrently with other read-only calls on the same planner.
  *
  * # Safety
  * `p` as for every planner function; `buf` is NULL or valid for writes of `len` bytes.
@@ -1272,7 +1343,7 @@ nart_status nart_planner_set_valid_mask(struct nart_planner *p, const uint8_t *m
  * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`. Allocates nothing, does not block.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_clear_valid_mask(struct nart_planner *p);
 
@@ -1284,7 +1355,7 @@ nart_status nart_planner_clear_valid_mask(struct nart_planner *p);
  * nothing, does not block.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_set_poc_uniform(struct nart_planner *p, float total);
 
@@ -1371,7 +1442,7 @@ nart_status nart_planner_set_cooperation(struct nart_planner *p,
  * Back to "configuring". Allocates nothing, does not block.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_set_use_case(struct nart_planner *p, nart_use_case use_case);
 
@@ -1383,7 +1454,7 @@ nart_status nart_planner_set_use_case(struct nart_planner *p, nart_use_case use_
  * Back to "configuring". Allocates nothing, does not block.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_set_weights(struct nart_planner *p, float w1, float w2);
 
@@ -1394,7 +1465,7 @@ nart_status nart_planner_set_weights(struct nart_planner *p, float w1, float w2)
  * Back to "configuring". Allocates nothing, does not block.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_set_role_based(struct nart_planner *p, uint32_t on);
 
@@ -1405,7 +1476,7 @@ nart_status nart_planner_set_role_based(struct nart_planner *p, uint32_t on);
  * Back to "configuring". Allocates nothing, does not block.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_set_reward(struct nart_planner *p, nart_reward reward);
 
@@ -1428,7 +1499,7 @@ nart_status nart_planner_add_agent(struct nart_planner *p, const struct nart_age
  * Adds a UAV whose start cell the planner chooses. As `nart_planner_add_agent`.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_add_uav(struct nart_planner *p);
 
@@ -1436,7 +1507,7 @@ nart_status nart_planner_add_uav(struct nart_planner *p);
  * Adds a UAV that starts at cell `(x, y)`. As `nart_planner_add_agent`.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_add_uav_at(struct nart_planner *p, int32_t x, int32_t y);
 
@@ -1445,7 +1516,7 @@ nart_status nart_planner_add_uav_at(struct nart_planner *p, int32_t x, int32_t y
  * As `nart_planner_add_agent`.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_add_static_entity(struct nart_planner *p, int32_t x, int32_t y);
 
@@ -1453,7 +1524,7 @@ nart_status nart_planner_add_static_entity(struct nart_planner *p, int32_t x, in
  * Adds a mobile external entity (it follows the AoI route). As `nart_planner_add_agent`.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_add_mobile_entity(struct nart_planner *p);
 
@@ -1463,7 +1534,7 @@ nart_status nart_planner_add_mobile_entity(struct nart_planner *p);
  * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`. Allocates nothing, does not block.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_clear_agents(struct nart_planner *p);
 
@@ -1476,7 +1547,7 @@ nart_status nart_planner_clear_agents(struct nart_planner *p);
  * to "configuring". Allocates nothing, does not block.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_add_aoi_vertex(struct nart_planner *p, int32_t x, int32_t y);
 
@@ -1486,7 +1557,7 @@ nart_status nart_planner_add_aoi_vertex(struct nart_planner *p, int32_t x, int32
  * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`. Allocates nothing, does not block.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_clear_aoi(struct nart_planner *p);
 
@@ -1501,10 +1572,10 @@ nart_status nart_planner_clear_aoi(struct nart_planner *p);
  * route, ...). On success the planner is "built" (no plan yet).
  *
  * Allocates nothing; does not block (a few milliseconds; it uses about
- * 20 KiB of stack). Not thread-safe for the same planner.
+ * 20 KiB of stack). Concurrent calls on the same planner get `NART_WRONG_STATE`.
  *
  * # Safety
- * `p` is NULL or a live planner, not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_build(struct nart_planner *p);
 
@@ -1523,10 +1594,10 @@ nart_status nart_planner_build(struct nart_planner *p);
  *
  * Allocates nothing. **Blocks**: CPU-bound for as long as the budget or
  * schedule says (the paper's full schedule: 15 x 252k candidates); use the
- * budget or the callback to bound it. Not thread-safe for the same planner.
+ * budget or the callback to bound it. Concurrent calls on the same planner get `NART_WRONG_STATE`.
  *
  * # Safety
- * `p` is NULL or a live planner not used by another thread during the call;
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was);
  * `cfg` is NULL or points to a readable `nart_plan_config`; `progress` is
  * NULL or a function safe to call with `user`.
  */
@@ -1547,10 +1618,10 @@ nart_status nart_plan(struct nart_planner *p,
  * in `nart_planner_last_error`; the previous plan, if any, is kept). On
  * success the planner is "planned".
  *
- * Allocates nothing, does not block. Not thread-safe for the same planner.
+ * Allocates nothing, does not block. Concurrent calls on the same planner get `NART_WRONG_STATE`.
  *
  * # Safety
- * `p` is NULL or a live planner not used by another thread during the call;
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was);
  * `lens` is NULL or valid for reading `n_paths` values; `cells` is NULL or
  * valid for reading the sum of `lens` values.
  */
@@ -1567,7 +1638,8 @@ nart_status nart_set_plan(struct nart_planner *p,
  * other readers of the same planner.
  *
  * # Safety
- * `p` is NULL or a live planner not written during the call; `out` is NULL or writable.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it
+ * was); `out` is NULL or writable.
  */
 nart_status nart_planner_uav_count(const struct nart_planner *p, size_t *out);
 
@@ -1580,7 +1652,8 @@ nart_status nart_planner_uav_count(const struct nart_planner *p, size_t *out);
  * other readers of the same planner.
  *
  * # Safety
- * `p` is NULL or a live planner not written during the call; `out` is NULL or writable.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it
+ * was); `out` is NULL or writable.
  */
 nart_status nart_planner_objective(const struct nart_planner *p, struct nart_objective *out);
 
@@ -1599,7 +1672,7 @@ nart_status nart_planner_objective(const struct nart_planner *p, struct nart_obj
  * readers of the same planner.
  *
  * # Safety
- * `p` is NULL or a live planner not written during the call; `buf` is NULL
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was); `buf` is NULL
  * or valid for writing `cap` values; `len` is NULL or writable.
  */
 nart_status nart_path_cells(const struct nart_planner *p,
@@ -1628,11 +1701,11 @@ nart_status nart_path_waypoints(const struct nart_planner *p,
  * used, reports) to `*out`. Uses the planner's knowledge tables.
  *
  * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE`
- * (no plan). Allocates nothing, does not block (milliseconds). Not
- * thread-safe for the same planner (it writes the knowledge tables).
+ * (no plan). Allocates nothing, does not block (milliseconds). It writes
+ * the knowledge tables: concurrent calls on the same planner get `NART_WRONG_STATE`.
  *
  * # Safety
- * `p` is NULL or a live planner not used by another thread during the call;
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was);
  * `out` is NULL or writable.
  */
 nart_status nart_evaluate(struct nart_planner *p, struct nart_metrics *out);
@@ -1845,11 +1918,11 @@ nart_status nart_rendezvous_default(struct nart_rendezvous *out);
  *
  * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE`
  * (no plan). Allocates nothing, does not block (about one exact
- * evaluation). Not thread-safe for the same planner (it writes the
+ * evaluation). Concurrent calls on the same planner get `NART_WRONG_STATE` (it writes the
  * knowledge table).
  *
  * # Safety
- * `p` is NULL or a live planner not used by another thread during the call.
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
  */
 nart_status nart_planner_knowledge_at(struct nart_planner *p, uint16_t step);
 
@@ -1863,11 +1936,11 @@ nart_status nart_planner_knowledge_at(struct nart_planner *p, uint16_t step);
  * (no plan), `NART_OUT_OF_RANGE` (`uav` >= the number of UAVs, or its path
  * ends before `s0`). `*out` is written only on `NART_OK`.
  *
- * Allocates nothing, does not block. Not thread-safe for the same planner
+ * Allocates nothing, does not block. Concurrent calls on the same planner get `NART_WRONG_STATE`
  * (it sets the last error).
  *
  * # Safety
- * `p` is NULL or a live planner not used by another thread during the call;
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was);
  * `out` is NULL or writable.
  */
 nart_status nart_uav_state_at(struct nart_planner *p,
@@ -1891,6 +1964,7 @@ size_t nart_replan_scratch_size(void);
  */
 size_t nart_replan_scratch_align(void);
 
+#if !defined(NART_CAPACITY_SMALL)
 /**
  * Initialises a replan scratch in the caller's memory `mem` of `len` bytes
  * (at least `nart_replan_scratch_size()`, aligned to
@@ -1911,13 +1985,29 @@ size_t nart_replan_scratch_align(void);
  * while the scratch lives; `out` is NULL or points to a writable pointer.
  */
 nart_status nart_replan_scratch_init(void *mem, size_t len, struct nart_replan_scratch **out);
+#endif
+
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * `nart_replan_scratch_init` of a library built with the microcontroller capacities
+ * (feature `small`): the header calls it under `NART_CAPACITY_SMALL`,
+ * so a program compiled for the other capacity set does not link.
+ * As `nart_replan_scratch_init` in every other respect.
+ *
+ * # Safety
+ * As `nart_replan_scratch_init`.
+ */
+nart_status nart_replan_scratch_init_small(void *mem, size_t len, struct nart_replan_scratch **out);
+#endif
 
 /**
  * Ends a replan scratch made by `nart_replan_scratch_init`: afterwards its
  * memory is the caller's again and the handle is invalid.
  *
- * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE` (not a live scratch).
- * Allocates nothing, does not block; not thread-safe for the same scratch.
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`
+ * (not a live scratch: never initialised or already ended),
+ * `NART_WRONG_STATE` (a `nart_replan` is using it: nothing is done).
+ * Allocates nothing, does not block.
  *
  * # Safety
  * `s` is NULL or a pointer given by `nart_replan_scratch_init` whose memory is still valid.
@@ -1946,7 +2036,8 @@ nart_status nart_replan_scratch_deinit(struct nart_replan_scratch *s);
  * and `*out` unchanged and the reason in `nart_planner_last_error`:
  * `NART_NULL_POINTER` (`s`, `at`, `cfg` or `out` NULL, or an array NULL with
  * a nonzero count), `NART_INVALID_HANDLE` (`p` or `s` not live),
- * `NART_WRONG_STATE` (no plan), `NART_BAD_ALIGNMENT`,
+ * `NART_WRONG_STATE` (no plan, or the planner or `s` inside another call),
+ * `NART_BAD_ALIGNMENT`,
  * `NART_INVALID_ARGUMENT` (a count that is not the UAV, agent or cell
  * count; a `flying` not 0/1; a heading not -1..7; a bad `knowledge_agent`
  * or both it and `visits`), `NART_STATE_MISMATCH` (a flying UAV's cell or
@@ -1958,12 +2049,12 @@ nart_status nart_replan_scratch_deinit(struct nart_replan_scratch *s);
  *
  * Allocates nothing (the scratch is the caller's). **Blocks**: CPU-bound for
  * as long as the budget or schedule says; use the budget or the callback to
- * bound it. Uses about as much stack as `nart_evaluate`. Not thread-safe for
- * the same planner or the same scratch.
+ * bound it. Uses about as much stack as `nart_evaluate`. Concurrent calls on
+ * the same planner or scratch get `NART_WRONG_STATE`.
  *
  * # Safety
- * `p` is NULL or a live planner and `s` NULL or a live scratch, neither used
- * by another thread during the call; `at` is NULL or a readable
+ * `p` is NULL or a planner handle and `s` NULL or a scratch handle (each
+ * live, or ended with its memory left as it was); `at` is NULL or a readable
  * `nart_rendezvous` whose arrays are NULL or readable for their counts;
  * `cfg` is NULL or readable; `progress` is NULL or a function safe to call
  * with `user`; `out` is NULL or writable.

@@ -10,17 +10,26 @@
 //! back to "configuring" (build again). A call made in the wrong state
 //! returns `NART_WRONG_STATE`.
 //!
-//! Thread-safety of every `nart_planner_*` / `nart_plan*` / `nart_path_*`
-//! function: one planner must not be used from two threads at once (the
-//! caller serialises); distinct planners are independent and may be used
+//! Thread-safety and re-entrancy of every function taking a planner: each
+//! call holds the planner's call guard (an atomic word) for its duration. A
+//! call that writes the planner holds it alone; read-only calls (`const
+//! nart_planner *`) may hold it together. A call made while the guard is
+//! held by an incompatible call — from another thread, or re-entrant from
+//! the progress callback of `nart_plan` / `nart_replan` — returns
+//! `NART_WRONG_STATE` at once and touches nothing of the planner (its last
+//! error included: see `nart_planner_last_error`). The caller still decides
+//! who calls when; the guard turns a misuse into a status instead of
+//! corrupted memory. Distinct planners are independent and may be used
 //! concurrently from different threads.
 
 use crate::config::*;
 use crate::status::*;
 use crate::{guard, NART_ERROR_CAPACITY, NART_MAX_AGENTS, NART_MAX_GAUSSIANS};
+use core::cell::UnsafeCell;
 use core::ffi::{c_char, c_void};
 use core::fmt::{self, Write};
-use core::ptr::addr_of_mut;
+use core::ptr::{addr_of, addr_of_mut};
+use core::sync::atomic::{AtomicU32, Ordering};
 use heapless::Vec;
 use nartplan_core::capacity::{MAX_AGENTS, MAX_AOI_VERTICES, MAX_CELLS};
 use nartplan_core::plan::{self, Chain, Outcome, Progress};
@@ -89,9 +98,28 @@ impl Write for ErrorText {
 }
 
 /// The planner (opaque to C). Lives in memory the caller provides; see
-/// `nart_planner_size`, `nart_planner_align`, `nart_planner_init`.
+/// `nart_planner_size`, `nart_planner_align`, `nart_planner_init`. Every
+/// call on it holds its call guard: one that cannot (another call is inside)
+/// returns `NART_WRONG_STATE` and touches nothing else.
+//
+// Only the two guard words are ever touched without holding the guard: a
+// call first checks `magic`, then takes `busy` (a writer alone, or any number
+// of readers), and only then forms a reference to the state behind the
+// `UnsafeCell`. A call refused by the guard has read the two words and
+// nothing else.
 pub struct nart_planner {
-    magic: u32,
+    /// `MAGIC` while the planner is initialised: stored last by init (Release),
+    /// cleared by deinit and free while they hold the guard.
+    magic: AtomicU32,
+    /// The call guard: 0 (free), `WRITER` (a call that may write is running),
+    /// or the number of read-only calls running.
+    busy: AtomicU32,
+    /// Everything else, reached only through a held guard.
+    state: UnsafeCell<Planner>,
+}
+
+/// The state of a planner, behind its call guard (see [`nart_planner`]).
+pub(crate) struct Planner {
     stage: Stage,
     /// Allocated by `nart_planner_new` (free it with `nart_planner_free`).
     heap: bool,
@@ -183,8 +211,9 @@ pub struct nart_waypoint {
 /// Progress callback of `nart_plan`: `done` of at most `total` candidates
 /// evaluated so far (all chains). Return nonzero to go on, 0 to cancel.
 /// Called from the thread that called `nart_plan`, every few thousand
-/// candidates. It must not call into the same planner, and must not unwind
-/// (a C++ exception) or `longjmp` out.
+/// candidates. Calls it makes on the planner being planned (or on the
+/// replan scratch in use) return `NART_WRONG_STATE` and change nothing; it
+/// may use other planners. It must not unwind (a C++ exception) or `longjmp` out.
 pub type nart_progress_fn =
     Option<unsafe extern "C" fn(user: *mut c_void, done: u64, total: u64) -> i32>;
 
@@ -198,7 +227,7 @@ fn status_of(e: &Error) -> nart_status {
     }
 }
 
-impl nart_planner {
+impl Planner {
     fn clear_error(&mut self) {
         self.error.len = 0;
         self.error.buf[0] = 0;
@@ -489,17 +518,23 @@ impl nart_planner {
 
 /// Writes a fresh planner for `cfg` into `p`, field by field, so that no
 /// large value is built on the stack first: the big tables (`Mission`,
-/// `Knowledge`, `Chain`) are written straight into place.
+/// `Knowledge`, `Chain`) are written straight into place. The guard words
+/// come first (not a planner, free), the magic last (Release): a call that
+/// sees it sees every field written.
 ///
 /// # Safety
-/// `p` is valid for writes of one `nart_planner` and aligned for it.
-unsafe fn init_in_place(p: *mut nart_planner, cfg: &nart_mission_config, heap: bool) {
-    // SAFETY (every write below): `p` is valid and aligned (caller contract);
-    // `addr_of_mut!` takes each field's address without creating a reference
-    // to the uninitialised struct, and `write` does not read or drop the old
-    // contents. After the last write every field is initialised.
+/// `p` is valid for writes of one `nart_planner` and aligned for it, and no
+/// other thread uses that memory during the call.
+unsafe fn init_in_place(outer: *mut nart_planner, cfg: &nart_mission_config, heap: bool) {
+    // SAFETY (every write below): `outer` is valid and aligned (caller
+    // contract); `addr_of_mut!` takes each field's address without creating a
+    // reference to the uninitialised struct, and `write` does not read or
+    // drop the old contents. `UnsafeCell<Planner>` has the layout of
+    // `Planner` (`raw_get`). After the last write every field is initialised.
     unsafe {
-        addr_of_mut!((*p).magic).write(0);
+        addr_of_mut!((*outer).magic).write(AtomicU32::new(0));
+        addr_of_mut!((*outer).busy).write(AtomicU32::new(0));
+        let p = UnsafeCell::raw_get(addr_of!((*outer).state));
         addr_of_mut!((*p).stage).write(Stage::Configuring);
         addr_of_mut!((*p).heap).write(heap);
         addr_of_mut!((*p).cfg).write(*cfg);
@@ -525,7 +560,7 @@ unsafe fn init_in_place(p: *mut nart_planner, cfg: &nart_mission_config, heap: b
         write_big(addr_of_mut!((*p).mission), Mission::new);
         write_big(addr_of_mut!((*p).snap), KnowledgeSnapshot::new);
         write_big(addr_of_mut!((*p).chain), Chain::new);
-        addr_of_mut!((*p).magic).write(MAGIC);
+        (*addr_of!((*outer).magic)).store(MAGIC, Ordering::Release);
     }
 }
 
@@ -544,26 +579,112 @@ unsafe fn write_big<T>(dst: *mut T, make: fn() -> T) {
     unsafe { dst.write(make()) }
 }
 
-/// Runs `f` on the planner behind `p` after the NULL, handle and poison
-/// checks, catching panics (which poison the planner).
+/// The `busy` value of a call that may write (any other nonzero value
+/// counts read-only calls).
+const WRITER: u32 = 1 << 31;
+
+/// Text `nart_planner_last_error` gives while the planner is inside a call.
+const BUSY_TEXT: &str = "the planner is inside another call (from its progress callback or \
+    another thread): calls on it return NART_WRONG_STATE until that call returns";
+const _: () = assert!(BUSY_TEXT.len() < NART_ERROR_CAPACITY);
+
+/// A held call guard of a planner or a replan scratch: released when
+/// dropped, on every exit path (a caught panic included).
+pub(crate) struct Held<'a> {
+    busy: &'a AtomicU32,
+    write: bool,
+}
+
+impl Drop for Held<'_> {
+    fn drop(&mut self) {
+        if self.write {
+            self.busy.store(0, Ordering::Release);
+        } else {
+            self.busy.fetch_sub(1, Ordering::Release);
+        }
+    }
+}
+
+/// Takes the guard word `busy`: alone (`write`: it was 0), or as one more
+/// reader (no writer in). `None` when another call holds it.
+pub(crate) fn take(busy: &AtomicU32, write: bool) -> Option<Held<'_>> {
+    let taken = if write {
+        busy.compare_exchange(0, WRITER, Ordering::Acquire, Ordering::Relaxed)
+    } else {
+        busy.fetch_update(Ordering::Acquire, Ordering::Relaxed, |v| {
+            (v < WRITER - 1).then_some(v + 1)
+        })
+    };
+    taken.ok().map(|_| Held { busy, write })
+}
+
+/// The guard check shared by every function taking an object with a magic
+/// and a busy word: `NART_INVALID_HANDLE` if `magic` is not `want` (never
+/// initialised, or ended), `NART_WRONG_STATE` if another call holds `busy`.
+/// The magic is read again once the guard is held (an end may have
+/// completed in between).
+pub(crate) fn enter<'a>(
+    magic: &'a AtomicU32,
+    busy: &'a AtomicU32,
+    want: u32,
+    write: bool,
+) -> Result<Held<'a>, nart_status> {
+    if magic.load(Ordering::Acquire) != want {
+        return Err(NART_INVALID_HANDLE);
+    }
+    let held = take(busy, write).ok_or(NART_WRONG_STATE)?;
+    if magic.load(Ordering::Relaxed) != want {
+        return Err(NART_INVALID_HANDLE);
+    }
+    Ok(held)
+}
+
+/// Takes the call guard of the planner behind `p` (non-NULL), and returns
+/// it with a pointer to the state it protects.
+///
+/// # Safety
+/// `p` is non-NULL, aligned, and points to memory holding a `nart_planner`
+/// written by `nart_planner_init`/`nart_planner_new` (possibly ended since,
+/// not freed) or all zero bytes.
+unsafe fn lock<'a>(
+    p: *const nart_planner,
+    write: bool,
+) -> Result<(Held<'a>, *mut Planner), nart_status> {
+    // SAFETY: the caller promises readable memory of a planner; only the
+    // atomic fields are referenced (they may be used by other threads: a
+    // shared reference to an atomic is sound), never the whole struct.
+    let (magic, busy) = unsafe { (&*addr_of!((*p).magic), &*addr_of!((*p).busy)) };
+    let held = enter(magic, busy, MAGIC, write)?;
+    // SAFETY: as above; a raw pointer to the state, no reference yet.
+    let state = unsafe { UnsafeCell::raw_get(addr_of!((*p).state)) };
+    Ok((held, state))
+}
+
+/// Runs `f` on the planner behind `p` after the NULL, handle, call-guard
+/// and poison checks, catching panics (which poison the planner).
 ///
 /// # Safety
 /// `p` is NULL or points to memory holding a `nart_planner` written by
-/// `nart_planner_init`/`nart_planner_new` (possibly deinitialised since),
-/// not used by another thread during the call.
+/// `nart_planner_init`/`nart_planner_new` (possibly deinitialised since, not
+/// freed). Concurrent and re-entrant calls are refused by the guard.
 unsafe fn with_planner(
     p: *mut nart_planner,
-    f: impl FnOnce(&mut nart_planner) -> nart_status,
+    f: impl FnOnce(&mut Planner) -> nart_status,
 ) -> nart_status {
     if p.is_null() {
         return NART_NULL_POINTER;
     }
-    // SAFETY: non-NULL, and the caller promises it points to a planner that
-    // nobody else uses during this call, so a unique reference is sound.
-    let pl = unsafe { &mut *p };
-    if pl.magic != MAGIC {
-        return NART_INVALID_HANDLE;
+    if !p.is_aligned() {
+        return NART_BAD_ALIGNMENT;
     }
+    // SAFETY: non-NULL, aligned; forwarded caller contract.
+    let (_held, state) = match unsafe { lock(p, true) } {
+        Ok(v) => v,
+        Err(s) => return s,
+    };
+    // SAFETY: the writer guard is held, so no other reference to the state
+    // exists until `_held` drops at the end of this function.
+    let pl = unsafe { &mut *state };
     if pl.stage == Stage::Poisoned {
         return NART_WRONG_STATE;
     }
@@ -582,7 +703,7 @@ unsafe fn with_planner(
 /// As [`with_planner`].
 unsafe fn configure(
     p: *mut nart_planner,
-    f: impl FnOnce(&mut nart_planner) -> Result<(), nart_status>,
+    f: impl FnOnce(&mut Planner) -> Result<(), nart_status>,
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
@@ -596,45 +717,111 @@ unsafe fn configure(
     }
 }
 
-/// As [`with_planner`], read-only.
+/// As [`with_planner`], read-only: readers may run together, never with a
+/// call that writes.
 ///
 /// # Safety
-/// As [`with_planner`], except that other readers may run concurrently.
+/// As [`with_planner`].
 unsafe fn with_planner_ref(
     p: *const nart_planner,
-    f: impl FnOnce(&nart_planner) -> nart_status,
+    f: impl FnOnce(&Planner) -> nart_status,
 ) -> nart_status {
     if p.is_null() {
         return NART_NULL_POINTER;
     }
-    // SAFETY: non-NULL, and the caller promises it points to a planner that
-    // no one writes during this call.
-    let pl = unsafe { &*p };
-    if pl.magic != MAGIC {
-        return NART_INVALID_HANDLE;
+    if !p.is_aligned() {
+        return NART_BAD_ALIGNMENT;
     }
+    // SAFETY: non-NULL, aligned; forwarded caller contract.
+    let (_held, state) = match unsafe { lock(p, false) } {
+        Ok(v) => v,
+        Err(s) => return s,
+    };
+    // SAFETY: a reader guard is held: no call that writes runs until `_held`
+    // drops, so shared references (other readers') are all there is.
+    let pl = unsafe { &*state };
     if pl.stage == Stage::Poisoned {
         return NART_WRONG_STATE;
     }
     guard(|| f(pl))
 }
 
-/// A slice from a C array, or `NART_NULL_POINTER` when `ptr` is NULL and `n > 0`.
+/// Why a caller's array was refused by [`slice_in`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum BadArray {
+    /// NULL with a nonzero count.
+    Null,
+    /// Not aligned for its element type.
+    Misaligned,
+    /// More elements than the capacity bound `max` (or than fit in `isize::MAX` bytes).
+    TooLong,
+}
+
+impl BadArray {
+    /// The status of a refused array; `too_long` is the caller's status for
+    /// a count above the bound (its documented one).
+    pub(crate) fn status(self, too_long: nart_status) -> nart_status {
+        match self {
+            BadArray::Null => NART_NULL_POINTER,
+            BadArray::Misaligned => NART_BAD_ALIGNMENT,
+            BadArray::TooLong => too_long,
+        }
+    }
+}
+
+/// The one check of every caller array before a slice of it is formed: `n`
+/// at most `max` (the capacity bound) and its bytes at most `isize::MAX`,
+/// then `ptr` non-NULL (when `n > 0`) and aligned. Only then the slice.
 ///
 /// # Safety
 /// `ptr` is NULL or valid for reading `n` values of `T`, not written during `'a`.
-unsafe fn slice_in<'a, T>(ptr: *const T, n: usize) -> Result<&'a [T], nart_status> {
+pub(crate) unsafe fn slice_in<'a, T>(
+    ptr: *const T,
+    n: usize,
+    max: usize,
+) -> Result<&'a [T], BadArray> {
+    if n > max || n > isize::MAX as usize / core::mem::size_of::<T>().max(1) {
+        return Err(BadArray::TooLong);
+    }
     if n == 0 {
         return Ok(&[]);
     }
     if ptr.is_null() {
-        return Err(NART_NULL_POINTER);
+        return Err(BadArray::Null);
     }
     if !ptr.is_aligned() {
-        return Err(NART_BAD_ALIGNMENT);
+        return Err(BadArray::Misaligned);
     }
-    // SAFETY: non-NULL, aligned, and the caller promises `n` readable values.
+    // SAFETY: non-NULL, aligned, `n * size_of::<T>() <= isize::MAX`, and the
+    // caller promises `n` readable values.
     Ok(unsafe { core::slice::from_raw_parts(ptr, n) })
+}
+
+/// As [`slice_in`], for an output array written during `'a`.
+///
+/// # Safety
+/// `ptr` is NULL or valid for writing `n` values of `T`, used by nothing
+/// else during `'a`.
+pub(crate) unsafe fn slice_out<'a, T>(
+    ptr: *mut T,
+    n: usize,
+    max: usize,
+) -> Result<&'a mut [T], BadArray> {
+    if n > max || n > isize::MAX as usize / core::mem::size_of::<T>().max(1) {
+        return Err(BadArray::TooLong);
+    }
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if ptr.is_null() {
+        return Err(BadArray::Null);
+    }
+    if !ptr.is_aligned() {
+        return Err(BadArray::Misaligned);
+    }
+    // SAFETY: non-NULL, aligned, `n * size_of::<T>() <= isize::MAX`, and the
+    // caller promises `n` writable values nobody else uses.
+    Ok(unsafe { core::slice::from_raw_parts_mut(ptr, n) })
 }
 
 /// The size in bytes of the memory a planner needs (at most `NART_PLANNER_SIZE_MAX`).
@@ -674,8 +861,44 @@ pub extern "C" fn nart_planner_align() -> usize {
 /// `mem` is NULL or valid for writes of `len` bytes and not otherwise used
 /// while the planner lives; `cfg` is NULL or points to a readable
 /// `nart_mission_config`; `out` is NULL or points to a writable pointer.
+/// `mem` is not a live planner (end it first: initialising over a planner
+/// inside a call is not detected).
+#[cfg(not(feature = "small"))]
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_init(
+    mem: *mut c_void,
+    len: usize,
+    cfg: *const nart_mission_config,
+    out: *mut *mut nart_planner,
+) -> nart_status {
+    // SAFETY: forwarded caller contract.
+    unsafe { planner_init_impl(mem, len, cfg, out) }
+}
+
+/// `nart_planner_init` of a library built with the microcontroller capacities
+/// (feature `small`): the header calls it under `NART_CAPACITY_SMALL`,
+/// so a program compiled for the other capacity set does not link.
+/// As `nart_planner_init` in every other respect.
+///
+/// # Safety
+/// As `nart_planner_init`.
+#[cfg(feature = "small")]
+#[export_name = "nart_planner_init_small"]
+pub unsafe extern "C" fn nart_planner_init(
+    mem: *mut c_void,
+    len: usize,
+    cfg: *const nart_mission_config,
+    out: *mut *mut nart_planner,
+) -> nart_status {
+    // SAFETY: forwarded caller contract.
+    unsafe { planner_init_impl(mem, len, cfg, out) }
+}
+
+/// The body of `nart_planner_init` (both link names).
+///
+/// # Safety
+/// As `nart_planner_init`.
+unsafe fn planner_init_impl(
     mem: *mut c_void,
     len: usize,
     cfg: *const nart_mission_config,
@@ -708,11 +931,15 @@ pub unsafe extern "C" fn nart_planner_init(
 
 /// Ends a planner made by `nart_planner_init`: afterwards its memory is
 /// the caller's again and the handle is invalid (`NART_INVALID_HANDLE`).
+/// Calling it again, or calling any planner function on the ended planner
+/// while its memory is left as it was, returns `NART_INVALID_HANDLE`.
 ///
-/// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE` (not a live planner),
+/// Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`
+/// (not a live planner: never initialised or already ended),
 /// `NART_WRONG_STATE` (a heap planner from `nart_planner_new`: use
-/// `nart_planner_free`). Allocates nothing, does not block; not thread-safe
-/// for the same planner.
+/// `nart_planner_free`; or the planner is inside another call, e.g. this is
+/// its own progress callback: nothing is done). Allocates nothing, does not
+/// block.
 ///
 /// # Safety
 /// `p` is NULL or a pointer given by `nart_planner_init` whose memory is still valid.
@@ -722,24 +949,40 @@ pub unsafe extern "C" fn nart_planner_deinit(p: *mut nart_planner) -> nart_statu
         if p.is_null() {
             return NART_NULL_POINTER;
         }
-        // SAFETY: the caller promises the memory of an initialised (maybe
-        // deinitialised) planner; `magic` is read through the raw pointer.
-        let (magic, heap) = unsafe { ((*p).magic, (*p).heap) };
-        if magic != MAGIC {
-            return NART_INVALID_HANDLE;
+        if !p.is_aligned() {
+            return NART_BAD_ALIGNMENT;
         }
-        if heap {
+        // SAFETY: non-NULL, aligned; the caller promises the memory of a planner.
+        let (held, state) = match unsafe { lock(p, true) } {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        // SAFETY: the writer guard is held: nobody else references the state.
+        if unsafe { (*state).heap } {
             return NART_WRONG_STATE;
         }
-        // SAFETY: a live planner: drop it in place (nothing in it owns
-        // resources, but this keeps the contract honest), then mark the
-        // memory as no longer a planner.
-        unsafe {
-            core::ptr::drop_in_place(p);
-            addr_of_mut!((*p).magic).write(0);
-        }
+        // SAFETY: a live planner whose guard is held: drop its state in place
+        // (nothing in it owns resources, but this keeps the contract honest),
+        // then mark the memory as no longer a planner, then release the guard.
+        unsafe { core::ptr::drop_in_place(state) };
+        // SAFETY: as in `lock`: a shared reference to the atomic field only.
+        unsafe { &*addr_of!((*p).magic) }.store(0, Ordering::Release);
+        drop(held);
         NART_OK
     })
+}
+
+/// The live heap planners (addresses), so that `nart_planner_free` can tell a
+/// live one from anything else without touching the memory.
+#[cfg(feature = "std")]
+static LIVE_HEAP: std::sync::Mutex<std::vec::Vec<usize>> =
+    std::sync::Mutex::new(std::vec::Vec::new());
+
+/// The registry of live heap planners, locked (a panic while it was held
+/// does not poison it: every change to it is a single push or removal).
+#[cfg(feature = "std")]
+fn live_heap() -> std::sync::MutexGuard<'static, std::vec::Vec<usize>> {
+    LIVE_HEAP.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// Allocates a planner on the heap and initialises it for `cfg`, as
@@ -747,14 +990,45 @@ pub unsafe extern "C" fn nart_planner_deinit(p: *mut nart_planner) -> nart_statu
 /// bare-metal library does not have this symbol. Pair with `nart_planner_free`.
 ///
 /// Returns as `nart_planner_init`, plus `NART_OUT_OF_MEMORY`. Allocates
-/// (one block of `nart_planner_size()` bytes), does not block, thread-safe.
+/// (one block of `nart_planner_size()` bytes, and room in the registry of
+/// live heap planners), does not block, thread-safe.
 ///
 /// # Safety
 /// `cfg` is NULL or points to a readable `nart_mission_config`; `out` is NULL
 /// or points to a writable pointer.
-#[cfg(feature = "std")]
+#[cfg(all(feature = "std", not(feature = "small")))]
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_new(
+    cfg: *const nart_mission_config,
+    out: *mut *mut nart_planner,
+) -> nart_status {
+    // SAFETY: forwarded caller contract.
+    unsafe { planner_new_impl(cfg, out) }
+}
+
+/// `nart_planner_new` of a library built with the microcontroller capacities
+/// (feature `small`): the header calls it under `NART_CAPACITY_SMALL`,
+/// so a program compiled for the other capacity set does not link.
+/// As `nart_planner_new` in every other respect.
+///
+/// # Safety
+/// As `nart_planner_new`.
+#[cfg(all(feature = "std", feature = "small"))]
+#[export_name = "nart_planner_new_small"]
+pub unsafe extern "C" fn nart_planner_new(
+    cfg: *const nart_mission_config,
+    out: *mut *mut nart_planner,
+) -> nart_status {
+    // SAFETY: forwarded caller contract.
+    unsafe { planner_new_impl(cfg, out) }
+}
+
+/// The body of `nart_planner_new` (both link names).
+///
+/// # Safety
+/// As `nart_planner_new`.
+#[cfg(feature = "std")]
+unsafe fn planner_new_impl(
     cfg: *const nart_mission_config,
     out: *mut *mut nart_planner,
 ) -> nart_status {
@@ -770,6 +1044,10 @@ pub unsafe extern "C" fn nart_planner_new(
         if let Err((status, _)) = cfg.check() {
             return status;
         }
+        let mut live = live_heap();
+        if live.try_reserve(1).is_err() {
+            return NART_OUT_OF_MEMORY;
+        }
         let layout = std::alloc::Layout::new::<nart_planner>();
         // SAFETY: the layout has a non-zero size.
         let p = unsafe { std::alloc::alloc(layout) }.cast::<nart_planner>();
@@ -778,6 +1056,7 @@ pub unsafe extern "C" fn nart_planner_new(
         }
         // SAFETY: `p` is a fresh allocation of the planner's layout.
         unsafe { init_in_place(p, &cfg, true) };
+        live.push(p as usize);
         // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
         unsafe { out.write(p) };
         NART_OK
@@ -787,12 +1066,16 @@ pub unsafe extern "C" fn nart_planner_new(
 /// Frees a planner made by `nart_planner_new`. **Hosted builds only.**
 /// NULL is accepted and does nothing (`NART_OK`).
 ///
-/// Returns `NART_INVALID_HANDLE` (not a live planner), `NART_WRONG_STATE`
-/// (a planner made by `nart_planner_init`: use `nart_planner_deinit`).
-/// Frees memory, does not block; not thread-safe for the same planner.
+/// Returns `NART_INVALID_HANDLE` (not a live heap planner: freed already, a
+/// planner made by `nart_planner_init` — end it with `nart_planner_deinit` —
+/// or any other pointer; the pointer is looked up in the library's registry
+/// of live heap planners and its memory not touched), `NART_WRONG_STATE`
+/// (the planner is inside another call, e.g. this is its own progress
+/// callback: nothing is done). Frees memory, does not block (it takes the
+/// registry's lock).
 ///
 /// # Safety
-/// `p` is NULL or a pointer given by `nart_planner_new` and not freed yet.
+/// None beyond the call being from C: any pointer value is accepted.
 #[cfg(feature = "std")]
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_free(p: *mut nart_planner) -> nart_status {
@@ -800,18 +1083,25 @@ pub unsafe extern "C" fn nart_planner_free(p: *mut nart_planner) -> nart_status 
         if p.is_null() {
             return NART_OK;
         }
-        // SAFETY: the caller promises a planner from `nart_planner_new`.
-        let (magic, heap) = unsafe { ((*p).magic, (*p).heap) };
-        if magic != MAGIC {
+        let mut live = live_heap();
+        let Some(at) = live.iter().position(|&a| a == p as usize) else {
             return NART_INVALID_HANDLE;
-        }
-        if !heap {
-            return NART_WRONG_STATE;
-        }
-        // SAFETY: a live heap planner allocated with this layout in
-        // `nart_planner_new`: drop it, then release its memory.
+        };
+        // SAFETY: registered, so a live heap planner from `nart_planner_new`
+        // (aligned, its memory ours until it leaves the registry).
+        let (held, state) = match unsafe { lock(p, true) } {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        live.swap_remove(at);
+        drop(live);
+        // SAFETY: the writer guard is held and the planner left the registry:
+        // drop its state, clear the magic, release the guard, then release
+        // the memory allocated with this layout in `nart_planner_new`.
         unsafe {
-            core::ptr::drop_in_place(p);
+            core::ptr::drop_in_place(state);
+            (*addr_of!((*p).magic)).store(0, Ordering::Release);
+            drop(held);
             std::alloc::dealloc(p.cast(), std::alloc::Layout::new::<nart_planner>());
         }
         NART_OK
@@ -823,11 +1113,18 @@ pub unsafe extern "C" fn nart_planner_free(p: *mut nart_planner) -> nart_status 
 /// ..."`) into `buf` of `len` bytes, NUL-terminated; the empty string
 /// when the last call succeeded. At most `NART_ERROR_CAPACITY` bytes.
 ///
-/// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, or
-/// `NART_BUFFER_TOO_SMALL` when the text was truncated (`buf` then holds the
-/// truncated, NUL-terminated text; `len == 0` writes nothing). Allocates
-/// nothing, does not block; may run concurrently with other readers of the
-/// same planner.
+/// While the planner is inside another call (from that call's progress
+/// callback, or from another thread) it returns `NART_WRONG_STATE` and
+/// copies a fixed text saying so (the library's own, not the planner's: it
+/// does not race with the call in progress). A call refused that way leaves
+/// no trace in the planner: afterwards this returns the text of the last
+/// call that ran (the one that was in progress, once it has returned).
+///
+/// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE`
+/// (inside another call, see above), or `NART_BUFFER_TOO_SMALL` when the
+/// text was truncated (`buf` then holds the truncated, NUL-terminated text;
+/// `len == 0` writes nothing). Allocates nothing, does not block; may run
+/// concurrently with other read-only calls on the same planner.
 ///
 /// # Safety
 /// `p` as for every planner function; `buf` is NULL or valid for writes of `len` bytes.
@@ -840,23 +1137,50 @@ pub unsafe extern "C" fn nart_planner_last_error(
     if buf.is_null() {
         return NART_NULL_POINTER;
     }
-    // SAFETY: forwarded caller contract.
+    if p.is_null() {
+        return NART_NULL_POINTER;
+    }
+    if !p.is_aligned() {
+        return NART_BAD_ALIGNMENT;
+    }
+    // SAFETY: non-NULL, aligned; forwarded caller contract.
+    match unsafe { lock(p, false) } {
+        // SAFETY: `buf` is non-NULL and (caller contract) valid for `len` bytes.
+        Err(NART_WRONG_STATE) => unsafe {
+            copy_text(BUSY_TEXT.as_bytes(), buf, len);
+            NART_WRONG_STATE
+        },
+        Err(s) => s,
+        Ok((_held, state)) => {
+            // SAFETY: a reader guard is held (see `with_planner_ref`); a
+            // poisoned planner's text is still readable.
+            let e = unsafe { &(*state).error };
+            // SAFETY: as above; the source is the planner's, not `buf`.
+            unsafe { copy_text(&e.buf[..e.len], buf, len) }
+        }
+    }
+}
+
+/// Copies `text` into `buf` of `len` bytes, truncated and NUL-terminated:
+/// `NART_OK`, or `NART_BUFFER_TOO_SMALL` when truncated (nothing written when
+/// `len == 0`).
+///
+/// # Safety
+/// `buf` is non-NULL and valid for writes of `len` bytes, not overlapping `text`.
+unsafe fn copy_text(text: &[u8], buf: *mut c_char, len: usize) -> nart_status {
+    if len == 0 {
+        return NART_BUFFER_TOO_SMALL;
+    }
+    let n = text.len().min(len - 1);
+    // SAFETY: `n < len` bytes, then the NUL at `n < len` (caller contract).
     unsafe {
-        with_planner_ref(p, |pl| {
-            if len == 0 {
-                return NART_BUFFER_TOO_SMALL;
-            }
-            let n = pl.error.len.min(len - 1);
-            // SAFETY: `buf` is non-NULL and valid for `len > n` bytes (caller
-            // contract); the source is the planner's own buffer, not `buf`.
-            core::ptr::copy_nonoverlapping(pl.error.buf.as_ptr(), buf.cast::<u8>(), n);
-            buf.add(n).write(0);
-            if n < pl.error.len {
-                NART_BUFFER_TOO_SMALL
-            } else {
-                NART_OK
-            }
-        })
+        core::ptr::copy_nonoverlapping(text.as_ptr(), buf.cast::<u8>(), n);
+        buf.add(n).write(0);
+    }
+    if n < text.len() {
+        NART_BUFFER_TOO_SMALL
+    } else {
+        NART_OK
     }
 }
 
@@ -899,7 +1223,8 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
                 return Err(pl.fail_core(NART_INVALID_ARGUMENT, &e));
             }
             // SAFETY: `mask` is non-NULL and (caller contract) holds `n` bytes.
-            let values = slice_in(mask, n)?;
+            let values =
+                slice_in(mask, n, MAX_CELLS).map_err(|b| b.status(NART_CAPACITY_EXCEEDED))?;
             if values.iter().any(|&v| v > 1) {
                 return Err(pl.fail((NART_INVALID_ARGUMENT, "valid mask values must be 0 or 1")));
             }
@@ -917,7 +1242,7 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
 /// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`. Allocates nothing, does not block.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_clear_valid_mask(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
@@ -936,7 +1261,7 @@ pub unsafe extern "C" fn nart_planner_clear_valid_mask(p: *mut nart_planner) -> 
 /// nothing, does not block.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_set_poc_uniform(
     p: *mut nart_planner,
@@ -1003,7 +1328,7 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
                 )));
             }
             // SAFETY: `values` is non-NULL and (caller contract) holds `n` floats.
-            let v = slice_in(values, n)?;
+            let v = slice_in(values, n, MAX_CELLS).map_err(|b| b.status(NART_CAPACITY_EXCEEDED))?;
             if let Some(i) = v.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
                 let w = pl.cfg.width.max(1) as usize;
                 let e = Error::InvalidPoc {
@@ -1058,7 +1383,8 @@ pub unsafe extern "C" fn nart_planner_set_poc_gaussians(
                 return Err(pl.fail((NART_OUT_OF_RANGE, "POC total must be in [0, 1]")));
             }
             // SAFETY: `components` is non-NULL and (caller contract) holds `n` values.
-            let c = slice_in(components, n)?;
+            let c = slice_in(components, n, NART_MAX_GAUSSIANS)
+                .map_err(|b| b.status(NART_CAPACITY_EXCEEDED))?;
             let finite = |g: &nart_gaussian| {
                 g.x.is_finite() && g.y.is_finite() && g.sigma.is_finite() && g.weight.is_finite()
             };
@@ -1169,7 +1495,7 @@ pub unsafe extern "C" fn nart_planner_set_cooperation(
 /// Back to "configuring". Allocates nothing, does not block.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_set_use_case(
     p: *mut nart_planner,
@@ -1192,7 +1518,7 @@ pub unsafe extern "C" fn nart_planner_set_use_case(
 /// Back to "configuring". Allocates nothing, does not block.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_set_weights(
     p: *mut nart_planner,
@@ -1224,7 +1550,7 @@ pub unsafe extern "C" fn nart_planner_set_weights(
 /// Back to "configuring". Allocates nothing, does not block.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_set_role_based(p: *mut nart_planner, on: u32) -> nart_status {
     // SAFETY: forwarded caller contract.
@@ -1244,7 +1570,7 @@ pub unsafe extern "C" fn nart_planner_set_role_based(p: *mut nart_planner, on: u
 /// Back to "configuring". Allocates nothing, does not block.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_set_reward(
     p: *mut nart_planner,
@@ -1289,7 +1615,7 @@ pub unsafe extern "C" fn nart_planner_add_agent(
 /// Adds a UAV whose start cell the planner chooses. As `nart_planner_add_agent`.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_add_uav(p: *mut nart_planner) -> nart_status {
     let spec = nart_agent_spec {
@@ -1305,7 +1631,7 @@ pub unsafe extern "C" fn nart_planner_add_uav(p: *mut nart_planner) -> nart_stat
 /// Adds a UAV that starts at cell `(x, y)`. As `nart_planner_add_agent`.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_add_uav_at(
     p: *mut nart_planner,
@@ -1326,7 +1652,7 @@ pub unsafe extern "C" fn nart_planner_add_uav_at(
 /// As `nart_planner_add_agent`.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_add_static_entity(
     p: *mut nart_planner,
@@ -1346,7 +1672,7 @@ pub unsafe extern "C" fn nart_planner_add_static_entity(
 /// Adds a mobile external entity (it follows the AoI route). As `nart_planner_add_agent`.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_add_mobile_entity(p: *mut nart_planner) -> nart_status {
     let spec = nart_agent_spec {
@@ -1364,7 +1690,7 @@ pub unsafe extern "C" fn nart_planner_add_mobile_entity(p: *mut nart_planner) ->
 /// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`. Allocates nothing, does not block.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_clear_agents(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
@@ -1384,7 +1710,7 @@ pub unsafe extern "C" fn nart_planner_clear_agents(p: *mut nart_planner) -> nart
 /// to "configuring". Allocates nothing, does not block.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_add_aoi_vertex(
     p: *mut nart_planner,
@@ -1414,7 +1740,7 @@ pub unsafe extern "C" fn nart_planner_add_aoi_vertex(
 /// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`. Allocates nothing, does not block.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_clear_aoi(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
@@ -1436,10 +1762,10 @@ pub unsafe extern "C" fn nart_planner_clear_aoi(p: *mut nart_planner) -> nart_st
 /// route, ...). On success the planner is "built" (no plan yet).
 ///
 /// Allocates nothing; does not block (a few milliseconds; it uses about
-/// 20 KiB of stack). Not thread-safe for the same planner.
+/// 20 KiB of stack). Concurrent calls on the same planner get `NART_WRONG_STATE`.
 ///
 /// # Safety
-/// `p` is NULL or a live planner, not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_build(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
@@ -1460,10 +1786,10 @@ pub unsafe extern "C" fn nart_planner_build(p: *mut nart_planner) -> nart_status
 ///
 /// Allocates nothing. **Blocks**: CPU-bound for as long as the budget or
 /// schedule says (the paper's full schedule: 15 x 252k candidates); use the
-/// budget or the callback to bound it. Not thread-safe for the same planner.
+/// budget or the callback to bound it. Concurrent calls on the same planner get `NART_WRONG_STATE`.
 ///
 /// # Safety
-/// `p` is NULL or a live planner not used by another thread during the call;
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was);
 /// `cfg` is NULL or points to a readable `nart_plan_config`; `progress` is
 /// NULL or a function safe to call with `user`.
 #[no_mangle]
@@ -1493,10 +1819,10 @@ pub unsafe extern "C" fn nart_plan(
 /// in `nart_planner_last_error`; the previous plan, if any, is kept). On
 /// success the planner is "planned".
 ///
-/// Allocates nothing, does not block. Not thread-safe for the same planner.
+/// Allocates nothing, does not block. Concurrent calls on the same planner get `NART_WRONG_STATE`.
 ///
 /// # Safety
-/// `p` is NULL or a live planner not used by another thread during the call;
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was);
 /// `lens` is NULL or valid for reading `n_paths` values; `cells` is NULL or
 /// valid for reading the sum of `lens` values.
 #[no_mangle]
@@ -1521,9 +1847,9 @@ pub unsafe extern "C" fn nart_set_plan(
                 return pl.fail_core(NART_CAPACITY_EXCEEDED, &e);
             }
             // SAFETY: `lens` is non-NULL and holds `n_paths` values (caller contract).
-            let lens = match slice_in(lens, n_paths) {
+            let lens = match slice_in(lens, n_paths, MAX_AGENTS) {
                 Ok(v) => v,
-                Err(s) => return s,
+                Err(b) => return b.status(NART_CAPACITY_EXCEEDED),
             };
             let mut total = 0usize;
             for &l in lens {
@@ -1538,9 +1864,10 @@ pub unsafe extern "C" fn nart_set_plan(
                 total += l;
             }
             // SAFETY: `cells` is non-NULL and holds `sum(lens)` values (caller contract).
-            let cells = match slice_in(cells, total) {
+            let most = MAX_AGENTS * nartplan_core::MAX_STEPS;
+            let cells = match slice_in(cells, total, most) {
                 Ok(v) => v,
-                Err(s) => return s,
+                Err(b) => return b.status(NART_CAPACITY_EXCEEDED),
             };
             pl.set_plan(cells, lens)
         })
@@ -1554,7 +1881,8 @@ pub unsafe extern "C" fn nart_set_plan(
 /// other readers of the same planner.
 ///
 /// # Safety
-/// `p` is NULL or a live planner not written during the call; `out` is NULL or writable.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it
+/// was); `out` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_uav_count(
     p: *const nart_planner,
@@ -1583,7 +1911,8 @@ pub unsafe extern "C" fn nart_planner_uav_count(
 /// other readers of the same planner.
 ///
 /// # Safety
-/// `p` is NULL or a live planner not written during the call; `out` is NULL or writable.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it
+/// was); `out` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_objective(
     p: *const nart_planner,
@@ -1629,7 +1958,7 @@ unsafe fn write_out<T>(out: *mut T, v: T) -> nart_status {
 /// # Safety
 /// `buf` is NULL or valid for writing `cap` values; `len` is non-NULL and writable.
 unsafe fn read_path<T>(
-    pl: &nart_planner,
+    pl: &Planner,
     uav: usize,
     buf: *mut T,
     cap: usize,
@@ -1674,7 +2003,7 @@ unsafe fn read_path<T>(
 /// readers of the same planner.
 ///
 /// # Safety
-/// `p` is NULL or a live planner not written during the call; `buf` is NULL
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was); `buf` is NULL
 /// or valid for writing `cap` values; `len` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn nart_path_cells(
@@ -1730,11 +2059,11 @@ pub unsafe extern "C" fn nart_path_waypoints(
 /// used, reports) to `*out`. Uses the planner's knowledge tables.
 ///
 /// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE`
-/// (no plan). Allocates nothing, does not block (milliseconds). Not
-/// thread-safe for the same planner (it writes the knowledge tables).
+/// (no plan). Allocates nothing, does not block (milliseconds). It writes
+/// the knowledge tables: concurrent calls on the same planner get `NART_WRONG_STATE`.
 ///
 /// # Safety
-/// `p` is NULL or a live planner not used by another thread during the call;
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was);
 /// `out` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn nart_evaluate(

@@ -27,7 +27,9 @@ pub const NART_OUT_OF_RANGE: nart_status = 102;
 /// out-parameter, the needed length was written to it.
 pub const NART_BUFFER_TOO_SMALL: nart_status = 103;
 /// The call is not allowed in the planner's current state (e.g. planning
-/// before `nart_planner_build`, reading a path before planning).
+/// before `nart_planner_build`, reading a path before planning), or the
+/// planner (or replan scratch) is inside another call: re-entrant from a
+/// progress callback, or from another thread. Nothing was changed.
 pub const NART_WRONG_STATE: nart_status = 104;
 /// More of something than a compile-time capacity (`NART_MAX_*`) allows.
 pub const NART_CAPACITY_EXCEEDED: nart_status = 105;

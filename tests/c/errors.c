@@ -176,7 +176,7 @@ static void handles(void) {
         EXPECT(nart_planner_free(h), NART_OK);
         EXPECT(nart_planner_free(NULL), NART_OK);
         p = fresh(&cfg);
-        EXPECT(nart_planner_free(p), NART_WRONG_STATE); /* caller memory is deinitialised */
+        EXPECT(nart_planner_free(p), NART_INVALID_HANDLE); /* caller memory: not a heap planner */
         EXPECT(nart_planner_deinit(p), NART_OK);
     }
 #endif

@@ -14,20 +14,29 @@
 #   cli         the same against `nartplan plan ... --json`, if the CLI has `plan`
 #   errors      every documented error status (NULL, small buffers, bad enums,
 #               indices, NaN, wrong order), nothing crashes
+#   guards      the call guards: calls from a progress callback on its own
+#               planner and from a second thread get NART_WRONG_STATE and the
+#               outer plan is intact; double free / deinit get
+#               NART_INVALID_HANDLE; SIZE_MAX lengths get their statuses
+#   capacity_link  a program compiled with -DNART_CAPACITY_SMALL does not link
+#               against the default library (nor one without it against a
+#               `small` library); the matching pairs link and run
 #   messages    missions, plans and knowledge encoded on one planner and loaded
 #               on another (same bytes, paths, J); compact form; damaged,
 #               truncated and misdirected messages get their statuses
 #   replan      replanning at a rendezvous (s0 = 30): the past kept, never worse
 #               over the rest, a lost UAV, known visits, an updated POC map,
 #               cancellation, determinism, every bad input's status
-#   sanitizers  errors, messages, replan and example again under -fsanitize=address,undefined
+#   sanitizers  errors, guards, messages, replan and example again under
+#               -fsanitize=address,undefined
 #   include     the header from two C++ (and two C) translation units linked together
 #   noalloc     zero heap calls in init/build/plan/read/evaluate, in the
 #               message encoders and loaders and in the replan (malloc --wrap)
 #   pkgconfig   the example built with `pkg-config --cflags --libs nartplan`
 #   cmake       the example built through ffi/cmake/nartplanConfig.cmake
 #   bare_metal  the library for thumbv7em-none-eabihf without std
-# Outputs go to target/c-tests/. Needs cargo, a C11 and a C++17 compiler
+# Outputs go to target/c-tests/; the libraries are cargo's, in
+# ${CARGO_TARGET_DIR:-target}. Needs cargo, a C11 and a C++17 compiler
 # (CC, CXX; default gcc, g++); pkg-config and cmake steps are skipped, loudly,
 # without those tools.
 set -euo pipefail
@@ -40,7 +49,8 @@ CXX="${CXX:-g++}"
 CBINDGEN_VERSION="0.29.4"
 BARE_TARGET="thumbv7em-none-eabihf"
 WARN=(-Wall -Wextra -Werror -pedantic)
-LIB="${ROOT}/target/release/libnartplan.a"
+TARGET_DIR="${CARGO_TARGET_DIR:-${ROOT}/target}"
+LIB="${TARGET_DIR}/release/libnartplan.a"
 exec </dev/null
 mkdir -p "${OUT}"
 
@@ -99,7 +109,7 @@ if [[ -z "${NATIVE_LIBS}" ]]; then
 fi
 echo "link line: ${LIB} ${NATIVE_LIBS}"
 read -r -a NATIVE <<<"${NATIVE_LIBS}"
-run "${ROOT}/target/release/examples/env_a_digest" >"${OUT}/digest-rust.txt"
+run "${TARGET_DIR}/release/examples/env_a_digest" >"${OUT}/digest-rust.txt"
 echo "Rust API digest (target/c-tests/digest-rust.txt):"
 cat "${OUT}/digest-rust.txt"
 
@@ -212,6 +222,75 @@ step_errors() {
     run "${OUT}/errors"
 }
 
+step_guards() {
+    cc_c "${OUT}/guards" tests/c/guards.c -DNART_HAS_HEAP -pthread
+    run "${OUT}/guards"
+}
+
+# A program taking a planner and a replan scratch (and a heap planner), for
+# the capacity-set link check.
+write_capacity_probe() {
+    cat >"${OUT}/capacity.c" <<'EOF'
+#include <stdio.h>
+#include "nartplan.h"
+static _Alignas(NART_PLANNER_ALIGN_MAX) unsigned char mem[NART_PLANNER_SIZE_MAX];
+static _Alignas(NART_REPLAN_SCRATCH_ALIGN_MAX) unsigned char smem[NART_REPLAN_SCRATCH_SIZE_MAX];
+int main(void) {
+    nart_mission_config cfg;
+    nart_planner *p = NULL, *h = NULL;
+    nart_replan_scratch *s = NULL;
+    nart_metrics m;
+    if (nart_capacity_set() != NART_CAPACITY_SET) return 1;
+    nart_mission_config_default(&cfg);
+    if (nart_planner_init(mem, sizeof mem, &cfg, &p) != NART_OK) return 2;
+    if (nart_replan_scratch_init(smem, sizeof smem, &s) != NART_OK) return 3;
+    if (nart_planner_new(&cfg, &h) != NART_OK) return 4;
+    if (nart_evaluate(p, &m) != NART_WRONG_STATE) return 5;
+    if (nart_planner_free(h) != NART_OK || nart_planner_deinit(p) != NART_OK) return 6;
+    if (nart_replan_scratch_deinit(s) != NART_OK) return 7;
+    printf("capacity set %u: NART_MAX_CELLS %d, planner %zu bytes\n", (unsigned)NART_CAPACITY_SET,
+           NART_MAX_CELLS, nart_planner_size());
+    return 0;
+}
+EOF
+}
+
+# must_not_link NAME LIB FLAGS...: the probe compiled with FLAGS must fail to
+# link against LIB, on an undefined nart_planner_init (or _small).
+must_not_link() {
+    local name="$1" lib="$2"
+    shift 2
+    printf '+ %s\n' "${CC} -std=c11 ... $* ${OUT}/capacity.c ${lib} (must not link)" >&2
+    if "${CC}" -std=c11 "${WARN[@]}" -I"${ROOT}/include" "$@" -DNART_HAS_HEAP "${OUT}/capacity.c" \
+        "${lib}" "${NATIVE[@]}" -o "${OUT}/${name}" 2>"${OUT}/${name}.log"; then
+        echo "ERROR: ${name}: a program of the other capacity set linked" >&2
+        return 1
+    fi
+    grep -q "undefined reference to .nart_planner_init" "${OUT}/${name}.log" || {
+        cat "${OUT}/${name}.log"
+        echo "ERROR: ${name}: the link failed, but not on nart_planner_init*" >&2
+        return 1
+    }
+    grep "undefined reference" "${OUT}/${name}.log" | sed 's/.*undefined/undefined/' | sort -u
+    echo "${name}: does not link, as it must"
+}
+
+step_capacity_link() {
+    # The host library with the microcontroller capacities, in its own target dir.
+    local small_dir="${TARGET_DIR}/c-tests-small"
+    CARGO_TARGET_DIR="${small_dir}" run cargo rustc --release -p nartplan-ffi --lib --features small \
+        --crate-type staticlib
+    local small_lib="${small_dir}/release/libnartplan.a"
+    write_capacity_probe
+    must_not_link small-header-default-lib "${LIB}" -DNART_CAPACITY_SMALL
+    must_not_link default-header-small-lib "${small_lib}"
+    cc_c "${OUT}/capacity-default" "${OUT}/capacity.c" -DNART_HAS_HEAP
+    run "${OUT}/capacity-default"
+    run "${CC}" -std=c11 "${WARN[@]}" -I"${ROOT}/include" -DNART_CAPACITY_SMALL -DNART_HAS_HEAP \
+        "${OUT}/capacity.c" "${small_lib}" "${NATIVE[@]}" -o "${OUT}/capacity-small"
+    run "${OUT}/capacity-small"
+}
+
 step_messages() {
     cc_c "${OUT}/messages" tests/c/messages.c
     run "${OUT}/messages"
@@ -233,6 +312,8 @@ step_sanitizers() {
     export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
     cc_c "${OUT}/errors-san" tests/c/errors.c -DNART_HAS_HEAP "${san[@]}"
     run "${OUT}/errors-san" | tail -n 1
+    cc_c "${OUT}/guards-san" tests/c/guards.c -DNART_HAS_HEAP -pthread "${san[@]}"
+    run "${OUT}/guards-san" | tail -n 1
     cc_c "${OUT}/messages-san" tests/c/messages.c "${san[@]}"
     run "${OUT}/messages-san" | tail -n 1
     cc_c "${OUT}/replan-san" tests/c/replan.c "${san[@]}"
@@ -265,10 +346,10 @@ step_pkgconfig() {
     version="$(cargo pkgid -p nartplan-ffi | sed 's/.*@//')"
     mkdir -p "${OUT}/pkgconfig"
     # A .pc pointing at the build tree: the header in include/, the library in target/release/.
-    run sed -e "s|@PREFIX@|${ROOT}|" -e "s|@LIBDIR@|${ROOT}/target/release|" \
+    run sed -e "s|@PREFIX@|${ROOT}|" -e "s|@LIBDIR@|${TARGET_DIR}/release|" \
         -e "s|@INCLUDEDIR@|${ROOT}/include|" -e "s|@VERSION@|${version}|" \
         -e "s|@LIBS_PRIVATE@|${NATIVE_LIBS}|" ffi/nartplan.pc.in
-    sed -e "s|@PREFIX@|${ROOT}|" -e "s|@LIBDIR@|${ROOT}/target/release|" \
+    sed -e "s|@PREFIX@|${ROOT}|" -e "s|@LIBDIR@|${TARGET_DIR}/release|" \
         -e "s|@INCLUDEDIR@|${ROOT}/include|" -e "s|@VERSION@|${version}|" \
         -e "s|@LIBS_PRIVATE@|${NATIVE_LIBS}|" ffi/nartplan.pc.in >"${OUT}/pkgconfig/nartplan.pc"
     export PKG_CONFIG_PATH="${OUT}/pkgconfig"
@@ -282,7 +363,7 @@ step_pkgconfig() {
     # -L target/release -lnartplan picks the shared library there (libnartplan.so).
     # shellcheck disable=SC2086
     run "${CC}" -std=c11 "${WARN[@]}" ${cflags} tests/c/example.c ${libs} -o "${OUT}/example-pc"
-    LD_LIBRARY_PATH="${ROOT}/target/release" run "${OUT}/example-pc" >"${OUT}/digest-pc.txt"
+    LD_LIBRARY_PATH="${TARGET_DIR}/release" run "${OUT}/example-pc" >"${OUT}/digest-pc.txt"
     same_digest "${OUT}/digest-pc.txt"
     # And statically, with the private libraries: pkg-config --static.
     libs="$(pkg-config --static --libs nartplan)"
@@ -296,7 +377,8 @@ step_pkgconfig() {
 step_cmake() {
     command -v cmake >/dev/null 2>&1 || skip "cmake is not installed"
     rm -rf "${OUT}/cmake"
-    run cmake -S tests/c/cmake -B "${OUT}/cmake" -DCMAKE_C_COMPILER="${CC}" >"${OUT}/cmake.log" ||
+    run cmake -S tests/c/cmake -B "${OUT}/cmake" -DCMAKE_C_COMPILER="${CC}" \
+        -DNARTPLAN_LIBRARY="${LIB}" >"${OUT}/cmake.log" ||
         { cat "${OUT}/cmake.log"; return 1; }
     run cmake --build "${OUT}/cmake"
     run "${OUT}/cmake/example" >"${OUT}/digest-cmake.txt"
@@ -313,7 +395,7 @@ step_bare_metal() {
     RUSTFLAGS="--cfg nartplan_own_panic_handler" CARGO_TARGET_DIR="${ROOT}/target/c-tests/own-handler" \
         run cargo rustc -p nartplan-ffi --release --lib --target "${BARE_TARGET}" \
         --no-default-features --crate-type rlib
-    local a="${ROOT}/target/${BARE_TARGET}/release/libnartplan.a"
+    local a="${TARGET_DIR}/${BARE_TARGET}/release/libnartplan.a"
     run ls -l "${a}"
     if command -v arm-none-eabi-gcc >/dev/null 2>&1; then
         run arm-none-eabi-gcc -std=c11 "${WARN[@]}" -mcpu=cortex-m4 -mthumb -mfloat-abi=hard \
@@ -327,6 +409,8 @@ step header
 step example
 step cli
 step errors
+step guards
+step capacity_link
 step messages
 step replan
 step sanitizers

@@ -107,7 +107,7 @@ fn wire_status(e: &WireError, what: Content) -> nart_status {
     }
 }
 
-impl nart_planner {
+impl Planner {
     fn fail_wire(&mut self, e: &WireError, what: Content) -> nart_status {
         self.fail_with(wire_status(e, what), format_args!("{e}"))
     }
@@ -254,9 +254,13 @@ unsafe fn encode_into(
     if out.is_null() {
         return NART_NULL_POINTER;
     }
-    // SAFETY: `out` is non-NULL and (caller contract) valid for `cap` byte
-    // writes, and no other reference to those bytes exists during the call.
-    let buf = unsafe { core::slice::from_raw_parts_mut(out, cap) };
+    // SAFETY: `out` is NULL or (caller contract) valid for `cap >= needed`
+    // byte writes, and no other reference to those bytes exists during the
+    // call; only the `needed` bytes the message takes are sliced.
+    let buf = match unsafe { slice_out(out, needed, wire::MAX_MESSAGE_BYTES) } {
+        Ok(b) => b,
+        Err(b) => return b.status(NART_BUFFER_TOO_SMALL),
+    };
     match encode(buf) {
         Ok(n) => {
             // SAFETY: as above.
@@ -268,7 +272,9 @@ unsafe fn encode_into(
 }
 
 /// A received message as a slice: `NART_NULL_POINTER` when `msg` is NULL
-/// (whatever `len`).
+/// (whatever `len`), `NART_BAD_MESSAGE` when `len` is above
+/// `NART_MESSAGE_MAX_BYTES` (no message is that long: bytes after its CRC),
+/// checked before the slice is formed.
 ///
 /// # Safety
 /// `msg` is NULL or valid for reading `len` bytes, not written during `'a`.
@@ -277,7 +283,30 @@ unsafe fn message<'a>(msg: *const u8, len: usize) -> Result<&'a [u8], nart_statu
         return Err(NART_NULL_POINTER);
     }
     // SAFETY: forwarded caller contract (bytes need no alignment).
-    unsafe { slice_in(msg, len) }
+    unsafe { slice_in(msg, len, wire::MAX_MESSAGE_BYTES) }.map_err(|b| b.status(NART_BAD_MESSAGE))
+}
+
+/// [`message`] inside a planner call: a too long one also gets its text in
+/// `nart_planner_last_error`.
+///
+/// # Safety
+/// As [`message`].
+unsafe fn message_for<'a>(
+    pl: &mut Planner,
+    msg: *const u8,
+    len: usize,
+) -> Result<&'a [u8], nart_status> {
+    // SAFETY: forwarded caller contract.
+    unsafe { message(msg, len) }.map_err(|s| match s {
+        NART_BAD_MESSAGE => pl.fail_with(
+            s,
+            format_args!(
+                "message length {len} bytes is above NART_MESSAGE_MAX_BYTES ({})",
+                wire::MAX_MESSAGE_BYTES
+            ),
+        ),
+        _ => s,
+    })
 }
 
 /// Checks a message's envelope (buffer length, magic, format version, kind,
@@ -396,13 +425,16 @@ pub unsafe extern "C" fn nart_planner_load_mission(
     msg: *const u8,
     len: usize,
 ) -> nart_status {
-    // SAFETY: forwarded caller contract.
-    let bytes = match unsafe { message(msg, len) } {
-        Ok(b) => b,
-        Err(s) => return s,
-    };
-    // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, |pl| pl.load_mission(bytes)) }
+    if msg.is_null() {
+        return NART_NULL_POINTER;
+    }
+    // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
+    unsafe {
+        with_planner(p, |pl| match message_for(pl, msg, len) {
+            Ok(bytes) => pl.load_mission(bytes),
+            Err(s) => s,
+        })
+    }
 }
 
 /// Encodes the current plan (one path of cell indices per UAV, with the
@@ -468,13 +500,16 @@ pub unsafe extern "C" fn nart_planner_load_plan(
     msg: *const u8,
     len: usize,
 ) -> nart_status {
-    // SAFETY: forwarded caller contract.
-    let bytes = match unsafe { message(msg, len) } {
-        Ok(b) => b,
-        Err(s) => return s,
-    };
-    // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, |pl| pl.load_plan(bytes)) }
+    if msg.is_null() {
+        return NART_NULL_POINTER;
+    }
+    // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
+    unsafe {
+        with_planner(p, |pl| match message_for(pl, msg, len) {
+            Ok(bytes) => pl.load_plan(bytes),
+            Err(s) => s,
+        })
+    }
 }
 
 /// Encodes agent `agent`'s knowledge snapshot (SPEC sections 5 and 8): its
@@ -563,11 +598,14 @@ pub unsafe extern "C" fn nart_planner_merge_knowledge(
     msg: *const u8,
     len: usize,
 ) -> nart_status {
-    // SAFETY: forwarded caller contract.
-    let bytes = match unsafe { message(msg, len) } {
-        Ok(b) => b,
-        Err(s) => return s,
-    };
-    // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, |pl| pl.merge_knowledge(agent, bytes)) }
+    if msg.is_null() {
+        return NART_NULL_POINTER;
+    }
+    // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
+    unsafe {
+        with_planner(p, |pl| match message_for(pl, msg, len) {
+            Ok(bytes) => pl.merge_knowledge(agent, bytes),
+            Err(s) => s,
+        })
+    }
 }

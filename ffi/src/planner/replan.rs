@@ -109,10 +109,33 @@ pub struct nart_replan_result {
 }
 
 /// The replan's working memory (opaque to C). Lives in memory the caller
-/// provides; see `nart_replan_scratch_size`, `_align`, `_init`.
+/// provides; see `nart_replan_scratch_size`, `_align`, `_init`. As the
+/// planner, it has a call guard: a replan or deinit while another call holds
+/// the scratch returns `NART_WRONG_STATE` and touches nothing else.
 pub struct nart_replan_scratch {
-    magic: u32,
-    inner: ReplanScratch,
+    /// `SCRATCH_MAGIC` while initialised.
+    magic: AtomicU32,
+    /// The call guard (0 free, else held by one call).
+    busy: AtomicU32,
+    /// The working memory, reached only through a held guard.
+    inner: UnsafeCell<ReplanScratch>,
+}
+
+/// Takes the call guard of the scratch behind `s` (non-NULL, aligned).
+///
+/// # Safety
+/// `s` points to memory holding a `nart_replan_scratch` written by
+/// `nart_replan_scratch_init` (possibly ended since) or all zero bytes.
+unsafe fn lock_scratch<'a>(
+    s: *const nart_replan_scratch,
+) -> Result<(Held<'a>, *mut ReplanScratch), nart_status> {
+    // SAFETY: the caller promises the memory of a scratch; only its atomic
+    // fields are referenced before the guard is held.
+    let (magic, busy) = unsafe { (&*addr_of!((*s).magic), &*addr_of!((*s).busy)) };
+    let held = enter(magic, busy, SCRATCH_MAGIC, true)?;
+    // SAFETY: as above; a raw pointer, no reference yet.
+    let inner = unsafe { UnsafeCell::raw_get(addr_of!((*s).inner)) };
+    Ok((held, inner))
 }
 
 fn objective_of(o: &Objective) -> nart_objective {
@@ -169,7 +192,65 @@ fn state_of(s: &nart_uav_state) -> Result<UavState, Fail> {
     })
 }
 
-impl nart_planner {
+/// The arrays of a rendezvous, as slices.
+type Arrays<'a> = (
+    &'a [nart_uav_state],
+    &'a [nart_last_exchange],
+    &'a [u16],
+    &'a [f32],
+);
+
+impl Planner {
+    /// The arrays of `at` as slices, their counts checked first (against the
+    /// mission's UAV and agent counts; visits and POC map: 0 or a cell count
+    /// within `NART_MAX_CELLS`), so that no slice of a bad length is formed.
+    ///
+    /// # Safety
+    /// Each array of `at` is NULL or readable for its count, not written
+    /// during `'a`.
+    unsafe fn rendezvous_arrays<'a>(
+        &mut self,
+        at: &nart_rendezvous,
+    ) -> Result<Arrays<'a>, nart_status> {
+        self.require_plan("nart_replan")?;
+        let n_uavs = self.mission.n_uavs();
+        let n_agents = self.mission.agents().len();
+        let cells = self.mission.grid().len();
+        if at.n_states != n_uavs {
+            let e = Error::StateCountMismatch {
+                expected: n_uavs,
+                got: at.n_states,
+            };
+            return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
+        }
+        if at.n_last_exchange != n_agents {
+            let e = Error::ExchangeCountMismatch {
+                expected: n_agents,
+                got: at.n_last_exchange,
+            };
+            return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
+        }
+        for got in [at.n_visits, at.n_poc] {
+            if got > MAX_CELLS {
+                let e = Error::CellCountMismatch {
+                    expected: cells,
+                    got,
+                };
+                return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
+            }
+        }
+        let bad = |b: BadArray| b.status(NART_INVALID_ARGUMENT);
+        // SAFETY (each): forwarded caller contract; counts within the bounds.
+        unsafe {
+            Ok((
+                slice_in(at.states, at.n_states, MAX_AGENTS).map_err(bad)?,
+                slice_in(at.last_exchange, at.n_last_exchange, MAX_AGENTS).map_err(bad)?,
+                slice_in(at.visits, at.n_visits, MAX_CELLS).map_err(bad)?,
+                slice_in(at.poc, at.n_poc, MAX_CELLS).map_err(bad)?,
+            ))
+        }
+    }
+
     fn uav_state_at(&mut self, uav: usize, s0: u16) -> Result<nart_uav_state, nart_status> {
         self.require_plan("nart_uav_state_at")?;
         if uav >= self.mission.n_uavs() {
@@ -373,11 +454,11 @@ pub unsafe extern "C" fn nart_rendezvous_default(out: *mut nart_rendezvous) -> n
 ///
 /// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE`
 /// (no plan). Allocates nothing, does not block (about one exact
-/// evaluation). Not thread-safe for the same planner (it writes the
+/// evaluation). Concurrent calls on the same planner get `NART_WRONG_STATE` (it writes the
 /// knowledge table).
 ///
 /// # Safety
-/// `p` is NULL or a live planner not used by another thread during the call.
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_knowledge_at(p: *mut nart_planner, step: u16) -> nart_status {
     // SAFETY: forwarded caller contract.
@@ -398,11 +479,11 @@ pub unsafe extern "C" fn nart_planner_knowledge_at(p: *mut nart_planner, step: u
 /// (no plan), `NART_OUT_OF_RANGE` (`uav` >= the number of UAVs, or its path
 /// ends before `s0`). `*out` is written only on `NART_OK`.
 ///
-/// Allocates nothing, does not block. Not thread-safe for the same planner
+/// Allocates nothing, does not block. Concurrent calls on the same planner get `NART_WRONG_STATE`
 /// (it sets the last error).
 ///
 /// # Safety
-/// `p` is NULL or a live planner not used by another thread during the call;
+/// `p` is NULL or a planner handle (live, or ended with its memory left as it was);
 /// `out` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn nart_uav_state_at(
@@ -459,8 +540,40 @@ pub extern "C" fn nart_replan_scratch_align() -> usize {
 /// # Safety
 /// `mem` is NULL or valid for writes of `len` bytes and not otherwise used
 /// while the scratch lives; `out` is NULL or points to a writable pointer.
+#[cfg(not(feature = "small"))]
 #[no_mangle]
 pub unsafe extern "C" fn nart_replan_scratch_init(
+    mem: *mut c_void,
+    len: usize,
+    out: *mut *mut nart_replan_scratch,
+) -> nart_status {
+    // SAFETY: forwarded caller contract.
+    unsafe { replan_scratch_init_impl(mem, len, out) }
+}
+
+/// `nart_replan_scratch_init` of a library built with the microcontroller capacities
+/// (feature `small`): the header calls it under `NART_CAPACITY_SMALL`,
+/// so a program compiled for the other capacity set does not link.
+/// As `nart_replan_scratch_init` in every other respect.
+///
+/// # Safety
+/// As `nart_replan_scratch_init`.
+#[cfg(feature = "small")]
+#[export_name = "nart_replan_scratch_init_small"]
+pub unsafe extern "C" fn nart_replan_scratch_init(
+    mem: *mut c_void,
+    len: usize,
+    out: *mut *mut nart_replan_scratch,
+) -> nart_status {
+    // SAFETY: forwarded caller contract.
+    unsafe { replan_scratch_init_impl(mem, len, out) }
+}
+
+/// The body of `nart_replan_scratch_init` (both link names).
+///
+/// # Safety
+/// As `nart_replan_scratch_init`.
+unsafe fn replan_scratch_init_impl(
     mem: *mut c_void,
     len: usize,
     out: *mut *mut nart_replan_scratch,
@@ -480,9 +593,10 @@ pub unsafe extern "C" fn nart_replan_scratch_init(
         // `len >= size_of::<nart_replan_scratch>()` bytes of writes; each
         // field is written in place without reading the old contents.
         unsafe {
-            addr_of_mut!((*s).magic).write(0);
-            addr_of_mut!((*s).inner).write(ReplanScratch::new());
-            addr_of_mut!((*s).magic).write(SCRATCH_MAGIC);
+            addr_of_mut!((*s).magic).write(AtomicU32::new(0));
+            addr_of_mut!((*s).busy).write(AtomicU32::new(0));
+            UnsafeCell::raw_get(addr_of!((*s).inner)).write(ReplanScratch::new());
+            (*addr_of!((*s).magic)).store(SCRATCH_MAGIC, Ordering::Release);
         }
         // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
         unsafe { out.write(s) };
@@ -493,8 +607,10 @@ pub unsafe extern "C" fn nart_replan_scratch_init(
 /// Ends a replan scratch made by `nart_replan_scratch_init`: afterwards its
 /// memory is the caller's again and the handle is invalid.
 ///
-/// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE` (not a live scratch).
-/// Allocates nothing, does not block; not thread-safe for the same scratch.
+/// Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`
+/// (not a live scratch: never initialised or already ended),
+/// `NART_WRONG_STATE` (a `nart_replan` is using it: nothing is done).
+/// Allocates nothing, does not block.
 ///
 /// # Safety
 /// `s` is NULL or a pointer given by `nart_replan_scratch_init` whose memory is still valid.
@@ -504,17 +620,22 @@ pub unsafe extern "C" fn nart_replan_scratch_deinit(s: *mut nart_replan_scratch)
         if s.is_null() {
             return NART_NULL_POINTER;
         }
-        // SAFETY: the caller promises the memory of an initialised (maybe
-        // deinitialised) scratch; `magic` is read through the raw pointer.
-        if unsafe { (*s).magic } != SCRATCH_MAGIC {
-            return NART_INVALID_HANDLE;
+        if !s.is_aligned() {
+            return NART_BAD_ALIGNMENT;
         }
-        // SAFETY: a live scratch: drop it in place, then mark the memory as
-        // no longer a scratch.
+        // SAFETY: non-NULL, aligned; the caller promises the memory of an
+        // initialised (maybe ended) scratch.
+        let (held, inner) = match unsafe { lock_scratch(s) } {
+            Ok(v) => v,
+            Err(st) => return st,
+        };
+        // SAFETY: a live scratch whose guard is held: drop it in place, mark
+        // the memory as no longer a scratch, then release the guard.
         unsafe {
-            core::ptr::drop_in_place(s);
-            addr_of_mut!((*s).magic).write(0);
+            core::ptr::drop_in_place(inner);
+            (*addr_of!((*s).magic)).store(0, Ordering::Release);
         }
+        drop(held);
         NART_OK
     })
 }
@@ -540,7 +661,8 @@ pub unsafe extern "C" fn nart_replan_scratch_deinit(s: *mut nart_replan_scratch)
 /// and `*out` unchanged and the reason in `nart_planner_last_error`:
 /// `NART_NULL_POINTER` (`s`, `at`, `cfg` or `out` NULL, or an array NULL with
 /// a nonzero count), `NART_INVALID_HANDLE` (`p` or `s` not live),
-/// `NART_WRONG_STATE` (no plan), `NART_BAD_ALIGNMENT`,
+/// `NART_WRONG_STATE` (no plan, or the planner or `s` inside another call),
+/// `NART_BAD_ALIGNMENT`,
 /// `NART_INVALID_ARGUMENT` (a count that is not the UAV, agent or cell
 /// count; a `flying` not 0/1; a heading not -1..7; a bad `knowledge_agent`
 /// or both it and `visits`), `NART_STATE_MISMATCH` (a flying UAV's cell or
@@ -552,12 +674,12 @@ pub unsafe extern "C" fn nart_replan_scratch_deinit(s: *mut nart_replan_scratch)
 ///
 /// Allocates nothing (the scratch is the caller's). **Blocks**: CPU-bound for
 /// as long as the budget or schedule says; use the budget or the callback to
-/// bound it. Uses about as much stack as `nart_evaluate`. Not thread-safe for
-/// the same planner or the same scratch.
+/// bound it. Uses about as much stack as `nart_evaluate`. Concurrent calls on
+/// the same planner or scratch get `NART_WRONG_STATE`.
 ///
 /// # Safety
-/// `p` is NULL or a live planner and `s` NULL or a live scratch, neither used
-/// by another thread during the call; `at` is NULL or a readable
+/// `p` is NULL or a planner handle and `s` NULL or a scratch handle (each
+/// live, or ended with its memory left as it was); `at` is NULL or a readable
 /// `nart_rendezvous` whose arrays are NULL or readable for their counts;
 /// `cfg` is NULL or readable; `progress` is NULL or a function safe to call
 /// with `user`; `out` is NULL or writable.
@@ -583,26 +705,26 @@ pub unsafe extern "C" fn nart_replan(
     unsafe {
         with_planner(p, |pl| {
             // SAFETY: non-NULL, aligned; the caller promises the memory of a
-            // scratch (maybe never initialised: the magic says) used by no one else.
-            let sc = &mut *s;
-            if sc.magic != SCRATCH_MAGIC {
-                return NART_INVALID_HANDLE;
-            }
-            // SAFETY (each array): the caller promises it is readable for its count.
-            let arrays = (|| {
-                Ok::<_, nart_status>((
-                    slice_in(at.states, at.n_states)?,
-                    slice_in(at.last_exchange, at.n_last_exchange)?,
-                    slice_in(at.visits, at.n_visits)?,
-                    slice_in(at.poc, at.n_poc)?,
-                ))
-            })();
-            let (states, last, visits, poc) = match arrays {
+            // scratch (maybe never initialised: the magic says).
+            let (_held, inner) = match lock_scratch(s) {
+                Ok(v) => v,
+                Err(NART_WRONG_STATE) => {
+                    return pl.fail((
+                        NART_WRONG_STATE,
+                        "the replan scratch is in use by another nart_replan call",
+                    ))
+                }
+                Err(st) => return st,
+            };
+            // SAFETY: the scratch's guard is held until `_held` drops.
+            let sc = &mut *inner;
+            // SAFETY: the caller promises each array readable for its count.
+            let (states, last, visits, poc) = match pl.rendezvous_arrays(&at) {
                 Ok(v) => v,
                 Err(st) => return st,
             };
             let r = pl.replan(
-                &mut sc.inner,
+                sc,
                 at.s0,
                 states,
                 last,
