@@ -1918,8 +1918,8 @@ nart_status nart_rendezvous_default(struct nart_rendezvous *out);
  *
  * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE`
  * (no plan). Allocates nothing, does not block (about one exact
- * evaluation). Concurrent calls on the same planner get `NART_WRONG_STATE` (it writes the
- * knowledge table).
+ * evaluation). It writes the knowledge table: concurrent calls on the same
+ * planner get `NART_WRONG_STATE`.
  *
  * # Safety
  * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
@@ -1936,8 +1936,8 @@ nart_status nart_planner_knowledge_at(struct nart_planner *p, uint16_t step);
  * (no plan), `NART_OUT_OF_RANGE` (`uav` >= the number of UAVs, or its path
  * ends before `s0`). `*out` is written only on `NART_OK`.
  *
- * Allocates nothing, does not block. Concurrent calls on the same planner get `NART_WRONG_STATE`
- * (it sets the last error).
+ * Allocates nothing, does not block. It sets the last error: concurrent
+ * calls on the same planner get `NART_WRONG_STATE`.
  *
  * # Safety
  * `p` is NULL or a planner handle (live, or ended with its memory left as it was);
@@ -1989,9 +1989,10 @@ nart_status nart_replan_scratch_init(void *mem, size_t len, struct nart_replan_s
 
 #if defined(NART_CAPACITY_SMALL)
 /**
- * `nart_replan_scratch_init` of a library built with the microcontroller capacities
- * (feature `small`): the header calls it under `NART_CAPACITY_SMALL`,
- * so a program compiled for the other capacity set does not link.
+ * `nart_replan_scratch_init` of a library built with the microcontroller
+ * capacities (feature `small`): the header calls it under
+ * `NART_CAPACITY_SMALL`, so a program compiled for the other capacity set
+ * does not link.
  * As `nart_replan_scratch_init` in every other respect.
  *
  * # Safety

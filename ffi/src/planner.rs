@@ -639,17 +639,23 @@ pub(crate) fn enter<'a>(
     Ok(held)
 }
 
-/// Takes the call guard of the planner behind `p` (non-NULL), and returns
-/// it with a pointer to the state it protects.
+/// Takes the call guard of the planner behind `p` after the NULL and
+/// alignment checks, and returns it with a pointer to the state it protects.
 ///
 /// # Safety
-/// `p` is non-NULL, aligned, and points to memory holding a `nart_planner`
-/// written by `nart_planner_init`/`nart_planner_new` (possibly ended since,
-/// not freed) or all zero bytes.
+/// `p` is NULL or points to memory holding a `nart_planner` written by
+/// `nart_planner_init`/`nart_planner_new` (possibly ended since, not freed)
+/// or all zero bytes.
 unsafe fn lock<'a>(
     p: *const nart_planner,
     write: bool,
 ) -> Result<(Held<'a>, *mut Planner), nart_status> {
+    if p.is_null() {
+        return Err(NART_NULL_POINTER);
+    }
+    if !p.is_aligned() {
+        return Err(NART_BAD_ALIGNMENT);
+    }
     // SAFETY: the caller promises readable memory of a planner; only the
     // atomic fields are referenced (they may be used by other threads: a
     // shared reference to an atomic is sound), never the whole struct.
@@ -657,6 +663,26 @@ unsafe fn lock<'a>(
     let held = enter(magic, busy, MAGIC, write)?;
     // SAFETY: as above; a raw pointer to the state, no reference yet.
     let state = unsafe { UnsafeCell::raw_get(addr_of!((*p).state)) };
+    Ok((held, state))
+}
+
+/// [`lock`], then `NART_WRONG_STATE` if the planner is poisoned.
+///
+/// # Safety
+/// As [`lock`].
+// Not inlined: one copy, not one per entry point (each `with_planner`
+// closure is its own instance), which keeps the firmware's flash down.
+#[inline(never)]
+unsafe fn lock_live<'a>(
+    p: *mut nart_planner,
+    write: bool,
+) -> Result<(Held<'a>, *mut Planner), nart_status> {
+    // SAFETY: forwarded caller contract.
+    let (held, state) = unsafe { lock(p, write) }?;
+    // SAFETY: the guard is held: the state is not written by anyone else.
+    if unsafe { (*state).stage } == Stage::Poisoned {
+        return Err(NART_WRONG_STATE);
+    }
     Ok((held, state))
 }
 
@@ -671,23 +697,14 @@ unsafe fn with_planner(
     p: *mut nart_planner,
     f: impl FnOnce(&mut Planner) -> nart_status,
 ) -> nart_status {
-    if p.is_null() {
-        return NART_NULL_POINTER;
-    }
-    if !p.is_aligned() {
-        return NART_BAD_ALIGNMENT;
-    }
-    // SAFETY: non-NULL, aligned; forwarded caller contract.
-    let (_held, state) = match unsafe { lock(p, true) } {
+    // SAFETY: forwarded caller contract.
+    let (_held, state) = match unsafe { lock_live(p, true) } {
         Ok(v) => v,
         Err(s) => return s,
     };
     // SAFETY: the writer guard is held, so no other reference to the state
     // exists until `_held` drops at the end of this function.
     let pl = unsafe { &mut *state };
-    if pl.stage == Stage::Poisoned {
-        return NART_WRONG_STATE;
-    }
     let status = guard(|| f(&mut *pl));
     if status == NART_PANIC {
         pl.stage = Stage::Poisoned;
@@ -726,23 +743,14 @@ unsafe fn with_planner_ref(
     p: *const nart_planner,
     f: impl FnOnce(&Planner) -> nart_status,
 ) -> nart_status {
-    if p.is_null() {
-        return NART_NULL_POINTER;
-    }
-    if !p.is_aligned() {
-        return NART_BAD_ALIGNMENT;
-    }
-    // SAFETY: non-NULL, aligned; forwarded caller contract.
-    let (_held, state) = match unsafe { lock(p, false) } {
+    // SAFETY: forwarded caller contract.
+    let (_held, state) = match unsafe { lock_live(p.cast_mut(), false) } {
         Ok(v) => v,
         Err(s) => return s,
     };
     // SAFETY: a reader guard is held: no call that writes runs until `_held`
     // drops, so shared references (other readers') are all there is.
     let pl = unsafe { &*state };
-    if pl.stage == Stage::Poisoned {
-        return NART_WRONG_STATE;
-    }
     guard(|| f(pl))
 }
 

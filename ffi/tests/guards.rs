@@ -84,7 +84,7 @@ fn calls_from_the_progress_callback_are_refused() {
             statuses: Vec::new(),
             text: String::new(),
         };
-        let run = run_config(3000);
+        let run = run_config(60);
         let s = nart_plan(p, &run, Some(reenter), (&mut seen as *mut Seen).cast());
         assert!(s == NART_OK || s == NART_BUDGET_REACHED, "outer plan: {s}");
         assert!(seen.calls > 0, "the callback never ran");

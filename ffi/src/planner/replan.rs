@@ -454,8 +454,8 @@ pub unsafe extern "C" fn nart_rendezvous_default(out: *mut nart_rendezvous) -> n
 ///
 /// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE`
 /// (no plan). Allocates nothing, does not block (about one exact
-/// evaluation). Concurrent calls on the same planner get `NART_WRONG_STATE` (it writes the
-/// knowledge table).
+/// evaluation). It writes the knowledge table: concurrent calls on the same
+/// planner get `NART_WRONG_STATE`.
 ///
 /// # Safety
 /// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
@@ -479,8 +479,8 @@ pub unsafe extern "C" fn nart_planner_knowledge_at(p: *mut nart_planner, step: u
 /// (no plan), `NART_OUT_OF_RANGE` (`uav` >= the number of UAVs, or its path
 /// ends before `s0`). `*out` is written only on `NART_OK`.
 ///
-/// Allocates nothing, does not block. Concurrent calls on the same planner get `NART_WRONG_STATE`
-/// (it sets the last error).
+/// Allocates nothing, does not block. It sets the last error: concurrent
+/// calls on the same planner get `NART_WRONG_STATE`.
 ///
 /// # Safety
 /// `p` is NULL or a planner handle (live, or ended with its memory left as it was);
@@ -551,9 +551,10 @@ pub unsafe extern "C" fn nart_replan_scratch_init(
     unsafe { replan_scratch_init_impl(mem, len, out) }
 }
 
-/// `nart_replan_scratch_init` of a library built with the microcontroller capacities
-/// (feature `small`): the header calls it under `NART_CAPACITY_SMALL`,
-/// so a program compiled for the other capacity set does not link.
+/// `nart_replan_scratch_init` of a library built with the microcontroller
+/// capacities (feature `small`): the header calls it under
+/// `NART_CAPACITY_SMALL`, so a program compiled for the other capacity set
+/// does not link.
 /// As `nart_replan_scratch_init` in every other respect.
 ///
 /// # Safety
