@@ -2090,3 +2090,72 @@ pub unsafe extern "C" fn nart_evaluate(
         })
     }
 }
+
+#[cfg(test)]
+mod guard_tests {
+    use super::*;
+
+    #[test]
+    fn a_writer_is_alone() {
+        let busy = AtomicU32::new(0);
+        let w = take(&busy, true).expect("free: the writer gets it");
+        assert!(take(&busy, true).is_none());
+        assert!(take(&busy, false).is_none());
+        drop(w);
+        assert_eq!(busy.load(Ordering::Relaxed), 0);
+        assert!(take(&busy, true).is_some());
+    }
+
+    #[test]
+    fn readers_share_and_keep_writers_out() {
+        let busy = AtomicU32::new(0);
+        let r1 = take(&busy, false).expect("first reader");
+        let r2 = take(&busy, false).expect("second reader");
+        assert_eq!(busy.load(Ordering::Relaxed), 2);
+        assert!(take(&busy, true).is_none());
+        drop(r1);
+        assert!(take(&busy, true).is_none());
+        drop(r2);
+        assert_eq!(busy.load(Ordering::Relaxed), 0);
+        assert!(take(&busy, true).is_some());
+    }
+
+    #[test]
+    fn enter_checks_the_magic_then_the_guard() {
+        let (magic, busy) = (AtomicU32::new(0), AtomicU32::new(0));
+        assert_eq!(
+            enter(&magic, &busy, MAGIC, true).err(),
+            Some(NART_INVALID_HANDLE)
+        );
+        assert_eq!(busy.load(Ordering::Relaxed), 0); // a refused call took nothing
+        magic.store(MAGIC, Ordering::Relaxed);
+        let held = enter(&magic, &busy, MAGIC, true).expect("live and free");
+        assert_eq!(
+            enter(&magic, &busy, MAGIC, false).err(),
+            Some(NART_WRONG_STATE)
+        );
+        drop(held);
+        assert!(enter(&magic, &busy, MAGIC, false).is_ok());
+    }
+
+    #[test]
+    fn slices_are_checked_before_they_are_formed() {
+        let v = [1u16, 2, 3];
+        // SAFETY (each): `v` holds 3 values; the refused cases form no slice.
+        unsafe {
+            assert_eq!(slice_in(v.as_ptr(), 3, 3), Ok(&v[..]));
+            assert_eq!(slice_in(v.as_ptr(), 4, 3), Err(BadArray::TooLong));
+            assert_eq!(
+                slice_in(v.as_ptr(), usize::MAX, usize::MAX),
+                Err(BadArray::TooLong)
+            );
+            assert_eq!(
+                slice_in(core::ptr::null::<u16>(), 1, 3),
+                Err(BadArray::Null)
+            );
+            assert_eq!(slice_in(core::ptr::null::<u16>(), 0, 3), Ok(&[][..]));
+            let odd = v.as_ptr().cast::<u8>().add(1).cast::<u16>();
+            assert_eq!(slice_in(odd, 1, 3), Err(BadArray::Misaligned));
+        }
+    }
+}
