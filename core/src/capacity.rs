@@ -45,3 +45,15 @@ pub const MAX_LEVELS: usize = MAX_AGENTS + 1;
 pub const MAX_PAIRS: usize = MAX_AGENTS * (MAX_AGENTS - 1) / 2;
 /// Most rendezvous steps of a global-rendezvous use case (`n_meetings`).
 pub const MAX_MEETINGS: usize = 64;
+/// Most annealing chains of one run (`PlannerConfig::chains`).
+///
+/// The paper uses 15; past a few hundred, more chains only split the same
+/// budget thinner. The bound keeps the work a configuration can ask for
+/// before its first candidate in proportion: every chain builds an
+/// attraction start (one evaluation and a greedy walk, tens of microseconds
+/// on a host, about a millisecond on a Cortex-M4), so 4096 chains cost at
+/// most a few seconds on a microcontroller even with a tiny budget, while
+/// `u32::MAX` chains would never return. It is a power of two so that chain
+/// indices fit 12 bits; each chain's stream is 2^64 steps of xoshiro128++
+/// from the next (`plan::anneal::chain_rng`, O(log chain) to reach).
+pub const MAX_CHAINS: usize = 4096;

@@ -24,6 +24,8 @@ pub enum Item {
     PlanPaths,
     /// Bytes of an output buffer.
     BufferBytes,
+    /// Annealing chains of one run ([`crate::MAX_CHAINS`]).
+    Chains,
 }
 
 /// A numeric parameter of the mission.
@@ -311,6 +313,9 @@ pub enum Error {
     },
     /// Replanning: every UAV is lost.
     NoFlyingUav,
+    /// A candidate budget of 0 (`PlannerConfig::budget = Some(0)`): a run needs
+    /// at least one candidate; `None` means no cap.
+    ZeroBudget,
     /// An agent index the mission does not have.
     NoSuchAgent {
         /// The index given.
@@ -332,6 +337,7 @@ impl fmt::Display for Item {
             Item::CellValues => "per-cell values",
             Item::PlanPaths => "UAV paths in the plan",
             Item::BufferBytes => "buffer bytes",
+            Item::Chains => "annealing chains",
         })
     }
 }
@@ -495,6 +501,9 @@ impl fmt::Display for Error {
                 "agent {agent}: last exchange at step {step} is after the start step {s0}"
             ),
             Error::NoFlyingUav => f.write_str("every UAV is lost: nothing to replan"),
+            Error::ZeroBudget => f.write_str(
+                "budget = 0 candidates: give at least 1, or no budget (None) for no cap",
+            ),
             Error::NoSuchAgent { agent, agents } => write!(
                 f,
                 "agent {agent} does not exist: the mission has {agents} agents"

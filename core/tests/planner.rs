@@ -360,3 +360,153 @@ fn bad_configs_are_rejected() {
         );
     }
 }
+
+#[test]
+fn chain_streams_equal_repeated_jumps() {
+    // chain_rng(seed, c) is seed_from_u64(seed) followed by c calls of jump().
+    use rand_core::{Rng, SeedableRng};
+    use rand_xoshiro::Xoshiro128PlusPlus;
+    for seed in [0u64, 7, u64::MAX] {
+        let mut looped = Xoshiro128PlusPlus::seed_from_u64(seed);
+        let mut wanted = [1000u32, 4095, nartplan_core::MAX_CHAINS as u32 - 1].into_iter();
+        let mut next = wanted.next();
+        for c in 0..nartplan_core::MAX_CHAINS as u32 {
+            if c <= 64 || Some(c) == next {
+                let mut a = chain_rng(seed, c);
+                let mut b = looped.clone();
+                assert_eq!(a, b, "seed {seed}, chain {c}");
+                // The same state gives the same stream.
+                assert_eq!(a.next_u32(), b.next_u32());
+                if Some(c) == next {
+                    next = wanted.next();
+                }
+            }
+            looped.jump();
+        }
+    }
+}
+
+#[test]
+fn chain_count_is_bounded() {
+    use nartplan_core::{Error, Item, Param, MAX_CHAINS};
+    let over = PlannerConfig {
+        chains: MAX_CHAINS as u32 + 1,
+        ..PlannerConfig::default()
+    };
+    assert_eq!(
+        over.validate(),
+        Err(Error::CapacityExceeded {
+            what: Item::Chains,
+            limit: 4096,
+            requested: 4097
+        })
+    );
+    let huge = PlannerConfig {
+        chains: u32::MAX,
+        budget: Some(1000),
+        ..PlannerConfig::default()
+    };
+    assert!(matches!(
+        huge.validate(),
+        Err(Error::CapacityExceeded {
+            what: Item::Chains,
+            ..
+        })
+    ));
+    let none = PlannerConfig {
+        chains: 0,
+        ..PlannerConfig::default()
+    };
+    let e = none.validate().unwrap_err();
+    assert!(matches!(
+        e,
+        Error::OutOfRange {
+            what: Param::Chains,
+            max: 4096.0,
+            ..
+        }
+    ));
+    assert_eq!(
+        e.to_string(),
+        "chains = 0 is out of range: must be in [1, 4096]"
+    );
+    let max = PlannerConfig {
+        chains: MAX_CHAINS as u32,
+        ..PlannerConfig::default()
+    };
+    assert_eq!(max.validate(), Ok(()));
+}
+
+#[test]
+fn zero_budget_is_an_error_saying_none_is_no_cap() {
+    let cfg = PlannerConfig {
+        budget: Some(0),
+        ..PlannerConfig::default()
+    };
+    let e = cfg.validate().unwrap_err();
+    assert_eq!(e, nartplan_core::Error::ZeroBudget);
+    let text = e.to_string();
+    assert!(text.contains("budget") && text.contains("None"), "{text}");
+    let m = env_a(UseCase::Mug);
+    let mut chain = Box::new(Chain::new());
+    let mut best = Plan::new();
+    assert_eq!(
+        plan(&m, &cfg, &mut chain, &mut best, &mut |_| true).err(),
+        Some(nartplan_core::Error::ZeroBudget)
+    );
+}
+
+#[test]
+fn chains_without_candidates_take_no_part() {
+    // B = 3 candidates over N = 4096 chains: chains 0, 1, 2 get one candidate
+    // each, the others none; only the three run, and the result is the best
+    // of those three chains run alone.
+    let m = env_a(UseCase::Mug);
+    let cfg = PlannerConfig {
+        schedule: SHORT,
+        chains: nartplan_core::MAX_CHAINS as u32,
+        budget: Some(3),
+        seed: 5,
+    };
+    assert_eq!(cfg.active_chains(), 3);
+    let mut best_alone: Option<(u32, nartplan_core::Objective, Plan)> = None;
+    for c in 0..3u32 {
+        let mut chain = Box::new(Chain::new());
+        chain.start(&m, &cfg, c).unwrap();
+        while chain.run(&m, 100).state == nartplan_core::plan::anneal::State::Running {}
+        assert_eq!(chain.evaluated(), 1);
+        let o = chain.best_objective();
+        if best_alone
+            .as_ref()
+            .is_none_or(|(bi, bo, _)| nartplan_core::plan::better(&o, c, bo, *bi))
+        {
+            best_alone = Some((c, o, chain.best_plan().clone()));
+        }
+    }
+    let (_, bo, bp) = best_alone.unwrap();
+    let mut chain = Box::new(Chain::new());
+    let mut best = Plan::new();
+    let mut totals = Vec::new();
+    let (obj, outcome) = plan(&m, &cfg, &mut chain, &mut best, &mut |p| {
+        totals.push((p.done, p.total));
+        true
+    })
+    .unwrap();
+    assert_eq!(outcome, Outcome::BudgetReached);
+    assert_eq!(best, bp);
+    assert_eq!(obj.j.to_bits(), bo.j.to_bits());
+    // One progress call per chain run, the last at 3 of 3 candidates.
+    assert_eq!(totals, vec![(1, 3), (2, 3), (3, 3)]);
+    // Budgets >= N: every chain runs.
+    let all = PlannerConfig {
+        chains: 4,
+        budget: Some(4),
+        ..cfg
+    };
+    assert_eq!(all.active_chains(), 4);
+    let no_cap = PlannerConfig {
+        budget: None,
+        ..all
+    };
+    assert_eq!(no_cap.active_chains(), 4);
+}

@@ -16,17 +16,25 @@ use rand_xoshiro::Xoshiro128PlusPlus;
 /// `chain` jumps of 2^64 steps for chain `chain`.
 pub type ChainRng = Xoshiro128PlusPlus;
 
-/// The random stream of chain `chain` for `seed`.
+/// The random stream of chain `chain` for `seed`: `seed_from_u64(seed)`
+/// advanced by `chain` jumps of 2^64 steps, exactly the stream of `chain`
+/// calls of `jump()`, in O(log chain) work: the generator is linear over
+/// GF(2), so `chain * 2^64` steps are one multiplication by the jump
+/// polynomial `x^(chain * 2^64) mod p(x)` (`p` the characteristic
+/// polynomial), worked out by square-and-multiply (`jump_ce`): about 130
+/// polynomial products of 128 bits and 128 generator steps, whatever `chain`.
 pub fn chain_rng(seed: u64, chain: u32) -> ChainRng {
     let mut r = ChainRng::seed_from_u64(seed);
-    for _ in 0..chain {
-        r.jump();
+    if chain > 0 {
+        r.jump_ce(u64::from(chain), 64);
     }
     r
 }
 
 /// Candidates chain `chain` may evaluate: `floor(B / N)`, plus one for the
-/// first `B mod N` chains (unbounded without a budget).
+/// first `B mod N` chains (unbounded without a budget). With `B < N` the
+/// chains from `B` on get 0: they take no part in the run
+/// ([`PlannerConfig::active_chains`]).
 pub fn chain_budget(cfg: &PlannerConfig, chain: u32) -> u64 {
     match cfg.budget {
         None => u64::MAX,

@@ -14,7 +14,8 @@ pub mod replan;
 pub use anneal::{chain_budget, Chain, ChainStatus};
 pub use replan::{replan, Rendezvous, ReplanOutcome, ReplanScratch};
 
-use crate::error::{check_range, Error, Param, Result};
+use crate::capacity::MAX_CHAINS;
+use crate::error::{check_range, Error, Item, Param, Result};
 use crate::evaluate::Objective;
 use crate::mission::Mission;
 use crate::path::Plan;
@@ -96,9 +97,11 @@ impl Schedule {
 pub struct PlannerConfig {
     /// Temperature schedule.
     pub schedule: Schedule,
-    /// Independent chains `N` (paper: 15), at least 1.
+    /// Independent chains `N` (paper: 15), from 1 to [`MAX_CHAINS`].
     pub chains: u32,
-    /// Cap on candidates evaluated, all chains together (`None` = the whole schedule).
+    /// Cap on candidates evaluated, all chains together, at least 1 (`None`
+    /// = no cap: the whole schedule). With a budget `B < N` only the first
+    /// `B` chains run, one candidate each ([`PlannerConfig::active_chains`]).
     pub budget: Option<u64>,
     /// Seed of the random streams.
     pub seed: u64,
@@ -116,7 +119,8 @@ impl Default for PlannerConfig {
 }
 
 impl PlannerConfig {
-    /// Checks the configuration.
+    /// Checks the configuration: the schedule, `1 <= chains <= MAX_CHAINS`
+    /// and a budget of at least 1 candidate when one is given.
     pub fn validate(&self) -> Result<()> {
         self.schedule.validate()?;
         if self.chains == 0 {
@@ -124,11 +128,33 @@ impl PlannerConfig {
                 what: Param::Chains,
                 value: 0.0,
                 min: 1.0,
-                max: u32::MAX as f32,
+                max: MAX_CHAINS as f32,
                 inclusive: true,
             });
         }
+        if self.chains as usize > MAX_CHAINS {
+            return Err(Error::CapacityExceeded {
+                what: Item::Chains,
+                limit: MAX_CHAINS,
+                requested: self.chains as usize,
+            });
+        }
+        if self.budget == Some(0) {
+            return Err(Error::ZeroBudget);
+        }
         Ok(())
+    }
+
+    /// Chains that take part in the run: `min(N, B)`. A chain whose share of
+    /// the budget is 0 candidates ([`chain_budget`]) is not started (no
+    /// attraction start is built for it) and cannot win; these are the chains
+    /// `B..N`, so the active ones are `0..active_chains()`. Without a budget,
+    /// or with `B >= N`, every chain runs.
+    pub fn active_chains(&self) -> u32 {
+        match self.budget {
+            Some(b) if b < u64::from(self.chains) => b as u32,
+            _ => self.chains,
+        }
     }
 }
 
@@ -159,8 +185,10 @@ pub struct Progress {
     pub total: u64,
 }
 
-/// Runs every chain in turn into `chain` (working memory, reused) and writes the best
-/// plan into `best`. `progress` is called every few thousand candidates; returning `false` cancels.
+/// Runs every active chain ([`PlannerConfig::active_chains`]: those with at
+/// least one candidate of the budget) in turn into `chain` (working memory,
+/// reused) and writes the best plan into `best`. `progress` is called every
+/// few thousand candidates; returning `false` cancels.
 pub fn plan(
     m: &Mission,
     cfg: &PlannerConfig,
@@ -170,15 +198,16 @@ pub fn plan(
 ) -> Result<(Objective, Outcome)> {
     cfg.validate()?;
     let per_chain = cfg.schedule.candidates();
-    let total: u64 = (0..cfg.chains)
+    let active = cfg.active_chains();
+    let total: u64 = (0..active)
         .map(|c| chain_budget(cfg, c).min(per_chain))
         .sum();
     let mut done = 0u64;
     let mut best_obj: Option<(Objective, u32)> = None;
     let mut outcome = Outcome::Finished;
-    for c in 0..cfg.chains {
+    for c in 0..active {
         chain.start(m, cfg, c)?;
-        if drive(chain, m, c + 1 == cfg.chains, &mut done, total, progress) {
+        if drive(chain, m, c + 1 == active, &mut done, total, progress) {
             outcome = Outcome::Cancelled;
         }
         if chain.stopped_by_budget() && outcome == Outcome::Finished {
