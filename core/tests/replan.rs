@@ -270,17 +270,24 @@ fn never_worse_than_the_current_remainder() {
 }
 
 /// (3) The budget is respected and the best-so-far is valid at any stop; a
-/// budget of 0 gives the current plan back.
+/// budget of 0 is an error (no budget, `None`, is no cap).
 #[test]
 fn budget_and_cancellation() {
     let c = Case::new(UseCase::Mug, 5, &[]);
     let mut scratch = Box::new(ReplanScratch::new());
 
-    let (out, o) = c.run(&c.at(None), &cfg(Some(0), 1), &mut scratch);
-    assert_eq!(out, c.plan, "budget 0 returns the current plan");
-    assert_eq!(o.candidates, 0);
-    assert_eq!(o.outcome, Outcome::BudgetReached);
-    assert!(same_objective(&o.current, &o.replanned));
+    let mut chain = Box::new(Chain::new());
+    let mut out = Plan::new();
+    let zero = replan(
+        &c.m,
+        &c.at(None),
+        &cfg(Some(0), 1),
+        &mut scratch,
+        &mut chain,
+        &mut out,
+        &mut |_| true,
+    );
+    assert_eq!(zero.err(), Some(Error::ZeroBudget));
 
     for budget in [1, 2, 700, 1001] {
         let (out, o) = c.run(&c.at(None), &cfg(Some(budget), 1), &mut scratch);

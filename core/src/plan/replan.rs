@@ -18,8 +18,8 @@
 //!    chain). Chain 0 always holds the current remainder as its best-so-far, so
 //!    the new plan is never worse, by the score over the rest of the mission
 //!    (`J` minus any rendezvous penalty, on the remainder mission), than the
-//!    current remainder. A chain whose share of the budget is 0 does not run:
-//!    a budget of 0 returns the current remainder.
+//!    current remainder. A chain whose share of the budget is 0 does not run
+//!    (a budget of 0 itself is an error, [`Error::ZeroBudget`]: `None` is no cap).
 //! 4. The new plan is the current plan up to `s0` followed by the new
 //!    remainder. A lost UAV's path is the current one up to step `s0` at most
 //!    (cut after `s0`: it takes no part in the rest, and its recorded past is
