@@ -94,12 +94,15 @@ pub enum Param {
     W2,
     /// POC total requested for a generated map.
     PocTotal,
-    /// Standard deviation of a Gaussian POC component, cells.
-    GaussianSigma,
-    /// Weight of a Gaussian POC component.
-    GaussianWeight,
-    /// Centre of a Gaussian POC component, cells.
-    GaussianCentre,
+    /// The values of a POC table, by their sum over the valid cells (a table
+    /// rescaled to a total must sum to a finite value the rescale keeps finite).
+    PocValues,
+    /// Standard deviation of Gaussian POC component `k` (its index), cells.
+    GaussianSigma(u16),
+    /// Weight of Gaussian POC component `k`.
+    GaussianWeight(u16),
+    /// Centre (x or y) of Gaussian POC component `k`, cells.
+    GaussianCentre(u16),
     /// Annealing temperature (`T_init`, `T_end`).
     Temperature,
     /// Annealing cooling factor `alpha`.
@@ -163,6 +166,21 @@ pub enum Error {
     PocTotalAboveOne {
         /// The sum of the map.
         total: f32,
+    },
+    /// The POC map has no mass: its total is 0, or every valid cell's value is 0.
+    PocNoMass,
+    /// A Gaussian POC component adds nothing to any valid cell: its centre is
+    /// too far from every valid cell centre for its sigma (its density
+    /// underflows to 0 there).
+    ComponentOffGrid {
+        /// Component index.
+        component: u16,
+        /// Centre x, cells.
+        x: f32,
+        /// Centre y, cells.
+        y: f32,
+        /// Standard deviation, cells.
+        sigma: f32,
     },
     /// A cell coordinate lies off the grid.
     CellOffGrid {
@@ -377,9 +395,10 @@ impl Param {
             Param::W1 => "cooperation.w1",
             Param::W2 => "cooperation.w2",
             Param::PocTotal => "poc.total",
-            Param::GaussianSigma => "poc.components.sigma",
-            Param::GaussianWeight => "poc.components.weight",
-            Param::GaussianCentre => "poc.components.x/y",
+            Param::PocValues => "poc.values (their sum over the valid cells)",
+            Param::GaussianSigma(_) => "poc.components.sigma",
+            Param::GaussianWeight(_) => "poc.components.weight",
+            Param::GaussianCentre(_) => "poc.components.x/y",
             Param::Temperature => "schedule temperature (t_init, t_end)",
             Param::Cooling => "schedule alpha",
             Param::CandidatesPerLevel => "schedule candidates per level",
@@ -391,7 +410,12 @@ impl Param {
 
 impl fmt::Display for Param {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+        match *self {
+            Param::GaussianSigma(k) => write!(f, "poc.components[{k}].sigma"),
+            Param::GaussianWeight(k) => write!(f, "poc.components[{k}].weight"),
+            Param::GaussianCentre(k) => write!(f, "poc.components[{k}].x/y"),
+            _ => f.write_str(self.name()),
+        }
     }
 }
 
@@ -421,6 +445,16 @@ impl fmt::Display for Error {
             Error::PocTotalAboveOne { total } => {
                 write!(f, "the POC map sums to {}: must be at most 1", Num(total))
             }
+            Error::PocNoMass => f.write_str(
+                "the POC map has no mass (poc.total is 0, or every valid cell's value is 0): it must hold some probability",
+            ),
+            Error::ComponentOffGrid { component, x, y, sigma } => write!(
+                f,
+                "poc.components[{component}] at ({}, {}) contributes nothing to the grid: too far from every valid cell for its sigma {}",
+                Num(x),
+                Num(y),
+                Num(sigma)
+            ),
             Error::CellOffGrid { x, y, width, height } => write!(
                 f,
                 "cell ({x}, {y}) is off the {width} x {height} grid"

@@ -3,6 +3,14 @@
 use crate::capacity::MAX_CELLS;
 use crate::error::{check_range, Error, Param, Result};
 
+/// Smallest side of a cell, metres: 1 cm, below any sensor footprint a
+/// search plans for (and `1e-45` would put every agent in range of every other).
+pub const CELL_M_MIN: f32 = 0.01;
+/// Largest side of a cell, metres: 100 km, so the largest grid (32 cells a
+/// side) spans 3200 km, beyond any UAV's range, and cell distances stay far
+/// inside f32 (squared: at most about 1e13 m^2).
+pub const CELL_M_MAX: f32 = 1.0e5;
+
 /// A cell index `c = y * width + x`.
 pub type Cell = u16;
 
@@ -77,7 +85,7 @@ impl Grid {
                 requested: n,
             });
         }
-        check_range(Param::CellSize, cell_m, 0.0, 1.0e6, false)?;
+        check_range(Param::CellSize, cell_m, CELL_M_MIN, CELL_M_MAX, true)?;
         let mut g = Grid {
             width,
             height,

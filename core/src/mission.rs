@@ -23,6 +23,13 @@ use crate::route::{self, RouteScratch};
 use crate::vom::Vom;
 use heapless::Vec;
 
+/// Largest altitude step `dz` between agents, metres. Agents fly at levels
+/// up to `MAX_AGENTS` (8), so 1000 m puts the highest 8 km up: beyond the
+/// ceiling of any small UAV (and 60 times the 120 m most rules allow), while
+/// keeping every 3-D distance of the link tables well inside f32. 0 (every
+/// agent at one altitude) is allowed.
+pub const ALTITUDE_STEP_MAX_M: f32 = 1000.0;
+
 /// The kind of an agent (SPEC section 3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
@@ -308,7 +315,13 @@ impl<'a> MissionBuilder<'a> {
     /// On error `out` is left as it was.
     pub fn build_into(&self, out: &mut Mission) -> Result<()> {
         let grid = Grid::new(self.width, self.height, self.cell_m, self.valid)?;
-        check_range(Param::AltitudeStep, self.altitude_step_m, 0.0, 1.0e6, true)?;
+        check_range(
+            Param::AltitudeStep,
+            self.altitude_step_m,
+            0.0,
+            ALTITUDE_STEP_MAX_M,
+            true,
+        )?;
         let sensor = Sensor::new(self.pod)?;
         self.energy.validate()?;
         let link = LinkModel::new(&self.radio)?;
@@ -420,13 +433,7 @@ impl<'a> MissionBuilder<'a> {
                 }
                 poc_map[..values.len()].copy_from_slice(values);
                 let sum = poc::validate_values(&grid, &mut poc_map[..grid.len()])?;
-                if let Some(t) = total {
-                    check_range(Param::PocTotal, t, 0.0, 1.0, true)?;
-                    if sum > 0.0 {
-                        let scale = t / sum;
-                        poc_map.iter_mut().for_each(|p| *p *= scale);
-                    }
-                }
+                poc::rescale_table(&mut poc_map, sum, total)?;
             }
         }
         let poc_total = poc::validate(&grid, &mut poc_map[..grid.len()])?;

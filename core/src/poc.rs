@@ -7,6 +7,20 @@ use crate::grid::Grid;
 /// Tolerance on `sum POC <= 1` for rounding in f32 sums of generated maps.
 pub const TOTAL_TOLERANCE: f32 = 1e-5;
 
+/// Smallest standard deviation of a Gaussian component, cells. Below it the
+/// density at a cell centre is `exp(-d^2 / 2 sigma^2)` of a cell distance
+/// `d >= 0.5` at most `e^-125000`: 0 in f32 for every cell but one at the
+/// exact centre, and `sigma^2` itself nears the f32 underflow (1e-45 gives
+/// a NaN weight). A thousandth of a cell is far below any real sighting's spread.
+pub const SIGMA_MIN: f32 = 1e-3;
+/// Largest standard deviation of a Gaussian component, cells: 10^4 cells is
+/// 300 times the largest grid side (32 cells), flat over the grid already.
+pub const SIGMA_MAX: f32 = 1e4;
+/// Largest weight of a Gaussian component (weights are relative).
+pub const WEIGHT_MAX: f32 = 1e6;
+/// Largest `|x|`, `|y|` of a Gaussian component's centre, cells.
+pub const CENTRE_MAX: f32 = 1e6;
+
 /// One isotropic Gaussian of a POC mixture, in cell units: the centre of
 /// cell `(x, y)` is the point `(x, y)` (resolved: "centred at cell (4, 4)" is `x = y = 4.0`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,7 +57,11 @@ pub const ENV_B_COMPONENTS: [Gaussian; 3] = [
     },
 ];
 
+/// A POC total: in `(0, 1]` (0 is a map with no mass, [`Error::PocNoMass`]).
 fn check_total(total: f32) -> Result<f32> {
+    if total == 0.0 {
+        return Err(Error::PocNoMass);
+    }
     check_range(Param::PocTotal, total, 0.0, 1.0, true)
 }
 
@@ -69,11 +87,29 @@ pub fn gaussian_mixture(
     out: &mut [f32; MAX_CELLS],
 ) -> Result<()> {
     check_total(total)?;
-    for g in components {
-        check_range(Param::GaussianSigma, g.sigma, 0.0, 1.0e6, false)?;
-        check_range(Param::GaussianWeight, g.weight, 0.0, 1.0e6, true)?;
-        check_range(Param::GaussianCentre, g.x, -1.0e6, 1.0e6, true)?;
-        check_range(Param::GaussianCentre, g.y, -1.0e6, 1.0e6, true)?;
+    for (k, g) in components.iter().enumerate() {
+        let k = k.min(u16::MAX as usize) as u16;
+        check_range(Param::GaussianSigma(k), g.sigma, SIGMA_MIN, SIGMA_MAX, true)?;
+        check_range(Param::GaussianWeight(k), g.weight, 0.0, WEIGHT_MAX, true)?;
+        check_range(Param::GaussianCentre(k), g.x, -CENTRE_MAX, CENTRE_MAX, true)?;
+        check_range(Param::GaussianCentre(k), g.y, -CENTRE_MAX, CENTRE_MAX, true)?;
+    }
+    // A component of positive weight must add something to some valid cell.
+    for (k, g) in components.iter().enumerate() {
+        if g.weight == 0.0 {
+            continue;
+        }
+        let reaches = (0..grid.len())
+            .filter(|&c| grid.is_valid(c as u16))
+            .any(|c| density(grid, c as u16, g) > 0.0);
+        if !reaches {
+            return Err(Error::ComponentOffGrid {
+                component: k.min(u16::MAX as usize) as u16,
+                x: g.x,
+                y: g.y,
+                sigma: g.sigma,
+            });
+        }
     }
     let mut sum = 0.0f32;
     for (c, p) in out.iter_mut().enumerate() {
@@ -81,28 +117,65 @@ pub fn gaussian_mixture(
         if c >= grid.len() || !grid.is_valid(c as u16) {
             continue;
         }
-        let (x, y) = grid.xy(c as u16);
         for g in components {
-            let dx = x as f32 - g.x;
-            let dy = y as f32 - g.y;
-            let s2 = g.sigma * g.sigma;
-            *p += g.weight / (2.0 * core::f32::consts::PI * s2)
-                * libm::expf(-(dx * dx + dy * dy) / (2.0 * s2));
+            *p += density(grid, c as u16, g);
         }
         sum += *p;
     }
-    if sum.is_nan() || sum <= 0.0 || !sum.is_finite() {
-        // Every valid cell is too far from every component: nothing to scale.
-        return Err(Error::OutOfRange {
-            what: Param::GaussianWeight,
-            value: sum,
-            min: 0.0,
-            max: f32::INFINITY,
-            inclusive: false,
-        });
+    // Every component of positive weight reaches the grid (checked above),
+    // so the sum is 0 only when every weight is.
+    if sum.is_nan() || sum <= 0.0 {
+        return Err(Error::PocNoMass);
     }
-    let scale = total / sum;
+    let scale = check_scale(sum, total)?;
     out.iter_mut().for_each(|p| *p *= scale);
+    Ok(())
+}
+
+/// Component `g`'s weighted density at the centre of cell `c`.
+fn density(grid: &Grid, c: u16, g: &Gaussian) -> f32 {
+    let (x, y) = grid.xy(c);
+    let dx = x as f32 - g.x;
+    let dy = y as f32 - g.y;
+    let s2 = g.sigma * g.sigma;
+    g.weight / (2.0 * core::f32::consts::PI * s2) * libm::expf(-(dx * dx + dy * dy) / (2.0 * s2))
+}
+
+/// The factor `total / sum` that rescales a map of sum `sum > 0` to `total`,
+/// or [`Error::OutOfRange`] naming [`Param::PocValues`] when it is not finite:
+/// the sum overflowed f32 (values near `f32::MAX`) or is so small
+/// (`< total / f32::MAX`, subnormal values) that the factor overflows.
+fn check_scale(sum: f32, total: f32) -> Result<f32> {
+    let scale = total / sum;
+    if sum.is_finite() && scale.is_finite() {
+        Ok(scale)
+    } else {
+        Err(Error::OutOfRange {
+            what: Param::PocValues,
+            value: sum,
+            min: total / f32::MAX,
+            max: f32::MAX,
+            inclusive: true,
+        })
+    }
+}
+
+/// Rescales a table `values` (checked by [`validate_values`], which gave its
+/// sum `sum`) to `total` when one is given. Errors: [`Error::PocNoMass`] when
+/// the table (or the total) is 0; [`Error::OutOfRange`] on
+/// [`Param::PocTotal`] for a total outside `(0, 1]`, on
+/// [`Param::PocValues`] when the rescale factor is not finite.
+pub fn rescale_table(values: &mut [f32], sum: f32, total: Option<f32>) -> Result<()> {
+    if let Some(t) = total {
+        check_total(t)?;
+    }
+    if sum.is_nan() || sum <= 0.0 {
+        return Err(Error::PocNoMass);
+    }
+    if let Some(t) = total {
+        let scale = check_scale(sum, t)?;
+        values.iter_mut().for_each(|p| *p *= scale);
+    }
     Ok(())
 }
 

@@ -369,3 +369,201 @@ fn plan_errors() {
         Some(Error::NotAdjacent { uav: 0, step: 1 })
     );
 }
+
+#[test]
+fn poc_maps_without_mass_or_with_overflowing_sums() {
+    let mut b = with_uav(3, 3);
+    // All zero, with or without a total.
+    let zeros = [0.0f32; 9];
+    for total in [None, Some(0.648)] {
+        b.poc = PocSource::Table {
+            values: &zeros,
+            total,
+        };
+        let e = build(&b).err().unwrap();
+        assert_eq!(e, Error::PocNoMass, "{total:?}");
+        assert!(e.to_string().contains("no mass"), "{e}");
+    }
+    // A total of 0 is no mass either, for every source.
+    b.poc = PocSource::Uniform { total: 0.0 };
+    assert_eq!(build(&b).err(), Some(Error::PocNoMass));
+    b.poc = PocSource::Table {
+        values: &common::POC9,
+        total: Some(0.0),
+    };
+    assert_eq!(build(&b).err(), Some(Error::PocNoMass));
+    // FLT_MAX values: the sum overflows f32; rescaled it must not turn to zeros.
+    let huge = [f32::MAX; 9];
+    b.poc = PocSource::Table {
+        values: &huge,
+        total: Some(0.5),
+    };
+    let e = build(&b).err().unwrap();
+    assert!(
+        matches!(e, Error::OutOfRange { what: Param::PocValues, value, max, .. }
+            if value == f32::INFINITY && max == f32::MAX),
+        "{e:?}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "poc.values (their sum over the valid cells) = inf is out of range: must be in [1.46937e-39, 3.40282e38]"
+    );
+    // Without a total the overflowing sum is above 1.
+    b.poc = PocSource::Table {
+        values: &huge,
+        total: None,
+    };
+    assert!(matches!(
+        build(&b).err(),
+        Some(Error::PocTotalAboveOne { total }) if total == f32::INFINITY
+    ));
+    // Tiny values: 0.648 / (9 * 1e-45) overflows; the error names the
+    // values and the smallest sum that rescales, 0.648 / f32::MAX = 1.9043e-39.
+    let tiny = [1e-45f32; 9];
+    b.poc = PocSource::Table {
+        values: &tiny,
+        total: Some(0.648),
+    };
+    let e = build(&b).err().unwrap();
+    match e {
+        Error::OutOfRange {
+            what: Param::PocValues,
+            value,
+            min,
+            ..
+        } => {
+            // 9 subnormal steps of 2^-149.
+            assert_eq!(value, f32::from_bits(9));
+            close(min, 0.648 / 3.402_823_5e38, 1e-6, "min");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(e.to_string().starts_with("poc.values"), "{e}");
+    // Small but rescalable values are fine: 1e-30 each, rescaled to 0.072.
+    let small = [1e-30f32; 9];
+    b.poc = PocSource::Table {
+        values: &small,
+        total: Some(0.648),
+    };
+    let m = build(&b).unwrap();
+    close(m.poc(4), 0.072, 1e-6, "rescaled small values");
+}
+
+#[test]
+fn gaussian_components_out_of_range_name_their_index() {
+    use nartplan_core::poc::Gaussian;
+    let good = Gaussian {
+        x: 1.0,
+        y: 1.0,
+        sigma: 1.0,
+        weight: 1.0,
+    };
+    let mixture = |components: &[Gaussian]| {
+        let mut b = MissionBuilder::new(3, 3, 10.0);
+        b.uav().unwrap();
+        b.poc = PocSource::Mixture {
+            components,
+            total: 0.5,
+        };
+        build(&b)
+    };
+    for sigma in [1e-45f32, 0.0, 9.9e-4, 1.01e4, f32::NAN] {
+        let comps = [good, Gaussian { sigma, ..good }];
+        let e = mixture(&comps).err().unwrap();
+        assert!(
+            matches!(e, Error::OutOfRange { what: Param::GaussianSigma(1), min, max, inclusive: true, .. }
+                if min == 1e-3 && max == 1e4),
+            "{sigma}: {e:?}"
+        );
+        assert!(
+            e.to_string().starts_with("poc.components[1].sigma = ")
+                && e.to_string().ends_with("must be in [0.001, 10000]"),
+            "{e}"
+        );
+    }
+    // The limits themselves are allowed.
+    for sigma in [1e-3f32, 1e4] {
+        let comps = [Gaussian { sigma, ..good }];
+        let m = mixture(&comps).unwrap();
+        close(m.poc_total(), 0.5, 1e-5, "total");
+    }
+    // Component 1 sits 1000 cells off a 3 x 3 grid with sigma 1: its density
+    // there is exp(-1000^2 / 2) = 0 in f32.
+    let comps = [
+        good,
+        Gaussian {
+            x: 1000.0,
+            y: -3.0,
+            ..good
+        },
+    ];
+    let e = mixture(&comps).err().unwrap();
+    assert_eq!(
+        e,
+        Error::ComponentOffGrid {
+            component: 1,
+            x: 1000.0,
+            y: -3.0,
+            sigma: 1.0
+        }
+    );
+    assert_eq!(
+        e.to_string(),
+        "poc.components[1] at (1000, -3) contributes nothing to the grid: too far from every valid cell for its sigma 1"
+    );
+    // Every weight 0: no mass.
+    let comps = [Gaussian {
+        weight: 0.0,
+        ..good
+    }];
+    assert_eq!(mixture(&comps).err(), Some(Error::PocNoMass));
+    // A weight's error names its component too.
+    let comps = [
+        good,
+        good,
+        Gaussian {
+            weight: -1.0,
+            ..good
+        },
+    ];
+    assert_eq!(
+        param_of(mixture(&comps).err().unwrap()),
+        Param::GaussianWeight(2)
+    );
+}
+
+#[test]
+fn physically_absurd_sizes_are_out_of_range() {
+    // cell_m in [0.01 m, 100 km]; the limits themselves are allowed.
+    for c in [1e-45f32, 0.009, 100_001.0, 1e6] {
+        let mut b = with_uav(3, 3);
+        b.cell_m = c;
+        let e = build(&b).err().unwrap();
+        assert!(
+            matches!(e, Error::OutOfRange { what: Param::CellSize, min, max, inclusive: true, .. }
+                if min == 0.01 && max == 1e5),
+            "{c}: {e:?}"
+        );
+        assert!(e.to_string().ends_with("must be in [0.01, 100000]"), "{e}");
+    }
+    for c in [0.01f32, 1e5] {
+        let mut b = with_uav(3, 3);
+        b.cell_m = c;
+        assert!(build(&b).is_ok(), "{c}");
+    }
+    // dz in [0, 1000 m].
+    for dz in [-1.0f32, 1000.5, 1e6, f32::INFINITY] {
+        let mut b = with_uav(3, 3);
+        b.altitude_step_m = dz;
+        let e = build(&b).err().unwrap();
+        assert!(
+            matches!(e, Error::OutOfRange { what: Param::AltitudeStep, max, .. } if max == 1000.0),
+            "{dz}: {e:?}"
+        );
+    }
+    for dz in [0.0f32, 1000.0] {
+        let mut b = with_uav(3, 3);
+        b.altitude_step_m = dz;
+        assert!(build(&b).is_ok(), "{dz}");
+    }
+}
