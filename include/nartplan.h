@@ -206,28 +206,28 @@
 /**
  * Worst-case size of a plan message (envelope included), bytes.
  */
-#define NART_PLAN_MAX_BYTES 6181
+#define NART_PLAN_MAX_BYTES 6189
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
 /**
  * Worst-case size of a plan message (envelope included), bytes.
  */
-#define NART_PLAN_MAX_BYTES 1177
+#define NART_PLAN_MAX_BYTES 1185
 #endif
 
 #if !defined(NART_CAPACITY_SMALL)
 /**
  * Worst-case size of a knowledge-snapshot message (envelope included), bytes.
  */
-#define NART_KNOWLEDGE_MAX_BYTES 8222
+#define NART_KNOWLEDGE_MAX_BYTES 8230
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
 /**
  * Worst-case size of a knowledge-snapshot message (envelope included), bytes.
  */
-#define NART_KNOWLEDGE_MAX_BYTES 1054
+#define NART_KNOWLEDGE_MAX_BYTES 1062
 #endif
 
 #if !defined(NART_CAPACITY_SMALL)
@@ -235,7 +235,7 @@
  * Worst-case size of any message, bytes: the largest of
  * `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
  */
-#define NART_MESSAGE_MAX_BYTES 8222
+#define NART_MESSAGE_MAX_BYTES 8230
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
@@ -1039,6 +1039,14 @@ typedef struct nart_replan_result {
  */
 #define NART_NO_FLYING_UAV 118
 
+/**
+ * A received plan or knowledge snapshot was made for another mission: the
+ * mission identity it carries (a 64-bit hash of the whole mission, the same
+ * on every target) is not the planner's mission's, even though grid and team
+ * may match. `nart_planner_last_error` gives both identities.
+ */
+#define NART_WRONG_MISSION 119
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -1711,7 +1719,7 @@ nart_status nart_planner_load_mission(struct nart_planner *p, const uint8_t *msg
 
 /**
  * Encodes the current plan (one path of cell indices per UAV, with the
- * grid's width and height) into `out` (room for `cap` bytes) and writes
+ * grid's width and height and the mission's identity) into `out` (room for `cap` bytes) and writes
  * the message length to `*len`: at most `NART_PLAN_MAX_BYTES`.
  *
  * Returns `NART_NULL_POINTER` (`p` or `len` NULL, or `out` NULL with
@@ -1733,7 +1741,8 @@ nart_status nart_planner_encode_plan(const struct nart_planner *p,
 
 /**
  * Decodes a plan message and loads it as `nart_set_plan` does: its grid
- * must be the mission's, and it is checked against the mission
+ * must be the mission's, it must have been made for this mission (the
+ * mission identity it carries), and it is checked against the mission
  * (adjacency, validity, fixed starts, energy) and its objective computed
  * (the knowledge table then holds the end of this plan).
  *
@@ -1741,7 +1750,8 @@ nart_status nart_planner_encode_plan(const struct nart_planner *p,
  * (no mission), `NART_TRUNCATED`, `NART_BAD_MESSAGE`, `NART_BAD_CRC`,
  * `NART_WRONG_KIND` (not a plan), `NART_CAPACITY_EXCEEDED`,
  * `NART_INVALID_PLAN` (another grid, or a plan that does not fit the
- * mission), the reason in `nart_planner_last_error`; on any error the
+ * mission), `NART_WRONG_MISSION` (a plan of another mission, even with the
+ * same grid and UAVs), the reason in `nart_planner_last_error`; on any error the
  * previous plan, if any, is kept. On success the planner is "planned".
  *
  * Allocates nothing, does not block (milliseconds). Not thread-safe for the
@@ -1796,7 +1806,7 @@ nart_status nart_planner_encode_knowledge(struct nart_planner *p,
  * `agent`'s knowledge in the planner's table (SPEC section 5): for every
  * agent `n` and cell `c`, `HC[agent][n][c] = max(HC[agent][n][c],
  * snapshot)`. The snapshot must be of a team and grid the size of the
- * mission's. See `nart_planner_encode_knowledge` for what the table holds;
+ * mission's, taken in this mission (its mission identity). See `nart_planner_encode_knowledge` for what the table holds;
  * the next `nart_evaluate`, `nart_set_plan` or `nart_planner_load_plan`
  * recomputes it from the plan (merges are then lost).
  *
@@ -1806,7 +1816,8 @@ nart_status nart_planner_encode_knowledge(struct nart_planner *p,
  * agent outside its team, a last exchange after its step),
  * `NART_BAD_CRC`, `NART_WRONG_KIND` (not a knowledge snapshot),
  * `NART_CAPACITY_EXCEEDED`, `NART_INVALID_ARGUMENT` (the snapshot's team or
- * grid size is not the mission's), the reason in
+ * grid size is not the mission's), `NART_WRONG_MISSION` (a snapshot of
+ * another mission), the reason in
  * `nart_planner_last_error`; on any error the table is as it was.
  *
  * Allocates nothing (the snapshot is decoded into the planner's memory),

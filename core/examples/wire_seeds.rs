@@ -42,6 +42,8 @@ fn main() {
         .static_entity(4, 4)
         .unwrap();
     b.mobile_entity().unwrap();
+    let mut env_a = Box::new(Mission::new());
+    a.build_into(&mut env_a).unwrap();
     for (name, builder) in [("env-a", &a), ("masked", &b)] {
         let mut m = Box::new(Mission::new());
         builder.build_into(&mut m).unwrap();
@@ -60,7 +62,7 @@ fn main() {
         Plan::from_slices(&[&[9, 10, 11, 3]]).unwrap(),
     ];
     for (i, p) in plans.iter().enumerate() {
-        let n = wire::encode_plan(p, 16, 16, &mut buf).unwrap();
+        let n = wire::encode_plan(p, &env_a, &mut buf).unwrap();
         write("envelope", &format!("plan-{i}"), &buf[..n]);
         write("decode_plan", &format!("plan-{i}"), &payload(&buf[..n]));
     }
@@ -75,7 +77,7 @@ fn main() {
         }
     }
     for agent in 0..2 {
-        let s = wire::snapshot(&k, agent, 3, 16, 20, 7, 3).unwrap();
+        let s = wire::snapshot(&k, env_a.identity(), agent, 3, 16, 20, 7, 3).unwrap();
         let n = wire::encode_knowledge(&s, &mut buf).unwrap();
         write("envelope", &format!("knowledge-{agent}"), &buf[..n]);
         write(

@@ -482,6 +482,7 @@ impl<'a> MissionBuilder<'a> {
             ..AgentStart::FRESH
         }; MAX_AGENTS];
         out.fill_tables();
+        out.identity = crate::wire::mission_identity(out);
         Ok(())
     }
 
@@ -545,6 +546,8 @@ pub struct Mission {
     pub(crate) s0: u16,
     /// Where each agent starts, by agent index.
     pub(crate) start: [AgentStart; MAX_AGENTS],
+    /// [`crate::wire::mission_identity`] of this mission, set when it is built.
+    pub(crate) identity: u64,
 }
 
 impl Default for Mission {
@@ -579,6 +582,7 @@ impl Mission {
             miss_penalty: 0.0,
             s0: 0,
             start: [AgentStart::FRESH; MAX_AGENTS],
+            identity: 0,
         }
     }
 
@@ -647,6 +651,14 @@ impl Mission {
         let y = dy as f32 * self.grid.cell_m();
         let z = level as f32 * self.altitude_step_m;
         libm::sqrtf(x * x + y * y + z * z)
+    }
+
+    /// The mission's identity: a 64-bit hash of its whole content (the exact
+    /// mission message and the start state; [`crate::wire::mission_identity`]),
+    /// the same on every target. Plan and knowledge messages carry it, and
+    /// decoding them for a mission checks it. 0 for the empty placeholder.
+    pub fn identity(&self) -> u64 {
+        self.identity
     }
 
     /// The grid.
@@ -1071,6 +1083,7 @@ impl Mission {
         out.csi.copy_from_slice(&self.csi);
         out.s0 = s0;
         out.fill_agent_tables();
+        out.identity = crate::wire::mission_identity(out);
         Ok(())
     }
 }

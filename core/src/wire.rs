@@ -9,18 +9,34 @@
 //! | bytes | field |
 //! |---|---|
 //! | 4 | magic `b"NART"` ([`MAGIC`]) |
-//! | 1 | format version ([`VERSION`]) |
+//! | 1 | format version of the kind ([`Kind::version`]: missions 1, plans and knowledge snapshots 2) |
 //! | 1 | message kind ([`Kind`]) |
 //! | 4 | payload length `L`, u32 little-endian |
 //! | `L` | postcard payload |
 //! | 4 | CRC-32 (IEEE 802.3, reflected, as zlib's `crc32`) of the 10 header bytes and the payload, little-endian |
 //!
-//! Decoders check, in this order: length of the buffer, magic, version,
-//! kind, payload length (against the kind's worst case and the buffer),
-//! CRC, the kind the caller expects, postcard (every payload byte must be
-//! used), and then the content: a mission goes through [`MissionBuilder`]
-//! validation, a plan's cells must lie on its grid, a knowledge snapshot must
-//! be consistent. Each failure is its own [`WireError`]; decoding never
+//! Decoders check, in this order: magic (as far as the bytes go: a short
+//! input that does not start like [`MAGIC`] is [`WireError::BadMagic`], not
+//! truncated), length of the buffer, version, kind (and that the version is
+//! the kind's), payload length (against the kind's worst case and the
+//! buffer), CRC, the kind the caller expects, postcard (every payload byte
+//! must be used), and then the content: a mission goes through
+//! [`MissionBuilder`] validation, a plan's cells must lie on its grid, a
+//! knowledge snapshot must be consistent.
+//!
+//! # Mission identity
+//!
+//! Plans and knowledge snapshots (format version 2) carry the identity of
+//! the mission they were made for ([`Mission::identity`], [`mission_identity`]):
+//! the 64-bit FNV-1a hash of the mission's exact message payload
+//! ([`Form::Full`]) followed by its start state (`s0` and every agent's
+//! start), so it is the same on every target and for a mission decoded from
+//! its exact message. [`decode_plan_for`] and [`decode_knowledge_for`]
+//! refuse a message of another mission with [`WireError::WrongMission`],
+//! even when its grid and team match. A mission received in the compact form
+//! has its quantised POC map, so its identity is that of the decoded mission:
+//! a sender that sends compact messages should keep the decoded mission (decode
+//! its own message) to check the plans that come back. Each failure is its own [`WireError`]; decoding never
 //! panics and never accepts damaged data (the fuzz targets in `fuzz/` and the
 //! tests in `core/tests/wire.rs` hold this).
 //!
@@ -74,8 +90,12 @@ use crate::reward::{Cooperation, Reward};
 
 /// First four bytes of every message.
 pub const MAGIC: [u8; 4] = *b"NART";
-/// The format version this build writes and reads.
-pub const VERSION: u8 = 1;
+/// The newest format version this build writes and reads (plans and
+/// knowledge snapshots, which carry the mission identity since version 2);
+/// each kind has its own ([`Kind::version`]).
+pub const VERSION: u8 = 2;
+/// Format version of mission messages (both forms).
+pub const MISSION_VERSION: u8 = 1;
 /// Bytes before the payload: magic, version, kind, length.
 pub const HEADER_BYTES: usize = 10;
 /// Bytes after the payload: the CRC-32.
@@ -106,6 +126,16 @@ impl Kind {
             3 => Some(Kind::Plan),
             4 => Some(Kind::Knowledge),
             _ => None,
+        }
+    }
+
+    /// The format version of this kind's messages: [`MISSION_VERSION`] (1) for
+    /// missions, [`VERSION`] (2: with the mission identity) for plans and
+    /// knowledge snapshots.
+    pub const fn version(self) -> u8 {
+        match self {
+            Kind::Mission | Kind::MissionCompact => MISSION_VERSION,
+            Kind::Plan | Kind::Knowledge => VERSION,
         }
     }
 
@@ -245,6 +275,14 @@ pub enum WireError {
         /// Cells of the mission.
         expected: usize,
     },
+    /// A plan or snapshot made for another mission: its mission identity is
+    /// not the mission's ([`Mission::identity`]).
+    WrongMission {
+        /// Identity of the mission given to the decoder.
+        expected: u64,
+        /// Identity the message carries.
+        found: u64,
+    },
 }
 
 impl From<Error> for WireError {
@@ -266,7 +304,7 @@ impl fmt::Display for WireError {
             WireError::BadMagic => f.write_str("not a nartplan message (bad magic)"),
             WireError::UnsupportedVersion { got } => write!(
                 f,
-                "message format version {got} is not supported (this build reads version {VERSION})"
+                "message format version {got} is not supported (this build reads missions of version {MISSION_VERSION}, plans and knowledge snapshots of version {VERSION})"
             ),
             WireError::UnknownKind { got } => write!(f, "unknown message kind {got}"),
             WireError::WrongKind { expected, got } => {
@@ -299,6 +337,10 @@ impl fmt::Display for WireError {
             WireError::GridMismatch { got, expected } => write!(
                 f,
                 "the message's grid has {got} cells, the mission's {expected}"
+            ),
+            WireError::WrongMission { expected, found } => write!(
+                f,
+                "the message was made for another mission (identity {found:#018x}, this mission's is {expected:#018x})"
             ),
         }
     }
@@ -345,23 +387,25 @@ pub struct Envelope<'a> {
 
 /// Checks a message's envelope (magic, version, kind, length, CRC) and returns its payload.
 pub fn open(bytes: &[u8]) -> Result<Envelope<'_>, WireError> {
+    // The magic as far as the bytes go: "XXX" is not a nartplan message.
+    let seen = bytes.len().min(MAGIC.len());
+    if bytes[..seen] != MAGIC[..seen] {
+        return Err(WireError::BadMagic);
+    }
     if bytes.len() < HEADER_BYTES {
         return Err(WireError::Truncated {
-            needed: if bytes.len() < MAGIC.len() || bytes[..MAGIC.len()] == MAGIC {
-                ENVELOPE_BYTES
-            } else {
-                return Err(WireError::BadMagic);
-            },
+            needed: ENVELOPE_BYTES,
             got: bytes.len(),
         });
     }
-    if bytes[..4] != MAGIC {
-        return Err(WireError::BadMagic);
-    }
-    if bytes[4] != VERSION {
-        return Err(WireError::UnsupportedVersion { got: bytes[4] });
+    let version = bytes[4];
+    if !(MISSION_VERSION..=VERSION).contains(&version) {
+        return Err(WireError::UnsupportedVersion { got: version });
     }
     let kind = Kind::from_u8(bytes[5]).ok_or(WireError::UnknownKind { got: bytes[5] })?;
+    if version != kind.version() {
+        return Err(WireError::UnsupportedVersion { got: version });
+    }
     let len = u32::from_le_bytes([bytes[6], bytes[7], bytes[8], bytes[9]]);
     if len as usize > kind.max_payload() {
         return Err(WireError::PayloadTooLarge {
@@ -427,7 +471,7 @@ fn seal<T: Serialize>(kind: Kind, value: &T, out: &mut [u8]) -> Result<usize, Wi
         Err(_) => return Err(WireError::Malformed),
     };
     out[..4].copy_from_slice(&MAGIC);
-    out[4] = VERSION;
+    out[4] = kind.version();
     out[5] = kind as u8;
     out[6..10].copy_from_slice(&(len as u32).to_le_bytes());
     let body = HEADER_BYTES + len;
@@ -1005,11 +1049,80 @@ pub fn decode_mission(bytes: &[u8], out: &mut Mission) -> Result<Form, WireError
 }
 
 // ---------------------------------------------------------------------------
+// Mission identity
+// ---------------------------------------------------------------------------
+
+/// FNV-1a, 64 bits: offset basis.
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+/// FNV-1a, 64 bits: prime.
+const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
+
+/// A postcard output that hashes the bytes instead of storing them.
+struct Fnv1a(u64);
+
+impl Fnv1a {
+    fn push(&mut self, b: u8) {
+        self.0 = (self.0 ^ u64::from(b)).wrapping_mul(FNV_PRIME);
+    }
+    fn extend(&mut self, bytes: &[u8]) {
+        bytes.iter().for_each(|&b| self.push(b));
+    }
+}
+
+impl postcard::ser_flavors::Flavor for Fnv1a {
+    type Output = u64;
+    fn try_push(&mut self, data: u8) -> postcard::Result<()> {
+        self.push(data);
+        Ok(())
+    }
+    fn finalize(self) -> postcard::Result<u64> {
+        Ok(self.0)
+    }
+}
+
+/// The identity of mission `m` ([`Mission::identity`] returns it, computed
+/// once when the mission is built): the 64-bit FNV-1a hash of the payload of
+/// `m`'s exact mission message ([`encode_mission`] with [`Form::Full`]: grid,
+/// valid mask, POC map, sensor, energy, radio, cooperation, AoI, agents, every
+/// float by its bits), followed by `s0` (u16) and, per agent in order, its
+/// start: energy (f32 bits), heading (0..=7, 0xFF for none), start visited
+/// (0/1), last exchanges (two u16), all little-endian. Integer and bit
+/// operations only: identical on every target. About 4 KiB of stack.
+pub fn mission_identity(m: &Mission) -> u64 {
+    let wire = MissionWire::of(m, Form::Full);
+    let mut h = postcard::serialize_with_flavor(&wire, Fnv1a(FNV_OFFSET)).unwrap_or(FNV_OFFSET);
+    let mut tail = Fnv1a(h);
+    tail.extend(&m.s0().to_le_bytes());
+    for i in 0..m.agents().len() {
+        if let Some(a) = m.agent_start(i) {
+            tail.extend(&a.energy.to_bits().to_le_bytes());
+            tail.push(a.heading.unwrap_or(0xFF));
+            tail.push(u8::from(a.start_visited));
+            tail.extend(&a.last_etd.to_le_bytes());
+            tail.extend(&a.last_relay.to_le_bytes());
+        }
+    }
+    h = tail.0;
+    h
+}
+
+/// Checks that a message's mission identity `found` is `m`'s.
+fn check_mission(m: &Mission, found: u64) -> Result<(), WireError> {
+    let expected = m.identity();
+    if found != expected {
+        return Err(WireError::WrongMission { expected, found });
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------
 // Plan
 // ---------------------------------------------------------------------------
 
 #[derive(Serialize, Deserialize, MaxSize, Clone, Debug, PartialEq)]
 struct PlanWire {
+    /// Identity of the mission the plan is for ([`Mission::identity`]), little-endian.
+    mission: [u8; 8],
     /// Grid width, cells (so the cells can be checked and drawn without the mission).
     width: u16,
     /// Grid height, cells.
@@ -1018,15 +1131,28 @@ struct PlanWire {
     paths: Bounded<Bounded<u16, MAX_STEPS>, MAX_AGENTS>,
 }
 
-/// Encodes `plan`, whose cells lie on a `width x height` grid, into `out`;
+/// Encodes `plan`, a plan for mission `m` (its grid size and identity go
+/// with it), into `out`; returns the message length (at most [`PLAN_MAX_BYTES`]).
+pub fn encode_plan(plan: &Plan, m: &Mission, out: &mut [u8]) -> Result<usize, WireError> {
+    let g = m.grid();
+    encode_plan_parts(plan, m.identity(), g.width(), g.height(), out)
+}
+
+/// Encodes a plan message as it is (e.g. one decoded with [`decode_plan`]);
 /// returns the message length (at most [`PLAN_MAX_BYTES`]).
-pub fn encode_plan(
+pub fn encode_plan_message(msg: &PlanMessage, out: &mut [u8]) -> Result<usize, WireError> {
+    encode_plan_parts(&msg.plan, msg.mission, msg.width, msg.height, out)
+}
+
+fn encode_plan_parts(
     plan: &Plan,
+    mission: u64,
     width: u16,
     height: u16,
     out: &mut [u8],
 ) -> Result<usize, WireError> {
     let wire = PlanWire {
+        mission: mission.to_le_bytes(),
         width,
         height,
         paths: Bounded::from_iter(
@@ -1038,9 +1164,11 @@ pub fn encode_plan(
     seal(Kind::Plan, &wire, out)
 }
 
-/// A decoded plan with the grid size it was made for.
+/// A decoded plan with the mission identity and grid size it was made for.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct PlanMessage {
+    /// Identity of the mission the plan was made for ([`Mission::identity`]).
+    pub mission: u64,
     /// Grid width, cells.
     pub width: u16,
     /// Grid height, cells.
@@ -1086,14 +1214,16 @@ pub fn decode_plan(bytes: &[u8]) -> Result<PlanMessage, WireError> {
         plan.push_path(cells)?;
     }
     Ok(PlanMessage {
+        mission: u64::from_le_bytes(wire.mission),
         width: w,
         height: h,
         plan,
     })
 }
 
-/// Decodes a plan message for mission `m`: its grid must be the mission's, and
-/// the plan must pass [`Mission::validate_plan`].
+/// Decodes a plan message for mission `m`: its grid must be the mission's
+/// ([`WireError::GridMismatch`]), it must have been made for `m`
+/// ([`WireError::WrongMission`]), and the plan must pass [`Mission::validate_plan`].
 pub fn decode_plan_for(bytes: &[u8], m: &Mission) -> Result<Plan, WireError> {
     let msg = decode_plan(bytes)?;
     let g = m.grid();
@@ -1103,6 +1233,7 @@ pub fn decode_plan_for(bytes: &[u8], m: &Mission) -> Result<Plan, WireError> {
             expected: g.len(),
         });
     }
+    check_mission(m, msg.mission)?;
     m.validate_plan(&msg.plan)?;
     Ok(msg.plan)
 }
@@ -1115,6 +1246,8 @@ const MAX_COUNTS: usize = MAX_AGENTS * MAX_CELLS;
 
 #[derive(Serialize, Deserialize, MaxSize, Clone, Copy, Debug, PartialEq)]
 struct KnowledgeWire<'a> {
+    /// Identity of the mission ([`Mission::identity`]), little-endian.
+    mission: [u8; 8],
     agent: u8,
     n_agents: u8,
     cells: u16,
@@ -1130,6 +1263,8 @@ struct KnowledgeWire<'a> {
 /// for every agent `n` and cell `c`, and its last-exchange steps.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct KnowledgeSnapshot {
+    /// Identity of the mission the knowledge belongs to ([`Mission::identity`]).
+    pub mission: u64,
     /// Whose knowledge this is (agent index).
     pub agent: u8,
     /// Agents in the team (`n` runs over `0..n_agents`).
@@ -1156,6 +1291,7 @@ impl KnowledgeSnapshot {
     /// An empty snapshot (one agent, one cell, no visits), for statics.
     pub const fn new() -> KnowledgeSnapshot {
         KnowledgeSnapshot {
+            mission: 0,
             agent: 0,
             n_agents: 1,
             cells: 1,
@@ -1194,12 +1330,14 @@ impl KnowledgeSnapshot {
     }
 
     /// Fills this snapshot from `k`: agent `agent`'s counts of a team of
-    /// `n_agents` on a grid of `cells` cells, taken at `step`, with its last
+    /// `n_agents` on a grid of `cells` cells of the mission of identity
+    /// `mission` ([`Mission::identity`]), taken at `step`, with its last
     /// exchanges at `last_exchange_etd` and `last_exchange_relay`.
     #[allow(clippy::too_many_arguments)]
     pub fn capture(
         &mut self,
         k: &Knowledge,
+        mission: u64,
         agent: usize,
         n_agents: usize,
         cells: usize,
@@ -1231,6 +1369,7 @@ impl KnowledgeSnapshot {
             last_exchange_etd,
             last_exchange_relay,
         )?;
+        self.mission = mission;
         self.agent = agent as u8;
         self.n_agents = n_agents as u8;
         self.cells = cells as u16;
@@ -1289,6 +1428,7 @@ fn check_header(
 #[allow(clippy::too_many_arguments)]
 pub fn snapshot(
     k: &Knowledge,
+    mission: u64,
     agent: usize,
     n_agents: usize,
     cells: usize,
@@ -1299,6 +1439,7 @@ pub fn snapshot(
     let mut s = KnowledgeSnapshot::new();
     s.capture(
         k,
+        mission,
         agent,
         n_agents,
         cells,
@@ -1342,6 +1483,7 @@ pub fn merge_into(
 pub fn encode_knowledge(snap: &KnowledgeSnapshot, out: &mut [u8]) -> Result<usize, WireError> {
     snap.check()?;
     let wire = KnowledgeWire {
+        mission: snap.mission.to_le_bytes(),
         agent: snap.agent,
         n_agents: snap.n_agents,
         cells: snap.cells,
@@ -1358,8 +1500,9 @@ pub fn decode_knowledge(bytes: &[u8], out: &mut KnowledgeSnapshot) -> Result<(),
     decode_knowledge_with(bytes, out, |_| Ok(()))
 }
 
-/// Decodes a knowledge snapshot for mission `m`: its team and grid must be the
-/// mission's (`out` is left as it was on error).
+/// Decodes a knowledge snapshot for mission `m`: its grid and team must be the
+/// mission's, and it must have been taken in `m` ([`WireError::WrongMission`]);
+/// `out` is left as it was on error.
 pub fn decode_knowledge_for(
     bytes: &[u8],
     m: &Mission,
@@ -1380,7 +1523,7 @@ pub fn decode_knowledge_for(
             }
             .into());
         }
-        Ok(())
+        check_mission(m, u64::from_le_bytes(w.mission))
     })
 }
 
@@ -1408,6 +1551,7 @@ fn decode_knowledge_with(
         .into());
     }
     check(&w)?;
+    out.mission = u64::from_le_bytes(w.mission);
     out.agent = w.agent;
     out.n_agents = w.n_agents;
     out.cells = w.cells;

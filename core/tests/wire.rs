@@ -108,10 +108,14 @@ fn decode_mission(bytes: &[u8]) -> Result<Box<Mission>, WireError> {
     Ok(m)
 }
 
-/// A whole message of `kind` around `payload`, with a correct CRC.
+/// A mission identity for messages whose mission does not matter.
+const ID: u64 = 0x0123_4567_89ab_cdef;
+
+/// A whole message of `kind` around `payload` (the kind's format version),
+/// with a correct CRC.
 fn message(kind: u8, payload: &[u8]) -> Vec<u8> {
     let mut v = b"NART".to_vec();
-    v.push(wire::VERSION);
+    v.push(Kind::from_u8(kind).map_or(wire::VERSION, |k| k.version()));
     v.push(kind);
     v.extend_from_slice(&(payload.len() as u32).to_le_bytes());
     v.extend_from_slice(payload);
@@ -154,9 +158,24 @@ fn plan_86() -> Plan {
     plan
 }
 
+/// A plan message on a `w x h` grid for the mission of identity [`ID`].
 fn encode_plan(p: &Plan, w: u16, h: u16) -> Vec<u8> {
     let mut buf = vec![0u8; wire::PLAN_MAX_BYTES];
-    let n = wire::encode_plan(p, w, h, &mut buf).unwrap();
+    let msg = wire::PlanMessage {
+        mission: ID,
+        width: w,
+        height: h,
+        plan: p.clone(),
+    };
+    let n = wire::encode_plan_message(&msg, &mut buf).unwrap();
+    buf.truncate(n);
+    buf
+}
+
+/// A plan message for mission `m`.
+fn encode_plan_for(p: &Plan, m: &Mission) -> Vec<u8> {
+    let mut buf = vec![0u8; wire::PLAN_MAX_BYTES];
+    let n = wire::encode_plan(p, m, &mut buf).unwrap();
     buf.truncate(n);
     buf
 }
@@ -201,10 +220,13 @@ fn crc32_check_value() {
 #[test]
 fn envelope_layout() {
     let msg = encode_plan(&Plan::from_slices(&[&[0, 1]]).unwrap(), 4, 4);
-    // width 4, height 4, 1 path of 2 cells: 0, 1.
-    let p = [4u8, 4, 1, 2, 0, 1];
+    // Mission identity (8 bytes LE), width 4, height 4, 1 path of 2 cells: 0, 1.
+    let p = [
+        0xef, 0xcd, 0xab, 0x89, 0x67, 0x45, 0x23, 0x01, 4u8, 4, 1, 2, 0, 1,
+    ];
     assert_eq!(msg, message(3, &p));
-    assert_eq!(&msg[..6], b"NART\x01\x03");
+    // Format version 2 for plans.
+    assert_eq!(&msg[..6], b"NART\x02\x03");
     assert_eq!(msg.len(), wire::ENVELOPE_BYTES + p.len());
     let env = wire::open(&msg).unwrap();
     assert_eq!(env.kind, Kind::Plan);
@@ -293,9 +315,10 @@ fn plan_round_trips() {
     let m = env_a();
     let plan = plan_86();
     m.validate_plan(&plan).unwrap();
-    let msg = encode_plan(&plan, 16, 16);
+    let msg = encode_plan_for(&plan, &m);
     let back = wire::decode_plan(&msg).unwrap();
     assert_eq!((back.width, back.height), (16, 16));
+    assert_eq!(back.mission, m.identity());
     assert_eq!(back.plan, plan);
     assert_eq!(wire::decode_plan_for(&msg, &m).unwrap(), plan);
     // For another grid: rejected.
@@ -309,7 +332,7 @@ fn plan_round_trips() {
         })
     );
     // A valid envelope whose plan breaks the mission's rules.
-    let bad = encode_plan(&Plan::from_slices(&[&[0, 2], &[0], &[0]]).unwrap(), 16, 16);
+    let bad = encode_plan_for(&Plan::from_slices(&[&[0, 2], &[0], &[0]]).unwrap(), &m);
     assert_eq!(
         wire::decode_plan_for(&bad, &m),
         Err(WireError::Invalid(Error::NotAdjacent { uav: 0, step: 1 }))
@@ -319,7 +342,8 @@ fn plan_round_trips() {
 #[test]
 fn knowledge_round_trips() {
     let k = pattern_knowledge(3, 256);
-    let s = wire::snapshot(&k, 1, 3, 256, 40, 17, 12).unwrap();
+    let m = env_a();
+    let s = wire::snapshot(&k, m.identity(), 1, 3, 256, 40, 17, 12).unwrap();
     let msg = encode_knowledge(&s);
     let back = decode_knowledge(&msg).unwrap();
     assert_eq!(*back, s);
@@ -328,7 +352,6 @@ fn knowledge_round_trips() {
             assert_eq!(back.count(n, c), k.hc[1][n][c]);
         }
     }
-    let m = env_a();
     let mut out = Box::new(KnowledgeSnapshot::new());
     wire::decode_knowledge_for(&msg, &m, &mut out).unwrap();
     assert_eq!(*out, s);
@@ -346,14 +369,14 @@ fn knowledge_round_trips() {
 fn snapshot_arguments_are_checked() {
     let k = knowledge();
     assert_eq!(
-        wire::snapshot(&k, 3, 3, 16, 0, 0, 0),
+        wire::snapshot(&k, ID, 3, 3, 16, 0, 0, 0),
         Err(WireError::AgentOutOfRange {
             agent: 3,
             n_agents: 3
         })
     );
     assert_eq!(
-        wire::snapshot(&k, 0, 9, 16, 0, 0, 0),
+        wire::snapshot(&k, ID, 0, 9, 16, 0, 0, 0),
         Err(WireError::Invalid(Error::CapacityExceeded {
             what: Item::Agents,
             limit: MAX_AGENTS,
@@ -361,14 +384,14 @@ fn snapshot_arguments_are_checked() {
         }))
     );
     assert_eq!(
-        wire::snapshot(&k, 0, 2, 16, 5, 6, 0),
+        wire::snapshot(&k, ID, 0, 2, 16, 5, 6, 0),
         Err(WireError::ExchangeAfterStep {
             step: 5,
             last_exchange: 6
         })
     );
     let mut k2 = knowledge();
-    let mut s = wire::snapshot(&k, 0, 2, 16, 0, 0, 0).unwrap();
+    let mut s = wire::snapshot(&k, ID, 0, 2, 16, 0, 0, 0).unwrap();
     assert_eq!(
         wire::merge_into(&mut k2, 2, &s),
         Err(WireError::AgentOutOfRange {
@@ -448,6 +471,7 @@ fn worst_case_sizes_hold_for_maximal_messages() {
     let k = pattern_knowledge(MAX_AGENTS, MAX_CELLS);
     let s = wire::snapshot(
         &k,
+        ID,
         MAX_AGENTS - 1,
         MAX_AGENTS,
         MAX_CELLS,
@@ -481,10 +505,10 @@ fn sample_messages() -> Vec<(&'static str, Vec<u8>)> {
         ("mission", encode_mission(&env_a(), Form::Full)),
         ("rich mission", encode_mission(&rich(), Form::Full)),
         ("compact mission", encode_mission(&rich(), Form::Compact)),
-        ("plan", encode_plan(&plan_86(), 16, 16)),
+        ("plan", encode_plan_for(&plan_86(), &env_a())),
         (
             "knowledge",
-            encode_knowledge(&wire::snapshot(&k, 2, 3, 16, 9, 4, 0).unwrap()),
+            encode_knowledge(&wire::snapshot(&k, ID, 2, 3, 16, 9, 4, 0).unwrap()),
         ),
     ]
 }
@@ -522,10 +546,12 @@ fn every_single_bit_flip_is_rejected() {
             let ok = match byte {
                 0..=3 => e == WireError::BadMagic,
                 4 => matches!(e, WireError::UnsupportedVersion { .. }),
-                // Another kind: its worst case may be too small for the length, else the CRC.
+                // Another kind: of another format version, or its worst case
+                // may be too small for the length, else the CRC.
                 5 => matches!(
                     e,
                     WireError::UnknownKind { .. }
+                        | WireError::UnsupportedVersion { .. }
                         | WireError::BadCrc { .. }
                         | WireError::PayloadTooLarge { .. }
                 ),
@@ -547,13 +573,16 @@ fn every_single_bit_flip_is_rejected() {
 #[test]
 fn wrong_version_kind_and_lengths() {
     let msg = encode_plan(&plan_86(), 16, 16);
-    let mut v2 = msg.clone();
-    v2[4] = 2;
-    reseal(&mut v2);
-    assert_eq!(
-        wire::decode_plan(&v2),
-        Err(WireError::UnsupportedVersion { got: 2 })
-    );
+    for v in [0u8, 1, 3, 255] {
+        // Plans are version 2 (1 is the missions' version: not a plan's).
+        let mut bad = msg.clone();
+        bad[4] = v;
+        reseal(&mut bad);
+        assert_eq!(
+            wire::decode_plan(&bad),
+            Err(WireError::UnsupportedVersion { got: v })
+        );
+    }
     let mut k9 = msg.clone();
     k9[5] = 9;
     reseal(&mut k9);
@@ -607,9 +636,26 @@ fn wrong_version_kind_and_lengths() {
     );
     // Not a message at all.
     assert_eq!(wire::decode_plan(b"GIF89a...."), Err(WireError::BadMagic));
+    // Short inputs: bad magic as soon as a byte differs, truncated while
+    // they could still be the start of a message.
+    assert_eq!(wire::decode_plan(b"GIF"), Err(WireError::BadMagic));
+    assert_eq!(wire::decode_plan(b"XXX"), Err(WireError::BadMagic));
+    assert_eq!(wire::decode_plan(b"X"), Err(WireError::BadMagic));
     assert_eq!(
-        wire::decode_plan(b"GIF"),
+        wire::decode_plan(b"NAR"),
         Err(WireError::Truncated { needed: 14, got: 3 })
+    );
+    assert_eq!(
+        wire::decode_plan(b""),
+        Err(WireError::Truncated { needed: 14, got: 0 })
+    );
+    assert_eq!(
+        wire::decode_plan(b"NART\x02"),
+        Err(WireError::Truncated { needed: 14, got: 5 })
+    );
+    assert_eq!(
+        wire::open(b"XXX").unwrap_err().to_string(),
+        "not a nartplan message (bad magic)"
     );
     assert_eq!(wire::decode_plan(b"GIF8"), Err(WireError::BadMagic));
     // A damaged CRC names both values.
@@ -787,7 +833,11 @@ fn bad_mission_content_gets_the_validation_error() {
 
 #[test]
 fn bad_plans_get_exact_errors() {
-    let dec = |payload: &[u8]| wire::decode_plan(&message(3, payload)).map(|m| m.plan);
+    // Each payload after the mission identity (8 bytes).
+    let dec = |payload: &[u8]| {
+        let p = [&ID.to_le_bytes()[..], payload].concat();
+        wire::decode_plan(&message(3, &p)).map(|m| m.plan)
+    };
     assert_eq!(
         dec(&[2, 2, 1, 2, 0, 3]).unwrap(),
         Plan::from_slices(&[&[0, 3]]).unwrap()
@@ -851,8 +901,12 @@ fn bad_plans_get_exact_errors() {
 
 #[test]
 fn bad_knowledge_gets_exact_errors() {
-    // agent, n_agents, cells, step, last_etd, last_relay, counts (len + bytes).
-    let dec = |payload: &[u8]| decode_knowledge(&message(4, payload)).map(|_| ());
+    // (mission identity, 8 bytes,) agent, n_agents, cells, step, last_etd,
+    // last_relay, counts (len + bytes).
+    let dec = |payload: &[u8]| {
+        let p = [&ID.to_le_bytes()[..], payload].concat();
+        decode_knowledge(&message(4, &p)).map(|_| ())
+    };
     dec(&[1, 2, 2, 5, 3, 4, 4, 1, 2, 3, 4]).unwrap();
     assert_eq!(
         dec(&[2, 2, 2, 5, 3, 4, 4, 1, 2, 3, 4]),
@@ -943,7 +997,7 @@ proptest! {
         // exchanges; every agent merges what it received from its partners.
         let sent: Vec<Vec<u8>> = (0..n)
             .map(|i| {
-                let s = wire::snapshot(&k, i, n, cells, step, step / 2, step / 3).unwrap();
+                let s = wire::snapshot(&k, ID, i, n, cells, step, step / 2, step / 3).unwrap();
                 encode_knowledge(&s)
             })
             .collect();
@@ -1034,7 +1088,7 @@ fn sizes_and_airtimes() {
         ),
         (
             "knowledge snapshot, 3 agents x 256 cells",
-            encode_knowledge(&wire::snapshot(&k, 0, 3, 256, 40, 17, 12).unwrap()).len(),
+            encode_knowledge(&wire::snapshot(&k, ID, 0, 3, 256, 40, 17, 12).unwrap()).len(),
         ),
         ("worst-case mission", wire::MISSION_MAX_BYTES),
         ("worst-case plan", wire::PLAN_MAX_BYTES),
@@ -1053,4 +1107,99 @@ fn sizes_and_airtimes() {
             bits / 293.0
         );
     }
+}
+
+// ---------------------------------------------------------------------------
+// Mission identity
+// ---------------------------------------------------------------------------
+
+/// FNV-1a, 64 bits, written from its definition.
+fn fnv1a(h: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(h, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+#[test]
+fn mission_identity_is_fnv1a_of_the_exact_message_and_the_start() {
+    // The published test vectors of FNV-1a 64.
+    const BASIS: u64 = 0xcbf2_9ce4_8422_2325;
+    assert_eq!(fnv1a(BASIS, b""), 0xcbf2_9ce4_8422_2325);
+    assert_eq!(fnv1a(BASIS, b"a"), 0xaf63_dc4c_8601_ec8c);
+    assert_eq!(fnv1a(BASIS, b"foobar"), 0x8594_4171_f739_67e8);
+    for m in [env_a(), rich()] {
+        let msg = encode_mission(&m, Form::Full);
+        let mut h = fnv1a(BASIS, payload(&msg));
+        // s0 = 0, then each agent's fresh start: E0, no heading (0xFF), not
+        // visited, last exchanges at step 0.
+        h = fnv1a(h, &[0, 0]);
+        for _ in m.agents() {
+            h = fnv1a(h, &m.energy().budget.to_bits().to_le_bytes());
+            h = fnv1a(h, &[0xFF, 0, 0, 0, 0, 0]);
+        }
+        assert_eq!(m.identity(), h);
+        assert_eq!(wire::mission_identity(&m), h);
+        // A mission decoded from its exact message has the same identity.
+        assert_eq!(decode_mission(&msg).unwrap().identity(), h);
+    }
+    assert_ne!(env_a().identity(), rich().identity());
+    assert_eq!(Mission::new().identity(), 0);
+}
+
+/// Mission A (env A) and mission B: the same 16 x 16 grid and 3 UAVs, another
+/// use case and POC map.
+fn missions_a_and_b() -> (Box<Mission>, Box<Mission>) {
+    let a = env_a();
+    let mut b = MissionBuilder::new(16, 16, 200.0);
+    b.cooperation = UseCase::BaselineA.cooperation();
+    b.poc = PocSource::Uniform { total: 0.5 };
+    b.uav().unwrap().uav().unwrap().uav().unwrap();
+    let b = build(&b).unwrap();
+    assert_eq!(a.grid().len(), b.grid().len());
+    assert_eq!(
+        (a.n_uavs(), a.agents().len()),
+        (b.n_uavs(), b.agents().len())
+    );
+    assert_ne!(a.identity(), b.identity());
+    (a, b)
+}
+
+#[test]
+fn plan_of_another_mission_is_refused() {
+    let (a, b) = missions_a_and_b();
+    let plan = plan_86();
+    b.validate_plan(&plan).unwrap();
+    let msg = encode_plan_for(&plan, &a);
+    assert_eq!(wire::decode_plan_for(&msg, &a).unwrap(), plan);
+    let e = wire::decode_plan_for(&msg, &b).unwrap_err();
+    assert_eq!(
+        e,
+        WireError::WrongMission {
+            expected: b.identity(),
+            found: a.identity()
+        }
+    );
+    assert!(e.to_string().contains("another mission"), "{e}");
+    // Without a mission the plan still decodes, with its identity.
+    assert_eq!(wire::decode_plan(&msg).unwrap().mission, a.identity());
+}
+
+#[test]
+fn knowledge_of_another_mission_is_refused() {
+    let (a, b) = missions_a_and_b();
+    let k = pattern_knowledge(3, 256);
+    let s = wire::snapshot(&k, a.identity(), 1, 3, 256, 40, 17, 12).unwrap();
+    let msg = encode_knowledge(&s);
+    let mut out = Box::new(KnowledgeSnapshot::new());
+    wire::decode_knowledge_for(&msg, &a, &mut out).unwrap();
+    assert_eq!(out.mission, a.identity());
+    let mut untouched = Box::new(KnowledgeSnapshot::new());
+    assert_eq!(
+        wire::decode_knowledge_for(&msg, &b, &mut untouched),
+        Err(WireError::WrongMission {
+            expected: b.identity(),
+            found: a.identity()
+        })
+    );
+    assert_eq!(*untouched, KnowledgeSnapshot::new(), "left as it was");
 }

@@ -70,9 +70,14 @@ pub const NART_STATE_MISMATCH: nart_status = 117;
 /// Replanning: every UAV is lost (`flying = 0` in every state): there is
 /// nobody to plan for.
 pub const NART_NO_FLYING_UAV: nart_status = 118;
+/// A received plan or knowledge snapshot was made for another mission: the
+/// mission identity it carries (a 64-bit hash of the whole mission, the same
+/// on every target) is not the planner's mission's, even though grid and team
+/// may match. `nart_planner_last_error` gives both identities.
+pub const NART_WRONG_MISSION: nart_status = 119;
 
 /// Every status, for tests and tables.
-pub const ALL_STATUSES: [nart_status; 22] = [
+pub const ALL_STATUSES: [nart_status; 23] = [
     NART_OK,
     NART_BUDGET_REACHED,
     NART_CANCELLED,
@@ -95,6 +100,7 @@ pub const ALL_STATUSES: [nart_status; 22] = [
     NART_TRUNCATED,
     NART_STATE_MISMATCH,
     NART_NO_FLYING_UAV,
+    NART_WRONG_MISSION,
 ];
 
 /// The text of a status (as `nart_status_str` returns it).
@@ -122,6 +128,7 @@ pub fn status_text(status: nart_status) -> &'static CStr {
         NART_TRUNCATED => c"the message is truncated",
         NART_STATE_MISMATCH => c"a UAV state does not agree with the plan at the rendezvous step",
         NART_NO_FLYING_UAV => c"every UAV is lost: nothing to replan",
+        NART_WRONG_MISSION => c"the message was made for another mission",
         _ => c"unknown status",
     }
 }

@@ -128,6 +128,7 @@ fn status_numbers_are_fixed() {
         (NART_TRUNCATED, 116),
         (NART_STATE_MISMATCH, 117),
         (NART_NO_FLYING_UAV, 118),
+        (NART_WRONG_MISSION, 119),
     ];
     assert_eq!(fixed.len(), ALL_STATUSES.len());
     let h = header();

@@ -16,7 +16,7 @@ fuzz_target!(|data: &[u8]| {
             assert!(path.iter().all(|&c| (c as usize) < n));
         }
         let mut buf = vec![0u8; wire::PLAN_MAX_BYTES];
-        let len = wire::encode_plan(&p.plan, p.width, p.height, &mut buf).expect("re-encode");
+        let len = wire::encode_plan_message(&p, &mut buf).expect("re-encode");
         let again = wire::decode_plan(&buf[..len]).expect("decode of a re-encoded plan");
         assert_eq!(again, p);
     }

@@ -3,10 +3,11 @@
 use nartplan_core::wire;
 use nartplan_core::Mission;
 
-/// A whole message of `kind` around `payload`, with a correct CRC.
+/// A whole message of `kind` around `payload` (the kind's format version),
+/// with a correct CRC.
 pub fn seal(kind: u8, payload: &[u8]) -> Vec<u8> {
     let mut v = wire::MAGIC.to_vec();
-    v.push(wire::VERSION);
+    v.push(wire::Kind::from_u8(kind).map_or(wire::VERSION, |k| k.version()));
     v.push(kind);
     v.extend_from_slice(&(payload.len() as u32).to_le_bytes());
     v.extend_from_slice(payload);
@@ -26,6 +27,7 @@ pub fn assert_same_mission(a: &Mission, b: &Mission, exact: bool) {
         for (x, y) in a.poc_map().iter().zip(b.poc_map()) {
             assert_eq!(x.to_bits(), y.to_bits());
         }
+        assert_eq!(a.identity(), b.identity());
     } else {
         let max = a.poc_map().iter().copied().fold(0.0f32, f32::max) as f64;
         for (&x, &y) in a.poc_map().iter().zip(b.poc_map()) {

@@ -21,20 +21,20 @@ pub const NART_MISSION_MAX_BYTES: usize = 4527;
 pub const NART_MISSION_MAX_BYTES: usize = 1326;
 /// Worst-case size of a plan message (envelope included), bytes.
 #[cfg(not(feature = "small"))]
-pub const NART_PLAN_MAX_BYTES: usize = 6181;
+pub const NART_PLAN_MAX_BYTES: usize = 6189;
 /// Worst-case size of a plan message (envelope included), bytes.
 #[cfg(feature = "small")]
-pub const NART_PLAN_MAX_BYTES: usize = 1177;
+pub const NART_PLAN_MAX_BYTES: usize = 1185;
 /// Worst-case size of a knowledge-snapshot message (envelope included), bytes.
 #[cfg(not(feature = "small"))]
-pub const NART_KNOWLEDGE_MAX_BYTES: usize = 8222;
+pub const NART_KNOWLEDGE_MAX_BYTES: usize = 8230;
 /// Worst-case size of a knowledge-snapshot message (envelope included), bytes.
 #[cfg(feature = "small")]
-pub const NART_KNOWLEDGE_MAX_BYTES: usize = 1054;
+pub const NART_KNOWLEDGE_MAX_BYTES: usize = 1062;
 /// Worst-case size of any message, bytes: the largest of
 /// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
 #[cfg(not(feature = "small"))]
-pub const NART_MESSAGE_MAX_BYTES: usize = 8222;
+pub const NART_MESSAGE_MAX_BYTES: usize = 8230;
 /// Worst-case size of any message, bytes: the largest of
 /// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
 #[cfg(feature = "small")]
@@ -99,6 +99,7 @@ fn wire_status(e: &WireError, what: Content) -> nart_status {
             Content::Plan => NART_INVALID_PLAN,
             _ => NART_INVALID_ARGUMENT,
         },
+        WireError::WrongMission { .. } => NART_WRONG_MISSION,
         WireError::AgentOutOfRange { .. } | WireError::ExchangeAfterStep { .. } => match what {
             Content::Capture => NART_OUT_OF_RANGE,
             _ => NART_BAD_MESSAGE,
@@ -173,6 +174,7 @@ impl nart_planner {
         let cells = self.mission.grid().len();
         match self.snap.capture(
             &self.knowledge,
+            self.mission.identity(),
             agent as usize,
             n_agents,
             cells,
@@ -217,6 +219,13 @@ impl nart_planner {
                 NART_INVALID_ARGUMENT,
                 format_args!("the snapshot's team has {team} agents, the mission's {n_agents}"),
             );
+        }
+        if self.snap.mission != self.mission.identity() {
+            let e = WireError::WrongMission {
+                expected: self.mission.identity(),
+                found: self.snap.mission,
+            };
+            return self.fail_wire(&e, Content::Knowledge);
         }
         match wire::merge_into(&mut self.knowledge, agent as usize, &self.snap) {
             Ok(()) => NART_OK,
@@ -406,7 +415,7 @@ pub unsafe extern "C" fn nart_planner_load_mission(
 }
 
 /// Encodes the current plan (one path of cell indices per UAV, with the
-/// grid's width and height) into `out` (room for `cap` bytes) and writes
+/// grid's width and height and the mission's identity) into `out` (room for `cap` bytes) and writes
 /// the message length to `*len`: at most `NART_PLAN_MAX_BYTES`.
 ///
 /// Returns `NART_NULL_POINTER` (`p` or `len` NULL, or `out` NULL with
@@ -436,16 +445,17 @@ pub unsafe extern "C" fn nart_planner_encode_plan(
             if pl.stage != Stage::Planned {
                 return NART_WRONG_STATE;
             }
-            let g = pl.mission.grid();
-            let (w, h) = (g.width(), g.height());
             // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
-            encode_into(out, cap, len, |buf| wire::encode_plan(&pl.best, w, h, buf))
+            encode_into(out, cap, len, |buf| {
+                wire::encode_plan(&pl.best, &pl.mission, buf)
+            })
         })
     }
 }
 
 /// Decodes a plan message and loads it as `nart_set_plan` does: its grid
-/// must be the mission's, and it is checked against the mission
+/// must be the mission's, it must have been made for this mission (the
+/// mission identity it carries), and it is checked against the mission
 /// (adjacency, validity, fixed starts, energy) and its objective computed
 /// (the knowledge table then holds the end of this plan).
 ///
@@ -453,7 +463,8 @@ pub unsafe extern "C" fn nart_planner_encode_plan(
 /// (no mission), `NART_TRUNCATED`, `NART_BAD_MESSAGE`, `NART_BAD_CRC`,
 /// `NART_WRONG_KIND` (not a plan), `NART_CAPACITY_EXCEEDED`,
 /// `NART_INVALID_PLAN` (another grid, or a plan that does not fit the
-/// mission), the reason in `nart_planner_last_error`; on any error the
+/// mission), `NART_WRONG_MISSION` (a plan of another mission, even with the
+/// same grid and UAVs), the reason in `nart_planner_last_error`; on any error the
 /// previous plan, if any, is kept. On success the planner is "planned".
 ///
 /// Allocates nothing, does not block (milliseconds). Not thread-safe for the
@@ -537,7 +548,7 @@ pub unsafe extern "C" fn nart_planner_encode_knowledge(
 /// `agent`'s knowledge in the planner's table (SPEC section 5): for every
 /// agent `n` and cell `c`, `HC[agent][n][c] = max(HC[agent][n][c],
 /// snapshot)`. The snapshot must be of a team and grid the size of the
-/// mission's. See `nart_planner_encode_knowledge` for what the table holds;
+/// mission's, taken in this mission (its mission identity). See `nart_planner_encode_knowledge` for what the table holds;
 /// the next `nart_evaluate`, `nart_set_plan` or `nart_planner_load_plan`
 /// recomputes it from the plan (merges are then lost).
 ///
@@ -547,7 +558,8 @@ pub unsafe extern "C" fn nart_planner_encode_knowledge(
 /// agent outside its team, a last exchange after its step),
 /// `NART_BAD_CRC`, `NART_WRONG_KIND` (not a knowledge snapshot),
 /// `NART_CAPACITY_EXCEEDED`, `NART_INVALID_ARGUMENT` (the snapshot's team or
-/// grid size is not the mission's), the reason in
+/// grid size is not the mission's), `NART_WRONG_MISSION` (a snapshot of
+/// another mission), the reason in
 /// `nart_planner_last_error`; on any error the table is as it was.
 ///
 /// Allocates nothing (the snapshot is decoded into the planner's memory),

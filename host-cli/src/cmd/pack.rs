@@ -83,9 +83,7 @@ pub fn run_pack(a: &PackArgs) -> Result<()> {
         let (_, plan) = load_plan(&a.input, m)?;
         m.validate_plan(&plan)
             .map_err(|e| anyhow!("{}: invalid plan: {e}", a.input.display()))?;
-        let g = m.grid();
-        let n = wire::encode_plan(&plan, g.width(), g.height(), &mut buf)
-            .map_err(|e| anyhow!("{e}"))?;
+        let n = wire::encode_plan(&plan, m, &mut buf).map_err(|e| anyhow!("{e}"))?;
         (n, "plan")
     } else {
         if a.mission.is_some() {
