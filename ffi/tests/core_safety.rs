@@ -1,7 +1,9 @@
-//! Plans and knowledge snapshots carry their mission's identity: through the
-//! C ABI, a message of mission A is refused by mission B of the same grid and
-//! UAV count (`NART_WRONG_MISSION`) and accepted by A; a short input that is
-//! not a nartplan message is a bad message, not a truncated one.
+//! The core's safety limits through the C ABI: plans and knowledge snapshots
+//! carry their mission's identity (a message of mission A is refused by
+//! mission B of the same grid and UAV count, `NART_WRONG_MISSION`, and
+//! accepted by A); a short input that is not a nartplan message is a bad
+//! message, not a truncated one; a chain count above the core's 4096 is an
+//! error at once (it used to never return).
 
 use core::ffi::c_void;
 use core::mem::MaybeUninit;
@@ -92,5 +94,39 @@ fn a_short_input_without_the_magic_is_a_bad_message() {
             nart_message_kind(b"NAR".as_ptr(), 3, &mut kind),
             NART_TRUNCATED
         );
+    }
+}
+
+#[test]
+fn chain_counts_above_the_maximum_are_refused() {
+    unsafe {
+        let mut buf = Vec::new();
+        let p = planner(&mut buf, 0.63);
+        let mut run = MaybeUninit::<nart_plan_config>::uninit();
+        assert_eq!(nart_plan_config_default(run.as_mut_ptr()), NART_OK);
+        let mut run = run.assume_init();
+        run.budget = 10;
+        for chains in [4097, u32::MAX] {
+            run.chains = chains;
+            assert_eq!(
+                nart_plan(p, &run, None, core::ptr::null_mut()),
+                NART_CAPACITY_EXCEEDED,
+                "{chains} chains"
+            );
+        }
+        // 4096 chains with a budget of 10: only chains 0..10 run.
+        run.chains = 4096;
+        let mut calls = 0u64;
+        unsafe extern "C" fn count(user: *mut c_void, _done: u64, total: u64) -> i32 {
+            assert_eq!(total, 10);
+            unsafe { *(user as *mut u64) += 1 };
+            1
+        }
+        assert_eq!(
+            nart_plan(p, &run, Some(count), &mut calls as *mut u64 as *mut c_void),
+            NART_BUDGET_REACHED
+        );
+        assert!(calls >= 1);
+        assert_eq!(nart_planner_deinit(p), NART_OK);
     }
 }
