@@ -387,6 +387,20 @@ fn chain_streams_equal_repeated_jumps() {
 }
 
 #[test]
+fn chain_streams_past_the_maximum_equal_the_generators_own_long_jump() {
+    // rand_xoshiro's jump_ce(c, 64) jumps c * 2^64 steps by its own
+    // polynomial arithmetic: an independent check for chain numbers whose
+    // loop would take too long (every bit of a u32 used).
+    use rand_core::SeedableRng;
+    use rand_xoshiro::Xoshiro128PlusPlus;
+    for c in [4096u32, 65_535, 1 << 31, u32::MAX] {
+        let mut want = Xoshiro128PlusPlus::seed_from_u64(3);
+        want.jump_ce(u64::from(c), 64);
+        assert_eq!(chain_rng(3, c), want, "chain {c}");
+    }
+}
+
+#[test]
 fn chain_count_is_bounded() {
     use nartplan_core::{Error, Item, Param, MAX_CHAINS};
     let over = PlannerConfig {

@@ -7,6 +7,7 @@ use crate::mission::Mission;
 use crate::path::{copy_path, Plan};
 use crate::plan::attraction::{initial_plan, AttractionScratch};
 use crate::plan::moves::{self, below, unit, MOVES};
+use crate::plan::stream::jump_by;
 use crate::plan::{PlannerConfig, Schedule};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro128PlusPlus;
@@ -18,17 +19,16 @@ pub type ChainRng = Xoshiro128PlusPlus;
 
 /// The random stream of chain `chain` for `seed`: `seed_from_u64(seed)`
 /// advanced by `chain` jumps of 2^64 steps, exactly the stream of `chain`
-/// calls of `jump()`, in O(log chain) work: the generator is linear over
-/// GF(2), so `chain * 2^64` steps are one multiplication by the jump
-/// polynomial `x^(chain * 2^64) mod p(x)` (`p` the characteristic
-/// polynomial), worked out by square-and-multiply (`jump_ce`): about 130
-/// polynomial products of 128 bits and 128 generator steps, whatever `chain`.
+/// calls of `jump()`, in O(log chain) work: one jump polynomial of 128
+/// steps per set bit of `chain` ([`crate::plan::stream`]), so at most 12
+/// jumps' work below [`crate::MAX_CHAINS`] instead of `chain` jumps.
 pub fn chain_rng(seed: u64, chain: u32) -> ChainRng {
-    let mut r = ChainRng::seed_from_u64(seed);
-    if chain > 0 {
-        r.jump_ce(u64::from(chain), 64);
+    let r = ChainRng::seed_from_u64(seed);
+    if chain == 0 {
+        r
+    } else {
+        jump_by(&r, chain)
     }
-    r
 }
 
 /// Candidates chain `chain` may evaluate: `floor(B / N)`, plus one for the

@@ -10,6 +10,7 @@ pub mod anneal;
 pub mod attraction;
 pub mod moves;
 pub mod replan;
+pub mod stream;
 
 pub use anneal::{chain_budget, Chain, ChainStatus};
 pub use replan::{replan, Rendezvous, ReplanOutcome, ReplanScratch};
