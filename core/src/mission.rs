@@ -482,7 +482,7 @@ impl<'a> MissionBuilder<'a> {
             ..AgentStart::FRESH
         }; MAX_AGENTS];
         out.fill_tables();
-        out.identity = crate::wire::mission_identity(out);
+        out.set_identity();
         Ok(())
     }
 
@@ -546,8 +546,11 @@ pub struct Mission {
     pub(crate) s0: u16,
     /// Where each agent starts, by agent index.
     pub(crate) start: [AgentStart; MAX_AGENTS],
-    /// [`crate::wire::mission_identity`] of this mission, set when it is built.
-    pub(crate) identity: u64,
+    /// [`crate::wire::mission_identity`] of this mission, set when it is
+    /// built: low and high 32 bits (two `u32`, so a `Mission` stays 4-byte
+    /// aligned: a u64 made the replan scratch 8-aligned, and writing it in
+    /// `nart_replan_scratch_init` then took 13 KiB of stack on a Cortex-M4).
+    pub(crate) identity: [u32; 2],
 }
 
 impl Default for Mission {
@@ -582,7 +585,7 @@ impl Mission {
             miss_penalty: 0.0,
             s0: 0,
             start: [AgentStart::FRESH; MAX_AGENTS],
-            identity: 0,
+            identity: [0; 2],
         }
     }
 
@@ -653,12 +656,17 @@ impl Mission {
         libm::sqrtf(x * x + y * y + z * z)
     }
 
-    /// The mission's identity: a 64-bit hash of its whole content (the exact
-    /// mission message and the start state; [`crate::wire::mission_identity`]),
+    /// The mission's identity: a 64-bit hash of its whole content (what its
+    /// mission message carries, and the start state; [`crate::wire::mission_identity`]),
     /// the same on every target. Plan and knowledge messages carry it, and
     /// decoding them for a mission checks it. 0 for the empty placeholder.
     pub fn identity(&self) -> u64 {
-        self.identity
+        u64::from(self.identity[0]) | u64::from(self.identity[1]) << 32
+    }
+
+    fn set_identity(&mut self) {
+        let id = crate::wire::mission_identity(self);
+        self.identity = [id as u32, (id >> 32) as u32];
     }
 
     /// The grid.
@@ -1083,7 +1091,7 @@ impl Mission {
         out.csi.copy_from_slice(&self.csi);
         out.s0 = s0;
         out.fill_agent_tables();
-        out.identity = crate::wire::mission_identity(out);
+        out.set_identity();
         Ok(())
     }
 }

@@ -14,8 +14,8 @@ use common::{build, knowledge};
 use nartplan_core::poc::ENV_B_COMPONENTS;
 use nartplan_core::wire::{self, Form, Kind, KnowledgeSnapshot, WireError};
 use nartplan_core::{
-    AgentKind, Error, Item, Knowledge, Mission, MissionBuilder, Param, Plan, PocSource, UseCase,
-    MAX_AGENTS, MAX_CELLS, MAX_STEPS,
+    AgentKind, Error, Item, Knowledge, LinkMode, Mission, MissionBuilder, Param, Plan, PocSource,
+    UseCase, MAX_AGENTS, MAX_CELLS, MAX_STEPS,
 };
 use proptest::prelude::*;
 
@@ -1121,25 +1121,91 @@ fn fnv1a(h: u64, bytes: &[u8]) -> u64 {
 }
 
 #[test]
-fn mission_identity_is_fnv1a_of_the_exact_message_and_the_start() {
+fn mission_identity_is_fnv1a_of_the_content_in_its_order() {
     // The published test vectors of FNV-1a 64.
     const BASIS: u64 = 0xcbf2_9ce4_8422_2325;
     assert_eq!(fnv1a(BASIS, b""), 0xcbf2_9ce4_8422_2325);
     assert_eq!(fnv1a(BASIS, b"a"), 0xaf63_dc4c_8601_ec8c);
     assert_eq!(fnv1a(BASIS, b"foobar"), 0x8594_4171_f739_67e8);
     for m in [env_a(), rich()] {
-        let msg = encode_mission(&m, Form::Full);
-        let mut h = fnv1a(BASIS, payload(&msg));
+        // The bytes in the order wire::mission_identity documents.
+        let mut b: Vec<u8> = Vec::new();
+        let f = |b: &mut Vec<u8>, v: f32| b.extend_from_slice(&v.to_bits().to_le_bytes());
+        let g = m.grid();
+        b.extend_from_slice(&g.width().to_le_bytes());
+        b.extend_from_slice(&g.height().to_le_bytes());
+        f(&mut b, g.cell_m());
+        b.extend(g.valid_mask().iter().map(|&v| v as u8));
+        for &p in m.poc_map() {
+            f(&mut b, p);
+        }
+        f(&mut b, m.altitude_step_m());
+        f(&mut b, m.sensor().pod());
+        let e = m.energy();
+        for v in [e.budget, e.per_metre, e.per_degree] {
+            f(&mut b, v);
+        }
+        let r = m.link().params();
+        for v in [
+            r.tx_power_dbm,
+            r.tx_gain_dbi,
+            r.rx_gain_dbi,
+            r.frequency_hz,
+            r.sensitivity_dbm,
+            r.path_loss_exponent,
+            r.reference_distance_m,
+            r.system_loss_db,
+            r.fade_margin_db,
+            r.shadowing_sigma_db,
+            r.link_probability,
+            r.reference_loss_db,
+            r.speed_of_light,
+            r.csi_k,
+            r.csi_eps,
+        ] {
+            f(&mut b, v);
+        }
+        match r.mode {
+            LinkMode::Radio => b.push(0),
+            LinkMode::Distance { range_m } => {
+                b.push(1);
+                f(&mut b, range_m);
+            }
+        }
+        let c = m.cooperation();
+        f(&mut b, c.w1);
+        f(&mut b, c.w2);
+        b.extend_from_slice(&[
+            c.role_based as u8,
+            c.reward as u8,
+            c.uavs_relay as u8,
+            c.entities_relay as u8,
+            c.global_rendezvous as u8,
+        ]);
+        b.extend_from_slice(&c.n_meetings.to_le_bytes());
+        f(&mut b, c.t_sys);
+        f(&mut b, c.discount);
+        b.extend_from_slice(&(m.aoi().len() as u16).to_le_bytes());
+        for &v in m.aoi() {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        b.extend_from_slice(&(m.agents().len() as u16).to_le_bytes());
+        for a in m.agents() {
+            b.push(a.kind as u8);
+            b.extend_from_slice(&a.cell.unwrap_or(0xFFFF).to_le_bytes());
+        }
         // s0 = 0, then each agent's fresh start: E0, no heading (0xFF), not
         // visited, last exchanges at step 0.
-        h = fnv1a(h, &[0, 0]);
+        b.extend_from_slice(&[0, 0]);
         for _ in m.agents() {
-            h = fnv1a(h, &m.energy().budget.to_bits().to_le_bytes());
-            h = fnv1a(h, &[0xFF, 0, 0, 0, 0, 0]);
+            f(&mut b, m.energy().budget);
+            b.extend_from_slice(&[0xFF, 0, 0, 0, 0, 0]);
         }
+        let h = fnv1a(BASIS, &b);
         assert_eq!(m.identity(), h);
         assert_eq!(wire::mission_identity(&m), h);
         // A mission decoded from its exact message has the same identity.
+        let msg = encode_mission(&m, Form::Full);
         assert_eq!(decode_mission(&msg).unwrap().identity(), h);
     }
     assert_ne!(env_a().identity(), rich().identity());
