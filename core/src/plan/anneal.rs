@@ -7,6 +7,7 @@ use crate::mission::Mission;
 use crate::path::{copy_path, Plan};
 use crate::plan::attraction::{initial_plan, AttractionScratch};
 use crate::plan::moves::{self, below, unit, MOVES};
+use crate::plan::stream::jump_by;
 use crate::plan::{PlannerConfig, Schedule};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro128PlusPlus;
@@ -16,17 +17,24 @@ use rand_xoshiro::Xoshiro128PlusPlus;
 /// `chain` jumps of 2^64 steps for chain `chain`.
 pub type ChainRng = Xoshiro128PlusPlus;
 
-/// The random stream of chain `chain` for `seed`.
+/// The random stream of chain `chain` for `seed`: `seed_from_u64(seed)`
+/// advanced by `chain` jumps of 2^64 steps, exactly the stream of `chain`
+/// calls of `jump()`, in O(log chain) work: one jump polynomial of 128
+/// steps per set bit of `chain` ([`crate::plan::stream`]), so at most 12
+/// jumps' work below [`crate::MAX_CHAINS`] instead of `chain` jumps.
 pub fn chain_rng(seed: u64, chain: u32) -> ChainRng {
-    let mut r = ChainRng::seed_from_u64(seed);
-    for _ in 0..chain {
-        r.jump();
+    let r = ChainRng::seed_from_u64(seed);
+    if chain == 0 {
+        r
+    } else {
+        jump_by(&r, chain)
     }
-    r
 }
 
 /// Candidates chain `chain` may evaluate: `floor(B / N)`, plus one for the
-/// first `B mod N` chains (unbounded without a budget).
+/// first `B mod N` chains (unbounded without a budget). With `B < N` the
+/// chains from `B` on get 0: they take no part in the run
+/// ([`PlannerConfig::active_chains`]).
 pub fn chain_budget(cfg: &PlannerConfig, chain: u32) -> u64 {
     match cfg.budget {
         None => u64::MAX,

@@ -621,7 +621,7 @@ pub fn frame_of(args: &ExportArgs, m: &Mission) -> Result<(GeoFrame, Origin, Ori
                 lon: g.origin_lon_deg,
                 alt: g.home_alt_m,
             };
-            Ok((*g, home, OriginAt::Corner))
+            Ok((g, home, OriginAt::Corner))
         }
         (None, None) => bail!(
             "{}: the mission has no [geo] frame: give --origin LAT,LON[,ALT] (or make the mission with `nartplan grid`)",

@@ -252,7 +252,7 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         return Ok(());
     };
     let secs = wall.as_secs_f64();
-    let threads = args.search.threads().min(cfg.chains as usize);
+    let threads = args.search.threads().min(cfg.active_chains() as usize);
     let _ = writeln!(o);
     let _ = writeln!(
         o,

@@ -101,7 +101,7 @@ pub fn exchange_messages(
         if partners[i] == 0 {
             continue;
         }
-        snap.capture(k, i, n, cells, step, last[i], last[i])
+        snap.capture(k, m.identity(), i, n, cells, step, last[i], last[i])
             .map_err(|e| anyhow!("internal error: knowledge of agent {i}: {e}"))?;
         let buf = &mut msgs[i];
         if buf.len() < KNOWLEDGE_MAX_BYTES {
