@@ -329,9 +329,12 @@ fn a_replaced_file_keeps_its_mode() {
 // 1 KiB per agent = 65,536 + 131,072 + 8,192 = 204,800 bytes; a plan file
 // 64 KiB + 64 B per agent and step = 65,536 + 131,072 = 196,608 bytes; a
 // message the largest of the core (a knowledge snapshot), 8,222 bytes.
-const MISSION_LIMIT: usize = 204_800;
-const PLAN_LIMIT: usize = 196_608;
-const MESSAGE_LIMIT: usize = 8_222;
+// (With the capacities of the build: the formulas above, from the core's
+// published sizes.)
+const MISSION_LIMIT: usize =
+    64 * 1024 + 128 * nartplan_core::MAX_CELLS + 1024 * nartplan_core::MAX_AGENTS;
+const PLAN_LIMIT: usize = 64 * 1024 + 64 * nartplan_core::MAX_AGENTS * nartplan_core::MAX_STEPS;
+const MESSAGE_LIMIT: usize = nartplan_core::wire::MAX_MESSAGE_BYTES;
 
 #[test]
 fn dev_zero_fails_fast_as_mission_plan_and_message() {
@@ -346,7 +349,9 @@ fn dev_zero_fails_fast_as_mission_plan_and_message() {
     );
     fails_with(
         &["unpack", "/dev/zero"],
-        &["message /dev/zero is larger than 8222 bytes"],
+        &[&format!(
+            "message /dev/zero is larger than {MESSAGE_LIMIT} bytes"
+        )],
     );
     fails_with(
         &["pack", "/dev/zero", "-o", "-"],
@@ -369,17 +374,26 @@ fn one_byte_over_the_limit_fails_naming_it_and_at_the_limit_loads() {
     ok(&run(&["eval", p(&at), p(&plan)]));
     let over = d.path().join("over.toml");
     std::fs::write(&over, format!("{mission}#{}\n", "x".repeat(pad + 1))).unwrap();
-    fails_with(&["eval", p(&over), p(&plan)], &["larger than 204800 bytes"]);
+    fails_with(
+        &["eval", p(&over), p(&plan)],
+        &[&format!("larger than {MISSION_LIMIT} bytes")],
+    );
 
     let plan_text = std::fs::read_to_string(&plan).unwrap();
     let over = d.path().join("over.json");
     let pad = PLAN_LIMIT + 1 - plan_text.len();
     std::fs::write(&over, format!("{plan_text}{}", " ".repeat(pad))).unwrap();
-    fails_with(&["eval", p(&m), p(&over)], &["larger than 196608 bytes"]);
+    fails_with(
+        &["eval", p(&m), p(&over)],
+        &[&format!("larger than {PLAN_LIMIT} bytes")],
+    );
 
     let msg = d.path().join("over.bin");
     std::fs::write(&msg, vec![0u8; MESSAGE_LIMIT + 1]).unwrap();
-    fails_with(&["unpack", p(&msg)], &["larger than 8222 bytes"]);
+    fails_with(
+        &["unpack", p(&msg)],
+        &[&format!("larger than {MESSAGE_LIMIT} bytes")],
+    );
     // At the limit it is read and then refused as a message, not for its size.
     std::fs::write(&msg, vec![0u8; MESSAGE_LIMIT]).unwrap();
     let e = fails_with(&["unpack", p(&msg)], &[]);
@@ -449,7 +463,10 @@ fn too_many_agents_stop_at_the_size_limit() {
     }
     let f = d.path().join("agents.toml");
     std::fs::write(&f, s).unwrap();
-    fails_with(&["eval", p(&f), p(&plan)], &["larger than 204800 bytes"]);
+    fails_with(
+        &["eval", p(&f), p(&plan)],
+        &[&format!("larger than {MISSION_LIMIT} bytes")],
+    );
 }
 
 // ---- 3. Chains and threads ----
