@@ -318,6 +318,16 @@ pub enum Error {
         /// Agents in the mission.
         agents: usize,
     },
+    /// A global rendezvous (Baselines B and C) that no plan can meet, found
+    /// before the search: two UAVs have no usable link even in the same cell
+    /// (at their altitude difference), or no cell can be reached at exactly
+    /// that step by every UAV with a fixed start cell that can fly that far.
+    RendezvousUnmeetable {
+        /// The rendezvous step (absolute, from the start of the mission).
+        step: u16,
+        /// The two UAVs without a link in one cell; `None`: no common cell in reach.
+        uavs: Option<(u8, u8)>,
+    },
 }
 
 impl fmt::Display for Item {
@@ -498,6 +508,17 @@ impl fmt::Display for Error {
             Error::NoSuchAgent { agent, agents } => write!(
                 f,
                 "agent {agent} does not exist: the mission has {agents} agents"
+            ),
+            Error::RendezvousUnmeetable {
+                step,
+                uavs: Some((a, b)),
+            } => write!(
+                f,
+                "the rendezvous at step {step} cannot be met: UAVs {a} and {b} have no usable link even in the same cell (their altitude difference is too large for the link)"
+            ),
+            Error::RendezvousUnmeetable { step, uavs: None } => write!(
+                f,
+                "the rendezvous at step {step} cannot be met: no cell can be reached at exactly that step by every UAV with a fixed start cell"
             ),
         }
     }

@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::Mutex;
 
 use anyhow::{anyhow, Result};
-use nartplan_core::plan::{better, chain_budget, Chain, Outcome, PlannerConfig};
+use nartplan_core::plan::{better, chain_candidates, Chain, Outcome, PlannerConfig};
 use nartplan_core::{Mission, Objective, Plan};
 
 /// Candidates a chain evaluates between two updates of the progress counter.
@@ -45,13 +45,11 @@ pub struct SearchResult {
     pub outcome: Outcome,
 }
 
-/// Candidates the run of `cfg` evaluates at most, all chains: each chain's
-/// share of the budget, capped by the length of the schedule.
+/// Candidates the run of `cfg` evaluates, all chains: each chain's share of
+/// the budget, or the whole schedule without one (the core fits the schedule
+/// to it).
 pub fn total_candidates(cfg: &PlannerConfig) -> u64 {
-    let per_chain = cfg.schedule.candidates();
-    (0..cfg.chains)
-        .map(|c| chain_budget(cfg, c).min(per_chain))
-        .sum()
+    (0..cfg.chains).map(|c| chain_candidates(cfg, c)).sum()
 }
 
 /// Runs chain `index` of `cfg` to its end in `chain`, adding the candidates

@@ -5,7 +5,7 @@ use crate::error::Result;
 use crate::evaluate::{Evaluator, Objective};
 use crate::mission::Mission;
 use crate::path::{copy_path, Plan};
-use crate::plan::attraction::{initial_plan, AttractionScratch};
+use crate::plan::attraction::{check_rendezvous, initial_plan, AttractionScratch};
 use crate::plan::moves::{self, below, unit, MOVES};
 use crate::plan::{PlannerConfig, Schedule};
 use rand_core::SeedableRng;
@@ -35,6 +35,43 @@ pub fn chain_budget(cfg: &PlannerConfig, chain: u32) -> u64 {
             b / n + u64::from((chain as u64) < b % n)
         }
     }
+}
+
+/// Candidates chain `chain` of `cfg` evaluates: its share of the budget
+/// ([`chain_budget`]) when there is one, the whole schedule
+/// (`levels * per_level`) without. The chain's schedule is fitted to this
+/// number (SPEC section 11, [`level_of`]).
+pub fn chain_candidates(cfg: &PlannerConfig, chain: u32) -> u64 {
+    match cfg.budget {
+        None => cfg.schedule.candidates(),
+        Some(_) => chain_budget(cfg, chain),
+    }
+}
+
+/// Temperature level of candidate `n` (0-based) of a chain that evaluates
+/// `candidates` candidates over `levels` levels: `floor(n * levels /
+/// candidates)`, in u128 (no overflow for any `n`, `candidates` up to
+/// `u64::MAX`). 0 when `candidates` is 0. With `candidates = levels *
+/// per_level` this is `floor(n / per_level)`, the paper's schedule.
+pub fn level_of(n: u64, levels: u32, candidates: u64) -> u32 {
+    if candidates == 0 {
+        return 0;
+    }
+    let l = (n as u128 * levels as u128) / candidates as u128;
+    l.min(u32::MAX as u128) as u32
+}
+
+/// First candidate (0-based) of level `level` in a chain of `candidates`
+/// candidates over `levels` levels: the least `n` with
+/// `n * levels >= level * candidates`, i.e. `ceil(level * candidates /
+/// levels)` (saturating at `u64::MAX`; `u64::MAX` when `levels` is 0).
+pub fn level_start(level: u32, levels: u32, candidates: u64) -> u64 {
+    if levels == 0 {
+        return u64::MAX;
+    }
+    let num = level as u128 * candidates as u128;
+    let n = num.div_ceil(levels as u128);
+    n.min(u64::MAX as u128) as u64
 }
 
 /// Whether a chain is still running.
@@ -68,7 +105,9 @@ pub struct Chain {
     temperature: f32,
     level: u32,
     levels: u32,
-    in_level: u32,
+    /// First candidate of level `level + 1` ([`level_start`]).
+    next_level_at: u64,
+    /// Candidates the chain evaluates; the schedule is fitted to them.
     budget: u64,
     evaluated: u64,
     fixed_start: [bool; MAX_AGENTS],
@@ -114,7 +153,7 @@ impl Chain {
             temperature: 0.0,
             level: 0,
             levels: 0,
-            in_level: 0,
+            next_level_at: 0,
             budget: 0,
             evaluated: 0,
             fixed_start: [false; MAX_AGENTS],
@@ -125,16 +164,30 @@ impl Chain {
         }
     }
 
-    /// Starts chain `index` of `cfg` from its attraction plan.
+    /// Starts chain `index` of `cfg` from its attraction plan, which meets every
+    /// global rendezvous of `m` (SPEC section 9). Errors: a bad `cfg`, or
+    /// rendezvous no plan can meet ([`Error::RendezvousUnmeetable`](crate::Error::RendezvousUnmeetable),
+    /// see [`Chain::check_rendezvous`]).
     pub fn start(&mut self, m: &Mission, cfg: &PlannerConfig, index: u32) -> Result<()> {
         cfg.validate()?;
+        self.check_rendezvous(m)?;
         self.rng = chain_rng(cfg.seed, index);
         initial_plan(m, &mut self.rng, &mut self.current, &mut self.init);
-        self.start_from_current(m, &cfg.schedule, chain_budget(cfg, index));
+        self.start_from_current(m, &cfg.schedule, chain_candidates(cfg, index));
         Ok(())
     }
 
-    /// Starts from `plan` (which must be valid for `m`) instead of an attraction plan.
+    /// Checks that the global rendezvous of `m` can be met at all
+    /// ([`check_rendezvous`](crate::plan::attraction::check_rendezvous)), with
+    /// the chain's working memory. Missions without rendezvous pass.
+    pub fn check_rendezvous(&mut self, m: &Mission) -> Result<()> {
+        check_rendezvous(m, &mut self.init)
+    }
+
+    /// Starts from `plan` (which must be valid for `m`) instead of an attraction
+    /// plan, to evaluate `budget` candidates: the whole temperature schedule is
+    /// fitted to them (SPEC section 11; [`chain_candidates`] gives a chain's
+    /// number, `schedule.candidates()` the paper's schedule).
     pub fn start_from(
         &mut self,
         m: &Mission,
@@ -158,7 +211,7 @@ impl Chain {
         self.temperature = schedule.t_init;
         self.level = 0;
         self.levels = schedule.levels();
-        self.in_level = 0;
+        self.next_level_at = level_start(1, self.levels, budget);
         self.budget = budget;
         self.evaluated = 0;
         for u in 0..m.n_uavs().min(MAX_AGENTS) {
@@ -224,14 +277,17 @@ impl Chain {
             }
             ran += 1;
             self.evaluated += 1;
-            self.in_level += 1;
-            if self.in_level >= self.schedule.per_level {
-                self.in_level = 0;
-                self.level += 1;
-                self.temperature *= self.schedule.alpha;
-            }
-            if self.level >= self.levels || self.evaluated >= self.budget {
+            // The schedule fitted to the budget: candidate n runs at level
+            // floor(n * levels / budget), whose temperature is T_init times
+            // alpha, level times in order (the paper's schedule, bit for bit).
+            if self.evaluated >= self.budget {
                 self.state = State::Done;
+            } else {
+                while self.evaluated >= self.next_level_at && self.level + 1 < self.levels {
+                    self.level += 1;
+                    self.temperature *= self.schedule.alpha;
+                    self.next_level_at = level_start(self.level + 1, self.levels, self.budget);
+                }
             }
         }
         ChainStatus {
@@ -264,8 +320,18 @@ impl Chain {
     pub fn evaluated(&self) -> u64 {
         self.evaluated
     }
-    /// Whether the chain stopped because its budget ran out before the schedule ended.
+    /// Temperature level of the next candidate (0 = `T_init`).
+    pub fn level(&self) -> u32 {
+        self.level
+    }
+    /// Temperature of the next candidate (objective units).
+    pub fn temperature(&self) -> f32 {
+        self.temperature
+    }
+    /// Whether the chain has ended on a budget smaller than the whole schedule
+    /// (`levels * per_level` candidates): it ran the whole temperature range
+    /// in fewer candidates than the paper's schedule.
     pub fn stopped_by_budget(&self) -> bool {
-        self.state == State::Done && self.level < self.levels
+        self.state == State::Done && self.budget < self.schedule.candidates()
     }
 }

@@ -1,6 +1,31 @@
-//! The attraction initialiser (SPEC section 11).
+//! The attraction initialiser (SPEC section 11), and its rendezvous form for
+//! the use cases with global rendezvous (SPEC section 9, Baselines B and C).
+//!
+//! With rendezvous steps `s_k` (those `>= 1` a path can reach) and two UAVs
+//! or more, the walk meets every rendezvous: all UAVs are in one cell at each
+//! `s_k` (co-located UAVs have the shortest possible distance, their altitude
+//! difference, so one cell is the best place to meet; [`check_rendezvous`]
+//! reports a link too short even for that). The meeting cell of `s_1` is the
+//! cell minimising the latest arrival from the start cells, ties to the
+//! highest POC then the lowest index; that of `s_k`, `k > 1`, is chosen when
+//! the UAVs leave the meeting of `s_(k-1)`: the cell with the highest
+//! attraction from there (as a UAV would pick it) among those reachable in
+//! exactly `s_k - s_(k-1)` moves. A UAV takes its attraction move only if it
+//! can still reach the meeting cell in exactly the moves left (a walk of
+//! length `r` from `c` exists iff `r >= D_(r mod 2)(c)`, the shortest walk of
+//! that parity, found by one breadth-first search over (cell, parity)) and
+//! keeps a reserve of energy up to the last rendezvous (a move after a U-turn
+//! per step: diagonal for each diagonal step the meeting cell needs at
+//! least, straight for the others); otherwise it takes the neighbour with the highest
+//! gain among those that keep the meeting in reach and that energy (if none
+//! keeps the energy, the cheapest that keeps the meeting). A UAV that
+//! cannot afford any such move ends its path there: it is then not in the
+//! mission at the later rendezvous (SPEC section 9 counts only pairs in the
+//! mission), so the start never misses one. After the last rendezvous the
+//! walk is the plain attraction walk.
 
-use crate::capacity::{MAX_CELLS, MAX_STEPS};
+use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_MEETINGS, MAX_STEPS};
+use crate::error::{Error, Result};
 use crate::grid::Cell;
 use crate::mission::Mission;
 use crate::path::{Path, Plan};
@@ -17,6 +42,12 @@ pub struct AttractionScratch {
     /// `exp(-0.1 * dist / cell_m)` by offset `|dy| * width + |dx|`.
     decay: [f32; MAX_CELLS],
     route: RouteScratch,
+    /// Shortest walk from the current source, by parity of its length, then cell (`u16::MAX`: none).
+    walk: [[u16; MAX_CELLS]; 2],
+    /// Latest arrival at each cell over the UAVs (choice of the first meeting cell).
+    latest: [u16; MAX_CELLS],
+    /// Breadth-first queue over (cell, parity) states, `2 * cell + parity`.
+    states: [u16; 2 * MAX_CELLS],
 }
 
 impl Default for AttractionScratch {
@@ -34,7 +65,79 @@ impl AttractionScratch {
             queue: [0; MAX_CELLS],
             decay: [0.0; MAX_CELLS],
             route: RouteScratch::new(),
+            walk: [[u16::MAX; MAX_CELLS]; 2],
+            latest: [0; MAX_CELLS],
+            states: [0; 2 * MAX_CELLS],
         }
+    }
+
+    /// Fills `walk` with the shortest walk of each parity from `src` to every
+    /// cell over valid cells (8-neighbours, no staying), `u16::MAX` where none.
+    fn parity_walks(&mut self, m: &Mission, src: Cell) {
+        let g = m.grid();
+        let n = g.len();
+        self.walk[0][..n].fill(u16::MAX);
+        self.walk[1][..n].fill(u16::MAX);
+        if !g.is_valid(src) || src as usize >= n {
+            return;
+        }
+        let (mut head, mut tail) = (0usize, 0usize);
+        self.walk[0][src as usize] = 0;
+        self.states[tail] = src * 2;
+        tail += 1;
+        while head < tail {
+            let st = self.states[head];
+            head += 1;
+            let (c, p) = (st / 2, (st % 2) as usize);
+            let d = self.walk[p][c as usize];
+            let q = 1 - p;
+            for nb in g.neighbours(c) {
+                if self.walk[q][nb as usize] == u16::MAX && tail < 2 * MAX_CELLS {
+                    self.walk[q][nb as usize] = d.saturating_add(1);
+                    self.states[tail] = nb * 2 + q as u16;
+                    tail += 1;
+                }
+            }
+        }
+    }
+
+    /// Whether a walk of exactly `r` moves exists from the last source of
+    /// [`parity_walks`](Self::parity_walks) to `c`.
+    fn reaches(&self, c: Cell, r: u16) -> bool {
+        self.walk[(r & 1) as usize]
+            .get(c as usize)
+            .is_some_and(|&d| d <= r)
+    }
+
+    /// The cell minimising the latest arrival at exactly step `step` from the
+    /// cells `from` (ties: highest POC, then lowest index); `None` when no cell
+    /// can be reached by all of them at that step. Empty `from`: `None`.
+    fn first_meeting(&mut self, m: &Mission, from: &[Cell], step: u16) -> Option<Cell> {
+        let g = m.grid();
+        let n = g.len();
+        if from.is_empty() {
+            return None;
+        }
+        self.latest[..n].fill(0);
+        let p = (step & 1) as usize;
+        for &c in from {
+            self.parity_walks(m, c);
+            for (l, &d) in self.latest[..n].iter_mut().zip(&self.walk[p][..n]) {
+                *l = (*l).max(d);
+            }
+        }
+        let mut best: Option<(u16, f32, Cell)> = None;
+        for c in 0..n as Cell {
+            let l = self.latest[c as usize];
+            if !g.is_valid(c) || l > step {
+                continue;
+            }
+            let poc = m.poc(c);
+            if best.is_none_or(|(bl, bp, _)| l < bl || (l == bl && poc > bp)) {
+                best = Some((l, poc, c));
+            }
+        }
+        best.map(|b| b.2)
     }
 
     /// Labels the 8-connected components of valid cells (labels from 1; 0 = invalid).
@@ -65,6 +168,68 @@ impl AttractionScratch {
             }
         }
     }
+}
+
+/// The rendezvous steps the start must meet: those `>= 1` (step 0 of a
+/// remainder mission is behind it) that a path of the mission can reach.
+fn targets(m: &Mission) -> impl Iterator<Item = u16> + '_ {
+    let cap = m.path_capacity();
+    m.rendezvous_steps()
+        .iter()
+        .copied()
+        .filter(move |&s| s >= 1 && (s as usize) < cap)
+}
+
+/// Whether UAV `u` can fly `steps` moves at all (one straight move each, the cheapest).
+fn can_fly(m: &Mission, u: usize, steps: u16) -> bool {
+    steps as f32 * m.moves().straight() <= m.uav_budget(u)
+}
+
+/// Checks, before a search, that the global rendezvous of `m` can be met
+/// (SPEC section 9): every two UAVs have a usable link in the same cell at
+/// their altitude difference, and some cell can be reached at exactly the
+/// first rendezvous step by every UAV with a fixed start cell that can fly
+/// that many moves (the others can start anywhere, or are not in the mission
+/// then). Later rendezvous can then be met from the first one's cell. A
+/// mission without rendezvous (or with one UAV) passes.
+///
+/// Errors: [`Error::RendezvousUnmeetable`] naming the first rendezvous step
+/// (absolute) and, for a link too short, the two UAVs.
+pub fn check_rendezvous(m: &Mission, s: &mut AttractionScratch) -> Result<()> {
+    let Some(s1) = targets(m).next() else {
+        return Ok(());
+    };
+    let n = m.n_uavs().min(MAX_AGENTS);
+    if n < 2 {
+        return Ok(());
+    }
+    let step = m.s0().saturating_add(s1);
+    for a in 0..n {
+        for b in (a + 1)..n {
+            let (Some(i), Some(j)) = (m.uav_agent(a), m.uav_agent(b)) else {
+                continue;
+            };
+            let d = m.offset_distance_m(0, 0, m.level_diff(i, j));
+            if m.link().csi(d) < 0.0 {
+                return Err(Error::RendezvousUnmeetable {
+                    step,
+                    uavs: Some((a as u8, b as u8)),
+                });
+            }
+        }
+    }
+    let mut fixed: Vec<Cell, MAX_AGENTS> = Vec::new();
+    for u in 0..n {
+        if let Some(c) = m.uav_agent(u).and_then(|i| m.agents()[i].cell) {
+            if can_fly(m, u, s1) {
+                let _ = fixed.push(c);
+            }
+        }
+    }
+    if fixed.len() >= 2 && s.first_meeting(m, &fixed, s1).is_none() {
+        return Err(Error::RendezvousUnmeetable { step, uavs: None });
+    }
+    Ok(())
 }
 
 /// Draws a valid cell with probability proportional to POC (uniformly when the map is all zero).
@@ -102,9 +267,52 @@ fn draw_start<R: Rng + ?Sized>(m: &Mission, rng: &mut R) -> Cell {
     last_valid
 }
 
+/// The first move from `cur` towards the most attractive cell (SPEC section
+/// 11): the next cell and the move's direction, `None` when there is none.
+fn attraction_move(
+    m: &Mission,
+    s: &mut AttractionScratch,
+    cur: Cell,
+    step_buf: &mut Vec<Cell, MAX_STEPS>,
+) -> Option<(Cell, u8)> {
+    let g = m.grid();
+    let w = g.width() as usize;
+    let comp = s.component[cur as usize];
+    let (cx, cy) = g.xy(cur);
+    let mut best: Option<(f32, Cell)> = None;
+    for c in 0..g.len() as Cell {
+        if c == cur || s.component[c as usize] != comp {
+            continue;
+        }
+        let (x, y) = g.xy(c);
+        let off = cy.abs_diff(y) as usize * w + cx.abs_diff(x) as usize;
+        let a = m.sensor().gain(s.visits[c as usize], m.poc(c)) * s.decay[off];
+        if best.is_none_or(|(b, _)| a > b) {
+            best = Some((a, c));
+        }
+    }
+    let (_, target) = best?;
+    step_buf.clear();
+    if !shortest_path(g, &|c| g.is_valid(c), cur, target, &mut s.route, step_buf) {
+        return None;
+    }
+    let next = *step_buf.first()?;
+    let dir = g.move_direction(cur, next)?;
+    Some((next, dir))
+}
+
+/// Where a UAV of the walk is.
+struct Walker {
+    energy: f32,
+    heading: Option<u8>,
+    /// It could not move in time for the next rendezvous: its path ends.
+    stopped: bool,
+}
+
 /// Builds the attraction start of SPEC section 11 into `plan`: start cells
 /// (fixed or drawn by POC), then round-robin moves towards the most
-/// attractive cell while the battery allows.
+/// attractive cell while the battery allows. With global rendezvous (and two
+/// UAVs or more) the walk meets every rendezvous in one cell (module docs).
 pub fn initial_plan<R: Rng + ?Sized>(
     m: &Mission,
     rng: &mut R,
@@ -123,69 +331,252 @@ pub fn initial_plan<R: Rng + ?Sized>(
     s.visits[..g.len()].fill(0);
     plan.paths.clear();
     let n = m.n_uavs();
-    let mut energy: Vec<f32, { crate::MAX_AGENTS }> = Vec::new();
-    let mut heading: Vec<Option<u8>, { crate::MAX_AGENTS }> = Vec::new();
+    let mut walkers: Vec<Walker, { crate::MAX_AGENTS }> = Vec::new();
+    let mut starts: Vec<Cell, { crate::MAX_AGENTS }> = Vec::new();
+    let mut drawn = [false; MAX_AGENTS];
     for u in 0..n {
         let fixed = m.uav_agent(u).and_then(|i| m.agents()[i].cell);
         let start = match fixed {
             Some(c) => c,
             None => draw_start(m, rng),
         };
+        if let Some(d) = drawn.get_mut(u) {
+            *d = fixed.is_none();
+        }
+        let _ = starts.push(start);
+        let _ = walkers.push(Walker {
+            energy: 0.0,
+            heading: m.uav_heading(u),
+            stopped: false,
+        });
+    }
+    let mut meetings: Vec<(u16, Cell), MAX_MEETINGS> = Vec::new();
+    let rendezvous = n >= 2 && targets(m).next().is_some();
+    if rendezvous {
+        first_meeting_cell(m, s, &mut starts, &drawn, &mut meetings);
+    }
+    for &start in starts.iter() {
         let mut p = Path::new();
         let _ = p.push(start);
         let _ = plan.paths.push(p);
         s.visits[start as usize] += 1;
-        let _ = energy.push(0.0);
-        let _ = heading.push(m.uav_heading(u));
     }
+    if rendezvous {
+        meeting_walk(m, s, plan, &mut walkers, &mut meetings);
+    } else {
+        plain_walk(m, s, plan, &mut walkers);
+    }
+}
+
+/// The plain attraction walk (SPEC section 11), until no UAV can move in a whole round.
+fn plain_walk(m: &Mission, s: &mut AttractionScratch, plan: &mut Plan, walkers: &mut [Walker]) {
     let cap = m.path_capacity();
     let mut step_buf: Vec<Cell, MAX_STEPS> = Vec::new();
     loop {
         let mut moved = false;
-        for u in 0..n {
+        for (u, wk) in walkers.iter_mut().enumerate() {
             let path = &plan.paths[u];
             if path.len() >= cap {
                 continue;
             }
             let cur = path[path.len() - 1];
-            let comp = s.component[cur as usize];
-            let (cx, cy) = g.xy(cur);
-            let mut best: Option<(f32, Cell)> = None;
-            for c in 0..g.len() as Cell {
-                if c == cur || s.component[c as usize] != comp {
-                    continue;
-                }
-                let (x, y) = g.xy(c);
-                let off = cy.abs_diff(y) as usize * w + cx.abs_diff(x) as usize;
-                let a = m.sensor().gain(s.visits[c as usize], m.poc(c)) * s.decay[off];
-                if best.is_none_or(|(b, _)| a > b) {
-                    best = Some((a, c));
-                }
-            }
-            let Some((_, target)) = best else { continue };
-            step_buf.clear();
-            if !shortest_path(
-                g,
-                &|c| g.is_valid(c),
-                cur,
-                target,
-                &mut s.route,
-                &mut step_buf,
-            ) {
-                continue;
-            }
-            let Some(&next) = step_buf.first() else {
+            let Some((next, dir)) = attraction_move(m, s, cur, &mut step_buf) else {
                 continue;
             };
-            let Some(dir) = g.move_direction(cur, next) else {
-                continue;
-            };
-            let e = energy[u] + m.moves().cost(heading[u], dir);
+            let e = wk.energy + m.moves().cost(wk.heading, dir);
             if e > m.uav_budget(u) {
                 continue;
             }
-            energy[u] = e;
-            heading[u] = Some(dir);
+            wk.energy = e;
+            wk.heading = Some(dir);
+            let _ = plan.paths[u].push(next);
+            s.visits[next as usize] += 1;
+            moved = true;
+        }
+        if !moved {
+            break;
+        }
+    }
+}
+
+/// Chooses the meeting cell of the first rendezvous step into `meetings`
+/// (module docs). If the drawn start cells leave no common cell in reach,
+/// every UAV with a drawn start starts at the first fixed start cell (or
+/// UAV 0's) instead. Nothing is pushed when even that fails (a mission
+/// [`check_rendezvous`] rejects).
+fn first_meeting_cell(
+    m: &Mission,
+    s: &mut AttractionScratch,
+    starts: &mut [Cell],
+    drawn: &[bool; MAX_AGENTS],
+    meetings: &mut Vec<(u16, Cell), MAX_MEETINGS>,
+) {
+    let Some(s1) = targets(m).next() else { return };
+    let mut cell = s.first_meeting(m, starts, s1);
+    if cell.is_none() {
+        let anchor = (0..starts.len())
+            .find(|&u| !drawn[u.min(MAX_AGENTS - 1)])
+            .map_or(starts[0], |u| starts[u]);
+        for (u, c) in starts.iter_mut().enumerate() {
+            if drawn[u.min(MAX_AGENTS - 1)] {
+                *c = anchor;
+            }
+        }
+        cell = s.first_meeting(m, starts, s1);
+    }
+    if let Some(c) = cell {
+        let _ = meetings.push((s1, c));
+    }
+}
+
+/// The meeting cell of rendezvous step `step` after the meeting at `prev` at
+/// step `prev_step`: the most attractive cell from `prev` among those reachable
+/// in exactly `step - prev_step` moves (ties: the lowest index).
+fn next_meeting_cell(
+    m: &Mission,
+    s: &mut AttractionScratch,
+    prev: Cell,
+    prev_step: u16,
+    step: u16,
+) -> Option<Cell> {
+    let g = m.grid();
+    let w = g.width() as usize;
+    s.parity_walks(m, prev);
+    let gap = step.saturating_sub(prev_step);
+    let (px, py) = g.xy(prev);
+    let mut best: Option<(f32, Cell)> = None;
+    for c in 0..g.len() as Cell {
+        if !s.reaches(c, gap) {
+            continue;
+        }
+        let (x, y) = g.xy(c);
+        let off = py.abs_diff(y) as usize * w + px.abs_diff(x) as usize;
+        let a = m.sensor().gain(s.visits[c as usize], m.poc(c)) * s.decay[off];
+        if best.is_none_or(|(b, _)| a > b) {
+            best = Some((a, c));
+        }
+    }
+    best.map(|b| b.1)
+}
+
+/// The walk that meets every rendezvous (module docs).
+fn meeting_walk(
+    m: &Mission,
+    s: &mut AttractionScratch,
+    plan: &mut Plan,
+    walkers: &mut [Walker],
+    meetings: &mut Vec<(u16, Cell), MAX_MEETINGS>,
+) {
+    let g = m.grid();
+    let cap = m.path_capacity();
+    let last = targets(m).last().unwrap_or(0);
+    // The reserve kept per step: a move after a U-turn, straight or diagonal.
+    let per_step = m.moves().cost(Some(4), 0);
+    let per_diagonal = m.moves().cost(Some(5), 1);
+    let mut step_buf: Vec<Cell, MAX_STEPS> = Vec::new();
+    // Index in `meetings` of the cell `s.walk` holds the walks from.
+    let mut loaded: Option<usize> = None;
+    loop {
+        let mut moved = false;
+        for (u, wk) in walkers.iter_mut().enumerate() {
+            let path = &plan.paths[u];
+            if path.len() >= cap || wk.stopped {
+                continue;
+            }
+            let cur = path[path.len() - 1];
+            let t = (path.len() - 1) as u16;
+            let budget = m.uav_budget(u);
+            // The next rendezvous and its meeting cell (chosen when first needed).
+            let next_target = targets(m).find(|&st| st > t);
+            let meeting = match next_target {
+                None => None,
+                Some(st) => {
+                    let k = meetings.iter().position(|&(ms, _)| ms == st);
+                    let k = match k {
+                        Some(k) => Some(k),
+                        None => meetings.last().copied().and_then(|(ps, pc)| {
+                            let c = next_meeting_cell(m, s, pc, ps, st)?;
+                            loaded = None;
+                            meetings.push((st, c)).ok()?;
+                            Some(meetings.len() - 1)
+                        }),
+                    };
+                    k.map(|k| (k, st, meetings[k].1))
+                }
+            };
+            let Some((k, st, cell)) = meeting else {
+                // After the last rendezvous (or none can be met): the plain walk.
+                let Some((next, dir)) = attraction_move(m, s, cur, &mut step_buf) else {
+                    continue;
+                };
+                let e = wk.energy + m.moves().cost(wk.heading, dir);
+                if e > budget {
+                    continue;
+                }
+                wk.energy = e;
+                wk.heading = Some(dir);
+                let _ = plan.paths[u].push(next);
+                s.visits[next as usize] += 1;
+                moved = true;
+                continue;
+            };
+            if loaded != Some(k) {
+                s.parity_walks(m, cell);
+                loaded = Some(k);
+            }
+            // After the move: `left` moves to the meeting, and the energy of a
+            // straight move after a right-angle turn kept per step up to the
+            // last rendezvous.
+            let left = st - t - 1;
+            let (mx, my) = g.xy(cell);
+            let keeps = |nb: Cell, e: f32| {
+                let (x, y) = g.xy(nb);
+                let diagonals = x.abs_diff(mx).min(y.abs_diff(my)).min(left);
+                let reserve = diagonals as f32 * per_diagonal
+                    + last.saturating_sub(t + 1 + diagonals) as f32 * per_step;
+                e + reserve <= budget
+            };
+            let mut choice = None;
+            if let Some((next, dir)) = attraction_move(m, s, cur, &mut step_buf) {
+                let e = wk.energy + m.moves().cost(wk.heading, dir);
+                if s.reaches(next, left) && keeps(next, e) {
+                    choice = Some((next, dir, e));
+                }
+            }
+            if choice.is_none() {
+                // The neighbour of highest gain that keeps the meeting in reach
+                // and the reserve; if none keeps the reserve, the cheapest
+                // (ties: the first neighbour).
+                let mut best: Option<(bool, f32, Cell, u8, f32)> = None;
+                for nb in g.neighbours(cur) {
+                    if !s.reaches(nb, left) {
+                        continue;
+                    }
+                    let Some(dir) = g.move_direction(cur, nb) else {
+                        continue;
+                    };
+                    let e = wk.energy + m.moves().cost(wk.heading, dir);
+                    if e > budget {
+                        continue;
+                    }
+                    let kept = keeps(nb, e);
+                    let gain = if kept {
+                        m.sensor().gain(s.visits[nb as usize], m.poc(nb))
+                    } else {
+                        -e
+                    };
+                    if best.is_none_or(|(bk, bg, ..)| (kept && !bk) || (kept == bk && gain > bg)) {
+                        best = Some((kept, gain, nb, dir, e));
+                    }
+                }
+                choice = best.map(|(_, _, nb, dir, e)| (nb, dir, e));
+            }
+            let Some((next, dir, e)) = choice else {
+                wk.stopped = true;
+                continue;
+            };
+            wk.energy = e;
+            wk.heading = Some(dir);
             let _ = plan.paths[u].push(next);
             s.visits[next as usize] += 1;
             moved = true;

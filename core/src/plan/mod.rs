@@ -11,7 +11,7 @@ pub mod attraction;
 pub mod moves;
 pub mod replan;
 
-pub use anneal::{chain_budget, Chain, ChainStatus};
+pub use anneal::{chain_budget, chain_candidates, Chain, ChainStatus};
 pub use replan::{replan, Rendezvous, ReplanOutcome, ReplanScratch};
 
 use crate::error::{check_range, Error, Param, Result};
@@ -169,10 +169,7 @@ pub fn plan(
     progress: &mut dyn FnMut(Progress) -> bool,
 ) -> Result<(Objective, Outcome)> {
     cfg.validate()?;
-    let per_chain = cfg.schedule.candidates();
-    let total: u64 = (0..cfg.chains)
-        .map(|c| chain_budget(cfg, c).min(per_chain))
-        .sum();
+    let total: u64 = (0..cfg.chains).map(|c| chain_candidates(cfg, c)).sum();
     let mut done = 0u64;
     let mut best_obj: Option<(Objective, u32)> = None;
     let mut outcome = Outcome::Finished;

@@ -30,7 +30,7 @@ use crate::error::{Error, Item, Result};
 use crate::evaluate::Objective;
 use crate::mission::{Mission, Remainder, RestPoc};
 use crate::path::{Path, Plan};
-use crate::plan::anneal::{chain_budget, chain_rng, Chain};
+use crate::plan::anneal::{chain_candidates, chain_rng, Chain};
 use crate::plan::moves::{clear_visits, count_visits, repair};
 use crate::plan::{better, drive, Outcome, PlannerConfig, Progress};
 
@@ -315,9 +315,11 @@ pub fn replan(
         rm.validate_plan(&scratch.current)?;
     }
 
+    // Rendezvous of the rest that no plan can meet are reported before the search.
+    chain.check_rendezvous(rm)?;
+
     // Chain 0 from the current remainder, the others from attraction plans.
-    let per_chain = cfg.schedule.candidates();
-    let share = |c: u32| chain_budget(cfg, c).min(per_chain);
+    let share = |c: u32| chain_candidates(cfg, c);
     let runs = |c: u32| c == 0 || share(c) > 0;
     let total: u64 = (0..cfg.chains).filter(|&c| runs(c)).map(share).sum();
     let last = (0..cfg.chains).rev().find(|&c| runs(c)).unwrap_or(0);

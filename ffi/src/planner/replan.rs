@@ -132,6 +132,7 @@ fn replan_status(e: &Error) -> nart_status {
         | Error::StateHeadingMismatch { .. }
         | Error::StepBeyondPath { .. } => NART_STATE_MISMATCH,
         Error::NoFlyingUav => NART_NO_FLYING_UAV,
+        Error::RendezvousUnmeetable { .. } => NART_INVALID_MISSION,
         Error::StateCountMismatch { .. }
         | Error::ExchangeCountMismatch { .. }
         | Error::CellCountMismatch { .. }

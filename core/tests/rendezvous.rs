@@ -1,0 +1,208 @@
+//! Mandated rendezvous (SPEC section 9, revised): for Baselines B and C every
+//! chain starts from a plan that meets every rendezvous, the search keeps
+//! meeting plans only, and a mission whose rendezvous cannot be met is
+//! reported before the search.
+
+mod common;
+
+use common::{build, distance_radio};
+use nartplan_core::plan::anneal::{chain_rng, Chain};
+use nartplan_core::plan::attraction::{initial_plan, AttractionScratch};
+use nartplan_core::plan::{plan, PlannerConfig};
+use nartplan_core::poc::Gaussian;
+use nartplan_core::{Error, Evaluator, Mission, MissionBuilder, Plan, PocSource, UseCase};
+
+/// Environment B's POC mixture (`examples/env-b.toml`).
+const ENV_B: [Gaussian; 3] = [
+    Gaussian {
+        x: 4.0,
+        y: 4.0,
+        sigma: 1.5,
+        weight: 0.40,
+    },
+    Gaussian {
+        x: 11.0,
+        y: 6.0,
+        sigma: 2.0,
+        weight: 0.35,
+    },
+    Gaussian {
+        x: 6.0,
+        y: 12.0,
+        sigma: 1.5,
+        weight: 0.25,
+    },
+];
+
+/// Environment A (uniform) or B (mixture), 16 x 16 cells of 200 m, three free
+/// UAVs, Baseline B (distance-only links of 10 m) or C (802.11g).
+fn env(b_env: bool, case: UseCase) -> Box<Mission> {
+    let mut b = MissionBuilder::new(16, 16, 200.0);
+    if b_env {
+        b.poc = PocSource::Mixture {
+            components: &ENV_B,
+            total: 0.648,
+        };
+    }
+    b.cooperation = case.cooperation();
+    if case.distance_only() {
+        b.radio = distance_radio(10.0);
+    }
+    b.uav().unwrap().uav().unwrap().uav().unwrap();
+    build(&b).unwrap()
+}
+
+fn missions() -> Vec<(&'static str, Box<Mission>)> {
+    vec![
+        ("A/B", env(false, UseCase::BaselineB)),
+        ("A/C", env(false, UseCase::BaselineC)),
+        ("B/B", env(true, UseCase::BaselineB)),
+        ("B/C", env(true, UseCase::BaselineC)),
+    ]
+}
+
+#[test]
+fn rendezvous_steps_are_17_34_51_68() {
+    // E0 = 2000, straight move 200 m * 0.1164 = 23.28: L_nom = floor(85.9) = 85,
+    // T_R = floor(85 / 5) = 17 (SPEC section 9).
+    let m = env(false, UseCase::BaselineB);
+    assert_eq!(m.rendezvous_steps(), &[17, 34, 51, 68]);
+}
+
+#[test]
+fn attraction_starts_meet_every_rendezvous() {
+    let mut ev = Box::new(Evaluator::new());
+    let mut s = Box::new(AttractionScratch::new());
+    for (name, m) in missions() {
+        for seed in 0..12u64 {
+            let mut rng = chain_rng(seed, 0);
+            let mut p = Plan::new();
+            initial_plan(&m, &mut rng, &mut p, &mut s);
+            m.validate_plan(&p).unwrap();
+            let obj = ev.objective(&m, &p);
+            assert_eq!(obj.missed_rendezvous, 0, "{name} seed {seed}");
+            assert_eq!(obj.penalty, 0.0, "{name} seed {seed}");
+            // The UAVs are in the mission at the rendezvous: every path reaches
+            // step 68 (85 straight moves of energy), so the meetings are real.
+            for (u, path) in p.paths.iter().enumerate() {
+                assert!(
+                    path.len() > 68,
+                    "{name} seed {seed} UAV {u}: {}",
+                    path.len()
+                );
+                for &st in m.rendezvous_steps() {
+                    assert_eq!(path[st as usize], p.paths[0][st as usize]);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn plans_with_any_budget_meet_every_rendezvous() {
+    let mut ev = Box::new(Evaluator::new());
+    let mut chain = Box::new(Chain::new());
+    for (name, m) in missions() {
+        for budget in [1u64, 10, 100, 1000] {
+            for seed in [0u64, 3, 7] {
+                let cfg = PlannerConfig {
+                    chains: 2,
+                    budget: Some(budget),
+                    seed,
+                    ..PlannerConfig::default()
+                };
+                let mut best = Plan::new();
+                let (obj, _) = plan(&m, &cfg, &mut chain, &mut best, &mut |_| true).unwrap();
+                m.validate_plan(&best).unwrap();
+                assert_eq!(obj.missed_rendezvous, 0, "{name} B {budget} seed {seed}");
+                let again = ev.objective(&m, &best);
+                assert_eq!(again.missed_rendezvous, 0, "{name} B {budget} seed {seed}");
+                assert_eq!(again.j.to_bits(), obj.j.to_bits());
+                // Every chain's start meets too.
+                for c in 0..cfg.chains {
+                    chain.start(&m, &cfg, c).unwrap();
+                    assert_eq!(chain.initial_objective().missed_rendezvous, 0);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn fixed_starts_meet_half_way() {
+    // E0 = 600: L_nom = floor(600 / 23.28) = floor(25.8) = 25, T_R = floor(25 / 5) = 5,
+    // rendezvous at 5, 10, 15, 20. UAVs fixed 10 cells apart on row 0 can meet
+    // only at (5, 0) at step 5: 5 straight moves each.
+    let mut b = MissionBuilder::new(16, 16, 200.0);
+    b.energy.budget = 600.0;
+    b.cooperation = UseCase::BaselineC.cooperation();
+    b.uav_at(0, 0).unwrap().uav_at(10, 0).unwrap();
+    let m = build(&b).unwrap();
+    assert_eq!(m.rendezvous_steps(), &[5, 10, 15, 20]);
+    let mut rng = chain_rng(1, 0);
+    let mut p = Plan::new();
+    let mut s = Box::new(AttractionScratch::new());
+    initial_plan(&m, &mut rng, &mut p, &mut s);
+    m.validate_plan(&p).unwrap();
+    assert_eq!(p.paths[0][5], 5);
+    assert_eq!(p.paths[1][5], 5);
+    assert_eq!(Evaluator::new().objective(&m, &p).missed_rendezvous, 0);
+}
+
+#[test]
+fn rendezvous_out_of_reach_are_reported_before_the_search() {
+    // As above, but the UAVs are fixed at opposite corners, 15 cells apart:
+    // no cell is within 5 moves of both.
+    let mut b = MissionBuilder::new(16, 16, 200.0);
+    b.energy.budget = 600.0;
+    b.cooperation = UseCase::BaselineC.cooperation();
+    b.uav_at(0, 0).unwrap().uav_at(15, 15).unwrap();
+    let m = build(&b).unwrap();
+    let mut chain = Box::new(Chain::new());
+    let mut best = Plan::new();
+    let mut calls = 0;
+    let err = plan(
+        &m,
+        &PlannerConfig::default(),
+        &mut chain,
+        &mut best,
+        &mut |_| {
+            calls += 1;
+            true
+        },
+    )
+    .unwrap_err();
+    assert_eq!(
+        err,
+        Error::RendezvousUnmeetable {
+            step: 5,
+            uavs: None
+        }
+    );
+    assert_eq!(calls, 0, "the search ran");
+    assert!(err.to_string().contains("step 5"));
+}
+
+#[test]
+fn a_link_too_short_for_co_located_uavs_is_reported() {
+    // Distance-only links of 1.5 m; UAVs 0 and 1 fly 2 m apart in altitude:
+    // even in one cell they are out of range.
+    let mut b = MissionBuilder::new(16, 16, 200.0);
+    b.cooperation = UseCase::BaselineB.cooperation();
+    b.radio = distance_radio(1.5);
+    b.uav().unwrap().uav().unwrap().uav().unwrap();
+    let m = build(&b).unwrap();
+    let mut chain = Box::new(Chain::new());
+    let err = chain.start(&m, &PlannerConfig::default(), 0).unwrap_err();
+    assert_eq!(
+        err,
+        Error::RendezvousUnmeetable {
+            step: 17,
+            uavs: Some((0, 1))
+        }
+    );
+    // Without global rendezvous the same radio is no obstacle.
+    b.cooperation = UseCase::Mug.cooperation();
+    let m = build(&b).unwrap();
+    chain.start(&m, &PlannerConfig::default(), 0).unwrap();
+}
