@@ -183,3 +183,17 @@ fn outcomes_and_totals() {
         assert_eq!((p.done, p.total), (total, total), "budget {budget:?}");
     }
 }
+
+#[test]
+fn replan_default_chains() {
+    use nartplan_core::plan::default_chains;
+    // clamp(B / 500000, 1, 15); 15 without a budget.
+    assert_eq!(default_chains(None), 15);
+    assert_eq!(default_chains(Some(0)), 1);
+    assert_eq!(default_chains(Some(20_000)), 1);
+    assert_eq!(default_chains(Some(999_999)), 1);
+    assert_eq!(default_chains(Some(1_000_000)), 2);
+    assert_eq!(default_chains(Some(2_000_000)), 4);
+    assert_eq!(default_chains(Some(7_500_000)), 15);
+    assert_eq!(default_chains(Some(u64::MAX)), 15);
+}

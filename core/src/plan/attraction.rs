@@ -38,16 +38,15 @@ use rand_core::Rng;
 pub struct AttractionScratch {
     visits: [u16; MAX_CELLS],
     component: [u16; MAX_CELLS],
+    /// The queue of [`label_components`](Self::label_components), then the
+    /// latest arrival at each cell (choice of the first meeting cell).
     queue: [u16; MAX_CELLS],
     /// `exp(-0.1 * dist / cell_m)` by offset `|dy| * width + |dx|`.
     decay: [f32; MAX_CELLS],
     route: RouteScratch,
-    /// Shortest walk from the current source, by parity of its length, then cell (`u16::MAX`: none).
-    walk: [[u16; MAX_CELLS]; 2],
-    /// Latest arrival at each cell over the UAVs (choice of the first meeting cell).
-    latest: [u16; MAX_CELLS],
-    /// Breadth-first queue over (cell, parity) states, `2 * cell + parity`.
-    states: [u16; 2 * MAX_CELLS],
+    /// Shortest walk from the current source, by parity of its length, then
+    /// cell, in moves (`u8::MAX`: none shorter than 255 moves).
+    walk: [[u8; MAX_CELLS]; 2],
 }
 
 impl Default for AttractionScratch {
@@ -65,38 +64,40 @@ impl AttractionScratch {
             queue: [0; MAX_CELLS],
             decay: [0.0; MAX_CELLS],
             route: RouteScratch::new(),
-            walk: [[u16::MAX; MAX_CELLS]; 2],
-            latest: [0; MAX_CELLS],
-            states: [0; 2 * MAX_CELLS],
+            walk: [[u8::MAX; MAX_CELLS]; 2],
         }
     }
 
     /// Fills `walk` with the shortest walk of each parity from `src` to every
-    /// cell over valid cells (8-neighbours, no staying), `u16::MAX` where none.
+    /// cell over valid cells (8-neighbours, no staying), `u8::MAX` where none
+    /// has fewer than 255 moves (so a rendezvous 255 steps ahead, at the very
+    /// end of the longest path, counts as out of reach). Breadth-first, one
+    /// sweep over the cells per length.
     fn parity_walks(&mut self, m: &Mission, src: Cell) {
         let g = m.grid();
-        let n = g.len();
-        self.walk[0][..n].fill(u16::MAX);
-        self.walk[1][..n].fill(u16::MAX);
-        if !g.is_valid(src) || src as usize >= n {
+        let n = g.len().min(MAX_CELLS);
+        self.walk[0][..n].fill(u8::MAX);
+        self.walk[1][..n].fill(u8::MAX);
+        if src as usize >= n || !g.is_valid(src) {
             return;
         }
-        let (mut head, mut tail) = (0usize, 0usize);
         self.walk[0][src as usize] = 0;
-        self.states[tail] = src * 2;
-        tail += 1;
-        while head < tail {
-            let st = self.states[head];
-            head += 1;
-            let (c, p) = (st / 2, (st % 2) as usize);
-            let d = self.walk[p][c as usize];
-            let q = 1 - p;
-            for nb in g.neighbours(c) {
-                if self.walk[q][nb as usize] == u16::MAX && tail < 2 * MAX_CELLS {
-                    self.walk[q][nb as usize] = d.saturating_add(1);
-                    self.states[tail] = nb * 2 + q as u16;
-                    tail += 1;
+        for d in 0..u8::MAX - 1 {
+            let (p, q) = ((d & 1) as usize, ((d + 1) & 1) as usize);
+            let mut grew = false;
+            for c in 0..n {
+                if self.walk[p][c] != d {
+                    continue;
                 }
+                for nb in g.neighbours(c as Cell) {
+                    if self.walk[q][nb as usize] == u8::MAX {
+                        self.walk[q][nb as usize] = d + 1;
+                        grew = true;
+                    }
+                }
+            }
+            if !grew {
+                break;
             }
         }
     }
@@ -106,7 +107,7 @@ impl AttractionScratch {
     fn reaches(&self, c: Cell, r: u16) -> bool {
         self.walk[(r & 1) as usize]
             .get(c as usize)
-            .is_some_and(|&d| d <= r)
+            .is_some_and(|&d| d != u8::MAX && d as u16 <= r)
     }
 
     /// The cell minimising the latest arrival at exactly step `step` from the
@@ -118,17 +119,17 @@ impl AttractionScratch {
         if from.is_empty() {
             return None;
         }
-        self.latest[..n].fill(0);
+        self.queue[..n].fill(0);
         let p = (step & 1) as usize;
         for &c in from {
             self.parity_walks(m, c);
-            for (l, &d) in self.latest[..n].iter_mut().zip(&self.walk[p][..n]) {
-                *l = (*l).max(d);
+            for (l, &d) in self.queue[..n].iter_mut().zip(&self.walk[p][..n]) {
+                *l = (*l).max(if d == u8::MAX { u16::MAX } else { d as u16 });
             }
         }
         let mut best: Option<(u16, f32, Cell)> = None;
         for c in 0..n as Cell {
-            let l = self.latest[c as usize];
+            let l = self.queue[c as usize];
             if !g.is_valid(c) || l > step {
                 continue;
             }

@@ -12,7 +12,7 @@ pub mod moves;
 pub mod replan;
 
 pub use anneal::{chain_budget, chain_candidates, Chain, ChainStatus};
-pub use replan::{replan, Rendezvous, ReplanOutcome, ReplanScratch};
+pub use replan::{default_chains, replan, Rendezvous, ReplanOutcome, ReplanScratch};
 
 use crate::error::{check_range, Error, Param, Result};
 use crate::evaluate::Objective;

@@ -549,7 +549,8 @@ pub unsafe extern "C" fn nart_replan_scratch_deinit(s: *mut nart_replan_scratch)
 /// `NART_NO_FLYING_UAV`, `NART_OUT_OF_RANGE` (an energy NaN or outside
 /// `[0, E0]`, a last exchange after `s0`, `knowledge_agent` past the
 /// agents, a bad POC value or a map above 1, a bad schedule or 0 chains),
-/// `NART_CAPACITY_EXCEEDED`.
+/// `NART_CAPACITY_EXCEEDED`, `NART_INVALID_MISSION` (global rendezvous of
+/// the rest that no plan can meet).
 ///
 /// Allocates nothing (the scratch is the caller's). **Blocks**: CPU-bound for
 /// as long as the budget or schedule says; use the budget or the callback to

@@ -48,8 +48,10 @@ pub struct ReplanArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Annealing chains (the first starts from the current plan's rest).
-    #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u32).range(1..))]
-    pub chains: u32,
+    /// Default: the core's rule for the budget, clamp(budget / 500000, 1, 15);
+    /// 15 without a budget.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    pub chains: Option<u32>,
     /// Cap on candidates evaluated, all chains together (default: the whole schedule).
     #[arg(long, value_name = "CANDIDATES")]
     pub budget: Option<u64>,
@@ -151,7 +153,9 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
     };
     let cfg = PlannerConfig {
         schedule: Schedule::PAPER,
-        chains: args.chains,
+        chains: args
+            .chains
+            .unwrap_or_else(|| nartplan_core::plan::default_chains(args.budget)),
         budget: args.budget,
         seed: args.seed,
     };
