@@ -206,3 +206,71 @@ fn a_link_too_short_for_co_located_uavs_is_reported() {
     let m = build(&b).unwrap();
     chain.start(&m, &PlannerConfig::default(), 0).unwrap();
 }
+
+#[test]
+fn a_replan_between_rendezvous_meets_the_rest() {
+    use nartplan_core::plan::replan::{replan, state_at, ReplanScratch};
+    use nartplan_core::plan::Rendezvous;
+    use nartplan_core::{KnownVisits, LastExchange};
+    // Baseline B on env A, planned then replanned at step 20 (between the
+    // rendezvous at 17 and 34): the rest (34, 51, 68 are steps 14, 31, 48 of
+    // the remainder) is met by every chain's result, whatever the budget.
+    let m = env(false, UseCase::BaselineB);
+    let mut chain = Box::new(Chain::new());
+    let mut current = Plan::new();
+    let cfg = PlannerConfig {
+        chains: 2,
+        budget: Some(2000),
+        seed: 5,
+        ..PlannerConfig::default()
+    };
+    let (obj, _) = plan(&m, &cfg, &mut chain, &mut current, &mut |_| true).unwrap();
+    assert_eq!(obj.missed_rendezvous, 0);
+    let s0 = 20u16;
+    let states: Vec<_> = (0..3)
+        .map(|u| state_at(&m, &current, u, s0).unwrap())
+        .collect();
+    let mut visits = vec![0u16; 256];
+    for p in current.paths.iter() {
+        for &c in &p[..=s0 as usize] {
+            visits[c as usize] += 1;
+        }
+    }
+    let last = vec![LastExchange { etd: 17, relay: 0 }; 3];
+    let at = Rendezvous {
+        plan: &current,
+        s0,
+        states: &states,
+        visits: KnownVisits::Counts(&visits),
+        last_exchange: &last,
+        poc: None,
+    };
+    let mut scratch = Box::new(ReplanScratch::new());
+    let mut ev = Box::new(Evaluator::new());
+    for (budget, chains) in [(1u64, 1u32), (100, 3), (1000, 4)] {
+        let cfg = PlannerConfig {
+            chains,
+            budget: Some(budget),
+            seed: 2,
+            ..PlannerConfig::default()
+        };
+        let mut out = Plan::new();
+        let o = replan(
+            &m,
+            &at,
+            &cfg,
+            &mut scratch,
+            &mut chain,
+            &mut out,
+            &mut |_| true,
+        )
+        .unwrap();
+        assert_eq!(scratch.mission().rendezvous_steps(), &[14, 31, 48]);
+        assert_eq!(o.replanned.missed_rendezvous, 0, "budget {budget}");
+        assert_eq!(
+            ev.objective(&m, &out).missed_rendezvous,
+            0,
+            "budget {budget}"
+        );
+    }
+}

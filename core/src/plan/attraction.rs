@@ -401,9 +401,9 @@ fn plain_walk(m: &Mission, s: &mut AttractionScratch, plan: &mut Plan, walkers: 
 }
 
 /// Chooses the meeting cell of the first rendezvous step into `meetings`
-/// (module docs). If the drawn start cells leave no common cell in reach,
-/// every UAV with a drawn start starts at the first fixed start cell (or
-/// UAV 0's) instead. Nothing is pushed when even that fails (a mission
+/// (module docs), over the UAVs that can fly that many moves. If the drawn
+/// start cells leave no common cell in reach, every UAV with a drawn start
+/// starts at the first such UAV's fixed start cell (or UAV 0's) instead. Nothing is pushed when even that fails (a mission
 /// [`check_rendezvous`] rejects).
 fn first_meeting_cell(
     m: &Mission,
@@ -413,17 +413,28 @@ fn first_meeting_cell(
     meetings: &mut Vec<(u16, Cell), MAX_MEETINGS>,
 ) {
     let Some(s1) = targets(m).next() else { return };
-    let mut cell = s.first_meeting(m, starts, s1);
+    // Only the UAVs that can fly s1 moves take part (the others are not in
+    // the mission then).
+    let flyers = |starts: &[Cell]| -> Vec<Cell, MAX_AGENTS> {
+        let mut v = Vec::new();
+        for (u, &c) in starts.iter().enumerate() {
+            if can_fly(m, u, s1) {
+                let _ = v.push(c);
+            }
+        }
+        v
+    };
+    let mut cell = s.first_meeting(m, &flyers(starts), s1);
     if cell.is_none() {
         let anchor = (0..starts.len())
-            .find(|&u| !drawn[u.min(MAX_AGENTS - 1)])
+            .find(|&u| !drawn[u.min(MAX_AGENTS - 1)] && can_fly(m, u, s1))
             .map_or(starts[0], |u| starts[u]);
         for (u, c) in starts.iter_mut().enumerate() {
             if drawn[u.min(MAX_AGENTS - 1)] {
                 *c = anchor;
             }
         }
-        cell = s.first_meeting(m, starts, s1);
+        cell = s.first_meeting(m, &flyers(starts), s1);
     }
     if let Some(c) = cell {
         let _ = meetings.push((s1, c));
