@@ -12,8 +12,8 @@ pub mod moves;
 pub mod replan;
 pub mod stream;
 
-pub use anneal::{chain_budget, Chain, ChainStatus};
-pub use replan::{replan, Rendezvous, ReplanOutcome, ReplanScratch};
+pub use anneal::{chain_budget, chain_candidates, Chain, ChainStatus};
+pub use replan::{default_chains, replan, Rendezvous, ReplanOutcome, ReplanScratch};
 
 use crate::capacity::MAX_CHAINS;
 use crate::error::{check_range, Error, Item, Param, Result};
@@ -198,11 +198,8 @@ pub fn plan(
     progress: &mut dyn FnMut(Progress) -> bool,
 ) -> Result<(Objective, Outcome)> {
     cfg.validate()?;
-    let per_chain = cfg.schedule.candidates();
     let active = cfg.active_chains();
-    let total: u64 = (0..active)
-        .map(|c| chain_budget(cfg, c).min(per_chain))
-        .sum();
+    let total: u64 = (0..active).map(|c| chain_candidates(cfg, c)).sum();
     let mut done = 0u64;
     let mut best_obj: Option<(Objective, u32)> = None;
     let mut outcome = Outcome::Finished;

@@ -30,11 +30,27 @@ use crate::error::{Error, Item, Result};
 use crate::evaluate::Objective;
 use crate::mission::{Mission, Remainder, RestPoc};
 use crate::path::{Path, Plan};
-use crate::plan::anneal::{chain_budget, chain_rng, Chain};
+use crate::plan::anneal::{chain_candidates, chain_rng, Chain};
 use crate::plan::moves::{clear_visits, count_visits, repair};
 use crate::plan::{better, drive, Outcome, PlannerConfig, Progress};
 
 pub use crate::mission::{KnownVisits, LastExchange, UavState};
+
+/// Candidates per chain of the replan default rule ([`default_chains`]).
+pub const CANDIDATES_PER_DEFAULT_CHAIN: u64 = 500_000;
+
+/// The chains a replan uses when the caller does not say (the CLI's `replan`
+/// without `--chains`): `clamp(B / 500_000, 1, 15)` for a budget of `B`
+/// candidates, 15 (the paper's) without a budget. Chain 0 starts from the
+/// current plan's rest, a strong start: up to 500,000 candidates one chain
+/// with the whole budget does best, more chains pay only beyond (measured in
+/// README.md, "Replanning with a small budget").
+pub fn default_chains(budget: Option<u64>) -> u32 {
+    match budget {
+        None => 15,
+        Some(b) => (b / CANDIDATES_PER_DEFAULT_CHAIN).clamp(1, 15) as u32,
+    }
+}
 
 /// What replanning starts from: the mission's state at the rendezvous step `s0`.
 #[derive(Clone, Copy)]
@@ -315,9 +331,11 @@ pub fn replan(
         rm.validate_plan(&scratch.current)?;
     }
 
+    // Rendezvous of the rest that no plan can meet are reported before the search.
+    chain.check_rendezvous(rm)?;
+
     // Chain 0 from the current remainder, the others from attraction plans.
-    let per_chain = cfg.schedule.candidates();
-    let share = |c: u32| chain_budget(cfg, c).min(per_chain);
+    let share = |c: u32| chain_candidates(cfg, c);
     let runs = |c: u32| c == 0 || share(c) > 0;
     let total: u64 = (0..cfg.chains).filter(|&c| runs(c)).map(share).sum();
     let last = (0..cfg.chains).rev().find(|&c| runs(c)).unwrap_or(0);

@@ -49,9 +49,11 @@ pub struct ReplanArgs {
     /// Seed of the random streams.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Annealing chains (the first starts from the current plan's rest; 1 to 4096).
-    #[arg(long, default_value_t = 15)]
-    pub chains: u32,
+    /// Annealing chains (the first starts from the current plan's rest; 1 to
+    /// 4096). Default: the core's rule for the budget, clamp(budget / 500000,
+    /// 1, 15); 15 without a budget.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    pub chains: Option<u32>,
     /// Cap on candidates evaluated, all chains together; 0 means no cap, the
     /// whole schedule, as `budget = 0` in the C API (default: no cap).
     #[arg(long, value_name = "CANDIDATES")]
@@ -160,7 +162,9 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
     };
     let cfg = checked_config(PlannerConfig {
         schedule: Schedule::PAPER,
-        chains: args.chains,
+        chains: args
+            .chains
+            .unwrap_or_else(|| nartplan_core::plan::default_chains(budget_cap(args.budget))),
         budget: budget_cap(args.budget),
         seed: args.seed,
     })?;
