@@ -344,7 +344,9 @@ fn others_take_over_a_lost_uavs_area() {
                 per_level: 60,
                 ..Schedule::PAPER
             },
-            chains: 3,
+            // One chain, as `default_chains` gives for a budget this small (SPEC 11: the
+            // schedule is fitted to the budget, so one chain cools fully).
+            chains: 1,
             budget: Some(15_000),
             seed,
         };
