@@ -14,6 +14,9 @@ use crate::mission::{PAIR_I_EXPLORER, PAIR_I_RELAY, PAIR_J_EXPLORER, PAIR_J_RELA
 use crate::path::Plan;
 use heapless::Vec;
 
+mod incremental;
+pub use incremental::{IncrementalEvaluator, PlanChange};
+
 const _: () = assert!(MAX_AGENTS <= 32, "partner sets are u32 bit masks");
 
 /// The objective of a plan and its global-rendezvous penalty.

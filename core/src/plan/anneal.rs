@@ -2,9 +2,9 @@
 
 use crate::capacity::{MAX_AGENTS, MAX_CELLS};
 use crate::error::Result;
-use crate::evaluate::{Evaluator, Objective};
+use crate::evaluate::{Evaluator, IncrementalEvaluator, Objective, PlanChange};
 use crate::mission::Mission;
-use crate::path::{copy_path, Plan};
+use crate::path::Plan;
 use crate::plan::attraction::{initial_plan, AttractionScratch};
 use crate::plan::moves::{self, below, unit, MOVES};
 use crate::plan::{PlannerConfig, Schedule};
@@ -72,7 +72,9 @@ pub struct Chain {
     budget: u64,
     evaluated: u64,
     fixed_start: [bool; MAX_AGENTS],
-    evaluator: Evaluator,
+    /// The current plan's evaluation, cached; candidates are evaluated from it.
+    evaluator: IncrementalEvaluator,
+    /// Team visit counts of the current plan (all UAVs, all cells), for the repair.
     visits: [u16; MAX_CELLS],
     init: AttractionScratch,
     state: State,
@@ -118,7 +120,7 @@ impl Chain {
             budget: 0,
             evaluated: 0,
             fixed_start: [false; MAX_AGENTS],
-            evaluator: Evaluator::new(),
+            evaluator: IncrementalEvaluator::new(),
             visits: [0; MAX_CELLS],
             init: AttractionScratch::new(),
             state: State::Done,
@@ -165,6 +167,7 @@ impl Chain {
             self.fixed_start[u] = m.uav_agent(u).is_some_and(|i| m.agents()[i].cell.is_some());
         }
         self.visits.fill(0);
+        moves::count_visits(&self.current, &mut self.visits);
         self.state = if self.levels == 0 || budget == 0 {
             State::Done
         } else {
@@ -178,48 +181,73 @@ impl Chain {
         let n_uavs = m.n_uavs();
         while ran < max && self.state == State::Running {
             let mut changed = 0u32;
+            let mut change = PlanChange::NONE;
             for _ in 0..8 {
                 let u = below(&mut self.rng, n_uavs);
                 let kind = MOVES[below(&mut self.rng, MOVES.len())];
-                changed = moves::apply(
+                changed = moves::apply_tracked(
                     m,
                     &mut self.candidate,
                     u,
                     self.fixed_start[u],
                     kind,
                     &mut self.rng,
+                    &mut change,
                 );
                 if changed != 0 {
                     break;
                 }
             }
             if changed != 0 {
-                moves::count_visits(&self.candidate, &mut self.visits);
+                // The team's visits follow the candidate from each changed step on.
                 for u in 0..n_uavs {
                     if changed & (1 << u) != 0 {
-                        moves::repair(m, &mut self.candidate, u, &mut self.visits);
+                        let f = change.first[u] as usize;
+                        let (cur, cand) = (&self.current.paths[u], &self.candidate.paths[u]);
+                        moves::unvisit(&cur[f.min(cur.len())..], &mut self.visits);
+                        moves::visit(&cand[f.min(cand.len())..], &mut self.visits);
                     }
                 }
-                moves::clear_visits(&self.candidate, &mut self.visits);
-                let obj = self.evaluator.objective(m, &self.candidate);
+                for u in 0..n_uavs {
+                    if changed & (1 << u) != 0 {
+                        let keep = moves::repair(m, &mut self.candidate, u, &mut self.visits);
+                        change.mark(u, keep);
+                    }
+                }
+                let obj = self.evaluator.propose(m, &self.candidate, &change);
                 let delta = obj.score() - self.cur.score();
                 let accept =
                     delta >= 0.0 || unit(&mut self.rng) < libm::expf(delta / self.temperature);
                 for u in 0..n_uavs {
                     if changed & (1 << u) != 0 {
+                        let f = change.first[u] as usize;
                         if accept {
-                            copy_path(&mut self.current.paths[u], &self.candidate.paths[u]);
+                            moves::copy_suffix(
+                                &mut self.current.paths[u],
+                                &self.candidate.paths[u],
+                                f,
+                            );
                         } else {
-                            copy_path(&mut self.candidate.paths[u], &self.current.paths[u]);
+                            let (cur, cand) = (&self.current.paths[u], &self.candidate.paths[u]);
+                            moves::unvisit(&cand[f.min(cand.len())..], &mut self.visits);
+                            moves::visit(&cur[f.min(cur.len())..], &mut self.visits);
+                            moves::copy_suffix(
+                                &mut self.candidate.paths[u],
+                                &self.current.paths[u],
+                                f,
+                            );
                         }
                     }
                 }
                 if accept {
+                    self.evaluator.accept();
                     self.cur = obj;
                     if obj.score() > self.best_obj.score() {
                         self.best.copy_from(&self.current);
                         self.best_obj = obj;
                     }
+                } else {
+                    self.evaluator.reject(m);
                 }
             }
             ran += 1;
@@ -254,10 +282,11 @@ impl Chain {
     }
     /// The chain's evaluation memory, lent out while the chain is idle (e.g. to
     /// [`crate::evaluate::metrics_with`], so a small target needs no second
-    /// 60 KiB `Evaluator` on its stack). The chain re-evaluates from scratch, so
+    /// 60 KiB `Evaluator` on its stack). It is the scratch of candidate
+    /// evaluations only (the current plan's cached tables are kept apart), so
     /// using it leaves the chain's state unchanged.
     pub fn evaluator_mut(&mut self) -> &mut Evaluator {
-        &mut self.evaluator
+        self.evaluator.scratch_mut()
     }
 
     /// Candidates evaluated so far.

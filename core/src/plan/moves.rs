@@ -1,6 +1,7 @@
 //! Neighbourhood moves and the battery repair (SPEC section 11).
 
 use crate::capacity::MAX_CELLS;
+use crate::evaluate::PlanChange;
 use crate::grid::{Cell, Grid};
 use crate::mission::Mission;
 use crate::path::{Path, Plan};
@@ -85,6 +86,21 @@ pub fn apply<R: Rng + ?Sized>(
     kind: MoveKind,
     rng: &mut R,
 ) -> u32 {
+    let mut change = PlanChange::NONE;
+    apply_tracked(m, plan, u, fixed_start, kind, rng, &mut change)
+}
+
+/// [`apply`], also marking in `change` each changed UAV with its first
+/// changed step (the same random draws and the same result as [`apply`]).
+pub fn apply_tracked<R: Rng + ?Sized>(
+    m: &Mission,
+    plan: &mut Plan,
+    u: usize,
+    fixed_start: bool,
+    kind: MoveKind,
+    rng: &mut R,
+    change: &mut PlanChange,
+) -> u32 {
     let grid = m.grid();
     let Some(path) = plan.paths.get(u) else {
         return 0;
@@ -112,6 +128,7 @@ pub fn apply<R: Rng + ?Sized>(
                 return 0;
             }
             remove_at(&mut plan.paths[u], i);
+            change.mark(u, i);
             mine
         }
         MoveKind::Replace => {
@@ -132,6 +149,7 @@ pub fn apply<R: Rng + ?Sized>(
             }
             let c = buf[below(rng, n)];
             plan.paths[u][i] = c;
+            change.mark(u, i);
             mine
         }
         MoveKind::Insert => {
@@ -153,9 +171,10 @@ pub fn apply<R: Rng + ?Sized>(
             if plan.paths[u].insert(i + 1, c).is_err() {
                 return 0;
             }
+            change.mark(u, i + 1);
             mine
         }
-        MoveKind::Uncross => uncross(grid, plan, u, rng),
+        MoveKind::Uncross => uncross(grid, plan, u, rng, change),
         MoveKind::DropPrefix => {
             if fixed_start || len < 2 {
                 return 0;
@@ -167,6 +186,7 @@ pub fn apply<R: Rng + ?Sized>(
                 p[j] = p[j + k];
             }
             p.truncate(rest);
+            change.mark(u, 0);
             mine
         }
     }
@@ -174,7 +194,13 @@ pub fn apply<R: Rng + ?Sized>(
 
 /// Undo a crossing: a random diagonal move `a -> b` of UAV `u`, and the move between the two
 /// other corners of its 2 x 2 block, searched in every path (UAV order, then step order).
-fn uncross<R: Rng + ?Sized>(grid: &Grid, plan: &mut Plan, u: usize, rng: &mut R) -> u32 {
+fn uncross<R: Rng + ?Sized>(
+    grid: &Grid,
+    plan: &mut Plan,
+    u: usize,
+    rng: &mut R,
+    change: &mut PlanChange,
+) -> u32 {
     let len = plan.paths[u].len();
     if len < 2 {
         return 0;
@@ -201,9 +227,12 @@ fn uncross<R: Rng + ?Sized>(grid: &Grid, plan: &mut Plan, u: usize, rng: &mut R)
                 // 2-opt: reverse the cells between the two moves.
                 let (lo, hi) = if i < j { (i + 1, j) } else { (j + 1, i) };
                 plan.paths[u][lo..=hi].reverse();
+                change.mark(u, lo);
                 return 1 << u;
             }
             // Swap the tails after the crossing moves.
+            change.mark(u, i + 1);
+            change.mark(v, j + 1);
             return swap_tails(plan, u, i + 1, v, j + 1);
         }
     }
@@ -241,6 +270,34 @@ pub fn count_visits(plan: &Plan, visits: &mut [u16; MAX_CELLS]) {
     }
 }
 
+/// Adds one visit of each cell of `cells` to `visits`.
+#[inline]
+pub fn visit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
+    for &c in cells {
+        let c = (c as usize).min(MAX_CELLS - 1);
+        visits[c] = visits[c].saturating_add(1);
+    }
+}
+
+/// Takes one visit of each cell of `cells` out of `visits`.
+#[inline]
+pub fn unvisit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
+    for &c in cells {
+        let c = (c as usize).min(MAX_CELLS - 1);
+        visits[c] = visits[c].saturating_sub(1);
+    }
+}
+
+/// Makes `dst` equal to `src` when both already agree before cell `from`:
+/// copies only the cells from `from` on.
+#[inline]
+pub fn copy_suffix(dst: &mut Path, src: &Path, from: usize) {
+    let from = from.min(src.len()).min(dst.len());
+    dst.truncate(from);
+    // Cannot fail: both have the capacity MAX_STEPS.
+    let _ = dst.extend_from_slice(&src[from..]);
+}
+
 /// Sets `visits` back to zero for every cell of `plan`.
 pub fn clear_visits(plan: &Plan, visits: &mut [u16; MAX_CELLS]) {
     for p in plan.paths.iter() {
@@ -255,15 +312,16 @@ pub fn clear_visits(plan: &Plan, visits: &mut [u16; MAX_CELLS]) {
 /// from [`Mission::uav_heading`]) or [`Mission::path_capacity`], then, while
 /// energy remains, extend it greedily into the neighbour of highest remaining
 /// gain (ties: lowest cell index). `visits` holds the team's visit counts of
-/// `plan` and is kept up to date.
-pub fn repair(m: &Mission, plan: &mut Plan, u: usize, visits: &mut [u16; MAX_CELLS]) {
+/// `plan` and is kept up to date. Returns the first cell index the repair may
+/// have changed (the path's cells before it are untouched).
+pub fn repair(m: &Mission, plan: &mut Plan, u: usize, visits: &mut [u16; MAX_CELLS]) -> usize {
     let grid = m.grid();
     let costs = m.moves();
     let budget = m.uav_budget(u);
     let cap = m.path_capacity();
     let sensor = m.sensor();
     let Some(path) = plan.paths.get_mut(u) else {
-        return;
+        return usize::MAX;
     };
     // Cut.
     let mut energy = 0.0f32;
@@ -313,4 +371,5 @@ pub fn repair(m: &Mission, plan: &mut Plan, u: usize, visits: &mut [u16; MAX_CEL
         energy = e;
         prev = Some(dir);
     }
+    keep
 }

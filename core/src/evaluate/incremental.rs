@@ -1,0 +1,892 @@
+//! Exact incremental evaluation for the annealing chain (issue 12).
+//!
+//! [`IncrementalEvaluator`] keeps the per-step tables of one plan (the chain's
+//! current plan): positions, visit counts, gains, links, cooperation rewards
+//! and the step-ordered prefix sums of `E` and `J`. A candidate that differs
+//! from it in a few UAVs from some step on ([`PlanChange`]) is evaluated by
+//! recomputing only what depends on the change, into scratch tables; the
+//! cache then takes the candidate ([`IncrementalEvaluator::accept`]) or stays
+//! ([`IncrementalEvaluator::reject`]), each at a cost proportional to the change.
+//!
+//! Every value is computed by the same formula, in the same order, as the full
+//! evaluation ([`super::run`]): gains step by step with explorers in order, each
+//! agent's best CSI as a running `max` over its pairs in the mission's pair
+//! order, `C_i(s)` summed over agents in order, `E` and `J` summed in step
+//! order. A value is reused only when its inputs are bit for bit the same, so
+//! the objective equals a fresh [`Evaluator::objective`] bit for bit.
+
+use super::{fmax, lifetimes, Evaluator, Objective, NO_LINK};
+use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS, MAX_VISITS};
+use crate::grid::Cell;
+use crate::mission::{AgentKind, Mission};
+use crate::mission::{PAIR_I_EXPLORER, PAIR_I_RELAY, PAIR_J_EXPLORER, PAIR_J_RELAY, PAIR_UAVS};
+use crate::path::Plan;
+
+/// No step: nothing changed.
+const NONE: u16 = u16::MAX;
+const _: () = assert!(
+    MAX_STEPS < NONE as usize,
+    "steps fit a u16 below the marker"
+);
+const _: () = assert!(
+    MAX_VISITS < u16::MAX as usize,
+    "visit counts never saturate"
+);
+
+/// What a move changed in a plan: the UAVs whose paths changed and, for each,
+/// the first step (cell index) that may differ.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PlanChange {
+    /// Changed UAVs, a bit mask of UAV indices.
+    pub mask: u32,
+    /// First changed step of each changed UAV, by UAV index (steps before it
+    /// are the same in both plans; a path may also end earlier or later).
+    pub first: [u16; MAX_AGENTS],
+}
+
+impl PlanChange {
+    /// Nothing changed.
+    pub const NONE: PlanChange = PlanChange {
+        mask: 0,
+        first: [NONE; MAX_AGENTS],
+    };
+
+    /// Every UAV from step 0.
+    pub const ALL: PlanChange = PlanChange {
+        mask: u32::MAX,
+        first: [0; MAX_AGENTS],
+    };
+
+    /// Marks UAV `u` changed from step `step` on (keeping an earlier mark).
+    #[inline]
+    pub fn mark(&mut self, u: usize, step: usize) {
+        if u < MAX_AGENTS {
+            let s = step.min(NONE as usize - 1) as u16;
+            if self.mask & (1 << u) == 0 {
+                self.mask |= 1 << u;
+                self.first[u] = s;
+            } else {
+                self.first[u] = self.first[u].min(s);
+            }
+        }
+    }
+}
+
+/// One link of an agent, as seen from the agent.
+#[derive(Clone, Copy, Debug, Default)]
+struct Link {
+    /// Offset of the pair's level in the CSI table.
+    level_offset: u32,
+    /// The partner counts for this agent's `CSI^ETD` (it is an explorer).
+    etd: bool,
+    /// The partner counts for this agent's `CSI^R` (it is a relay).
+    relay: bool,
+}
+
+/// The chain's evaluation state: the cached tables of the current plan
+/// (bounded by the capacities: about 70 KiB at the default capacity, 9 KiB
+/// with `small`) and scratch for one candidate (an [`Evaluator`], which is
+/// free between candidates and may be lent out, plus 6 KiB / 1 KiB).
+#[derive(Clone)]
+pub struct IncrementalEvaluator {
+    /// The plan has fewer paths than the mission has UAVs: `J` is 0.
+    degenerate: bool,
+    n: usize,
+    explorers: u32,
+    explorers_at_0: u32,
+    relays: u32,
+    uavs: u32,
+    reward_on: bool,
+    /// Partners of each agent in the mission's pair order, and their number.
+    order: [[u8; MAX_AGENTS]; MAX_AGENTS],
+    n_links: [u8; MAX_AGENTS],
+    /// Partners of each agent, as a bit mask.
+    link_mask: [u32; MAX_AGENTS],
+    /// `links[i][k]`: the link of agent `i` to agent `k`.
+    links: [[Link; MAX_AGENTS]; MAX_AGENTS],
+
+    // The cached plan.
+    life: [u16; MAX_AGENTS],
+    max_len: usize,
+    cells: [[Cell; MAX_STEPS]; MAX_AGENTS],
+    xs: [[u16; MAX_STEPS]; MAX_AGENTS],
+    ys: [[u16; MAX_STEPS]; MAX_AGENTS],
+    /// Explorers' visits of each cell over the whole plan.
+    visits: [u16; MAX_CELLS],
+    gain: [f32; MAX_STEPS],
+    reward: [f32; MAX_STEPS],
+    /// `E` and `J` summed through step `s`.
+    e_sum: [f32; MAX_STEPS],
+    j_sum: [f32; MAX_STEPS],
+    best: [[[f32; MAX_STEPS]; 2]; MAX_AGENTS],
+    partners: [[u32; MAX_STEPS]; MAX_AGENTS],
+    reward_i: [[f32; MAX_STEPS]; MAX_AGENTS],
+    obj: Objective,
+
+    // The candidate.
+    pending: bool,
+    n_life: [u16; MAX_AGENTS],
+    n_max: usize,
+    /// First step whose position or presence changed, per agent ([`NONE`]: none).
+    pos_from: [u16; MAX_AGENTS],
+    /// First step of the scratch links, per agent.
+    link_from: [u16; MAX_AGENTS],
+    /// First step of the scratch rewards, per agent.
+    vom_from: [u16; MAX_AGENTS],
+    changed: u32,
+    gain_from: usize,
+    reward_from: usize,
+    sum_from: usize,
+    n_obj: Objective,
+    /// The cached plan's cells the candidate overwrote (`pos_from..life`).
+    undo: [[Cell; MAX_STEPS]; MAX_AGENTS],
+    n_e_sum: [f32; MAX_STEPS],
+    n_j_sum: [f32; MAX_STEPS],
+    /// Candidate gains, rewards, links (groups 0 and 1) and `C_i(s)`.
+    scratch: Evaluator,
+}
+
+impl Default for IncrementalEvaluator {
+    fn default() -> Self {
+        IncrementalEvaluator::new()
+    }
+}
+
+impl IncrementalEvaluator {
+    /// An empty state; call [`IncrementalEvaluator::objective`] first.
+    pub const fn new() -> IncrementalEvaluator {
+        IncrementalEvaluator {
+            degenerate: true,
+            n: 0,
+            explorers: 0,
+            explorers_at_0: 0,
+            relays: 0,
+            uavs: 0,
+            reward_on: false,
+            order: [[0; MAX_AGENTS]; MAX_AGENTS],
+            n_links: [0; MAX_AGENTS],
+            link_mask: [0; MAX_AGENTS],
+            links: [[Link {
+                level_offset: 0,
+                etd: false,
+                relay: false,
+            }; MAX_AGENTS]; MAX_AGENTS],
+            life: [0; MAX_AGENTS],
+            max_len: 0,
+            cells: [[0; MAX_STEPS]; MAX_AGENTS],
+            xs: [[0; MAX_STEPS]; MAX_AGENTS],
+            ys: [[0; MAX_STEPS]; MAX_AGENTS],
+            visits: [0; MAX_CELLS],
+            gain: [0.0; MAX_STEPS],
+            reward: [0.0; MAX_STEPS],
+            e_sum: [0.0; MAX_STEPS],
+            j_sum: [0.0; MAX_STEPS],
+            best: [[[NO_LINK; MAX_STEPS]; 2]; MAX_AGENTS],
+            partners: [[0; MAX_STEPS]; MAX_AGENTS],
+            reward_i: [[0.0; MAX_STEPS]; MAX_AGENTS],
+            obj: Objective {
+                j: 0.0,
+                e: 0.0,
+                penalty: 0.0,
+                missed_rendezvous: 0,
+            },
+            pending: false,
+            n_life: [0; MAX_AGENTS],
+            n_max: 0,
+            pos_from: [NONE; MAX_AGENTS],
+            link_from: [NONE; MAX_AGENTS],
+            vom_from: [NONE; MAX_AGENTS],
+            changed: 0,
+            gain_from: NONE as usize,
+            reward_from: NONE as usize,
+            sum_from: NONE as usize,
+            n_obj: Objective {
+                j: 0.0,
+                e: 0.0,
+                penalty: 0.0,
+                missed_rendezvous: 0,
+            },
+            undo: [[0; MAX_STEPS]; MAX_AGENTS],
+            n_e_sum: [0.0; MAX_STEPS],
+            n_j_sum: [0.0; MAX_STEPS],
+            scratch: Evaluator::new(),
+        }
+    }
+
+    /// Evaluates `plan` in full and caches it (the chain's current plan from
+    /// now on). The value is that of [`Evaluator::objective`].
+    pub fn objective(&mut self, m: &Mission, plan: &Plan) -> Objective {
+        self.pending = false;
+        self.degenerate = plan.paths.len() < m.n_uavs();
+        self.obj = Objective::default();
+        if self.degenerate {
+            return self.obj;
+        }
+        let n = m.agents.len().min(MAX_AGENTS);
+        self.n = n;
+        self.reward_on = m.cooperation.has_reward();
+        self.explorers = 0;
+        self.explorers_at_0 = 0;
+        self.relays = 0;
+        self.uavs = 0;
+        for (i, a) in m.agents.iter().enumerate().take(n) {
+            if a.explorer {
+                self.explorers |= 1 << i;
+                if !m.start[i].start_visited {
+                    self.explorers_at_0 |= 1 << i;
+                }
+            }
+            if a.relay {
+                self.relays |= 1 << i;
+            }
+            if a.kind == AgentKind::Uav {
+                self.uavs |= 1 << i;
+            } else {
+                // Entities' cells do not depend on the plan: all steps, once.
+                for s in 0..MAX_STEPS {
+                    let c = m.entity_cell(i, s).unwrap_or(0);
+                    let (x, y) = m.grid.xy(c);
+                    self.cells[i][s] = c;
+                    self.xs[i][s] = x;
+                    self.ys[i][s] = y;
+                }
+            }
+        }
+        self.n_links = [0; MAX_AGENTS];
+        self.link_mask = [0; MAX_AGENTS];
+        for p in m.pairs.iter() {
+            let (i, j) = (
+                (p.i as usize).min(MAX_AGENTS - 2),
+                (p.j as usize).min(MAX_AGENTS - 1),
+            );
+            if i >= j || self.link_mask[i] & (1 << j) != 0 {
+                continue;
+            }
+            self.links[i][j] = Link {
+                level_offset: p.level_offset,
+                etd: p.flags & PAIR_J_EXPLORER != 0,
+                relay: p.flags & PAIR_J_RELAY != 0,
+            };
+            self.links[j][i] = Link {
+                level_offset: p.level_offset,
+                etd: p.flags & PAIR_I_EXPLORER != 0,
+                relay: p.flags & PAIR_I_RELAY != 0,
+            };
+            self.order[i][self.n_links[i] as usize] = j as u8;
+            self.n_links[i] += 1;
+            self.order[j][self.n_links[j] as usize] = i as u8;
+            self.n_links[j] += 1;
+            self.link_mask[i] |= 1 << j;
+            self.link_mask[j] |= 1 << i;
+        }
+        // An empty cached plan, then the whole plan as its change.
+        self.life = [0; MAX_AGENTS];
+        self.max_len = 0;
+        self.visits.fill(0);
+        self.propose(m, plan, &PlanChange::ALL);
+        self.accept();
+        self.obj
+    }
+
+    /// The objective of the cached plan.
+    pub fn current(&self) -> Objective {
+        self.obj
+    }
+
+    /// The candidate memory (an [`Evaluator`]), which holds nothing between
+    /// candidates: lend it to [`super::metrics_with`] while the chain is idle.
+    pub fn scratch_mut(&mut self) -> &mut Evaluator {
+        &mut self.scratch
+    }
+
+    /// The objective of `plan`, which equals the cached plan except in the
+    /// UAVs of `change` from their first changed step on. Call
+    /// [`IncrementalEvaluator::accept`] or [`IncrementalEvaluator::reject`] next.
+    // Agent indices address several per-agent tables at once.
+    #[allow(clippy::needless_range_loop)]
+    pub fn propose(&mut self, m: &Mission, plan: &Plan, change: &PlanChange) -> Objective {
+        if self.pending {
+            self.reject(m);
+        }
+        if self.degenerate || plan.paths.len() < m.n_uavs() {
+            self.changed = 0;
+            self.n_obj = Objective::default();
+            return self.n_obj;
+        }
+        self.pending = true;
+        let n = self.n;
+        let (n_life, n_max) = lifetimes(m, plan);
+        self.n_life = n_life;
+        self.n_max = n_max;
+        let max_len = self.max_len;
+
+        // Agents whose position or presence changes, and from which step.
+        let mut changed = 0u32;
+        for i in 0..n {
+            let (old, new) = (self.life[i], n_life[i]);
+            let mut f = NONE;
+            let a = &m.agents[i];
+            if a.kind == AgentKind::Uav {
+                let u = a.uav as usize;
+                if u < MAX_AGENTS && change.mask & (1 << u) != 0 {
+                    f = change.first[u];
+                }
+            }
+            if old != new {
+                f = f.min(old.min(new));
+            }
+            f = f.min(old.min(new));
+            if f < old.max(new) {
+                changed |= 1 << i;
+            } else {
+                f = NONE;
+            }
+            self.pos_from[i] = f;
+        }
+        self.changed = changed;
+        if changed == 0 {
+            self.n_obj = self.obj;
+            return self.n_obj;
+        }
+
+        // Gains change from the first changed step of an explorer (and wherever
+        // the mission gets longer or shorter).
+        let mut gain_from = NONE as usize;
+        let mut bits = changed & self.explorers;
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            gain_from = gain_from.min(self.pos_from[i] as usize);
+        }
+        if n_max != max_len {
+            gain_from = gain_from.min(max_len.min(n_max));
+        }
+        if gain_from < max_len {
+            // Visits before `gain_from`: take the cached plan's later visits out.
+            self.unvisit(gain_from, self.life);
+        }
+        // New positions (the old ones kept for reject and for the old links).
+        let mut bits = changed & self.uavs;
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let f = self.pos_from[i] as usize;
+            let old = self.life[i] as usize;
+            if f < old {
+                self.undo[i][f..old].copy_from_slice(&self.cells[i][f..old]);
+            }
+            let path: &[Cell] = plan
+                .paths
+                .get(m.agents[i].uav as usize)
+                .map_or(&[], |p| &p[..]);
+            let new = (n_life[i] as usize).min(path.len());
+            for s in f..new {
+                let c = path[s];
+                let (x, y) = m.grid.xy(c);
+                self.cells[i][s] = c;
+                self.xs[i][s] = x;
+                self.ys[i][s] = y;
+            }
+        }
+        // Gains, step by step, explorers in order.
+        if gain_from < n_max {
+            for s in gain_from..n_max {
+                let mut poc_gain = 0.0f32;
+                let mut counting = if s == 0 {
+                    self.explorers_at_0
+                } else {
+                    self.explorers
+                };
+                while counting != 0 {
+                    let i = counting.trailing_zeros() as usize;
+                    counting &= counting - 1;
+                    if s >= n_life[i] as usize {
+                        continue;
+                    }
+                    let c = (self.cells[i][s] as usize).min(MAX_CELLS - 1);
+                    let k = self.visits[c];
+                    poc_gain += m.sensor.gain(k, m.poc[c]);
+                    self.visits[c] = k.saturating_add(1);
+                }
+                self.scratch.gain[s] = poc_gain;
+            }
+        }
+        self.gain_from = gain_from;
+
+        let mut reward_from = NONE as usize;
+        if self.reward_on {
+            self.links_of_candidate(m);
+            self.rewards_of_candidate(m);
+            for i in 0..n {
+                reward_from = reward_from.min(self.vom_from[i] as usize);
+            }
+            if n_max != max_len {
+                reward_from = reward_from.min(max_len.min(n_max));
+            }
+            for s in reward_from..n_max {
+                let mut t = 0.0f32;
+                for i in 0..n {
+                    if s < n_life[i] as usize {
+                        t += if s >= self.vom_from[i] as usize {
+                            self.scratch.reward_i[i][s]
+                        } else {
+                            self.reward_i[i][s]
+                        };
+                    }
+                }
+                self.scratch.reward[s] = t;
+            }
+        }
+        self.reward_from = reward_from;
+
+        // `E` and `J` in step order, from the first changed term.
+        let q = gain_from.min(reward_from).min(n_max);
+        self.sum_from = q;
+        let (mut e, mut j) = if q == 0 {
+            (0.0f32, 0.0f32)
+        } else {
+            (self.e_sum[q - 1], self.j_sum[q - 1])
+        };
+        for s in q..n_max {
+            let g = if s >= gain_from {
+                self.scratch.gain[s]
+            } else {
+                self.gain[s]
+            };
+            let dp = m.discount[s] * g;
+            e += dp;
+            j += if self.reward_on {
+                let r = if s >= reward_from {
+                    self.scratch.reward[s]
+                } else {
+                    self.reward[s]
+                };
+                dp * (1.0 + r)
+            } else {
+                dp
+            };
+            self.n_e_sum[s] = e;
+            self.n_j_sum[s] = j;
+        }
+        let (penalty, missed) = self.penalty(m);
+        self.n_obj = Objective {
+            j,
+            e,
+            penalty,
+            missed_rendezvous: missed,
+        };
+        self.n_obj
+    }
+
+    /// The candidate becomes the cached plan.
+    pub fn accept(&mut self) {
+        if !self.pending {
+            return;
+        }
+        self.pending = false;
+        if self.changed == 0 {
+            return;
+        }
+        let n_max = self.n_max;
+        if self.gain_from < n_max {
+            let r = self.gain_from..n_max;
+            self.gain[r.clone()].copy_from_slice(&self.scratch.gain[r]);
+        }
+        if self.reward_from < n_max {
+            let r = self.reward_from..n_max;
+            self.reward[r.clone()].copy_from_slice(&self.scratch.reward[r]);
+        }
+        if self.sum_from < n_max {
+            let r = self.sum_from..n_max;
+            self.e_sum[r.clone()].copy_from_slice(&self.n_e_sum[r.clone()]);
+            self.j_sum[r.clone()].copy_from_slice(&self.n_j_sum[r]);
+        }
+        if self.reward_on {
+            for i in 0..self.n {
+                let l = self.n_life[i] as usize;
+                let lf = self.link_from[i] as usize;
+                if lf < l {
+                    for g in 0..2 {
+                        self.best[i][g][lf..l].copy_from_slice(&self.scratch.best[i][g][lf..l]);
+                    }
+                    self.partners[i][lf..l].copy_from_slice(&self.scratch.partners[i][lf..l]);
+                }
+                let vf = self.vom_from[i] as usize;
+                if vf < l {
+                    self.reward_i[i][vf..l].copy_from_slice(&self.scratch.reward_i[i][vf..l]);
+                }
+            }
+        }
+        self.life = self.n_life;
+        self.max_len = n_max;
+        self.obj = self.n_obj;
+    }
+
+    /// Forgets the candidate: the cached plan stays.
+    pub fn reject(&mut self, m: &Mission) {
+        if !self.pending {
+            return;
+        }
+        self.pending = false;
+        if self.changed == 0 {
+            return;
+        }
+        let from = self.gain_from;
+        if from < self.n_max {
+            self.unvisit(from, self.n_life);
+        }
+        let mut bits = self.changed & self.uavs;
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let f = self.pos_from[i] as usize;
+            let old = self.life[i] as usize;
+            for s in f..old {
+                let c = self.undo[i][s];
+                let (x, y) = m.grid.xy(c);
+                self.cells[i][s] = c;
+                self.xs[i][s] = x;
+                self.ys[i][s] = y;
+            }
+        }
+        if from < self.max_len {
+            self.revisit(from);
+        }
+    }
+
+    /// Takes the visits of steps `from..` (agents living `lives`) out of the visit table.
+    fn unvisit(&mut self, from: usize, lives: [u16; MAX_AGENTS]) {
+        let mut bits = self.explorers;
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let start = if from == 0 && self.explorers_at_0 & (1 << i) == 0 {
+                1
+            } else {
+                from
+            };
+            for s in start..lives[i] as usize {
+                let c = (self.cells[i][s] as usize).min(MAX_CELLS - 1);
+                self.visits[c] = self.visits[c].saturating_sub(1);
+            }
+        }
+    }
+
+    /// Puts the cached plan's visits of steps `from..` back into the visit table.
+    fn revisit(&mut self, from: usize) {
+        let mut bits = self.explorers;
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let start = if from == 0 && self.explorers_at_0 & (1 << i) == 0 {
+                1
+            } else {
+                from
+            };
+            for s in start..self.life[i] as usize {
+                let c = (self.cells[i][s] as usize).min(MAX_CELLS - 1);
+                self.visits[c] = self.visits[c].saturating_add(1);
+            }
+        }
+    }
+
+    /// CSI of a link at offsets `dx`, `dy` (as the full evaluation reads it).
+    #[inline(always)]
+    fn csi(m: &Mission, level_offset: u32, off: usize) -> f32 {
+        m.csi
+            .get(level_offset as usize + off)
+            .copied()
+            .unwrap_or(NO_LINK)
+    }
+
+    /// Agent `j`'s best CSIs and usable partners at step `s` of the
+    /// candidate, over all its links in pair order.
+    #[inline]
+    fn full_link(&self, m: &Mission, w: usize, j: usize, s: usize) -> (f32, f32, u32) {
+        let (xj, yj) = (self.xs[j][s], self.ys[j][s]);
+        let (mut b0, mut b1, mut p) = (NO_LINK, NO_LINK, 0u32);
+        for &k in self.order[j][..self.n_links[j] as usize].iter() {
+            let k = k as usize;
+            if s >= self.n_life[k] as usize {
+                continue;
+            }
+            let l = self.links[j][k];
+            let off = yj.abs_diff(self.ys[k][s]) as usize * w + xj.abs_diff(self.xs[k][s]) as usize;
+            let c = Self::csi(m, l.level_offset, off);
+            if l.etd {
+                b0 = fmax(b0, c);
+            }
+            if l.relay {
+                b1 = fmax(b1, c);
+            }
+            p |= ((c >= 0.0) as u32) << k;
+        }
+        (b0, b1, p)
+    }
+
+    /// Agent `j`'s links at step `s` when only partner `k` changed there:
+    /// the cached values with `k`'s old link replaced by its new one, when
+    /// that gives the running max's bits without the other links (else `None`).
+    #[inline]
+    fn fast_link(
+        &self,
+        m: &Mission,
+        w: usize,
+        j: usize,
+        k: usize,
+        s: usize,
+    ) -> Option<(f32, f32, u32)> {
+        let l = self.links[j][k];
+        let (xj, yj) = (self.xs[j][s], self.ys[j][s]);
+        let oa = s < self.life[j].min(self.life[k]) as usize;
+        let na = s < self.n_life[j].min(self.n_life[k]) as usize;
+        let oc = if oa {
+            let (xk, yk) = if self.uavs & (1 << k) != 0 {
+                m.grid.xy(self.undo[k][s])
+            } else {
+                (self.xs[k][s], self.ys[k][s])
+            };
+            Self::csi(
+                m,
+                l.level_offset,
+                yj.abs_diff(yk) as usize * w + xj.abs_diff(xk) as usize,
+            )
+        } else {
+            NO_LINK
+        };
+        let nc = if na {
+            Self::csi(
+                m,
+                l.level_offset,
+                yj.abs_diff(self.ys[k][s]) as usize * w + xj.abs_diff(self.xs[k][s]) as usize,
+            )
+        } else {
+            NO_LINK
+        };
+        let upd = |old: f32| -> Option<f32> {
+            if oa && oc == old {
+                // The old link may have been the max.
+                if na && nc > oc {
+                    Some(nc)
+                } else if na && nc.to_bits() == oc.to_bits() {
+                    Some(old)
+                } else {
+                    None
+                }
+            } else if !na || nc < old || nc.to_bits() == old.to_bits() {
+                Some(old)
+            } else if nc > old {
+                Some(nc)
+            } else {
+                None // equal values, other bits (+0 and -0): order decides
+            }
+        };
+        let b0 = if l.etd {
+            upd(self.best[j][0][s])?
+        } else {
+            self.best[j][0][s]
+        };
+        let b1 = if l.relay {
+            upd(self.best[j][1][s])?
+        } else {
+            self.best[j][1][s]
+        };
+        let p = (self.partners[j][s] & !(1 << k)) | (((na && nc >= 0.0) as u32) << k);
+        Some((b0, b1, p))
+    }
+
+    /// Links of the candidate for every agent one of whose links changed, into
+    /// the scratch (from `link_from`); `vom_from` is where its rewards change.
+    // Agent indices address several per-agent tables at once.
+    #[allow(clippy::needless_range_loop)]
+    fn links_of_candidate(&mut self, m: &Mission) {
+        let w = m.grid.width() as usize;
+        let changed = self.changed;
+        for j in 0..self.n {
+            let nl = self.n_life[j] as usize;
+            let ol = self.life[j] as usize;
+            let own = self.pos_from[j] as usize;
+            let xn = self.link_mask[j] & changed;
+            let mut start = own;
+            let mut bits = xn;
+            while bits != 0 {
+                let k = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                start = start.min(self.pos_from[k] as usize);
+            }
+            let mut diff = NONE as usize;
+            let first = start.min(nl);
+            for s in first..nl {
+                let (b0, b1, p) = if s >= own {
+                    self.full_link(m, w, j, s)
+                } else {
+                    let mut cm = 0u32;
+                    let mut bits = xn;
+                    while bits != 0 {
+                        let k = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        if self.pos_from[k] as usize <= s {
+                            cm |= 1 << k;
+                        }
+                    }
+                    if cm == 0 {
+                        (self.best[j][0][s], self.best[j][1][s], self.partners[j][s])
+                    } else if cm & (cm - 1) == 0 {
+                        let k = cm.trailing_zeros() as usize;
+                        match self.fast_link(m, w, j, k, s) {
+                            Some(v) => v,
+                            None => self.full_link(m, w, j, s),
+                        }
+                    } else {
+                        self.full_link(m, w, j, s)
+                    }
+                };
+                self.scratch.best[j][0][s] = b0;
+                self.scratch.best[j][1][s] = b1;
+                self.scratch.partners[j][s] = p;
+                if diff == NONE as usize
+                    && (s >= ol
+                        || b0.to_bits() != self.best[j][0][s].to_bits()
+                        || b1.to_bits() != self.best[j][1][s].to_bits()
+                        || p != self.partners[j][s])
+                {
+                    diff = s;
+                }
+            }
+            if ol != nl {
+                // A new lifetime changes every VoM: all steps, the unchanged ones copied.
+                let upto = first.min(nl);
+                for g in 0..2 {
+                    self.scratch.best[j][g][..upto].copy_from_slice(&self.best[j][g][..upto]);
+                }
+                self.scratch.partners[j][..upto].copy_from_slice(&self.partners[j][..upto]);
+                let f = if nl > 0 { 0 } else { NONE };
+                self.link_from[j] = f;
+                self.vom_from[j] = f;
+            } else {
+                self.link_from[j] = if first < nl { first as u16 } else { NONE };
+                self.vom_from[j] = diff.min(NONE as usize) as u16;
+            }
+        }
+    }
+
+    /// `C_i(s)` of the candidate from `vom_from` on, into the scratch.
+    fn rewards_of_candidate(&mut self, m: &Mission) {
+        let coop = &m.cooperation;
+        let (w1, w2, role_based) = (coop.w1, coop.w2, coop.role_based);
+        let factors = coop.reward.factors();
+        let (explorers, relays) = (self.explorers, self.relays);
+        let s0 = m.s0;
+        for i in 0..self.n {
+            let r = self.vom_from[i] as usize;
+            let l = self.n_life[i] as usize;
+            if r >= l {
+                continue;
+            }
+            let curve = m.vom.curve(self.n_life[i].saturating_add(s0));
+            let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);
+            // Exchanges before `r` are the cached plan's: the last of each kind.
+            let (mut etd_found, mut relay_found) = (false, !role_based);
+            for s in (0..r).rev() {
+                let p = self.partners[i][s];
+                if p == 0 {
+                    continue;
+                }
+                if !etd_found && (!role_based || p & explorers != 0) {
+                    last_etd = s as u16 + s0;
+                    etd_found = true;
+                }
+                if !relay_found && p & relays != 0 {
+                    last_relay = s as u16 + s0;
+                    relay_found = true;
+                }
+                if etd_found && relay_found {
+                    break;
+                }
+            }
+            let sc = &mut self.scratch;
+            for s in r..l {
+                let (ce, cr) = (sc.best[i][0][s], sc.best[i][1][s]);
+                let (has_etd, has_relay) = (ce > NO_LINK, cr > NO_LINK);
+                let now = s as u16 + s0;
+                let mut c = 0.0f32;
+                if has_etd || has_relay {
+                    let vom_etd = curve.at(&m.vom, now.saturating_sub(last_etd));
+                    let vom_relay = if role_based {
+                        curve.at(&m.vom, now.saturating_sub(last_relay))
+                    } else {
+                        vom_etd
+                    };
+                    let te = if has_etd {
+                        factors.term(w1, vom_etd, ce)
+                    } else {
+                        0.0
+                    };
+                    let tr = if has_relay {
+                        factors.term(w2, vom_relay, cr)
+                    } else {
+                        0.0
+                    };
+                    c = te + tr;
+                }
+                sc.reward_i[i][s] = c;
+                let p = sc.partners[i][s];
+                if p != 0 {
+                    if !role_based || p & explorers != 0 {
+                        last_etd = now;
+                    }
+                    if role_based && p & relays != 0 {
+                        last_relay = now;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The global-rendezvous penalty of the candidate (as the full evaluation computes it).
+    fn penalty(&self, m: &Mission) -> (f32, u16) {
+        let (mut penalty, mut missed_steps) = (0.0f32, 0u16);
+        if m.rendezvous.is_empty() {
+            return (penalty, missed_steps);
+        }
+        let w = m.grid.width() as usize;
+        let csi_table = &m.csi[..];
+        let last_csi = csi_table.len() - 1;
+        let lambda = m.miss_penalty * 0.1;
+        for &s in m.rendezvous.iter() {
+            let s = s as usize;
+            if s >= self.n_max {
+                break;
+            }
+            let mut missed = false;
+            let mut shortfall = 0.0f32;
+            for p in m.pairs.iter() {
+                let (i, j) = (
+                    (p.i as usize).min(MAX_AGENTS - 1),
+                    (p.j as usize).min(MAX_AGENTS - 1),
+                );
+                if p.flags & PAIR_UAVS == 0 || s >= self.n_life[i].min(self.n_life[j]) as usize {
+                    continue;
+                }
+                let dy = self.ys[i][s].abs_diff(self.ys[j][s]);
+                let dx = self.xs[i][s].abs_diff(self.xs[j][s]);
+                let csi = csi_table
+                    [(p.level_offset as usize + dy as usize * w + dx as usize).min(last_csi)];
+                if csi < 0.0 {
+                    missed = true;
+                    let margin = m
+                        .link
+                        .margin(m.offset_distance_m(dx, dy, m.level_diff(i, j)));
+                    if margin < 0.0 {
+                        shortfall -= margin;
+                    }
+                }
+            }
+            if missed {
+                missed_steps += 1;
+                penalty += m.miss_penalty + lambda * shortfall;
+            }
+        }
+        (penalty, missed_steps)
+    }
+}

@@ -1,0 +1,278 @@
+//! Exact incremental evaluation (issue 12): the annealing chain's cached
+//! evaluation of the current plan, updated move by move, gives for every
+//! candidate the objective of a fresh full evaluation bit for bit (`J`, `E`,
+//! the penalty and the missed rendezvous), across accepts and rejects.
+//!
+//! The moves, the repair and the accept/reject bookkeeping are driven as
+//! `Chain::run` drives them. Over 1.2 million random moves in total: every use
+//! case, the reward ablations, square and non-square grids with and without
+//! invalid cells, fixed and free starts, 1 to 7 UAVs, short and long budgets.
+//! (The core's tests build with `opt-level = 2`: see the workspace Cargo.toml.)
+
+mod common;
+
+use common::build;
+use nartplan_core::evaluate::{IncrementalEvaluator, PlanChange};
+use nartplan_core::plan::anneal::chain_rng;
+use nartplan_core::plan::attraction::{initial_plan, AttractionScratch};
+use nartplan_core::plan::moves::{self, MOVES};
+use nartplan_core::reward::{Reward, USE_CASES};
+use nartplan_core::{
+    Evaluator, Mission, MissionBuilder, Objective, Plan, RadioParams, UseCase, MAX_AGENTS,
+    MAX_CELLS,
+};
+use rand_core::Rng;
+
+/// One random mission: use case `case`, a `w x h` grid with `holes` random
+/// invalid cells, `uavs` UAVs (each fixed with probability 1/3), an energy budget.
+fn mission(seed: u64, case: usize, reward: Option<Reward>) -> Option<Box<Mission>> {
+    let mut r = chain_rng(seed, 1);
+    let pick = |r: &mut nartplan_core::plan::anneal::ChainRng, lo: u32, hi: u32| {
+        lo + moves::below(r, (hi - lo + 1) as usize) as u32
+    };
+    let uc = USE_CASES[case % USE_CASES.len()];
+    let entity = matches!(
+        uc,
+        UseCase::StaticEntity | UseCase::MobileEntity1 | UseCase::MobileEntity2
+    );
+    let (w, h) = match pick(&mut r, 0, 3) {
+        0 => (pick(&mut r, 3, 12) as u16, pick(&mut r, 3, 12) as u16),
+        1 => {
+            let s = pick(&mut r, 4, 16) as u16;
+            (s, s)
+        }
+        2 => (pick(&mut r, 2, 32) as u16, pick(&mut r, 2, 6) as u16),
+        _ => (pick(&mut r, 8, 32) as u16, pick(&mut r, 8, 32) as u16),
+    };
+    if w as usize * h as usize > MAX_CELLS || (w as usize * h as usize) < 4 {
+        return None;
+    }
+    let n = w as usize * h as usize;
+    let mut valid = vec![true; n];
+    let holes = if pick(&mut r, 0, 2) == 0 {
+        0
+    } else {
+        pick(&mut r, 1, (n / 5).max(1) as u32)
+    };
+    for _ in 0..holes {
+        valid[moves::below(&mut r, n)] = false;
+    }
+    for c in [0, w as usize - 1, n - w as usize, n - 1] {
+        valid[c] = true; // the mobile entity's default AoI corners
+    }
+    let max_uavs = (MAX_AGENTS - entity as usize).min(7) as u32;
+    let uavs = pick(&mut r, 1, max_uavs);
+    let starts: Vec<Option<usize>> = (0..uavs)
+        .map(|_| (pick(&mut r, 0, 2) == 0).then(|| moves::below(&mut r, n)))
+        .collect();
+    for c in starts.iter().flatten() {
+        valid[*c] = true;
+    }
+    let static_at = moves::below(&mut r, n);
+    valid[static_at] = true;
+    let mut b = MissionBuilder::new(w, h, [50.0, 150.0, 200.0][moves::below(&mut r, 3)]);
+    b.valid = Some(&valid);
+    b.cooperation = uc.cooperation();
+    if let Some(rw) = reward {
+        b.cooperation.reward = rw;
+    }
+    b.energy.budget = [150.0, 400.0, 900.0, 2000.0, 4000.0][moves::below(&mut r, 5)];
+    if uc.distance_only() {
+        b.radio = RadioParams::DISTANCE_10M;
+    }
+    for s in &starts {
+        match s {
+            Some(c) => b
+                .uav_at((c % w as usize) as i32, (c / w as usize) as i32)
+                .ok()?,
+            None => b.uav().ok()?,
+        };
+    }
+    match uc {
+        UseCase::StaticEntity => {
+            let c = static_at;
+            b.static_entity((c % w as usize) as i32, (c / w as usize) as i32)
+                .ok()?;
+        }
+        UseCase::MobileEntity1 | UseCase::MobileEntity2 => {
+            b.mobile_entity().ok()?;
+        }
+        _ => {}
+    }
+    build(&b).ok()
+}
+
+#[track_caller]
+fn same(a: Objective, b: Objective, what: &str) {
+    assert_eq!(a.j.to_bits(), b.j.to_bits(), "{what}: J {} vs {}", a.j, b.j);
+    assert_eq!(a.e.to_bits(), b.e.to_bits(), "{what}: E {} vs {}", a.e, b.e);
+    assert_eq!(a.penalty.to_bits(), b.penalty.to_bits(), "{what}: penalty");
+    assert_eq!(a.missed_rendezvous, b.missed_rendezvous, "{what}: missed");
+}
+
+/// Runs `n` moves on an attraction plan of `m` as the chain does, accepting
+/// with probability `accept_pct` percent; checks every candidate. Returns the moves made.
+fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32) -> usize {
+    let mut rng = chain_rng(seed, 2);
+    let mut cur = Plan::new();
+    initial_plan(
+        m,
+        &mut rng,
+        &mut cur,
+        &mut Box::new(AttractionScratch::new()),
+    );
+    let mut cand = cur.clone();
+    let mut inc = Box::new(IncrementalEvaluator::new());
+    let mut full = Box::new(Evaluator::new());
+    same(
+        inc.objective(m, &cur),
+        full.objective(m, &cur),
+        "the cached start",
+    );
+    let mut visits = Box::new([0u16; MAX_CELLS]);
+    moves::count_visits(&cur, &mut visits);
+    let n_uavs = m.n_uavs();
+    let fixed: Vec<bool> = (0..n_uavs)
+        .map(|u| m.agents()[m.uav_agent(u).unwrap()].cell.is_some())
+        .collect();
+    let mut made = 0;
+    for step in 0..n {
+        let mut change = PlanChange::NONE;
+        let mut changed = 0;
+        for _ in 0..8 {
+            let u = moves::below(&mut rng, n_uavs);
+            let kind = MOVES[moves::below(&mut rng, MOVES.len())];
+            changed = moves::apply_tracked(m, &mut cand, u, fixed[u], kind, &mut rng, &mut change);
+            if changed != 0 {
+                break;
+            }
+        }
+        if changed == 0 {
+            continue;
+        }
+        made += 1;
+        for u in 0..n_uavs {
+            if changed & (1 << u) != 0 {
+                let f = change.first[u] as usize;
+                assert_eq!(
+                    cur.paths[u][..f.min(cur.paths[u].len())],
+                    cand.paths[u][..f.min(cand.paths[u].len())],
+                    "a move changed uav{u} before its reported first step {f}"
+                );
+                moves::unvisit(&cur.paths[u][f.min(cur.paths[u].len())..], &mut visits);
+                moves::visit(&cand.paths[u][f.min(cand.paths[u].len())..], &mut visits);
+            } else {
+                assert_eq!(cur.paths[u], cand.paths[u], "uav{u} changed unreported");
+            }
+        }
+        for u in 0..n_uavs {
+            if changed & (1 << u) != 0 {
+                let keep = moves::repair(m, &mut cand, u, &mut visits);
+                change.mark(u, keep);
+            }
+        }
+        let got = inc.propose(m, &cand, &change);
+        let want = full.objective(m, &cand);
+        same(got, want, &format!("candidate {step}"));
+        let accept = rng.next_u32() % 100 < accept_pct;
+        for u in 0..n_uavs {
+            if changed & (1 << u) != 0 {
+                let f = change.first[u] as usize;
+                if accept {
+                    moves::copy_suffix(&mut cur.paths[u], &cand.paths[u], f);
+                } else {
+                    moves::unvisit(&cand.paths[u][f.min(cand.paths[u].len())..], &mut visits);
+                    moves::visit(&cur.paths[u][f.min(cur.paths[u].len())..], &mut visits);
+                    moves::copy_suffix(&mut cand.paths[u], &cur.paths[u], f);
+                }
+            }
+        }
+        if accept {
+            inc.accept();
+        } else {
+            inc.reject(m);
+        }
+        assert_eq!(cur, cand, "suffix copies restore the plans");
+        if step % 97 == 0 {
+            let mut fresh = Box::new([0u16; MAX_CELLS]);
+            moves::count_visits(&cur, &mut fresh);
+            assert!(visits[..] == fresh[..], "team visits drifted");
+            same(inc.current(), full.objective(m, &cur), "the cached plan");
+        }
+    }
+    made
+}
+
+/// Missions for config `k`: use case, ablation, seed.
+fn config(k: u64) -> (usize, Option<Reward>) {
+    let case = (k % 7) as usize;
+    let reward = match (k / 7) % 5 {
+        0 => Some(Reward::Csi),
+        1 => Some(Reward::Vom),
+        2 => Some(Reward::None),
+        _ => None,
+    };
+    (case, reward)
+}
+
+fn run(configs: std::ops::Range<u64>, moves_each: usize) -> usize {
+    let mut total = 0;
+    let mut built = 0;
+    for k in configs.clone() {
+        let (case, reward) = config(k);
+        let Some(m) = mission(0x5eed + k, case, reward) else {
+            continue;
+        };
+        built += 1;
+        let accept = [5, 30, 70, 100][(k % 4) as usize];
+        total += drive(&m, k, moves_each, accept);
+    }
+    println!("{built} of {} missions built", configs.end - configs.start);
+    total
+}
+
+/// Quick: every use case and ablation on a few missions.
+#[test]
+fn incremental_equals_full_small() {
+    let n = if cfg!(miri) { 3 } else { 21 };
+    let total = run(0..n, if cfg!(miri) { 20 } else { 2_000 });
+    println!("{total} moves checked");
+    assert!(total > 0);
+}
+
+/// The million-move run (about 1.2 M moves).
+#[test]
+#[cfg_attr(miri, ignore)]
+fn incremental_equals_full_million() {
+    let total = run(1000..1600, 2_000);
+    println!("{total} moves checked");
+    assert!(total >= 1_000_000, "only {total} moves");
+}
+
+/// The whole plan marked changed, nothing marked changed: both exact.
+#[test]
+fn whole_and_empty_changes() {
+    for k in 0..14 {
+        let (case, reward) = config(k);
+        let Some(m) = mission(77 + k, case, reward) else {
+            continue;
+        };
+        let mut rng = chain_rng(k, 0);
+        let mut p = Plan::new();
+        initial_plan(
+            &m,
+            &mut rng,
+            &mut p,
+            &mut Box::new(AttractionScratch::new()),
+        );
+        let mut inc = Box::new(IncrementalEvaluator::new());
+        let mut full = Box::new(Evaluator::new());
+        let want = full.objective(&m, &p);
+        same(inc.objective(&m, &p), want, "reset");
+        same(inc.propose(&m, &p, &PlanChange::NONE), want, "no change");
+        inc.reject(&m);
+        same(inc.propose(&m, &p, &PlanChange::ALL), want, "all changed");
+        inc.accept();
+        same(inc.current(), want, "after accept");
+    }
+}
