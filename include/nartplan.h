@@ -170,7 +170,7 @@
  * An upper bound of `nart_planner_size()` on every supported target: size
  * a static buffer with it when the size must be known at compile time.
  */
-#define NART_PLANNER_SIZE_MAX 262144
+#define NART_PLANNER_SIZE_MAX 327680
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
@@ -178,7 +178,7 @@
  * An upper bound of `nart_planner_size()` on every supported target: size
  * a static buffer with it when the size must be known at compile time.
  */
-#define NART_PLANNER_SIZE_MAX 49152
+#define NART_PLANNER_SIZE_MAX 65536
 #endif
 
 /**

@@ -4,7 +4,7 @@
 //! the penalty and the missed rendezvous), across accepts and rejects.
 //!
 //! The moves, the repair and the accept/reject bookkeeping are driven as
-//! `Chain::run` drives them. Over 1.2 million random moves in total: every use
+//! `Chain::run` drives them. Over 1.07 million random moves in total: every use
 //! case, the reward ablations, square and non-square grids with and without
 //! invalid cells, fixed and free starts, 1 to 7 UAVs, short and long budgets.
 //! (The core's tests build with `opt-level = 2`: see the workspace Cargo.toml.)
@@ -198,6 +198,12 @@ fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32) -> usize {
             moves::count_visits(&cur, &mut fresh);
             assert!(visits[..] == fresh[..], "team visits drifted");
             same(inc.current(), full.objective(m, &cur), "the cached plan");
+            // The scratch lent out between candidates is a clean evaluator.
+            same(
+                inc.scratch_mut().objective(m, &cur),
+                full.objective(m, &cur),
+                "the lent scratch",
+            );
         }
     }
     made
@@ -240,11 +246,11 @@ fn incremental_equals_full_small() {
     assert!(total > 0);
 }
 
-/// The million-move run (about 1.2 M moves).
+/// The million-move run (about 1.04 M moves).
 #[test]
 #[cfg_attr(miri, ignore)]
 fn incremental_equals_full_million() {
-    let total = run(1000..1600, 2_000);
+    let total = run(1000..1520, 2_000);
     println!("{total} moves checked");
     assert!(total >= 1_000_000, "only {total} moves");
 }

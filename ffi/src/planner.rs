@@ -42,11 +42,11 @@ const MAGIC: u32 = 0x4E41_5254;
 /// An upper bound of `nart_planner_size()` on every supported target: size
 /// a static buffer with it when the size must be known at compile time.
 #[cfg(not(feature = "small"))]
-pub const NART_PLANNER_SIZE_MAX: usize = 262_144;
+pub const NART_PLANNER_SIZE_MAX: usize = 327_680;
 /// An upper bound of `nart_planner_size()` on every supported target: size
 /// a static buffer with it when the size must be known at compile time.
 #[cfg(feature = "small")]
-pub const NART_PLANNER_SIZE_MAX: usize = 49_152;
+pub const NART_PLANNER_SIZE_MAX: usize = 65_536;
 /// An upper bound of `nart_planner_align()` on every supported target.
 pub const NART_PLANNER_ALIGN_MAX: usize = 16;
 

@@ -113,6 +113,8 @@ pub struct IncrementalEvaluator {
     ys: [[u16; MAX_STEPS]; MAX_AGENTS],
     /// Explorers' visits of each cell over the whole plan.
     visits: [u16; MAX_CELLS],
+    /// Cells of the grid (`width * height`, at most `MAX_CELLS`).
+    n_cells: usize,
     gain: [f32; MAX_STEPS],
     reward: [f32; MAX_STEPS],
     /// `E` and `J` summed through step `s`.
@@ -134,15 +136,17 @@ pub struct IncrementalEvaluator {
     /// First step of the scratch rewards, per agent.
     vom_from: [u16; MAX_AGENTS],
     changed: u32,
+    /// The scratch holds the candidate's visit table.
+    visits_dirty: bool,
     gain_from: usize,
     reward_from: usize,
     sum_from: usize,
     n_obj: Objective,
-    /// The cached plan's cells the candidate overwrote (`pos_from..life`).
-    undo: [[Cell; MAX_STEPS]; MAX_AGENTS],
-    n_e_sum: [f32; MAX_STEPS],
-    n_j_sum: [f32; MAX_STEPS],
-    /// Candidate gains, rewards, links (groups 0 and 1) and `C_i(s)`.
+    /// The candidate's tables, in an [`Evaluator`]'s memory (free between
+    /// candidates): gains `gain`, rewards `reward`, visit counts `visits`,
+    /// links `best[i][0..2]` and `partners`, `C_i(s)` in `reward_i`; the
+    /// cached plan's cells the candidate overwrote (`pos_from..life`) in `xs`;
+    /// `E` and `J` summed through each step in `vom[0][0]` and `vom[0][1]`.
     scratch: Evaluator,
 }
 
@@ -177,6 +181,7 @@ impl IncrementalEvaluator {
             xs: [[0; MAX_STEPS]; MAX_AGENTS],
             ys: [[0; MAX_STEPS]; MAX_AGENTS],
             visits: [0; MAX_CELLS],
+            n_cells: 0,
             gain: [0.0; MAX_STEPS],
             reward: [0.0; MAX_STEPS],
             e_sum: [0.0; MAX_STEPS],
@@ -197,6 +202,7 @@ impl IncrementalEvaluator {
             link_from: [NONE; MAX_AGENTS],
             vom_from: [NONE; MAX_AGENTS],
             changed: 0,
+            visits_dirty: false,
             gain_from: NONE as usize,
             reward_from: NONE as usize,
             sum_from: NONE as usize,
@@ -206,9 +212,6 @@ impl IncrementalEvaluator {
                 penalty: 0.0,
                 missed_rendezvous: 0,
             },
-            undo: [[0; MAX_STEPS]; MAX_AGENTS],
-            n_e_sum: [0.0; MAX_STEPS],
-            n_j_sum: [0.0; MAX_STEPS],
             scratch: Evaluator::new(),
         }
     }
@@ -282,7 +285,9 @@ impl IncrementalEvaluator {
         // An empty cached plan, then the whole plan as its change.
         self.life = [0; MAX_AGENTS];
         self.max_len = 0;
+        self.n_cells = m.grid.len().min(MAX_CELLS);
         self.visits.fill(0);
+        self.scratch.visits.fill(0);
         self.propose(m, plan, &PlanChange::ALL);
         self.accept();
         self.obj
@@ -361,9 +366,20 @@ impl IncrementalEvaluator {
         if n_max != max_len {
             gain_from = gain_from.min(max_len.min(n_max));
         }
-        if gain_from < max_len {
-            // Visits before `gain_from`: take the cached plan's later visits out.
-            self.unvisit(gain_from, self.life);
+        self.visits_dirty = gain_from < max_len.max(n_max);
+        if self.visits_dirty {
+            // Visits before `gain_from`: the cached plan's, less its later visits
+            // (into the scratch: a rejected candidate leaves the table as it was).
+            let nc = self.n_cells;
+            self.scratch.visits[..nc].copy_from_slice(&self.visits[..nc]);
+            unvisit(
+                &mut self.scratch.visits,
+                &self.cells,
+                self.explorers,
+                self.explorers_at_0,
+                gain_from,
+                &self.life,
+            );
         }
         // New positions (the old ones kept for reject and for the old links).
         let mut bits = changed & self.uavs;
@@ -373,7 +389,7 @@ impl IncrementalEvaluator {
             let f = self.pos_from[i] as usize;
             let old = self.life[i] as usize;
             if f < old {
-                self.undo[i][f..old].copy_from_slice(&self.cells[i][f..old]);
+                self.scratch.xs[i][f..old].copy_from_slice(&self.cells[i][f..old]);
             }
             let path: &[Cell] = plan
                 .paths
@@ -404,9 +420,9 @@ impl IncrementalEvaluator {
                         continue;
                     }
                     let c = (self.cells[i][s] as usize).min(MAX_CELLS - 1);
-                    let k = self.visits[c];
+                    let k = self.scratch.visits[c];
                     poc_gain += m.sensor.gain(k, m.poc[c]);
-                    self.visits[c] = k.saturating_add(1);
+                    self.scratch.visits[c] = k.saturating_add(1);
                 }
                 self.scratch.gain[s] = poc_gain;
             }
@@ -465,8 +481,8 @@ impl IncrementalEvaluator {
             } else {
                 dp
             };
-            self.n_e_sum[s] = e;
-            self.n_j_sum[s] = j;
+            self.scratch.vom[0][0][s] = e;
+            self.scratch.vom[0][1][s] = j;
         }
         let (penalty, missed) = self.penalty(m);
         self.n_obj = Objective {
@@ -492,14 +508,20 @@ impl IncrementalEvaluator {
             let r = self.gain_from..n_max;
             self.gain[r.clone()].copy_from_slice(&self.scratch.gain[r]);
         }
+        if self.visits_dirty {
+            let nc = self.n_cells;
+            self.visits[..nc].copy_from_slice(&self.scratch.visits[..nc]);
+            // The scratch's visit table is all zero between evaluations.
+            self.scratch.visits[..nc].fill(0);
+        }
         if self.reward_from < n_max {
             let r = self.reward_from..n_max;
             self.reward[r.clone()].copy_from_slice(&self.scratch.reward[r]);
         }
         if self.sum_from < n_max {
             let r = self.sum_from..n_max;
-            self.e_sum[r.clone()].copy_from_slice(&self.n_e_sum[r.clone()]);
-            self.j_sum[r.clone()].copy_from_slice(&self.n_j_sum[r]);
+            self.e_sum[r.clone()].copy_from_slice(&self.scratch.vom[0][0][r.clone()]);
+            self.j_sum[r.clone()].copy_from_slice(&self.scratch.vom[0][1][r]);
         }
         if self.reward_on {
             for i in 0..self.n {
@@ -531,9 +553,9 @@ impl IncrementalEvaluator {
         if self.changed == 0 {
             return;
         }
-        let from = self.gain_from;
-        if from < self.n_max {
-            self.unvisit(from, self.n_life);
+        if self.visits_dirty {
+            let nc = self.n_cells;
+            self.scratch.visits[..nc].fill(0);
         }
         let mut bits = self.changed & self.uavs;
         while bits != 0 {
@@ -542,50 +564,11 @@ impl IncrementalEvaluator {
             let f = self.pos_from[i] as usize;
             let old = self.life[i] as usize;
             for s in f..old {
-                let c = self.undo[i][s];
+                let c = self.scratch.xs[i][s];
                 let (x, y) = m.grid.xy(c);
                 self.cells[i][s] = c;
                 self.xs[i][s] = x;
                 self.ys[i][s] = y;
-            }
-        }
-        if from < self.max_len {
-            self.revisit(from);
-        }
-    }
-
-    /// Takes the visits of steps `from..` (agents living `lives`) out of the visit table.
-    fn unvisit(&mut self, from: usize, lives: [u16; MAX_AGENTS]) {
-        let mut bits = self.explorers;
-        while bits != 0 {
-            let i = bits.trailing_zeros() as usize;
-            bits &= bits - 1;
-            let start = if from == 0 && self.explorers_at_0 & (1 << i) == 0 {
-                1
-            } else {
-                from
-            };
-            for s in start..lives[i] as usize {
-                let c = (self.cells[i][s] as usize).min(MAX_CELLS - 1);
-                self.visits[c] = self.visits[c].saturating_sub(1);
-            }
-        }
-    }
-
-    /// Puts the cached plan's visits of steps `from..` back into the visit table.
-    fn revisit(&mut self, from: usize) {
-        let mut bits = self.explorers;
-        while bits != 0 {
-            let i = bits.trailing_zeros() as usize;
-            bits &= bits - 1;
-            let start = if from == 0 && self.explorers_at_0 & (1 << i) == 0 {
-                1
-            } else {
-                from
-            };
-            for s in start..self.life[i] as usize {
-                let c = (self.cells[i][s] as usize).min(MAX_CELLS - 1);
-                self.visits[c] = self.visits[c].saturating_add(1);
             }
         }
     }
@@ -642,7 +625,7 @@ impl IncrementalEvaluator {
         let na = s < self.n_life[j].min(self.n_life[k]) as usize;
         let oc = if oa {
             let (xk, yk) = if self.uavs & (1 << k) != 0 {
-                m.grid.xy(self.undo[k][s])
+                m.grid.xy(self.scratch.xs[k][s])
             } else {
                 (self.xs[k][s], self.ys[k][s])
             };
@@ -695,6 +678,74 @@ impl IncrementalEvaluator {
         Some((b0, b1, p))
     }
 
+    /// Links of agent `j`, unchanged itself, whose only changed partner is `k`,
+    /// from step `first` on: the cached values with `k`'s old link replaced by
+    /// its new one ([`IncrementalEvaluator::fast_link`]); scratch written only
+    /// from the first step that differs, which is where its rewards change.
+    fn one_changed_partner(&mut self, m: &Mission, w: usize, j: usize, k: usize, first: usize) {
+        let nl = self.n_life[j] as usize;
+        let l = self.links[j][k];
+        let old_len = nl.min(self.life[k] as usize);
+        let new_len = nl.min(self.n_life[k] as usize);
+        let k_uav = self.uavs & (1 << k) != 0;
+        let mut diff = NONE as usize;
+        for s in first..nl {
+            let (xj, yj) = (self.xs[j][s], self.ys[j][s]);
+            let (ob0, ob1, op) = (self.best[j][0][s], self.best[j][1][s], self.partners[j][s]);
+            let oa = s < old_len;
+            let na = s < new_len;
+            let oc = if oa {
+                let (xk, yk) = if k_uav {
+                    m.grid.xy(self.scratch.xs[k][s])
+                } else {
+                    (self.xs[k][s], self.ys[k][s])
+                };
+                Self::csi(
+                    m,
+                    l.level_offset,
+                    yj.abs_diff(yk) as usize * w + xj.abs_diff(xk) as usize,
+                )
+            } else {
+                NO_LINK
+            };
+            let nc = if na {
+                Self::csi(
+                    m,
+                    l.level_offset,
+                    yj.abs_diff(self.ys[k][s]) as usize * w + xj.abs_diff(self.xs[k][s]) as usize,
+                )
+            } else {
+                NO_LINK
+            };
+            let np = (op & !(1 << k)) | (((na && nc >= 0.0) as u32) << k);
+            // Neither link reaches a max: nothing changes at this step.
+            let below = |b: f32| (!oa || oc < b) && (!na || nc < b);
+            let same = np == op && (!l.etd || below(ob0)) && (!l.relay || below(ob1));
+            if same && diff == NONE as usize {
+                continue;
+            }
+            let (b0, b1, p) = if same {
+                (ob0, ob1, op)
+            } else {
+                match self.fast_link(m, w, j, k, s) {
+                    Some(v) => v,
+                    None => self.full_link(m, w, j, s),
+                }
+            };
+            if diff == NONE as usize {
+                if b0.to_bits() == ob0.to_bits() && b1.to_bits() == ob1.to_bits() && p == op {
+                    continue;
+                }
+                diff = s;
+            }
+            self.scratch.best[j][0][s] = b0;
+            self.scratch.best[j][1][s] = b1;
+            self.scratch.partners[j][s] = p;
+        }
+        self.link_from[j] = diff.min(NONE as usize) as u16;
+        self.vom_from[j] = diff.min(NONE as usize) as u16;
+    }
+
     /// Links of the candidate for every agent one of whose links changed, into
     /// the scratch (from `link_from`); `vom_from` is where its rewards change.
     // Agent indices address several per-agent tables at once.
@@ -716,6 +767,12 @@ impl IncrementalEvaluator {
             }
             let mut diff = NONE as usize;
             let first = start.min(nl);
+            if own == NONE as usize && xn.count_ones() == 1 {
+                // The common case: one partner changed, this agent did not.
+                let k = xn.trailing_zeros() as usize;
+                self.one_changed_partner(m, w, j, k, first);
+                continue;
+            }
             for s in first..nl {
                 let (b0, b1, p) = if s >= own {
                     self.full_link(m, w, j, s)
@@ -888,5 +945,30 @@ impl IncrementalEvaluator {
             }
         }
         (penalty, missed_steps)
+    }
+}
+
+/// Takes the visits of steps `from..` (explorers living `lives`, at `cells`) out of `visits`.
+fn unvisit(
+    visits: &mut [u16; MAX_CELLS],
+    cells: &[[Cell; MAX_STEPS]; MAX_AGENTS],
+    explorers: u32,
+    explorers_at_0: u32,
+    from: usize,
+    lives: &[u16; MAX_AGENTS],
+) {
+    let mut bits = explorers;
+    while bits != 0 {
+        let i = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        let start = if from == 0 && explorers_at_0 & (1 << i) == 0 {
+            1
+        } else {
+            from
+        };
+        for &c in cells[i][start.min(lives[i] as usize)..lives[i] as usize].iter() {
+            let c = (c as usize).min(MAX_CELLS - 1);
+            visits[c] = visits[c].saturating_sub(1);
+        }
     }
 }
