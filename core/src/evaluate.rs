@@ -15,7 +15,7 @@ use crate::path::Plan;
 use heapless::Vec;
 
 mod incremental;
-pub use incremental::{IncrementalEvaluator, PlanChange};
+pub use incremental::{IncrementalEvaluator, PlanChange, INCREMENTAL_FROM_AGENTS};
 
 const _: () = assert!(MAX_AGENTS <= 32, "partner sets are u32 bit masks");
 

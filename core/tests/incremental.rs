@@ -112,7 +112,8 @@ fn same(a: Objective, b: Objective, what: &str) {
 
 /// Runs `n` moves on an attraction plan of `m` as the chain does, accepting
 /// with probability `accept_pct` percent; checks every candidate. Returns the moves made.
-fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32) -> usize {
+/// `always`: the incremental path whatever the team (else the chain's choice).
+fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32, always: bool) -> usize {
     let mut rng = chain_rng(seed, 2);
     let mut cur = Plan::new();
     initial_plan(
@@ -123,6 +124,7 @@ fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32) -> usize {
     );
     let mut cand = cur.clone();
     let mut inc = Box::new(IncrementalEvaluator::new());
+    inc.set_always_incremental(always);
     let mut full = Box::new(Evaluator::new());
     same(
         inc.objective(m, &cur),
@@ -231,7 +233,7 @@ fn run(configs: std::ops::Range<u64>, moves_each: usize) -> usize {
         };
         built += 1;
         let accept = [5, 30, 70, 100][(k % 4) as usize];
-        total += drive(&m, k, moves_each, accept);
+        total += drive(&m, k, moves_each, accept, k % 5 != 0);
     }
     println!("{built} of {} missions built", configs.end - configs.start);
     total
@@ -272,6 +274,7 @@ fn whole_and_empty_changes() {
             &mut Box::new(AttractionScratch::new()),
         );
         let mut inc = Box::new(IncrementalEvaluator::new());
+        inc.set_always_incremental(true);
         let mut full = Box::new(Evaluator::new());
         let want = full.objective(&m, &p);
         same(inc.objective(&m, &p), want, "reset");
@@ -280,5 +283,20 @@ fn whole_and_empty_changes() {
         same(inc.propose(&m, &p, &PlanChange::ALL), want, "all changed");
         inc.accept();
         same(inc.current(), want, "after accept");
+    }
+}
+
+/// Memory of the cached evaluation (run with `--nocapture` to see it; with
+/// `--features small` for the microcontroller set).
+#[test]
+fn sizes() {
+    let inc = core::mem::size_of::<IncrementalEvaluator>();
+    let ev = core::mem::size_of::<Evaluator>();
+    let chain = core::mem::size_of::<nartplan_core::plan::Chain>();
+    println!("IncrementalEvaluator {inc} bytes (of which its scratch Evaluator {ev}); Chain {chain} bytes");
+    // The cache adds at most the tables of one plan to the scratch.
+    assert!(inc <= 2 * ev);
+    if cfg!(feature = "small") {
+        assert!(chain <= 36 * 1024, "Chain {chain} bytes");
     }
 }

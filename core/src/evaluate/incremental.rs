@@ -22,6 +22,10 @@ use crate::mission::{AgentKind, Mission};
 use crate::mission::{PAIR_I_EXPLORER, PAIR_I_RELAY, PAIR_J_EXPLORER, PAIR_J_RELAY, PAIR_UAVS};
 use crate::path::Plan;
 
+/// Agents from which a mission with cooperation rewards is evaluated
+/// incrementally (below, a full evaluation is faster: README, speed).
+pub const INCREMENTAL_FROM_AGENTS: usize = 5;
+
 /// No step: nothing changed.
 const NONE: u16 = u16::MAX;
 const _: () = assert!(
@@ -91,6 +95,10 @@ struct Link {
 pub struct IncrementalEvaluator {
     /// The plan has fewer paths than the mission has UAVs: `J` is 0.
     degenerate: bool,
+    /// Candidates are evaluated in full (small teams with rewards: faster).
+    full: bool,
+    /// Never evaluate in full (tests of the incremental path).
+    always_incremental: bool,
     n: usize,
     explorers: u32,
     explorers_at_0: u32,
@@ -161,6 +169,8 @@ impl IncrementalEvaluator {
     pub const fn new() -> IncrementalEvaluator {
         IncrementalEvaluator {
             degenerate: true,
+            full: false,
+            always_incremental: false,
             n: 0,
             explorers: 0,
             explorers_at_0: 0,
@@ -228,6 +238,9 @@ impl IncrementalEvaluator {
         let n = m.agents.len().min(MAX_AGENTS);
         self.n = n;
         self.reward_on = m.cooperation.has_reward();
+        // Measured (README, speed): with cooperation rewards, teams of up to 4
+        // agents evaluate faster in full (one tight pass over few pairs).
+        self.full = !self.always_incremental && self.reward_on && n < INCREMENTAL_FROM_AGENTS;
         self.explorers = 0;
         self.explorers_at_0 = 0;
         self.relays = 0;
@@ -293,6 +306,21 @@ impl IncrementalEvaluator {
         self.obj
     }
 
+    /// Whether candidates of the cached mission are evaluated incrementally
+    /// (decided by [`IncrementalEvaluator::objective`]: always without
+    /// cooperation rewards, else from [`INCREMENTAL_FROM_AGENTS`] agents on,
+    /// where it is faster). Both ways give the same bits.
+    pub fn is_incremental(&self) -> bool {
+        !self.full
+    }
+
+    /// Evaluates incrementally whatever the team (`true`), or as
+    /// [`IncrementalEvaluator::is_incremental`] describes (`false`, the
+    /// default); takes effect at the next [`IncrementalEvaluator::objective`].
+    pub fn set_always_incremental(&mut self, always: bool) {
+        self.always_incremental = always;
+    }
+
     /// The objective of the cached plan.
     pub fn current(&self) -> Objective {
         self.obj
@@ -316,6 +344,13 @@ impl IncrementalEvaluator {
         if self.degenerate || plan.paths.len() < m.n_uavs() {
             self.changed = 0;
             self.n_obj = Objective::default();
+            return self.n_obj;
+        }
+        if self.full {
+            // Full evaluation in the scratch; the cache keeps only the objective.
+            self.changed = 0;
+            self.pending = true;
+            self.n_obj = self.scratch.objective(m, plan);
             return self.n_obj;
         }
         self.pending = true;
@@ -500,6 +535,10 @@ impl IncrementalEvaluator {
             return;
         }
         self.pending = false;
+        if self.full {
+            self.obj = self.n_obj;
+            return;
+        }
         if self.changed == 0 {
             return;
         }
