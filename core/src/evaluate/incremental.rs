@@ -88,9 +88,9 @@ struct Link {
 }
 
 /// The chain's evaluation state: the cached tables of the current plan
-/// (bounded by the capacities: about 70 KiB at the default capacity, 9 KiB
-/// with `small`) and scratch for one candidate (an [`Evaluator`], which is
-/// free between candidates and may be lent out, plus 6 KiB / 1 KiB).
+/// (bounded by the capacities: 52,008 bytes at the default capacity, 10,816
+/// with `small`, on x86-64) and an [`Evaluator`] as the candidate's scratch,
+/// which holds nothing between candidates and may be lent out.
 #[derive(Clone)]
 pub struct IncrementalEvaluator {
     /// The plan has fewer paths than the mission has UAVs: `J` is 0.

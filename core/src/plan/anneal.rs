@@ -55,7 +55,8 @@ pub struct ChainStatus {
     pub state: State,
 }
 
-/// One annealing chain with all its memory inline (about 50 KiB at the default capacity).
+/// One annealing chain with all its memory inline (about 160 KiB at the
+/// default capacity, 34 KiB with `small`).
 pub struct Chain {
     current: Plan,
     candidate: Plan,
