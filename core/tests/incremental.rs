@@ -248,13 +248,19 @@ fn incremental_equals_full_small() {
     assert!(total > 0);
 }
 
-/// The million-move run (about 1.04 M moves).
+/// The million-move run (about 1.04 M moves; with the `small` capacities
+/// fewer of the random missions fit).
 #[test]
 #[cfg_attr(miri, ignore)]
 fn incremental_equals_full_million() {
     let total = run(1000..1520, 2_000);
     println!("{total} moves checked");
-    assert!(total >= 1_000_000, "only {total} moves");
+    let want = if cfg!(feature = "small") {
+        100_000
+    } else {
+        1_000_000
+    };
+    assert!(total >= want, "only {total} moves");
 }
 
 /// The whole plan marked changed, nothing marked changed: both exact.
@@ -299,4 +305,65 @@ fn sizes() {
     if cfg!(feature = "small") {
         assert!(chain <= 36 * 1024, "Chain {chain} bytes");
     }
+}
+
+/// Remainder missions (replanning): absolute steps from `s0`, the agents'
+/// last exchanges, the start visits known or not, fixed starts with headings.
+#[test]
+fn remainder_missions() {
+    let mut total = 0;
+    for k in 0..if cfg!(miri) { 2 } else { 140 } {
+        let (case, reward) = config(k);
+        let Some(m) = mission(0xbead + k, case, reward) else {
+            continue;
+        };
+        let mut rng = chain_rng(k, 5);
+        let mut p = Plan::new();
+        initial_plan(
+            &m,
+            &mut rng,
+            &mut p,
+            &mut Box::new(AttractionScratch::new()),
+        );
+        let shortest = p.paths.iter().map(|q| q.len()).min().unwrap_or(0);
+        if shortest < 3 {
+            continue;
+        }
+        let s0 = 1 + moves::below(&mut rng, shortest - 2);
+        let uavs: Vec<nartplan_core::UavState> = p
+            .paths
+            .iter()
+            .enumerate()
+            .map(|(u, q)| nartplan_core::UavState {
+                cell: q[s0],
+                heading: m.grid().move_direction(q[s0 - 1], q[s0]),
+                energy: m.uav_budget(u) * 0.5,
+                flying: true,
+            })
+            .collect();
+        let last: Vec<nartplan_core::LastExchange> = (0..m.agents().len())
+            .map(|_| nartplan_core::LastExchange {
+                etd: moves::below(&mut rng, s0 + 1) as u16,
+                relay: moves::below(&mut rng, s0 + 1) as u16,
+            })
+            .collect();
+        let mut rm = Box::new(Mission::new());
+        let ok = m
+            .remainder_into(
+                &nartplan_core::Remainder {
+                    s0: s0 as u16,
+                    uavs: &uavs,
+                    last_exchange: &last,
+                    poc: nartplan_core::RestPoc::Discounted(nartplan_core::KnownVisits::None),
+                    start_visited: k % 2 == 0,
+                },
+                &mut rm,
+            )
+            .is_ok();
+        if ok {
+            total += drive(&rm, k, 400, [5, 50, 100][(k % 3) as usize], true);
+        }
+    }
+    println!("{total} moves on remainder missions");
+    assert!(total > 10_000, "only {total} moves");
 }
