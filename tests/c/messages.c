@@ -87,8 +87,12 @@ static void reseal(uint8_t *m, size_t n) {
 
 /* The envelope by hand: "NART", version 1, the kind, the payload length
  * (LE) = n - 14, and the CRC-32 of everything before it. */
+/* Format versions: 1 for missions, 2 (with the mission identity) for plans
+ * and knowledge snapshots. */
 static int envelope_ok(const uint8_t *m, size_t n, uint8_t kind) {
-    return n >= 14 && memcmp(m, "NART", 4) == 0 && m[4] == 1 && m[5] == kind &&
+    uint8_t version =
+        (kind == NART_MESSAGE_KIND_PLAN || kind == NART_MESSAGE_KIND_KNOWLEDGE) ? 2 : 1;
+    return n >= 14 && memcmp(m, "NART", 4) == 0 && m[4] == version && m[5] == kind &&
            le32(m + 6) == n - 14 && le32(m + n - 4) == crc32_ref(m, n - 4);
 }
 
@@ -238,9 +242,10 @@ int main(void) {
 
     /* ---- Knowledge: B's table (same plan, evaluated) encodes as A's. */
     EXPECT(nart_planner_encode_knowledge(a, 0, 20, 3, 5, NULL, 0, &need), NART_BUFFER_TOO_SMALL);
-    /* Envelope 14, six one-byte fields (agent, team 3, 64 cells, steps 20, 3, 5),
-     * the count's varint (192: two bytes), 3 agents x 64 cells of counts. */
-    CHECK(need == 14 + 6 + 2 + 3 * 64);
+    /* Envelope 14, the mission identity (8 bytes), six one-byte fields (agent,
+     * team 3, 64 cells, steps 20, 3, 5), the count's varint (192: two bytes),
+     * 3 agents x 64 cells of counts. */
+    CHECK(need == 14 + 8 + 6 + 2 + 3 * 64);
     EXPECT(nart_planner_encode_knowledge(a, 0, 20, 3, 5, know_msg, sizeof know_msg, &know_len), NART_OK);
     CHECK(know_len == need && envelope_ok(know_msg, know_len, NART_MESSAGE_KIND_KNOWLEDGE));
     EXPECT(nart_planner_encode_knowledge(b, 0, 20, 3, 5, buf, sizeof buf, &len), NART_OK);
@@ -258,12 +263,13 @@ int main(void) {
     EXPECT(nart_planner_merge_knowledge(c, 0, know_msg, know_len), NART_OK); /* idempotent */
     EXPECT(nart_planner_encode_knowledge(c, 0, 20, 3, 5, buf2, sizeof buf2, &len), NART_OK);
     CHECK(memcmp(buf, buf2, len) == 0);
-    /* Agent 2's snapshot merged into C's agent 1 (empty so far): from byte 16
-     * (the counts' length, then the counts) to the CRC, the same bytes. */
+    /* Agent 2's snapshot merged into C's agent 1 (empty so far): from byte 24
+     * (the counts' length, then the counts) to the CRC, the same bytes; the
+     * agent byte (18, after the 10-byte header and the 8-byte identity) differs. */
     EXPECT(nart_planner_encode_knowledge(a, 2, 20, 20, 20, buf2, sizeof buf2, &len), NART_OK);
     EXPECT(nart_planner_merge_knowledge(c, 1, buf2, len), NART_OK);
     EXPECT(nart_planner_encode_knowledge(c, 1, 20, 20, 20, buf, sizeof buf, &len), NART_OK);
-    CHECK(memcmp(buf + 16, buf2 + 16, len - 20) == 0 && buf[10] == 1 && buf2[10] == 2);
+    CHECK(memcmp(buf + 24, buf2 + 24, len - 28) == 0 && buf[18] == 1 && buf2[18] == 2);
 
     /* ---- Compact form: smaller, loads, and the plan's J is within the bound. */
     EXPECT(nart_planner_encode_mission(a, 1, mission_compact, sizeof mission_compact, &compact_len),
@@ -376,7 +382,7 @@ int main(void) {
     CHECK(len == know_len);
     /* A snapshot whose own agent is outside its team, CRC intact: a bad message. */
     memcpy(buf, know_msg, know_len);
-    buf[10] = 5; /* agent 5 of a team of 3 */
+    buf[18] = 5; /* agent 5 of a team of 3 (after the header and the identity) */
     reseal(buf, know_len);
     EXPECT(nart_planner_merge_knowledge(b, 0, buf, know_len), NART_BAD_MESSAGE);
     CHECK(last_error_has(b, "outside a team of 3"));
@@ -412,8 +418,10 @@ int main(void) {
         EXPECT(nart_planner_add_uav(d), NART_OK);
         EXPECT(nart_planner_add_uav_at(d, 1, 1), NART_OK);
         EXPECT(nart_planner_build(d), NART_OK);
-        EXPECT(nart_planner_load_plan(d, plan_msg, plan_len), NART_INVALID_PLAN);
-        CHECK(last_error_has(d, "fixed start"));
+        /* Another mission (its identity differs), though grid and team match. */
+        EXPECT(nart_planner_load_plan(d, plan_msg, plan_len), NART_WRONG_MISSION);
+        CHECK(last_error_has(d, "another mission"));
+        EXPECT(nart_planner_merge_knowledge(d, 0, know_msg, know_len), NART_WRONG_MISSION);
         EXPECT(nart_planner_encode_plan(d, buf, sizeof buf, &len), NART_WRONG_STATE); /* nothing loaded */
         EXPECT(nart_planner_deinit(d), NART_OK);
     }
