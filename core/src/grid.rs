@@ -246,13 +246,6 @@ impl Grid {
         let dy = (ay as f32 - by as f32) * self.cell_m;
         libm::sqrtf(dx * dx + dy * dy)
     }
-
-    /// Chebyshev distance (moves on an empty grid) between two cells.
-    pub fn chebyshev(&self, a: Cell, b: Cell) -> u16 {
-        let (ax, ay) = self.xy(a);
-        let (bx, by) = self.xy(b);
-        ax.abs_diff(bx).max(ay.abs_diff(by))
-    }
 }
 
 #[cfg(test)]

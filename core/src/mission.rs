@@ -775,7 +775,7 @@ impl Mission {
         self.s0
     }
     /// Where agent `i` starts (its energy, heading, last exchanges).
-    pub fn agent_start(&self, i: usize) -> Option<&AgentStart> {
+    pub(crate) fn agent_start(&self, i: usize) -> Option<&AgentStart> {
         self.start.get(i).filter(|_| i < self.agents.len())
     }
     /// Energy UAV `u` may spend, units (`E0` in a fresh mission).

@@ -59,20 +59,6 @@ impl Vom {
         self.n_meetings
     }
 
-    /// Checks that an agent of `lifetime` steps has `tau = lifetime / n_meetings > 0`.
-    pub fn check_tau(&self, lifetime: u16) -> Result<()> {
-        if lifetime == 0 {
-            return Err(Error::OutOfRange {
-                what: Param::Tau,
-                value: 0.0,
-                min: 0.0,
-                max: f32::INFINITY,
-                inclusive: false,
-            });
-        }
-        Ok(())
-    }
-
     /// VoM of an agent of `lifetime` steps (>= 1), `delta` steps after its last exchange.
     #[inline]
     pub fn vom(&self, lifetime: u16, delta: u16) -> f32 {

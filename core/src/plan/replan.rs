@@ -119,14 +119,6 @@ impl ReplanScratch {
     pub fn mission(&self) -> &Mission {
         &self.mission
     }
-    /// The current plan's remainder of the last replan (flying UAVs only, from `s0` on; repaired if needed).
-    pub fn current_rest(&self) -> &Plan {
-        &self.current
-    }
-    /// The new remainder of the last replan (flying UAVs only, from `s0` on).
-    pub fn new_rest(&self) -> &Plan {
-        &self.best
-    }
 }
 
 /// The state UAV `u` has at step `s0` if it flew `plan` exactly: its cell,
