@@ -20,13 +20,18 @@
 //!   plain relative error `|J32 - J64| / |J64|` is reported too, over plans
 //!   with `|J64| >= S / 10`.
 //!
+//! Every [`METRICS_EVERY`]th plan is also evaluated through `metrics` (the
+//! exact path with knowledge and per-step records), whose `J` and `E` are held
+//! to the same tolerances against the reference.
+//!
 //! A link whose margin is within [`NEAR_DB`] of the threshold might be usable
 //! in one precision and not in the other; plans with such a link are counted
 //! and reported apart (and not held to the tolerance). Run with
 //! `cargo test -p nartplan-core --test accuracy -- --nocapture` to see the
 //! maximum errors.
 
-use nartplan_core::{Cell, Evaluator, Mission, MissionBuilder, Plan, UseCase};
+use nartplan_core::evaluate::metrics_with;
+use nartplan_core::{Cell, Evaluator, Knowledge, Mission, MissionBuilder, Plan, UseCase};
 
 /// Tolerance on the relative error of `E` and the scaled error of `J`.
 const TOL: f64 = 1e-4;
@@ -529,6 +534,8 @@ const ENVS: [Env; 4] = [
 ];
 
 const PLANS_PER_ENV: usize = 150;
+/// One plan in this many is also checked through `metrics` against the reference.
+const METRICS_EVERY: usize = 4;
 
 #[derive(Default, Debug)]
 struct Stats {
@@ -550,6 +557,7 @@ fn run_case(case: &Case) -> Stats {
     };
     let mut rng = Rng(0x5EED_0000 + case.core as u64);
     let mut ev = Evaluator::new();
+    let mut knowledge = Box::new(Knowledge::new());
     for env in &ENVS {
         let n_cells = env.width as usize * env.height as usize;
         let valid: Vec<bool> = (0..n_cells)
@@ -590,7 +598,7 @@ fn run_case(case: &Case) -> Stats {
         let mut m = Box::new(Mission::new());
         b.build_into(&mut m).expect("valid mission");
 
-        for _ in 0..PLANS_PER_ENV {
+        for plan_no in 0..PLANS_PER_ENV {
             let paths = random_paths(
                 &mut rng,
                 env.width,
@@ -638,6 +646,22 @@ fn run_case(case: &Case) -> Stats {
                 continue;
             }
             st.max_scaled_j = st.max_scaled_j.max(scaled_j);
+            if plan_no % METRICS_EVERY == 0 {
+                let met = metrics_with(&m, &plan, &mut knowledge, &mut ev, &mut |_| {})
+                    .expect("metrics of a valid plan");
+                let rel_e = (met.e as f64 - r.e).abs() / r.e;
+                let scaled_j = (met.j as f64 - r.j).abs() / r.scale;
+                assert!(
+                    rel_e < TOL && scaled_j < TOL,
+                    "{}: metrics J32 = {} E32 = {} vs J64 = {} E64 = {} (scale {}), paths {paths:?}",
+                    case.name,
+                    met.j,
+                    met.e,
+                    r.j,
+                    r.e,
+                    r.scale
+                );
+            }
             assert!(
                 scaled_j < TOL,
                 "{}: J32 = {} vs J64 = {} (scale {}, scaled error {scaled_j:e}), paths {paths:?}",

@@ -22,6 +22,28 @@ const SHORT: Schedule = Schedule {
     per_level: 150,
 };
 
+/// The result SPEC section 11 prescribes for chains run alone: the highest
+/// `J - penalty` (the penalty is 0 without global rendezvous), ties to the
+/// lowest chain index. Written from the SPEC, not with the planner's own
+/// comparison, so the test does not check the planner against itself.
+fn best_by_spec(
+    mut results: Vec<(u32, nartplan_core::Objective, Plan)>,
+) -> (u32, nartplan_core::Objective, Plan) {
+    results.sort_by_key(|r| r.0);
+    let mut best = 0;
+    for (k, r) in results.iter().enumerate() {
+        let (score, best_score) = (
+            r.1.j - r.1.penalty,
+            results[best].1.j - results[best].1.penalty,
+        );
+        // Strictly greater only: an equal score keeps the earlier (lower) index.
+        if score > best_score {
+            best = k;
+        }
+    }
+    results.swap_remove(best)
+}
+
 #[derive(Clone, Debug)]
 struct Setup {
     width: u16,
@@ -225,12 +247,7 @@ fn chains_in_any_order_give_the_same_result() {
         assert_eq!(chain.evaluated(), chain_budget(&cfg, c));
         results.push((c, chain.best_objective(), chain.best_plan().clone()));
     }
-    let (mut bi, mut bo, mut bp) = results[0].clone();
-    for (c, o, p) in results.into_iter().skip(1) {
-        if nartplan_core::plan::better(&o, c, &bo, bi) {
-            (bi, bo, bp) = (c, o, p);
-        }
-    }
+    let (_, bo, bp) = best_by_spec(results);
     let mut chain = Box::new(Chain::new());
     let mut best = Plan::new();
     let (obj, _) = plan(&m, &cfg, &mut chain, &mut best, &mut |_| true).unwrap();
@@ -483,21 +500,15 @@ fn chains_without_candidates_take_no_part() {
         seed: 5,
     };
     assert_eq!(cfg.active_chains(), 3);
-    let mut best_alone: Option<(u32, nartplan_core::Objective, Plan)> = None;
+    let mut alone = Vec::new();
     for c in 0..3u32 {
         let mut chain = Box::new(Chain::new());
         chain.start(&m, &cfg, c).unwrap();
         while chain.run(&m, 100).state == nartplan_core::plan::anneal::State::Running {}
         assert_eq!(chain.evaluated(), 1);
-        let o = chain.best_objective();
-        if best_alone
-            .as_ref()
-            .is_none_or(|(bi, bo, _)| nartplan_core::plan::better(&o, c, bo, *bi))
-        {
-            best_alone = Some((c, o, chain.best_plan().clone()));
-        }
+        alone.push((c, chain.best_objective(), chain.best_plan().clone()));
     }
-    let (_, bo, bp) = best_alone.unwrap();
+    let (_, bo, bp) = best_by_spec(alone);
     let mut chain = Box::new(Chain::new());
     let mut best = Plan::new();
     let mut totals = Vec::new();

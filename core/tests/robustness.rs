@@ -1,7 +1,10 @@
 //! Random garbage into the core's public entry points: `MissionBuilder::build_into`,
 //! `Mission::validate_plan`, `Evaluator::objective` and `metrics`. Results may be
-//! errors; nothing may panic. Where a plan is valid, the exact evaluation must
-//! agree with the fast one to the bit, be repeatable and finite.
+//! errors; nothing may panic. Where a plan is valid, the evaluation must be
+//! repeatable and finite, and `metrics` must report the objective's `J` and `E`
+//! unchanged (both run the same evaluation: this is a consistency check of the
+//! API, not an oracle; the values themselves are checked against the
+//! independent f64 reference in `accuracy.rs` and by hand in `metrics.rs`).
 //!
 //! A `Mission` is ~70 KiB and a `Knowledge` 64 KiB: both are boxed, and the
 //! properties run on a thread with a large stack (debug builds copy freely).
@@ -298,8 +301,9 @@ fn check(inp: &Input) {
         let met = met.expect("metrics of a valid plan");
         let again = ev.objective(&m, &plan);
         assert_eq!(a.j.to_bits(), again.j.to_bits(), "objective repeatable");
-        assert_eq!(a.j.to_bits(), met.j.to_bits(), "fast J = exact J");
-        assert_eq!(a.e.to_bits(), met.e.to_bits(), "fast E = exact E");
+        // Same evaluation behind both entry points: metrics passes J and E through.
+        assert_eq!(a.j.to_bits(), met.j.to_bits(), "metrics J = objective J");
+        assert_eq!(a.e.to_bits(), met.e.to_bits(), "metrics E = objective E");
         assert_eq!(a.missed_rendezvous, met.missed_rendezvous);
         for (name, x) in [
             ("J", met.j),
