@@ -106,8 +106,11 @@ fn basic_metrics_by_hand() {
     assert_eq!(&k.hc[0][1][..9], &[0, 1, 1, 0, 0, 0, 0, 0, 0]);
     assert_eq!(&k.hc[1][0][..9], &[1, 1, 0, 0, 0, 0, 0, 0, 0]);
     assert_eq!(&k.hc[1][1][..9], &[0, 1, 1, 0, 1, 0, 0, 0, 0]);
-    // The fast evaluator agrees with the metrics.
+    // The objective (the optimiser's entry point) has the hand-computed E and
+    // J = E too; it and metrics run the same evaluation, so they agree to the bit.
     let obj = Evaluator::new().objective(&m, &p);
+    close(obj.e, 0.09582057039516231, 1e-6, "objective E");
+    close(obj.j, 0.09582057039516231, 1e-6, "objective J");
     assert_eq!(obj.j.to_bits(), mt.j.to_bits());
     assert_eq!(obj.e.to_bits(), mt.e.to_bits());
 }
@@ -273,7 +276,12 @@ fn mug_objective_with_vom_and_csi() {
         close(steps[s].1[1].eak, eak1[s], 1e-6, "EAK1");
     }
     let obj = Evaluator::new().objective(&m, &p);
-    assert_eq!(obj.j.to_bits(), mt.j.to_bits(), "fast path = metrics");
+    close(obj.j, 0.3749887865532461, 2e-6, "objective J (model.py)");
+    assert_eq!(
+        obj.j.to_bits(),
+        mt.j.to_bits(),
+        "same evaluation as metrics"
+    );
 }
 
 #[test]
