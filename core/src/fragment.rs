@@ -274,7 +274,7 @@ fn chunk_len(total: usize, count: usize) -> Option<usize> {
         return (count == 1).then_some(0);
     }
     let chunk = total.div_ceil(count);
-    ((count - 1) * chunk < total && chunk <= MAX_CHUNK_BYTES).then_some(chunk)
+    (chunk <= MAX_CHUNK_BYTES && (count - 1).saturating_mul(chunk) < total).then_some(chunk)
 }
 
 /// Payload length of fragment `index` (< `count`) with chunks of `chunk` bytes.
@@ -464,7 +464,9 @@ pub enum Received<'a> {
     },
     /// Already stored, or of the message already delivered: ignored.
     Duplicate,
-    /// The last missing fragment: the whole message (CRC checked). Yielded once per message.
+    /// The last missing fragment: the whole message (CRC checked). Yielded once
+    /// per message. (A one-fragment message of a newer id also drops a
+    /// half-received one; only [`Received::Stored`] reports that.)
     Complete(&'a [u8]),
 }
 
@@ -610,9 +612,9 @@ impl<const N: usize> Reassembler<N> {
         let Some(mut c) = self.current else {
             return Ok(Received::Duplicate);
         };
-        let at = index * c.chunk;
+        let at = index.saturating_mul(c.chunk);
         let (Some(dst), Some(word)) = (
-            self.buf.get_mut(at..at + payload.len()),
+            self.buf.get_mut(at..at.saturating_add(payload.len())),
             self.have.get_mut(index / 32),
         ) else {
             // Unreachable: total <= N and index < count <= MAX_FRAGMENTS.

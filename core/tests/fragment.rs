@@ -220,7 +220,9 @@ fn lossy_channel_with_retransmission() {
     let mut id = 100u16;
     let mut rounds = Vec::new();
     for f in FRAMES {
-        for t in [0, 1, 15, 16, 137, 410, 799, 1159, 4527, MAX_MESSAGE_BYTES] {
+        // The README's message sizes, those within this build's MAX_MESSAGE_BYTES.
+        let sizes = [0, 1, 15, 16, 137, 410, 799, 1159, 4527, MAX_MESSAGE_BYTES];
+        for t in sizes.into_iter().filter(|&t| t <= MAX_MESSAGE_BYTES) {
             let msg = message(t, t as u64 ^ f as u64);
             id = id.wrapping_add(1);
             rounds.push(lossy_transfer(&mut r, &msg, id, f, &mut rng));
@@ -566,7 +568,7 @@ fn op() -> impl Strategy<Value = Op> {
 proptest! {
     #[test]
     fn random_fragment_streams_never_panic(
-        sizes in prop::collection::vec(0usize..2000, 4),
+        sizes in prop::collection::vec(0usize..=MAX_MESSAGE_BYTES.min(2000), 4),
         frame in prop::sample::select(FRAMES.to_vec()),
         base in any::<u16>(),
         ops in prop::collection::vec(op(), 0..300),
