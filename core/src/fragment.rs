@@ -483,8 +483,10 @@ struct Current {
 
 /// Puts fragments back together, one message at a time (rules in the module
 /// docs), in `N` bytes of storage (messages of up to `N` bytes; the default
-/// holds every wire message). About `N + 90` bytes; `const fn new`, so it
-/// can live in a static.
+/// holds every wire message). Its size is `N` bytes, a bitmap of
+/// `4 ceil(MAX_FRAGMENTS / 32)` bytes and about 32 bytes of state (`N + 104`
+/// on a 64-bit target with the default capacities); `const fn new`, so it can
+/// live in a static.
 pub struct Reassembler<const N: usize = MAX_MESSAGE_BYTES> {
     buf: [u8; N],
     have: [u32; BITMAP_WORDS],

@@ -93,6 +93,15 @@ fn published_sizes() {
 }
 
 #[test]
+fn reassembler_size() {
+    // Storage, a bitmap of ceil(MAX_FRAGMENTS / 32) words and a few fields.
+    let bitmap = MAX_FRAGMENTS.div_ceil(32) * 4;
+    let n = std::mem::size_of::<Reassembler<64>>();
+    eprintln!("Reassembler<64>: {n} bytes (bitmap {bitmap})");
+    assert!(n >= 64 + bitmap && n <= 64 + bitmap + 48, "{n}");
+}
+
+#[test]
 fn one_frame_byte_by_byte() {
     // A 3-byte message, id 0x1234, in 32-byte frames: one 20-byte fragment.
     let msg = [1u8, 2, 3];
@@ -243,6 +252,13 @@ fn lossy_channel_with_retransmission() {
     lossy_transfer(&mut r, &msg, 65535, 64, &mut rng);
     lossy_transfer(&mut r, &msg, 0, 64, &mut rng);
     assert!(rounds.iter().any(|&n| n > 1), "the channel lost something");
+    eprintln!(
+        "lossy channel: {} messages, rounds to complete min {} max {} mean {:.2}",
+        rounds.len(),
+        rounds.iter().min().unwrap(),
+        rounds.iter().max().unwrap(),
+        rounds.iter().sum::<usize>() as f64 / rounds.len() as f64
+    );
 }
 
 #[test]
