@@ -3,7 +3,7 @@
 # undefined behaviour), with proptest cut to a few cases. Separate from the
 # main test command: Miri is 100-1000x slower than native code.
 #
-#   tests/miri.sh              # the core's unit tests and the bindings' smoke test
+#   tests/miri.sh              # the core's unit tests, the bindings' smoke and guard tests
 #   tests/miri.sh all          # ... and the message tests (tens of minutes)
 #   tests/miri.sh -p nartplan-core --test wire   # any cargo test selection
 #
@@ -28,7 +28,7 @@ export PROPTEST_CASES="${PROPTEST_CASES:-4}"
 # path of a normal session). `all` adds the message tests (their heaviest
 # cases are cut or ignored under cfg(miri)); the other targets build full
 # missions and run annealing chains, far too slow under Miri.
-selections=("-p nartplan-core --lib" "-p nartplan-ffi --test miri_smoke")
+selections=("-p nartplan-core --lib" "-p nartplan-ffi --test miri_smoke" "-p nartplan-ffi --test guards")
 if [ "${1:-}" = "all" ]; then
     selections+=("-p nartplan-core --test wire")
 elif [ "$#" -gt 0 ]; then
