@@ -15,6 +15,7 @@ use crate::path::Plan;
 use heapless::Vec;
 
 mod incremental;
+use crate::knowledge::Knowledge;
 pub use incremental::{IncrementalEvaluator, PlanChange, INCREMENTAL_FROM_AGENTS};
 
 const _: () = assert!(MAX_AGENTS <= 32, "partner sets are u32 bit masks");
@@ -485,101 +486,30 @@ pub(crate) fn run<O: Observer>(
     out
 }
 
-/// What each agent knows: `hc[i][n][c]` = visits of agent `n` to cell `c` as
-/// far as agent `i` knows (SPEC section 5), saturating at 255. 64 KiB at the default capacity.
-#[derive(Clone)]
-pub struct Knowledge {
-    /// `hc[i][n][c]`.
-    pub hc: [[[u8; MAX_CELLS]; MAX_AGENTS]; MAX_AGENTS],
+/// One step of SPEC sections 5 and 7: every active explorer's own visit
+/// of its cell, then the step's simultaneous exchanges.
+/// `active[i]`, `cell[i]` and `partners[i]`: agent `i`'s state at the step.
+fn record_step(k: &mut Knowledge, m: &Mission, active: &[bool], cell: &[Cell], partners: &[u32]) {
+    let n = m.agents.len().min(MAX_AGENTS);
+    for (i, a) in m.agents.iter().enumerate().take(n) {
+        if active[i] && a.explorer {
+            let c = (cell[i] as usize).min(MAX_CELLS - 1);
+            k.hc[i][i][c] = k.hc[i][i][c].saturating_add(1);
+        }
+    }
+    k.exchange(&partners[..n], m.grid.len());
 }
 
-impl Default for Knowledge {
-    fn default() -> Self {
-        Knowledge::new()
-    }
-}
-
-impl Knowledge {
-    /// Nobody knows anything.
-    pub const fn new() -> Knowledge {
-        Knowledge {
-            hc: [[[0; MAX_CELLS]; MAX_AGENTS]; MAX_AGENTS],
+/// `EAK_i`: mean over valid cells of `P_detect(i, c)`.
+fn eak(k: &Knowledge, m: &Mission, i: usize) -> f32 {
+    let n = m.agents.len();
+    let mut sum = 0.0f32;
+    for c in 0..m.grid.len() {
+        if m.grid.is_valid(c as Cell) {
+            sum += m.sensor.p_detect(k.known_visits(i, c as Cell, n));
         }
     }
-
-    /// Forgets everything.
-    pub fn clear(&mut self) {
-        for t in self.hc.iter_mut() {
-            for row in t.iter_mut() {
-                row.fill(0);
-            }
-        }
-    }
-
-    /// `v(i, c)`: visits of cell `c` that agent `i` knows of, by anybody.
-    pub fn known_visits(&self, i: usize, c: Cell, n_agents: usize) -> u16 {
-        let c = (c as usize).min(MAX_CELLS - 1);
-        self.hc[i]
-            .iter()
-            .take(n_agents)
-            .map(|row| row[c] as u16)
-            .sum()
-    }
-
-    /// Simultaneous exchange (SPEC section 7): agent `i` takes, for every `n`
-    /// and `c`, the max of its own count and those its partners (`partners[i]`,
-    /// a bit mask) held before this exchange.
-    pub fn exchange(&mut self, partners: &[u32], cells: usize) {
-        let a = partners.len().min(MAX_AGENTS);
-        if partners.iter().all(|&p| p == 0) {
-            return;
-        }
-        for nn in 0..a {
-            for c in 0..cells.min(MAX_CELLS) {
-                let mut old = [0u8; MAX_AGENTS];
-                for (i, o) in old.iter_mut().enumerate().take(a) {
-                    *o = self.hc[i][nn][c];
-                }
-                for i in 0..a {
-                    let mut v = old[i];
-                    let mut p = partners[i];
-                    while p != 0 {
-                        let j = p.trailing_zeros() as usize;
-                        p &= p - 1;
-                        if j < a && old[j] > v {
-                            v = old[j];
-                        }
-                    }
-                    self.hc[i][nn][c] = v;
-                }
-            }
-        }
-    }
-
-    /// One step of SPEC sections 5 and 7: every active explorer's own visit
-    /// of its cell, then the step's simultaneous exchanges.
-    fn record_step(&mut self, m: &Mission, v: &StepValues) {
-        let n = m.agents.len().min(MAX_AGENTS);
-        for (i, a) in m.agents.iter().enumerate().take(n) {
-            if v.active[i] && a.explorer {
-                let c = (v.cell[i] as usize).min(MAX_CELLS - 1);
-                self.hc[i][i][c] = self.hc[i][i][c].saturating_add(1);
-            }
-        }
-        self.exchange(&v.partners[..n], m.grid.len());
-    }
-
-    /// `EAK_i`: mean over valid cells of `P_detect(i, c)`.
-    pub fn eak(&self, m: &Mission, i: usize) -> f32 {
-        let n = m.agents.len();
-        let mut sum = 0.0f32;
-        for c in 0..m.grid.len() {
-            if m.grid.is_valid(c as Cell) {
-                sum += m.sensor.p_detect(self.known_visits(i, c as Cell, n));
-            }
-        }
-        sum / m.grid.n_valid() as f32
-    }
+    sum / m.grid.n_valid() as f32
 }
 
 /// Merges knowledge step by step (up to `last_step`, inclusive) and, with a
@@ -598,7 +528,7 @@ impl Observer for KnowledgeObserver<'_, '_> {
         if s > self.last_step {
             return;
         }
-        self.k.record_step(m, v);
+        record_step(self.k, m, &v.active, &v.cell, &v.partners);
         let Some(visitor) = self.visitor.as_mut() else {
             return;
         };
@@ -616,7 +546,7 @@ impl Observer for KnowledgeObserver<'_, '_> {
                 csi: undefined(v.csi[i]),
                 reward: v.reward[i],
                 partners: v.partners[i],
-                eak: self.k.eak(m, i),
+                eak: eak(self.k, m, i),
                 reports: v.reports[i],
             };
         }
@@ -732,7 +662,7 @@ pub fn metrics_with(
     out.eik = eik / nv;
     let mut etak = 0.0f32;
     for i in 0..n {
-        etak += knowledge.eak(m, i);
+        etak += eak(knowledge, m, i);
     }
     out.etak = etak / n as f32;
     let mut eart = 0.0f32;

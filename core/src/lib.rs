@@ -13,7 +13,7 @@
 //! | 2 environment | [`grid`], [`poc`], [`geo`] (where the grid lies on Earth) |
 //! | 3 agents | [`mission`] |
 //! | 4 motion and energy | [`energy`], [`path`] |
-//! | 5 detection and knowledge | [`detection`], [`evaluate::Knowledge`] |
+//! | 5 detection and knowledge | [`detection`], [`knowledge::Knowledge`] |
 //! | 6 communication | [`radio`] |
 //! | 7 exchanges, reports | [`evaluate`] |
 //! | 8 VoM | [`vom`] |
@@ -33,6 +33,7 @@ pub mod evaluate;
 pub mod fragment;
 pub mod geo;
 pub mod grid;
+pub mod knowledge;
 pub mod mission;
 pub mod path;
 pub mod plan;
@@ -45,11 +46,10 @@ pub mod wire;
 
 pub use capacity::*;
 pub use error::{Error, Item, Param, Result};
-pub use evaluate::{
-    knowledge_at, metrics, AgentStep, Evaluator, Knowledge, Metrics, Objective, StepRecord,
-};
+pub use evaluate::{knowledge_at, metrics, AgentStep, Evaluator, Metrics, Objective, StepRecord};
 pub use geo::GeoFrame;
 pub use grid::{Cell, Grid};
+pub use knowledge::Knowledge;
 pub use mission::{
     Agent, AgentKind, AgentSpec, AgentStart, KnownVisits, LastExchange, Mission, MissionBuilder,
     PocSource, Remainder, RestPoc, UavState,

@@ -13,9 +13,9 @@ use crate::capacity::{
 use crate::detection::Sensor;
 use crate::energy::{self, first_bad_step, nominal_moves, EnergyModel, MoveCosts};
 use crate::error::{check_range, Error, Item, Param, Result};
-use crate::evaluate::Knowledge;
 use crate::geo::{GeoFrame, StoredFrame};
 use crate::grid::{Cell, Grid};
+use crate::knowledge::Knowledge;
 use crate::path::Plan;
 use crate::poc::{self, Gaussian};
 use crate::radio::{LinkModel, RadioParams};

@@ -10,7 +10,8 @@ use nartplan_core::plan::attraction::{initial_plan, AttractionScratch};
 use nartplan_core::plan::moves::{self, MOVES};
 use nartplan_core::plan::{plan, Outcome, PlannerConfig, Schedule};
 use nartplan_core::{
-    metrics, Evaluator, Knowledge, Mission, MissionBuilder, Plan, RadioParams, UseCase,
+    metrics, AgentKind, Cell, Error, Evaluator, Knowledge, Mission, MissionBuilder, Plan,
+    RadioParams, UseCase,
 };
 use proptest::prelude::*;
 
@@ -146,6 +147,51 @@ fn check_valid_and_consistent(m: &Mission, p: &Plan, reported: nartplan_core::Ob
     }
 }
 
+/// Whether no valid cell can be occupied at exactly step `step` by every UAV
+/// with a fixed start that has the energy for `step` straight moves (SPEC 4:
+/// every step is a move to one of the 8 neighbours; a straight move costs
+/// `per_metre * cell_m`, the cheapest move). Breadth-first layers by hand.
+fn no_common_cell_at(m: &Mission, step: u16) -> bool {
+    let g = m.grid();
+    let (w, h) = (g.width() as i32, g.height() as i32);
+    let straight = m.energy().per_metre * g.cell_m();
+    let mut common: Option<Vec<bool>> = None;
+    for a in m.agents() {
+        let (Some(start), true) = (a.cell, a.kind == AgentKind::Uav) else {
+            continue;
+        };
+        if f32::from(step) * straight > m.energy().budget {
+            continue;
+        }
+        let mut layer = vec![false; g.len()];
+        layer[start as usize] = true;
+        for _ in 0..step {
+            let mut next = vec![false; g.len()];
+            for (c, _) in layer.iter().enumerate().filter(|(_, &on)| on) {
+                let (x, y) = ((c as i32) % w, (c as i32) / w);
+                for dy in -1..=1 {
+                    for dx in -1..=1 {
+                        let (nx, ny) = (x + dx, y + dy);
+                        if (dx, dy) == (0, 0) || nx < 0 || ny < 0 || nx >= w || ny >= h {
+                            continue;
+                        }
+                        let n = (ny * w + nx) as usize;
+                        if g.is_valid(n as Cell) {
+                            next[n] = true;
+                        }
+                    }
+                }
+            }
+            layer = next;
+        }
+        common = Some(match common {
+            None => layer,
+            Some(c) => c.iter().zip(&layer).map(|(a, b)| *a && *b).collect(),
+        });
+    }
+    common.is_some_and(|c| !c.contains(&true))
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
@@ -157,7 +203,18 @@ proptest! {
         let cfg = PlannerConfig { schedule: SHORT, chains: 2, budget: Some(700), seed: s.seed };
         let mut chain = Box::new(Chain::new());
         let mut best = Plan::new();
-        let (obj, outcome) = plan(&m, &cfg, &mut chain, &mut best, &mut |_| true).unwrap();
+        let (obj, outcome) = match plan(&m, &cfg, &mut chain, &mut best, &mut |_| true) {
+            Err(Error::RendezvousUnmeetable { step, uavs: None }) => {
+                // Fixed starts too far apart: checked independently (SPEC 9).
+                prop_assert!(
+                    no_common_cell_at(&m, step),
+                    "reported unmeetable at step {}, but the fixed-start UAVs share a cell then",
+                    step
+                );
+                return Ok(());
+            }
+            r => r.unwrap(),
+        };
         prop_assert_eq!(outcome, Outcome::BudgetReached);
         check_valid_and_consistent(&m, &best, obj);
         // The attraction start alone is valid too.
