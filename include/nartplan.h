@@ -179,6 +179,17 @@
  */
 #define NART_OVERRIDE_REWARD 8
 
+/**
+ * MAVLink `MAV_CMD_NAV_WAYPOINT`: the `command` of a waypoint item.
+ */
+#define NART_MAV_CMD_NAV_WAYPOINT 16
+
+/**
+ * MAVLink `MAV_FRAME_GLOBAL_RELATIVE_ALT_INT`: the `frame` of an item whose
+ * `x`, `y` are degrees * 1e7 and `z` metres above the home position.
+ */
+#define NART_MAV_FRAME_GLOBAL_RELATIVE_ALT_INT 6
+
 #if !defined(NART_CAPACITY_SMALL)
 /**
  * An upper bound of `nart_planner_size()` on every supported target: size
@@ -205,7 +216,7 @@
  * Worst-case size of a mission message (either form, envelope included),
  * bytes: a buffer this long holds any mission.
  */
-#define NART_MISSION_MAX_BYTES 4527
+#define NART_MISSION_MAX_BYTES 4560
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
@@ -213,7 +224,7 @@
  * Worst-case size of a mission message (either form, envelope included),
  * bytes: a buffer this long holds any mission.
  */
-#define NART_MISSION_MAX_BYTES 1326
+#define NART_MISSION_MAX_BYTES 1359
 #endif
 
 #if !defined(NART_CAPACITY_SMALL)
@@ -257,7 +268,7 @@
  * Worst-case size of any message, bytes: the largest of
  * `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
  */
-#define NART_MESSAGE_MAX_BYTES 1326
+#define NART_MESSAGE_MAX_BYTES 1359
 #endif
 
 /**
@@ -556,6 +567,121 @@ typedef struct nart_plan_config {
      */
     struct nart_schedule schedule;
 } nart_plan_config;
+
+/**
+ * A mission's geographic frame (`nart_planner_set_geo_frame`,
+ * `nart_planner_geo_frame`), WGS84.
+ */
+typedef struct nart_geo_frame {
+    /**
+     * Latitude of the grid's corner `(0 m, 0 m)` (the outer corner of cell
+     * `(0, 0)`), degrees north.
+     */
+    double origin_lat_deg;
+    /**
+     * Longitude of that corner, degrees east.
+     */
+    double origin_lon_deg;
+    /**
+     * The grid's +y axis, degrees clockwise from true north (0: x east, y north).
+     */
+    double rotation_deg;
+    /**
+     * Altitude that waypoint altitudes are relative to (the home position),
+     * metres above mean sea level.
+     */
+    double home_alt_m;
+} nart_geo_frame;
+
+/**
+ * A point of a path on Earth (`nart_path_waypoints_wgs84`): the centre of a
+ * cell, WGS84, and the UAV's altitude relative to the home position.
+ */
+typedef struct nart_waypoint_wgs84 {
+    /**
+     * Latitude, degrees north.
+     */
+    double lat_deg;
+    /**
+     * Longitude, degrees east.
+     */
+    double lon_deg;
+    /**
+     * Altitude above the home position, metres.
+     */
+    double alt_m;
+} nart_waypoint_wgs84;
+
+/**
+ * One waypoint as MAVLink's `MISSION_ITEM_INT` message (common.xml, id 73)
+ * carries it, its fields in the order of `mavlink_mission_item_int_t`
+ * (`nart_path_mission_items`). Not packed: 40 bytes with 2 of trailing
+ * padding where MAVLink's packed struct has 38, so copy field by field
+ * (e.g. into `mavlink_msg_mission_item_int_pack`), not with `memcpy`.
+ */
+typedef struct nart_mission_item_int {
+    /**
+     * `param1`: hold time at the waypoint, seconds (0).
+     */
+    float param1;
+    /**
+     * `param2`: acceptance radius, metres (0: the autopilot's default).
+     */
+    float param2;
+    /**
+     * `param3`: pass radius, metres (0: through the waypoint).
+     */
+    float param3;
+    /**
+     * `param4`: yaw, degrees (NaN: the autopilot's default heading, as
+     * `nartplan export` writes it).
+     */
+    float param4;
+    /**
+     * `x`: latitude, degrees * 1e7, rounded half away from zero.
+     */
+    int32_t x;
+    /**
+     * `y`: longitude, degrees * 1e7, rounded half away from zero.
+     */
+    int32_t y;
+    /**
+     * `z`: altitude above the home position, metres.
+     */
+    float z;
+    /**
+     * `seq`: the item's index, 0 for the path's first cell (step 0).
+     */
+    uint16_t seq;
+    /**
+     * `command`: `MAV_CMD_NAV_WAYPOINT` (16).
+     */
+    uint16_t command;
+    /**
+     * `target_system`: 0 (the caller sets it).
+     */
+    uint8_t target_system;
+    /**
+     * `target_component`: 0 (the caller sets it).
+     */
+    uint8_t target_component;
+    /**
+     * `frame`: `MAV_FRAME_GLOBAL_RELATIVE_ALT_INT` (6).
+     */
+    uint8_t frame;
+    /**
+     * `current`: 1 for item 0, else 0.
+     */
+    uint8_t current;
+    /**
+     * `autocontinue`: 1.
+     */
+    uint8_t autocontinue;
+    /**
+     * `mission_type`: `MAV_MISSION_TYPE_MISSION` (0).
+     */
+    uint8_t mission_type;
+} nart_mission_item_int;
 
 /**
  * One isotropic Gaussian of a POC mixture, in cell units (the centre of cell
@@ -1176,6 +1302,108 @@ nart_status nart_plan_config_default(struct nart_plan_config *out);
  * writable memory for one `nart_radio_params`.
  */
 nart_status nart_radio_profile(const char *name, struct nart_radio_params *out);
+
+/**
+ * Sets (replaces) the mission's geographic frame: the grid's corner
+ * `(0 m, 0 m)` at `lat_deg`, `lon_deg` (WGS84, degrees), its +y axis
+ * `rotation_deg` clockwise from true north, altitudes relative to
+ * `home_alt_m` (metres above mean sea level). The next `nart_planner_build`
+ * puts it in the mission, whose messages then carry it.
+ *
+ * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_OUT_OF_RANGE`
+ * (a value not a finite number, |latitude| above 89.5, |longitude| above
+ * 180, |rotation| above 360 degrees, |home altitude| above 100000 m; the
+ * last error names it; the frame is left as it was). Back to "configuring".
+ * Allocates nothing, does not block.
+ *
+ * # Safety
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
+ */
+nart_status nart_planner_set_geo_frame(struct nart_planner *p,
+                                       double lat_deg,
+                                       double lon_deg,
+                                       double rotation_deg,
+                                       double home_alt_m);
+
+/**
+ * Removes the geographic frame: the next build makes a mission without one.
+ *
+ * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`. Back to "configuring".
+ * Allocates nothing, does not block.
+ *
+ * # Safety
+ * As `nart_planner_set_geo_frame`.
+ */
+nart_status nart_planner_clear_geo_frame(struct nart_planner *p);
+
+/**
+ * Writes the geographic frame of the built (or loaded) mission to `*out`,
+ * bit for bit as it was set or received.
+ *
+ * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_BAD_ALIGNMENT`,
+ * `NART_WRONG_STATE` (no mission: build or load one first), `NART_NOT_FOUND`
+ * (the mission has no frame; `*out` untouched). Allocates nothing, does not
+ * block; may run concurrently with other readers of the same planner.
+ *
+ * # Safety
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it
+ * was); `out` is NULL or writable.
+ */
+nart_status nart_planner_geo_frame(const struct nart_planner *p, struct nart_geo_frame *out);
+
+/**
+ * Copies the current plan's path of UAV `uav` as WGS84 waypoints: per step
+ * the latitude and longitude (degrees) of its cell's centre
+ * `((x + 0.5) cell_m, (y + 0.5) cell_m)` in the mission's geographic frame,
+ * and the altitude above the home position `base_alt_m + dz (uav_level)`
+ * (metres; UAV `i` at level `i + 1`), the numbers `nartplan export` writes.
+ * `out` has room for `cap` waypoints; the path's length goes to `*needed`.
+ * Pass `out = NULL, cap = 0` to ask for the length.
+ *
+ * Returns `NART_NULL_POINTER` (`p` or `needed` NULL, or `out` NULL with a
+ * path to copy), `NART_INVALID_HANDLE`, `NART_WRONG_STATE` (no plan),
+ * `NART_OUT_OF_RANGE` (`uav` >= the number of UAVs, or `base_alt_m` not a
+ * finite number of at most 100000 m), `NART_NOT_FOUND` (the mission has no
+ * geographic frame: `nart_planner_set_geo_frame` before the build),
+ * `NART_BAD_ALIGNMENT`, `NART_BUFFER_TOO_SMALL` (`cap` below the length:
+ * the length is written to `*needed`, `out` untouched). A path has at most
+ * `NART_MAX_STEPS` cells. Allocates nothing, does not block; may run
+ * concurrently with other readers of the same planner.
+ *
+ * # Safety
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it
+ * was); `out` is NULL or valid for writing `cap` values; `needed` is NULL or writable.
+ */
+nart_status nart_path_waypoints_wgs84(const struct nart_planner *p,
+                                      size_t uav,
+                                      double base_alt_m,
+                                      struct nart_waypoint_wgs84 *out,
+                                      size_t cap,
+                                      size_t *needed);
+
+/**
+ * Copies the current plan's path of UAV `uav` as MAVLink mission items
+ * (`MISSION_ITEM_INT`, one `MAV_CMD_NAV_WAYPOINT` per step), ready to upload
+ * with the MAVLink mission protocol: `x` = latitude * 1e7 and `y` =
+ * longitude * 1e7 (`int32`, rounded half away from zero) of the waypoints
+ * of `nart_path_waypoints_wgs84`, `z` = their altitude (metres above home,
+ * as `float`), `frame` = `MAV_FRAME_GLOBAL_RELATIVE_ALT_INT` (6), `command`
+ * = `MAV_CMD_NAV_WAYPOINT` (16), `seq` = 0, 1, ... (step index), `current`
+ * = 1 for item 0, `autocontinue` = 1, `mission_type` = 0, `param1..3` = 0,
+ * `param4` = NaN (yaw: the autopilot's default), `target_system` and
+ * `target_component` = 0 (set them before sending). The home position
+ * (`home_alt_m` of the frame) is the vehicle's, not an item. Buffers,
+ * lengths and statuses as `nart_path_waypoints_wgs84`.
+ *
+ * # Safety
+ * As `nart_path_waypoints_wgs84`.
+ */
+nart_status nart_path_mission_items(const struct nart_planner *p,
+                                    size_t uav,
+                                    double base_alt_m,
+                                    struct nart_mission_item_int *out,
+                                    size_t cap,
+                                    size_t *needed);
 
 /**
  * The size in bytes of the memory a planner needs (at most `NART_PLANNER_SIZE_MAX`).

@@ -1,9 +1,10 @@
 //! Writes the seed corpus of the fuzz targets (`fuzz/corpus/<target>/`): a few
-//! valid messages of every kind, and for the payload-driven targets their
+//! valid messages of every kind (a mission with a geographic frame among them), and for the payload-driven targets their
 //! payloads.
 //!
 //!     cargo run -p nartplan-core --example wire_seeds -- fuzz/corpus
 
+use nartplan_core::geo::GeoFrame;
 use nartplan_core::poc::ENV_B_COMPONENTS;
 use nartplan_core::wire::{self, Form};
 use nartplan_core::{Knowledge, Mission, MissionBuilder, Plan, PocSource, UseCase};
@@ -44,7 +45,10 @@ fn main() {
     b.mobile_entity().unwrap();
     let mut env_a = Box::new(Mission::new());
     a.build_into(&mut env_a).unwrap();
-    for (name, builder) in [("env-a", &a), ("masked", &b)] {
+    // Env A placed on Earth: the mission message carries its frame.
+    let mut geo = a.clone();
+    geo.geo_frame(GeoFrame::new(38.7369, -9.1427, 30.0, 95.5).unwrap());
+    for (name, builder) in [("env-a", &a), ("masked", &b), ("geo", &geo)] {
         let mut m = Box::new(Mission::new());
         builder.build_into(&mut m).unwrap();
         for (form, tag, kind) in [(Form::Full, "full", 0u8), (Form::Compact, "compact", 1u8)] {

@@ -9,7 +9,7 @@
 //! | bytes | field |
 //! |---|---|
 //! | 4 | magic `b"NART"` ([`MAGIC`]) |
-//! | 1 | format version of the kind ([`Kind::version`]: missions 1, plans and knowledge snapshots 2) |
+//! | 1 | format version of the kind ([`Kind::version`]: 2 for every kind; missions of version 1 are still read) |
 //! | 1 | message kind ([`Kind`]) |
 //! | 4 | payload length `L`, u32 little-endian |
 //! | `L` | postcard payload |
@@ -21,15 +21,27 @@
 //! the kind's), payload length (against the kind's worst case and the
 //! buffer), CRC, the kind the caller expects, postcard (every payload byte
 //! must be used), and then the content: a mission goes through
-//! [`MissionBuilder`] validation, a plan's cells must lie on its grid, a
-//! knowledge snapshot must be consistent.
+//! [`MissionBuilder`] validation (and its geographic frame through
+//! [`GeoFrame::new`]), a plan's cells must lie on its grid, a knowledge
+//! snapshot must be consistent.
+//!
+//! # Mission format versions
+//!
+//! A mission message of version 2 (written since the mission carries its
+//! geographic frame, [`Mission::geo`]) is the payload of version 1 followed
+//! by the frame: a postcard `Option` of the four `f64` of [`GeoFrame`]
+//! (origin latitude, origin longitude, rotation, home altitude, degrees and
+//! metres, each as its 8 bytes little-endian: exact). Version 1 messages
+//! are still decoded, as missions without a frame (the whole payload must be
+//! the version-1 content, nothing after it).
 //!
 //! # Mission identity
 //!
 //! Plans and knowledge snapshots (format version 2) carry the identity of
 //! the mission they were made for ([`Mission::identity`], [`mission_identity`]):
 //! the 64-bit FNV-1a hash of the mission's content (everything its message
-//! carries, every float by its bits, and its start state) in a fixed order,
+//! carries, every float by its bits, its start state, and its geographic
+//! frame when it has one) in a fixed order,
 //! so it is the same on every target and for a mission decoded from its
 //! exact message ([`Form::Full`]). [`decode_plan_for`] and [`decode_knowledge_for`]
 //! refuse a message of another mission with [`WireError::WrongMission`],
@@ -78,6 +90,7 @@ use crate::capacity::{MAX_AGENTS, MAX_AOI_VERTICES, MAX_CELLS, MAX_STEPS};
 use crate::energy::EnergyModel;
 use crate::error::{Error, Item};
 use crate::evaluate::Knowledge;
+use crate::geo::{GeoError, GeoFrame};
 use crate::grid::Cell;
 use crate::mission::{AgentKind, AgentSpec, Mission, MissionBuilder, PocSource};
 use crate::path::Plan;
@@ -94,8 +107,12 @@ pub const MAGIC: [u8; 4] = *b"NART";
 /// knowledge snapshots, which carry the mission identity since version 2);
 /// each kind has its own ([`Kind::version`]).
 pub const VERSION: u8 = 2;
-/// Format version of mission messages (both forms).
-pub const MISSION_VERSION: u8 = 1;
+/// Format version of the mission messages this build writes (both forms):
+/// 2, with the geographic frame ([`Mission::geo`]).
+pub const MISSION_VERSION: u8 = 2;
+/// Oldest mission format version this build reads: 1, the missions without
+/// a frame (decoded as frameless missions).
+pub const MISSION_VERSION_MIN: u8 = 1;
 /// Bytes before the payload: magic, version, kind, length.
 pub const HEADER_BYTES: usize = 10;
 /// Bytes after the payload: the CRC-32.
@@ -129,9 +146,9 @@ impl Kind {
         }
     }
 
-    /// The format version of this kind's messages: [`MISSION_VERSION`] (1) for
-    /// missions, [`VERSION`] (2: with the mission identity) for plans and
-    /// knowledge snapshots.
+    /// The format version this build writes for this kind: [`MISSION_VERSION`]
+    /// (2: with the geographic frame) for missions, [`VERSION`] (2: with the
+    /// mission identity) for plans and knowledge snapshots.
     pub const fn version(self) -> u8 {
         match self {
             Kind::Mission | Kind::MissionCompact => MISSION_VERSION,
@@ -139,10 +156,24 @@ impl Kind {
         }
     }
 
+    /// Whether this build reads messages of this kind in format version
+    /// `version`: missions of versions [`MISSION_VERSION_MIN`] to
+    /// [`MISSION_VERSION`], plans and knowledge snapshots of [`VERSION`].
+    pub const fn reads_version(self, version: u8) -> bool {
+        match self {
+            Kind::Mission | Kind::MissionCompact => {
+                version >= MISSION_VERSION_MIN && version <= MISSION_VERSION
+            }
+            Kind::Plan | Kind::Knowledge => version == VERSION,
+        }
+    }
+
     /// Largest payload a message of this kind can have, bytes.
     pub const fn max_payload(self) -> usize {
         match self {
-            Kind::Mission | Kind::MissionCompact => MissionWire::POSTCARD_MAX_SIZE,
+            Kind::Mission | Kind::MissionCompact => {
+                MissionWire::POSTCARD_MAX_SIZE + <Option<GeoWire>>::POSTCARD_MAX_SIZE
+            }
             Kind::Plan => PlanWire::POSTCARD_MAX_SIZE,
             Kind::Knowledge => KnowledgeWire::POSTCARD_MAX_SIZE,
         }
@@ -174,8 +205,9 @@ pub enum Form {
     Compact,
 }
 
-/// Worst-case size of a mission message (either form), bytes.
-pub const MISSION_MAX_BYTES: usize = ENVELOPE_BYTES + MissionWire::POSTCARD_MAX_SIZE;
+/// Worst-case size of a mission message (either form, with a geographic
+/// frame), bytes.
+pub const MISSION_MAX_BYTES: usize = ENVELOPE_BYTES + Kind::Mission.max_payload();
 /// Worst-case size of a plan message, bytes.
 pub const PLAN_MAX_BYTES: usize = ENVELOPE_BYTES + PlanWire::POSTCARD_MAX_SIZE;
 /// Worst-case size of a knowledge-snapshot message, bytes.
@@ -254,6 +286,9 @@ pub enum WireError {
     /// The content fails the core's validation (NaN or out-of-range values,
     /// capacities exceeded, cells off the grid, ...).
     Invalid(Error),
+    /// A mission's geographic frame fails [`GeoFrame::new`] (the error names
+    /// the value and its limit).
+    InvalidFrame(GeoError),
     /// A knowledge snapshot names an agent outside its team.
     AgentOutOfRange {
         /// Agent index.
@@ -304,7 +339,7 @@ impl fmt::Display for WireError {
             WireError::BadMagic => f.write_str("not a nartplan message (bad magic)"),
             WireError::UnsupportedVersion { got } => write!(
                 f,
-                "message format version {got} is not supported (this build reads missions of version {MISSION_VERSION}, plans and knowledge snapshots of version {VERSION})"
+                "message format version {got} is not supported (this build reads missions of versions {MISSION_VERSION_MIN} to {MISSION_VERSION}, plans and knowledge snapshots of version {VERSION})"
             ),
             WireError::UnknownKind { got } => write!(f, "unknown message kind {got}"),
             WireError::WrongKind { expected, got } => {
@@ -324,6 +359,7 @@ impl fmt::Display for WireError {
             ),
             WireError::Malformed => f.write_str("malformed payload"),
             WireError::Invalid(e) => write!(f, "invalid content: {e}"),
+            WireError::InvalidFrame(e) => write!(f, "invalid geographic frame: {e}"),
             WireError::AgentOutOfRange { agent, n_agents } => {
                 write!(f, "agent {agent} is outside a team of {n_agents}")
             }
@@ -399,11 +435,11 @@ pub fn open(bytes: &[u8]) -> Result<Envelope<'_>, WireError> {
         });
     }
     let version = bytes[4];
-    if !(MISSION_VERSION..=VERSION).contains(&version) {
+    if !(MISSION_VERSION_MIN..=VERSION.max(MISSION_VERSION)).contains(&version) {
         return Err(WireError::UnsupportedVersion { got: version });
     }
     let kind = Kind::from_u8(bytes[5]).ok_or(WireError::UnknownKind { got: bytes[5] })?;
-    if version != kind.version() {
+    if !kind.reads_version(version) {
         return Err(WireError::UnsupportedVersion { got: version });
     }
     let len = u32::from_le_bytes([bytes[6], bytes[7], bytes[8], bytes[9]]);
@@ -719,6 +755,47 @@ struct MissionWire {
     poc: PocWire,
 }
 
+/// A mission's geographic frame (mission format version 2): the four `f64`
+/// of [`GeoFrame`], each its 8 bytes little-endian (postcard's `f64`), so
+/// the frame comes back bit for bit.
+#[derive(Serialize, Deserialize, MaxSize, Clone, Copy, Debug, PartialEq)]
+struct GeoWire {
+    origin_lat_deg: f64,
+    origin_lon_deg: f64,
+    rotation_deg: f64,
+    home_alt_m: f64,
+}
+
+impl GeoWire {
+    fn of(f: GeoFrame) -> GeoWire {
+        GeoWire {
+            origin_lat_deg: f.origin_lat_deg,
+            origin_lon_deg: f.origin_lon_deg,
+            rotation_deg: f.rotation_deg,
+            home_alt_m: f.home_alt_m,
+        }
+    }
+
+    /// The frame, checked by [`GeoFrame::new`].
+    fn frame(self) -> Result<GeoFrame, WireError> {
+        GeoFrame::new(
+            self.origin_lat_deg,
+            self.origin_lon_deg,
+            self.rotation_deg,
+            self.home_alt_m,
+        )
+        .map_err(WireError::InvalidFrame)
+    }
+}
+
+/// The payload of a mission message of format version 2: the version-1
+/// content, then the frame.
+#[derive(Serialize)]
+struct MissionV2<'a> {
+    body: &'a MissionWire,
+    geo: Option<GeoWire>,
+}
+
 fn reward_wire(r: Reward) -> RewardWire {
     match r {
         Reward::None => RewardWire::None,
@@ -874,8 +951,14 @@ impl MissionWire {
         }
     }
 
-    /// Rebuilds the mission through [`MissionBuilder`] validation into `out`.
-    fn build_into(&self, kind: Kind, out: &mut Mission) -> Result<(), WireError> {
+    /// Rebuilds the mission (with its frame `geo`) through [`MissionBuilder`]
+    /// validation into `out`.
+    fn build_into(
+        &self,
+        kind: Kind,
+        geo: Option<GeoFrame>,
+        out: &mut Mission,
+    ) -> Result<(), WireError> {
         let n = self.width as usize * self.height as usize;
         if self.width == 0 || self.height == 0 {
             return Err(Error::EmptyGrid.into());
@@ -1017,6 +1100,7 @@ impl MissionWire {
             // Capacity checked by `get` above.
             let _ = b.agents.push(spec);
         }
+        b.geo = geo;
         b.build_into(out)?;
         Ok(())
     }
@@ -1031,16 +1115,39 @@ pub fn encode_mission(m: &Mission, form: Form, out: &mut [u8]) -> Result<usize, 
         Form::Full => Kind::Mission,
         Form::Compact => Kind::MissionCompact,
     };
-    seal(kind, &MissionWire::of(m, form), out)
+    let body = MissionWire::of(m, form);
+    let wire = MissionV2 {
+        body: &body,
+        geo: m.geo().map(GeoWire::of),
+    };
+    seal(kind, &wire, out)
 }
 
 /// Decodes a mission message (either form) and builds it into `out` through
-/// [`MissionBuilder`] validation; returns the form it was sent in. On error
-/// `out` is left as it was.
+/// [`MissionBuilder`] validation, its frame through [`GeoFrame::new`]
+/// ([`WireError::InvalidFrame`]); returns the form it was sent in. A message
+/// of format version 1 is a mission without a frame. On error `out` is left
+/// as it was.
 pub fn decode_mission(bytes: &[u8], out: &mut Mission) -> Result<Form, WireError> {
     let env = open_kind(bytes, &[Kind::Mission, Kind::MissionCompact])?;
-    let wire: MissionWire = take_all(env.payload)?;
-    wire.build_into(env.kind, out)?;
+    // `open` checked the version byte: 1 or 2.
+    let version = bytes[4];
+    let (wire, rest) = match postcard::take_from_bytes::<MissionWire>(env.payload) {
+        Ok(v) => v,
+        Err(_) => return Err(WireError::Malformed),
+    };
+    let geo = if version == 1 {
+        if !rest.is_empty() {
+            return Err(WireError::Malformed);
+        }
+        None
+    } else {
+        match take_all::<Option<GeoWire>>(rest)? {
+            None => None,
+            Some(g) => Some(g.frame()?),
+        }
+    };
+    wire.build_into(env.kind, geo, out)?;
     Ok(if env.kind == Kind::Mission {
         Form::Full
     } else {
@@ -1099,7 +1206,11 @@ impl Fnv1a {
 /// 7. the agents: count (u16), then per agent its kind (u8: uav 0, static 1,
 ///    mobile 2) and cell (u16, 0xFFFF for none);
 /// 8. the start: `s0` (u16), then per agent its energy (`f32`), heading (u8,
-///    0xFF for none), start visited, last exchanges (two u16).
+///    0xFF for none), start visited, last exchanges (two u16);
+/// 9. the geographic frame ([`Mission::geo`]), only when the mission has one:
+///    a byte 1, then the bits (u64) of its origin latitude, origin longitude,
+///    rotation and home altitude. A mission without a frame hashes nothing
+///    here: its identity is the one it had before missions carried frames.
 ///
 /// Everything a mission message carries, and the start state a remainder
 /// mission adds: a mission decoded from its exact message ([`Form::Full`])
@@ -1178,6 +1289,17 @@ pub fn mission_identity(m: &Mission) -> u64 {
             h.u8(u8::from(a.start_visited));
             h.u16(a.last_etd);
             h.u16(a.last_relay);
+        }
+    }
+    if let Some(f) = m.geo() {
+        h.u8(1);
+        for v in [
+            f.origin_lat_deg,
+            f.origin_lon_deg,
+            f.rotation_deg,
+            f.home_alt_m,
+        ] {
+            h.bytes(&v.to_bits().to_le_bytes());
         }
     }
     h.0

@@ -11,6 +11,7 @@
 mod common;
 
 use common::{build, knowledge};
+use nartplan_core::geo::{GeoError, GeoFrame};
 use nartplan_core::poc::ENV_B_COMPONENTS;
 use nartplan_core::wire::{self, Form, Kind, KnowledgeSnapshot, WireError};
 use nartplan_core::{
@@ -58,6 +59,30 @@ fn rich() -> Box<Mission> {
         b.aoi_vertex(x, y).unwrap();
     }
     build(&b).unwrap()
+}
+
+/// `m` with the geographic frame `frame` (rebuilt through the builder from
+/// its exact message, which carries everything else).
+fn with_frame(m: &Mission, frame: GeoFrame) -> Box<Mission> {
+    let mut msg = encode_mission(m, Form::Full);
+    // The frame is the payload's last field: `None` (0) becomes `Some`.
+    let n = msg.len() - wire::CRC_BYTES;
+    assert_eq!(msg[n - 1], 0, "a frameless mission ends with None");
+    msg.truncate(n - 1);
+    msg.push(1);
+    for v in [
+        frame.origin_lat_deg,
+        frame.origin_lon_deg,
+        frame.rotation_deg,
+        frame.home_alt_m,
+    ] {
+        msg.extend_from_slice(&v.to_bits().to_le_bytes());
+    }
+    let len = (msg.len() - wire::HEADER_BYTES) as u32;
+    msg[6..10].copy_from_slice(&len.to_le_bytes());
+    msg.extend_from_slice(&[0; 4]);
+    reseal(&mut msg);
+    decode_mission(&msg).unwrap()
 }
 
 fn bits(v: f32) -> u32 {
@@ -253,11 +278,13 @@ fn uniform_map_is_one_value_and_exact_in_both_forms() {
     let compact = encode_mission(&m, Form::Compact);
     assert_eq!(payload(&full), payload(&compact));
     assert_same(&m, &decode_mission(&compact).unwrap());
-    // The payload ends with the POC: variant 0 (uniform) and 0.648 / 256.
+    // The payload ends with the POC: variant 0 (uniform) and 0.648 / 256,
+    // then the frame: None (0).
     let p = payload(&full);
     let mut tail = vec![0u8];
     tail.extend_from_slice(&(0.648f32 / 256.0).to_le_bytes());
-    assert_eq!(&p[p.len() - 5..], &tail[..]);
+    tail.push(0);
+    assert_eq!(&p[p.len() - 6..], &tail[..]);
 }
 
 #[test]
@@ -426,7 +453,7 @@ fn buffer_too_small_names_the_size() {
 fn worst_case_sizes_hold_for_maximal_messages() {
     // Mission: the largest square grid (32 x 32; 16 x 16 with the feature
     // `small`) with one invalid cell (mask and exact map sent), MAX_AGENTS
-    // agents, 16 AoI vertices, every value distinct.
+    // agents, 16 AoI vertices, every value distinct, a geographic frame.
     let side: u16 = if cfg!(feature = "small") { 16 } else { 32 };
     assert_eq!(side as usize * side as usize, MAX_CELLS);
     let mut valid = vec![true; MAX_CELLS];
@@ -447,6 +474,7 @@ fn worst_case_sizes_hold_for_maximal_messages() {
     for k in 0..16 {
         b.aoi_vertex(if k % 2 == 0 { k } else { last }, k).unwrap();
     }
+    b.geo_frame(GeoFrame::new(-45.25, 170.5, -12.5, 1234.5).unwrap());
     let m = build(&b).unwrap();
     for form in [Form::Full, Form::Compact] {
         let msg = encode_mission(&m, form);
@@ -670,21 +698,23 @@ fn wrong_version_kind_and_lengths() {
     );
 }
 
-/// The env-A mission's payload, with the tail (AoI, agents, POC) in view:
-/// `... aoi: [0] agents: [3, (0, 0) x 3] poc: [0, f32 LE]`.
+/// The env-A mission's payload, with the tail (AoI, agents, POC, frame) in view:
+/// `... aoi: [0] agents: [3, (0, 0) x 3] poc: [0, f32 LE] geo: [0]` (no frame).
 fn env_a_payload() -> Vec<u8> {
     let p = payload(&encode_mission(&env_a(), Form::Full)).to_vec();
-    let tail = &p[p.len() - 13..];
+    let tail = &p[p.len() - 14..];
     assert_eq!(&tail[..8], &[0, 3, 0, 0, 0, 0, 0, 0], "{tail:?}");
+    assert_eq!(tail[13], 0, "no frame");
     p
 }
 
-/// The payload with its AoI/agents/POC tail replaced.
+/// The payload with its AoI/agents/POC tail replaced (and no frame).
 fn with_tail(p: &[u8], aoi: &[u8], agents: &[u8], poc: &[u8]) -> Vec<u8> {
-    let mut v = p[..p.len() - 13].to_vec();
+    let mut v = p[..p.len() - 14].to_vec();
     v.extend_from_slice(aoi);
     v.extend_from_slice(agents);
     v.extend_from_slice(poc);
+    v.push(0);
     v
 }
 
@@ -1201,12 +1231,23 @@ fn mission_identity_is_fnv1a_of_the_content_in_its_order() {
             f(&mut b, m.energy().budget);
             b.extend_from_slice(&[0xFF, 0, 0, 0, 0, 0]);
         }
+        // No frame: nothing more.
+        assert_eq!(m.geo(), None);
         let h = fnv1a(BASIS, &b);
         assert_eq!(m.identity(), h);
         assert_eq!(wire::mission_identity(&m), h);
         // A mission decoded from its exact message has the same identity.
         let msg = encode_mission(&m, Form::Full);
         assert_eq!(decode_mission(&msg).unwrap().identity(), h);
+        // With a frame: a byte 1, then the four f64 bits in order.
+        let frame = GeoFrame::new(38.7369, -9.1427, 30.0, 95.5).unwrap();
+        let framed = with_frame(&m, frame);
+        b.push(1);
+        for v in [38.7369f64, -9.1427, 30.0, 95.5] {
+            b.extend_from_slice(&v.to_bits().to_le_bytes());
+        }
+        assert_eq!(framed.identity(), fnv1a(BASIS, &b));
+        assert_ne!(framed.identity(), h);
     }
     assert_ne!(env_a().identity(), rich().identity());
     assert_eq!(Mission::new().identity(), 0);
@@ -1268,4 +1309,242 @@ fn knowledge_of_another_mission_is_refused() {
         })
     );
     assert_eq!(*untouched, KnowledgeSnapshot::new(), "left as it was");
+}
+
+// ---------------------------------------------------------------------------
+// Geographic frame (mission format version 2)
+// ---------------------------------------------------------------------------
+
+/// Env A with a frame, built through the builder.
+fn env_a_framed(frame: GeoFrame) -> Box<Mission> {
+    let mut b = MissionBuilder::new(16, 16, 200.0);
+    b.cooperation = UseCase::Mug.cooperation();
+    b.uav().unwrap().uav().unwrap().uav().unwrap();
+    b.geo_frame(frame);
+    build(&b).unwrap()
+}
+
+/// Bits of a frame's four values.
+fn frame_bits(f: Option<GeoFrame>) -> Option<[u64; 4]> {
+    f.map(|f| {
+        [
+            f.origin_lat_deg.to_bits(),
+            f.origin_lon_deg.to_bits(),
+            f.rotation_deg.to_bits(),
+            f.home_alt_m.to_bits(),
+        ]
+    })
+}
+
+#[test]
+fn mission_frame_round_trips_exactly_in_both_forms() {
+    // Values with long binary expansions, a negative zero and a subnormal-free
+    // extreme: every bit must come back.
+    let frames = [
+        GeoFrame::new(38.736_912_345_678_9, -9.142_7, 30.000_000_000_1, 95.5).unwrap(),
+        GeoFrame::new(-89.5, 180.0, -360.0, -100_000.0).unwrap(),
+        GeoFrame::new(0.1 + 0.2, -0.0, 1e-300, 0.0).unwrap(),
+    ];
+    for f in frames {
+        let m = env_a_framed(f);
+        for form in [Form::Full, Form::Compact] {
+            let msg = encode_mission(&m, form);
+            // Version 2; the payload ends with Some (1) and the four f64 LE.
+            assert_eq!(msg[4], 2);
+            let p = payload(&msg);
+            let tail = &p[p.len() - 33..];
+            assert_eq!(tail[0], 1);
+            for (k, v) in [
+                f.origin_lat_deg,
+                f.origin_lon_deg,
+                f.rotation_deg,
+                f.home_alt_m,
+            ]
+            .iter()
+            .enumerate()
+            {
+                assert_eq!(tail[1 + 8 * k..9 + 8 * k], v.to_bits().to_le_bytes());
+            }
+            let back = decode_mission(&msg).unwrap();
+            assert_eq!(frame_bits(back.geo()), frame_bits(Some(f)));
+            if form == Form::Full {
+                assert_same(&m, &back);
+                assert_eq!(back.identity(), m.identity());
+                assert_eq!(encode_mission(&back, Form::Full), msg);
+            }
+        }
+    }
+    // Without a frame: one byte None, and none comes back.
+    let m = env_a();
+    let msg = encode_mission(&m, Form::Full);
+    assert_eq!(*payload(&msg).last().unwrap(), 0);
+    assert_eq!(decode_mission(&msg).unwrap().geo(), None);
+}
+
+#[test]
+fn identity_differs_when_the_frame_differs() {
+    let base = GeoFrame::new(38.7369, -9.1427, 30.0, 95.5).unwrap();
+    let plain = env_a();
+    let a = env_a_framed(base);
+    let ids = [
+        plain.identity(),
+        a.identity(),
+        env_a_framed(GeoFrame {
+            origin_lat_deg: f64::from_bits(base.origin_lat_deg.to_bits() + 1),
+            ..base
+        })
+        .identity(),
+        env_a_framed(GeoFrame {
+            origin_lon_deg: -9.1428,
+            ..base
+        })
+        .identity(),
+        env_a_framed(GeoFrame {
+            rotation_deg: 30.5,
+            ..base
+        })
+        .identity(),
+        env_a_framed(GeoFrame {
+            home_alt_m: 95.0,
+            ..base
+        })
+        .identity(),
+    ];
+    for i in 0..ids.len() {
+        for j in 0..i {
+            assert_ne!(ids[i], ids[j], "missions {i} and {j}");
+        }
+    }
+    // The same frame twice: the same identity, and a plan for one is a plan for the other.
+    assert_eq!(env_a_framed(base).identity(), a.identity());
+    let plan = plan_86();
+    let msg = encode_plan_for(&plan, &a);
+    assert_eq!(
+        wire::decode_plan_for(&msg, &env_a_framed(base)).unwrap(),
+        plan
+    );
+    // A plan for the frameless mission is not one for the framed mission.
+    let msg = encode_plan_for(&plan, &plain);
+    assert_eq!(
+        wire::decode_plan_for(&msg, &a),
+        Err(WireError::WrongMission {
+            expected: a.identity(),
+            found: plain.identity()
+        })
+    );
+}
+
+#[test]
+fn version_1_missions_decode_without_a_frame() {
+    // A version-1 message: the version-2 payload of a frameless mission
+    // without its last byte (the frame's None).
+    for m in [env_a(), rich()] {
+        let v2 = encode_mission(&m, Form::Full);
+        let p = payload(&v2);
+        let body = &p[..p.len() - 1];
+        let mut v1 = message(1, body);
+        v1[4] = 1;
+        reseal(&mut v1);
+        let back = decode_mission(&v1).unwrap();
+        assert_same(&m, &back);
+        assert_eq!(back.geo(), None);
+        assert_eq!(back.identity(), m.identity());
+        // Anything after the version-1 content is refused, a frame included.
+        let mut long = message(1, p);
+        long[4] = 1;
+        reseal(&mut long);
+        assert_eq!(decode_mission(&long).map(|_| ()), Err(WireError::Malformed));
+        // And a version-2 message needs its frame field.
+        assert_eq!(
+            decode_mission(&message(1, body)).map(|_| ()),
+            Err(WireError::Malformed)
+        );
+    }
+    // Plans stay version 2 only.
+    let mut plan = encode_plan(&plan_86(), 16, 16);
+    plan[4] = 1;
+    reseal(&mut plan);
+    assert_eq!(
+        wire::decode_plan(&plan),
+        Err(WireError::UnsupportedVersion { got: 1 })
+    );
+}
+
+#[test]
+fn bad_frames_in_messages_are_named() {
+    let good = encode_mission(
+        &env_a_framed(GeoFrame::new(10.0, 20.0, 0.0, 0.0).unwrap()),
+        Form::Full,
+    );
+    let p = payload(&good).to_vec();
+    let at = p.len() - 32;
+    let with = |k: usize, v: f64| {
+        let mut q = p.clone();
+        q[at + 8 * k..at + 8 * k + 8].copy_from_slice(&v.to_bits().to_le_bytes());
+        decode_mission(&message(1, &q)).map(|_| ())
+    };
+    with(0, 45.0).unwrap();
+    assert_eq!(
+        with(0, 89.75),
+        Err(WireError::InvalidFrame(GeoError::Latitude {
+            value: 89.75,
+            limit: 89.5
+        }))
+    );
+    assert!(matches!(
+        with(0, f64::NAN),
+        Err(WireError::InvalidFrame(GeoError::Latitude { .. }))
+    ));
+    assert_eq!(
+        with(1, -180.5),
+        Err(WireError::InvalidFrame(GeoError::Longitude {
+            value: -180.5
+        }))
+    );
+    assert_eq!(
+        with(2, f64::INFINITY),
+        Err(WireError::InvalidFrame(GeoError::Rotation {
+            value: f64::INFINITY
+        }))
+    );
+    let e = with(3, 2e5).unwrap_err();
+    assert_eq!(
+        e,
+        WireError::InvalidFrame(GeoError::HomeAltitude {
+            value: 2e5,
+            limit: 100_000.0
+        })
+    );
+    assert!(e.to_string().contains("home altitude 200000 m"), "{e}");
+    // An Option tag other than 0 / 1, and a frame cut short.
+    let mut q = p.clone();
+    q[at - 1] = 2;
+    assert_eq!(
+        decode_mission(&message(1, &q)).map(|_| ()),
+        Err(WireError::Malformed)
+    );
+    assert_eq!(
+        decode_mission(&message(1, &p[..p.len() - 1])).map(|_| ()),
+        Err(WireError::Malformed)
+    );
+}
+
+#[test]
+fn mission_worst_case_counts_the_frame() {
+    // Version 1's worst case plus the frame: one Option tag and four f64.
+    assert_eq!(
+        Kind::Mission.max_payload(),
+        Kind::MissionCompact.max_payload()
+    );
+    assert_eq!(
+        wire::MISSION_MAX_BYTES,
+        wire::ENVELOPE_BYTES + Kind::Mission.max_payload()
+    );
+    // The frame adds exactly 33 bytes to a frameless message's 1.
+    let plain = encode_mission(&env_a(), Form::Full);
+    let framed = encode_mission(
+        &env_a_framed(GeoFrame::new(1.0, 2.0, 3.0, 4.0).unwrap()),
+        Form::Full,
+    );
+    assert_eq!(framed.len(), plain.len() + 32);
 }

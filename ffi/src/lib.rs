@@ -26,10 +26,12 @@
 #![allow(non_camel_case_types)]
 
 pub mod config;
+pub mod geo;
 pub mod planner;
 pub mod status;
 
 pub use config::*;
+pub use geo::*;
 pub use planner::*;
 pub use status::*;
 

@@ -132,6 +132,8 @@ pub(crate) struct Planner {
     gaussians: Vec<Gaussian, NART_MAX_GAUSSIANS>,
     agents: Vec<AgentSpec, MAX_AGENTS>,
     aoi: Vec<(i32, i32), MAX_AOI_VERTICES>,
+    /// The geographic frame of the next build (`crate::geo`), 4-byte aligned.
+    pub(crate) geo: Option<nartplan_core::geo::StoredFrame>,
     objective: Objective,
     error: ErrorText,
     mission: Mission,
@@ -241,7 +243,11 @@ impl Planner {
         self.fail_with(status, format_args!("{e}"))
     }
 
-    fn fail_with(&mut self, status: nart_status, args: fmt::Arguments<'_>) -> nart_status {
+    pub(crate) fn fail_with(
+        &mut self,
+        status: nart_status,
+        args: fmt::Arguments<'_>,
+    ) -> nart_status {
         self.error.len = 0;
         let _ = self.error.write_fmt(args);
         let n = self.error.len;
@@ -372,6 +378,7 @@ impl Planner {
         b.cooperation = cooperation;
         b.aoi = self.aoi.clone();
         b.agents = self.agents.clone();
+        b.geo = self.geo.map(nartplan_core::geo::StoredFrame::frame);
         match b.build_into(&mut self.mission) {
             Ok(()) => {
                 self.built();
@@ -503,8 +510,16 @@ impl Planner {
         Ok(out)
     }
 
+    /// The built or loaded mission (`NART_WRONG_STATE` while configuring).
+    pub(crate) fn built_mission(&self) -> Result<&Mission, nart_status> {
+        match self.stage {
+            Stage::Built | Stage::Planned => Ok(&self.mission),
+            _ => Err(NART_WRONG_STATE),
+        }
+    }
+
     /// The current plan's path of UAV `uav`, or the status to return.
-    fn path(&self, uav: usize) -> Result<&[u16], nart_status> {
+    pub(crate) fn path(&self, uav: usize) -> Result<&[u16], nart_status> {
         if self.stage != Stage::Planned {
             return Err(NART_WRONG_STATE);
         }
@@ -548,6 +563,7 @@ unsafe fn init_in_place(outer: *mut nart_planner, cfg: &nart_mission_config, hea
         addr_of_mut!((*p).gaussians).write(Vec::new());
         addr_of_mut!((*p).agents).write(Vec::new());
         addr_of_mut!((*p).aoi).write(Vec::new());
+        addr_of_mut!((*p).geo).write(None);
         addr_of_mut!((*p).objective).write(Objective::default());
         addr_of_mut!((*p).error).write(ErrorText {
             buf: [0; NART_ERROR_CAPACITY],
@@ -718,7 +734,7 @@ unsafe fn with_planner(
 ///
 /// # Safety
 /// As [`with_planner`].
-unsafe fn configure(
+pub(crate) unsafe fn configure(
     p: *mut nart_planner,
     f: impl FnOnce(&mut Planner) -> Result<(), nart_status>,
 ) -> nart_status {
@@ -739,7 +755,7 @@ unsafe fn configure(
 ///
 /// # Safety
 /// As [`with_planner`].
-unsafe fn with_planner_ref(
+pub(crate) unsafe fn with_planner_ref(
     p: *const nart_planner,
     f: impl FnOnce(&Planner) -> nart_status,
 ) -> nart_status {
@@ -1952,7 +1968,7 @@ pub unsafe extern "C" fn nart_planner_objective(
 ///
 /// # Safety
 /// `out` is non-NULL and valid for one write of `T`.
-unsafe fn write_out<T>(out: *mut T, v: T) -> nart_status {
+pub(crate) unsafe fn write_out<T>(out: *mut T, v: T) -> nart_status {
     if !out.is_aligned() {
         return NART_BAD_ALIGNMENT;
     }

@@ -45,4 +45,7 @@ pub fn assert_same_mission(a: &Mission, b: &Mission, exact: bool) {
     assert_eq!(a.agents(), b.agents());
     assert_eq!(a.aoi(), b.aoi());
     assert_eq!(a.route(), b.route());
+    // The frame bit for bit.
+    let bits = |m: &Mission| m.geo().map(nartplan_core::geo::StoredFrame::from);
+    assert_eq!(bits(a), bits(b));
 }

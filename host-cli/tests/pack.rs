@@ -194,3 +194,55 @@ fn damaged_files_are_rejected_clearly() {
         assert!(e.contains(expect) && e.contains(name), "{name}: {e}");
     }
 }
+
+#[test]
+fn geo_frame_survives_pack_and_unpack() {
+    // Env A placed on Earth, with values whose decimal forms are long: the
+    // frame must come back exactly, and the message must carry it.
+    let base = std::fs::read_to_string(examples().join("env-a.toml")).unwrap();
+    let toml = scratch("geo.toml");
+    let frame = "\n[geo]\norigin = [38.7369123456789, -9.1427]\nrotation_deg = 30.000000000000004\nhome_alt_m = 95.5\n";
+    std::fs::write(&toml, format!("{base}{frame}")).unwrap();
+    let bin_file = scratch("geo.bin");
+    let back = scratch("geo.back.toml");
+    ok(&run(&["pack", p(&toml), "-o", p(&bin_file)]));
+    let bytes = std::fs::read(&bin_file).unwrap();
+    // Version 2; the payload ends (before the CRC) with Some and four f64 LE.
+    assert_eq!(bytes[4], 2);
+    let n = bytes.len() - 4;
+    let tail = &bytes[n - 33..n];
+    assert_eq!(tail[0], 1);
+    for (k, v) in [38.7369123456789f64, -9.1427, 30.000000000000004, 95.5]
+        .iter()
+        .enumerate()
+    {
+        assert_eq!(tail[1 + 8 * k..9 + 8 * k], v.to_le_bytes(), "value {k}");
+    }
+    ok(&run(&["unpack", p(&bin_file), "-o", p(&back)]));
+    let t: toml::Table = std::fs::read_to_string(&back).unwrap().parse().unwrap();
+    let geo = t["geo"].as_table().unwrap();
+    let origin = geo["origin"].as_array().unwrap();
+    assert_eq!(origin[0].as_float(), Some(38.7369123456789));
+    assert_eq!(origin[1].as_float(), Some(-9.1427));
+    assert_eq!(geo["rotation_deg"].as_float(), Some(30.000000000000004));
+    assert_eq!(geo["home_alt_m"].as_float(), Some(95.5));
+    // Packing the unpacked file gives the same bytes (the same mission identity too).
+    let again = scratch("geo.again.bin");
+    ok(&run(&["pack", p(&back), "-o", p(&again)]));
+    assert_eq!(std::fs::read(&again).unwrap(), bytes);
+    // A frameless mission unpacks without a [geo] table.
+    let plain_bin = scratch("plain.bin");
+    let plain_back = scratch("plain.back.toml");
+    ok(&run(&[
+        "pack",
+        p(&examples().join("env-a.toml")),
+        "-o",
+        p(&plain_bin),
+    ]));
+    ok(&run(&["unpack", p(&plain_bin), "-o", p(&plain_back)]));
+    let t: toml::Table = std::fs::read_to_string(&plain_back)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(!t.contains_key("geo"));
+}

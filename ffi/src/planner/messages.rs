@@ -14,11 +14,11 @@ use nartplan_core::wire::{self, Form, Kind, WireError};
 /// Worst-case size of a mission message (either form, envelope included),
 /// bytes: a buffer this long holds any mission.
 #[cfg(not(feature = "small"))]
-pub const NART_MISSION_MAX_BYTES: usize = 4527;
+pub const NART_MISSION_MAX_BYTES: usize = 4560;
 /// Worst-case size of a mission message (either form, envelope included),
 /// bytes: a buffer this long holds any mission.
 #[cfg(feature = "small")]
-pub const NART_MISSION_MAX_BYTES: usize = 1326;
+pub const NART_MISSION_MAX_BYTES: usize = 1359;
 /// Worst-case size of a plan message (envelope included), bytes.
 #[cfg(not(feature = "small"))]
 pub const NART_PLAN_MAX_BYTES: usize = 6189;
@@ -38,7 +38,7 @@ pub const NART_MESSAGE_MAX_BYTES: usize = 8230;
 /// Worst-case size of any message, bytes: the largest of
 /// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
 #[cfg(feature = "small")]
-pub const NART_MESSAGE_MAX_BYTES: usize = 1326;
+pub const NART_MESSAGE_MAX_BYTES: usize = 1359;
 
 /// `nart_message_kind`: a mission, its POC map exact.
 pub const NART_MESSAGE_KIND_MISSION: u32 = 1;
@@ -100,6 +100,8 @@ fn wire_status(e: &WireError, what: Content) -> nart_status {
             _ => NART_INVALID_ARGUMENT,
         },
         WireError::WrongMission { .. } => NART_WRONG_MISSION,
+        // A received frame out of range, as `nart_planner_set_geo_frame` refuses it.
+        WireError::InvalidFrame(_) => NART_OUT_OF_RANGE,
         WireError::AgentOutOfRange { .. } | WireError::ExchangeAfterStep { .. } => match what {
             Content::Capture => NART_OUT_OF_RANGE,
             _ => NART_BAD_MESSAGE,

@@ -274,6 +274,18 @@ pub fn mission_toml(m: &Mission) -> Result<String> {
         writeln!(s, "aoi = [{}]", v.join(", "))?;
     }
 
+    // The frame: `{:?}` of an f64 is its shortest form that reads back exactly.
+    if let Some(geo) = m.geo() {
+        writeln!(s, "\n[geo]")?;
+        writeln!(
+            s,
+            "origin = [{:?}, {:?}]",
+            geo.origin_lat_deg, geo.origin_lon_deg
+        )?;
+        writeln!(s, "rotation_deg = {:?}", geo.rotation_deg)?;
+        writeln!(s, "home_alt_m = {:?}", geo.home_alt_m)?;
+    }
+
     // POC: uniform when that rebuilds the same values, else the table.
     writeln!(s, "\n[poc]")?;
     let map = m.poc_map();
