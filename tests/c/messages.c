@@ -85,10 +85,10 @@ static void reseal(uint8_t *m, size_t n) {
     put_le32(m + n - 4, crc32_ref(m, n - 4));
 }
 
-/* The envelope by hand: "NART", version 1, the kind, the payload length
+/* The envelope by hand: "NART", version 2, the kind, the payload length
  * (LE) = n - 14, and the CRC-32 of everything before it. */
 static int envelope_ok(const uint8_t *m, size_t n, uint8_t kind) {
-    return n >= 14 && memcmp(m, "NART", 4) == 0 && m[4] == 1 && m[5] == kind &&
+    return n >= 14 && memcmp(m, "NART", 4) == 0 && m[4] == 2 && m[5] == kind &&
            le32(m + 6) == n - 14 && le32(m + n - 4) == crc32_ref(m, n - 4);
 }
 
@@ -312,10 +312,10 @@ int main(void) {
     EXPECT(nart_planner_load_mission(b, buf, full_len), NART_BAD_MESSAGE);
     CHECK(last_error_has(b, "magic"));
     memcpy(buf, mission_full, full_len);
-    buf[4] = 2;
+    buf[4] = 3;
     reseal(buf, full_len);
     EXPECT(nart_planner_load_mission(b, buf, full_len), NART_BAD_MESSAGE);
-    CHECK(last_error_has(b, "version 2"));
+    CHECK(last_error_has(b, "version 3"));
     memcpy(buf, mission_full, full_len);
     buf[5] = 9;
     reseal(buf, full_len);

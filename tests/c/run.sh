@@ -24,6 +24,10 @@
 #   messages    missions, plans and knowledge encoded on one planner and loaded
 #               on another (same bytes, paths, J); compact form; damaged,
 #               truncated and misdirected messages get their statuses
+#   geo         the geographic frame and MAVLink waypoints (tests/c/geo.c):
+#               frame set and read back, MISSION_ITEM_INT seq/frame/command and
+#               x/y against the rounding of the WGS84 waypoints, statuses;
+#               plain and under -fsanitize=address,undefined
 #   replan      replanning at a rendezvous (s0 = 30): the past kept, never worse
 #               over the rest, a lost UAV, known visits, an updated POC map,
 #               cancellation, determinism, every bad input's status
@@ -296,6 +300,21 @@ step_messages() {
     run "${OUT}/messages"
 }
 
+step_geo() {
+    cc_c "${OUT}/geo" tests/c/geo.c
+    run "${OUT}/geo" | tail -n 1
+    local san=(-g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+    printf 'int main(void) { return 0; }\n' >"${OUT}/geo-san-probe.c"
+    if ! "${CC}" "${san[@]}" "${OUT}/geo-san-probe.c" -o "${OUT}/geo-san-probe" 2>/dev/null ||
+        ! "${OUT}/geo-san-probe"; then
+        skip "ran without sanitizers: ${CC} cannot build or run -fsanitize=address,undefined programs"
+    fi
+    export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
+    export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+    cc_c "${OUT}/geo-san" tests/c/geo.c "${san[@]}"
+    run "${OUT}/geo-san" | tail -n 1
+}
+
 step_replan() {
     cc_c "${OUT}/replan" tests/c/replan.c
     run "${OUT}/replan"
@@ -414,6 +433,7 @@ step errors
 step guards
 step capacity_link
 step messages
+step geo
 step replan
 step sanitizers
 step include
