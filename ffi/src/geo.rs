@@ -222,7 +222,8 @@ unsafe fn read_geo_path<T>(
             let Some(frame) = m.geo() else {
                 return NART_NOT_FOUND;
             };
-            if !(base_alt_m.is_finite() && base_alt_m.abs() <= MAX_HOME_ALT_M) {
+            // The range refuses NaN and the infinities too.
+            if !(-MAX_HOME_ALT_M..=MAX_HOME_ALT_M).contains(&base_alt_m) {
                 return NART_OUT_OF_RANGE;
             }
             if !needed.is_aligned() {
