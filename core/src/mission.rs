@@ -684,6 +684,12 @@ impl Mission {
         self.identity = [id as u32, (id >> 32) as u32];
     }
 
+    /// Takes the identity a mission message carries (the sender's mission:
+    /// [`crate::wire::decode_mission`]).
+    pub(crate) fn adopt_identity(&mut self, id: u64) {
+        self.identity = [id as u32, (id >> 32) as u32];
+    }
+
     /// The grid.
     pub fn grid(&self) -> &Grid {
         &self.grid
