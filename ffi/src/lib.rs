@@ -26,6 +26,7 @@
 #![allow(non_camel_case_types)]
 
 pub mod config;
+pub(crate) mod errmap;
 pub mod planner;
 pub mod status;
 

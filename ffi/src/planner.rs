@@ -23,6 +23,7 @@
 //! concurrently from different threads.
 
 use crate::config::*;
+use crate::errmap::{core_status, Input};
 use crate::status::*;
 use crate::{guard, NART_ERROR_CAPACITY, NART_MAX_AGENTS, NART_MAX_GAUSSIANS};
 use core::cell::UnsafeCell;
@@ -219,14 +220,6 @@ pub type nart_progress_fn =
 
 type Fail = (nart_status, &'static str);
 
-fn status_of(e: &Error) -> nart_status {
-    match e {
-        Error::CapacityExceeded { .. } => NART_CAPACITY_EXCEEDED,
-        Error::OutOfRange { .. } => NART_OUT_OF_RANGE,
-        _ => NART_INVALID_MISSION,
-    }
-}
-
 impl Planner {
     fn clear_error(&mut self) {
         self.error.len = 0;
@@ -237,8 +230,10 @@ impl Planner {
         self.fail_with(status, format_args!("{text}"))
     }
 
-    fn fail_core(&mut self, status: nart_status, e: &Error) -> nart_status {
-        self.fail_with(status, format_args!("{e}"))
+    /// Records core error `e` about `input`; its status is the one mapping's
+    /// ([`core_status`]).
+    fn fail_core(&mut self, input: Input, e: &Error) -> nart_status {
+        self.fail_with(core_status(e, input), format_args!("{e}"))
     }
 
     fn fail_with(&mut self, status: nart_status, args: fmt::Arguments<'_>) -> nart_status {
@@ -281,7 +276,7 @@ impl Planner {
                 width: self.cfg.width as u16,
                 height: self.cfg.height as u16,
             };
-            return Err(self.fail_core(NART_OUT_OF_RANGE, &e));
+            return Err(self.fail_core(Input::Mission, &e));
         }
         Ok(())
     }
@@ -331,7 +326,7 @@ impl Planner {
                 limit: MAX_AGENTS,
                 requested: n + 1,
             };
-            return self.fail_core(NART_CAPACITY_EXCEEDED, &e);
+            return self.fail_core(Input::Mission, &e);
         }
         NART_OK
     }
@@ -377,7 +372,7 @@ impl Planner {
                 self.built();
                 NART_OK
             }
-            Err(e) => self.fail_core(status_of(&e), &e),
+            Err(e) => self.fail_core(Input::Mission, &e),
         }
     }
 
@@ -419,7 +414,7 @@ impl Planner {
                     Outcome::Cancelled => NART_CANCELLED,
                 }
             }
-            Err(e) => self.fail_core(status_of(&e), &e),
+            Err(e) => self.fail_core(Input::Mission, &e),
         }
     }
 
@@ -437,7 +432,7 @@ impl Planner {
             let path = &cells[at..at + len];
             at += len;
             if let Err(e) = self.staging.push_path(path) {
-                return self.fail_core(NART_CAPACITY_EXCEEDED, &e);
+                return self.fail_core(Input::Plan, &e);
             }
         }
         self.adopt_staging()
@@ -447,7 +442,7 @@ impl Planner {
     /// (the previous plan is kept otherwise); computes its objective.
     fn adopt_staging(&mut self) -> nart_status {
         if let Err(e) = self.mission.validate_plan(&self.staging) {
-            return self.fail_core(NART_INVALID_PLAN, &e);
+            return self.fail_core(Input::Plan, &e);
         }
         // The exact evaluation gives the objective (the planner's knowledge
         // tables are its working memory; no separate evaluator is kept).
@@ -459,7 +454,7 @@ impl Planner {
             &mut |_| {},
         ) {
             Ok(m) => m,
-            Err(e) => return self.fail_core(NART_INVALID_PLAN, &e),
+            Err(e) => return self.fail_core(Input::Plan, &e),
         };
         self.best.clone_from(&self.staging);
         self.objective = Objective {
@@ -481,7 +476,7 @@ impl Planner {
             self.chain.evaluator_mut(),
             &mut |_| {},
         )
-        .map_err(|e| self.fail_core(NART_INVALID_PLAN, &e))?;
+        .map_err(|e| self.fail_core(Input::Plan, &e))?;
         let mut out = nart_metrics {
             j: m.j,
             e: m.e,
@@ -1221,14 +1216,14 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
                     limit: MAX_CELLS,
                     requested: cells,
                 };
-                return Err(pl.fail_core(NART_CAPACITY_EXCEEDED, &e));
+                return Err(pl.fail_core(Input::Mission, &e));
             }
             if n != cells {
                 let e = Error::CellCountMismatch {
                     expected: cells,
                     got: n,
                 };
-                return Err(pl.fail_core(NART_INVALID_ARGUMENT, &e));
+                return Err(pl.fail_core(Input::Mission, &e));
             }
             // SAFETY: `mask` is non-NULL and (caller contract) holds `n` bytes.
             let values =
@@ -1320,14 +1315,14 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
                     limit: MAX_CELLS,
                     requested: n,
                 };
-                return Err(pl.fail_core(NART_CAPACITY_EXCEEDED, &e));
+                return Err(pl.fail_core(Input::Mission, &e));
             }
             if n != cells {
                 let e = Error::CellCountMismatch {
                     expected: cells,
                     got: n,
                 };
-                return Err(pl.fail_core(NART_INVALID_ARGUMENT, &e));
+                return Err(pl.fail_core(Input::Mission, &e));
             }
             if total.is_nan() || total > 1.0 {
                 return Err(pl.fail((
@@ -1344,7 +1339,7 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
                     y: (i / w) as u16,
                     value: v[i],
                 };
-                return Err(pl.fail_core(NART_OUT_OF_RANGE, &e));
+                return Err(pl.fail_core(Input::Mission, &e));
             }
             pl.poc_values[..n].copy_from_slice(v);
             pl.poc_len = n;
@@ -1736,7 +1731,7 @@ pub unsafe extern "C" fn nart_planner_add_aoi_vertex(
                     limit: MAX_AOI_VERTICES,
                     requested: n + 1,
                 };
-                return Err(pl.fail_core(NART_CAPACITY_EXCEEDED, &e));
+                return Err(pl.fail_core(Input::Mission, &e));
             }
             Ok(())
         })
@@ -1852,7 +1847,7 @@ pub unsafe extern "C" fn nart_set_plan(
                     limit: MAX_AGENTS,
                     requested: n_paths,
                 };
-                return pl.fail_core(NART_CAPACITY_EXCEEDED, &e);
+                return pl.fail_core(Input::Plan, &e);
             }
             // SAFETY: `lens` is non-NULL and holds `n_paths` values (caller contract).
             let lens = match slice_in(lens, n_paths, MAX_AGENTS) {
@@ -1867,7 +1862,7 @@ pub unsafe extern "C" fn nart_set_plan(
                         limit: nartplan_core::MAX_STEPS,
                         requested: l,
                     };
-                    return pl.fail_core(NART_CAPACITY_EXCEEDED, &e);
+                    return pl.fail_core(Input::Plan, &e);
                 }
                 total += l;
             }

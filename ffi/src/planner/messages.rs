@@ -9,6 +9,7 @@
 //! the planner is as it was, and `nart_planner_last_error` names the problem.
 
 use super::*;
+use crate::errmap::{wire_status, Content};
 use nartplan_core::wire::{self, Form, Kind, WireError};
 
 /// Worst-case size of a mission message (either form, envelope included),
@@ -60,52 +61,6 @@ const _: () = {
     assert!(NART_MESSAGE_KIND_PLAN == Kind::Plan as u32);
     assert!(NART_MESSAGE_KIND_KNOWLEDGE == Kind::Knowledge as u32);
 };
-
-/// What a message's content is, for the status of its content errors.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Content {
-    /// A received mission: content errors are those of `nart_planner_build`.
-    Mission,
-    /// A received plan: content errors are those of `nart_set_plan`.
-    Plan,
-    /// A received knowledge snapshot: content errors are a bad message.
-    Knowledge,
-    /// A snapshot being taken from the caller's arguments: their errors are ranges.
-    Capture,
-}
-
-/// The status of a wire error. Every variant of [`WireError`] has its arm;
-/// a variant added to the core later is a bad message until it gets one.
-fn wire_status(e: &WireError, what: Content) -> nart_status {
-    match e {
-        WireError::BufferTooSmall { .. } => NART_BUFFER_TOO_SMALL,
-        WireError::Truncated { .. } => NART_TRUNCATED,
-        WireError::BadCrc { .. } => NART_BAD_CRC,
-        WireError::WrongKind { .. } => NART_WRONG_KIND,
-        WireError::BadMagic
-        | WireError::UnsupportedVersion { .. }
-        | WireError::UnknownKind { .. }
-        | WireError::PayloadTooLarge { .. }
-        | WireError::LengthMismatch { .. }
-        | WireError::Malformed => NART_BAD_MESSAGE,
-        WireError::Invalid(Error::CapacityExceeded { .. }) => NART_CAPACITY_EXCEEDED,
-        WireError::Invalid(e) => match what {
-            Content::Mission => status_of(e),
-            Content::Plan => NART_INVALID_PLAN,
-            Content::Knowledge => NART_BAD_MESSAGE,
-            Content::Capture => NART_OUT_OF_RANGE,
-        },
-        WireError::GridMismatch { .. } => match what {
-            Content::Plan => NART_INVALID_PLAN,
-            _ => NART_INVALID_ARGUMENT,
-        },
-        WireError::AgentOutOfRange { .. } | WireError::ExchangeAfterStep { .. } => match what {
-            Content::Capture => NART_OUT_OF_RANGE,
-            _ => NART_BAD_MESSAGE,
-        },
-        _ => NART_BAD_MESSAGE,
-    }
-}
 
 impl Planner {
     fn fail_wire(&mut self, e: &WireError, what: Content) -> nart_status {

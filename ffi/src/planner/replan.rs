@@ -147,30 +147,6 @@ fn objective_of(o: &Objective) -> nart_objective {
     }
 }
 
-/// The status of a replanning error. Every variant the replan returns has
-/// its arm; the others (a config or capacity error) as elsewhere.
-fn replan_status(e: &Error) -> nart_status {
-    match e {
-        Error::StateCellMismatch { .. }
-        | Error::StateHeadingMismatch { .. }
-        | Error::StepBeyondPath { .. } => NART_STATE_MISMATCH,
-        Error::NoFlyingUav => NART_NO_FLYING_UAV,
-        Error::StateCountMismatch { .. }
-        | Error::ExchangeCountMismatch { .. }
-        | Error::CellCountMismatch { .. }
-        | Error::InvalidHeading { .. } => NART_INVALID_ARGUMENT,
-        Error::OutOfRange { .. }
-        | Error::ExchangeAfterStart { .. }
-        | Error::NoSuchAgent { .. }
-        | Error::InvalidPoc { .. }
-        | Error::PocTotalAboveOne { .. }
-        | Error::CellOffGrid { .. } => NART_OUT_OF_RANGE,
-        Error::CellNotValid { .. } => NART_STATE_MISMATCH,
-        Error::CapacityExceeded { .. } => NART_CAPACITY_EXCEEDED,
-        _ => NART_INVALID_PLAN,
-    }
-}
-
 /// A C state, checked, as the core's.
 fn state_of(s: &nart_uav_state) -> Result<UavState, Fail> {
     let heading = match s.heading {
@@ -221,14 +197,14 @@ impl Planner {
                 expected: n_uavs,
                 got: at.n_states,
             };
-            return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
+            return Err(self.fail_core(Input::Rendezvous, &e));
         }
         if at.n_last_exchange != n_agents {
             let e = Error::ExchangeCountMismatch {
                 expected: n_agents,
                 got: at.n_last_exchange,
             };
-            return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
+            return Err(self.fail_core(Input::Rendezvous, &e));
         }
         for got in [at.n_visits, at.n_poc] {
             if got > MAX_CELLS {
@@ -236,7 +212,7 @@ impl Planner {
                     expected: cells,
                     got,
                 };
-                return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
+                return Err(self.fail_core(Input::Rendezvous, &e));
             }
         }
         let bad = |b: BadArray| b.status(NART_INVALID_ARGUMENT);
@@ -263,8 +239,7 @@ impl Planner {
                 flying: u8::from(st.flying),
                 energy: st.energy,
             }),
-            Err(e @ Error::StepBeyondPath { .. }) => Err(self.fail_core(NART_OUT_OF_RANGE, &e)),
-            Err(e) => Err(self.fail_core(NART_INVALID_PLAN, &e)),
+            Err(e) => Err(self.fail_core(Input::Step, &e)),
         }
     }
 
@@ -277,7 +252,7 @@ impl Planner {
             &mut self.knowledge,
             self.chain.evaluator_mut(),
         )
-        .map_err(|e| self.fail_core(NART_INVALID_PLAN, &e))
+        .map_err(|e| self.fail_core(Input::Plan, &e))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -302,14 +277,14 @@ impl Planner {
                 expected: n_uavs,
                 got: states.len(),
             };
-            return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
+            return Err(self.fail_core(Input::Rendezvous, &e));
         }
         if last.len() != n_agents {
             let e = Error::ExchangeCountMismatch {
                 expected: n_agents,
                 got: last.len(),
             };
-            return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
+            return Err(self.fail_core(Input::Rendezvous, &e));
         }
         let mut st: Vec<UavState, MAX_AGENTS> = Vec::new();
         for s in states {
@@ -375,7 +350,7 @@ impl Planner {
         );
         let o = match r {
             Ok(o) => o,
-            Err(e) => return Err(self.fail_core(replan_status(&e), &e)),
+            Err(e) => return Err(self.fail_core(Input::Rendezvous, &e)),
         };
         // The whole new plan's objective (exact evaluation; the knowledge
         // tables then hold the end of the new plan, as after nart_set_plan).
@@ -387,7 +362,7 @@ impl Planner {
             &mut |_| {},
         ) {
             Ok(m) => m,
-            Err(e) => return Err(self.fail_core(NART_INVALID_PLAN, &e)),
+            Err(e) => return Err(self.fail_core(Input::Plan, &e)),
         };
         core::mem::swap(&mut self.best, &mut self.staging);
         self.objective = Objective {

@@ -1,0 +1,440 @@
+//! The one mapping of core errors to statuses: [`core_status`] for
+//! [`nartplan_core::Error`], [`wire_status`] for [`WireError`]. No entry
+//! point chooses the status of a core error by hand; it names the input the
+//! error is about ([`Input`], [`Content`]) and these functions decide.
+//!
+//! The variant decides almost always. The input decides only where the same
+//! variant can be about different inputs: a cell that is not valid is a bad
+//! mission when it is a start or entity cell and a state mismatch when it
+//! is a UAV state's cell at a rendezvous; a POC sum above 1 is a bad mission
+//! at build and an out-of-range update at a rendezvous; a step beyond a
+//! path is a state mismatch for a flying UAV's state and an out-of-range
+//! step argument for `nart_uav_state_at`; every content error of a plan is
+//! `NART_INVALID_PLAN`.
+//!
+//! A count that does not match (`CellCountMismatch`, `StateCountMismatch`,
+//! `ExchangeCountMismatch`) is `NART_INVALID_ARGUMENT` on every path: the
+//! count is an argument of the call (or a field of a received mission) that
+//! disagrees with the grid or the team, not a bad value of the mission.
+
+use crate::status::*;
+use nartplan_core::wire::WireError;
+use nartplan_core::Error;
+
+/// Which input of a call a core [`Error`] is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Input {
+    /// The mission: the settings, `nart_planner_build`, a received mission,
+    /// the planning configuration.
+    Mission,
+    /// A plan: given by `nart_set_plan`, received, or the current plan being
+    /// evaluated or read at a step.
+    Plan,
+    /// The inputs of a rendezvous (`nart_replan`): states, last exchanges,
+    /// visit counts, POC update.
+    Rendezvous,
+    /// A step argument (`nart_uav_state_at`).
+    Step,
+}
+
+/// What a message's content is, for the status of its content errors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Content {
+    /// A received mission: content errors are those of `nart_planner_build`.
+    Mission,
+    /// A received plan: content errors are those of `nart_set_plan`.
+    Plan,
+    /// A received knowledge snapshot: content errors are a bad message.
+    Knowledge,
+    /// A snapshot being taken from the caller's arguments: their errors are ranges.
+    Capture,
+}
+
+/// The status of core error `e` about `input`.
+///
+/// Every variant the core has today has its arm. `Error` is
+/// `#[non_exhaustive]` (another crate), so a catch-all is required: a
+/// variant added later gets the input's generic status until it is given
+/// its own arm (and `errmap::tests::every_core_error` its row).
+pub(crate) fn core_status(e: &Error, input: Input) -> nart_status {
+    if input == Input::Plan {
+        return match e {
+            Error::CapacityExceeded { .. } => NART_CAPACITY_EXCEEDED,
+            _ => NART_INVALID_PLAN,
+        };
+    }
+    match e {
+        Error::CapacityExceeded { .. } => NART_CAPACITY_EXCEEDED,
+        Error::OutOfRange { .. } => NART_OUT_OF_RANGE,
+        Error::EmptyGrid
+        | Error::NoValidCells
+        | Error::WrongAgentKind { .. }
+        | Error::MissingEntityCell { .. }
+        | Error::NoUav
+        | Error::AoiRequired
+        | Error::RouteDisconnected { .. } => NART_INVALID_MISSION,
+        Error::CellCountMismatch { .. }
+        | Error::StateCountMismatch { .. }
+        | Error::ExchangeCountMismatch { .. }
+        | Error::InvalidHeading { .. } => NART_INVALID_ARGUMENT,
+        Error::InvalidPoc { .. }
+        | Error::CellOffGrid { .. }
+        | Error::ExchangeAfterStart { .. }
+        | Error::NoSuchAgent { .. } => NART_OUT_OF_RANGE,
+        Error::PocTotalAboveOne { .. } => match input {
+            Input::Rendezvous => NART_OUT_OF_RANGE,
+            _ => NART_INVALID_MISSION,
+        },
+        Error::CellNotValid { .. } => match input {
+            Input::Rendezvous => NART_STATE_MISMATCH,
+            _ => NART_INVALID_MISSION,
+        },
+        Error::PlanAgentMismatch { .. }
+        | Error::EmptyPath { .. }
+        | Error::NotAdjacent { .. }
+        | Error::PathCellNotValid { .. }
+        | Error::WrongStart { .. }
+        | Error::OverBudget { .. }
+        | Error::EntityMismatch { .. } => NART_INVALID_PLAN,
+        Error::StepBeyondPath { .. } => match input {
+            Input::Step => NART_OUT_OF_RANGE,
+            _ => NART_STATE_MISMATCH,
+        },
+        Error::StateCellMismatch { .. } | Error::StateHeadingMismatch { .. } => NART_STATE_MISMATCH,
+        Error::NoFlyingUav => NART_NO_FLYING_UAV,
+        _ => match input {
+            Input::Mission => NART_INVALID_MISSION,
+            Input::Rendezvous => NART_INVALID_ARGUMENT,
+            Input::Plan | Input::Step => NART_INVALID_PLAN,
+        },
+    }
+}
+
+/// The status of wire error `e` while reading (or writing) `what`.
+///
+/// As [`core_status`]: every variant of today has its arm; a later one is a
+/// bad message until it gets one.
+pub(crate) fn wire_status(e: &WireError, what: Content) -> nart_status {
+    match e {
+        WireError::BufferTooSmall { .. } => NART_BUFFER_TOO_SMALL,
+        WireError::Truncated { .. } => NART_TRUNCATED,
+        WireError::BadCrc { .. } => NART_BAD_CRC,
+        WireError::WrongKind { .. } => NART_WRONG_KIND,
+        WireError::BadMagic
+        | WireError::UnsupportedVersion { .. }
+        | WireError::UnknownKind { .. }
+        | WireError::PayloadTooLarge { .. }
+        | WireError::LengthMismatch { .. }
+        | WireError::Malformed => NART_BAD_MESSAGE,
+        WireError::Invalid(Error::CapacityExceeded { .. }) => NART_CAPACITY_EXCEEDED,
+        WireError::Invalid(e) => match what {
+            Content::Mission => core_status(e, Input::Mission),
+            Content::Plan => core_status(e, Input::Plan),
+            Content::Knowledge => NART_BAD_MESSAGE,
+            Content::Capture => NART_OUT_OF_RANGE,
+        },
+        WireError::GridMismatch { .. } => match what {
+            Content::Plan => NART_INVALID_PLAN,
+            _ => NART_INVALID_ARGUMENT,
+        },
+        WireError::AgentOutOfRange { .. } | WireError::ExchangeAfterStep { .. } => match what {
+            Content::Capture => NART_OUT_OF_RANGE,
+            _ => NART_BAD_MESSAGE,
+        },
+        _ => NART_BAD_MESSAGE,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nartplan_core::wire::Kind;
+    use nartplan_core::{Item, Param};
+
+    const INPUTS: [Input; 4] = [Input::Mission, Input::Plan, Input::Rendezvous, Input::Step];
+    const CONTENTS: [Content; 4] = [
+        Content::Mission,
+        Content::Plan,
+        Content::Knowledge,
+        Content::Capture,
+    ];
+
+    /// One value of every variant of the core's `Error` (30 today). `expected`
+    /// names every variant; `Error` is `#[non_exhaustive]`, so a variant the
+    /// core adds later compiles, and must be added here and there.
+    fn all_core_errors() -> [Error; 30] {
+        [
+            Error::CapacityExceeded {
+                what: Item::Agents,
+                limit: 8,
+                requested: 9,
+            },
+            Error::OutOfRange {
+                what: Param::Pod,
+                value: 2.0,
+                min: 0.0,
+                max: 1.0,
+                inclusive: true,
+            },
+            Error::EmptyGrid,
+            Error::NoValidCells,
+            Error::CellCountMismatch {
+                expected: 4,
+                got: 3,
+            },
+            Error::InvalidPoc {
+                x: 0,
+                y: 0,
+                value: -1.0,
+            },
+            Error::PocTotalAboveOne { total: 2.0 },
+            Error::CellOffGrid {
+                x: 9,
+                y: 0,
+                width: 4,
+                height: 4,
+            },
+            Error::CellNotValid { x: 0, y: 0 },
+            Error::WrongAgentKind { agent: 1 },
+            Error::MissingEntityCell { agent: 1 },
+            Error::NoUav,
+            Error::AoiRequired,
+            Error::RouteDisconnected { from_vertex: 0 },
+            Error::PlanAgentMismatch {
+                expected: 2,
+                got: 1,
+            },
+            Error::EmptyPath { uav: 0 },
+            Error::NotAdjacent { uav: 0, step: 1 },
+            Error::PathCellNotValid { uav: 0, step: 1 },
+            Error::WrongStart { uav: 0 },
+            Error::OverBudget {
+                uav: 0,
+                used: 2.0,
+                budget: 1.0,
+            },
+            Error::EntityMismatch { agent: 1, step: 1 },
+            Error::StepBeyondPath {
+                uav: 0,
+                step: 9,
+                len: 3,
+            },
+            Error::StateCountMismatch {
+                expected: 2,
+                got: 1,
+            },
+            Error::ExchangeCountMismatch {
+                expected: 2,
+                got: 1,
+            },
+            Error::StateCellMismatch {
+                uav: 0,
+                step: 3,
+                plan: 1,
+                state: 2,
+            },
+            Error::InvalidHeading { uav: 0, heading: 9 },
+            Error::StateHeadingMismatch {
+                uav: 0,
+                step: 3,
+                plan: Some(1),
+                state: Some(2),
+            },
+            Error::ExchangeAfterStart {
+                agent: 0,
+                step: 9,
+                s0: 3,
+            },
+            Error::NoFlyingUav,
+            Error::NoSuchAgent {
+                agent: 9,
+                agents: 2,
+            },
+        ]
+    }
+
+    /// The expected statuses of `e` for Mission, Plan, Rendezvous, Step,
+    /// worked out from the status documentation (status.rs), by variant.
+    fn expected(e: &Error) -> [nart_status; 4] {
+        const M: nart_status = NART_INVALID_MISSION;
+        const P: nart_status = NART_INVALID_PLAN;
+        const A: nart_status = NART_INVALID_ARGUMENT;
+        const R: nart_status = NART_OUT_OF_RANGE;
+        const S: nart_status = NART_STATE_MISMATCH;
+        match e {
+            Error::CapacityExceeded { .. } => [NART_CAPACITY_EXCEEDED; 4],
+            Error::OutOfRange { .. } => [R, P, R, R],
+            Error::EmptyGrid => [M, P, M, M],
+            Error::NoValidCells => [M, P, M, M],
+            Error::CellCountMismatch { .. } => [A, P, A, A],
+            Error::InvalidPoc { .. } => [R, P, R, R],
+            Error::PocTotalAboveOne { .. } => [M, P, R, M],
+            Error::CellOffGrid { .. } => [R, P, R, R],
+            Error::CellNotValid { .. } => [M, P, S, M],
+            Error::WrongAgentKind { .. } => [M, P, M, M],
+            Error::MissingEntityCell { .. } => [M, P, M, M],
+            Error::NoUav => [M, P, M, M],
+            Error::AoiRequired => [M, P, M, M],
+            Error::RouteDisconnected { .. } => [M, P, M, M],
+            Error::PlanAgentMismatch { .. } => [P; 4],
+            Error::EmptyPath { .. } => [P; 4],
+            Error::NotAdjacent { .. } => [P; 4],
+            Error::PathCellNotValid { .. } => [P; 4],
+            Error::WrongStart { .. } => [P; 4],
+            Error::OverBudget { .. } => [P; 4],
+            Error::EntityMismatch { .. } => [P; 4],
+            Error::StepBeyondPath { .. } => [S, P, S, R],
+            Error::StateCountMismatch { .. } => [A, P, A, A],
+            Error::ExchangeCountMismatch { .. } => [A, P, A, A],
+            Error::StateCellMismatch { .. } => [S, P, S, S],
+            Error::InvalidHeading { .. } => [A, P, A, A],
+            Error::StateHeadingMismatch { .. } => [S, P, S, S],
+            Error::ExchangeAfterStart { .. } => [R, P, R, R],
+            Error::NoFlyingUav => [
+                NART_NO_FLYING_UAV,
+                P,
+                NART_NO_FLYING_UAV,
+                NART_NO_FLYING_UAV,
+            ],
+            Error::NoSuchAgent { .. } => [R, P, R, R],
+            // A variant added to the core: give it its row above.
+            _ => panic!("core Error variant without an expected status: {e:?}"),
+        }
+    }
+
+    #[test]
+    fn every_core_error() {
+        let all = all_core_errors();
+        for (i, a) in all.iter().enumerate() {
+            for b in &all[..i] {
+                assert_ne!(
+                    core::mem::discriminant(a),
+                    core::mem::discriminant(b),
+                    "{a:?} listed twice"
+                );
+            }
+        }
+        for e in &all {
+            let want = expected(e);
+            for (k, input) in INPUTS.iter().enumerate() {
+                assert_eq!(core_status(e, *input), want[k], "{e:?} about {input:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn every_wire_error() {
+        let cap = Error::CapacityExceeded {
+            what: Item::Cells,
+            limit: 1,
+            requested: 2,
+        };
+        let off = Error::CellOffGrid {
+            x: 9,
+            y: 0,
+            width: 4,
+            height: 4,
+        };
+        let b = NART_BAD_MESSAGE;
+        // Rows: the status for Mission, Plan, Knowledge, Capture.
+        let rows: [(WireError, [nart_status; 4]); 15] = [
+            (
+                WireError::BufferTooSmall { needed: 9 },
+                [NART_BUFFER_TOO_SMALL; 4],
+            ),
+            (
+                WireError::Truncated { needed: 9, got: 1 },
+                [NART_TRUNCATED; 4],
+            ),
+            (WireError::BadMagic, [b; 4]),
+            (WireError::UnsupportedVersion { got: 9 }, [b; 4]),
+            (WireError::UnknownKind { got: 9 }, [b; 4]),
+            (
+                WireError::WrongKind {
+                    expected: Kind::Plan,
+                    got: Kind::Mission,
+                },
+                [NART_WRONG_KIND; 4],
+            ),
+            (WireError::PayloadTooLarge { len: 9, max: 1 }, [b; 4]),
+            (
+                WireError::LengthMismatch {
+                    declared: 1,
+                    actual: 2,
+                },
+                [b; 4],
+            ),
+            (
+                WireError::BadCrc {
+                    stored: 1,
+                    computed: 2,
+                },
+                [NART_BAD_CRC; 4],
+            ),
+            (WireError::Malformed, [b; 4]),
+            (WireError::Invalid(cap), [NART_CAPACITY_EXCEEDED; 4]),
+            (
+                WireError::Invalid(off),
+                [NART_OUT_OF_RANGE, NART_INVALID_PLAN, b, NART_OUT_OF_RANGE],
+            ),
+            (
+                WireError::AgentOutOfRange {
+                    agent: 9,
+                    n_agents: 2,
+                },
+                [b, b, b, NART_OUT_OF_RANGE],
+            ),
+            (
+                WireError::ExchangeAfterStep {
+                    step: 1,
+                    last_exchange: 2,
+                },
+                [b, b, b, NART_OUT_OF_RANGE],
+            ),
+            (
+                WireError::GridMismatch {
+                    got: 1,
+                    expected: 2,
+                },
+                [
+                    NART_INVALID_ARGUMENT,
+                    NART_INVALID_PLAN,
+                    NART_INVALID_ARGUMENT,
+                    NART_INVALID_ARGUMENT,
+                ],
+            ),
+        ];
+        for (e, want) in &rows {
+            // Names every variant: a new one panics here until it has a row.
+            match e {
+                WireError::BufferTooSmall { .. }
+                | WireError::Truncated { .. }
+                | WireError::BadMagic
+                | WireError::UnsupportedVersion { .. }
+                | WireError::UnknownKind { .. }
+                | WireError::WrongKind { .. }
+                | WireError::PayloadTooLarge { .. }
+                | WireError::LengthMismatch { .. }
+                | WireError::BadCrc { .. }
+                | WireError::Malformed
+                | WireError::Invalid(_)
+                | WireError::AgentOutOfRange { .. }
+                | WireError::ExchangeAfterStep { .. }
+                | WireError::GridMismatch { .. } => {}
+                _ => panic!("wire error variant without a row: {e:?}"),
+            }
+            for (k, what) in CONTENTS.iter().enumerate() {
+                assert_eq!(wire_status(e, *what), want[k], "{e:?} in {what:?}");
+            }
+        }
+        // Every wire content error of a mission is the core error's status.
+        for e in all_core_errors() {
+            if !matches!(e, Error::CapacityExceeded { .. }) {
+                assert_eq!(
+                    wire_status(&WireError::Invalid(e), Content::Mission),
+                    core_status(&e, Input::Mission)
+                );
+            }
+        }
+    }
+}
