@@ -1305,6 +1305,16 @@ nart_status nart_planner_free(struct nart_planner *p);
  * ..."`) into `buf` of `len` bytes, NUL-terminated; the empty string
  * when the last call succeeded. At most `NART_ERROR_CAPACITY` bytes.
  *
+ * Every call on a planner that fails sets it, read-only calls included,
+ * and every call that succeeds clears it. A refused argument is named with
+ * its function: `"nart_planner_objective: out is NULL"`. The exceptions,
+ * which cannot write the planner: a call whose planner pointer is NULL,
+ * misaligned or not a live planner (`NART_NULL_POINTER`,
+ * `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`), a call refused because
+ * the planner is inside another call (`NART_WRONG_STATE`, see below), and
+ * this function itself. When read-only calls run at the same time on one
+ * planner from several threads, the text is that of one of them.
+ *
  * While the planner is inside another call (from that call's progress
  * callback, or from another thread) it returns `NART_WRONG_STATE` and
  * copies a fixed text saying so (the library's own, not the planner's: it

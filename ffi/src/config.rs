@@ -477,22 +477,6 @@ pub fn default_plan_config() -> nart_plan_config {
     }
 }
 
-/// Reads one `T` from `ptr`: `NART_NULL_POINTER` if it is NULL,
-/// `NART_BAD_ALIGNMENT` if it is misaligned (the input side of [`fill`]).
-///
-/// # Safety
-/// `ptr` is NULL or valid for reading one `T`.
-pub(crate) unsafe fn read_in<T>(ptr: *const T) -> Result<T, nart_status> {
-    if ptr.is_null() {
-        return Err(NART_NULL_POINTER);
-    }
-    if !ptr.is_aligned() {
-        return Err(NART_BAD_ALIGNMENT);
-    }
-    // SAFETY: non-NULL and aligned; the caller promises a readable `T`.
-    Ok(unsafe { ptr.read() })
-}
-
 /// Writes `value` to `out` if `out` is not NULL.
 ///
 /// # Safety

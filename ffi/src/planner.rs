@@ -98,6 +98,71 @@ impl Write for ErrorText {
     }
 }
 
+/// The last error of a planner: written by every call that holds the call
+/// guard, read-only calls included (several of which may run at once), so
+/// it has its own small lock. A call that writes the planner holds the
+/// guard alone and always gets it; concurrent read-only calls on one
+/// planner take turns (a few hundred nanoseconds each), and one that cannot
+/// get it after [`SLOT_SPINS`] tries leaves the text to the others.
+struct ErrorSlot {
+    lock: AtomicU32,
+    text: UnsafeCell<ErrorText>,
+}
+
+/// How often a read-only call tries the error slot's lock.
+const SLOT_SPINS: u32 = 10_000;
+
+impl ErrorSlot {
+    const fn new() -> Self {
+        ErrorSlot {
+            lock: AtomicU32::new(0),
+            text: UnsafeCell::new(ErrorText {
+                buf: [0; NART_ERROR_CAPACITY],
+                len: 0,
+            }),
+        }
+    }
+
+    /// Runs `f` on the text with the slot's lock held (`None`: not got).
+    fn with<R>(&self, f: impl FnOnce(&mut ErrorText) -> R) -> Option<R> {
+        for _ in 0..SLOT_SPINS {
+            if self
+                .lock
+                .compare_exchange_weak(0, 1, Ordering::Acquire, Ordering::Relaxed)
+                .is_ok()
+            {
+                // SAFETY: the slot's lock is held: no other reference to the
+                // text exists until it is released below.
+                let r = f(unsafe { &mut *self.text.get() });
+                self.lock.store(0, Ordering::Release);
+                return Some(r);
+            }
+            core::hint::spin_loop();
+        }
+        None
+    }
+
+    fn set(&self, args: fmt::Arguments<'_>) {
+        self.with(|t| {
+            t.len = 0;
+            let _ = t.write_fmt(args);
+            let n = t.len;
+            t.buf[n] = 0;
+        });
+    }
+
+    fn clear(&self) {
+        self.with(|t| {
+            t.len = 0;
+            t.buf[0] = 0;
+        });
+    }
+
+    fn is_empty(&self) -> bool {
+        self.with(|t| t.len == 0).unwrap_or(false)
+    }
+}
+
 /// The planner (opaque to C). Lives in memory the caller provides; see
 /// `nart_planner_size`, `nart_planner_align`, `nart_planner_init`. Every
 /// call on it holds its call guard: one that cannot (another call is inside)
@@ -134,7 +199,7 @@ pub(crate) struct Planner {
     agents: Vec<AgentSpec, MAX_AGENTS>,
     aoi: Vec<(i32, i32), MAX_AOI_VERTICES>,
     objective: Objective,
-    error: ErrorText,
+    error: ErrorSlot,
     mission: Mission,
     best: Plan,
     staging: Plan,
@@ -221,27 +286,31 @@ pub type nart_progress_fn =
 type Fail = (nart_status, &'static str);
 
 impl Planner {
-    fn clear_error(&mut self) {
-        self.error.len = 0;
-        self.error.buf[0] = 0;
+    fn clear_error(&self) {
+        self.error.clear();
     }
 
-    fn fail(&mut self, (status, text): Fail) -> nart_status {
+    fn fail(&self, (status, text): Fail) -> nart_status {
         self.fail_with(status, format_args!("{text}"))
     }
 
     /// Records core error `e` about `input`; its status is the one mapping's
     /// ([`core_status`]).
-    fn fail_core(&mut self, input: Input, e: &Error) -> nart_status {
+    fn fail_core(&self, input: Input, e: &Error) -> nart_status {
         self.fail_with(core_status(e, input), format_args!("{e}"))
     }
 
-    fn fail_with(&mut self, status: nart_status, args: fmt::Arguments<'_>) -> nart_status {
-        self.error.len = 0;
-        let _ = self.error.write_fmt(args);
-        let n = self.error.len;
-        self.error.buf[n] = 0;
+    fn fail_with(&self, status: nart_status, args: fmt::Arguments<'_>) -> nart_status {
+        self.error.set(args);
         status
+    }
+
+    /// Records a refused argument of entry point `function`.
+    fn fail_arg(&self, function: &str, bad: BadArg) -> nart_status {
+        self.fail_with(
+            bad.status,
+            format_args!("{function}: {} {}", bad.param, bad.problem()),
+        )
     }
 
     /// A setter's common part: back to "configuring".
@@ -544,10 +613,7 @@ unsafe fn init_in_place(outer: *mut nart_planner, cfg: &nart_mission_config, hea
         addr_of_mut!((*p).agents).write(Vec::new());
         addr_of_mut!((*p).aoi).write(Vec::new());
         addr_of_mut!((*p).objective).write(Objective::default());
-        addr_of_mut!((*p).error).write(ErrorText {
-            buf: [0; NART_ERROR_CAPACITY],
-            len: 0,
-        });
+        addr_of_mut!((*p).error).write(ErrorSlot::new());
         addr_of_mut!((*p).best).write(Plan::new());
         addr_of_mut!((*p).staging).write(Plan::new());
         // All zero bytes is `Knowledge::new()`: a struct of plain `u8` tables.
@@ -661,67 +727,147 @@ unsafe fn lock<'a>(
     Ok((held, state))
 }
 
-/// [`lock`], then `NART_WRONG_STATE` if the planner is poisoned.
-///
-/// # Safety
-/// As [`lock`].
-// Not inlined: one copy, not one per entry point (each `with_planner`
-// closure is its own instance), which keeps the firmware's flash down.
-#[inline(never)]
-unsafe fn lock_live<'a>(
-    p: *mut nart_planner,
-    write: bool,
-) -> Result<(Held<'a>, *mut Planner), nart_status> {
-    // SAFETY: forwarded caller contract.
-    let (held, state) = unsafe { lock(p, write) }?;
-    // SAFETY: the guard is held: the state is not written by anyone else.
-    if unsafe { (*state).stage } == Stage::Poisoned {
-        return Err(NART_WRONG_STATE);
-    }
-    Ok((held, state))
+/// A refused argument of an entry point: its status and its name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct BadArg {
+    /// The status the call returns.
+    pub(crate) status: nart_status,
+    /// The parameter, as the header names it (`"out"`, `"cfg->at"`).
+    pub(crate) param: &'static str,
 }
 
-/// Runs `f` on the planner behind `p` after the NULL, handle, call-guard
-/// and poison checks, catching panics (which poison the planner).
+impl BadArg {
+    /// What is wrong with it, for the last error.
+    fn problem(self) -> &'static str {
+        match self.status {
+            NART_NULL_POINTER => "is NULL",
+            NART_BAD_ALIGNMENT => "is misaligned for its type",
+            NART_BUFFER_TOO_SMALL => "is too small",
+            NART_CAPACITY_EXCEEDED => "has more elements than the capacity allows",
+            _ => "is not valid",
+        }
+    }
+}
+
+/// A pointer argument that must be non-NULL and aligned for `T`.
+pub(crate) fn arg<T>(ptr: *const T, param: &'static str) -> Result<(), BadArg> {
+    if ptr.is_null() {
+        return Err(BadArg {
+            status: NART_NULL_POINTER,
+            param,
+        });
+    }
+    if !ptr.is_aligned() {
+        return Err(BadArg {
+            status: NART_BAD_ALIGNMENT,
+            param,
+        });
+    }
+    Ok(())
+}
+
+/// A pointer argument read by value after [`arg`]'s checks.
+///
+/// # Safety
+/// `ptr` is NULL or valid for reading one `T`.
+pub(crate) unsafe fn arg_read<T>(ptr: *const T, param: &'static str) -> Result<T, BadArg> {
+    arg(ptr, param)?;
+    // SAFETY: non-NULL and aligned; the caller promises a readable `T`.
+    Ok(unsafe { ptr.read() })
+}
+
+/// Text of a call on a planner poisoned by a caught panic.
+const POISONED_TEXT: &str = "the planner is unusable after an internal error (a caught panic): \
+    end it with nart_planner_deinit or nart_planner_free";
+
+/// The end of every call that held the guard: a failure without a text gets
+/// one naming `function` and its status; a caught panic poisons the planner.
+// Not inlined: one copy for every entry point (flash of the firmware).
+#[inline(never)]
+fn finish(pl: &Planner, function: &str, status: nart_status) -> nart_status {
+    if nart_status_is_ok(status) == 0 && pl.error.is_empty() {
+        let text = status_text(status).to_str().unwrap_or("error");
+        pl.fail_with(status, format_args!("{function}: {text}"));
+    }
+    status
+}
+
+/// The start of every call that holds the guard: `NART_WRONG_STATE` (with
+/// its text) on a poisoned planner, the argument's status (with its text)
+/// for a refused argument; otherwise the last error is cleared.
+fn start<A>(pl: &Planner, function: &str, args: Result<A, BadArg>) -> Result<A, nart_status> {
+    start_checks(pl, function, args.as_ref().err().copied())?;
+    args.map_err(|b| b.status)
+}
+
+#[inline(never)]
+fn start_checks(pl: &Planner, function: &str, bad: Option<BadArg>) -> Result<(), nart_status> {
+    if pl.stage == Stage::Poisoned {
+        return Err(pl.fail_with(
+            NART_WRONG_STATE,
+            format_args!("{function}: {POISONED_TEXT}"),
+        ));
+    }
+    if let Some(b) = bad {
+        return Err(pl.fail_arg(function, b));
+    }
+    pl.clear_error();
+    Ok(())
+}
+
+/// Runs `f` on the planner behind `p` with the checked arguments `args`,
+/// after the NULL, handle and call-guard checks, catching panics (which
+/// poison the planner). The last error is cleared first and always says
+/// why a call failed (`function:` and the parameter for a refused
+/// argument). A refused argument wins over a bad planner handle (its
+/// status is returned either way; only a held guard lets it be written).
 ///
 /// # Safety
 /// `p` is NULL or points to memory holding a `nart_planner` written by
 /// `nart_planner_init`/`nart_planner_new` (possibly deinitialised since, not
 /// freed). Concurrent and re-entrant calls are refused by the guard.
-unsafe fn with_planner(
+unsafe fn with_planner<A>(
     p: *mut nart_planner,
-    f: impl FnOnce(&mut Planner) -> nart_status,
+    function: &'static str,
+    args: Result<A, BadArg>,
+    f: impl FnOnce(&mut Planner, A) -> nart_status,
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
-    let (_held, state) = match unsafe { lock_live(p, true) } {
+    let (_held, state) = match unsafe { lock(p, true) } {
         Ok(v) => v,
-        Err(s) => return s,
+        Err(s) => return args.err().map_or(s, |b| b.status),
     };
     // SAFETY: the writer guard is held, so no other reference to the state
     // exists until `_held` drops at the end of this function.
     let pl = unsafe { &mut *state };
-    let status = guard(|| f(&mut *pl));
+    let a = match start(pl, function, args) {
+        Ok(a) => a,
+        Err(s) => return s,
+    };
+    let status = guard(|| f(&mut *pl, a));
     if status == NART_PANIC {
         pl.stage = Stage::Poisoned;
     }
-    status
+    finish(pl, function, status)
 }
 
-/// The frame of a setter: [`with_planner`], then back to "configuring" with
-/// the last error cleared, then `f`, which changes the settings or returns
-/// the failing status (recorded as the last error with `fail`/`fail_core`).
+/// The frame of a setter: [`with_planner`], then back to "configuring",
+/// then `f`, which changes the settings or returns the failing status
+/// (recorded as the last error with `fail`/`fail_core`).
 ///
 /// # Safety
 /// As [`with_planner`].
-unsafe fn configure(
+unsafe fn configure<A>(
     p: *mut nart_planner,
-    f: impl FnOnce(&mut Planner) -> Result<(), nart_status>,
+    function: &'static str,
+    args: Result<A, BadArg>,
+    f: impl FnOnce(&mut Planner, A) -> Result<(), nart_status>,
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
+        with_planner(p, function, args, |pl, a| {
             pl.touch();
-            match f(pl) {
+            match f(pl, a) {
                 Ok(()) => NART_OK,
                 Err(s) => s,
             }
@@ -730,23 +876,31 @@ unsafe fn configure(
 }
 
 /// As [`with_planner`], read-only: readers may run together, never with a
-/// call that writes.
+/// call that writes. The last error is still written (see [`ErrorSlot`]).
 ///
 /// # Safety
 /// As [`with_planner`].
-unsafe fn with_planner_ref(
+unsafe fn with_planner_ref<A>(
     p: *const nart_planner,
-    f: impl FnOnce(&Planner) -> nart_status,
+    function: &'static str,
+    args: Result<A, BadArg>,
+    f: impl FnOnce(&Planner, A) -> nart_status,
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
-    let (_held, state) = match unsafe { lock_live(p.cast_mut(), false) } {
+    let (_held, state) = match unsafe { lock(p, false) } {
         Ok(v) => v,
-        Err(s) => return s,
+        Err(s) => return args.err().map_or(s, |b| b.status),
     };
     // SAFETY: a reader guard is held: no call that writes runs until `_held`
-    // drops, so shared references (other readers') are all there is.
+    // drops, so shared references (other readers') are all there is; the
+    // error slot has its own lock.
     let pl = unsafe { &*state };
-    guard(|| f(pl))
+    let a = match start(pl, function, args) {
+        Ok(a) => a,
+        Err(s) => return s,
+    };
+    let status = guard(|| f(pl, a));
+    finish(pl, function, status)
 }
 
 /// Why a caller's array was refused by [`slice_in`].
@@ -1116,6 +1270,16 @@ pub unsafe extern "C" fn nart_planner_free(p: *mut nart_planner) -> nart_status 
 /// ..."`) into `buf` of `len` bytes, NUL-terminated; the empty string
 /// when the last call succeeded. At most `NART_ERROR_CAPACITY` bytes.
 ///
+/// Every call on a planner that fails sets it, read-only calls included,
+/// and every call that succeeds clears it. A refused argument is named with
+/// its function: `"nart_planner_objective: out is NULL"`. The exceptions,
+/// which cannot write the planner: a call whose planner pointer is NULL,
+/// misaligned or not a live planner (`NART_NULL_POINTER`,
+/// `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`), a call refused because
+/// the planner is inside another call (`NART_WRONG_STATE`, see below), and
+/// this function itself. When read-only calls run at the same time on one
+/// planner from several threads, the text is that of one of them.
+///
 /// While the planner is inside another call (from that call's progress
 /// callback, or from another thread) it returns `NART_WRONG_STATE` and
 /// copies a fixed text saying so (the library's own, not the planner's: it
@@ -1158,8 +1322,13 @@ pub unsafe extern "C" fn nart_planner_last_error(
             // SAFETY: a reader guard is held (see `with_planner_ref`); a
             // poisoned planner's text is still readable.
             let e = unsafe { &(*state).error };
-            // SAFETY: as above; the source is the planner's, not `buf`.
-            unsafe { copy_text(&e.buf[..e.len], buf, len) }
+            // SAFETY: `buf` as above; the source is the planner's, not `buf`.
+            let copied = e.with(|t| unsafe { copy_text(&t.buf[..t.len], buf, len) });
+            // SAFETY: as above.
+            copied.unwrap_or_else(|| unsafe {
+                copy_text(BUSY_TEXT.as_bytes(), buf, len);
+                NART_WRONG_STATE
+            })
         }
     }
 }
@@ -1203,40 +1372,44 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
     mask: *const u8,
     n: usize,
 ) -> nart_status {
-    if mask.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
-            let cells = pl.cells();
-            if cells > MAX_CELLS {
-                let e = Error::CapacityExceeded {
-                    what: Item::Cells,
-                    limit: MAX_CELLS,
-                    requested: cells,
-                };
-                return Err(pl.fail_core(Input::Mission, &e));
-            }
-            if n != cells {
-                let e = Error::CellCountMismatch {
-                    expected: cells,
-                    got: n,
-                };
-                return Err(pl.fail_core(Input::Mission, &e));
-            }
-            // SAFETY: `mask` is non-NULL and (caller contract) holds `n` bytes.
-            let values =
-                slice_in(mask, n, MAX_CELLS).map_err(|b| b.status(NART_CAPACITY_EXCEEDED))?;
-            if values.iter().any(|&v| v > 1) {
-                return Err(pl.fail((NART_INVALID_ARGUMENT, "valid mask values must be 0 or 1")));
-            }
-            for (dst, &v) in pl.mask.iter_mut().zip(values) {
-                *dst = v == 1;
-            }
-            pl.has_mask = true;
-            Ok(())
-        })
+        configure(
+            p,
+            "nart_planner_set_valid_mask",
+            arg(mask, "mask"),
+            |pl, ()| {
+                let cells = pl.cells();
+                if cells > MAX_CELLS {
+                    let e = Error::CapacityExceeded {
+                        what: Item::Cells,
+                        limit: MAX_CELLS,
+                        requested: cells,
+                    };
+                    return Err(pl.fail_core(Input::Mission, &e));
+                }
+                if n != cells {
+                    let e = Error::CellCountMismatch {
+                        expected: cells,
+                        got: n,
+                    };
+                    return Err(pl.fail_core(Input::Mission, &e));
+                }
+                // SAFETY: `mask` is non-NULL and (caller contract) holds `n` bytes.
+                let values =
+                    slice_in(mask, n, MAX_CELLS).map_err(|b| b.status(NART_CAPACITY_EXCEEDED))?;
+                if values.iter().any(|&v| v > 1) {
+                    return Err(
+                        pl.fail((NART_INVALID_ARGUMENT, "valid mask values must be 0 or 1"))
+                    );
+                }
+                for (dst, &v) in pl.mask.iter_mut().zip(values) {
+                    *dst = v == 1;
+                }
+                pl.has_mask = true;
+                Ok(())
+            },
+        )
     }
 }
 
@@ -1250,7 +1423,7 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
 pub unsafe extern "C" fn nart_planner_clear_valid_mask(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
+        configure(p, "nart_planner_clear_valid_mask", Ok(()), |pl, ()| {
             pl.has_mask = false;
             Ok(())
         })
@@ -1272,7 +1445,7 @@ pub unsafe extern "C" fn nart_planner_set_poc_uniform(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
+        configure(p, "nart_planner_set_poc_uniform", Ok(()), |pl, ()| {
             if !(0.0..=1.0).contains(&total) {
                 return Err(pl.fail((NART_OUT_OF_RANGE, "POC total must be in [0, 1]")));
             }
@@ -1302,52 +1475,55 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
     n: usize,
     total: f32,
 ) -> nart_status {
-    if values.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
-            let cells = pl.cells();
-            if n > MAX_CELLS {
-                let e = Error::CapacityExceeded {
-                    what: Item::CellValues,
-                    limit: MAX_CELLS,
-                    requested: n,
+        configure(
+            p,
+            "nart_planner_set_poc_map",
+            arg(values, "values"),
+            |pl, ()| {
+                let cells = pl.cells();
+                if n > MAX_CELLS {
+                    let e = Error::CapacityExceeded {
+                        what: Item::CellValues,
+                        limit: MAX_CELLS,
+                        requested: n,
+                    };
+                    return Err(pl.fail_core(Input::Mission, &e));
+                }
+                if n != cells {
+                    let e = Error::CellCountMismatch {
+                        expected: cells,
+                        got: n,
+                    };
+                    return Err(pl.fail_core(Input::Mission, &e));
+                }
+                if total.is_nan() || total > 1.0 {
+                    return Err(pl.fail((
+                        NART_OUT_OF_RANGE,
+                        "POC total must be in [0, 1], or negative for none",
+                    )));
+                }
+                // SAFETY: `values` is non-NULL and (caller contract) holds `n` floats.
+                let v =
+                    slice_in(values, n, MAX_CELLS).map_err(|b| b.status(NART_CAPACITY_EXCEEDED))?;
+                if let Some(i) = v.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
+                    let w = pl.cfg.width.max(1) as usize;
+                    let e = Error::InvalidPoc {
+                        x: (i % w) as u16,
+                        y: (i / w) as u16,
+                        value: v[i],
+                    };
+                    return Err(pl.fail_core(Input::Mission, &e));
+                }
+                pl.poc_values[..n].copy_from_slice(v);
+                pl.poc_len = n;
+                pl.poc = PocKind::Table {
+                    total: (total >= 0.0).then_some(total),
                 };
-                return Err(pl.fail_core(Input::Mission, &e));
-            }
-            if n != cells {
-                let e = Error::CellCountMismatch {
-                    expected: cells,
-                    got: n,
-                };
-                return Err(pl.fail_core(Input::Mission, &e));
-            }
-            if total.is_nan() || total > 1.0 {
-                return Err(pl.fail((
-                    NART_OUT_OF_RANGE,
-                    "POC total must be in [0, 1], or negative for none",
-                )));
-            }
-            // SAFETY: `values` is non-NULL and (caller contract) holds `n` floats.
-            let v = slice_in(values, n, MAX_CELLS).map_err(|b| b.status(NART_CAPACITY_EXCEEDED))?;
-            if let Some(i) = v.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
-                let w = pl.cfg.width.max(1) as usize;
-                let e = Error::InvalidPoc {
-                    x: (i % w) as u16,
-                    y: (i / w) as u16,
-                    value: v[i],
-                };
-                return Err(pl.fail_core(Input::Mission, &e));
-            }
-            pl.poc_values[..n].copy_from_slice(v);
-            pl.poc_len = n;
-            pl.poc = PocKind::Table {
-                total: (total >= 0.0).then_some(total),
-            };
-            Ok(())
-        })
+                Ok(())
+            },
+        )
     }
 }
 
@@ -1370,46 +1546,51 @@ pub unsafe extern "C" fn nart_planner_set_poc_gaussians(
     n: usize,
     total: f32,
 ) -> nart_status {
-    if components.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
-            if n > NART_MAX_GAUSSIANS {
-                return Err(pl.fail((
-                    NART_CAPACITY_EXCEEDED,
-                    "more POC components than NART_MAX_GAUSSIANS",
-                )));
-            }
-            if !(0.0..=1.0).contains(&total) {
-                return Err(pl.fail((NART_OUT_OF_RANGE, "POC total must be in [0, 1]")));
-            }
-            // SAFETY: `components` is non-NULL and (caller contract) holds `n` values.
-            let c = slice_in(components, n, NART_MAX_GAUSSIANS)
-                .map_err(|b| b.status(NART_CAPACITY_EXCEEDED))?;
-            let finite = |g: &nart_gaussian| {
-                g.x.is_finite() && g.y.is_finite() && g.sigma.is_finite() && g.weight.is_finite()
-            };
-            if !c.iter().all(finite) {
-                return Err(pl.fail((
-                    NART_OUT_OF_RANGE,
-                    "a POC component has a NaN or infinite field",
-                )));
-            }
-            pl.gaussians.clear();
-            for g in c {
-                // Capacity checked above.
-                let _ = pl.gaussians.push(Gaussian {
-                    x: g.x,
-                    y: g.y,
-                    sigma: g.sigma,
-                    weight: g.weight,
-                });
-            }
-            pl.poc = PocKind::Mixture { total };
-            Ok(())
-        })
+        configure(
+            p,
+            "nart_planner_set_poc_gaussians",
+            arg(components, "components"),
+            |pl, ()| {
+                if n > NART_MAX_GAUSSIANS {
+                    return Err(pl.fail((
+                        NART_CAPACITY_EXCEEDED,
+                        "more POC components than NART_MAX_GAUSSIANS",
+                    )));
+                }
+                if !(0.0..=1.0).contains(&total) {
+                    return Err(pl.fail((NART_OUT_OF_RANGE, "POC total must be in [0, 1]")));
+                }
+                // SAFETY: `components` is non-NULL and (caller contract) holds `n` values.
+                let c = slice_in(components, n, NART_MAX_GAUSSIANS)
+                    .map_err(|b| b.status(NART_CAPACITY_EXCEEDED))?;
+                let finite = |g: &nart_gaussian| {
+                    g.x.is_finite()
+                        && g.y.is_finite()
+                        && g.sigma.is_finite()
+                        && g.weight.is_finite()
+                };
+                if !c.iter().all(finite) {
+                    return Err(pl.fail((
+                        NART_OUT_OF_RANGE,
+                        "a POC component has a NaN or infinite field",
+                    )));
+                }
+                pl.gaussians.clear();
+                for g in c {
+                    // Capacity checked above.
+                    let _ = pl.gaussians.push(Gaussian {
+                        x: g.x,
+                        y: g.y,
+                        sigma: g.sigma,
+                        weight: g.weight,
+                    });
+                }
+                pl.poc = PocKind::Mixture { total };
+                Ok(())
+            },
+        )
     }
 }
 
@@ -1426,18 +1607,18 @@ pub unsafe extern "C" fn nart_planner_set_radio(
     p: *mut nart_planner,
     radio: *const nart_radio_params,
 ) -> nart_status {
-    // SAFETY: forwarded caller contract (`radio` is NULL or readable).
-    let radio = match unsafe { read_in(radio) } {
-        Ok(v) => v,
-        Err(s) => return s,
-    };
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
-            radio.check().map_err(|f| pl.fail(f))?;
-            pl.cfg.radio = radio;
-            Ok(())
-        })
+        configure(
+            p,
+            "nart_planner_set_radio",
+            arg_read(radio, "radio"),
+            |pl, radio| {
+                radio.check().map_err(|f| pl.fail(f))?;
+                pl.cfg.radio = radio;
+                Ok(())
+            },
+        )
     }
 }
 
@@ -1477,18 +1658,18 @@ pub unsafe extern "C" fn nart_planner_set_cooperation(
     p: *mut nart_planner,
     c: *const nart_cooperation_config,
 ) -> nart_status {
-    // SAFETY: forwarded caller contract (`c` is NULL or readable).
-    let c = match unsafe { read_in(c) } {
-        Ok(v) => v,
-        Err(s) => return s,
-    };
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
-            c.check().map_err(|f| pl.fail(f))?;
-            pl.cfg.cooperation = c;
-            Ok(())
-        })
+        configure(
+            p,
+            "nart_planner_set_cooperation",
+            arg_read(c, "c"),
+            |pl, c| {
+                c.check().map_err(|f| pl.fail(f))?;
+                pl.cfg.cooperation = c;
+                Ok(())
+            },
+        )
     }
 }
 
@@ -1506,7 +1687,7 @@ pub unsafe extern "C" fn nart_planner_set_use_case(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
+        configure(p, "nart_planner_set_use_case", Ok(()), |pl, ()| {
             use_case_of(use_case).map_err(|f| pl.fail(f))?;
             pl.cfg.cooperation.use_case = use_case;
             Ok(())
@@ -1530,7 +1711,7 @@ pub unsafe extern "C" fn nart_planner_set_weights(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
+        configure(p, "nart_planner_set_weights", Ok(()), |pl, ()| {
             let ok = |w: f32| w.is_finite() && w.abs() <= 1.0e6;
             if !(ok(w1) && ok(w2)) {
                 return Err(pl.fail((
@@ -1558,7 +1739,7 @@ pub unsafe extern "C" fn nart_planner_set_weights(
 pub unsafe extern "C" fn nart_planner_set_role_based(p: *mut nart_planner, on: u32) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
+        configure(p, "nart_planner_set_role_based", Ok(()), |pl, ()| {
             flag_of(on, "role_based must be 0 or 1").map_err(|f| pl.fail(f))?;
             pl.cfg.cooperation.role_based = on;
             pl.cfg.cooperation.overrides |= NART_OVERRIDE_ROLE_BASED;
@@ -1581,7 +1762,7 @@ pub unsafe extern "C" fn nart_planner_set_reward(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
+        configure(p, "nart_planner_set_reward", Ok(()), |pl, ()| {
             reward_of(reward).map_err(|f| pl.fail(f))?;
             pl.cfg.cooperation.reward = reward;
             pl.cfg.cooperation.overrides |= NART_OVERRIDE_REWARD;
@@ -1606,13 +1787,15 @@ pub unsafe extern "C" fn nart_planner_add_agent(
     p: *mut nart_planner,
     spec: *const nart_agent_spec,
 ) -> nart_status {
-    // SAFETY: forwarded caller contract (`spec` is NULL or readable).
-    let spec = match unsafe { read_in(spec) } {
-        Ok(v) => v,
-        Err(s) => return s,
-    };
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, |pl| pl.add_agent(&spec)) }
+    unsafe {
+        with_planner(
+            p,
+            "nart_planner_add_agent",
+            arg_read(spec, "spec"),
+            |pl, spec| pl.add_agent(&spec),
+        )
+    }
 }
 
 /// Adds a UAV whose start cell the planner chooses. As `nart_planner_add_agent`.
@@ -1628,7 +1811,11 @@ pub unsafe extern "C" fn nart_planner_add_uav(p: *mut nart_planner) -> nart_stat
         y: 0,
     };
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, |pl| pl.add_agent(&spec)) }
+    unsafe {
+        with_planner(p, "nart_planner_add_uav", Ok(()), |pl, ()| {
+            pl.add_agent(&spec)
+        })
+    }
 }
 
 /// Adds a UAV that starts at cell `(x, y)`. As `nart_planner_add_agent`.
@@ -1648,7 +1835,11 @@ pub unsafe extern "C" fn nart_planner_add_uav_at(
         y,
     };
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, |pl| pl.add_agent(&spec)) }
+    unsafe {
+        with_planner(p, "nart_planner_add_uav_at", Ok(()), |pl, ()| {
+            pl.add_agent(&spec)
+        })
+    }
 }
 
 /// Adds a static external entity (e.g. a ground station) at cell `(x, y)`.
@@ -1669,7 +1860,11 @@ pub unsafe extern "C" fn nart_planner_add_static_entity(
         y,
     };
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, |pl| pl.add_agent(&spec)) }
+    unsafe {
+        with_planner(p, "nart_planner_add_static_entity", Ok(()), |pl, ()| {
+            pl.add_agent(&spec)
+        })
+    }
 }
 
 /// Adds a mobile external entity (it follows the AoI route). As `nart_planner_add_agent`.
@@ -1685,7 +1880,11 @@ pub unsafe extern "C" fn nart_planner_add_mobile_entity(p: *mut nart_planner) ->
         y: 0,
     };
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, |pl| pl.add_agent(&spec)) }
+    unsafe {
+        with_planner(p, "nart_planner_add_mobile_entity", Ok(()), |pl, ()| {
+            pl.add_agent(&spec)
+        })
+    }
 }
 
 /// Removes every agent. Back to "configuring".
@@ -1698,7 +1897,7 @@ pub unsafe extern "C" fn nart_planner_add_mobile_entity(p: *mut nart_planner) ->
 pub unsafe extern "C" fn nart_planner_clear_agents(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
+        configure(p, "nart_planner_clear_agents", Ok(()), |pl, ()| {
             pl.agents.clear();
             Ok(())
         })
@@ -1722,7 +1921,7 @@ pub unsafe extern "C" fn nart_planner_add_aoi_vertex(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
+        configure(p, "nart_planner_add_aoi_vertex", Ok(()), |pl, ()| {
             pl.check_cell(x, y)?;
             let n = pl.aoi.len();
             if pl.aoi.push((x, y)).is_err() {
@@ -1748,7 +1947,7 @@ pub unsafe extern "C" fn nart_planner_add_aoi_vertex(
 pub unsafe extern "C" fn nart_planner_clear_aoi(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
+        configure(p, "nart_planner_clear_aoi", Ok(()), |pl, ()| {
             pl.aoi.clear();
             Ok(())
         })
@@ -1772,7 +1971,7 @@ pub unsafe extern "C" fn nart_planner_clear_aoi(p: *mut nart_planner) -> nart_st
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_build(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, |pl| pl.build()) }
+    unsafe { with_planner(p, "nart_planner_build", Ok(()), |pl, ()| pl.build()) }
 }
 
 /// Plans: runs `cfg->chains` annealing chains one after the other and keeps
@@ -1802,13 +2001,12 @@ pub unsafe extern "C" fn nart_plan(
     progress: nart_progress_fn,
     user: *mut c_void,
 ) -> nart_status {
-    // SAFETY: forwarded caller contract (`cfg` is NULL or readable).
-    let cfg = match unsafe { read_in(cfg) } {
-        Ok(v) => v,
-        Err(s) => return s,
-    };
     // SAFETY: forwarded caller contract (including `progress` and `user`).
-    unsafe { with_planner(p, |pl| pl.plan(&cfg, progress, user)) }
+    unsafe {
+        with_planner(p, "nart_plan", arg_read(cfg, "cfg"), |pl, cfg| {
+            pl.plan(&cfg, progress, user)
+        })
+    }
 }
 
 /// Loads a plan given as cells: `n_paths` paths (one per UAV, UAV 0 first),
@@ -1835,45 +2033,47 @@ pub unsafe extern "C" fn nart_set_plan(
     lens: *const usize,
     n_paths: usize,
 ) -> nart_status {
-    if cells.is_null() || lens.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            if n_paths > MAX_AGENTS {
-                let e = Error::CapacityExceeded {
-                    what: Item::PlanPaths,
-                    limit: MAX_AGENTS,
-                    requested: n_paths,
-                };
-                return pl.fail_core(Input::Plan, &e);
-            }
-            // SAFETY: `lens` is non-NULL and holds `n_paths` values (caller contract).
-            let lens = match slice_in(lens, n_paths, MAX_AGENTS) {
-                Ok(v) => v,
-                Err(b) => return b.status(NART_CAPACITY_EXCEEDED),
-            };
-            let mut total = 0usize;
-            for &l in lens {
-                if l > nartplan_core::MAX_STEPS {
+        with_planner(
+            p,
+            "nart_set_plan",
+            arg(cells, "cells").and(arg(lens, "lens")),
+            |pl, ()| {
+                if n_paths > MAX_AGENTS {
                     let e = Error::CapacityExceeded {
-                        what: Item::PathSteps,
-                        limit: nartplan_core::MAX_STEPS,
-                        requested: l,
+                        what: Item::PlanPaths,
+                        limit: MAX_AGENTS,
+                        requested: n_paths,
                     };
                     return pl.fail_core(Input::Plan, &e);
                 }
-                total += l;
-            }
-            // SAFETY: `cells` is non-NULL and holds `sum(lens)` values (caller contract).
-            let most = MAX_AGENTS * nartplan_core::MAX_STEPS;
-            let cells = match slice_in(cells, total, most) {
-                Ok(v) => v,
-                Err(b) => return b.status(NART_CAPACITY_EXCEEDED),
-            };
-            pl.set_plan(cells, lens)
-        })
+                // SAFETY: `lens` is non-NULL and holds `n_paths` values (caller contract).
+                let lens = match slice_in(lens, n_paths, MAX_AGENTS) {
+                    Ok(v) => v,
+                    Err(b) => return b.status(NART_CAPACITY_EXCEEDED),
+                };
+                let mut total = 0usize;
+                for &l in lens {
+                    if l > nartplan_core::MAX_STEPS {
+                        let e = Error::CapacityExceeded {
+                            what: Item::PathSteps,
+                            limit: nartplan_core::MAX_STEPS,
+                            requested: l,
+                        };
+                        return pl.fail_core(Input::Plan, &e);
+                    }
+                    total += l;
+                }
+                // SAFETY: `cells` is non-NULL and holds `sum(lens)` values (caller contract).
+                let most = MAX_AGENTS * nartplan_core::MAX_STEPS;
+                let cells = match slice_in(cells, total, most) {
+                    Ok(v) => v,
+                    Err(b) => return b.status(NART_CAPACITY_EXCEEDED),
+                };
+                pl.set_plan(cells, lens)
+            },
+        )
     }
 }
 
@@ -1891,12 +2091,9 @@ pub unsafe extern "C" fn nart_planner_uav_count(
     p: *const nart_planner,
     out: *mut usize,
 ) -> nart_status {
-    if out.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, |pl| {
+        with_planner_ref(p, "nart_planner_uav_count", arg(out, "out"), |pl, ()| {
             if !matches!(pl.stage, Stage::Built | Stage::Planned) {
                 return NART_WRONG_STATE;
             }
@@ -1921,12 +2118,9 @@ pub unsafe extern "C" fn nart_planner_objective(
     p: *const nart_planner,
     out: *mut nart_objective,
 ) -> nart_status {
-    if out.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, |pl| {
+        with_planner_ref(p, "nart_planner_objective", arg(out, "out"), |pl, ()| {
             if pl.stage != Stage::Planned {
                 return NART_WRONG_STATE;
             }
@@ -1962,6 +2156,7 @@ unsafe fn write_out<T>(out: *mut T, v: T) -> nart_status {
 /// `buf` is NULL or valid for writing `cap` values; `len` is non-NULL and writable.
 unsafe fn read_path<T>(
     pl: &Planner,
+    function: &str,
     uav: usize,
     buf: *mut T,
     cap: usize,
@@ -1970,7 +2165,19 @@ unsafe fn read_path<T>(
 ) -> nart_status {
     let path = match pl.path(uav) {
         Ok(p) => p,
-        Err(s) => return s,
+        Err(NART_WRONG_STATE) => {
+            return pl.fail_with(
+                NART_WRONG_STATE,
+                format_args!("{function} needs a plan: call nart_plan or nart_set_plan first"),
+            )
+        }
+        Err(s) => {
+            let n = pl.best.paths.len();
+            return pl.fail_with(
+                s,
+                format_args!("{function}: uav {uav} is not below the plan's {n} UAVs"),
+            );
+        }
     };
     if !len.is_aligned() || (!buf.is_null() && !buf.is_aligned()) {
         return NART_BAD_ALIGNMENT;
@@ -1981,7 +2188,13 @@ unsafe fn read_path<T>(
         return NART_BUFFER_TOO_SMALL;
     }
     if buf.is_null() {
-        return NART_NULL_POINTER;
+        return pl.fail_arg(
+            function,
+            BadArg {
+                status: NART_NULL_POINTER,
+                param: "buf",
+            },
+        );
     }
     for (i, &c) in path.iter().enumerate() {
         // SAFETY: `i < path.len() <= cap` and `buf` is valid for `cap` writes.
@@ -2016,11 +2229,12 @@ pub unsafe extern "C" fn nart_path_cells(
     cap: usize,
     len: *mut usize,
 ) -> nart_status {
-    if len.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner_ref(p, |pl| read_path(pl, uav, buf, cap, len, |c| c)) }
+    unsafe {
+        with_planner_ref(p, "nart_path_cells", arg(len, "len"), |pl, ()| {
+            read_path(pl, "nart_path_cells", uav, buf, cap, len, |c| c)
+        })
+    }
 }
 
 /// Copies the current plan's path of UAV `uav` as waypoints: each cell's
@@ -2037,15 +2251,12 @@ pub unsafe extern "C" fn nart_path_waypoints(
     cap: usize,
     len: *mut usize,
 ) -> nart_status {
-    if len.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, |pl| {
+        with_planner_ref(p, "nart_path_waypoints", arg(len, "len"), |pl, ()| {
             let m = &pl.mission;
             let z = m.uav_agent(uav).map_or(0.0, |i| m.altitude_m(i));
-            read_path(pl, uav, buf, cap, len, |c| {
+            read_path(pl, "nart_path_waypoints", uav, buf, cap, len, |c| {
                 let (x, y) = m.grid().centre(c);
                 nart_waypoint {
                     x_m: x,
@@ -2073,15 +2284,14 @@ pub unsafe extern "C" fn nart_evaluate(
     p: *mut nart_planner,
     out: *mut nart_metrics,
 ) -> nart_status {
-    if out.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| match pl.metrics() {
-            // SAFETY: `out` is non-NULL; the caller promises it is writable.
-            Ok(m) => write_out(out, m),
-            Err(s) => s,
+        with_planner(p, "nart_evaluate", arg(out, "out"), |pl, ()| {
+            match pl.metrics() {
+                // SAFETY: `out` is non-NULL; the caller promises it is writable.
+                Ok(m) => write_out(out, m),
+                Err(s) => s,
+            }
         })
     }
 }

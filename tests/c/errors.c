@@ -466,6 +466,99 @@ static void planning(void) {
     EXPECT(nart_planner_deinit(p), NART_OK);
 }
 
+/* The last error is exactly the last call's: "" after a success, the text
+ * of a failure (read-only calls included), the parameter and the function
+ * for a refused argument. */
+static int last_error_is(const nart_planner *p, const char *want) {
+    char buf[NART_ERROR_CAPACITY];
+    if (nart_planner_last_error(p, buf, sizeof buf) != NART_OK) return 0;
+    if (strcmp(buf, want) != 0) {
+        printf("     last error: \"%s\" (wanted \"%s\")\n", buf, want);
+        return 0;
+    }
+    return 1;
+}
+
+static void last_errors(void) {
+    nart_mission_config cfg;
+    nart_planner *p;
+    nart_objective obj;
+    nart_metrics m;
+    size_t n = 0, len = 0;
+    uint16_t cells[4];
+    uint8_t mask[3] = {1, 1, 1};
+    uint32_t words[2] = {0, 0};
+    char buf[NART_ERROR_CAPACITY];
+
+    nart_mission_config_default(&cfg);
+    cfg.width = 4;
+    cfg.height = 4;
+    p = fresh(&cfg);
+    CHECK(last_error_is(p, "")); /* a fresh planner: no error */
+
+    /* A failing setter, then a failing read-only call: the second's text. */
+    EXPECT(nart_planner_set_valid_mask(p, mask, 3), NART_INVALID_ARGUMENT);
+    CHECK(last_error_has(p, "16"));
+    EXPECT(nart_planner_objective(p, NULL), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_planner_objective: out is NULL"));
+    EXPECT(nart_planner_objective(p, &obj), NART_WRONG_STATE); /* no plan: a text, not "" */
+    CHECK(last_error_has(p, "nart_planner_objective"));
+    EXPECT(nart_planner_uav_count(p, NULL), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_planner_uav_count: out is NULL"));
+
+    /* A success clears it: read-only and writing calls alike. */
+    EXPECT(nart_planner_add_uav(p), NART_OK);
+    CHECK(last_error_is(p, ""));
+    EXPECT(nart_planner_build(p), NART_OK);
+    EXPECT(nart_evaluate(p, NULL), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_evaluate: out is NULL"));
+    EXPECT(nart_planner_uav_count(p, &n), NART_OK);
+    CHECK(n == 1);
+    CHECK(last_error_is(p, ""));
+
+    /* Every pointer argument by its header name. */
+    EXPECT(nart_path_cells(p, 0, cells, 4, NULL), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_path_cells: len is NULL"));
+    EXPECT(nart_planner_set_poc_map(p, NULL, 16, 0.5f), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_planner_set_poc_map: values is NULL"));
+    EXPECT(nart_planner_set_radio(p, NULL), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_planner_set_radio: radio is NULL"));
+    EXPECT(nart_planner_set_cooperation(p, NULL), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_planner_set_cooperation: c is NULL"));
+    EXPECT(nart_planner_add_agent(p, NULL), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_planner_add_agent: spec is NULL"));
+    EXPECT(nart_plan(p, NULL, NULL, NULL), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_plan: cfg is NULL"));
+    EXPECT(nart_set_plan(p, cells, NULL, 1), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_set_plan: lens is NULL"));
+    EXPECT(nart_planner_load_mission(p, NULL, 10), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_planner_load_mission: msg is NULL"));
+    EXPECT(nart_planner_encode_mission(p, 0, NULL, 0, NULL), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_planner_encode_mission: len is NULL"));
+    EXPECT(nart_planner_encode_mission(p, 0, NULL, NART_MISSION_MAX_BYTES, &len), NART_NULL_POINTER);
+    CHECK(last_error_is(p, "nart_planner_encode_mission: out is NULL"));
+    /* Misaligned: an out-parameter one byte into a word. */
+    EXPECT(nart_planner_uav_count(p, (size_t *)(void *)((unsigned char *)words + 1)),
+           NART_BAD_ALIGNMENT);
+    CHECK(last_error_has(p, "nart_planner_uav_count: out is misaligned"));
+    EXPECT(nart_planner_objective(p, (nart_objective *)(void *)((unsigned char *)words + 1)),
+           NART_BAD_ALIGNMENT);
+    CHECK(last_error_has(p, "nart_planner_objective: out is misaligned"));
+
+    /* The functions of the plan: a refused read names its function. */
+    EXPECT(nart_path_cells(p, 0, cells, 4, &len), NART_WRONG_STATE);
+    CHECK(last_error_has(p, "nart_path_cells needs a plan"));
+    EXPECT(nart_evaluate(p, &m), NART_WRONG_STATE);
+    CHECK(last_error_has(p, "nart_evaluate"));
+
+    /* nart_planner_last_error itself neither sets nor clears it. */
+    EXPECT(nart_planner_last_error(p, NULL, 10), NART_NULL_POINTER);
+    CHECK(last_error_has(p, "nart_evaluate"));
+    EXPECT(nart_planner_last_error(p, buf, sizeof buf), NART_OK);
+    CHECK(last_error_has(p, "nart_evaluate"));
+    EXPECT(nart_planner_deinit(p), NART_OK);
+}
+
 int main(void) {
     statuses();
     defaults();
@@ -473,6 +566,7 @@ int main(void) {
     handles();
     setters();
     planning();
+    last_errors();
     printf("%d passed, %d failed\n", passed, failed);
     return failed == 0 ? 0 : 1;
 }

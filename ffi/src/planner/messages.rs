@@ -188,6 +188,8 @@ impl Planner {
 /// # Safety
 /// `out` is NULL or valid for writing `cap` bytes; `len` is non-NULL and writable.
 unsafe fn encode_into(
+    pl: &Planner,
+    function: &str,
     out: *mut u8,
     cap: usize,
     len: *mut usize,
@@ -207,7 +209,11 @@ unsafe fn encode_into(
         return NART_BUFFER_TOO_SMALL;
     }
     if out.is_null() {
-        return NART_NULL_POINTER;
+        let bad = BadArg {
+            status: NART_NULL_POINTER,
+            param: "out",
+        };
+        return pl.fail_arg(function, bad);
     }
     // SAFETY: `out` is NULL or (caller contract) valid for `cap >= needed`
     // byte writes, and no other reference to those bytes exists during the
@@ -331,25 +337,30 @@ pub unsafe extern "C" fn nart_planner_encode_mission(
     cap: usize,
     len: *mut usize,
 ) -> nart_status {
-    if len.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, |pl| {
-            if !pl.has_mission() {
-                return NART_WRONG_STATE;
-            }
-            let form = match flag_of(compact, "compact must be 0 or 1") {
-                Ok(false) => Form::Full,
-                Ok(true) => Form::Compact,
-                Err((s, _)) => return s,
-            };
-            // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
-            encode_into(out, cap, len, |buf| {
-                wire::encode_mission(&pl.mission, form, buf)
-            })
-        })
+        with_planner_ref(
+            p,
+            "nart_planner_encode_mission",
+            arg(len, "len"),
+            |pl, ()| {
+                if !pl.has_mission() {
+                    return pl.fail((
+                        NART_WRONG_STATE,
+                        "nart_planner_encode_mission needs a mission: build or load one first",
+                    ));
+                }
+                let form = match flag_of(compact, "compact must be 0 or 1") {
+                    Ok(false) => Form::Full,
+                    Ok(true) => Form::Compact,
+                    Err(f) => return pl.fail(f),
+                };
+                // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
+                encode_into(pl, "nart_planner_encode_mission", out, cap, len, |buf| {
+                    wire::encode_mission(&pl.mission, form, buf)
+                })
+            },
+        )
     }
 }
 
@@ -380,15 +391,17 @@ pub unsafe extern "C" fn nart_planner_load_mission(
     msg: *const u8,
     len: usize,
 ) -> nart_status {
-    if msg.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
     unsafe {
-        with_planner(p, |pl| match message_for(pl, msg, len) {
-            Ok(bytes) => pl.load_mission(bytes),
-            Err(s) => s,
-        })
+        with_planner(
+            p,
+            "nart_planner_load_mission",
+            arg(msg, "msg"),
+            |pl, ()| match message_for(pl, msg, len) {
+                Ok(bytes) => pl.load_mission(bytes),
+                Err(s) => s,
+            },
+        )
     }
 }
 
@@ -414,19 +427,21 @@ pub unsafe extern "C" fn nart_planner_encode_plan(
     cap: usize,
     len: *mut usize,
 ) -> nart_status {
-    if len.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, |pl| {
+        with_planner_ref(p, "nart_planner_encode_plan", arg(len, "len"), |pl, ()| {
             if pl.stage != Stage::Planned {
-                return NART_WRONG_STATE;
+                return pl.fail((
+                    NART_WRONG_STATE,
+                    "nart_planner_encode_plan needs a plan: call nart_plan or nart_set_plan first",
+                ));
             }
             let g = pl.mission.grid();
             let (w, h) = (g.width(), g.height());
             // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
-            encode_into(out, cap, len, |buf| wire::encode_plan(&pl.best, w, h, buf))
+            encode_into(pl, "nart_planner_encode_plan", out, cap, len, |buf| {
+                wire::encode_plan(&pl.best, w, h, buf)
+            })
         })
     }
 }
@@ -455,15 +470,17 @@ pub unsafe extern "C" fn nart_planner_load_plan(
     msg: *const u8,
     len: usize,
 ) -> nart_status {
-    if msg.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
     unsafe {
-        with_planner(p, |pl| match message_for(pl, msg, len) {
-            Ok(bytes) => pl.load_plan(bytes),
-            Err(s) => s,
-        })
+        with_planner(
+            p,
+            "nart_planner_load_plan",
+            arg(msg, "msg"),
+            |pl, ()| match message_for(pl, msg, len) {
+                Ok(bytes) => pl.load_plan(bytes),
+                Err(s) => s,
+            },
+        )
     }
 }
 
@@ -506,20 +523,25 @@ pub unsafe extern "C" fn nart_planner_encode_knowledge(
     cap: usize,
     len: *mut usize,
 ) -> nart_status {
-    if len.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            let s = pl.capture(agent, step, last_etd, last_relay);
-            if s != NART_OK {
-                return s;
-            }
-            let snap = &pl.snap;
-            // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
-            encode_into(out, cap, len, |buf| wire::encode_knowledge(snap, buf))
-        })
+        with_planner(
+            p,
+            "nart_planner_encode_knowledge",
+            arg(len, "len"),
+            |pl, ()| {
+                let s = pl.capture(agent, step, last_etd, last_relay);
+                if s != NART_OK {
+                    return s;
+                }
+                let pl = &*pl;
+                let snap = &pl.snap;
+                // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
+                encode_into(pl, "nart_planner_encode_knowledge", out, cap, len, |buf| {
+                    wire::encode_knowledge(snap, buf)
+                })
+            },
+        )
     }
 }
 
@@ -553,14 +575,16 @@ pub unsafe extern "C" fn nart_planner_merge_knowledge(
     msg: *const u8,
     len: usize,
 ) -> nart_status {
-    if msg.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
     unsafe {
-        with_planner(p, |pl| match message_for(pl, msg, len) {
-            Ok(bytes) => pl.merge_knowledge(agent, bytes),
-            Err(s) => s,
-        })
+        with_planner(
+            p,
+            "nart_planner_merge_knowledge",
+            arg(msg, "msg"),
+            |pl, ()| match message_for(pl, msg, len) {
+                Ok(bytes) => pl.merge_knowledge(agent, bytes),
+                Err(s) => s,
+            },
+        )
     }
 }

@@ -438,9 +438,11 @@ pub unsafe extern "C" fn nart_rendezvous_default(out: *mut nart_rendezvous) -> n
 pub unsafe extern "C" fn nart_planner_knowledge_at(p: *mut nart_planner, step: u16) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| match pl.knowledge_at(step) {
-            Ok(()) => NART_OK,
-            Err(s) => s,
+        with_planner(p, "nart_planner_knowledge_at", Ok(()), |pl, ()| {
+            match pl.knowledge_at(step) {
+                Ok(()) => NART_OK,
+                Err(s) => s,
+            }
         })
     }
 }
@@ -467,15 +469,14 @@ pub unsafe extern "C" fn nart_uav_state_at(
     s0: u16,
     out: *mut nart_uav_state,
 ) -> nart_status {
-    if out.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| match pl.uav_state_at(uav, s0) {
-            // SAFETY: `out` is non-NULL; the caller promises it is writable.
-            Ok(st) => write_out(out, st),
-            Err(s) => s,
+        with_planner(p, "nart_uav_state_at", arg(out, "out"), |pl, ()| {
+            match pl.uav_state_at(uav, s0) {
+                // SAFETY: `out` is non-NULL; the caller promises it is writable.
+                Ok(st) => write_out(out, st),
+                Err(s) => s,
+            }
         })
     }
 }
@@ -669,17 +670,17 @@ pub unsafe extern "C" fn nart_replan(
     user: *mut c_void,
     out: *mut nart_replan_result,
 ) -> nart_status {
-    if s.is_null() || at.is_null() || cfg.is_null() || out.is_null() {
-        return NART_NULL_POINTER;
-    }
-    if !s.is_aligned() || !at.is_aligned() || !cfg.is_aligned() || !out.is_aligned() {
-        return NART_BAD_ALIGNMENT;
-    }
-    // SAFETY: non-NULL, aligned; the caller promises readable structs.
-    let (at, cfg) = unsafe { (at.read(), cfg.read()) };
+    // SAFETY (the reads): forwarded caller contract (NULL or readable).
+    let args = (|| {
+        arg(s.cast_const(), "s")?;
+        let rv = unsafe { arg_read(at, "at") }?;
+        let rc = unsafe { arg_read(cfg, "cfg") }?;
+        arg(out.cast_const(), "out")?;
+        Ok((rv, rc))
+    })();
     // SAFETY: forwarded caller contract (including `progress` and `user`).
     unsafe {
-        with_planner(p, |pl| {
+        with_planner(p, "nart_replan", args, |pl, (at, cfg)| {
             // SAFETY: non-NULL, aligned; the caller promises the memory of a
             // scratch (maybe never initialised: the magic says).
             let (_held, inner) = match lock_scratch(s) {
