@@ -727,6 +727,50 @@ typedef struct nart_metrics {
 } nart_metrics;
 
 /**
+ * What the planner's mission is (`nart_planner_mission_info`).
+ */
+typedef struct nart_mission_info {
+    /**
+     * Grid width, cells.
+     */
+    uint32_t width;
+    /**
+     * Grid height, cells.
+     */
+    uint32_t height;
+    /**
+     * Side of a cell, metres.
+     */
+    float cell_m;
+    /**
+     * `dz`: altitude step between levels, metres.
+     */
+    float altitude_step_m;
+    /**
+     * `E0`: every UAV's energy budget, energy units.
+     */
+    float energy_budget;
+    /**
+     * The use case (`NART_USE_CASE_*`) it was built with, or
+     * `NART_USE_CASE_UNKNOWN` for a mission loaded from a message.
+     */
+    nart_use_case use_case;
+    /**
+     * Agents (UAVs and external entities): the entries of a rendezvous's
+     * `last_exchange`.
+     */
+    uint32_t n_agents;
+    /**
+     * UAVs: the entries of a rendezvous's `states`.
+     */
+    uint32_t n_uavs;
+    /**
+     * Cells (`width * height`): the entries of `visits` and `poc`.
+     */
+    uint32_t n_cells;
+} nart_mission_info;
+
+/**
  * A UAV's state at the rendezvous step (`nart_uav_state_at` gives the
  * state it has if it flew the current plan exactly).
  */
@@ -736,8 +780,11 @@ typedef struct nart_uav_state {
      */
     uint16_t cell;
     /**
-     * Direction of its last move, `0..=7` (the core's direction order), or
-     * -1 when it has not moved; ignored for a lost UAV (but still checked).
+     * Direction of its last move, `0..=7` counter-clockwise from +x in
+     * steps of 45 degrees: 0 = +x, 1 = +x+y, 2 = +y, 3 = -x+y, 4 = -x,
+     * 5 = -x-y, 6 = -y, 7 = +x-y (x along a row, y across rows; cell index
+     * `y * width + x`); -1 when it has not moved. Ignored for a lost UAV
+     * (but still checked). `nart_uav_state_from_position` converts degrees.
      */
     int8_t heading;
     /**
@@ -928,6 +975,11 @@ typedef struct nart_replan_result {
  * Distance-only: usable iff the distance is at most `range_m + eps`.
  */
 #define NART_LINK_MODE_DISTANCE 2
+
+/**
+ * Use case of a mission loaded from a message: the message does not carry it.
+ */
+#define NART_USE_CASE_UNKNOWN 4294967295
 
 /**
  * Success.
@@ -1719,6 +1771,106 @@ nart_status nart_path_waypoints(const struct nart_planner *p,
  * `out` is NULL or writable.
  */
 nart_status nart_evaluate(struct nart_planner *p, struct nart_metrics *out);
+
+/**
+ * Writes what the planner's mission (built or loaded) is to `*out`: grid
+ * width and height, `cell_m`, `dz`, `E0`, use case, agent, UAV and cell counts.
+ *
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`,
+ * `NART_WRONG_STATE` (no mission). Allocates nothing, does not block; may
+ * run concurrently with other readers of the same planner.
+ *
+ * # Safety
+ * `p` is NULL or a planner handle (live, or ended with its memory left as it
+ * was); `out` is NULL or writable.
+ */
+nart_status nart_planner_mission_info(const struct nart_planner *p, struct nart_mission_info *out);
+
+/**
+ * Writes the kind (`NART_AGENT_*`) of agent `agent` (mission order, as
+ * added; `nart_mission_info.n_agents` of them) to `*out`.
+ *
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`,
+ * `NART_WRONG_STATE` (no mission), `NART_OUT_OF_RANGE` (`agent` past the
+ * last). Allocates nothing, does not block; may run concurrently with
+ * other readers of the same planner.
+ *
+ * # Safety
+ * As `nart_planner_mission_info`.
+ */
+nart_status nart_planner_agent_kind(const struct nart_planner *p, size_t agent, uint32_t *out);
+
+/**
+ * Builds a flying UAV's state from telemetry: its position `(x_m, y_m)`,
+ * metres in the mission frame (origin at the grid corner, x along a row:
+ * the cell is `(floor(x_m / cell_m), floor(y_m / cell_m))`), its heading in
+ * degrees counter-clockwise from +x (0 = +x, 90 = +y; rounded to the
+ * nearest of the 8 directions, see `nart_uav_state.heading`; NaN: it has
+ * not moved, heading -1) and the energy it may still spend, units (checked
+ * by `nart_replan`: in `[0, E0]`). Writes it to `*out`.
+ *
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`,
+ * `NART_WRONG_STATE` (no mission), `NART_OUT_OF_RANGE` (a coordinate NaN,
+ * infinite or off the grid; an infinite heading). Allocates nothing, does
+ * not block; may run concurrently with other readers of the same planner.
+ *
+ * # Safety
+ * As `nart_planner_mission_info`.
+ */
+nart_status nart_uav_state_from_position(const struct nart_planner *p,
+                                         float x_m,
+                                         float y_m,
+                                         float heading_deg,
+                                         float energy,
+                                         struct nart_uav_state *out);
+
+/**
+ * As `nart_uav_state_from_position`, from the cell `(x, y)` (cell
+ * coordinates: `NART_OUT_OF_RANGE` off the grid).
+ *
+ * # Safety
+ * As `nart_planner_mission_info`.
+ */
+nart_status nart_uav_state_from_cell(const struct nart_planner *p,
+                                     int32_t x,
+                                     int32_t y,
+                                     float heading_deg,
+                                     float energy,
+                                     struct nart_uav_state *out);
+
+/**
+ * Fills the inputs of an all-meet rendezvous at step `s0` from the current
+ * plan, as `nartplan replan --at s0` does: `states[u]` is UAV `u`'s state
+ * at `s0` (`nart_uav_state_at`; all flying: set `flying = 0` for a lost
+ * one afterwards), every agent's last exchange is `s0` (everyone meets),
+ * and `visits[c]` counts the visits of cell `c` by every explorer over
+ * steps `0..=s0` (the knowledge everyone shares after the meeting). Then
+ * `*out` is a rendezvous pointing at these arrays (`knowledge_agent = -1`,
+ * no POC update): pass it to `nart_replan` while the arrays live.
+ *
+ * `n_states` must be the mission's UAV count, `n_last_exchange` its agent
+ * count, `n_visits` its cell count (`nart_planner_mission_info`).
+ *
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`,
+ * `NART_WRONG_STATE` (no plan), `NART_INVALID_ARGUMENT` (a count that is
+ * not the mission's), `NART_OUT_OF_RANGE` (`s0` past a UAV's path). The
+ * arrays and `*out` are written only on `NART_OK`. Allocates nothing, does
+ * not block; may run concurrently with other readers of the same planner.
+ *
+ * # Safety
+ * `p` as for every planner function; each array is NULL or valid for
+ * writing its count, not used by anything else during the call; `out` is
+ * NULL or writable.
+ */
+nart_status nart_planner_rendezvous_all_meet(const struct nart_planner *p,
+                                             uint16_t s0,
+                                             struct nart_uav_state *states,
+                                             size_t n_states,
+                                             struct nart_last_exchange *last_exchange,
+                                             size_t n_last_exchange,
+                                             uint16_t *visits,
+                                             size_t n_visits,
+                                             struct nart_rendezvous *out);
 
 /**
  * Checks a message's envelope (buffer length, magic, format version, kind,

@@ -865,6 +865,45 @@ class planner {
         nart_status s = nart_uav_state_at(p_, uav, s0, &st);
         return value_or_fail(s, "nart_uav_state_at", st);
     }
+    /** `nart_planner_mission_info`: grid, `cell_m`, `dz`, `E0`, use case, counts. */
+    ret<nart_mission_info> mission_info() const {
+        nart_mission_info v{};
+        nart_status s = nart_planner_mission_info(p_, &v);
+        return value_or_fail(s, "nart_planner_mission_info", v);
+    }
+    /** `nart_planner_agent_kind`: `NART_AGENT_*` of agent `agent`. */
+    ret<std::uint32_t> agent_kind(std::size_t agent) const {
+        std::uint32_t k = 0;
+        nart_status s = nart_planner_agent_kind(p_, agent, &k);
+        return value_or_fail(s, "nart_planner_agent_kind", k);
+    }
+    /** `nart_uav_state_from_position`: metres in the mission frame, heading in
+     *  degrees counter-clockwise from +x (NaN: none), energy left. */
+    ret<nart_uav_state> uav_state_from_position(float x_m, float y_m, float heading_deg,
+                                                float energy) const {
+        nart_uav_state st{};
+        nart_status s = nart_uav_state_from_position(p_, x_m, y_m, heading_deg, energy, &st);
+        return value_or_fail(s, "nart_uav_state_from_position", st);
+    }
+    /** `nart_uav_state_from_cell`: as `uav_state_from_position`, from cell `(x, y)`. */
+    ret<nart_uav_state> uav_state_from_cell(std::int32_t x, std::int32_t y, float heading_deg,
+                                            float energy) const {
+        nart_uav_state st{};
+        nart_status s = nart_uav_state_from_cell(p_, x, y, heading_deg, energy, &st);
+        return value_or_fail(s, "nart_uav_state_from_cell", st);
+    }
+    /** `nart_planner_rendezvous_all_meet`: fills `states` (one per UAV),
+     *  `last_exchange` (one per agent) and `visits` (one per cell) for an
+     *  all-meet rendezvous at `s0`; the result points at them. */
+    ret<nart_rendezvous> rendezvous_all_meet(std::uint16_t s0, span<nart_uav_state> states,
+                                             span<nart_last_exchange> last_exchange,
+                                             span<std::uint16_t> visits) const {
+        nart_rendezvous rv{};
+        nart_status s = nart_planner_rendezvous_all_meet(
+            p_, s0, states.data(), states.size(), last_exchange.data(), last_exchange.size(),
+            visits.data(), visits.size(), &rv);
+        return value_or_fail(s, "nart_planner_rendezvous_all_meet", rv);
+    }
     /** `nart_replan` from the rendezvous `at`, without a callback. */
     ret<nart_replan_result> replan(replan_scratch &scratch, const nart_rendezvous &at,
                                    const nart_plan_config &cfg) {

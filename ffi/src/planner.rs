@@ -41,8 +41,10 @@ use nartplan_core::{
     PocSource,
 };
 
+mod info;
 mod messages;
 mod replan;
+pub use info::*;
 pub use messages::*;
 pub use replan::*;
 
@@ -200,6 +202,8 @@ pub(crate) struct Planner {
     aoi: Vec<(i32, i32), MAX_AOI_VERTICES>,
     objective: Objective,
     error: ErrorSlot,
+    /// The mission was loaded from a message (its use case is not known).
+    loaded: bool,
     mission: Mission,
     best: Plan,
     staging: Plan,
@@ -447,6 +451,7 @@ impl Planner {
 
     /// A mission was just built or loaded: nobody knows anything yet, no plan.
     fn built(&mut self) {
+        self.loaded = false;
         self.knowledge.clear();
         self.stage = Stage::Built;
     }
@@ -614,6 +619,7 @@ unsafe fn init_in_place(outer: *mut nart_planner, cfg: &nart_mission_config, hea
         addr_of_mut!((*p).aoi).write(Vec::new());
         addr_of_mut!((*p).objective).write(Objective::default());
         addr_of_mut!((*p).error).write(ErrorSlot::new());
+        addr_of_mut!((*p).loaded).write(false);
         addr_of_mut!((*p).best).write(Plan::new());
         addr_of_mut!((*p).staging).write(Plan::new());
         // All zero bytes is `Knowledge::new()`: a struct of plain `u8` tables.

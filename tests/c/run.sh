@@ -27,7 +27,9 @@
 #   replan      replanning at a rendezvous (s0 = 30): the past kept, never worse
 #               over the rest, a lost UAV, known visits, an updated POC map,
 #               cancellation, determinism, every bad input's status
-#   sanitizers  errors, guards, messages, replan and example again under
+#   helpers     the mission getters, UAV states from telemetry and the all-meet
+#               rendezvous helper against hand-worked values
+#   sanitizers  errors, guards, messages, replan, helpers and example again under
 #               -fsanitize=address,undefined
 #   include     the header from two C++ (and two C) translation units linked together
 #   noalloc     zero heap calls in init/build/plan/read/evaluate, in the
@@ -301,6 +303,11 @@ step_replan() {
     run "${OUT}/replan"
 }
 
+step_helpers() {
+    cc_c "${OUT}/helpers" tests/c/helpers.c
+    run "${OUT}/helpers"
+}
+
 step_sanitizers() {
     printf 'int main(void) { return 0; }\n' >"${OUT}/san.c"
     if ! "${CC}" -fsanitize=address,undefined "${OUT}/san.c" -o "${OUT}/san" 2>/dev/null ||
@@ -318,6 +325,8 @@ step_sanitizers() {
     run "${OUT}/messages-san" | tail -n 1
     cc_c "${OUT}/replan-san" tests/c/replan.c "${san[@]}"
     run "${OUT}/replan-san" | tail -n 1
+    cc_c "${OUT}/helpers-san" tests/c/helpers.c "${san[@]}"
+    run "${OUT}/helpers-san" | tail -n 1
     cc_c "${OUT}/example-san" tests/c/example.c "${san[@]}"
     run "${OUT}/example-san" >"${OUT}/digest-san.txt"
     same_digest "${OUT}/digest-san.txt"
@@ -415,6 +424,7 @@ step guards
 step capacity_link
 step messages
 step replan
+step helpers
 step sanitizers
 step include
 step noalloc

@@ -437,6 +437,35 @@ void test_replan() {
         lx[u].relay = s0;
     }
     EXPECT_ERR(p.uav_state_at(3, s0), NART_OUT_OF_RANGE, "");
+    // The getters and helpers: what the configuration says, and the all-meet
+    // rendezvous equal to the C API's.
+    nart_mission_info info = U(p.mission_info());
+    CHECK(info.width == m.width && info.height == m.height && info.cell_m == m.cell_m);
+    CHECK(info.energy_budget == m.energy_budget && info.n_uavs == 3);
+    CHECK(U(p.agent_kind(0)) == NART_AGENT_UAV);
+    EXPECT_ERR(p.agent_kind(info.n_agents), NART_OUT_OF_RANGE, "");
+    nart_uav_state fs = U(p.uav_state_from_cell(1, 2, 270.0f, 3.0f));
+    CHECK(fs.cell == 2 * m.width + 1 && fs.heading == 6 && fs.energy == 3.0f);
+    fs = U(p.uav_state_from_position(1.5f * m.cell_m, 0.5f * m.cell_m, 44.0f, 3.0f));
+    CHECK(fs.cell == 1 && fs.heading == 1);
+    {
+        nart_uav_state ms[3];
+        nart_last_exchange ml[NART_MAX_AGENTS];
+        static std::uint16_t mv[NART_MAX_CELLS], cv[NART_MAX_CELLS];
+        nart_uav_state cs[3];
+        nart_last_exchange cl[NART_MAX_AGENTS];
+        nart_rendezvous crv;
+        std::size_t na = info.n_agents, nc = info.n_cells;
+        nart_rendezvous mrv = U(p.rendezvous_all_meet(s0, nart::span<nart_uav_state>(ms, 3),
+                                                      nart::span<nart_last_exchange>(ml, na),
+                                                      nart::span<std::uint16_t>(mv, nc)));
+        CHECK(nart_planner_rendezvous_all_meet(c, s0, cs, 3, cl, na, cv, nc, &crv) == NART_OK);
+        CHECK(mrv.s0 == s0 && mrv.states == ms && mrv.n_visits == nc);
+        CHECK(std::memcmp(mv, cv, nc * sizeof mv[0]) == 0);
+        for (std::size_t u = 0; u < 3; u++) {
+            CHECK(ms[u].cell == st[u].cell && ms[u].heading == st[u].heading);
+        }
+    }
     U(p.knowledge_at(s0));
     CHECK(nart_planner_knowledge_at(c, s0) == NART_OK);
     nart_rendezvous rv = nart::rendezvous_default();

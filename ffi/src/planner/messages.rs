@@ -67,7 +67,7 @@ impl Planner {
         self.fail_with(wire_status(e, what), format_args!("{e}"))
     }
 
-    fn has_mission(&self) -> bool {
+    pub(super) fn has_mission(&self) -> bool {
         matches!(self.stage, Stage::Built | Stage::Planned)
     }
 
@@ -76,6 +76,7 @@ impl Planner {
         match wire::decode_mission(msg, &mut self.mission) {
             Ok(_) => {
                 self.built();
+                self.loaded = true;
                 NART_OK
             }
             Err(e) => self.fail_wire(&e, Content::Mission),

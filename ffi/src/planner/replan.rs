@@ -37,8 +37,11 @@ const _: () =
 pub struct nart_uav_state {
     /// Cell index (`y * width + x`) the UAV occupies; ignored for a lost UAV.
     pub cell: u16,
-    /// Direction of its last move, `0..=7` (the core's direction order), or
-    /// -1 when it has not moved; ignored for a lost UAV (but still checked).
+    /// Direction of its last move, `0..=7` counter-clockwise from +x in
+    /// steps of 45 degrees: 0 = +x, 1 = +x+y, 2 = +y, 3 = -x+y, 4 = -x,
+    /// 5 = -x-y, 6 = -y, 7 = +x-y (x along a row, y across rows; cell index
+    /// `y * width + x`); -1 when it has not moved. Ignored for a lost UAV
+    /// (but still checked). `nart_uav_state_from_position` converts degrees.
     pub heading: i8,
     /// 1: still flying; 0: lost (its path is cut after `s0`, the others
     /// take over its area). Any other value is `NART_INVALID_ARGUMENT`.
