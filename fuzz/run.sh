@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs every fuzz target of nartplan's message decoders for N seconds each
+# Runs every fuzz target (nartplan's message decoders and the C API) for N seconds each
 # (default 60), installing cargo-fuzz and the nightly toolchain if missing.
 # The committed seeds in fuzz/corpus/<target>/ are read, never written: new
 # inputs go to a scratch corpus under fuzz/target/. A crash fails the script
@@ -18,7 +18,7 @@ if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
     cargo install cargo-fuzz --locked
 fi
 
-targets=(envelope decode_mission decode_plan decode_knowledge build_mission)
+targets=(envelope decode_mission decode_plan decode_knowledge build_mission c_api)
 for t in "${targets[@]}"; do
     scratch="$here/target/scratch-corpus/$t"
     mkdir -p "$scratch" "$here/corpus/$t"

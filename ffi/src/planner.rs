@@ -750,6 +750,7 @@ impl BadArg {
             NART_BAD_ALIGNMENT => "is misaligned for its type",
             NART_BUFFER_TOO_SMALL => "is too small",
             NART_CAPACITY_EXCEEDED => "has more elements than the capacity allows",
+            NART_NOT_FOUND => "names nothing known (see nart_radio_profile)",
             _ => "is not valid",
         }
     }
@@ -1643,12 +1644,22 @@ pub unsafe extern "C" fn nart_planner_set_radio_profile(
 ) -> nart_status {
     let mut params = default_radio();
     // SAFETY: forwarded caller contract; `params` is a local.
-    let s = unsafe { nart_radio_profile(name, &mut params) };
-    if s != NART_OK {
-        return s;
+    let found = unsafe { nart_radio_profile(name, &mut params) };
+    let args = match found {
+        NART_OK => Ok(params),
+        status => Err(BadArg {
+            status,
+            param: "name",
+        }),
+    };
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        configure(p, "nart_planner_set_radio_profile", args, |pl, radio| {
+            radio.check().map_err(|f| pl.fail(f))?;
+            pl.cfg.radio = radio;
+            Ok(())
+        })
     }
-    // SAFETY: forwarded caller contract; `params` is a local.
-    unsafe { nart_planner_set_radio(p, &params) }
 }
 
 /// Replaces the cooperation settings (enumerations checked now, numbers at build).

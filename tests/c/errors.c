@@ -523,6 +523,8 @@ static void last_errors(void) {
     CHECK(last_error_is(p, "nart_planner_set_poc_map: values is NULL"));
     EXPECT(nart_planner_set_radio(p, NULL), NART_NULL_POINTER);
     CHECK(last_error_is(p, "nart_planner_set_radio: radio is NULL"));
+    EXPECT(nart_planner_set_radio_profile(p, "no-such-radio"), NART_NOT_FOUND);
+    CHECK(last_error_has(p, "nart_planner_set_radio_profile: name"));
     EXPECT(nart_planner_set_cooperation(p, NULL), NART_NULL_POINTER);
     CHECK(last_error_is(p, "nart_planner_set_cooperation: c is NULL"));
     EXPECT(nart_planner_add_agent(p, NULL), NART_NULL_POINTER);
