@@ -1729,12 +1729,14 @@ pub unsafe extern "C" fn nart_planner_set_weights(
     // SAFETY: forwarded caller contract.
     unsafe {
         configure(p, "nart_planner_set_weights", Ok(()), |pl, ()| {
-            let ok = |w: f32| w.is_finite() && w.abs() <= 1.0e6;
-            if !(ok(w1) && ok(w2)) {
-                return Err(pl.fail((
-                    NART_OUT_OF_RANGE,
-                    "cooperation weights must be finite, |w| <= 1e6",
-                )));
+            // The core's own check of the weights (its bounds, its message).
+            let weights = nartplan_core::Cooperation {
+                w1,
+                w2,
+                ..nartplan_core::Cooperation::NONE
+            };
+            if let Err(e) = weights.validate() {
+                return Err(pl.fail_core(Input::Mission, &e));
             }
             let c = &mut pl.cfg.cooperation;
             c.w1 = w1;

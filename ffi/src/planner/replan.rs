@@ -272,23 +272,8 @@ impl Planner {
         progress: nart_progress_fn,
         user: *mut c_void,
     ) -> Result<(nart_replan_result, nart_status), nart_status> {
-        self.require_plan("nart_replan")?;
-        let n_uavs = self.mission.n_uavs();
-        let n_agents = self.mission.agents().len();
-        if states.len() != n_uavs {
-            let e = Error::StateCountMismatch {
-                expected: n_uavs,
-                got: states.len(),
-            };
-            return Err(self.fail_core(Input::Rendezvous, &e));
-        }
-        if last.len() != n_agents {
-            let e = Error::ExchangeCountMismatch {
-                expected: n_agents,
-                got: last.len(),
-            };
-            return Err(self.fail_core(Input::Rendezvous, &e));
-        }
+        // The counts were checked by `rendezvous_arrays` (before the slices
+        // were formed) and are checked again by the core's replan.
         let mut st: Vec<UavState, MAX_AGENTS> = Vec::new();
         for s in states {
             match state_of(s) {
