@@ -144,6 +144,7 @@ impl ErrorSlot {
         None
     }
 
+    #[inline(never)]
     fn set(&self, args: fmt::Arguments<'_>) {
         self.with(|t| {
             t.len = 0;
@@ -153,6 +154,7 @@ impl ErrorSlot {
         });
     }
 
+    #[inline(never)]
     fn clear(&self) {
         self.with(|t| {
             t.len = 0;
@@ -160,6 +162,7 @@ impl ErrorSlot {
         });
     }
 
+    #[inline(never)]
     fn is_empty(&self) -> bool {
         self.with(|t| t.len == 0).unwrap_or(false)
     }
@@ -290,26 +293,31 @@ pub type nart_progress_fn =
 type Fail = (nart_status, &'static str);
 
 impl Planner {
+    #[inline(never)]
     fn clear_error(&self) {
         self.error.clear();
     }
 
+    #[inline(never)]
     fn fail(&self, (status, text): Fail) -> nart_status {
         self.fail_with(status, format_args!("{text}"))
     }
 
     /// Records core error `e` about `input`; its status is the one mapping's
     /// ([`core_status`]).
+    #[inline(never)]
     fn fail_core(&self, input: Input, e: &Error) -> nart_status {
         self.fail_with(core_status(e, input), format_args!("{e}"))
     }
 
+    #[inline(never)]
     fn fail_with(&self, status: nart_status, args: fmt::Arguments<'_>) -> nart_status {
         self.error.set(args);
         status
     }
 
     /// Records a refused argument of entry point `function`.
+    #[inline(never)]
     fn fail_arg(&self, function: &str, bad: BadArg) -> nart_status {
         self.fail_with(
             bad.status,
