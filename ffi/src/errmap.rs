@@ -16,6 +16,7 @@
 //! `ExchangeCountMismatch`) is `NART_INVALID_ARGUMENT` on every path: the
 //! count is an argument of the call (or a field of a received mission) that
 //! disagrees with the grid or the team, not a bad value of the mission.
+#![forbid(unsafe_code)]
 
 use crate::status::*;
 use nartplan_core::wire::WireError;
