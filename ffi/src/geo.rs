@@ -12,7 +12,7 @@
 //! `nartplan export --base-alt` computes them. No function here allocates or
 //! blocks; every one works in the `small` (bare-metal) build.
 
-use crate::planner::{configure, nart_planner, slice_out, with_planner_ref, write_out};
+use crate::planner::{arg, configure, nart_planner, slice_out, with_planner_ref, write_out};
 use crate::status::*;
 use nartplan_core::capacity::MAX_STEPS;
 use nartplan_core::geo::{GeoFrame, StoredFrame, MAX_HOME_ALT_M};
@@ -126,7 +126,7 @@ pub unsafe extern "C" fn nart_planner_set_geo_frame(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
+        configure(p, "nart_planner_set_geo_frame", Ok(()), |pl, ()| {
             let f = GeoFrame::new(lat_deg, lon_deg, rotation_deg, home_alt_m).map_err(|e| {
                 pl.fail_with(NART_OUT_OF_RANGE, format_args!("geographic frame: {e}"))
             })?;
@@ -147,7 +147,7 @@ pub unsafe extern "C" fn nart_planner_set_geo_frame(
 pub unsafe extern "C" fn nart_planner_clear_geo_frame(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, |pl| {
+        configure(p, "nart_planner_clear_geo_frame", Ok(()), |pl, ()| {
             pl.geo = None;
             Ok(())
         })
@@ -170,15 +170,14 @@ pub unsafe extern "C" fn nart_planner_geo_frame(
     p: *const nart_planner,
     out: *mut nart_geo_frame,
 ) -> nart_status {
-    if out.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, |pl| {
+        with_planner_ref(p, "nart_planner_geo_frame", arg(out, "out"), |pl, ()| {
             let f = match pl.built_mission().map(Mission::geo) {
                 Ok(Some(f)) => f,
-                Ok(None) => return NART_NOT_FOUND,
+                Ok(None) => {
+                    return pl.fail((NART_NOT_FOUND, "the mission has no geographic frame"))
+                }
                 Err(s) => return s,
             };
             let v = nart_geo_frame {
@@ -199,7 +198,9 @@ pub unsafe extern "C" fn nart_planner_geo_frame(
 /// # Safety
 /// `p` as for every planner reader; `out` is NULL or valid for writing `cap`
 /// values; `needed` is non-NULL and writable.
+#[allow(clippy::too_many_arguments)]
 unsafe fn read_geo_path<T>(
+    function: &'static str,
     p: *const nart_planner,
     uav: usize,
     base_alt_m: f64,
@@ -210,7 +211,7 @@ unsafe fn read_geo_path<T>(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, |pl| {
+        with_planner_ref(p, function, arg(needed, "needed"), |pl, ()| {
             let path = match pl.path(uav) {
                 Ok(path) => path,
                 Err(s) => return s,
@@ -220,11 +221,16 @@ unsafe fn read_geo_path<T>(
                 Err(s) => return s,
             };
             let Some(frame) = m.geo() else {
-                return NART_NOT_FOUND;
+                return pl.fail((NART_NOT_FOUND, "the mission has no geographic frame"));
             };
             // The range refuses NaN and the infinities too.
             if !(-MAX_HOME_ALT_M..=MAX_HOME_ALT_M).contains(&base_alt_m) {
-                return NART_OUT_OF_RANGE;
+                return pl.fail_with(
+                    NART_OUT_OF_RANGE,
+                    format_args!(
+                        "base_alt_m = {base_alt_m} m is outside -{MAX_HOME_ALT_M}..{MAX_HOME_ALT_M}"
+                    ),
+                );
             }
             if !needed.is_aligned() {
                 return NART_BAD_ALIGNMENT;
@@ -286,18 +292,22 @@ pub unsafe extern "C" fn nart_path_waypoints_wgs84(
     cap: usize,
     needed: *mut usize,
 ) -> nart_status {
-    if needed.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        read_geo_path(p, uav, base_alt_m, out, cap, needed, |_, lat, lon, alt| {
-            nart_waypoint_wgs84 {
+        read_geo_path(
+            "nart_path_waypoints_wgs84",
+            p,
+            uav,
+            base_alt_m,
+            out,
+            cap,
+            needed,
+            |_, lat, lon, alt| nart_waypoint_wgs84 {
                 lat_deg: lat,
                 lon_deg: lon,
                 alt_m: alt,
-            }
-        })
+            },
+        )
     }
 }
 
@@ -325,31 +335,37 @@ pub unsafe extern "C" fn nart_path_mission_items(
     cap: usize,
     needed: *mut usize,
 ) -> nart_status {
-    if needed.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        read_geo_path(p, uav, base_alt_m, out, cap, needed, |i, lat, lon, alt| {
-            nart_mission_item_int {
-                param1: 0.0,
-                param2: 0.0,
-                param3: 0.0,
-                param4: f32::NAN,
-                x: deg_e7(lat),
-                y: deg_e7(lon),
-                z: alt as f32,
-                // A path has at most MAX_STEPS (<= 256) cells.
-                seq: i as u16,
-                command: NART_MAV_CMD_NAV_WAYPOINT,
-                target_system: 0,
-                target_component: 0,
-                frame: NART_MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-                current: u8::from(i == 0),
-                autocontinue: 1,
-                mission_type: 0,
-            }
-        })
+        read_geo_path(
+            "nart_path_mission_items",
+            p,
+            uav,
+            base_alt_m,
+            out,
+            cap,
+            needed,
+            |i, lat, lon, alt| {
+                nart_mission_item_int {
+                    param1: 0.0,
+                    param2: 0.0,
+                    param3: 0.0,
+                    param4: f32::NAN,
+                    x: deg_e7(lat),
+                    y: deg_e7(lon),
+                    z: alt as f32,
+                    // A path has at most MAX_STEPS (<= 256) cells.
+                    seq: i as u16,
+                    command: NART_MAV_CMD_NAV_WAYPOINT,
+                    target_system: 0,
+                    target_component: 0,
+                    frame: NART_MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+                    current: u8::from(i == 0),
+                    autocontinue: 1,
+                    mission_type: 0,
+                }
+            },
+        )
     }
 }
 

@@ -9,6 +9,7 @@
 //! the planner is as it was, and `nart_planner_last_error` names the problem.
 
 use super::*;
+use crate::errmap::{wire_status, Content};
 use nartplan_core::wire::{self, Form, Kind, WireError};
 
 /// Worst-case size of a mission message (either form, envelope included),
@@ -61,61 +62,12 @@ const _: () = {
     assert!(NART_MESSAGE_KIND_KNOWLEDGE == Kind::Knowledge as u32);
 };
 
-/// What a message's content is, for the status of its content errors.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Content {
-    /// A received mission: content errors are those of `nart_planner_build`.
-    Mission,
-    /// A received plan: content errors are those of `nart_set_plan`.
-    Plan,
-    /// A received knowledge snapshot: content errors are a bad message.
-    Knowledge,
-    /// A snapshot being taken from the caller's arguments: their errors are ranges.
-    Capture,
-}
-
-/// The status of a wire error. Every variant of [`WireError`] has its arm;
-/// a variant added to the core later is a bad message until it gets one.
-fn wire_status(e: &WireError, what: Content) -> nart_status {
-    match e {
-        WireError::BufferTooSmall { .. } => NART_BUFFER_TOO_SMALL,
-        WireError::Truncated { .. } => NART_TRUNCATED,
-        WireError::BadCrc { .. } => NART_BAD_CRC,
-        WireError::WrongKind { .. } => NART_WRONG_KIND,
-        WireError::BadMagic
-        | WireError::UnsupportedVersion { .. }
-        | WireError::UnknownKind { .. }
-        | WireError::PayloadTooLarge { .. }
-        | WireError::LengthMismatch { .. }
-        | WireError::Malformed => NART_BAD_MESSAGE,
-        WireError::Invalid(Error::CapacityExceeded { .. }) => NART_CAPACITY_EXCEEDED,
-        WireError::Invalid(e) => match what {
-            Content::Mission => status_of(e),
-            Content::Plan => NART_INVALID_PLAN,
-            Content::Knowledge => NART_BAD_MESSAGE,
-            Content::Capture => NART_OUT_OF_RANGE,
-        },
-        WireError::GridMismatch { .. } => match what {
-            Content::Plan => NART_INVALID_PLAN,
-            _ => NART_INVALID_ARGUMENT,
-        },
-        WireError::WrongMission { .. } => NART_WRONG_MISSION,
-        // A received frame out of range, as `nart_planner_set_geo_frame` refuses it.
-        WireError::InvalidFrame(_) => NART_OUT_OF_RANGE,
-        WireError::AgentOutOfRange { .. } | WireError::ExchangeAfterStep { .. } => match what {
-            Content::Capture => NART_OUT_OF_RANGE,
-            _ => NART_BAD_MESSAGE,
-        },
-        _ => NART_BAD_MESSAGE,
-    }
-}
-
 impl Planner {
     fn fail_wire(&mut self, e: &WireError, what: Content) -> nart_status {
         self.fail_with(wire_status(e, what), format_args!("{e}"))
     }
 
-    fn has_mission(&self) -> bool {
+    pub(super) fn has_mission(&self) -> bool {
         matches!(self.stage, Stage::Built | Stage::Planned)
     }
 
@@ -124,6 +76,7 @@ impl Planner {
         match wire::decode_mission(msg, &mut self.mission) {
             Ok(_) => {
                 self.built();
+                self.loaded = true;
                 NART_OK
             }
             Err(e) => self.fail_wire(&e, Content::Mission),
@@ -244,6 +197,8 @@ impl Planner {
 /// # Safety
 /// `out` is NULL or valid for writing `cap` bytes; `len` is non-NULL and writable.
 unsafe fn encode_into(
+    pl: &Planner,
+    function: &str,
     out: *mut u8,
     cap: usize,
     len: *mut usize,
@@ -263,7 +218,11 @@ unsafe fn encode_into(
         return NART_BUFFER_TOO_SMALL;
     }
     if out.is_null() {
-        return NART_NULL_POINTER;
+        let bad = BadArg {
+            status: NART_NULL_POINTER,
+            param: "out",
+        };
+        return pl.fail_arg(function, bad);
     }
     // SAFETY: `out` is NULL or (caller contract) valid for `cap >= needed`
     // byte writes, and no other reference to those bytes exists during the
@@ -387,25 +346,30 @@ pub unsafe extern "C" fn nart_planner_encode_mission(
     cap: usize,
     len: *mut usize,
 ) -> nart_status {
-    if len.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, |pl| {
-            if !pl.has_mission() {
-                return NART_WRONG_STATE;
-            }
-            let form = match flag_of(compact, "compact must be 0 or 1") {
-                Ok(false) => Form::Full,
-                Ok(true) => Form::Compact,
-                Err((s, _)) => return s,
-            };
-            // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
-            encode_into(out, cap, len, |buf| {
-                wire::encode_mission(&pl.mission, form, buf)
-            })
-        })
+        with_planner_ref(
+            p,
+            "nart_planner_encode_mission",
+            arg(len, "len"),
+            |pl, ()| {
+                if !pl.has_mission() {
+                    return pl.fail((
+                        NART_WRONG_STATE,
+                        "nart_planner_encode_mission needs a mission: build or load one first",
+                    ));
+                }
+                let form = match flag_of(compact, "compact must be 0 or 1") {
+                    Ok(false) => Form::Full,
+                    Ok(true) => Form::Compact,
+                    Err(f) => return pl.fail(f),
+                };
+                // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
+                encode_into(pl, "nart_planner_encode_mission", out, cap, len, |buf| {
+                    wire::encode_mission(&pl.mission, form, buf)
+                })
+            },
+        )
     }
 }
 
@@ -436,15 +400,17 @@ pub unsafe extern "C" fn nart_planner_load_mission(
     msg: *const u8,
     len: usize,
 ) -> nart_status {
-    if msg.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
     unsafe {
-        with_planner(p, |pl| match message_for(pl, msg, len) {
-            Ok(bytes) => pl.load_mission(bytes),
-            Err(s) => s,
-        })
+        with_planner(
+            p,
+            "nart_planner_load_mission",
+            arg(msg, "msg"),
+            |pl, ()| match message_for(pl, msg, len) {
+                Ok(bytes) => pl.load_mission(bytes),
+                Err(s) => s,
+            },
+        )
     }
 }
 
@@ -470,17 +436,17 @@ pub unsafe extern "C" fn nart_planner_encode_plan(
     cap: usize,
     len: *mut usize,
 ) -> nart_status {
-    if len.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, |pl| {
+        with_planner_ref(p, "nart_planner_encode_plan", arg(len, "len"), |pl, ()| {
             if pl.stage != Stage::Planned {
-                return NART_WRONG_STATE;
+                return pl.fail((
+                    NART_WRONG_STATE,
+                    "nart_planner_encode_plan needs a plan: call nart_plan or nart_set_plan first",
+                ));
             }
             // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
-            encode_into(out, cap, len, |buf| {
+            encode_into(pl, "nart_planner_encode_plan", out, cap, len, |buf| {
                 wire::encode_plan(&pl.best, &pl.mission, buf)
             })
         })
@@ -513,15 +479,17 @@ pub unsafe extern "C" fn nart_planner_load_plan(
     msg: *const u8,
     len: usize,
 ) -> nart_status {
-    if msg.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
     unsafe {
-        with_planner(p, |pl| match message_for(pl, msg, len) {
-            Ok(bytes) => pl.load_plan(bytes),
-            Err(s) => s,
-        })
+        with_planner(
+            p,
+            "nart_planner_load_plan",
+            arg(msg, "msg"),
+            |pl, ()| match message_for(pl, msg, len) {
+                Ok(bytes) => pl.load_plan(bytes),
+                Err(s) => s,
+            },
+        )
     }
 }
 
@@ -564,20 +532,25 @@ pub unsafe extern "C" fn nart_planner_encode_knowledge(
     cap: usize,
     len: *mut usize,
 ) -> nart_status {
-    if len.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| {
-            let s = pl.capture(agent, step, last_etd, last_relay);
-            if s != NART_OK {
-                return s;
-            }
-            let snap = &pl.snap;
-            // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
-            encode_into(out, cap, len, |buf| wire::encode_knowledge(snap, buf))
-        })
+        with_planner(
+            p,
+            "nart_planner_encode_knowledge",
+            arg(len, "len"),
+            |pl, ()| {
+                let s = pl.capture(agent, step, last_etd, last_relay);
+                if s != NART_OK {
+                    return s;
+                }
+                let pl = &*pl;
+                let snap = &pl.snap;
+                // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
+                encode_into(pl, "nart_planner_encode_knowledge", out, cap, len, |buf| {
+                    wire::encode_knowledge(snap, buf)
+                })
+            },
+        )
     }
 }
 
@@ -612,14 +585,16 @@ pub unsafe extern "C" fn nart_planner_merge_knowledge(
     msg: *const u8,
     len: usize,
 ) -> nart_status {
-    if msg.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
     unsafe {
-        with_planner(p, |pl| match message_for(pl, msg, len) {
-            Ok(bytes) => pl.merge_knowledge(agent, bytes),
-            Err(s) => s,
-        })
+        with_planner(
+            p,
+            "nart_planner_merge_knowledge",
+            arg(msg, "msg"),
+            |pl, ()| match message_for(pl, msg, len) {
+                Ok(bytes) => pl.merge_knowledge(agent, bytes),
+                Err(s) => s,
+            },
+        )
     }
 }

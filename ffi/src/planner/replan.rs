@@ -37,8 +37,11 @@ const _: () =
 pub struct nart_uav_state {
     /// Cell index (`y * width + x`) the UAV occupies; ignored for a lost UAV.
     pub cell: u16,
-    /// Direction of its last move, `0..=7` (the core's direction order), or
-    /// -1 when it has not moved; ignored for a lost UAV (but still checked).
+    /// Direction of its last move, `0..=7` counter-clockwise from +x in
+    /// steps of 45 degrees: 0 = +x, 1 = +x+y, 2 = +y, 3 = -x+y, 4 = -x,
+    /// 5 = -x-y, 6 = -y, 7 = +x-y (x along a row, y across rows; cell index
+    /// `y * width + x`); -1 when it has not moved. Ignored for a lost UAV
+    /// (but still checked). `nart_uav_state_from_position` converts degrees.
     pub heading: i8,
     /// 1: still flying; 0: lost (its path is cut after `s0`, the others
     /// take over its area). Any other value is `NART_INVALID_ARGUMENT`.
@@ -147,31 +150,6 @@ fn objective_of(o: &Objective) -> nart_objective {
     }
 }
 
-/// The status of a replanning error. Every variant the replan returns has
-/// its arm; the others (a config or capacity error) as elsewhere.
-fn replan_status(e: &Error) -> nart_status {
-    match e {
-        Error::StateCellMismatch { .. }
-        | Error::StateHeadingMismatch { .. }
-        | Error::StepBeyondPath { .. } => NART_STATE_MISMATCH,
-        Error::NoFlyingUav => NART_NO_FLYING_UAV,
-        Error::RendezvousUnmeetable { .. } => NART_INVALID_MISSION,
-        Error::StateCountMismatch { .. }
-        | Error::ExchangeCountMismatch { .. }
-        | Error::CellCountMismatch { .. }
-        | Error::InvalidHeading { .. } => NART_INVALID_ARGUMENT,
-        Error::OutOfRange { .. }
-        | Error::ExchangeAfterStart { .. }
-        | Error::NoSuchAgent { .. }
-        | Error::InvalidPoc { .. }
-        | Error::PocTotalAboveOne { .. }
-        | Error::CellOffGrid { .. } => NART_OUT_OF_RANGE,
-        Error::CellNotValid { .. } => NART_STATE_MISMATCH,
-        Error::CapacityExceeded { .. } => NART_CAPACITY_EXCEEDED,
-        _ => NART_INVALID_PLAN,
-    }
-}
-
 /// A C state, checked, as the core's.
 fn state_of(s: &nart_uav_state) -> Result<UavState, Fail> {
     let heading = match s.heading {
@@ -222,14 +200,14 @@ impl Planner {
                 expected: n_uavs,
                 got: at.n_states,
             };
-            return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
+            return Err(self.fail_core(Input::Rendezvous, &e));
         }
         if at.n_last_exchange != n_agents {
             let e = Error::ExchangeCountMismatch {
                 expected: n_agents,
                 got: at.n_last_exchange,
             };
-            return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
+            return Err(self.fail_core(Input::Rendezvous, &e));
         }
         for got in [at.n_visits, at.n_poc] {
             if got > MAX_CELLS {
@@ -237,7 +215,7 @@ impl Planner {
                     expected: cells,
                     got,
                 };
-                return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
+                return Err(self.fail_core(Input::Rendezvous, &e));
             }
         }
         let bad = |b: BadArray| b.status(NART_INVALID_ARGUMENT);
@@ -264,8 +242,7 @@ impl Planner {
                 flying: u8::from(st.flying),
                 energy: st.energy,
             }),
-            Err(e @ Error::StepBeyondPath { .. }) => Err(self.fail_core(NART_OUT_OF_RANGE, &e)),
-            Err(e) => Err(self.fail_core(NART_INVALID_PLAN, &e)),
+            Err(e) => Err(self.fail_core(Input::Step, &e)),
         }
     }
 
@@ -278,7 +255,7 @@ impl Planner {
             &mut self.knowledge,
             self.chain.evaluator_mut(),
         )
-        .map_err(|e| self.fail_core(NART_INVALID_PLAN, &e))
+        .map_err(|e| self.fail_core(Input::Plan, &e))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -295,23 +272,8 @@ impl Planner {
         progress: nart_progress_fn,
         user: *mut c_void,
     ) -> Result<(nart_replan_result, nart_status), nart_status> {
-        self.require_plan("nart_replan")?;
-        let n_uavs = self.mission.n_uavs();
-        let n_agents = self.mission.agents().len();
-        if states.len() != n_uavs {
-            let e = Error::StateCountMismatch {
-                expected: n_uavs,
-                got: states.len(),
-            };
-            return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
-        }
-        if last.len() != n_agents {
-            let e = Error::ExchangeCountMismatch {
-                expected: n_agents,
-                got: last.len(),
-            };
-            return Err(self.fail_core(NART_INVALID_ARGUMENT, &e));
-        }
+        // The counts were checked by `rendezvous_arrays` (before the slices
+        // were formed) and are checked again by the core's replan.
         let mut st: Vec<UavState, MAX_AGENTS> = Vec::new();
         for s in states {
             match state_of(s) {
@@ -376,7 +338,7 @@ impl Planner {
         );
         let o = match r {
             Ok(o) => o,
-            Err(e) => return Err(self.fail_core(replan_status(&e), &e)),
+            Err(e) => return Err(self.fail_core(Input::Rendezvous, &e)),
         };
         // The whole new plan's objective (exact evaluation; the knowledge
         // tables then hold the end of the new plan, as after nart_set_plan).
@@ -388,7 +350,7 @@ impl Planner {
             &mut |_| {},
         ) {
             Ok(m) => m,
-            Err(e) => return Err(self.fail_core(NART_INVALID_PLAN, &e)),
+            Err(e) => return Err(self.fail_core(Input::Plan, &e)),
         };
         core::mem::swap(&mut self.best, &mut self.staging);
         self.objective = Objective {
@@ -464,9 +426,11 @@ pub unsafe extern "C" fn nart_rendezvous_default(out: *mut nart_rendezvous) -> n
 pub unsafe extern "C" fn nart_planner_knowledge_at(p: *mut nart_planner, step: u16) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| match pl.knowledge_at(step) {
-            Ok(()) => NART_OK,
-            Err(s) => s,
+        with_planner(p, "nart_planner_knowledge_at", Ok(()), |pl, ()| {
+            match pl.knowledge_at(step) {
+                Ok(()) => NART_OK,
+                Err(s) => s,
+            }
         })
     }
 }
@@ -493,15 +457,14 @@ pub unsafe extern "C" fn nart_uav_state_at(
     s0: u16,
     out: *mut nart_uav_state,
 ) -> nart_status {
-    if out.is_null() {
-        return NART_NULL_POINTER;
-    }
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, |pl| match pl.uav_state_at(uav, s0) {
-            // SAFETY: `out` is non-NULL; the caller promises it is writable.
-            Ok(st) => write_out(out, st),
-            Err(s) => s,
+        with_planner(p, "nart_uav_state_at", arg(out, "out"), |pl, ()| {
+            match pl.uav_state_at(uav, s0) {
+                // SAFETY: `out` is non-NULL; the caller promises it is writable.
+                Ok(st) => write_out(out, st),
+                Err(s) => s,
+            }
         })
     }
 }
@@ -696,17 +659,17 @@ pub unsafe extern "C" fn nart_replan(
     user: *mut c_void,
     out: *mut nart_replan_result,
 ) -> nart_status {
-    if s.is_null() || at.is_null() || cfg.is_null() || out.is_null() {
-        return NART_NULL_POINTER;
-    }
-    if !s.is_aligned() || !at.is_aligned() || !cfg.is_aligned() || !out.is_aligned() {
-        return NART_BAD_ALIGNMENT;
-    }
-    // SAFETY: non-NULL, aligned; the caller promises readable structs.
-    let (at, cfg) = unsafe { (at.read(), cfg.read()) };
+    // SAFETY (the reads): forwarded caller contract (NULL or readable).
+    let args = (|| {
+        arg(s.cast_const(), "s")?;
+        let rv = unsafe { arg_read(at, "at") }?;
+        let rc = unsafe { arg_read(cfg, "cfg") }?;
+        arg(out.cast_const(), "out")?;
+        Ok((rv, rc))
+    })();
     // SAFETY: forwarded caller contract (including `progress` and `user`).
     unsafe {
-        with_planner(p, |pl| {
+        with_planner(p, "nart_replan", args, |pl, (at, cfg)| {
             // SAFETY: non-NULL, aligned; the caller promises the memory of a
             // scratch (maybe never initialised: the magic says).
             let (_held, inner) = match lock_scratch(s) {
