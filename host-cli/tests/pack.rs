@@ -207,9 +207,10 @@ fn geo_frame_survives_pack_and_unpack() {
     let back = scratch("geo.back.toml");
     ok(&run(&["pack", p(&toml), "-o", p(&bin_file)]));
     let bytes = std::fs::read(&bin_file).unwrap();
-    // Version 2; the payload ends (before the CRC) with Some and four f64 LE.
+    // Version 2; the payload ends (before the CRC) with Some and four f64 LE,
+    // then the mission's 8-byte identity.
     assert_eq!(bytes[4], 2);
-    let n = bytes.len() - 4;
+    let n = bytes.len() - 4 - 8;
     let tail = &bytes[n - 33..n];
     assert_eq!(tail[0], 1);
     for (k, v) in [38.7369123456789f64, -9.1427, 30.000000000000004, 95.5]
