@@ -6,8 +6,9 @@
 //! with [`Error::CapacityExceeded`](crate::Error::CapacityExceeded), naming
 //! the [`Item`](crate::Item) and the limit.
 //!
-//! Two sets exist. The default one (8 agents, 32 x 32 cells, 256 steps) is
-//! for ground stations and companion computers. The feature `small` (4
+//! Two sets exist. The default one (16 agents, 64 x 64 cells, 512 steps) is
+//! for ground stations and companion computers: it holds real areas, such as
+//! a 43 x 33 grid of 114.6 m cells flown by 5 UAVs over about 131 steps. The feature `small` (4
 //! agents, 16 x 16 cells, 96 steps: a paper-scale mission of 3 UAVs and one
 //! entity over 86 steps) is for microcontrollers: the planner's state then
 //! fits in 64 KiB of RAM. Results do not depend on the set: a mission that
@@ -15,22 +16,22 @@
 
 /// Most agents (UAVs and external entities together) in one mission (4 with the feature `small`).
 #[cfg(not(feature = "small"))]
-pub const MAX_AGENTS: usize = 8;
-/// Most agents (UAVs and external entities together) in one mission (8 without the feature `small`).
+pub const MAX_AGENTS: usize = 16;
+/// Most agents (UAVs and external entities together) in one mission (16 without the feature `small`).
 #[cfg(feature = "small")]
 pub const MAX_AGENTS: usize = 4;
-/// Most cells of a grid (`width * height`, valid or not): 32 x 32 (16 x 16 with the feature `small`).
+/// Most cells of a grid (`width * height`, valid or not): 64 x 64 (16 x 16 with the feature `small`).
 #[cfg(not(feature = "small"))]
-pub const MAX_CELLS: usize = 1024;
-/// Most cells of a grid (`width * height`, valid or not): 16 x 16 (32 x 32 without the feature `small`).
+pub const MAX_CELLS: usize = 4096;
+/// Most cells of a grid (`width * height`, valid or not): 16 x 16 (64 x 64 without the feature `small`).
 #[cfg(feature = "small")]
 pub const MAX_CELLS: usize = 256;
 /// Most cells in one path (step 0 included), and so the longest mission in
 /// steps (96 with the feature `small`).
 #[cfg(not(feature = "small"))]
-pub const MAX_STEPS: usize = 256;
+pub const MAX_STEPS: usize = 512;
 /// Most cells in one path (step 0 included), and so the longest mission in
-/// steps (256 without the feature `small`).
+/// steps (512 without the feature `small`).
 #[cfg(feature = "small")]
 pub const MAX_STEPS: usize = 96;
 /// Most vertices of the area of interest (the mobile entity's route corners).

@@ -62,8 +62,8 @@ pub const NART_CAPACITY_SET: u32 = NART_CAPACITY_SET_DEFAULT;
 /// with `nart_capacity_set()` at start-up to catch a header/library mismatch.
 #[cfg(feature = "small")]
 pub const NART_CAPACITY_SET: u32 = NART_CAPACITY_SET_SMALL;
-/// Capacity set of ground stations and companion computers: 8 agents,
-/// 1024 cells (32 x 32), 256 steps.
+/// Capacity set of ground stations and companion computers: 16 agents,
+/// 4096 cells (64 x 64), 512 steps.
 pub const NART_CAPACITY_SET_DEFAULT: u32 = 0;
 /// Capacity set of microcontrollers (`NART_CAPACITY_SMALL`): 4 agents,
 /// 256 cells (16 x 16), 96 steps; the planner state fits in 64 KiB.
@@ -71,19 +71,19 @@ pub const NART_CAPACITY_SET_SMALL: u32 = 1;
 
 /// Most agents (UAVs and external entities together) in one mission.
 #[cfg(not(feature = "small"))]
-pub const NART_MAX_AGENTS: usize = 8;
+pub const NART_MAX_AGENTS: usize = 16;
 /// Most agents (UAVs and external entities together) in one mission.
 #[cfg(feature = "small")]
 pub const NART_MAX_AGENTS: usize = 4;
 /// Most cells of a grid (`width * height`, valid or not).
 #[cfg(not(feature = "small"))]
-pub const NART_MAX_CELLS: usize = 1024;
+pub const NART_MAX_CELLS: usize = 4096;
 /// Most cells of a grid (`width * height`, valid or not).
 #[cfg(feature = "small")]
 pub const NART_MAX_CELLS: usize = 256;
 /// Most cells in one path (step 0 included): the longest mission, in steps.
 #[cfg(not(feature = "small"))]
-pub const NART_MAX_STEPS: usize = 256;
+pub const NART_MAX_STEPS: usize = 512;
 /// Most cells in one path (step 0 included): the longest mission, in steps.
 #[cfg(feature = "small")]
 pub const NART_MAX_STEPS: usize = 96;

@@ -42,7 +42,7 @@ const MAGIC: u32 = 0x4E41_5254;
 /// An upper bound of `nart_planner_size()` on every supported target: size
 /// a static buffer with it when the size must be known at compile time.
 #[cfg(not(feature = "small"))]
-pub const NART_PLANNER_SIZE_MAX: usize = 262_144;
+pub const NART_PLANNER_SIZE_MAX: usize = 3_145_728;
 /// An upper bound of `nart_planner_size()` on every supported target: size
 /// a static buffer with it when the size must be known at compile time.
 #[cfg(feature = "small")]

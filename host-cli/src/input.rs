@@ -30,7 +30,7 @@ pub const MISSION_BYTES_PER_CELL: u64 = 128;
 /// Allowance per `[[agent]]` table of a mission file, bytes.
 pub const MISSION_BYTES_PER_AGENT: u64 = 1024;
 /// Largest mission file (or radio file) read, bytes: what the largest
-/// mission of this capacity set needs, with room (200 KiB with the default set).
+/// mission of this capacity set needs, with room (592 KiB with the default set).
 pub const MISSION_FILE_MAX_BYTES: u64 = MISSION_FIXED_BYTES
     + MISSION_BYTES_PER_CELL * MAX_CELLS as u64
     + MISSION_BYTES_PER_AGENT * MAX_AGENTS as u64;
@@ -42,7 +42,7 @@ pub const PLAN_FIXED_BYTES: u64 = 64 * 1024;
 /// as `nartplan` writes it, about 40 pretty-printed one number a line), bytes.
 pub const PLAN_BYTES_PER_STEP: u64 = 64;
 /// Largest plan file read, bytes: every agent at every step, with room
-/// (192 KiB with the default set).
+/// (576 KiB with the default set).
 pub const PLAN_FILE_MAX_BYTES: u64 =
     PLAN_FIXED_BYTES + PLAN_BYTES_PER_STEP * (MAX_AGENTS * MAX_STEPS) as u64;
 
@@ -193,12 +193,12 @@ mod tests {
 
     #[test]
     fn limits_follow_the_capacity_set() {
-        // Default set: 64 KiB + 128 B x 1024 cells + 1 KiB x 8 agents = 200 KiB;
+        // Default set: 64 KiB + 128 B x 4096 cells + 1 KiB x 16 agents = 592 KiB;
         // small set: 64 KiB + 128 B x 256 + 1 KiB x 4 = 100 KiB.
-        // 64 KiB + 64 B x 8 agents x 256 steps = 192 KiB.
-        if MAX_CELLS == 1024 && MAX_AGENTS == 8 && MAX_STEPS == 256 {
-            assert_eq!(MISSION_FILE_MAX_BYTES, 200 * 1024);
-            assert_eq!(PLAN_FILE_MAX_BYTES, 192 * 1024);
+        // 64 KiB + 64 B x 16 agents x 512 steps = 576 KiB.
+        if MAX_CELLS == 4096 && MAX_AGENTS == 16 && MAX_STEPS == 512 {
+            assert_eq!(MISSION_FILE_MAX_BYTES, 592 * 1024);
+            assert_eq!(PLAN_FILE_MAX_BYTES, 576 * 1024);
         } else {
             assert_eq!(MISSION_FILE_MAX_BYTES, 100 * 1024);
         }

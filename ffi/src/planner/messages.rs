@@ -14,27 +14,27 @@ use nartplan_core::wire::{self, Form, Kind, WireError};
 /// Worst-case size of a mission message (either form, envelope included),
 /// bytes: a buffer this long holds any mission.
 #[cfg(not(feature = "small"))]
-pub const NART_MISSION_MAX_BYTES: usize = 4527;
+pub const NART_MISSION_MAX_BYTES: usize = 17263;
 /// Worst-case size of a mission message (either form, envelope included),
 /// bytes: a buffer this long holds any mission.
 #[cfg(feature = "small")]
 pub const NART_MISSION_MAX_BYTES: usize = 1326;
 /// Worst-case size of a plan message (envelope included), bytes.
 #[cfg(not(feature = "small"))]
-pub const NART_PLAN_MAX_BYTES: usize = 6181;
+pub const NART_PLAN_MAX_BYTES: usize = 24629;
 /// Worst-case size of a plan message (envelope included), bytes.
 #[cfg(feature = "small")]
 pub const NART_PLAN_MAX_BYTES: usize = 1177;
 /// Worst-case size of a knowledge-snapshot message (envelope included), bytes.
 #[cfg(not(feature = "small"))]
-pub const NART_KNOWLEDGE_MAX_BYTES: usize = 8222;
+pub const NART_KNOWLEDGE_MAX_BYTES: usize = 65567;
 /// Worst-case size of a knowledge-snapshot message (envelope included), bytes.
 #[cfg(feature = "small")]
 pub const NART_KNOWLEDGE_MAX_BYTES: usize = 1054;
 /// Worst-case size of any message, bytes: the largest of
 /// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
 #[cfg(not(feature = "small"))]
-pub const NART_MESSAGE_MAX_BYTES: usize = 8222;
+pub const NART_MESSAGE_MAX_BYTES: usize = 65567;
 /// Worst-case size of any message, bytes: the largest of
 /// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
 #[cfg(feature = "small")]

@@ -18,7 +18,7 @@ const SCRATCH_MAGIC: u32 = 0x4E52_5343;
 /// An upper bound of `nart_replan_scratch_size()` on every supported target:
 /// size a static buffer with it when the size must be known at compile time.
 #[cfg(not(feature = "small"))]
-pub const NART_REPLAN_SCRATCH_SIZE_MAX: usize = 81_920;
+pub const NART_REPLAN_SCRATCH_SIZE_MAX: usize = 524_288;
 /// An upper bound of `nart_replan_scratch_size()` on every supported target:
 /// size a static buffer with it when the size must be known at compile time.
 #[cfg(feature = "small")]
