@@ -222,6 +222,48 @@ pub struct GeoFrame {
     pub home_alt_m: f64,
 }
 
+/// A [`GeoFrame`] kept as the bits of its four `f64`s in `u32` halves, so a
+/// structure that holds one (the [`Mission`](crate::Mission)) needs only
+/// 4-byte alignment: an 8-aligned mission makes the C library's in-place
+/// initialisers build larger temporaries on a Cortex-M4's stack.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StoredFrame([u32; 8]);
+
+impl From<GeoFrame> for StoredFrame {
+    fn from(f: GeoFrame) -> StoredFrame {
+        let mut w = [0u32; 8];
+        for (k, v) in [
+            f.origin_lat_deg,
+            f.origin_lon_deg,
+            f.rotation_deg,
+            f.home_alt_m,
+        ]
+        .iter()
+        .enumerate()
+        {
+            let b = v.to_bits();
+            w[2 * k] = b as u32;
+            w[2 * k + 1] = (b >> 32) as u32;
+        }
+        StoredFrame(w)
+    }
+}
+
+impl StoredFrame {
+    /// The frame, bit for bit as it was stored.
+    pub fn frame(self) -> GeoFrame {
+        let v = |k: usize| {
+            f64::from_bits(u64::from(self.0[2 * k]) | (u64::from(self.0[2 * k + 1]) << 32))
+        };
+        GeoFrame {
+            origin_lat_deg: v(0),
+            origin_lon_deg: v(1),
+            rotation_deg: v(2),
+            home_alt_m: v(3),
+        }
+    }
+}
+
 impl GeoFrame {
     /// A checked frame: latitude within [`MAX_ORIGIN_LAT_DEG`], longitude
     /// within 180, rotation within 360 degrees, home altitude within

@@ -14,7 +14,7 @@ use crate::detection::Sensor;
 use crate::energy::{self, first_bad_step, nominal_moves, EnergyModel, MoveCosts};
 use crate::error::{check_range, Error, Item, Param, Result};
 use crate::evaluate::Knowledge;
-use crate::geo::GeoFrame;
+use crate::geo::{GeoFrame, StoredFrame};
 use crate::grid::{Cell, Grid};
 use crate::path::Plan;
 use crate::poc::{self, Gaussian};
@@ -23,6 +23,13 @@ use crate::reward::Cooperation;
 use crate::route::{self, RouteScratch};
 use crate::vom::Vom;
 use heapless::Vec;
+
+/// Largest altitude step `dz` between agents, metres. Agents fly at levels
+/// up to `MAX_AGENTS` (8), so 1000 m puts the highest 8 km up: beyond the
+/// ceiling of any small UAV (and 60 times the 120 m most rules allow), while
+/// keeping every 3-D distance of the link tables well inside f32. 0 (every
+/// agent at one altitude) is allowed.
+pub const ALTITUDE_STEP_MAX_M: f32 = 1000.0;
 
 /// The kind of an agent (SPEC section 3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -318,7 +325,13 @@ impl<'a> MissionBuilder<'a> {
     /// On error `out` is left as it was.
     pub fn build_into(&self, out: &mut Mission) -> Result<()> {
         let grid = Grid::new(self.width, self.height, self.cell_m, self.valid)?;
-        check_range(Param::AltitudeStep, self.altitude_step_m, 0.0, 1.0e6, true)?;
+        check_range(
+            Param::AltitudeStep,
+            self.altitude_step_m,
+            0.0,
+            ALTITUDE_STEP_MAX_M,
+            true,
+        )?;
         let sensor = Sensor::new(self.pod)?;
         self.energy.validate()?;
         let link = LinkModel::new(&self.radio)?;
@@ -430,13 +443,7 @@ impl<'a> MissionBuilder<'a> {
                 }
                 poc_map[..values.len()].copy_from_slice(values);
                 let sum = poc::validate_values(&grid, &mut poc_map[..grid.len()])?;
-                if let Some(t) = total {
-                    check_range(Param::PocTotal, t, 0.0, 1.0, true)?;
-                    if sum > 0.0 {
-                        let scale = t / sum;
-                        poc_map.iter_mut().for_each(|p| *p *= scale);
-                    }
-                }
+                poc::rescale_table(&mut poc_map, sum, total)?;
             }
         }
         let poc_total = poc::validate(&grid, &mut poc_map[..grid.len()])?;
@@ -480,12 +487,13 @@ impl<'a> MissionBuilder<'a> {
         out.route = route;
         out.rendezvous = rendezvous;
         out.s0 = 0;
-        out.geo = self.geo;
+        out.geo = self.geo.map(StoredFrame::from);
         out.start = [AgentStart {
             energy: self.energy.budget,
             ..AgentStart::FRESH
         }; MAX_AGENTS];
         out.fill_tables();
+        out.set_identity();
         Ok(())
     }
 
@@ -549,7 +557,14 @@ pub struct Mission {
     pub(crate) s0: u16,
     /// Where each agent starts, by agent index.
     pub(crate) start: [AgentStart; MAX_AGENTS],
-    pub(crate) geo: Option<GeoFrame>,
+    /// Where the grid lies on Earth, stored as the bits of its `f64`s
+    /// ([`StoredFrame`]) so a `Mission` stays 4-byte aligned (see `identity`).
+    pub(crate) geo: Option<StoredFrame>,
+    /// [`crate::wire::mission_identity`] of this mission, set when it is
+    /// built: low and high 32 bits (two `u32`, so a `Mission` stays 4-byte
+    /// aligned: a u64 made the replan scratch 8-aligned, and writing it in
+    /// `nart_replan_scratch_init` then took 13 KiB of stack on a Cortex-M4).
+    pub(crate) identity: [u32; 2],
 }
 
 impl Default for Mission {
@@ -585,6 +600,7 @@ impl Mission {
             s0: 0,
             start: [AgentStart::FRESH; MAX_AGENTS],
             geo: None,
+            identity: [0; 2],
         }
     }
 
@@ -655,13 +671,26 @@ impl Mission {
         libm::sqrtf(x * x + y * y + z * z)
     }
 
+    /// The mission's identity: a 64-bit hash of its whole content (what its
+    /// mission message carries, and the start state; [`crate::wire::mission_identity`]),
+    /// the same on every target. Plan and knowledge messages carry it, and
+    /// decoding them for a mission checks it. 0 for the empty placeholder.
+    pub fn identity(&self) -> u64 {
+        u64::from(self.identity[0]) | u64::from(self.identity[1]) << 32
+    }
+
+    fn set_identity(&mut self) {
+        let id = crate::wire::mission_identity(self);
+        self.identity = [id as u32, (id >> 32) as u32];
+    }
+
     /// The grid.
     pub fn grid(&self) -> &Grid {
         &self.grid
     }
     /// Where the grid lies on Earth, if the mission says.
-    pub fn geo(&self) -> Option<&GeoFrame> {
-        self.geo.as_ref()
+    pub fn geo(&self) -> Option<GeoFrame> {
+        self.geo.map(StoredFrame::frame)
     }
     /// POC of a cell (0 for invalid cells).
     pub fn poc(&self, c: Cell) -> f32 {
@@ -1082,6 +1111,7 @@ impl Mission {
         out.csi.copy_from_slice(&self.csi);
         out.s0 = s0;
         out.fill_agent_tables();
+        out.set_identity();
         Ok(())
     }
 }

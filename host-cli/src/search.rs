@@ -23,7 +23,7 @@ pub const MAX_THREADS: usize = 256;
 
 /// Most chains of `--chains` the CLI accepts: each keeps its result (one
 /// plan) until the winner is picked, and each costs an attraction start.
-pub const MAX_CHAINS: u32 = 4096;
+pub const MAX_CHAINS: u32 = nartplan_core::capacity::MAX_CHAINS as u32;
 
 /// `--budget`: 0 (like `budget = 0` in the C API) and none both mean no
 /// cap, the whole schedule.
@@ -31,9 +31,9 @@ pub fn budget_cap(budget: Option<u64>) -> Option<u64> {
     budget.filter(|&b| b != 0)
 }
 
-/// `cfg` checked by [`PlannerConfig::validate`], then against [`MAX_CHAINS`];
-/// errors name `--chains` / `--budget` and the limit. Call it before
-/// allocating anything per chain.
+/// `cfg` checked by [`PlannerConfig::validate`] (which bounds the chains by
+/// the core's [`MAX_CHAINS`]); errors name `--chains` / `--budget` and the
+/// limit. Call it before allocating anything per chain.
 pub fn checked_config(cfg: PlannerConfig) -> Result<PlannerConfig> {
     cfg.validate().map_err(|e| {
         anyhow!(
@@ -41,12 +41,6 @@ pub fn checked_config(cfg: PlannerConfig) -> Result<PlannerConfig> {
             cfg.chains
         )
     })?;
-    if cfg.chains > MAX_CHAINS {
-        return Err(anyhow!(
-            "--chains {} is more than the most chains, {MAX_CHAINS}",
-            cfg.chains
-        ));
-    }
     Ok(cfg)
 }
 
@@ -82,7 +76,7 @@ pub struct SearchResult {
 /// share of the budget, capped by the length of the schedule.
 pub fn total_candidates(cfg: &PlannerConfig) -> u64 {
     let per_chain = cfg.schedule.candidates();
-    (0..cfg.chains)
+    (0..cfg.active_chains())
         .map(|c| chain_budget(cfg, c).min(per_chain))
         .sum()
 }
@@ -136,13 +130,16 @@ pub fn search(
             "--threads {threads} is more than the most threads, {MAX_THREADS}"
         ));
     }
-    let n = cfg.chains as usize;
+    // Only the chains with at least one candidate take part (SPEC 11 budgets,
+    // as `plan::plan` runs them).
+    let active = cfg.active_chains();
+    let n = active as usize;
     // Never more threads than chains; storage per chain only after the checks.
     let threads = threads.clamp(1, n);
     let mut results: Vec<Option<ChainResult>> = vec![None; n];
     if threads == 1 {
         let mut chain = Box::new(Chain::new());
-        for c in 0..cfg.chains {
+        for c in 0..active {
             results[c as usize] = Some(run_chain(m, cfg, c, &mut chain, done, on_tick)?);
         }
     } else {
@@ -158,7 +155,7 @@ pub fn search(
                         let mut chain = Box::new(Chain::new());
                         loop {
                             let c = next.fetch_add(1, Ordering::Relaxed);
-                            if c >= cfg.chains {
+                            if c >= active {
                                 break;
                             }
                             match run_chain(m, cfg, c, &mut chain, done, &mut || {}) {
@@ -169,7 +166,7 @@ pub fn search(
                                 Err(e) => {
                                     *failure.lock().unwrap_or_else(|e| e.into_inner()) = Some(e);
                                     // Stop the other workers taking more chains.
-                                    next.store(cfg.chains, Ordering::Relaxed);
+                                    next.store(active, Ordering::Relaxed);
                                     break;
                                 }
                             }
@@ -179,7 +176,7 @@ pub fn search(
                     Ok(w) => workers.push(w),
                     Err(e) => {
                         // Stop the workers already running; the scope joins them.
-                        next.store(cfg.chains, Ordering::Relaxed);
+                        next.store(active, Ordering::Relaxed);
                         return Err(anyhow!("cannot start worker thread {i} of {threads}: {e}"));
                     }
                 }

@@ -21,20 +21,20 @@ pub const NART_MISSION_MAX_BYTES: usize = 17263;
 pub const NART_MISSION_MAX_BYTES: usize = 1326;
 /// Worst-case size of a plan message (envelope included), bytes.
 #[cfg(not(feature = "small"))]
-pub const NART_PLAN_MAX_BYTES: usize = 24629;
+pub const NART_PLAN_MAX_BYTES: usize = 24637;
 /// Worst-case size of a plan message (envelope included), bytes.
 #[cfg(feature = "small")]
-pub const NART_PLAN_MAX_BYTES: usize = 1177;
+pub const NART_PLAN_MAX_BYTES: usize = 1185;
 /// Worst-case size of a knowledge-snapshot message (envelope included), bytes.
 #[cfg(not(feature = "small"))]
-pub const NART_KNOWLEDGE_MAX_BYTES: usize = 65567;
+pub const NART_KNOWLEDGE_MAX_BYTES: usize = 65575;
 /// Worst-case size of a knowledge-snapshot message (envelope included), bytes.
 #[cfg(feature = "small")]
-pub const NART_KNOWLEDGE_MAX_BYTES: usize = 1054;
+pub const NART_KNOWLEDGE_MAX_BYTES: usize = 1062;
 /// Worst-case size of any message, bytes: the largest of
 /// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
 #[cfg(not(feature = "small"))]
-pub const NART_MESSAGE_MAX_BYTES: usize = 65567;
+pub const NART_MESSAGE_MAX_BYTES: usize = 65575;
 /// Worst-case size of any message, bytes: the largest of
 /// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
 #[cfg(feature = "small")]
@@ -99,6 +99,7 @@ fn wire_status(e: &WireError, what: Content) -> nart_status {
             Content::Plan => NART_INVALID_PLAN,
             _ => NART_INVALID_ARGUMENT,
         },
+        WireError::WrongMission { .. } => NART_WRONG_MISSION,
         WireError::AgentOutOfRange { .. } | WireError::ExchangeAfterStep { .. } => match what {
             Content::Capture => NART_OUT_OF_RANGE,
             _ => NART_BAD_MESSAGE,
@@ -107,7 +108,7 @@ fn wire_status(e: &WireError, what: Content) -> nart_status {
     }
 }
 
-impl nart_planner {
+impl Planner {
     fn fail_wire(&mut self, e: &WireError, what: Content) -> nart_status {
         self.fail_with(wire_status(e, what), format_args!("{e}"))
     }
@@ -173,6 +174,7 @@ impl nart_planner {
         let cells = self.mission.grid().len();
         match self.snap.capture(
             &self.knowledge,
+            self.mission.identity(),
             agent as usize,
             n_agents,
             cells,
@@ -218,6 +220,13 @@ impl nart_planner {
                 format_args!("the snapshot's team has {team} agents, the mission's {n_agents}"),
             );
         }
+        if self.snap.mission != self.mission.identity() {
+            let e = WireError::WrongMission {
+                expected: self.mission.identity(),
+                found: self.snap.mission,
+            };
+            return self.fail_wire(&e, Content::Knowledge);
+        }
         match wire::merge_into(&mut self.knowledge, agent as usize, &self.snap) {
             Ok(()) => NART_OK,
             Err(e) => self.fail_wire(&e, Content::Knowledge),
@@ -254,9 +263,13 @@ unsafe fn encode_into(
     if out.is_null() {
         return NART_NULL_POINTER;
     }
-    // SAFETY: `out` is non-NULL and (caller contract) valid for `cap` byte
-    // writes, and no other reference to those bytes exists during the call.
-    let buf = unsafe { core::slice::from_raw_parts_mut(out, cap) };
+    // SAFETY: `out` is NULL or (caller contract) valid for `cap >= needed`
+    // byte writes, and no other reference to those bytes exists during the
+    // call; only the `needed` bytes the message takes are sliced.
+    let buf = match unsafe { slice_out(out, needed, wire::MAX_MESSAGE_BYTES) } {
+        Ok(b) => b,
+        Err(b) => return b.status(NART_BUFFER_TOO_SMALL),
+    };
     match encode(buf) {
         Ok(n) => {
             // SAFETY: as above.
@@ -268,7 +281,9 @@ unsafe fn encode_into(
 }
 
 /// A received message as a slice: `NART_NULL_POINTER` when `msg` is NULL
-/// (whatever `len`).
+/// (whatever `len`), `NART_BAD_MESSAGE` when `len` is above
+/// `NART_MESSAGE_MAX_BYTES` (no message is that long: bytes after its CRC),
+/// checked before the slice is formed.
 ///
 /// # Safety
 /// `msg` is NULL or valid for reading `len` bytes, not written during `'a`.
@@ -277,7 +292,30 @@ unsafe fn message<'a>(msg: *const u8, len: usize) -> Result<&'a [u8], nart_statu
         return Err(NART_NULL_POINTER);
     }
     // SAFETY: forwarded caller contract (bytes need no alignment).
-    unsafe { slice_in(msg, len) }
+    unsafe { slice_in(msg, len, wire::MAX_MESSAGE_BYTES) }.map_err(|b| b.status(NART_BAD_MESSAGE))
+}
+
+/// [`message`] inside a planner call: a too long one also gets its text in
+/// `nart_planner_last_error`.
+///
+/// # Safety
+/// As [`message`].
+unsafe fn message_for<'a>(
+    pl: &mut Planner,
+    msg: *const u8,
+    len: usize,
+) -> Result<&'a [u8], nart_status> {
+    // SAFETY: forwarded caller contract.
+    unsafe { message(msg, len) }.map_err(|s| match s {
+        NART_BAD_MESSAGE => pl.fail_with(
+            s,
+            format_args!(
+                "message length {len} bytes is above NART_MESSAGE_MAX_BYTES ({})",
+                wire::MAX_MESSAGE_BYTES
+            ),
+        ),
+        _ => s,
+    })
 }
 
 /// Checks a message's envelope (buffer length, magic, format version, kind,
@@ -396,17 +434,20 @@ pub unsafe extern "C" fn nart_planner_load_mission(
     msg: *const u8,
     len: usize,
 ) -> nart_status {
-    // SAFETY: forwarded caller contract.
-    let bytes = match unsafe { message(msg, len) } {
-        Ok(b) => b,
-        Err(s) => return s,
-    };
-    // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, |pl| pl.load_mission(bytes)) }
+    if msg.is_null() {
+        return NART_NULL_POINTER;
+    }
+    // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
+    unsafe {
+        with_planner(p, |pl| match message_for(pl, msg, len) {
+            Ok(bytes) => pl.load_mission(bytes),
+            Err(s) => s,
+        })
+    }
 }
 
 /// Encodes the current plan (one path of cell indices per UAV, with the
-/// grid's width and height) into `out` (room for `cap` bytes) and writes
+/// grid's width and height and the mission's identity) into `out` (room for `cap` bytes) and writes
 /// the message length to `*len`: at most `NART_PLAN_MAX_BYTES`.
 ///
 /// Returns `NART_NULL_POINTER` (`p` or `len` NULL, or `out` NULL with
@@ -436,16 +477,17 @@ pub unsafe extern "C" fn nart_planner_encode_plan(
             if pl.stage != Stage::Planned {
                 return NART_WRONG_STATE;
             }
-            let g = pl.mission.grid();
-            let (w, h) = (g.width(), g.height());
             // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
-            encode_into(out, cap, len, |buf| wire::encode_plan(&pl.best, w, h, buf))
+            encode_into(out, cap, len, |buf| {
+                wire::encode_plan(&pl.best, &pl.mission, buf)
+            })
         })
     }
 }
 
 /// Decodes a plan message and loads it as `nart_set_plan` does: its grid
-/// must be the mission's, and it is checked against the mission
+/// must be the mission's, it must have been made for this mission (the
+/// mission identity it carries), and it is checked against the mission
 /// (adjacency, validity, fixed starts, energy) and its objective computed
 /// (the knowledge table then holds the end of this plan).
 ///
@@ -453,7 +495,8 @@ pub unsafe extern "C" fn nart_planner_encode_plan(
 /// (no mission), `NART_TRUNCATED`, `NART_BAD_MESSAGE`, `NART_BAD_CRC`,
 /// `NART_WRONG_KIND` (not a plan), `NART_CAPACITY_EXCEEDED`,
 /// `NART_INVALID_PLAN` (another grid, or a plan that does not fit the
-/// mission), the reason in `nart_planner_last_error`; on any error the
+/// mission), `NART_WRONG_MISSION` (a plan of another mission, even with the
+/// same grid and UAVs), the reason in `nart_planner_last_error`; on any error the
 /// previous plan, if any, is kept. On success the planner is "planned".
 ///
 /// Allocates nothing, does not block (milliseconds). Not thread-safe for the
@@ -468,13 +511,16 @@ pub unsafe extern "C" fn nart_planner_load_plan(
     msg: *const u8,
     len: usize,
 ) -> nart_status {
-    // SAFETY: forwarded caller contract.
-    let bytes = match unsafe { message(msg, len) } {
-        Ok(b) => b,
-        Err(s) => return s,
-    };
-    // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, |pl| pl.load_plan(bytes)) }
+    if msg.is_null() {
+        return NART_NULL_POINTER;
+    }
+    // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
+    unsafe {
+        with_planner(p, |pl| match message_for(pl, msg, len) {
+            Ok(bytes) => pl.load_plan(bytes),
+            Err(s) => s,
+        })
+    }
 }
 
 /// Encodes agent `agent`'s knowledge snapshot (SPEC sections 5 and 8): its
@@ -537,7 +583,7 @@ pub unsafe extern "C" fn nart_planner_encode_knowledge(
 /// `agent`'s knowledge in the planner's table (SPEC section 5): for every
 /// agent `n` and cell `c`, `HC[agent][n][c] = max(HC[agent][n][c],
 /// snapshot)`. The snapshot must be of a team and grid the size of the
-/// mission's. See `nart_planner_encode_knowledge` for what the table holds;
+/// mission's, taken in this mission (its mission identity). See `nart_planner_encode_knowledge` for what the table holds;
 /// the next `nart_evaluate`, `nart_set_plan` or `nart_planner_load_plan`
 /// recomputes it from the plan (merges are then lost).
 ///
@@ -547,7 +593,8 @@ pub unsafe extern "C" fn nart_planner_encode_knowledge(
 /// agent outside its team, a last exchange after its step),
 /// `NART_BAD_CRC`, `NART_WRONG_KIND` (not a knowledge snapshot),
 /// `NART_CAPACITY_EXCEEDED`, `NART_INVALID_ARGUMENT` (the snapshot's team or
-/// grid size is not the mission's), the reason in
+/// grid size is not the mission's), `NART_WRONG_MISSION` (a snapshot of
+/// another mission), the reason in
 /// `nart_planner_last_error`; on any error the table is as it was.
 ///
 /// Allocates nothing (the snapshot is decoded into the planner's memory),
@@ -563,11 +610,14 @@ pub unsafe extern "C" fn nart_planner_merge_knowledge(
     msg: *const u8,
     len: usize,
 ) -> nart_status {
-    // SAFETY: forwarded caller contract.
-    let bytes = match unsafe { message(msg, len) } {
-        Ok(b) => b,
-        Err(s) => return s,
-    };
-    // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, |pl| pl.merge_knowledge(agent, bytes)) }
+    if msg.is_null() {
+        return NART_NULL_POINTER;
+    }
+    // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
+    unsafe {
+        with_planner(p, |pl| match message_for(pl, msg, len) {
+            Ok(bytes) => pl.merge_knowledge(agent, bytes),
+            Err(s) => s,
+        })
+    }
 }
