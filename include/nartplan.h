@@ -81,8 +81,8 @@
 #endif
 
 /**
- * Capacity set of ground stations and companion computers: 8 agents,
- * 1024 cells (32 x 32), 256 steps.
+ * Capacity set of ground stations and companion computers: 16 agents,
+ * 4096 cells (64 x 64), 512 steps.
  */
 #define NART_CAPACITY_SET_DEFAULT 0
 
@@ -96,7 +96,7 @@
 /**
  * Most agents (UAVs and external entities together) in one mission.
  */
-#define NART_MAX_AGENTS 8
+#define NART_MAX_AGENTS 16
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
@@ -110,7 +110,7 @@
 /**
  * Most cells of a grid (`width * height`, valid or not).
  */
-#define NART_MAX_CELLS 1024
+#define NART_MAX_CELLS 4096
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
@@ -124,7 +124,7 @@
 /**
  * Most cells in one path (step 0 included): the longest mission, in steps.
  */
-#define NART_MAX_STEPS 256
+#define NART_MAX_STEPS 512
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
@@ -184,7 +184,7 @@
  * An upper bound of `nart_planner_size()` on every supported target: size
  * a static buffer with it when the size must be known at compile time.
  */
-#define NART_PLANNER_SIZE_MAX 262144
+#define NART_PLANNER_SIZE_MAX 3145728
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
@@ -205,7 +205,7 @@
  * Worst-case size of a mission message (either form, envelope included),
  * bytes: a buffer this long holds any mission.
  */
-#define NART_MISSION_MAX_BYTES 4527
+#define NART_MISSION_MAX_BYTES 17263
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
@@ -220,7 +220,7 @@
 /**
  * Worst-case size of a plan message (envelope included), bytes.
  */
-#define NART_PLAN_MAX_BYTES 6189
+#define NART_PLAN_MAX_BYTES 24637
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
@@ -234,7 +234,7 @@
 /**
  * Worst-case size of a knowledge-snapshot message (envelope included), bytes.
  */
-#define NART_KNOWLEDGE_MAX_BYTES 8230
+#define NART_KNOWLEDGE_MAX_BYTES 65575
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
@@ -249,7 +249,7 @@
  * Worst-case size of any message, bytes: the largest of
  * `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
  */
-#define NART_MESSAGE_MAX_BYTES 8230
+#define NART_MESSAGE_MAX_BYTES 65575
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
@@ -285,7 +285,7 @@
  * An upper bound of `nart_replan_scratch_size()` on every supported target:
  * size a static buffer with it when the size must be known at compile time.
  */
-#define NART_REPLAN_SCRATCH_SIZE_MAX 81920
+#define NART_REPLAN_SCRATCH_SIZE_MAX 524288
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
