@@ -279,10 +279,10 @@ mod tests {
     fn bad_grids() {
         assert_eq!(Grid::new(0, 3, 1.0, None).err(), Some(Error::EmptyGrid));
         assert!(matches!(
-            Grid::new(40, 40, 1.0, None),
+            Grid::new(65, 65, 1.0, None),
             Err(Error::CapacityExceeded {
                 limit: crate::MAX_CELLS,
-                requested: 1600,
+                requested: 4225,
                 ..
             })
         ));

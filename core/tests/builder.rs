@@ -107,16 +107,16 @@ fn poc_values() {
 fn grid_errors() {
     assert_eq!(build(&with_uav(0, 3)).err(), Some(Error::EmptyGrid));
     assert_eq!(build(&with_uav(3, 0)).err(), Some(Error::EmptyGrid));
-    // The largest square grid: 32 x 32 = 1024 cells (16 x 16 = 256 with the
-    // feature `small`); one more column is too many.
-    let side = if cfg!(feature = "small") { 16 } else { 32 };
+    // The largest square grid: 64 x 64 = 4096 cells (16 x 16 = 256 with the
+    // feature `small`); one more column is too many: 65 x 64 = 4160 (17 x 16 = 272).
+    let side = if cfg!(feature = "small") { 16 } else { 64 };
     assert_eq!(side * side, MAX_CELLS as u16);
     assert_eq!(
         build(&with_uav(side + 1, side)).err(),
         Some(Error::CapacityExceeded {
             what: Item::Cells,
             limit: MAX_CELLS,
-            requested: if cfg!(feature = "small") { 272 } else { 1056 }
+            requested: if cfg!(feature = "small") { 272 } else { 4160 }
         })
     );
     assert!(build(&with_uav(side, side)).is_ok());
@@ -154,7 +154,7 @@ fn capacities() {
         Some(Error::CapacityExceeded {
             what: Item::Agents,
             limit: MAX_AGENTS,
-            requested: if cfg!(feature = "small") { 5 } else { 9 }
+            requested: if cfg!(feature = "small") { 5 } else { 17 }
         })
     );
     assert_eq!(
@@ -162,7 +162,7 @@ fn capacities() {
         Some(Error::CapacityExceeded {
             what: Item::Agents,
             limit: MAX_AGENTS,
-            requested: if cfg!(feature = "small") { 5 } else { 9 }
+            requested: if cfg!(feature = "small") { 5 } else { 17 }
         })
     );
     assert!(build(&b).is_ok(), "MAX_AGENTS agents fit");
@@ -218,7 +218,7 @@ fn capacities() {
         Some(Error::CapacityExceeded {
             what: Item::PlanPaths,
             limit: MAX_AGENTS,
-            requested: if cfg!(feature = "small") { 5 } else { 9 }
+            requested: if cfg!(feature = "small") { 5 } else { 17 }
         })
     );
 }

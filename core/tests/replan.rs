@@ -858,5 +858,9 @@ fn sizes() {
         "ReplanScratch: {scratch} bytes ({:.1} KiB); Mission {mission} bytes; Chain {chain} bytes",
         scratch as f64 / 1024.0
     );
-    assert!(scratch < mission + 16 * 1024);
+    // The remainder mission, two plans and one u16 visit count per cell,
+    // besides alignment: nothing else.
+    let plan = core::mem::size_of::<nartplan_core::Plan>();
+    let visits = 2 * nartplan_core::MAX_CELLS;
+    assert!(scratch <= mission + 2 * plan + visits + 64);
 }

@@ -57,7 +57,7 @@ fn update_period_other_than_one() {
 
 #[test]
 fn overflow_safe_for_long_tau() {
-    // n = 1, L = MAX_STEPS (256, or 96 with the feature `small`): e^256 and
+    // n = 1, L = MAX_STEPS (512, or 96 with the feature `small`): e^512 and
     // e^96 both overflow f32 (max 3.4e38) in the original form. delta = L - 1:
     // (2 e^(-1) - e^(-L)) / (1 - e^(-L)) - 1 = 2/e - 1 = -0.264241 (e^(-L) < 1e-41).
     let v = Vom::new(1, 1.0).unwrap();

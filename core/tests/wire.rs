@@ -376,11 +376,11 @@ fn snapshot_arguments_are_checked() {
         })
     );
     assert_eq!(
-        wire::snapshot(&k, ID, 0, 9, 16, 0, 0, 0),
+        wire::snapshot(&k, ID, 0, 17, 16, 0, 0, 0),
         Err(WireError::Invalid(Error::CapacityExceeded {
             what: Item::Agents,
             limit: MAX_AGENTS,
-            requested: 9
+            requested: 17
         }))
     );
     assert_eq!(
@@ -422,12 +422,12 @@ fn buffer_too_small_names_the_size() {
 }
 
 #[test]
-#[cfg_attr(miri, ignore = "32 x 32 missions: too slow under Miri")]
+#[cfg_attr(miri, ignore = "64 x 64 missions: too slow under Miri")]
 fn worst_case_sizes_hold_for_maximal_messages() {
-    // Mission: the largest square grid (32 x 32; 16 x 16 with the feature
+    // Mission: the largest square grid (64 x 64; 16 x 16 with the feature
     // `small`) with one invalid cell (mask and exact map sent), MAX_AGENTS
     // agents, 16 AoI vertices, every value distinct.
-    let side: u16 = if cfg!(feature = "small") { 16 } else { 32 };
+    let side: u16 = if cfg!(feature = "small") { 16 } else { 64 };
     assert_eq!(side as usize * side as usize, MAX_CELLS);
     let mut valid = vec![true; MAX_CELLS];
     valid[MAX_CELLS / 2] = false;
@@ -741,15 +741,15 @@ fn bad_mission_content_gets_the_validation_error() {
         }))
     ));
 
-    // Capacities exceeded: 9 agents, 17 AoI vertices, a 33 x 32 grid.
-    let mut nine = vec![9u8];
-    nine.extend_from_slice(&[0; 18]);
+    // Capacities exceeded: 17 agents, 17 AoI vertices, a 65 x 64 grid.
+    let mut many = vec![17u8];
+    many.extend_from_slice(&[0; 34]);
     assert_eq!(
-        dec(&with_tail(&p, &[0], &nine, &poc)),
+        dec(&with_tail(&p, &[0], &many, &poc)),
         Err(WireError::Invalid(Error::CapacityExceeded {
             what: Item::Agents,
             limit: MAX_AGENTS,
-            requested: 9
+            requested: 17
         }))
     );
     let mut aoi17 = vec![17u8];
@@ -763,14 +763,14 @@ fn bad_mission_content_gets_the_validation_error() {
         }))
     );
     let mut big = p.clone();
-    big[0] = 33;
-    big[1] = 32;
+    big[0] = 65;
+    big[1] = 64;
     assert_eq!(
         dec(&big),
         Err(WireError::Invalid(Error::CapacityExceeded {
             what: Item::Cells,
             limit: MAX_CELLS,
-            requested: 1056
+            requested: 4160
         }))
     );
     // An agent off the grid: UAV (variant 0), Some (1), x = 32, y = 0.
@@ -842,26 +842,26 @@ fn bad_plans_get_exact_errors() {
         dec(&[2, 2, 1, 2, 0, 3]).unwrap(),
         Plan::from_slices(&[&[0, 3]]).unwrap()
     );
-    // 9 paths of one cell.
-    let mut nine = vec![4u8, 4, 9];
-    nine.extend_from_slice(&[1, 0].repeat(9));
+    // 17 paths of one cell.
+    let mut many = vec![4u8, 4, 17];
+    many.extend_from_slice(&[1, 0].repeat(17));
     assert_eq!(
-        dec(&nine),
+        dec(&many),
         Err(WireError::Invalid(Error::CapacityExceeded {
             what: Item::PlanPaths,
             limit: MAX_AGENTS,
-            requested: 9
+            requested: 17
         }))
     );
-    // A path of 257 cells (varint 257 = 0x81 0x02).
-    let mut long = vec![4u8, 4, 1, 0x81, 0x02];
-    long.extend_from_slice(&[0; 257]);
+    // A path of 513 cells (varint 513 = 4 * 128 + 1 = 0x81 0x04).
+    let mut long = vec![4u8, 4, 1, 0x81, 0x04];
+    long.extend_from_slice(&[0; 513]);
     assert_eq!(
         dec(&long),
         Err(WireError::Invalid(Error::CapacityExceeded {
             what: Item::PathSteps,
             limit: MAX_STEPS,
-            requested: 257
+            requested: 513
         }))
     );
     assert_eq!(
@@ -879,11 +879,11 @@ fn bad_plans_get_exact_errors() {
     );
     assert_eq!(dec(&[0, 2, 0]), Err(WireError::Invalid(Error::EmptyGrid)));
     assert_eq!(
-        dec(&[33, 32, 0]),
+        dec(&[65, 64, 0]),
         Err(WireError::Invalid(Error::CapacityExceeded {
             what: Item::Cells,
             limit: MAX_CELLS,
-            requested: 1056
+            requested: 4160
         }))
     );
     // A huge count with no items, a varint that never ends, a u16 over 65535.
@@ -916,11 +916,11 @@ fn bad_knowledge_gets_exact_errors() {
         })
     );
     assert_eq!(
-        dec(&[1, 9, 1, 5, 3, 4, 9, 0, 0, 0, 0, 0, 0, 0, 0, 0]),
+        dec(&[1, 17, 1, 5, 3, 4, 17, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]),
         Err(WireError::Invalid(Error::CapacityExceeded {
             what: Item::Agents,
             limit: MAX_AGENTS,
-            requested: 9
+            requested: 17
         }))
     );
     assert_eq!(
@@ -941,13 +941,13 @@ fn bad_knowledge_gets_exact_errors() {
         dec(&[1, 2, 0, 5, 3, 4, 0]),
         Err(WireError::Invalid(Error::EmptyGrid))
     );
-    // cells = 1025 (varint 0x81 0x08).
+    // cells = 4097 = 32 * 128 + 1 (varint 0x81 0x20).
     assert_eq!(
-        dec(&[0, 1, 0x81, 0x08, 5, 3, 4, 0]),
+        dec(&[0, 1, 0x81, 0x20, 5, 3, 4, 0]),
         Err(WireError::Invalid(Error::CapacityExceeded {
             what: Item::Cells,
             limit: MAX_CELLS,
-            requested: 1025
+            requested: 4097
         }))
     );
     // Counts longer than the payload.

@@ -17,6 +17,13 @@ use nartplan_core::{Mission, Objective, Plan};
 /// Candidates a chain evaluates between two updates of the progress counter.
 const SLICE: u64 = 4096;
 
+/// Stack of every worker thread the CLI spawns (chains, trials), bytes:
+/// 32 MiB of address space (only the pages touched are committed). With the
+/// default capacities one `Knowledge` table is 1 MiB, an `Evaluator` 270 KiB
+/// and a `Mission` 350 KiB; a debug build keeps several copies on the stack,
+/// more than the 2 MiB a spawned thread gets by default.
+pub const WORKER_STACK_BYTES: usize = 32 << 20;
+
 /// Most worker threads of `--threads` (a host has fewer cores; each thread
 /// holds one chain's working memory, about 50 KiB).
 pub const MAX_THREADS: usize = 256;
@@ -151,6 +158,7 @@ pub fn search(
             for i in 0..threads {
                 let worker = std::thread::Builder::new()
                     .name(format!("chains-{i}"))
+                    .stack_size(WORKER_STACK_BYTES)
                     .spawn_scoped(s, || {
                         let mut chain = Box::new(Chain::new());
                         loop {

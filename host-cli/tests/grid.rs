@@ -423,7 +423,7 @@ fn bad_inputs_are_named_and_nothing_is_written() {
                 "a.geojson",
                 "200 x 198",
                 "39600 cells",
-                "capacity of 1024",
+                "capacity of 4096",
                 "at least",
             ],
         ),

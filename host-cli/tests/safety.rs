@@ -324,29 +324,31 @@ fn a_replaced_file_keeps_its_mode() {
 
 // ---- 2. Bounded inputs ----
 
-// The limits, worked out from the default capacity set (MAX_CELLS 1024,
-// MAX_AGENTS 8, MAX_STEPS 256): a mission file 64 KiB + 128 B per cell +
-// 1 KiB per agent = 65,536 + 131,072 + 8,192 = 204,800 bytes; a plan file
-// 64 KiB + 64 B per agent and step = 65,536 + 131,072 = 196,608 bytes; a
-// message the largest of the core (a knowledge snapshot), 8,222 bytes.
-const MISSION_LIMIT: usize = 204_800;
-const PLAN_LIMIT: usize = 196_608;
-const MESSAGE_LIMIT: usize = 8_222;
+// The limits, worked out from the default capacity set (MAX_CELLS 4096,
+// MAX_AGENTS 16, MAX_STEPS 512): a mission file 64 KiB + 128 B per cell +
+// 1 KiB per agent = 65,536 + 524,288 + 16,384 = 606,208 bytes; a plan file
+// 64 KiB + 64 B per agent and step = 65,536 + 524,288 = 589,824 bytes; a
+// message the largest of the core (a knowledge snapshot): 16 x 4096 = 65,536
+// count bytes, their 3-byte length, and the 36 bytes of envelope, mission
+// identity and header fields = 65,575 bytes.
+const MISSION_LIMIT: usize = 606_208;
+const PLAN_LIMIT: usize = 589_824;
+const MESSAGE_LIMIT: usize = 65_575;
 
 #[test]
 fn dev_zero_fails_fast_as_mission_plan_and_message() {
     let m = examples().join("env-a.toml");
     fails_with(
         &["plan", "/dev/zero", "-q"],
-        &["mission file /dev/zero is larger than 204800 bytes"],
+        &["mission file /dev/zero is larger than 606208 bytes"],
     );
     fails_with(
         &["eval", p(&m), "/dev/zero"],
-        &["plan file /dev/zero is larger than 196608 bytes"],
+        &["plan file /dev/zero is larger than 589824 bytes"],
     );
     fails_with(
         &["unpack", "/dev/zero"],
-        &["message /dev/zero is larger than 8222 bytes"],
+        &["message /dev/zero is larger than 65575 bytes"],
     );
     fails_with(
         &["pack", "/dev/zero", "-o", "-"],
@@ -369,17 +371,17 @@ fn one_byte_over_the_limit_fails_naming_it_and_at_the_limit_loads() {
     ok(&run(&["eval", p(&at), p(&plan)]));
     let over = d.path().join("over.toml");
     std::fs::write(&over, format!("{mission}#{}\n", "x".repeat(pad + 1))).unwrap();
-    fails_with(&["eval", p(&over), p(&plan)], &["larger than 204800 bytes"]);
+    fails_with(&["eval", p(&over), p(&plan)], &["larger than 606208 bytes"]);
 
     let plan_text = std::fs::read_to_string(&plan).unwrap();
     let over = d.path().join("over.json");
     let pad = PLAN_LIMIT + 1 - plan_text.len();
     std::fs::write(&over, format!("{plan_text}{}", " ".repeat(pad))).unwrap();
-    fails_with(&["eval", p(&m), p(&over)], &["larger than 196608 bytes"]);
+    fails_with(&["eval", p(&m), p(&over)], &["larger than 589824 bytes"]);
 
     let msg = d.path().join("over.bin");
     std::fs::write(&msg, vec![0u8; MESSAGE_LIMIT + 1]).unwrap();
-    fails_with(&["unpack", p(&msg)], &["larger than 8222 bytes"]);
+    fails_with(&["unpack", p(&msg)], &["larger than 65575 bytes"]);
     // At the limit it is read and then refused as a message, not for its size.
     std::fs::write(&msg, vec![0u8; MESSAGE_LIMIT]).unwrap();
     let e = fails_with(&["unpack", p(&msg)], &[]);
@@ -449,7 +451,7 @@ fn too_many_agents_stop_at_the_size_limit() {
     }
     let f = d.path().join("agents.toml");
     std::fs::write(&f, s).unwrap();
-    fails_with(&["eval", p(&f), p(&plan)], &["larger than 204800 bytes"]);
+    fails_with(&["eval", p(&f), p(&plan)], &["larger than 606208 bytes"]);
 }
 
 // ---- 3. Chains and threads ----

@@ -326,12 +326,12 @@ static void setters(void) {
     CHECK(last_error_has(p, "radio.frequency_hz"));
     EXPECT(nart_planner_deinit(p), NART_OK);
     nart_mission_config_default(&cfg);
-    cfg.width = 40;
-    cfg.height = 40; /* 1600 cells > NART_MAX_CELLS */
+    cfg.width = 65;
+    cfg.height = 65; /* 4225 cells > NART_MAX_CELLS (4096; 256 with NART_CAPACITY_SMALL) */
     p = fresh(&cfg);
     EXPECT(nart_planner_add_uav(p), NART_OK);
     EXPECT(nart_planner_build(p), NART_CAPACITY_EXCEEDED);
-    EXPECT(nart_planner_set_valid_mask(p, mask, 1600), NART_CAPACITY_EXCEEDED);
+    EXPECT(nart_planner_set_valid_mask(p, mask, 4225), NART_CAPACITY_EXCEEDED);
     EXPECT(nart_planner_deinit(p), NART_OK);
 }
 

@@ -642,6 +642,7 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
         for i in 0..threads {
             let worker = std::thread::Builder::new()
                 .name(format!("trials-{i}"))
+                .stack_size(crate::search::WORKER_STACK_BYTES)
                 .spawn_scoped(s, || loop {
                     let j = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&(r, t)) = jobs.get(j) else { break };

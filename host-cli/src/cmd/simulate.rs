@@ -412,6 +412,7 @@ pub fn fly(
         for i in 0..threads {
             let spawned = std::thread::Builder::new()
                 .name(format!("trials-{i}"))
+                .stack_size(crate::search::WORKER_STACK_BYTES)
                 .spawn_scoped(s, || {
                     let mut scratch = Scratch::new();
                     let mut local = Vec::with_capacity(CHUNK);
