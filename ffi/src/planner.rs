@@ -140,7 +140,7 @@ pub(crate) struct Planner {
     /// Every agent's knowledge: cleared when a mission is built or loaded,
     /// the end of the current plan after an exact evaluation, raised by merges.
     knowledge: Knowledge,
-    /// Scratch of the knowledge messages (about 8 KiB: kept off the stack).
+    /// Scratch of the knowledge messages (about 64 KiB at the default capacity: kept off the stack).
     snap: KnowledgeSnapshot,
     chain: Chain,
 }

@@ -346,7 +346,7 @@ impl MissionSpec {
         Ok(b)
     }
 
-    /// Builds and validates the core mission (boxed: it is about 70 KiB).
+    /// Builds and validates the core mission (boxed: it is about 350 KiB).
     pub fn build(&self) -> Result<Box<Mission>> {
         let b = self.builder()?;
         let mut m = Box::new(Mission::new());

@@ -1,6 +1,6 @@
 //! Runs the chains of one plan (SPEC 11) on host threads.
 //!
-//! Each worker thread owns one boxed [`Chain`] (about 50 KiB) and takes chain
+//! Each worker thread owns one boxed [`Chain`] (about 430 KiB at the default capacity) and takes chain
 //! indices from a shared counter; every chain's result is kept by its index
 //! and the winner is picked afterwards with [`better`] in chain order (ties to
 //! the lowest index). A chain's result depends only on the mission, the
@@ -25,7 +25,7 @@ const SLICE: u64 = 4096;
 pub const WORKER_STACK_BYTES: usize = 32 << 20;
 
 /// Most worker threads of `--threads` (a host has fewer cores; each thread
-/// holds one chain's working memory, about 50 KiB).
+/// holds one chain's working memory, about 430 KiB).
 pub const MAX_THREADS: usize = 256;
 
 /// Most chains of `--chains` the CLI accepts: each keeps its result (one

@@ -4,7 +4,7 @@
 //! steps after `s0` out, everything up to `s0` unchanged.
 //!
 //! The replan's working memory (the remainder mission and its plans, about
-//! 68 KiB) is a separate caller-owned block, the `nart_replan_scratch`
+//! 390 KiB at the default capacity, 13 KiB with `small`) is a separate caller-owned block, the `nart_replan_scratch`
 //! (`nart_replan_scratch_size`, `_align`, `_init`, `_deinit`), so a planner
 //! that never replans does not carry it; the annealing chain is the planner's own.
 
