@@ -12,7 +12,7 @@
 //!
 //! # Frame layout
 //!
-//! Every integer little-endian; [`OVERHEAD_BYTES`] = 17 bytes per frame.
+//! Every integer little-endian; [`OVERHEAD_BYTES`] = 19 bytes per frame.
 //!
 //! | offset | bytes | field |
 //! |---:|---:|---|
@@ -20,16 +20,16 @@
 //! | 1 | 2 | message id (chosen by the sender, one per message) |
 //! | 3 | 2 | fragment index, `0..count` |
 //! | 5 | 2 | fragment count (at least 1, at most [`MAX_FRAGMENTS`]) |
-//! | 7 | 2 | total message length, bytes |
-//! | 9 | 4 | CRC-32 of the whole message ([`crate::wire::crc32`]) |
-//! | 13 | `len` | payload: message bytes `index * chunk ..` |
-//! | 13 + `len` | 4 | CRC-32 of the frame's bytes before it |
+//! | 7 | 4 | total message length, bytes (a knowledge snapshot of the host capacities is 65,575) |
+//! | 11 | 4 | CRC-32 of the whole message ([`crate::wire::crc32`]) |
+//! | 15 | `len` | payload: message bytes `index * chunk ..` |
+//! | 15 + `len` | 4 | CRC-32 of the frame's bytes before it |
 //!
 //! The payload split is a function of the total length `t` and the count `c`
 //! alone: every fragment but the last carries `chunk = ceil(t / c)` bytes,
 //! the last the remaining `t - (c - 1) chunk` (at least 1). The sender picks
 //! the smallest count whose chunk fits its frames,
-//! `c = max(1, ceil(t / (frame_len - 17)))`, so fragments are of nearly equal
+//! `c = max(1, ceil(t / (frame_len - 19)))`, so fragments are of nearly equal
 //! size. The receiver checks each frame's length against this rule.
 //!
 //! # Message ids and the reassembly rule
@@ -59,12 +59,12 @@ use crate::wire::{crc32, MAX_MESSAGE_BYTES};
 /// First byte of every fragment.
 pub const FRAGMENT_MAGIC: u8 = 0xFA;
 /// Header bytes before the payload (magic, id, index, count, length, message CRC).
-pub const HEADER_BYTES: usize = 13;
+pub const HEADER_BYTES: usize = 15;
 /// Bytes after the payload: the frame's CRC-32.
 pub const CRC_BYTES: usize = 4;
 /// Bytes of every frame that are not payload.
 pub const OVERHEAD_BYTES: usize = HEADER_BYTES + CRC_BYTES;
-/// Smallest frame [`split`] accepts, bytes (15 bytes of payload each).
+/// Smallest frame [`split`] accepts, bytes (13 bytes of payload each).
 pub const MIN_FRAME_BYTES: usize = 32;
 /// Largest frame, bytes (a LoRa / SiK frame).
 pub const MAX_FRAME_BYTES: usize = 255;
@@ -76,8 +76,8 @@ pub const MAX_FRAGMENTS: usize = MAX_MESSAGE_BYTES.div_ceil(MIN_FRAME_BYTES - OV
 
 const BITMAP_WORDS: usize = MAX_FRAGMENTS.div_ceil(32);
 
-// The header's 16-bit fields hold every length and count.
-const _: () = assert!(MAX_MESSAGE_BYTES <= u16::MAX as usize);
+// The header's fields hold every length (32 bits) and count (16 bits).
+const _: () = assert!(MAX_MESSAGE_BYTES <= u32::MAX as usize);
 const _: () = assert!(MAX_FRAGMENTS <= u16::MAX as usize);
 
 /// Which header field of a fragment disagrees with the message it claims to be part of.
@@ -162,7 +162,7 @@ pub enum FragmentError {
         /// The fragment count in the header.
         count: u16,
         /// The total length in the header, bytes.
-        total: u16,
+        total: u32,
     },
     /// Receiving: the index is not below the count.
     BadIndex {
@@ -354,8 +354,8 @@ fn write_fragment(
     // Every value fits in 16 bits (the const asserts above).
     out[3..5].copy_from_slice(&(index as u16).to_le_bytes());
     out[5..7].copy_from_slice(&(count as u16).to_le_bytes());
-    out[7..9].copy_from_slice(&(total as u16).to_le_bytes());
-    out[9..13].copy_from_slice(&message_crc.to_le_bytes());
+    out[7..11].copy_from_slice(&(total as u32).to_le_bytes());
+    out[11..15].copy_from_slice(&message_crc.to_le_bytes());
     out[HEADER_BYTES..HEADER_BYTES + len].copy_from_slice(payload);
     let body = HEADER_BYTES + len;
     let crc = crc32(&out[..body]);
@@ -393,7 +393,7 @@ pub struct Header {
     /// Fragments of the message.
     pub count: u16,
     /// Message length, bytes.
-    pub total: u16,
+    pub total: u32,
     /// CRC-32 of the whole message.
     pub message_crc: u32,
 }
@@ -425,8 +425,8 @@ pub fn parse(frame: &[u8]) -> Result<(Header, &[u8]), FragmentError> {
         id: u16_at(frame, 1),
         index: u16_at(frame, 3),
         count: u16_at(frame, 5),
-        total: u16_at(frame, 7),
-        message_crc: u32_at(frame, 9),
+        total: u32_at(frame, 7),
+        message_crc: u32_at(frame, 11),
     };
     let chunk = chunk_len(h.total as usize, h.count as usize).ok_or(FragmentError::BadLayout {
         count: h.count,
@@ -474,7 +474,7 @@ pub enum Received<'a> {
 struct Current {
     id: u16,
     count: u16,
-    total: u16,
+    total: u32,
     crc: u32,
     chunk: usize,
     received: usize,
@@ -577,7 +577,7 @@ impl<const N: usize> Reassembler<N> {
             Some(c) if c.id == h.id => {
                 for (field, got, expected) in [
                     (HeaderField::Count, h.count as u32, c.count as u32),
-                    (HeaderField::TotalLength, h.total as u32, c.total as u32),
+                    (HeaderField::TotalLength, h.total, c.total),
                     (HeaderField::MessageCrc, h.message_crc, c.crc),
                 ] {
                     if got != expected {

@@ -5,7 +5,7 @@
 //!
 //! Expected values come from the layout in the module docs, worked out here:
 //! a message of `t` bytes in frames of `f` bytes has
-//! `c = max(1, ceil(t / (f - 17)))` fragments, all but the last carrying
+//! `c = max(1, ceil(t / (f - 19)))` fragments, all but the last carrying
 //! `ceil(t / c)` bytes.
 
 use nartplan_core::fragment::{
@@ -55,7 +55,7 @@ fn frames(msg: &[u8], id: u16, frame_len: usize) -> Vec<Vec<u8>> {
 }
 
 /// A frame built from the layout table of the module docs (any field values).
-fn raw_frame(id: u16, index: u16, count: u16, total: u16, msg_crc: u32, payload: &[u8]) -> Vec<u8> {
+fn raw_frame(id: u16, index: u16, count: u16, total: u32, msg_crc: u32, payload: &[u8]) -> Vec<u8> {
     let mut f = vec![FRAGMENT_MAGIC];
     f.extend_from_slice(&id.to_le_bytes());
     f.extend_from_slice(&index.to_le_bytes());
@@ -70,7 +70,7 @@ fn raw_frame(id: u16, index: u16, count: u16, total: u16, msg_crc: u32, payload:
 
 /// Expected fragment count and chunk, from the documented formulas.
 fn expected_layout(t: usize, f: usize) -> (usize, usize) {
-    let p = f - 17;
+    let p = f - 19;
     let c = if t == 0 { 1 } else { t.div_ceil(p) };
     let chunk = if t == 0 { 0 } else { t.div_ceil(c) };
     (c, chunk)
@@ -84,12 +84,12 @@ fn crc_is_the_zlib_one() {
 
 #[test]
 fn published_sizes() {
-    // 1 magic + 2 id + 2 index + 2 count + 2 length + 4 message CRC + 4 frame CRC.
-    assert_eq!(OVERHEAD_BYTES, 17);
+    // 1 magic + 2 id + 2 index + 2 count + 4 length + 4 message CRC + 4 frame CRC.
+    assert_eq!(OVERHEAD_BYTES, 19);
     assert_eq!(MIN_FRAME_BYTES, 32);
     assert_eq!(MAX_FRAME_BYTES, 255);
-    // The largest message in the smallest frames: 15 payload bytes each.
-    assert_eq!(MAX_FRAGMENTS, MAX_MESSAGE_BYTES.div_ceil(15));
+    // The largest message in the smallest frames: 13 payload bytes each.
+    assert_eq!(MAX_FRAGMENTS, MAX_MESSAGE_BYTES.div_ceil(13));
 }
 
 #[test]
@@ -103,13 +103,13 @@ fn reassembler_size() {
 
 #[test]
 fn one_frame_byte_by_byte() {
-    // A 3-byte message, id 0x1234, in 32-byte frames: one 20-byte fragment.
+    // A 3-byte message, id 0x1234, in 32-byte frames: one 22-byte fragment.
     let msg = [1u8, 2, 3];
     let f = frames(&msg, 0x1234, 32);
     assert_eq!(f.len(), 1);
     let c = crc32(&msg).to_le_bytes();
     let mut want = vec![
-        0xFA, 0x34, 0x12, 0, 0, 1, 0, 3, 0, c[0], c[1], c[2], c[3], 1, 2, 3,
+        0xFA, 0x34, 0x12, 0, 0, 1, 0, 3, 0, 0, 0, c[0], c[1], c[2], c[3], 1, 2, 3,
     ];
     let fc = crc32(&want).to_le_bytes();
     want.extend_from_slice(&fc);
@@ -118,16 +118,17 @@ fn one_frame_byte_by_byte() {
 
 #[test]
 fn hundred_bytes_in_32_byte_frames() {
-    // t = 100, payload room 15: c = ceil(100 / 15) = 7, chunk = ceil(100 / 7) = 15,
-    // last = 100 - 6 * 15 = 10 bytes: six 32-byte frames and one of 27.
+    // t = 100, payload room 32 - 19 = 13: c = ceil(100 / 13) = 8, chunk =
+    // ceil(100 / 8) = 13, last = 100 - 7 * 13 = 9 bytes: seven 32-byte frames
+    // and one of 28.
     let msg = message(100, 1);
     let f = frames(&msg, 9, 32);
     let lens: Vec<usize> = f.iter().map(|x| x.len()).collect();
-    assert_eq!(lens, vec![32, 32, 32, 32, 32, 32, 27]);
-    // t = 31 in 32-byte frames: c = 3, chunk = 11, last = 9 (not 15, 15, 1).
+    assert_eq!(lens, vec![32, 32, 32, 32, 32, 32, 32, 28]);
+    // t = 31 in 32-byte frames: c = 3, chunk = 11, last = 9 (not 13, 13, 5).
     let f = frames(&message(31, 2), 9, 32);
     let lens: Vec<usize> = f.iter().map(|x| x.len()).collect();
-    assert_eq!(lens, vec![28, 28, 26]);
+    assert_eq!(lens, vec![30, 30, 28]);
 }
 
 #[test]
@@ -136,7 +137,12 @@ fn every_size_over_every_frame_size() {
     let mut id = 0u16;
     let big = message(MAX_MESSAGE_BYTES, 42);
     for f in FRAMES {
-        for t in 0..=MAX_MESSAGE_BYTES {
+        // Every size up to 8,230 bytes (the largest message of the former
+        // default capacities), then every 97th and the largest: the host
+        // set's 65,575-byte snapshots would make every size take minutes.
+        for t in
+            (0..=MAX_MESSAGE_BYTES).filter(|&t| t <= 8230 || t % 97 == 0 || t == MAX_MESSAGE_BYTES)
+        {
             let msg = &big[..t];
             id = id.wrapping_add(1);
             let (c, chunk) = expected_layout(t, f);
@@ -419,12 +425,12 @@ fn inconsistent_headers_get_typed_errors() {
     let crc = crc32(&[7u8; 10]);
     let mut r: Reassembler = Reassembler::new();
     // Count 0, and 4 fragments for 9 bytes (chunk 3 leaves the last one empty).
-    for (count, total) in [(0u16, 10u16), (4, 9), (2, 0), (11, 10)] {
+    for (count, total) in [(0u16, 10u32), (4, 9), (2, 0), (11, 10)] {
         let f = raw_frame(1, 0, count, total, crc, &[7; 3]);
         assert_eq!(r.push(&f), Err(FragmentError::BadLayout { count, total }));
     }
-    // More fragments than MAX_FRAGMENTS, or chunks longer than 238 bytes.
-    let f = raw_frame(1, 0, MAX_FRAGMENTS as u16 + 1, u16::MAX, crc, &[7; 3]);
+    // More fragments than MAX_FRAGMENTS, or chunks longer than 236 bytes.
+    let f = raw_frame(1, 0, MAX_FRAGMENTS as u16 + 1, u32::MAX, crc, &[7; 3]);
     assert!(matches!(r.push(&f), Err(FragmentError::BadLayout { .. })));
     let f = raw_frame(1, 0, 1, 239, crc, &[7; 3]);
     assert!(matches!(
@@ -541,15 +547,16 @@ fn split_checks_its_inputs() {
     );
     assert!(!called);
     let mut buf = [0u8; 255];
+    // 100 bytes in 32-byte frames: 8 fragments, the last 9 + 19 = 28 bytes.
     assert_eq!(
-        fragment(&msg, 1, 32, 7, &mut buf),
-        Err(FragmentError::IndexOutOfRange { index: 7, count: 7 })
+        fragment(&msg, 1, 32, 8, &mut buf),
+        Err(FragmentError::IndexOutOfRange { index: 8, count: 8 })
     );
     assert_eq!(
-        fragment(&msg, 1, 32, 6, &mut buf[..26]),
+        fragment(&msg, 1, 32, 7, &mut buf[..27]),
         Err(FragmentError::BufferTooSmall {
-            needed: 27,
-            got: 26
+            needed: 28,
+            got: 27
         })
     );
     // fragment() builds the same bytes as split().

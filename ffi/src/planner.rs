@@ -54,7 +54,7 @@ const MAGIC: u32 = 0x4E41_5254;
 /// An upper bound of `nart_planner_size()` on every supported target: size
 /// a static buffer with it when the size must be known at compile time.
 #[cfg(not(feature = "small"))]
-pub const NART_PLANNER_SIZE_MAX: usize = 327_680;
+pub const NART_PLANNER_SIZE_MAX: usize = 3_145_728;
 /// An upper bound of `nart_planner_size()` on every supported target: size
 /// a static buffer with it when the size must be known at compile time.
 #[cfg(feature = "small")]
@@ -215,7 +215,7 @@ pub(crate) struct Planner {
     /// Every agent's knowledge: cleared when a mission is built or loaded,
     /// the end of the current plan after an exact evaluation, raised by merges.
     knowledge: Knowledge,
-    /// Scratch of the knowledge messages (about 8 KiB: kept off the stack).
+    /// Scratch of the knowledge messages (about 64 KiB at the default capacity: kept off the stack).
     snap: KnowledgeSnapshot,
     chain: Chain,
 }

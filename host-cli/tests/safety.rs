@@ -341,11 +341,11 @@ fn dev_zero_fails_fast_as_mission_plan_and_message() {
     let m = examples().join("env-a.toml");
     fails_with(
         &["plan", "/dev/zero", "-q"],
-        &["mission file /dev/zero is larger than 204800 bytes"],
+        &["mission file /dev/zero is larger than 606208 bytes"],
     );
     fails_with(
         &["eval", p(&m), "/dev/zero"],
-        &["plan file /dev/zero is larger than 196608 bytes"],
+        &["plan file /dev/zero is larger than 589824 bytes"],
     );
     fails_with(
         &["unpack", "/dev/zero"],

@@ -15,27 +15,27 @@ use nartplan_core::wire::{self, Form, Kind, WireError};
 /// Worst-case size of a mission message (either form, envelope included),
 /// bytes: a buffer this long holds any mission.
 #[cfg(not(feature = "small"))]
-pub const NART_MISSION_MAX_BYTES: usize = 4568;
+pub const NART_MISSION_MAX_BYTES: usize = 17304;
 /// Worst-case size of a mission message (either form, envelope included),
 /// bytes: a buffer this long holds any mission.
 #[cfg(feature = "small")]
 pub const NART_MISSION_MAX_BYTES: usize = 1367;
 /// Worst-case size of a plan message (envelope included), bytes.
 #[cfg(not(feature = "small"))]
-pub const NART_PLAN_MAX_BYTES: usize = 6189;
+pub const NART_PLAN_MAX_BYTES: usize = 24637;
 /// Worst-case size of a plan message (envelope included), bytes.
 #[cfg(feature = "small")]
 pub const NART_PLAN_MAX_BYTES: usize = 1185;
 /// Worst-case size of a knowledge-snapshot message (envelope included), bytes.
 #[cfg(not(feature = "small"))]
-pub const NART_KNOWLEDGE_MAX_BYTES: usize = 8230;
+pub const NART_KNOWLEDGE_MAX_BYTES: usize = 65575;
 /// Worst-case size of a knowledge-snapshot message (envelope included), bytes.
 #[cfg(feature = "small")]
 pub const NART_KNOWLEDGE_MAX_BYTES: usize = 1062;
 /// Worst-case size of any message, bytes: the largest of
 /// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
 #[cfg(not(feature = "small"))]
-pub const NART_MESSAGE_MAX_BYTES: usize = 8230;
+pub const NART_MESSAGE_MAX_BYTES: usize = 65575;
 /// Worst-case size of any message, bytes: the largest of
 /// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
 #[cfg(feature = "small")]
