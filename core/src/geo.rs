@@ -28,6 +28,8 @@
 //! Pure functions, no state, no panics: invalid frames are refused by
 //! [`GeoFrame::new`] with a [`GeoError`] naming the value and its limit.
 
+use crate::error::Num;
+
 /// Semi-major axis of the WGS84 ellipsoid, metres.
 pub const WGS84_A: f64 = 6_378_137.0;
 /// Flattening of the WGS84 ellipsoid.
@@ -71,21 +73,36 @@ pub enum GeoError {
 }
 
 impl core::fmt::Display for GeoError {
+    // Numbers through the core's 6-digit formatter (`error::Num`), as every
+    // core error message: core's float formatting would add about 17 KB of
+    // flash to the Cortex-M library.
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let n = |v: f64| Num(v as f32);
         match *self {
             GeoError::Latitude { value, limit } => write!(
                 f,
-                "origin latitude {value} degrees is outside -{limit}..{limit} (no grid at a pole)"
+                "origin latitude {} degrees is outside -{}..{} (no grid at a pole)",
+                n(value),
+                n(limit),
+                n(limit)
             ),
             GeoError::Longitude { value } => {
-                write!(f, "origin longitude {value} degrees is outside -180..180")
+                write!(
+                    f,
+                    "origin longitude {} degrees is outside -180..180",
+                    n(value)
+                )
             }
             GeoError::Rotation { value } => {
-                write!(f, "rotation {value} degrees is outside -360..360")
+                write!(f, "rotation {} degrees is outside -360..360", n(value))
             }
-            GeoError::HomeAltitude { value, limit } => {
-                write!(f, "home altitude {value} m is outside -{limit}..{limit}")
-            }
+            GeoError::HomeAltitude { value, limit } => write!(
+                f,
+                "home altitude {} m is outside -{}..{}",
+                n(value),
+                n(limit),
+                n(limit)
+            ),
         }
     }
 }

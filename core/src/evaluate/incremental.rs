@@ -26,6 +26,13 @@ use crate::path::Plan;
 /// incrementally (below, a full evaluation is faster: README, speed).
 pub const INCREMENTAL_FROM_AGENTS: usize = 5;
 
+/// On bare-metal targets (the Cortex-M firmware) every candidate is
+/// evaluated in full: the incremental code (tens of KB) would not fit the
+/// 128 KiB flash budget there, and it is never faster for the
+/// microcontroller set's teams of up to 4 agents with rewards. Both ways give
+/// the same bits (`core/tests/incremental.rs`), so plans do not change.
+const FULL_ONLY: bool = cfg!(target_os = "none");
+
 /// No step: nothing changed.
 const NONE: u16 = u16::MAX;
 const _: () = assert!(
@@ -240,7 +247,12 @@ impl IncrementalEvaluator {
         self.reward_on = m.cooperation.has_reward();
         // Measured (README, speed): with cooperation rewards, teams of up to 4
         // agents evaluate faster in full (one tight pass over few pairs).
-        self.full = !self.always_incremental && self.reward_on && n < INCREMENTAL_FROM_AGENTS;
+        self.full = FULL_ONLY
+            || (!self.always_incremental && self.reward_on && n < INCREMENTAL_FROM_AGENTS);
+        if FULL_ONLY {
+            self.obj = self.scratch.objective(m, plan);
+            return self.obj;
+        }
         self.explorers = 0;
         self.explorers_at_0 = 0;
         self.relays = 0;
@@ -346,7 +358,7 @@ impl IncrementalEvaluator {
             self.n_obj = Objective::default();
             return self.n_obj;
         }
-        if self.full {
+        if FULL_ONLY || self.full {
             // Full evaluation in the scratch; the cache keeps only the objective.
             self.changed = 0;
             self.pending = true;
@@ -535,7 +547,7 @@ impl IncrementalEvaluator {
             return;
         }
         self.pending = false;
-        if self.full {
+        if FULL_ONLY || self.full {
             self.obj = self.n_obj;
             return;
         }
@@ -589,7 +601,7 @@ impl IncrementalEvaluator {
             return;
         }
         self.pending = false;
-        if self.changed == 0 {
+        if FULL_ONLY || self.changed == 0 {
             return;
         }
         if self.visits_dirty {
