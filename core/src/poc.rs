@@ -203,12 +203,17 @@ pub fn validate_values(grid: &Grid, poc: &mut [f32]) -> Result<f32> {
     Ok(sum)
 }
 
-/// Checks a POC map (indexed by cell) as [`validate_values`] does, and that it
-/// sums to at most 1 (plus [`TOTAL_TOLERANCE`]). Returns the sum.
+/// Checks a POC map (indexed by cell) as [`validate_values`] does, that it
+/// sums to at most 1 (plus [`TOTAL_TOLERANCE`]) and that it holds some mass
+/// ([`Error::PocNoMass`]: a tiny total spread over many cells can round every
+/// value to 0, a map no message could carry). Returns the sum.
 pub fn validate(grid: &Grid, poc: &mut [f32]) -> Result<f32> {
     let sum = validate_values(grid, poc)?;
     if sum > 1.0 + TOTAL_TOLERANCE || !sum.is_finite() {
         return Err(Error::PocTotalAboveOne { total: sum });
+    }
+    if sum <= 0.0 {
+        return Err(Error::PocNoMass);
     }
     Ok(sum)
 }

@@ -392,6 +392,18 @@ fn poc_maps_without_mass_or_with_overflowing_sums() {
         total: Some(0.0),
     };
     assert_eq!(build(&b).err(), Some(Error::PocNoMass));
+    // A positive total so small that each of the 9 cells' share rounds to 0
+    // in f32 (1e-45 / 9 is below the least subnormal, 1.4e-45): no mass.
+    for poc in [
+        PocSource::Uniform { total: 1e-45 },
+        PocSource::Table {
+            values: &common::POC9,
+            total: Some(1e-45),
+        },
+    ] {
+        b.poc = poc;
+        assert_eq!(build(&b).err(), Some(Error::PocNoMass));
+    }
     // FLT_MAX values: the sum overflows f32; rescaled it must not turn to zeros.
     let huge = [f32::MAX; 9];
     b.poc = PocSource::Table {
