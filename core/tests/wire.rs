@@ -1,8 +1,8 @@
-//! Message encodings (core/src/wire.rs): round trips, the compact form's error
+//! Message encodings (core/src/wire/): round trips, the compact form's error
 //! bound, the knowledge merge through messages, and hand-made bad messages
 //! with the exact error each gets.
 //!
-//! The bad messages are written byte by byte from the format (wire.rs module
+//! The bad messages are written byte by byte from the format (core/src/wire/mod.rs module
 //! docs): envelope = `"NART"`, version, kind, u32 LE length, postcard
 //! payload, CRC-32 LE. postcard writes integers as LEB128 varints, `f32` as
 //! 4 bytes LE, `bool` as one byte 0/1, `Option` as a tag byte 0/1, enum
@@ -305,7 +305,7 @@ fn compact_mission_error_bound() {
     let mut back = Box::new(Mission::new());
     assert_eq!(wire::decode_mission(&msg, &mut back), Ok(Form::Compact));
     let max_poc = m.poc_map().iter().copied().fold(0.0f32, f32::max);
-    // The bound of wire.rs: 0 <= POC - POC' <= max_poc * (2^-16 + 2^-23): one
+    // The bound of the wire module: 0 <= POC - POC' <= max_poc * (2^-16 + 2^-23): one
     // quantisation step and the f32 rounding of the decoded value, on every cell.
     let step = max_poc as f64 * (2f64.powi(-16) + 2f64.powi(-23)) + 2f64.powi(-149);
     let mut worst = 0.0f64;
