@@ -19,7 +19,7 @@ if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
     cargo install cargo-fuzz --locked
 fi
 
-targets=(envelope decode_mission decode_plan decode_knowledge build_mission reassemble c_api)
+targets=(envelope decode_mission decode_plan decode_knowledge decode_plan_delta build_mission reassemble c_api)
 for t in "${targets[@]}"; do
     scratch="$here/target/scratch-corpus/$t"
     mkdir -p "$scratch" "$here/corpus/$t"

@@ -243,16 +243,18 @@
 
 #if !defined(NART_CAPACITY_SMALL)
 /**
- * Worst-case size of a knowledge-snapshot message (envelope included), bytes.
+ * Worst-case size of a knowledge-snapshot message (envelope included; with
+ * the sender's path revisions, format version 3), bytes.
  */
-#define NART_KNOWLEDGE_MAX_BYTES 65575
+#define NART_KNOWLEDGE_MAX_BYTES 65656
 #endif
 
 #if defined(NART_CAPACITY_SMALL)
 /**
- * Worst-case size of a knowledge-snapshot message (envelope included), bytes.
+ * Worst-case size of a knowledge-snapshot message (envelope included; with
+ * the sender's path revisions, format version 3), bytes.
  */
-#define NART_KNOWLEDGE_MAX_BYTES 1062
+#define NART_KNOWLEDGE_MAX_BYTES 1083
 #endif
 
 #if !defined(NART_CAPACITY_SMALL)
@@ -260,7 +262,7 @@
  * Worst-case size of any message, bytes: the largest of
  * `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
  */
-#define NART_MESSAGE_MAX_BYTES 65575
+#define NART_MESSAGE_MAX_BYTES 65656
 #endif
 
 #if defined(NART_CAPACITY_SMALL)

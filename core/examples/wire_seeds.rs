@@ -6,6 +6,7 @@
 
 use nartplan_core::geo::GeoFrame;
 use nartplan_core::poc::ENV_B_COMPONENTS;
+use nartplan_core::revision::{PathDelta, Revisions};
 use nartplan_core::wire::{self, Form};
 use nartplan_core::{Knowledge, Mission, MissionBuilder, Plan, PocSource, UseCase};
 use std::path::Path;
@@ -90,5 +91,45 @@ fn main() {
             &payload(&buf[..n]),
         );
     }
+    // Knowledge snapshots with revisions (format version 3).
+    for agent in 0..2 {
+        let s = wire::snapshot(&k, env_a.identity(), agent, 3, 16, 20, 7, 3).unwrap();
+        let mut r = Revisions::initial(3);
+        r.rev[..3].copy_from_slice(&[agent as u32, 7, 300]);
+        let n = wire::encode_knowledge_revised(&s, &r, &mut buf).unwrap();
+        write("envelope", &format!("knowledge-v3-{agent}"), &buf[..n]);
+        write(
+            "decode_knowledge",
+            &format!("knowledge-v3-{agent}"),
+            &payload(&buf[..n]),
+        );
+    }
+
+    // Plan deltas: a rest from step 2 on and a whole path; an empty delta.
+    let mut d = wire::PlanDeltaMessage::new();
+    d.mission = env_a.identity();
+    d.width = 16;
+    d.height = 16;
+    d.n_uavs = 3;
+    for (uav, revision, base, from, cells) in [
+        (0u8, 2u32, 1u32, 2u16, &[19u16, 20][..]),
+        (2, 1, 0, 0, &[17, 18, 34]),
+    ] {
+        d.entries
+            .push(PathDelta {
+                uav,
+                revision,
+                base,
+                from,
+                cells: nartplan_core::path::Path::from_slice(cells).unwrap(),
+            })
+            .unwrap();
+    }
+    let n = wire::encode_plan_delta(&d, &mut buf).unwrap();
+    write("envelope", "plan-delta-0", &buf[..n]);
+    write("decode_plan_delta", "plan-delta-0", &payload(&buf[..n]));
+    d.entries.clear();
+    let n = wire::encode_plan_delta(&d, &mut buf).unwrap();
+    write("decode_plan_delta", "plan-delta-1", &payload(&buf[..n]));
     println!("seeds written under {}", dir.display());
 }

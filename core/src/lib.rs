@@ -39,6 +39,7 @@ pub mod path;
 pub mod plan;
 pub mod poc;
 pub mod radio;
+pub mod revision;
 pub mod reward;
 pub mod route;
 pub mod vom;

@@ -13,6 +13,7 @@ mod common;
 use common::{build, knowledge};
 use nartplan_core::geo::{GeoError, GeoFrame};
 use nartplan_core::poc::ENV_B_COMPONENTS;
+use nartplan_core::revision::{PathDelta, Revisions};
 use nartplan_core::wire::{self, Form, Kind, KnowledgeSnapshot, WireError};
 use nartplan_core::{
     AgentKind, Error, Item, Knowledge, LinkMode, Mission, MissionBuilder, Param, Plan, PocSource,
@@ -532,6 +533,10 @@ fn decode_any(msg: &[u8]) -> Result<(), WireError> {
         Kind::Mission | Kind::MissionCompact => decode_mission(msg).map(|_| ()),
         Kind::Plan => wire::decode_plan(msg).map(|_| ()),
         Kind::Knowledge => decode_knowledge(msg).map(|_| ()),
+        Kind::PlanDelta => {
+            let mut d = Box::new(wire::PlanDeltaMessage::new());
+            wire::decode_plan_delta(msg, &mut d)
+        }
     }
 }
 
@@ -546,6 +551,20 @@ fn sample_messages() -> Vec<(&'static str, Vec<u8>)> {
             "knowledge",
             encode_knowledge(&wire::snapshot(&k, ID, 2, 3, 16, 9, 4, 0).unwrap()),
         ),
+        (
+            "knowledge with revisions",
+            encode_knowledge_revised(
+                &wire::snapshot(&k, ID, 2, 3, 16, 9, 4, 0).unwrap(),
+                &revisions(&[1, 300, 0]),
+            ),
+        ),
+        ("plan delta", {
+            // Long enough for most flips to land in the payload (checked by the CRC).
+            let mut d = sample_delta();
+            let row: Vec<u16> = (0..48).map(|s| 16 * 3 + s % 16).collect();
+            d.entries[1].cells = path(&row);
+            encode_delta(&d)
+        }),
     ]
 }
 
@@ -581,7 +600,17 @@ fn every_single_bit_flip_is_rejected() {
             let byte = i / 8;
             let ok = match byte {
                 0..=3 => e == WireError::BadMagic,
-                4 => matches!(e, WireError::UnsupportedVersion { .. }),
+                // A version the kind does not read; or one it reads too
+                // (knowledge 2 <-> 3), then the CRC.
+                4 => match e {
+                    WireError::UnsupportedVersion { got } => {
+                        !Kind::from_u8(msg[5]).unwrap().reads_version(got)
+                    }
+                    WireError::BadCrc { .. } => {
+                        Kind::from_u8(msg[5]).unwrap().reads_version(bad[4])
+                    }
+                    _ => false,
+                },
                 // Another kind: of another format version, or its worst case
                 // may be too small for the length, else the CRC.
                 5 => matches!(
@@ -1602,4 +1631,404 @@ fn mission_worst_case_counts_the_frame() {
         Form::Full,
     );
     assert_eq!(framed.len(), plain.len() + 32);
+}
+
+// ---------------------------------------------------------------------------
+// Knowledge snapshots with revisions (format version 3) and plan deltas
+// ---------------------------------------------------------------------------
+
+/// Revisions of `revs.len()` UAVs.
+fn revisions(revs: &[u32]) -> Revisions {
+    let mut r = Revisions::initial(revs.len());
+    r.rev[..revs.len()].copy_from_slice(revs);
+    r
+}
+
+fn encode_knowledge_revised(s: &KnowledgeSnapshot, r: &Revisions) -> Vec<u8> {
+    let mut buf = vec![0u8; wire::KNOWLEDGE_MAX_BYTES];
+    let n = wire::encode_knowledge_revised(s, r, &mut buf).unwrap();
+    buf.truncate(n);
+    buf
+}
+
+fn path(cells: &[u16]) -> nartplan_core::path::Path {
+    nartplan_core::path::Path::from_slice(cells).unwrap()
+}
+
+/// UAV 0 from step 5 on (revision 2 replacing 1), UAV 2 whole (revision 1 replacing 0).
+fn sample_delta() -> wire::PlanDeltaMessage {
+    let mut d = wire::PlanDeltaMessage::new();
+    d.mission = ID;
+    d.width = 16;
+    d.height = 16;
+    d.n_uavs = 3;
+    d.entries
+        .push(PathDelta {
+            uav: 0,
+            revision: 2,
+            base: 1,
+            from: 5,
+            cells: path(&[21, 22, 200]),
+        })
+        .unwrap();
+    d.entries
+        .push(PathDelta {
+            uav: 2,
+            revision: 1,
+            base: 0,
+            from: 0,
+            cells: path(&[0, 1, 17]),
+        })
+        .unwrap();
+    d
+}
+
+fn encode_delta(d: &wire::PlanDeltaMessage) -> Vec<u8> {
+    let mut buf = vec![0u8; wire::PLAN_DELTA_MAX_BYTES];
+    let n = wire::encode_plan_delta(d, &mut buf).unwrap();
+    buf.truncate(n);
+    buf
+}
+
+fn decode_delta(bytes: &[u8]) -> Result<Box<wire::PlanDeltaMessage>, WireError> {
+    let mut d = Box::new(wire::PlanDeltaMessage::new());
+    wire::decode_plan_delta(bytes, &mut d)?;
+    Ok(d)
+}
+
+#[test]
+fn knowledge_with_revisions_is_version_2_then_the_revisions() {
+    let m = env_a();
+    let k = pattern_knowledge(3, 256);
+    let s = wire::snapshot(&k, m.identity(), 1, 3, 256, 40, 17, 12).unwrap();
+    let v2 = encode_knowledge(&s);
+    let r = revisions(&[1, 300, 0]);
+    let v3 = encode_knowledge_revised(&s, &r);
+    // Header: version 3; payload: version 2's, then count 3 and the varints
+    // 1, 300 = 0b10_0101100 -> 0xAC 0x02, 0.
+    assert_eq!(v2[4], 2);
+    assert_eq!(v3[4], 3);
+    assert_eq!(v3[5], Kind::Knowledge as u8);
+    assert_eq!(
+        payload(&v3),
+        &[payload(&v2), &[3u8, 1, 0xAC, 0x02, 0][..]].concat()[..]
+    );
+    // Both decoders read both versions.
+    let mut back = Box::new(KnowledgeSnapshot::new());
+    let mut rb = revisions(&[9, 9, 9, 9]);
+    wire::decode_knowledge_revised(&v3, &mut back, &mut rb).unwrap();
+    assert_eq!((*back == s, rb), (true, r));
+    wire::decode_knowledge_revised_for(&v3, &m, &mut back, &mut rb).unwrap();
+    assert_eq!((*back == s, rb), (true, r));
+    assert_eq!(*decode_knowledge(&v3).unwrap(), s);
+    let mut out = Box::new(KnowledgeSnapshot::new());
+    wire::decode_knowledge_for(&v3, &m, &mut out).unwrap();
+    assert_eq!(*out, s);
+    // A version-2 snapshot has no revisions: every path at revision 0.
+    wire::decode_knowledge_revised_for(&v2, &m, &mut back, &mut rb).unwrap();
+    assert_eq!((*back == s, rb), (true, Revisions::new()));
+    assert_eq!(rb.get(1), 0);
+    // Unchanged: version 2 bytes are what they were (the version-2 tests above).
+    assert_eq!(v2.len() + 5, v3.len());
+}
+
+#[test]
+fn bad_revisions_get_exact_errors() {
+    let m = env_a();
+    let k = pattern_knowledge(3, 256);
+    let s = wire::snapshot(&k, m.identity(), 1, 3, 256, 40, 17, 12).unwrap();
+    let mut buf = vec![0u8; wire::KNOWLEDGE_MAX_BYTES];
+    // More revisions than agents cannot be encoded.
+    assert_eq!(
+        wire::encode_knowledge_revised(&s, &revisions(&[0, 0, 0, 0]), &mut buf),
+        Err(WireError::RevisionCountMismatch {
+            got: 4,
+            expected: 3
+        })
+    );
+    let v2 = encode_knowledge(&s);
+    let with_tail = |tail: &[u8]| {
+        let mut msg = message(4, &[payload(&v2), tail].concat());
+        msg[4] = 3;
+        reseal(&mut msg);
+        msg
+    };
+    let mut out = Box::new(KnowledgeSnapshot::new());
+    let mut r = Revisions::new();
+    // Four revisions in a team of three agents.
+    assert_eq!(
+        wire::decode_knowledge_revised(&with_tail(&[4, 0, 0, 0, 0]), &mut out, &mut r),
+        Err(WireError::RevisionCountMismatch {
+            got: 4,
+            expected: 3
+        })
+    );
+    // Two revisions where the mission has three UAVs: fine alone, not for the mission.
+    let two = with_tail(&[2, 5, 6]);
+    wire::decode_knowledge_revised(&two, &mut out, &mut r).unwrap();
+    assert_eq!(r.as_slice(), &[5, 6]);
+    let before = r;
+    assert_eq!(
+        wire::decode_knowledge_revised_for(&two, &m, &mut out, &mut r),
+        Err(WireError::RevisionCountMismatch {
+            got: 2,
+            expected: 3
+        })
+    );
+    assert_eq!(r, before, "left as it was on error");
+    // 17 revisions exceed the capacity of a team.
+    let mut many = vec![17u8];
+    many.extend([0u8; 17]);
+    assert_eq!(
+        wire::decode_knowledge_revised(&with_tail(&many), &mut out, &mut r),
+        Err(WireError::Invalid(Error::CapacityExceeded {
+            what: Item::PlanPaths,
+            limit: MAX_AGENTS,
+            requested: 17
+        }))
+    );
+    // A revision above u32::MAX (varint of 2^32 = 0x80 x4 0x10), a missing
+    // revision, and a version-3 header on a version-2 payload are malformed.
+    for tail in [&[1u8, 0x80, 0x80, 0x80, 0x80, 0x10][..], &[3, 1, 2], &[]] {
+        assert_eq!(
+            wire::decode_knowledge_revised(&with_tail(tail), &mut out, &mut r),
+            Err(WireError::Malformed),
+            "{tail:?}"
+        );
+    }
+    // Version 2 with a tail: bytes left over.
+    let mut v2_tail = message(4, &[payload(&v2), &[0u8][..]].concat());
+    reseal(&mut v2_tail);
+    assert_eq!(
+        decode_knowledge(&v2_tail).unwrap_err(),
+        WireError::Malformed
+    );
+    // Version 4 of a knowledge snapshot is not read.
+    let mut v4 = with_tail(&[0]);
+    v4[4] = 4;
+    reseal(&mut v4);
+    assert_eq!(
+        decode_knowledge(&v4).unwrap_err(),
+        WireError::UnsupportedVersion { got: 4 }
+    );
+}
+
+#[test]
+fn plan_delta_layout_and_round_trip() {
+    let d = sample_delta();
+    let msg = encode_delta(&d);
+    assert_eq!(&msg[..6], b"NART\x01\x05");
+    let mut expected = ID.to_le_bytes().to_vec();
+    // width 16, height 16, 3 UAVs, 2 entries;
+    // uav 0, revision 2, base 1, from 5, 3 cells 21 22 200 (0xC8 0x01);
+    // uav 2, revision 1, base 0, from 0, 3 cells 0 1 17.
+    expected.extend([16, 16, 3, 2]);
+    expected.extend([0, 2, 1, 5, 3, 21, 22, 0xC8, 0x01]);
+    expected.extend([2, 1, 0, 0, 3, 0, 1, 17]);
+    assert_eq!(payload(&msg), &expected[..]);
+    assert_eq!(*decode_delta(&msg).unwrap(), d);
+    // For a mission: the grid, the team and the identity.
+    let m = env_a();
+    let mut mine = d.clone();
+    mine.mission = m.identity();
+    let msg = encode_delta(&mine);
+    let mut out = Box::new(wire::PlanDeltaMessage::new());
+    wire::decode_plan_delta_for(&msg, &m, &mut out).unwrap();
+    assert_eq!(*out, mine);
+    assert_eq!(
+        wire::decode_plan_delta_for(&encode_delta(&d), &m, &mut out),
+        Err(WireError::WrongMission {
+            expected: m.identity(),
+            found: ID
+        })
+    );
+    let mut two = mine.clone();
+    two.n_uavs = 4;
+    assert_eq!(
+        wire::decode_plan_delta_for(&encode_delta(&two), &m, &mut out),
+        Err(WireError::UavOutOfRange { uav: 4, n_uavs: 3 })
+    );
+    let mut wide = mine.clone();
+    wide.width = 17;
+    assert_eq!(
+        wire::decode_plan_delta_for(&encode_delta(&wide), &m, &mut out),
+        Err(WireError::GridMismatch {
+            got: 17 * 16,
+            expected: 256
+        })
+    );
+    // An empty delta (nothing changed) is a message too: 8 + 4 bytes.
+    let mut empty = d.clone();
+    empty.entries.clear();
+    assert_eq!(
+        encode_delta(&empty).len(),
+        wire::ENVELOPE_BYTES + 8 + 4,
+        "identity, width, height, UAVs, 0 entries"
+    );
+}
+
+#[test]
+fn bad_plan_deltas_get_exact_errors() {
+    let head = |n_uavs: u8, entries: u8| {
+        let mut p = ID.to_le_bytes().to_vec();
+        p.extend([16, 16, n_uavs, entries]);
+        p
+    };
+    let dec = |p: &[u8]| decode_delta(&message(5, p)).map(|_| ());
+    let ok = [&head(3, 1)[..], &[1, 2, 1, 5, 1, 7]].concat();
+    dec(&ok).unwrap();
+    let cases: Vec<(Vec<u8>, WireError)> = vec![
+        (
+            [&head(3, 1)[..], &[3, 2, 1, 5, 1, 7]].concat(),
+            WireError::UavOutOfRange { uav: 3, n_uavs: 3 },
+        ),
+        (
+            [&head(3, 2)[..], &[1, 2, 1, 5, 1, 7], &[1, 3, 2, 5, 1, 7]].concat(),
+            WireError::DeltaOrder { uav: 1 },
+        ),
+        (
+            [&head(3, 2)[..], &[2, 2, 1, 5, 1, 7], &[0, 3, 2, 5, 1, 7]].concat(),
+            WireError::DeltaOrder { uav: 0 },
+        ),
+        (
+            [&head(3, 1)[..], &[1, 2, 2, 5, 1, 7]].concat(),
+            WireError::RevisionNotNewer {
+                uav: 1,
+                revision: 2,
+                base: 2,
+            },
+        ),
+        (
+            [&head(3, 1)[..], &[1, 2, 1, 0, 0]].concat(),
+            WireError::Invalid(Error::EmptyPath { uav: 1 }),
+        ),
+        // Cell 256 (0x80 0x02) is off a 16 x 16 grid: (0, 16).
+        (
+            [&head(3, 1)[..], &[1, 2, 1, 5, 1, 0x80, 0x02]].concat(),
+            WireError::Invalid(Error::CellOffGrid {
+                x: 0,
+                y: 16,
+                width: 16,
+                height: 16,
+            }),
+        ),
+        (
+            {
+                let mut p = ID.to_le_bytes().to_vec();
+                p.extend([0, 16, 3, 0]);
+                p
+            },
+            WireError::Invalid(Error::EmptyGrid),
+        ),
+        (
+            [&head(17, 0)[..]].concat(),
+            WireError::Invalid(Error::CapacityExceeded {
+                what: Item::PlanPaths,
+                limit: MAX_AGENTS,
+                requested: 17,
+            }),
+        ),
+        // Bytes after the last entry; an entry cut short.
+        ([&ok[..], &[0]].concat(), WireError::Malformed),
+        (ok[..ok.len() - 1].to_vec(), WireError::Malformed),
+    ];
+    for (p, e) in cases {
+        assert_eq!(dec(&p), Err(e), "{p:?}");
+    }
+    // from + cells beyond MAX_STEPS: from = MAX_STEPS, one cell.
+    let from = MAX_STEPS as u16;
+    let mut p = head(3, 1);
+    p.extend([1, 2, 1]);
+    p.extend([(from & 0x7F) as u8 | 0x80, (from >> 7) as u8]);
+    p.extend([1, 7]);
+    assert_eq!(
+        dec(&p),
+        Err(WireError::Invalid(Error::CapacityExceeded {
+            what: Item::PathSteps,
+            limit: MAX_STEPS,
+            requested: MAX_STEPS + 1
+        }))
+    );
+    // 17 entries exceed a team's capacity.
+    let mut p = head(16, 17);
+    for u in 0..17u8 {
+        p.extend([u, 2, 1, 5, 1, 7]);
+    }
+    assert_eq!(
+        dec(&p),
+        Err(WireError::Invalid(Error::CapacityExceeded {
+            what: Item::PlanPaths,
+            limit: MAX_AGENTS,
+            requested: 17
+        }))
+    );
+    // The encoder refuses what the decoder would.
+    let mut d = sample_delta();
+    d.entries[1].base = 1;
+    let mut buf = vec![0u8; wire::PLAN_DELTA_MAX_BYTES];
+    assert_eq!(
+        wire::encode_plan_delta(&d, &mut buf),
+        Err(WireError::RevisionNotNewer {
+            uav: 2,
+            revision: 1,
+            base: 1
+        })
+    );
+}
+
+#[test]
+#[cfg_attr(miri, ignore = "large messages")]
+fn worst_case_sizes_hold_for_revisions_and_deltas() {
+    // Knowledge: MAX_AGENTS agents x MAX_CELLS cells, every revision u32::MAX (5-byte varints).
+    let k = pattern_knowledge(MAX_AGENTS, MAX_CELLS);
+    let s = wire::snapshot(
+        &k,
+        ID,
+        0,
+        MAX_AGENTS,
+        MAX_CELLS,
+        u16::MAX,
+        u16::MAX,
+        u16::MAX,
+    )
+    .unwrap();
+    let r = revisions(&[u32::MAX; MAX_AGENTS]);
+    let msg = encode_knowledge_revised(&s, &r);
+    // Version 2's worst case + a count byte + 5 bytes per revision.
+    assert_eq!(msg.len(), encode_knowledge(&s).len() + 1 + 5 * MAX_AGENTS);
+    // (A u16 varint of the cell count takes at most 3 bytes, 4096 takes 2.)
+    assert!(msg.len() <= wire::KNOWLEDGE_MAX_BYTES);
+    assert_eq!(*decode_knowledge(&msg).unwrap(), s);
+    // Delta: every UAV, revisions u32::MAX, from = 0, MAX_STEPS cells >= 128.
+    let side: u16 = if cfg!(feature = "small") { 16 } else { 64 };
+    let mut d = wire::PlanDeltaMessage::new();
+    d.mission = ID;
+    d.width = side;
+    d.height = side;
+    d.n_uavs = MAX_AGENTS as u8;
+    let cells: Vec<u16> = (0..MAX_STEPS as u16)
+        .map(|s| MAX_CELLS as u16 - 1 - s)
+        .collect();
+    for u in 0..MAX_AGENTS as u8 {
+        d.entries
+            .push(PathDelta {
+                uav: u,
+                revision: u32::MAX,
+                base: u32::MAX - 1,
+                from: 0,
+                cells: path(&cells),
+            })
+            .unwrap();
+    }
+    let msg = encode_delta(&d);
+    assert!(msg.len() <= wire::PLAN_DELTA_MAX_BYTES);
+    assert_eq!(*decode_delta(&msg).unwrap(), d);
+    const { assert!(wire::MAX_MESSAGE_BYTES >= wire::PLAN_DELTA_MAX_BYTES) };
+    const { assert!(wire::MAX_MESSAGE_BYTES >= wire::KNOWLEDGE_MAX_BYTES) };
+    println!(
+        "knowledge (v3) {} B, plan delta {} B, any message {} B",
+        wire::KNOWLEDGE_MAX_BYTES,
+        wire::PLAN_DELTA_MAX_BYTES,
+        wire::MAX_MESSAGE_BYTES
+    );
 }

@@ -6,8 +6,18 @@ use nartplan_core::Mission;
 /// A whole message of `kind` around `payload` (the kind's format version),
 /// with a correct CRC.
 pub fn seal(kind: u8, payload: &[u8]) -> Vec<u8> {
+    seal_version(
+        kind,
+        wire::Kind::from_u8(kind).map_or(wire::VERSION, |k| k.version()),
+        payload,
+    )
+}
+
+/// A whole message of `kind` in format version `version` around `payload`,
+/// with a correct CRC.
+pub fn seal_version(kind: u8, version: u8, payload: &[u8]) -> Vec<u8> {
     let mut v = wire::MAGIC.to_vec();
-    v.push(wire::Kind::from_u8(kind).map_or(wire::VERSION, |k| k.version()));
+    v.push(version);
     v.push(kind);
     v.extend_from_slice(&(payload.len() as u32).to_le_bytes());
     v.extend_from_slice(payload);

@@ -1,6 +1,7 @@
 //! The knowledge snapshot message. See the module docs of [`super`].
 
 use super::*;
+use crate::revision::Revisions;
 
 pub(super) const MAX_COUNTS: usize = MAX_AGENTS * MAX_CELLS;
 
@@ -238,11 +239,41 @@ pub fn merge_into(
     Ok(())
 }
 
-/// Encodes a knowledge snapshot into `out`; returns the message length (at most
-/// [`KNOWLEDGE_MAX_BYTES`]).
+/// Encodes a knowledge snapshot into `out` in format version 2 (without
+/// revisions); returns the message length (at most [`KNOWLEDGE_MAX_BYTES`]).
 pub fn encode_knowledge(snap: &KnowledgeSnapshot, out: &mut [u8]) -> Result<usize, WireError> {
     snap.check()?;
-    let wire = KnowledgeWire {
+    seal_version(Kind::Knowledge, VERSION, &knowledge_wire(snap), out)
+}
+
+/// Encodes a knowledge snapshot with the sender's revision of every UAV's path
+/// (`revs`, [`Revisions::n`] of them: the mission's UAV count, at most the
+/// snapshot's agents) into `out`, format version [`KNOWLEDGE_VERSION`];
+/// returns the message length (at most [`KNOWLEDGE_MAX_BYTES`]).
+pub fn encode_knowledge_revised(
+    snap: &KnowledgeSnapshot,
+    revs: &Revisions,
+    out: &mut [u8],
+) -> Result<usize, WireError> {
+    snap.check()?;
+    let n = revs.n as usize;
+    if n > snap.n_agents as usize {
+        return Err(WireError::RevisionCountMismatch {
+            got: n,
+            expected: snap.n_agents as usize,
+        });
+    }
+    let tail: Bounded<u32, MAX_AGENTS> = Bounded::from_iter(revs.as_slice().iter().copied());
+    seal_version(
+        Kind::Knowledge,
+        KNOWLEDGE_VERSION,
+        &(knowledge_wire(snap), tail),
+        out,
+    )
+}
+
+fn knowledge_wire(snap: &KnowledgeSnapshot) -> KnowledgeWire<'_> {
+    KnowledgeWire {
         mission: snap.mission.to_le_bytes(),
         agent: snap.agent,
         n_agents: snap.n_agents,
@@ -251,13 +282,64 @@ pub fn encode_knowledge(snap: &KnowledgeSnapshot, out: &mut [u8]) -> Result<usiz
         last_exchange_etd: snap.last_exchange_etd,
         last_exchange_relay: snap.last_exchange_relay,
         counts: Bytes(snap.used_counts()),
-    };
-    seal(Kind::Knowledge, &wire, out)
+    }
 }
 
-/// Decodes a knowledge-snapshot message into `out` (left as it was on error).
+/// Decodes a knowledge-snapshot message of either version into `out` (left as
+/// it was on error); the revisions of a version-3 snapshot are checked and dropped.
 pub fn decode_knowledge(bytes: &[u8], out: &mut KnowledgeSnapshot) -> Result<(), WireError> {
-    decode_knowledge_with(bytes, out, |_| Ok(()))
+    decode_knowledge_with(bytes, out, None, |_, _| Ok(()))
+}
+
+/// Decodes a knowledge-snapshot message of either version into `out` and the
+/// sender's path revisions into `revs` (a version-2 snapshot has none:
+/// `revs.n = 0`, every revision 0); both are left as they were on error. A
+/// version-3 snapshot carries at most one revision per agent of its team.
+pub fn decode_knowledge_revised(
+    bytes: &[u8],
+    out: &mut KnowledgeSnapshot,
+    revs: &mut Revisions,
+) -> Result<(), WireError> {
+    decode_knowledge_with(bytes, out, Some(revs), |_, _| Ok(()))
+}
+
+/// [`decode_knowledge_revised`] for mission `m`, with the checks of
+/// [`decode_knowledge_for`]; a version-3 snapshot must carry one revision per
+/// UAV of `m` ([`WireError::RevisionCountMismatch`]).
+pub fn decode_knowledge_revised_for(
+    bytes: &[u8],
+    m: &Mission,
+    out: &mut KnowledgeSnapshot,
+    revs: &mut Revisions,
+) -> Result<(), WireError> {
+    decode_knowledge_with(bytes, out, Some(revs), |w, r| {
+        check_knowledge_for(m, w)?;
+        match r {
+            Some(r) if r.len() != m.n_uavs() => Err(WireError::RevisionCountMismatch {
+                got: r.len(),
+                expected: m.n_uavs(),
+            }),
+            _ => Ok(()),
+        }
+    })
+}
+
+fn check_knowledge_for(m: &Mission, w: &KnowledgeWire<'_>) -> Result<(), WireError> {
+    if w.cells as usize != m.grid().len() {
+        return Err(WireError::GridMismatch {
+            got: w.cells as usize,
+            expected: m.grid().len(),
+        });
+    }
+    if w.n_agents as usize != m.agents().len() {
+        return Err(Error::CapacityExceeded {
+            what: Item::Agents,
+            limit: m.agents().len(),
+            requested: w.n_agents as usize,
+        }
+        .into());
+    }
+    check_mission(m, u64::from_le_bytes(w.mission))
 }
 
 /// Decodes a knowledge snapshot for mission `m`: its grid and team must be the
@@ -268,32 +350,24 @@ pub fn decode_knowledge_for(
     m: &Mission,
     out: &mut KnowledgeSnapshot,
 ) -> Result<(), WireError> {
-    decode_knowledge_with(bytes, out, |w| {
-        if w.cells as usize != m.grid().len() {
-            return Err(WireError::GridMismatch {
-                got: w.cells as usize,
-                expected: m.grid().len(),
-            });
-        }
-        if w.n_agents as usize != m.agents().len() {
-            return Err(Error::CapacityExceeded {
-                what: Item::Agents,
-                limit: m.agents().len(),
-                requested: w.n_agents as usize,
-            }
-            .into());
-        }
-        check_mission(m, u64::from_le_bytes(w.mission))
-    })
+    decode_knowledge_with(bytes, out, None, |w, _| check_knowledge_for(m, w))
 }
 
 pub(super) fn decode_knowledge_with(
     bytes: &[u8],
     out: &mut KnowledgeSnapshot,
-    check: impl Fn(&KnowledgeWire<'_>) -> Result<(), WireError>,
+    revs: Option<&mut Revisions>,
+    check: impl Fn(&KnowledgeWire<'_>, Option<&[u32]>) -> Result<(), WireError>,
 ) -> Result<(), WireError> {
     let env = open_kind(bytes, &[Kind::Knowledge])?;
-    let w: KnowledgeWire<'_> = take_all(env.payload)?;
+    // `open` checked the version is one the kind reads (2 or 3).
+    let (w, tail): (KnowledgeWire<'_>, Option<Bounded<u32, MAX_AGENTS>>) =
+        if bytes[4] == KNOWLEDGE_VERSION {
+            let (w, t) = take_all(env.payload)?;
+            (w, Some(t))
+        } else {
+            (take_all(env.payload)?, None)
+        };
     check_header(
         w.agent,
         w.n_agents,
@@ -310,7 +384,27 @@ pub(super) fn decode_knowledge_with(
         }
         .into());
     }
-    check(&w)?;
+    let tail = match &tail {
+        Some(t) => {
+            let r = t.get(Item::PlanPaths)?;
+            if r.len() > w.n_agents as usize {
+                return Err(WireError::RevisionCountMismatch {
+                    got: r.len(),
+                    expected: w.n_agents as usize,
+                });
+            }
+            Some(r)
+        }
+        None => None,
+    };
+    check(&w, tail)?;
+    if let Some(revs) = revs {
+        *revs = Revisions::new();
+        if let Some(r) = tail {
+            revs.n = r.len() as u8;
+            revs.rev[..r.len()].copy_from_slice(r);
+        }
+    }
     out.mission = u64::from_le_bytes(w.mission);
     out.agent = w.agent;
     out.n_agents = w.n_agents;

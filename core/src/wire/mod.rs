@@ -9,7 +9,7 @@
 //! | bytes | field |
 //! |---|---|
 //! | 4 | magic `b"NART"` ([`MAGIC`]) |
-//! | 1 | format version of the kind ([`Kind::version`]: 2 for every kind; missions of version 1 are still read) |
+//! | 1 | format version of the kind ([`Kind::version`]: 2 for missions, plans and knowledge snapshots, 3 for knowledge snapshots with revisions, 1 for plan deltas; missions of version 1 are still read) |
 //! | 1 | message kind ([`Kind`]) |
 //! | 4 | payload length `L`, u32 little-endian |
 //! | `L` | postcard payload |
@@ -55,9 +55,34 @@
 //! panics and never accepts damaged data (the fuzz targets in `fuzz/` and the
 //! tests in `core/tests/wire.rs` hold this).
 //!
+//! # Knowledge format versions
+//!
+//! A knowledge snapshot of version 3 ([`encode_knowledge_revised`]) is the
+//! payload of version 2 followed by the sender's revision of every UAV's path
+//! ([`crate::revision`]): a postcard sequence of `u32` varints, one per UAV of
+//! the mission (at most [`MAX_AGENTS`]). [`encode_knowledge`] still writes
+//! version 2 (snapshots without revisions, byte for byte as before); both
+//! decoders read both versions: [`decode_knowledge`] drops the revisions,
+//! [`decode_knowledge_revised`] gives a version-2 snapshot no revision
+//! ([`Revisions::n`](crate::revision::Revisions::n) = 0: every path at
+//! revision 0, so nothing is adopted from it).
+//!
+//! # Plan deltas
+//!
+//! A plan-delta message ([`Kind::PlanDelta`], format version 1,
+//! [`encode_plan_delta`]) carries the mission identity, the grid size, the
+//! team's UAV count and, for each changed UAV in increasing index order, its
+//! [`PathDelta`](crate::revision::PathDelta): revision, base revision, step
+//! `from` and the cells from `from` on. Decoding checks the UAV indices
+//! (below the UAV count, strictly increasing), that each revision is above its
+//! base, that a whole path (`from = 0`) is not empty, that `from` plus the
+//! cells fit [`MAX_STEPS`], and every cell on the grid; what a receiver does
+//! with an entry is [`crate::revision::apply_delta`]'s.
+//!
 //! # Sizes
 //!
-//! [`MISSION_MAX_BYTES`], [`PLAN_MAX_BYTES`] and [`KNOWLEDGE_MAX_BYTES`] are
+//! [`MISSION_MAX_BYTES`], [`PLAN_MAX_BYTES`], [`KNOWLEDGE_MAX_BYTES`] and
+//! [`PLAN_DELTA_MAX_BYTES`] are
 //! the worst-case sizes of whole messages (envelope included) at the core's
 //! capacities, from postcard's `MaxSize`: a buffer of that size always
 //! suffices. [`MAX_MESSAGE_BYTES`] is the largest of them.
@@ -101,12 +126,14 @@ use crate::radio::{LinkMode, RadioParams};
 use crate::reward::{Cooperation, Reward};
 
 mod bounded;
+mod delta;
 mod identity;
 mod knowledge;
 mod mission;
 mod plan;
 
 use bounded::*;
+pub use delta::*;
 pub use identity::*;
 pub use knowledge::*;
 pub use mission::*;
@@ -128,6 +155,16 @@ pub const MISSION_VERSION: u8 = 2;
 /// Oldest mission format version this build reads: 1, the missions without
 /// a frame (decoded as frameless missions).
 pub const MISSION_VERSION_MIN: u8 = 1;
+/// Format version of the knowledge snapshots with revisions this build writes
+/// ([`encode_knowledge_revised`]): 3, version 2 followed by the revisions.
+/// Snapshots without revisions are still written as [`VERSION`] 2.
+pub const KNOWLEDGE_VERSION: u8 = 3;
+/// Format version of the plan-delta messages this build writes and reads: 1.
+pub const PLAN_DELTA_VERSION: u8 = 1;
+/// Oldest format version of any kind this build reads.
+const OLDEST_VERSION: u8 = 1;
+/// Newest format version of any kind this build reads.
+const NEWEST_VERSION: u8 = 3;
 /// Bytes before the payload: magic, version, kind, length.
 pub const HEADER_BYTES: usize = 10;
 /// Bytes after the payload: the CRC-32.
@@ -145,8 +182,10 @@ pub enum Kind {
     MissionCompact = 2,
     /// A plan: one path per UAV.
     Plan = 3,
-    /// One agent's knowledge snapshot.
+    /// One agent's knowledge snapshot (with the sender's path revisions since version 3).
     Knowledge = 4,
+    /// Changed UAV paths of a plan, each from a step on ([`PlanDeltaMessage`]).
+    PlanDelta = 5,
 }
 
 impl Kind {
@@ -157,29 +196,37 @@ impl Kind {
             2 => Some(Kind::MissionCompact),
             3 => Some(Kind::Plan),
             4 => Some(Kind::Knowledge),
+            5 => Some(Kind::PlanDelta),
             _ => None,
         }
     }
 
-    /// The format version this build writes for this kind: [`MISSION_VERSION`]
-    /// (2: with the geographic frame) for missions, [`VERSION`] (2: with the
-    /// mission identity) for plans and knowledge snapshots.
+    /// The format version this build writes for this kind by default:
+    /// [`MISSION_VERSION`] (2: with the geographic frame) for missions,
+    /// [`VERSION`] (2: with the mission identity) for plans and knowledge
+    /// snapshots ([`encode_knowledge`]; a snapshot with revisions,
+    /// [`encode_knowledge_revised`], is [`KNOWLEDGE_VERSION`] 3),
+    /// [`PLAN_DELTA_VERSION`] (1) for plan deltas.
     pub const fn version(self) -> u8 {
         match self {
             Kind::Mission | Kind::MissionCompact => MISSION_VERSION,
             Kind::Plan | Kind::Knowledge => VERSION,
+            Kind::PlanDelta => PLAN_DELTA_VERSION,
         }
     }
 
     /// Whether this build reads messages of this kind in format version
     /// `version`: missions of versions [`MISSION_VERSION_MIN`] to
-    /// [`MISSION_VERSION`], plans and knowledge snapshots of [`VERSION`].
+    /// [`MISSION_VERSION`], plans of [`VERSION`], knowledge snapshots of
+    /// [`VERSION`] and [`KNOWLEDGE_VERSION`], plan deltas of [`PLAN_DELTA_VERSION`].
     pub const fn reads_version(self, version: u8) -> bool {
         match self {
             Kind::Mission | Kind::MissionCompact => {
                 version >= MISSION_VERSION_MIN && version <= MISSION_VERSION
             }
-            Kind::Plan | Kind::Knowledge => version == VERSION,
+            Kind::Plan => version == VERSION,
+            Kind::Knowledge => version == VERSION || version == KNOWLEDGE_VERSION,
+            Kind::PlanDelta => version == PLAN_DELTA_VERSION,
         }
     }
 
@@ -190,7 +237,10 @@ impl Kind {
                 MissionWire::POSTCARD_MAX_SIZE + <Option<GeoWire>>::POSTCARD_MAX_SIZE + 8
             }
             Kind::Plan => PlanWire::POSTCARD_MAX_SIZE,
-            Kind::Knowledge => KnowledgeWire::POSTCARD_MAX_SIZE,
+            Kind::Knowledge => {
+                KnowledgeWire::POSTCARD_MAX_SIZE + <Bounded<u32, MAX_AGENTS>>::POSTCARD_MAX_SIZE
+            }
+            Kind::PlanDelta => PlanDeltaWire::POSTCARD_MAX_SIZE,
         }
     }
 
@@ -201,6 +251,7 @@ impl Kind {
             Kind::MissionCompact => "compact mission",
             Kind::Plan => "plan",
             Kind::Knowledge => "knowledge snapshot",
+            Kind::PlanDelta => "plan delta",
         }
     }
 }
@@ -225,11 +276,16 @@ pub enum Form {
 pub const MISSION_MAX_BYTES: usize = ENVELOPE_BYTES + Kind::Mission.max_payload();
 /// Worst-case size of a plan message, bytes.
 pub const PLAN_MAX_BYTES: usize = ENVELOPE_BYTES + PlanWire::POSTCARD_MAX_SIZE;
-/// Worst-case size of a knowledge-snapshot message, bytes.
-pub const KNOWLEDGE_MAX_BYTES: usize = ENVELOPE_BYTES + KnowledgeWire::POSTCARD_MAX_SIZE;
+/// Worst-case size of a knowledge-snapshot message (version 3, with
+/// revisions; a version-2 snapshot is `MAX_AGENTS * 5 + 1` bytes shorter), bytes.
+pub const KNOWLEDGE_MAX_BYTES: usize = ENVELOPE_BYTES + Kind::Knowledge.max_payload();
+/// Worst-case size of a plan-delta message, bytes.
+pub const PLAN_DELTA_MAX_BYTES: usize = ENVELOPE_BYTES + Kind::PlanDelta.max_payload();
 /// Worst-case size of any message, bytes: a buffer this long holds every message.
-pub const MAX_MESSAGE_BYTES: usize =
-    max(max(MISSION_MAX_BYTES, PLAN_MAX_BYTES), KNOWLEDGE_MAX_BYTES);
+pub const MAX_MESSAGE_BYTES: usize = max(
+    max(max(MISSION_MAX_BYTES, PLAN_MAX_BYTES), KNOWLEDGE_MAX_BYTES),
+    PLAN_DELTA_MAX_BYTES,
+);
 
 const fn max(a: usize, b: usize) -> usize {
     if a > b {
@@ -333,6 +389,36 @@ pub enum WireError {
         /// Identity the message carries.
         found: u64,
     },
+    /// A knowledge snapshot's revisions are not one per UAV of the team (more
+    /// than its agents, or, for a mission, not its UAV count).
+    RevisionCountMismatch {
+        /// Revisions the message carries.
+        got: usize,
+        /// Revisions expected (at most, without a mission).
+        expected: usize,
+    },
+    /// A plan delta names a UAV outside its team.
+    UavOutOfRange {
+        /// UAV index (counting UAVs only).
+        uav: u8,
+        /// UAVs in the team.
+        n_uavs: u8,
+    },
+    /// A plan delta's entries are not in strictly increasing UAV order (a UAV
+    /// twice, or out of order).
+    DeltaOrder {
+        /// The UAV of the entry out of order.
+        uav: u8,
+    },
+    /// A plan delta's entry is not newer than the revision it replaces.
+    RevisionNotNewer {
+        /// UAV index (counting UAVs only).
+        uav: u8,
+        /// The entry's revision.
+        revision: u32,
+        /// The revision it replaces.
+        base: u32,
+    },
 }
 
 impl From<Error> for WireError {
@@ -354,7 +440,7 @@ impl fmt::Display for WireError {
             WireError::BadMagic => f.write_str("not a nartplan message (bad magic)"),
             WireError::UnsupportedVersion { got } => write!(
                 f,
-                "message format version {got} is not supported (this build reads missions of versions {MISSION_VERSION_MIN} to {MISSION_VERSION}, plans and knowledge snapshots of version {VERSION})"
+                "message format version {got} is not supported (this build reads missions of versions {MISSION_VERSION_MIN} to {MISSION_VERSION}, plans of version {VERSION}, knowledge snapshots of versions {VERSION} and {KNOWLEDGE_VERSION}, plan deltas of version {PLAN_DELTA_VERSION})"
             ),
             WireError::UnknownKind { got } => write!(f, "unknown message kind {got}"),
             WireError::WrongKind { expected, got } => {
@@ -392,6 +478,25 @@ impl fmt::Display for WireError {
             WireError::WrongMission { expected, found } => write!(
                 f,
                 "the message was made for another mission (identity {found:#018x}, this mission's is {expected:#018x})"
+            ),
+            WireError::RevisionCountMismatch { got, expected } => write!(
+                f,
+                "the snapshot carries {got} path revisions, expected one per UAV ({expected})"
+            ),
+            WireError::UavOutOfRange { uav, n_uavs } => {
+                write!(f, "uav{uav} is outside a team of {n_uavs} UAVs")
+            }
+            WireError::DeltaOrder { uav } => write!(
+                f,
+                "plan delta: the entry of uav{uav} is out of order (entries go by increasing UAV, each once)"
+            ),
+            WireError::RevisionNotNewer {
+                uav,
+                revision,
+                base,
+            } => write!(
+                f,
+                "plan delta: uav{uav}'s revision {revision} is not newer than its base {base}"
             ),
         }
     }
@@ -450,7 +555,7 @@ pub fn open(bytes: &[u8]) -> Result<Envelope<'_>, WireError> {
         });
     }
     let version = bytes[4];
-    if !(MISSION_VERSION_MIN..=VERSION.max(MISSION_VERSION)).contains(&version) {
+    if !(OLDEST_VERSION..=NEWEST_VERSION).contains(&version) {
         return Err(WireError::UnsupportedVersion { got: version });
     }
     let kind = Kind::from_u8(bytes[5]).ok_or(WireError::UnknownKind { got: bytes[5] })?;
@@ -506,8 +611,19 @@ fn open_kind<'a>(bytes: &'a [u8], expected: &[Kind]) -> Result<Envelope<'a>, Wir
     Ok(env)
 }
 
-/// Serialises `value` as the payload of a `kind` message into `out`; returns the message length.
+/// Serialises `value` as the payload of a `kind` message (its newest format
+/// version) into `out`; returns the message length.
 fn seal<T: Serialize>(kind: Kind, value: &T, out: &mut [u8]) -> Result<usize, WireError> {
+    seal_version(kind, kind.version(), value, out)
+}
+
+/// [`seal`] in format version `version` of the kind.
+fn seal_version<T: Serialize>(
+    kind: Kind,
+    version: u8,
+    value: &T,
+    out: &mut [u8],
+) -> Result<usize, WireError> {
     let too_small = || WireError::BufferTooSmall {
         needed: postcard::experimental::serialized_size(value)
             .map_or(ENVELOPE_BYTES + kind.max_payload(), |n| ENVELOPE_BYTES + n),
@@ -522,7 +638,7 @@ fn seal<T: Serialize>(kind: Kind, value: &T, out: &mut [u8]) -> Result<usize, Wi
         Err(_) => return Err(WireError::Malformed),
     };
     out[..4].copy_from_slice(&MAGIC);
-    out[4] = kind.version();
+    out[4] = version;
     out[5] = kind as u8;
     out[6..10].copy_from_slice(&(len as u32).to_le_bytes());
     let body = HEADER_BYTES + len;

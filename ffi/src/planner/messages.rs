@@ -26,16 +26,18 @@ pub const NART_PLAN_MAX_BYTES: usize = 24637;
 /// Worst-case size of a plan message (envelope included), bytes.
 #[cfg(feature = "small")]
 pub const NART_PLAN_MAX_BYTES: usize = 1185;
-/// Worst-case size of a knowledge-snapshot message (envelope included), bytes.
+/// Worst-case size of a knowledge-snapshot message (envelope included; with
+/// the sender's path revisions, format version 3), bytes.
 #[cfg(not(feature = "small"))]
-pub const NART_KNOWLEDGE_MAX_BYTES: usize = 65575;
-/// Worst-case size of a knowledge-snapshot message (envelope included), bytes.
+pub const NART_KNOWLEDGE_MAX_BYTES: usize = 65656;
+/// Worst-case size of a knowledge-snapshot message (envelope included; with
+/// the sender's path revisions, format version 3), bytes.
 #[cfg(feature = "small")]
-pub const NART_KNOWLEDGE_MAX_BYTES: usize = 1062;
+pub const NART_KNOWLEDGE_MAX_BYTES: usize = 1083;
 /// Worst-case size of any message, bytes: the largest of
 /// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
 #[cfg(not(feature = "small"))]
-pub const NART_MESSAGE_MAX_BYTES: usize = 65575;
+pub const NART_MESSAGE_MAX_BYTES: usize = 65656;
 /// Worst-case size of any message, bytes: the largest of
 /// `NART_MISSION_MAX_BYTES`, `NART_PLAN_MAX_BYTES`, `NART_KNOWLEDGE_MAX_BYTES`.
 #[cfg(feature = "small")]

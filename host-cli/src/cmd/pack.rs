@@ -174,6 +174,9 @@ pub fn run_unpack(a: &UnpackArgs) -> Result<()> {
             wire::decode_knowledge(&bytes, &mut s).map_err(|e| anyhow!("{name}: {e}"))?;
             knowledge_json(&s)
         }
+        Kind::PlanDelta => {
+            bail!("{name} holds a plan delta: unpack reads missions, plans and knowledge snapshots")
+        }
     };
     match &a.output {
         Some(p) => write_output(p, text.as_bytes(), &inputs),
