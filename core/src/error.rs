@@ -331,6 +331,15 @@ pub enum Error {
     },
     /// Replanning: every UAV is lost.
     NoFlyingUav,
+    /// Group replanning: the meeting's member mask names a UAV that cannot be
+    /// a member: `uav` is beyond the mission's UAVs or lost (not flying);
+    /// `None`: the mask names no UAV at all.
+    InvalidMember {
+        /// The offending UAV index (counting UAVs only); `None` for an empty mask.
+        uav: Option<u8>,
+        /// UAVs in the mission.
+        uavs: u8,
+    },
     /// A candidate budget of 0 (`PlannerConfig::budget = Some(0)`): a run needs
     /// at least one candidate; `None` means no cap.
     ZeroBudget,
@@ -545,6 +554,16 @@ impl fmt::Display for Error {
                 "agent {agent}: last exchange at step {step} is after the start step {s0}"
             ),
             Error::NoFlyingUav => f.write_str("every UAV is lost: nothing to replan"),
+            Error::InvalidMember {
+                uav: Some(u),
+                uavs,
+            } => write!(
+                f,
+                "uav{u} cannot be a member of the meeting: it is lost or beyond the mission's {uavs} UAVs"
+            ),
+            Error::InvalidMember { uav: None, .. } => {
+                f.write_str("the meeting has no member: its member mask is 0")
+            }
             Error::ZeroBudget => f.write_str(
                 "budget = 0 candidates: give at least 1, or no budget (None) for no cap",
             ),

@@ -839,6 +839,18 @@ impl Mission {
             .margin(self.offset_distance_m(ax.abs_diff(bx), ay.abs_diff(by), level))
     }
 
+    /// Whether agents `i` and `j` (mission order) in cells `a` and `b` have a
+    /// usable link (SPEC section 6: `CSI >= 0`): the rule the evaluation uses to
+    /// decide exchanges, from the same tables. `false` for an agent index the
+    /// mission does not have.
+    #[inline]
+    pub fn linked(&self, i: usize, j: usize, a: Cell, b: Cell) -> bool {
+        match (self.agents.get(i), self.agents.get(j)) {
+            (Some(x), Some(y)) => self.csi(a, b, x.level.abs_diff(y.level)) >= 0.0,
+            _ => false,
+        }
+    }
+
     /// Altitude levels between agents `i` and `j`.
     #[inline]
     pub fn level_diff(&self, i: usize, j: usize) -> u8 {

@@ -8,11 +8,16 @@
 
 pub mod anneal;
 pub mod attraction;
+pub mod group;
 pub mod moves;
 pub mod replan;
 pub mod stream;
 
 pub use anneal::{chain_budget, chain_candidates, Chain, ChainStatus};
+pub use group::{
+    commitments, presumed_lost, replan_group, Commitment, Commitments, GroupRendezvous,
+    LOSS_GRACE_STEPS,
+};
 pub use replan::{default_chains, replan, Rendezvous, ReplanOutcome, ReplanScratch};
 
 use crate::capacity::MAX_CHAINS;
