@@ -30,6 +30,7 @@ pub mod detection;
 pub mod energy;
 pub mod error;
 pub mod evaluate;
+pub mod flight;
 pub mod fragment;
 pub mod geo;
 pub mod grid;

@@ -1,0 +1,481 @@
+//! The flight loop (core/src/flight.rs; issue 16): flight agents in separate
+//! instances that meet, exchange their messages through the wire formats,
+//! and replan together compute byte-identical plans; a member that missed a
+//! message computes another plan (the digests differ); disjoint simultaneous
+//! meetings merge by revisions at a later meeting; a stale revision is never
+//! adopted.
+//!
+//! Expected values are worked out independently: the seed from its
+//! documented rule (FNV-1a written here from its definition), the all-member
+//! replan from a direct call of `replan` with inputs built here from the plan
+//! flown (visit counts, states, last exchanges).
+
+mod common;
+
+use common::build;
+use nartplan_core::flight::{meeting_seed, FlightAgent, FlightError, FlightScratch, Received};
+use nartplan_core::plan::replan::{replan, state_at, Rendezvous, ReplanScratch};
+use nartplan_core::plan::{plan, Chain, PlannerConfig, Schedule};
+use nartplan_core::revision::{plan_digest, Revisions};
+use nartplan_core::wire::{self, KnowledgeSnapshot, PlanDeltaMessage};
+use nartplan_core::{KnownVisits, LastExchange, Mission, MissionBuilder, Plan, UseCase};
+
+/// A short schedule so debug-mode tests stay fast: 4 levels of 150 candidates.
+const SHORT: Schedule = Schedule {
+    t_init: 1.83e-3,
+    t_end: 1.5e-3,
+    alpha: 0.954,
+    per_level: 150,
+};
+
+/// The replan configuration of the meetings (its seed is the meeting's).
+const CFG: PlannerConfig = PlannerConfig {
+    schedule: SHORT,
+    chains: 2,
+    budget: Some(1200),
+    seed: 999,
+};
+
+/// Environment A (16 x 16 cells of 200 m, uniform POC 0.648), `n` UAVs, MUG.
+fn env_a(n: usize) -> Box<Mission> {
+    let mut b = MissionBuilder::new(16, 16, 200.0);
+    b.cooperation = UseCase::Mug.cooperation();
+    for _ in 0..n {
+        b.uav().unwrap();
+    }
+    build(&b).unwrap()
+}
+
+/// A quickly optimised plan of `m`.
+fn base_plan(m: &Mission, seed: u64) -> Plan {
+    let cfg = PlannerConfig { seed, ..CFG };
+    let mut chain = Box::new(Chain::new());
+    let mut best = Plan::new();
+    plan(m, &cfg, &mut chain, &mut best, &mut |_| true).unwrap();
+    best
+}
+
+/// One flight computer: its agent and working memory, in its own boxes.
+struct Uav {
+    agent: Box<FlightAgent>,
+    scratch: Box<FlightScratch>,
+    chain: Box<Chain>,
+}
+
+fn team(m: &Mission, p: &Plan) -> Vec<Uav> {
+    (0..m.n_uavs())
+        .map(|u| {
+            let mut agent = Box::new(FlightAgent::new());
+            agent.start(m, u, p).unwrap();
+            Uav {
+                agent,
+                scratch: Box::new(FlightScratch::new()),
+                chain: Box::new(Chain::new()),
+            }
+        })
+        .collect()
+}
+
+/// Every UAV observes steps `from..=to`.
+fn fly(team: &mut [Uav], from: u16, to: u16) {
+    for u in team.iter_mut() {
+        for s in from..=to {
+            u.agent.observe(s).unwrap();
+        }
+    }
+}
+
+/// What the members sent, decoded: knowledge with revisions, then a delta
+/// for the revisions heard. `lost[(i, j)]`: member `j` never got member `i`'s knowledge.
+struct Sent {
+    knowledge: Box<KnowledgeSnapshot>,
+    revisions: Revisions,
+    delta: Box<PlanDeltaMessage>,
+}
+
+/// The members of `members` meet at `step`: each sends its knowledge and
+/// delta through the wire formats; member `j` hears member `i` unless
+/// `(i, j)` is in `missed`; then each meets with what it heard and, with
+/// `cfg`, replans.
+fn meet(
+    m: &Mission,
+    team: &mut [Uav],
+    step: u16,
+    members: u32,
+    missed: &[(usize, usize)],
+    cfg: Option<&PlannerConfig>,
+) -> Vec<nartplan_core::flight::Meeting> {
+    let ids: Vec<usize> = (0..team.len())
+        .filter(|&u| members & (1 << u) != 0)
+        .collect();
+    let mut buf = vec![0u8; wire::MAX_MESSAGE_BYTES];
+    // Round 1: knowledge with revisions.
+    let mut sent: Vec<Sent> = Vec::new();
+    for &i in &ids {
+        let n = team[i].agent.outgoing_knowledge(&mut buf).unwrap();
+        let mut knowledge = Box::new(KnowledgeSnapshot::new());
+        let mut revisions = Revisions::new();
+        wire::decode_knowledge_revised_for(&buf[..n], m, &mut knowledge, &mut revisions).unwrap();
+        sent.push(Sent {
+            knowledge,
+            revisions,
+            delta: Box::new(PlanDeltaMessage::new()),
+        });
+    }
+    // Round 2: each member's delta for the revisions it heard.
+    for (a, &i) in ids.iter().enumerate() {
+        let heard: Vec<&Revisions> = ids
+            .iter()
+            .enumerate()
+            .filter(|&(b, &j)| b != a && !missed.contains(&(j, i)))
+            .map(|(b, _)| &sent[b].revisions)
+            .collect();
+        let n = team[i].agent.outgoing_delta(&heard, &mut buf).unwrap();
+        let mut d = Box::new(PlanDeltaMessage::new());
+        wire::decode_plan_delta_for(&buf[..n], m, &mut d).unwrap();
+        sent[a].delta = d;
+    }
+    let mut out = Vec::new();
+    for (b, &j) in ids.iter().enumerate() {
+        let received: Vec<Received> = ids
+            .iter()
+            .enumerate()
+            .filter(|&(a, &i)| a != b && !missed.contains(&(i, j)))
+            .map(|(a, _)| Received {
+                knowledge: &sent[a].knowledge,
+                revisions: &sent[a].revisions,
+                delta: Some(&sent[a].delta),
+            })
+            .collect();
+        let u = &mut team[j];
+        out.push(
+            u.agent
+                .meet(
+                    m,
+                    step,
+                    members,
+                    &received,
+                    cfg,
+                    &mut u.scratch,
+                    &mut u.chain,
+                    &mut |_| true,
+                )
+                .unwrap(),
+        );
+    }
+    out
+}
+
+/// A plan's message bytes (byte-identical plans have identical messages).
+fn bytes(p: &Plan, m: &Mission) -> Vec<u8> {
+    let mut buf = vec![0u8; wire::PLAN_MAX_BYTES];
+    let n = wire::encode_plan(p, m, &mut buf).unwrap();
+    buf.truncate(n);
+    buf
+}
+
+/// FNV-1a, 64 bits, from its definition.
+fn fnv1a(h: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(h, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+const S0: u16 = 30;
+
+#[test]
+fn three_agents_meet_and_compute_the_same_plan_as_a_direct_replan() {
+    let m = env_a(3);
+    let p = base_plan(&m, 1);
+    let mut t = team(&m, &p);
+    fly(&mut t, 0, S0);
+    let got = meet(&m, &mut t, S0, 0b111, &[], Some(&CFG));
+    // Byte-identical plans in three separate instances.
+    let ref0 = bytes(t[0].agent.plan(), &m);
+    for u in &t {
+        assert_eq!(bytes(u.agent.plan(), &m), ref0);
+        assert_eq!(u.agent.revisions().as_slice(), &[1, 1, 1]);
+    }
+    assert!(got.iter().all(|g| g.digest == got[0].digest));
+    // The seed: FNV-1a of identity, s0, members, the three revisions (0).
+    let mut h = fnv1a(0xcbf2_9ce4_8422_2325, &m.identity().to_le_bytes());
+    h = fnv1a(h, &S0.to_le_bytes());
+    h = fnv1a(h, &0b111u32.to_le_bytes());
+    for _ in 0..3 {
+        h = fnv1a(h, &0u32.to_le_bytes());
+    }
+    assert_eq!(
+        meeting_seed(m.identity(), S0, 0b111, &Revisions::initial(3)),
+        h
+    );
+    assert_eq!(got[0].replan.unwrap().0, h);
+
+    // The same replan, from inputs built here: each UAV knows its own visits
+    // of steps 0..=S0 and, merged, everybody's: v(c) = visits of c in the
+    // paths' steps 0..=S0; states from the plan; every UAV exchanged at S0.
+    let mut visits = vec![0u16; 256];
+    for path in &p.paths {
+        for &c in &path[..=S0 as usize] {
+            visits[c as usize] += 1;
+        }
+    }
+    let states: Vec<_> = (0..3).map(|u| state_at(&m, &p, u, S0).unwrap()).collect();
+    let last = vec![LastExchange { etd: S0, relay: S0 }; 3];
+    let at = Rendezvous {
+        plan: &p,
+        s0: S0,
+        states: &states,
+        visits: KnownVisits::Counts(&visits),
+        last_exchange: &last,
+        poc: None,
+    };
+    let mut scratch = Box::new(ReplanScratch::new());
+    let mut chain = Box::new(Chain::new());
+    let mut direct = Plan::new();
+    let cfg = PlannerConfig { seed: h, ..CFG };
+    replan(
+        &m,
+        &at,
+        &cfg,
+        &mut scratch,
+        &mut chain,
+        &mut direct,
+        &mut |_| true,
+    )
+    .unwrap();
+    assert_eq!(bytes(&direct, &m), ref0);
+    // The past is unchanged.
+    for (new, old) in t[0].agent.plan().paths.iter().zip(&p.paths) {
+        assert_eq!(new[..=S0 as usize], old[..=S0 as usize]);
+    }
+    let mut r1 = Revisions::initial(3);
+    r1.rev[..3].copy_from_slice(&[1, 1, 1]);
+    assert_eq!(got[0].digest, plan_digest(&direct, &r1));
+}
+
+#[test]
+fn a_member_that_missed_a_message_is_detected_by_the_digest() {
+    let m = env_a(3);
+    let p = base_plan(&m, 2);
+    let mut t = team(&m, &p);
+    fly(&mut t, 0, S0);
+    // UAV 2 never heard UAV 0: it merges less knowledge, so its replan's inputs differ.
+    let got = meet(&m, &mut t, S0, 0b111, &[(0, 2)], Some(&CFG));
+    assert_eq!(got[0].digest, got[1].digest, "0 and 1 heard everything");
+    assert_ne!(got[2].digest, got[0].digest, "2 missed UAV 0's knowledge");
+    assert_ne!(bytes(t[2].agent.plan(), &m), bytes(t[0].agent.plan(), &m));
+    assert_eq!(t[0].agent.digest(), got[0].digest);
+}
+
+#[test]
+#[ignore = "needs partial meetings in plan::group (the group branch's skeleton replans all-member meetings only)"]
+fn two_of_three_meet_and_agree_keeping_the_third_path() {
+    let m = env_a(3);
+    let p = base_plan(&m, 3);
+    let mut t = team(&m, &p);
+    fly(&mut t, 0, S0);
+    let got = meet(&m, &mut t, S0, 0b011, &[], Some(&CFG));
+    assert_eq!(got[0].digest, got[1].digest);
+    assert_eq!(bytes(t[0].agent.plan(), &m), bytes(t[1].agent.plan(), &m));
+    assert_eq!(t[0].agent.revisions().as_slice(), &[1, 1, 0]);
+    // UAV 2's path is the plan's: it was not there.
+    assert_eq!(t[0].agent.plan().paths[2], p.paths[2]);
+    // UAV 2 itself knows nothing of the meeting.
+    assert_eq!(t[2].agent.plan(), &p);
+    assert_eq!(t[2].agent.revisions().as_slice(), &[0, 0, 0]);
+}
+
+#[test]
+#[ignore = "needs partial meetings in plan::group (the group branch's skeleton replans all-member meetings only)"]
+fn disjoint_simultaneous_meetings_merge_by_revisions_later() {
+    let m = env_a(4);
+    let p = base_plan(&m, 4);
+    let mut t = team(&m, &p);
+    fly(&mut t, 0, S0);
+    // Two meetings at the same step in different places: {0, 1} and {2, 3}.
+    let a = meet(&m, &mut t, S0, 0b0011, &[], Some(&CFG));
+    let b = meet(&m, &mut t, S0, 0b1100, &[], Some(&CFG));
+    assert_eq!(a[0].digest, a[1].digest);
+    assert_eq!(b[0].digest, b[1].digest);
+    assert_eq!(t[1].agent.revisions().as_slice(), &[1, 1, 0, 0]);
+    assert_eq!(t[2].agent.revisions().as_slice(), &[0, 0, 1, 1]);
+    let path0 = t[0].agent.plan().paths[0].clone();
+    let path3 = t[3].agent.plan().paths[3].clone();
+    // Later, UAVs 1 and 2 meet, without a replan: each adopts the other
+    // meeting's paths (deltas on revision 0 from step S0 + 1), no conflict.
+    let s1 = S0 + 10;
+    fly(&mut t, S0 + 1, s1);
+    let c = meet(&m, &mut t, s1, 0b0110, &[], None);
+    assert_eq!(
+        c[0].merge.adopted, 0b0011,
+        "UAV 1 takes 0 and 1... of 2's meeting"
+    );
+    assert_eq!(
+        c[1].merge.adopted, 0b0011,
+        "UAV 2 takes UAVs 0 and 1's paths"
+    );
+    assert_eq!(c[0].merge.conflicts | c[1].merge.conflicts, 0);
+    assert_eq!((c[0].behind, c[1].behind), (0, 0));
+    assert_eq!(c[0].digest, c[1].digest);
+    assert_eq!(t[1].agent.revisions().as_slice(), &[1, 1, 1, 1]);
+    assert_eq!(t[1].agent.plan().paths[0], path0);
+    assert_eq!(t[1].agent.plan().paths[3], path3);
+    assert_eq!(t[1].agent.plan(), t[2].agent.plan());
+}
+
+#[test]
+fn a_stale_revision_is_never_adopted() {
+    let m = env_a(3);
+    let p = base_plan(&m, 5);
+    let mut t = team(&m, &p);
+    fly(&mut t, 0, S0);
+    meet(&m, &mut t, S0, 0b111, &[], Some(&CFG));
+    // The paths at revision 1, as UAV 1 would send them to a UAV at revision 0.
+    let mut old = Box::new(PlanDeltaMessage::new());
+    t[1].agent.delta_for(&[&Revisions::initial(3)], &mut old);
+    assert_eq!(old.entries.len(), 3);
+    assert!(old.entries.iter().all(|e| e.revision == 1 && e.base == 0));
+    let s1 = S0 + 5;
+    fly(&mut t, S0 + 1, s1);
+    meet(&m, &mut t, s1, 0b111, &[], Some(&CFG));
+    assert_eq!(t[0].agent.revisions().as_slice(), &[2, 2, 2]);
+    let before = t[0].agent.plan().clone();
+    // UAV 0 hears the old delta (with UAV 1's current knowledge): nothing is adopted.
+    let s2 = s1 + 1;
+    for u in t.iter_mut() {
+        u.agent.observe(s2).unwrap();
+    }
+    let mut buf = vec![0u8; wire::MAX_MESSAGE_BYTES];
+    let n = t[1].agent.outgoing_knowledge(&mut buf).unwrap();
+    let mut k = Box::new(KnowledgeSnapshot::new());
+    let mut r = Revisions::new();
+    wire::decode_knowledge_revised_for(&buf[..n], &m, &mut k, &mut r).unwrap();
+    let stale = Received {
+        knowledge: &k,
+        revisions: &r,
+        delta: Some(&old),
+    };
+    let u = &mut t[0];
+    let got = u
+        .agent
+        .meet(
+            &m,
+            s2,
+            0b011,
+            &[stale],
+            None,
+            &mut u.scratch,
+            &mut u.chain,
+            &mut |_| true,
+        )
+        .unwrap();
+    assert_eq!(got.merge.adopted, 0);
+    // UAV 1 and 2's entries are stale (1 < 2); UAV 0's own is never taken.
+    assert_eq!(got.merge.ignored, 0b110);
+    assert_eq!(u.agent.plan(), &before);
+    assert_eq!(u.agent.revisions().as_slice(), &[2, 2, 2]);
+}
+
+#[test]
+fn inputs_are_checked_before_anything_changes() {
+    let m = env_a(3);
+    let p = base_plan(&m, 6);
+    let mut t = team(&m, &p);
+    let u = &mut t[0];
+    assert_eq!(
+        u.agent.observe(1),
+        Err(FlightError::StepOrder {
+            step: 1,
+            expected: 0
+        })
+    );
+    u.agent.observe(0).unwrap();
+    let mut run = |agent: &mut FlightAgent, step: u16, members: u32, r: &[Received]| {
+        agent
+            .meet(
+                &m,
+                step,
+                members,
+                r,
+                None,
+                &mut u.scratch,
+                &mut u.chain,
+                &mut |_| true,
+            )
+            .map(|_| ())
+    };
+    assert_eq!(
+        run(&mut u.agent, 3, 0b11, &[]),
+        Err(FlightError::StepOrder {
+            step: 3,
+            expected: 0
+        })
+    );
+    assert_eq!(
+        run(&mut u.agent, 0, 0b110, &[]),
+        Err(FlightError::BadMembers {
+            members: 0b110,
+            uav: 0,
+            n_uavs: 3
+        })
+    );
+    assert_eq!(
+        run(&mut u.agent, 0, 0b1001, &[]),
+        Err(FlightError::BadMembers {
+            members: 0b1001,
+            uav: 0,
+            n_uavs: 3
+        })
+    );
+    // A snapshot of another mission.
+    let mut k = Box::new(KnowledgeSnapshot::new());
+    k.mission = 7;
+    k.n_agents = 3;
+    k.cells = 256;
+    let r = Revisions::initial(3);
+    let rec = Received {
+        knowledge: &k,
+        revisions: &r,
+        delta: None,
+    };
+    assert_eq!(
+        run(&mut u.agent, 0, 0b11, &[rec]),
+        Err(FlightError::Received {
+            index: 0,
+            error: wire::WireError::WrongMission {
+                expected: m.identity(),
+                found: 7
+            }
+        })
+    );
+    let other = env_a(2);
+    let mut fresh = FlightAgent::new();
+    assert_eq!(fresh.observe(0), Err(FlightError::NotStarted));
+    fresh.start(&m, 1, &p).unwrap();
+    let mut buf = [0u8; 8];
+    assert!(matches!(
+        fresh.outgoing_knowledge(&mut buf),
+        Err(FlightError::Wire(wire::WireError::BufferTooSmall { .. }))
+    ));
+    let mut s = Box::new(FlightScratch::new());
+    let mut c = Box::new(Chain::new());
+    fresh.observe(0).unwrap();
+    assert_eq!(
+        fresh
+            .meet(&other, 0, 0b10, &[], None, &mut s, &mut c, &mut |_| true)
+            .map(|_| ()),
+        Err(FlightError::WrongMission {
+            expected: m.identity(),
+            found: other.identity()
+        })
+    );
+}
+
+/// The agent fits a `static` (const constructor, no heap).
+static AGENT: FlightAgent = FlightAgent::new();
+
+#[test]
+fn an_agent_can_be_a_static() {
+    assert_eq!(AGENT.next_step(), 0);
+    assert_eq!(AGENT.revisions(), &Revisions::new());
+}
