@@ -6,6 +6,7 @@ use crate::evaluate::{Evaluator, IncrementalEvaluator, Objective, PlanChange};
 use crate::mission::Mission;
 use crate::path::Plan;
 use crate::plan::attraction::{check_rendezvous, initial_plan, AttractionScratch};
+use crate::plan::group::{self, Commitments};
 use crate::plan::moves::{self, below, unit, MOVES};
 use crate::plan::stream::jump_by;
 use crate::plan::{PlannerConfig, Schedule};
@@ -126,6 +127,14 @@ pub struct Chain {
     visits: [u16; MAX_CELLS],
     init: AttractionScratch,
     state: State,
+    /// The UAVs the moves may change (bit per UAV; `u32::MAX`: every UAV).
+    movable: u32,
+    /// Whether `commits` is a constraint of the run (group replanning).
+    constrained: bool,
+    /// Links a candidate must keep (group replanning, [`Chain::constrain`]).
+    commits: Commitments,
+    /// Agent index of each UAV, for `commits`.
+    agent_of: [u8; MAX_AGENTS],
 }
 
 impl Default for Chain {
@@ -172,6 +181,10 @@ impl Chain {
             visits: [0; MAX_CELLS],
             init: AttractionScratch::new(),
             state: State::Done,
+            movable: u32::MAX,
+            constrained: false,
+            commits: Commitments::new(),
+            agent_of: [0; MAX_AGENTS],
         }
     }
 
@@ -230,11 +243,31 @@ impl Chain {
         }
         self.visits.fill(0);
         moves::count_visits(&self.current, &mut self.visits);
+        self.movable = u32::MAX;
+        self.constrained = false;
         self.state = if self.levels == 0 || budget == 0 {
             State::Done
         } else {
             State::Running
         };
+    }
+
+    /// The links the next [`Chain::constrain`] makes a constraint (filled by
+    /// the group replan; kept across starts).
+    pub(crate) fn commitments_mut(&mut self) -> &mut Commitments {
+        &mut self.commits
+    }
+
+    /// Group replanning (SPEC 11a), after a start: the moves change only the
+    /// UAVs of `movable` (at least one; a tail swap with another UAV does not
+    /// apply), and a candidate that loses a link of [`Chain::commitments_mut`]
+    /// is never accepted. The next start lifts both.
+    pub(crate) fn constrain(&mut self, m: &Mission, movable: u32) {
+        self.movable = movable;
+        self.constrained = true;
+        for u in 0..m.n_uavs().min(MAX_AGENTS) {
+            self.agent_of[u] = m.uav_agent(u).unwrap_or(0) as u8;
+        }
     }
 
     /// Evaluates up to `max` candidates.
@@ -245,7 +278,12 @@ impl Chain {
             let mut changed = 0u32;
             let mut change = PlanChange::NONE;
             for _ in 0..8 {
-                let u = below(&mut self.rng, n_uavs);
+                let u = if self.movable == u32::MAX {
+                    below(&mut self.rng, n_uavs)
+                } else {
+                    let k = below(&mut self.rng, self.movable.count_ones() as usize);
+                    group::nth_bit(self.movable, k)
+                };
                 let kind = MOVES[below(&mut self.rng, MOVES.len())];
                 changed = moves::apply_tracked(
                     m,
@@ -256,6 +294,11 @@ impl Chain {
                     &mut self.rng,
                     &mut change,
                 );
+                if changed & !self.movable != 0 {
+                    // A tail swap with a frozen UAV: undone, as a move that did not apply.
+                    group::undo(&mut self.candidate, &self.current, &change);
+                    (changed, change) = (0, PlanChange::NONE);
+                }
                 if changed != 0 {
                     break;
                 }
@@ -276,10 +319,17 @@ impl Chain {
                         change.mark(u, keep);
                     }
                 }
-                let obj = self.evaluator.propose(m, &self.candidate, &change);
+                // A candidate that breaks a commitment is infeasible: never evaluated or accepted.
+                let broken = self.constrained
+                    && group::breaks(m, &self.commits, &self.agent_of, &self.candidate, &change);
+                let obj = if broken {
+                    self.cur
+                } else {
+                    self.evaluator.propose(m, &self.candidate, &change)
+                };
                 let delta = obj.score() - self.cur.score();
-                let accept =
-                    delta >= 0.0 || unit(&mut self.rng) < libm::expf(delta / self.temperature);
+                let accept = !broken
+                    && (delta >= 0.0 || unit(&mut self.rng) < libm::expf(delta / self.temperature));
                 for u in 0..n_uavs {
                     if changed & (1 << u) != 0 {
                         let f = change.first[u] as usize;

@@ -1,16 +1,52 @@
 //! Group replanning (SPEC section 11a; issue 16): some UAVs meet at step
 //! `s0` and replan their own rest, keeping faith with the UAVs that are not
-//! in the meeting.
+//! in the meeting (their owners do not know of the replan).
 //!
-//! (Skeleton: for now only a meeting of every flying UAV is replanned, as
-//! [`replan`](crate::plan::replan::replan) does.)
+//! - **Frozen non-members.** The remainder mission holds every flying UAV,
+//!   members and non-members, so the new rest is scored with the team it
+//!   will fly with. A flying non-member is *frozen*: its whole path is the
+//!   current plan's (its budget for the rest is what its planned rest needs,
+//!   whatever its state says, and the battery repair never touches it), and
+//!   the chains move only members (the move generator draws one member at
+//!   random; a tail swap with a frozen UAV does not apply). A non-member
+//!   given as lost (`flying: false`, e.g. [`presumed_lost`]) is left out, as
+//!   in [`replan`](crate::plan::replan::replan): its path ends at `s0`.
+//! - **Commitments** ([`commitments`]): every step `t > s0` at which the
+//!   current plan has a usable link ([`Mission::linked`]) between a member
+//!   and a flying non-member. That is where the news of the replan travels
+//!   on, so it is a constraint of the search, like a mandated rendezvous: a
+//!   candidate that loses one (checked for the changed members from their
+//!   first changed step) is infeasible, never accepted and never the best.
+//!   The current rest keeps every commitment by definition (they are taken
+//!   from it, after the battery repair of a member whose energy no longer
+//!   suffices: a link its battery cannot reach any more is not a
+//!   commitment), so the result keeps them all.
+//! - **Chains.** Chain 0 starts from the current rest, as in a replan; with
+//!   a non-member present the other chains start from the current rest too,
+//!   each with its own random stream, because an attraction start would move
+//!   frozen UAVs and break commitments. The best chain wins (ties: the
+//!   lowest), so the new plan is never worse, by the score over the rest,
+//!   than the current rest. With every flying UAV a member there is nothing
+//!   to freeze and no commitment: [`replan_group`] is then
+//!   [`replan`](crate::plan::replan::replan), to the bit.
+//! - **The loss rule** ([`presumed_lost`]): a member presumes a non-member
+//!   lost once [`LOSS_GRACE_STEPS`] (3) committed steps of the pair have
+//!   passed since it last heard from it. An exchange at any step resets the
+//!   count, so the missed steps are consecutive committed steps without news:
+//!   a link that fails once or twice (fading) is not a loss. Only committed
+//!   steps count (the non-member is known to be in range there, if it flies
+//!   its path); a pair with fewer committed steps left is never presumed lost
+//!   by this rule. The lost UAV then goes into the next replan as
+//!   `flying: false`: no commitment with it, its unsearched area taken over.
 
 use crate::capacity::{MAX_AGENTS, MAX_STEPS};
 use crate::error::{Error, Result};
+use crate::evaluate::PlanChange;
 use crate::mission::Mission;
 use crate::path::Plan;
 use crate::plan::anneal::Chain;
-use crate::plan::replan::{replan, Rendezvous, ReplanOutcome, ReplanScratch};
+use crate::plan::moves::copy_suffix;
+use crate::plan::replan::{replan_members, Rendezvous, ReplanOutcome, ReplanScratch};
 use crate::plan::{PlannerConfig, Progress};
 
 /// Consecutive committed steps of a pair that may pass without hearing from
@@ -166,6 +202,72 @@ pub(crate) fn all_uavs(n: usize) -> u32 {
     }
 }
 
+/// Index of the `k`-th set bit of `mask` (0-based; 0 when there are fewer).
+pub(crate) fn nth_bit(mask: u32, k: usize) -> usize {
+    let mut bits = mask;
+    for _ in 0..k {
+        bits &= bits.wrapping_sub(1);
+    }
+    if bits == 0 {
+        0
+    } else {
+        bits.trailing_zeros() as usize
+    }
+}
+
+/// Makes `candidate` equal to `current` again in the UAVs of `change` (they
+/// agree before each one's first changed step).
+pub(crate) fn undo(candidate: &mut Plan, current: &Plan, change: &PlanChange) {
+    let mut bits = change.mask;
+    while bits != 0 {
+        let u = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        if let (Some(dst), Some(src)) = (candidate.paths.get_mut(u), current.paths.get(u)) {
+            copy_suffix(dst, src, change.first.get(u).map_or(0, |&f| f as usize));
+        }
+    }
+}
+
+/// Whether `candidate` breaks a commitment of `c` (its frame: the remainder
+/// mission `m`, steps from its step 0): some UAV of `change`, from its first
+/// changed step on, at a committed step, has no cell or no usable link
+/// ([`Mission::linked`]) to the UAV it is committed to. `agent_of` maps UAV
+/// indices to agent indices of `m`.
+pub(crate) fn breaks(
+    m: &Mission,
+    c: &Commitments,
+    agent_of: &[u8; MAX_AGENTS],
+    candidate: &Plan,
+    change: &PlanChange,
+) -> bool {
+    let end = (c.end as usize).min(MAX_STEPS);
+    let mut bits = change.mask & all_uavs(candidate.paths.len().min(MAX_AGENTS));
+    while bits != 0 {
+        let u = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        let path = &candidate.paths[u];
+        let from = change.first.get(u).map_or(0, |&f| f as usize);
+        for (t, row) in c.links.iter().enumerate().take(end).skip(from) {
+            let mut partners = row[u];
+            while partners != 0 {
+                let v = partners.trailing_zeros() as usize;
+                partners &= partners - 1;
+                let (Some(&a), Some(&b), Some(&j)) = (
+                    path.get(t),
+                    candidate.paths.get(v).and_then(|p| p.get(t)),
+                    agent_of.get(v),
+                ) else {
+                    return true;
+                };
+                if !m.linked(agent_of[u] as usize, j as usize, a, b) {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}
+
 /// Checks a member mask against a mission of `n` UAVs: not empty, no bit at
 /// or beyond `n`.
 fn check_members(members: u32, n: usize) -> Result<()> {
@@ -252,7 +354,19 @@ pub fn presumed_lost(
 }
 
 /// Replans the rest of the meeting's members from the meeting `at` (SPEC
-/// 11a), as [`replan`] does for a meeting of every flying UAV.
+/// 11a, module docs) with the schedule, chains, budget and seed of `cfg`,
+/// using `scratch` and `chain` as working memory, into `out`: every member's
+/// path is the current one up to `s0` then its new rest, every flying
+/// non-member's path is the current one, whole, and a lost UAV's path is
+/// cut after `s0`. Every commitment of the meeting is kept, and the score
+/// over the rest is at least the current rest's
+/// ([`ReplanOutcome::current`]). `progress` as for
+/// [`replan`](crate::plan::replan::replan).
+///
+/// Errors: those of [`replan`](crate::plan::replan::replan) (the states,
+/// including the non-members', are checked against the plan as there), and
+/// [`Error::InvalidMember`] for an empty member mask, a member beyond the
+/// mission's UAVs or a lost member.
 pub fn replan_group(
     m: &Mission,
     at: &GroupRendezvous<'_>,
@@ -262,8 +376,14 @@ pub fn replan_group(
     out: &mut Plan,
     progress: &mut dyn FnMut(Progress) -> bool,
 ) -> Result<ReplanOutcome> {
-    check_members(at.members, m.n_uavs())?;
     let r = &at.rendezvous;
+    if r.states.len() != m.n_uavs() {
+        return Err(Error::StateCountMismatch {
+            expected: m.n_uavs(),
+            got: r.states.len(),
+        });
+    }
+    check_members(at.members, m.n_uavs())?;
     let mut flying = 0u32;
     for (u, st) in r.states.iter().enumerate().take(MAX_AGENTS) {
         if st.flying {
@@ -277,13 +397,5 @@ pub fn replan_group(
             uavs: m.n_uavs() as u8,
         });
     }
-    let absent = flying & !at.members;
-    if absent != 0 {
-        // Skeleton: partial meetings come next.
-        return Err(Error::InvalidMember {
-            uav: Some(absent.trailing_zeros() as u8),
-            uavs: m.n_uavs() as u8,
-        });
-    }
-    replan(m, r, cfg, scratch, chain, out, progress)
+    replan_members(m, r, at.members, cfg, scratch, chain, out, progress)
 }

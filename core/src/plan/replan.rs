@@ -31,6 +31,7 @@ use crate::evaluate::Objective;
 use crate::mission::{Mission, Remainder, RestPoc};
 use crate::path::{Path, Plan};
 use crate::plan::anneal::{chain_candidates, chain_rng, Chain};
+use crate::plan::group::{all_uavs, fill};
 use crate::plan::moves::{clear_visits, count_visits, repair};
 use crate::plan::{better, drive, Outcome, PlannerConfig, Progress};
 
@@ -205,6 +206,27 @@ pub fn replan(
     out: &mut Plan,
     progress: &mut dyn FnMut(Progress) -> bool,
 ) -> Result<ReplanOutcome> {
+    replan_members(m, at, u32::MAX, cfg, scratch, chain, out, progress)
+}
+
+/// [`replan`] for a meeting of the UAVs of `members` (bit per UAV; the
+/// caller has checked that every member is flying). Every flying UAV that is
+/// not a member is *frozen* (SPEC 11a, [`crate::plan::group`]): its path is
+/// kept whole (its energy for the rest is what its planned rest needs, its
+/// path is never repaired), the chains move only members and keep every
+/// commitment, and every chain starts from the current rest. With no frozen
+/// UAV this is [`replan`], step for step.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn replan_members(
+    m: &Mission,
+    at: &Rendezvous<'_>,
+    members: u32,
+    cfg: &PlannerConfig,
+    scratch: &mut ReplanScratch,
+    chain: &mut Chain,
+    out: &mut Plan,
+    progress: &mut dyn FnMut(Progress) -> bool,
+) -> Result<ReplanOutcome> {
     cfg.validate()?;
     m.validate_plan(at.plan)?;
     if at.states.len() != m.n_uavs() {
@@ -259,6 +281,7 @@ pub fn replan(
         flying: false,
     };
     let mut uavs = [lost; MAX_AGENTS];
+    let mut frozen = 0u32;
     for (u, (path, st)) in at
         .plan
         .paths
@@ -268,7 +291,19 @@ pub fn replan(
         .take(MAX_AGENTS)
     {
         uavs[u] = *st;
-        if st.flying {
+        if st.flying && members & (1 << u) == 0 {
+            // A frozen UAV flies its planned rest: its budget is what that
+            // needs (at least the plan's energy left, at most E0), whatever its
+            // state says, so it always fits and is never repaired.
+            frozen |= 1 << u;
+            let left = energy_left(m, path, u, s0).unwrap_or(0.0);
+            let rest = path.get(s0..).unwrap_or(&[]);
+            let needs = m
+                .moves()
+                .path_energy_from(m.grid(), rest, heading_at(m, path, s0))
+                .unwrap_or(0.0);
+            uavs[u].energy = left.max(needs).min(m.uav_budget(u));
+        } else if st.flying {
             // `at.plan` is valid, so its paths are adjacent. An energy outside
             // [0, E0] (or NaN) stays, for remainder_into's error.
             let left = energy_left(m, path, u, s0).unwrap_or(0.0);
@@ -296,10 +331,15 @@ pub fn replan(
     )?;
     let rm = &scratch.mission;
 
-    // The current plan's remainder, repaired where a UAV's energy no longer suffices.
+    // The current plan's remainder, repaired where a member's energy no longer
+    // suffices; `rest_frozen`: the frozen UAVs, by remainder index.
     scratch.current.paths.clear();
-    for (path, st) in at.plan.paths.iter().zip(at.states) {
+    let mut rest_frozen = 0u32;
+    for (u, (path, st)) in at.plan.paths.iter().zip(at.states).enumerate() {
         if st.flying {
+            if frozen & (1 << u) != 0 {
+                rest_frozen |= 1 << scratch.current.paths.len();
+            }
             scratch.current.push_path(path.get(s0..).unwrap_or(&[]))?;
         }
     }
@@ -314,7 +354,7 @@ pub fn replan(
                         .path_energy_from(rm.grid(), p, rm.uav_heading(u))
                         .is_some_and(|e| e <= rm.uav_budget(u))
             });
-            if !fits {
+            if !fits && rest_frozen & (1 << u) == 0 {
                 repair(rm, &mut scratch.current, u, &mut scratch.visits);
                 repaired = true;
             }
@@ -326,7 +366,23 @@ pub fn replan(
     // Rendezvous of the rest that no plan can meet are reported before the search.
     chain.check_rendezvous(rm)?;
 
-    // Chain 0 from the current remainder, the others from attraction plans.
+    // Group replanning: the links of the current rest between members and
+    // frozen UAVs are commitments (kept by every chain's start, the current rest).
+    let rest_members = all_uavs(rm.n_uavs()) & !rest_frozen;
+    let group = rest_frozen != 0;
+    if group {
+        fill(
+            rm,
+            &scratch.current,
+            0,
+            rest_members,
+            all_uavs(rm.n_uavs()),
+            chain.commitments_mut(),
+        );
+    }
+
+    // Chain 0 from the current remainder, the others from attraction plans
+    // (group replanning: from the current remainder too, each with its stream).
     let share = |c: u32| chain_candidates(cfg, c);
     let runs = |c: u32| c == 0 || share(c) > 0;
     let total: u64 = (0..cfg.chains).filter(|&c| runs(c)).map(share).sum();
@@ -336,15 +392,20 @@ pub fn replan(
     let mut current = Objective::default();
     let mut outcome = Outcome::Finished;
     for c in (0..cfg.chains).filter(|&c| runs(c)) {
-        if c == 0 {
+        if c == 0 || group {
             chain.start_from(
                 rm,
                 &scratch.current,
                 &cfg.schedule,
-                chain_rng(cfg.seed, 0),
-                share(0),
+                chain_rng(cfg.seed, c),
+                share(c),
             );
-            current = chain.initial_objective();
+            if c == 0 {
+                current = chain.initial_objective();
+            }
+            if group {
+                chain.constrain(rm, rest_members);
+            }
         } else {
             chain.start(rm, cfg, c)?;
         }
