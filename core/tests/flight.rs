@@ -15,7 +15,7 @@ mod common;
 use common::build;
 use nartplan_core::flight::{meeting_seed, FlightAgent, FlightError, FlightScratch, Received};
 use nartplan_core::plan::replan::{replan, state_at, Rendezvous, ReplanScratch};
-use nartplan_core::plan::{plan, Chain, PlannerConfig, Schedule};
+use nartplan_core::plan::{plan, Chain, PlannerConfig, Schedule, LOSS_GRACE_STEPS};
 use nartplan_core::revision::{plan_digest, Revisions};
 use nartplan_core::wire::{self, KnowledgeSnapshot, PlanDeltaMessage};
 use nartplan_core::{KnownVisits, LastExchange, Mission, MissionBuilder, Plan, UseCase};
@@ -105,6 +105,19 @@ fn meet(
     missed: &[(usize, usize)],
     cfg: Option<&PlannerConfig>,
 ) -> Vec<nartplan_core::flight::Meeting> {
+    meet_with(m, team, step, members, missed, cfg, false)
+}
+
+/// [`meet`], each member's received messages in reverse order when `reversed`.
+fn meet_with(
+    m: &Mission,
+    team: &mut [Uav],
+    step: u16,
+    members: u32,
+    missed: &[(usize, usize)],
+    cfg: Option<&PlannerConfig>,
+    reversed: bool,
+) -> Vec<nartplan_core::flight::Meeting> {
     let ids: Vec<usize> = (0..team.len())
         .filter(|&u| members & (1 << u) != 0)
         .collect();
@@ -137,7 +150,7 @@ fn meet(
     }
     let mut out = Vec::new();
     for (b, &j) in ids.iter().enumerate() {
-        let received: Vec<Received> = ids
+        let mut received: Vec<Received> = ids
             .iter()
             .enumerate()
             .filter(|&(a, &i)| a != b && !missed.contains(&(i, j)))
@@ -147,6 +160,9 @@ fn meet(
                 delta: Some(&sent[a].delta),
             })
             .collect();
+        if reversed {
+            received.reverse();
+        }
         let u = &mut team[j];
         out.push(
             u.agent
@@ -268,7 +284,6 @@ fn a_member_that_missed_a_message_is_detected_by_the_digest() {
 }
 
 #[test]
-#[ignore = "needs partial meetings in plan::group (the group branch's skeleton replans all-member meetings only)"]
 fn two_of_three_meet_and_agree_keeping_the_third_path() {
     let m = env_a(3);
     let p = base_plan(&m, 3);
@@ -280,13 +295,23 @@ fn two_of_three_meet_and_agree_keeping_the_third_path() {
     assert_eq!(t[0].agent.revisions().as_slice(), &[1, 1, 0]);
     // UAV 2's path is the plan's: it was not there.
     assert_eq!(t[0].agent.plan().paths[2], p.paths[2]);
+    // Nothing of UAV 2 is known (no exchange before S0), so the group last
+    // heard of it at step 0; it is presumed lost when the plan linked UAV 0 or
+    // UAV 1 with it at LOSS_GRACE_STEPS steps or more of (0, S0].
+    let linked_steps = |u: usize| {
+        (1..=S0 as usize)
+            .filter(|&s| m.linked(u, 2, p.paths[u][s], p.paths[2][s]))
+            .count()
+    };
+    let lost = (0..2).any(|u| linked_steps(u) >= LOSS_GRACE_STEPS as usize);
+    assert_eq!(got[0].presumed_lost, if lost { 0b100 } else { 0 });
+    assert_eq!(got[1].presumed_lost, got[0].presumed_lost);
     // UAV 2 itself knows nothing of the meeting.
     assert_eq!(t[2].agent.plan(), &p);
     assert_eq!(t[2].agent.revisions().as_slice(), &[0, 0, 0]);
 }
 
 #[test]
-#[ignore = "needs partial meetings in plan::group (the group branch's skeleton replans all-member meetings only)"]
 fn disjoint_simultaneous_meetings_merge_by_revisions_later() {
     let m = env_a(4);
     let p = base_plan(&m, 4);
@@ -301,14 +326,14 @@ fn disjoint_simultaneous_meetings_merge_by_revisions_later() {
     assert_eq!(t[2].agent.revisions().as_slice(), &[0, 0, 1, 1]);
     let path0 = t[0].agent.plan().paths[0].clone();
     let path3 = t[3].agent.plan().paths[3].clone();
-    // Later, UAVs 1 and 2 meet, without a replan: each adopts the other
-    // meeting's paths (deltas on revision 0 from step S0 + 1), no conflict.
+    // Later, UAVs 1 and 2 meet: each adopts the other meeting's paths (deltas
+    // on revision 0 from step S0 + 1), no conflict, then they replan together.
     let s1 = S0 + 10;
     fly(&mut t, S0 + 1, s1);
-    let c = meet(&m, &mut t, s1, 0b0110, &[], None);
+    let c = meet(&m, &mut t, s1, 0b0110, &[], Some(&CFG));
     assert_eq!(
-        c[0].merge.adopted, 0b0011,
-        "UAV 1 takes 0 and 1... of 2's meeting"
+        c[0].merge.adopted, 0b1100,
+        "UAV 1 takes UAVs 2 and 3's paths"
     );
     assert_eq!(
         c[1].merge.adopted, 0b0011,
@@ -317,10 +342,46 @@ fn disjoint_simultaneous_meetings_merge_by_revisions_later() {
     assert_eq!(c[0].merge.conflicts | c[1].merge.conflicts, 0);
     assert_eq!((c[0].behind, c[1].behind), (0, 0));
     assert_eq!(c[0].digest, c[1].digest);
-    assert_eq!(t[1].agent.revisions().as_slice(), &[1, 1, 1, 1]);
+    assert_eq!(t[1].agent.revisions().as_slice(), &[1, 2, 2, 1]);
+    assert_eq!(t[2].agent.revisions().as_slice(), &[1, 2, 2, 1]);
+    // The non-members' paths are those of the earlier meetings.
     assert_eq!(t[1].agent.plan().paths[0], path0);
     assert_eq!(t[1].agent.plan().paths[3], path3);
-    assert_eq!(t[1].agent.plan(), t[2].agent.plan());
+    assert_eq!(bytes(t[1].agent.plan(), &m), bytes(t[2].agent.plan(), &m));
+    // The replan's seed was taken on the merged revisions [1, 1, 1, 1].
+    let mut merged = Revisions::initial(4);
+    merged.rev[..4].copy_from_slice(&[1, 1, 1, 1]);
+    assert_eq!(
+        c[0].replan.unwrap().0,
+        meeting_seed(m.identity(), s1, 0b0110, &merged)
+    );
+    // UAV 0 later hears UAV 1 (revision 2 of UAV 1, on its base 1): adopted.
+    let s2 = s1 + 1;
+    fly(&mut t, s2, s2);
+    let d = meet(&m, &mut t, s2, 0b0011, &[], None);
+    // UAV 1's path (revision 2 on base 1, from s1 + 1), UAV 3's (revision 1 on
+    // base 0, as UAV 1 adopted it) as deltas; UAV 2's whole (UAV 0 does not
+    // hold its base, revision 1).
+    assert_eq!(d[0].merge.adopted, 0b1110);
+    assert_eq!(d[1].merge.adopted, 0);
+    assert_eq!(d[0].digest, d[1].digest);
+    assert_eq!(t[0].agent.plan(), t[1].agent.plan());
+}
+
+#[test]
+fn the_order_of_the_messages_does_not_matter() {
+    let m = env_a(3);
+    let p = base_plan(&m, 7);
+    let mut a = team(&m, &p);
+    let mut b = team(&m, &p);
+    fly(&mut a, 0, S0);
+    fly(&mut b, 0, S0);
+    meet(&m, &mut a, S0, 0b111, &[], Some(&CFG));
+    // Team b's members get what they heard in the reverse order.
+    meet_with(&m, &mut b, S0, 0b111, &[], Some(&CFG), true);
+    for u in 0..3 {
+        assert_eq!(bytes(a[u].agent.plan(), &m), bytes(b[u].agent.plan(), &m));
+    }
 }
 
 #[test]
@@ -478,4 +539,39 @@ static AGENT: FlightAgent = FlightAgent::new();
 fn an_agent_can_be_a_static() {
     assert_eq!(AGENT.next_step(), 0);
     assert_eq!(AGENT.revisions(), &Revisions::new());
+}
+
+#[test]
+fn a_non_member_is_presumed_lost_by_the_documented_rule() {
+    // Meetings of UAVs 0 and 1 at step 50 over several plans: UAV 2 (never
+    // heard of: last heard at step 0) is presumed lost exactly when the plan
+    // linked it with UAV 0 or 1 at LOSS_GRACE_STEPS or more steps of (0, 50].
+    let m = env_a(3);
+    let s0 = 50u16;
+    let mut seen = [false; 2];
+    for seed in 10..22 {
+        let p = base_plan(&m, seed);
+        if p.paths.iter().any(|q| q.len() <= s0 as usize) {
+            continue;
+        }
+        let mut t = team(&m, &p);
+        fly(&mut t, 0, s0);
+        let got = meet(&m, &mut t, s0, 0b011, &[], Some(&CFG));
+        let linked_steps = |u: usize| {
+            (1..=s0 as usize)
+                .filter(|&s| m.linked(u, 2, p.paths[u][s], p.paths[2][s]))
+                .count()
+        };
+        let lost = (0..2).any(|u| linked_steps(u) >= LOSS_GRACE_STEPS as usize);
+        assert_eq!(
+            got[0].presumed_lost,
+            if lost { 0b100 } else { 0 },
+            "seed {seed}"
+        );
+        assert_eq!(got[0].digest, got[1].digest, "seed {seed}");
+        // The lost UAV's path stays in the shared plan as it was.
+        assert_eq!(t[0].agent.plan().paths[2], p.paths[2]);
+        seen[lost as usize] = true;
+    }
+    assert_eq!(seen, [true, true], "both outcomes occur");
 }
