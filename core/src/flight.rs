@@ -32,7 +32,7 @@
 //!    not matter); a path that would make the plan invalid for the mission is
 //!    not adopted. Its own path it never takes from others.
 //! 3. On a replan step, replans with the group
-//!    ([`replan_group`](crate::plan::group::replan_group)) from inputs every
+//!    ([`replan_group`]) from inputs every
 //!    member derives identically from the merged knowledge and the merged plan:
 //!    - the known visits `v(c) = sum over n of HC[n][c]` ([`KnownVisits::Counts`]);
 //!    - each UAV's state from the plan ([`state_at`]); a UAV whose path ends
@@ -40,7 +40,7 @@
 //!    - the presumed-lost rule: the group last heard of non-member `v` at step
 //!      `h(v) = (sum over c of HC[v][c]) - 1` (each step of its path adds one
 //!      visit; 0 when none is known); `v` is presumed lost when, for some
-//!      member, [`presumed_lost`](crate::plan::group::presumed_lost) holds
+//!      member, [`presumed_lost`] holds
 //!      with the commitments of the plan's links between the members and `v`
 //!      after `h(v)` and up to `s0`;
 //!    - last exchanges: `s0` for the members; for every other agent as the
@@ -192,8 +192,10 @@ pub struct Meeting {
     pub digest: u64,
 }
 
-/// Working memory of a meeting's replan (no heap; about 250 KiB at the
-/// default capacities, usable in a `static`).
+/// Working memory of a meeting's replan (no heap, usable in a `static`):
+/// 1,779,072 bytes at the default capacities on x86-64 (the knowledge table the
+/// plan's evaluation fills, 1 MiB, and the remainder mission are most of it),
+/// 33,800 bytes with the feature `small`. The annealing [`Chain`] comes apart.
 pub struct FlightScratch {
     replan: ReplanScratch,
     evaluator: Evaluator,
@@ -239,7 +241,8 @@ pub fn meeting_seed(mission: u64, s0: u16, members: u32, revs: &Revisions) -> u6
     h
 }
 
-/// One UAV's on-board state (module docs).
+/// One UAV's on-board state (module docs): 82,264 bytes at the default
+/// capacities on x86-64 (its knowledge row is 64 KiB), 1,920 with `small`.
 pub struct FlightAgent {
     started: bool,
     uav: u8,

@@ -19,6 +19,7 @@
 //! | 8 VoM | [`vom`] |
 //! | 9 reward, objective, rendezvous | [`reward`], [`evaluate`] |
 //! | 10 mobile entity's route | [`route`] |
+//! | 11a replanning in flight | [`flight`], [`revision`], [`plan::group`] |
 //! | 13 metrics | [`evaluate`] |
 //! | 14 use cases | [`reward::UseCase`] |
 #![no_std]

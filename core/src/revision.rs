@@ -18,7 +18,7 @@
 //! then and reports the conflict ([`Merge::conflicts`]); [`plan_digest`] lets
 //! the members of a meeting compare their plans before they fly them.
 //!
-//! A path sent as a *delta* ([`crate::wire::PlanDelta`]) names the revision it
+//! A path sent as a *delta* ([`crate::wire::PlanDeltaMessage`]) names the revision it
 //! replaces (its base) and the step `from` where it starts to differ: a UAV
 //! that holds the base rebuilds the new path as its prefix `..from` followed by
 //! the cells sent ([`apply_delta`]); `from = 0` is a whole path, which any UAV

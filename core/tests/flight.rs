@@ -396,6 +396,16 @@ fn a_stale_revision_is_never_adopted() {
     t[1].agent.delta_for(&[&Revisions::initial(3)], &mut old);
     assert_eq!(old.entries.len(), 3);
     assert!(old.entries.iter().all(|e| e.revision == 1 && e.base == 0));
+    let mut buf = vec![0u8; wire::PLAN_DELTA_MAX_BYTES];
+    let n = wire::encode_plan_delta(&old, &mut buf).unwrap();
+    let k = t[1].agent.outgoing_knowledge(&mut buf).unwrap();
+    eprintln!(
+        "meeting at step {S0}: delta of 3 rests {n} B (rest cells {:?}), knowledge {k} B",
+        old.entries
+            .iter()
+            .map(|e| e.cells.len())
+            .collect::<Vec<_>>()
+    );
     let s1 = S0 + 5;
     fly(&mut t, S0 + 1, s1);
     meet(&m, &mut t, s1, 0b111, &[], Some(&CFG));
@@ -539,6 +549,12 @@ static AGENT: FlightAgent = FlightAgent::new();
 fn an_agent_can_be_a_static() {
     assert_eq!(AGENT.next_step(), 0);
     assert_eq!(AGENT.revisions(), &Revisions::new());
+    eprintln!(
+        "FlightAgent {} B, FlightScratch {} B, Chain {} B",
+        std::mem::size_of::<FlightAgent>(),
+        std::mem::size_of::<FlightScratch>(),
+        std::mem::size_of::<Chain>()
+    );
 }
 
 #[test]

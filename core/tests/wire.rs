@@ -1849,11 +1849,12 @@ fn plan_delta_layout_and_round_trip() {
         Err(WireError::UavOutOfRange { uav: 4, n_uavs: 3 })
     );
     let mut wide = mine.clone();
-    wide.width = 17;
+    // (Narrower, not wider: a 17 x 16 grid exceeds the `small` capacity.)
+    wide.width = 15;
     assert_eq!(
         wire::decode_plan_delta_for(&encode_delta(&wide), &m, &mut out),
         Err(WireError::GridMismatch {
-            got: 17 * 16,
+            got: 15 * 16,
             expected: 256
         })
     );
