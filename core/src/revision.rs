@@ -69,7 +69,7 @@ impl Revisions {
     /// Revision of UAV `u`'s path (0 when unknown or out of range).
     pub fn get(&self, u: usize) -> Revision {
         if u < self.n as usize {
-            self.rev[u]
+            self.rev.get(u).copied().unwrap_or(0)
         } else {
             0
         }
