@@ -373,7 +373,7 @@ fn bad_inputs_are_named() {
         assert!(!o.status.success(), "{args:?} should fail");
         String::from_utf8_lossy(&o.stderr).into_owned()
     };
-    assert!(err(&["simulate", m, p, "--policy", "replan"]).contains("not implemented yet"));
+    assert!(err(&["simulate", m, p, "--policy", "replan", "--budget", "0"]).contains("--budget"));
     assert!(err(&["simulate", m, p, "--lose", "3@4"]).contains("--lose 3@4"));
     assert!(err(&["simulate", m, p, "--lose", "x"]).contains("UAV@STEP"));
     assert!(err(&["simulate", m, p, "--shadowing-sigma=-1"]).contains("standard deviation"));

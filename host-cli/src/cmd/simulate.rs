@@ -12,6 +12,7 @@ use std::sync::Mutex;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use nartplan_core::plan::{default_chains, PlannerConfig, Schedule};
 use nartplan_core::Plan;
 use serde_json::{json, Map, Value};
 
@@ -19,7 +20,7 @@ use crate::cmd::experiment::Shard;
 use crate::mission_file::{load_mission, LoadedMission};
 use crate::plan_file::load_plan;
 use crate::report::emit;
-use crate::search::default_threads;
+use crate::search::{checked_config, default_threads};
 use crate::sim::plot::{check_svg_path, curves_svg, Curves};
 use crate::sim::stats::Tally;
 use crate::sim::{Flight, Scratch, TrialResult};
@@ -29,7 +30,8 @@ use crate::sim::{Flight, Scratch, TrialResult};
 pub enum Policy {
     /// Fly the plan as it is.
     Static,
-    /// Replan when UAVs meet (SPEC 11a) — not implemented yet.
+    /// Every UAV flies with its own flight agent; UAVs that meet replan
+    /// together (SPEC 11a, [`crate::sim::replan`]).
     Replan,
 }
 
@@ -103,7 +105,7 @@ pub struct SimulateArgs {
     /// Seed of the trials' random streams.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub seed: u64,
-    /// static: fly the plan; replan: UAVs that meet replan (SPEC 11a; not implemented yet).
+    /// static: fly the plan; replan: every UAV runs its own flight agent and UAVs that meet replan (SPEC 11a).
     #[arg(long, value_name = "static|replan", value_enum, default_value_t = Policy::Static)]
     pub policy: Policy,
     /// UAV lost from step STEP on (no detections, no links), e.g. 1@30. Repeatable.
@@ -113,8 +115,8 @@ pub struct SimulateArgs {
     /// 0: the planner's deterministic rule (usable iff csi >= 0).
     #[arg(long, value_name = "DB", default_value_t = 0.0, value_parser = parse_sigma)]
     pub shadowing_sigma: f64,
-    /// Candidates of each replan (with --policy replan).
-    #[arg(long, value_name = "CANDIDATES")]
+    /// Candidates of each replan (with --policy replan; default 3500, about 1 s on a 168 MHz Cortex-M4).
+    #[arg(long, value_name = "CANDIDATES", value_parser = clap::value_parser!(u64).range(1..))]
     pub budget: Option<u64>,
     /// Worker threads, 1 to 256 (default: the available parallelism). Does not change the result.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=crate::search::MAX_THREADS as i64))]
@@ -211,6 +213,8 @@ struct Header {
     steps: u64,
     /// Trials of the whole run.
     trials: u64,
+    /// Candidates of each replan (`--policy replan` only).
+    budget: Option<u64>,
 }
 
 impl Header {
@@ -221,6 +225,9 @@ impl Header {
         o.insert("mission_fnv1a".into(), json!(self.mission_id));
         o.insert("plan_fnv1a".into(), json!(self.plan_id));
         o.insert("steps".into(), Value::from(self.steps));
+        if let Some(b) = self.budget {
+            o.insert("budget".into(), Value::from(b));
+        }
     }
 
     fn from_json(v: &Value) -> Result<Header> {
@@ -264,6 +271,10 @@ impl Header {
                 Some(_) => u("run_trials")?,
                 None => u("trials")?,
             },
+            budget: match v.get("budget") {
+                Some(_) => Some(u("budget")?),
+                None => None,
+            },
         })
     }
 }
@@ -284,15 +295,23 @@ fn output_json(h: &Header, shard: Option<Shard>, t: &Tally) -> Value {
     ] {
         o.insert(k.into(), stats.shift_remove(k).unwrap_or(Value::Null));
     }
-    o.insert("replans".into(), json!(0.0));
-    o.insert("plans_agree".into(), json!(true));
+    let replan = h.policy == Policy::Replan;
+    if replan {
+        t.replan_summary(&mut stats);
+        for k in ["replans", "plans_agree"] {
+            o.insert(k.into(), stats.shift_remove(k).unwrap_or(Value::Null));
+        }
+    } else {
+        o.insert("replans".into(), json!(0.0));
+        o.insert("plans_agree".into(), json!(true));
+    }
     o.extend(stats);
     h.to_json(&mut o);
     if let Some(s) = shard {
         o.insert("shard".into(), json!(format!("{}/{}", s.k, s.n)));
         o.insert("run_trials".into(), Value::from(h.trials));
     }
-    o.insert("histograms".into(), t.histograms_json());
+    o.insert("histograms".into(), t.histograms_json(replan));
     Value::Object(o)
 }
 
@@ -374,6 +393,23 @@ fn table(h: &Header, t: &Tally) -> String {
         g("exchanges").map_or("-".into(), |x| format!("{x:.2}")),
         ci("exchanges_ci95", 1.0, "")
     );
+    if h.policy == Policy::Replan {
+        let _ = writeln!(
+            o,
+            "replans per trial       mean {} {}  ({} candidates each)",
+            g("replans").map_or("-".into(), |x| format!("{x:.2}")),
+            ci("replans_ci95", 1.0, ""),
+            h.budget.unwrap_or(0)
+        );
+        let _ = writeln!(
+            o,
+            "plans agree             {}",
+            match v.get("disagreeing_trials").and_then(Value::as_u64) {
+                Some(0) | None => "yes, at every meeting".to_string(),
+                Some(k) => format!("no: members disagreed in {k} trials"),
+            }
+        );
+    }
     o
 }
 
@@ -486,9 +522,6 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if let Some(SimulateCommand::Merge(m)) = &args.command {
         return merge(m);
     }
-    if args.policy == Policy::Replan {
-        bail!("--policy replan is not implemented yet: only --policy static (fly the plan as it is) is");
-    }
     let (mission, plan_path) = match (&args.mission, &args.plan) {
         (Some(m), Some(p)) => (m, p),
         _ => bail!("give the mission file and the plan file"),
@@ -510,7 +543,18 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         }
     }
     let lose: Vec<(usize, u16)> = args.lose.iter().map(|l| (l.uav, l.step)).collect();
-    let flight = Flight::new(m, &plan, args.shadowing_sigma, &lose);
+    let budget = (args.policy == Policy::Replan)
+        .then(|| args.budget.unwrap_or(crate::sim::replan::DEFAULT_BUDGET));
+    let mut flight = Flight::new(m, &plan, args.shadowing_sigma, &lose);
+    if let Some(b) = budget {
+        let cfg = checked_config(PlannerConfig {
+            schedule: Schedule::PAPER,
+            chains: default_chains(Some(b)),
+            budget: Some(b),
+            seed: 0,
+        })?;
+        flight = flight.with_replan(&plan, cfg);
+    }
     let header = Header {
         policy: args.policy,
         seed: args.seed,
@@ -528,6 +572,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         ),
         steps: flight.steps() as u64,
         trials: args.trials,
+        budget,
     };
     let trials: Vec<u64> = (0..args.trials)
         .filter(|&t| {
@@ -618,7 +663,7 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
             Some((h0, n0, f0)) => {
                 if &h != h0 || shard.n != *n0 {
                     bail!(
-                        "{label}: not the same run as {f0} (mission, plan, trials, seed, policy, shadowing, losses and shard count must agree)"
+                        "{label}: not the same run as {f0} (mission, plan, trials, seed, policy, budget, shadowing, losses and shard count must agree)"
                     );
                 }
             }

@@ -33,11 +33,17 @@
 //!
 //! Trial `t` draws from its own streams ([`trial_rng`]), so results do not
 //! depend on the number of threads or on sharding.
+//!
+//! That is the static policy (`--policy static`: fly the plan as it is).
+//! With `--policy replan` ([`replan`], [`Flight::with_replan`]) every UAV
+//! flies with its own flight agent, and UAVs that meet replan together.
 
 pub mod plot;
+pub mod replan;
 pub mod stats;
 
 use anyhow::{anyhow, Result};
+use nartplan_core::plan::PlannerConfig;
 use nartplan_core::wire::{
     decode_knowledge_for, encode_knowledge, KnowledgeSnapshot, KNOWLEDGE_MAX_BYTES,
 };
@@ -136,6 +142,8 @@ pub struct TrialResult {
     pub report: Option<u16>,
     /// Usable links over the mission (link-steps; one per pair and step).
     pub exchanges: u32,
+    /// Replans and agreement (`--policy replan` only).
+    pub replan: Option<replan::ReplanResult>,
 }
 
 /// A plan ready to fly: per-agent cells, lifetimes, losses, pairs.
@@ -145,6 +153,8 @@ pub struct Flight<'a> {
     cells: Vec<Vec<Cell>>,
     /// Steps agent `i` is in the mission: `min(lifetime, lost at)`.
     active_until: Vec<usize>,
+    /// First step agent `i` is lost (`usize::MAX`: never).
+    lost_at: Vec<usize>,
     /// Agents that are UAVs not lost (the report must reach them all when there is no entity).
     survivors: u32,
     /// External entities (any one of them knowing makes the report).
@@ -159,6 +169,9 @@ pub struct Flight<'a> {
     pod: f64,
     /// Shadowing standard deviation (dB; metres in distance mode).
     sigma: f64,
+    /// `--policy replan`: the plan every agent starts from and the replan
+    /// configuration (its seed is each meeting's).
+    replan: Option<(&'a Plan, PlannerConfig)>,
 }
 
 /// Working memory of one thread's trials.
@@ -166,6 +179,8 @@ pub struct Scratch {
     k: Box<Knowledge>,
     snap: Box<KnowledgeSnapshot>,
     msgs: Vec<Vec<u8>>,
+    /// The flight computers of `--policy replan` (made on first use).
+    replan: Option<Box<replan::ReplanScratch>>,
 }
 
 impl Default for Scratch {
@@ -181,6 +196,7 @@ impl Scratch {
             k: Box::new(Knowledge::new()),
             snap: Box::new(KnowledgeSnapshot::new()),
             msgs: vec![Vec::new(); MAX_AGENTS],
+            replan: None,
         }
     }
 
@@ -199,6 +215,7 @@ impl<'a> Flight<'a> {
         let longest = plan.max_len().min(MAX_STEPS);
         let mut cells = Vec::with_capacity(n);
         let mut active_until = Vec::with_capacity(n);
+        let mut lost_at = Vec::with_capacity(n);
         let (mut survivors, mut entities, mut explorers) = (0u32, 0u32, 0u32);
         for (i, a) in m.agents().iter().enumerate() {
             let path: Vec<Cell> = match a.kind {
@@ -215,6 +232,7 @@ impl<'a> Flight<'a> {
                 .map(|&(_, s)| s as usize)
                 .min();
             active_until.push(path.len().min(lost.unwrap_or(usize::MAX)));
+            lost_at.push(lost.unwrap_or(usize::MAX));
             cells.push(path);
             match a.kind {
                 AgentKind::Uav if lost.is_none() => survivors |= 1 << i,
@@ -244,6 +262,7 @@ impl<'a> Flight<'a> {
             m,
             cells,
             active_until,
+            lost_at,
             survivors,
             entities,
             explorers,
@@ -252,7 +271,25 @@ impl<'a> Flight<'a> {
             cumulative,
             pod: m.sensor().pod() as f64,
             sigma,
+            replan: None,
         }
+    }
+
+    /// The same flight under `--policy replan` ([`replan`]): every UAV
+    /// starts its own flight agent with `plan` (the plan given to
+    /// [`Flight::new`]) and meetings replan with `cfg` (its seed unused:
+    /// each meeting's is [`nartplan_core::flight::meeting_seed`]).
+    pub fn with_replan(mut self, plan: &'a Plan, cfg: PlannerConfig) -> Flight<'a> {
+        self.replan = Some((plan, cfg));
+        let e = self.m.energy();
+        let straight = e.per_metre as f64 * self.m.grid().cell_m() as f64;
+        let longest = if straight > 0.0 {
+            (e.budget as f64 / straight).floor().min(MAX_STEPS as f64) as usize + 1
+        } else {
+            MAX_STEPS
+        };
+        self.steps = self.steps.max(longest).min(MAX_STEPS);
+        self
     }
 
     /// Steps of the mission (the plan's longest UAV path).
@@ -272,6 +309,9 @@ impl<'a> Flight<'a> {
     // Agent indices address several per-agent tables at once.
     #[allow(clippy::needless_range_loop)]
     pub fn run(&self, seed: u64, trial: u64, scratch: &mut Scratch) -> Result<TrialResult> {
+        if let Some((plan, cfg)) = &self.replan {
+            return self.run_replan(plan, cfg, seed, trial, scratch);
+        }
         let (mut rng, mut link_rng) = trial_rng(seed, trial);
         let m = self.m;
         let n = self.cells.len();

@@ -39,6 +39,10 @@ pub struct Tally {
     pub delay: Histogram,
     /// Usable link-steps per trial (of every trial).
     pub exchanges: Histogram,
+    /// Replans per trial (of every trial; `--policy replan` only, else empty).
+    pub replans: Histogram,
+    /// Trials in which some meeting's members computed different plans.
+    pub disagreed: u64,
 }
 
 /// Values counted (saturating: a histogram read from a file may hold anything).
@@ -148,6 +152,10 @@ impl Tally {
                 add(&mut self.delay, rep.saturating_sub(d) as u32);
             }
         }
+        if let Some(rp) = r.replan {
+            add(&mut self.replans, rp.replans);
+            self.disagreed += u64::from(rp.disagreed);
+        }
     }
 
     /// Adds another tally (a shard).
@@ -158,12 +166,14 @@ impl Tally {
             (&mut self.report, &o.report),
             (&mut self.delay, &o.delay),
             (&mut self.exchanges, &o.exchanges),
+            (&mut self.replans, &o.replans),
         ] {
             for (&v, &c) in theirs {
                 let slot = mine.entry(v).or_insert(0);
                 *slot = slot.saturating_add(c);
             }
         }
+        self.disagreed = self.disagreed.saturating_add(o.disagreed);
     }
 
     /// Trials with a detection.
@@ -234,15 +244,37 @@ impl Tally {
         out.insert("exchanges_ci95".into(), mean_interval(&self.exchanges));
     }
 
-    /// The histograms as JSON (`[[value, count], ...]` each), for shards.
-    pub fn histograms_json(&self) -> Value {
-        json!({
+    /// The replan figures (`--policy replan`): `replans` (mean per trial),
+    /// `plans_agree` (no trial disagreed), `replans_ci95` and
+    /// `disagreeing_trials`.
+    pub fn replan_summary(&self, out: &mut Map<String, Value>) {
+        out.insert(
+            "replans".into(),
+            mean_sd(&self.replans).map_or(Value::Null, |(m, _)| f(m)),
+        );
+        out.insert("plans_agree".into(), Value::Bool(self.disagreed == 0));
+        out.insert("replans_ci95".into(), mean_interval(&self.replans));
+        out.insert("disagreeing_trials".into(), Value::from(self.disagreed));
+    }
+
+    /// The histograms as JSON (`[[value, count], ...]` each), for shards;
+    /// with `replan` (`--policy replan`) also `replans` and the count
+    /// `disagreed`.
+    pub fn histograms_json(&self, replan: bool) -> Value {
+        let mut v = json!({
             "trials": self.trials,
             "detection_step": hist_json(&self.detection),
             "report_step": hist_json(&self.report),
             "report_delay": hist_json(&self.delay),
             "exchanges": hist_json(&self.exchanges),
-        })
+        });
+        if replan {
+            if let Some(o) = v.as_object_mut() {
+                o.insert("replans".into(), hist_json(&self.replans));
+                o.insert("disagreed".into(), Value::from(self.disagreed));
+            }
+        }
+        v
     }
 
     /// Reads [`Tally::histograms_json`] back.
@@ -256,8 +288,21 @@ impl Tally {
             report: hist_from(v.get("report_step"), "report_step")?,
             delay: hist_from(v.get("report_delay"), "report_delay")?,
             exchanges: hist_from(v.get("exchanges"), "exchanges")?,
+            replans: match v.get("replans") {
+                None => Histogram::new(),
+                r => hist_from(r, "replans")?,
+            },
+            disagreed: match v.get("disagreed") {
+                None => 0,
+                Some(d) => d
+                    .as_u64()
+                    .ok_or_else(|| anyhow!("\"histograms\".\"disagreed\" is not an integer"))?,
+            },
         };
+        let replan = v.get("replans").is_some();
         if count(&t.exchanges) != t.trials
+            || (replan && count(&t.replans) != t.trials)
+            || t.disagreed > t.trials
             || t.detected() > t.trials
             || t.reported() > t.detected()
             || count(&t.delay) != t.reported()
@@ -334,13 +379,14 @@ mod tests {
                 detection: d,
                 report: r,
                 exchanges: e,
+                replan: None,
             };
             whole.add(&tr);
             parts[t % 2].add(&tr);
         }
         let mut merged = Tally::default();
         for p in &parts {
-            let back = Tally::from_histograms_json(&p.histograms_json()).unwrap();
+            let back = Tally::from_histograms_json(&p.histograms_json(false)).unwrap();
             merged.merge(&back);
         }
         assert_eq!(merged, whole);
