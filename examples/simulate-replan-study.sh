@@ -11,7 +11,8 @@
 #   examples/simulate-replan-study.sh [OUT_DIR]   (default: docs/simulate-replan-study)
 #
 # TRIALS_350 and TRIALS_3500 set the trials per cell (default 1000 each).
-# Writes one JSON result per cell into OUT_DIR (existing ones are kept) and
+# Writes one JSON result per cell into OUT_DIR (existing ones are kept, with
+# their trial count, and the static run of as many trials beside) and
 # prints the README's table. Needs `nartplan` on PATH (or NARTPLAN=...) and `jq`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -40,12 +41,16 @@ for env in a b; do
                 for budget in 350 3500; do
                     n=${trials[$budget]}
                     base="$out/env-$env-$case-s$sigma-lose-${loss/@/at}"
+                    old=$(ls "$base-replan-$budget"-*.json 2>/dev/null | head -1 || true)
+                    [ -z "$old" ] || n=$(jq .trials "$old")
                     r="$base-static-$n.json"
                     [ -s "$r" ] || "$nartplan" simulate "$m" "$p" --trials "$n" --seed 0 \
                         --shadowing-sigma "$sigma" "${lose[@]}" --quiet --json >"$r"
-                    jq -r --arg env "$env" --arg case "$case" --arg s "$sigma dB" --arg l "$loss" \
-                        --arg p "static" "$row" "$r"
-                    r="$base-replan-$budget.json"
+                    # The static row once per trial count.
+                    [ "$r" = "${shown:-}" ] || jq -r --arg env "$env" --arg case "$case" \
+                        --arg s "$sigma dB" --arg l "$loss" --arg p "static" "$row" "$r"
+                    shown=$r
+                    r="$base-replan-$budget-$n.json"
                     [ -s "$r" ] || "$nartplan" simulate "$m" "$p" --trials "$n" --seed 0 \
                         --shadowing-sigma "$sigma" "${lose[@]}" --policy replan --budget "$budget" \
                         --quiet --json >"$r"
