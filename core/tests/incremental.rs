@@ -19,7 +19,7 @@ use nartplan_core::plan::moves::{self, MOVES};
 use nartplan_core::reward::{Reward, USE_CASES};
 use nartplan_core::{
     Evaluator, Mission, MissionBuilder, Objective, Plan, RadioParams, UseCase, MAX_AGENTS,
-    MAX_CELLS,
+    MAX_CELLS, MAX_STEPS,
 };
 use rand_core::Rng;
 
@@ -134,6 +134,16 @@ fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32, always: bool) -> usi
     let mut visits = Box::new([0u16; MAX_CELLS]);
     moves::count_visits(&cur, &mut visits);
     let n_uavs = m.n_uavs();
+    // The chain's resumed repair (energy prefix sums) against the full repair
+    // of the same path in `chk`, with its own visit counts `visits2`.
+    let mut chk = cand.clone();
+    let mut visits2 = visits.clone();
+    let mut energy = vec![[0.0f32; MAX_STEPS]; n_uavs];
+    let mut cand_energy = vec![[0.0f32; MAX_STEPS]; n_uavs];
+    let mut written = vec![0usize; n_uavs];
+    let mut ok: Vec<usize> = (0..n_uavs)
+        .map(|u| moves::path_energies(m, &cur.paths[u], u, &mut energy[u]))
+        .collect();
     let fixed: Vec<bool> = (0..n_uavs)
         .map(|u| m.agents()[m.uav_agent(u).unwrap()].cell.is_some())
         .collect();
@@ -163,13 +173,39 @@ fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32, always: bool) -> usi
                 );
                 moves::unvisit(&cur.paths[u][f.min(cur.paths[u].len())..], &mut visits);
                 moves::visit(&cand.paths[u][f.min(cand.paths[u].len())..], &mut visits);
+                moves::unvisit(&cur.paths[u][f.min(cur.paths[u].len())..], &mut visits2);
+                moves::visit(&cand.paths[u][f.min(cand.paths[u].len())..], &mut visits2);
+                moves::copy_suffix(&mut chk.paths[u], &cand.paths[u], f);
             } else {
                 assert_eq!(cur.paths[u], cand.paths[u], "uav{u} changed unreported");
             }
         }
         for u in 0..n_uavs {
             if changed & (1 << u) != 0 {
-                let keep = moves::repair(m, &mut cand, u, &mut visits);
+                let (keep, w) = moves::repair_resumed(
+                    m,
+                    &mut cand,
+                    u,
+                    &mut visits,
+                    change.first[u] as usize,
+                    &energy[u][..ok[u]],
+                    &mut cand_energy[u],
+                );
+                let keep2 = moves::repair(m, &mut chk, u, &mut visits2);
+                assert_eq!(
+                    (keep, &cand.paths[u]),
+                    (keep2, &chk.paths[u]),
+                    "resumed repair"
+                );
+                // The energies written are the repaired path's, bit for bit.
+                let mut e = [0.0f32; MAX_STEPS];
+                let len = cand.paths[u].len();
+                assert_eq!(moves::path_energies(m, &cand.paths[u], u, &mut e), len);
+                assert!(w <= len, "energies written from {w} of {len}");
+                for k in w..len {
+                    assert_eq!(e[k].to_bits(), cand_energy[u][k].to_bits(), "energy at {k}");
+                }
+                written[u] = w;
                 change.mark(u, keep);
             }
         }
@@ -182,10 +218,17 @@ fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32, always: bool) -> usi
                 let f = change.first[u] as usize;
                 if accept {
                     moves::copy_suffix(&mut cur.paths[u], &cand.paths[u], f);
+                    let len = cur.paths[u].len();
+                    let w = written[u];
+                    energy[u][w..len].copy_from_slice(&cand_energy[u][w..len]);
+                    ok[u] = len;
                 } else {
                     moves::unvisit(&cand.paths[u][f.min(cand.paths[u].len())..], &mut visits);
                     moves::visit(&cur.paths[u][f.min(cur.paths[u].len())..], &mut visits);
+                    moves::unvisit(&cand.paths[u][f.min(cand.paths[u].len())..], &mut visits2);
+                    moves::visit(&cur.paths[u][f.min(cur.paths[u].len())..], &mut visits2);
                     moves::copy_suffix(&mut cand.paths[u], &cur.paths[u], f);
+                    moves::copy_suffix(&mut chk.paths[u], &cur.paths[u], f);
                 }
             }
         }
@@ -199,6 +242,15 @@ fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32, always: bool) -> usi
             let mut fresh = Box::new([0u16; MAX_CELLS]);
             moves::count_visits(&cur, &mut fresh);
             assert!(visits[..] == fresh[..], "team visits drifted");
+            assert!(visits2[..] == fresh[..], "team visits of the check drifted");
+            for u in 0..n_uavs {
+                let mut e = [0.0f32; MAX_STEPS];
+                let n = moves::path_energies(m, &cur.paths[u], u, &mut e);
+                assert_eq!(n, ok[u], "uav{u}: energies known");
+                for k in 0..n {
+                    assert_eq!(e[k].to_bits(), energy[u][k].to_bits(), "uav{u}: energy {k}");
+                }
+            }
             same(inc.current(), full.objective(m, &cur), "the cached plan");
             // The scratch lent out between candidates is a clean evaluator.
             same(
@@ -300,8 +352,10 @@ fn sizes() {
     let ev = core::mem::size_of::<Evaluator>();
     let chain = core::mem::size_of::<nartplan_core::plan::Chain>();
     println!("IncrementalEvaluator {inc} bytes (of which its scratch Evaluator {ev}); Chain {chain} bytes");
-    // The cache adds at most the tables of one plan to the scratch.
-    assert!(inc <= 2 * ev);
+    // The cache adds at most the tables of one plan to the scratch, and the
+    // CSI of every pair at every step for the plan and the candidate.
+    let pairs = MAX_AGENTS * (MAX_AGENTS - 1) / 2;
+    assert!(inc <= 2 * ev + 2 * pairs * MAX_STEPS * 4 + 4096);
     if cfg!(feature = "small") {
         assert!(chain <= 36 * 1024, "Chain {chain} bytes");
     }

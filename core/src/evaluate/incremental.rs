@@ -16,19 +16,21 @@
 //! the objective equals a fresh [`Evaluator::objective`] bit for bit.
 
 use super::{fmax, lifetimes, Evaluator, Objective, NO_LINK};
-use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS, MAX_VISITS};
+use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_PAIRS, MAX_STEPS, MAX_VISITS};
 use crate::grid::Cell;
 use crate::mission::{AgentKind, Mission};
 use crate::mission::{PAIR_I_EXPLORER, PAIR_I_RELAY, PAIR_J_EXPLORER, PAIR_J_RELAY, PAIR_UAVS};
 use crate::path::Plan;
 
 /// Agents from which a mission with cooperation rewards is evaluated
-/// incrementally (below, a full evaluation is faster: README, speed).
-pub const INCREMENTAL_FROM_AGENTS: usize = 5;
+/// incrementally (below, a full evaluation is faster: README, incremental
+/// evaluation; 3 agents: 4 % more instructions incrementally, 4 agents at
+/// paper scale: 7 % fewer).
+pub const INCREMENTAL_FROM_AGENTS: usize = 4;
 
 /// On bare-metal targets (the Cortex-M firmware) every candidate is
 /// evaluated in full: the incremental code (tens of KB) would not fit the
-/// 128 KiB flash budget there, and it is never faster for the
+/// 128 KiB flash budget there, and it gains little for the
 /// microcontroller set's teams of up to 4 agents with rewards. Both ways give
 /// the same bits (`core/tests/incremental.rs`), so plans do not change.
 const FULL_ONLY: bool = cfg!(target_os = "none");
@@ -86,8 +88,8 @@ impl PlanChange {
 /// One link of an agent, as seen from the agent.
 #[derive(Clone, Copy, Debug, Default)]
 struct Link {
-    /// Offset of the pair's level in the CSI table.
-    level_offset: u32,
+    /// The pair's index in `pcsi`.
+    pair: u8,
     /// The partner counts for this agent's `CSI^ETD` (it is an explorer).
     etd: bool,
     /// The partner counts for this agent's `CSI^R` (it is a relay).
@@ -119,6 +121,11 @@ pub struct IncrementalEvaluator {
     link_mask: [u32; MAX_AGENTS],
     /// `links[i][k]`: the link of agent `i` to agent `k`.
     links: [[Link; MAX_AGENTS]; MAX_AGENTS],
+    /// The pairs with a link (the mission's pair order): their agents and the
+    /// offsets of their levels in the CSI table.
+    pair_agents: [[u8; 2]; MAX_PAIRS],
+    pair_level: [u32; MAX_PAIRS],
+    n_pairs: usize,
 
     // The cached plan.
     life: [u16; MAX_AGENTS],
@@ -138,6 +145,9 @@ pub struct IncrementalEvaluator {
     best: [[[f32; MAX_STEPS]; 2]; MAX_AGENTS],
     partners: [[u32; MAX_STEPS]; MAX_AGENTS],
     reward_i: [[f32; MAX_STEPS]; MAX_AGENTS],
+    /// CSI of each pair at each step through the longer of its two lives
+    /// ([`NO_LINK`] once one of them has ended).
+    pcsi: [[f32; MAX_STEPS]; MAX_PAIRS],
     obj: Objective,
 
     // The candidate.
@@ -151,6 +161,14 @@ pub struct IncrementalEvaluator {
     /// First step of the scratch rewards, per agent.
     vom_from: [u16; MAX_AGENTS],
     changed: u32,
+    /// The candidate's CSI of the pairs with a changed agent, steps
+    /// `pfrom..pto` of each ([`NONE`]: the pair did not change).
+    n_pcsi: [[f32; MAX_STEPS]; MAX_PAIRS],
+    pfrom: [u16; MAX_PAIRS],
+    pto: [u16; MAX_PAIRS],
+    /// The changed pairs, `n_changed_pairs` of them.
+    changed_pairs: [u8; MAX_PAIRS],
+    n_changed_pairs: usize,
     /// The scratch holds the candidate's visit table.
     visits_dirty: bool,
     gain_from: usize,
@@ -188,10 +206,13 @@ impl IncrementalEvaluator {
             n_links: [0; MAX_AGENTS],
             link_mask: [0; MAX_AGENTS],
             links: [[Link {
-                level_offset: 0,
+                pair: 0,
                 etd: false,
                 relay: false,
             }; MAX_AGENTS]; MAX_AGENTS],
+            pair_agents: [[0; 2]; MAX_PAIRS],
+            pair_level: [0; MAX_PAIRS],
+            n_pairs: 0,
             life: [0; MAX_AGENTS],
             max_len: 0,
             cells: [[0; MAX_STEPS]; MAX_AGENTS],
@@ -206,6 +227,7 @@ impl IncrementalEvaluator {
             best: [[[NO_LINK; MAX_STEPS]; 2]; MAX_AGENTS],
             partners: [[0; MAX_STEPS]; MAX_AGENTS],
             reward_i: [[0.0; MAX_STEPS]; MAX_AGENTS],
+            pcsi: [[NO_LINK; MAX_STEPS]; MAX_PAIRS],
             obj: Objective {
                 j: 0.0,
                 e: 0.0,
@@ -219,6 +241,11 @@ impl IncrementalEvaluator {
             link_from: [NONE; MAX_AGENTS],
             vom_from: [NONE; MAX_AGENTS],
             changed: 0,
+            n_pcsi: [[NO_LINK; MAX_STEPS]; MAX_PAIRS],
+            pfrom: [NONE; MAX_PAIRS],
+            pto: [0; MAX_PAIRS],
+            changed_pairs: [0; MAX_PAIRS],
+            n_changed_pairs: 0,
             visits_dirty: false,
             gain_from: NONE as usize,
             reward_from: NONE as usize,
@@ -245,8 +272,8 @@ impl IncrementalEvaluator {
         let n = m.agents.len().min(MAX_AGENTS);
         self.n = n;
         self.reward_on = m.cooperation.has_reward();
-        // Measured (README, speed): with cooperation rewards, teams of up to 4
-        // agents evaluate faster in full (one tight pass over few pairs).
+        // Measured (README, incremental evaluation): with cooperation rewards,
+        // teams of up to 3 agents evaluate faster in full (one tight pass over few pairs).
         self.full = FULL_ONLY
             || (!self.always_incremental && self.reward_on && n < INCREMENTAL_FROM_AGENTS);
         if FULL_ONLY {
@@ -282,6 +309,9 @@ impl IncrementalEvaluator {
         }
         self.n_links = [0; MAX_AGENTS];
         self.link_mask = [0; MAX_AGENTS];
+        self.n_pairs = 0;
+        self.n_changed_pairs = 0;
+        self.pfrom = [NONE; MAX_PAIRS];
         for p in m.pairs.iter() {
             let (i, j) = (
                 (p.i as usize).min(MAX_AGENTS - 2),
@@ -290,13 +320,20 @@ impl IncrementalEvaluator {
             if i >= j || self.link_mask[i] & (1 << j) != 0 {
                 continue;
             }
+            let pair = self.n_pairs;
+            if pair >= MAX_PAIRS {
+                break;
+            }
+            self.n_pairs += 1;
+            self.pair_agents[pair] = [i as u8, j as u8];
+            self.pair_level[pair] = p.level_offset;
             self.links[i][j] = Link {
-                level_offset: p.level_offset,
+                pair: pair as u8,
                 etd: p.flags & PAIR_J_EXPLORER != 0,
                 relay: p.flags & PAIR_J_RELAY != 0,
             };
             self.links[j][i] = Link {
-                level_offset: p.level_offset,
+                pair: pair as u8,
                 etd: p.flags & PAIR_I_EXPLORER != 0,
                 relay: p.flags & PAIR_I_RELAY != 0,
             };
@@ -575,6 +612,13 @@ impl IncrementalEvaluator {
             self.j_sum[r.clone()].copy_from_slice(&self.scratch.vom[0][1][r]);
         }
         if self.reward_on {
+            for &p in self.changed_pairs[..self.n_changed_pairs].iter() {
+                let p = p as usize;
+                let r = self.pfrom[p] as usize..self.pto[p] as usize;
+                self.pcsi[p][r.clone()].copy_from_slice(&self.n_pcsi[p][r]);
+                self.pfrom[p] = NONE;
+            }
+            self.n_changed_pairs = 0;
             for i in 0..self.n {
                 let l = self.n_life[i] as usize;
                 let lf = self.link_from[i] as usize;
@@ -604,6 +648,10 @@ impl IncrementalEvaluator {
         if FULL_ONLY || self.changed == 0 {
             return;
         }
+        for &p in self.changed_pairs[..self.n_changed_pairs].iter() {
+            self.pfrom[p as usize] = NONE;
+        }
+        self.n_changed_pairs = 0;
         if self.visits_dirty {
             let nc = self.n_cells;
             self.scratch.visits[..nc].fill(0);
@@ -624,7 +672,7 @@ impl IncrementalEvaluator {
         }
     }
 
-    /// CSI of a link at offsets `dx`, `dy` (as the full evaluation reads it).
+    /// CSI of a link at offset `off` of its level (as the full evaluation reads it).
     #[inline(always)]
     fn csi(m: &Mission, level_offset: u32, off: usize) -> f32 {
         m.csi
@@ -633,20 +681,60 @@ impl IncrementalEvaluator {
             .unwrap_or(NO_LINK)
     }
 
+    /// The candidate's CSI of every pair with a changed agent, from the pair's
+    /// first changed step to the end of the longer life (into `n_pcsi`; [`NO_LINK`]
+    /// where one of the two is no longer active). Each pair's link is computed
+    /// once, for both of its agents.
+    fn pairs_of_candidate(&mut self, m: &Mission) {
+        let w = m.grid.width() as usize;
+        self.n_changed_pairs = 0;
+        for p in 0..self.n_pairs {
+            let (a, b) = (
+                self.pair_agents[p][0] as usize,
+                self.pair_agents[p][1] as usize,
+            );
+            let f = self.pos_from[a].min(self.pos_from[b]) as usize;
+            let to = self.n_life[a].max(self.n_life[b]) as usize;
+            if f >= to {
+                // Unchanged over both lives (or not at all).
+                continue;
+            }
+            self.pfrom[p] = f as u16;
+            self.pto[p] = to as u16;
+            self.changed_pairs[self.n_changed_pairs] = p as u8;
+            self.n_changed_pairs += 1;
+            let len = self.n_life[a].min(self.n_life[b]) as usize;
+            let level = self.pair_level[p];
+            let (xa, ya, xb, yb) = (&self.xs[a], &self.ys[a], &self.xs[b], &self.ys[b]);
+            let out = &mut self.n_pcsi[p];
+            for s in f..len {
+                let off = ya[s].abs_diff(yb[s]) as usize * w + xa[s].abs_diff(xb[s]) as usize;
+                out[s] = Self::csi(m, level, off);
+            }
+            out[f.max(len)..to].fill(NO_LINK);
+        }
+    }
+
+    /// The candidate's CSI of pair `p` at step `s` (below the end of one of its
+    /// agents' candidate lives).
+    #[inline(always)]
+    fn pair_value(&self, p: usize, s: usize) -> f32 {
+        if s >= self.pfrom[p] as usize {
+            self.n_pcsi[p][s]
+        } else {
+            self.pcsi[p][s]
+        }
+    }
+
     /// Agent `j`'s best CSIs and usable partners at step `s` of the
-    /// candidate, over all its links in pair order.
+    /// candidate, over all its links in pair order (the pairs' values loaded).
     #[inline]
-    fn full_link(&self, m: &Mission, w: usize, j: usize, s: usize) -> (f32, f32, u32) {
-        let (xj, yj) = (self.xs[j][s], self.ys[j][s]);
+    fn full_link(&self, j: usize, s: usize) -> (f32, f32, u32) {
         let (mut b0, mut b1, mut p) = (NO_LINK, NO_LINK, 0u32);
         for &k in self.order[j][..self.n_links[j] as usize].iter() {
             let k = k as usize;
-            if s >= self.n_life[k] as usize {
-                continue;
-            }
             let l = self.links[j][k];
-            let off = yj.abs_diff(self.ys[k][s]) as usize * w + xj.abs_diff(self.xs[k][s]) as usize;
-            let c = Self::csi(m, l.level_offset, off);
+            let c = self.pair_value(l.pair as usize, s);
             if l.etd {
                 b0 = fmax(b0, c);
             }
@@ -658,140 +746,43 @@ impl IncrementalEvaluator {
         (b0, b1, p)
     }
 
-    /// Agent `j`'s links at step `s` when only partner `k` changed there:
-    /// the cached values with `k`'s old link replaced by its new one, when
-    /// that gives the running max's bits without the other links (else `None`).
-    #[inline]
-    fn fast_link(
-        &self,
-        m: &Mission,
-        w: usize,
-        j: usize,
-        k: usize,
-        s: usize,
-    ) -> Option<(f32, f32, u32)> {
-        let l = self.links[j][k];
-        let (xj, yj) = (self.xs[j][s], self.ys[j][s]);
-        let oa = s < self.life[j].min(self.life[k]) as usize;
-        let na = s < self.n_life[j].min(self.n_life[k]) as usize;
-        let oc = if oa {
-            let (xk, yk) = if self.uavs & (1 << k) != 0 {
-                m.grid.xy(self.scratch.xs[k][s])
-            } else {
-                (self.xs[k][s], self.ys[k][s])
-            };
-            Self::csi(
-                m,
-                l.level_offset,
-                yj.abs_diff(yk) as usize * w + xj.abs_diff(xk) as usize,
-            )
-        } else {
-            NO_LINK
-        };
-        let nc = if na {
-            Self::csi(
-                m,
-                l.level_offset,
-                yj.abs_diff(self.ys[k][s]) as usize * w + xj.abs_diff(self.xs[k][s]) as usize,
-            )
-        } else {
-            NO_LINK
-        };
-        let upd = |old: f32| -> Option<f32> {
-            if oa && oc == old {
-                // The old link may have been the max.
-                if na && nc > oc {
-                    Some(nc)
-                } else if na && nc.to_bits() == oc.to_bits() {
-                    Some(old)
-                } else {
-                    None
-                }
-            } else if !na || nc < old || nc.to_bits() == old.to_bits() {
-                Some(old)
-            } else if nc > old {
-                Some(nc)
-            } else {
-                None // equal values, other bits (+0 and -0): order decides
-            }
-        };
-        let b0 = if l.etd {
-            upd(self.best[j][0][s])?
-        } else {
-            self.best[j][0][s]
-        };
-        let b1 = if l.relay {
-            upd(self.best[j][1][s])?
-        } else {
-            self.best[j][1][s]
-        };
-        let p = (self.partners[j][s] & !(1 << k)) | (((na && nc >= 0.0) as u32) << k);
-        Some((b0, b1, p))
-    }
-
     /// Links of agent `j`, unchanged itself, whose only changed partner is `k`,
-    /// from step `first` on: the cached values with `k`'s old link replaced by
-    /// its new one ([`IncrementalEvaluator::fast_link`]); scratch written only
-    /// from the first step that differs, which is where its rewards change.
-    fn one_changed_partner(&mut self, m: &Mission, w: usize, j: usize, k: usize, first: usize) {
+    /// from step `first` on: where neither the old nor the new link of the pair
+    /// reaches a running max (and usability stays), the cached values are
+    /// exact; elsewhere all of `j`'s links are folded again from the pairs'
+    /// values. Scratch written only from the first step that differs, which is
+    /// where its rewards change.
+    fn one_changed_partner(&mut self, j: usize, k: usize, first: usize) {
         let nl = self.n_life[j] as usize;
         let l = self.links[j][k];
-        let old_len = nl.min(self.life[k] as usize);
-        let new_len = nl.min(self.n_life[k] as usize);
-        let k_uav = self.uavs & (1 << k) != 0;
+        let p = l.pair as usize;
+        let bit = 1u32 << k;
         let mut diff = NONE as usize;
         for s in first..nl {
-            let (xj, yj) = (self.xs[j][s], self.ys[j][s]);
             let (ob0, ob1, op) = (self.best[j][0][s], self.best[j][1][s], self.partners[j][s]);
-            let oa = s < old_len;
-            let na = s < new_len;
-            let oc = if oa {
-                let (xk, yk) = if k_uav {
-                    m.grid.xy(self.scratch.xs[k][s])
-                } else {
-                    (self.xs[k][s], self.ys[k][s])
-                };
-                Self::csi(
-                    m,
-                    l.level_offset,
-                    yj.abs_diff(yk) as usize * w + xj.abs_diff(xk) as usize,
-                )
-            } else {
-                NO_LINK
-            };
-            let nc = if na {
-                Self::csi(
-                    m,
-                    l.level_offset,
-                    yj.abs_diff(self.ys[k][s]) as usize * w + xj.abs_diff(self.xs[k][s]) as usize,
-                )
-            } else {
-                NO_LINK
-            };
-            let np = (op & !(1 << k)) | (((na && nc >= 0.0) as u32) << k);
-            // Neither link reaches a max: nothing changes at this step.
-            let below = |b: f32| (!oa || oc < b) && (!na || nc < b);
-            let same = np == op && (!l.etd || below(ob0)) && (!l.relay || below(ob1));
+            let oc = self.pcsi[p][s];
+            let nc = self.pair_value(p, s);
+            let np = (op & !bit) | (((nc >= 0.0) as u32) << k);
+            // A link below the max (or no link) leaves the running max's bits as they are.
+            let quiet = |b: f32| (oc < b || oc == NO_LINK) && (nc < b || nc == NO_LINK);
+            let same = np == op && (!l.etd || quiet(ob0)) && (!l.relay || quiet(ob1));
             if same && diff == NONE as usize {
                 continue;
             }
-            let (b0, b1, p) = if same {
+            let (b0, b1, np) = if same {
                 (ob0, ob1, op)
             } else {
-                match self.fast_link(m, w, j, k, s) {
-                    Some(v) => v,
-                    None => self.full_link(m, w, j, s),
-                }
+                self.full_link(j, s)
             };
             if diff == NONE as usize {
-                if b0.to_bits() == ob0.to_bits() && b1.to_bits() == ob1.to_bits() && p == op {
+                if b0.to_bits() == ob0.to_bits() && b1.to_bits() == ob1.to_bits() && np == op {
                     continue;
                 }
                 diff = s;
             }
             self.scratch.best[j][0][s] = b0;
             self.scratch.best[j][1][s] = b1;
-            self.scratch.partners[j][s] = p;
+            self.scratch.partners[j][s] = np;
         }
         self.link_from[j] = diff.min(NONE as usize) as u16;
         self.vom_from[j] = diff.min(NONE as usize) as u16;
@@ -802,7 +793,7 @@ impl IncrementalEvaluator {
     // Agent indices address several per-agent tables at once.
     #[allow(clippy::needless_range_loop)]
     fn links_of_candidate(&mut self, m: &Mission) {
-        let w = m.grid.width() as usize;
+        self.pairs_of_candidate(m);
         let changed = self.changed;
         for j in 0..self.n {
             let nl = self.n_life[j] as usize;
@@ -821,34 +812,12 @@ impl IncrementalEvaluator {
             if own == NONE as usize && xn.count_ones() == 1 {
                 // The common case: one partner changed, this agent did not.
                 let k = xn.trailing_zeros() as usize;
-                self.one_changed_partner(m, w, j, k, first);
+                self.one_changed_partner(j, k, first);
                 continue;
             }
+            // From `first` on, this agent or one of its partners has changed.
             for s in first..nl {
-                let (b0, b1, p) = if s >= own {
-                    self.full_link(m, w, j, s)
-                } else {
-                    let mut cm = 0u32;
-                    let mut bits = xn;
-                    while bits != 0 {
-                        let k = bits.trailing_zeros() as usize;
-                        bits &= bits - 1;
-                        if self.pos_from[k] as usize <= s {
-                            cm |= 1 << k;
-                        }
-                    }
-                    if cm == 0 {
-                        (self.best[j][0][s], self.best[j][1][s], self.partners[j][s])
-                    } else if cm & (cm - 1) == 0 {
-                        let k = cm.trailing_zeros() as usize;
-                        match self.fast_link(m, w, j, k, s) {
-                            Some(v) => v,
-                            None => self.full_link(m, w, j, s),
-                        }
-                    } else {
-                        self.full_link(m, w, j, s)
-                    }
-                };
+                let (b0, b1, p) = self.full_link(j, s);
                 self.scratch.best[j][0][s] = b0;
                 self.scratch.best[j][1][s] = b1;
                 self.scratch.partners[j][s] = p;

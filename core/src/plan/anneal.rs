@@ -1,6 +1,6 @@
 //! Simulated annealing, one chain (SPEC section 11).
 
-use crate::capacity::{MAX_AGENTS, MAX_CELLS};
+use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS};
 use crate::error::Result;
 use crate::evaluate::{Evaluator, IncrementalEvaluator, Objective, PlanChange};
 use crate::mission::Mission;
@@ -124,6 +124,14 @@ pub struct Chain {
     evaluator: IncrementalEvaluator,
     /// Team visit counts of the current plan (all UAVs, all cells), for the repair.
     visits: [u16; MAX_CELLS],
+    /// Energy of each UAV's current path through each cell, units
+    /// ([`moves::path_energies`]), for the first `energy_ok[u]` cells: the
+    /// repair sums a candidate's energy from its first changed cell on only.
+    energy: [[f32; MAX_STEPS]; MAX_AGENTS],
+    energy_ok: [u16; MAX_AGENTS],
+    /// The candidate's energies from cell `cand_energy_from[u]` on.
+    cand_energy: [[f32; MAX_STEPS]; MAX_AGENTS],
+    cand_energy_from: [u16; MAX_AGENTS],
     init: AttractionScratch,
     state: State,
 }
@@ -170,6 +178,10 @@ impl Chain {
             fixed_start: [false; MAX_AGENTS],
             evaluator: IncrementalEvaluator::new(),
             visits: [0; MAX_CELLS],
+            energy: [[0.0; MAX_STEPS]; MAX_AGENTS],
+            energy_ok: [0; MAX_AGENTS],
+            cand_energy: [[0.0; MAX_STEPS]; MAX_AGENTS],
+            cand_energy_from: [0; MAX_AGENTS],
             init: AttractionScratch::new(),
             state: State::Done,
         }
@@ -230,6 +242,13 @@ impl Chain {
         }
         self.visits.fill(0);
         moves::count_visits(&self.current, &mut self.visits);
+        for u in 0..m.n_uavs().min(MAX_AGENTS) {
+            let ok = match self.current.paths.get(u) {
+                Some(p) => moves::path_energies(m, p, u, &mut self.energy[u]),
+                None => 0,
+            };
+            self.energy_ok[u] = ok as u16;
+        }
         self.state = if self.levels == 0 || budget == 0 {
             State::Done
         } else {
@@ -270,9 +289,19 @@ impl Chain {
                         moves::visit(&cand[f.min(cand.len())..], &mut self.visits);
                     }
                 }
-                for u in 0..n_uavs {
+                for u in 0..n_uavs.min(MAX_AGENTS) {
                     if changed & (1 << u) != 0 {
-                        let keep = moves::repair(m, &mut self.candidate, u, &mut self.visits);
+                        let ok = self.energy_ok[u] as usize;
+                        let (keep, written) = moves::repair_resumed(
+                            m,
+                            &mut self.candidate,
+                            u,
+                            &mut self.visits,
+                            change.first[u] as usize,
+                            &self.energy[u][..ok],
+                            &mut self.cand_energy[u],
+                        );
+                        self.cand_energy_from[u] = written.min(MAX_STEPS) as u16;
                         change.mark(u, keep);
                     }
                 }
@@ -289,6 +318,11 @@ impl Chain {
                                 &self.candidate.paths[u],
                                 f,
                             );
+                            // Every cell of a repaired path passes the cut.
+                            let len = self.current.paths[u].len().min(MAX_STEPS);
+                            let w = (self.cand_energy_from[u] as usize).min(len);
+                            self.energy[u][w..len].copy_from_slice(&self.cand_energy[u][w..len]);
+                            self.energy_ok[u] = len as u16;
                         } else {
                             let (cur, cand) = (&self.current.paths[u], &self.candidate.paths[u]);
                             moves::unvisit(&cand[f.min(cand.len())..], &mut self.visits);

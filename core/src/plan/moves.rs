@@ -315,19 +315,26 @@ pub fn clear_visits(plan: &Plan, visits: &mut [u16; MAX_CELLS]) {
 /// `plan` and is kept up to date. Returns the first cell index the repair may
 /// have changed (the path's cells before it are untouched).
 pub fn repair(m: &Mission, plan: &mut Plan, u: usize, visits: &mut [u16; MAX_CELLS]) -> usize {
+    repair_resumed(m, plan, u, visits, 0, &[], &mut []).0
+}
+
+/// Energy used along UAV `u`'s `path` through each of its cells, as
+/// [`repair`] sums it (`out[k]`: the moves up to cell `k`, units; `out[0]` =
+/// 0), for the cells that pass the repair's cut (within the budget and
+/// [`Mission::path_capacity`]); returns their number. `out` holds at least
+/// `path.len()` values.
+pub fn path_energies(m: &Mission, path: &[Cell], u: usize, out: &mut [f32]) -> usize {
     let grid = m.grid();
     let costs = m.moves();
     let budget = m.uav_budget(u);
     let cap = m.path_capacity();
-    let sensor = m.sensor();
-    let Some(path) = plan.paths.get_mut(u) else {
-        return usize::MAX;
-    };
-    // Cut.
     let mut energy = 0.0f32;
     let mut prev: Option<u8> = m.uav_heading(u);
     let mut keep = path.len().min(1);
-    for k in 1..path.len().min(cap) {
+    if let Some(e) = out.first_mut() {
+        *e = 0.0;
+    }
+    for k in 1..path.len().min(cap).min(out.len()) {
         let Some(dir) = grid.move_direction(path[k - 1], path[k]) else {
             break;
         };
@@ -336,6 +343,69 @@ pub fn repair(m: &Mission, plan: &mut Plan, u: usize, visits: &mut [u16; MAX_CEL
             break;
         }
         energy = e;
+        out[k] = e;
+        prev = Some(dir);
+        keep = k + 1;
+    }
+    keep
+}
+
+/// [`repair`] (the same path, bit for bit) resumed at cell `from`: the
+/// path's cells before `from` are those of a path whose energies through each
+/// cell are `known` ([`path_energies`], as many cells as passed the cut), so
+/// the energy is summed from `min(from, known.len())` on only. The repaired
+/// path's energies from that cell on go into `out` (when it is long enough).
+/// Returns the first cell index the repair may have changed and the first
+/// index written in `out`.
+pub fn repair_resumed(
+    m: &Mission,
+    plan: &mut Plan,
+    u: usize,
+    visits: &mut [u16; MAX_CELLS],
+    from: usize,
+    known: &[f32],
+    out: &mut [f32],
+) -> (usize, usize) {
+    let grid = m.grid();
+    let costs = m.moves();
+    let budget = m.uav_budget(u);
+    let cap = m.path_capacity();
+    let sensor = m.sensor();
+    let Some(path) = plan.paths.get_mut(u) else {
+        return (usize::MAX, usize::MAX);
+    };
+    // Resume after the known cells: their energy and the direction into the last.
+    let mut r = from.min(known.len()).min(path.len()).max(1);
+    let mut energy = 0.0f32;
+    let mut prev: Option<u8> = m.uav_heading(u);
+    if r >= 2 {
+        match grid.move_direction(path[r - 2], path[r - 1]) {
+            Some(dir) => {
+                energy = known[r - 1];
+                prev = Some(dir);
+            }
+            None => r = 1,
+        }
+    }
+    if r == 1 {
+        if let Some(e) = out.first_mut() {
+            *e = 0.0;
+        }
+    }
+    // Cut.
+    let mut keep = path.len().min(r);
+    for k in r..path.len().min(cap) {
+        let Some(dir) = grid.move_direction(path[k - 1], path[k]) else {
+            break;
+        };
+        let e = energy + costs.cost(prev, dir);
+        if e > budget {
+            break;
+        }
+        energy = e;
+        if let Some(o) = out.get_mut(k) {
+            *o = e;
+        }
         prev = Some(dir);
         keep = k + 1;
     }
@@ -366,10 +436,13 @@ pub fn repair(m: &Mission, plan: &mut Plan, u: usize, visits: &mut [u16; MAX_CEL
             }
         }
         let Some((_, nb, dir, e)) = best else { break };
+        if let Some(o) = out.get_mut(path.len()) {
+            *o = e;
+        }
         let _ = path.push(nb);
         visits[nb as usize] = visits[nb as usize].saturating_add(1);
         energy = e;
         prev = Some(dir);
     }
-    keep
+    (keep, if r == 1 { 0 } else { r })
 }
