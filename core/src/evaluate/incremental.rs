@@ -35,6 +35,12 @@ pub const INCREMENTAL_FROM_AGENTS: usize = 4;
 /// the same bits (`core/tests/incremental.rs`), so plans do not change.
 const FULL_ONLY: bool = cfg!(target_os = "none");
 
+/// Steps and cells of the cached tables: none where they are never used
+/// ([`FULL_ONLY`]: the code that reads them is not reached there), so the
+/// bare-metal planner does not carry them.
+const CACHE_STEPS: usize = if FULL_ONLY { 0 } else { MAX_STEPS };
+const CACHE_CELLS: usize = if FULL_ONLY { 0 } else { MAX_CELLS };
+
 /// No step: nothing changed.
 const NONE: u16 = u16::MAX;
 const _: () = assert!(
@@ -96,9 +102,11 @@ struct Link {
     relay: bool,
 }
 
-/// The chain's evaluation state: the cached tables of the current plan
-/// (bounded by the capacities: 52,008 bytes at the default capacity, 10,816
-/// with `small`, on x86-64) and an [`Evaluator`] as the candidate's scratch,
+/// The chain's evaluation state: the cached tables of the current plan,
+/// with the CSI of every pair at every step for the plan and for the
+/// candidate (bounded by the capacities: 690,848 bytes at the default
+/// capacity, 15,424 with `small`, on x86-64; none on bare-metal targets,
+/// which evaluate in full), and an [`Evaluator`] as the candidate's scratch,
 /// which holds nothing between candidates and may be lent out.
 #[derive(Clone)]
 pub struct IncrementalEvaluator {
@@ -130,24 +138,24 @@ pub struct IncrementalEvaluator {
     // The cached plan.
     life: [u16; MAX_AGENTS],
     max_len: usize,
-    cells: [[Cell; MAX_STEPS]; MAX_AGENTS],
-    xs: [[u16; MAX_STEPS]; MAX_AGENTS],
-    ys: [[u16; MAX_STEPS]; MAX_AGENTS],
+    cells: [[Cell; CACHE_STEPS]; MAX_AGENTS],
+    xs: [[u16; CACHE_STEPS]; MAX_AGENTS],
+    ys: [[u16; CACHE_STEPS]; MAX_AGENTS],
     /// Explorers' visits of each cell over the whole plan.
-    visits: [u16; MAX_CELLS],
+    visits: [u16; CACHE_CELLS],
     /// Cells of the grid (`width * height`, at most `MAX_CELLS`).
     n_cells: usize,
-    gain: [f32; MAX_STEPS],
-    reward: [f32; MAX_STEPS],
+    gain: [f32; CACHE_STEPS],
+    reward: [f32; CACHE_STEPS],
     /// `E` and `J` summed through step `s`.
-    e_sum: [f32; MAX_STEPS],
-    j_sum: [f32; MAX_STEPS],
-    best: [[[f32; MAX_STEPS]; 2]; MAX_AGENTS],
-    partners: [[u32; MAX_STEPS]; MAX_AGENTS],
-    reward_i: [[f32; MAX_STEPS]; MAX_AGENTS],
+    e_sum: [f32; CACHE_STEPS],
+    j_sum: [f32; CACHE_STEPS],
+    best: [[[f32; CACHE_STEPS]; 2]; MAX_AGENTS],
+    partners: [[u32; CACHE_STEPS]; MAX_AGENTS],
+    reward_i: [[f32; CACHE_STEPS]; MAX_AGENTS],
     /// CSI of each pair at each step through the longer of its two lives
     /// ([`NO_LINK`] once one of them has ended).
-    pcsi: [[f32; MAX_STEPS]; MAX_PAIRS],
+    pcsi: [[f32; CACHE_STEPS]; MAX_PAIRS],
     obj: Objective,
 
     // The candidate.
@@ -163,7 +171,7 @@ pub struct IncrementalEvaluator {
     changed: u32,
     /// The candidate's CSI of the pairs with a changed agent, steps
     /// `pfrom..pto` of each ([`NONE`]: the pair did not change).
-    n_pcsi: [[f32; MAX_STEPS]; MAX_PAIRS],
+    n_pcsi: [[f32; CACHE_STEPS]; MAX_PAIRS],
     pfrom: [u16; MAX_PAIRS],
     pto: [u16; MAX_PAIRS],
     /// The changed pairs, `n_changed_pairs` of them.
@@ -215,19 +223,19 @@ impl IncrementalEvaluator {
             n_pairs: 0,
             life: [0; MAX_AGENTS],
             max_len: 0,
-            cells: [[0; MAX_STEPS]; MAX_AGENTS],
-            xs: [[0; MAX_STEPS]; MAX_AGENTS],
-            ys: [[0; MAX_STEPS]; MAX_AGENTS],
-            visits: [0; MAX_CELLS],
+            cells: [[0; CACHE_STEPS]; MAX_AGENTS],
+            xs: [[0; CACHE_STEPS]; MAX_AGENTS],
+            ys: [[0; CACHE_STEPS]; MAX_AGENTS],
+            visits: [0; CACHE_CELLS],
             n_cells: 0,
-            gain: [0.0; MAX_STEPS],
-            reward: [0.0; MAX_STEPS],
-            e_sum: [0.0; MAX_STEPS],
-            j_sum: [0.0; MAX_STEPS],
-            best: [[[NO_LINK; MAX_STEPS]; 2]; MAX_AGENTS],
-            partners: [[0; MAX_STEPS]; MAX_AGENTS],
-            reward_i: [[0.0; MAX_STEPS]; MAX_AGENTS],
-            pcsi: [[NO_LINK; MAX_STEPS]; MAX_PAIRS],
+            gain: [0.0; CACHE_STEPS],
+            reward: [0.0; CACHE_STEPS],
+            e_sum: [0.0; CACHE_STEPS],
+            j_sum: [0.0; CACHE_STEPS],
+            best: [[[NO_LINK; CACHE_STEPS]; 2]; MAX_AGENTS],
+            partners: [[0; CACHE_STEPS]; MAX_AGENTS],
+            reward_i: [[0.0; CACHE_STEPS]; MAX_AGENTS],
+            pcsi: [[NO_LINK; CACHE_STEPS]; MAX_PAIRS],
             obj: Objective {
                 j: 0.0,
                 e: 0.0,
@@ -241,7 +249,7 @@ impl IncrementalEvaluator {
             link_from: [NONE; MAX_AGENTS],
             vom_from: [NONE; MAX_AGENTS],
             changed: 0,
-            n_pcsi: [[NO_LINK; MAX_STEPS]; MAX_PAIRS],
+            n_pcsi: [[NO_LINK; CACHE_STEPS]; MAX_PAIRS],
             pfrom: [NONE; MAX_PAIRS],
             pto: [0; MAX_PAIRS],
             changed_pairs: [0; MAX_PAIRS],
@@ -298,7 +306,7 @@ impl IncrementalEvaluator {
                 self.uavs |= 1 << i;
             } else {
                 // Entities' cells do not depend on the plan: all steps, once.
-                for s in 0..MAX_STEPS {
+                for s in 0..CACHE_STEPS {
                     let c = m.entity_cell(i, s).unwrap_or(0);
                     let (x, y) = m.grid.xy(c);
                     self.cells[i][s] = c;
@@ -971,7 +979,7 @@ impl IncrementalEvaluator {
 /// Takes the visits of steps `from..` (explorers living `lives`, at `cells`) out of `visits`.
 fn unvisit(
     visits: &mut [u16; MAX_CELLS],
-    cells: &[[Cell; MAX_STEPS]; MAX_AGENTS],
+    cells: &[[Cell; CACHE_STEPS]; MAX_AGENTS],
     explorers: u32,
     explorers_at_0: u32,
     from: usize,

@@ -100,8 +100,9 @@ pub struct ChainStatus {
     pub state: State,
 }
 
-/// One annealing chain with all its memory inline (about 160 KiB at the
-/// default capacity, 34 KiB with `small`).
+/// One annealing chain with all its memory inline (1,207,552 bytes at the
+/// default capacity, 42,568 with `small`, on x86-64; most of it the
+/// incremental evaluator's cache, which bare-metal targets do not carry).
 pub struct Chain {
     current: Plan,
     candidate: Plan,
