@@ -24,9 +24,9 @@ use crate::path::Plan;
 
 /// Agents from which a mission with cooperation rewards is evaluated
 /// incrementally (below, a full evaluation is faster: README, incremental
-/// evaluation; 3 agents: 4 % more instructions incrementally, 4 agents at
-/// paper scale: 7 % fewer).
-pub const INCREMENTAL_FROM_AGENTS: usize = 4;
+/// evaluation; 2 UAVs: 5 % more instructions incrementally, 3 UAVs at paper
+/// scale: 6 % fewer).
+pub const INCREMENTAL_FROM_AGENTS: usize = 3;
 
 /// On bare-metal targets (the Cortex-M firmware) every candidate is
 /// evaluated in full: the incremental code (tens of KB) would not fit the
@@ -96,6 +96,8 @@ impl PlanChange {
 struct Link {
     /// The pair's index in `pcsi`.
     pair: u8,
+    /// The partner (agent index).
+    partner: u8,
     /// The partner counts for this agent's `CSI^ETD` (it is an explorer).
     etd: bool,
     /// The partner counts for this agent's `CSI^R` (it is a relay).
@@ -122,8 +124,8 @@ pub struct IncrementalEvaluator {
     relays: u32,
     uavs: u32,
     reward_on: bool,
-    /// Partners of each agent in the mission's pair order, and their number.
-    order: [[u8; MAX_AGENTS]; MAX_AGENTS],
+    /// Links of each agent in the mission's pair order, and their number.
+    order: [[Link; MAX_AGENTS]; MAX_AGENTS],
     n_links: [u8; MAX_AGENTS],
     /// Partners of each agent, as a bit mask.
     link_mask: [u32; MAX_AGENTS],
@@ -210,11 +212,17 @@ impl IncrementalEvaluator {
             relays: 0,
             uavs: 0,
             reward_on: false,
-            order: [[0; MAX_AGENTS]; MAX_AGENTS],
+            order: [[Link {
+                pair: 0,
+                partner: 0,
+                etd: false,
+                relay: false,
+            }; MAX_AGENTS]; MAX_AGENTS],
             n_links: [0; MAX_AGENTS],
             link_mask: [0; MAX_AGENTS],
             links: [[Link {
                 pair: 0,
+                partner: 0,
                 etd: false,
                 relay: false,
             }; MAX_AGENTS]; MAX_AGENTS],
@@ -281,7 +289,7 @@ impl IncrementalEvaluator {
         self.n = n;
         self.reward_on = m.cooperation.has_reward();
         // Measured (README, incremental evaluation): with cooperation rewards,
-        // teams of up to 3 agents evaluate faster in full (one tight pass over few pairs).
+        // teams of up to 2 agents evaluate faster in full (one tight pass over one pair).
         self.full = FULL_ONLY
             || (!self.always_incremental && self.reward_on && n < INCREMENTAL_FROM_AGENTS);
         if FULL_ONLY {
@@ -337,17 +345,19 @@ impl IncrementalEvaluator {
             self.pair_level[pair] = p.level_offset;
             self.links[i][j] = Link {
                 pair: pair as u8,
+                partner: j as u8,
                 etd: p.flags & PAIR_J_EXPLORER != 0,
                 relay: p.flags & PAIR_J_RELAY != 0,
             };
             self.links[j][i] = Link {
                 pair: pair as u8,
+                partner: i as u8,
                 etd: p.flags & PAIR_I_EXPLORER != 0,
                 relay: p.flags & PAIR_I_RELAY != 0,
             };
-            self.order[i][self.n_links[i] as usize] = j as u8;
+            self.order[i][self.n_links[i] as usize] = self.links[i][j];
             self.n_links[i] += 1;
-            self.order[j][self.n_links[j] as usize] = i as u8;
+            self.order[j][self.n_links[j] as usize] = self.links[j][i];
             self.n_links[j] += 1;
             self.link_mask[i] |= 1 << j;
             self.link_mask[j] |= 1 << i;
@@ -739,17 +749,12 @@ impl IncrementalEvaluator {
     #[inline]
     fn full_link(&self, j: usize, s: usize) -> (f32, f32, u32) {
         let (mut b0, mut b1, mut p) = (NO_LINK, NO_LINK, 0u32);
-        for &k in self.order[j][..self.n_links[j] as usize].iter() {
-            let k = k as usize;
-            let l = self.links[j][k];
+        for l in self.order[j][..self.n_links[j] as usize].iter() {
             let c = self.pair_value(l.pair as usize, s);
-            if l.etd {
-                b0 = fmax(b0, c);
-            }
-            if l.relay {
-                b1 = fmax(b1, c);
-            }
-            p |= ((c >= 0.0) as u32) << k;
+            // A link that does not count is no link (`fmax` keeps the max then).
+            b0 = fmax(b0, if l.etd { c } else { NO_LINK });
+            b1 = fmax(b1, if l.relay { c } else { NO_LINK });
+            p |= ((c >= 0.0) as u32) << l.partner;
         }
         (b0, b1, p)
     }
