@@ -24,8 +24,8 @@ use crate::path::Plan;
 
 /// Agents from which a mission with cooperation rewards is evaluated
 /// incrementally (below, a full evaluation is faster: README, incremental
-/// evaluation; 2 UAVs: 5 % more instructions incrementally, 3 UAVs at paper
-/// scale: 6 % fewer).
+/// evaluation; 2 UAVs: about 5 % more instructions incrementally, 3 UAVs
+/// at paper scale: 13 % fewer).
 pub const INCREMENTAL_FROM_AGENTS: usize = 3;
 
 /// On bare-metal targets (the Cortex-M firmware) every candidate is
