@@ -11,28 +11,9 @@
 #include <string.h>
 
 #include "nartplan.h"
+#include "check.h"
 
 static _Alignas(NART_PLANNER_ALIGN_MAX) unsigned char memory[NART_PLANNER_SIZE_MAX + 64];
-static int passed, failed;
-
-static void check(int ok, const char *what, long line) {
-    if (ok) {
-        passed++;
-        printf("ok   %s\n", what);
-    } else {
-        failed++;
-        printf("FAIL %s (line %ld)\n", what, line);
-    }
-}
-
-/* EXPECT(call, status): the call returns exactly that status. */
-#define EXPECT(call, want)                                                             \
-    do {                                                                               \
-        nart_status got_ = (call);                                                     \
-        if (got_ != (want)) printf("     got %d (%s)\n", (int)got_, nart_status_str(got_)); \
-        check(got_ == (want), #call " == " #want, __LINE__);                           \
-    } while (0)
-#define CHECK(cond) check((cond), #cond, __LINE__)
 
 static nart_planner *fresh(const nart_mission_config *cfg) {
     nart_planner *p = NULL;
@@ -40,16 +21,6 @@ static nart_planner *fresh(const nart_mission_config *cfg) {
         check(0, "fresh planner", __LINE__);
     }
     return p;
-}
-
-static int last_error_has(const nart_planner *p, const char *needle) {
-    char buf[NART_ERROR_CAPACITY];
-    if (nart_planner_last_error(p, buf, sizeof buf) != NART_OK) return 0;
-    if (strstr(buf, needle) == NULL) {
-        printf("     last error: \"%s\" (wanted \"%s\")\n", buf, needle);
-        return 0;
-    }
-    return 1;
 }
 
 static int32_t cancel_at_once(void *user, uint64_t done, uint64_t total) {
@@ -569,6 +540,5 @@ int main(void) {
     setters();
     planning();
     last_errors();
-    printf("%d passed, %d failed\n", passed, failed);
-    return failed == 0 ? 0 : 1;
+    return finish();
 }

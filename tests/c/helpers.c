@@ -11,40 +11,12 @@
 #include <string.h>
 
 #include "nartplan.h"
+#include "check.h"
 
 static _Alignas(NART_PLANNER_ALIGN_MAX) unsigned char memory[NART_PLANNER_SIZE_MAX];
 static _Alignas(NART_PLANNER_ALIGN_MAX) unsigned char memory2[NART_PLANNER_SIZE_MAX];
 static _Alignas(NART_REPLAN_SCRATCH_ALIGN_MAX) unsigned char scratch_mem[NART_REPLAN_SCRATCH_SIZE_MAX];
 static uint8_t msg[NART_MISSION_MAX_BYTES];
-static int passed, failed;
-
-static void check(int ok, const char *what, long line) {
-    if (ok) {
-        passed++;
-        printf("ok   %s\n", what);
-    } else {
-        failed++;
-        printf("FAIL %s (line %ld)\n", what, line);
-    }
-}
-
-#define EXPECT(call, want)                                                             \
-    do {                                                                               \
-        nart_status got_ = (call);                                                     \
-        if (got_ != (want)) printf("     got %d (%s)\n", (int)got_, nart_status_str(got_)); \
-        check(got_ == (want), #call " == " #want, __LINE__);                           \
-    } while (0)
-#define CHECK(cond) check((cond), #cond, __LINE__)
-
-static int last_error_has(const nart_planner *p, const char *needle) {
-    char buf[NART_ERROR_CAPACITY];
-    if (nart_planner_last_error(p, buf, sizeof buf) != NART_OK) return 0;
-    if (strstr(buf, needle) == NULL) {
-        printf("     last error: \"%s\" (wanted \"%s\")\n", buf, needle);
-        return 0;
-    }
-    return 1;
-}
 
 /* Cell index of (x, y) on the 4 x 4 grid. */
 #define C(x, y) ((uint16_t)((y) * 4 + (x)))
@@ -169,6 +141,5 @@ int main(void) {
     EXPECT(nart_replan_scratch_deinit(sc), NART_OK);
     EXPECT(nart_planner_deinit(p), NART_OK);
 
-    printf("%d passed, %d failed\n", passed, failed);
-    return failed == 0 ? 0 : 1;
+    return finish();
 }

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "nartplan.h"
+#include "check.h"
 
 #define S0 30
 #define CELLS 256
@@ -23,25 +24,6 @@ static _Alignas(NART_PLANNER_ALIGN_MAX) unsigned char memory[NART_PLANNER_SIZE_M
 static _Alignas(NART_REPLAN_SCRATCH_ALIGN_MAX) unsigned char scratch_mem[NART_REPLAN_SCRATCH_SIZE_MAX];
 static uint16_t before[NART_MAX_AGENTS][NART_MAX_STEPS], after[NART_MAX_AGENTS][NART_MAX_STEPS];
 static size_t len_before[NART_MAX_AGENTS], len_after[NART_MAX_AGENTS];
-static int passed, failed;
-
-static void check(int ok, const char *what, long line) {
-    if (ok) {
-        passed++;
-        printf("ok   %s\n", what);
-    } else {
-        failed++;
-        printf("FAIL %s (line %ld)\n", what, line);
-    }
-}
-
-#define EXPECT(call, want)                                                             \
-    do {                                                                               \
-        nart_status got_ = (call);                                                     \
-        if (got_ != (want)) printf("     got %d (%s)\n", (int)got_, nart_status_str(got_)); \
-        check(got_ == (want), #call " == " #want, __LINE__);                           \
-    } while (0)
-#define CHECK(cond) check((cond), #cond, __LINE__)
 
 static size_t n_uavs;
 
@@ -381,6 +363,5 @@ int main(void) {
     EXPECT(nart_replan(p, sc, &rv, &rrun, NULL, NULL, &rr), NART_INVALID_HANDLE);
     EXPECT(nart_replan_scratch_deinit(sc), NART_INVALID_HANDLE);
     EXPECT(nart_planner_deinit(p), NART_OK);
-    printf("%d passed, %d failed\n", passed, failed);
-    return failed == 0 ? 0 : 1;
+    return finish();
 }

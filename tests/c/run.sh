@@ -60,62 +60,16 @@ LIB="${TARGET_DIR}/release/libnartplan.a"
 exec </dev/null
 mkdir -p "${OUT}"
 
-# Prints a command (on stderr, so that stdout can be captured) and runs it.
-run() {
-    printf '+ %s\n' "$*" >&2
-    "$@"
-}
-
-PASSED=()
-FAILED=()
-SKIPPED=()
-SKIP_NOTE="${OUT}/.skip"
-
-# step NAME: runs step_NAME in a subshell with errexit; exit 200 = skipped.
-step() {
-    local name="$1" rc
-    printf '\n=== c-tests: %s\n' "${name}"
-    rm -f "${SKIP_NOTE}"
-    set +e
-    ( set -euo pipefail; "step_${name}" )
-    rc=$?
-    set -e
-    if [[ ${rc} -eq 0 ]]; then
-        PASSED+=("${name}")
-        printf '=== %s: PASSED\n' "${name}"
-    elif [[ ${rc} -eq 200 ]]; then
-        SKIPPED+=("${name}")
-        printf '=== %s: SKIPPED (%s)\n' "${name}" "$(cat "${SKIP_NOTE}" 2>/dev/null)"
-    else
-        FAILED+=("${name}")
-        printf '=== %s: FAILED (exit %s)\n' "${name}" "${rc}"
-    fi
-}
-
-skip() {
-    printf '%s' "$*" >"${SKIP_NOTE}"
-    printf 'SKIPPED: %s\n' "$*"
-    exit 200
-}
+SUITE=c-tests
+# shellcheck source=tests/lib.sh
+source "${ROOT}/tests/lib.sh"
 
 # ---------------------------------------------------------------------------
 # Build once: the static library, its link line, the Rust reference digest.
 # ---------------------------------------------------------------------------
 
-printf '=== c-tests: build\n'
-# The system libraries the Rust standard library needs, as rustc reports them
-# (before the plain build, whose artifacts the tests then use).
-printf '+ %s\n' "cargo rustc --release -p nartplan-ffi --lib --crate-type staticlib -- --print native-static-libs" >&2
-NATIVE_LIBS="$(cargo rustc --release -p nartplan-ffi --lib --crate-type staticlib -- \
-    --print native-static-libs 2>&1 | sed -n 's/.*native-static-libs: //p' | tail -n1)"
-run cargo build --release -p nartplan-ffi --lib --example env_a_digest
-if [[ -z "${NATIVE_LIBS}" ]]; then
-    NATIVE_LIBS="-lpthread -ldl -lm"
-    echo "rustc did not print native-static-libs: using the documented ${NATIVE_LIBS}"
-fi
+build_ffi
 echo "link line: ${LIB} ${NATIVE_LIBS}"
-read -r -a NATIVE <<<"${NATIVE_LIBS}"
-run "${TARGET_DIR}/release/examples/env_a_digest" >"${OUT}/digest-rust.txt"
 echo "Rust API digest (target/c-tests/digest-rust.txt):"
 cat "${OUT}/digest-rust.txt"
 
@@ -452,9 +406,4 @@ step pkgconfig
 step cmake
 step bare_metal
 
-printf '\n=== c-tests summary\n'
-printf 'passed : %s\n' "${PASSED[*]:-}"
-printf 'failed : %s\n' "${FAILED[*]:-}"
-printf 'skipped: %s\n' "${SKIPPED[*]:-}"
-printf '%s passed, %s failed, %s skipped\n' "${#PASSED[@]}" "${#FAILED[@]}" "${#SKIPPED[@]}"
-[[ ${#FAILED[@]} -eq 0 ]]
+summary

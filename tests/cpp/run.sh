@@ -35,54 +35,12 @@ LIB="${TARGET}/release/libnartplan.a"
 exec </dev/null
 mkdir -p "${OUT}"
 
-run() {
-    printf '+ %s\n' "$*" >&2
-    "$@"
-}
-
-PASSED=()
-FAILED=()
-SKIPPED=()
-SKIP_NOTE="${OUT}/.skip"
-
-step() {
-    local name="$1" rc
-    printf '\n=== cpp-tests: %s\n' "${name}"
-    rm -f "${SKIP_NOTE}"
-    set +e
-    ( set -euo pipefail; "step_${name}" )
-    rc=$?
-    set -e
-    if [[ ${rc} -eq 0 ]]; then
-        PASSED+=("${name}")
-        printf '=== %s: PASSED\n' "${name}"
-    elif [[ ${rc} -eq 200 ]]; then
-        SKIPPED+=("${name}")
-        printf '=== %s: SKIPPED (%s)\n' "${name}" "$(cat "${SKIP_NOTE}" 2>/dev/null)"
-    else
-        FAILED+=("${name}")
-        printf '=== %s: FAILED (exit %s)\n' "${name}" "${rc}"
-    fi
-}
-
-skip() {
-    printf '%s' "$*" >"${SKIP_NOTE}"
-    printf 'SKIPPED: %s\n' "$*"
-    exit 200
-}
+SUITE=cpp-tests
+# shellcheck source=tests/lib.sh
+source "${ROOT}/tests/lib.sh"
 
 # The same build commands as tests/c/run.sh (so that one does not rebuild the other's).
-printf '=== cpp-tests: build\n'
-printf '+ %s\n' "cargo rustc --release -p nartplan-ffi --lib --crate-type staticlib -- --print native-static-libs" >&2
-NATIVE_LIBS="$(cargo rustc --release -p nartplan-ffi --lib --crate-type staticlib -- \
-    --print native-static-libs 2>&1 | sed -n 's/.*native-static-libs: //p' | tail -n1)"
-run cargo build --release -p nartplan-ffi --lib --example env_a_digest
-if [[ -z "${NATIVE_LIBS}" ]]; then
-    NATIVE_LIBS="-lpthread -ldl -lm"
-    echo "rustc did not print native-static-libs: using the documented ${NATIVE_LIBS}"
-fi
-read -r -a NATIVE <<<"${NATIVE_LIBS}"
-run "${TARGET}/release/examples/env_a_digest" >"${OUT}/digest-rust.txt"
+build_ffi
 
 cc_cxx() {
     local out="$1"
@@ -273,9 +231,4 @@ step include
 step install
 step buildtree
 
-printf '\n=== cpp-tests summary\n'
-printf 'passed : %s\n' "${PASSED[*]:-}"
-printf 'failed : %s\n' "${FAILED[*]:-}"
-printf 'skipped: %s\n' "${SKIPPED[*]:-}"
-printf '%s passed, %s failed, %s skipped\n' "${#PASSED[@]}" "${#FAILED[@]}" "${#SKIPPED[@]}"
-[[ ${#FAILED[@]} -eq 0 ]]
+summary
