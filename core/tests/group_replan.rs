@@ -577,3 +577,55 @@ fn bad_members() {
         assert_eq!(r.err(), Some(Error::InvalidMember { uav, uavs: 3 }));
     }
 }
+
+/// A mandated-rendezvous use case (Baseline C: every pair of UAVs linked at
+/// steps 17, 34, 51, 68) replanned by one UAV: faithful, never worse, and
+/// the rendezvous the current rest meets are still met (no penalty).
+#[test]
+fn mandated_rendezvous() {
+    let mut b = MissionBuilder::new(16, 16, 200.0);
+    b.cooperation = UseCase::BaselineC.cooperation();
+    b.uav().unwrap().uav().unwrap().uav().unwrap();
+    let m = build(&b).unwrap();
+    assert_eq!(m.rendezvous_steps(), &[17, 34, 51, 68]);
+    let c = Case::new(m, 4, 20, &[]);
+    for members in [0b001u32, 0b110] {
+        let (out, o, scratch) = c.group(members, &cfg(Some(1200), 3));
+        check_group(&c, members, &out, &o, scratch.mission());
+        if o.current.missed_rendezvous == 0 {
+            assert_eq!(o.replanned.missed_rendezvous, 0);
+        }
+    }
+}
+
+/// A non-member's state energy is not used: its owner flies the plan, so a
+/// low reading (here 0) neither cuts nor repairs its path. A member whose
+/// battery reads less than its rest needs is cut and re-extended (the
+/// replan's repair), and the other members' and non-members' rules hold.
+#[test]
+fn energy_readings() {
+    let mut c = Case::new(env(false, 3), 5, 30, &[]);
+    c.states[2].energy = 0.0;
+    let (out, o, scratch) = c.group(0b011, &cfg(Some(800), 1));
+    check_group(&c, 0b011, &out, &o, scratch.mission());
+
+    // Member 0 with a fifth of what E0 leaves it: repaired.
+    let left = state_at(&c.m, &c.plan, 0, 30).unwrap().energy;
+    c.states[2].energy = state_at(&c.m, &c.plan, 2, 30).unwrap().energy;
+    c.states[0].energy = left * 0.2;
+    let (out, o, _) = c.group(0b001, &cfg(Some(800), 1));
+    assert!(o.repaired);
+    assert!(o.replanned.score() >= o.current.score());
+    assert_eq!(&out.paths[1][..], &c.plan.paths[1][..]);
+    assert_eq!(&out.paths[2][..], &c.plan.paths[2][..]);
+    assert_eq!(&out.paths[0][..=30], &c.plan.paths[0][..=30]);
+    let e =
+        c.m.moves()
+            .path_energy_from(
+                c.m.grid(),
+                &out.paths[0][30..],
+                state_at(&c.m, &c.plan, 0, 30).unwrap().heading,
+            )
+            .unwrap();
+    assert!(e <= left * 0.2 * (1.0 + 1e-6), "{e} > {}", left * 0.2);
+}
