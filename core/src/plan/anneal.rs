@@ -101,8 +101,9 @@ pub struct ChainStatus {
     pub state: State,
 }
 
-/// One annealing chain with all its memory inline (about 160 KiB at the
-/// default capacity, 34 KiB with `small`).
+/// One annealing chain with all its memory inline (683,176 B on x86-64 at
+/// the default capacity, 36,424 B with `small`; 32 KiB and 1.5 KiB of it are
+/// the commitments of a group replan).
 pub struct Chain {
     current: Plan,
     candidate: Plan,
