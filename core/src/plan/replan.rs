@@ -24,6 +24,10 @@
 //!    remainder. A lost UAV's path is the current one up to step `s0` at most
 //!    (cut after `s0`: it takes no part in the rest, and its recorded past is
 //!    unchanged).
+//!
+//! A meeting of only some of the flying UAVs is [`crate::plan::group`]'s
+//! (SPEC 11a): the same steps, with the non-members' paths frozen, their
+//! links with members kept, and every chain started from the current rest.
 
 use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS};
 use crate::error::{Error, Item, Result};
