@@ -106,8 +106,8 @@ struct Link {
 
 /// The chain's evaluation state: the cached tables of the current plan,
 /// with the CSI of every pair at every step for the plan and for the
-/// candidate (bounded by the capacities: 690,848 bytes at the default
-/// capacity, 15,424 with `small`, on x86-64; none on bare-metal targets,
+/// candidate (bounded by the capacities: 691,872 bytes at the default
+/// capacity, 15,488 with `small`, on x86-64; none on bare-metal targets,
 /// which evaluate in full), and an [`Evaluator`] as the candidate's scratch,
 /// which holds nothing between candidates and may be lent out.
 #[derive(Clone)]
