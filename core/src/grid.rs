@@ -59,6 +59,45 @@ pub struct Grid {
     cy: [u16; MAX_CELLS],
 }
 
+/// The cells of a `width x height` grid, at most [`MAX_CELLS`]
+/// ([`Error::CapacityExceeded`] on [`crate::Item::Cells`] otherwise).
+pub fn cell_count(width: u16, height: u16) -> Result<usize> {
+    let n = width as usize * height as usize;
+    if n > MAX_CELLS {
+        return Err(Error::CapacityExceeded {
+            what: crate::Item::Cells,
+            limit: MAX_CELLS,
+            requested: n,
+        });
+    }
+    Ok(n)
+}
+
+/// The length a per-cell table of a `width x height` grid must have
+/// ([`cell_count`]): `got` values, one per cell, or
+/// [`Error::CellCountMismatch`].
+pub fn table_len(width: u16, height: u16, got: usize) -> Result<usize> {
+    let expected = cell_count(width, height)?;
+    if got != expected {
+        return Err(Error::CellCountMismatch { expected, got });
+    }
+    Ok(expected)
+}
+
+/// The index (`y * width + x`) of cell `(x, y)` of a `width x height`
+/// grid, or [`Error::CellOffGrid`] naming it when it is off the grid.
+pub fn cell_at(width: u16, height: u16, x: i32, y: i32) -> Result<Cell> {
+    if x < 0 || y < 0 || x >= width as i32 || y >= height as i32 {
+        return Err(Error::CellOffGrid {
+            x,
+            y,
+            width,
+            height,
+        });
+    }
+    Ok((y as u32 * width as u32 + x as u32) as Cell)
+}
+
 impl Grid {
     /// An empty 0 x 0 grid, for statics; replace it with [`Grid::new`].
     pub const EMPTY: Grid = Grid {
@@ -77,14 +116,7 @@ impl Grid {
         if width == 0 || height == 0 {
             return Err(Error::EmptyGrid);
         }
-        let n = width as usize * height as usize;
-        if n > MAX_CELLS {
-            return Err(Error::CapacityExceeded {
-                what: crate::Item::Cells,
-                limit: MAX_CELLS,
-                requested: n,
-            });
-        }
+        let n = cell_count(width, height)?;
         check_range(Param::CellSize, cell_m, CELL_M_MIN, CELL_M_MAX, true)?;
         let mut g = Grid {
             width,
@@ -101,12 +133,7 @@ impl Grid {
         }
         match valid {
             Some(v) => {
-                if v.len() != n {
-                    return Err(Error::CellCountMismatch {
-                        expected: n,
-                        got: v.len(),
-                    });
-                }
+                table_len(width, height, v.len())?;
                 g.valid[..n].copy_from_slice(v);
             }
             None => g.valid[..n].iter_mut().for_each(|v| *v = true),
@@ -145,15 +172,7 @@ impl Grid {
 
     /// The cell at `(x, y)`, or an error naming it when it is off the grid.
     pub fn cell(&self, x: i32, y: i32) -> Result<Cell> {
-        if x < 0 || y < 0 || x >= self.width as i32 || y >= self.height as i32 {
-            return Err(Error::CellOffGrid {
-                x,
-                y,
-                width: self.width,
-                height: self.height,
-            });
-        }
-        Ok((y as u32 * self.width as u32 + x as u32) as Cell)
+        cell_at(self.width, self.height, x, y)
     }
 
     /// The valid cell at `(x, y)`, or an error naming it.

@@ -18,8 +18,8 @@ use crate::grid::{Cell, Grid};
 use crate::knowledge::Knowledge;
 use crate::path::Plan;
 use crate::poc::{self, Gaussian};
-use crate::radio::{LinkModel, RadioParams};
-use crate::reward::Cooperation;
+use crate::radio::{LinkMode, LinkModel, RadioParams};
+use crate::reward::{Cooperation, UseCase};
 use crate::route::{self, RouteScratch};
 use crate::vom::Vom;
 use heapless::Vec;
@@ -729,6 +729,12 @@ impl Mission {
     /// The cooperation settings.
     pub fn cooperation(&self) -> &Cooperation {
         &self.cooperation
+    }
+    /// The use case of SPEC section 14 the mission's cooperation settings
+    /// and links are ([`UseCase::of`]); `None` when they are none of them.
+    pub fn use_case(&self) -> Option<UseCase> {
+        let distance = matches!(self.link.params().mode, LinkMode::Distance { .. });
+        UseCase::of(&self.cooperation, distance)
     }
     /// The VoM tables.
     pub fn vom(&self) -> &Vom {

@@ -62,7 +62,40 @@ fn check_total(total: f32) -> Result<f32> {
     if total == 0.0 {
         return Err(Error::PocNoMass);
     }
+    check_total_bounds(total)
+}
+
+/// The bounds of a POC total, `[0, 1]` ([`Error::OutOfRange`] on
+/// [`Param::PocTotal`]; NaN is out of range): what a setting may hold
+/// before the map is made, when a total of 0 is refused as a map with no
+/// mass ([`Error::PocNoMass`]).
+pub fn check_total_bounds(total: f32) -> Result<f32> {
     check_range(Param::PocTotal, total, 0.0, 1.0, true)
+}
+
+/// One POC value, of cell `(x, y)`: finite and non-negative, probability
+/// units ([`Error::InvalidPoc`] naming the cell otherwise).
+pub fn check_value(x: u16, y: u16, value: f32) -> Result<f32> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::InvalidPoc { x, y, value })
+    }
+}
+
+/// The fields of mixture components, each in its range: `sigma` in
+/// `[SIGMA_MIN, SIGMA_MAX]` cells, `weight` in `[0, WEIGHT_MAX]`, the centre
+/// within `CENTRE_MAX` cells of the origin ([`Error::OutOfRange`] naming the
+/// component and field; NaN and the infinities are out of range).
+pub fn check_components(components: &[Gaussian]) -> Result<()> {
+    for (k, g) in components.iter().enumerate() {
+        let k = k.min(u16::MAX as usize) as u16;
+        check_range(Param::GaussianSigma(k), g.sigma, SIGMA_MIN, SIGMA_MAX, true)?;
+        check_range(Param::GaussianWeight(k), g.weight, 0.0, WEIGHT_MAX, true)?;
+        check_range(Param::GaussianCentre(k), g.x, -CENTRE_MAX, CENTRE_MAX, true)?;
+        check_range(Param::GaussianCentre(k), g.y, -CENTRE_MAX, CENTRE_MAX, true)?;
+    }
+    Ok(())
 }
 
 /// Fills `out[c]` with `total / |VC|` on valid cells, 0 elsewhere.
@@ -87,13 +120,7 @@ pub fn gaussian_mixture(
     out: &mut [f32; MAX_CELLS],
 ) -> Result<()> {
     check_total(total)?;
-    for (k, g) in components.iter().enumerate() {
-        let k = k.min(u16::MAX as usize) as u16;
-        check_range(Param::GaussianSigma(k), g.sigma, SIGMA_MIN, SIGMA_MAX, true)?;
-        check_range(Param::GaussianWeight(k), g.weight, 0.0, WEIGHT_MAX, true)?;
-        check_range(Param::GaussianCentre(k), g.x, -CENTRE_MAX, CENTRE_MAX, true)?;
-        check_range(Param::GaussianCentre(k), g.y, -CENTRE_MAX, CENTRE_MAX, true)?;
-    }
+    check_components(components)?;
     // A component of positive weight must add something to some valid cell.
     for (k, g) in components.iter().enumerate() {
         if g.weight == 0.0 {
@@ -194,11 +221,8 @@ pub fn validate_values(grid: &Grid, poc: &mut [f32]) -> Result<f32> {
             *p = 0.0;
             continue;
         }
-        if !p.is_finite() || *p < 0.0 {
-            let (x, y) = grid.xy(c as u16);
-            return Err(Error::InvalidPoc { x, y, value: *p });
-        }
-        sum += *p;
+        let (x, y) = grid.xy(c as u16);
+        sum += check_value(x, y, *p)?;
     }
     Ok(sum)
 }

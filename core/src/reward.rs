@@ -90,6 +90,26 @@ impl UseCase {
     pub const fn distance_only(self) -> bool {
         matches!(self, UseCase::BaselineB)
     }
+    /// The use case whose settings `c` are (SPEC section 14): the one whose
+    /// [`UseCase::cooperation`] has the same weights, role-based loop,
+    /// reward and relays (`n_meetings`, `T_sys` and the discount are free
+    /// in every use case). Baselines B and C differ only by their links:
+    /// `distance_only` picks B. `None` when no use case has these settings
+    /// (overridden weights, an ablation reward, ...).
+    pub fn of(c: &Cooperation, distance_only: bool) -> Option<UseCase> {
+        USE_CASES.into_iter().find(|uc| {
+            let u = uc.cooperation();
+            u.w1 == c.w1
+                && u.w2 == c.w2
+                && u.role_based == c.role_based
+                && u.reward == c.reward
+                && u.uavs_relay == c.uavs_relay
+                && u.entities_relay == c.entities_relay
+                && u.global_rendezvous == c.global_rendezvous
+                && (!u.global_rendezvous || uc.distance_only() == distance_only)
+        })
+    }
+
     /// The cooperation settings of this use case (SPEC section 14).
     pub const fn cooperation(self) -> Cooperation {
         let base = Cooperation::NONE;

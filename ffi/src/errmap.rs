@@ -18,6 +18,7 @@
 //! disagrees with the grid or the team, not a bad value of the mission.
 #![forbid(unsafe_code)]
 
+use crate::session::{Refusal, SessionError};
 use crate::status::*;
 use nartplan_core::wire::WireError;
 use nartplan_core::Error;
@@ -150,6 +151,36 @@ pub(crate) fn wire_status(e: &WireError, what: Content) -> nart_status {
             _ => NART_BAD_MESSAGE,
         },
         _ => NART_BAD_MESSAGE,
+    }
+}
+
+/// The status of a failed session call: [`core_status`] or [`wire_status`]
+/// for a core or wire error, `NART_WRONG_STATE` for a call made in the wrong
+/// stage, [`refusal_status`] for the session's own refusals.
+pub(crate) fn session_status(e: &SessionError) -> nart_status {
+    match e {
+        SessionError::Core(input, e) => core_status(e, *input),
+        SessionError::Wire(content, e) => wire_status(e, *content),
+        SessionError::WrongState(_) => NART_WRONG_STATE,
+        SessionError::Refused(r) => refusal_status(r),
+    }
+}
+
+/// The status of a value the session refuses itself.
+pub(crate) fn refusal_status(r: &Refusal) -> nart_status {
+    match r {
+        Refusal::StaticEntityWithoutCell
+        | Refusal::MobileEntityWithCell
+        | Refusal::TeamMismatch { .. }
+        | Refusal::CountMismatch { .. }
+        | Refusal::Setting(_) => NART_INVALID_ARGUMENT,
+        Refusal::TooManyComponents(_) => NART_CAPACITY_EXCEEDED,
+        Refusal::NoSuchUav { .. }
+        | Refusal::GeoFrame(_)
+        | Refusal::BaseAltitude(_)
+        | Refusal::NonFinitePosition { .. }
+        | Refusal::InfiniteHeading(_) => NART_OUT_OF_RANGE,
+        Refusal::NoGeoFrame => NART_NOT_FOUND,
     }
 }
 
@@ -475,6 +506,89 @@ mod tests {
                     core_status(&e, Input::Mission)
                 );
             }
+        }
+    }
+
+    #[test]
+    fn every_session_error() {
+        use crate::session::Need;
+        let geo = nartplan_core::geo::GeoError::Latitude {
+            value: 91.0,
+            limit: 89.5,
+        };
+        // Each refusal with the status the C header documents for it.
+        let rows: [(Refusal, nart_status); 12] = [
+            (Refusal::StaticEntityWithoutCell, NART_INVALID_ARGUMENT),
+            (Refusal::MobileEntityWithCell, NART_INVALID_ARGUMENT),
+            (Refusal::TooManyComponents(9), NART_CAPACITY_EXCEEDED),
+            (Refusal::NoSuchUav { uav: 2, n_uavs: 2 }, NART_OUT_OF_RANGE),
+            (
+                Refusal::TeamMismatch {
+                    got: 3,
+                    expected: 2,
+                },
+                NART_INVALID_ARGUMENT,
+            ),
+            (
+                Refusal::CountMismatch {
+                    name: "n_states",
+                    got: 1,
+                    expected: 2,
+                },
+                NART_INVALID_ARGUMENT,
+            ),
+            (Refusal::NoGeoFrame, NART_NOT_FOUND),
+            (Refusal::GeoFrame(geo), NART_OUT_OF_RANGE),
+            (Refusal::BaseAltitude(f64::NAN), NART_OUT_OF_RANGE),
+            (
+                Refusal::NonFinitePosition {
+                    x_m: f32::NAN,
+                    y_m: 0.0,
+                },
+                NART_OUT_OF_RANGE,
+            ),
+            (Refusal::InfiniteHeading(f32::INFINITY), NART_OUT_OF_RANGE),
+            (Refusal::Setting("bad"), NART_INVALID_ARGUMENT),
+        ];
+        for (r, want) in &rows {
+            // Names every variant: one added later fails to compile here.
+            match r {
+                Refusal::StaticEntityWithoutCell
+                | Refusal::MobileEntityWithCell
+                | Refusal::TooManyComponents(_)
+                | Refusal::NoSuchUav { .. }
+                | Refusal::TeamMismatch { .. }
+                | Refusal::CountMismatch { .. }
+                | Refusal::NoGeoFrame
+                | Refusal::GeoFrame(_)
+                | Refusal::BaseAltitude(_)
+                | Refusal::NonFinitePosition { .. }
+                | Refusal::InfiniteHeading(_)
+                | Refusal::Setting(_) => {}
+            }
+            assert_eq!(session_status(&SessionError::Refused(*r)), *want, "{r:?}");
+        }
+        for need in [Need::Mission, Need::Plan] {
+            assert_eq!(
+                session_status(&SessionError::WrongState(need)),
+                NART_WRONG_STATE
+            );
+        }
+        // Core and wire errors: exactly the one mapping's statuses.
+        for e in all_core_errors() {
+            for input in INPUTS {
+                assert_eq!(
+                    session_status(&SessionError::Core(input, e)),
+                    core_status(&e, input)
+                );
+            }
+        }
+        let w = WireError::BadCrc {
+            stored: 1,
+            computed: 2,
+        };
+        for what in CONTENTS {
+            assert_eq!(session_status(&SessionError::Wire(what, w)), NART_BAD_CRC);
         }
     }
 }

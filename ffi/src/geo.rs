@@ -12,11 +12,12 @@
 //! `nartplan export --base-alt` computes them. No function here allocates or
 //! blocks; every one works in the `small` (bare-metal) build.
 
-use crate::planner::{arg, configure, nart_planner, slice_out, with_planner_ref, write_out};
+use crate::planner::{
+    arg, nart_planner, slice_out, with_planner, with_planner_ref, write_out, BadArg,
+};
+use crate::session::{Refusal, SessionError};
 use crate::status::*;
 use nartplan_core::capacity::MAX_STEPS;
-use nartplan_core::geo::{GeoFrame, StoredFrame, MAX_HOME_ALT_M};
-use nartplan_core::Mission;
 
 /// MAVLink `MAV_CMD_NAV_WAYPOINT`: the `command` of a waypoint item.
 pub const NART_MAV_CMD_NAV_WAYPOINT: u16 = 16;
@@ -126,12 +127,9 @@ pub unsafe extern "C" fn nart_planner_set_geo_frame(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, "nart_planner_set_geo_frame", Ok(()), |pl, ()| {
-            let f = GeoFrame::new(lat_deg, lon_deg, rotation_deg, home_alt_m).map_err(|e| {
-                pl.fail_with(NART_OUT_OF_RANGE, format_args!("geographic frame: {e}"))
-            })?;
-            pl.geo = Some(StoredFrame::from(f));
-            Ok(())
+        with_planner(p, "nart_planner_set_geo_frame", Ok(()), |s, ()| {
+            s.set_geo_frame(lat_deg, lon_deg, rotation_deg, home_alt_m)?;
+            Ok(NART_OK)
         })
     }
 }
@@ -147,9 +145,9 @@ pub unsafe extern "C" fn nart_planner_set_geo_frame(
 pub unsafe extern "C" fn nart_planner_clear_geo_frame(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, "nart_planner_clear_geo_frame", Ok(()), |pl, ()| {
-            pl.geo = None;
-            Ok(())
+        with_planner(p, "nart_planner_clear_geo_frame", Ok(()), |s, ()| {
+            s.clear_geo_frame();
+            Ok(NART_OK)
         })
     }
 }
@@ -172,22 +170,19 @@ pub unsafe extern "C" fn nart_planner_geo_frame(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, "nart_planner_geo_frame", arg(out, "out"), |pl, ()| {
-            let f = match pl.built_mission().map(Mission::geo) {
-                Ok(Some(f)) => f,
-                Ok(None) => {
-                    return pl.fail((NART_NOT_FOUND, "the mission has no geographic frame"))
-                }
-                Err(s) => return s,
-            };
+        with_planner_ref(p, "nart_planner_geo_frame", arg(out, "out"), |s, ()| {
+            let f = s
+                .mission()?
+                .geo()
+                .ok_or(SessionError::Refused(Refusal::NoGeoFrame))?;
             let v = nart_geo_frame {
                 origin_lat_deg: f.origin_lat_deg,
                 origin_lon_deg: f.origin_lon_deg,
                 rotation_deg: f.rotation_deg,
                 home_alt_m: f.home_alt_m,
             };
-            // SAFETY: `out` is non-NULL; the caller promises it is writable.
-            write_out(out, v)
+            // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
+            Ok(write_out(out, v))
         })
     }
 }
@@ -197,7 +192,7 @@ pub unsafe extern "C" fn nart_planner_geo_frame(
 ///
 /// # Safety
 /// `p` as for every planner reader; `out` is NULL or valid for writing `cap`
-/// values; `needed` is non-NULL and writable.
+/// values; `needed` is NULL or writable.
 #[allow(clippy::too_many_arguments)]
 unsafe fn read_geo_path<T>(
     function: &'static str,
@@ -211,53 +206,25 @@ unsafe fn read_geo_path<T>(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, function, arg(needed, "needed"), |pl, ()| {
-            let path = match pl.path(uav) {
-                Ok(path) => path,
-                Err(s) => return s,
-            };
-            let m = match pl.built_mission() {
-                Ok(m) => m,
-                Err(s) => return s,
-            };
-            let Some(frame) = m.geo() else {
-                return pl.fail((NART_NOT_FOUND, "the mission has no geographic frame"));
-            };
-            // The range refuses NaN and the infinities too.
-            if !(-MAX_HOME_ALT_M..=MAX_HOME_ALT_M).contains(&base_alt_m) {
-                return pl.fail_with(
-                    NART_OUT_OF_RANGE,
-                    format_args!(
-                        "base_alt_m = {base_alt_m} m is outside -{MAX_HOME_ALT_M}..{MAX_HOME_ALT_M}"
-                    ),
-                );
-            }
-            if !needed.is_aligned() {
-                return NART_BAD_ALIGNMENT;
-            }
-            if cap < path.len() {
+        with_planner_ref(p, function, arg(needed, "needed"), |s, ()| {
+            let path = s.geo_path(uav, base_alt_m)?;
+            let n = path.cells.len();
+            if cap < n {
                 // SAFETY: `needed` is non-NULL, aligned and writable (caller contract).
-                needed.write(path.len());
-                return NART_BUFFER_TOO_SMALL;
+                needed.write(n);
+                return Ok(NART_BUFFER_TOO_SMALL);
             }
-            // SAFETY: `out` is NULL or valid for `cap >= path.len()` writes
-            // (caller contract); a path has at most MAX_STEPS cells.
-            let buf = match slice_out(out, path.len(), MAX_STEPS) {
-                Ok(b) => b,
-                Err(b) => return b.status(NART_BUFFER_TOO_SMALL),
-            };
-            let g = m.grid();
-            let cell_m = g.cell_m() as f64;
-            let agent = m.uav_agent(uav).unwrap_or(uav);
-            let alt = base_alt_m + m.altitude_m(agent) as f64;
-            for (i, (slot, &c)) in buf.iter_mut().zip(path).enumerate() {
-                let (x, y) = g.xy(c);
-                let (lat, lon) = frame.cell_centre_latlon(x, y, cell_m);
-                *slot = item(i, lat, lon, alt);
+            // SAFETY: `out` is NULL or valid for `cap >= n` writes (caller
+            // contract); a path has at most MAX_STEPS cells.
+            let buf = slice_out(out, n, MAX_STEPS)
+                .map_err(|b| BadArg::new(b.status(NART_BUFFER_TOO_SMALL), "out"))?;
+            for (i, (slot, &c)) in buf.iter_mut().zip(path.cells).enumerate() {
+                let (lat, lon) = path.latlon(c);
+                *slot = item(i, lat, lon, path.alt_m);
             }
             // SAFETY: as above.
-            needed.write(path.len());
-            NART_OK
+            needed.write(n);
+            Ok(NART_OK)
         })
     }
 }

@@ -29,6 +29,7 @@ pub mod config;
 pub(crate) mod errmap;
 pub mod geo;
 pub mod planner;
+pub(crate) mod session;
 pub mod status;
 
 pub use config::*;
@@ -181,13 +182,20 @@ pub extern "C" fn nart_abi_version() -> u32 {
 /// bare-metal builds a panic aborts (`panic = "abort"`) and never returns.
 #[inline]
 pub(crate) fn guard(f: impl FnOnce() -> nart_status) -> nart_status {
+    catch(f).unwrap_or(NART_PANIC)
+}
+
+/// Runs `f`: its result, or `None` if it panicked (hosted builds catch the
+/// panic; on bare-metal builds a panic aborts and never returns).
+#[inline]
+pub(crate) fn catch<R>(f: impl FnOnce() -> R) -> Option<R> {
     #[cfg(feature = "std")]
     {
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or(NART_PANIC)
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).ok()
     }
     #[cfg(not(feature = "std"))]
     {
-        f()
+        Some(f())
     }
 }
 

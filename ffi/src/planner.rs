@@ -1,7 +1,10 @@
-//! The planner object: a mission being configured, its validated
-//! [`Mission`], an annealing [`Chain`] (with its own evaluator), the best
-//! [`Plan`], the [`Knowledge`] tables and a knowledge snapshot (the scratch
-//! of the message functions, [`messages`]), all in one block of caller-owned memory.
+//! The C boundary of the planner object: the `nart_planner` handle (its
+//! call guard, its last error and the [`Session`] behind them, all in one
+//! block of caller-owned memory), the shared checks of pointer arguments,
+//! and the entry points of the life cycle. The life cycle itself and every
+//! check of the values are the session's (`crate::session`); an entry point
+//! here checks and converts its arguments, calls the session, and records
+//! the result's status (`crate::errmap`) and text as the last error.
 //!
 //! Life cycle: `nart_planner_init` (configuring) -> setters -> `nart_planner_build`
 //! or `nart_planner_load_mission` (built) -> `nart_plan`, `nart_set_plan` or
@@ -23,23 +26,23 @@
 //! concurrently from different threads.
 
 use crate::config::*;
-use crate::errmap::{core_status, Input};
+use crate::errmap::session_status;
+use crate::session::{Describe, SessionError, Settings, Stage};
 use crate::status::*;
-use crate::{guard, NART_ERROR_CAPACITY, NART_MAX_AGENTS, NART_MAX_GAUSSIANS};
+use crate::{catch, guard, NART_ERROR_CAPACITY, NART_MAX_AGENTS, NART_MAX_GAUSSIANS};
 use core::cell::UnsafeCell;
 use core::ffi::{c_char, c_void};
 use core::fmt::{self, Write};
 use core::ptr::{addr_of, addr_of_mut};
 use core::sync::atomic::{AtomicU32, Ordering};
 use heapless::Vec;
-use nartplan_core::capacity::{MAX_AGENTS, MAX_AOI_VERTICES, MAX_CELLS};
-use nartplan_core::plan::{self, Chain, Outcome, Progress};
+use nartplan_core::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS};
+use nartplan_core::plan::{Chain, Outcome, Progress};
 use nartplan_core::poc::Gaussian;
 use nartplan_core::wire::KnowledgeSnapshot;
-use nartplan_core::{
-    AgentKind, AgentSpec, Error, Item, Knowledge, Mission, MissionBuilder, Objective, Plan,
-    PocSource,
-};
+use nartplan_core::{AgentKind, Knowledge, Mission, Objective, Plan};
+
+pub(crate) use crate::session::Session;
 
 mod info;
 mod messages;
@@ -64,25 +67,6 @@ pub const NART_PLANNER_ALIGN_MAX: usize = 16;
 
 const _: () = assert!(core::mem::size_of::<nart_planner>() <= NART_PLANNER_SIZE_MAX);
 const _: () = assert!(core::mem::align_of::<nart_planner>() <= NART_PLANNER_ALIGN_MAX);
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Stage {
-    /// Settings may change; no valid mission.
-    Configuring,
-    /// The mission is built; no plan yet.
-    Built,
-    /// The mission is built and `best` holds a valid plan.
-    Planned,
-    /// A panic was caught: only deinit / free are allowed.
-    Poisoned,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum PocKind {
-    Uniform { total: f32 },
-    Table { total: Option<f32> },
-    Mixture { total: f32 },
-}
 
 /// The last error's text, NUL-terminated, truncated to fit.
 struct ErrorText {
@@ -167,7 +151,6 @@ impl ErrorSlot {
         self.with(|t| t.len == 0).unwrap_or(false)
     }
 }
-
 /// The planner (opaque to C). Lives in memory the caller provides; see
 /// `nart_planner_size`, `nart_planner_align`, `nart_planner_init`. Every
 /// call on it holds its call guard: one that cannot (another call is inside)
@@ -175,9 +158,8 @@ impl ErrorSlot {
 //
 // Only the two guard words are ever touched without holding the guard: a
 // call first checks `magic`, then takes `busy` (a writer alone, or any number
-// of readers), and only then forms a reference to the state behind the
-// `UnsafeCell`. A call refused by the guard has read the two words and
-// nothing else.
+// of readers), and only then forms a reference to the session behind the
+// `UnsafeCell` (and to the error slot, which has its own lock).
 pub struct nart_planner {
     /// `MAGIC` while the planner is initialised: stored last by init (Release),
     /// cleared by deinit and free while they hold the guard.
@@ -185,39 +167,13 @@ pub struct nart_planner {
     /// The call guard: 0 (free), `WRITER` (a call that may write is running),
     /// or the number of read-only calls running.
     busy: AtomicU32,
-    /// Everything else, reached only through a held guard.
-    state: UnsafeCell<Planner>,
-}
-
-/// The state of a planner, behind its call guard (see [`nart_planner`]).
-pub(crate) struct Planner {
-    stage: Stage,
-    /// Allocated by `nart_planner_new` (free it with `nart_planner_free`).
+    /// Allocated by `nart_planner_new` (free it with `nart_planner_free`);
+    /// written by init only.
     heap: bool,
-    cfg: nart_mission_config,
-    has_mask: bool,
-    mask: [bool; MAX_CELLS],
-    poc: PocKind,
-    poc_values: [f32; MAX_CELLS],
-    poc_len: usize,
-    gaussians: Vec<Gaussian, NART_MAX_GAUSSIANS>,
-    agents: Vec<AgentSpec, MAX_AGENTS>,
-    aoi: Vec<(i32, i32), MAX_AOI_VERTICES>,
-    /// The geographic frame of the next build (`crate::geo`), 4-byte aligned.
-    pub(crate) geo: Option<nartplan_core::geo::StoredFrame>,
-    objective: Objective,
+    /// The last error: written by every call that holds the guard.
     error: ErrorSlot,
-    /// The mission was loaded from a message (its use case is not known).
-    loaded: bool,
-    mission: Mission,
-    best: Plan,
-    staging: Plan,
-    /// Every agent's knowledge: cleared when a mission is built or loaded,
-    /// the end of the current plan after an exact evaluation, raised by merges.
-    knowledge: Knowledge,
-    /// Scratch of the knowledge messages (about 64 KiB at the default capacity: kept off the stack).
-    snap: KnowledgeSnapshot,
-    chain: Chain,
+    /// Everything else, reached only through a held guard.
+    session: UnsafeCell<Session>,
 }
 
 /// The planning result's objective (`nart_planner_objective`).
@@ -292,318 +248,6 @@ pub struct nart_waypoint {
 pub type nart_progress_fn =
     Option<unsafe extern "C" fn(user: *mut c_void, done: u64, total: u64) -> i32>;
 
-type Fail = (nart_status, &'static str);
-
-impl Planner {
-    #[inline(never)]
-    fn clear_error(&self) {
-        self.error.clear();
-    }
-
-    #[inline(never)]
-    pub(crate) fn fail(&self, (status, text): Fail) -> nart_status {
-        self.fail_with(status, format_args!("{text}"))
-    }
-
-    /// Records core error `e` about `input`; its status is the one mapping's
-    /// ([`core_status`]).
-    #[inline(never)]
-    fn fail_core(&self, input: Input, e: &Error) -> nart_status {
-        self.fail_with(core_status(e, input), format_args!("{e}"))
-    }
-
-    #[inline(never)]
-    pub(crate) fn fail_with(&self, status: nart_status, args: fmt::Arguments<'_>) -> nart_status {
-        self.error.set(args);
-        status
-    }
-
-    /// Records a refused argument of entry point `function`.
-    #[inline(never)]
-    fn fail_arg(&self, function: &str, bad: BadArg) -> nart_status {
-        self.fail_with(
-            bad.status,
-            format_args!("{function}: {} {}", bad.param, bad.problem()),
-        )
-    }
-
-    /// A setter's common part: back to "configuring".
-    /// Clears the last error if the planner holds a plan; otherwise fails
-    /// with `NART_WRONG_STATE`, naming `function` (the C entry point).
-    fn require_plan(&mut self, function: &str) -> Result<(), nart_status> {
-        if self.stage != Stage::Planned {
-            return Err(self.fail_with(
-                NART_WRONG_STATE,
-                format_args!("{function} needs a plan: call nart_plan or nart_set_plan first"),
-            ));
-        }
-        self.clear_error();
-        Ok(())
-    }
-
-    fn touch(&mut self) {
-        self.stage = Stage::Configuring;
-        self.clear_error();
-    }
-
-    fn cells(&self) -> usize {
-        self.cfg.width as usize * self.cfg.height as usize
-    }
-
-    fn check_cell(&mut self, x: i32, y: i32) -> Result<(), nart_status> {
-        let (w, h) = (self.cfg.width as i32, self.cfg.height as i32);
-        if x < 0 || y < 0 || x >= w || y >= h {
-            let e = Error::CellOffGrid {
-                x,
-                y,
-                width: self.cfg.width as u16,
-                height: self.cfg.height as u16,
-            };
-            return Err(self.fail_core(Input::Mission, &e));
-        }
-        Ok(())
-    }
-
-    fn add_agent(&mut self, spec: &nart_agent_spec) -> nart_status {
-        self.touch();
-        let has_cell = match flag_of(spec.has_cell, "agent has_cell must be 0 or 1") {
-            Ok(v) => v,
-            Err(f) => return self.fail(f),
-        };
-        let kind = match spec.kind {
-            NART_AGENT_UAV => AgentKind::Uav,
-            NART_AGENT_STATIC_ENTITY => AgentKind::StaticEntity,
-            NART_AGENT_MOBILE_ENTITY => AgentKind::MobileEntity,
-            _ => {
-                return self.fail((
-                    NART_INVALID_ARGUMENT,
-                    "agent kind is not a NART_AGENT_* value",
-                ))
-            }
-        };
-        match kind {
-            AgentKind::StaticEntity if !has_cell => {
-                return self.fail((NART_INVALID_ARGUMENT, "a static entity needs its cell"))
-            }
-            AgentKind::MobileEntity if has_cell => {
-                return self.fail((
-                    NART_INVALID_ARGUMENT,
-                    "a mobile entity follows the AoI route and takes no cell",
-                ))
-            }
-            _ => {}
-        }
-        if has_cell {
-            if let Err(s) = self.check_cell(spec.x, spec.y) {
-                return s;
-            }
-        }
-        let n = self.agents.len();
-        let a = AgentSpec {
-            kind,
-            cell: has_cell.then_some((spec.x, spec.y)),
-        };
-        if self.agents.push(a).is_err() {
-            let e = Error::CapacityExceeded {
-                what: Item::Agents,
-                limit: MAX_AGENTS,
-                requested: n + 1,
-            };
-            return self.fail_core(Input::Mission, &e);
-        }
-        NART_OK
-    }
-
-    fn build(&mut self) -> nart_status {
-        self.touch();
-        let (uc, cooperation) = match self.cfg.cooperation.to_core() {
-            Ok(v) => v,
-            Err(f) => return self.fail(f),
-        };
-        let radio = match self.cfg.radio.to_core(uc) {
-            Ok(v) => v,
-            Err(f) => return self.fail(f),
-        };
-        let n = self.cells();
-        let c = &self.cfg;
-        let mut b = MissionBuilder::new(c.width as u16, c.height as u16, c.cell_m);
-        if self.has_mask {
-            b.valid = Some(&self.mask[..n.min(MAX_CELLS)]);
-        }
-        b.altitude_step_m = c.altitude_step_m;
-        b.poc = match self.poc {
-            PocKind::Uniform { total } => PocSource::Uniform { total },
-            PocKind::Table { total } => PocSource::Table {
-                values: &self.poc_values[..self.poc_len],
-                total,
-            },
-            PocKind::Mixture { total } => PocSource::Mixture {
-                components: &self.gaussians,
-                total,
-            },
-        };
-        b.pod = c.pod;
-        b.energy.budget = c.energy_budget;
-        b.energy.per_metre = c.energy_per_metre;
-        b.energy.per_degree = c.energy_per_degree;
-        b.radio = radio;
-        b.cooperation = cooperation;
-        b.aoi = self.aoi.clone();
-        b.agents = self.agents.clone();
-        b.geo = self.geo.map(nartplan_core::geo::StoredFrame::frame);
-        match b.build_into(&mut self.mission) {
-            Ok(()) => {
-                self.built();
-                NART_OK
-            }
-            Err(e) => self.fail_core(Input::Mission, &e),
-        }
-    }
-
-    /// A mission was just built or loaded: nobody knows anything yet, no plan.
-    fn built(&mut self) {
-        self.loaded = false;
-        self.knowledge.clear();
-        self.stage = Stage::Built;
-    }
-
-    fn plan(
-        &mut self,
-        cfg: &nart_plan_config,
-        progress: nart_progress_fn,
-        user: *mut c_void,
-    ) -> nart_status {
-        if !matches!(self.stage, Stage::Built | Stage::Planned) {
-            return self.fail((
-                NART_WRONG_STATE,
-                "nart_plan needs a built mission: call nart_planner_build first",
-            ));
-        }
-        self.clear_error();
-        let pc = cfg.to_core();
-        let mut cb = |p: Progress| -> bool {
-            match progress {
-                None => true,
-                // SAFETY: the caller of `nart_plan` promises `progress` is a valid
-                // function to call with `user`; it does not unwind (documented).
-                Some(f) => unsafe { f(user, p.done, p.total) != 0 },
-            }
-        };
-        match plan::plan(&self.mission, &pc, &mut self.chain, &mut self.best, &mut cb) {
-            Ok((obj, outcome)) => {
-                self.objective = obj;
-                self.stage = Stage::Planned;
-                match outcome {
-                    Outcome::Finished => NART_OK,
-                    Outcome::BudgetReached => NART_BUDGET_REACHED,
-                    Outcome::Cancelled => NART_CANCELLED,
-                }
-            }
-            Err(e) => self.fail_core(Input::Mission, &e),
-        }
-    }
-
-    fn set_plan(&mut self, cells: &[u16], lens: &[usize]) -> nart_status {
-        if !matches!(self.stage, Stage::Built | Stage::Planned) {
-            return self.fail((
-                NART_WRONG_STATE,
-                "nart_set_plan needs a built mission: call nart_planner_build first",
-            ));
-        }
-        self.clear_error();
-        self.staging.paths.clear();
-        let mut at = 0usize;
-        for &len in lens {
-            let path = &cells[at..at + len];
-            at += len;
-            if let Err(e) = self.staging.push_path(path) {
-                return self.fail_core(Input::Plan, &e);
-            }
-        }
-        self.adopt_staging()
-    }
-
-    /// Makes the plan in `staging` the current one if it fits the mission
-    /// (the previous plan is kept otherwise); computes its objective.
-    fn adopt_staging(&mut self) -> nart_status {
-        if let Err(e) = self.mission.validate_plan(&self.staging) {
-            return self.fail_core(Input::Plan, &e);
-        }
-        // The exact evaluation gives the objective (the planner's knowledge
-        // tables are its working memory; no separate evaluator is kept).
-        let m = match nartplan_core::evaluate::metrics_with(
-            &self.mission,
-            &self.staging,
-            &mut self.knowledge,
-            self.chain.evaluator_mut(),
-            &mut |_| {},
-        ) {
-            Ok(m) => m,
-            Err(e) => return self.fail_core(Input::Plan, &e),
-        };
-        self.best.clone_from(&self.staging);
-        self.objective = Objective {
-            j: m.j,
-            e: m.e,
-            penalty: m.penalty,
-            missed_rendezvous: m.missed_rendezvous,
-        };
-        self.stage = Stage::Planned;
-        NART_OK
-    }
-
-    fn metrics(&mut self) -> Result<nart_metrics, nart_status> {
-        self.require_plan("nart_evaluate")?;
-        let m = nartplan_core::evaluate::metrics_with(
-            &self.mission,
-            &self.best,
-            &mut self.knowledge,
-            self.chain.evaluator_mut(),
-            &mut |_| {},
-        )
-        .map_err(|e| self.fail_core(Input::Plan, &e))?;
-        let mut out = nart_metrics {
-            j: m.j,
-            e: m.e,
-            tpoc: m.tpoc,
-            ep: m.ep,
-            etr: m.etr,
-            eart: m.eart,
-            etak: m.etak,
-            eik: m.eik,
-            penalty: m.penalty,
-            missed_rendezvous: m.missed_rendezvous as u32,
-            n_uavs: m.lifetimes.len() as u32,
-            n_agents: m.reports.len() as u32,
-            ..nart_metrics::default()
-        };
-        out.lifetimes[..m.lifetimes.len()].copy_from_slice(&m.lifetimes);
-        out.energy_used[..m.energy_used.len()].copy_from_slice(&m.energy_used);
-        out.reports[..m.reports.len()].copy_from_slice(&m.reports);
-        Ok(out)
-    }
-
-    /// The built or loaded mission (`NART_WRONG_STATE` while configuring).
-    pub(crate) fn built_mission(&self) -> Result<&Mission, nart_status> {
-        match self.stage {
-            Stage::Built | Stage::Planned => Ok(&self.mission),
-            _ => Err(NART_WRONG_STATE),
-        }
-    }
-
-    /// The current plan's path of UAV `uav`, or the status to return.
-    pub(crate) fn path(&self, uav: usize) -> Result<&[u16], nart_status> {
-        if self.stage != Stage::Planned {
-            return Err(NART_WRONG_STATE);
-        }
-        self.best
-            .paths
-            .get(uav)
-            .map(|p| p.as_slice())
-            .ok_or(NART_OUT_OF_RANGE)
-    }
-}
-
 /// Writes a fresh planner for `cfg` into `p`, field by field, so that no
 /// large value is built on the stack first: the big tables (`Mission`,
 /// `Knowledge`, `Chain`) are written straight into place. The guard words
@@ -617,39 +261,28 @@ unsafe fn init_in_place(outer: *mut nart_planner, cfg: &nart_mission_config, hea
     // SAFETY (every write below): `outer` is valid and aligned (caller
     // contract); `addr_of_mut!` takes each field's address without creating a
     // reference to the uninitialised struct, and `write` does not read or
-    // drop the old contents. `UnsafeCell<Planner>` has the layout of
-    // `Planner` (`raw_get`). After the last write every field is initialised.
+    // drop the old contents. `UnsafeCell<Session>` has the layout of
+    // `Session` (`raw_get`). After the last write every field is initialised.
     unsafe {
         addr_of_mut!((*outer).magic).write(AtomicU32::new(0));
         addr_of_mut!((*outer).busy).write(AtomicU32::new(0));
-        let p = UnsafeCell::raw_get(addr_of!((*outer).state));
-        addr_of_mut!((*p).stage).write(Stage::Configuring);
-        addr_of_mut!((*p).heap).write(heap);
-        addr_of_mut!((*p).cfg).write(*cfg);
-        addr_of_mut!((*p).has_mask).write(false);
-        addr_of_mut!((*p).mask).write([true; MAX_CELLS]);
-        addr_of_mut!((*p).poc).write(PocKind::Uniform {
-            total: cfg.poc_total,
-        });
-        addr_of_mut!((*p).poc_values).write([0.0; MAX_CELLS]);
-        addr_of_mut!((*p).poc_len).write(0);
-        addr_of_mut!((*p).gaussians).write(Vec::new());
-        addr_of_mut!((*p).agents).write(Vec::new());
-        addr_of_mut!((*p).aoi).write(Vec::new());
-        addr_of_mut!((*p).geo).write(None);
-        addr_of_mut!((*p).objective).write(Objective::default());
-        addr_of_mut!((*p).error).write(ErrorSlot::new());
-        addr_of_mut!((*p).loaded).write(false);
-        addr_of_mut!((*p).best).write(Plan::new());
-        addr_of_mut!((*p).staging).write(Plan::new());
+        addr_of_mut!((*outer).heap).write(heap);
+        addr_of_mut!((*outer).error).write(ErrorSlot::new());
+        let s = UnsafeCell::raw_get(addr_of!((*outer).session));
+        write_big(addr_of_mut!((*s).settings), || Settings::new(cfg));
+        write_big(addr_of_mut!((*s).best), Plan::new);
+        write_big(addr_of_mut!((*s).staging), Plan::new);
         // All zero bytes is `Knowledge::new()`: a struct of plain `u8` tables.
-        addr_of_mut!((*p).knowledge).write_bytes(0, 1);
-        write_big(addr_of_mut!((*p).mission), Mission::new);
-        write_big(addr_of_mut!((*p).snap), KnowledgeSnapshot::new);
-        write_big(addr_of_mut!((*p).chain), Chain::new);
+        addr_of_mut!((*s).knowledge).write_bytes(0, 1);
+        write_big(addr_of_mut!((*s).mission), Mission::new);
+        write_big(addr_of_mut!((*s).snap), KnowledgeSnapshot::new);
+        write_big(addr_of_mut!((*s).chain), Chain::new);
         (*addr_of!((*outer).magic)).store(MAGIC, Ordering::Release);
     }
 }
+
+// `Knowledge` is written as zero bytes above: keep that equal to `new()`.
+const _: fn() -> Knowledge = Knowledge::new;
 
 /// Writes `make()` to `*dst` in a frame of its own: the compiler builds the
 /// value in a stack temporary before copying it, and one function writing
@@ -661,7 +294,7 @@ unsafe fn init_in_place(outer: *mut nart_planner, cfg: &nart_mission_config, hea
 /// `dst` is valid for writes of one `T` and aligned; its old contents are
 /// not dropped.
 #[inline(never)]
-unsafe fn write_big<T>(dst: *mut T, make: fn() -> T) {
+unsafe fn write_big<T>(dst: *mut T, make: impl FnOnce() -> T) {
     // SAFETY: the caller's contract.
     unsafe { dst.write(make()) }
 }
@@ -727,7 +360,8 @@ pub(crate) fn enter<'a>(
 }
 
 /// Takes the call guard of the planner behind `p` after the NULL and
-/// alignment checks, and returns it with a pointer to the state it protects.
+/// alignment checks, and returns it with the planner's error slot and a
+/// pointer to the session it protects.
 ///
 /// # Safety
 /// `p` is NULL or points to memory holding a `nart_planner` written by
@@ -736,7 +370,7 @@ pub(crate) fn enter<'a>(
 unsafe fn lock<'a>(
     p: *const nart_planner,
     write: bool,
-) -> Result<(Held<'a>, *mut Planner), nart_status> {
+) -> Result<(Held<'a>, &'a ErrorSlot, *mut Session), nart_status> {
     if p.is_null() {
         return Err(NART_NULL_POINTER);
     }
@@ -748,9 +382,16 @@ unsafe fn lock<'a>(
     // shared reference to an atomic is sound), never the whole struct.
     let (magic, busy) = unsafe { (&*addr_of!((*p).magic), &*addr_of!((*p).busy)) };
     let held = enter(magic, busy, MAGIC, write)?;
-    // SAFETY: as above; a raw pointer to the state, no reference yet.
-    let state = unsafe { UnsafeCell::raw_get(addr_of!((*p).state)) };
-    Ok((held, state))
+    // SAFETY: the planner is live (its magic) and its guard held: its error
+    // slot is initialised and only ever shared (it has its own lock); the
+    // session is reached through a raw pointer, no reference yet.
+    let (error, session) = unsafe {
+        (
+            &*addr_of!((*p).error),
+            UnsafeCell::raw_get(addr_of!((*p).session)),
+        )
+    };
+    Ok((held, error, session))
 }
 
 /// A refused argument of an entry point: its status and its name.
@@ -760,9 +401,21 @@ pub(crate) struct BadArg {
     pub(crate) status: nart_status,
     /// The parameter, as the header names it (`"out"`, `"cfg->at"`).
     pub(crate) param: &'static str,
+    /// What is wrong with its value, when it is not the status's usual
+    /// problem (an enumeration value that is not a `NART_*` constant).
+    pub(crate) what: Option<&'static str>,
 }
 
 impl BadArg {
+    /// A refused argument with the status's usual problem.
+    pub(crate) const fn new(status: nart_status, param: &'static str) -> BadArg {
+        BadArg {
+            status,
+            param,
+            what: None,
+        }
+    }
+
     /// What is wrong with it, for the last error.
     fn problem(self) -> &'static str {
         match self.status {
@@ -776,19 +429,26 @@ impl BadArg {
     }
 }
 
+/// A C value of parameter `param` converted by `config`'s checked
+/// conversions (`use_case_of`, `flag_of`, ...): their refusal as a [`BadArg`].
+pub(crate) fn conv<T>(
+    param: &'static str,
+    r: Result<T, (nart_status, &'static str)>,
+) -> Result<T, BadArg> {
+    r.map_err(|(status, what)| BadArg {
+        status,
+        param,
+        what: Some(what),
+    })
+}
+
 /// A pointer argument that must be non-NULL and aligned for `T`.
 pub(crate) fn arg<T>(ptr: *const T, param: &'static str) -> Result<(), BadArg> {
     if ptr.is_null() {
-        return Err(BadArg {
-            status: NART_NULL_POINTER,
-            param,
-        });
+        return Err(BadArg::new(NART_NULL_POINTER, param));
     }
     if !ptr.is_aligned() {
-        return Err(BadArg {
-            status: NART_BAD_ALIGNMENT,
-            param,
-        });
+        return Err(BadArg::new(NART_BAD_ALIGNMENT, param));
     }
     Ok(())
 }
@@ -803,18 +463,75 @@ pub(crate) unsafe fn arg_read<T>(ptr: *const T, param: &'static str) -> Result<T
     Ok(unsafe { ptr.read() })
 }
 
+/// Why an entry point's work failed after its arguments were taken.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Failure {
+    /// The session refused the call: the status is `errmap`'s, the text the error's.
+    Session(SessionError),
+    /// An argument found bad once the planner was looked at (a NULL buffer
+    /// where there is something to copy).
+    Arg(BadArg),
+}
+
+impl From<SessionError> for Failure {
+    fn from(e: SessionError) -> Failure {
+        Failure::Session(e)
+    }
+}
+
+impl From<BadArg> for Failure {
+    fn from(b: BadArg) -> Failure {
+        Failure::Arg(b)
+    }
+}
+
+/// What an entry point's work gives: its status (a success, or a failure
+/// such as `NART_BUFFER_TOO_SMALL` that has no text of its own), or a
+/// [`Failure`].
+pub(crate) type Done = Result<nart_status, Failure>;
+
 /// Text of a call on a planner poisoned by a caught panic.
 const POISONED_TEXT: &str = "the planner is unusable after an internal error (a caught panic): \
     end it with nart_planner_deinit or nart_planner_free";
 
+/// Records a refused argument of entry point `function`.
+#[inline(never)]
+fn fail_arg(error: &ErrorSlot, function: &str, bad: BadArg) -> nart_status {
+    match bad.what {
+        Some(what) => error.set(format_args!("{function}: {what}")),
+        None => error.set(format_args!("{function}: {} {}", bad.param, bad.problem())),
+    }
+    bad.status
+}
+
+/// The status of `done` of entry point `function`; a failure's text goes
+/// to the last error.
+#[inline(never)]
+fn settle(error: &ErrorSlot, function: &str, done: Done) -> nart_status {
+    match done {
+        Ok(status) => status,
+        Err(Failure::Arg(bad)) => fail_arg(error, function, bad),
+        Err(Failure::Session(e)) => {
+            error.set(format_args!(
+                "{}",
+                Describe {
+                    error: &e,
+                    function
+                }
+            ));
+            session_status(&e)
+        }
+    }
+}
+
 /// The end of every call that held the guard: a failure without a text gets
-/// one naming `function` and its status; a caught panic poisons the planner.
+/// one naming `function` and its status.
 // Not inlined: one copy for every entry point (flash of the firmware).
 #[inline(never)]
-fn finish(pl: &Planner, function: &str, status: nart_status) -> nart_status {
-    if nart_status_is_ok(status) == 0 && pl.error.is_empty() {
+fn finish(error: &ErrorSlot, function: &str, status: nart_status) -> nart_status {
+    if nart_status_is_ok(status) == 0 && error.is_empty() {
         let text = status_text(status).to_str().unwrap_or("error");
-        pl.fail_with(status, format_args!("{function}: {text}"));
+        error.set(format_args!("{function}: {text}"));
     }
     status
 }
@@ -822,84 +539,71 @@ fn finish(pl: &Planner, function: &str, status: nart_status) -> nart_status {
 /// The start of every call that holds the guard: `NART_WRONG_STATE` (with
 /// its text) on a poisoned planner, the argument's status (with its text)
 /// for a refused argument; otherwise the last error is cleared.
-fn start<A>(pl: &Planner, function: &str, args: Result<A, BadArg>) -> Result<A, nart_status> {
-    start_checks(pl, function, args.as_ref().err().copied())?;
+fn start<A>(
+    error: &ErrorSlot,
+    stage: Stage,
+    function: &str,
+    args: Result<A, BadArg>,
+) -> Result<A, nart_status> {
+    start_checks(error, stage, function, args.as_ref().err().copied())?;
     args.map_err(|b| b.status)
 }
 
 #[inline(never)]
-fn start_checks(pl: &Planner, function: &str, bad: Option<BadArg>) -> Result<(), nart_status> {
-    if pl.stage == Stage::Poisoned {
-        return Err(pl.fail_with(
-            NART_WRONG_STATE,
-            format_args!("{function}: {POISONED_TEXT}"),
-        ));
+fn start_checks(
+    error: &ErrorSlot,
+    stage: Stage,
+    function: &str,
+    bad: Option<BadArg>,
+) -> Result<(), nart_status> {
+    if stage == Stage::Poisoned {
+        error.set(format_args!("{function}: {POISONED_TEXT}"));
+        return Err(NART_WRONG_STATE);
     }
     if let Some(b) = bad {
-        return Err(pl.fail_arg(function, b));
+        return Err(fail_arg(error, function, b));
     }
-    pl.clear_error();
+    error.clear();
     Ok(())
 }
 
-/// Runs `f` on the planner behind `p` with the checked arguments `args`,
-/// after the NULL, handle and call-guard checks, catching panics (which
-/// poison the planner). The last error is cleared first and always says
-/// why a call failed (`function:` and the parameter for a refused
-/// argument). A refused argument wins over a bad planner handle (its
+/// Runs `f` on the session of the planner behind `p` with the checked
+/// arguments `args`, after the NULL, handle and call-guard checks, catching
+/// panics (which poison the planner). The last error is cleared first and
+/// always says why a call failed (`function:` and the parameter for a
+/// refused argument). A refused argument wins over a bad planner handle (its
 /// status is returned either way; only a held guard lets it be written).
 ///
 /// # Safety
 /// `p` is NULL or points to memory holding a `nart_planner` written by
 /// `nart_planner_init`/`nart_planner_new` (possibly deinitialised since, not
 /// freed). Concurrent and re-entrant calls are refused by the guard.
-unsafe fn with_planner<A>(
+pub(crate) unsafe fn with_planner<A>(
     p: *mut nart_planner,
     function: &'static str,
     args: Result<A, BadArg>,
-    f: impl FnOnce(&mut Planner, A) -> nart_status,
+    f: impl FnOnce(&mut Session, A) -> Done,
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
-    let (_held, state) = match unsafe { lock(p, true) } {
+    let (_held, error, state) = match unsafe { lock(p, true) } {
         Ok(v) => v,
         Err(s) => return args.err().map_or(s, |b| b.status),
     };
-    // SAFETY: the writer guard is held, so no other reference to the state
+    // SAFETY: the writer guard is held, so no other reference to the session
     // exists until `_held` drops at the end of this function.
-    let pl = unsafe { &mut *state };
-    let a = match start(pl, function, args) {
+    let session = unsafe { &mut *state };
+    let a = match start(error, session.stage(), function, args) {
         Ok(a) => a,
         Err(s) => return s,
     };
-    let status = guard(|| f(&mut *pl, a));
-    if status == NART_PANIC {
-        pl.stage = Stage::Poisoned;
-    }
-    finish(pl, function, status)
-}
-
-/// The frame of a setter: [`with_planner`], then back to "configuring",
-/// then `f`, which changes the settings or returns the failing status
-/// (recorded as the last error with `fail`/`fail_core`).
-///
-/// # Safety
-/// As [`with_planner`].
-pub(crate) unsafe fn configure<A>(
-    p: *mut nart_planner,
-    function: &'static str,
-    args: Result<A, BadArg>,
-    f: impl FnOnce(&mut Planner, A) -> Result<(), nart_status>,
-) -> nart_status {
-    // SAFETY: forwarded caller contract.
-    unsafe {
-        with_planner(p, function, args, |pl, a| {
-            pl.touch();
-            match f(pl, a) {
-                Ok(()) => NART_OK,
-                Err(s) => s,
-            }
-        })
-    }
+    let status = match catch(|| f(&mut *session, a)) {
+        Some(done) => settle(error, function, done),
+        None => {
+            session.poison();
+            NART_PANIC
+        }
+    };
+    finish(error, function, status)
 }
 
 /// As [`with_planner`], read-only: readers may run together, never with a
@@ -911,23 +615,61 @@ pub(crate) unsafe fn with_planner_ref<A>(
     p: *const nart_planner,
     function: &'static str,
     args: Result<A, BadArg>,
-    f: impl FnOnce(&Planner, A) -> nart_status,
+    f: impl FnOnce(&Session, A) -> Done,
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
-    let (_held, state) = match unsafe { lock(p, false) } {
+    let (_held, error, state) = match unsafe { lock(p, false) } {
         Ok(v) => v,
         Err(s) => return args.err().map_or(s, |b| b.status),
     };
     // SAFETY: a reader guard is held: no call that writes runs until `_held`
     // drops, so shared references (other readers') are all there is; the
     // error slot has its own lock.
-    let pl = unsafe { &*state };
-    let a = match start(pl, function, args) {
+    let session = unsafe { &*state };
+    let a = match start(error, session.stage(), function, args) {
         Ok(a) => a,
         Err(s) => return s,
     };
-    let status = guard(|| f(pl, a));
-    finish(pl, function, status)
+    let status = match catch(|| f(session, a)) {
+        Some(done) => settle(error, function, done),
+        None => NART_PANIC,
+    };
+    finish(error, function, status)
+}
+
+/// The progress callback of a C caller as the core's: `progress(user,
+/// done, total) != 0` goes on; without a callback, always on.
+///
+/// # Safety
+/// `progress` is NULL or a function safe to call with `user` that does not unwind.
+pub(crate) unsafe fn progress_of(
+    progress: nart_progress_fn,
+    user: *mut c_void,
+) -> impl FnMut(Progress) -> bool {
+    move |p: Progress| match progress {
+        None => true,
+        // SAFETY: the caller's contract (a valid function for `user`).
+        Some(f) => unsafe { f(user, p.done, p.total) != 0 },
+    }
+}
+
+/// The C status of a planning run that ended with a valid plan.
+pub(crate) fn outcome_status(o: Outcome) -> nart_status {
+    match o {
+        Outcome::Finished => NART_OK,
+        Outcome::BudgetReached => NART_BUDGET_REACHED,
+        Outcome::Cancelled => NART_CANCELLED,
+    }
+}
+
+/// The C view of an objective.
+pub(crate) fn objective_out(o: &Objective) -> nart_objective {
+    nart_objective {
+        j: o.j,
+        e: o.e,
+        penalty: o.penalty,
+        missed_rendezvous: o.missed_rendezvous as u32,
+    }
 }
 
 /// Why a caller's array was refused by [`slice_in`].
@@ -1137,12 +879,12 @@ pub unsafe extern "C" fn nart_planner_deinit(p: *mut nart_planner) -> nart_statu
             return NART_BAD_ALIGNMENT;
         }
         // SAFETY: non-NULL, aligned; the caller promises the memory of a planner.
-        let (held, state) = match unsafe { lock(p, true) } {
+        let (held, _, state) = match unsafe { lock(p, true) } {
             Ok(v) => v,
             Err(s) => return s,
         };
-        // SAFETY: the writer guard is held: nobody else references the state.
-        if unsafe { (*state).heap } {
+        // SAFETY: a live planner: `heap` was written by init and is only read since.
+        if unsafe { (*p).heap } {
             return NART_WRONG_STATE;
         }
         // SAFETY: a live planner whose guard is held: drop its state in place
@@ -1273,14 +1015,14 @@ pub unsafe extern "C" fn nart_planner_free(p: *mut nart_planner) -> nart_status 
         };
         // SAFETY: registered, so a live heap planner from `nart_planner_new`
         // (aligned, its memory ours until it leaves the registry).
-        let (held, state) = match unsafe { lock(p, true) } {
+        let (held, _, state) = match unsafe { lock(p, true) } {
             Ok(v) => v,
             Err(s) => return s,
         };
         live.swap_remove(at);
         drop(live);
         // SAFETY: the writer guard is held and the planner left the registry:
-        // drop its state, clear the magic, release the guard, then release
+        // drop its session, clear the magic, release the guard, then release
         // the memory allocated with this layout in `nart_planner_new`.
         unsafe {
             core::ptr::drop_in_place(state);
@@ -1345,10 +1087,9 @@ pub unsafe extern "C" fn nart_planner_last_error(
             NART_WRONG_STATE
         },
         Err(s) => s,
-        Ok((_held, state)) => {
-            // SAFETY: a reader guard is held (see `with_planner_ref`); a
-            // poisoned planner's text is still readable.
-            let e = unsafe { &(*state).error };
+        Ok((_held, e, _)) => {
+            // A reader guard is held (see `with_planner_ref`); a poisoned
+            // planner's text is still readable.
             // SAFETY: `buf` as above; the source is the planner's, not `buf`.
             let copied = e.with(|t| unsafe { copy_text(&t.buf[..t.len], buf, len) });
             // SAFETY: as above.
@@ -1383,6 +1124,53 @@ unsafe fn copy_text(text: &[u8], buf: *mut c_char, len: usize) -> nart_status {
     }
 }
 
+/// A setter without arguments: `f` on the session.
+///
+/// # Safety
+/// As [`with_planner`].
+unsafe fn setter(p: *mut nart_planner, function: &'static str, f: fn(&mut Session)) -> nart_status {
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        with_planner(p, function, Ok(()), |s, ()| {
+            f(s);
+            Ok(NART_OK)
+        })
+    }
+}
+
+/// The radio setters' common part (`radio` checked).
+fn set_radio(s: &mut Session, radio: nart_radio_params) -> Done {
+    s.set_radio(radio);
+    Ok(NART_OK)
+}
+
+/// An agent to add, as the C struct gives it: its kind and cell, converted.
+fn agent_of(spec: &nart_agent_spec) -> Result<(AgentKind, Option<(i32, i32)>), BadArg> {
+    let has_cell = conv(
+        "spec",
+        flag_of(spec.has_cell, "agent has_cell must be 0 or 1"),
+    )?;
+    let kind = match spec.kind {
+        NART_AGENT_UAV => AgentKind::Uav,
+        NART_AGENT_STATIC_ENTITY => AgentKind::StaticEntity,
+        NART_AGENT_MOBILE_ENTITY => AgentKind::MobileEntity,
+        _ => {
+            return Err(BadArg {
+                status: NART_INVALID_ARGUMENT,
+                param: "spec",
+                what: Some("agent kind is not a NART_AGENT_* value"),
+            })
+        }
+    };
+    Ok((kind, has_cell.then_some((spec.x, spec.y))))
+}
+
+/// The agent adders' common part.
+fn add_agent(s: &mut Session, (kind, cell): (AgentKind, Option<(i32, i32)>)) -> Done {
+    s.add_agent(kind, cell)?;
+    Ok(NART_OK)
+}
+
 /// Sets the valid mask: `n` values (`n` = width * height), one per cell
 /// index `y * width + x`, 1 = valid, 0 = not (outside the area or no-fly).
 ///
@@ -1399,44 +1187,26 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
     mask: *const u8,
     n: usize,
 ) -> nart_status {
+    // SAFETY: the caller promises `n` readable bytes at `mask`.
+    let args = arg(mask, "mask")
+        .and_then(|()| {
+            unsafe { slice_in(mask, n, MAX_CELLS) }
+                .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "mask"))
+        })
+        .and_then(|v| match v.iter().all(|&f| f <= 1) {
+            true => Ok(v),
+            false => Err(BadArg {
+                status: NART_INVALID_ARGUMENT,
+                param: "mask",
+                what: Some("valid mask values must be 0 or 1"),
+            }),
+        });
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(
-            p,
-            "nart_planner_set_valid_mask",
-            arg(mask, "mask"),
-            |pl, ()| {
-                let cells = pl.cells();
-                if cells > MAX_CELLS {
-                    let e = Error::CapacityExceeded {
-                        what: Item::Cells,
-                        limit: MAX_CELLS,
-                        requested: cells,
-                    };
-                    return Err(pl.fail_core(Input::Mission, &e));
-                }
-                if n != cells {
-                    let e = Error::CellCountMismatch {
-                        expected: cells,
-                        got: n,
-                    };
-                    return Err(pl.fail_core(Input::Mission, &e));
-                }
-                // SAFETY: `mask` is non-NULL and (caller contract) holds `n` bytes.
-                let values =
-                    slice_in(mask, n, MAX_CELLS).map_err(|b| b.status(NART_CAPACITY_EXCEEDED))?;
-                if values.iter().any(|&v| v > 1) {
-                    return Err(
-                        pl.fail((NART_INVALID_ARGUMENT, "valid mask values must be 0 or 1"))
-                    );
-                }
-                for (dst, &v) in pl.mask.iter_mut().zip(values) {
-                    *dst = v == 1;
-                }
-                pl.has_mask = true;
-                Ok(())
-            },
-        )
+        with_planner(p, "nart_planner_set_valid_mask", args, |s, mask| {
+            s.set_valid_mask(mask)?;
+            Ok(NART_OK)
+        })
     }
 }
 
@@ -1450,10 +1220,11 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
 pub unsafe extern "C" fn nart_planner_clear_valid_mask(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, "nart_planner_clear_valid_mask", Ok(()), |pl, ()| {
-            pl.has_mask = false;
-            Ok(())
-        })
+        setter(
+            p,
+            "nart_planner_clear_valid_mask",
+            Session::clear_valid_mask,
+        )
     }
 }
 
@@ -1472,12 +1243,9 @@ pub unsafe extern "C" fn nart_planner_set_poc_uniform(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, "nart_planner_set_poc_uniform", Ok(()), |pl, ()| {
-            if !(0.0..=1.0).contains(&total) {
-                return Err(pl.fail((NART_OUT_OF_RANGE, "POC total must be in [0, 1]")));
-            }
-            pl.poc = PocKind::Uniform { total };
-            Ok(())
+        with_planner(p, "nart_planner_set_poc_uniform", Ok(()), |s, ()| {
+            s.set_poc_uniform(total)?;
+            Ok(NART_OK)
         })
     }
 }
@@ -1502,55 +1270,19 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
     n: usize,
     total: f32,
 ) -> nart_status {
+    // SAFETY: the caller promises `n` readable floats at `values`.
+    let args = arg(values, "values").and_then(|()| {
+        unsafe { slice_in(values, n, MAX_CELLS) }
+            .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "values"))
+    });
+    // A negative total: the values as given.
+    let total = if total < 0.0 { None } else { Some(total) };
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(
-            p,
-            "nart_planner_set_poc_map",
-            arg(values, "values"),
-            |pl, ()| {
-                let cells = pl.cells();
-                if n > MAX_CELLS {
-                    let e = Error::CapacityExceeded {
-                        what: Item::CellValues,
-                        limit: MAX_CELLS,
-                        requested: n,
-                    };
-                    return Err(pl.fail_core(Input::Mission, &e));
-                }
-                if n != cells {
-                    let e = Error::CellCountMismatch {
-                        expected: cells,
-                        got: n,
-                    };
-                    return Err(pl.fail_core(Input::Mission, &e));
-                }
-                if total.is_nan() || total > 1.0 {
-                    return Err(pl.fail((
-                        NART_OUT_OF_RANGE,
-                        "POC total must be in [0, 1], or negative for none",
-                    )));
-                }
-                // SAFETY: `values` is non-NULL and (caller contract) holds `n` floats.
-                let v =
-                    slice_in(values, n, MAX_CELLS).map_err(|b| b.status(NART_CAPACITY_EXCEEDED))?;
-                if let Some(i) = v.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
-                    let w = pl.cfg.width.max(1) as usize;
-                    let e = Error::InvalidPoc {
-                        x: (i % w) as u16,
-                        y: (i / w) as u16,
-                        value: v[i],
-                    };
-                    return Err(pl.fail_core(Input::Mission, &e));
-                }
-                pl.poc_values[..n].copy_from_slice(v);
-                pl.poc_len = n;
-                pl.poc = PocKind::Table {
-                    total: (total >= 0.0).then_some(total),
-                };
-                Ok(())
-            },
-        )
+        with_planner(p, "nart_planner_set_poc_map", args, |s, v| {
+            s.set_poc_map(v, total)?;
+            Ok(NART_OK)
+        })
     }
 }
 
@@ -1573,51 +1305,31 @@ pub unsafe extern "C" fn nart_planner_set_poc_gaussians(
     n: usize,
     total: f32,
 ) -> nart_status {
+    // SAFETY: the caller promises `n` readable values at `components`.
+    let args = arg(components, "components")
+        .and_then(|()| {
+            unsafe { slice_in(components, n, NART_MAX_GAUSSIANS) }
+                .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "components"))
+        })
+        .map(|c| {
+            let mut v: Vec<Gaussian, NART_MAX_GAUSSIANS> = Vec::new();
+            for g in c {
+                // At most NART_MAX_GAUSSIANS (the slice's bound).
+                let _ = v.push(Gaussian {
+                    x: g.x,
+                    y: g.y,
+                    sigma: g.sigma,
+                    weight: g.weight,
+                });
+            }
+            v
+        });
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(
-            p,
-            "nart_planner_set_poc_gaussians",
-            arg(components, "components"),
-            |pl, ()| {
-                if n > NART_MAX_GAUSSIANS {
-                    return Err(pl.fail((
-                        NART_CAPACITY_EXCEEDED,
-                        "more POC components than NART_MAX_GAUSSIANS",
-                    )));
-                }
-                if !(0.0..=1.0).contains(&total) {
-                    return Err(pl.fail((NART_OUT_OF_RANGE, "POC total must be in [0, 1]")));
-                }
-                // SAFETY: `components` is non-NULL and (caller contract) holds `n` values.
-                let c = slice_in(components, n, NART_MAX_GAUSSIANS)
-                    .map_err(|b| b.status(NART_CAPACITY_EXCEEDED))?;
-                let finite = |g: &nart_gaussian| {
-                    g.x.is_finite()
-                        && g.y.is_finite()
-                        && g.sigma.is_finite()
-                        && g.weight.is_finite()
-                };
-                if !c.iter().all(finite) {
-                    return Err(pl.fail((
-                        NART_OUT_OF_RANGE,
-                        "a POC component has a NaN or infinite field",
-                    )));
-                }
-                pl.gaussians.clear();
-                for g in c {
-                    // Capacity checked above.
-                    let _ = pl.gaussians.push(Gaussian {
-                        x: g.x,
-                        y: g.y,
-                        sigma: g.sigma,
-                        weight: g.weight,
-                    });
-                }
-                pl.poc = PocKind::Mixture { total };
-                Ok(())
-            },
-        )
+        with_planner(p, "nart_planner_set_poc_gaussians", args, |s, c| {
+            s.set_poc_gaussians(&c, total)?;
+            Ok(NART_OK)
+        })
     }
 }
 
@@ -1635,18 +1347,10 @@ pub unsafe extern "C" fn nart_planner_set_radio(
     radio: *const nart_radio_params,
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
-    unsafe {
-        configure(
-            p,
-            "nart_planner_set_radio",
-            arg_read(radio, "radio"),
-            |pl, radio| {
-                radio.check().map_err(|f| pl.fail(f))?;
-                pl.cfg.radio = radio;
-                Ok(())
-            },
-        )
-    }
+    let args =
+        unsafe { arg_read(radio, "radio") }.and_then(|r| conv("radio", r.check()).map(|()| r));
+    // SAFETY: forwarded caller contract.
+    unsafe { with_planner(p, "nart_planner_set_radio", args, set_radio) }
 }
 
 /// Replaces the radio parameters with the built-in profile `name` (see
@@ -1667,19 +1371,10 @@ pub unsafe extern "C" fn nart_planner_set_radio_profile(
     let found = unsafe { nart_radio_profile(name, &mut params) };
     let args = match found {
         NART_OK => Ok(params),
-        status => Err(BadArg {
-            status,
-            param: "name",
-        }),
+        status => Err(BadArg::new(status, "name")),
     };
     // SAFETY: forwarded caller contract.
-    unsafe {
-        configure(p, "nart_planner_set_radio_profile", args, |pl, radio| {
-            radio.check().map_err(|f| pl.fail(f))?;
-            pl.cfg.radio = radio;
-            Ok(())
-        })
-    }
+    unsafe { with_planner(p, "nart_planner_set_radio_profile", args, set_radio) }
 }
 
 /// Replaces the cooperation settings (enumerations checked now, numbers at build).
@@ -1696,17 +1391,13 @@ pub unsafe extern "C" fn nart_planner_set_cooperation(
     c: *const nart_cooperation_config,
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
+    let args = unsafe { arg_read(c, "c") }.and_then(|c| conv("c", c.check()).map(|()| c));
+    // SAFETY: forwarded caller contract.
     unsafe {
-        configure(
-            p,
-            "nart_planner_set_cooperation",
-            arg_read(c, "c"),
-            |pl, c| {
-                c.check().map_err(|f| pl.fail(f))?;
-                pl.cfg.cooperation = c;
-                Ok(())
-            },
-        )
+        with_planner(p, "nart_planner_set_cooperation", args, |s, c| {
+            s.set_cooperation(c);
+            Ok(NART_OK)
+        })
     }
 }
 
@@ -1722,12 +1413,12 @@ pub unsafe extern "C" fn nart_planner_set_use_case(
     p: *mut nart_planner,
     use_case: nart_use_case,
 ) -> nart_status {
+    let args = conv("use_case", use_case_of(use_case));
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, "nart_planner_set_use_case", Ok(()), |pl, ()| {
-            use_case_of(use_case).map_err(|f| pl.fail(f))?;
-            pl.cfg.cooperation.use_case = use_case;
-            Ok(())
+        with_planner(p, "nart_planner_set_use_case", args, |s, uc| {
+            s.set_use_case(uc);
+            Ok(NART_OK)
         })
     }
 }
@@ -1748,21 +1439,9 @@ pub unsafe extern "C" fn nart_planner_set_weights(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, "nart_planner_set_weights", Ok(()), |pl, ()| {
-            // The core's own check of the weights (its bounds, its message).
-            let weights = nartplan_core::Cooperation {
-                w1,
-                w2,
-                ..nartplan_core::Cooperation::NONE
-            };
-            if let Err(e) = weights.validate() {
-                return Err(pl.fail_core(Input::Mission, &e));
-            }
-            let c = &mut pl.cfg.cooperation;
-            c.w1 = w1;
-            c.w2 = w2;
-            c.overrides |= NART_OVERRIDE_W1 | NART_OVERRIDE_W2;
-            Ok(())
+        with_planner(p, "nart_planner_set_weights", Ok(()), |s, ()| {
+            s.set_weights(w1, w2)?;
+            Ok(NART_OK)
         })
     }
 }
@@ -1776,13 +1455,12 @@ pub unsafe extern "C" fn nart_planner_set_weights(
 /// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_set_role_based(p: *mut nart_planner, on: u32) -> nart_status {
+    let args = conv("on", flag_of(on, "role_based must be 0 or 1"));
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, "nart_planner_set_role_based", Ok(()), |pl, ()| {
-            flag_of(on, "role_based must be 0 or 1").map_err(|f| pl.fail(f))?;
-            pl.cfg.cooperation.role_based = on;
-            pl.cfg.cooperation.overrides |= NART_OVERRIDE_ROLE_BASED;
-            Ok(())
+        with_planner(p, "nart_planner_set_role_based", args, |s, on| {
+            s.set_role_based(on);
+            Ok(NART_OK)
         })
     }
 }
@@ -1799,13 +1477,12 @@ pub unsafe extern "C" fn nart_planner_set_reward(
     p: *mut nart_planner,
     reward: nart_reward,
 ) -> nart_status {
+    let args = conv("reward", reward_of(reward));
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, "nart_planner_set_reward", Ok(()), |pl, ()| {
-            reward_of(reward).map_err(|f| pl.fail(f))?;
-            pl.cfg.cooperation.reward = reward;
-            pl.cfg.cooperation.overrides |= NART_OVERRIDE_REWARD;
-            Ok(())
+        with_planner(p, "nart_planner_set_reward", args, |s, r| {
+            s.set_reward(r);
+            Ok(NART_OK)
         })
     }
 }
@@ -1827,14 +1504,9 @@ pub unsafe extern "C" fn nart_planner_add_agent(
     spec: *const nart_agent_spec,
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
-    unsafe {
-        with_planner(
-            p,
-            "nart_planner_add_agent",
-            arg_read(spec, "spec"),
-            |pl, spec| pl.add_agent(&spec),
-        )
-    }
+    let args = unsafe { arg_read(spec, "spec") }.and_then(|spec| agent_of(&spec));
+    // SAFETY: forwarded caller contract.
+    unsafe { with_planner(p, "nart_planner_add_agent", args, add_agent) }
 }
 
 /// Adds a UAV whose start cell the planner chooses. As `nart_planner_add_agent`.
@@ -1843,17 +1515,14 @@ pub unsafe extern "C" fn nart_planner_add_agent(
 /// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_add_uav(p: *mut nart_planner) -> nart_status {
-    let spec = nart_agent_spec {
-        kind: NART_AGENT_UAV,
-        has_cell: 0,
-        x: 0,
-        y: 0,
-    };
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_add_uav", Ok(()), |pl, ()| {
-            pl.add_agent(&spec)
-        })
+        with_planner(
+            p,
+            "nart_planner_add_uav",
+            Ok((AgentKind::Uav, None)),
+            add_agent,
+        )
     }
 }
 
@@ -1867,18 +1536,9 @@ pub unsafe extern "C" fn nart_planner_add_uav_at(
     x: i32,
     y: i32,
 ) -> nart_status {
-    let spec = nart_agent_spec {
-        kind: NART_AGENT_UAV,
-        has_cell: 1,
-        x,
-        y,
-    };
+    let args = Ok((AgentKind::Uav, Some((x, y))));
     // SAFETY: forwarded caller contract.
-    unsafe {
-        with_planner(p, "nart_planner_add_uav_at", Ok(()), |pl, ()| {
-            pl.add_agent(&spec)
-        })
-    }
+    unsafe { with_planner(p, "nart_planner_add_uav_at", args, add_agent) }
 }
 
 /// Adds a static external entity (e.g. a ground station) at cell `(x, y)`.
@@ -1892,18 +1552,9 @@ pub unsafe extern "C" fn nart_planner_add_static_entity(
     x: i32,
     y: i32,
 ) -> nart_status {
-    let spec = nart_agent_spec {
-        kind: NART_AGENT_STATIC_ENTITY,
-        has_cell: 1,
-        x,
-        y,
-    };
+    let args = Ok((AgentKind::StaticEntity, Some((x, y))));
     // SAFETY: forwarded caller contract.
-    unsafe {
-        with_planner(p, "nart_planner_add_static_entity", Ok(()), |pl, ()| {
-            pl.add_agent(&spec)
-        })
-    }
+    unsafe { with_planner(p, "nart_planner_add_static_entity", args, add_agent) }
 }
 
 /// Adds a mobile external entity (it follows the AoI route). As `nart_planner_add_agent`.
@@ -1912,18 +1563,9 @@ pub unsafe extern "C" fn nart_planner_add_static_entity(
 /// `p` is NULL or a planner handle (live, or ended with its memory left as it was).
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_add_mobile_entity(p: *mut nart_planner) -> nart_status {
-    let spec = nart_agent_spec {
-        kind: NART_AGENT_MOBILE_ENTITY,
-        has_cell: 0,
-        x: 0,
-        y: 0,
-    };
+    let args = Ok((AgentKind::MobileEntity, None));
     // SAFETY: forwarded caller contract.
-    unsafe {
-        with_planner(p, "nart_planner_add_mobile_entity", Ok(()), |pl, ()| {
-            pl.add_agent(&spec)
-        })
-    }
+    unsafe { with_planner(p, "nart_planner_add_mobile_entity", args, add_agent) }
 }
 
 /// Removes every agent. Back to "configuring".
@@ -1935,12 +1577,7 @@ pub unsafe extern "C" fn nart_planner_add_mobile_entity(p: *mut nart_planner) ->
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_clear_agents(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
-    unsafe {
-        configure(p, "nart_planner_clear_agents", Ok(()), |pl, ()| {
-            pl.agents.clear();
-            Ok(())
-        })
-    }
+    unsafe { setter(p, "nart_planner_clear_agents", Session::clear_agents) }
 }
 
 /// Appends an AoI vertex `(x, y)` (the mobile entity's route corners;
@@ -1960,18 +1597,9 @@ pub unsafe extern "C" fn nart_planner_add_aoi_vertex(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, "nart_planner_add_aoi_vertex", Ok(()), |pl, ()| {
-            pl.check_cell(x, y)?;
-            let n = pl.aoi.len();
-            if pl.aoi.push((x, y)).is_err() {
-                let e = Error::CapacityExceeded {
-                    what: Item::AoiVertices,
-                    limit: MAX_AOI_VERTICES,
-                    requested: n + 1,
-                };
-                return Err(pl.fail_core(Input::Mission, &e));
-            }
-            Ok(())
+        with_planner(p, "nart_planner_add_aoi_vertex", Ok(()), |s, ()| {
+            s.add_aoi_vertex(x, y)?;
+            Ok(NART_OK)
         })
     }
 }
@@ -1985,12 +1613,7 @@ pub unsafe extern "C" fn nart_planner_add_aoi_vertex(
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_clear_aoi(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
-    unsafe {
-        configure(p, "nart_planner_clear_aoi", Ok(()), |pl, ()| {
-            pl.aoi.clear();
-            Ok(())
-        })
-    }
+    unsafe { setter(p, "nart_planner_clear_aoi", Session::clear_aoi) }
 }
 
 /// Validates the settings and builds the mission with its tables (the link
@@ -2010,7 +1633,12 @@ pub unsafe extern "C" fn nart_planner_clear_aoi(p: *mut nart_planner) -> nart_st
 #[no_mangle]
 pub unsafe extern "C" fn nart_planner_build(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, "nart_planner_build", Ok(()), |pl, ()| pl.build()) }
+    unsafe {
+        with_planner(p, "nart_planner_build", Ok(()), |s, ()| {
+            s.build()?;
+            Ok(NART_OK)
+        })
+    }
 }
 
 /// Plans: runs `cfg->chains` annealing chains one after the other and keeps
@@ -2040,10 +1668,14 @@ pub unsafe extern "C" fn nart_plan(
     progress: nart_progress_fn,
     user: *mut c_void,
 ) -> nart_status {
-    // SAFETY: forwarded caller contract (including `progress` and `user`).
+    // SAFETY: forwarded caller contract.
+    let args = unsafe { arg_read(cfg, "cfg") };
+    // SAFETY: forwarded caller contract (`progress` and `user`).
+    let mut cb = unsafe { progress_of(progress, user) };
+    // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_plan", arg_read(cfg, "cfg"), |pl, cfg| {
-            pl.plan(&cfg, progress, user)
+        with_planner(p, "nart_plan", args, |s, cfg| {
+            Ok(outcome_status(s.plan(&cfg.to_core(), &mut cb)?))
         })
     }
 }
@@ -2072,47 +1704,22 @@ pub unsafe extern "C" fn nart_set_plan(
     lens: *const usize,
     n_paths: usize,
 ) -> nart_status {
+    // SAFETY (the slices): the caller promises `n_paths` values at `lens`
+    // and their sum at `cells`; no slice is formed past a capacity bound.
+    let args = arg(cells, "cells").and(arg(lens, "lens")).and_then(|()| {
+        let lens = unsafe { slice_in(lens, n_paths, MAX_AGENTS) }
+            .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "lens"))?;
+        let total = lens.iter().fold(0usize, |t, &l| t.saturating_add(l));
+        let cells = unsafe { slice_in(cells, total, MAX_AGENTS * MAX_STEPS) }
+            .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "cells"))?;
+        Ok((cells, lens))
+    });
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(
-            p,
-            "nart_set_plan",
-            arg(cells, "cells").and(arg(lens, "lens")),
-            |pl, ()| {
-                if n_paths > MAX_AGENTS {
-                    let e = Error::CapacityExceeded {
-                        what: Item::PlanPaths,
-                        limit: MAX_AGENTS,
-                        requested: n_paths,
-                    };
-                    return pl.fail_core(Input::Plan, &e);
-                }
-                // SAFETY: `lens` is non-NULL and holds `n_paths` values (caller contract).
-                let lens = match slice_in(lens, n_paths, MAX_AGENTS) {
-                    Ok(v) => v,
-                    Err(b) => return b.status(NART_CAPACITY_EXCEEDED),
-                };
-                let mut total = 0usize;
-                for &l in lens {
-                    if l > nartplan_core::MAX_STEPS {
-                        let e = Error::CapacityExceeded {
-                            what: Item::PathSteps,
-                            limit: nartplan_core::MAX_STEPS,
-                            requested: l,
-                        };
-                        return pl.fail_core(Input::Plan, &e);
-                    }
-                    total += l;
-                }
-                // SAFETY: `cells` is non-NULL and holds `sum(lens)` values (caller contract).
-                let most = MAX_AGENTS * nartplan_core::MAX_STEPS;
-                let cells = match slice_in(cells, total, most) {
-                    Ok(v) => v,
-                    Err(b) => return b.status(NART_CAPACITY_EXCEEDED),
-                };
-                pl.set_plan(cells, lens)
-            },
-        )
+        with_planner(p, "nart_set_plan", args, |s, (cells, lens)| {
+            s.set_plan(cells, lens)?;
+            Ok(NART_OK)
+        })
     }
 }
 
@@ -2132,12 +1739,10 @@ pub unsafe extern "C" fn nart_planner_uav_count(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, "nart_planner_uav_count", arg(out, "out"), |pl, ()| {
-            if !matches!(pl.stage, Stage::Built | Stage::Planned) {
-                return NART_WRONG_STATE;
-            }
-            // SAFETY: `out` is non-NULL; the caller promises it is writable.
-            write_out(out, pl.mission.n_uavs())
+        with_planner_ref(p, "nart_planner_uav_count", arg(out, "out"), |s, ()| {
+            let n = s.mission()?.n_uavs();
+            // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
+            Ok(write_out(out, n))
         })
     }
 }
@@ -2159,89 +1764,12 @@ pub unsafe extern "C" fn nart_planner_objective(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, "nart_planner_objective", arg(out, "out"), |pl, ()| {
-            if pl.stage != Stage::Planned {
-                return NART_WRONG_STATE;
-            }
-            let o = pl.objective;
-            let v = nart_objective {
-                j: o.j,
-                e: o.e,
-                penalty: o.penalty,
-                missed_rendezvous: o.missed_rendezvous as u32,
-            };
-            // SAFETY: `out` is non-NULL; the caller promises it is writable.
-            write_out(out, v)
+        with_planner_ref(p, "nart_planner_objective", arg(out, "out"), |s, ()| {
+            let o = objective_out(&s.objective()?);
+            // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
+            Ok(write_out(out, o))
         })
     }
-}
-
-/// Writes `v` to a non-NULL out-parameter after the alignment check.
-///
-/// # Safety
-/// `out` is non-NULL and valid for one write of `T`.
-pub(crate) unsafe fn write_out<T>(out: *mut T, v: T) -> nart_status {
-    if !out.is_aligned() {
-        return NART_BAD_ALIGNMENT;
-    }
-    // SAFETY: non-NULL (caller), aligned, writable (caller contract).
-    unsafe { out.write(v) };
-    NART_OK
-}
-
-/// Common part of the two path readers: checks, the needed length, the copy.
-///
-/// # Safety
-/// `buf` is NULL or valid for writing `cap` values; `len` is non-NULL and writable.
-unsafe fn read_path<T>(
-    pl: &Planner,
-    function: &str,
-    uav: usize,
-    buf: *mut T,
-    cap: usize,
-    len: *mut usize,
-    map: impl Fn(u16) -> T,
-) -> nart_status {
-    let path = match pl.path(uav) {
-        Ok(p) => p,
-        Err(NART_WRONG_STATE) => {
-            return pl.fail_with(
-                NART_WRONG_STATE,
-                format_args!("{function} needs a plan: call nart_plan or nart_set_plan first"),
-            )
-        }
-        Err(s) => {
-            let n = pl.best.paths.len();
-            return pl.fail_with(
-                s,
-                format_args!("{function}: uav {uav} is not below the plan's {n} UAVs"),
-            );
-        }
-    };
-    if !len.is_aligned() || (!buf.is_null() && !buf.is_aligned()) {
-        return NART_BAD_ALIGNMENT;
-    }
-    if cap < path.len() {
-        // SAFETY: `len` is non-NULL, aligned and writable (caller contract).
-        unsafe { len.write(path.len()) };
-        return NART_BUFFER_TOO_SMALL;
-    }
-    if buf.is_null() {
-        return pl.fail_arg(
-            function,
-            BadArg {
-                status: NART_NULL_POINTER,
-                param: "buf",
-            },
-        );
-    }
-    for (i, &c) in path.iter().enumerate() {
-        // SAFETY: `i < path.len() <= cap` and `buf` is valid for `cap` writes.
-        unsafe { buf.add(i).write(map(c)) };
-    }
-    // SAFETY: as above.
-    unsafe { len.write(path.len()) };
-    NART_OK
 }
 
 /// Copies the current plan's path of UAV `uav` as cell indices (`y * width
@@ -2270,8 +1798,8 @@ pub unsafe extern "C" fn nart_path_cells(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, "nart_path_cells", arg(len, "len"), |pl, ()| {
-            read_path(pl, "nart_path_cells", uav, buf, cap, len, |c| c)
+        with_planner_ref(p, "nart_path_cells", arg(len, "len"), |s, ()| {
+            read_path(s.path(uav)?, buf, cap, len, |c| c)
         })
     }
 }
@@ -2292,10 +1820,11 @@ pub unsafe extern "C" fn nart_path_waypoints(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, "nart_path_waypoints", arg(len, "len"), |pl, ()| {
-            let m = &pl.mission;
+        with_planner_ref(p, "nart_path_waypoints", arg(len, "len"), |s, ()| {
+            let path = s.path(uav)?;
+            let m = s.mission()?;
             let z = m.uav_agent(uav).map_or(0.0, |i| m.altitude_m(i));
-            read_path(pl, "nart_path_waypoints", uav, buf, cap, len, |c| {
+            read_path(path, buf, cap, len, |c| {
                 let (x, y) = m.grid().centre(c);
                 nart_waypoint {
                     x_m: x,
@@ -2325,16 +1854,76 @@ pub unsafe extern "C" fn nart_evaluate(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_evaluate", arg(out, "out"), |pl, ()| {
-            match pl.metrics() {
-                // SAFETY: `out` is non-NULL; the caller promises it is writable.
-                Ok(m) => write_out(out, m),
-                Err(s) => s,
-            }
+        with_planner(p, "nart_evaluate", arg(out, "out"), |s, ()| {
+            let m = s.metrics()?;
+            let mut v = nart_metrics {
+                j: m.j,
+                e: m.e,
+                tpoc: m.tpoc,
+                ep: m.ep,
+                etr: m.etr,
+                eart: m.eart,
+                etak: m.etak,
+                eik: m.eik,
+                penalty: m.penalty,
+                missed_rendezvous: m.missed_rendezvous as u32,
+                n_uavs: m.lifetimes.len() as u32,
+                n_agents: m.reports.len() as u32,
+                ..nart_metrics::default()
+            };
+            v.lifetimes[..m.lifetimes.len()].copy_from_slice(&m.lifetimes);
+            v.energy_used[..m.energy_used.len()].copy_from_slice(&m.energy_used);
+            v.reports[..m.reports.len()].copy_from_slice(&m.reports);
+            // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
+            Ok(write_out(out, v))
         })
     }
 }
 
+/// Writes `v` to a non-NULL out-parameter after the alignment check.
+///
+/// # Safety
+/// `out` is non-NULL and valid for one write of `T`.
+pub(crate) unsafe fn write_out<T>(out: *mut T, v: T) -> nart_status {
+    if !out.is_aligned() {
+        return NART_BAD_ALIGNMENT;
+    }
+    // SAFETY: non-NULL (caller), aligned, writable (caller contract).
+    unsafe { out.write(v) };
+    NART_OK
+}
+
+/// Common part of the two path readers: the needed length, then the copy
+/// through `map`.
+///
+/// # Safety
+/// `buf` is NULL or valid for writing `cap` values; `len` is non-NULL, aligned and writable.
+unsafe fn read_path<T>(
+    path: &[u16],
+    buf: *mut T,
+    cap: usize,
+    len: *mut usize,
+    map: impl Fn(u16) -> T,
+) -> Done {
+    if !buf.is_null() && !buf.is_aligned() {
+        return Err(BadArg::new(NART_BAD_ALIGNMENT, "buf").into());
+    }
+    if cap < path.len() {
+        // SAFETY: `len` is non-NULL, aligned and writable (caller contract).
+        unsafe { len.write(path.len()) };
+        return Ok(NART_BUFFER_TOO_SMALL);
+    }
+    // SAFETY: `buf` is NULL or valid for `cap >= path.len()` writes (caller
+    // contract); a path has at most MAX_STEPS cells.
+    let out = unsafe { slice_out(buf, path.len(), MAX_STEPS) }
+        .map_err(|b| BadArg::new(b.status(NART_BUFFER_TOO_SMALL), "buf"))?;
+    for (o, &c) in out.iter_mut().zip(path) {
+        *o = map(c);
+    }
+    // SAFETY: as above.
+    unsafe { len.write(path.len()) };
+    Ok(NART_OK)
+}
 #[cfg(test)]
 mod guard_tests {
     use super::*;

@@ -12,8 +12,7 @@
 //! not moved.
 
 use super::*;
-use nartplan_core::plan::replan as core_replan;
-use nartplan_core::AgentKind;
+use nartplan_core::{LastExchange, UavState};
 
 /// Use case of a mission loaded from a message: the message does not carry it.
 pub const NART_USE_CASE_UNKNOWN: nart_use_case = 0xFFFF_FFFF;
@@ -44,199 +43,13 @@ pub struct nart_mission_info {
     pub n_cells: u32,
 }
 
-/// Direction index of a heading in degrees counter-clockwise from +x: the
-/// nearest multiple of 45 degrees (a half-way heading goes to the next
-/// index counter-clockwise), taken modulo 360; `None` if not finite.
-pub(crate) fn heading_index(deg: f32) -> Option<u8> {
-    if !deg.is_finite() {
-        return None;
-    }
-    let mut r = deg % 360.0;
-    if r < 0.0 {
-        r += 360.0;
-    }
-    // `r` in [0, 360]: (r / 45 + 0.5) truncated is the nearest index, 8 = 0.
-    Some(((r / 45.0 + 0.5) as u32 % 8) as u8)
-}
-
-impl Planner {
-    fn need_mission(&self, function: &str) -> Result<(), nart_status> {
-        if self.has_mission() {
-            return Ok(());
-        }
-        Err(self.fail_with(
-            NART_WRONG_STATE,
-            format_args!("{function} needs a mission: build or load one first"),
-        ))
-    }
-
-    fn mission_info(&self) -> Result<nart_mission_info, nart_status> {
-        self.need_mission("nart_planner_mission_info")?;
-        let m = &self.mission;
-        let g = m.grid();
-        Ok(nart_mission_info {
-            width: u32::from(g.width()),
-            height: u32::from(g.height()),
-            cell_m: g.cell_m(),
-            altitude_step_m: m.altitude_step_m(),
-            energy_budget: m.energy().budget,
-            use_case: if self.loaded {
-                NART_USE_CASE_UNKNOWN
-            } else {
-                self.cfg.cooperation.use_case
-            },
-            n_agents: m.agents().len() as u32,
-            n_uavs: m.n_uavs() as u32,
-            n_cells: g.len() as u32,
-        })
-    }
-
-    fn agent_kind(&self, agent: usize) -> Result<u32, nart_status> {
-        self.need_mission("nart_planner_agent_kind")?;
-        let agents = self.mission.agents();
-        match agents.get(agent) {
-            Some(a) => Ok(match a.kind {
-                AgentKind::Uav => NART_AGENT_UAV,
-                AgentKind::StaticEntity => NART_AGENT_STATIC_ENTITY,
-                AgentKind::MobileEntity => NART_AGENT_MOBILE_ENTITY,
-            }),
-            None => {
-                let e = Error::NoSuchAgent {
-                    agent,
-                    agents: agents.len(),
-                };
-                Err(self.fail_core(Input::Mission, &e))
-            }
-        }
-    }
-
-    /// A state at cell `(x, y)` (checked on the grid) with heading `deg`.
-    fn state_from_cell(
-        &self,
-        function: &str,
-        x: i32,
-        y: i32,
-        deg: f32,
-        energy: f32,
-    ) -> Result<nart_uav_state, nart_status> {
-        self.need_mission(function)?;
-        let g = self.mission.grid();
-        let cell = g
-            .cell(x, y)
-            .map_err(|e| self.fail_core(Input::Mission, &e))?;
-        let heading = if deg.is_nan() {
-            -1
-        } else {
-            match heading_index(deg) {
-                Some(h) => h as i8,
-                None => {
-                    return Err(self.fail_with(
-                        NART_OUT_OF_RANGE,
-                        format_args!(
-                            "{function}: heading_deg = {deg} is infinite (NaN: no heading)"
-                        ),
-                    ))
-                }
-            }
-        };
-        Ok(nart_uav_state {
-            cell,
-            heading,
-            flying: 1,
-            energy,
-        })
-    }
-
-    fn state_from_position(
-        &self,
-        x_m: f32,
-        y_m: f32,
-        deg: f32,
-        energy: f32,
-    ) -> Result<nart_uav_state, nart_status> {
-        const F: &str = "nart_uav_state_from_position";
-        self.need_mission(F)?;
-        if !(x_m.is_finite() && y_m.is_finite()) {
-            return Err(self.fail_with(
-                NART_OUT_OF_RANGE,
-                format_args!("{F}: x_m = {x_m}, y_m = {y_m} must be finite"),
-            ));
-        }
-        let c = self.mission.grid().cell_m();
-        // The cell holding the point: floor(x_m / cell_m); a negative
-        // coordinate is off the grid (-1), whatever its size.
-        let index = |v: f32| -> i32 {
-            let q = v / c;
-            if q < 0.0 {
-                -1
-            } else if q >= i32::MAX as f32 {
-                i32::MAX
-            } else {
-                q as i32
-            }
-        };
-        self.state_from_cell(F, index(x_m), index(y_m), deg, energy)
-    }
-
-    /// The inputs of an all-meet rendezvous at `s0`, into the caller's arrays.
-    fn all_meet(
-        &self,
-        s0: u16,
-        states: &mut [nart_uav_state],
-        last: &mut [nart_last_exchange],
-        visits: &mut [u16],
-    ) -> Result<(), nart_status> {
-        self.require_plan_ref("nart_planner_rendezvous_all_meet")?;
-        let m = &self.mission;
-        // Every state first: nothing is written unless all of them exist.
-        let mut got = [nart_uav_state::default(); MAX_AGENTS];
-        for (u, out) in got.iter_mut().enumerate().take(states.len()) {
-            let st = core_replan::state_at(m, &self.best, u, s0)
-                .map_err(|e| self.fail_core(Input::Step, &e))?;
-            *out = nart_uav_state {
-                cell: st.cell,
-                heading: st.heading.map_or(-1, |h| h as i8),
-                flying: u8::from(st.flying),
-                energy: st.energy,
-            };
-        }
-        states.copy_from_slice(&got[..states.len()]);
-        for l in last.iter_mut() {
-            *l = nart_last_exchange { etd: s0, relay: s0 };
-        }
-        // Everyone meets at s0: each knows every explorer's visits of steps 0..=s0.
-        visits.fill(0);
-        for (i, a) in m.agents().iter().enumerate() {
-            if !a.explorer {
-                continue;
-            }
-            for s in 0..=s0 as usize {
-                let cell = match a.kind {
-                    AgentKind::Uav => self
-                        .best
-                        .paths
-                        .get(a.uav as usize)
-                        .and_then(|p| p.get(s))
-                        .copied(),
-                    _ => m.entity_cell(i, s),
-                };
-                if let Some(c) = cell.and_then(|c| visits.get_mut(c as usize)) {
-                    *c = c.saturating_add(1);
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// As `require_plan`, for read-only calls (the last error is cleared already).
-    fn require_plan_ref(&self, function: &str) -> Result<(), nart_status> {
-        if self.stage == Stage::Planned {
-            return Ok(());
-        }
-        Err(self.fail_with(
-            NART_WRONG_STATE,
-            format_args!("{function} needs a plan: call nart_plan or nart_set_plan first"),
-        ))
+/// The C view of a UAV state.
+pub(crate) fn state_out(s: &UavState) -> nart_uav_state {
+    nart_uav_state {
+        cell: s.cell,
+        heading: s.heading.map_or(-1, |h| h as i8),
+        flying: u8::from(s.flying),
+        energy: s.energy,
     }
 }
 
@@ -258,12 +71,22 @@ pub unsafe extern "C" fn nart_planner_mission_info(
     const F: &str = "nart_planner_mission_info";
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, F, arg(out.cast_const(), "out"), |pl, ()| {
-            match pl.mission_info() {
-                // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
-                Ok(v) => write_out(out, v),
-                Err(s) => s,
-            }
+        with_planner_ref(p, F, arg(out.cast_const(), "out"), |s, ()| {
+            let m = s.mission()?;
+            let g = m.grid();
+            let v = nart_mission_info {
+                width: u32::from(g.width()),
+                height: u32::from(g.height()),
+                cell_m: g.cell_m(),
+                altitude_step_m: m.altitude_step_m(),
+                energy_budget: m.energy().budget,
+                use_case: s.use_case()?.map_or(NART_USE_CASE_UNKNOWN, |uc| uc as u32),
+                n_agents: m.agents().len() as u32,
+                n_uavs: m.n_uavs() as u32,
+                n_cells: g.len() as u32,
+            };
+            // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
+            Ok(write_out(out, v))
         })
     }
 }
@@ -290,10 +113,14 @@ pub unsafe extern "C" fn nart_planner_agent_kind(
             p,
             "nart_planner_agent_kind",
             arg(out.cast_const(), "out"),
-            |pl, ()| match pl.agent_kind(agent) {
+            |s, ()| {
+                let kind = match s.agent_kind(agent)? {
+                    AgentKind::Uav => NART_AGENT_UAV,
+                    AgentKind::StaticEntity => NART_AGENT_STATIC_ENTITY,
+                    AgentKind::MobileEntity => NART_AGENT_MOBILE_ENTITY,
+                };
                 // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
-                Ok(v) => write_out(out, v),
-                Err(s) => s,
+                Ok(write_out(out, kind))
             },
         )
     }
@@ -329,10 +156,10 @@ pub unsafe extern "C" fn nart_uav_state_from_position(
             p,
             "nart_uav_state_from_position",
             arg(out.cast_const(), "out"),
-            |pl, ()| match pl.state_from_position(x_m, y_m, heading_deg, energy) {
+            |s, ()| {
+                let st = s.state_from_position(x_m, y_m, heading_deg, energy)?;
                 // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
-                Ok(v) => write_out(out, v),
-                Err(s) => s,
+                Ok(write_out(out, state_out(&st)))
             },
         )
     }
@@ -355,12 +182,10 @@ pub unsafe extern "C" fn nart_uav_state_from_cell(
     const F: &str = "nart_uav_state_from_cell";
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, F, arg(out.cast_const(), "out"), |pl, ()| {
-            match pl.state_from_cell(F, x, y, heading_deg, energy) {
-                // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
-                Ok(v) => write_out(out, v),
-                Err(s) => s,
-            }
+        with_planner_ref(p, F, arg(out.cast_const(), "out"), |s, ()| {
+            let st = s.state_from_cell(x, y, heading_deg, energy)?;
+            // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
+            Ok(write_out(out, state_out(&st)))
         })
     }
 }
@@ -401,49 +226,39 @@ pub unsafe extern "C" fn nart_planner_rendezvous_all_meet(
     out: *mut nart_rendezvous,
 ) -> nart_status {
     const F: &str = "nart_planner_rendezvous_all_meet";
-    let args = arg(out.cast_const(), "out");
+    // SAFETY (each): the caller promises each array writable for its count;
+    // no slice is formed past a capacity bound.
+    let args = arg(out.cast_const(), "out").and_then(|()| {
+        let bad = |param: &'static str| {
+            move |b: BadArray| BadArg::new(b.status(NART_INVALID_ARGUMENT), param)
+        };
+        Ok((
+            unsafe { slice_out(states, n_states, MAX_AGENTS) }.map_err(bad("states"))?,
+            unsafe { slice_out(last_exchange, n_last_exchange, MAX_AGENTS) }
+                .map_err(bad("last_exchange"))?,
+            unsafe { slice_out(visits, n_visits, MAX_CELLS) }.map_err(bad("visits"))?,
+        ))
+    });
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, F, args, |pl, ()| {
-            if let Err(s) = pl.require_plan_ref(F) {
-                return s;
+        with_planner_ref(p, F, args, |s, (st, lx, vs)| {
+            let mut got = [UavState {
+                cell: 0,
+                heading: None,
+                energy: 0.0,
+                flying: true,
+            }; MAX_AGENTS];
+            let mut last = [LastExchange { etd: 0, relay: 0 }; MAX_AGENTS];
+            let (got, last) = (&mut got[..st.len()], &mut last[..lx.len()]);
+            s.all_meet(s0, got, last, vs)?;
+            for (o, g) in st.iter_mut().zip(got.iter()) {
+                *o = state_out(g);
             }
-            let m = &pl.mission;
-            let counts = [
-                ("n_states", n_states, m.n_uavs()),
-                ("n_last_exchange", n_last_exchange, m.agents().len()),
-                ("n_visits", n_visits, m.grid().len()),
-            ];
-            for (name, got, want) in counts {
-                if got != want {
-                    return pl.fail_with(
-                        NART_INVALID_ARGUMENT,
-                        format_args!("{F}: {name} = {got}, the mission needs {want}"),
-                    );
-                }
-            }
-            let bad = |param: &'static str| {
-                move |b: BadArray| BadArg {
-                    status: b.status(NART_INVALID_ARGUMENT),
-                    param,
-                }
-            };
-            // SAFETY (each): the caller promises each array writable for its
-            // count; the counts are the mission's, within the capacities.
-            let arrays = (|| {
-                Ok((
-                    slice_out(states, n_states, MAX_AGENTS).map_err(bad("states"))?,
-                    slice_out(last_exchange, n_last_exchange, MAX_AGENTS)
-                        .map_err(bad("last_exchange"))?,
-                    slice_out(visits, n_visits, MAX_CELLS).map_err(bad("visits"))?,
-                ))
-            })();
-            let (st, lx, vs) = match arrays {
-                Ok(v) => v,
-                Err(b) => return pl.fail_arg(F, b),
-            };
-            if let Err(s) = pl.all_meet(s0, st, lx, vs) {
-                return s;
+            for (o, l) in lx.iter_mut().zip(last.iter()) {
+                *o = nart_last_exchange {
+                    etd: l.etd,
+                    relay: l.relay,
+                };
             }
             let rv = nart_rendezvous {
                 s0,
@@ -458,38 +273,7 @@ pub unsafe extern "C" fn nart_planner_rendezvous_all_meet(
                 n_poc: 0,
             };
             // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
-            write_out(out, rv)
+            Ok(write_out(out, rv))
         })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::heading_index;
-
-    #[test]
-    fn headings_round_to_the_nearest_direction() {
-        // 0 = +x, counter-clockwise in steps of 45 degrees.
-        let cases = [
-            (0.0, 0),
-            (45.0, 1),
-            (90.0, 2),
-            (135.0, 3),
-            (180.0, 4),
-            (225.0, 5),
-            (270.0, 6),
-            (315.0, 7),
-            (360.0, 0),
-            (-90.0, 6),
-            (22.4, 0),
-            (22.5, 1),
-            (337.6, 0),
-            (719.0, 0),
-        ];
-        for (deg, want) in cases {
-            assert_eq!(heading_index(deg), Some(want), "{deg} degrees");
-        }
-        assert_eq!(heading_index(f32::INFINITY), None);
-        assert_eq!(heading_index(f32::NAN), None);
     }
 }

@@ -10,6 +10,7 @@
 
 use super::*;
 use crate::errmap::{wire_status, Content};
+use crate::session::SessionResult;
 use nartplan_core::wire::{self, Form, Kind, WireError};
 
 /// Worst-case size of a mission message (either form, envelope included),
@@ -62,183 +63,38 @@ const _: () = {
     assert!(NART_MESSAGE_KIND_KNOWLEDGE == Kind::Knowledge as u32);
 };
 
-impl Planner {
-    fn fail_wire(&mut self, e: &WireError, what: Content) -> nart_status {
-        self.fail_with(wire_status(e, what), format_args!("{e}"))
-    }
-
-    pub(super) fn has_mission(&self) -> bool {
-        matches!(self.stage, Stage::Built | Stage::Planned)
-    }
-
-    fn load_mission(&mut self, msg: &[u8]) -> nart_status {
-        self.clear_error();
-        match wire::decode_mission(msg, &mut self.mission) {
-            Ok(_) => {
-                self.built();
-                self.loaded = true;
-                NART_OK
-            }
-            Err(e) => self.fail_wire(&e, Content::Mission),
-        }
-    }
-
-    fn load_plan(&mut self, msg: &[u8]) -> nart_status {
-        if !self.has_mission() {
-            return self.fail((
-                NART_WRONG_STATE,
-                "nart_planner_load_plan needs a mission: build or load one first",
-            ));
-        }
-        self.clear_error();
-        match wire::decode_plan_for(msg, &self.mission) {
-            Ok(plan) => {
-                self.staging = plan;
-                self.adopt_staging()
-            }
-            Err(e) => self.fail_wire(&e, Content::Plan),
-        }
-    }
-
-    /// Fills `snap` with agent `agent`'s knowledge (arguments checked).
-    fn capture(&mut self, agent: u32, step: u32, etd: u32, relay: u32) -> nart_status {
-        if !self.has_mission() {
-            return self.fail((
-                NART_WRONG_STATE,
-                "nart_planner_encode_knowledge needs a mission: build or load one first",
-            ));
-        }
-        self.clear_error();
-        let n_agents = self.mission.agents().len();
-        if agent as usize >= n_agents {
-            return self.fail_with(
-                NART_OUT_OF_RANGE,
-                format_args!("agent {agent} is outside the mission's {n_agents} agents"),
-            );
-        }
-        let (Ok(step), Ok(etd), Ok(relay)) = (
-            u16::try_from(step),
-            u16::try_from(etd),
-            u16::try_from(relay),
-        ) else {
-            return self.fail((
-                NART_OUT_OF_RANGE,
-                "step and last-exchange steps must be at most 65535",
-            ));
-        };
-        let cells = self.mission.grid().len();
-        match self.snap.capture(
-            &self.knowledge,
-            self.mission.identity(),
-            agent as usize,
-            n_agents,
-            cells,
-            step,
-            etd,
-            relay,
-        ) {
-            Ok(()) => NART_OK,
-            Err(e) => self.fail_wire(&e, Content::Capture),
-        }
-    }
-
-    fn merge_knowledge(&mut self, agent: u32, msg: &[u8]) -> nart_status {
-        if !self.has_mission() {
-            return self.fail((
-                NART_WRONG_STATE,
-                "nart_planner_merge_knowledge needs a mission: build or load one first",
-            ));
-        }
-        self.clear_error();
-        let n_agents = self.mission.agents().len();
-        if agent as usize >= n_agents {
-            return self.fail_with(
-                NART_OUT_OF_RANGE,
-                format_args!("agent {agent} is outside the mission's {n_agents} agents"),
-            );
-        }
-        if let Err(e) = wire::decode_knowledge(msg, &mut self.snap) {
-            return self.fail_wire(&e, Content::Knowledge);
-        }
-        let cells = self.mission.grid().len();
-        if self.snap.cells as usize != cells {
-            let e = WireError::GridMismatch {
-                got: self.snap.cells as usize,
-                expected: cells,
-            };
-            return self.fail_wire(&e, Content::Knowledge);
-        }
-        let team = self.snap.n_agents;
-        if team as usize != n_agents {
-            return self.fail_with(
-                NART_INVALID_ARGUMENT,
-                format_args!("the snapshot's team has {team} agents, the mission's {n_agents}"),
-            );
-        }
-        if self.snap.mission != self.mission.identity() {
-            let e = WireError::WrongMission {
-                expected: self.mission.identity(),
-                found: self.snap.mission,
-            };
-            return self.fail_wire(&e, Content::Knowledge);
-        }
-        match wire::merge_into(&mut self.knowledge, agent as usize, &self.snap) {
-            Ok(()) => NART_OK,
-            Err(e) => self.fail_wire(&e, Content::Knowledge),
-        }
-    }
-}
-
 /// Runs an encoder twice: first into no room at all, which writes nothing
 /// and gives the message's exact length, then, if `cap` is enough, into
 /// `out`. Writes the length to `*len` on success and on `NART_BUFFER_TOO_SMALL`
 /// (`out` untouched then).
 ///
 /// # Safety
-/// `out` is NULL or valid for writing `cap` bytes; `len` is non-NULL and writable.
+/// `out` is NULL or valid for writing `cap` bytes; `len` is non-NULL, aligned and writable.
 unsafe fn encode_into(
-    pl: &Planner,
-    function: &str,
     out: *mut u8,
     cap: usize,
     len: *mut usize,
-    mut encode: impl FnMut(&mut [u8]) -> Result<usize, WireError>,
-) -> nart_status {
-    if !len.is_aligned() {
-        return NART_BAD_ALIGNMENT;
-    }
+    mut encode: impl FnMut(&mut [u8]) -> SessionResult<usize>,
+) -> Done {
     let needed = match encode(&mut []) {
-        Err(WireError::BufferTooSmall { needed }) => needed,
-        Err(e) => return wire_status(&e, Content::Capture),
+        Err(SessionError::Wire(_, WireError::BufferTooSmall { needed })) => needed,
+        Err(e) => return Err(e.into()),
         Ok(n) => n,
     };
     if cap < needed {
         // SAFETY: `len` is non-NULL, aligned and writable (caller contract).
         unsafe { len.write(needed) };
-        return NART_BUFFER_TOO_SMALL;
-    }
-    if out.is_null() {
-        let bad = BadArg {
-            status: NART_NULL_POINTER,
-            param: "out",
-        };
-        return pl.fail_arg(function, bad);
+        return Ok(NART_BUFFER_TOO_SMALL);
     }
     // SAFETY: `out` is NULL or (caller contract) valid for `cap >= needed`
     // byte writes, and no other reference to those bytes exists during the
     // call; only the `needed` bytes the message takes are sliced.
-    let buf = match unsafe { slice_out(out, needed, wire::MAX_MESSAGE_BYTES) } {
-        Ok(b) => b,
-        Err(b) => return b.status(NART_BUFFER_TOO_SMALL),
-    };
-    match encode(buf) {
-        Ok(n) => {
-            // SAFETY: as above.
-            unsafe { len.write(n) };
-            NART_OK
-        }
-        Err(e) => wire_status(&e, Content::Capture),
-    }
+    let buf = unsafe { slice_out(out, needed, wire::MAX_MESSAGE_BYTES) }
+        .map_err(|b| BadArg::new(b.status(NART_BUFFER_TOO_SMALL), "out"))?;
+    let n = encode(buf)?;
+    // SAFETY: as above.
+    unsafe { len.write(n) };
+    Ok(NART_OK)
 }
 
 /// A received message as a slice: `NART_NULL_POINTER` when `msg` is NULL
@@ -256,26 +112,20 @@ unsafe fn message<'a>(msg: *const u8, len: usize) -> Result<&'a [u8], nart_statu
     unsafe { slice_in(msg, len, wire::MAX_MESSAGE_BYTES) }.map_err(|b| b.status(NART_BAD_MESSAGE))
 }
 
-/// [`message`] inside a planner call: a too long one also gets its text in
-/// `nart_planner_last_error`.
+/// [`message`] as the argument `msg` of a planner call (a too long one is
+/// named in `nart_planner_last_error`).
 ///
 /// # Safety
 /// As [`message`].
-unsafe fn message_for<'a>(
-    pl: &mut Planner,
-    msg: *const u8,
-    len: usize,
-) -> Result<&'a [u8], nart_status> {
+unsafe fn message_arg<'a>(msg: *const u8, len: usize) -> Result<&'a [u8], BadArg> {
     // SAFETY: forwarded caller contract.
-    unsafe { message(msg, len) }.map_err(|s| match s {
-        NART_BAD_MESSAGE => pl.fail_with(
-            s,
-            format_args!(
-                "message length {len} bytes is above NART_MESSAGE_MAX_BYTES ({})",
-                wire::MAX_MESSAGE_BYTES
-            ),
-        ),
-        _ => s,
+    unsafe { message(msg, len) }.map_err(|status| BadArg {
+        status,
+        param: "msg",
+        what: match status {
+            NART_BAD_MESSAGE => Some("msg: the length is above NART_MESSAGE_MAX_BYTES"),
+            _ => None,
+        },
     })
 }
 
@@ -346,30 +196,19 @@ pub unsafe extern "C" fn nart_planner_encode_mission(
     cap: usize,
     len: *mut usize,
 ) -> nart_status {
+    const F: &str = "nart_planner_encode_mission";
+    let args = arg(len, "len").and_then(|()| {
+        match conv("compact", flag_of(compact, "compact must be 0 or 1"))? {
+            false => Ok(Form::Full),
+            true => Ok(Form::Compact),
+        }
+    });
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(
-            p,
-            "nart_planner_encode_mission",
-            arg(len, "len"),
-            |pl, ()| {
-                if !pl.has_mission() {
-                    return pl.fail((
-                        NART_WRONG_STATE,
-                        "nart_planner_encode_mission needs a mission: build or load one first",
-                    ));
-                }
-                let form = match flag_of(compact, "compact must be 0 or 1") {
-                    Ok(false) => Form::Full,
-                    Ok(true) => Form::Compact,
-                    Err(f) => return pl.fail(f),
-                };
-                // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
-                encode_into(pl, "nart_planner_encode_mission", out, cap, len, |buf| {
-                    wire::encode_mission(&pl.mission, form, buf)
-                })
-            },
-        )
+        with_planner_ref(p, F, args, |s, form| {
+            // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
+            encode_into(out, cap, len, |buf| s.encode_mission(form, buf))
+        })
     }
 }
 
@@ -401,16 +240,13 @@ pub unsafe extern "C" fn nart_planner_load_mission(
     len: usize,
 ) -> nart_status {
     // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
+    let args = arg(msg, "msg").and_then(|()| unsafe { message_arg(msg, len) });
+    // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(
-            p,
-            "nart_planner_load_mission",
-            arg(msg, "msg"),
-            |pl, ()| match message_for(pl, msg, len) {
-                Ok(bytes) => pl.load_mission(bytes),
-                Err(s) => s,
-            },
-        )
+        with_planner(p, "nart_planner_load_mission", args, |s, bytes| {
+            s.load_mission(bytes)?;
+            Ok(NART_OK)
+        })
     }
 }
 
@@ -438,17 +274,9 @@ pub unsafe extern "C" fn nart_planner_encode_plan(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner_ref(p, "nart_planner_encode_plan", arg(len, "len"), |pl, ()| {
-            if pl.stage != Stage::Planned {
-                return pl.fail((
-                    NART_WRONG_STATE,
-                    "nart_planner_encode_plan needs a plan: call nart_plan or nart_set_plan first",
-                ));
-            }
+        with_planner_ref(p, "nart_planner_encode_plan", arg(len, "len"), |s, ()| {
             // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
-            encode_into(pl, "nart_planner_encode_plan", out, cap, len, |buf| {
-                wire::encode_plan(&pl.best, &pl.mission, buf)
-            })
+            encode_into(out, cap, len, |buf| s.encode_plan(buf))
         })
     }
 }
@@ -480,16 +308,13 @@ pub unsafe extern "C" fn nart_planner_load_plan(
     len: usize,
 ) -> nart_status {
     // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
+    let args = arg(msg, "msg").and_then(|()| unsafe { message_arg(msg, len) });
+    // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(
-            p,
-            "nart_planner_load_plan",
-            arg(msg, "msg"),
-            |pl, ()| match message_for(pl, msg, len) {
-                Ok(bytes) => pl.load_plan(bytes),
-                Err(s) => s,
-            },
-        )
+        with_planner(p, "nart_planner_load_plan", args, |s, bytes| {
+            s.load_plan(bytes)?;
+            Ok(NART_OK)
+        })
     }
 }
 
@@ -532,23 +357,26 @@ pub unsafe extern "C" fn nart_planner_encode_knowledge(
     cap: usize,
     len: *mut usize,
 ) -> nart_status {
+    let steps = |v: u32| {
+        u16::try_from(v).map_err(|_| BadArg {
+            status: NART_OUT_OF_RANGE,
+            param: "step",
+            what: Some("step and last-exchange steps must be at most 65535"),
+        })
+    };
+    let args =
+        arg(len, "len").and_then(|()| Ok((steps(step)?, steps(last_etd)?, steps(last_relay)?)));
     // SAFETY: forwarded caller contract.
     unsafe {
         with_planner(
             p,
             "nart_planner_encode_knowledge",
-            arg(len, "len"),
-            |pl, ()| {
-                let s = pl.capture(agent, step, last_etd, last_relay);
-                if s != NART_OK {
-                    return s;
-                }
-                let pl = &*pl;
-                let snap = &pl.snap;
+            args,
+            |s, (step, etd, relay)| {
+                s.capture(agent as usize, step, etd, relay)?;
+                let s = &*s;
                 // SAFETY: forwarded caller contract (`out`, `cap`, `len`).
-                encode_into(pl, "nart_planner_encode_knowledge", out, cap, len, |buf| {
-                    wire::encode_knowledge(snap, buf)
-                })
+                encode_into(out, cap, len, |buf| s.encode_snapshot(buf))
             },
         )
     }
@@ -586,15 +414,12 @@ pub unsafe extern "C" fn nart_planner_merge_knowledge(
     len: usize,
 ) -> nart_status {
     // SAFETY: forwarded caller contract (`msg` readable for `len` bytes).
+    let args = arg(msg, "msg").and_then(|()| unsafe { message_arg(msg, len) });
+    // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(
-            p,
-            "nart_planner_merge_knowledge",
-            arg(msg, "msg"),
-            |pl, ()| match message_for(pl, msg, len) {
-                Ok(bytes) => pl.merge_knowledge(agent, bytes),
-                Err(s) => s,
-            },
-        )
+        with_planner(p, "nart_planner_merge_knowledge", args, |s, bytes| {
+            s.merge_knowledge(agent as usize, bytes)?;
+            Ok(NART_OK)
+        })
     }
 }

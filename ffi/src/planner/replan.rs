@@ -9,8 +9,9 @@
 //! that never replans does not carry it; the annealing chain is the planner's own.
 
 use super::*;
-use nartplan_core::plan::replan::{self as core_replan, Rendezvous, ReplanScratch};
-use nartplan_core::{KnownVisits, LastExchange, UavState};
+use crate::session::Known;
+use nartplan_core::plan::replan::ReplanScratch;
+use nartplan_core::{LastExchange, UavState};
 
 /// `"NRSC"`: marks an initialised replan scratch.
 const SCRATCH_MAGIC: u32 = 0x4E52_5343;
@@ -141,238 +142,29 @@ unsafe fn lock_scratch<'a>(
     Ok((held, inner))
 }
 
-fn objective_of(o: &Objective) -> nart_objective {
-    nart_objective {
-        j: o.j,
-        e: o.e,
-        penalty: o.penalty,
-        missed_rendezvous: o.missed_rendezvous as u32,
-    }
-}
-
-/// A C state, checked, as the core's.
-fn state_of(s: &nart_uav_state) -> Result<UavState, Fail> {
+/// A C state, converted: its heading `-1..=7`, its `flying` 0 or 1.
+fn state_of(s: &nart_uav_state) -> Result<UavState, BadArg> {
     let heading = match s.heading {
         -1 => None,
         h @ 0..=7 => Some(h as u8),
         _ => {
-            return Err((
-                NART_INVALID_ARGUMENT,
-                "a UAV state's heading must be -1 (none) or 0..7",
-            ))
+            return Err(BadArg {
+                status: NART_INVALID_ARGUMENT,
+                param: "at->states",
+                what: Some("a UAV state's heading must be -1 (none) or 0..7"),
+            })
         }
     };
-    let flying = flag_of(u32::from(s.flying), "a UAV state's flying must be 0 or 1")?;
+    let flying = conv(
+        "at->states",
+        flag_of(u32::from(s.flying), "a UAV state's flying must be 0 or 1"),
+    )?;
     Ok(UavState {
         cell: s.cell,
         heading,
         energy: s.energy,
         flying,
     })
-}
-
-/// The arrays of a rendezvous, as slices.
-type Arrays<'a> = (
-    &'a [nart_uav_state],
-    &'a [nart_last_exchange],
-    &'a [u16],
-    &'a [f32],
-);
-
-impl Planner {
-    /// The arrays of `at` as slices, their counts checked first (against the
-    /// mission's UAV and agent counts; visits and POC map: 0 or a cell count
-    /// within `NART_MAX_CELLS`), so that no slice of a bad length is formed.
-    ///
-    /// # Safety
-    /// Each array of `at` is NULL or readable for its count, not written
-    /// during `'a`.
-    unsafe fn rendezvous_arrays<'a>(
-        &mut self,
-        at: &nart_rendezvous,
-    ) -> Result<Arrays<'a>, nart_status> {
-        self.require_plan("nart_replan")?;
-        let n_uavs = self.mission.n_uavs();
-        let n_agents = self.mission.agents().len();
-        let cells = self.mission.grid().len();
-        if at.n_states != n_uavs {
-            let e = Error::StateCountMismatch {
-                expected: n_uavs,
-                got: at.n_states,
-            };
-            return Err(self.fail_core(Input::Rendezvous, &e));
-        }
-        if at.n_last_exchange != n_agents {
-            let e = Error::ExchangeCountMismatch {
-                expected: n_agents,
-                got: at.n_last_exchange,
-            };
-            return Err(self.fail_core(Input::Rendezvous, &e));
-        }
-        for got in [at.n_visits, at.n_poc] {
-            if got > MAX_CELLS {
-                let e = Error::CellCountMismatch {
-                    expected: cells,
-                    got,
-                };
-                return Err(self.fail_core(Input::Rendezvous, &e));
-            }
-        }
-        let bad = |b: BadArray| b.status(NART_INVALID_ARGUMENT);
-        // SAFETY (each): forwarded caller contract; counts within the bounds.
-        unsafe {
-            Ok((
-                slice_in(at.states, at.n_states, MAX_AGENTS).map_err(bad)?,
-                slice_in(at.last_exchange, at.n_last_exchange, MAX_AGENTS).map_err(bad)?,
-                slice_in(at.visits, at.n_visits, MAX_CELLS).map_err(bad)?,
-                slice_in(at.poc, at.n_poc, MAX_CELLS).map_err(bad)?,
-            ))
-        }
-    }
-
-    fn uav_state_at(&mut self, uav: usize, s0: u16) -> Result<nart_uav_state, nart_status> {
-        self.require_plan("nart_uav_state_at")?;
-        if uav >= self.mission.n_uavs() {
-            return Err(self.fail((NART_OUT_OF_RANGE, "uav is not a UAV index of the mission")));
-        }
-        match core_replan::state_at(&self.mission, &self.best, uav, s0) {
-            Ok(st) => Ok(nart_uav_state {
-                cell: st.cell,
-                heading: st.heading.map_or(-1, |h| h as i8),
-                flying: u8::from(st.flying),
-                energy: st.energy,
-            }),
-            Err(e) => Err(self.fail_core(Input::Step, &e)),
-        }
-    }
-
-    fn knowledge_at(&mut self, step: u16) -> Result<(), nart_status> {
-        self.require_plan("nart_planner_knowledge_at")?;
-        nartplan_core::knowledge_at(
-            &self.mission,
-            &self.best,
-            step,
-            &mut self.knowledge,
-            self.chain.evaluator_mut(),
-        )
-        .map_err(|e| self.fail_core(Input::Plan, &e))
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn replan(
-        &mut self,
-        scratch: &mut ReplanScratch,
-        s0: u16,
-        states: &[nart_uav_state],
-        last: &[nart_last_exchange],
-        knowledge_agent: i32,
-        visits: &[u16],
-        poc: &[f32],
-        cfg: &nart_plan_config,
-        progress: nart_progress_fn,
-        user: *mut c_void,
-    ) -> Result<(nart_replan_result, nart_status), nart_status> {
-        // The counts were checked by `rendezvous_arrays` (before the slices
-        // were formed) and are checked again by the core's replan.
-        let mut st: Vec<UavState, MAX_AGENTS> = Vec::new();
-        for s in states {
-            match state_of(s) {
-                Ok(v) => {
-                    let _ = st.push(v);
-                }
-                Err(f) => return Err(self.fail(f)),
-            }
-        }
-        let mut lx: Vec<LastExchange, MAX_AGENTS> = Vec::new();
-        for l in last {
-            let _ = lx.push(LastExchange {
-                etd: l.etd,
-                relay: l.relay,
-            });
-        }
-        let known = match knowledge_agent {
-            -1 if visits.is_empty() => KnownVisits::None,
-            -1 => KnownVisits::Counts(visits),
-            a if a >= 0 && visits.is_empty() => KnownVisits::Knowledge {
-                knowledge: &self.knowledge,
-                agent: a as usize,
-            },
-            a if a >= 0 => {
-                return Err(self.fail((
-                    NART_INVALID_ARGUMENT,
-                    "give either knowledge_agent >= 0 or visits, not both",
-                )))
-            }
-            _ => {
-                return Err(self.fail((
-                    NART_INVALID_ARGUMENT,
-                    "knowledge_agent must be -1 (use visits) or an agent index",
-                )))
-            }
-        };
-        let at = Rendezvous {
-            plan: &self.best,
-            s0,
-            states: &st,
-            visits: known,
-            last_exchange: &lx,
-            poc: (!poc.is_empty()).then_some(poc),
-        };
-        let pc = cfg.to_core();
-        let mut cb = |p: Progress| -> bool {
-            match progress {
-                None => true,
-                // SAFETY: the caller of `nart_replan` promises `progress` is a valid
-                // function to call with `user`; it does not unwind (documented).
-                Some(f) => unsafe { f(user, p.done, p.total) != 0 },
-            }
-        };
-        let r = core_replan::replan(
-            &self.mission,
-            &at,
-            &pc,
-            scratch,
-            &mut self.chain,
-            &mut self.staging,
-            &mut cb,
-        );
-        let o = match r {
-            Ok(o) => o,
-            Err(e) => return Err(self.fail_core(Input::Rendezvous, &e)),
-        };
-        // The whole new plan's objective (exact evaluation; the knowledge
-        // tables then hold the end of the new plan, as after nart_set_plan).
-        let m = match nartplan_core::evaluate::metrics_with(
-            &self.mission,
-            &self.staging,
-            &mut self.knowledge,
-            self.chain.evaluator_mut(),
-            &mut |_| {},
-        ) {
-            Ok(m) => m,
-            Err(e) => return Err(self.fail_core(Input::Plan, &e)),
-        };
-        core::mem::swap(&mut self.best, &mut self.staging);
-        self.objective = Objective {
-            j: m.j,
-            e: m.e,
-            penalty: m.penalty,
-            missed_rendezvous: m.missed_rendezvous,
-        };
-        self.stage = Stage::Planned;
-        let status = match o.outcome {
-            Outcome::Finished => NART_OK,
-            Outcome::BudgetReached => NART_BUDGET_REACHED,
-            Outcome::Cancelled => NART_CANCELLED,
-        };
-        let res = nart_replan_result {
-            before: objective_of(&o.current),
-            after: objective_of(&o.replanned),
-            candidates: o.candidates,
-            repaired: u32::from(o.repaired),
-        };
-        Ok((res, status))
-    }
 }
 
 /// Fills `*out` with the defaults of a rendezvous: `s0 = 0`, no states, no
@@ -426,11 +218,9 @@ pub unsafe extern "C" fn nart_rendezvous_default(out: *mut nart_rendezvous) -> n
 pub unsafe extern "C" fn nart_planner_knowledge_at(p: *mut nart_planner, step: u16) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_knowledge_at", Ok(()), |pl, ()| {
-            match pl.knowledge_at(step) {
-                Ok(()) => NART_OK,
-                Err(s) => s,
-            }
+        with_planner(p, "nart_planner_knowledge_at", Ok(()), |s, ()| {
+            s.knowledge_at(step)?;
+            Ok(NART_OK)
         })
     }
 }
@@ -459,12 +249,10 @@ pub unsafe extern "C" fn nart_uav_state_at(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_uav_state_at", arg(out, "out"), |pl, ()| {
-            match pl.uav_state_at(uav, s0) {
-                // SAFETY: `out` is non-NULL; the caller promises it is writable.
-                Ok(st) => write_out(out, st),
-                Err(s) => s,
-            }
+        with_planner(p, "nart_uav_state_at", arg(out, "out"), |s, ()| {
+            let st = s.uav_state_at(uav, s0)?;
+            // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
+            Ok(write_out(out, state_out(&st)))
         })
     }
 }
@@ -659,56 +447,90 @@ pub unsafe extern "C" fn nart_replan(
     user: *mut c_void,
     out: *mut nart_replan_result,
 ) -> nart_status {
-    // SAFETY (the reads): forwarded caller contract (NULL or readable).
+    // SAFETY (the reads and slices): forwarded caller contract (NULL or
+    // readable for their counts); no slice is formed past a capacity bound.
     let args = (|| {
         arg(s.cast_const(), "s")?;
-        let rv = unsafe { arg_read(at, "at") }?;
-        let rc = unsafe { arg_read(cfg, "cfg") }?;
+        let at = unsafe { arg_read(at, "at") }?;
+        let cfg = unsafe { arg_read(cfg, "cfg") }?;
         arg(out.cast_const(), "out")?;
-        Ok((rv, rc))
-    })();
-    // SAFETY: forwarded caller contract (including `progress` and `user`).
-    unsafe {
-        with_planner(p, "nart_replan", args, |pl, (at, cfg)| {
-            // SAFETY: non-NULL, aligned; the caller promises the memory of a
-            // scratch (maybe never initialised: the magic says).
-            let (_held, inner) = match lock_scratch(s) {
-                Ok(v) => v,
-                Err(NART_WRONG_STATE) => {
-                    return pl.fail((
-                        NART_WRONG_STATE,
-                        "the replan scratch is in use by another nart_replan call",
-                    ))
-                }
-                Err(st) => return st,
-            };
-            // SAFETY: the scratch's guard is held until `_held` drops.
-            let sc = &mut *inner;
-            // SAFETY: the caller promises each array readable for its count.
-            let (states, last, visits, poc) = match pl.rendezvous_arrays(&at) {
-                Ok(v) => v,
-                Err(st) => return st,
-            };
-            let r = pl.replan(
-                sc,
-                at.s0,
-                states,
-                last,
-                at.knowledge_agent,
-                visits,
-                poc,
-                &cfg,
-                progress,
-                user,
-            );
-            match r {
-                Ok((res, status)) => {
-                    // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
-                    out.write(res);
-                    status
-                }
-                Err(st) => st,
+        let bad = |param: &'static str| {
+            move |b: BadArray| BadArg::new(b.status(NART_INVALID_ARGUMENT), param)
+        };
+        let states =
+            unsafe { slice_in(at.states, at.n_states, MAX_AGENTS) }.map_err(bad("at->states"))?;
+        let last = unsafe { slice_in(at.last_exchange, at.n_last_exchange, MAX_AGENTS) }
+            .map_err(bad("at->last_exchange"))?;
+        let visits =
+            unsafe { slice_in(at.visits, at.n_visits, MAX_CELLS) }.map_err(bad("at->visits"))?;
+        let poc = unsafe { slice_in(at.poc, at.n_poc, MAX_CELLS) }.map_err(bad("at->poc"))?;
+        let mut st: Vec<UavState, MAX_AGENTS> = Vec::new();
+        for x in states {
+            // At most MAX_AGENTS (the slice's bound).
+            let _ = st.push(state_of(x)?);
+        }
+        let mut lx: Vec<LastExchange, MAX_AGENTS> = Vec::new();
+        for l in last {
+            let _ = lx.push(LastExchange {
+                etd: l.etd,
+                relay: l.relay,
+            });
+        }
+        let known = match at.knowledge_agent {
+            -1 if visits.is_empty() => Known::Nothing,
+            -1 => Known::Counts(visits),
+            a if a >= 0 && visits.is_empty() => Known::Agent(a as usize),
+            a => {
+                return Err(BadArg {
+                    status: NART_INVALID_ARGUMENT,
+                    param: "at->knowledge_agent",
+                    what: Some(if a >= 0 {
+                        "give either knowledge_agent >= 0 or visits, not both"
+                    } else {
+                        "knowledge_agent must be -1 (use visits) or an agent index"
+                    }),
+                })
             }
-        })
+        };
+        let poc = (!poc.is_empty()).then_some(poc);
+        Ok((at.s0, st, lx, known, poc, cfg.to_core()))
+    })();
+    // SAFETY: forwarded caller contract (`progress` and `user`).
+    let mut cb = unsafe { progress_of(progress, user) };
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        with_planner(
+            p,
+            "nart_replan",
+            args,
+            |pl, (s0, st, lx, known, poc, pc)| {
+                // SAFETY: non-NULL, aligned; the caller promises the memory of a
+                // scratch (maybe never initialised: the magic says).
+                let (_held, inner) = match lock_scratch(s) {
+                    Ok(v) => v,
+                    Err(NART_WRONG_STATE) => {
+                        return Err(BadArg {
+                            status: NART_WRONG_STATE,
+                            param: "s",
+                            what: Some("the replan scratch is in use by another nart_replan call"),
+                        }
+                        .into())
+                    }
+                    Err(st) => return Ok(st),
+                };
+                // SAFETY: the scratch's guard is held until `_held` drops.
+                let sc = &mut *inner;
+                let o = pl.replan(sc, s0, &st, &lx, known, poc, &pc, &mut cb)?;
+                let res = nart_replan_result {
+                    before: objective_out(&o.current),
+                    after: objective_out(&o.replanned),
+                    candidates: o.candidates,
+                    repaired: u32::from(o.repaired),
+                };
+                // SAFETY: `out` is non-NULL and aligned; the caller promises it is writable.
+                out.write(res);
+                Ok(outcome_status(o.outcome))
+            },
+        )
     }
 }
