@@ -877,8 +877,10 @@ typedef struct nart_mission_info {
      */
     float energy_budget;
     /**
-     * The use case (`NART_USE_CASE_*`) it was built with, or
-     * `NART_USE_CASE_UNKNOWN` for a mission loaded from a message.
+     * The use case (`NART_USE_CASE_*`) it was built with; for a mission
+     * loaded from a message, the one its cooperation settings and links are
+     * (Baseline B: distance-only links), or `NART_USE_CASE_UNKNOWN` when
+     * they are none of them.
      */
     nart_use_case use_case;
     /**
@@ -1103,7 +1105,8 @@ typedef struct nart_replan_result {
 #define NART_LINK_MODE_DISTANCE 2
 
 /**
- * Use case of a mission loaded from a message: the message does not carry it.
+ * Use case of a mission loaded from a message whose cooperation settings
+ * are those of no use case (overridden weights, an ablation reward, ...).
  */
 #define NART_USE_CASE_UNKNOWN 4294967295
 
@@ -1684,8 +1687,10 @@ nart_status nart_planner_set_poc_map(struct nart_planner *p,
  * (4, 4, 1.5, 0.40), (11, 6, 2.0, 0.35), (6, 12, 1.5, 0.25), total 0.648.
  *
  * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`,
- * `NART_CAPACITY_EXCEEDED`, `NART_OUT_OF_RANGE` (a NaN or infinite field,
- * `total` outside [0, 1]; sigma and weight are checked at build).
+ * `NART_CAPACITY_EXCEEDED`, `NART_OUT_OF_RANGE` (a field NaN, infinite or
+ * out of its range: `sigma` in [1e-3, 1e4] cells, `weight` in [0, 1e6],
+ * the centre within 1e6 cells; `total` outside [0, 1]; whether a component
+ * reaches a valid cell is checked at build).
  * Back to "configuring". Allocates nothing, does not block.
  *
  * # Safety

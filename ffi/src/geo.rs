@@ -13,7 +13,7 @@
 //! blocks; every one works in the `small` (bare-metal) build.
 
 use crate::planner::{
-    arg, nart_planner, slice_out, with_planner, with_planner_ref, write_out, BadArg,
+    arg, configure, nart_planner, slice_out, with_planner_ref, write_out, BadArg,
 };
 use crate::session::{Refusal, SessionError};
 use crate::status::*;
@@ -127,7 +127,7 @@ pub unsafe extern "C" fn nart_planner_set_geo_frame(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_set_geo_frame", Ok(()), |s, ()| {
+        configure(p, "nart_planner_set_geo_frame", Ok(()), |s, ()| {
             s.set_geo_frame(lat_deg, lon_deg, rotation_deg, home_alt_m)?;
             Ok(NART_OK)
         })
@@ -145,7 +145,7 @@ pub unsafe extern "C" fn nart_planner_set_geo_frame(
 pub unsafe extern "C" fn nart_planner_clear_geo_frame(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_clear_geo_frame", Ok(()), |s, ()| {
+        configure(p, "nart_planner_clear_geo_frame", Ok(()), |s, ()| {
             s.clear_geo_frame();
             Ok(NART_OK)
         })

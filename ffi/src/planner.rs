@@ -585,6 +585,37 @@ pub(crate) unsafe fn with_planner<A>(
     f: impl FnOnce(&mut Session, A) -> Done,
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
+    unsafe { call(p, function, args, false, f) }
+}
+
+/// As [`with_planner`], for a setter: a refused value (not a NULL or
+/// misaligned pointer) sends the planner back to "configuring" too, as the
+/// session's own refusals do.
+///
+/// # Safety
+/// As [`with_planner`].
+pub(crate) unsafe fn configure<A>(
+    p: *mut nart_planner,
+    function: &'static str,
+    args: Result<A, BadArg>,
+    f: impl FnOnce(&mut Session, A) -> Done,
+) -> nart_status {
+    // SAFETY: forwarded caller contract.
+    unsafe { call(p, function, args, true, f) }
+}
+
+/// [`with_planner`] and [`configure`].
+///
+/// # Safety
+/// As [`with_planner`].
+unsafe fn call<A>(
+    p: *mut nart_planner,
+    function: &'static str,
+    args: Result<A, BadArg>,
+    setter: bool,
+    f: impl FnOnce(&mut Session, A) -> Done,
+) -> nart_status {
+    // SAFETY: forwarded caller contract.
     let (_held, error, state) = match unsafe { lock(p, true) } {
         Ok(v) => v,
         Err(s) => return args.err().map_or(s, |b| b.status),
@@ -592,6 +623,11 @@ pub(crate) unsafe fn with_planner<A>(
     // SAFETY: the writer guard is held, so no other reference to the session
     // exists until `_held` drops at the end of this function.
     let session = unsafe { &mut *state };
+    if let (true, Err(b)) = (setter, &args) {
+        if !matches!(b.status, NART_NULL_POINTER | NART_BAD_ALIGNMENT) {
+            session.touch();
+        }
+    }
     let a = match start(error, session.stage(), function, args) {
         Ok(a) => a,
         Err(s) => return s,
@@ -1131,7 +1167,7 @@ unsafe fn copy_text(text: &[u8], buf: *mut c_char, len: usize) -> nart_status {
 unsafe fn setter(p: *mut nart_planner, function: &'static str, f: fn(&mut Session)) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, function, Ok(()), |s, ()| {
+        configure(p, function, Ok(()), |s, ()| {
             f(s);
             Ok(NART_OK)
         })
@@ -1203,7 +1239,7 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
         });
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_set_valid_mask", args, |s, mask| {
+        configure(p, "nart_planner_set_valid_mask", args, |s, mask| {
             s.set_valid_mask(mask)?;
             Ok(NART_OK)
         })
@@ -1243,7 +1279,7 @@ pub unsafe extern "C" fn nart_planner_set_poc_uniform(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_set_poc_uniform", Ok(()), |s, ()| {
+        configure(p, "nart_planner_set_poc_uniform", Ok(()), |s, ()| {
             s.set_poc_uniform(total)?;
             Ok(NART_OK)
         })
@@ -1279,7 +1315,7 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
     let total = if total < 0.0 { None } else { Some(total) };
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_set_poc_map", args, |s, v| {
+        configure(p, "nart_planner_set_poc_map", args, |s, v| {
             s.set_poc_map(v, total)?;
             Ok(NART_OK)
         })
@@ -1292,8 +1328,10 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
 /// (4, 4, 1.5, 0.40), (11, 6, 2.0, 0.35), (6, 12, 1.5, 0.25), total 0.648.
 ///
 /// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`,
-/// `NART_CAPACITY_EXCEEDED`, `NART_OUT_OF_RANGE` (a NaN or infinite field,
-/// `total` outside [0, 1]; sigma and weight are checked at build).
+/// `NART_CAPACITY_EXCEEDED`, `NART_OUT_OF_RANGE` (a field NaN, infinite or
+/// out of its range: `sigma` in [1e-3, 1e4] cells, `weight` in [0, 1e6],
+/// the centre within 1e6 cells; `total` outside [0, 1]; whether a component
+/// reaches a valid cell is checked at build).
 /// Back to "configuring". Allocates nothing, does not block.
 ///
 /// # Safety
@@ -1326,7 +1364,7 @@ pub unsafe extern "C" fn nart_planner_set_poc_gaussians(
         });
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_set_poc_gaussians", args, |s, c| {
+        configure(p, "nart_planner_set_poc_gaussians", args, |s, c| {
             s.set_poc_gaussians(&c, total)?;
             Ok(NART_OK)
         })
@@ -1350,7 +1388,7 @@ pub unsafe extern "C" fn nart_planner_set_radio(
     let args =
         unsafe { arg_read(radio, "radio") }.and_then(|r| conv("radio", r.check()).map(|()| r));
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, "nart_planner_set_radio", args, set_radio) }
+    unsafe { configure(p, "nart_planner_set_radio", args, set_radio) }
 }
 
 /// Replaces the radio parameters with the built-in profile `name` (see
@@ -1374,7 +1412,7 @@ pub unsafe extern "C" fn nart_planner_set_radio_profile(
         status => Err(BadArg::new(status, "name")),
     };
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, "nart_planner_set_radio_profile", args, set_radio) }
+    unsafe { configure(p, "nart_planner_set_radio_profile", args, set_radio) }
 }
 
 /// Replaces the cooperation settings (enumerations checked now, numbers at build).
@@ -1394,7 +1432,7 @@ pub unsafe extern "C" fn nart_planner_set_cooperation(
     let args = unsafe { arg_read(c, "c") }.and_then(|c| conv("c", c.check()).map(|()| c));
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_set_cooperation", args, |s, c| {
+        configure(p, "nart_planner_set_cooperation", args, |s, c| {
             s.set_cooperation(c);
             Ok(NART_OK)
         })
@@ -1416,7 +1454,7 @@ pub unsafe extern "C" fn nart_planner_set_use_case(
     let args = conv("use_case", use_case_of(use_case));
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_set_use_case", args, |s, uc| {
+        configure(p, "nart_planner_set_use_case", args, |s, uc| {
             s.set_use_case(uc);
             Ok(NART_OK)
         })
@@ -1439,7 +1477,7 @@ pub unsafe extern "C" fn nart_planner_set_weights(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_set_weights", Ok(()), |s, ()| {
+        configure(p, "nart_planner_set_weights", Ok(()), |s, ()| {
             s.set_weights(w1, w2)?;
             Ok(NART_OK)
         })
@@ -1458,7 +1496,7 @@ pub unsafe extern "C" fn nart_planner_set_role_based(p: *mut nart_planner, on: u
     let args = conv("on", flag_of(on, "role_based must be 0 or 1"));
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_set_role_based", args, |s, on| {
+        configure(p, "nart_planner_set_role_based", args, |s, on| {
             s.set_role_based(on);
             Ok(NART_OK)
         })
@@ -1480,7 +1518,7 @@ pub unsafe extern "C" fn nart_planner_set_reward(
     let args = conv("reward", reward_of(reward));
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_set_reward", args, |s, r| {
+        configure(p, "nart_planner_set_reward", args, |s, r| {
             s.set_reward(r);
             Ok(NART_OK)
         })
@@ -1506,7 +1544,7 @@ pub unsafe extern "C" fn nart_planner_add_agent(
     // SAFETY: forwarded caller contract.
     let args = unsafe { arg_read(spec, "spec") }.and_then(|spec| agent_of(&spec));
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, "nart_planner_add_agent", args, add_agent) }
+    unsafe { configure(p, "nart_planner_add_agent", args, add_agent) }
 }
 
 /// Adds a UAV whose start cell the planner chooses. As `nart_planner_add_agent`.
@@ -1517,7 +1555,7 @@ pub unsafe extern "C" fn nart_planner_add_agent(
 pub unsafe extern "C" fn nart_planner_add_uav(p: *mut nart_planner) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(
+        configure(
             p,
             "nart_planner_add_uav",
             Ok((AgentKind::Uav, None)),
@@ -1538,7 +1576,7 @@ pub unsafe extern "C" fn nart_planner_add_uav_at(
 ) -> nart_status {
     let args = Ok((AgentKind::Uav, Some((x, y))));
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, "nart_planner_add_uav_at", args, add_agent) }
+    unsafe { configure(p, "nart_planner_add_uav_at", args, add_agent) }
 }
 
 /// Adds a static external entity (e.g. a ground station) at cell `(x, y)`.
@@ -1554,7 +1592,7 @@ pub unsafe extern "C" fn nart_planner_add_static_entity(
 ) -> nart_status {
     let args = Ok((AgentKind::StaticEntity, Some((x, y))));
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, "nart_planner_add_static_entity", args, add_agent) }
+    unsafe { configure(p, "nart_planner_add_static_entity", args, add_agent) }
 }
 
 /// Adds a mobile external entity (it follows the AoI route). As `nart_planner_add_agent`.
@@ -1565,7 +1603,7 @@ pub unsafe extern "C" fn nart_planner_add_static_entity(
 pub unsafe extern "C" fn nart_planner_add_mobile_entity(p: *mut nart_planner) -> nart_status {
     let args = Ok((AgentKind::MobileEntity, None));
     // SAFETY: forwarded caller contract.
-    unsafe { with_planner(p, "nart_planner_add_mobile_entity", args, add_agent) }
+    unsafe { configure(p, "nart_planner_add_mobile_entity", args, add_agent) }
 }
 
 /// Removes every agent. Back to "configuring".
@@ -1597,7 +1635,7 @@ pub unsafe extern "C" fn nart_planner_add_aoi_vertex(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_planner(p, "nart_planner_add_aoi_vertex", Ok(()), |s, ()| {
+        configure(p, "nart_planner_add_aoi_vertex", Ok(()), |s, ()| {
             s.add_aoi_vertex(x, y)?;
             Ok(NART_OK)
         })

@@ -379,8 +379,8 @@ impl Session {
         self.settings.stage = Stage::Poisoned;
     }
 
-    /// Back to configuring (every setter, first thing).
-    fn touch(&mut self) {
+    /// Back to configuring (every setter, first thing; a poisoned session stays so).
+    pub(crate) fn touch(&mut self) {
         if self.settings.stage != Stage::Poisoned {
             self.settings.stage = Stage::Configuring;
         }

@@ -93,7 +93,8 @@ int main(void) {
     EXPECT(nart_planner_agent_kind(p, 2, &kind), NART_OUT_OF_RANGE);
     EXPECT(nart_planner_agent_kind(p, 0, NULL), NART_NULL_POINTER);
 
-    /* A mission loaded from a message: the same grid; its use case is not sent. */
+    /* A mission loaded from a message: the same grid; its use case is the one
+     * its cooperation settings are (MUG: w1 = 1, w2 = 0, UAVs relay). */
     EXPECT(nart_planner_encode_mission(p, 0, msg, sizeof msg, &len), NART_OK);
     EXPECT(nart_planner_init(memory2, sizeof memory2, &cfg, &q), NART_OK);
     EXPECT(nart_planner_load_mission(q, msg, len), NART_OK);
@@ -101,7 +102,7 @@ int main(void) {
     EXPECT(nart_planner_mission_info(q, &info), NART_OK);
     CHECK(info.width == 4 && info.height == 4 && info.cell_m == 10.0f);
     CHECK(info.altitude_step_m == 3.0f && info.energy_budget == 5000.0f && info.n_agents == 2);
-    CHECK(info.use_case == NART_USE_CASE_UNKNOWN);
+    CHECK(info.use_case == NART_USE_CASE_MUG);
     EXPECT(nart_planner_deinit(q), NART_OK);
 
     /* States from telemetry: (25 m, 37 m) is cell (2, 3) = 14; headings are

@@ -14,7 +14,8 @@
 use super::*;
 use nartplan_core::{LastExchange, UavState};
 
-/// Use case of a mission loaded from a message: the message does not carry it.
+/// Use case of a mission loaded from a message whose cooperation settings
+/// are those of no use case (overridden weights, an ablation reward, ...).
 pub const NART_USE_CASE_UNKNOWN: nart_use_case = 0xFFFF_FFFF;
 
 /// What the planner's mission is (`nart_planner_mission_info`).
@@ -31,8 +32,10 @@ pub struct nart_mission_info {
     pub altitude_step_m: f32,
     /// `E0`: every UAV's energy budget, energy units.
     pub energy_budget: f32,
-    /// The use case (`NART_USE_CASE_*`) it was built with, or
-    /// `NART_USE_CASE_UNKNOWN` for a mission loaded from a message.
+    /// The use case (`NART_USE_CASE_*`) it was built with; for a mission
+    /// loaded from a message, the one its cooperation settings and links are
+    /// (Baseline B: distance-only links), or `NART_USE_CASE_UNKNOWN` when
+    /// they are none of them.
     pub use_case: nart_use_case,
     /// Agents (UAVs and external entities): the entries of a rendezvous's
     /// `last_exchange`.
