@@ -263,3 +263,62 @@ pub fn cooperation_reward(
     };
     t(c.w1, etd) + t(c.w2, relay)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_use_case_is_found_again_from_its_settings() {
+        // SPEC section 14, written out: (w1, w2, role-based, UAVs relay,
+        // global rendezvous) of each use case.
+        let table = [
+            (UseCase::BaselineA, 0.0, 0.0, false, false, false),
+            (UseCase::BaselineB, 0.0, 0.0, false, false, true),
+            (UseCase::BaselineC, 0.0, 0.0, false, false, true),
+            (UseCase::Mug, 1.0, 0.0, false, true, false),
+            (UseCase::StaticEntity, 0.0, 1.0, false, false, false),
+            (UseCase::MobileEntity1, 0.3, 0.7, false, true, false),
+            (UseCase::MobileEntity2, 0.3, 0.7, true, true, false),
+        ];
+        for (uc, w1, w2, role_based, uavs_relay, global) in table {
+            let c = Cooperation {
+                w1,
+                w2,
+                role_based,
+                uavs_relay,
+                global_rendezvous: global,
+                // Free in every use case.
+                n_meetings: 9,
+                t_sys: 2.0,
+                discount: 0.05,
+                ..Cooperation::NONE
+            };
+            // Baseline B is the one with distance-only links.
+            let distance = uc == UseCase::BaselineB;
+            assert_eq!(UseCase::of(&c, distance), Some(uc), "{uc:?}");
+        }
+        // Links decide nothing without global rendezvous.
+        let mug = UseCase::Mug.cooperation();
+        assert_eq!(UseCase::of(&mug, true), Some(UseCase::Mug));
+    }
+
+    #[test]
+    fn settings_of_no_use_case_are_none() {
+        let weights = Cooperation {
+            w1: 0.5,
+            ..UseCase::Mug.cooperation()
+        };
+        assert_eq!(UseCase::of(&weights, false), None);
+        let ablation = Cooperation {
+            reward: Reward::Csi,
+            ..UseCase::MobileEntity1.cooperation()
+        };
+        assert_eq!(UseCase::of(&ablation, false), None);
+        let no_relay = Cooperation {
+            uavs_relay: false,
+            ..UseCase::Mug.cooperation()
+        };
+        assert_eq!(UseCase::of(&no_relay, false), None);
+    }
+}

@@ -7,7 +7,6 @@ mod common;
 use common::build;
 use nartplan_core::plan::anneal::{chain_budget, chain_rng, Chain};
 use nartplan_core::plan::attraction::{initial_plan, AttractionScratch};
-use nartplan_core::plan::moves::{self, MOVES};
 use nartplan_core::plan::{plan, Outcome, PlannerConfig, Schedule};
 use nartplan_core::{
     metrics, AgentKind, Cell, Error, Evaluator, Knowledge, Mission, MissionBuilder, Plan,
@@ -221,38 +220,6 @@ proptest! {
         let mut start = Plan::new();
         initial_plan(&m, &mut chain_rng(s.seed, 0), &mut start, &mut Box::new(AttractionScratch::new()));
         m.validate_plan(&start).expect("invalid attraction start");
-    }
-
-    /// Long random move sequences with repair keep every path valid, and the
-    /// objective the chain keeps equals a fresh full evaluation at every step.
-    #[test]
-    fn moves_keep_plans_valid(s in setup()) {
-        let Some(m) = mission(&s) else { return Ok(()) };
-        let mut p = Plan::new();
-        let mut rng = chain_rng(s.seed, 3);
-        initial_plan(&m, &mut rng, &mut p, &mut Box::new(AttractionScratch::new()));
-        let mut visits = Box::new([0u16; nartplan_core::MAX_CELLS]);
-        let mut ev = Box::new(Evaluator::new());
-        for step in 0..300 {
-            let u = moves::below(&mut rng, m.n_uavs());
-            let kind = MOVES[moves::below(&mut rng, MOVES.len())];
-            let fixed = m.agents()[m.uav_agent(u).unwrap()].cell.is_some();
-            let changed = moves::apply(&m, &mut p, u, fixed, kind, &mut rng);
-            moves::count_visits(&p, &mut visits);
-            for v in 0..m.n_uavs() {
-                if changed & (1 << v) != 0 {
-                    moves::repair(&m, &mut p, v, &mut visits);
-                }
-            }
-            moves::clear_visits(&p, &mut visits);
-            prop_assert!(visits.iter().all(|&v| v == 0), "visit scratch not cleared");
-            if let Err(e) = m.validate_plan(&p) {
-                panic!("move {kind:?} on uav{u} at step {step} made the plan invalid: {e}");
-            }
-            let a = ev.objective(&m, &p);
-            let b = Evaluator::new().objective(&m, &p);
-            prop_assert_eq!(a.j.to_bits(), b.j.to_bits());
-        }
     }
 }
 

@@ -589,8 +589,8 @@ pub(crate) unsafe fn with_planner<A>(
 }
 
 /// As [`with_planner`], for a setter: a refused value (not a NULL or
-/// misaligned pointer) sends the planner back to "configuring" too, as the
-/// session's own refusals do.
+/// misaligned pointer, nor an unknown radio profile name) sends the planner
+/// back to "configuring" too, as the session's own refusals do.
 ///
 /// # Safety
 /// As [`with_planner`].
@@ -624,7 +624,12 @@ unsafe fn call<A>(
     // exists until `_held` drops at the end of this function.
     let session = unsafe { &mut *state };
     if let (true, Err(b)) = (setter, &args) {
-        if !matches!(b.status, NART_NULL_POINTER | NART_BAD_ALIGNMENT) {
+        // As before the session: a missing or unknown argument (a pointer,
+        // a radio profile's name) changes nothing, a refused value does.
+        if !matches!(
+            b.status,
+            NART_NULL_POINTER | NART_BAD_ALIGNMENT | NART_NOT_FOUND
+        ) {
             session.touch();
         }
     }
@@ -1223,26 +1228,32 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
     mask: *const u8,
     n: usize,
 ) -> nart_status {
-    // SAFETY: the caller promises `n` readable bytes at `mask`.
-    let args = arg(mask, "mask")
-        .and_then(|()| {
-            unsafe { slice_in(mask, n, MAX_CELLS) }
-                .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "mask"))
-        })
-        .and_then(|v| match v.iter().all(|&f| f <= 1) {
-            true => Ok(v),
-            false => Err(BadArg {
-                status: NART_INVALID_ARGUMENT,
-                param: "mask",
-                what: Some("valid mask values must be 0 or 1"),
-            }),
-        });
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, "nart_planner_set_valid_mask", args, |s, mask| {
-            s.set_valid_mask(mask)?;
-            Ok(NART_OK)
-        })
+        configure(
+            p,
+            "nart_planner_set_valid_mask",
+            arg(mask, "mask"),
+            |s, ()| {
+                // The count against the grid first (a grid above the capacity
+                // is refused as such), then the slice, then the flags.
+                s.begin_valid_mask(n)?;
+                // SAFETY: the caller promises `n` readable bytes at `mask`; `n`
+                // is the grid's cell count, within the capacity.
+                let v = slice_in(mask, n, MAX_CELLS)
+                    .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "mask"))?;
+                if v.iter().any(|&f| f > 1) {
+                    return Err(BadArg {
+                        status: NART_INVALID_ARGUMENT,
+                        param: "mask",
+                        what: Some("valid mask values must be 0 or 1"),
+                    }
+                    .into());
+                }
+                s.set_valid_mask(v)?;
+                Ok(NART_OK)
+            },
+        )
     }
 }
 

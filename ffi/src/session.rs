@@ -160,7 +160,11 @@ impl fmt::Display for Describe<'_> {
             SessionError::Core(_, e) => write!(f, "{e}"),
             SessionError::Wire(_, e) => write!(f, "{e}"),
             SessionError::WrongState(Need::Mission) => {
-                write!(f, "{function} needs a mission: build or load one first")
+                write!(
+                    f,
+                    "{function} needs a mission: call nart_planner_build or \
+                     nart_planner_load_mission first"
+                )
             }
             SessionError::WrongState(Need::Plan) => write!(
                 f,
@@ -410,6 +414,14 @@ impl Session {
     }
 
     // --- Settings -------------------------------------------------------
+
+    /// The first step of setting a valid mask of `n` flags: back to
+    /// configuring, and `n` must be the grid's cell count.
+    pub(crate) fn begin_valid_mask(&mut self, n: usize) -> SessionResult<usize> {
+        self.touch();
+        let (w, h) = self.dims();
+        grid::table_len(w, h, n).map_err(core_err(Input::Mission))
+    }
 
     /// Sets the valid mask: one flag per cell (`y * width + x`), nonzero =
     /// valid; `mask.len()` must be the grid's cell count.

@@ -8,9 +8,11 @@
 
 pub mod anneal;
 pub mod attraction;
-pub mod moves;
+pub(crate) mod moves;
 pub mod replan;
 pub mod stream;
+#[cfg(test)]
+mod tests;
 
 pub use anneal::{chain_budget, chain_candidates, Chain, ChainStatus};
 pub use replan::{default_chains, replan, Rendezvous, ReplanOutcome, ReplanScratch};

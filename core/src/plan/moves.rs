@@ -10,7 +10,7 @@ use rand_core::Rng;
 /// The five neighbourhood moves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
-pub enum MoveKind {
+pub(crate) enum MoveKind {
     /// Remove a cell whose two path neighbours are adjacent, or an end cell.
     Remove = 0,
     /// Replace a cell by another valid cell adjacent to both its path neighbours.
@@ -24,7 +24,7 @@ pub enum MoveKind {
 }
 
 /// All moves, by index.
-pub const MOVES: [MoveKind; 5] = [
+pub(crate) const MOVES: [MoveKind; 5] = [
     MoveKind::Remove,
     MoveKind::Replace,
     MoveKind::Insert,
@@ -34,13 +34,13 @@ pub const MOVES: [MoveKind; 5] = [
 
 /// A uniform integer in `0..n` (`n >= 1`), by multiply-shift.
 #[inline]
-pub fn below<R: Rng + ?Sized>(rng: &mut R, n: usize) -> usize {
+pub(crate) fn below<R: Rng + ?Sized>(rng: &mut R, n: usize) -> usize {
     ((rng.next_u32() as u64 * n as u64) >> 32) as usize
 }
 
 /// A uniform `f32` in `[0, 1)` with 24 random bits.
 #[inline]
-pub fn unit<R: Rng + ?Sized>(rng: &mut R) -> f32 {
+pub(crate) fn unit<R: Rng + ?Sized>(rng: &mut R) -> f32 {
     (rng.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
 }
 
@@ -77,8 +77,10 @@ fn remove_at(p: &mut Path, i: usize) {
 /// Applies move `kind` to UAV `u` of `plan` with random choices from `rng`.
 /// `fixed_start` tells whether the UAV's start cell is fixed. Returns a bit
 /// mask of the UAV paths changed (0: the move did not apply). Paths stay
-/// valid (adjacent steps, valid cells); energy is the repair's job.
-pub fn apply<R: Rng + ?Sized>(
+/// valid (adjacent steps, valid cells); energy is the repair's job. (The
+/// chain uses [`apply_tracked`]; the tests use this.)
+#[cfg(test)]
+pub(crate) fn apply<R: Rng + ?Sized>(
     m: &Mission,
     plan: &mut Plan,
     u: usize,
@@ -92,7 +94,7 @@ pub fn apply<R: Rng + ?Sized>(
 
 /// [`apply`], also marking in `change` each changed UAV with its first
 /// changed step (the same random draws and the same result as [`apply`]).
-pub fn apply_tracked<R: Rng + ?Sized>(
+pub(crate) fn apply_tracked<R: Rng + ?Sized>(
     m: &Mission,
     plan: &mut Plan,
     u: usize,
@@ -261,7 +263,7 @@ fn swap_tails(plan: &mut Plan, u: usize, iu: usize, v: usize, iv: usize) -> u32 
 }
 
 /// Team visit counts of every cell in `plan` into `visits` (all zero on entry).
-pub fn count_visits(plan: &Plan, visits: &mut [u16; MAX_CELLS]) {
+pub(crate) fn count_visits(plan: &Plan, visits: &mut [u16; MAX_CELLS]) {
     for p in plan.paths.iter() {
         for &c in p.iter() {
             let c = (c as usize).min(MAX_CELLS - 1);
@@ -272,7 +274,7 @@ pub fn count_visits(plan: &Plan, visits: &mut [u16; MAX_CELLS]) {
 
 /// Adds one visit of each cell of `cells` to `visits`.
 #[inline]
-pub fn visit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
+pub(crate) fn visit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
     for &c in cells {
         let c = (c as usize).min(MAX_CELLS - 1);
         visits[c] = visits[c].saturating_add(1);
@@ -281,7 +283,7 @@ pub fn visit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
 
 /// Takes one visit of each cell of `cells` out of `visits`.
 #[inline]
-pub fn unvisit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
+pub(crate) fn unvisit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
     for &c in cells {
         let c = (c as usize).min(MAX_CELLS - 1);
         visits[c] = visits[c].saturating_sub(1);
@@ -291,7 +293,7 @@ pub fn unvisit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
 /// Makes `dst` equal to `src` when both already agree before cell `from`:
 /// copies only the cells from `from` on.
 #[inline]
-pub fn copy_suffix(dst: &mut Path, src: &Path, from: usize) {
+pub(crate) fn copy_suffix(dst: &mut Path, src: &Path, from: usize) {
     let from = from.min(src.len()).min(dst.len());
     dst.truncate(from);
     // Cannot fail: both have the capacity MAX_STEPS.
@@ -299,7 +301,7 @@ pub fn copy_suffix(dst: &mut Path, src: &Path, from: usize) {
 }
 
 /// Sets `visits` back to zero for every cell of `plan`.
-pub fn clear_visits(plan: &Plan, visits: &mut [u16; MAX_CELLS]) {
+pub(crate) fn clear_visits(plan: &Plan, visits: &mut [u16; MAX_CELLS]) {
     for p in plan.paths.iter() {
         for &c in p.iter() {
             visits[(c as usize).min(MAX_CELLS - 1)] = 0;
@@ -314,7 +316,12 @@ pub fn clear_visits(plan: &Plan, visits: &mut [u16; MAX_CELLS]) {
 /// gain (ties: lowest cell index). `visits` holds the team's visit counts of
 /// `plan` and is kept up to date. Returns the first cell index the repair may
 /// have changed (the path's cells before it are untouched).
-pub fn repair(m: &Mission, plan: &mut Plan, u: usize, visits: &mut [u16; MAX_CELLS]) -> usize {
+pub(crate) fn repair(
+    m: &Mission,
+    plan: &mut Plan,
+    u: usize,
+    visits: &mut [u16; MAX_CELLS],
+) -> usize {
     let grid = m.grid();
     let costs = m.moves();
     let budget = m.uav_budget(u);

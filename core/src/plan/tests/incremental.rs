@@ -9,15 +9,19 @@
 //! invalid cells, fixed and free starts, 1 to 7 UAVs, short and long budgets.
 //! (The core's tests build with `opt-level = 2`: see the workspace Cargo.toml.)
 
-mod common;
+extern crate std;
 
-use common::build;
-use nartplan_core::evaluate::{IncrementalEvaluator, PlanChange};
-use nartplan_core::plan::anneal::chain_rng;
-use nartplan_core::plan::attraction::{initial_plan, AttractionScratch};
-use nartplan_core::plan::moves::{self, MOVES};
-use nartplan_core::reward::{Reward, USE_CASES};
-use nartplan_core::{
+use std::boxed::Box;
+use std::vec::Vec;
+use std::{format, println, vec};
+
+use super::build;
+use crate::evaluate::{IncrementalEvaluator, PlanChange};
+use crate::plan::anneal::chain_rng;
+use crate::plan::attraction::{initial_plan, AttractionScratch};
+use crate::plan::moves::{self, MOVES};
+use crate::reward::{Reward, USE_CASES};
+use crate::{
     Evaluator, Mission, MissionBuilder, Objective, Plan, RadioParams, UseCase, MAX_AGENTS,
     MAX_CELLS,
 };
@@ -27,7 +31,7 @@ use rand_core::Rng;
 /// invalid cells, `uavs` UAVs (each fixed with probability 1/3), an energy budget.
 fn mission(seed: u64, case: usize, reward: Option<Reward>) -> Option<Box<Mission>> {
     let mut r = chain_rng(seed, 1);
-    let pick = |r: &mut nartplan_core::plan::anneal::ChainRng, lo: u32, hi: u32| {
+    let pick = |r: &mut crate::plan::anneal::ChainRng, lo: u32, hi: u32| {
         lo + moves::below(r, (hi - lo + 1) as usize) as u32
     };
     let uc = USE_CASES[case % USE_CASES.len()];
@@ -298,7 +302,7 @@ fn whole_and_empty_changes() {
 fn sizes() {
     let inc = core::mem::size_of::<IncrementalEvaluator>();
     let ev = core::mem::size_of::<Evaluator>();
-    let chain = core::mem::size_of::<nartplan_core::plan::Chain>();
+    let chain = core::mem::size_of::<crate::plan::Chain>();
     println!("IncrementalEvaluator {inc} bytes (of which its scratch Evaluator {ev}); Chain {chain} bytes");
     // The cache adds at most the tables of one plan to the scratch.
     assert!(inc <= 2 * ev);
@@ -330,19 +334,19 @@ fn remainder_missions() {
             continue;
         }
         let s0 = 1 + moves::below(&mut rng, shortest - 2);
-        let uavs: Vec<nartplan_core::UavState> = p
+        let uavs: Vec<crate::UavState> = p
             .paths
             .iter()
             .enumerate()
-            .map(|(u, q)| nartplan_core::UavState {
+            .map(|(u, q)| crate::UavState {
                 cell: q[s0],
                 heading: m.grid().move_direction(q[s0 - 1], q[s0]),
                 energy: m.uav_budget(u) * 0.5,
                 flying: true,
             })
             .collect();
-        let last: Vec<nartplan_core::LastExchange> = (0..m.agents().len())
-            .map(|_| nartplan_core::LastExchange {
+        let last: Vec<crate::LastExchange> = (0..m.agents().len())
+            .map(|_| crate::LastExchange {
                 etd: moves::below(&mut rng, s0 + 1) as u16,
                 relay: moves::below(&mut rng, s0 + 1) as u16,
             })
@@ -350,11 +354,11 @@ fn remainder_missions() {
         let mut rm = Box::new(Mission::new());
         let ok = m
             .remainder_into(
-                &nartplan_core::Remainder {
+                &crate::Remainder {
                     s0: s0 as u16,
                     uavs: &uavs,
                     last_exchange: &last,
-                    poc: nartplan_core::RestPoc::Discounted(nartplan_core::KnownVisits::None),
+                    poc: crate::RestPoc::Discounted(crate::KnownVisits::None),
                     start_visited: k % 2 == 0,
                 },
                 &mut rm,
