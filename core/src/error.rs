@@ -612,8 +612,9 @@ pub(crate) fn check_range(
 /// digits) costs about 17 KB of flash on a Cortex-M4, 13 % of the library;
 /// an error message needs the value, not its last bit. Scaling by powers of
 /// ten in f32 (exact up to 10^10, applied in such steps) keeps the relative
-/// error below 1e-6, under the 6th digit.
-pub(crate) struct Num(pub f32);
+/// error below 1e-6, under the 6th digit. Public for the messages of the C
+/// library (`nartplan-ffi`), which has the same flash budget.
+pub struct Num(pub f32);
 
 /// 10^0 ..= 10^10, all exact in f32.
 const POW10: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];

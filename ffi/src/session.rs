@@ -30,6 +30,7 @@ use crate::NART_MAX_GAUSSIANS;
 use core::fmt;
 use heapless::Vec;
 use nartplan_core::capacity::{MAX_AGENTS, MAX_AOI_VERTICES, MAX_CELLS};
+use nartplan_core::error::Num;
 use nartplan_core::evaluate::{self, Metrics};
 use nartplan_core::geo::{GeoError, GeoFrame, StoredFrame, MAX_HOME_ALT_M};
 use nartplan_core::grid::{self, Grid};
@@ -153,6 +154,9 @@ pub(crate) struct Describe<'a> {
     pub(crate) function: &'a str,
 }
 
+// Numbers through the core's 6-digit formatter (`error::Num`), never core's
+// float formatting: every entry point reaches this text, and core's costs
+// about 17 KB of flash on a Cortex-M4.
 impl fmt::Display for Describe<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let function = self.function;
@@ -198,14 +202,20 @@ impl fmt::Display for Describe<'_> {
                 Refusal::GeoFrame(e) => write!(f, "geographic frame: {e}"),
                 Refusal::BaseAltitude(v) => write!(
                     f,
-                    "base_alt_m = {v} m is outside -{MAX_HOME_ALT_M}..{MAX_HOME_ALT_M}"
+                    "base_alt_m = {} m is outside -{max}..{max}",
+                    Num(v as f32),
+                    max = Num(MAX_HOME_ALT_M as f32)
                 ),
-                Refusal::NonFinitePosition { x_m, y_m } => {
-                    write!(f, "{function}: x_m = {x_m}, y_m = {y_m} must be finite")
-                }
+                Refusal::NonFinitePosition { x_m, y_m } => write!(
+                    f,
+                    "{function}: x_m = {}, y_m = {} must be finite",
+                    Num(x_m),
+                    Num(y_m)
+                ),
                 Refusal::InfiniteHeading(deg) => write!(
                     f,
-                    "{function}: heading_deg = {deg} is infinite (NaN: no heading)"
+                    "{function}: heading_deg = {} is infinite (NaN: no heading)",
+                    Num(deg)
                 ),
                 Refusal::Setting(text) => write!(f, "{function}: {text}"),
             },
