@@ -258,7 +258,7 @@ pub type nart_progress_fn =
 /// `p` is valid for writes of one `nart_planner` and aligned for it, and no
 /// other thread uses that memory during the call.
 unsafe fn init_in_place(outer: *mut nart_planner, cfg: &nart_mission_config, heap: bool) {
-    // SAFETY (every write below): `outer` is valid and aligned (caller
+    // SAFETY: (every write below) `outer` is valid and aligned (caller
     // contract); `addr_of_mut!` takes each field's address without creating a
     // reference to the uninitialised struct, and `write` does not read or
     // drop the old contents. `UnsafeCell<Session>` has the layout of
@@ -1317,8 +1317,8 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
     n: usize,
     total: f32,
 ) -> nart_status {
-    // SAFETY: the caller promises `n` readable floats at `values`.
     let args = arg(values, "values").and_then(|()| {
+        // SAFETY: the caller promises `n` readable floats at `values`.
         unsafe { slice_in(values, n, MAX_CELLS) }
             .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "values"))
     });
@@ -1354,9 +1354,9 @@ pub unsafe extern "C" fn nart_planner_set_poc_gaussians(
     n: usize,
     total: f32,
 ) -> nart_status {
-    // SAFETY: the caller promises `n` readable values at `components`.
     let args = arg(components, "components")
         .and_then(|()| {
+            // SAFETY: the caller promises `n` readable values at `components`.
             unsafe { slice_in(components, n, NART_MAX_GAUSSIANS) }
                 .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "components"))
         })
@@ -1753,12 +1753,14 @@ pub unsafe extern "C" fn nart_set_plan(
     lens: *const usize,
     n_paths: usize,
 ) -> nart_status {
-    // SAFETY (the slices): the caller promises `n_paths` values at `lens`
-    // and their sum at `cells`; no slice is formed past a capacity bound.
     let args = arg(cells, "cells").and(arg(lens, "lens")).and_then(|()| {
+        // SAFETY: the caller promises `n_paths` values at `lens`; at most
+        // MAX_AGENTS of them are sliced.
         let lens = unsafe { slice_in(lens, n_paths, MAX_AGENTS) }
             .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "lens"))?;
         let total = lens.iter().fold(0usize, |t, &l| t.saturating_add(l));
+        // SAFETY: the caller promises the sum of `lens` values at `cells`; no
+        // more than a plan's capacity are sliced.
         let cells = unsafe { slice_in(cells, total, MAX_AGENTS * MAX_STEPS) }
             .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "cells"))?;
         Ok((cells, lens))

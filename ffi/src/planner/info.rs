@@ -229,18 +229,20 @@ pub unsafe extern "C" fn nart_planner_rendezvous_all_meet(
     out: *mut nart_rendezvous,
 ) -> nart_status {
     const F: &str = "nart_planner_rendezvous_all_meet";
-    // SAFETY (each): the caller promises each array writable for its count;
-    // no slice is formed past a capacity bound.
     let args = arg(out.cast_const(), "out").and_then(|()| {
         let bad = |param: &'static str| {
             move |b: BadArray| BadArg::new(b.status(NART_INVALID_ARGUMENT), param)
         };
-        Ok((
-            unsafe { slice_out(states, n_states, MAX_AGENTS) }.map_err(bad("states"))?,
-            unsafe { slice_out(last_exchange, n_last_exchange, MAX_AGENTS) }
-                .map_err(bad("last_exchange"))?,
-            unsafe { slice_out(visits, n_visits, MAX_CELLS) }.map_err(bad("visits"))?,
-        ))
+        // SAFETY: (and the next two) the caller promises each array writable
+        // for its count, used by nothing else during the call; no slice is
+        // formed past a capacity bound.
+        let st = unsafe { slice_out(states, n_states, MAX_AGENTS) }.map_err(bad("states"))?;
+        // SAFETY: as above.
+        let lx = unsafe { slice_out(last_exchange, n_last_exchange, MAX_AGENTS) }
+            .map_err(bad("last_exchange"))?;
+        // SAFETY: as above.
+        let vs = unsafe { slice_out(visits, n_visits, MAX_CELLS) }.map_err(bad("visits"))?;
+        Ok((st, lx, vs))
     });
     // SAFETY: forwarded caller contract.
     unsafe {

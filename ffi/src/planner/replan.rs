@@ -447,22 +447,27 @@ pub unsafe extern "C" fn nart_replan(
     user: *mut c_void,
     out: *mut nart_replan_result,
 ) -> nart_status {
-    // SAFETY (the reads and slices): forwarded caller contract (NULL or
-    // readable for their counts); no slice is formed past a capacity bound.
     let args = (|| {
         arg(s.cast_const(), "s")?;
+        // SAFETY: forwarded caller contract (NULL or a readable value).
         let at = unsafe { arg_read(at, "at") }?;
+        // SAFETY: as above.
         let cfg = unsafe { arg_read(cfg, "cfg") }?;
         arg(out.cast_const(), "out")?;
         let bad = |param: &'static str| {
             move |b: BadArray| BadArg::new(b.status(NART_INVALID_ARGUMENT), param)
         };
+        // SAFETY: (and the next three) the caller promises each array NULL or
+        // readable for its count; no slice is formed past a capacity bound.
         let states =
             unsafe { slice_in(at.states, at.n_states, MAX_AGENTS) }.map_err(bad("at->states"))?;
+        // SAFETY: as above.
         let last = unsafe { slice_in(at.last_exchange, at.n_last_exchange, MAX_AGENTS) }
             .map_err(bad("at->last_exchange"))?;
+        // SAFETY: as above.
         let visits =
             unsafe { slice_in(at.visits, at.n_visits, MAX_CELLS) }.map_err(bad("at->visits"))?;
+        // SAFETY: as above.
         let poc = unsafe { slice_in(at.poc, at.n_poc, MAX_CELLS) }.map_err(bad("at->poc"))?;
         let mut st: Vec<UavState, MAX_AGENTS> = Vec::new();
         for x in states {
