@@ -413,3 +413,53 @@ fn headings_round_to_the_nearest_direction() {
     assert_eq!(heading_index(f32::INFINITY), None);
     assert_eq!(heading_index(f32::NAN), None);
 }
+
+#[test]
+fn texts_name_the_function_and_the_value() {
+    let text = |e: SessionError, function: &str| {
+        std::format!(
+            "{}",
+            Describe {
+                error: &e,
+                function
+            }
+        )
+    };
+    assert_eq!(
+        text(SessionError::WrongState(Need::Mission), "nart_plan"),
+        "nart_plan needs a mission: call nart_planner_build or nart_planner_load_mission first"
+    );
+    assert_eq!(
+        text(SessionError::WrongState(Need::Plan), "nart_evaluate"),
+        "nart_evaluate needs a plan: call nart_plan or nart_set_plan first"
+    );
+    // Numbers in the core's 6-digit form.
+    assert_eq!(
+        text(
+            SessionError::Refused(Refusal::InfiniteHeading(f32::NEG_INFINITY)),
+            "nart_uav_state_from_cell"
+        ),
+        "nart_uav_state_from_cell: heading_deg = -inf is infinite (NaN: no heading)"
+    );
+    assert_eq!(
+        text(SessionError::Refused(Refusal::BaseAltitude(2.5e5)), "f"),
+        "base_alt_m = 250000 m is outside -100000..100000"
+    );
+    assert_eq!(
+        text(
+            SessionError::Refused(Refusal::CountMismatch {
+                name: "n_states",
+                got: 1,
+                expected: 2
+            }),
+            "nart_planner_rendezvous_all_meet"
+        ),
+        "nart_planner_rendezvous_all_meet: n_states = 1, the mission needs 2"
+    );
+    // A core error: the core's own text, as it is.
+    let e = Error::NoUav;
+    assert_eq!(
+        text(SessionError::Core(Input::Mission, e), "nart_planner_build"),
+        std::format!("{e}")
+    );
+}
