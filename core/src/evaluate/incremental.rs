@@ -32,7 +32,7 @@ pub const INCREMENTAL_FROM_AGENTS: usize = 3;
 /// evaluated in full: the incremental code (tens of KB) would not fit the
 /// 128 KiB flash budget there, and it gains little for the
 /// microcontroller set's teams of up to 4 agents with rewards. Both ways give
-/// the same bits (`core/tests/incremental.rs`), so plans do not change.
+/// the same bits (`core/src/plan/tests/incremental.rs`), so plans do not change.
 const FULL_ONLY: bool = cfg!(target_os = "none");
 
 /// Steps and cells of the cached tables: none where they are never used

@@ -9,9 +9,11 @@
 pub mod anneal;
 pub mod attraction;
 pub mod group;
-pub mod moves;
+pub(crate) mod moves;
 pub mod replan;
 pub mod stream;
+#[cfg(test)]
+mod tests;
 
 pub use anneal::{chain_budget, chain_candidates, Chain, ChainStatus};
 pub use group::{
