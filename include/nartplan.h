@@ -213,6 +213,47 @@
 
 #if !defined(NART_CAPACITY_SMALL)
 /**
+ * An upper bound of `nart_flight_size()` on every supported target: size a
+ * static buffer with it when the size must be known at compile time.
+ */
+#define NART_FLIGHT_SIZE_MAX 4194304
+#endif
+
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * An upper bound of `nart_flight_size()` on every supported target: size a
+ * static buffer with it when the size must be known at compile time.
+ */
+#define NART_FLIGHT_SIZE_MAX 49152
+#endif
+
+/**
+ * An upper bound of `nart_flight_align()` on every supported target.
+ */
+#define NART_FLIGHT_ALIGN_MAX 16
+
+#if !defined(NART_CAPACITY_SMALL)
+/**
+ * Bytes of the longest plan-delta message (`nart_flight_delta_message`).
+ */
+#define NART_PLAN_DELTA_MAX_BYTES 24862
+#endif
+
+#if defined(NART_CAPACITY_SMALL)
+/**
+ * Bytes of the longest plan-delta message (`nart_flight_delta_message`).
+ */
+#define NART_PLAN_DELTA_MAX_BYTES 1242
+#endif
+
+/**
+ * Most messages one meeting takes: a knowledge message and a plan delta
+ * from every teammate.
+ */
+#define NART_FLIGHT_MAX_MESSAGES (2 * (NART_MAX_AGENTS - 1))
+
+#if !defined(NART_CAPACITY_SMALL)
+/**
  * Worst-case size of a mission message (either form, envelope included),
  * bytes: a buffer this long holds any mission.
  */
@@ -313,6 +354,12 @@
  * An upper bound of `nart_replan_scratch_align()` on every supported target.
  */
 #define NART_REPLAN_SCRATCH_ALIGN_MAX 16
+
+/**
+ * One UAV's flight agent (opaque to C). Lives in memory the caller
+ * provides; see `nart_flight_size`, `nart_flight_align`, `nart_flight_init`.
+ */
+typedef struct nart_flight nart_flight;
 
 /**
  * The planner (opaque to C). Lives in memory the caller provides; see
@@ -853,6 +900,59 @@ typedef struct nart_metrics {
      */
     uint32_t reports[NART_MAX_AGENTS];
 } nart_metrics;
+
+/**
+ * What `nart_flight_meet` did.
+ */
+typedef struct nart_flight_meeting {
+    /**
+     * UAVs (bit `u` = UAV `u`) whose newer path was adopted from a received delta.
+     */
+    uint32_t adopted;
+    /**
+     * UAVs of received delta entries that were ignored (stale, not
+     * applicable, invalid for the mission, or this UAV's own path).
+     */
+    uint32_t ignored;
+    /**
+     * UAVs of received entries in conflict (equal revisions, different paths).
+     */
+    uint32_t conflicts;
+    /**
+     * UAVs of which a teammate holds a newer revision than this agent after
+     * the merge (a delta was missing): this member's replan may differ.
+     */
+    uint32_t behind;
+    /**
+     * Non-members presumed lost for the replan.
+     */
+    uint32_t presumed_lost;
+    /**
+     * 1 if the meeting replanned (a configuration was given), else 0.
+     */
+    uint32_t replanned;
+    /**
+     * The replan's seed (derived from the mission, step, members and
+     * revisions); 0 without a replan.
+     */
+    uint64_t seed;
+    /**
+     * Candidates the replan evaluated; 0 without a replan.
+     */
+    uint64_t candidates;
+    /**
+     * The objective over the rest of the mission of the current remainder.
+     */
+    struct nart_objective before;
+    /**
+     * The objective over the rest of the new plan (at least `before`'s score).
+     */
+    struct nart_objective after;
+    /**
+     * `nart_flight_digest` after the meeting.
+     */
+    uint64_t digest;
+} nart_flight_meeting;
 
 /**
  * What the planner's mission is (`nart_planner_mission_info`).
@@ -2014,6 +2114,224 @@ nart_status nart_path_waypoints(const struct nart_planner *p,
  * `out` is NULL or writable.
  */
 nart_status nart_evaluate(struct nart_planner *p, struct nart_metrics *out);
+
+/**
+ * The size in bytes of the memory a flight needs (at most `NART_FLIGHT_SIZE_MAX`).
+ *
+ * Allocates nothing, does not block, thread-safe.
+ */
+size_t nart_flight_size(void);
+
+/**
+ * The alignment in bytes a flight's memory needs (at most `NART_FLIGHT_ALIGN_MAX`).
+ *
+ * Allocates nothing, does not block, thread-safe.
+ */
+size_t nart_flight_align(void);
+
+/**
+ * Starts the flight agent of UAV `uav` in the caller's memory `mem` of
+ * `len` bytes (at least `nart_flight_size()`, aligned to
+ * `nart_flight_align()`; a static buffer of `NART_FLIGHT_SIZE_MAX` bytes
+ * aligned to `NART_FLIGHT_ALIGN_MAX` always fits) from planner `p`'s mission
+ * and current plan: every path at revision 0, nothing known yet, the next
+ * step to observe 0. Writes its handle to `*out`. The flight keeps a copy
+ * of the plan; the planner must stay the one of this mission for its
+ * meetings (`NART_WRONG_MISSION` otherwise).
+ *
+ * Returns `NART_NULL_POINTER` (`mem` or `out` NULL), `NART_BUFFER_TOO_SMALL`
+ * (`len`), `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE`
+ * (no plan, or the planner inside another call), `NART_OUT_OF_RANGE` (`uav`
+ * at or past the number of UAVs). `*out` is written only on `NART_OK`; the reason of
+ * a failure is in `nart_planner_last_error`. Pair with `nart_flight_deinit`.
+ *
+ * Allocates nothing, does not block (it clears `nart_flight_size()` bytes).
+ *
+ * # Safety
+ * `p` is NULL or a planner handle; `mem` is NULL or valid for writes of
+ * `len` bytes and not otherwise used while the flight lives (and not a live
+ * flight); `out` is NULL or points to a writable pointer.
+ */
+nart_status nart_flight_init(void *mem,
+                             size_t len,
+                             struct nart_planner *p,
+                             size_t uav,
+                             struct nart_flight **out);
+
+/**
+ * Ends a flight made by `nart_flight_init`: its memory is the caller's again.
+ *
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`
+ * (not a live flight), `NART_WRONG_STATE` (inside another call: nothing is
+ * done). Allocates nothing, does not block.
+ *
+ * # Safety
+ * `f` is NULL or a pointer given by `nart_flight_init` whose memory is still valid.
+ */
+nart_status nart_flight_deinit(struct nart_flight *f);
+
+/**
+ * After flying step `step` (steps in order, each once, from 0): the UAV
+ * adds its own visit of its plan's cell at `step` to its knowledge.
+ *
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`,
+ * `NART_WRONG_STATE` (inside another call), `NART_OUT_OF_RANGE` (`step`
+ * is not the next step, or past the end of the UAV's path; the expected
+ * one is in `nart_flight_last_error`). Allocates nothing, does not block.
+ *
+ * # Safety
+ * `f` is NULL or a flight handle (live, or ended with its memory left as it was).
+ */
+nart_status nart_flight_observe(struct nart_flight *f, uint16_t step);
+
+/**
+ * Writes the knowledge message to send at a meeting (the UAV's knowledge
+ * with its plan revisions, format version 3) into `buf` of `len` bytes
+ * (`NART_KNOWLEDGE_MAX_BYTES` always suffice) and its length to `*written`.
+ *
+ * Returns `NART_NULL_POINTER` (`written` NULL, or `buf` NULL with room),
+ * `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE`,
+ * `NART_BUFFER_TOO_SMALL` (the needed length written to `*written`, `buf`
+ * untouched). Allocates nothing, does not block.
+ *
+ * # Safety
+ * `f` is NULL or a flight handle; `buf` is NULL or valid for writing `len`
+ * bytes; `written` is NULL or writable.
+ */
+nart_status nart_flight_knowledge_message(const struct nart_flight *f,
+                                          uint8_t *buf,
+                                          size_t len,
+                                          size_t *written);
+
+/**
+ * Writes the plan delta to send at a meeting into `buf` of `len` bytes
+ * (`NART_PLAN_DELTA_MAX_BYTES` always suffice) and its length to
+ * `*written`: the paths this UAV holds newer than some of the teammates
+ * whose knowledge messages are `peer_msgs` (`peer_lens[i]` bytes each,
+ * `n_peers` of them, at most `NART_MAX_AGENTS - 1`) do; a delta without
+ * entries when they are all up to date.
+ *
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`,
+ * `NART_WRONG_STATE`, `NART_CAPACITY_EXCEEDED` (`n_peers`), a received
+ * message's status (`NART_TRUNCATED`, `NART_BAD_CRC`, `NART_WRONG_KIND`,
+ * `NART_BAD_MESSAGE`: its index in `nart_flight_last_error`),
+ * `NART_BUFFER_TOO_SMALL` (the needed length written to `*written`).
+ * Allocates nothing, does not block.
+ *
+ * # Safety
+ * `f` is NULL or a flight handle; `peer_msgs`/`peer_lens` NULL or readable
+ * for `n_peers` values, each message readable for its length; `buf` NULL or
+ * valid for writing `len` bytes; `written` NULL or writable.
+ */
+nart_status nart_flight_delta_message(struct nart_flight *f,
+                                      const uint8_t *const *peer_msgs,
+                                      const size_t *peer_lens,
+                                      size_t n_peers,
+                                      uint8_t *buf,
+                                      size_t len,
+                                      size_t *written);
+
+/**
+ * A meeting at step `step` (the step observed last) of the UAVs in
+ * `members` (bit `u` = UAV `u`; this flight's UAV among them) with what the
+ * teammates sent: `msgs[i]` of `lens[i]` bytes, `n_msgs` of them (at most
+ * `NART_FLIGHT_MAX_MESSAGES`), each teammate's knowledge message and, if it
+ * sent one, its plan delta, in any order. Merges the knowledge (elementwise
+ * max), adopts newer paths of teammates, then, with `replan` not NULL,
+ * replans the members' rest with the group (SPEC 11a: non-members' paths
+ * and the plan's links with them kept), with that configuration's schedule,
+ * chains and budget and a seed derived from the mission, step, members and
+ * revisions, using the flight's working memory and planner `p`'s annealing
+ * chain; `p` must hold the mission the flight was started from. `replan`
+ * NULL: merge only. Writes `*out`.
+ *
+ * Returns `NART_OK`, `NART_BUDGET_REACHED` (the replan used its budget:
+ * the plan is valid), writing `*out`; or, with the flight unchanged (a
+ * failed replan after the merge keeps the merge) and the reason in
+ * `nart_planner_last_error`: `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`,
+ * `NART_INVALID_HANDLE` (`p` or `f`), `NART_WRONG_STATE` (`p` without a
+ * mission, or either inside another call), `NART_WRONG_MISSION` (`p`'s
+ * mission, or a message's, is not the flight's), `NART_OUT_OF_RANGE`
+ * (`step` is not the step observed last; a configuration value),
+ * `NART_INVALID_ARGUMENT` (`members` without this UAV or naming a UAV the
+ * mission lacks; a message of another grid or team), `NART_CAPACITY_EXCEEDED`
+ * (`n_msgs`, or more messages of a kind than teammates), a message's status
+ * (`NART_TRUNCATED`, `NART_BAD_CRC`, `NART_WRONG_KIND` (a delta without a
+ * knowledge message too), `NART_BAD_MESSAGE`).
+ *
+ * Allocates nothing. **Blocks** for the replan's budget.
+ *
+ * # Safety
+ * `f` is NULL or a flight handle and `p` NULL or a planner handle; `msgs`
+ * and `lens` NULL or readable for `n_msgs` values, each message readable for
+ * its length; `replan` NULL or readable; `out` NULL or writable.
+ */
+nart_status nart_flight_meet(struct nart_flight *f,
+                             struct nart_planner *p,
+                             uint16_t step,
+                             uint32_t members,
+                             const uint8_t *const *msgs,
+                             const size_t *lens,
+                             size_t n_msgs,
+                             const struct nart_plan_config *replan,
+                             struct nart_flight_meeting *out);
+
+/**
+ * Copies the flight's current path of UAV `uav` (cell indices, step 0
+ * first) into `cells` (room for `cap`) and its length to `*len`; pass
+ * `cells = NULL, cap = 0` to ask for the length.
+ *
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`,
+ * `NART_WRONG_STATE`, `NART_OUT_OF_RANGE` (`uav` >= the number of UAVs),
+ * `NART_BUFFER_TOO_SMALL` (the needed length written to `*len`).
+ * Allocates nothing, does not block.
+ *
+ * # Safety
+ * `f` is NULL or a flight handle; `cells` NULL or valid for writing `cap`
+ * values; `len` NULL or writable.
+ */
+nart_status nart_flight_path_cells(const struct nart_flight *f,
+                                   size_t uav,
+                                   uint16_t *cells,
+                                   size_t cap,
+                                   size_t *len);
+
+/**
+ * Writes the digest of the flight's plan and revisions to `*out`: members
+ * of a meeting that computed the same plan have the same digest.
+ *
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`,
+ * `NART_WRONG_STATE`. Allocates nothing, does not block.
+ *
+ * # Safety
+ * `f` is NULL or a flight handle; `out` NULL or writable.
+ */
+nart_status nart_flight_digest(const struct nart_flight *f, uint64_t *out);
+
+/**
+ * Writes the revision of UAV `uav`'s path in the flight's plan to `*out`
+ * (0 at the start; each replan the UAV took part in adds one).
+ *
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`,
+ * `NART_WRONG_STATE`, `NART_OUT_OF_RANGE` (`uav`). Allocates nothing.
+ *
+ * # Safety
+ * `f` is NULL or a flight handle; `out` NULL or writable.
+ */
+nart_status nart_flight_revision(const struct nart_flight *f, size_t uav, uint32_t *out);
+
+/**
+ * Copies the reason of the last failed call that took only this flight
+ * (NUL-terminated, truncated to `len`) into `buf`: "" after a success.
+ *
+ * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`,
+ * `NART_WRONG_STATE` (inside another call), `NART_BUFFER_TOO_SMALL`
+ * (truncated). Allocates nothing, does not block.
+ *
+ * # Safety
+ * `f` is NULL or a flight handle; `buf` NULL or valid for writes of `len` bytes.
+ */
+nart_status nart_flight_last_error(const struct nart_flight *f, char *buf, size_t len);
 
 /**
  * Writes what the planner's mission (built or loaded) is to `*out`: grid

@@ -20,6 +20,7 @@
 
 use crate::session::{Refusal, SessionError};
 use crate::status::*;
+use nartplan_core::flight::FlightError;
 use nartplan_core::wire::WireError;
 use nartplan_core::Error;
 
@@ -108,6 +109,7 @@ pub(crate) fn core_status(e: &Error, input: Input) -> nart_status {
         },
         Error::StateCellMismatch { .. } | Error::StateHeadingMismatch { .. } => NART_STATE_MISMATCH,
         Error::NoFlyingUav => NART_NO_FLYING_UAV,
+        Error::InvalidMember { .. } => NART_INVALID_ARGUMENT,
         _ => match input {
             Input::Mission => NART_INVALID_MISSION,
             Input::Rendezvous => NART_INVALID_ARGUMENT,
@@ -146,6 +148,12 @@ pub(crate) fn wire_status(e: &WireError, what: Content) -> nart_status {
         WireError::WrongMission { .. } => NART_WRONG_MISSION,
         // A received frame out of range, as `nart_planner_set_geo_frame` refuses it.
         WireError::InvalidFrame(_) => NART_OUT_OF_RANGE,
+        // A received message of another team size than the mission's.
+        WireError::RevisionCountMismatch { .. } | WireError::UavOutOfRange { .. } => match what {
+            Content::Plan => NART_INVALID_PLAN,
+            _ => NART_INVALID_ARGUMENT,
+        },
+        WireError::DeltaOrder { .. } | WireError::RevisionNotNewer { .. } => NART_BAD_MESSAGE,
         WireError::AgentOutOfRange { .. } | WireError::ExchangeAfterStep { .. } => match what {
             Content::Capture => NART_OUT_OF_RANGE,
             _ => NART_BAD_MESSAGE,
@@ -163,6 +171,25 @@ pub(crate) fn session_status(e: &SessionError) -> nart_status {
         SessionError::Wire(content, e) => wire_status(e, *content),
         SessionError::WrongState(_) => NART_WRONG_STATE,
         SessionError::Refused(r) => refusal_status(r),
+        SessionError::Flight(input, e) => flight_status(e, *input),
+    }
+}
+
+/// The status of flight-agent error `e` (`nart_flight_*`) about `input`: a
+/// core error is [`core_status`]'s about `input`, a received message's error
+/// [`wire_status`]'s for a knowledge message, an outgoing one's too (a
+/// buffer too small); the agent's own refusals by variant.
+pub(crate) fn flight_status(e: &FlightError, input: Input) -> nart_status {
+    match e {
+        FlightError::NotStarted => NART_WRONG_STATE,
+        FlightError::WrongMission { .. } => NART_WRONG_MISSION,
+        FlightError::StepOrder { .. } => NART_OUT_OF_RANGE,
+        FlightError::BadMembers { .. } => NART_INVALID_ARGUMENT,
+        FlightError::Received { error, .. } | FlightError::Wire(error) => {
+            wire_status(error, Content::Knowledge)
+        }
+        FlightError::Core(e) => core_status(e, input),
+        _ => NART_INVALID_ARGUMENT,
     }
 }
 
@@ -201,7 +228,7 @@ mod tests {
     /// One value of every variant of the core's `Error` (30 today). `expected`
     /// names every variant; `Error` is `#[non_exhaustive]`, so a variant the
     /// core adds later compiles, and must be added here and there.
-    fn all_core_errors() -> [Error; 34] {
+    fn all_core_errors() -> [Error; 35] {
         [
             Error::CapacityExceeded {
                 what: Item::Agents,
@@ -301,6 +328,10 @@ mod tests {
                 step: 17,
                 uavs: None,
             },
+            Error::InvalidMember {
+                uav: Some(3),
+                uavs: 2,
+            },
         ]
     }
 
@@ -352,6 +383,7 @@ mod tests {
             Error::ComponentOffGrid { .. } => [R, P, R, R],
             Error::ZeroBudget => [R, P, R, R],
             Error::RendezvousUnmeetable { .. } => [M, P, M, M],
+            Error::InvalidMember { .. } => [A, P, A, A],
             // A variant added to the core: give it its row above.
             _ => panic!("core Error variant without an expected status: {e:?}"),
         }
@@ -392,7 +424,7 @@ mod tests {
         };
         let b = NART_BAD_MESSAGE;
         // Rows: the status for Mission, Plan, Knowledge, Capture.
-        let rows: [(WireError, [nart_status; 4]); 17] = [
+        let rows: [(WireError, [nart_status; 4]); 21] = [
             (
                 WireError::BufferTooSmall { needed: 9 },
                 [NART_BUFFER_TOO_SMALL; 4],
@@ -461,6 +493,36 @@ mod tests {
                 [b, b, b, NART_OUT_OF_RANGE],
             ),
             (
+                WireError::RevisionCountMismatch {
+                    got: 3,
+                    expected: 2,
+                },
+                [
+                    NART_INVALID_ARGUMENT,
+                    NART_INVALID_PLAN,
+                    NART_INVALID_ARGUMENT,
+                    NART_INVALID_ARGUMENT,
+                ],
+            ),
+            (
+                WireError::UavOutOfRange { uav: 3, n_uavs: 2 },
+                [
+                    NART_INVALID_ARGUMENT,
+                    NART_INVALID_PLAN,
+                    NART_INVALID_ARGUMENT,
+                    NART_INVALID_ARGUMENT,
+                ],
+            ),
+            (WireError::DeltaOrder { uav: 1 }, [b; 4]),
+            (
+                WireError::RevisionNotNewer {
+                    uav: 1,
+                    revision: 1,
+                    base: 1,
+                },
+                [b; 4],
+            ),
+            (
                 WireError::GridMismatch {
                     got: 1,
                     expected: 2,
@@ -491,6 +553,10 @@ mod tests {
                 | WireError::ExchangeAfterStep { .. }
                 | WireError::GridMismatch { .. }
                 | WireError::WrongMission { .. }
+                | WireError::RevisionCountMismatch { .. }
+                | WireError::UavOutOfRange { .. }
+                | WireError::DeltaOrder { .. }
+                | WireError::RevisionNotNewer { .. }
                 | WireError::InvalidFrame(_) => {}
                 _ => panic!("wire error variant without a row: {e:?}"),
             }
@@ -504,6 +570,97 @@ mod tests {
                 assert_eq!(
                     wire_status(&WireError::Invalid(e), Content::Mission),
                     core_status(&e, Input::Mission)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_flight_error() {
+        let wire = WireError::WrongMission {
+            expected: 1,
+            found: 2,
+        };
+        let beyond = Error::StepBeyondPath {
+            uav: 0,
+            step: 9,
+            len: 3,
+        };
+        // Rows: the status about a Rendezvous (a meeting) and a Step (observe).
+        let rows: [(FlightError, [nart_status; 2]); 9] = [
+            (FlightError::NotStarted, [NART_WRONG_STATE; 2]),
+            (
+                FlightError::WrongMission {
+                    expected: 1,
+                    found: 2,
+                },
+                [NART_WRONG_MISSION; 2],
+            ),
+            (
+                FlightError::StepOrder {
+                    step: 3,
+                    expected: 2,
+                },
+                [NART_OUT_OF_RANGE; 2],
+            ),
+            (
+                FlightError::BadMembers {
+                    members: 4,
+                    uav: 0,
+                    n_uavs: 2,
+                },
+                [NART_INVALID_ARGUMENT; 2],
+            ),
+            (
+                FlightError::Received {
+                    index: 0,
+                    error: wire,
+                },
+                [NART_WRONG_MISSION; 2],
+            ),
+            (
+                FlightError::Received {
+                    index: 1,
+                    error: WireError::Truncated { needed: 9, got: 1 },
+                },
+                [NART_TRUNCATED; 2],
+            ),
+            (
+                FlightError::Wire(WireError::BufferTooSmall { needed: 9 }),
+                [NART_BUFFER_TOO_SMALL; 2],
+            ),
+            (
+                FlightError::Core(beyond),
+                [NART_STATE_MISMATCH, NART_OUT_OF_RANGE],
+            ),
+            (
+                FlightError::Core(Error::InvalidMember { uav: None, uavs: 2 }),
+                [NART_INVALID_ARGUMENT; 2],
+            ),
+        ];
+        for (e, want) in &rows {
+            // Names every variant: a new one panics here until it has a row.
+            match e {
+                FlightError::NotStarted
+                | FlightError::WrongMission { .. }
+                | FlightError::StepOrder { .. }
+                | FlightError::BadMembers { .. }
+                | FlightError::Received { .. }
+                | FlightError::Core(_)
+                | FlightError::Wire(_) => {}
+                _ => panic!("flight error variant without a row: {e:?}"),
+            }
+            for (k, input) in [Input::Rendezvous, Input::Step].iter().enumerate() {
+                assert_eq!(flight_status(e, *input), want[k], "{e:?} about {input:?}");
+                assert_eq!(session_status(&SessionError::Flight(*input, *e)), want[k]);
+            }
+        }
+        // A core error inside a flight error is the one mapping's.
+        for e in all_core_errors() {
+            for input in INPUTS {
+                assert_eq!(
+                    flight_status(&FlightError::Core(e), input),
+                    core_status(&e, input)
                 );
             }
         }

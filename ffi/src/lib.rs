@@ -27,6 +27,7 @@
 
 pub mod config;
 pub(crate) mod errmap;
+pub(crate) mod flight;
 pub mod geo;
 pub mod planner;
 pub(crate) mod session;

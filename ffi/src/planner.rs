@@ -44,9 +44,11 @@ use nartplan_core::{AgentKind, Knowledge, Mission, Objective, Plan};
 
 pub(crate) use crate::session::Session;
 
+mod flight;
 mod info;
 mod messages;
 mod replan;
+pub use flight::*;
 pub use info::*;
 pub use messages::*;
 pub use replan::*;

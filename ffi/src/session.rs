@@ -129,6 +129,8 @@ pub(crate) enum SessionError {
     WrongState(Need),
     /// A value the session refuses itself.
     Refused(Refusal),
+    /// A flight agent's error (`nart_flight_*`) about one input of the call.
+    Flight(Input, nartplan_core::flight::FlightError),
 }
 
 /// The result of a session call.
@@ -163,6 +165,7 @@ impl fmt::Display for Describe<'_> {
         match self.error {
             SessionError::Core(_, e) => write!(f, "{e}"),
             SessionError::Wire(_, e) => write!(f, "{e}"),
+            SessionError::Flight(_, e) => write!(f, "{function}: {e}"),
             SessionError::WrongState(Need::Mission) => {
                 write!(
                     f,
