@@ -31,9 +31,14 @@
 #   replan      replanning at a rendezvous (s0 = 30): the past kept, never worse
 #               over the rest, a lost UAV, known visits, an updated POC map,
 #               cancellation, determinism, every bad input's status
+#   flight      the flight loop (tests/c/flight.c): three UAVs of environment A,
+#               each with its own planner and flight agent; two meet, exchange
+#               knowledge and deltas as bytes and replan: same digest and paths,
+#               pasts and the non-member's path unchanged; a third merges later;
+#               every error path (NULLs, wrong mission, members, truncated)
 #   helpers     the mission getters, UAV states from telemetry and the all-meet
 #               rendezvous helper against hand-worked values
-#   sanitizers  errors, guards, messages, replan, helpers and example again under
+#   sanitizers  errors, guards, messages, replan, flight, helpers and example again under
 #               -fsanitize=address,undefined
 #   include     the header from two C++ (and two C) translation units linked together
 #   noalloc     zero heap calls in init/build/plan/read/evaluate, in the
@@ -276,6 +281,11 @@ step_replan() {
     run "${OUT}/replan"
 }
 
+step_flight() {
+    cc_c "${OUT}/flight" tests/c/flight.c
+    run "${OUT}/flight"
+}
+
 step_helpers() {
     cc_c "${OUT}/helpers" tests/c/helpers.c
     run "${OUT}/helpers"
@@ -298,6 +308,8 @@ step_sanitizers() {
     run "${OUT}/messages-san" | tail -n 1
     cc_c "${OUT}/replan-san" tests/c/replan.c "${san[@]}"
     run "${OUT}/replan-san" | tail -n 1
+    cc_c "${OUT}/flight-san" tests/c/flight.c "${san[@]}"
+    run "${OUT}/flight-san" | tail -n 1
     cc_c "${OUT}/helpers-san" tests/c/helpers.c "${san[@]}"
     run "${OUT}/helpers-san" | tail -n 1
     cc_c "${OUT}/example-san" tests/c/example.c "${san[@]}"
@@ -398,6 +410,7 @@ step capacity_link
 step messages
 step geo
 step replan
+step flight
 step helpers
 step sanitizers
 step include
