@@ -8,6 +8,8 @@
 
 static _Alignas(NART_PLANNER_ALIGN_MAX) uint8_t planner_mem[NART_PLANNER_SIZE_MAX];
 static _Alignas(NART_REPLAN_SCRATCH_ALIGN_MAX) uint8_t scratch_mem[NART_REPLAN_SCRATCH_SIZE_MAX];
+static _Alignas(NART_PLANNER_ALIGN_MAX) uint8_t planner2_mem[NART_PLANNER_SIZE_MAX];
+static _Alignas(NART_FLIGHT_ALIGN_MAX) uint8_t flight_mem[2][NART_FLIGHT_SIZE_MAX];
 static struct fw_rendezvous rendezvous;
 
 int main(void)
@@ -44,6 +46,11 @@ int main(void)
         return (int)rs;
     }
     s = fw_report_replan(p, rs, &rr, stdout, stderr);
+    if (s != NART_OK) {
+        return (int)s;
+    }
+    s = fw_flight(p, planner2_mem, sizeof planner2_mem, flight_mem[0], flight_mem[1], sizeof flight_mem[0],
+                  FW_FLIGHT_BUDGET, stdout, stderr);
     if (s != NART_OK) {
         return (int)s;
     }

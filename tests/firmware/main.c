@@ -23,6 +23,9 @@
 static _Alignas(NART_PLANNER_ALIGN_MAX) uint8_t planner_mem[FW_PLANNER_BYTES];
 /* The replan's scratch, also static. */
 static _Alignas(NART_REPLAN_SCRATCH_ALIGN_MAX) uint8_t scratch_mem[NART_REPLAN_SCRATCH_SIZE_MAX];
+/* Phase 3: a second planner instance and two flight agents, static too. */
+static _Alignas(NART_PLANNER_ALIGN_MAX) uint8_t planner2_mem[FW_PLANNER_BYTES];
+static _Alignas(NART_FLIGHT_ALIGN_MAX) uint8_t flight_mem[2][NART_FLIGHT_SIZE_MAX];
 static struct fw_rendezvous rendezvous;
 
 #define CALIBRATION_LOOPS 1000000u
@@ -57,8 +60,8 @@ int main(void)
 {
     size_t need = nart_planner_size();
     size_t align = nart_planner_align();
-    struct phase ph[7];
-    const int n_phases = 7;
+    struct phase ph[8];
+    const int n_phases = 8;
     struct nart_replan_result rr;
     uint64_t t0;
 
@@ -66,6 +69,9 @@ int main(void)
     printf("planner size %lu bytes, align %lu; static buffer %lu bytes at %p\n",
            (unsigned long)need, (unsigned long)align, (unsigned long)sizeof planner_mem,
            (void *)planner_mem);
+    printf("flight size %lu bytes, align %lu; static buffers 2 x %lu bytes\n",
+           (unsigned long)nart_flight_size(), (unsigned long)nart_flight_align(),
+           (unsigned long)sizeof flight_mem[0]);
     printf("replan scratch size %lu bytes, align %lu; static buffer %lu bytes at %p\n",
            (unsigned long)nart_replan_scratch_size(), (unsigned long)nart_replan_scratch_align(),
            (unsigned long)sizeof scratch_mem, (void *)scratch_mem);
@@ -132,6 +138,15 @@ int main(void)
     }
     phase_end(&ph[6], "replan-report", t0);
 
+    /* Phase 3: two planner instances meet in flight and agree. */
+    phase_begin(&t0);
+    s = fw_flight(p, planner2_mem, sizeof planner2_mem, flight_mem[0], flight_mem[1], sizeof flight_mem[0],
+                  FW_FLIGHT_BUDGET, stdout, stderr);
+    if (s != NART_OK) {
+        return (int)s;
+    }
+    phase_end(&ph[7], "flight-meet", t0);
+
     s = nart_planner_deinit(p);
     if (s != NART_OK) {
         fprintf(stderr, "FAIL: nart_planner_deinit returned %ld (%s)\n", (long)s, nart_status_str(s));
@@ -140,6 +155,8 @@ int main(void)
     printf("budget %lu candidates, %u chains, seed %u\n", (unsigned long)FW_BUDGET, FW_CHAINS, FW_SEED);
     printf("replan at step %u: budget %lu candidates, %u chains, seed %u\n", (unsigned)FW_S0,
            (unsigned long)FW_REPLAN_BUDGET, FW_REPLAN_CHAINS, FW_REPLAN_SEED);
+    printf("flight meeting at step %u: budget %lu candidates, %u chains\n", (unsigned)FW_MEET,
+           (unsigned long)FW_FLIGHT_BUDGET, FW_FLIGHT_CHAINS);
     /* Ticks as unsigned long (32 bits: 171 s at 25 MHz); newlib-nano's
      * printf has no 64-bit conversions. */
     printf("calibration %lu instructions = %lu ticks\n", 2ul * CALIBRATION_LOOPS, (unsigned long)cal);

@@ -227,3 +227,122 @@ nart_status fw_report_replan(nart_planner *p, nart_status replan_status,
     }
     return NART_OK;
 }
+
+static nart_status flight_fail(const nart_flight *f, FILE *err, const char *what, nart_status s)
+{
+    char msg[NART_ERROR_CAPACITY];
+    msg[0] = '\0';
+    if (f != NULL) {
+        (void)nart_flight_last_error(f, msg, sizeof msg);
+    }
+    fprintf(err, "FAIL: %s returned %ld (%s)%s%s\n", what, (long)s, nart_status_str(s),
+            msg[0] ? ": " : "", msg);
+    return s;
+}
+
+#define FCHECK(f, call)                                                                  \
+    do {                                                                                 \
+        nart_status s_ = (call);                                                         \
+        if (s_ != NART_OK) {                                                             \
+            return flight_fail((f), err, #call, s_);                                     \
+        }                                                                                \
+    } while (0)
+
+/* FNV-1a 64 of flight f's paths, as report_paths hashes a planner's. */
+static nart_status flight_paths_hash(const nart_flight *f, size_t n_uavs, uint64_t *out, FILE *err)
+{
+    static uint16_t cells[NART_MAX_STEPS];
+    uint64_t h = FW_FNV_OFFSET;
+    for (size_t u = 0; u < n_uavs; u++) {
+        size_t len = 0;
+        FCHECK(f, nart_flight_path_cells(f, u, cells, NART_MAX_STEPS, &len));
+        uint8_t le[2] = {(uint8_t)(len & 0xff), (uint8_t)(len >> 8)};
+        h = fw_fnv1a64(h, le, 2);
+        for (size_t i = 0; i < len; i++) {
+            le[0] = (uint8_t)(cells[i] & 0xff);
+            le[1] = (uint8_t)(cells[i] >> 8);
+            h = fw_fnv1a64(h, le, 2);
+        }
+    }
+    *out = h;
+    return NART_OK;
+}
+
+nart_status fw_flight(nart_planner *p, void *mem2, size_t len2, void *fmem0, void *fmem1, size_t flen,
+                      uint64_t budget, FILE *out, FILE *err)
+{
+    static uint16_t cells[3 * NART_MAX_STEPS];
+    static uint8_t know[2][NART_KNOWLEDGE_MAX_BYTES];
+    static uint8_t delta[2][NART_PLAN_DELTA_MAX_BYTES];
+    size_t lens[3], know_len[2], delta_len[2], n_uavs = 0, at = 0;
+    nart_planner *p2 = NULL;
+    nart_planner *planners[2];
+    nart_flight *f[2] = {NULL, NULL};
+    struct nart_flight_meeting mt[2];
+    struct nart_plan_config pc;
+    uint64_t paths[2];
+    nart_status s;
+
+    /* The second instance: same mission, p's current plan. */
+    s = fw_init(mem2, len2, err, &p2);
+    if (s != NART_OK) {
+        return s;
+    }
+    s = fw_build(p2, err);
+    if (s != NART_OK) {
+        return s;
+    }
+    CHECK(p, nart_planner_uav_count(p, &n_uavs));
+    for (size_t u = 0; u < n_uavs && u < 3; u++) {
+        CHECK(p, nart_path_cells(p, u, cells + at, NART_MAX_STEPS, &lens[u]));
+        at += lens[u];
+    }
+    CHECK(p2, nart_set_plan(p2, cells, lens, n_uavs));
+    planners[0] = p;
+    planners[1] = p2;
+    CHECK(p, nart_flight_init(fmem0, flen, p, 0, &f[0]));
+    CHECK(p2, nart_flight_init(fmem1, flen, p2, 1, &f[1]));
+
+    for (int i = 0; i < 2; i++) {
+        for (uint16_t step = 0; step <= FW_MEET; step++) {
+            FCHECK(f[i], nart_flight_observe(f[i], step));
+        }
+        FCHECK(f[i], nart_flight_knowledge_message(f[i], know[i], sizeof know[i], &know_len[i]));
+    }
+    for (int i = 0; i < 2; i++) {
+        const uint8_t *peer = know[1 - i];
+        size_t peer_len = know_len[1 - i];
+        FCHECK(f[i], nart_flight_delta_message(f[i], &peer, &peer_len, 1, delta[i], sizeof delta[i],
+                                               &delta_len[i]));
+    }
+    CHECK(p, nart_plan_config_default(&pc));
+    pc.budget = budget;
+    pc.chains = FW_FLIGHT_CHAINS;
+    for (int i = 0; i < 2; i++) {
+        const uint8_t *msgs[2] = {know[1 - i], delta[1 - i]};
+        size_t mlens[2] = {know_len[1 - i], delta_len[1 - i]};
+        s = nart_flight_meet(f[i], planners[i], FW_MEET, 0x3, msgs, mlens, 2, &pc, &mt[i]);
+        if (!nart_status_is_ok(s)) {
+            return fail(planners[i], err, "nart_flight_meet", s);
+        }
+        s = flight_paths_hash(f[i], n_uavs, &paths[i], err);
+        if (s != NART_OK) {
+            return s;
+        }
+        fprintf(out,
+                "digest flight uav%d meet %u status %ld digest 0x%08lx%08lx candidates %lu paths "
+                "0x%08lx%08lx\n",
+                i, (unsigned)FW_MEET, (long)s, (unsigned long)(mt[i].digest >> 32),
+                (unsigned long)(mt[i].digest & 0xffffffffu), (unsigned long)mt[i].candidates,
+                (unsigned long)(paths[i] >> 32), (unsigned long)(paths[i] & 0xffffffffu));
+    }
+    if (mt[0].digest != mt[1].digest || paths[0] != paths[1]) {
+        fprintf(err, "FAIL: the two members of the meeting computed different plans\n");
+        return NART_INVALID_PLAN;
+    }
+    for (int i = 0; i < 2; i++) {
+        FCHECK(f[i], nart_flight_deinit(f[i]));
+    }
+    CHECK(p2, nart_planner_deinit(p2));
+    return NART_OK;
+}

@@ -72,6 +72,24 @@ nart_status fw_replan(nart_planner *p, void *scratch_mem, size_t scratch_len,
 nart_status fw_report_replan(nart_planner *p, nart_status replan_status,
                              const struct nart_replan_result *res, FILE *out, FILE *err);
 
+/* Phase 3 (issue 16): two planner instances that meet in flight. The step
+ * of the meeting, the replan's candidates (all chains) and chains. */
+#define FW_MEET 40
+#ifndef FW_FLIGHT_BUDGET
+#define FW_FLIGHT_BUDGET 2000
+#endif
+#define FW_FLIGHT_CHAINS 2
+
+/* A second planner instance in `mem2` (`len2` bytes) gets the mission and
+ * p's current plan (nart_set_plan); UAV 0's flight agent (from p, in
+ * `fmem0`) and UAV 1's (from the second planner, in `fmem1`, `flen` bytes
+ * each) fly steps 0..=FW_MEET, exchange their knowledge and plan deltas as
+ * bytes and meet with a replan of `budget` candidates. Prints a digest line
+ * of each member (status, digest, candidates, the hash of its paths); fails
+ * (NART_INVALID_PLAN) if the two differ. */
+nart_status fw_flight(nart_planner *p, void *mem2, size_t len2, void *fmem0, void *fmem1, size_t flen,
+                      uint64_t budget, FILE *out, FILE *err);
+
 /* FNV-1a 64, fed with each UAV's path in order: its length as a
  * little-endian u16, then its cells as little-endian u16 values. */
 uint64_t fw_fnv1a64(uint64_t h, const uint8_t *bytes, size_t n);

@@ -197,6 +197,15 @@ if ! diff -u "${OUT}/digest-host.txt" "${OUT}/digest-fw.txt"; then
     die "the firmware's digests differ from the host's (diff above: - host, + cortex-m4f)"
 fi
 
+# The two flight agents of phase 3 computed the same plan (digest and paths).
+flight_digests="$(sed -n 's/^digest flight uav[01] meet [0-9]* status [0-9]* \(digest 0x[0-9a-f]* candidates [0-9]* paths 0x[0-9a-f]*\)$/\1/p' "${OUT}/digest-fw.txt" | sort -u)"
+[[ -n "${flight_digests}" ]] || die "the firmware printed no flight digests"
+[[ $(wc -l <<<"${flight_digests}") -eq 1 ]] ||
+    die "the two flight agents' digests differ: ${flight_digests}"
+echo "flight agents agree: ${flight_digests}"
+flight_bytes="$(sed -n 's/^flight size \([0-9]*\) bytes.*/\1/p' "${OUT}/qemu.txt")"
+echo "flight agent state: ${flight_bytes} bytes of RAM each"
+
 # Guest instructions per phase: ticks x 40 (checked by the calibration line).
 cal="$(sed -n 's/^calibration \([0-9]*\) instructions = \([0-9]*\) ticks$/\1 \2/p' "${OUT}/qemu.txt")"
 if [[ -n "${cal}" ]]; then
