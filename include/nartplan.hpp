@@ -958,6 +958,151 @@ class planner {
     bool heap_ = false;
 };
 
+/**
+ * Static storage that always fits a flight: `NART_FLIGHT_SIZE_MAX` bytes
+ * aligned to `NART_FLIGHT_ALIGN_MAX`. It must outlive the flight.
+ */
+struct flight_storage {
+    /** The memory. */
+    alignas(NART_FLIGHT_ALIGN_MAX) unsigned char memory[NART_FLIGHT_SIZE_MAX];
+    /** The memory as a span. */
+    span<unsigned char> bytes() noexcept { return span<unsigned char>(memory, sizeof memory); }
+};
+
+/**
+ * One UAV's flight agent (`nart_flight_*`) in caller storage, ended by the
+ * destructor (`nart_flight_deinit`). Movable, not copyable. `init` and
+ * `meet` report the planner's last error; the other calls the flight's.
+ */
+class flight {
+  public:
+    /** No flight (what a moved-from object holds). */
+    flight() noexcept = default;
+    /**
+     * Starts UAV `uav`'s agent in `mem` (at least `nart_flight_size()` bytes
+     * aligned to `nart_flight_align()`, checked here first) from `p`'s
+     * mission and current plan. `mem` must outlive it.
+     */
+    static ret<flight> init(span<unsigned char> mem, planner &p, std::size_t uav) {
+        error_info e = detail::check_memory(mem, nart_flight_size(), nart_flight_align(),
+                                            "nart_flight_init", "nart_flight");
+        if (e.status() != NART_OK) return detail::fail<flight>(e);
+        nart_flight *f = nullptr;
+        nart_status s = nart_flight_init(mem.data(), mem.size(), p.get(), uav, &f);
+        if (s != NART_OK) return detail::fail<flight>(detail::capture(p.get(), s, "nart_flight_init"));
+        return flight(f);
+    }
+    /** Ends the flight (`reset()`). */
+    ~flight() { reset(); }
+    flight(const flight &) = delete;
+    flight &operator=(const flight &) = delete;
+    /** Takes `other`'s flight; `other` is left empty. */
+    flight(flight &&other) noexcept : f_(std::exchange(other.f_, nullptr)) {}
+    /** Ends this flight, then takes `other`'s. */
+    flight &operator=(flight &&other) noexcept {
+        if (this != &other) {
+            reset();
+            f_ = std::exchange(other.f_, nullptr);
+        }
+        return *this;
+    }
+    /** Ends the flight now (its memory is the caller's again). */
+    void reset() noexcept {
+        if (f_ != nullptr) nart_flight_deinit(f_);
+        f_ = nullptr;
+    }
+    /** The C handle (NULL if empty). */
+    nart_flight *get() const noexcept { return f_; }
+    /** Whether it holds a flight. */
+    explicit operator bool() const noexcept { return f_ != nullptr; }
+
+    /** `nart_flight_observe`: after flying `step`. */
+    ret<void> observe(std::uint16_t step) {
+        return check(nart_flight_observe(f_, step), "nart_flight_observe");
+    }
+    /** `nart_flight_knowledge_message` into `buf`: the bytes written. */
+    ret<std::size_t> knowledge_message(span<std::uint8_t> buf) const {
+        std::size_t n = 0;
+        nart_status s = nart_flight_knowledge_message(f_, buf.data(), buf.size(), &n);
+        return value_or_fail(s, "nart_flight_knowledge_message", n);
+    }
+    /**
+     * `nart_flight_delta_message` for the peers' knowledge messages
+     * (`peers[i]`, `peer_lens[i]` bytes) into `buf`: the bytes written.
+     */
+    ret<std::size_t> delta_message(span<const std::uint8_t *const> peers,
+                                   span<const std::size_t> peer_lens, span<std::uint8_t> buf) {
+        if (peers.size() != peer_lens.size()) {
+            return detail::fail<std::size_t>(error_info(NART_INVALID_ARGUMENT,
+                                                        "nart_flight_delta_message",
+                                                        "peers and peer_lens differ in length"));
+        }
+        std::size_t n = 0;
+        nart_status s = nart_flight_delta_message(f_, peers.data(), peer_lens.data(), peers.size(),
+                                                  buf.data(), buf.size(), &n);
+        return value_or_fail(s, "nart_flight_delta_message", n);
+    }
+    /**
+     * `nart_flight_meet` with planner `p` (the flight's mission), the
+     * messages `msgs[i]` of `lens[i]` bytes, replanning with `replan` if
+     * not NULL.
+     */
+    ret<nart_flight_meeting> meet(planner &p, std::uint16_t step, std::uint32_t members,
+                                  span<const std::uint8_t *const> msgs,
+                                  span<const std::size_t> lens, const nart_plan_config *replan) {
+        if (msgs.size() != lens.size()) {
+            return detail::fail<nart_flight_meeting>(error_info(
+                NART_INVALID_ARGUMENT, "nart_flight_meet", "msgs and lens differ in length"));
+        }
+        nart_flight_meeting m{};
+        nart_status s = nart_flight_meet(f_, p.get(), step, members, msgs.data(), lens.data(),
+                                         msgs.size(), replan, &m);
+        return detail::value_or_fail(p.get(), s, "nart_flight_meet", m);
+    }
+    /** `nart_flight_digest`. */
+    ret<std::uint64_t> digest() const {
+        std::uint64_t d = 0;
+        nart_status s = nart_flight_digest(f_, &d);
+        return value_or_fail(s, "nart_flight_digest", d);
+    }
+    /** `nart_flight_revision` of UAV `uav`. */
+    ret<std::uint32_t> revision(std::size_t uav) const {
+        std::uint32_t r = 0;
+        nart_status s = nart_flight_revision(f_, uav, &r);
+        return value_or_fail(s, "nart_flight_revision", r);
+    }
+    /** `nart_flight_path_cells` of UAV `uav`. */
+    ret<cell_path> path_cells(std::size_t uav) const {
+        cell_path path;
+        std::size_t len = 0;
+        nart_status s = nart_flight_path_cells(f_, uav, path.data(), cell_path::capacity, &len);
+        if (s != NART_OK) return value_or_fail(s, "nart_flight_path_cells", path);
+        path.resize(len);
+        return path;
+    }
+
+  private:
+    explicit flight(nart_flight *f) noexcept : f_(f) {}
+    /** The error of a failed flight call, with the flight's last error. */
+    error_info capture(nart_status s, const char *function) const noexcept {
+        error_info e(s, function, nullptr);
+        nart_status r = nart_flight_last_error(f_, e.message_buffer(), NART_ERROR_CAPACITY);
+        if (r != NART_OK && r != NART_BUFFER_TOO_SMALL) e.set_message(nullptr);
+        return e;
+    }
+    ret<void> check(nart_status s, const char *function) const {
+        if (!is_ok(s)) return detail::fail<void>(capture(s, function));
+        return ret<void>();
+    }
+    template <class T>
+    ret<T> value_or_fail(nart_status s, const char *function, T v) const {
+        if (!is_ok(s)) return detail::fail<T>(capture(s, function));
+        return v;
+    }
+
+    nart_flight *f_ = nullptr;
+};
+
 }  // namespace nart
 
 #endif /* NARTPLAN_HPP */

@@ -35,7 +35,8 @@
 #               each with its own planner and flight agent; two meet, exchange
 #               knowledge and deltas as bytes and replan: same digest and paths,
 #               pasts and the non-member's path unchanged; a third merges later;
-#               every error path (NULLs, wrong mission, members, truncated)
+#               every error path (NULLs, wrong mission, members, truncated);
+#               tests/c/flight.cpp: the same meeting through nart::flight
 #   helpers     the mission getters, UAV states from telemetry and the all-meet
 #               rendezvous helper against hand-worked values
 #   sanitizers  errors, guards, messages, replan, flight, helpers and example again under
@@ -284,6 +285,8 @@ step_replan() {
 step_flight() {
     cc_c "${OUT}/flight" tests/c/flight.c
     run "${OUT}/flight"
+    cc_cxx "${OUT}/flight-cxx" tests/c/flight.cpp
+    run "${OUT}/flight-cxx"
 }
 
 step_helpers() {
@@ -310,6 +313,8 @@ step_sanitizers() {
     run "${OUT}/replan-san" | tail -n 1
     cc_c "${OUT}/flight-san" tests/c/flight.c "${san[@]}"
     run "${OUT}/flight-san" | tail -n 1
+    cc_cxx "${OUT}/flight-cxx-san" tests/c/flight.cpp "${san[@]}"
+    run "${OUT}/flight-cxx-san" | tail -n 1
     cc_c "${OUT}/helpers-san" tests/c/helpers.c "${san[@]}"
     run "${OUT}/helpers-san" | tail -n 1
     cc_c "${OUT}/example-san" tests/c/example.c "${san[@]}"
