@@ -221,6 +221,9 @@ unsafe fn flight_in_place(f: *mut nart_flight) {
 /// a failure is in `nart_planner_last_error`. Pair with `nart_flight_deinit`.
 ///
 /// Allocates nothing, does not block (it clears `nart_flight_size()` bytes).
+/// Stack: as `nart_planner_init` (its largest table, about 1.8 MiB with the
+/// default capacities, is built on the stack first; give the thread at least
+/// 4 MiB; about 50 KiB with `NART_CAPACITY_SMALL`).
 ///
 /// # Safety
 /// `p` is NULL or a planner handle; `mem` is NULL or valid for writes of
