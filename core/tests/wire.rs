@@ -393,11 +393,10 @@ fn knowledge_round_trips() {
     assert_eq!(*out, s);
     assert_eq!(
         wire::decode_knowledge_for(&msg, &rich(), &mut out),
-        Err(WireError::Invalid(Error::CapacityExceeded {
-            what: Item::Agents,
-            limit: 4,
-            requested: 3
-        }))
+        Err(WireError::TeamMismatch {
+            got: 3,
+            expected: 4
+        })
     );
 }
 

@@ -141,7 +141,7 @@ pub(crate) fn wire_status(e: &WireError, what: Content) -> nart_status {
             Content::Knowledge => NART_BAD_MESSAGE,
             Content::Capture => NART_OUT_OF_RANGE,
         },
-        WireError::GridMismatch { .. } => match what {
+        WireError::GridMismatch { .. } | WireError::TeamMismatch { .. } => match what {
             Content::Plan => NART_INVALID_PLAN,
             _ => NART_INVALID_ARGUMENT,
         },
@@ -198,7 +198,6 @@ pub(crate) fn refusal_status(r: &Refusal) -> nart_status {
     match r {
         Refusal::StaticEntityWithoutCell
         | Refusal::MobileEntityWithCell
-        | Refusal::TeamMismatch { .. }
         | Refusal::CountMismatch { .. }
         | Refusal::Setting(_) => NART_INVALID_ARGUMENT,
         Refusal::TooManyComponents(_) => NART_CAPACITY_EXCEEDED,
@@ -424,7 +423,7 @@ mod tests {
         };
         let b = NART_BAD_MESSAGE;
         // Rows: the status for Mission, Plan, Knowledge, Capture.
-        let rows: [(WireError, [nart_status; 4]); 21] = [
+        let rows: [(WireError, [nart_status; 4]); 22] = [
             (
                 WireError::BufferTooSmall { needed: 9 },
                 [NART_BUFFER_TOO_SMALL; 4],
@@ -534,6 +533,18 @@ mod tests {
                     NART_INVALID_ARGUMENT,
                 ],
             ),
+            (
+                WireError::TeamMismatch {
+                    got: 3,
+                    expected: 4,
+                },
+                [
+                    NART_INVALID_ARGUMENT,
+                    NART_INVALID_PLAN,
+                    NART_INVALID_ARGUMENT,
+                    NART_INVALID_ARGUMENT,
+                ],
+            ),
         ];
         for (e, want) in &rows {
             // Names every variant: a new one panics here until it has a row.
@@ -552,6 +563,7 @@ mod tests {
                 | WireError::AgentOutOfRange { .. }
                 | WireError::ExchangeAfterStep { .. }
                 | WireError::GridMismatch { .. }
+                | WireError::TeamMismatch { .. }
                 | WireError::WrongMission { .. }
                 | WireError::RevisionCountMismatch { .. }
                 | WireError::UavOutOfRange { .. }
@@ -674,18 +686,11 @@ mod tests {
             limit: 89.5,
         };
         // Each refusal with the status the C header documents for it.
-        let rows: [(Refusal, nart_status); 12] = [
+        let rows: [(Refusal, nart_status); 11] = [
             (Refusal::StaticEntityWithoutCell, NART_INVALID_ARGUMENT),
             (Refusal::MobileEntityWithCell, NART_INVALID_ARGUMENT),
             (Refusal::TooManyComponents(9), NART_CAPACITY_EXCEEDED),
             (Refusal::NoSuchUav { uav: 2, n_uavs: 2 }, NART_OUT_OF_RANGE),
-            (
-                Refusal::TeamMismatch {
-                    got: 3,
-                    expected: 2,
-                },
-                NART_INVALID_ARGUMENT,
-            ),
             (
                 Refusal::CountMismatch {
                     name: "n_states",
@@ -714,7 +719,6 @@ mod tests {
                 | Refusal::MobileEntityWithCell
                 | Refusal::TooManyComponents(_)
                 | Refusal::NoSuchUav { .. }
-                | Refusal::TeamMismatch { .. }
                 | Refusal::CountMismatch { .. }
                 | Refusal::NoGeoFrame
                 | Refusal::GeoFrame(_)

@@ -82,13 +82,6 @@ pub(crate) enum Refusal {
         /// UAVs there are.
         n_uavs: usize,
     },
-    /// A knowledge snapshot of a team of another size than the mission's.
-    TeamMismatch {
-        /// The snapshot's team, agents.
-        got: usize,
-        /// The mission's agents.
-        expected: usize,
-    },
     /// An array of an all-meet rendezvous whose length is not the mission's count.
     CountMismatch {
         /// The count, as the C header names it (`"n_states"`).
@@ -192,10 +185,6 @@ impl fmt::Display for Describe<'_> {
                 Refusal::NoSuchUav { uav, n_uavs } => {
                     write!(f, "{function}: uav {uav} is not below the plan's {n_uavs} UAVs")
                 }
-                Refusal::TeamMismatch { got, expected } => write!(
-                    f,
-                    "the snapshot's team has {got} agents, the mission's {expected}"
-                ),
                 Refusal::CountMismatch {
                     name,
                     got,
@@ -1131,31 +1120,9 @@ impl Session {
             };
             return Err(SessionError::Core(Input::Mission, e));
         }
-        let (identity, cells) = (m.identity(), m.grid().len());
-        wire::decode_knowledge(msg, &mut self.snap).map_err(wire_err(Content::Knowledge))?;
-        // Not `decode_knowledge_for`: it reports a team of another size as
-        // `CapacityExceeded`, where the C API documents `INVALID_ARGUMENT`.
-        if self.snap.cells as usize != cells {
-            let e = WireError::GridMismatch {
-                got: self.snap.cells as usize,
-                expected: cells,
-            };
-            return Err(SessionError::Wire(Content::Knowledge, e));
-        }
-        let team = self.snap.n_agents as usize;
-        if team != n_agents {
-            return Err(SessionError::Refused(Refusal::TeamMismatch {
-                got: team,
-                expected: n_agents,
-            }));
-        }
-        if self.snap.mission != identity {
-            let e = WireError::WrongMission {
-                expected: identity,
-                found: self.snap.mission,
-            };
-            return Err(SessionError::Wire(Content::Knowledge, e));
-        }
+        // The grid, team and mission checks are the decoder's.
+        wire::decode_knowledge_for(msg, &self.mission, &mut self.snap)
+            .map_err(wire_err(Content::Knowledge))?;
         wire::merge_into(&mut self.knowledge, agent, &self.snap)
             .map_err(wire_err(Content::Knowledge))
     }

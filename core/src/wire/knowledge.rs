@@ -332,12 +332,10 @@ fn check_knowledge_for(m: &Mission, w: &KnowledgeWire<'_>) -> Result<(), WireErr
         });
     }
     if w.n_agents as usize != m.agents().len() {
-        return Err(Error::CapacityExceeded {
-            what: Item::Agents,
-            limit: m.agents().len(),
-            requested: w.n_agents as usize,
-        }
-        .into());
+        return Err(WireError::TeamMismatch {
+            got: w.n_agents as usize,
+            expected: m.agents().len(),
+        });
     }
     check_mission(m, u64::from_le_bytes(w.mission))
 }

@@ -381,6 +381,13 @@ pub enum WireError {
         /// Cells of the mission.
         expected: usize,
     },
+    /// A knowledge snapshot's team differs from the mission's.
+    TeamMismatch {
+        /// Agents of the message.
+        got: usize,
+        /// Agents of the mission.
+        expected: usize,
+    },
     /// A plan or snapshot made for another mission: its mission identity is
     /// not the mission's ([`Mission::identity`]).
     WrongMission {
@@ -474,6 +481,10 @@ impl fmt::Display for WireError {
             WireError::GridMismatch { got, expected } => write!(
                 f,
                 "the message's grid has {got} cells, the mission's {expected}"
+            ),
+            WireError::TeamMismatch { got, expected } => write!(
+                f,
+                "the message's team has {got} agents, the mission's {expected}"
             ),
             WireError::WrongMission { expected, found } => write!(
                 f,
