@@ -113,6 +113,21 @@ pub struct AgentSpec {
     pub cell: Option<(i32, i32)>,
 }
 
+impl AgentSpec {
+    /// Checks what a spec alone must satisfy, as agent `agent` of a mission:
+    /// a static entity needs its cell ([`Error::MissingEntityCell`]). The
+    /// builder checks every agent with it; the cell's place on the grid is
+    /// checked with the grid.
+    pub fn check(&self, agent: usize) -> Result<()> {
+        if self.kind == AgentKind::StaticEntity && self.cell.is_none() {
+            return Err(Error::MissingEntityCell {
+                agent: agent.min(u8::MAX as usize) as u8,
+            });
+        }
+        Ok(())
+    }
+}
+
 /// Where an agent's part of a mission starts. A mission built by
 /// [`MissionBuilder`] starts fresh ([`AgentStart::FRESH`]); a remainder mission
 /// ([`Mission::remainder_into`]) starts each agent from its state at the
@@ -361,9 +376,7 @@ impl<'a> MissionBuilder<'a> {
                     }
                 }
                 AgentKind::StaticEntity => {
-                    if cell.is_none() {
-                        return Err(Error::MissingEntityCell { agent: i as u8 });
-                    }
+                    a.check(i)?;
                     Agent {
                         kind: a.kind,
                         explorer: false,

@@ -271,6 +271,15 @@ fn agent_errors() {
         })
         .unwrap();
     assert_eq!(build(&b).err(), Some(Error::MissingEntityCell { agent: 1 }));
+    // The same rule on a spec alone (the C API's add_agent uses it).
+    let spec = |kind, cell| AgentSpec { kind, cell };
+    assert_eq!(
+        spec(AgentKind::StaticEntity, None).check(2),
+        Err(Error::MissingEntityCell { agent: 2 })
+    );
+    assert_eq!(spec(AgentKind::StaticEntity, Some((1, 1))).check(2), Ok(()));
+    assert_eq!(spec(AgentKind::Uav, None).check(0), Ok(()));
+    assert_eq!(spec(AgentKind::MobileEntity, None).check(3), Ok(()));
 }
 
 #[test]

@@ -557,14 +557,12 @@ impl Session {
         cell: Option<(i32, i32)>,
     ) -> SessionResult<()> {
         self.touch();
-        match (kind, cell) {
-            (AgentKind::StaticEntity, None) => {
-                return Err(SessionError::Refused(Refusal::StaticEntityWithoutCell))
-            }
-            (AgentKind::MobileEntity, Some(_)) => {
-                return Err(SessionError::Refused(Refusal::MobileEntityWithCell))
-            }
-            _ => {}
+        let spec = AgentSpec { kind, cell };
+        // The core's rule; refused here as the argument of this call.
+        spec.check(self.settings.agents.len())
+            .map_err(|_| SessionError::Refused(Refusal::StaticEntityWithoutCell))?;
+        if kind == AgentKind::MobileEntity && cell.is_some() {
+            return Err(SessionError::Refused(Refusal::MobileEntityWithCell));
         }
         if let Some((x, y)) = cell {
             let (w, h) = self.dims();
@@ -572,7 +570,7 @@ impl Session {
         }
         let agents = &mut self.settings.agents;
         let n = agents.len();
-        agents.push(AgentSpec { kind, cell }).map_err(|_| {
+        agents.push(spec).map_err(|_| {
             let e = Error::CapacityExceeded {
                 what: Item::Agents,
                 limit: MAX_AGENTS,
