@@ -73,6 +73,14 @@ pub fn trial_rng(seed: u64, trial: u64) -> (TrialRng, TrialRng) {
     (detect, links)
 }
 
+/// The earlier of two known detection steps (`None`: not known).
+fn earliest(a: Option<u16>, b: Option<u16>) -> Option<u16> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
 /// A uniform `f64` in `[0, 1)` from the top 53 bits of one `u64`.
 fn unit(rng: &mut TrialRng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
@@ -305,6 +313,19 @@ impl<'a> Flight<'a> {
         (c < self.cumulative.len()).then_some(c as Cell)
     }
 
+    /// Whether the link of agents at cells `a` and `b` (pair level `level`)
+    /// is usable at this step (module docs, item 3): the planner's rule
+    /// `csi >= 0` without shadowing; with shadowing `sigma`, one draw from
+    /// `links` against `Phi(margin / sigma)`. Both policies draw through here.
+    fn link_usable(&self, a: Cell, b: Cell, level: u8, links: &mut TrialRng) -> bool {
+        if self.sigma > 0.0 {
+            let p = phi(self.m.margin(a, b, level) as f64 / self.sigma);
+            unit(links) < p
+        } else {
+            self.m.csi(a, b, level) >= 0.0
+        }
+    }
+
     /// Flies trial `trial` of seed `seed`.
     // Agent indices address several per-agent tables at once.
     #[allow(clippy::needless_range_loop)]
@@ -352,13 +373,7 @@ impl<'a> Flight<'a> {
                     continue;
                 }
                 let (a, b) = (self.cells[i][s], self.cells[j][s]);
-                let usable = if self.sigma > 0.0 {
-                    let p = phi(m.margin(a, b, level) as f64 / self.sigma);
-                    unit(&mut link_rng) < p
-                } else {
-                    m.csi(a, b, level) >= 0.0
-                };
-                if usable {
+                if self.link_usable(a, b, level, &mut link_rng) {
                     partners[i] |= 1 << j;
                     partners[j] |= 1 << i;
                     out.exchanges += 1;
@@ -380,10 +395,7 @@ impl<'a> Flight<'a> {
                     while p != 0 {
                         let j = p.trailing_zeros() as usize;
                         p &= p - 1;
-                        knows[i] = match (knows[i], before[j]) {
-                            (Some(a), Some(b)) => Some(a.min(b)),
-                            (a, b) => a.or(b),
-                        };
+                        knows[i] = earliest(knows[i], before[j]);
                     }
                     if partners[i] != 0 {
                         last[i] = step;

@@ -56,7 +56,7 @@ use nartplan_core::wire::{
 };
 use nartplan_core::{AgentKind, Cell, Plan, MAX_AGENTS};
 
-use super::{phi, trial_rng, unit, Flight, Scratch, TrialResult};
+use super::{earliest, trial_rng, unit, Flight, Scratch, TrialResult};
 
 /// The default replan budget of `--policy replan`, candidates: what a
 /// 168 MHz Cortex-M4 runs in about 1 s (the firmware test's replan costs
@@ -126,13 +126,6 @@ fn bits(mut x: u32) -> impl Iterator<Item = usize> {
             b
         })
     })
-}
-
-fn earliest(a: Option<u16>, b: Option<u16>) -> Option<u16> {
-    match (a, b) {
-        (Some(a), Some(b)) => Some(a.min(b)),
-        (a, b) => a.or(b),
-    }
 }
 
 impl Flight<'_> {
@@ -237,13 +230,7 @@ impl Flight<'_> {
                     continue;
                 }
                 let (a, b) = (cell[i], cell[j]);
-                let usable = if self.sigma > 0.0 {
-                    let p = phi(m.margin(a, b, level) as f64 / self.sigma);
-                    unit(&mut link_rng) < p
-                } else {
-                    m.csi(a, b, level) >= 0.0
-                };
-                if usable {
+                if self.link_usable(a, b, level, &mut link_rng) {
                     partners[i] |= 1 << j;
                     partners[j] |= 1 << i;
                     out.exchanges += 1;
