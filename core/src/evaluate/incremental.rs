@@ -156,7 +156,8 @@ pub struct IncrementalEvaluator {
     partners: [[u32; CACHE_STEPS]; MAX_AGENTS],
     reward_i: [[f32; CACHE_STEPS]; MAX_AGENTS],
     /// CSI of each pair at each step through the longer of its two lives
-    /// ([`NO_LINK`] once one of them has ended).
+    /// ([`NO_LINK`] once one of them has ended); while a candidate is
+    /// pending, the candidate's values from `pfrom` (the plan's saved in `n_pcsi`).
     pcsi: [[f32; CACHE_STEPS]; MAX_PAIRS],
     obj: Objective,
 
@@ -171,8 +172,9 @@ pub struct IncrementalEvaluator {
     /// First step of the scratch rewards, per agent.
     vom_from: [u16; MAX_AGENTS],
     changed: u32,
-    /// The candidate's CSI of the pairs with a changed agent, steps
-    /// `pfrom..pto` of each ([`NONE`]: the pair did not change).
+    /// The cached plan's CSI of the pairs with a changed agent, steps
+    /// `pfrom..pto` of each ([`NONE`]: the pair did not change), while `pcsi`
+    /// holds the candidate's there (put back by a reject).
     n_pcsi: [[f32; CACHE_STEPS]; MAX_PAIRS],
     pfrom: [u16; MAX_PAIRS],
     pto: [u16; MAX_PAIRS],
@@ -630,11 +632,9 @@ impl IncrementalEvaluator {
             self.j_sum[r.clone()].copy_from_slice(&self.scratch.vom[0][1][r]);
         }
         if self.reward_on {
+            // `pcsi` holds the candidate's values already.
             for &p in self.changed_pairs[..self.n_changed_pairs].iter() {
-                let p = p as usize;
-                let r = self.pfrom[p] as usize..self.pto[p] as usize;
-                self.pcsi[p][r.clone()].copy_from_slice(&self.n_pcsi[p][r]);
-                self.pfrom[p] = NONE;
+                self.pfrom[p as usize] = NONE;
             }
             self.n_changed_pairs = 0;
             for i in 0..self.n {
@@ -667,7 +667,10 @@ impl IncrementalEvaluator {
             return;
         }
         for &p in self.changed_pairs[..self.n_changed_pairs].iter() {
-            self.pfrom[p as usize] = NONE;
+            let p = p as usize;
+            let r = self.pfrom[p] as usize..self.pto[p] as usize;
+            self.pcsi[p][r.clone()].copy_from_slice(&self.n_pcsi[p][r]);
+            self.pfrom[p] = NONE;
         }
         self.n_changed_pairs = 0;
         if self.visits_dirty {
@@ -700,9 +703,9 @@ impl IncrementalEvaluator {
     }
 
     /// The candidate's CSI of every pair with a changed agent, from the pair's
-    /// first changed step to the end of the longer life (into `n_pcsi`; [`NO_LINK`]
-    /// where one of the two is no longer active). Each pair's link is computed
-    /// once, for both of its agents.
+    /// first changed step to the end of the longer life (into `pcsi`, the plan's
+    /// values saved in `n_pcsi`; [`NO_LINK`] where one of the two is no longer
+    /// active). Each pair's link is computed once, for both of its agents.
     fn pairs_of_candidate(&mut self, m: &Mission) {
         let w = m.grid.width() as usize;
         self.n_changed_pairs = 0;
@@ -723,8 +726,9 @@ impl IncrementalEvaluator {
             self.n_changed_pairs += 1;
             let len = self.n_life[a].min(self.n_life[b]) as usize;
             let level = self.pair_level[p];
+            self.n_pcsi[p][f..to].copy_from_slice(&self.pcsi[p][f..to]);
             let (xa, ya, xb, yb) = (&self.xs[a], &self.ys[a], &self.xs[b], &self.ys[b]);
-            let out = &mut self.n_pcsi[p];
+            let out = &mut self.pcsi[p];
             for s in f..len {
                 let off = ya[s].abs_diff(yb[s]) as usize * w + xa[s].abs_diff(xb[s]) as usize;
                 out[s] = Self::csi(m, level, off);
@@ -733,76 +737,12 @@ impl IncrementalEvaluator {
         }
     }
 
-    /// The candidate's CSI of pair `p` at step `s` (below the end of one of its
-    /// agents' candidate lives).
-    #[inline(always)]
-    fn pair_value(&self, p: usize, s: usize) -> f32 {
-        if s >= self.pfrom[p] as usize {
-            self.n_pcsi[p][s]
-        } else {
-            self.pcsi[p][s]
-        }
-    }
-
-    /// Agent `j`'s best CSIs and usable partners at step `s` of the
-    /// candidate, over all its links in pair order (the pairs' values loaded).
-    #[inline]
-    fn full_link(&self, j: usize, s: usize) -> (f32, f32, u32) {
-        let (mut b0, mut b1, mut p) = (NO_LINK, NO_LINK, 0u32);
-        for l in self.order[j][..self.n_links[j] as usize].iter() {
-            let c = self.pair_value(l.pair as usize, s);
-            // A link that does not count is no link (`fmax` keeps the max then).
-            b0 = fmax(b0, if l.etd { c } else { NO_LINK });
-            b1 = fmax(b1, if l.relay { c } else { NO_LINK });
-            p |= ((c >= 0.0) as u32) << l.partner;
-        }
-        (b0, b1, p)
-    }
-
-    /// Links of agent `j`, unchanged itself, whose only changed partner is `k`,
-    /// from step `first` on: where neither the old nor the new link of the pair
-    /// reaches a running max (and usability stays), the cached values are
-    /// exact; elsewhere all of `j`'s links are folded again from the pairs'
-    /// values. Scratch written only from the first step that differs, which is
-    /// where its rewards change.
-    fn one_changed_partner(&mut self, j: usize, k: usize, first: usize) {
-        let nl = self.n_life[j] as usize;
-        let l = self.links[j][k];
-        let p = l.pair as usize;
-        let bit = 1u32 << k;
-        let mut diff = NONE as usize;
-        for s in first..nl {
-            let (ob0, ob1, op) = (self.best[j][0][s], self.best[j][1][s], self.partners[j][s]);
-            let oc = self.pcsi[p][s];
-            let nc = self.pair_value(p, s);
-            let np = (op & !bit) | (((nc >= 0.0) as u32) << k);
-            // A link below the max (or no link) leaves the running max's bits as they are.
-            let quiet = |b: f32| (oc < b || oc == NO_LINK) && (nc < b || nc == NO_LINK);
-            let same = np == op && (!l.etd || quiet(ob0)) && (!l.relay || quiet(ob1));
-            if same && diff == NONE as usize {
-                continue;
-            }
-            let (b0, b1, np) = if same {
-                (ob0, ob1, op)
-            } else {
-                self.full_link(j, s)
-            };
-            if diff == NONE as usize {
-                if b0.to_bits() == ob0.to_bits() && b1.to_bits() == ob1.to_bits() && np == op {
-                    continue;
-                }
-                diff = s;
-            }
-            self.scratch.best[j][0][s] = b0;
-            self.scratch.best[j][1][s] = b1;
-            self.scratch.partners[j][s] = np;
-        }
-        self.link_from[j] = diff.min(NONE as usize) as u16;
-        self.vom_from[j] = diff.min(NONE as usize) as u16;
-    }
-
     /// Links of the candidate for every agent one of whose links changed, into
     /// the scratch (from `link_from`); `vom_from` is where its rewards change.
+    ///
+    /// An agent's best CSIs and usable partners are folded over its links in
+    /// the mission's pair order, link by link over the changed steps (each
+    /// step's fold in the same order as the full evaluation's).
     // Agent indices address several per-agent tables at once.
     #[allow(clippy::needless_range_loop)]
     fn links_of_candidate(&mut self, m: &Mission) {
@@ -811,51 +751,69 @@ impl IncrementalEvaluator {
         for j in 0..self.n {
             let nl = self.n_life[j] as usize;
             let ol = self.life[j] as usize;
-            let own = self.pos_from[j] as usize;
-            let xn = self.link_mask[j] & changed;
-            let mut start = own;
-            let mut bits = xn;
+            let mut start = self.pos_from[j] as usize;
+            let mut bits = self.link_mask[j] & changed;
             while bits != 0 {
                 let k = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 start = start.min(self.pos_from[k] as usize);
             }
-            let mut diff = NONE as usize;
-            let first = start.min(nl);
-            if own == NONE as usize && xn.count_ones() == 1 {
-                // The common case: one partner changed, this agent did not.
-                let k = xn.trailing_zeros() as usize;
-                self.one_changed_partner(j, k, first);
-                continue;
-            }
             // From `first` on, this agent or one of its partners has changed.
-            for s in first..nl {
-                let (b0, b1, p) = self.full_link(j, s);
-                self.scratch.best[j][0][s] = b0;
-                self.scratch.best[j][1][s] = b1;
-                self.scratch.partners[j][s] = p;
-                if diff == NONE as usize
-                    && (s >= ol
-                        || b0.to_bits() != self.best[j][0][s].to_bits()
-                        || b1.to_bits() != self.best[j][1][s].to_bits()
-                        || p != self.partners[j][s])
-                {
-                    diff = s;
+            let first = start.min(nl);
+            let sc = &mut self.scratch;
+            let [b0, b1, _] = &mut sc.best[j];
+            let (b0, b1) = (&mut b0[first..nl], &mut b1[first..nl]);
+            let pp = &mut sc.partners[j][first..nl];
+            b0.fill(NO_LINK);
+            b1.fill(NO_LINK);
+            pp.fill(0);
+            for l in self.order[j][..self.n_links[j] as usize].iter() {
+                let c = &self.pcsi[l.pair as usize][first..nl];
+                // A link that does not count leaves the max as it is (every
+                // value is at least `NO_LINK`).
+                if l.etd {
+                    for (b, &c) in b0.iter_mut().zip(c) {
+                        *b = fmax(*b, c);
+                    }
+                }
+                if l.relay {
+                    for (b, &c) in b1.iter_mut().zip(c) {
+                        *b = fmax(*b, c);
+                    }
+                }
+                let bit = 1u32 << l.partner;
+                for (p, &c) in pp.iter_mut().zip(c) {
+                    *p |= if c >= 0.0 { bit } else { 0 };
                 }
             }
             if ol != nl {
                 // A new lifetime changes every VoM: all steps, the unchanged ones copied.
-                let upto = first.min(nl);
                 for g in 0..2 {
-                    self.scratch.best[j][g][..upto].copy_from_slice(&self.best[j][g][..upto]);
+                    sc.best[j][g][..first].copy_from_slice(&self.best[j][g][..first]);
                 }
-                self.scratch.partners[j][..upto].copy_from_slice(&self.partners[j][..upto]);
+                sc.partners[j][..first].copy_from_slice(&self.partners[j][..first]);
                 let f = if nl > 0 { 0 } else { NONE };
                 self.link_from[j] = f;
                 self.vom_from[j] = f;
             } else {
+                // Rewards change from the first step whose links differ.
+                let (o0, o1, op) = (
+                    &self.best[j][0][first..nl],
+                    &self.best[j][1][first..nl],
+                    &self.partners[j][first..nl],
+                );
+                let (n0, n1, np) = (
+                    &sc.best[j][0][first..nl],
+                    &sc.best[j][1][first..nl],
+                    &sc.partners[j][first..nl],
+                );
+                let diff = (0..nl - first).find(|&d| {
+                    n0[d].to_bits() != o0[d].to_bits()
+                        || n1[d].to_bits() != o1[d].to_bits()
+                        || np[d] != op[d]
+                });
                 self.link_from[j] = if first < nl { first as u16 } else { NONE };
-                self.vom_from[j] = diff.min(NONE as usize) as u16;
+                self.vom_from[j] = diff.map_or(NONE, |d| (first + d) as u16);
             }
         }
     }
