@@ -21,6 +21,7 @@ use crate::grid::Cell;
 use crate::mission::{AgentKind, Mission};
 use crate::mission::{PAIR_I_EXPLORER, PAIR_I_RELAY, PAIR_J_EXPLORER, PAIR_J_RELAY, PAIR_UAVS};
 use crate::path::Plan;
+use crate::reward::RewardFactors;
 
 /// Agents from which a mission with cooperation rewards is evaluated
 /// incrementally (below, a full evaluation is faster: README, incremental
@@ -183,6 +184,8 @@ pub struct IncrementalEvaluator {
     n_changed_pairs: usize,
     /// The scratch holds the candidate's visit table.
     visits_dirty: bool,
+    /// One agent's `VoM(delta)` for `delta = 0..` (rewards of a candidate).
+    vom_table: [f32; CACHE_STEPS + 2],
     gain_from: usize,
     reward_from: usize,
     sum_from: usize,
@@ -265,6 +268,7 @@ impl IncrementalEvaluator {
             changed_pairs: [0; MAX_PAIRS],
             n_changed_pairs: 0,
             visits_dirty: false,
+            vom_table: [0.0; CACHE_STEPS + 2],
             gain_from: NONE as usize,
             reward_from: NONE as usize,
             sum_from: NONE as usize,
@@ -543,18 +547,27 @@ impl IncrementalEvaluator {
             if n_max != max_len {
                 reward_from = reward_from.min(max_len.min(n_max));
             }
-            for s in reward_from..n_max {
-                let mut t = 0.0f32;
+            // `C(s) = sum_i C_i(s)` over the active agents, agent by agent (each
+            // step's sum in agent order, from 0 as in the full evaluation).
+            if reward_from < n_max {
+                let sc = &mut self.scratch;
+                let out = &mut sc.reward[reward_from..n_max];
+                out.fill(0.0);
                 for i in 0..n {
-                    if s < n_life[i] as usize {
-                        t += if s >= self.vom_from[i] as usize {
-                            self.scratch.reward_i[i][s]
-                        } else {
-                            self.reward_i[i][s]
-                        };
+                    let l = (n_life[i] as usize).min(n_max);
+                    if l <= reward_from {
+                        continue;
+                    }
+                    let vf = (self.vom_from[i] as usize).clamp(reward_from, l);
+                    let (old, new) = (&self.reward_i[i][reward_from..vf], &sc.reward_i[i][vf..l]);
+                    let (out_old, out_new) = out.split_at_mut(vf - reward_from);
+                    for (t, &c) in out_old.iter_mut().zip(old) {
+                        *t += c;
+                    }
+                    for (t, &c) in out_new.iter_mut().zip(new) {
+                        *t += c;
                     }
                 }
-                self.scratch.reward[s] = t;
             }
         }
         self.reward_from = reward_from;
@@ -818,12 +831,20 @@ impl IncrementalEvaluator {
         }
     }
 
-    /// `C_i(s)` of the candidate from `vom_from` on, into the scratch.
+    /// `C_i(s)` of the candidate from `vom_from` on, into the scratch (the
+    /// full evaluation's terms; a term without a partner of its kind is 0, so
+    /// a step without any partner gets `0 + 0`, the full evaluation's 0).
     fn rewards_of_candidate(&mut self, m: &Mission) {
         let coop = &m.cooperation;
         let (w1, w2, role_based) = (coop.w1, coop.w2, coop.role_based);
         let factors = coop.reward.factors();
-        let (explorers, relays) = (self.explorers, self.relays);
+        // The partners that reset each VoM: any partner for the single VoM, the
+        // explorers (relays) for the role-based VoM^ETD (VoM^R).
+        let (etd_mask, relay_mask) = if role_based {
+            (self.explorers, self.relays)
+        } else {
+            (u32::MAX, 0)
+        };
         let s0 = m.s0;
         for i in 0..self.n {
             let r = self.vom_from[i] as usize;
@@ -831,20 +852,27 @@ impl IncrementalEvaluator {
             if r >= l {
                 continue;
             }
-            let curve = m.vom.curve(self.n_life[i].saturating_add(s0));
+            let lifetime = self.n_life[i].saturating_add(s0);
+            let curve = m.vom.curve(lifetime);
+            // `VoM(delta)` for `delta` up to `cap`, which is past `tau` (the VoM
+            // is 1 from there on): the same values as `curve.at`, one load each.
+            let cap = ((lifetime as usize).min(MAX_STEPS) / m.vom.n_meetings().max(1) as usize + 1)
+                .min(MAX_STEPS + 1);
+            let vt = &mut self.vom_table[..=cap];
+            for (d, v) in vt.iter_mut().enumerate() {
+                *v = curve.at(&m.vom, d as u16);
+            }
+            let vt = &self.vom_table[..=cap];
             let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);
             // Exchanges before `r` are the cached plan's: the last of each kind.
-            let (mut etd_found, mut relay_found) = (false, !role_based);
+            let (mut etd_found, mut relay_found) = (false, relay_mask == 0);
             for s in (0..r).rev() {
                 let p = self.partners[i][s];
-                if p == 0 {
-                    continue;
-                }
-                if !etd_found && (!role_based || p & explorers != 0) {
+                if !etd_found && p & etd_mask != 0 {
                     last_etd = s as u16 + s0;
                     etd_found = true;
                 }
-                if !relay_found && p & relays != 0 {
+                if !relay_found && p & relay_mask != 0 {
                     last_relay = s as u16 + s0;
                     relay_found = true;
                 }
@@ -853,40 +881,26 @@ impl IncrementalEvaluator {
                 }
             }
             let sc = &mut self.scratch;
-            for s in r..l {
-                let (ce, cr) = (sc.best[i][0][s], sc.best[i][1][s]);
-                let (has_etd, has_relay) = (ce > NO_LINK, cr > NO_LINK);
-                let now = s as u16 + s0;
-                let mut c = 0.0f32;
-                if has_etd || has_relay {
-                    let vom_etd = curve.at(&m.vom, now.saturating_sub(last_etd));
-                    let vom_relay = if role_based {
-                        curve.at(&m.vom, now.saturating_sub(last_relay))
-                    } else {
-                        vom_etd
-                    };
-                    let te = if has_etd {
-                        factors.term(w1, vom_etd, ce)
-                    } else {
-                        0.0
-                    };
-                    let tr = if has_relay {
-                        factors.term(w2, vom_relay, cr)
-                    } else {
-                        0.0
-                    };
-                    c = te + tr;
-                }
-                sc.reward_i[i][s] = c;
-                let p = sc.partners[i][s];
-                if p != 0 {
-                    if !role_based || p & explorers != 0 {
-                        last_etd = now;
-                    }
-                    if role_based && p & relays != 0 {
-                        last_relay = now;
-                    }
-                }
+            let steps = AgentSteps {
+                best_etd: &sc.best[i][0][r..l],
+                best_relay: &sc.best[i][1][r..l],
+                partners: &sc.partners[i][r..l],
+                vom: vt,
+                from: r as u16 + s0,
+                last: [last_etd, last_relay],
+                masks: [etd_mask, relay_mask],
+                role_based,
+                w: [w1, w2],
+            };
+            let out = &mut sc.reward_i[i][r..l];
+            // The variant's factors fixed per loop (the same term, constants folded).
+            let f = |vom, csi| RewardFactors { on: true, vom, csi };
+            match (factors.on, factors.vom, factors.csi) {
+                (false, _, _) => steps.rewards(out, |_, _, _| 0.0),
+                (true, true, true) => steps.rewards(out, |w, v, c| f(true, true).term(w, v, c)),
+                (true, true, false) => steps.rewards(out, |w, v, c| f(true, false).term(w, v, c)),
+                (true, false, true) => steps.rewards(out, |w, v, c| f(false, true).term(w, v, c)),
+                (true, false, false) => steps.rewards(out, |w, v, c| f(false, false).term(w, v, c)),
             }
         }
     }
@@ -936,6 +950,67 @@ impl IncrementalEvaluator {
             }
         }
         (penalty, missed_steps)
+    }
+}
+
+/// One agent's links over a run of steps of a candidate, for its rewards.
+struct AgentSteps<'a> {
+    /// Best CSI to an explorer / a relay at each step ([`NO_LINK`]: none).
+    best_etd: &'a [f32],
+    best_relay: &'a [f32],
+    /// Usable partners at each step.
+    partners: &'a [u32],
+    /// `VoM(delta)` for `delta = 0..vom.len()`, 1 from the last entry on.
+    vom: &'a [f32],
+    /// The mission step of the first entry.
+    from: u16,
+    /// The last exchange of each kind (ETD, relay) before `from`.
+    last: [u16; 2],
+    /// The partners whose exchange resets each kind's VoM.
+    masks: [u32; 2],
+    role_based: bool,
+    /// `w1`, `w2`.
+    w: [f32; 2],
+}
+
+impl AgentSteps<'_> {
+    /// `C_i(s)` at each step into `out`: `term(w, VoM, CSI)` of each kind with
+    /// a partner of that kind, summed (0 + 0 without any), as the full evaluation.
+    #[inline(always)]
+    fn rewards(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
+        let cap = self.vom.len() - 1;
+        let vom_at = |delta: u16| self.vom[(delta as usize).min(cap)];
+        let [mut last_etd, mut last_relay] = self.last;
+        let [etd_mask, relay_mask] = self.masks;
+        let [w1, w2] = self.w;
+        let mut now = self.from;
+        let steps = out
+            .iter_mut()
+            .zip(self.best_etd)
+            .zip(self.best_relay)
+            .zip(self.partners);
+        for (((c, &ce), &cr), &p) in steps {
+            let vom_etd = vom_at(now.saturating_sub(last_etd));
+            let vom_relay = if self.role_based {
+                vom_at(now.saturating_sub(last_relay))
+            } else {
+                vom_etd
+            };
+            let te = if ce > NO_LINK {
+                term(w1, vom_etd, ce)
+            } else {
+                0.0
+            };
+            let tr = if cr > NO_LINK {
+                term(w2, vom_relay, cr)
+            } else {
+                0.0
+            };
+            *c = te + tr;
+            last_etd = if p & etd_mask != 0 { now } else { last_etd };
+            last_relay = if p & relay_mask != 0 { now } else { last_relay };
+            now = now.wrapping_add(1);
+        }
     }
 }
 
