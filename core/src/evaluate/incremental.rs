@@ -122,6 +122,9 @@ pub struct IncrementalEvaluator {
     n: usize,
     explorers: u32,
     explorers_at_0: u32,
+    /// The explorers' agent indices, in order, and their number.
+    explorer_list: [u8; MAX_AGENTS],
+    n_explorers: usize,
     relays: u32,
     uavs: u32,
     reward_on: bool,
@@ -214,6 +217,8 @@ impl IncrementalEvaluator {
             n: 0,
             explorers: 0,
             explorers_at_0: 0,
+            explorer_list: [0; MAX_AGENTS],
+            n_explorers: 0,
             relays: 0,
             uavs: 0,
             reward_on: false,
@@ -304,11 +309,14 @@ impl IncrementalEvaluator {
         }
         self.explorers = 0;
         self.explorers_at_0 = 0;
+        self.n_explorers = 0;
         self.relays = 0;
         self.uavs = 0;
         for (i, a) in m.agents.iter().enumerate().take(n) {
             if a.explorer {
                 self.explorers |= 1 << i;
+                self.explorer_list[self.n_explorers] = i as u8;
+                self.n_explorers += 1;
                 if !m.start[i].start_visited {
                     self.explorers_at_0 |= 1 << i;
                 }
@@ -514,23 +522,25 @@ impl IncrementalEvaluator {
         }
         // Gains, step by step, explorers in order.
         if gain_from < n_max {
-            for s in gain_from..n_max {
+            let list = self.explorer_list;
+            let explorers = &list[..self.n_explorers];
+            let mut from = gain_from;
+            if from == 0 {
+                // Step 0: only the explorers whose start cell is not visited already.
+                self.scratch.gain[0] = self.step_gain(m, 0, self.explorers_at_0);
+                from = 1;
+            }
+            let (cells, visits) = (&self.cells, &mut self.scratch.visits);
+            for s in from..n_max {
                 let mut poc_gain = 0.0f32;
-                let mut counting = if s == 0 {
-                    self.explorers_at_0
-                } else {
-                    self.explorers
-                };
-                while counting != 0 {
-                    let i = counting.trailing_zeros() as usize;
-                    counting &= counting - 1;
-                    if s >= n_life[i] as usize {
-                        continue;
+                for &i in explorers {
+                    let i = i as usize;
+                    if s < n_life[i] as usize {
+                        let c = (cells[i][s] as usize).min(MAX_CELLS - 1);
+                        let k = visits[c];
+                        poc_gain += m.sensor.gain(k, m.poc[c]);
+                        visits[c] = k.saturating_add(1);
                     }
-                    let c = (self.cells[i][s] as usize).min(MAX_CELLS - 1);
-                    let k = self.scratch.visits[c];
-                    poc_gain += m.sensor.gain(k, m.poc[c]);
-                    self.scratch.visits[c] = k.saturating_add(1);
                 }
                 self.scratch.gain[s] = poc_gain;
             }
@@ -561,12 +571,8 @@ impl IncrementalEvaluator {
                     let vf = (self.vom_from[i] as usize).clamp(reward_from, l);
                     let (old, new) = (&self.reward_i[i][reward_from..vf], &sc.reward_i[i][vf..l]);
                     let (out_old, out_new) = out.split_at_mut(vf - reward_from);
-                    for (t, &c) in out_old.iter_mut().zip(old) {
-                        *t += c;
-                    }
-                    for (t, &c) in out_new.iter_mut().zip(new) {
-                        *t += c;
-                    }
+                    fold_add(out_old, old);
+                    fold_add(out_new, new);
                 }
             }
         }
@@ -609,6 +615,24 @@ impl IncrementalEvaluator {
             missed_rendezvous: missed,
         };
         self.n_obj
+    }
+
+    /// The candidate's gain at step `s` of the explorers in `counting`, in
+    /// order (their visits counted into the scratch's visit table).
+    fn step_gain(&mut self, m: &Mission, s: usize, mut counting: u32) -> f32 {
+        let mut poc_gain = 0.0f32;
+        while counting != 0 {
+            let i = counting.trailing_zeros() as usize;
+            counting &= counting - 1;
+            if s >= self.n_life[i] as usize {
+                continue;
+            }
+            let c = (self.cells[i][s] as usize).min(MAX_CELLS - 1);
+            let k = self.scratch.visits[c];
+            poc_gain += m.sensor.gain(k, m.poc[c]);
+            self.scratch.visits[c] = k.saturating_add(1);
+        }
+        poc_gain
     }
 
     /// The candidate becomes the cached plan.
@@ -785,19 +809,12 @@ impl IncrementalEvaluator {
                 // A link that does not count leaves the max as it is (every
                 // value is at least `NO_LINK`).
                 if l.etd {
-                    for (b, &c) in b0.iter_mut().zip(c) {
-                        *b = fmax(*b, c);
-                    }
+                    fold_max(b0, c);
                 }
                 if l.relay {
-                    for (b, &c) in b1.iter_mut().zip(c) {
-                        *b = fmax(*b, c);
-                    }
+                    fold_max(b1, c);
                 }
-                let bit = 1u32 << l.partner;
-                for (p, &c) in pp.iter_mut().zip(c) {
-                    *p |= if c >= 0.0 { bit } else { 0 };
-                }
+                fold_usable(pp, c, 1u32 << l.partner);
             }
             if ol != nl {
                 // A new lifetime changes every VoM: all steps, the unchanged ones copied.
@@ -950,6 +967,33 @@ impl IncrementalEvaluator {
             }
         }
         (penalty, missed_steps)
+    }
+}
+
+// The element-wise steps of the folds, over slices passed as arguments (so
+// the compiler knows they do not overlap and vectorises them).
+
+/// `acc[s] = max(acc[s], c[s])` ([`fmax`]) at each step.
+#[inline]
+fn fold_max(acc: &mut [f32], c: &[f32]) {
+    for (b, &c) in acc.iter_mut().zip(c) {
+        *b = fmax(*b, c);
+    }
+}
+
+/// `partners[s] |= bit` where the link `c[s]` is usable.
+#[inline]
+fn fold_usable(partners: &mut [u32], c: &[f32], bit: u32) {
+    for (p, &c) in partners.iter_mut().zip(c) {
+        *p |= if c >= 0.0 { bit } else { 0 };
+    }
+}
+
+/// `acc[s] += c[s]` at each step.
+#[inline]
+fn fold_add(acc: &mut [f32], c: &[f32]) {
+    for (t, &c) in acc.iter_mut().zip(c) {
+        *t += c;
     }
 }
 
