@@ -25,9 +25,9 @@ use crate::reward::RewardFactors;
 
 /// Agents from which a mission with cooperation rewards is evaluated
 /// incrementally (below, a full evaluation is faster: README, incremental
-/// evaluation; 2 UAVs: about 5 % more instructions incrementally, 3 UAVs
-/// at paper scale: 13 % fewer).
-pub const INCREMENTAL_FROM_AGENTS: usize = 3;
+/// evaluation; callgrind, one chain on a 32 x 32 grid: 1 UAV about 4 % more
+/// instructions incrementally, 2 UAVs 26 % fewer).
+pub const INCREMENTAL_FROM_AGENTS: usize = 2;
 
 /// On bare-metal targets (the Cortex-M firmware) every candidate is
 /// evaluated in full: the incremental code (tens of KB) would not fit the
