@@ -29,19 +29,6 @@ use crate::reward::RewardFactors;
 /// instructions incrementally, 2 UAVs 26 % fewer).
 pub const INCREMENTAL_FROM_AGENTS: usize = 2;
 
-/// On bare-metal targets (the Cortex-M firmware) every candidate is
-/// evaluated in full: the incremental code (tens of KB) would not fit the
-/// 128 KiB flash budget there, and it gains little for the
-/// microcontroller set's teams of up to 4 agents with rewards. Both ways give
-/// the same bits (`core/src/plan/tests/incremental.rs`), so plans do not change.
-const FULL_ONLY: bool = cfg!(target_os = "none");
-
-/// Steps and cells of the cached tables: none where they are never used
-/// ([`FULL_ONLY`]: the code that reads them is not reached there), so the
-/// bare-metal planner does not carry them.
-const CACHE_STEPS: usize = if FULL_ONLY { 0 } else { MAX_STEPS };
-const CACHE_CELLS: usize = if FULL_ONLY { 0 } else { MAX_CELLS };
-
 /// No step: nothing changed.
 const NONE: u16 = u16::MAX;
 const _: () = assert!(
@@ -107,10 +94,10 @@ struct Link {
 
 /// The chain's evaluation state: the cached tables of the current plan,
 /// with the CSI of every pair at every step for the plan and for the
-/// candidate (bounded by the capacities: 691,872 bytes at the default
-/// capacity, 15,488 with `small`, on x86-64; none on bare-metal targets,
-/// which evaluate in full), and an [`Evaluator`] as the candidate's scratch,
-/// which holds nothing between candidates and may be lent out.
+/// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
+/// nothing between candidates and may be lent out (bounded by the
+/// capacities: 968,384 bytes in all at the default capacity, 29,464 with
+/// `small`, on x86-64).
 #[derive(Clone)]
 pub struct IncrementalEvaluator {
     /// The plan has fewer paths than the mission has UAVs: `J` is 0.
@@ -144,25 +131,25 @@ pub struct IncrementalEvaluator {
     // The cached plan.
     life: [u16; MAX_AGENTS],
     max_len: usize,
-    cells: [[Cell; CACHE_STEPS]; MAX_AGENTS],
-    xs: [[u16; CACHE_STEPS]; MAX_AGENTS],
-    ys: [[u16; CACHE_STEPS]; MAX_AGENTS],
+    cells: [[Cell; MAX_STEPS]; MAX_AGENTS],
+    xs: [[u16; MAX_STEPS]; MAX_AGENTS],
+    ys: [[u16; MAX_STEPS]; MAX_AGENTS],
     /// Explorers' visits of each cell over the whole plan.
-    visits: [u16; CACHE_CELLS],
+    visits: [u16; MAX_CELLS],
     /// Cells of the grid (`width * height`, at most `MAX_CELLS`).
     n_cells: usize,
-    gain: [f32; CACHE_STEPS],
-    reward: [f32; CACHE_STEPS],
+    gain: [f32; MAX_STEPS],
+    reward: [f32; MAX_STEPS],
     /// `E` and `J` summed through step `s`.
-    e_sum: [f32; CACHE_STEPS],
-    j_sum: [f32; CACHE_STEPS],
-    best: [[[f32; CACHE_STEPS]; 2]; MAX_AGENTS],
-    partners: [[u32; CACHE_STEPS]; MAX_AGENTS],
-    reward_i: [[f32; CACHE_STEPS]; MAX_AGENTS],
+    e_sum: [f32; MAX_STEPS],
+    j_sum: [f32; MAX_STEPS],
+    best: [[[f32; MAX_STEPS]; 2]; MAX_AGENTS],
+    partners: [[u32; MAX_STEPS]; MAX_AGENTS],
+    reward_i: [[f32; MAX_STEPS]; MAX_AGENTS],
     /// CSI of each pair at each step through the longer of its two lives
     /// ([`NO_LINK`] once one of them has ended); while a candidate is
     /// pending, the candidate's values from `pfrom` (the plan's saved in `n_pcsi`).
-    pcsi: [[f32; CACHE_STEPS]; MAX_PAIRS],
+    pcsi: [[f32; MAX_STEPS]; MAX_PAIRS],
     obj: Objective,
 
     // The candidate.
@@ -179,7 +166,7 @@ pub struct IncrementalEvaluator {
     /// The cached plan's CSI of the pairs with a changed agent, steps
     /// `pfrom..pto` of each ([`NONE`]: the pair did not change), while `pcsi`
     /// holds the candidate's there (put back by a reject).
-    n_pcsi: [[f32; CACHE_STEPS]; MAX_PAIRS],
+    n_pcsi: [[f32; MAX_STEPS]; MAX_PAIRS],
     pfrom: [u16; MAX_PAIRS],
     pto: [u16; MAX_PAIRS],
     /// The changed pairs, `n_changed_pairs` of them.
@@ -188,7 +175,7 @@ pub struct IncrementalEvaluator {
     /// The scratch holds the candidate's visit table.
     visits_dirty: bool,
     /// One agent's `VoM(delta)` for `delta = 0..` (rewards of a candidate).
-    vom_table: [f32; CACHE_STEPS + 2],
+    vom_table: [f32; MAX_STEPS + 2],
     gain_from: usize,
     reward_from: usize,
     sum_from: usize,
@@ -241,19 +228,19 @@ impl IncrementalEvaluator {
             n_pairs: 0,
             life: [0; MAX_AGENTS],
             max_len: 0,
-            cells: [[0; CACHE_STEPS]; MAX_AGENTS],
-            xs: [[0; CACHE_STEPS]; MAX_AGENTS],
-            ys: [[0; CACHE_STEPS]; MAX_AGENTS],
-            visits: [0; CACHE_CELLS],
+            cells: [[0; MAX_STEPS]; MAX_AGENTS],
+            xs: [[0; MAX_STEPS]; MAX_AGENTS],
+            ys: [[0; MAX_STEPS]; MAX_AGENTS],
+            visits: [0; MAX_CELLS],
             n_cells: 0,
-            gain: [0.0; CACHE_STEPS],
-            reward: [0.0; CACHE_STEPS],
-            e_sum: [0.0; CACHE_STEPS],
-            j_sum: [0.0; CACHE_STEPS],
-            best: [[[NO_LINK; CACHE_STEPS]; 2]; MAX_AGENTS],
-            partners: [[0; CACHE_STEPS]; MAX_AGENTS],
-            reward_i: [[0.0; CACHE_STEPS]; MAX_AGENTS],
-            pcsi: [[NO_LINK; CACHE_STEPS]; MAX_PAIRS],
+            gain: [0.0; MAX_STEPS],
+            reward: [0.0; MAX_STEPS],
+            e_sum: [0.0; MAX_STEPS],
+            j_sum: [0.0; MAX_STEPS],
+            best: [[[NO_LINK; MAX_STEPS]; 2]; MAX_AGENTS],
+            partners: [[0; MAX_STEPS]; MAX_AGENTS],
+            reward_i: [[0.0; MAX_STEPS]; MAX_AGENTS],
+            pcsi: [[NO_LINK; MAX_STEPS]; MAX_PAIRS],
             obj: Objective {
                 j: 0.0,
                 e: 0.0,
@@ -267,13 +254,13 @@ impl IncrementalEvaluator {
             link_from: [NONE; MAX_AGENTS],
             vom_from: [NONE; MAX_AGENTS],
             changed: 0,
-            n_pcsi: [[NO_LINK; CACHE_STEPS]; MAX_PAIRS],
+            n_pcsi: [[NO_LINK; MAX_STEPS]; MAX_PAIRS],
             pfrom: [NONE; MAX_PAIRS],
             pto: [0; MAX_PAIRS],
             changed_pairs: [0; MAX_PAIRS],
             n_changed_pairs: 0,
             visits_dirty: false,
-            vom_table: [0.0; CACHE_STEPS + 2],
+            vom_table: [0.0; MAX_STEPS + 2],
             gain_from: NONE as usize,
             reward_from: NONE as usize,
             sum_from: NONE as usize,
@@ -300,13 +287,8 @@ impl IncrementalEvaluator {
         self.n = n;
         self.reward_on = m.cooperation.has_reward();
         // Measured (README, incremental evaluation): with cooperation rewards,
-        // teams of up to 2 agents evaluate faster in full (one tight pass over one pair).
-        self.full = FULL_ONLY
-            || (!self.always_incremental && self.reward_on && n < INCREMENTAL_FROM_AGENTS);
-        if FULL_ONLY {
-            self.obj = self.scratch.objective(m, plan);
-            return self.obj;
-        }
+        // a lone agent evaluates faster in full.
+        self.full = !self.always_incremental && self.reward_on && n < INCREMENTAL_FROM_AGENTS;
         self.explorers = 0;
         self.explorers_at_0 = 0;
         self.n_explorers = 0;
@@ -328,7 +310,7 @@ impl IncrementalEvaluator {
                 self.uavs |= 1 << i;
             } else {
                 // Entities' cells do not depend on the plan: all steps, once.
-                for s in 0..CACHE_STEPS {
+                for s in 0..MAX_STEPS {
                     let c = m.entity_cell(i, s).unwrap_or(0);
                     let (x, y) = m.grid.xy(c);
                     self.cells[i][s] = c;
@@ -427,7 +409,7 @@ impl IncrementalEvaluator {
             self.n_obj = Objective::default();
             return self.n_obj;
         }
-        if FULL_ONLY || self.full {
+        if self.full {
             // Full evaluation in the scratch; the cache keeps only the objective.
             self.changed = 0;
             self.pending = true;
@@ -641,7 +623,7 @@ impl IncrementalEvaluator {
             return;
         }
         self.pending = false;
-        if FULL_ONLY || self.full {
+        if self.full {
             self.obj = self.n_obj;
             return;
         }
@@ -700,7 +682,7 @@ impl IncrementalEvaluator {
             return;
         }
         self.pending = false;
-        if FULL_ONLY || self.changed == 0 {
+        if self.changed == 0 {
             return;
         }
         for &p in self.changed_pairs[..self.n_changed_pairs].iter() {
@@ -1061,7 +1043,7 @@ impl AgentSteps<'_> {
 /// Takes the visits of steps `from..` (explorers living `lives`, at `cells`) out of `visits`.
 fn unvisit(
     visits: &mut [u16; MAX_CELLS],
-    cells: &[[Cell; CACHE_STEPS]; MAX_AGENTS],
+    cells: &[[Cell; MAX_STEPS]; MAX_AGENTS],
     explorers: u32,
     explorers_at_0: u32,
     from: usize,

@@ -101,10 +101,10 @@ pub struct ChainStatus {
     pub state: State,
 }
 
-/// One annealing chain with all its memory inline (1,241,376 B on x86-64 at
-/// the default capacity, 44,184 B with `small`; most of it the incremental
-/// evaluator's cache, which bare-metal targets do not carry; 32 KiB and 1.5 KiB
-/// of it are the commitments of a group replan).
+/// One annealing chain with all its memory inline (1,243,456 B on x86-64 at
+/// the default capacity, 44,592 B with `small`; most of it the incremental
+/// evaluator's cache; 32 KiB and 1.5 KiB of it are the commitments of a group
+/// replan).
 pub struct Chain {
     current: Plan,
     candidate: Plan,
