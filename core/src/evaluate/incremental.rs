@@ -1002,7 +1002,9 @@ struct AgentSteps<'a> {
 impl AgentSteps<'_> {
     /// `C_i(s)` at each step into `out`: `term(w, VoM, CSI)` of each kind with
     /// a partner of that kind, summed (0 + 0 without any), as the full evaluation.
-    #[inline(always)]
+    // Not inlined: a loop of its own (inlined into `propose`, measured 4 % more
+    // instructions per candidate there).
+    #[inline(never)]
     fn rewards(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
         let cap = self.vom.len() - 1;
         let vom_at = |delta: u16| self.vom[(delta as usize).min(cap)];
