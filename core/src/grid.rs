@@ -57,7 +57,16 @@ pub struct Grid {
     cx: [u16; MAX_CELLS],
     /// `y` of each cell.
     cy: [u16; MAX_CELLS],
+    /// Bit `d` of cell `c`: the neighbour of `c` in direction `d` is on the
+    /// grid and valid ([`Grid::neighbour`] without bounds arithmetic).
+    nb_mask: [u8; MAX_CELLS],
+    /// Index offset of the neighbour in each direction: `dy * width + dx`.
+    nb_off: [i16; 8],
 }
+
+/// Direction index of a move by `(dx + 1) + 3 * (dy + 1)`, [`NO_DIR`] for no move.
+const DIR_OF: [u8; 9] = [5, 6, 7, 4, NO_DIR, 0, 3, 2, 1];
+const NO_DIR: u8 = 8;
 
 /// The cells of a `width x height` grid, at most [`MAX_CELLS`]
 /// ([`Error::CapacityExceeded`] on [`crate::Item::Cells`] otherwise).
@@ -108,6 +117,8 @@ impl Grid {
         n_valid: 0,
         cx: [0; MAX_CELLS],
         cy: [0; MAX_CELLS],
+        nb_mask: [0; MAX_CELLS],
+        nb_off: [0; 8],
     };
 
     /// A `width x height` grid of `cell_m`-metre cells; `valid`, if given, holds
@@ -126,6 +137,8 @@ impl Grid {
             n_valid: 0,
             cx: [0; MAX_CELLS],
             cy: [0; MAX_CELLS],
+            nb_mask: [0; MAX_CELLS],
+            nb_off: [0; 8],
         };
         for c in 0..n {
             g.cx[c] = (c % width as usize) as u16;
@@ -141,6 +154,18 @@ impl Grid {
         g.n_valid = g.valid[..n].iter().filter(|v| **v).count() as u16;
         if g.n_valid == 0 {
             return Err(Error::NoValidCells);
+        }
+        for (d, &(dx, dy)) in DIRECTIONS.iter().enumerate() {
+            g.nb_off[d] = dy as i16 * width as i16 + dx as i16;
+        }
+        for c in 0..n {
+            let mut mask = 0u8;
+            for d in 0..8u8 {
+                if g.neighbour_checked(c as Cell, d).is_some() {
+                    mask |= 1 << d;
+                }
+            }
+            g.nb_mask[c] = mask;
         }
         Ok(g)
     }
@@ -217,6 +242,34 @@ impl Grid {
     /// The neighbour of `c` in direction `dir` (index into [`DIRECTIONS`]) if it is on the grid and valid.
     #[inline]
     pub fn neighbour(&self, c: Cell, dir: u8) -> Option<Cell> {
+        let mask = self.neighbour_mask(c);
+        let d = dir & 7;
+        if mask & (1 << d) == 0 {
+            return None;
+        }
+        Some(self.neighbour_in_mask(c, d))
+    }
+
+    /// Bit `d` set: the neighbour of `c` in direction `d` is on the grid and
+    /// valid ([`Grid::neighbour`] is `Some`); 0 for a cell off the grid.
+    #[inline]
+    pub fn neighbour_mask(&self, c: Cell) -> u8 {
+        match self.nb_mask.get(c as usize) {
+            Some(&m) => m,
+            None => 0,
+        }
+    }
+
+    /// The cell one step from `c` in direction `dir`, for a direction whose
+    /// bit is set in [`Grid::neighbour_mask`] (then it equals
+    /// [`Grid::neighbour`]; for another direction a meaningless cell index).
+    #[inline]
+    pub fn neighbour_in_mask(&self, c: Cell, dir: u8) -> Cell {
+        (c as i32).wrapping_add(self.nb_off[(dir & 7) as usize] as i32) as Cell
+    }
+
+    /// [`Grid::neighbour`] from the coordinates (builds the masks).
+    fn neighbour_checked(&self, c: Cell, dir: u8) -> Option<Cell> {
         let (x, y) = self.xy(c);
         let (dx, dy) = DIRECTIONS[(dir & 7) as usize];
         let nx = x as i32 + dx as i32;
@@ -242,7 +295,16 @@ impl Grid {
     pub fn move_direction(&self, a: Cell, b: Cell) -> Option<u8> {
         let (ax, ay) = self.xy(a);
         let (bx, by) = self.xy(b);
-        direction_of(bx as i32 - ax as i32, by as i32 - ay as i32)
+        // (dx + 1, dy + 1) in 0..3 each, found with one unsigned comparison each.
+        let dx = (bx as u32).wrapping_sub(ax as u32).wrapping_add(1);
+        let dy = (by as u32).wrapping_sub(ay as u32).wrapping_add(1);
+        if dx >= 3 || dy >= 3 {
+            return None;
+        }
+        match DIR_OF[(dx + 3 * dy) as usize] {
+            NO_DIR => None,
+            d => Some(d),
+        }
     }
 
     /// Whether `a` and `b` are distinct 8-neighbours.

@@ -4,10 +4,10 @@ use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS};
 use crate::error::Result;
 use crate::evaluate::{Evaluator, IncrementalEvaluator, Objective, PlanChange};
 use crate::mission::Mission;
-use crate::path::Plan;
+use crate::path::{Path, Plan};
 use crate::plan::attraction::{check_rendezvous, initial_plan, AttractionScratch};
 use crate::plan::group::{self, Commitments};
-use crate::plan::moves::{self, below, unit, MOVES};
+use crate::plan::moves::{self, below, unit, VisitDelta, MOVES};
 use crate::plan::stream::jump_by;
 use crate::plan::{PlannerConfig, Schedule};
 use rand_core::SeedableRng;
@@ -135,6 +135,9 @@ pub struct Chain {
     /// The candidate's energies from cell `cand_energy_from[u]` on.
     cand_energy: [[f32; MAX_STEPS]; MAX_AGENTS],
     cand_energy_from: [u16; MAX_AGENTS],
+    /// The cells the candidate's repair cut off its changed path (a move of
+    /// one UAV), to put the visit counts back on a reject.
+    cut: Path,
     init: AttractionScratch,
     state: State,
     /// The UAVs the moves may change (bit per UAV; `u32::MAX`: every UAV).
@@ -193,6 +196,7 @@ impl Chain {
             energy_ok: [0; MAX_AGENTS],
             cand_energy: [[0.0; MAX_STEPS]; MAX_AGENTS],
             cand_energy_from: [0; MAX_AGENTS],
+            cut: Path::new(),
             init: AttractionScratch::new(),
             state: State::Done,
             movable: u32::MAX,
@@ -298,6 +302,7 @@ impl Chain {
         while ran < max && self.state == State::Running {
             let mut changed = 0u32;
             let mut change = PlanChange::NONE;
+            let mut delta = VisitDelta::NONE;
             for _ in 0..8 {
                 let u = if self.movable == u32::MAX {
                     below(&mut self.rng, n_uavs)
@@ -306,7 +311,7 @@ impl Chain {
                     group::nth_bit(self.movable, k)
                 };
                 let kind = MOVES[below(&mut self.rng, MOVES.len())];
-                changed = moves::apply_tracked(
+                changed = moves::apply_delta(
                     m,
                     &mut self.candidate,
                     u,
@@ -314,30 +319,43 @@ impl Chain {
                     kind,
                     &mut self.rng,
                     &mut change,
+                    &mut delta,
                 );
                 if changed & !self.movable != 0 {
                     // A tail swap with a frozen UAV: undone, as a move that did not apply.
                     group::undo(&mut self.candidate, &self.current, &change);
-                    (changed, change) = (0, PlanChange::NONE);
+                    (changed, change, delta) = (0, PlanChange::NONE, VisitDelta::NONE);
                 }
                 if changed != 0 {
                     break;
                 }
             }
             if changed != 0 {
-                // The team's visits follow the candidate from each changed step on.
-                for u in 0..n_uavs {
-                    if changed & (1 << u) != 0 {
-                        let f = change.first[u] as usize;
-                        let (cur, cand) = (&self.current.paths[u], &self.candidate.paths[u]);
-                        moves::unvisit(&cur[f.min(cur.len())..], &mut self.visits);
-                        moves::visit(&cand[f.min(cand.len())..], &mut self.visits);
+                // The team's visits follow the candidate: by the move's own
+                // change of one path when it says it, else from each changed step on.
+                let one = delta.known && changed == 1 << delta.uav;
+                if one {
+                    let (lo, hi) = (delta.removed.0 as usize, delta.removed.1 as usize);
+                    let cur = &self.current.paths[delta.uav as usize];
+                    moves::unvisit(cur.get(lo..hi).unwrap_or(&[]), &mut self.visits);
+                    if let Some(c) = delta.added {
+                        moves::visit(&[c], &mut self.visits);
+                    }
+                } else {
+                    for u in 0..n_uavs {
+                        if changed & (1 << u) != 0 {
+                            let f = change.first[u] as usize;
+                            let (cur, cand) = (&self.current.paths[u], &self.candidate.paths[u]);
+                            moves::unvisit(&cur[f.min(cur.len())..], &mut self.visits);
+                            moves::visit(&cand[f.min(cand.len())..], &mut self.visits);
+                        }
                     }
                 }
+                let mut cut_at = 0usize;
                 for u in 0..n_uavs.min(MAX_AGENTS) {
                     if changed & (1 << u) != 0 {
                         let ok = self.energy_ok[u] as usize;
-                        let (keep, written) = moves::repair_resumed(
+                        let (keep, written) = moves::repair_logged(
                             m,
                             &mut self.candidate,
                             u,
@@ -345,9 +363,11 @@ impl Chain {
                             change.first[u] as usize,
                             &self.energy[u][..ok],
                             &mut self.cand_energy[u],
+                            if one { Some(&mut self.cut) } else { None },
                         );
                         self.cand_energy_from[u] = written.min(MAX_STEPS) as u16;
                         change.mark(u, keep);
+                        cut_at = keep;
                     }
                 }
                 // A candidate that breaks a commitment is infeasible: never evaluated or accepted.
@@ -358,9 +378,23 @@ impl Chain {
                 } else {
                     self.evaluator.propose(m, &self.candidate, &change)
                 };
-                let delta = obj.score() - self.cur.score();
+                let delta_j = obj.score() - self.cur.score();
                 let accept = !broken
-                    && (delta >= 0.0 || unit(&mut self.rng) < libm::expf(delta / self.temperature));
+                    && (delta_j >= 0.0
+                        || unit(&mut self.rng) < libm::expf(delta_j / self.temperature));
+                if !accept && one {
+                    // The visits back: the repair's cut in, its extension out, the move undone.
+                    let u = delta.uav as usize;
+                    let cand = &self.candidate.paths[u];
+                    moves::unvisit(&cand[cut_at.min(cand.len())..], &mut self.visits);
+                    moves::visit(&self.cut, &mut self.visits);
+                    let (lo, hi) = (delta.removed.0 as usize, delta.removed.1 as usize);
+                    let cur = &self.current.paths[u];
+                    moves::visit(cur.get(lo..hi).unwrap_or(&[]), &mut self.visits);
+                    if let Some(c) = delta.added {
+                        moves::unvisit(&[c], &mut self.visits);
+                    }
+                }
                 for u in 0..n_uavs {
                     if changed & (1 << u) != 0 {
                         let f = change.first[u] as usize;
@@ -376,9 +410,12 @@ impl Chain {
                             self.energy[u][w..len].copy_from_slice(&self.cand_energy[u][w..len]);
                             self.energy_ok[u] = len as u16;
                         } else {
-                            let (cur, cand) = (&self.current.paths[u], &self.candidate.paths[u]);
-                            moves::unvisit(&cand[f.min(cand.len())..], &mut self.visits);
-                            moves::visit(&cur[f.min(cur.len())..], &mut self.visits);
+                            if !one {
+                                let (cur, cand) =
+                                    (&self.current.paths[u], &self.candidate.paths[u]);
+                                moves::unvisit(&cand[f.min(cand.len())..], &mut self.visits);
+                                moves::visit(&cur[f.min(cur.len())..], &mut self.visits);
+                            }
                             moves::copy_suffix(
                                 &mut self.candidate.paths[u],
                                 &self.current.paths[u],

@@ -94,6 +94,7 @@ pub(crate) fn apply<R: Rng + ?Sized>(
 
 /// [`apply`], also marking in `change` each changed UAV with its first
 /// changed step (the same random draws and the same result as [`apply`]).
+#[cfg(test)]
 pub(crate) fn apply_tracked<R: Rng + ?Sized>(
     m: &Mission,
     plan: &mut Plan,
@@ -102,6 +103,60 @@ pub(crate) fn apply_tracked<R: Rng + ?Sized>(
     kind: MoveKind,
     rng: &mut R,
     change: &mut PlanChange,
+) -> u32 {
+    let mut delta = VisitDelta::NONE;
+    apply_delta(m, plan, u, fixed_start, kind, rng, change, &mut delta)
+}
+
+/// How an applied move changed the team's visit counts (the cells of all
+/// paths, counted with multiplicity), when that is simple to say: the cells
+/// `removed` (a range of UAV `u`'s path before the move) left and the cell
+/// `added` (if any) came in. A 2-opt reverses cells: no change. A tail swap
+/// (whose paths may be clipped) is not described (`known` false).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct VisitDelta {
+    /// Whether the fields below describe the move.
+    pub known: bool,
+    /// The UAV whose path changed.
+    pub uav: u8,
+    /// Cell indices `removed.0..removed.1` of the path before the move left it.
+    pub removed: (u16, u16),
+    /// A cell that came into the path.
+    pub added: Option<Cell>,
+}
+
+impl VisitDelta {
+    /// No move described.
+    pub const NONE: VisitDelta = VisitDelta {
+        known: false,
+        uav: 0,
+        removed: (0, 0),
+        added: None,
+    };
+
+    fn of(u: usize, removed: (usize, usize), added: Option<Cell>) -> VisitDelta {
+        VisitDelta {
+            known: true,
+            uav: u as u8,
+            removed: (removed.0 as u16, removed.1 as u16),
+            added,
+        }
+    }
+}
+
+/// [`apply_tracked`] (the same random draws and the same result), also
+/// describing in `delta` how the team's visit counts changed
+/// ([`VisitDelta`]; left as it was when the move does not apply).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn apply_delta<R: Rng + ?Sized>(
+    m: &Mission,
+    plan: &mut Plan,
+    u: usize,
+    fixed_start: bool,
+    kind: MoveKind,
+    rng: &mut R,
+    change: &mut PlanChange,
+    delta: &mut VisitDelta,
 ) -> u32 {
     let grid = m.grid();
     let Some(path) = plan.paths.get(u) else {
@@ -131,6 +186,7 @@ pub(crate) fn apply_tracked<R: Rng + ?Sized>(
             }
             remove_at(&mut plan.paths[u], i);
             change.mark(u, i);
+            *delta = VisitDelta::of(u, (i, i + 1), None);
             mine
         }
         MoveKind::Replace => {
@@ -152,6 +208,7 @@ pub(crate) fn apply_tracked<R: Rng + ?Sized>(
             let c = buf[below(rng, n)];
             plan.paths[u][i] = c;
             change.mark(u, i);
+            *delta = VisitDelta::of(u, (i, i + 1), Some(c));
             mine
         }
         MoveKind::Insert => {
@@ -174,9 +231,20 @@ pub(crate) fn apply_tracked<R: Rng + ?Sized>(
                 return 0;
             }
             change.mark(u, i + 1);
+            *delta = VisitDelta::of(u, (0, 0), Some(c));
             mine
         }
-        MoveKind::Uncross => uncross(grid, plan, u, rng, change),
+        MoveKind::Uncross => {
+            let changed = uncross(grid, plan, u, rng, change);
+            if changed != 0 {
+                *delta = if changed == mine {
+                    VisitDelta::of(u, (0, 0), None)
+                } else {
+                    VisitDelta::NONE
+                };
+            }
+            changed
+        }
         MoveKind::DropPrefix => {
             if fixed_start || len < 2 {
                 return 0;
@@ -189,6 +257,7 @@ pub(crate) fn apply_tracked<R: Rng + ?Sized>(
             }
             p.truncate(rest);
             change.mark(u, 0);
+            *delta = VisitDelta::of(u, (0, k), None);
             mine
         }
     }
@@ -373,6 +442,24 @@ pub(crate) fn repair_resumed(
     known: &[f32],
     out: &mut [f32],
 ) -> (usize, usize) {
+    repair_logged(m, plan, u, visits, from, known, out, None)
+}
+
+/// [`repair_resumed`] (the same path, visits and energies), also putting the
+/// cells its cut takes off the path into `cut` (cleared first), when given:
+/// with the returned first changed cell `keep`, the repair's change of the
+/// visit counts is `cut` out, the repaired path's cells from `keep` on in.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn repair_logged(
+    m: &Mission,
+    plan: &mut Plan,
+    u: usize,
+    visits: &mut [u16; MAX_CELLS],
+    from: usize,
+    known: &[f32],
+    out: &mut [f32],
+    cut: Option<&mut Path>,
+) -> (usize, usize) {
     let grid = m.grid();
     let costs = m.moves();
     let budget = m.uav_budget(u);
@@ -416,19 +503,22 @@ pub(crate) fn repair_resumed(
         prev = Some(dir);
         keep = k + 1;
     }
-    for &c in path[keep..].iter() {
-        let c = (c as usize).min(MAX_CELLS - 1);
-        visits[c] = visits[c].saturating_sub(1);
+    unvisit(&path[keep..], visits);
+    if let Some(cut) = cut {
+        cut.clear();
+        let _ = cut.extend_from_slice(&path[keep..]);
     }
     path.truncate(keep);
     // Extend.
     while path.len() < cap {
         let Some(&last) = path.last() else { break };
         let mut best: Option<(f32, Cell, u8, f32)> = None;
-        for dir in 0..8u8 {
-            let Some(nb) = grid.neighbour(last, dir) else {
-                continue;
-            };
+        // The valid neighbours in direction order (as `Grid::neighbour` finds them).
+        let mut dirs = grid.neighbour_mask(last);
+        while dirs != 0 {
+            let dir = dirs.trailing_zeros() as u8;
+            dirs &= dirs - 1;
+            let nb = grid.neighbour_in_mask(last, dir);
             let e = energy + costs.cost(prev, dir);
             if e > budget {
                 continue;
