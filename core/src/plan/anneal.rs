@@ -127,6 +127,9 @@ pub struct Chain {
     evaluator: IncrementalEvaluator,
     /// Team visit counts of the current plan (all UAVs, all cells), for the repair.
     visits: [u16; MAX_CELLS],
+    /// The gain a further visit of each cell would bring with `visits`
+    /// ([`moves::fill_gains`]), read by the repair's extension.
+    gains: [f32; MAX_CELLS],
     /// Energy of each UAV's current path through each cell, units
     /// ([`moves::path_energies`]), for the first `energy_ok[u]` cells: the
     /// repair sums a candidate's energy from its first changed cell on only.
@@ -192,6 +195,7 @@ impl Chain {
             fixed_start: [false; MAX_AGENTS],
             evaluator: IncrementalEvaluator::new(),
             visits: [0; MAX_CELLS],
+            gains: [0.0; MAX_CELLS],
             energy: [[0.0; MAX_STEPS]; MAX_AGENTS],
             energy_ok: [0; MAX_AGENTS],
             cand_energy: [[0.0; MAX_STEPS]; MAX_AGENTS],
@@ -261,6 +265,7 @@ impl Chain {
         }
         self.visits.fill(0);
         moves::count_visits(&self.current, &mut self.visits);
+        moves::fill_gains(m, &self.visits, &mut self.gains);
         for u in 0..m.n_uavs().min(MAX_AGENTS) {
             let ok = match self.current.paths.get(u) {
                 Some(p) => moves::path_energies(m, p, u, &mut self.energy[u]),
@@ -337,17 +342,32 @@ impl Chain {
                 if one {
                     let (lo, hi) = (delta.removed.0 as usize, delta.removed.1 as usize);
                     let cur = &self.current.paths[delta.uav as usize];
-                    moves::unvisit(cur.get(lo..hi).unwrap_or(&[]), &mut self.visits);
+                    moves::unvisit_gains(
+                        m,
+                        cur.get(lo..hi).unwrap_or(&[]),
+                        &mut self.visits,
+                        &mut self.gains,
+                    );
                     if let Some(c) = delta.added {
-                        moves::visit(&[c], &mut self.visits);
+                        moves::visit_gains(m, &[c], &mut self.visits, &mut self.gains);
                     }
                 } else {
                     for u in 0..n_uavs {
                         if changed & (1 << u) != 0 {
                             let f = change.first[u] as usize;
                             let (cur, cand) = (&self.current.paths[u], &self.candidate.paths[u]);
-                            moves::unvisit(&cur[f.min(cur.len())..], &mut self.visits);
-                            moves::visit(&cand[f.min(cand.len())..], &mut self.visits);
+                            moves::unvisit_gains(
+                                m,
+                                &cur[f.min(cur.len())..],
+                                &mut self.visits,
+                                &mut self.gains,
+                            );
+                            moves::visit_gains(
+                                m,
+                                &cand[f.min(cand.len())..],
+                                &mut self.visits,
+                                &mut self.gains,
+                            );
                         }
                     }
                 }
@@ -360,6 +380,7 @@ impl Chain {
                             &mut self.candidate,
                             u,
                             &mut self.visits,
+                            Some(&mut self.gains),
                             change.first[u] as usize,
                             &self.energy[u][..ok],
                             &mut self.cand_energy[u],
@@ -386,13 +407,23 @@ impl Chain {
                     // The visits back: the repair's cut in, its extension out, the move undone.
                     let u = delta.uav as usize;
                     let cand = &self.candidate.paths[u];
-                    moves::unvisit(&cand[cut_at.min(cand.len())..], &mut self.visits);
-                    moves::visit(&self.cut, &mut self.visits);
+                    moves::unvisit_gains(
+                        m,
+                        &cand[cut_at.min(cand.len())..],
+                        &mut self.visits,
+                        &mut self.gains,
+                    );
+                    moves::visit_gains(m, &self.cut, &mut self.visits, &mut self.gains);
                     let (lo, hi) = (delta.removed.0 as usize, delta.removed.1 as usize);
                     let cur = &self.current.paths[u];
-                    moves::visit(cur.get(lo..hi).unwrap_or(&[]), &mut self.visits);
+                    moves::visit_gains(
+                        m,
+                        cur.get(lo..hi).unwrap_or(&[]),
+                        &mut self.visits,
+                        &mut self.gains,
+                    );
                     if let Some(c) = delta.added {
-                        moves::unvisit(&[c], &mut self.visits);
+                        moves::unvisit_gains(m, &[c], &mut self.visits, &mut self.gains);
                     }
                 }
                 for u in 0..n_uavs {
@@ -413,8 +444,18 @@ impl Chain {
                             if !one {
                                 let (cur, cand) =
                                     (&self.current.paths[u], &self.candidate.paths[u]);
-                                moves::unvisit(&cand[f.min(cand.len())..], &mut self.visits);
-                                moves::visit(&cur[f.min(cur.len())..], &mut self.visits);
+                                moves::unvisit_gains(
+                                    m,
+                                    &cand[f.min(cand.len())..],
+                                    &mut self.visits,
+                                    &mut self.gains,
+                                );
+                                moves::visit_gains(
+                                    m,
+                                    &cur[f.min(cur.len())..],
+                                    &mut self.visits,
+                                    &mut self.gains,
+                                );
                             }
                             moves::copy_suffix(
                                 &mut self.candidate.paths[u],
@@ -454,6 +495,44 @@ impl Chain {
             ran,
             state: self.state,
         }
+    }
+
+    /// What of the chain's bookkeeping between candidates disagrees with a
+    /// fresh computation from the current plan (`None`: all agree): the
+    /// candidate equals the current plan, the team visit counts and the gains
+    /// of a further visit, each path's energies through its cells.
+    #[cfg(test)]
+    pub(crate) fn bookkeeping_error(&self, m: &Mission) -> Option<&'static str> {
+        if self.candidate != self.current {
+            return Some("candidate differs from the current plan");
+        }
+        let mut visits = [0u16; MAX_CELLS];
+        moves::count_visits(&self.current, &mut visits);
+        if visits != self.visits {
+            return Some("visit counts");
+        }
+        let sensor = m.sensor();
+        for c in 0..m.grid().len() {
+            let g = sensor.gain(visits[c], m.poc(c as crate::grid::Cell));
+            if g.to_bits() != self.gains[c].to_bits() {
+                return Some("gains");
+            }
+        }
+        let mut e = [0.0f32; MAX_STEPS];
+        for (u, p) in self.current.paths.iter().enumerate() {
+            let ok = moves::path_energies(m, p, u, &mut e);
+            if ok != self.energy_ok[u] as usize {
+                return Some("cells passing the cut");
+            }
+            if e[..ok]
+                .iter()
+                .zip(&self.energy[u][..ok])
+                .any(|(a, b)| a.to_bits() != b.to_bits())
+            {
+                return Some("energies");
+            }
+        }
+        None
     }
 
     /// The best plan found so far (always valid).

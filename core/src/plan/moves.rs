@@ -342,7 +342,7 @@ pub(crate) fn count_visits(plan: &Plan, visits: &mut [u16; MAX_CELLS]) {
 }
 
 /// Adds one visit of each cell of `cells` to `visits`.
-#[inline]
+#[cfg(test)]
 pub(crate) fn visit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
     for &c in cells {
         let c = (c as usize).min(MAX_CELLS - 1);
@@ -356,6 +356,47 @@ pub(crate) fn unvisit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
     for &c in cells {
         let c = (c as usize).min(MAX_CELLS - 1);
         visits[c] = visits[c].saturating_sub(1);
+    }
+}
+
+/// The gain a further visit of each cell would bring with the team's visit
+/// counts `visits` (`Sensor::gain`), into `gains` (every cell of the table).
+pub(crate) fn fill_gains(m: &Mission, visits: &[u16; MAX_CELLS], gains: &mut [f32; MAX_CELLS]) {
+    let sensor = m.sensor();
+    for (c, (g, &v)) in gains.iter_mut().zip(visits.iter()).enumerate() {
+        *g = sensor.gain(v, m.poc(c as Cell));
+    }
+}
+
+/// [`visit`], keeping `gains` ([`fill_gains`]) up to date.
+#[inline]
+pub(crate) fn visit_gains(
+    m: &Mission,
+    cells: &[Cell],
+    visits: &mut [u16; MAX_CELLS],
+    gains: &mut [f32; MAX_CELLS],
+) {
+    let sensor = m.sensor();
+    for &c in cells {
+        let i = (c as usize).min(MAX_CELLS - 1);
+        visits[i] = visits[i].saturating_add(1);
+        gains[i] = sensor.gain(visits[i], m.poc(i as Cell));
+    }
+}
+
+/// [`unvisit`], keeping `gains` ([`fill_gains`]) up to date.
+#[inline]
+pub(crate) fn unvisit_gains(
+    m: &Mission,
+    cells: &[Cell],
+    visits: &mut [u16; MAX_CELLS],
+    gains: &mut [f32; MAX_CELLS],
+) {
+    let sensor = m.sensor();
+    for &c in cells {
+        let i = (c as usize).min(MAX_CELLS - 1);
+        visits[i] = visits[i].saturating_sub(1);
+        gains[i] = sensor.gain(visits[i], m.poc(i as Cell));
     }
 }
 
@@ -442,19 +483,22 @@ pub(crate) fn repair_resumed(
     known: &[f32],
     out: &mut [f32],
 ) -> (usize, usize) {
-    repair_logged(m, plan, u, visits, from, known, out, None)
+    repair_logged(m, plan, u, visits, None, from, known, out, None)
 }
 
 /// [`repair_resumed`] (the same path, visits and energies), also putting the
 /// cells its cut takes off the path into `cut` (cleared first), when given:
 /// with the returned first changed cell `keep`, the repair's change of the
 /// visit counts is `cut` out, the repaired path's cells from `keep` on in.
+/// With `gains` (the gains of `visits`, [`fill_gains`]) the extension reads
+/// a cell's gain there, and the table is kept up to date.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn repair_logged(
     m: &Mission,
     plan: &mut Plan,
     u: usize,
     visits: &mut [u16; MAX_CELLS],
+    mut gains: Option<&mut [f32; MAX_CELLS]>,
     from: usize,
     known: &[f32],
     out: &mut [f32],
@@ -503,7 +547,10 @@ pub(crate) fn repair_logged(
         prev = Some(dir);
         keep = k + 1;
     }
-    unvisit(&path[keep..], visits);
+    match gains.as_deref_mut() {
+        Some(g) => unvisit_gains(m, &path[keep..], visits, g),
+        None => unvisit(&path[keep..], visits),
+    }
     if let Some(cut) = cut {
         cut.clear();
         let _ = cut.extend_from_slice(&path[keep..]);
@@ -523,7 +570,10 @@ pub(crate) fn repair_logged(
             if e > budget {
                 continue;
             }
-            let g = sensor.gain(visits[nb as usize], m.poc(nb));
+            let g = match gains.as_deref() {
+                Some(t) => t[nb as usize],
+                None => sensor.gain(visits[nb as usize], m.poc(nb)),
+            };
             let better = match best {
                 None => true,
                 Some((bg, bc, _, _)) => g > bg || (g == bg && nb < bc),
@@ -538,6 +588,9 @@ pub(crate) fn repair_logged(
         }
         let _ = path.push(nb);
         visits[nb as usize] = visits[nb as usize].saturating_add(1);
+        if let Some(t) = gains.as_deref_mut() {
+            t[nb as usize] = sensor.gain(visits[nb as usize], m.poc(nb));
+        }
         energy = e;
         prev = Some(dir);
     }

@@ -427,3 +427,54 @@ fn remainder_missions() {
     println!("{total} moves on remainder missions");
     assert!(total > 10_000, "only {total} moves");
 }
+
+/// The chain's own bookkeeping (issue 12): after every candidate of
+/// `Chain::run`, accepted or rejected, the team visit counts, the gains the
+/// repair reads and the path energies equal a fresh count from the current
+/// plan, and the candidate equals the current plan (a move's visit change is
+/// applied by its own description and undone on a reject, the repair's cut
+/// and extension too). Every use case, random grids, 1 to 7 UAVs (tail swaps
+/// from 2 on), a hot schedule (many accepts) and the paper's (mostly rejects).
+#[test]
+fn chain_bookkeeping_matches_a_recount() {
+    use crate::plan::{Chain, PlannerConfig, Schedule};
+    let mut chain = Box::new(Chain::new());
+    let mut checked = 0usize;
+    for seed in 0..48u64 {
+        let Some(m) = mission(1000 + seed, seed as usize, None) else {
+            continue;
+        };
+        let hot = seed % 2 == 0;
+        let cfg = PlannerConfig {
+            schedule: if hot {
+                Schedule {
+                    t_init: 0.5,
+                    ..Schedule::PAPER
+                }
+            } else {
+                Schedule::PAPER
+            },
+            chains: 1,
+            budget: Some(1500),
+            seed,
+        };
+        if chain.start(&m, &cfg, 0).is_err() {
+            continue;
+        }
+        assert_eq!(
+            chain.bookkeeping_error(&m),
+            None,
+            "seed {seed} at the start"
+        );
+        for k in 0..1500 {
+            chain.run(&m, 1);
+            assert_eq!(
+                chain.bookkeeping_error(&m),
+                None,
+                "seed {seed}, candidate {k}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 30_000, "{checked} candidates checked");
+}
