@@ -512,9 +512,9 @@ impl Chain {
             return Some("visit counts");
         }
         let sensor = m.sensor();
-        for c in 0..m.grid().len() {
-            let g = sensor.gain(visits[c], m.poc(c as crate::grid::Cell));
-            if g.to_bits() != self.gains[c].to_bits() {
+        let n = m.grid().len();
+        for (c, (&v, g)) in visits[..n].iter().zip(&self.gains[..n]).enumerate() {
+            if sensor.gain(v, m.poc(c as crate::grid::Cell)).to_bits() != g.to_bits() {
                 return Some("gains");
             }
         }
