@@ -13,6 +13,22 @@ use crate::plan::{PlannerConfig, Schedule};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro128PlusPlus;
 
+/// Cells of the chain's gain table and steps of its direction tables: none on
+/// bare-metal targets and with the `small` capacities (the repair then
+/// computes gains and directions as it goes; the same results), whose memory
+/// they would grow by about 2 KiB.
+const TABLE_CELLS: usize = if cfg!(any(target_os = "none", feature = "small")) {
+    0
+} else {
+    MAX_CELLS
+};
+/// See [`TABLE_CELLS`].
+const TABLE_STEPS: usize = if cfg!(any(target_os = "none", feature = "small")) {
+    0
+} else {
+    MAX_STEPS
+};
+
 /// The chains' pseudo-random generator: xoshiro128++ (32-bit operations,
 /// fast on a Cortex-M4), seeded with `seed_from_u64(seed)` and advanced by
 /// `chain` jumps of 2^64 steps for chain `chain`.
@@ -129,7 +145,14 @@ pub struct Chain {
     visits: [u16; MAX_CELLS],
     /// The gain a further visit of each cell would bring with `visits`
     /// ([`moves::fill_gains`]), read by the repair's extension.
-    gains: [f32; MAX_CELLS],
+    gains: [f32; TABLE_CELLS],
+    /// Direction of each UAV's current path into each of its cells (index
+    /// into [`crate::grid::DIRECTIONS`]; from cell 1 on), for the first
+    /// `energy_ok[u]` cells: a move that shifts a path tells the repair the
+    /// directions it keeps.
+    dirs: [[u8; TABLE_STEPS]; MAX_AGENTS],
+    /// The candidate's directions from cell `cand_energy_from[u]` on.
+    cand_dirs: [[u8; TABLE_STEPS]; MAX_AGENTS],
     /// Energy of each UAV's current path through each cell, units
     /// ([`moves::path_energies`]), for the first `energy_ok[u]` cells: the
     /// repair sums a candidate's energy from its first changed cell on only.
@@ -195,7 +218,9 @@ impl Chain {
             fixed_start: [false; MAX_AGENTS],
             evaluator: IncrementalEvaluator::new(),
             visits: [0; MAX_CELLS],
-            gains: [0.0; MAX_CELLS],
+            gains: [0.0; TABLE_CELLS],
+            dirs: [[0; TABLE_STEPS]; MAX_AGENTS],
+            cand_dirs: [[0; TABLE_STEPS]; MAX_AGENTS],
             energy: [[0.0; MAX_STEPS]; MAX_AGENTS],
             energy_ok: [0; MAX_AGENTS],
             cand_energy: [[0.0; MAX_STEPS]; MAX_AGENTS],
@@ -272,6 +297,13 @@ impl Chain {
                 None => 0,
             };
             self.energy_ok[u] = ok as u16;
+            if let Some(p) = self.current.paths.get(u) {
+                let grid = m.grid();
+                let n = ok.min(p.len()).min(TABLE_STEPS);
+                for k in 1..n {
+                    self.dirs[u][k] = grid.move_direction(p[k - 1], p[k]).unwrap_or(0);
+                }
+            }
         }
         self.movable = u32::MAX;
         self.constrained = false;
@@ -375,15 +407,26 @@ impl Chain {
                 for u in 0..n_uavs.min(MAX_AGENTS) {
                     if changed & (1 << u) != 0 {
                         let ok = self.energy_ok[u] as usize;
+                        let dirs = moves::Directions {
+                            known: &self.dirs[u][..ok.min(TABLE_STEPS)],
+                            from: if one {
+                                delta.dirs_from as usize
+                            } else {
+                                usize::MAX
+                            },
+                            shift: delta.shift as isize,
+                            out: &mut self.cand_dirs[u],
+                        };
                         let (keep, written) = moves::repair_logged(
                             m,
                             &mut self.candidate,
                             u,
                             &mut self.visits,
-                            Some(&mut self.gains),
+                            &mut self.gains,
                             change.first[u] as usize,
                             &self.energy[u][..ok],
                             &mut self.cand_energy[u],
+                            dirs,
                             if one { Some(&mut self.cut) } else { None },
                         );
                         self.cand_energy_from[u] = written.min(MAX_STEPS) as u16;
@@ -440,6 +483,10 @@ impl Chain {
                             let w = (self.cand_energy_from[u] as usize).min(len);
                             self.energy[u][w..len].copy_from_slice(&self.cand_energy[u][w..len]);
                             self.energy_ok[u] = len as u16;
+                            let d = len.min(TABLE_STEPS);
+                            if w < d {
+                                self.dirs[u][w..d].copy_from_slice(&self.cand_dirs[u][w..d]);
+                            }
                         } else {
                             if !one {
                                 let (cur, cand) =
@@ -512,7 +559,7 @@ impl Chain {
             return Some("visit counts");
         }
         let sensor = m.sensor();
-        let n = m.grid().len();
+        let n = m.grid().len().min(TABLE_CELLS);
         for (c, (&v, g)) in visits[..n].iter().zip(&self.gains[..n]).enumerate() {
             if sensor.gain(v, m.poc(c as crate::grid::Cell)).to_bits() != g.to_bits() {
                 return Some("gains");

@@ -123,6 +123,11 @@ pub(crate) struct VisitDelta {
     pub removed: (u16, u16),
     /// A cell that came into the path.
     pub added: Option<Cell>,
+    /// From this cell on, the direction into cell `k` of the moved path is
+    /// that into cell `k + shift` before the move ([`Directions`]).
+    pub dirs_from: u16,
+    /// See `dirs_from`.
+    pub shift: i16,
 }
 
 impl VisitDelta {
@@ -132,14 +137,24 @@ impl VisitDelta {
         uav: 0,
         removed: (0, 0),
         added: None,
+        dirs_from: u16::MAX,
+        shift: 0,
     };
 
-    fn of(u: usize, removed: (usize, usize), added: Option<Cell>) -> VisitDelta {
+    fn of(
+        u: usize,
+        removed: (usize, usize),
+        added: Option<Cell>,
+        dirs_from: usize,
+        shift: isize,
+    ) -> VisitDelta {
         VisitDelta {
             known: true,
             uav: u as u8,
             removed: (removed.0 as u16, removed.1 as u16),
             added,
+            dirs_from: dirs_from.min(u16::MAX as usize) as u16,
+            shift: shift as i16,
         }
     }
 }
@@ -186,7 +201,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
             }
             remove_at(&mut plan.paths[u], i);
             change.mark(u, i);
-            *delta = VisitDelta::of(u, (i, i + 1), None);
+            *delta = VisitDelta::of(u, (i, i + 1), None, i + 1, 1);
             mine
         }
         MoveKind::Replace => {
@@ -208,7 +223,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
             let c = buf[below(rng, n)];
             plan.paths[u][i] = c;
             change.mark(u, i);
-            *delta = VisitDelta::of(u, (i, i + 1), Some(c));
+            *delta = VisitDelta::of(u, (i, i + 1), Some(c), i + 2, 0);
             mine
         }
         MoveKind::Insert => {
@@ -231,14 +246,15 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
                 return 0;
             }
             change.mark(u, i + 1);
-            *delta = VisitDelta::of(u, (0, 0), Some(c));
+            *delta = VisitDelta::of(u, (0, 0), Some(c), i + 3, -1);
             mine
         }
         MoveKind::Uncross => {
-            let changed = uncross(grid, plan, u, rng, change);
+            let mut hi = 0;
+            let changed = uncross(grid, plan, u, rng, change, &mut hi);
             if changed != 0 {
                 *delta = if changed == mine {
-                    VisitDelta::of(u, (0, 0), None)
+                    VisitDelta::of(u, (0, 0), None, hi + 2, 0)
                 } else {
                     VisitDelta::NONE
                 };
@@ -257,7 +273,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
             }
             p.truncate(rest);
             change.mark(u, 0);
-            *delta = VisitDelta::of(u, (0, k), None);
+            *delta = VisitDelta::of(u, (0, k), None, 1, k as isize);
             mine
         }
     }
@@ -265,12 +281,14 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
 
 /// Undo a crossing: a random diagonal move `a -> b` of UAV `u`, and the move between the two
 /// other corners of its 2 x 2 block, searched in every path (UAV order, then step order).
+/// A 2-opt puts the last reversed cell into `reversed_to`.
 fn uncross<R: Rng + ?Sized>(
     grid: &Grid,
     plan: &mut Plan,
     u: usize,
     rng: &mut R,
     change: &mut PlanChange,
+    reversed_to: &mut usize,
 ) -> u32 {
     let len = plan.paths[u].len();
     if len < 2 {
@@ -299,6 +317,7 @@ fn uncross<R: Rng + ?Sized>(
                 let (lo, hi) = if i < j { (i + 1, j) } else { (j + 1, i) };
                 plan.paths[u][lo..=hi].reverse();
                 change.mark(u, lo);
+                *reversed_to = hi;
                 return 1 << u;
             }
             // Swap the tails after the crossing moves.
@@ -351,7 +370,7 @@ pub(crate) fn visit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
 }
 
 /// Takes one visit of each cell of `cells` out of `visits`.
-#[inline]
+#[cfg(test)]
 pub(crate) fn unvisit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
     for &c in cells {
         let c = (c as usize).min(MAX_CELLS - 1);
@@ -360,8 +379,9 @@ pub(crate) fn unvisit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
 }
 
 /// The gain a further visit of each cell would bring with the team's visit
-/// counts `visits` (`Sensor::gain`), into `gains` (every cell of the table).
-pub(crate) fn fill_gains(m: &Mission, visits: &[u16; MAX_CELLS], gains: &mut [f32; MAX_CELLS]) {
+/// counts `visits` (`Sensor::gain`), into `gains` (as many cells as it holds:
+/// a table of [`MAX_CELLS`], or none).
+pub(crate) fn fill_gains(m: &Mission, visits: &[u16; MAX_CELLS], gains: &mut [f32]) {
     let sensor = m.sensor();
     for (c, (g, &v)) in gains.iter_mut().zip(visits.iter()).enumerate() {
         *g = sensor.gain(v, m.poc(c as Cell));
@@ -374,13 +394,15 @@ pub(crate) fn visit_gains(
     m: &Mission,
     cells: &[Cell],
     visits: &mut [u16; MAX_CELLS],
-    gains: &mut [f32; MAX_CELLS],
+    gains: &mut [f32],
 ) {
     let sensor = m.sensor();
     for &c in cells {
         let i = (c as usize).min(MAX_CELLS - 1);
         visits[i] = visits[i].saturating_add(1);
-        gains[i] = sensor.gain(visits[i], m.poc(i as Cell));
+        if let Some(g) = gains.get_mut(i) {
+            *g = sensor.gain(visits[i], m.poc(i as Cell));
+        }
     }
 }
 
@@ -390,13 +412,15 @@ pub(crate) fn unvisit_gains(
     m: &Mission,
     cells: &[Cell],
     visits: &mut [u16; MAX_CELLS],
-    gains: &mut [f32; MAX_CELLS],
+    gains: &mut [f32],
 ) {
     let sensor = m.sensor();
     for &c in cells {
         let i = (c as usize).min(MAX_CELLS - 1);
         visits[i] = visits[i].saturating_sub(1);
-        gains[i] = sensor.gain(visits[i], m.poc(i as Cell));
+        if let Some(g) = gains.get_mut(i) {
+            *g = sensor.gain(visits[i], m.poc(i as Cell));
+        }
     }
 }
 
@@ -483,25 +507,51 @@ pub(crate) fn repair_resumed(
     known: &[f32],
     out: &mut [f32],
 ) -> (usize, usize) {
-    repair_logged(m, plan, u, visits, None, from, known, out, None)
+    let dirs = Directions {
+        known: &[],
+        from: usize::MAX,
+        shift: 0,
+        out: &mut [],
+    };
+    repair_logged(m, plan, u, visits, &mut [], from, known, out, dirs, None)
+}
+
+/// The move directions of a path's cells for [`repair_logged`]: the
+/// direction into cell `k` of the path before the move is `known[k]` (for
+/// `k >= 1`; the move direction from cell `k - 1`), and from cell `from` on
+/// the direction into cell `k` of the moved path is that into cell `k +
+/// shift` before (where `known` has it). The repaired path's directions go
+/// into `out` (where it is long enough) from the first cell whose energy is
+/// written on.
+pub(crate) struct Directions<'a> {
+    /// Direction into each cell of the path before the move.
+    pub known: &'a [u8],
+    /// First cell of the moved path whose direction is known, shifted.
+    pub from: usize,
+    /// Offset of a moved cell's index in the path before the move.
+    pub shift: isize,
+    /// The repaired path's directions.
+    pub out: &'a mut [u8],
 }
 
 /// [`repair_resumed`] (the same path, visits and energies), also putting the
 /// cells its cut takes off the path into `cut` (cleared first), when given:
 /// with the returned first changed cell `keep`, the repair's change of the
 /// visit counts is `cut` out, the repaired path's cells from `keep` on in.
-/// With `gains` (the gains of `visits`, [`fill_gains`]) the extension reads
-/// a cell's gain there, and the table is kept up to date.
+/// With `gains` (the gains of `visits`, [`fill_gains`], or empty) the
+/// extension reads a cell's gain there, and the table is kept up to date;
+/// `dirs` spares the cut the direction of each move it knows.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn repair_logged(
     m: &Mission,
     plan: &mut Plan,
     u: usize,
     visits: &mut [u16; MAX_CELLS],
-    mut gains: Option<&mut [f32; MAX_CELLS]>,
+    gains: &mut [f32],
     from: usize,
     known: &[f32],
     out: &mut [f32],
+    dirs: Directions<'_>,
     cut: Option<&mut Path>,
 ) -> (usize, usize) {
     let grid = m.grid();
@@ -533,8 +583,16 @@ pub(crate) fn repair_logged(
     // Cut.
     let mut keep = path.len().min(r);
     for k in r..path.len().min(cap) {
-        let Some(dir) = grid.move_direction(path[k - 1], path[k]) else {
-            break;
+        let shifted = match k >= dirs.from {
+            true => dirs.known.get(k.wrapping_add_signed(dirs.shift)).copied(),
+            false => None,
+        };
+        let dir = match shifted {
+            Some(d) => d,
+            None => match grid.move_direction(path[k - 1], path[k]) {
+                Some(d) => d,
+                None => break,
+            },
         };
         let e = energy + costs.cost(prev, dir);
         if e > budget {
@@ -544,13 +602,13 @@ pub(crate) fn repair_logged(
         if let Some(o) = out.get_mut(k) {
             *o = e;
         }
+        if let Some(o) = dirs.out.get_mut(k) {
+            *o = dir;
+        }
         prev = Some(dir);
         keep = k + 1;
     }
-    match gains.as_deref_mut() {
-        Some(g) => unvisit_gains(m, &path[keep..], visits, g),
-        None => unvisit(&path[keep..], visits),
-    }
+    unvisit_gains(m, &path[keep..], visits, gains);
     if let Some(cut) = cut {
         cut.clear();
         let _ = cut.extend_from_slice(&path[keep..]);
@@ -559,37 +617,42 @@ pub(crate) fn repair_logged(
     // Extend.
     while path.len() < cap {
         let Some(&last) = path.last() else { break };
-        let mut best: Option<(f32, Cell, u8, f32)> = None;
+        // The best neighbour so far: gain, cell, direction, energy.
+        let mut found = false;
+        let (mut bg, mut bc, mut bd, mut be) = (0.0f32, 0 as Cell, 0u8, 0.0f32);
         // The valid neighbours in direction order (as `Grid::neighbour` finds them).
-        let mut dirs = grid.neighbour_mask(last);
-        while dirs != 0 {
-            let dir = dirs.trailing_zeros() as u8;
-            dirs &= dirs - 1;
+        let mut nbs = grid.neighbour_mask(last);
+        while nbs != 0 {
+            let dir = nbs.trailing_zeros() as u8;
+            nbs &= nbs - 1;
             let nb = grid.neighbour_in_mask(last, dir);
             let e = energy + costs.cost(prev, dir);
             if e > budget {
                 continue;
             }
-            let g = match gains.as_deref() {
-                Some(t) => t[nb as usize],
+            let g = match gains.get(nb as usize) {
+                Some(&g) => g,
                 None => sensor.gain(visits[nb as usize], m.poc(nb)),
             };
-            let better = match best {
-                None => true,
-                Some((bg, bc, _, _)) => g > bg || (g == bg && nb < bc),
-            };
-            if better {
-                best = Some((g, nb, dir, e));
+            if !found || g > bg || (g == bg && nb < bc) {
+                found = true;
+                (bg, bc, bd, be) = (g, nb, dir, e);
             }
         }
-        let Some((_, nb, dir, e)) = best else { break };
+        if !found {
+            break;
+        }
+        let (nb, dir, e) = (bc, bd, be);
         if let Some(o) = out.get_mut(path.len()) {
             *o = e;
         }
+        if let Some(o) = dirs.out.get_mut(path.len()) {
+            *o = dir;
+        }
         let _ = path.push(nb);
         visits[nb as usize] = visits[nb as usize].saturating_add(1);
-        if let Some(t) = gains.as_deref_mut() {
-            t[nb as usize] = sensor.gain(visits[nb as usize], m.poc(nb));
+        if let Some(t) = gains.get_mut(nb as usize) {
+            *t = sensor.gain(visits[nb as usize], m.poc(nb));
         }
         energy = e;
         prev = Some(dir);
