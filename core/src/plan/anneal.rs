@@ -299,7 +299,7 @@ impl Chain {
             self.energy_ok[u] = ok as u16;
             if let Some(p) = self.current.paths.get(u) {
                 let grid = m.grid();
-                let n = ok.min(p.len()).min(TABLE_STEPS);
+                let n = ok.min(p.len()).min(self.dirs[u].len());
                 for k in 1..n {
                     self.dirs[u][k] = grid.move_direction(p[k - 1], p[k]).unwrap_or(0);
                 }
@@ -408,7 +408,7 @@ impl Chain {
                     if changed & (1 << u) != 0 {
                         let ok = self.energy_ok[u] as usize;
                         let dirs = moves::Directions {
-                            known: &self.dirs[u][..ok.min(TABLE_STEPS)],
+                            known: &self.dirs[u][..ok.min(self.dirs[u].len())],
                             from: if one {
                                 delta.dirs_from as usize
                             } else {
@@ -483,7 +483,7 @@ impl Chain {
                             let w = (self.cand_energy_from[u] as usize).min(len);
                             self.energy[u][w..len].copy_from_slice(&self.cand_energy[u][w..len]);
                             self.energy_ok[u] = len as u16;
-                            let d = len.min(TABLE_STEPS);
+                            let d = len.min(self.dirs[u].len());
                             if w < d {
                                 self.dirs[u][w..d].copy_from_slice(&self.cand_dirs[u][w..d]);
                             }
@@ -559,7 +559,7 @@ impl Chain {
             return Some("visit counts");
         }
         let sensor = m.sensor();
-        let n = m.grid().len().min(TABLE_CELLS);
+        let n = m.grid().len().min(self.gains.len());
         for (c, (&v, g)) in visits[..n].iter().zip(&self.gains[..n]).enumerate() {
             if sensor.gain(v, m.poc(c as crate::grid::Cell)).to_bits() != g.to_bits() {
                 return Some("gains");
