@@ -117,10 +117,11 @@ pub struct ChainStatus {
     pub state: State,
 }
 
-/// One annealing chain with all its memory inline (1,241,376 B on x86-64 at
-/// the default capacity, 44,184 B with `small`; most of it the incremental
+/// One annealing chain with all its memory inline (1,275,176 B on x86-64 at
+/// the default capacity, 44,384 B with `small`; most of it the incremental
 /// evaluator's cache, which bare-metal targets do not carry; 32 KiB and 1.5 KiB
-/// of it are the commitments of a group replan).
+/// of it are the commitments of a group replan, 32 KiB the repair's gain and
+/// direction tables, which neither `small` nor bare-metal targets carry).
 pub struct Chain {
     current: Plan,
     candidate: Plan,
