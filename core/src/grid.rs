@@ -264,7 +264,7 @@ impl Grid {
     /// bit is set in [`Grid::neighbour_mask`] (then it equals
     /// [`Grid::neighbour`]; for another direction a meaningless cell index).
     #[inline]
-    pub fn neighbour_in_mask(&self, c: Cell, dir: u8) -> Cell {
+    pub(crate) fn neighbour_in_mask(&self, c: Cell, dir: u8) -> Cell {
         (c as i32).wrapping_add(self.nb_off[(dir & 7) as usize] as i32) as Cell
     }
 
