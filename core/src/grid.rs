@@ -349,6 +349,34 @@ mod tests {
         assert!(!g.adjacent(2, 3));
     }
 
+    /// The neighbour masks and the direction table agree with the grid's
+    /// coordinates: every cell and direction of a non-square grid with holes,
+    /// and every pair of cells.
+    #[test]
+    fn masks_and_directions_follow_the_coordinates() {
+        let (w, h) = (7u16, 4u16);
+        let valid: [bool; 28] = core::array::from_fn(|c| c % 5 != 3);
+        let g = Grid::new(w, h, 10.0, Some(&valid)).unwrap();
+        for c in 0..28u16 {
+            let (x, y) = (c % w, c / w);
+            for (d, &(dx, dy)) in DIRECTIONS.iter().enumerate() {
+                let (nx, ny) = (x as i32 + dx as i32, y as i32 + dy as i32);
+                let on = nx >= 0 && ny >= 0 && nx < w as i32 && ny < h as i32;
+                let n = (ny * w as i32 + nx) as usize;
+                let expect = (on && valid[n]).then_some(n as Cell);
+                assert_eq!(g.neighbour(c, d as u8), expect, "cell {c} dir {d}");
+                assert_eq!(g.neighbour_mask(c) & (1 << d) != 0, expect.is_some());
+            }
+            for b in 0..28u16 {
+                let (bx, by) = ((b % w) as i32, (b / w) as i32);
+                let expect = direction_of(bx - x as i32, by - y as i32);
+                assert_eq!(g.move_direction(c, b), expect, "{c} -> {b}");
+            }
+        }
+        assert_eq!(g.neighbour_mask(28), 0);
+        assert_eq!(g.neighbour(28, 0), None);
+    }
+
     #[test]
     fn bad_grids() {
         assert_eq!(Grid::new(0, 3, 1.0, None).err(), Some(Error::EmptyGrid));
