@@ -57,7 +57,16 @@ pub struct Grid {
     cx: [u16; MAX_CELLS],
     /// `y` of each cell.
     cy: [u16; MAX_CELLS],
+    /// Bit `d` of cell `c`: the neighbour of `c` in direction `d` is on the
+    /// grid and valid ([`Grid::neighbour`] without bounds arithmetic).
+    nb_mask: [u8; MAX_CELLS],
+    /// Index offset of the neighbour in each direction: `dy * width + dx`.
+    nb_off: [i16; 8],
 }
+
+/// Direction index of a move by `(dx + 1) + 3 * (dy + 1)`, [`NO_DIR`] for no move.
+const DIR_OF: [u8; 9] = [5, 6, 7, 4, NO_DIR, 0, 3, 2, 1];
+const NO_DIR: u8 = 8;
 
 /// The cells of a `width x height` grid, at most [`MAX_CELLS`]
 /// ([`Error::CapacityExceeded`] on [`crate::Item::Cells`] otherwise).
@@ -108,6 +117,8 @@ impl Grid {
         n_valid: 0,
         cx: [0; MAX_CELLS],
         cy: [0; MAX_CELLS],
+        nb_mask: [0; MAX_CELLS],
+        nb_off: [0; 8],
     };
 
     /// A `width x height` grid of `cell_m`-metre cells; `valid`, if given, holds
@@ -126,6 +137,8 @@ impl Grid {
             n_valid: 0,
             cx: [0; MAX_CELLS],
             cy: [0; MAX_CELLS],
+            nb_mask: [0; MAX_CELLS],
+            nb_off: [0; 8],
         };
         for c in 0..n {
             g.cx[c] = (c % width as usize) as u16;
@@ -141,6 +154,18 @@ impl Grid {
         g.n_valid = g.valid[..n].iter().filter(|v| **v).count() as u16;
         if g.n_valid == 0 {
             return Err(Error::NoValidCells);
+        }
+        for (d, &(dx, dy)) in DIRECTIONS.iter().enumerate() {
+            g.nb_off[d] = dy as i16 * width as i16 + dx as i16;
+        }
+        for c in 0..n {
+            let mut mask = 0u8;
+            for d in 0..8u8 {
+                if g.neighbour_checked(c as Cell, d).is_some() {
+                    mask |= 1 << d;
+                }
+            }
+            g.nb_mask[c] = mask;
         }
         Ok(g)
     }
@@ -217,6 +242,34 @@ impl Grid {
     /// The neighbour of `c` in direction `dir` (index into [`DIRECTIONS`]) if it is on the grid and valid.
     #[inline]
     pub fn neighbour(&self, c: Cell, dir: u8) -> Option<Cell> {
+        let mask = self.neighbour_mask(c);
+        let d = dir & 7;
+        if mask & (1 << d) == 0 {
+            return None;
+        }
+        Some(self.neighbour_in_mask(c, d))
+    }
+
+    /// Bit `d` set: the neighbour of `c` in direction `d` is on the grid and
+    /// valid ([`Grid::neighbour`] is `Some`); 0 for a cell off the grid.
+    #[inline]
+    pub fn neighbour_mask(&self, c: Cell) -> u8 {
+        match self.nb_mask.get(c as usize) {
+            Some(&m) => m,
+            None => 0,
+        }
+    }
+
+    /// The cell one step from `c` in direction `dir`, for a direction whose
+    /// bit is set in [`Grid::neighbour_mask`] (then it equals
+    /// [`Grid::neighbour`]; for another direction a meaningless cell index).
+    #[inline]
+    pub(crate) fn neighbour_in_mask(&self, c: Cell, dir: u8) -> Cell {
+        (c as i32).wrapping_add(self.nb_off[(dir & 7) as usize] as i32) as Cell
+    }
+
+    /// [`Grid::neighbour`] from the coordinates (builds the masks).
+    fn neighbour_checked(&self, c: Cell, dir: u8) -> Option<Cell> {
         let (x, y) = self.xy(c);
         let (dx, dy) = DIRECTIONS[(dir & 7) as usize];
         let nx = x as i32 + dx as i32;
@@ -242,7 +295,16 @@ impl Grid {
     pub fn move_direction(&self, a: Cell, b: Cell) -> Option<u8> {
         let (ax, ay) = self.xy(a);
         let (bx, by) = self.xy(b);
-        direction_of(bx as i32 - ax as i32, by as i32 - ay as i32)
+        // (dx + 1, dy + 1) in 0..3 each, found with one unsigned comparison each.
+        let dx = (bx as u32).wrapping_sub(ax as u32).wrapping_add(1);
+        let dy = (by as u32).wrapping_sub(ay as u32).wrapping_add(1);
+        if dx >= 3 || dy >= 3 {
+            return None;
+        }
+        match DIR_OF[(dx + 3 * dy) as usize] {
+            NO_DIR => None,
+            d => Some(d),
+        }
     }
 
     /// Whether `a` and `b` are distinct 8-neighbours.
@@ -285,6 +347,34 @@ mod tests {
         assert!(!g.adjacent(0, 0));
         // (2, 0) and (0, 1) are not neighbours even though their indices differ by 1.
         assert!(!g.adjacent(2, 3));
+    }
+
+    /// The neighbour masks and the direction table agree with the grid's
+    /// coordinates: every cell and direction of a non-square grid with holes,
+    /// and every pair of cells.
+    #[test]
+    fn masks_and_directions_follow_the_coordinates() {
+        let (w, h) = (7u16, 4u16);
+        let valid: [bool; 28] = core::array::from_fn(|c| c % 5 != 3);
+        let g = Grid::new(w, h, 10.0, Some(&valid)).unwrap();
+        for c in 0..28u16 {
+            let (x, y) = (c % w, c / w);
+            for (d, &(dx, dy)) in DIRECTIONS.iter().enumerate() {
+                let (nx, ny) = (x as i32 + dx as i32, y as i32 + dy as i32);
+                let on = nx >= 0 && ny >= 0 && nx < w as i32 && ny < h as i32;
+                let n = (ny * w as i32 + nx) as usize;
+                let expect = (on && valid[n]).then_some(n as Cell);
+                assert_eq!(g.neighbour(c, d as u8), expect, "cell {c} dir {d}");
+                assert_eq!(g.neighbour_mask(c) & (1 << d) != 0, expect.is_some());
+            }
+            for b in 0..28u16 {
+                let (bx, by) = ((b % w) as i32, (b / w) as i32);
+                let expect = direction_of(bx - x as i32, by - y as i32);
+                assert_eq!(g.move_direction(c, b), expect, "{c} -> {b}");
+            }
+        }
+        assert_eq!(g.neighbour_mask(28), 0);
+        assert_eq!(g.neighbour(28, 0), None);
     }
 
     #[test]

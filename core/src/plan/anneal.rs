@@ -4,14 +4,30 @@ use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS};
 use crate::error::Result;
 use crate::evaluate::{Evaluator, IncrementalEvaluator, Objective, PlanChange};
 use crate::mission::Mission;
-use crate::path::Plan;
+use crate::path::{Path, Plan};
 use crate::plan::attraction::{check_rendezvous, initial_plan, AttractionScratch};
 use crate::plan::group::{self, Commitments};
-use crate::plan::moves::{self, below, unit, MOVES};
+use crate::plan::moves::{self, below, unit, VisitDelta, MOVES};
 use crate::plan::stream::jump_by;
 use crate::plan::{PlannerConfig, Schedule};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro128PlusPlus;
+
+/// Cells of the chain's gain table and steps of its direction tables: none on
+/// bare-metal targets and with the `small` capacities (the repair then
+/// computes gains and directions as it goes; the same results), whose memory
+/// they would grow by about 2 KiB.
+const TABLE_CELLS: usize = if cfg!(any(target_os = "none", feature = "small")) {
+    0
+} else {
+    MAX_CELLS
+};
+/// See [`TABLE_CELLS`].
+const TABLE_STEPS: usize = if cfg!(any(target_os = "none", feature = "small")) {
+    0
+} else {
+    MAX_STEPS
+};
 
 /// The chains' pseudo-random generator: xoshiro128++ (32-bit operations,
 /// fast on a Cortex-M4), seeded with `seed_from_u64(seed)` and advanced by
@@ -101,10 +117,11 @@ pub struct ChainStatus {
     pub state: State,
 }
 
-/// One annealing chain with all its memory inline (1,243,456 B on x86-64 at
-/// the default capacity, 44,592 B with `small`; most of it the incremental
+/// One annealing chain with all its memory inline (1,277,256 B on x86-64 at
+/// the default capacity, 44,792 B with `small`; most of it the incremental
 /// evaluator's cache; 32 KiB and 1.5 KiB of it are the commitments of a group
-/// replan).
+/// replan, 32 KiB the repair's gain and direction tables, which neither
+/// `small` nor bare-metal targets carry).
 pub struct Chain {
     current: Plan,
     candidate: Plan,
@@ -127,6 +144,16 @@ pub struct Chain {
     evaluator: IncrementalEvaluator,
     /// Team visit counts of the current plan (all UAVs, all cells), for the repair.
     visits: [u16; MAX_CELLS],
+    /// The gain a further visit of each cell would bring with `visits`
+    /// ([`moves::fill_gains`]), read by the repair's extension.
+    gains: [f32; TABLE_CELLS],
+    /// Direction of each UAV's current path into each of its cells (index
+    /// into [`crate::grid::DIRECTIONS`]; from cell 1 on), for the first
+    /// `energy_ok[u]` cells: a move that shifts a path tells the repair the
+    /// directions it keeps.
+    dirs: [[u8; TABLE_STEPS]; MAX_AGENTS],
+    /// The candidate's directions from cell `cand_energy_from[u]` on.
+    cand_dirs: [[u8; TABLE_STEPS]; MAX_AGENTS],
     /// Energy of each UAV's current path through each cell, units
     /// ([`moves::path_energies`]), for the first `energy_ok[u]` cells: the
     /// repair sums a candidate's energy from its first changed cell on only.
@@ -135,6 +162,9 @@ pub struct Chain {
     /// The candidate's energies from cell `cand_energy_from[u]` on.
     cand_energy: [[f32; MAX_STEPS]; MAX_AGENTS],
     cand_energy_from: [u16; MAX_AGENTS],
+    /// The cells the candidate's repair cut off its changed path (a move of
+    /// one UAV), to put the visit counts back on a reject.
+    cut: Path,
     init: AttractionScratch,
     state: State,
     /// The UAVs the moves may change (bit per UAV; `u32::MAX`: every UAV).
@@ -189,10 +219,14 @@ impl Chain {
             fixed_start: [false; MAX_AGENTS],
             evaluator: IncrementalEvaluator::new(),
             visits: [0; MAX_CELLS],
+            gains: [0.0; TABLE_CELLS],
+            dirs: [[0; TABLE_STEPS]; MAX_AGENTS],
+            cand_dirs: [[0; TABLE_STEPS]; MAX_AGENTS],
             energy: [[0.0; MAX_STEPS]; MAX_AGENTS],
             energy_ok: [0; MAX_AGENTS],
             cand_energy: [[0.0; MAX_STEPS]; MAX_AGENTS],
             cand_energy_from: [0; MAX_AGENTS],
+            cut: Path::new(),
             init: AttractionScratch::new(),
             state: State::Done,
             movable: u32::MAX,
@@ -257,12 +291,20 @@ impl Chain {
         }
         self.visits.fill(0);
         moves::count_visits(&self.current, &mut self.visits);
+        moves::fill_gains(m, &self.visits, &mut self.gains);
         for u in 0..m.n_uavs().min(MAX_AGENTS) {
             let ok = match self.current.paths.get(u) {
                 Some(p) => moves::path_energies(m, p, u, &mut self.energy[u]),
                 None => 0,
             };
             self.energy_ok[u] = ok as u16;
+            if let Some(p) = self.current.paths.get(u) {
+                let grid = m.grid();
+                let n = ok.min(p.len()).min(self.dirs[u].len());
+                for k in 1..n {
+                    self.dirs[u][k] = grid.move_direction(p[k - 1], p[k]).unwrap_or(0);
+                }
+            }
         }
         self.movable = u32::MAX;
         self.constrained = false;
@@ -298,6 +340,7 @@ impl Chain {
         while ran < max && self.state == State::Running {
             let mut changed = 0u32;
             let mut change = PlanChange::NONE;
+            let mut delta = VisitDelta::NONE;
             for _ in 0..8 {
                 let u = if self.movable == u32::MAX {
                     below(&mut self.rng, n_uavs)
@@ -306,7 +349,7 @@ impl Chain {
                     group::nth_bit(self.movable, k)
                 };
                 let kind = MOVES[below(&mut self.rng, MOVES.len())];
-                changed = moves::apply_tracked(
+                changed = moves::apply_delta(
                     m,
                     &mut self.candidate,
                     u,
@@ -314,40 +357,82 @@ impl Chain {
                     kind,
                     &mut self.rng,
                     &mut change,
+                    &mut delta,
                 );
                 if changed & !self.movable != 0 {
                     // A tail swap with a frozen UAV: undone, as a move that did not apply.
                     group::undo(&mut self.candidate, &self.current, &change);
-                    (changed, change) = (0, PlanChange::NONE);
+                    (changed, change, delta) = (0, PlanChange::NONE, VisitDelta::NONE);
                 }
                 if changed != 0 {
                     break;
                 }
             }
             if changed != 0 {
-                // The team's visits follow the candidate from each changed step on.
-                for u in 0..n_uavs {
-                    if changed & (1 << u) != 0 {
-                        let f = change.first[u] as usize;
-                        let (cur, cand) = (&self.current.paths[u], &self.candidate.paths[u]);
-                        moves::unvisit(&cur[f.min(cur.len())..], &mut self.visits);
-                        moves::visit(&cand[f.min(cand.len())..], &mut self.visits);
+                // The team's visits follow the candidate: by the move's own
+                // change of one path when it says it, else from each changed step on.
+                let one = delta.known && changed == 1 << delta.uav;
+                if one {
+                    let (lo, hi) = (delta.removed.0 as usize, delta.removed.1 as usize);
+                    let cur = &self.current.paths[delta.uav as usize];
+                    moves::unvisit_gains(
+                        m,
+                        cur.get(lo..hi).unwrap_or(&[]),
+                        &mut self.visits,
+                        &mut self.gains,
+                    );
+                    if let Some(c) = delta.added {
+                        moves::visit_gains(m, &[c], &mut self.visits, &mut self.gains);
+                    }
+                } else {
+                    for u in 0..n_uavs {
+                        if changed & (1 << u) != 0 {
+                            let f = change.first[u] as usize;
+                            let (cur, cand) = (&self.current.paths[u], &self.candidate.paths[u]);
+                            moves::unvisit_gains(
+                                m,
+                                &cur[f.min(cur.len())..],
+                                &mut self.visits,
+                                &mut self.gains,
+                            );
+                            moves::visit_gains(
+                                m,
+                                &cand[f.min(cand.len())..],
+                                &mut self.visits,
+                                &mut self.gains,
+                            );
+                        }
                     }
                 }
+                let mut cut_at = 0usize;
                 for u in 0..n_uavs.min(MAX_AGENTS) {
                     if changed & (1 << u) != 0 {
                         let ok = self.energy_ok[u] as usize;
-                        let (keep, written) = moves::repair_resumed(
+                        let dirs = moves::Directions {
+                            known: &self.dirs[u][..ok.min(self.dirs[u].len())],
+                            from: if one {
+                                delta.dirs_from as usize
+                            } else {
+                                usize::MAX
+                            },
+                            shift: delta.shift as isize,
+                            out: &mut self.cand_dirs[u],
+                        };
+                        let (keep, written) = moves::repair_logged(
                             m,
                             &mut self.candidate,
                             u,
                             &mut self.visits,
+                            &mut self.gains,
                             change.first[u] as usize,
                             &self.energy[u][..ok],
                             &mut self.cand_energy[u],
+                            dirs,
+                            if one { Some(&mut self.cut) } else { None },
                         );
                         self.cand_energy_from[u] = written.min(MAX_STEPS) as u16;
                         change.mark(u, keep);
+                        cut_at = keep;
                     }
                 }
                 // A candidate that breaks a commitment is infeasible: never evaluated or accepted.
@@ -358,9 +443,33 @@ impl Chain {
                 } else {
                     self.evaluator.propose(m, &self.candidate, &change)
                 };
-                let delta = obj.score() - self.cur.score();
+                let delta_j = obj.score() - self.cur.score();
                 let accept = !broken
-                    && (delta >= 0.0 || unit(&mut self.rng) < libm::expf(delta / self.temperature));
+                    && (delta_j >= 0.0
+                        || unit(&mut self.rng) < libm::expf(delta_j / self.temperature));
+                if !accept && one {
+                    // The visits back: the repair's cut in, its extension out, the move undone.
+                    let u = delta.uav as usize;
+                    let cand = &self.candidate.paths[u];
+                    moves::unvisit_gains(
+                        m,
+                        &cand[cut_at.min(cand.len())..],
+                        &mut self.visits,
+                        &mut self.gains,
+                    );
+                    moves::visit_gains(m, &self.cut, &mut self.visits, &mut self.gains);
+                    let (lo, hi) = (delta.removed.0 as usize, delta.removed.1 as usize);
+                    let cur = &self.current.paths[u];
+                    moves::visit_gains(
+                        m,
+                        cur.get(lo..hi).unwrap_or(&[]),
+                        &mut self.visits,
+                        &mut self.gains,
+                    );
+                    if let Some(c) = delta.added {
+                        moves::unvisit_gains(m, &[c], &mut self.visits, &mut self.gains);
+                    }
+                }
                 for u in 0..n_uavs {
                     if changed & (1 << u) != 0 {
                         let f = change.first[u] as usize;
@@ -375,10 +484,27 @@ impl Chain {
                             let w = (self.cand_energy_from[u] as usize).min(len);
                             self.energy[u][w..len].copy_from_slice(&self.cand_energy[u][w..len]);
                             self.energy_ok[u] = len as u16;
+                            let d = len.min(self.dirs[u].len());
+                            if w < d {
+                                self.dirs[u][w..d].copy_from_slice(&self.cand_dirs[u][w..d]);
+                            }
                         } else {
-                            let (cur, cand) = (&self.current.paths[u], &self.candidate.paths[u]);
-                            moves::unvisit(&cand[f.min(cand.len())..], &mut self.visits);
-                            moves::visit(&cur[f.min(cur.len())..], &mut self.visits);
+                            if !one {
+                                let (cur, cand) =
+                                    (&self.current.paths[u], &self.candidate.paths[u]);
+                                moves::unvisit_gains(
+                                    m,
+                                    &cand[f.min(cand.len())..],
+                                    &mut self.visits,
+                                    &mut self.gains,
+                                );
+                                moves::visit_gains(
+                                    m,
+                                    &cur[f.min(cur.len())..],
+                                    &mut self.visits,
+                                    &mut self.gains,
+                                );
+                            }
                             moves::copy_suffix(
                                 &mut self.candidate.paths[u],
                                 &self.current.paths[u],
@@ -417,6 +543,44 @@ impl Chain {
             ran,
             state: self.state,
         }
+    }
+
+    /// What of the chain's bookkeeping between candidates disagrees with a
+    /// fresh computation from the current plan (`None`: all agree): the
+    /// candidate equals the current plan, the team visit counts and the gains
+    /// of a further visit, each path's energies through its cells.
+    #[cfg(test)]
+    pub(crate) fn bookkeeping_error(&self, m: &Mission) -> Option<&'static str> {
+        if self.candidate != self.current {
+            return Some("candidate differs from the current plan");
+        }
+        let mut visits = [0u16; MAX_CELLS];
+        moves::count_visits(&self.current, &mut visits);
+        if visits != self.visits {
+            return Some("visit counts");
+        }
+        let sensor = m.sensor();
+        let n = m.grid().len().min(self.gains.len());
+        for (c, (&v, g)) in visits[..n].iter().zip(&self.gains[..n]).enumerate() {
+            if sensor.gain(v, m.poc(c as crate::grid::Cell)).to_bits() != g.to_bits() {
+                return Some("gains");
+            }
+        }
+        let mut e = [0.0f32; MAX_STEPS];
+        for (u, p) in self.current.paths.iter().enumerate() {
+            let ok = moves::path_energies(m, p, u, &mut e);
+            if ok != self.energy_ok[u] as usize {
+                return Some("cells passing the cut");
+            }
+            if e[..ok]
+                .iter()
+                .zip(&self.energy[u][..ok])
+                .any(|(a, b)| a.to_bits() != b.to_bits())
+            {
+                return Some("energies");
+            }
+        }
+        None
     }
 
     /// The best plan found so far (always valid).
