@@ -158,6 +158,8 @@ pub struct Evaluator {
     vom: [[[f32; MAX_STEPS]; 2]; MAX_AGENTS],
     /// `C_i(s)` of each agent (kept for observers only).
     reward_i: [[f32; MAX_STEPS]; MAX_AGENTS],
+    /// Scratch of one pass: a pair's CSI at each step, then one agent's VoM by `delta`.
+    tmp: [f32; MAX_STEPS + 1],
 }
 
 impl Default for Evaluator {
@@ -179,6 +181,7 @@ impl Evaluator {
             partners: [[0; MAX_STEPS]; MAX_AGENTS],
             vom: [[[f32::NAN; MAX_STEPS]; 2]; MAX_AGENTS],
             reward_i: [[0.0; MAX_STEPS]; MAX_AGENTS],
+            tmp: [0.0; MAX_STEPS + 1],
         }
     }
 
@@ -192,12 +195,44 @@ impl Evaluator {
     }
 }
 
+/// `b[s] = max(b[s], c[s])` for every step of a pair's common lifetime.
+#[inline(always)]
+fn fold_max(b: &mut [f32], c: &[f32]) {
+    for (b, &c) in b.iter_mut().zip(c) {
+        *b = fmax(*b, c);
+    }
+}
+
+/// The detection gains `POC_s(s)` of one step: each explorer whose path
+/// reaches step `s`, in agent order, counts its visit (visit order matters).
+#[inline(always)]
+fn step_gain(m: &Mission, visits: &mut [u16; MAX_CELLS], explorers: &[&[Cell]], s: usize) -> f32 {
+    let mut poc_gain = 0.0f32;
+    for p in explorers {
+        if let Some(&c) = p.get(s) {
+            let c = (c as usize).min(MAX_CELLS - 1);
+            let k = visits[c];
+            poc_gain += m.sensor.gain(k, m.poc[c]);
+            visits[c] = k.saturating_add(1);
+        }
+    }
+    poc_gain
+}
+
 /// The evaluation of SPEC sections 5-9, in passes over per-step tables:
 /// detection gains step by step in agent order (visit order matters); the
 /// links pair by pair; VoM and cooperation reward agent by agent (each
 /// agent's `s_i` is its own sequence); finally `J` and `E` summed in step
 /// order. Every sum is taken in the order SPEC states (steps ascending,
 /// agents ascending), so the result does not depend on the pass structure.
+///
+/// Best-CSI groups that are the same max over the same partners are kept
+/// once on the fast path: an agent whose explorer partners are also all its
+/// relay partners (every UAV in MUG) folds each link into one table and reads
+/// it as both `CSI^ETD` and `CSI^R` (the same maxima in the same order, so the
+/// same values). Exchanges are read off the best CSIs (a partner is usable iff
+/// its CSI is `>= 0`, so some partner of a group is usable iff the group's
+/// best CSI is); the partner masks are built for observers only.
 // Agent indices address several per-agent tables at once.
 #[allow(clippy::needless_range_loop)]
 pub(crate) fn run<O: Observer>(
@@ -209,86 +244,124 @@ pub(crate) fn run<O: Observer>(
     let n = m.agents.len().min(MAX_AGENTS);
     let coop = &m.cooperation;
     let reward_on = coop.has_reward();
+    let role_based = coop.role_based;
     let (life, max_len) = lifetimes(m, plan);
     let max_len = max_len.min(MAX_STEPS);
     let w = m.grid.width() as usize;
     let csi_table = &m.csi[..];
     let last_csi = csi_table.len() - 1;
-    let mut explorers = 0u32;
-    // Explorers whose step-0 visit counts (a remainder mission's start visits are already known).
-    let mut explorers_at_0 = 0u32;
-    let mut relays = 0u32;
+    // Explorers' paths in agent order, and those whose step-0 visit counts
+    // (a remainder mission's start visits are already known).
+    let mut ex: [&[Cell]; MAX_AGENTS] = [&[]; MAX_AGENTS];
+    let mut ex0: [&[Cell]; MAX_AGENTS] = [&[]; MAX_AGENTS];
+    let (mut n_ex, mut n_ex0) = (0usize, 0usize);
     let mut paths: [&[Cell]; MAX_AGENTS] = [&[]; MAX_AGENTS];
     for (i, a) in m.agents.iter().enumerate().take(n) {
-        if a.explorer {
-            explorers |= 1 << i;
-            if !m.start[i].start_visited {
-                explorers_at_0 |= 1 << i;
-            }
-        }
-        if a.relay {
-            relays |= 1 << i;
-        }
         if a.kind == AgentKind::Uav {
             if let Some(p) = plan.paths.get(a.uav as usize) {
-                paths[i] = p;
+                paths[i] = &p[..p.len().min(MAX_STEPS)];
+            }
+        }
+        // Explorers are UAVs (the mission builder): their cells are their paths'.
+        if a.explorer {
+            ex[n_ex] = paths[i];
+            n_ex += 1;
+            if !m.start[i].start_visited {
+                ex0[n_ex0] = paths[i];
+                n_ex0 += 1;
             }
         }
     }
 
-    // Agent `i`'s cell at step `s < life[i]`: its path's, or the entity's.
-    let cell_at = |i: usize, s: usize| match paths[i].get(s) {
-        Some(&c) => c,
-        None => m.entity_cell(i, s).unwrap_or(0),
-    };
-
-    // Pass 1: positions, agent by agent.
-    for i in 0..n {
-        let l = life[i] as usize;
-        let (xs, ys) = (&mut ev.xs[i][..l], &mut ev.ys[i][..l]);
-        for s in 0..l {
-            let (x, y) = m.grid.xy(cell_at(i, s));
-            xs[s] = x;
-            ys[s] = y;
-        }
-    }
     // Detection gains, step by step, explorers in order (visit order matters).
-    for s in 0..max_len {
-        let mut poc_gain = 0.0f32;
-        let mut counting = if s == 0 { explorers_at_0 } else { explorers };
-        while counting != 0 {
-            let i = counting.trailing_zeros() as usize;
-            counting &= counting - 1;
-            if s >= life.get(i).map_or(0, |&l| l as usize) {
-                continue;
-            }
-            let c = (cell_at(i, s) as usize).min(MAX_CELLS - 1);
-            let k = ev.visits[c];
-            poc_gain += m.sensor.gain(k, m.poc[c]);
-            ev.visits[c] = k.saturating_add(1);
-        }
-        ev.gain[s] = poc_gain;
+    if max_len > 0 {
+        ev.gain[0] = step_gain(m, &mut ev.visits, &ex0[..n_ex0], 0);
     }
-    for (i, p) in paths.iter().enumerate().take(n) {
-        if explorers & (1 << i) != 0 {
-            for &c in p.iter() {
-                ev.visits[(c as usize).min(MAX_CELLS - 1)] = 0;
-            }
+    for s in 1..max_len {
+        ev.gain[s] = step_gain(m, &mut ev.visits, &ex[..n_ex], s);
+    }
+    for p in &ex[..n_ex] {
+        for &c in p.iter() {
+            ev.visits[(c as usize).min(MAX_CELLS - 1)] = 0;
         }
     }
 
     let mut out = Objective::default();
     if reward_on || O::LINKS {
-        // Pass 2: links, pair by pair.
+        // Pass 1: positions, agent by agent: x and y * width (a pair's cell
+        // offset is then |dy * w| + |dx|, without a multiply).
         for i in 0..n {
             let l = life[i] as usize;
-            // Group 2 (anybody) is only kept for observers.
-            let groups = if O::LINKS { 3 } else { 2 };
-            for g in 0..groups {
-                ev.best[i][g][..l].fill(NO_LINK);
+            let (xs, ys) = (&mut ev.xs[i][..l], &mut ev.ys[i][..l]);
+            if paths[i].len() >= l {
+                for ((x, y), &c) in xs.iter_mut().zip(ys.iter_mut()).zip(paths[i]) {
+                    let (cx, cy) = m.grid.xy(c);
+                    *x = cx;
+                    *y = (cy as usize * w) as u16;
+                }
+            } else {
+                for s in 0..l {
+                    let (cx, cy) = m.grid.xy(m.entity_cell(i, s).unwrap_or(0));
+                    xs[s] = cx;
+                    ys[s] = (cy as usize * w) as u16;
+                }
             }
-            ev.partners[i][..l].fill(0);
         }
+
+        // Which best-CSI table each group of agent `i` reads: group 0
+        // (explorers) is table 0; group 1 (relays) is table 0 when the relay
+        // partners are the explorer partners; group 2 (anybody, for the
+        // exchanges without the role-based loop and for observers) is the
+        // table of a group with the same partners. Observers get three tables.
+        let (mut pe, mut pr, mut pa) = ([0u32; MAX_AGENTS], [0u32; MAX_AGENTS], [0u32; MAX_AGENTS]);
+        for p in m.pairs.iter() {
+            let (i, j) = (
+                (p.i as usize).min(MAX_AGENTS - 2),
+                (p.j as usize).min(MAX_AGENTS - 1),
+            );
+            if i >= j {
+                continue;
+            }
+            let f = p.flags;
+            pe[i] |= ((f & PAIR_J_EXPLORER != 0) as u32) << j;
+            pr[i] |= ((f & PAIR_J_RELAY != 0) as u32) << j;
+            pa[i] |= 1 << j;
+            pe[j] |= ((f & PAIR_I_EXPLORER != 0) as u32) << i;
+            pr[j] |= ((f & PAIR_I_RELAY != 0) as u32) << i;
+            pa[j] |= 1 << i;
+        }
+        let need_any = O::LINKS || !role_based;
+        let mut slot_r = [1u8; MAX_AGENTS];
+        let mut slot_a = [2u8; MAX_AGENTS];
+        for i in 0..n {
+            if !O::LINKS {
+                if pr[i] == pe[i] {
+                    slot_r[i] = 0;
+                }
+                if pa[i] == pe[i] {
+                    slot_a[i] = 0;
+                } else if pa[i] == pr[i] {
+                    slot_a[i] = slot_r[i];
+                }
+            }
+            let l = life[i] as usize;
+            ev.best[i][0][..l].fill(NO_LINK);
+            ev.best[i][slot_r[i] as usize][..l].fill(NO_LINK);
+            if need_any {
+                ev.best[i][slot_a[i] as usize][..l].fill(NO_LINK);
+            }
+            if O::LINKS {
+                ev.partners[i][..l].fill(0);
+            }
+        }
+        // The tables a link of agent `i` to a partner with flags `explorer`,
+        // `relay` folds into, as a bit mask of tables.
+        let tables = |i: usize, explorer: bool, relay: bool| -> u32 {
+            (explorer as u32) | (relay as u32) << slot_r[i] | (need_any as u32) << slot_a[i]
+        };
+
+        // Pass 2: links, pair by pair: each step's CSI is folded into the
+        // first table of each agent at once, and into any other from `cs`.
         for p in m.pairs.iter() {
             let (i, j) = (
                 (p.i as usize).min(MAX_AGENTS - 2),
@@ -299,39 +372,60 @@ pub(crate) fn run<O: Observer>(
             }
             let len = life[i].min(life[j]) as usize;
             let level = csi_table.get(p.level_offset as usize..).unwrap_or(&[]);
-            let flags = p.flags;
+            let f = p.flags;
+            let ti = tables(i, f & PAIR_J_EXPLORER != 0, f & PAIR_J_RELAY != 0);
+            let tj = tables(j, f & PAIR_I_EXPLORER != 0, f & PAIR_I_RELAY != 0);
+            // A link that folds into no table of an agent (a partner of
+            // neither group, without the "anybody" group) goes to its unused table 2.
+            let first = |t: u32| {
+                if t == 0 {
+                    2
+                } else {
+                    t.trailing_zeros() as usize
+                }
+            };
+            let (fi, fj) = (first(ti), first(tj));
             let (lo, hi) = ev.best.split_at_mut(j);
             let (bi, bj) = (&mut lo[i], &mut hi[0]);
-            let (plo, phi) = ev.partners.split_at_mut(j);
-            let (pi, pj) = (&mut plo[i][..len], &mut phi[0][..len]);
-            let (xi, yi, xj, yj) = (
-                &ev.xs[i][..len],
-                &ev.ys[i][..len],
-                &ev.xs[j][..len],
-                &ev.ys[j][..len],
-            );
-            for s in 0..len {
-                let off = yi[s].abs_diff(yj[s]) as usize * w + xi[s].abs_diff(xj[s]) as usize;
-                let csi = level.get(off).copied().unwrap_or(NO_LINK);
-                if flags & PAIR_J_EXPLORER != 0 {
-                    bi[0][s] = fmax(bi[0][s], csi);
-                }
-                if flags & PAIR_J_RELAY != 0 {
-                    bi[1][s] = fmax(bi[1][s], csi);
-                }
-                if flags & PAIR_I_EXPLORER != 0 {
-                    bj[0][s] = fmax(bj[0][s], csi);
-                }
-                if flags & PAIR_I_RELAY != 0 {
-                    bj[1][s] = fmax(bj[1][s], csi);
-                }
+            {
+                let (ai, aj) = (&mut bi[fi][..len], &mut bj[fj][..len]);
+                let cs = &mut ev.tmp[..len];
+                let (xi, yi, xj, yj) = (
+                    &ev.xs[i][..len],
+                    &ev.ys[i][..len],
+                    &ev.xs[j][..len],
+                    &ev.ys[j][..len],
+                );
                 if O::LINKS {
-                    bi[2][s] = fmax(bi[2][s], csi);
-                    bj[2][s] = fmax(bj[2][s], csi);
+                    let (plo, phi) = ev.partners.split_at_mut(j);
+                    let (pi, pj) = (&mut plo[i][..len], &mut phi[0][..len]);
+                    for s in 0..len {
+                        let off = yi[s].abs_diff(yj[s]) as usize + xi[s].abs_diff(xj[s]) as usize;
+                        let csi = level.get(off).copied().unwrap_or(NO_LINK);
+                        cs[s] = csi;
+                        ai[s] = fmax(ai[s], csi);
+                        aj[s] = fmax(aj[s], csi);
+                        let usable = (csi >= 0.0) as u32;
+                        pi[s] |= usable << j;
+                        pj[s] |= usable << i;
+                    }
+                } else {
+                    for s in 0..len {
+                        let off = yi[s].abs_diff(yj[s]) as usize + xi[s].abs_diff(xj[s]) as usize;
+                        let csi = level.get(off).copied().unwrap_or(NO_LINK);
+                        cs[s] = csi;
+                        ai[s] = fmax(ai[s], csi);
+                        aj[s] = fmax(aj[s], csi);
+                    }
                 }
-                let usable = (csi >= 0.0) as u32;
-                pi[s] |= usable << j;
-                pj[s] |= usable << i;
+            }
+            for g in 1..3 {
+                if g != fi && ti & (1 << g) != 0 {
+                    fold_max(&mut bi[g][..len], &ev.tmp[..len]);
+                }
+                if g != fj && tj & (1 << g) != 0 {
+                    fold_max(&mut bj[g][..len], &ev.tmp[..len]);
+                }
             }
         }
 
@@ -339,40 +433,63 @@ pub(crate) fn run<O: Observer>(
         // cooperation reward, agent by agent; the exchanges then reset s_i.
         // Steps and lifetimes are absolute: a remainder mission starts at step s0
         // with each agent's last exchanges and its whole mission's lifetime.
-        let (w1, w2, role_based) = (coop.w1, coop.w2, coop.role_based);
+        let (w1, w2) = (coop.w1, coop.w2);
         let factors = coop.reward.factors();
+        // Without observers the VoM factor of an ablation that drops it is
+        // the table's: empty, so every lookup is 1 (`w * (1 * CSI)`, as `term`).
+        let vom_factor_in_table = !O::LINKS && !factors.vom;
+        let vom_real = O::LINKS || factors.vom;
         ev.reward[..max_len].fill(0.0);
         let s0 = m.s0;
         for i in 0..n {
-            let curve = m.vom.curve(life[i].saturating_add(s0));
             let l = life[i] as usize;
+            if !O::LINKS && pa[i] == 0 {
+                // No partner: no reward, no exchange.
+                continue;
+            }
+            // VoM by the steps since the last exchange; 1 past the table.
+            let vt: &[f32] = if vom_factor_in_table {
+                &[]
+            } else {
+                m.vom
+                    .curve(life[i].saturating_add(s0))
+                    .table(&m.vom, &mut ev.tmp)
+            };
+            let vom_at = |d: u16| vt.get(d as usize).copied().unwrap_or(1.0);
             let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);
-            let (be, br) = (&ev.best[i][0][..l], &ev.best[i][1][..l]);
-            let part = &ev.partners[i][..l];
+            let be = &ev.best[i][0][..l];
+            let br = &ev.best[i][slot_r[i] as usize][..l];
+            // Without the role-based loop `s_i` is one sequence (`last_etd`),
+            // reset by an exchange with anybody.
+            let reset_etd = if role_based {
+                be
+            } else {
+                &ev.best[i][slot_a[i] as usize][..l]
+            };
             let reward_sum = &mut ev.reward[..l];
             for s in 0..l {
                 let (ce, cr) = (be[s], br[s]);
                 let (has_etd, has_relay) = (ce > NO_LINK, cr > NO_LINK);
                 let now = s as u16 + s0;
                 if reward_on && (has_etd || has_relay) || O::LINKS {
-                    let vom_etd = curve.at(&m.vom, now.saturating_sub(last_etd));
+                    let vom_etd = vom_at(now.saturating_sub(last_etd));
                     let vom_relay = if role_based {
-                        curve.at(&m.vom, now.saturating_sub(last_relay))
+                        vom_at(now.saturating_sub(last_relay))
                     } else {
                         vom_etd
                     };
                     let mut c = 0.0f32;
                     if reward_on {
-                        let te = if has_etd {
-                            factors.term(w1, vom_etd, ce)
+                        // `RewardFactors::term` with a reward on: `w * (VoM * CSI)`,
+                        // a dropped factor replaced by 1.
+                        let (ve, vr) = if vom_real && !factors.vom {
+                            (1.0, 1.0)
                         } else {
-                            0.0
+                            (vom_etd, vom_relay)
                         };
-                        let tr = if has_relay {
-                            factors.term(w2, vom_relay, cr)
-                        } else {
-                            0.0
-                        };
+                        let (fe, fr) = if factors.csi { (ce, cr) } else { (1.0, 1.0) };
+                        let te = if has_etd { w1 * (ve * fe) } else { 0.0 };
+                        let tr = if has_relay { w2 * (vr * fr) } else { 0.0 };
                         c = te + tr;
                     }
                     reward_sum[s] += c;
@@ -382,14 +499,11 @@ pub(crate) fn run<O: Observer>(
                         ev.reward_i[i][s] = c;
                     }
                 }
-                let p = part[s];
-                if p != 0 {
-                    if !role_based || p & explorers != 0 {
-                        last_etd = now;
-                    }
-                    if role_based && p & relays != 0 {
-                        last_relay = now;
-                    }
+                if reset_etd[s] >= 0.0 {
+                    last_etd = now;
+                }
+                if role_based && cr >= 0.0 {
+                    last_relay = now;
                 }
             }
         }
@@ -412,8 +526,9 @@ pub(crate) fn run<O: Observer>(
             if p.flags & PAIR_UAVS == 0 || s >= life[i].min(life[j]) as usize {
                 continue;
             }
-            let dy = ev.ys[i][s].abs_diff(ev.ys[j][s]);
-            let dx = ev.xs[i][s].abs_diff(ev.xs[j][s]);
+            let cell = |i: usize| m.grid.xy(paths[i].get(s).copied().unwrap_or(0));
+            let ((xi, yi), (xj, yj)) = (cell(i), cell(j));
+            let (dx, dy) = (xi.abs_diff(xj), yi.abs_diff(yj));
             let csi =
                 csi_table[(p.level_offset as usize + dy as usize * w + dx as usize).min(last_csi)];
             if csi < 0.0 {
@@ -470,7 +585,7 @@ pub(crate) fn run<O: Observer>(
                     v.partners[i] = 0;
                     continue;
                 }
-                v.cell[i] = (ev.ys[i][s] as usize * w + ev.xs[i][s] as usize) as Cell;
+                v.cell[i] = (ev.ys[i][s] as usize + ev.xs[i][s] as usize) as Cell;
                 v.vom_etd[i] = ev.vom[i][0][s];
                 v.vom_relay[i] = ev.vom[i][1][s];
                 v.csi_etd[i] = ev.best[i][0][s];

@@ -99,4 +99,21 @@ impl VomCurve {
         let v = (2.0 * vom.exp_neg[m] - self.exp_tau) * self.inv - 1.0;
         v.clamp(-1.0, 1.0)
     }
+
+    /// Writes `VoM(delta)` ([`VomCurve::at`], the same values bit for bit) for
+    /// every `delta` (steps) at which it is below the plateau, `delta * n_meetings <=
+    /// lifetime`, into `out[..k]` and returns `k` (0 for a lifetime of 0); every
+    /// `delta >= k` has `VoM = 1`. `k <= MAX_STEPS + 1`, so `out` never overflows.
+    pub fn table<'t>(&self, vom: &Vom, out: &'t mut [f32; MAX_STEPS + 1]) -> &'t [f32] {
+        let k = if self.lifetime == 0 {
+            0
+        } else {
+            (self.lifetime / vom.n_meetings.max(1)) as usize + 1
+        };
+        let t = &mut out[..k.min(MAX_STEPS + 1)];
+        for (d, v) in t.iter_mut().enumerate() {
+            *v = self.at(vom, d as u16);
+        }
+        t
+    }
 }
