@@ -1,5 +1,8 @@
 //! Times `Evaluator::objective` on attraction plans of the paper's environment A:
-//! `cargo run --release -p nartplan-core --example eval_speed [use-case]`.
+//! `cargo run --release -p nartplan-core --example eval_speed [use-case] [uavs]`
+//! (default MUG, 3 UAVs; `N` evaluations per run, 7 runs). For instructions per
+//! evaluation: `N=300 valgrind --tool=callgrind --toggle-collect='*Evaluator*objective*'
+//! target/release/examples/eval_speed mug`, total / (7 N).
 use nartplan_core::plan::anneal::chain_rng;
 use nartplan_core::plan::attraction::{initial_plan, AttractionScratch};
 use nartplan_core::{Evaluator, Mission, MissionBuilder, Plan, UseCase};
@@ -10,7 +13,12 @@ fn main() {
     let uc = UseCase::from_name(&case).expect("use case");
     let mut b = MissionBuilder::new(16, 16, 200.0);
     b.cooperation = uc.cooperation();
-    b.uav().unwrap().uav().unwrap().uav().unwrap();
+    let uavs: usize = std::env::args()
+        .nth(2)
+        .map_or(3, |v| v.parse().expect("number of UAVs"));
+    for _ in 0..uavs {
+        b.uav().unwrap();
+    }
     if matches!(uc, UseCase::MobileEntity1 | UseCase::MobileEntity2) {
         b.mobile_entity().unwrap();
     }

@@ -219,6 +219,78 @@ fn step_gain(m: &Mission, visits: &mut [u16; MAX_CELLS], explorers: &[&[Cell]], 
     poc_gain
 }
 
+/// One agent's pass of VoM and cooperation reward on the fast path (no
+/// observer): the same values as [`run`]'s general loop, compiled once with
+/// and once without the role-based loop (`ROLE`).
+struct FastAgent<'t> {
+    /// `VoM(delta)` below the plateau ([`crate::vom::VomCurve::table`]; empty
+    /// when the ablation drops the VoM factor: every lookup is then 1).
+    vt: &'t [f32],
+    s0: u16,
+    last_etd: u16,
+    last_relay: u16,
+    w1: f32,
+    w2: f32,
+    /// CSI is a factor of the terms (else replaced by 1).
+    csi_factor: bool,
+}
+
+impl FastAgent<'_> {
+    /// Adds `C_i(s)` to `reward_sum[s]` at every step of the agent; `be`,
+    /// `br`: its best CSI to an explorer, to a relay; `reset`: the best CSI
+    /// whose exchange resets `s_i` (to anybody; unused with `ROLE`, where
+    /// `be` and `br` reset the two sequences). A term whose weight is 0
+    /// is left out: it is a zero, and `J` reads the sums only as `1 + sum`,
+    /// so `J` is the same bit for bit.
+    #[inline(never)]
+    fn reward<const ROLE: bool>(
+        self,
+        be: &[f32],
+        br: &[f32],
+        reset: &[f32],
+        reward_sum: &mut [f32],
+    ) {
+        let vt = self.vt;
+        let vom_at = |d: u16| vt.get(d as usize).copied().unwrap_or(1.0);
+        let (mut last_etd, mut last_relay) = (self.last_etd, self.last_relay);
+        let (w1, w2) = (self.w1, self.w2);
+        let (use_etd, use_relay) = (w1 != 0.0, w2 != 0.0);
+        let mut now = self.s0;
+        let steps = be.iter().zip(br).zip(reset).zip(reward_sum.iter_mut());
+        for (((&ce, &cr), &ca), r) in steps {
+            let has_etd = use_etd && ce > NO_LINK;
+            let has_relay = use_relay && cr > NO_LINK;
+            if has_etd || has_relay {
+                let ve = vom_at(now.saturating_sub(last_etd));
+                let vr = if ROLE {
+                    vom_at(now.saturating_sub(last_relay))
+                } else {
+                    ve
+                };
+                let (fe, fr) = if self.csi_factor {
+                    (ce, cr)
+                } else {
+                    (1.0, 1.0)
+                };
+                let te = if has_etd { w1 * (ve * fe) } else { 0.0 };
+                let tr = if has_relay { w2 * (vr * fr) } else { 0.0 };
+                *r += te + tr;
+            }
+            if ROLE {
+                if ce >= 0.0 {
+                    last_etd = now;
+                }
+                if cr >= 0.0 {
+                    last_relay = now;
+                }
+            } else if ca >= 0.0 {
+                last_etd = now;
+            }
+            now = now.wrapping_add(1);
+        }
+    }
+}
+
 /// The evaluation of SPEC sections 5-9, in passes over per-step tables:
 /// detection gains step by step in agent order (visit order matters); the
 /// links pair by pair; VoM and cooperation reward agent by agent (each
@@ -467,6 +539,23 @@ pub(crate) fn run<O: Observer>(
                 &ev.best[i][slot_a[i] as usize][..l]
             };
             let reward_sum = &mut ev.reward[..l];
+            if !O::LINKS {
+                let a = FastAgent {
+                    vt,
+                    s0,
+                    last_etd,
+                    last_relay,
+                    w1,
+                    w2,
+                    csi_factor: factors.csi,
+                };
+                if role_based {
+                    a.reward::<true>(be, br, be, reward_sum);
+                } else {
+                    a.reward::<false>(be, br, reset_etd, reward_sum);
+                }
+                continue;
+            }
             for s in 0..l {
                 let (ce, cr) = (be[s], br[s]);
                 let (has_etd, has_relay) = (ce > NO_LINK, cr > NO_LINK);
