@@ -239,9 +239,7 @@ impl FastAgent<'_> {
     /// Adds `C_i(s)` to `reward_sum[s]` at every step of the agent; `be`,
     /// `br`: its best CSI to an explorer, to a relay; `reset`: the best CSI
     /// whose exchange resets `s_i` (to anybody; unused with `ROLE`, where
-    /// `be` and `br` reset the two sequences). A term whose weight is 0
-    /// is left out: it is a zero, and `J` reads the sums only as `1 + sum`,
-    /// so `J` is the same bit for bit.
+    /// `be` and `br` reset the two sequences).
     #[inline(never)]
     fn reward<const ROLE: bool>(
         self,
@@ -254,12 +252,10 @@ impl FastAgent<'_> {
         let vom_at = |d: u16| vt.get(d as usize).copied().unwrap_or(1.0);
         let (mut last_etd, mut last_relay) = (self.last_etd, self.last_relay);
         let (w1, w2) = (self.w1, self.w2);
-        let (use_etd, use_relay) = (w1 != 0.0, w2 != 0.0);
         let mut now = self.s0;
         let steps = be.iter().zip(br).zip(reset).zip(reward_sum.iter_mut());
         for (((&ce, &cr), &ca), r) in steps {
-            let has_etd = use_etd && ce > NO_LINK;
-            let has_relay = use_relay && cr > NO_LINK;
+            let (has_etd, has_relay) = (ce > NO_LINK, cr > NO_LINK);
             if has_etd || has_relay {
                 let ve = vom_at(now.saturating_sub(last_etd));
                 let vr = if ROLE {

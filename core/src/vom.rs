@@ -117,3 +117,39 @@ impl VomCurve {
         t
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_holds_the_values_below_the_plateau() {
+        // n_meetings 4, T_sys 1, lifetime 8: tau = 2. By the formula of SPEC 8,
+        // VoM(d) = (2 e^(d - 2) - e^-2) / (1 - e^-2) - 1:
+        // d = 0: e^-2 / (1 - e^-2) - 1 = -0.8434824; d = 1: -0.3055995;
+        // d = 2 (delta = tau): (2 - e^-2) / (1 - e^-2) - 1 = 1.1565 -> clamped to 1.
+        let v = Vom::new(4, 1.0).unwrap();
+        let curve = v.curve(8);
+        let mut buf = [f32::NAN; MAX_STEPS + 1];
+        let t = curve.table(&v, &mut buf);
+        assert_eq!(t.len(), 3, "delta 0..=8/4");
+        let want = [-0.843_482_4f32, -0.305_599_5, 1.0];
+        for (d, (&got, want)) in t.iter().zip(want).enumerate() {
+            assert!((got - want).abs() < 1e-5, "VoM({d}) = {got}, want {want}");
+            // The same bits as the per-step formula.
+            assert_eq!(got.to_bits(), curve.at(&v, d as u16).to_bits());
+        }
+        // Past the table the VoM is 1.
+        assert_eq!(curve.at(&v, 3), 1.0);
+        // Lifetime 0: no table, VoM 1 everywhere.
+        assert!(v.curve(0).table(&v, &mut buf).is_empty());
+        // One meeting and the longest lifetime fill the whole buffer, in bounds.
+        let one = Vom::new(1, 1.0).unwrap();
+        let full = one.curve(MAX_STEPS as u16);
+        let t = full.table(&one, &mut buf);
+        assert_eq!(t.len(), MAX_STEPS + 1);
+        for (d, &x) in t.iter().enumerate() {
+            assert_eq!(x.to_bits(), full.at(&one, d as u16).to_bits(), "delta {d}");
+        }
+    }
+}
