@@ -147,7 +147,9 @@ pub struct Evaluator {
     gain: [f32; MAX_STEPS],
     /// `sum_i C_i(s)`.
     reward: [f32; MAX_STEPS],
-    /// Cell coordinates of each agent at each step.
+    /// Cell coordinates of each agent at each step, as [`run`] leaves them:
+    /// `x` in `xs` and `y * width` in `ys` (the cell is `xs + ys`; the
+    /// incremental evaluator keeps its own tables).
     xs: [[u16; MAX_STEPS]; MAX_AGENTS],
     ys: [[u16; MAX_STEPS]; MAX_AGENTS],
     /// Best CSI of each agent at each step to an explorer (0), a relay (1), anybody (2); [`NO_LINK`] if none.
