@@ -91,12 +91,18 @@ impl VomCurve {
     /// `VoM(delta)`: 1 once `delta > tau` (and for a lifetime of 0), else the overflow-safe form, clamped.
     #[inline]
     pub fn at(&self, vom: &Vom, delta: u16) -> f32 {
-        let dn = delta as u32 * vom.n_meetings;
+        // Saturating: with a huge `n_meetings` the product is past every lifetime (VoM 1), not wrapped.
+        let dn = (delta as u32).saturating_mul(vom.n_meetings);
         if dn > self.lifetime || self.lifetime == 0 {
             return 1.0;
         }
-        let m = ((self.lifetime - dn) as usize).min(MAX_STEPS);
-        let v = (2.0 * vom.exp_neg[m] - self.exp_tau) * self.inv - 1.0;
+        self.below(vom, (self.lifetime - dn) as usize)
+    }
+
+    /// The overflow-safe form, clamped, for `m = lifetime - delta * n_meetings` (`0..=lifetime`).
+    #[inline(always)]
+    fn below(&self, vom: &Vom, m: usize) -> f32 {
+        let v = (2.0 * vom.exp_neg[m.min(MAX_STEPS)] - self.exp_tau) * self.inv - 1.0;
         v.clamp(-1.0, 1.0)
     }
 
@@ -111,8 +117,12 @@ impl VomCurve {
             (self.lifetime / vom.n_meetings.max(1)) as usize + 1
         };
         let t = &mut out[..k.min(MAX_STEPS + 1)];
-        for (d, v) in t.iter_mut().enumerate() {
-            *v = self.at(vom, d as u16);
+        // What `at` computes for each `delta < k` (`delta * n_meetings <= lifetime`).
+        let step = vom.n_meetings as usize;
+        let mut m = self.lifetime as usize;
+        for v in t.iter_mut() {
+            *v = self.below(vom, m);
+            m = m.saturating_sub(step);
         }
         t
     }
@@ -151,5 +161,14 @@ mod tests {
         for (d, &x) in t.iter().enumerate() {
             assert_eq!(x.to_bits(), full.at(&one, d as u16).to_bits(), "delta {d}");
         }
+    }
+
+    #[test]
+    fn huge_meeting_count_is_past_the_plateau_not_wrapped() {
+        // 2 * 2^31 wraps to 0 in u32: delta 2 would read as delta 0. Since
+        // delta * n_meetings > lifetime, the VoM is 1 (SPEC 8), and no panic.
+        let v = Vom::new(1 << 31, 1.0).unwrap();
+        assert_eq!(v.vom(10, 2), 1.0);
+        assert_eq!(v.vom(10, u16::MAX), 1.0);
     }
 }
