@@ -91,12 +91,84 @@ impl VomCurve {
     /// `VoM(delta)`: 1 once `delta > tau` (and for a lifetime of 0), else the overflow-safe form, clamped.
     #[inline]
     pub fn at(&self, vom: &Vom, delta: u16) -> f32 {
-        let dn = delta as u32 * vom.n_meetings;
+        // Saturating: with a huge `n_meetings` the product is past every lifetime (VoM 1), not wrapped.
+        let dn = (delta as u32).saturating_mul(vom.n_meetings);
         if dn > self.lifetime || self.lifetime == 0 {
             return 1.0;
         }
-        let m = ((self.lifetime - dn) as usize).min(MAX_STEPS);
-        let v = (2.0 * vom.exp_neg[m] - self.exp_tau) * self.inv - 1.0;
+        self.below(vom, (self.lifetime - dn) as usize)
+    }
+
+    /// The overflow-safe form, clamped, for `m = lifetime - delta * n_meetings` (`0..=lifetime`).
+    #[inline(always)]
+    fn below(&self, vom: &Vom, m: usize) -> f32 {
+        let v = (2.0 * vom.exp_neg[m.min(MAX_STEPS)] - self.exp_tau) * self.inv - 1.0;
         v.clamp(-1.0, 1.0)
+    }
+
+    /// Writes `VoM(delta)` ([`VomCurve::at`], the same values bit for bit) for
+    /// every `delta` (steps) at which it is below the plateau, `delta * n_meetings <=
+    /// lifetime`, into `out[..k]` and returns `k` (0 for a lifetime of 0); every
+    /// `delta >= k` has `VoM = 1`. `k <= MAX_STEPS + 1`, so `out` never overflows.
+    pub fn table<'t>(&self, vom: &Vom, out: &'t mut [f32; MAX_STEPS + 1]) -> &'t [f32] {
+        let k = if self.lifetime == 0 {
+            0
+        } else {
+            (self.lifetime / vom.n_meetings.max(1)) as usize + 1
+        };
+        let t = &mut out[..k.min(MAX_STEPS + 1)];
+        // What `at` computes for each `delta < k` (`delta * n_meetings <= lifetime`).
+        let step = vom.n_meetings as usize;
+        let mut m = self.lifetime as usize;
+        for v in t.iter_mut() {
+            *v = self.below(vom, m);
+            m = m.saturating_sub(step);
+        }
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_holds_the_values_below_the_plateau() {
+        // n_meetings 4, T_sys 1, lifetime 8: tau = 2. By the formula of SPEC 8,
+        // VoM(d) = (2 e^(d - 2) - e^-2) / (1 - e^-2) - 1:
+        // d = 0: e^-2 / (1 - e^-2) - 1 = -0.8434824; d = 1: -0.3055995;
+        // d = 2 (delta = tau): (2 - e^-2) / (1 - e^-2) - 1 = 1.1565 -> clamped to 1.
+        let v = Vom::new(4, 1.0).unwrap();
+        let curve = v.curve(8);
+        let mut buf = [f32::NAN; MAX_STEPS + 1];
+        let t = curve.table(&v, &mut buf);
+        assert_eq!(t.len(), 3, "delta 0..=8/4");
+        let want = [-0.843_482_4f32, -0.305_599_5, 1.0];
+        for (d, (&got, want)) in t.iter().zip(want).enumerate() {
+            assert!((got - want).abs() < 1e-5, "VoM({d}) = {got}, want {want}");
+            // The same bits as the per-step formula.
+            assert_eq!(got.to_bits(), curve.at(&v, d as u16).to_bits());
+        }
+        // Past the table the VoM is 1.
+        assert_eq!(curve.at(&v, 3), 1.0);
+        // Lifetime 0: no table, VoM 1 everywhere.
+        assert!(v.curve(0).table(&v, &mut buf).is_empty());
+        // One meeting and the longest lifetime fill the whole buffer, in bounds.
+        let one = Vom::new(1, 1.0).unwrap();
+        let full = one.curve(MAX_STEPS as u16);
+        let t = full.table(&one, &mut buf);
+        assert_eq!(t.len(), MAX_STEPS + 1);
+        for (d, &x) in t.iter().enumerate() {
+            assert_eq!(x.to_bits(), full.at(&one, d as u16).to_bits(), "delta {d}");
+        }
+    }
+
+    #[test]
+    fn huge_meeting_count_is_past_the_plateau_not_wrapped() {
+        // 2 * 2^31 wraps to 0 in u32: delta 2 would read as delta 0. Since
+        // delta * n_meetings > lifetime, the VoM is 1 (SPEC 8), and no panic.
+        let v = Vom::new(1 << 31, 1.0).unwrap();
+        assert_eq!(v.vom(10, 2), 1.0);
+        assert_eq!(v.vom(10, u16::MAX), 1.0);
     }
 }
