@@ -175,7 +175,7 @@ pub struct IncrementalEvaluator {
     /// The scratch holds the candidate's visit table.
     visits_dirty: bool,
     /// One agent's `VoM(delta)` for `delta = 0..` (rewards of a candidate).
-    vom_table: [f32; MAX_STEPS + 2],
+    vom_table: [f32; MAX_STEPS + 1],
     gain_from: usize,
     reward_from: usize,
     sum_from: usize,
@@ -260,7 +260,7 @@ impl IncrementalEvaluator {
             changed_pairs: [0; MAX_PAIRS],
             n_changed_pairs: 0,
             visits_dirty: false,
-            vom_table: [0.0; MAX_STEPS + 2],
+            vom_table: [0.0; MAX_STEPS + 1],
             gain_from: NONE as usize,
             reward_from: NONE as usize,
             sum_from: NONE as usize,
@@ -852,16 +852,9 @@ impl IncrementalEvaluator {
                 continue;
             }
             let lifetime = self.n_life[i].saturating_add(s0);
-            let curve = m.vom.curve(lifetime);
-            // `VoM(delta)` for `delta` up to `cap`, which is past `tau` (the VoM
-            // is 1 from there on): the same values as `curve.at`, one load each.
-            let cap = ((lifetime as usize).min(MAX_STEPS) / m.vom.n_meetings().max(1) as usize + 1)
-                .min(MAX_STEPS + 1);
-            let vt = &mut self.vom_table[..=cap];
-            for (d, v) in vt.iter_mut().enumerate() {
-                *v = curve.at(&m.vom, d as u16);
-            }
-            let vt = &self.vom_table[..=cap];
+            // `VoM(delta)` below its plateau (1 from there on): the values of
+            // `VomCurve::at`, one load each.
+            let vt = m.vom.curve(lifetime).table(&m.vom, &mut self.vom_table);
             let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);
             // Exchanges before `r` are the cached plan's: the last of each kind.
             let (mut etd_found, mut relay_found) = (false, relay_mask == 0);
@@ -986,7 +979,7 @@ struct AgentSteps<'a> {
     best_relay: &'a [f32],
     /// Usable partners at each step.
     partners: &'a [u32],
-    /// `VoM(delta)` for `delta = 0..vom.len()`, 1 from the last entry on.
+    /// `VoM(delta)` for `delta = 0..vom.len()`, 1 from there on.
     vom: &'a [f32],
     /// The mission step of the first entry.
     from: u16,
@@ -1006,8 +999,7 @@ impl AgentSteps<'_> {
     // instructions per candidate there).
     #[inline(never)]
     fn rewards(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
-        let cap = self.vom.len() - 1;
-        let vom_at = |delta: u16| self.vom[(delta as usize).min(cap)];
+        let vom_at = |delta: u16| self.vom.get(delta as usize).copied().unwrap_or(1.0);
         let [mut last_etd, mut last_relay] = self.last;
         let [etd_mask, relay_mask] = self.masks;
         let [w1, w2] = self.w;
