@@ -15,7 +15,7 @@
 //! order. A value is reused only when its inputs are bit for bit the same, so
 //! the objective equals a fresh [`Evaluator::objective`] bit for bit.
 
-use super::{fmax, lifetimes, Evaluator, Objective, NO_LINK};
+use super::{fold_max, lifetimes, Evaluator, Objective, NO_LINK};
 use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_PAIRS, MAX_STEPS, MAX_VISITS};
 use crate::grid::Cell;
 use crate::mission::{AgentKind, Mission};
@@ -28,6 +28,21 @@ use crate::reward::RewardFactors;
 /// evaluation; callgrind, one chain on a 32 x 32 grid: 1 UAV about 4 % more
 /// instructions incrementally, 2 UAVs 26 % fewer).
 pub const INCREMENTAL_FROM_AGENTS: usize = 2;
+
+/// On bare-metal targets (the Cortex-M firmware) every candidate is
+/// evaluated in full: measured on the M4 (`tests/firmware`, README), the
+/// incremental path saves 4 % of a 20,000-candidate plan's instructions and
+/// 18 % of a replan's, but its code and tables (about 8.5 KB of flash and
+/// 16 KB of RAM) would leave 4 KB of the 128 KiB flash budget and 256 bytes
+/// of the 64 KiB planner budget. Both ways give the same bits
+/// (`core/src/plan/tests/incremental.rs`), so plans do not change.
+const FULL_ONLY: bool = cfg!(target_os = "none");
+
+/// Steps and cells of the cached tables: none where they are never used
+/// ([`FULL_ONLY`]: the code that reads them is not reached there), so the
+/// bare-metal planner does not carry them.
+const CACHE_STEPS: usize = if FULL_ONLY { 0 } else { MAX_STEPS };
+const CACHE_CELLS: usize = if FULL_ONLY { 0 } else { MAX_CELLS };
 
 /// No step: nothing changed.
 const NONE: u16 = u16::MAX;
@@ -96,8 +111,9 @@ struct Link {
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
 /// nothing between candidates and may be lent out (bounded by the
-/// capacities: 968,384 bytes in all at the default capacity, 29,464 with
-/// `small`, on x86-64).
+/// capacities: 968,376 bytes in all at the default capacity, 29,456 with
+/// `small`, on x86-64; on bare-metal targets, which evaluate in full, only
+/// the scratch).
 #[derive(Clone)]
 pub struct IncrementalEvaluator {
     /// The plan has fewer paths than the mission has UAVs: `J` is 0.
@@ -131,25 +147,25 @@ pub struct IncrementalEvaluator {
     // The cached plan.
     life: [u16; MAX_AGENTS],
     max_len: usize,
-    cells: [[Cell; MAX_STEPS]; MAX_AGENTS],
-    xs: [[u16; MAX_STEPS]; MAX_AGENTS],
-    ys: [[u16; MAX_STEPS]; MAX_AGENTS],
+    cells: [[Cell; CACHE_STEPS]; MAX_AGENTS],
+    xs: [[u16; CACHE_STEPS]; MAX_AGENTS],
+    ys: [[u16; CACHE_STEPS]; MAX_AGENTS],
     /// Explorers' visits of each cell over the whole plan.
-    visits: [u16; MAX_CELLS],
+    visits: [u16; CACHE_CELLS],
     /// Cells of the grid (`width * height`, at most `MAX_CELLS`).
     n_cells: usize,
-    gain: [f32; MAX_STEPS],
-    reward: [f32; MAX_STEPS],
+    gain: [f32; CACHE_STEPS],
+    reward: [f32; CACHE_STEPS],
     /// `E` and `J` summed through step `s`.
-    e_sum: [f32; MAX_STEPS],
-    j_sum: [f32; MAX_STEPS],
-    best: [[[f32; MAX_STEPS]; 2]; MAX_AGENTS],
-    partners: [[u32; MAX_STEPS]; MAX_AGENTS],
-    reward_i: [[f32; MAX_STEPS]; MAX_AGENTS],
+    e_sum: [f32; CACHE_STEPS],
+    j_sum: [f32; CACHE_STEPS],
+    best: [[[f32; CACHE_STEPS]; 2]; MAX_AGENTS],
+    partners: [[u32; CACHE_STEPS]; MAX_AGENTS],
+    reward_i: [[f32; CACHE_STEPS]; MAX_AGENTS],
     /// CSI of each pair at each step through the longer of its two lives
     /// ([`NO_LINK`] once one of them has ended); while a candidate is
     /// pending, the candidate's values from `pfrom` (the plan's saved in `n_pcsi`).
-    pcsi: [[f32; MAX_STEPS]; MAX_PAIRS],
+    pcsi: [[f32; CACHE_STEPS]; MAX_PAIRS],
     obj: Objective,
 
     // The candidate.
@@ -166,7 +182,7 @@ pub struct IncrementalEvaluator {
     /// The cached plan's CSI of the pairs with a changed agent, steps
     /// `pfrom..pto` of each ([`NONE`]: the pair did not change), while `pcsi`
     /// holds the candidate's there (put back by a reject).
-    n_pcsi: [[f32; MAX_STEPS]; MAX_PAIRS],
+    n_pcsi: [[f32; CACHE_STEPS]; MAX_PAIRS],
     pfrom: [u16; MAX_PAIRS],
     pto: [u16; MAX_PAIRS],
     /// The changed pairs, `n_changed_pairs` of them.
@@ -174,8 +190,6 @@ pub struct IncrementalEvaluator {
     n_changed_pairs: usize,
     /// The scratch holds the candidate's visit table.
     visits_dirty: bool,
-    /// One agent's `VoM(delta)` for `delta = 0..` (rewards of a candidate).
-    vom_table: [f32; MAX_STEPS + 1],
     gain_from: usize,
     reward_from: usize,
     sum_from: usize,
@@ -228,19 +242,19 @@ impl IncrementalEvaluator {
             n_pairs: 0,
             life: [0; MAX_AGENTS],
             max_len: 0,
-            cells: [[0; MAX_STEPS]; MAX_AGENTS],
-            xs: [[0; MAX_STEPS]; MAX_AGENTS],
-            ys: [[0; MAX_STEPS]; MAX_AGENTS],
-            visits: [0; MAX_CELLS],
+            cells: [[0; CACHE_STEPS]; MAX_AGENTS],
+            xs: [[0; CACHE_STEPS]; MAX_AGENTS],
+            ys: [[0; CACHE_STEPS]; MAX_AGENTS],
+            visits: [0; CACHE_CELLS],
             n_cells: 0,
-            gain: [0.0; MAX_STEPS],
-            reward: [0.0; MAX_STEPS],
-            e_sum: [0.0; MAX_STEPS],
-            j_sum: [0.0; MAX_STEPS],
-            best: [[[NO_LINK; MAX_STEPS]; 2]; MAX_AGENTS],
-            partners: [[0; MAX_STEPS]; MAX_AGENTS],
-            reward_i: [[0.0; MAX_STEPS]; MAX_AGENTS],
-            pcsi: [[NO_LINK; MAX_STEPS]; MAX_PAIRS],
+            gain: [0.0; CACHE_STEPS],
+            reward: [0.0; CACHE_STEPS],
+            e_sum: [0.0; CACHE_STEPS],
+            j_sum: [0.0; CACHE_STEPS],
+            best: [[[NO_LINK; CACHE_STEPS]; 2]; MAX_AGENTS],
+            partners: [[0; CACHE_STEPS]; MAX_AGENTS],
+            reward_i: [[0.0; CACHE_STEPS]; MAX_AGENTS],
+            pcsi: [[NO_LINK; CACHE_STEPS]; MAX_PAIRS],
             obj: Objective {
                 j: 0.0,
                 e: 0.0,
@@ -254,13 +268,12 @@ impl IncrementalEvaluator {
             link_from: [NONE; MAX_AGENTS],
             vom_from: [NONE; MAX_AGENTS],
             changed: 0,
-            n_pcsi: [[NO_LINK; MAX_STEPS]; MAX_PAIRS],
+            n_pcsi: [[NO_LINK; CACHE_STEPS]; MAX_PAIRS],
             pfrom: [NONE; MAX_PAIRS],
             pto: [0; MAX_PAIRS],
             changed_pairs: [0; MAX_PAIRS],
             n_changed_pairs: 0,
             visits_dirty: false,
-            vom_table: [0.0; MAX_STEPS + 1],
             gain_from: NONE as usize,
             reward_from: NONE as usize,
             sum_from: NONE as usize,
@@ -287,8 +300,13 @@ impl IncrementalEvaluator {
         self.n = n;
         self.reward_on = m.cooperation.has_reward();
         // Measured (README, incremental evaluation): with cooperation rewards,
-        // a lone agent evaluates faster in full.
-        self.full = !self.always_incremental && self.reward_on && n < INCREMENTAL_FROM_AGENTS;
+        // teams of up to 2 agents evaluate faster in full (one tight pass over one pair).
+        self.full = FULL_ONLY
+            || (!self.always_incremental && self.reward_on && n < INCREMENTAL_FROM_AGENTS);
+        if FULL_ONLY {
+            self.obj = self.scratch.objective(m, plan);
+            return self.obj;
+        }
         self.explorers = 0;
         self.explorers_at_0 = 0;
         self.n_explorers = 0;
@@ -310,7 +328,7 @@ impl IncrementalEvaluator {
                 self.uavs |= 1 << i;
             } else {
                 // Entities' cells do not depend on the plan: all steps, once.
-                for s in 0..MAX_STEPS {
+                for s in 0..CACHE_STEPS {
                     let c = m.entity_cell(i, s).unwrap_or(0);
                     let (x, y) = m.grid.xy(c);
                     self.cells[i][s] = c;
@@ -409,7 +427,7 @@ impl IncrementalEvaluator {
             self.n_obj = Objective::default();
             return self.n_obj;
         }
-        if self.full {
+        if FULL_ONLY || self.full {
             // Full evaluation in the scratch; the cache keeps only the objective.
             self.changed = 0;
             self.pending = true;
@@ -623,7 +641,7 @@ impl IncrementalEvaluator {
             return;
         }
         self.pending = false;
-        if self.full {
+        if FULL_ONLY || self.full {
             self.obj = self.n_obj;
             return;
         }
@@ -682,7 +700,7 @@ impl IncrementalEvaluator {
             return;
         }
         self.pending = false;
-        if self.changed == 0 {
+        if FULL_ONLY || self.changed == 0 {
             return;
         }
         for &p in self.changed_pairs[..self.n_changed_pairs].iter() {
@@ -852,9 +870,6 @@ impl IncrementalEvaluator {
                 continue;
             }
             let lifetime = self.n_life[i].saturating_add(s0);
-            // `VoM(delta)` below its plateau (1 from there on): the values of
-            // `VomCurve::at`, one load each.
-            let vt = m.vom.curve(lifetime).table(&m.vom, &mut self.vom_table);
             let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);
             // Exchanges before `r` are the cached plan's: the last of each kind.
             let (mut etd_found, mut relay_found) = (false, relay_mask == 0);
@@ -873,6 +888,9 @@ impl IncrementalEvaluator {
                 }
             }
             let sc = &mut self.scratch;
+            // `VoM(delta)` below its plateau (1 from there on): the values of
+            // `VomCurve::at`, one load each (in the scratch's spare table).
+            let vt = m.vom.curve(lifetime).table(&m.vom, &mut sc.tmp);
             let steps = AgentSteps {
                 best_etd: &sc.best[i][0][r..l],
                 best_relay: &sc.best[i][1][r..l],
@@ -945,16 +963,9 @@ impl IncrementalEvaluator {
     }
 }
 
-// The element-wise steps of the folds, over slices passed as arguments (so
-// the compiler knows they do not overlap and vectorises them).
-
-/// `acc[s] = max(acc[s], c[s])` ([`fmax`]) at each step.
-#[inline]
-fn fold_max(acc: &mut [f32], c: &[f32]) {
-    for (b, &c) in acc.iter_mut().zip(c) {
-        *b = fmax(*b, c);
-    }
-}
+// The element-wise steps of the folds (with `super::fold_max`), over slices
+// passed as arguments (so the compiler knows they do not overlap and
+// vectorises them).
 
 /// `partners[s] |= bit` where the link `c[s]` is usable.
 #[inline]
@@ -1037,7 +1048,7 @@ impl AgentSteps<'_> {
 /// Takes the visits of steps `from..` (explorers living `lives`, at `cells`) out of `visits`.
 fn unvisit(
     visits: &mut [u16; MAX_CELLS],
-    cells: &[[Cell; MAX_STEPS]; MAX_AGENTS],
+    cells: &[[Cell; CACHE_STEPS]; MAX_AGENTS],
     explorers: u32,
     explorers_at_0: u32,
     from: usize,

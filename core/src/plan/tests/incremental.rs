@@ -361,11 +361,10 @@ fn sizes() {
     let pairs = MAX_AGENTS * (MAX_AGENTS - 1) / 2;
     assert!(inc <= 2 * ev + 2 * pairs * MAX_STEPS * 4 + 4096);
     if cfg!(feature = "small") {
-        // 45,176 bytes on x86-64 with the incremental cache (pair CSI, VoM
-        // table), the energy prefixes and the commitments; the bare-metal
-        // planner carries the same chain and must stay within 64 KiB
-        // (tests/firmware, `nart_planner_size`).
-        assert!(chain <= 45 * 1024 + 512, "Chain {chain} bytes");
+        // 44,784 bytes on x86-64 with the pair CSI cache and the energy
+        // prefixes (the bare-metal planner has no incremental cache:
+        // tests/firmware).
+        assert!(chain <= 44 * 1024, "Chain {chain} bytes");
     }
 }
 
