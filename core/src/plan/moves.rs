@@ -396,14 +396,7 @@ pub(crate) fn visit_gains(
     visits: &mut [u16; MAX_CELLS],
     gains: &mut [f32],
 ) {
-    let sensor = m.sensor();
-    for &c in cells {
-        let i = (c as usize).min(MAX_CELLS - 1);
-        visits[i] = visits[i].saturating_add(1);
-        if let Some(g) = gains.get_mut(i) {
-            *g = sensor.gain(visits[i], m.poc(i as Cell));
-        }
-    }
+    count_gains(m, cells, visits, gains, true);
 }
 
 /// [`unvisit`], keeping `gains` ([`fill_gains`]) up to date.
@@ -414,10 +407,27 @@ pub(crate) fn unvisit_gains(
     visits: &mut [u16; MAX_CELLS],
     gains: &mut [f32],
 ) {
+    count_gains(m, cells, visits, gains, false);
+}
+
+/// One more (`add`) or one fewer visit of each of `cells`, with the gain of
+/// the next visit of each.
+#[inline(always)]
+fn count_gains(
+    m: &Mission,
+    cells: &[Cell],
+    visits: &mut [u16; MAX_CELLS],
+    gains: &mut [f32],
+    add: bool,
+) {
     let sensor = m.sensor();
     for &c in cells {
         let i = (c as usize).min(MAX_CELLS - 1);
-        visits[i] = visits[i].saturating_sub(1);
+        visits[i] = if add {
+            visits[i].saturating_add(1)
+        } else {
+            visits[i].saturating_sub(1)
+        };
         if let Some(g) = gains.get_mut(i) {
             *g = sensor.gain(visits[i], m.poc(i as Cell));
         }
