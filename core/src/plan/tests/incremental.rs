@@ -17,7 +17,7 @@ use std::{format, println, vec};
 
 use super::build;
 use crate::evaluate::{IncrementalEvaluator, PlanChange};
-use crate::plan::anneal::chain_rng;
+use crate::plan::anneal::{chain_rng, ChainRng};
 use crate::plan::attraction::{initial_plan, AttractionScratch};
 use crate::plan::moves::{self, MOVES};
 use crate::reward::{Reward, USE_CASES};
@@ -114,18 +114,20 @@ fn same(a: Objective, b: Objective, what: &str) {
     assert_eq!(a.missed_rendezvous, b.missed_rendezvous, "{what}: missed");
 }
 
+/// An attraction plan of `m` from stream `chain` of `seed`, and the stream
+/// after it (the moves of a test draw from it).
+fn attraction_start(m: &Mission, seed: u64, chain: u32) -> (Plan, ChainRng) {
+    let mut rng = chain_rng(seed, chain);
+    let mut p = Plan::new();
+    initial_plan(m, &mut rng, &mut p, &mut Box::new(AttractionScratch::new()));
+    (p, rng)
+}
+
 /// Runs `n` moves on an attraction plan of `m` as the chain does, accepting
 /// with probability `accept_pct` percent; checks every candidate. Returns the moves made.
 /// `always`: the incremental path whatever the team (else the chain's choice).
 fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32, always: bool) -> usize {
-    let mut rng = chain_rng(seed, 2);
-    let mut cur = Plan::new();
-    initial_plan(
-        m,
-        &mut rng,
-        &mut cur,
-        &mut Box::new(AttractionScratch::new()),
-    );
+    let (mut cur, mut rng) = attraction_start(m, seed, 2);
     let mut cand = cur.clone();
     let mut inc = Box::new(IncrementalEvaluator::new());
     inc.set_always_incremental(always);
@@ -327,14 +329,7 @@ fn whole_and_empty_changes() {
         let Some(m) = mission(77 + k, case, reward) else {
             continue;
         };
-        let mut rng = chain_rng(k, 0);
-        let mut p = Plan::new();
-        initial_plan(
-            &m,
-            &mut rng,
-            &mut p,
-            &mut Box::new(AttractionScratch::new()),
-        );
+        let (p, _) = attraction_start(&m, k, 0);
         let mut inc = Box::new(IncrementalEvaluator::new());
         inc.set_always_incremental(true);
         let mut full = Box::new(Evaluator::new());
@@ -378,14 +373,7 @@ fn remainder_missions() {
         let Some(m) = mission(0xbead + k, case, reward) else {
             continue;
         };
-        let mut rng = chain_rng(k, 5);
-        let mut p = Plan::new();
-        initial_plan(
-            &m,
-            &mut rng,
-            &mut p,
-            &mut Box::new(AttractionScratch::new()),
-        );
+        let (p, mut rng) = attraction_start(&m, k, 5);
         let shortest = p.paths.iter().map(|q| q.len()).min().unwrap_or(0);
         if shortest < 3 {
             continue;
