@@ -277,22 +277,8 @@ fn attraction_move(
     step_buf: &mut Vec<Cell, MAX_STEPS>,
 ) -> Option<(Cell, u8)> {
     let g = m.grid();
-    let w = g.width() as usize;
-    let comp = s.component[cur as usize];
-    let (cx, cy) = g.xy(cur);
-    let mut best: Option<(f32, Cell)> = None;
-    for c in 0..g.len() as Cell {
-        if c == cur || s.component[c as usize] != comp {
-            continue;
-        }
-        let (x, y) = g.xy(c);
-        let off = cy.abs_diff(y) as usize * w + cx.abs_diff(x) as usize;
-        let a = m.sensor().gain(s.visits[c as usize], m.poc(c)) * s.decay[off];
-        if best.is_none_or(|(b, _)| a > b) {
-            best = Some((a, c));
-        }
-    }
-    let (_, target) = best?;
+    let comp = s.component[(cur as usize).min(MAX_CELLS - 1)];
+    let target = most_attractive(m, s, cur, |c, component| c != cur && component == comp)?;
     step_buf.clear();
     if !shortest_path(g, &|c| g.is_valid(c), cur, target, &mut s.route, step_buf) {
         return None;
@@ -451,24 +437,50 @@ fn next_meeting_cell(
     prev_step: u16,
     step: u16,
 ) -> Option<Cell> {
-    let g = m.grid();
-    let w = g.width() as usize;
     s.parity_walks(m, prev);
     let gap = step.saturating_sub(prev_step);
-    let (px, py) = g.xy(prev);
-    let mut best: Option<(f32, Cell)> = None;
-    for c in 0..g.len() as Cell {
-        if !s.reaches(c, gap) {
-            continue;
-        }
-        let (x, y) = g.xy(c);
-        let off = py.abs_diff(y) as usize * w + px.abs_diff(x) as usize;
-        let a = m.sensor().gain(s.visits[c as usize], m.poc(c)) * s.decay[off];
-        if best.is_none_or(|(b, _)| a > b) {
-            best = Some((a, c));
+    let s: &AttractionScratch = s;
+    most_attractive(m, s, prev, |c, _| s.reaches(c, gap))
+}
+
+/// The cell of highest attraction `pod * (1 - pod)^k * POC(c) * exp(-0.1 *
+/// dist / cell_m)` seen from `from` among the cells `c` for which
+/// `eligible(c, component of c)` holds (ties: the lowest index); `None` when
+/// none is. Row by row over the grid, the distance's decay by offset.
+fn most_attractive(
+    m: &Mission,
+    s: &AttractionScratch,
+    from: Cell,
+    eligible: impl Fn(Cell, u16) -> bool,
+) -> Option<Cell> {
+    let g = m.grid();
+    let (w, n) = (g.width() as usize, g.len().min(MAX_CELLS));
+    if w == 0 {
+        return None;
+    }
+    let (fx, fy) = (g.xy(from).0 as usize, g.xy(from).1 as usize);
+    let (sensor, poc) = (m.sensor(), m.poc_map());
+    let h = n / w;
+    let (mut best_a, mut best) = (f32::NEG_INFINITY, u32::MAX);
+    for y in 0..h {
+        let row = y * w;
+        // The decay of this row's offsets `|dy| * width + |dx|`.
+        let dy = fy.abs_diff(y) * w;
+        let decay = &s.decay[dy..dy + w];
+        let (comp, visits, p) = (
+            &s.component[row..row + w],
+            &s.visits[row..row + w],
+            &poc[row..row + w],
+        );
+        for x in 0..w {
+            let d = decay.get(x.abs_diff(fx)).copied().unwrap_or(0.0);
+            let a = sensor.gain(visits[x], p[x]) * d;
+            if a > best_a && eligible((row + x) as Cell, comp[x]) {
+                (best_a, best) = (a, (row + x) as u32);
+            }
         }
     }
-    best.map(|b| b.1)
+    (best != u32::MAX).then_some(best as Cell)
 }
 
 /// The walk that meets every rendezvous (module docs).
