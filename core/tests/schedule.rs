@@ -185,7 +185,7 @@ fn outcomes_and_totals() {
 }
 
 #[test]
-fn replan_default_chains() {
+fn default_chains_rule() {
     use nartplan_core::plan::default_chains;
     // clamp(B / 500000, 1, 15); 15 without a budget.
     assert_eq!(default_chains(None), 15);
@@ -196,4 +196,82 @@ fn replan_default_chains() {
     assert_eq!(default_chains(Some(2_000_000)), 4);
     assert_eq!(default_chains(Some(7_500_000)), 15);
     assert_eq!(default_chains(Some(u64::MAX)), 15);
+}
+
+#[test]
+fn start_draws_rule() {
+    use nartplan_core::plan::start_draws;
+    let cfg = |chains, budget| PlannerConfig {
+        chains,
+        budget,
+        ..Default::default()
+    };
+    // 1 without a budget; else clamp(B_c / 625, 1, 32) of the chain's share.
+    assert_eq!(start_draws(&cfg(15, None), 0), 1);
+    assert_eq!(start_draws(&cfg(1, Some(1)), 0), 1);
+    assert_eq!(start_draws(&cfg(1, Some(1249)), 0), 1);
+    assert_eq!(start_draws(&cfg(1, Some(1250)), 0), 2);
+    assert_eq!(start_draws(&cfg(1, Some(20_000)), 0), 32);
+    assert_eq!(start_draws(&cfg(1, Some(u64::MAX)), 0), 32);
+    // 15 chains of 20,000: 1,334 for chains 0..5, 1,333 for the others: 2 each.
+    assert_eq!(start_draws(&cfg(15, Some(20_000)), 0), 2);
+    assert_eq!(start_draws(&cfg(15, Some(20_000)), 14), 2);
+    // 2 chains of 2,501: 1,251 and 1,250.
+    assert_eq!(start_draws(&cfg(2, Some(2_501)), 1), 2);
+    assert_eq!(start_draws(&cfg(3, Some(3_749)), 2), 1);
+}
+
+/// A budgeted chain starts from the best, by score, of its draws: the
+/// attraction plans drawn one after the other from the chain's stream
+/// (ties: the earlier), each evaluated here in full.
+#[test]
+fn a_budgeted_chain_starts_from_its_best_draw() {
+    use nartplan_core::plan::anneal::chain_rng;
+    use nartplan_core::plan::attraction::{initial_plan, AttractionScratch};
+    use nartplan_core::plan::start_draws;
+    use nartplan_core::Evaluator;
+    let m = env_a();
+    let mut scratch = Box::new(AttractionScratch::new());
+    let mut eval = Box::new(Evaluator::new());
+    let mut chain = Box::new(Chain::new());
+    let mut plan = Box::new(Plan::new());
+    for (seed, chains, budget) in [
+        (1u64, 1u32, 20_000u64),
+        (2, 1, 3_000),
+        (3, 2, 40_000),
+        (4, 1, 100),
+    ] {
+        let cfg = PlannerConfig {
+            chains,
+            budget: Some(budget),
+            seed,
+            ..Default::default()
+        };
+        for index in 0..chains {
+            let draws = start_draws(&cfg, index);
+            let mut rng = chain_rng(seed, index);
+            let mut best = f32::NEG_INFINITY;
+            for _ in 0..draws {
+                initial_plan(&m, &mut rng, &mut plan, &mut scratch);
+                best = best.max(eval.objective(&m, &plan).score());
+            }
+            chain.start(&m, &cfg, index).unwrap();
+            assert_eq!(
+                chain.initial_objective().score().to_bits(),
+                best.to_bits(),
+                "seed {seed}, chain {index} of {chains}, budget {budget}: {draws} draws"
+            );
+        }
+    }
+    // Without a budget the start is the first draw (the paper's).
+    let cfg = PlannerConfig {
+        seed: 5,
+        ..Default::default()
+    };
+    initial_plan(&m, &mut chain_rng(5, 0), &mut plan, &mut scratch);
+    chain.start(&m, &cfg, 0).unwrap();
+    assert_eq!(
+        chain.initial_objective().score().to_bits(),
+        eval.objective(&m, &plan).score().to_bits()
+    );
 }

@@ -62,6 +62,28 @@ pub fn chain_budget(cfg: &PlannerConfig, chain: u32) -> u64 {
     }
 }
 
+/// Candidates of a chain's budget that pay for one more attraction draw of its
+/// start ([`start_draws`]).
+pub const CANDIDATES_PER_START_DRAW: u64 = 625;
+
+/// The most attraction draws a chain's start is chosen from ([`start_draws`]).
+pub const MAX_START_DRAWS: u64 = 32;
+
+/// Attraction plans chain `chain` of `cfg` draws for its start, one after the
+/// other from its stream, starting from the best by score (ties: the earlier
+/// draw): 1 without a budget (the paper's start), else
+/// `clamp(B_c / 625, 1, 32)` for the chain's budget `B_c` ([`chain_budget`]).
+/// A short search depends most on its start: on environment A, 20,000
+/// candidates in one chain reach a mean `J` of 0.70 from one draw and 0.72 from
+/// 32 (README, "Planning with a budget"). The draws are not candidates of the
+/// budget; each costs about as much as 90 candidates there.
+pub fn start_draws(cfg: &PlannerConfig, chain: u32) -> u64 {
+    match cfg.budget {
+        None => 1,
+        Some(_) => (chain_budget(cfg, chain) / CANDIDATES_PER_START_DRAW).clamp(1, MAX_START_DRAWS),
+    }
+}
+
 /// Candidates chain `chain` of `cfg` evaluates: its share of the budget
 /// ([`chain_budget`]) when there is one, the whole schedule
 /// (`levels * per_level`) without. The chain's schedule is fitted to this
@@ -246,6 +268,19 @@ impl Chain {
         self.check_rendezvous(m)?;
         self.rng = chain_rng(cfg.seed, index);
         initial_plan(m, &mut self.rng, &mut self.current, &mut self.init);
+        let draws = start_draws(cfg, index);
+        if draws > 1 {
+            // The best of the chain's draws (the candidate plan as their memory).
+            let mut best = self.evaluator.objective(m, &self.current).score();
+            for _ in 1..draws {
+                initial_plan(m, &mut self.rng, &mut self.candidate, &mut self.init);
+                let score = self.evaluator.objective(m, &self.candidate).score();
+                if score > best {
+                    best = score;
+                    self.current.clone_from(&self.candidate);
+                }
+            }
+        }
         self.start_from_current(m, &cfg.schedule, chain_candidates(cfg, index));
         Ok(())
     }

@@ -15,12 +15,15 @@ pub mod stream;
 #[cfg(test)]
 mod tests;
 
-pub use anneal::{chain_budget, chain_candidates, Chain, ChainStatus};
+pub use anneal::{
+    chain_budget, chain_candidates, start_draws, Chain, ChainStatus, CANDIDATES_PER_START_DRAW,
+    MAX_START_DRAWS,
+};
 pub use group::{
     commitments, presumed_lost, replan_group, Commitment, Commitments, GroupRendezvous,
     LOSS_GRACE_STEPS,
 };
-pub use replan::{default_chains, replan, Rendezvous, ReplanOutcome, ReplanScratch};
+pub use replan::{replan, Rendezvous, ReplanOutcome, ReplanScratch};
 
 use crate::capacity::MAX_CHAINS;
 use crate::error::{check_range, Error, Item, Param, Result};
@@ -163,6 +166,24 @@ impl PlannerConfig {
             Some(b) if b < u64::from(self.chains) => b as u32,
             _ => self.chains,
         }
+    }
+}
+
+/// Candidates per chain of the default chain rule ([`default_chains`]).
+pub const CANDIDATES_PER_DEFAULT_CHAIN: u64 = 500_000;
+
+/// The chains a plan or replan uses when the caller does not say (the CLI's
+/// `plan`, `experiment` and `replan` without `--chains`): `clamp(B / 500_000,
+/// 1, 15)` for a budget of `B` candidates, 15 (the paper's) without a
+/// budget. Measured on environment A (README.md, "Planning with a budget"
+/// and "Replanning with a small budget"): up to 500,000 candidates one chain
+/// with the whole budget does best (a plan of 20,000 candidates: mean `J`
+/// 0.716 in 1 chain, 0.695 in 15; of 200,000: 0.778 and 0.747), and a
+/// replan's chain 0, which starts from the current plan's rest, even more so.
+pub fn default_chains(budget: Option<u64>) -> u32 {
+    match budget {
+        None => 15,
+        Some(b) => (b / CANDIDATES_PER_DEFAULT_CHAIN).clamp(1, 15) as u32,
     }
 }
 

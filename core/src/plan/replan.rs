@@ -41,22 +41,6 @@ use crate::plan::{better, drive, Outcome, PlannerConfig, Progress};
 
 pub use crate::mission::{KnownVisits, LastExchange, UavState};
 
-/// Candidates per chain of the replan default rule ([`default_chains`]).
-pub const CANDIDATES_PER_DEFAULT_CHAIN: u64 = 500_000;
-
-/// The chains a replan uses when the caller does not say (the CLI's `replan`
-/// without `--chains`): `clamp(B / 500_000, 1, 15)` for a budget of `B`
-/// candidates, 15 (the paper's) without a budget. Chain 0 starts from the
-/// current plan's rest, a strong start: up to 500,000 candidates one chain
-/// with the whole budget does best, more chains pay only beyond (measured in
-/// README.md, "Replanning with a small budget").
-pub fn default_chains(budget: Option<u64>) -> u32 {
-    match budget {
-        None => 15,
-        Some(b) => (b / CANDIDATES_PER_DEFAULT_CHAIN).clamp(1, 15) as u32,
-    }
-}
-
 /// What replanning starts from: the mission's state at the rendezvous step `s0`.
 #[derive(Clone, Copy)]
 pub struct Rendezvous<'a> {

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use anyhow::{anyhow, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use nartplan_core::plan::{Outcome, PlannerConfig, Schedule};
+use nartplan_core::plan::{default_chains, Outcome, PlannerConfig, Schedule};
 use nartplan_core::{Knowledge, Metrics, Plan};
 use serde_json::{json, Map, Value};
 
@@ -30,9 +30,11 @@ pub struct SearchArgs {
     /// Seed of the random streams (trial t of an experiment uses seed + t).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Independent annealing chains (SPEC 11; paper: 15; 1 to 4096).
-    #[arg(long, default_value_t = 15)]
-    pub chains: u32,
+    /// Independent annealing chains (SPEC 11; paper: 15; 1 to 4096). Default:
+    /// 15, or with `--budget B` clamp(B / 500,000, 1, 15), so that each chain
+    /// gets enough candidates to cool (README, "Planning with a budget").
+    #[arg(long)]
+    pub chains: Option<u32>,
     /// Worker threads, 1 to 256, never more than the chains (default: the
     /// available parallelism). Does not change the result.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_THREADS as i64))]
@@ -77,10 +79,11 @@ impl SearchArgs {
         schedule.validate().map_err(|e| {
             anyhow!("invalid schedule (--t-init, --t-end, --alpha, --per-level): {e}")
         })?;
+        let budget = budget_cap(self.budget);
         checked_config(PlannerConfig {
             schedule,
-            chains: self.chains,
-            budget: budget_cap(self.budget),
+            chains: self.chains.unwrap_or_else(|| default_chains(budget)),
+            budget,
             seed,
         })
     }
