@@ -172,6 +172,7 @@ impl Default for Evaluator {
 
 impl Evaluator {
     /// Fresh scratch.
+    #[inline(always)]
     pub const fn new() -> Evaluator {
         Evaluator {
             visits: [0; MAX_CELLS],

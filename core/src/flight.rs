@@ -213,6 +213,7 @@ impl Default for FlightScratch {
 
 impl FlightScratch {
     /// Fresh scratch.
+    #[inline(always)]
     pub const fn new() -> FlightScratch {
         FlightScratch {
             replan: ReplanScratch::new(),
@@ -269,6 +270,7 @@ impl Default for FlightAgent {
 
 impl FlightAgent {
     /// An agent not yet started, for statics.
+    #[inline(always)]
     pub const fn new() -> FlightAgent {
         FlightAgent {
             started: false,

@@ -22,6 +22,7 @@ impl Default for Knowledge {
 
 impl Knowledge {
     /// Nobody knows anything.
+    #[inline(always)]
     pub const fn new() -> Knowledge {
         Knowledge {
             hc: [[[0; MAX_CELLS]; MAX_AGENTS]; MAX_AGENTS],

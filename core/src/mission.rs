@@ -589,6 +589,7 @@ impl Default for Mission {
 impl Mission {
     /// An empty placeholder (no agents, empty grid), usable in a static; fill it with
     /// [`MissionBuilder::build_into`].
+    #[inline(always)]
     pub const fn new() -> Mission {
         Mission {
             grid: Grid::EMPTY,

@@ -27,6 +27,7 @@ pub struct Plan {
 
 impl Plan {
     /// An empty plan.
+    #[inline(always)]
     pub const fn new() -> Plan {
         Plan { paths: Vec::new() }
     }

@@ -66,6 +66,7 @@ const NONE: u16 = u16::MAX;
 
 impl RouteScratch {
     /// Fresh scratch (usable in a static).
+    #[inline(always)]
     pub const fn new() -> RouteScratch {
         RouteScratch {
             cost: [Cost::INFINITE; MAX_CELLS],

@@ -210,6 +210,7 @@ impl Default for IncrementalEvaluator {
 
 impl IncrementalEvaluator {
     /// An empty state; call [`IncrementalEvaluator::objective`] first.
+    #[inline(always)]
     pub const fn new() -> IncrementalEvaluator {
         IncrementalEvaluator {
             degenerate: true,

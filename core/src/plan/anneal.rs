@@ -208,6 +208,7 @@ impl Default for Chain {
 
 impl Chain {
     /// An idle chain; call [`Chain::start`].
+    #[inline(always)]
     pub fn new() -> Chain {
         Chain {
             current: Plan::new(),

@@ -57,6 +57,7 @@ impl Default for AttractionScratch {
 
 impl AttractionScratch {
     /// Fresh scratch.
+    #[inline(always)]
     pub const fn new() -> AttractionScratch {
         AttractionScratch {
             visits: [0; MAX_CELLS],

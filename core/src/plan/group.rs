@@ -102,6 +102,7 @@ impl Default for Commitments {
 
 impl Commitments {
     /// No commitments (usable in a static).
+    #[inline(always)]
     pub const fn new() -> Commitments {
         Commitments {
             s0: 0,

@@ -96,6 +96,7 @@ impl Default for ReplanScratch {
 
 impl ReplanScratch {
     /// Fresh scratch (usable in a static).
+    #[inline(always)]
     pub const fn new() -> ReplanScratch {
         ReplanScratch {
             mission: Mission::new(),

@@ -51,6 +51,7 @@ impl Default for PlanDeltaMessage {
 
 impl PlanDeltaMessage {
     /// An empty delta (no mission, no entry), for statics.
+    #[inline(always)]
     pub const fn new() -> PlanDeltaMessage {
         PlanDeltaMessage {
             mission: 0,

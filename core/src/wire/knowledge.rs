@@ -50,6 +50,7 @@ impl Default for KnowledgeSnapshot {
 
 impl KnowledgeSnapshot {
     /// An empty snapshot (one agent, one cell, no visits), for statics.
+    #[inline(always)]
     pub const fn new() -> KnowledgeSnapshot {
         KnowledgeSnapshot {
             mission: 0,
