@@ -1593,12 +1593,12 @@ size_t nart_planner_align(void);
  * with `nart_planner_deinit`, then reuse or release it.
  *
  * Allocates nothing (the no-malloc path), does not block (it clears about
- * 200 KiB). Thread-safe for distinct `mem`. Stack: the large tables are
- * built one at a time on the caller's stack before they are copied into
- * `mem`; with the default (host) capacities this needs about 3 MiB of stack
- * (measured on x86-64: 2.6 MiB fails, 2.8 MiB works), so call it from a
- * thread with at least 4 MiB (a glibc main thread has 8 MiB); with
- * `NART_CAPACITY_SMALL` about 50 KiB (the firmware test's measured peak).
+ * 200 KiB). Thread-safe for distinct `mem`. Stack: some large tables are
+ * still built on the caller's stack before they are copied into `mem`;
+ * with the default (host) capacities this needs about 1 MiB of stack
+ * (measured on x86-64: 0.9 MiB fails, 0.95 MiB works), so call it from a
+ * thread with at least 2 MiB (a glibc main thread has 8 MiB); with
+ * `NART_CAPACITY_SMALL` about 44 KiB (the firmware test's measured peak).
  *
  * # Safety
  * `mem` is NULL or valid for writes of `len` bytes and not otherwise used
@@ -2153,7 +2153,7 @@ size_t nart_flight_align(void);
  * Allocates nothing, does not block (it clears `nart_flight_size()` bytes).
  * Stack: as `nart_planner_init` (its largest table, about 1.8 MiB with the
  * default capacities, is built on the stack first; give the thread at least
- * 4 MiB; about 50 KiB with `NART_CAPACITY_SMALL`).
+ * 4 MiB; about 45 KiB with `NART_CAPACITY_SMALL`).
  *
  * # Safety
  * `p` is NULL or a planner handle; `mem` is NULL or valid for writes of
