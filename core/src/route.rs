@@ -168,6 +168,14 @@ pub(crate) fn shortest_path(
     s: &mut RouteScratch,
     out: &mut Vec<Cell, MAX_STEPS>,
 ) -> bool {
+    // A neighbour reached in one move: that move is the only shortest path
+    // (cost 1 or sqrt 2, any other at least 2), the one the search finds.
+    for dir in 0..8u8 {
+        if grid.neighbour(from, dir) == Some(to) && allowed(to) {
+            let _ = out.push(to);
+            return true;
+        }
+    }
     let n = grid.len();
     s.cost[..n].iter_mut().for_each(|c| *c = Cost::INFINITE);
     s.prev[..n].iter_mut().for_each(|p| *p = NONE);

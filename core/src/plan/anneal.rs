@@ -76,7 +76,7 @@ pub const MAX_START_DRAWS: u64 = 32;
 /// A short search depends most on its start: on environment A, 20,000
 /// candidates in one chain reach a mean `J` of 0.70 from one draw and 0.72 from
 /// 32 (README, "Planning with a budget"). The draws are not candidates of the
-/// budget; each costs about as much as 90 candidates there.
+/// budget; each costs about as much as 36 candidates there.
 pub fn start_draws(cfg: &PlannerConfig, chain: u32) -> u64 {
     match cfg.budget {
         None => 1,

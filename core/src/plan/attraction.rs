@@ -43,6 +43,12 @@ pub struct AttractionScratch {
     queue: [u16; MAX_CELLS],
     /// `exp(-0.1 * dist / cell_m)` by offset `|dy| * width + |dx|`.
     decay: [f32; MAX_CELLS],
+    /// `decay[dy * width]` bounds the decay of every offset `|dy'| >= dy`
+    /// (checked when the table is built), so [`most_attractive`] may stop at
+    /// the first row whose bound cannot reach its best.
+    rows_bounded: bool,
+    /// The highest gain of a first visit of any cell, `pod * max POC`.
+    gain_max: f32,
     route: RouteScratch,
     /// Shortest walk from the current source, by parity of its length, then
     /// cell, in moves (`u8::MAX`: none shorter than 255 moves).
@@ -64,6 +70,8 @@ impl AttractionScratch {
             component: [0; MAX_CELLS],
             queue: [0; MAX_CELLS],
             decay: [0.0; MAX_CELLS],
+            rows_bounded: false,
+            gain_max: 0.0,
             route: RouteScratch::new(),
             walk: [[u8::MAX; MAX_CELLS]; 2],
         }
@@ -315,6 +323,18 @@ pub fn initial_plan<R: Rng + ?Sized>(
             s.decay[dy * w + dx] = libm::expf(-0.1 * d);
         }
     }
+    // A row's first entry (`dx` = 0) is its largest and no later row's
+    // entries exceed it: true of `expf` here, checked rather than assumed.
+    s.rows_bounded = (0..h).all(|dy| {
+        let first = s.decay[dy * w];
+        s.decay[dy * w..(dy + 1) * w].iter().all(|&d| d <= first)
+            && (dy == 0 || first <= s.decay[(dy - 1) * w])
+    });
+    let poc_max = m
+        .poc_map()
+        .iter()
+        .fold(0.0f32, |a, &p| if p > a { p } else { a });
+    s.gain_max = m.sensor().gain(0, poc_max);
     s.label_components(m);
     s.visits[..g.len()].fill(0);
     plan.paths.clear();
@@ -447,7 +467,12 @@ fn next_meeting_cell(
 /// The cell of highest attraction `pod * (1 - pod)^k * POC(c) * exp(-0.1 *
 /// dist / cell_m)` seen from `from` among the cells `c` for which
 /// `eligible(c, component of c)` holds (ties: the lowest index); `None` when
-/// none is. Row by row over the grid, the distance's decay by offset.
+/// none is. Rows outward from `from`'s row, each over its cells, the
+/// distance's decay by offset; it stops at the first row distance whose
+/// bound `gain_max * decay[dy * width]` is below the best found (no farther
+/// cell can reach it: every gain is at most `gain_max`, every decay of a
+/// farther row at most that entry, and f32 products of non-negative values
+/// are monotone), so the choice is that of a scan of every cell.
 fn most_attractive(
     m: &Mission,
     s: &AttractionScratch,
@@ -462,12 +487,12 @@ fn most_attractive(
     let (fx, fy) = (g.xy(from).0 as usize, g.xy(from).1 as usize);
     let (sensor, poc) = (m.sensor(), m.poc_map());
     let h = n / w;
-    let (mut best_a, mut best) = (f32::NEG_INFINITY, u32::MAX);
-    for y in 0..h {
+    // The best attraction so far and its cell (`u32::MAX`: none).
+    let mut best = (f32::NEG_INFINITY, u32::MAX);
+    let row_scan = |y: usize, dy: usize, best: &mut (f32, u32)| {
         let row = y * w;
         // The decay of this row's offsets `|dy| * width + |dx|`.
-        let dy = fy.abs_diff(y) * w;
-        let decay = &s.decay[dy..dy + w];
+        let decay = &s.decay[dy * w..dy * w + w];
         let (comp, visits, p) = (
             &s.component[row..row + w],
             &s.visits[row..row + w],
@@ -476,12 +501,24 @@ fn most_attractive(
         for x in 0..w {
             let d = decay.get(x.abs_diff(fx)).copied().unwrap_or(0.0);
             let a = sensor.gain(visits[x], p[x]) * d;
-            if a > best_a && eligible((row + x) as Cell, comp[x]) {
-                (best_a, best) = (a, (row + x) as u32);
+            let c = (row + x) as u32;
+            if (a > best.0 || (a == best.0 && c < best.1)) && eligible(c as Cell, comp[x]) {
+                *best = (a, c);
             }
         }
+    };
+    for dy in 0..h.max(fy + 1) {
+        if s.rows_bounded && s.gain_max * s.decay[(dy * w).min(MAX_CELLS - 1)] < best.0 {
+            break;
+        }
+        if dy <= fy {
+            row_scan(fy - dy, dy, &mut best);
+        }
+        if dy > 0 && fy + dy < h {
+            row_scan(fy + dy, dy, &mut best);
+        }
     }
-    (best != u32::MAX).then_some(best as Cell)
+    (best.1 != u32::MAX).then_some(best.1 as Cell)
 }
 
 /// The walk that meets every rendezvous (module docs).
