@@ -648,3 +648,101 @@ fn meeting_walk(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+
+    use super::*;
+    use crate::mission::{MissionBuilder, PocSource};
+    use std::boxed::Box;
+
+    /// xorshift64*, the test's own stream.
+    fn next(s: &mut u64) -> u64 {
+        *s ^= *s >> 12;
+        *s ^= *s << 25;
+        *s ^= *s >> 27;
+        s.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+
+    /// The choice of SPEC 11 by a scan of every cell in index order: the
+    /// highest attraction among the eligible cells, the first on ties.
+    fn every_cell(m: &Mission, s: &AttractionScratch, from: Cell, comp: u16) -> Option<Cell> {
+        let g = m.grid();
+        let w = g.width() as usize;
+        let (fx, fy) = g.xy(from);
+        let mut best: Option<(f32, Cell)> = None;
+        for c in 0..g.len() as Cell {
+            if c == from || s.component[c as usize] != comp {
+                continue;
+            }
+            let (x, y) = g.xy(c);
+            let off = fy.abs_diff(y) as usize * w + fx.abs_diff(x) as usize;
+            let a = m.sensor().gain(s.visits[c as usize], m.poc(c)) * s.decay[off];
+            if best.is_none_or(|(b, _)| a > b) {
+                best = Some((a, c));
+            }
+        }
+        best.map(|b| b.1)
+    }
+
+    /// The row-by-row scan that stops early chooses what the scan of every
+    /// cell chooses: random grids, invalid cells, maps (uniform, so with
+    /// many ties, and tabulated), visit counts and UAV cells.
+    #[test]
+    fn most_attractive_equals_a_scan_of_every_cell() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut m = Box::new(Mission::new());
+        let mut s = Box::new(AttractionScratch::new());
+        let mut plan = Box::new(Plan::new());
+        let mut rng = crate::plan::anneal::chain_rng(1, 0);
+        let mut built = 0;
+        for case in 0..300 {
+            let w = 1 + (next(&mut seed) % 16) as u16;
+            let h = 1 + (next(&mut seed) % 16) as u16;
+            let n = w as usize * h as usize;
+            let mut valid = [true; 256];
+            for v in valid[..n].iter_mut() {
+                *v = next(&mut seed) % 5 != 0;
+            }
+            valid[0] = true;
+            let mut values = [0.0f32; 256];
+            for v in values[..n].iter_mut() {
+                *v = (next(&mut seed) % 1000) as f32;
+            }
+            let mut b = MissionBuilder::new(w, h, 100.0 + (next(&mut seed) % 300) as f32);
+            b.valid = Some(&valid[..n]);
+            b.poc = if case % 2 == 0 {
+                PocSource::Uniform { total: 0.6 }
+            } else {
+                PocSource::Table {
+                    values: &values[..n],
+                    total: Some(0.8),
+                }
+            };
+            b.uav().unwrap();
+            if b.build_into(&mut m).is_err() {
+                continue;
+            }
+            built += 1;
+            // The scratch's tables as a walk leaves them: a start, then visits.
+            initial_plan(&m, &mut rng, &mut plan, &mut s);
+            for c in 0..n {
+                s.visits[c] = (next(&mut seed) % 4) as u16 * u16::from(next(&mut seed) % 3 == 0);
+            }
+            for from in 0..n as Cell {
+                if !m.grid().is_valid(from) {
+                    continue;
+                }
+                let comp = s.component[from as usize];
+                let fast = most_attractive(&m, &s, from, |c, k| c != from && k == comp);
+                assert_eq!(
+                    fast,
+                    every_cell(&m, &s, from, comp),
+                    "case {case}, {w} x {h}, from {from}"
+                );
+            }
+        }
+        assert!(built > 250, "only {built} missions built");
+    }
+}
