@@ -164,7 +164,7 @@ step_cli() {
     if ! cargo run -q --release -p nartplan-cli -- plan --help >/dev/null 2>&1; then
         skip "the CLI has no 'plan' command yet: the C digest was checked against the Rust API only"
     fi
-    run cargo run -q --release -p nartplan-cli -- plan examples/env-a.toml --seed 7 --budget 20000 \
+    run cargo run -q --release -p nartplan-cli -- plan examples/env-a.toml --seed 7 --budget 20000 --chains 15 \
         --json --quiet >"${OUT}/cli.json"
     command -v python3 >/dev/null 2>&1 || skip "python3 is needed to read the CLI's JSON"
     # Compares the CLI's J (f32 bits) and paths (as cell indices y * 16 + x) with the digest.
