@@ -15,7 +15,7 @@
 //! order. A value is reused only when its inputs are bit for bit the same, so
 //! the objective equals a fresh [`Evaluator::objective`] bit for bit.
 
-use super::{fold_max, lifetimes, Evaluator, Objective, NO_LINK};
+use super::{fmax, fold_max, lifetimes, Evaluator, Objective, NO_LINK};
 use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_PAIRS, MAX_STEPS, MAX_VISITS};
 use crate::grid::Cell;
 use crate::mission::{AgentKind, Mission};
@@ -131,11 +131,24 @@ pub struct IncrementalEvaluator {
     relays: u32,
     uavs: u32,
     reward_on: bool,
+    /// The mission's CSI table holds no `-0.0`, so CSIs of equal value have
+    /// equal bits and an agent's best CSI does not depend on the order of its
+    /// links: a link's change may then update the maxima instead of
+    /// re-folding them ([`update_max`]).
+    update_links: bool,
     /// Links of each agent in the mission's pair order, and their number.
     order: [[Link; MAX_AGENTS]; MAX_AGENTS],
     n_links: [u8; MAX_AGENTS],
     /// Partners of each agent, as a bit mask.
     link_mask: [u32; MAX_AGENTS],
+    /// The agents whose explorer partners are their relay partners (bit
+    /// mask): their two best CSIs are the same max over the same links, folded
+    /// once (the same bits; every UAV in MUG).
+    same_groups: u32,
+    /// The pairs of each agent's links that count for its `CSI^ETD` (0) and
+    /// `CSI^R` (1), in the mission's pair order, and their numbers.
+    group_pairs: [[[u8; MAX_AGENTS]; 2]; MAX_AGENTS],
+    n_group_pairs: [[u8; 2]; MAX_AGENTS],
     /// `links[i][k]`: the link of agent `i` to agent `k`.
     links: [[Link; MAX_AGENTS]; MAX_AGENTS],
     /// The pairs with a link (the mission's pair order): their agents and the
@@ -223,6 +236,7 @@ impl IncrementalEvaluator {
             relays: 0,
             uavs: 0,
             reward_on: false,
+            update_links: false,
             order: [[Link {
                 pair: 0,
                 partner: 0,
@@ -231,6 +245,9 @@ impl IncrementalEvaluator {
             }; MAX_AGENTS]; MAX_AGENTS],
             n_links: [0; MAX_AGENTS],
             link_mask: [0; MAX_AGENTS],
+            same_groups: 0,
+            group_pairs: [[[0; MAX_AGENTS]; 2]; MAX_AGENTS],
+            n_group_pairs: [[0; 2]; MAX_AGENTS],
             links: [[Link {
                 pair: 0,
                 partner: 0,
@@ -339,6 +356,7 @@ impl IncrementalEvaluator {
         }
         self.n_links = [0; MAX_AGENTS];
         self.link_mask = [0; MAX_AGENTS];
+        self.update_links = no_negative_zero(m);
         self.n_pairs = 0;
         self.n_changed_pairs = 0;
         self.pfrom = [NONE; MAX_PAIRS];
@@ -375,6 +393,24 @@ impl IncrementalEvaluator {
             self.n_links[j] += 1;
             self.link_mask[i] |= 1 << j;
             self.link_mask[j] |= 1 << i;
+        }
+        self.same_groups = 0;
+        self.n_group_pairs = [[0; 2]; MAX_AGENTS];
+        for i in 0..n {
+            let mut masks = [0u32; 2];
+            for l in self.order[i][..self.n_links[i] as usize].iter() {
+                for (g, counts) in [(0, l.etd), (1, l.relay)] {
+                    if counts {
+                        masks[g] |= 1 << l.partner;
+                        let k = &mut self.n_group_pairs[i][g];
+                        self.group_pairs[i][g][*k as usize] = l.pair;
+                        *k += 1;
+                    }
+                }
+            }
+            if masks[0] == masks[1] {
+                self.same_groups |= 1 << i;
+            }
         }
         // An empty cached plan, then the whole plan as its change.
         self.life = [0; MAX_AGENTS];
@@ -779,7 +815,10 @@ impl IncrementalEvaluator {
     ///
     /// An agent's best CSIs and usable partners are folded over its links in
     /// the mission's pair order, link by link over the changed steps (each
-    /// step's fold in the same order as the full evaluation's).
+    /// step's fold in the same order as the full evaluation's). An agent that
+    /// did not change and has one changed link (a move of one UAV: every other
+    /// agent) instead updates the cached plan's values with that link
+    /// ([`IncrementalEvaluator::update_links_of`]; the same bits).
     // Agent indices address several per-agent tables at once.
     #[allow(clippy::needless_range_loop)]
     fn links_of_candidate(&mut self, m: &Mission) {
@@ -797,25 +836,14 @@ impl IncrementalEvaluator {
             }
             // From `first` on, this agent or one of its partners has changed.
             let first = start.min(nl);
-            let sc = &mut self.scratch;
-            let [b0, b1, _] = &mut sc.best[j];
-            let (b0, b1) = (&mut b0[first..nl], &mut b1[first..nl]);
-            let pp = &mut sc.partners[j][first..nl];
-            b0.fill(NO_LINK);
-            b1.fill(NO_LINK);
-            pp.fill(0);
-            for l in self.order[j][..self.n_links[j] as usize].iter() {
-                let c = &self.pcsi[l.pair as usize][first..nl];
-                // A link that does not count leaves the max as it is (every
-                // value is at least `NO_LINK`).
-                if l.etd {
-                    fold_max(b0, c);
-                }
-                if l.relay {
-                    fold_max(b1, c);
-                }
-                fold_usable(pp, c, 1u32 << l.partner);
+            let one = self.link_mask[j] & changed;
+            // (An agent that did not change keeps its lifetime: `ol == nl`.)
+            if self.update_links && self.pos_from[j] == NONE && one.count_ones() == 1 {
+                self.update_links_of(j, one.trailing_zeros() as usize, first, nl);
+            } else {
+                self.fold_links_of(j, first, nl);
             }
+            let sc = &mut self.scratch;
             if ol != nl {
                 // A new lifetime changes every VoM: all steps, the unchanged ones copied.
                 for g in 0..2 {
@@ -846,6 +874,80 @@ impl IncrementalEvaluator {
                 self.vom_from[j] = diff.map_or(NONE, |d| (first + d) as u16);
             }
         }
+    }
+
+    /// The candidate's best CSIs and usable partners of agent `j` at steps
+    /// `first..nl`, folded over all its links (into the scratch).
+    #[inline]
+    fn fold_links_of(&mut self, j: usize, first: usize, nl: usize) {
+        let sc = &mut self.scratch;
+        let [b0, b1, _] = &mut sc.best[j];
+        let (b0, b1) = (&mut b0[first..nl], &mut b1[first..nl]);
+        let pp = &mut sc.partners[j][first..nl];
+        b0.fill(NO_LINK);
+        b1.fill(NO_LINK);
+        pp.fill(0);
+        let same = self.same_groups & (1 << j) != 0;
+        for l in self.order[j][..self.n_links[j] as usize].iter() {
+            let c = &self.pcsi[l.pair as usize][first..nl];
+            // A link that does not count leaves the max as it is (every
+            // value is at least `NO_LINK`).
+            if l.etd {
+                fold_max(b0, c);
+            }
+            if l.relay && !same {
+                fold_max(b1, c);
+            }
+            fold_usable(pp, c, 1u32 << l.partner);
+        }
+        if same {
+            b1.copy_from_slice(b0);
+        }
+    }
+
+    /// [`IncrementalEvaluator::fold_links_of`] for an agent `j` that did not
+    /// change and whose only changed link is the one to agent `a` (steps
+    /// `first..nl`, within the pair's changed steps, whose cached CSIs are in
+    /// `n_pcsi`): the cached plan's best CSIs and partners with that link's
+    /// new CSI. A max is updated as `max(old best, new CSI)`, exact unless the
+    /// link held the max and fell; those steps are re-folded over all of `j`'s
+    /// links. Needs [`IncrementalEvaluator::update_links`] (then the max of a
+    /// set of CSIs has the same bits in any order).
+    #[inline]
+    fn update_links_of(&mut self, j: usize, a: usize, first: usize, nl: usize) {
+        let l = self.links[j][a];
+        let p = l.pair as usize;
+        let (c_old, c_new) = (&self.n_pcsi[p][first..nl], &self.pcsi[p][first..nl]);
+        let sc = &mut self.scratch;
+        let same = self.same_groups & (1 << j) != 0;
+        for (g, counts) in [(0, l.etd), (1, l.relay)] {
+            let [b0, b1, _] = &mut sc.best[j];
+            if g == 1 && same {
+                b1[first..nl].copy_from_slice(&b0[first..nl]);
+                break;
+            }
+            let (new, old) = (&mut sc.best[j][g][first..nl], &self.best[j][g][first..nl]);
+            if !counts {
+                new.copy_from_slice(old);
+                continue;
+            }
+            if update_max(new, old, c_old, c_new) == 0 {
+                continue;
+            }
+            let pairs = &self.group_pairs[j][g][..self.n_group_pairs[j][g] as usize];
+            for (d, b) in new.iter_mut().enumerate() {
+                if c_old[d] == old[d] && c_new[d] < old[d] {
+                    let s = first + d;
+                    let mut m = NO_LINK;
+                    for &k in pairs.iter() {
+                        m = fmax(m, self.pcsi[k as usize][s]);
+                    }
+                    *b = m;
+                }
+            }
+        }
+        let (new, old) = (&mut sc.partners[j][first..nl], &self.partners[j][first..nl]);
+        update_usable(new, old, c_new, 1u32 << a);
     }
 
     /// `C_i(s)` of the candidate from `vom_from` on, into the scratch (the
@@ -973,6 +1075,44 @@ fn fold_usable(partners: &mut [u32], c: &[f32], bit: u32) {
     for (p, &c) in partners.iter_mut().zip(c) {
         *p |= if c >= 0.0 { bit } else { 0 };
     }
+}
+
+/// `new[s] = max(old[s], c_new[s])`: the best CSI `old` of a fold in which
+/// one link's CSI went from `c_old` to `c_new`, exact at every step except
+/// where that link held the max and fell (`c_old == old > c_new`), whose
+/// number it returns (those steps need a re-fold).
+#[inline]
+fn update_max(new: &mut [f32], old: &[f32], c_old: &[f32], c_new: &[f32]) -> usize {
+    let mut refold = 0u32;
+    for (((b, &ob), &oc), &nc) in new.iter_mut().zip(old).zip(c_old).zip(c_new) {
+        *b = fmax(ob, nc);
+        refold += (oc == ob) as u32 & (nc < ob) as u32;
+    }
+    refold as usize
+}
+
+/// `new[s]` = `old[s]` with partner `bit` usable where its link's CSI `c[s]` is.
+#[inline]
+fn update_usable(new: &mut [u32], old: &[u32], c: &[f32], bit: u32) {
+    for ((p, &o), &c) in new.iter_mut().zip(old).zip(c) {
+        *p = (o & !bit) | if c >= 0.0 { bit } else { 0 };
+    }
+}
+
+/// Whether the CSIs that `m`'s pairs read hold no `-0.0` (then CSIs of equal
+/// value have equal bits: `NO_LINK` and every CSI are never NaN).
+fn no_negative_zero(m: &Mission) -> bool {
+    let cells = m.grid.len();
+    let used = m
+        .pairs
+        .iter()
+        .map(|p| p.level_offset as usize + cells)
+        .max()
+        .unwrap_or(0)
+        .min(m.csi.len());
+    !m.csi[..used]
+        .iter()
+        .any(|c| c.to_bits() == (-0.0f32).to_bits())
 }
 
 /// `acc[s] += c[s]` at each step.
