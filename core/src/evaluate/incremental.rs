@@ -50,6 +50,7 @@ const _: () = assert!(
     MAX_STEPS < NONE as usize,
     "steps fit a u16 below the marker"
 );
+const _: () = assert!(MAX_CELLS <= u16::MAX as usize, "cell offsets fit a u16");
 const _: () = assert!(
     MAX_VISITS < u16::MAX as usize,
     "visit counts never saturate"
@@ -161,6 +162,9 @@ pub struct IncrementalEvaluator {
     life: [u16; MAX_AGENTS],
     max_len: usize,
     cells: [[Cell; CACHE_STEPS]; MAX_AGENTS],
+    /// Cell coordinates of each agent at each step: `x` in `xs` and
+    /// `y * width` in `ys` (a pair's cell offset is then `|dy * w| + |dx|`,
+    /// without a multiply; below `MAX_CELLS`, so a `u16`).
     xs: [[u16; CACHE_STEPS]; MAX_AGENTS],
     ys: [[u16; CACHE_STEPS]; MAX_AGENTS],
     /// Explorers' visits of each cell over the whole plan.
@@ -211,6 +215,7 @@ pub struct IncrementalEvaluator {
     /// candidates): gains `gain`, rewards `reward`, visit counts `visits`,
     /// links `best[i][0..2]` and `partners`, `C_i(s)` in `reward_i`; the
     /// cached plan's cells the candidate overwrote (`pos_from..life`) in `xs`;
+    /// one pair's cell offsets at each step in `ys[0]`;
     /// `E` and `J` summed through each step in `vom[0][0]` and `vom[0][1]`.
     scratch: Evaluator,
 }
@@ -345,12 +350,13 @@ impl IncrementalEvaluator {
                 self.uavs |= 1 << i;
             } else {
                 // Entities' cells do not depend on the plan: all steps, once.
+                let w = m.grid.width();
                 for s in 0..CACHE_STEPS {
                     let c = m.entity_cell(i, s).unwrap_or(0);
                     let (x, y) = m.grid.xy(c);
                     self.cells[i][s] = c;
                     self.xs[i][s] = x;
-                    self.ys[i][s] = y;
+                    self.ys[i][s] = y * w;
                 }
             }
         }
@@ -548,12 +554,13 @@ impl IncrementalEvaluator {
                 .get(m.agents[i].uav as usize)
                 .map_or(&[], |p| &p[..]);
             let new = (n_life[i] as usize).min(path.len());
+            let w = m.grid.width();
             for s in f..new {
                 let c = path[s];
                 let (x, y) = m.grid.xy(c);
                 self.cells[i][s] = c;
                 self.xs[i][s] = x;
-                self.ys[i][s] = y;
+                self.ys[i][s] = y * w;
             }
         }
         // Gains, step by step, explorers in order.
@@ -756,23 +763,15 @@ impl IncrementalEvaluator {
             bits &= bits - 1;
             let f = self.pos_from[i] as usize;
             let old = self.life[i] as usize;
+            let w = m.grid.width();
             for s in f..old {
                 let c = self.scratch.xs[i][s];
                 let (x, y) = m.grid.xy(c);
                 self.cells[i][s] = c;
                 self.xs[i][s] = x;
-                self.ys[i][s] = y;
+                self.ys[i][s] = y * w;
             }
         }
-    }
-
-    /// CSI of a link at offset `off` of its level (as the full evaluation reads it).
-    #[inline(always)]
-    fn csi(m: &Mission, level_offset: u32, off: usize) -> f32 {
-        m.csi
-            .get(level_offset as usize + off)
-            .copied()
-            .unwrap_or(NO_LINK)
     }
 
     /// The candidate's CSI of every pair with a changed agent, from the pair's
@@ -780,7 +779,6 @@ impl IncrementalEvaluator {
     /// values saved in `n_pcsi`; [`NO_LINK`] where one of the two is no longer
     /// active). Each pair's link is computed once, for both of its agents.
     fn pairs_of_candidate(&mut self, m: &Mission) {
-        let w = m.grid.width() as usize;
         self.n_changed_pairs = 0;
         for p in 0..self.n_pairs {
             let (a, b) = (
@@ -798,13 +796,19 @@ impl IncrementalEvaluator {
             self.changed_pairs[self.n_changed_pairs] = p as u8;
             self.n_changed_pairs += 1;
             let len = self.n_life[a].min(self.n_life[b]) as usize;
-            let level = self.pair_level[p];
+            let level = m.csi.get(self.pair_level[p] as usize..).unwrap_or(&[]);
             self.n_pcsi[p][f..to].copy_from_slice(&self.pcsi[p][f..to]);
-            let (xa, ya, xb, yb) = (&self.xs[a], &self.ys[a], &self.xs[b], &self.ys[b]);
             let out = &mut self.pcsi[p];
-            for s in f..len {
-                let off = ya[s].abs_diff(yb[s]) as usize * w + xa[s].abs_diff(xb[s]) as usize;
-                out[s] = Self::csi(m, level, off);
+            if f < len {
+                // The cell offsets first (a loop the compiler vectorises),
+                // then the table's CSIs at them.
+                let offs = &mut self.scratch.ys[0][f..len];
+                let (xa, xb) = (&self.xs[a][f..len], &self.xs[b][f..len]);
+                let (ya, yb) = (&self.ys[a][f..len], &self.ys[b][f..len]);
+                cell_offsets(offs, xa, xb, ya, yb);
+                for (c, &o) in out[f..len].iter_mut().zip(offs.iter()) {
+                    *c = level.get(o as usize).copied().unwrap_or(NO_LINK);
+                }
             }
             out[f.max(len)..to].fill(NO_LINK);
         }
@@ -1023,7 +1027,7 @@ impl IncrementalEvaluator {
         if m.rendezvous.is_empty() {
             return (penalty, missed_steps);
         }
-        let w = m.grid.width() as usize;
+        let w = m.grid.width().max(1);
         let csi_table = &m.csi[..];
         let last_csi = csi_table.len() - 1;
         let lambda = m.miss_penalty * 0.1;
@@ -1042,12 +1046,13 @@ impl IncrementalEvaluator {
                 if p.flags & PAIR_UAVS == 0 || s >= self.n_life[i].min(self.n_life[j]) as usize {
                     continue;
                 }
-                let dy = self.ys[i][s].abs_diff(self.ys[j][s]);
+                let dyw = self.ys[i][s].abs_diff(self.ys[j][s]);
                 let dx = self.xs[i][s].abs_diff(self.xs[j][s]);
-                let csi = csi_table
-                    [(p.level_offset as usize + dy as usize * w + dx as usize).min(last_csi)];
+                let csi =
+                    csi_table[(p.level_offset as usize + dyw as usize + dx as usize).min(last_csi)];
                 if csi < 0.0 {
                     missed = true;
+                    let dy = dyw / w;
                     let margin = m
                         .link
                         .margin(m.offset_distance_m(dx, dy, m.level_diff(i, j)));
@@ -1113,6 +1118,19 @@ fn no_negative_zero(m: &Mission) -> bool {
     !m.csi[..used]
         .iter()
         .any(|c| c.to_bits() == (-0.0f32).to_bits())
+}
+
+/// `offs[s] = |ya[s] - yb[s]| + |xa[s] - xb[s]|`: the cell offsets of a pair
+/// of agents at `x` and `y * width` (below `MAX_CELLS`).
+#[inline]
+fn cell_offsets(offs: &mut [u16], xa: &[u16], xb: &[u16], ya: &[u16], yb: &[u16]) {
+    let steps = offs
+        .iter_mut()
+        .zip(xa.iter().zip(xb))
+        .zip(ya.iter().zip(yb));
+    for ((o, (&xa, &xb)), (&ya, &yb)) in steps {
+        *o = ya.abs_diff(yb) + xa.abs_diff(xb);
+    }
 }
 
 /// `acc[s] += c[s]` at each step.
