@@ -869,11 +869,16 @@ impl IncrementalEvaluator {
                     &sc.best[j][1][first..nl],
                     &sc.partners[j][first..nl],
                 );
-                let diff = (0..nl - first).find(|&d| {
-                    n0[d].to_bits() != o0[d].to_bits()
-                        || n1[d].to_bits() != o1[d].to_bits()
-                        || np[d] != op[d]
-                });
+                // (Agents with one table for both groups: `n1 == n0`, `o1 == o0`.)
+                let diff = if self.same_groups & (1 << j) != 0 {
+                    (0..nl - first).find(|&d| n0[d].to_bits() != o0[d].to_bits() || np[d] != op[d])
+                } else {
+                    (0..nl - first).find(|&d| {
+                        n0[d].to_bits() != o0[d].to_bits()
+                            || n1[d].to_bits() != o1[d].to_bits()
+                            || np[d] != op[d]
+                    })
+                };
                 self.link_from[j] = if first < nl { first as u16 } else { NONE };
                 self.vom_from[j] = diff.map_or(NONE, |d| (first + d) as u16);
             }
@@ -924,6 +929,19 @@ impl IncrementalEvaluator {
         let (c_old, c_new) = (&self.n_pcsi[p][first..nl], &self.pcsi[p][first..nl]);
         let sc = &mut self.scratch;
         let same = self.same_groups & (1 << j) != 0;
+        let bit = 1u32 << a;
+        let (new_p, old_p) = (&mut sc.partners[j][first..nl], &self.partners[j][first..nl]);
+        if same && l.etd {
+            // One table, updated in one pass with the partners (the usual case).
+            let [b0, b1, _] = &mut sc.best[j];
+            let (new, old) = (&mut b0[first..nl], &self.best[j][0][first..nl]);
+            if update_max_usable(new, old, new_p, old_p, c_old, c_new, bit) > 0 {
+                let pairs = &self.group_pairs[j][0][..self.n_group_pairs[j][0] as usize];
+                refold_max(new, old, c_old, c_new, &self.pcsi, pairs, first);
+            }
+            b1[first..nl].copy_from_slice(new);
+            return;
+        }
         for (g, counts) in [(0, l.etd), (1, l.relay)] {
             let [b0, b1, _] = &mut sc.best[j];
             if g == 1 && same {
@@ -935,23 +953,12 @@ impl IncrementalEvaluator {
                 new.copy_from_slice(old);
                 continue;
             }
-            if update_max(new, old, c_old, c_new) == 0 {
-                continue;
-            }
-            let pairs = &self.group_pairs[j][g][..self.n_group_pairs[j][g] as usize];
-            for (d, b) in new.iter_mut().enumerate() {
-                if c_old[d] == old[d] && c_new[d] < old[d] {
-                    let s = first + d;
-                    let mut m = NO_LINK;
-                    for &k in pairs.iter() {
-                        m = fmax(m, self.pcsi[k as usize][s]);
-                    }
-                    *b = m;
-                }
+            if update_max(new, old, c_old, c_new) > 0 {
+                let pairs = &self.group_pairs[j][g][..self.n_group_pairs[j][g] as usize];
+                refold_max(new, old, c_old, c_new, &self.pcsi, pairs, first);
             }
         }
-        let (new, old) = (&mut sc.partners[j][first..nl], &self.partners[j][first..nl]);
-        update_usable(new, old, c_new, 1u32 << a);
+        update_usable(new_p, old_p, c_new, bit);
     }
 
     /// `C_i(s)` of the candidate from `vom_from` on, into the scratch (the
@@ -1094,6 +1101,63 @@ fn update_max(new: &mut [f32], old: &[f32], c_old: &[f32], c_new: &[f32]) -> usi
         refold += (oc == ob) as u32 & (nc < ob) as u32;
     }
     refold as usize
+}
+
+/// [`update_max`] and [`update_usable`] in one pass, for a link of partner
+/// `bit` that counts for the best CSI `new_b` (the number of steps to re-fold).
+#[inline]
+fn update_max_usable(
+    new_b: &mut [f32],
+    old_b: &[f32],
+    new_p: &mut [u32],
+    old_p: &[u32],
+    c_old: &[f32],
+    c_new: &[f32],
+    bit: u32,
+) -> usize {
+    let n = new_b.len();
+    let (old_b, new_p, old_p, c_old, c_new) = (
+        &old_b[..n],
+        &mut new_p[..n],
+        &old_p[..n],
+        &c_old[..n],
+        &c_new[..n],
+    );
+    let mut refold = 0u32;
+    for d in 0..n {
+        let (ob, oc, nc) = (old_b[d], c_old[d], c_new[d]);
+        new_b[d] = fmax(ob, nc);
+        refold += (oc == ob) as u32 & (nc < ob) as u32;
+        new_p[d] = (old_p[d] & !bit) | if nc >= 0.0 { bit } else { 0 };
+    }
+    refold as usize
+}
+
+/// The steps [`update_max`] left to re-fold (where the changed link held the
+/// max `old` and fell), re-folded over `pairs`, the links that count for the
+/// max, in the mission's pair order (`pcsi`: the candidate's CSIs; the
+/// slices start at step `first`).
+#[inline]
+fn refold_max(
+    new: &mut [f32],
+    old: &[f32],
+    c_old: &[f32],
+    c_new: &[f32],
+    pcsi: &[[f32; CACHE_STEPS]; MAX_PAIRS],
+    pairs: &[u8],
+    first: usize,
+) {
+    let steps = new.iter_mut().zip(old).zip(c_old.iter().zip(c_new));
+    for (d, ((b, &ob), (&oc, &nc))) in steps.enumerate() {
+        if oc == ob && nc < ob {
+            let s = first + d;
+            let mut m = NO_LINK;
+            for &k in pairs.iter() {
+                m = fmax(m, pcsi[k as usize][s]);
+            }
+            *b = m;
+        }
+    }
 }
 
 /// `new[s]` = `old[s]` with partner `bit` usable where its link's CSI `c[s]` is.
