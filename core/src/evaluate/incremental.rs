@@ -43,6 +43,8 @@ const FULL_ONLY: bool = cfg!(target_os = "none");
 /// bare-metal planner does not carry them.
 const CACHE_STEPS: usize = if FULL_ONLY { 0 } else { MAX_STEPS };
 const CACHE_CELLS: usize = if FULL_ONLY { 0 } else { MAX_CELLS };
+/// Agents of the per-agent link lists only the incremental path reads.
+const CACHE_AGENTS: usize = if FULL_ONLY { 0 } else { MAX_AGENTS };
 
 /// No step: nothing changed.
 const NONE: u16 = u16::MAX;
@@ -112,7 +114,7 @@ struct Link {
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
 /// nothing between candidates and may be lent out (bounded by the
-/// capacities: 968,376 bytes in all at the default capacity, 29,456 with
+/// capacities: 968,928 bytes in all at the default capacity, 29,504 with
 /// `small`, on x86-64; on bare-metal targets, which evaluate in full, only
 /// the scratch).
 #[derive(Clone)]
@@ -148,8 +150,8 @@ pub struct IncrementalEvaluator {
     same_groups: u32,
     /// The pairs of each agent's links that count for its `CSI^ETD` (0) and
     /// `CSI^R` (1), in the mission's pair order, and their numbers.
-    group_pairs: [[[u8; MAX_AGENTS]; 2]; MAX_AGENTS],
-    n_group_pairs: [[u8; 2]; MAX_AGENTS],
+    group_pairs: [[[u8; MAX_AGENTS]; 2]; CACHE_AGENTS],
+    n_group_pairs: [[u8; 2]; CACHE_AGENTS],
     /// `links[i][k]`: the link of agent `i` to agent `k`.
     links: [[Link; MAX_AGENTS]; MAX_AGENTS],
     /// The pairs with a link (the mission's pair order): their agents and the
@@ -251,8 +253,8 @@ impl IncrementalEvaluator {
             n_links: [0; MAX_AGENTS],
             link_mask: [0; MAX_AGENTS],
             same_groups: 0,
-            group_pairs: [[[0; MAX_AGENTS]; 2]; MAX_AGENTS],
-            n_group_pairs: [[0; 2]; MAX_AGENTS],
+            group_pairs: [[[0; MAX_AGENTS]; 2]; CACHE_AGENTS],
+            n_group_pairs: [[0; 2]; CACHE_AGENTS],
             links: [[Link {
                 pair: 0,
                 partner: 0,
@@ -401,7 +403,7 @@ impl IncrementalEvaluator {
             self.link_mask[j] |= 1 << i;
         }
         self.same_groups = 0;
-        self.n_group_pairs = [[0; 2]; MAX_AGENTS];
+        self.n_group_pairs = [[0; 2]; CACHE_AGENTS];
         for i in 0..n {
             let mut masks = [0u32; 2];
             for l in self.order[i][..self.n_links[i] as usize].iter() {
