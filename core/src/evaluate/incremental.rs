@@ -46,6 +46,11 @@ const CACHE_CELLS: usize = if FULL_ONLY { 0 } else { MAX_CELLS };
 /// Agents of the per-agent link lists only the incremental path reads.
 const CACHE_AGENTS: usize = if FULL_ONLY { 0 } else { MAX_AGENTS };
 
+/// Links from which an agent whose only changed link is a moved UAV's
+/// updates its cached best CSIs and partners instead of re-folding them
+/// ([`IncrementalEvaluator::update_links_of`]).
+const UPDATE_FROM_LINKS: u8 = 4;
+
 /// No step: nothing changed.
 const NONE: u16 = u16::MAX;
 const _: () = assert!(
@@ -844,7 +849,13 @@ impl IncrementalEvaluator {
             let first = start.min(nl);
             let one = self.link_mask[j] & changed;
             // (An agent that did not change keeps its lifetime: `ol == nl`.)
-            if self.update_links && self.pos_from[j] == NONE && one.count_ones() == 1 {
+            // Measured (callgrind, chain_speed): folding is cheaper up to 3
+            // links (uavs2-uavs4), updating from 4 (uavs5).
+            if self.update_links
+                && self.pos_from[j] == NONE
+                && one.count_ones() == 1
+                && self.n_links[j] >= UPDATE_FROM_LINKS
+            {
                 self.update_links_of(j, one.trailing_zeros() as usize, first, nl);
             } else {
                 self.fold_links_of(j, first, nl);
