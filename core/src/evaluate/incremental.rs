@@ -15,7 +15,7 @@
 //! order. A value is reused only when its inputs are bit for bit the same, so
 //! the objective equals a fresh [`Evaluator::objective`] bit for bit.
 
-use super::{fold_max, lifetimes, Evaluator, Objective, NO_LINK};
+use super::{fmax, fold_max, lifetimes, Evaluator, Objective, NO_LINK};
 use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_PAIRS, MAX_STEPS, MAX_VISITS};
 use crate::grid::Cell;
 use crate::mission::{AgentKind, Mission};
@@ -43,6 +43,13 @@ const FULL_ONLY: bool = cfg!(target_os = "none");
 /// bare-metal planner does not carry them.
 const CACHE_STEPS: usize = if FULL_ONLY { 0 } else { MAX_STEPS };
 const CACHE_CELLS: usize = if FULL_ONLY { 0 } else { MAX_CELLS };
+/// Agents of the per-agent link lists only the incremental path reads.
+const CACHE_AGENTS: usize = if FULL_ONLY { 0 } else { MAX_AGENTS };
+
+/// Links from which an agent whose only changed link is a moved UAV's
+/// updates its cached best CSIs and partners instead of re-folding them
+/// ([`IncrementalEvaluator::update_links_of`]).
+const UPDATE_FROM_LINKS: u8 = 4;
 
 /// No step: nothing changed.
 const NONE: u16 = u16::MAX;
@@ -50,6 +57,7 @@ const _: () = assert!(
     MAX_STEPS < NONE as usize,
     "steps fit a u16 below the marker"
 );
+const _: () = assert!(MAX_CELLS <= u16::MAX as usize, "cell offsets fit a u16");
 const _: () = assert!(
     MAX_VISITS < u16::MAX as usize,
     "visit counts never saturate"
@@ -111,7 +119,7 @@ struct Link {
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
 /// nothing between candidates and may be lent out (bounded by the
-/// capacities: 968,376 bytes in all at the default capacity, 29,456 with
+/// capacities: 968,928 bytes in all at the default capacity, 29,504 with
 /// `small`, on x86-64; on bare-metal targets, which evaluate in full, only
 /// the scratch).
 #[derive(Clone)]
@@ -131,11 +139,24 @@ pub struct IncrementalEvaluator {
     relays: u32,
     uavs: u32,
     reward_on: bool,
+    /// The mission's CSI table holds no `-0.0`, so CSIs of equal value have
+    /// equal bits and an agent's best CSI does not depend on the order of its
+    /// links: a link's change may then update the maxima instead of
+    /// re-folding them ([`update_max`]).
+    update_links: bool,
     /// Links of each agent in the mission's pair order, and their number.
     order: [[Link; MAX_AGENTS]; MAX_AGENTS],
     n_links: [u8; MAX_AGENTS],
     /// Partners of each agent, as a bit mask.
     link_mask: [u32; MAX_AGENTS],
+    /// The agents whose explorer partners are their relay partners (bit
+    /// mask): their two best CSIs are the same max over the same links, folded
+    /// once (the same bits; every UAV in MUG).
+    same_groups: u32,
+    /// The pairs of each agent's links that count for its `CSI^ETD` (0) and
+    /// `CSI^R` (1), in the mission's pair order, and their numbers.
+    group_pairs: [[[u8; MAX_AGENTS]; 2]; CACHE_AGENTS],
+    n_group_pairs: [[u8; 2]; CACHE_AGENTS],
     /// `links[i][k]`: the link of agent `i` to agent `k`.
     links: [[Link; MAX_AGENTS]; MAX_AGENTS],
     /// The pairs with a link (the mission's pair order): their agents and the
@@ -148,6 +169,9 @@ pub struct IncrementalEvaluator {
     life: [u16; MAX_AGENTS],
     max_len: usize,
     cells: [[Cell; CACHE_STEPS]; MAX_AGENTS],
+    /// Cell coordinates of each agent at each step: `x` in `xs` and
+    /// `y * width` in `ys` (a pair's cell offset is then `|dy * w| + |dx|`,
+    /// without a multiply; below `MAX_CELLS`, so a `u16`).
     xs: [[u16; CACHE_STEPS]; MAX_AGENTS],
     ys: [[u16; CACHE_STEPS]; MAX_AGENTS],
     /// Explorers' visits of each cell over the whole plan.
@@ -198,6 +222,7 @@ pub struct IncrementalEvaluator {
     /// candidates): gains `gain`, rewards `reward`, visit counts `visits`,
     /// links `best[i][0..2]` and `partners`, `C_i(s)` in `reward_i`; the
     /// cached plan's cells the candidate overwrote (`pos_from..life`) in `xs`;
+    /// one pair's cell offsets at each step in `ys[0]`;
     /// `E` and `J` summed through each step in `vom[0][0]` and `vom[0][1]`.
     scratch: Evaluator,
 }
@@ -224,6 +249,7 @@ impl IncrementalEvaluator {
             relays: 0,
             uavs: 0,
             reward_on: false,
+            update_links: false,
             order: [[Link {
                 pair: 0,
                 partner: 0,
@@ -232,6 +258,9 @@ impl IncrementalEvaluator {
             }; MAX_AGENTS]; MAX_AGENTS],
             n_links: [0; MAX_AGENTS],
             link_mask: [0; MAX_AGENTS],
+            same_groups: 0,
+            group_pairs: [[[0; MAX_AGENTS]; 2]; CACHE_AGENTS],
+            n_group_pairs: [[0; 2]; CACHE_AGENTS],
             links: [[Link {
                 pair: 0,
                 partner: 0,
@@ -329,17 +358,19 @@ impl IncrementalEvaluator {
                 self.uavs |= 1 << i;
             } else {
                 // Entities' cells do not depend on the plan: all steps, once.
+                let w = m.grid.width();
                 for s in 0..CACHE_STEPS {
                     let c = m.entity_cell(i, s).unwrap_or(0);
                     let (x, y) = m.grid.xy(c);
                     self.cells[i][s] = c;
                     self.xs[i][s] = x;
-                    self.ys[i][s] = y;
+                    self.ys[i][s] = y * w;
                 }
             }
         }
         self.n_links = [0; MAX_AGENTS];
         self.link_mask = [0; MAX_AGENTS];
+        self.update_links = no_negative_zero(m);
         self.n_pairs = 0;
         self.n_changed_pairs = 0;
         self.pfrom = [NONE; MAX_PAIRS];
@@ -376,6 +407,24 @@ impl IncrementalEvaluator {
             self.n_links[j] += 1;
             self.link_mask[i] |= 1 << j;
             self.link_mask[j] |= 1 << i;
+        }
+        self.same_groups = 0;
+        self.n_group_pairs = [[0; 2]; CACHE_AGENTS];
+        for i in 0..n {
+            let mut masks = [0u32; 2];
+            for l in self.order[i][..self.n_links[i] as usize].iter() {
+                for (g, counts) in [(0, l.etd), (1, l.relay)] {
+                    if counts {
+                        masks[g] |= 1 << l.partner;
+                        let k = &mut self.n_group_pairs[i][g];
+                        self.group_pairs[i][g][*k as usize] = l.pair;
+                        *k += 1;
+                    }
+                }
+            }
+            if masks[0] == masks[1] {
+                self.same_groups |= 1 << i;
+            }
         }
         // An empty cached plan, then the whole plan as its change.
         self.life = [0; MAX_AGENTS];
@@ -513,12 +562,13 @@ impl IncrementalEvaluator {
                 .get(m.agents[i].uav as usize)
                 .map_or(&[], |p| &p[..]);
             let new = (n_life[i] as usize).min(path.len());
+            let w = m.grid.width();
             for s in f..new {
                 let c = path[s];
                 let (x, y) = m.grid.xy(c);
                 self.cells[i][s] = c;
                 self.xs[i][s] = x;
-                self.ys[i][s] = y;
+                self.ys[i][s] = y * w;
             }
         }
         // Gains, step by step, explorers in order.
@@ -721,23 +771,15 @@ impl IncrementalEvaluator {
             bits &= bits - 1;
             let f = self.pos_from[i] as usize;
             let old = self.life[i] as usize;
+            let w = m.grid.width();
             for s in f..old {
                 let c = self.scratch.xs[i][s];
                 let (x, y) = m.grid.xy(c);
                 self.cells[i][s] = c;
                 self.xs[i][s] = x;
-                self.ys[i][s] = y;
+                self.ys[i][s] = y * w;
             }
         }
-    }
-
-    /// CSI of a link at offset `off` of its level (as the full evaluation reads it).
-    #[inline(always)]
-    fn csi(m: &Mission, level_offset: u32, off: usize) -> f32 {
-        m.csi
-            .get(level_offset as usize + off)
-            .copied()
-            .unwrap_or(NO_LINK)
     }
 
     /// The candidate's CSI of every pair with a changed agent, from the pair's
@@ -745,7 +787,6 @@ impl IncrementalEvaluator {
     /// values saved in `n_pcsi`; [`NO_LINK`] where one of the two is no longer
     /// active). Each pair's link is computed once, for both of its agents.
     fn pairs_of_candidate(&mut self, m: &Mission) {
-        let w = m.grid.width() as usize;
         self.n_changed_pairs = 0;
         for p in 0..self.n_pairs {
             let (a, b) = (
@@ -763,13 +804,19 @@ impl IncrementalEvaluator {
             self.changed_pairs[self.n_changed_pairs] = p as u8;
             self.n_changed_pairs += 1;
             let len = self.n_life[a].min(self.n_life[b]) as usize;
-            let level = self.pair_level[p];
+            let level = m.csi.get(self.pair_level[p] as usize..).unwrap_or(&[]);
             self.n_pcsi[p][f..to].copy_from_slice(&self.pcsi[p][f..to]);
-            let (xa, ya, xb, yb) = (&self.xs[a], &self.ys[a], &self.xs[b], &self.ys[b]);
             let out = &mut self.pcsi[p];
-            for s in f..len {
-                let off = ya[s].abs_diff(yb[s]) as usize * w + xa[s].abs_diff(xb[s]) as usize;
-                out[s] = Self::csi(m, level, off);
+            if f < len {
+                // The cell offsets first (a loop the compiler vectorises),
+                // then the table's CSIs at them.
+                let offs = &mut self.scratch.ys[0][f..len];
+                let (xa, xb) = (&self.xs[a][f..len], &self.xs[b][f..len]);
+                let (ya, yb) = (&self.ys[a][f..len], &self.ys[b][f..len]);
+                cell_offsets(offs, xa, xb, ya, yb);
+                for (c, &o) in out[f..len].iter_mut().zip(offs.iter()) {
+                    *c = level.get(o as usize).copied().unwrap_or(NO_LINK);
+                }
             }
             out[f.max(len)..to].fill(NO_LINK);
         }
@@ -780,7 +827,10 @@ impl IncrementalEvaluator {
     ///
     /// An agent's best CSIs and usable partners are folded over its links in
     /// the mission's pair order, link by link over the changed steps (each
-    /// step's fold in the same order as the full evaluation's).
+    /// step's fold in the same order as the full evaluation's). An agent that
+    /// did not change and has one changed link (a move of one UAV: every other
+    /// agent) instead updates the cached plan's values with that link
+    /// ([`IncrementalEvaluator::update_links_of`]; the same bits).
     // Agent indices address several per-agent tables at once.
     #[allow(clippy::needless_range_loop)]
     fn links_of_candidate(&mut self, m: &Mission) {
@@ -798,25 +848,20 @@ impl IncrementalEvaluator {
             }
             // From `first` on, this agent or one of its partners has changed.
             let first = start.min(nl);
-            let sc = &mut self.scratch;
-            let [b0, b1, _] = &mut sc.best[j];
-            let (b0, b1) = (&mut b0[first..nl], &mut b1[first..nl]);
-            let pp = &mut sc.partners[j][first..nl];
-            b0.fill(NO_LINK);
-            b1.fill(NO_LINK);
-            pp.fill(0);
-            for l in self.order[j][..self.n_links[j] as usize].iter() {
-                let c = &self.pcsi[l.pair as usize][first..nl];
-                // A link that does not count leaves the max as it is (every
-                // value is at least `NO_LINK`).
-                if l.etd {
-                    fold_max(b0, c);
-                }
-                if l.relay {
-                    fold_max(b1, c);
-                }
-                fold_usable(pp, c, 1u32 << l.partner);
+            let one = self.link_mask[j] & changed;
+            // (An agent that did not change keeps its lifetime: `ol == nl`.)
+            // Measured (callgrind, chain_speed): folding is cheaper up to 3
+            // links (uavs2-uavs4), updating from 4 (uavs5).
+            if self.update_links
+                && self.pos_from[j] == NONE
+                && one.count_ones() == 1
+                && self.n_links[j] >= UPDATE_FROM_LINKS
+            {
+                self.update_links_of(j, one.trailing_zeros() as usize, first, nl);
+            } else {
+                self.fold_links_of(j, first, nl);
             }
+            let sc = &mut self.scratch;
             if ol != nl {
                 // A new lifetime changes every VoM: all steps, the unchanged ones copied.
                 for g in 0..2 {
@@ -838,15 +883,96 @@ impl IncrementalEvaluator {
                     &sc.best[j][1][first..nl],
                     &sc.partners[j][first..nl],
                 );
-                let diff = (0..nl - first).find(|&d| {
-                    n0[d].to_bits() != o0[d].to_bits()
-                        || n1[d].to_bits() != o1[d].to_bits()
-                        || np[d] != op[d]
-                });
+                // (Agents with one table for both groups: `n1 == n0`, `o1 == o0`.)
+                let diff = if self.same_groups & (1 << j) != 0 {
+                    (0..nl - first).find(|&d| n0[d].to_bits() != o0[d].to_bits() || np[d] != op[d])
+                } else {
+                    (0..nl - first).find(|&d| {
+                        n0[d].to_bits() != o0[d].to_bits()
+                            || n1[d].to_bits() != o1[d].to_bits()
+                            || np[d] != op[d]
+                    })
+                };
                 self.link_from[j] = if first < nl { first as u16 } else { NONE };
                 self.vom_from[j] = diff.map_or(NONE, |d| (first + d) as u16);
             }
         }
+    }
+
+    /// The candidate's best CSIs and usable partners of agent `j` at steps
+    /// `first..nl`, folded over all its links (into the scratch).
+    #[inline]
+    fn fold_links_of(&mut self, j: usize, first: usize, nl: usize) {
+        let sc = &mut self.scratch;
+        let [b0, b1, _] = &mut sc.best[j];
+        let (b0, b1) = (&mut b0[first..nl], &mut b1[first..nl]);
+        let pp = &mut sc.partners[j][first..nl];
+        b0.fill(NO_LINK);
+        b1.fill(NO_LINK);
+        pp.fill(0);
+        let same = self.same_groups & (1 << j) != 0;
+        for l in self.order[j][..self.n_links[j] as usize].iter() {
+            let c = &self.pcsi[l.pair as usize][first..nl];
+            // A link that does not count leaves the max as it is (every
+            // value is at least `NO_LINK`).
+            if l.etd {
+                fold_max(b0, c);
+            }
+            if l.relay && !same {
+                fold_max(b1, c);
+            }
+            fold_usable(pp, c, 1u32 << l.partner);
+        }
+        if same {
+            b1.copy_from_slice(b0);
+        }
+    }
+
+    /// [`IncrementalEvaluator::fold_links_of`] for an agent `j` that did not
+    /// change and whose only changed link is the one to agent `a` (steps
+    /// `first..nl`, within the pair's changed steps, whose cached CSIs are in
+    /// `n_pcsi`): the cached plan's best CSIs and partners with that link's
+    /// new CSI. A max is updated as `max(old best, new CSI)`, exact unless the
+    /// link held the max and fell; those steps are re-folded over all of `j`'s
+    /// links. Needs [`IncrementalEvaluator::update_links`] (then the max of a
+    /// set of CSIs has the same bits in any order).
+    #[inline]
+    fn update_links_of(&mut self, j: usize, a: usize, first: usize, nl: usize) {
+        let l = self.links[j][a];
+        let p = l.pair as usize;
+        let (c_old, c_new) = (&self.n_pcsi[p][first..nl], &self.pcsi[p][first..nl]);
+        let sc = &mut self.scratch;
+        let same = self.same_groups & (1 << j) != 0;
+        let bit = 1u32 << a;
+        let (new_p, old_p) = (&mut sc.partners[j][first..nl], &self.partners[j][first..nl]);
+        if same && l.etd {
+            // One table, updated in one pass with the partners (the usual case).
+            let [b0, b1, _] = &mut sc.best[j];
+            let (new, old) = (&mut b0[first..nl], &self.best[j][0][first..nl]);
+            if update_max_usable(new, old, new_p, old_p, c_old, c_new, bit) > 0 {
+                let pairs = &self.group_pairs[j][0][..self.n_group_pairs[j][0] as usize];
+                refold_max(new, old, c_old, c_new, &self.pcsi, pairs, first);
+            }
+            b1[first..nl].copy_from_slice(new);
+            return;
+        }
+        for (g, counts) in [(0, l.etd), (1, l.relay)] {
+            let [b0, b1, _] = &mut sc.best[j];
+            if g == 1 && same {
+                b1[first..nl].copy_from_slice(&b0[first..nl]);
+                break;
+            }
+            let (new, old) = (&mut sc.best[j][g][first..nl], &self.best[j][g][first..nl]);
+            if !counts {
+                new.copy_from_slice(old);
+                continue;
+            }
+            if update_max(new, old, c_old, c_new) > 0 {
+                let pairs = &self.group_pairs[j][g][..self.n_group_pairs[j][g] as usize];
+                refold_max(new, old, c_old, c_new, &self.pcsi, pairs, first);
+            }
+        }
+        update_usable(new_p, old_p, c_new, bit);
     }
 
     /// `C_i(s)` of the candidate from `vom_from` on, into the scratch (the
@@ -922,7 +1048,7 @@ impl IncrementalEvaluator {
         if m.rendezvous.is_empty() {
             return (penalty, missed_steps);
         }
-        let w = m.grid.width() as usize;
+        let w = m.grid.width().max(1);
         let csi_table = &m.csi[..];
         let last_csi = csi_table.len() - 1;
         let lambda = m.miss_penalty * 0.1;
@@ -941,12 +1067,13 @@ impl IncrementalEvaluator {
                 if p.flags & PAIR_UAVS == 0 || s >= self.n_life[i].min(self.n_life[j]) as usize {
                     continue;
                 }
-                let dy = self.ys[i][s].abs_diff(self.ys[j][s]);
+                let dyw = self.ys[i][s].abs_diff(self.ys[j][s]);
                 let dx = self.xs[i][s].abs_diff(self.xs[j][s]);
-                let csi = csi_table
-                    [(p.level_offset as usize + dy as usize * w + dx as usize).min(last_csi)];
+                let csi =
+                    csi_table[(p.level_offset as usize + dyw as usize + dx as usize).min(last_csi)];
                 if csi < 0.0 {
                     missed = true;
+                    let dy = dyw / w;
                     let margin = m
                         .link
                         .margin(m.offset_distance_m(dx, dy, m.level_diff(i, j)));
@@ -973,6 +1100,114 @@ impl IncrementalEvaluator {
 fn fold_usable(partners: &mut [u32], c: &[f32], bit: u32) {
     for (p, &c) in partners.iter_mut().zip(c) {
         *p |= if c >= 0.0 { bit } else { 0 };
+    }
+}
+
+/// `new[s] = max(old[s], c_new[s])`: the best CSI `old` of a fold in which
+/// one link's CSI went from `c_old` to `c_new`, exact at every step except
+/// where that link held the max and fell (`c_old == old > c_new`), whose
+/// number it returns (those steps need a re-fold).
+#[inline]
+fn update_max(new: &mut [f32], old: &[f32], c_old: &[f32], c_new: &[f32]) -> usize {
+    let mut refold = 0u32;
+    for (((b, &ob), &oc), &nc) in new.iter_mut().zip(old).zip(c_old).zip(c_new) {
+        *b = fmax(ob, nc);
+        refold += (oc == ob) as u32 & (nc < ob) as u32;
+    }
+    refold as usize
+}
+
+/// [`update_max`] and [`update_usable`] in one pass, for a link of partner
+/// `bit` that counts for the best CSI `new_b` (the number of steps to re-fold).
+#[inline]
+fn update_max_usable(
+    new_b: &mut [f32],
+    old_b: &[f32],
+    new_p: &mut [u32],
+    old_p: &[u32],
+    c_old: &[f32],
+    c_new: &[f32],
+    bit: u32,
+) -> usize {
+    let n = new_b.len();
+    let (old_b, new_p, old_p, c_old, c_new) = (
+        &old_b[..n],
+        &mut new_p[..n],
+        &old_p[..n],
+        &c_old[..n],
+        &c_new[..n],
+    );
+    let mut refold = 0u32;
+    for d in 0..n {
+        let (ob, oc, nc) = (old_b[d], c_old[d], c_new[d]);
+        new_b[d] = fmax(ob, nc);
+        refold += (oc == ob) as u32 & (nc < ob) as u32;
+        new_p[d] = (old_p[d] & !bit) | if nc >= 0.0 { bit } else { 0 };
+    }
+    refold as usize
+}
+
+/// The steps [`update_max`] left to re-fold (where the changed link held the
+/// max `old` and fell), re-folded over `pairs`, the links that count for the
+/// max, in the mission's pair order (`pcsi`: the candidate's CSIs; the
+/// slices start at step `first`).
+#[inline]
+fn refold_max(
+    new: &mut [f32],
+    old: &[f32],
+    c_old: &[f32],
+    c_new: &[f32],
+    pcsi: &[[f32; CACHE_STEPS]; MAX_PAIRS],
+    pairs: &[u8],
+    first: usize,
+) {
+    let steps = new.iter_mut().zip(old).zip(c_old.iter().zip(c_new));
+    for (d, ((b, &ob), (&oc, &nc))) in steps.enumerate() {
+        if oc == ob && nc < ob {
+            let s = first + d;
+            let mut m = NO_LINK;
+            for &k in pairs.iter() {
+                m = fmax(m, pcsi[k as usize][s]);
+            }
+            *b = m;
+        }
+    }
+}
+
+/// `new[s]` = `old[s]` with partner `bit` usable where its link's CSI `c[s]` is.
+#[inline]
+fn update_usable(new: &mut [u32], old: &[u32], c: &[f32], bit: u32) {
+    for ((p, &o), &c) in new.iter_mut().zip(old).zip(c) {
+        *p = (o & !bit) | if c >= 0.0 { bit } else { 0 };
+    }
+}
+
+/// Whether the CSIs that `m`'s pairs read hold no `-0.0` (then CSIs of equal
+/// value have equal bits: `NO_LINK` and every CSI are never NaN).
+fn no_negative_zero(m: &Mission) -> bool {
+    let cells = m.grid.len();
+    let used = m
+        .pairs
+        .iter()
+        .map(|p| p.level_offset as usize + cells)
+        .max()
+        .unwrap_or(0)
+        .min(m.csi.len());
+    !m.csi[..used]
+        .iter()
+        .any(|c| c.to_bits() == (-0.0f32).to_bits())
+}
+
+/// `offs[s] = |ya[s] - yb[s]| + |xa[s] - xb[s]|`: the cell offsets of a pair
+/// of agents at `x` and `y * width` (below `MAX_CELLS`).
+#[inline]
+fn cell_offsets(offs: &mut [u16], xa: &[u16], xb: &[u16], ya: &[u16], yb: &[u16]) {
+    let steps = offs
+        .iter_mut()
+        .zip(xa.iter().zip(xb))
+        .zip(ya.iter().zip(yb));
+    for ((o, (&xa, &xb)), (&ya, &yb)) in steps {
+        *o = ya.abs_diff(yb) + xa.abs_diff(xb);
     }
 }
 
