@@ -1595,10 +1595,10 @@ size_t nart_planner_align(void);
  * Allocates nothing (the no-malloc path), does not block (it clears about
  * 200 KiB). Thread-safe for distinct `mem`. Stack: some large tables are
  * still built on the caller's stack before they are copied into `mem`;
- * with the default (host) capacities this needs about 1 MiB of stack
- * (measured on x86-64: 0.9 MiB fails, 0.95 MiB works), so call it from a
+ * with the default (host) capacities this needs about 0.75 MiB of stack
+ * (measured on x86-64: 640 KiB fails, 768 KiB works), so call it from a
  * thread with at least 2 MiB (a glibc main thread has 8 MiB); with
- * `NART_CAPACITY_SMALL` about 44 KiB (the firmware test's measured peak).
+ * `NART_CAPACITY_SMALL` about 40 KiB (the firmware test's measured peak).
  *
  * # Safety
  * `mem` is NULL or valid for writes of `len` bytes and not otherwise used
@@ -2153,7 +2153,7 @@ size_t nart_flight_align(void);
  * Allocates nothing, does not block (it clears `nart_flight_size()` bytes).
  * Stack: as `nart_planner_init` (its largest table, about 1.8 MiB with the
  * default capacities, is built on the stack first; give the thread at least
- * 4 MiB; about 45 KiB with `NART_CAPACITY_SMALL`).
+ * 4 MiB; about 40 KiB with `NART_CAPACITY_SMALL`).
  *
  * # Safety
  * `p` is NULL or a planner handle; `mem` is NULL or valid for writes of

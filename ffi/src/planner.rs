@@ -826,10 +826,10 @@ pub extern "C" fn nart_planner_align() -> usize {
 /// Allocates nothing (the no-malloc path), does not block (it clears about
 /// 200 KiB). Thread-safe for distinct `mem`. Stack: some large tables are
 /// still built on the caller's stack before they are copied into `mem`;
-/// with the default (host) capacities this needs about 1 MiB of stack
-/// (measured on x86-64: 0.9 MiB fails, 0.95 MiB works), so call it from a
+/// with the default (host) capacities this needs about 0.75 MiB of stack
+/// (measured on x86-64: 640 KiB fails, 768 KiB works), so call it from a
 /// thread with at least 2 MiB (a glibc main thread has 8 MiB); with
-/// `NART_CAPACITY_SMALL` about 44 KiB (the firmware test's measured peak).
+/// `NART_CAPACITY_SMALL` about 40 KiB (the firmware test's measured peak).
 ///
 /// # Safety
 /// `mem` is NULL or valid for writes of `len` bytes and not otherwise used

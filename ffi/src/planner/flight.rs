@@ -223,7 +223,7 @@ unsafe fn flight_in_place(f: *mut nart_flight) {
 /// Allocates nothing, does not block (it clears `nart_flight_size()` bytes).
 /// Stack: as `nart_planner_init` (its largest table, about 1.8 MiB with the
 /// default capacities, is built on the stack first; give the thread at least
-/// 4 MiB; about 45 KiB with `NART_CAPACITY_SMALL`).
+/// 4 MiB; about 40 KiB with `NART_CAPACITY_SMALL`).
 ///
 /// # Safety
 /// `p` is NULL or a planner handle; `mem` is NULL or valid for writes of
