@@ -467,3 +467,50 @@ fn chain_bookkeeping_matches_a_recount() {
     }
     assert!(checked >= 30_000, "{checked} candidates checked");
 }
+
+/// A CSI table with both signed zeros (`-0.0 == +0.0`, but a running `max`
+/// then keeps whichever came first, so an agent's best CSI depends on the
+/// order of its links): the evaluator then folds the links in the mission's
+/// pair order instead of updating the best CSIs link by link (as it does from
+/// 4 links on), and every candidate's objective still equals a full
+/// evaluation's bit for bit. Teams of 5 agents or more, every third table
+/// entry `+0.0` and every third `-0.0` (both usable links), so that ties
+/// between the two zeros are everywhere. (Measured: with the updates forced
+/// this test passes too. The sign of a zero CSI does not reach `J`, whose
+/// step term is `dp (1 + C(s))`; the fold keeps the cached best-CSI tables'
+/// bits equal to a full fold's.)
+#[test]
+fn signed_zero_csi_tables_fold_in_pair_order() {
+    let mut total = 0;
+    let mut missions = 0;
+    for k in 0..if cfg!(miri) { 40 } else { 400 } {
+        let (case, reward) = config(k);
+        let Some(mut m) = mission(0x2e50 + k, case, reward) else {
+            continue;
+        };
+        if m.agents().len() < 5 {
+            continue;
+        }
+        for (i, c) in m.csi.iter_mut().enumerate() {
+            match i % 3 {
+                0 => *c = 0.0,
+                1 => *c = -0.0,
+                _ => {}
+            }
+        }
+        missions += 1;
+        total += drive(
+            &m,
+            k,
+            if cfg!(miri) { 20 } else { 1_000 },
+            [5, 50, 100][(k % 3) as usize],
+            true,
+        );
+        if missions == 12 {
+            break;
+        }
+    }
+    println!("{total} moves on {missions} missions with signed zeros");
+    assert!(missions >= 6, "only {missions} missions of 5+ agents");
+    assert!(total > 5_000, "only {total} moves");
+}
