@@ -184,6 +184,8 @@ fn bad_inputs_name_the_problem_and_write_nothing() {
             "15 x 16",
         ),
         (vec!["--at", "30", "--chains", "0"], "--chains"),
+        (vec!["--at", "30", "--alpha", "1.5"], "--alpha"),
+        (vec!["--at", "30", "--t-init=-1"], "--t-init"),
     ] {
         let out = scratch("never.json");
         let _ = std::fs::remove_file(&out);
@@ -202,4 +204,22 @@ fn bad_inputs_name_the_problem_and_write_nothing() {
         assert!(err.contains(needle), "{extra:?}: {err:?} lacks {needle:?}");
         assert!(!out.exists(), "{extra:?} wrote a file");
     }
+}
+
+/// The schedule options are `plan`'s: the replan runs the schedule given
+/// (the plan file records it) and the options not given are the paper's.
+#[test]
+fn the_schedule_options_are_taken() {
+    let out = replan_to(
+        "hot.json",
+        &["--seed", "1", "--t-init", "8e-3", "--per-level", "100"],
+    );
+    let s = &read_json(&out)["parameters"]["schedule"];
+    assert_eq!(s["t_init"].as_f64().unwrap() as f32, 8e-3);
+    assert_eq!(s["per_level"], 100);
+    assert_eq!(s["t_end"].as_f64().unwrap() as f32, 2.11e-5);
+    assert_eq!(s["alpha"].as_f64().unwrap() as f32, 0.954);
+    // levels: the smallest k with 8e-3 * 0.954^k < 2.11e-5, worked out
+    // from the formula: ln(2.11e-5 / 8e-3) / ln(0.954) = 126.03, so 127.
+    assert_eq!(s["levels"], 127);
 }

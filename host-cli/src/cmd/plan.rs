@@ -43,6 +43,18 @@ pub struct SearchArgs {
     /// whole schedule, as `budget = 0` in the C API (default: no cap).
     #[arg(long, value_name = "CANDIDATES")]
     pub budget: Option<u64>,
+    /// The temperature schedule.
+    #[command(flatten)]
+    pub schedule: ScheduleArgs,
+    /// No progress bar.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// The temperature schedule's options (`plan`, `experiment`, `replan`):
+/// each one not given is the paper's (SPEC 11).
+#[derive(Args, Debug, Clone, Default)]
+pub struct ScheduleArgs {
     /// Initial temperature T_init (default: the paper's 1.83e-3).
     #[arg(long, value_name = "T")]
     pub t_init: Option<f32>,
@@ -55,30 +67,31 @@ pub struct SearchArgs {
     /// Candidates per temperature level L_k (default: 2653).
     #[arg(long, value_name = "L")]
     pub per_level: Option<u32>,
-    /// No progress bar.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
 }
 
-impl SearchArgs {
-    /// The schedule: the paper's, with the options given over it.
-    pub fn schedule(&self) -> Schedule {
+impl ScheduleArgs {
+    /// The schedule: the paper's, with the options given over it, checked
+    /// (`Schedule::validate`; the error names the options).
+    pub fn schedule(&self) -> Result<Schedule> {
         let p = Schedule::PAPER;
-        Schedule {
+        let schedule = Schedule {
             t_init: self.t_init.unwrap_or(p.t_init),
             t_end: self.t_end.unwrap_or(p.t_end),
             alpha: self.alpha.unwrap_or(p.alpha),
             per_level: self.per_level.unwrap_or(p.per_level),
-        }
-    }
-
-    /// The planner configuration for seed `seed`, checked ([`checked_config`]);
-    /// `--budget 0` is no cap.
-    pub fn config(&self, seed: u64) -> Result<PlannerConfig> {
-        let schedule = self.schedule();
+        };
         schedule.validate().map_err(|e| {
             anyhow!("invalid schedule (--t-init, --t-end, --alpha, --per-level): {e}")
         })?;
+        Ok(schedule)
+    }
+}
+
+impl SearchArgs {
+    /// The planner configuration for seed `seed`, checked ([`checked_config`]);
+    /// `--budget 0` is no cap.
+    pub fn config(&self, seed: u64) -> Result<PlannerConfig> {
+        let schedule = self.schedule.schedule()?;
         let budget = budget_cap(self.budget);
         checked_config(PlannerConfig {
             schedule,

@@ -15,12 +15,12 @@ use std::path::PathBuf;
 use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use nartplan_core::plan::replan::{replan, state_at, Rendezvous, ReplanScratch};
-use nartplan_core::plan::{Chain, PlannerConfig, Schedule};
+use nartplan_core::plan::{Chain, PlannerConfig};
 use nartplan_core::{Cell, KnownVisits, LastExchange, Objective};
 use serde_json::{json, Map, Value};
 
 use crate::cmd::eval;
-use crate::cmd::plan::{progress_bar, write_plan_file};
+use crate::cmd::plan::{progress_bar, write_plan_file, ScheduleArgs};
 use crate::mission_file::load_mission;
 use crate::output::check_target;
 use crate::plan_file::load_plan;
@@ -58,6 +58,9 @@ pub struct ReplanArgs {
     /// whole schedule, as `budget = 0` in the C API (default: no cap).
     #[arg(long, value_name = "CANDIDATES")]
     pub budget: Option<u64>,
+    /// The temperature schedule (as `plan`'s).
+    #[command(flatten)]
+    pub schedule: ScheduleArgs,
     /// Write the new plan file (JSON) here (`-`: standard output); it is written
     /// whole or not at all, and never over a device, a FIFO or an input.
     #[arg(short = 'o', long, value_name = "FILE")]
@@ -161,7 +164,7 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
         poc: updated.as_deref(),
     };
     let cfg = checked_config(PlannerConfig {
-        schedule: Schedule::PAPER,
+        schedule: args.schedule.schedule()?,
         chains: args
             .chains
             .unwrap_or_else(|| nartplan_core::plan::default_chains(budget_cap(args.budget))),
