@@ -566,6 +566,35 @@ pub unsafe extern "C" fn nart_plan_config_default(out: *mut nart_plan_config) ->
     crate::guard(|| unsafe { fill(out, default_plan_config()) })
 }
 
+/// Fills `*out` with the defaults of a planning run with a budget of
+/// `budget` candidates (all chains together; 0 = no cap): as
+/// `nart_plan_config_default`, with `budget` set and the chains the core's
+/// rule gives for it, `clamp(budget / 500,000, 1, 15)` (15 without a budget).
+/// The CLI's `plan`, `experiment` and `replan` take the same rule when
+/// `--chains` is not given, so `nart_plan` then makes the CLI's plan. One
+/// chain with the whole budget plans best up to 500,000 candidates (README,
+/// "Planning with a budget").
+///
+/// Returns `NART_NULL_POINTER` if `out` is NULL. Allocates nothing, does not
+/// block, thread-safe.
+///
+/// # Safety
+/// `out` is NULL or points to writable memory for one `nart_plan_config`.
+#[no_mangle]
+pub unsafe extern "C" fn nart_plan_config_for_budget(
+    budget: u64,
+    out: *mut nart_plan_config,
+) -> nart_status {
+    let cap = (budget != 0).then_some(budget);
+    let cfg = nart_plan_config {
+        budget,
+        chains: nartplan_core::plan::default_chains(cap),
+        ..default_plan_config()
+    };
+    // SAFETY: forwarded caller contract.
+    crate::guard(|| unsafe { fill(out, cfg) })
+}
+
 /// Fills `*out` with the built-in radio profile called `name` (a
 /// NUL-terminated string: "802.11g", "802.11n-5ghz", "rfd900x", "sik-433",
 /// "lora-sf7", "lora-sf12"), with `NART_LINK_MODE_AUTO` and range 10 m.

@@ -68,6 +68,20 @@ static void defaults(void) {
     EXPECT(nart_cooperation_config_default(NULL), NART_NULL_POINTER);
     EXPECT(nart_schedule_default(NULL), NART_NULL_POINTER);
     EXPECT(nart_plan_config_default(NULL), NART_NULL_POINTER);
+    EXPECT(nart_plan_config_for_budget(20000, NULL), NART_NULL_POINTER);
+    {
+        /* clamp(budget / 500,000, 1, 15) chains, 15 without a budget (0),
+         * the rest as nart_plan_config_default. */
+        const uint64_t budgets[] = {0, 1, 20000, 999999, 1000000, 7499999, 7500000, 100000000000ull};
+        const uint32_t chains[] = {15, 1, 1, 1, 2, 14, 15, 15};
+        nart_plan_config d, c;
+        EXPECT(nart_plan_config_default(&d), NART_OK);
+        for (size_t i = 0; i < sizeof budgets / sizeof budgets[0]; i++) {
+            EXPECT(nart_plan_config_for_budget(budgets[i], &c), NART_OK);
+            CHECK(c.budget == budgets[i] && c.chains == chains[i]);
+            CHECK(c.seed == d.seed && memcmp(&c.schedule, &d.schedule, sizeof c.schedule) == 0);
+        }
+    }
     EXPECT(nart_radio_params_default(&r), NART_OK);
     CHECK(r.tx_power_dbm == 20.0f && r.sensitivity_dbm == -73.0f && isnan(r.reference_loss_db));
     CHECK(r.mode == NART_LINK_MODE_AUTO);
