@@ -467,6 +467,14 @@ inline nart_plan_config plan_config_default() noexcept {
     return c;
 }
 
+/** The defaults of a planning run with a budget of `budget` candidates and
+ *  the CLI's chains for it (`nart_plan_config_for_budget`). */
+inline nart_plan_config plan_config_for_budget(std::uint64_t budget) noexcept {
+    nart_plan_config c;
+    nart_plan_config_for_budget(budget, &c);
+    return c;
+}
+
 /** The defaults of a rendezvous (`nart_rendezvous_default`). */
 inline nart_rendezvous rendezvous_default() noexcept {
     nart_rendezvous r;

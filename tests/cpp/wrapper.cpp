@@ -186,6 +186,11 @@ void test_types() {
     static_assert(std::is_base_of<std::runtime_error, nart::error>::value, "error base");
 #endif
     CHECK(std::strcmp(nart::version(), NART_VERSION) == 0);
+    // clamp(budget / 500,000, 1, 15) chains (15 without a budget, 0).
+    CHECK(nart::plan_config_for_budget(20000).chains == 1);
+    CHECK(nart::plan_config_for_budget(20000).budget == 20000);
+    CHECK(nart::plan_config_for_budget(3000000).chains == 6);
+    CHECK(nart::plan_config_for_budget(0).chains == 15);
 }
 
 // Environment A: the wrapper's plan is the C API's, bit for bit.
