@@ -5,7 +5,7 @@ use crate::error::Result;
 use crate::evaluate::{Evaluator, IncrementalEvaluator, Objective, PlanChange};
 use crate::mission::Mission;
 use crate::path::{Path, Plan};
-use crate::plan::attraction::{check_rendezvous, initial_plan, AttractionScratch};
+use crate::plan::attraction::{check_rendezvous, initial_plan, meeting_plan, AttractionScratch};
 use crate::plan::group::{self, Commitments};
 use crate::plan::moves::{self, below, unit, VisitDelta, MOVES};
 use crate::plan::stream::jump_by;
@@ -308,6 +308,45 @@ impl Chain {
         self.rng = rng;
         self.current.clone_from(plan);
         self.start_from_current(m, schedule, budget);
+    }
+
+    /// Starts from the best, by score, of `rest` (which must be valid for
+    /// `m`) and the meeting starts of `m` (ties: `rest`, then the earlier
+    /// start), to evaluate `budget` candidates: a budgeted replan's chain 0
+    /// ([`crate::plan::replan::meeting_steps`]). Returns the objective of `rest`.
+    pub(crate) fn start_from_rest_or_meetings(
+        &mut self,
+        m: &Mission,
+        rest: &Plan,
+        schedule: &Schedule,
+        rng: ChainRng,
+        budget: u64,
+    ) -> Objective {
+        self.rng = rng;
+        self.current.clone_from(rest);
+        let rest_obj = self.evaluator.objective(m, &self.current);
+        let mut best = rest_obj.score();
+        let mut steps = heapless::Vec::new();
+        for k in 1..=crate::plan::replan::MEETING_STARTS {
+            crate::plan::replan::meeting_steps(m, k, &mut steps);
+            if steps.is_empty() {
+                continue;
+            }
+            meeting_plan(
+                m,
+                &mut self.rng,
+                &mut self.candidate,
+                &mut self.init,
+                &steps,
+            );
+            let score = self.evaluator.objective(m, &self.candidate).score();
+            if score > best {
+                best = score;
+                self.current.clone_from(&self.candidate);
+            }
+        }
+        self.start_from_current(m, schedule, budget);
+        rest_obj
     }
 
     fn start_from_current(&mut self, m: &Mission, schedule: &Schedule, budget: u64) {

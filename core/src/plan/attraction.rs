@@ -182,9 +182,9 @@ impl AttractionScratch {
 
 /// The rendezvous steps the start must meet: those `>= 1` (step 0 of a
 /// remainder mission is behind it) that a path of the mission can reach.
-fn targets(m: &Mission) -> impl Iterator<Item = u16> + '_ {
+fn targets<'a>(m: &Mission, steps: &'a [u16]) -> impl Iterator<Item = u16> + 'a {
     let cap = m.path_capacity();
-    m.rendezvous_steps()
+    steps
         .iter()
         .copied()
         .filter(move |&s| s >= 1 && (s as usize) < cap)
@@ -206,7 +206,7 @@ fn can_fly(m: &Mission, u: usize, steps: u16) -> bool {
 /// Errors: [`Error::RendezvousUnmeetable`] naming the first rendezvous step
 /// (absolute) and, for a link too short, the two UAVs.
 pub fn check_rendezvous(m: &Mission, s: &mut AttractionScratch) -> Result<()> {
-    let Some(s1) = targets(m).next() else {
+    let Some(s1) = targets(m, m.rendezvous_steps()).next() else {
         return Ok(());
     };
     let n = m.n_uavs().min(MAX_AGENTS);
@@ -315,6 +315,33 @@ pub fn initial_plan<R: Rng + ?Sized>(
     plan: &mut Plan,
     s: &mut AttractionScratch,
 ) {
+    walk(m, rng, plan, s, m.rendezvous_steps());
+}
+
+/// The attraction start of [`initial_plan`] in its rendezvous form with the
+/// meeting steps `steps` (ascending, steps of `m`) instead of the mission's
+/// global rendezvous: with two UAVs or more, every UAV that can fly that far
+/// is in one cell with the others at each of `steps` (module docs), then the
+/// plain walk. A replan's meeting starts (README, "Replanning with a small
+/// budget"); with `steps` empty it is the plain attraction start.
+pub fn meeting_plan<R: Rng + ?Sized>(
+    m: &Mission,
+    rng: &mut R,
+    plan: &mut Plan,
+    s: &mut AttractionScratch,
+    steps: &[u16],
+) {
+    walk(m, rng, plan, s, steps);
+}
+
+/// [`initial_plan`] with the rendezvous steps `rv`.
+fn walk<R: Rng + ?Sized>(
+    m: &Mission,
+    rng: &mut R,
+    plan: &mut Plan,
+    s: &mut AttractionScratch,
+    rv: &[u16],
+) {
     let g = m.grid();
     let (w, h) = (g.width() as usize, g.height() as usize);
     for dy in 0..h {
@@ -359,9 +386,9 @@ pub fn initial_plan<R: Rng + ?Sized>(
         });
     }
     let mut meetings: Vec<(u16, Cell), MAX_MEETINGS> = Vec::new();
-    let rendezvous = n >= 2 && targets(m).next().is_some();
+    let rendezvous = n >= 2 && targets(m, rv).next().is_some();
     if rendezvous {
-        first_meeting_cell(m, s, &mut starts, &drawn, &mut meetings);
+        first_meeting_cell(m, s, rv, &mut starts, &drawn, &mut meetings);
     }
     for &start in starts.iter() {
         let mut p = Path::new();
@@ -370,7 +397,7 @@ pub fn initial_plan<R: Rng + ?Sized>(
         s.visits[start as usize] += 1;
     }
     if rendezvous {
-        meeting_walk(m, s, plan, &mut walkers, &mut meetings);
+        meeting_walk(m, s, rv, plan, &mut walkers, &mut meetings);
     } else {
         plain_walk(m, s, plan, &mut walkers);
     }
@@ -415,11 +442,14 @@ fn plain_walk(m: &Mission, s: &mut AttractionScratch, plan: &mut Plan, walkers: 
 fn first_meeting_cell(
     m: &Mission,
     s: &mut AttractionScratch,
+    rv: &[u16],
     starts: &mut [Cell],
     drawn: &[bool; MAX_AGENTS],
     meetings: &mut Vec<(u16, Cell), MAX_MEETINGS>,
 ) {
-    let Some(s1) = targets(m).next() else { return };
+    let Some(s1) = targets(m, rv).next() else {
+        return;
+    };
     // Only the UAVs that can fly s1 moves take part (the others are not in
     // the mission then).
     let flyers = |starts: &[Cell]| -> Vec<Cell, MAX_AGENTS> {
@@ -525,13 +555,14 @@ fn most_attractive(
 fn meeting_walk(
     m: &Mission,
     s: &mut AttractionScratch,
+    rv: &[u16],
     plan: &mut Plan,
     walkers: &mut [Walker],
     meetings: &mut Vec<(u16, Cell), MAX_MEETINGS>,
 ) {
     let g = m.grid();
     let cap = m.path_capacity();
-    let last = targets(m).last().unwrap_or(0);
+    let last = targets(m, rv).last().unwrap_or(0);
     // The reserve kept per step: a move after a U-turn, straight or diagonal.
     let per_step = m.moves().cost(Some(4), 0);
     let per_diagonal = m.moves().cost(Some(5), 1);
@@ -549,7 +580,7 @@ fn meeting_walk(
             let t = (path.len() - 1) as u16;
             let budget = m.uav_budget(u);
             // The next rendezvous and its meeting cell (chosen when first needed).
-            let next_target = targets(m).find(|&st| st > t);
+            let next_target = targets(m, rv).find(|&st| st > t);
             let meeting = match next_target {
                 None => None,
                 Some(st) => {

@@ -41,6 +41,47 @@ use crate::plan::{better, drive, Outcome, PlannerConfig, Progress};
 
 pub use crate::mission::{KnownVisits, LastExchange, UavState};
 
+/// Meeting starts a budgeted replan's chain 0 chooses from besides the
+/// current rest ([`meeting_steps`]).
+pub const MEETING_STARTS: usize = 4;
+
+/// The meeting steps of meeting start `k` (1 to [`MEETING_STARTS`]) of the
+/// remainder mission `m`, into `out`: `k` meetings evenly spread over the
+/// steps the UAVs can still fly, `j * floor(L / (k + 1))` for `j = 1..=k`,
+/// with `L = floor(E / c)` the straight moves of the UAV with the least
+/// energy `E` left that can still make one (`c`: a straight move's cost);
+/// empty when no UAV can move or the spacing is 0.
+///
+/// A budgeted replan (all flying UAVs in the meeting) starts chain 0 from
+/// the best, by score, of the current rest and the [`meeting_plan`]s with
+/// these steps (in the order of `k`), so the new plan still never scores
+/// below the current rest. A short search rarely brings UAVs that have
+/// drifted apart back together; a start in which they meet gives it that
+/// for free. Measured on environment A, losing UAV 1 at step 30, 20 seeds,
+/// 20,000 candidates: mean `J` over the rest 0.171 from the rest alone (5
+/// seeds never meet again), 0.209 with the meeting starts (README,
+/// "Replanning with a small budget").
+///
+/// [`meeting_plan`]: crate::plan::attraction::meeting_plan
+pub fn meeting_steps(m: &Mission, k: usize, out: &mut heapless::Vec<u16, MEETING_STARTS>) {
+    out.clear();
+    let straight = m.moves().straight();
+    let life = (0..m.n_uavs())
+        .map(|u| m.uav_budget(u) / straight)
+        .filter(|&l| l >= 1.0)
+        .fold(f32::INFINITY, f32::min);
+    if !life.is_finite() || k == 0 || k > MEETING_STARTS {
+        return;
+    }
+    let every = (life as u32).min(u16::MAX as u32) / (k as u32 + 1);
+    if every == 0 {
+        return;
+    }
+    for j in 1..=k as u32 {
+        let _ = out.push((j * every) as u16);
+    }
+}
+
 /// What replanning starts from: the mission's state at the rendezvous step `s0`.
 #[derive(Clone, Copy)]
 pub struct Rendezvous<'a> {
@@ -381,7 +422,15 @@ pub(crate) fn replan_members(
     let mut current = Objective::default();
     let mut outcome = Outcome::Finished;
     for c in (0..cfg.chains).filter(|&c| runs(c)) {
-        if c == 0 || group {
+        if c == 0 && !group && cfg.budget.is_some() {
+            current = chain.start_from_rest_or_meetings(
+                rm,
+                &scratch.current,
+                &cfg.schedule,
+                chain_rng(cfg.seed, c),
+                share(c),
+            );
+        } else if c == 0 || group {
             chain.start_from(
                 rm,
                 &scratch.current,
