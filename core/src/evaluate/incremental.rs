@@ -43,6 +43,13 @@ const FULL_ONLY: bool = cfg!(target_os = "none");
 /// bare-metal planner does not carry them.
 const CACHE_STEPS: usize = if FULL_ONLY { 0 } else { MAX_STEPS };
 const CACHE_CELLS: usize = if FULL_ONLY { 0 } else { MAX_CELLS };
+/// Agents and entries of the cached VoM tables
+/// ([`IncrementalEvaluator::vom_tab`]): none on bare-metal targets and with
+/// the `small` capacities, whose memory they would grow by 1.5 KiB (the
+/// rewards then compute each table as they need it; the same values).
+const VOM_SMALL: bool = FULL_ONLY || cfg!(feature = "small");
+const VOM_AGENTS: usize = if VOM_SMALL { 0 } else { MAX_AGENTS };
+const VOM_ENTRIES: usize = if VOM_SMALL { 0 } else { MAX_STEPS + 1 };
 /// Agents of the per-agent link lists only the incremental path reads.
 const CACHE_AGENTS: usize = if FULL_ONLY { 0 } else { MAX_AGENTS };
 
@@ -62,6 +69,19 @@ const _: () = assert!(
     MAX_VISITS < u16::MAX as usize,
     "visit counts never saturate"
 );
+
+const _: () = assert!(
+    MAX_CELLS.is_power_of_two(),
+    "a cell index is masked into the tables"
+);
+
+/// Index of cell `c` into a table of [`MAX_CELLS`] (masked, so no bound
+/// check; the identity for every cell of a grid, which has at most
+/// `MAX_CELLS`).
+#[inline(always)]
+fn cell_index(c: Cell) -> usize {
+    c as usize & (MAX_CELLS - 1)
+}
 
 /// What a move changed in a plan: the UAVs whose paths changed and, for each,
 /// the first step (cell index) that may differ.
@@ -190,6 +210,13 @@ pub struct IncrementalEvaluator {
     /// ([`NO_LINK`] once one of them has ended); while a candidate is
     /// pending, the candidate's values from `pfrom` (the plan's saved in `n_pcsi`).
     pcsi: [[f32; CACHE_STEPS]; MAX_PAIRS],
+    /// `VoM(delta)` below the plateau ([`crate::vom::VomCurve::table`]) of
+    /// each agent for the whole lifetime `vom_key[i]` (steps, with `s0`;
+    /// [`NONE`]: no table), its first `vom_len[i]` entries: the VoM of the
+    /// cached plan's lifetime, kept across candidates.
+    vom_tab: [[f32; VOM_ENTRIES]; VOM_AGENTS],
+    vom_len: [u16; VOM_AGENTS],
+    vom_key: [u16; VOM_AGENTS],
     obj: Objective,
 
     // The candidate.
@@ -285,6 +312,9 @@ impl IncrementalEvaluator {
             partners: [[0; CACHE_STEPS]; MAX_AGENTS],
             reward_i: [[0.0; CACHE_STEPS]; MAX_AGENTS],
             pcsi: [[NO_LINK; CACHE_STEPS]; MAX_PAIRS],
+            vom_tab: [[0.0; VOM_ENTRIES]; VOM_AGENTS],
+            vom_len: [0; VOM_AGENTS],
+            vom_key: [NONE; VOM_AGENTS],
             obj: Objective {
                 j: 0.0,
                 e: 0.0,
@@ -426,6 +456,8 @@ impl IncrementalEvaluator {
                 self.same_groups |= 1 << i;
             }
         }
+        // No VoM table yet (they are the mission's).
+        self.vom_key = [NONE; VOM_AGENTS];
         // An empty cached plan, then the whole plan as its change.
         self.life = [0; MAX_AGENTS];
         self.max_len = 0;
@@ -582,18 +614,37 @@ impl IncrementalEvaluator {
                 from = 1;
             }
             let (cells, visits) = (&self.cells, &mut self.scratch.visits);
-            for s in from..n_max {
+            let gain = &mut self.scratch.gain;
+            // Every explorer is in the mission up to the shortest life: those
+            // steps without a test of each life.
+            let all = explorers
+                .iter()
+                .map(|&i| n_life[i as usize] as usize)
+                .min()
+                .unwrap_or(0)
+                .clamp(from, n_max.max(from));
+            for s in from..all {
+                let mut poc_gain = 0.0f32;
+                for &i in explorers {
+                    let c = cell_index(cells[i as usize][s]);
+                    let k = visits[c];
+                    poc_gain += m.sensor.gain(k, m.poc[c]);
+                    visits[c] = k.saturating_add(1);
+                }
+                gain[s] = poc_gain;
+            }
+            for s in all..n_max {
                 let mut poc_gain = 0.0f32;
                 for &i in explorers {
                     let i = i as usize;
                     if s < n_life[i] as usize {
-                        let c = (cells[i][s] as usize).min(MAX_CELLS - 1);
+                        let c = cell_index(cells[i][s]);
                         let k = visits[c];
                         poc_gain += m.sensor.gain(k, m.poc[c]);
                         visits[c] = k.saturating_add(1);
                     }
                 }
-                self.scratch.gain[s] = poc_gain;
+                gain[s] = poc_gain;
             }
         }
         self.gain_from = gain_from;
@@ -637,26 +688,29 @@ impl IncrementalEvaluator {
         } else {
             (self.e_sum[q - 1], self.j_sum[q - 1])
         };
-        for s in q..n_max {
-            let g = if s >= gain_from {
-                self.scratch.gain[s]
+        // Two runs of steps: up to the later of the two changes one of the
+        // tables is the cached plan's, from there on both are the candidate's.
+        let mid = gain_from.max(reward_from).clamp(q, n_max.max(q));
+        let sc = &mut self.scratch;
+        let [e_out, j_out] = &mut sc.vom[0];
+        for (lo, hi) in [(q, mid), (mid, n_max)] {
+            if lo >= hi {
+                continue;
+            }
+            let g = if lo >= gain_from {
+                &sc.gain[lo..hi]
             } else {
-                self.gain[s]
+                &self.gain[lo..hi]
             };
-            let dp = m.discount[s] * g;
-            e += dp;
-            j += if self.reward_on {
-                let r = if s >= reward_from {
-                    self.scratch.reward[s]
-                } else {
-                    self.reward[s]
-                };
-                dp * (1.0 + r)
+            let r = if !self.reward_on {
+                None
+            } else if lo >= reward_from {
+                Some(&sc.reward[lo..hi])
             } else {
-                dp
+                Some(&self.reward[lo..hi])
             };
-            self.scratch.vom[0][0][s] = e;
-            self.scratch.vom[0][1][s] = j;
+            let out = (&mut e_out[lo..hi], &mut j_out[lo..hi]);
+            (e, j) = sum_steps(e, j, &m.discount[lo..hi], g, r, out);
         }
         let (penalty, missed) = self.penalty(m);
         self.n_obj = Objective {
@@ -804,7 +858,14 @@ impl IncrementalEvaluator {
             self.changed_pairs[self.n_changed_pairs] = p as u8;
             self.n_changed_pairs += 1;
             let len = self.n_life[a].min(self.n_life[b]) as usize;
-            let level = m.csi.get(self.pair_level[p] as usize..).unwrap_or(&[]);
+            let off = self.pair_level[p] as usize;
+            let level = m.csi.get(off..).unwrap_or(&[]);
+            // The level's whole table (every level has one: `level_offset` is
+            // `level * cells`), indexed without a bound check.
+            let table: Option<&[f32; MAX_CELLS]> = m
+                .csi
+                .get(off..off.saturating_add(MAX_CELLS))
+                .and_then(|t| t.try_into().ok());
             self.n_pcsi[p][f..to].copy_from_slice(&self.pcsi[p][f..to]);
             let out = &mut self.pcsi[p];
             if f < len {
@@ -814,8 +875,18 @@ impl IncrementalEvaluator {
                 let (xa, xb) = (&self.xs[a][f..len], &self.xs[b][f..len]);
                 let (ya, yb) = (&self.ys[a][f..len], &self.ys[b][f..len]);
                 cell_offsets(offs, xa, xb, ya, yb);
-                for (c, &o) in out[f..len].iter_mut().zip(offs.iter()) {
-                    *c = level.get(o as usize).copied().unwrap_or(NO_LINK);
+                match table {
+                    // Offsets are below the grid's cells: masked, the same entries.
+                    Some(t) => {
+                        for (c, &o) in out[f..len].iter_mut().zip(offs.iter()) {
+                            *c = t[o as usize & (MAX_CELLS - 1)];
+                        }
+                    }
+                    None => {
+                        for (c, &o) in out[f..len].iter_mut().zip(offs.iter()) {
+                            *c = level.get(o as usize).copied().unwrap_or(NO_LINK);
+                        }
+                    }
                 }
             }
             out[f.max(len)..to].fill(NO_LINK);
@@ -1016,8 +1087,29 @@ impl IncrementalEvaluator {
             }
             let sc = &mut self.scratch;
             // `VoM(delta)` below its plateau (1 from there on): the values of
-            // `VomCurve::at`, one load each (in the scratch's spare table).
-            let vt = m.vom.curve(lifetime).table(&m.vom, &mut sc.tmp);
+            // `VomCurve::at`, one load each. The table of the cached plan's
+            // lifetime is kept in `vom_tab` (built once), any other is built
+            // in the scratch's spare table.
+            let cached = self.vom_key.get(i) == Some(&lifetime) && lifetime != NONE;
+            let vt: &[f32] = if cached {
+                &self.vom_tab[i][..self.vom_len[i] as usize]
+            } else {
+                let keep = self.n_life[i] == self.life[i] && lifetime != NONE;
+                let curve = m.vom.curve(lifetime);
+                let slot = match self.vom_tab.get_mut(i) {
+                    Some(t) if keep => <&mut [f32; MAX_STEPS + 1]>::try_from(&mut t[..]).ok(),
+                    _ => None,
+                };
+                match slot {
+                    Some(t) => {
+                        let k = curve.table(&m.vom, t).len();
+                        self.vom_key[i] = lifetime;
+                        self.vom_len[i] = k as u16;
+                        &self.vom_tab[i][..k]
+                    }
+                    None => curve.table(&m.vom, &mut sc.tmp),
+                }
+            };
             let steps = AgentSteps {
                 best_etd: &sc.best[i][0][r..l],
                 best_relay: &sc.best[i][1][r..l],
@@ -1211,6 +1303,46 @@ fn cell_offsets(offs: &mut [u16], xa: &[u16], xb: &[u16], ya: &[u16], yb: &[u16]
     }
 }
 
+/// `E` and `J` from `e` and `j` summed in step order over a run of steps
+/// (`discount`, `gain` and `reward` of each; without `reward`, no
+/// cooperation reward: `J` sums what `E` does), each step's sums into
+/// `out`; returns the sums after the last step.
+#[inline]
+fn sum_steps(
+    mut e: f32,
+    mut j: f32,
+    discount: &[f32],
+    gain: &[f32],
+    reward: Option<&[f32]>,
+    out: (&mut [f32], &mut [f32]),
+) -> (f32, f32) {
+    let (e_out, j_out) = out;
+    let n = gain.len();
+    let (discount, e_out, j_out) = (&discount[..n], &mut e_out[..n], &mut j_out[..n]);
+    match reward {
+        Some(reward) => {
+            let reward = &reward[..n];
+            for s in 0..n {
+                let dp = discount[s] * gain[s];
+                e += dp;
+                j += dp * (1.0 + reward[s]);
+                e_out[s] = e;
+                j_out[s] = j;
+            }
+        }
+        None => {
+            for s in 0..n {
+                let dp = discount[s] * gain[s];
+                e += dp;
+                j += dp;
+                e_out[s] = e;
+                j_out[s] = j;
+            }
+        }
+    }
+    (e, j)
+}
+
 /// `acc[s] += c[s]` at each step.
 #[inline]
 fn fold_add(acc: &mut [f32], c: &[f32]) {
@@ -1246,19 +1378,33 @@ impl AgentSteps<'_> {
     // instructions per candidate there).
     #[inline(never)]
     fn rewards(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
-        let vom_at = |delta: u16| self.vom.get(delta as usize).copied().unwrap_or(1.0);
+        if self.role_based {
+            self.rewards_in::<true>(out, term);
+        } else {
+            self.rewards_in::<false>(out, term);
+        }
+    }
+
+    /// [`AgentSteps::rewards`] with `role_based` fixed (`ROLE`): without
+    /// roles, one VoM (reset by any exchange) serves both terms.
+    #[inline(always)]
+    fn rewards_in<const ROLE: bool>(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
+        let vom = self.vom;
+        let vom_at = |delta: u16| vom.get(delta as usize).copied().unwrap_or(1.0);
         let [mut last_etd, mut last_relay] = self.last;
         let [etd_mask, relay_mask] = self.masks;
         let [w1, w2] = self.w;
         let mut now = self.from;
-        let steps = out
-            .iter_mut()
-            .zip(self.best_etd)
-            .zip(self.best_relay)
-            .zip(self.partners);
-        for (((c, &ce), &cr), &p) in steps {
+        let n = out.len();
+        let (best_etd, best_relay, partners) = (
+            &self.best_etd[..n],
+            &self.best_relay[..n],
+            &self.partners[..n],
+        );
+        for d in 0..n {
+            let (ce, cr, p) = (best_etd[d], best_relay[d], partners[d]);
             let vom_etd = vom_at(now.saturating_sub(last_etd));
-            let vom_relay = if self.role_based {
+            let vom_relay = if ROLE {
                 vom_at(now.saturating_sub(last_relay))
             } else {
                 vom_etd
@@ -1273,9 +1419,11 @@ impl AgentSteps<'_> {
             } else {
                 0.0
             };
-            *c = te + tr;
+            out[d] = te + tr;
             last_etd = if p & etd_mask != 0 { now } else { last_etd };
-            last_relay = if p & relay_mask != 0 { now } else { last_relay };
+            if ROLE {
+                last_relay = if p & relay_mask != 0 { now } else { last_relay };
+            }
             now = now.wrapping_add(1);
         }
     }
