@@ -139,7 +139,7 @@ struct Link {
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
 /// nothing between candidates and may be lent out (bounded by the
-/// capacities: 968,928 bytes in all at the default capacity, 29,504 with
+/// capacities: 1,001,824 bytes in all at the default capacity, 29,504 with
 /// `small`, on x86-64; on bare-metal targets, which evaluate in full, only
 /// the scratch).
 #[derive(Clone)]
@@ -1307,6 +1307,8 @@ fn cell_offsets(offs: &mut [u16], xa: &[u16], xb: &[u16], ya: &[u16], yb: &[u16]
 /// (`discount`, `gain` and `reward` of each; without `reward`, no
 /// cooperation reward: `J` sums what `E` does), each step's sums into
 /// `out`; returns the sums after the last step.
+// One index over five slices cut to one length (no bound checks in the loop).
+#[allow(clippy::needless_range_loop)]
 #[inline]
 fn sum_steps(
     mut e: f32,
