@@ -12,6 +12,7 @@ use crate::grid::Cell;
 use crate::mission::{AgentKind, Mission};
 use crate::mission::{PAIR_I_EXPLORER, PAIR_I_RELAY, PAIR_J_EXPLORER, PAIR_J_RELAY, PAIR_UAVS};
 use crate::path::Plan;
+use crate::vom::Vom;
 use heapless::Vec;
 
 mod incremental;
@@ -19,6 +20,12 @@ use crate::knowledge::Knowledge;
 pub use incremental::{IncrementalEvaluator, PlanChange, INCREMENTAL_FROM_AGENTS};
 
 const _: () = assert!(MAX_AGENTS <= 32, "partner sets are u32 bit masks");
+
+/// Cell indices of the per-cell tables are taken modulo [`MAX_CELLS`], a
+/// power of two (one `and` instead of a clamp): the cells of a valid plan
+/// are below it, so the mask changes nothing there.
+pub(crate) const CELL_MASK: usize = MAX_CELLS - 1;
+const _: () = assert!(MAX_CELLS.is_power_of_two(), "cells are masked");
 
 /// The objective of a plan and its global-rendezvous penalty.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -160,8 +167,42 @@ pub struct Evaluator {
     vom: [[[f32; MAX_STEPS]; 2]; MAX_AGENTS],
     /// `C_i(s)` of each agent (kept for observers only).
     reward_i: [[f32; MAX_STEPS]; MAX_AGENTS],
-    /// Scratch of one pass: a pair's CSI at each step, then one agent's VoM by `delta`.
+    /// Scratch of one pass: a pair's CSI at each step.
     tmp: [f32; MAX_STEPS + 1],
+    /// Each agent's VoM by `delta`, kept for the next evaluation: a
+    /// candidate usually keeps most lifetimes, so most tables are reused.
+    vom_tables: [VomTable; MAX_AGENTS],
+}
+
+/// One agent's VoM table ([`crate::vom::VomCurve::table`]) and what it was
+/// built for: `[n_meetings, n T bits, lifetime]` ([`Vom::key`] and the lifetime, steps).
+#[derive(Clone)]
+struct VomTable {
+    key: [u32; 3],
+    len: u16,
+    t: [f32; MAX_STEPS + 1],
+}
+
+impl VomTable {
+    /// No table yet (no lifetime is `u32::MAX`).
+    const EMPTY: VomTable = VomTable {
+        key: [u32::MAX; 3],
+        len: 0,
+        t: [0.0; MAX_STEPS + 1],
+    };
+
+    /// `VoM(delta)` below the plateau for an agent of `lifetime` steps under
+    /// `vom`: the table built then, or kept from the last call with the same key.
+    #[inline]
+    fn get(&mut self, vom: &Vom, lifetime: u16) -> &[f32] {
+        let [n, scale] = vom.key();
+        let key = [n, scale, lifetime as u32];
+        if key != self.key {
+            self.len = vom.curve(lifetime).table(vom, &mut self.t).len() as u16;
+            self.key = key;
+        }
+        &self.t[..(self.len as usize).min(MAX_STEPS + 1)]
+    }
 }
 
 impl Default for Evaluator {
@@ -185,6 +226,7 @@ impl Evaluator {
             vom: [[[f32::NAN; MAX_STEPS]; 2]; MAX_AGENTS],
             reward_i: [[0.0; MAX_STEPS]; MAX_AGENTS],
             tmp: [0.0; MAX_STEPS + 1],
+            vom_tables: [VomTable::EMPTY; MAX_AGENTS],
         }
     }
 
@@ -213,7 +255,7 @@ fn step_gain(m: &Mission, visits: &mut [u16; MAX_CELLS], explorers: &[&[Cell]], 
     let mut poc_gain = 0.0f32;
     for p in explorers {
         if let Some(&c) = p.get(s) {
-            let c = (c as usize).min(MAX_CELLS - 1);
+            let c = c as usize & CELL_MASK;
             let k = visits[c];
             poc_gain += m.sensor.gain(k, m.poc[c]);
             visits[c] = k.saturating_add(1);
@@ -243,8 +285,17 @@ impl FastAgent<'_> {
     /// `br`: its best CSI to an explorer, to a relay; `reset`: the best CSI
     /// whose exchange resets `s_i` (to anybody; unused with `ROLE`, where
     /// `be` and `br` reset the two sequences).
+    ///
+    /// A term whose weight is 0 is left out: `TE` (`w1 != 0`) and `TR`
+    /// (`w2 != 0`) say which terms the loop computes. Leaving one out gives
+    /// the same bits: the left-out term is `0 * (VoM * CSI)`, a zero
+    /// (VoM and CSI are finite), and adding a zero changes no sum here:
+    /// `te + tr` then adds it to a finite term (whose `-0`, should it be one,
+    /// becomes `+0`), and `reward_sum[s]` is never `-0` (it starts at `+0`
+    /// and a sum is `-0` only when both addends are). The one-term loops
+    /// have the CSI factor; the ablation without it takes the two-term loop.
     #[inline(never)]
-    fn reward<const ROLE: bool>(
+    fn reward<const ROLE: bool, const TE: bool, const TR: bool>(
         self,
         be: &[f32],
         br: &[f32],
@@ -255,37 +306,62 @@ impl FastAgent<'_> {
         let vom_at = |d: u16| vt.get(d as usize).copied().unwrap_or(1.0);
         let (mut last_etd, mut last_relay) = (self.last_etd, self.last_relay);
         let (w1, w2) = (self.w1, self.w2);
+        let csi_factor = self.csi_factor;
         let mut now = self.s0;
         let steps = be.iter().zip(br).zip(reset).zip(reward_sum.iter_mut());
         for (((&ce, &cr), &ca), r) in steps {
             let (has_etd, has_relay) = (ce > NO_LINK, cr > NO_LINK);
-            if has_etd || has_relay {
-                let ve = vom_at(now.saturating_sub(last_etd));
-                let vr = if ROLE {
-                    vom_at(now.saturating_sub(last_relay))
-                } else {
-                    ve
-                };
-                let (fe, fr) = if self.csi_factor {
-                    (ce, cr)
-                } else {
-                    (1.0, 1.0)
-                };
-                let te = if has_etd { w1 * (ve * fe) } else { 0.0 };
-                let tr = if has_relay { w2 * (vr * fr) } else { 0.0 };
-                *r += te + tr;
+            if TE && TR {
+                if has_etd || has_relay {
+                    let ve = vom_at(now.saturating_sub(last_etd));
+                    let vr = if ROLE {
+                        vom_at(now.saturating_sub(last_relay))
+                    } else {
+                        ve
+                    };
+                    let (fe, fr) = if csi_factor { (ce, cr) } else { (1.0, 1.0) };
+                    let te = if has_etd { w1 * (ve * fe) } else { 0.0 };
+                    let tr = if has_relay { w2 * (vr * fr) } else { 0.0 };
+                    *r += te + tr;
+                }
+            } else if TE {
+                if has_etd {
+                    let ve = vom_at(now.saturating_sub(last_etd));
+                    *r += w1 * (ve * ce);
+                }
+            } else if TR && has_relay {
+                let last = if ROLE { last_relay } else { last_etd };
+                let vr = vom_at(now.saturating_sub(last));
+                *r += w2 * (vr * cr);
             }
             if ROLE {
-                if ce >= 0.0 {
+                if TE && ce >= 0.0 {
                     last_etd = now;
                 }
-                if cr >= 0.0 {
+                if TR && cr >= 0.0 {
                     last_relay = now;
                 }
             } else if ca >= 0.0 {
                 last_etd = now;
             }
             now = now.wrapping_add(1);
+        }
+    }
+
+    /// [`FastAgent::reward`] with the terms of the weights that are not 0
+    /// (at least one is: the pass runs only with a reward).
+    #[inline(always)]
+    fn reward_of<const ROLE: bool>(
+        self,
+        be: &[f32],
+        br: &[f32],
+        reset: &[f32],
+        reward_sum: &mut [f32],
+    ) {
+        match (self.w1 != 0.0, self.w2 != 0.0, self.csi_factor) {
+            (true, false, true) => self.reward::<ROLE, true, false>(be, br, reset, reward_sum),
+            (false, true, true) => self.reward::<ROLE, false, true>(be, br, reset, reward_sum),
+            _ => self.reward::<ROLE, true, true>(be, br, reset, reward_sum),
         }
     }
 }
@@ -353,7 +429,7 @@ pub(crate) fn run<O: Observer>(
     }
     for p in &ex[..n_ex] {
         for &c in p.iter() {
-            ev.visits[(c as usize).min(MAX_CELLS - 1)] = 0;
+            ev.visits[c as usize & CELL_MASK] = 0;
         }
     }
 
@@ -416,10 +492,14 @@ pub(crate) fn run<O: Observer>(
                 }
             }
             let l = life[i] as usize;
+            // Each table once (the groups often share table 0).
+            let (r, a) = (slot_r[i] as usize, slot_a[i] as usize);
             ev.best[i][0][..l].fill(NO_LINK);
-            ev.best[i][slot_r[i] as usize][..l].fill(NO_LINK);
-            if need_any {
-                ev.best[i][slot_a[i] as usize][..l].fill(NO_LINK);
+            if r != 0 {
+                ev.best[i][r][..l].fill(NO_LINK);
+            }
+            if need_any && a != 0 && a != r {
+                ev.best[i][a][..l].fill(NO_LINK);
             }
             if O::LINKS {
                 ev.partners[i][..l].fill(0);
@@ -443,6 +523,14 @@ pub(crate) fn run<O: Observer>(
             }
             let len = life[i].min(life[j]) as usize;
             let level = csi_table.get(p.level_offset as usize..).unwrap_or(&[]);
+            // The level's table as a whole array, read at `off & CELL_MASK`:
+            // the offset of two cells of the grid is below `width * height`,
+            // so the mask changes nothing there and the read needs no bounds
+            // check (a pair's level is below `MAX_LEVELS`: its table is whole).
+            let lv: &[f32; MAX_CELLS] = level
+                .first_chunk()
+                .or_else(|| csi_table.first_chunk())
+                .unwrap_or(&[NO_LINK; MAX_CELLS]);
             let f = p.flags;
             let ti = tables(i, f & PAIR_J_EXPLORER != 0, f & PAIR_J_RELAY != 0);
             let tj = tables(j, f & PAIR_I_EXPLORER != 0, f & PAIR_I_RELAY != 0);
@@ -456,6 +544,8 @@ pub(crate) fn run<O: Observer>(
                 }
             };
             let (fi, fj) = (first(ti), first(tj));
+            // The other tables (1 and 2) each CSI folds into, from `cs`.
+            let (more_i, more_j) = (ti & !(1 << fi) & 0b110, tj & !(1 << fj) & 0b110);
             let (lo, hi) = ev.best.split_at_mut(j);
             let (bi, bj) = (&mut lo[i], &mut hi[0]);
             {
@@ -481,20 +571,24 @@ pub(crate) fn run<O: Observer>(
                         pj[s] |= usable << i;
                     }
                 } else {
-                    for s in 0..len {
-                        let off = yi[s].abs_diff(yj[s]) as usize + xi[s].abs_diff(xj[s]) as usize;
-                        let csi = level.get(off).copied().unwrap_or(NO_LINK);
-                        cs[s] = csi;
-                        ai[s] = fmax(ai[s], csi);
-                        aj[s] = fmax(aj[s], csi);
+                    // Each step's CSI first, then the folds into the first
+                    // tables: two loops with few live pointers each.
+                    let pos = xi.iter().zip(yi).zip(xj.iter().zip(yj));
+                    for (((&xi, &yi), (&xj, &yj)), c) in pos.zip(cs.iter_mut()) {
+                        let off = yi.abs_diff(yj) as usize + xi.abs_diff(xj) as usize;
+                        *c = lv[off & CELL_MASK];
+                    }
+                    for ((ai, aj), &c) in ai.iter_mut().zip(aj.iter_mut()).zip(cs.iter()) {
+                        *ai = fmax(*ai, c);
+                        *aj = fmax(*aj, c);
                     }
                 }
             }
             for g in 1..3 {
-                if g != fi && ti & (1 << g) != 0 {
+                if more_i & (1 << g) != 0 {
                     fold_max(&mut bi[g][..len], &ev.tmp[..len]);
                 }
-                if g != fj && tj & (1 << g) != 0 {
+                if more_j & (1 << g) != 0 {
                     fold_max(&mut bj[g][..len], &ev.tmp[..len]);
                 }
             }
@@ -522,9 +616,7 @@ pub(crate) fn run<O: Observer>(
             let vt: &[f32] = if vom_factor_in_table {
                 &[]
             } else {
-                m.vom
-                    .curve(life[i].saturating_add(s0))
-                    .table(&m.vom, &mut ev.tmp)
+                ev.vom_tables[i].get(&m.vom, life[i].saturating_add(s0))
             };
             let vom_at = |d: u16| vt.get(d as usize).copied().unwrap_or(1.0);
             let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);
@@ -549,9 +641,9 @@ pub(crate) fn run<O: Observer>(
                     csi_factor: factors.csi,
                 };
                 if role_based {
-                    a.reward::<true>(be, br, be, reward_sum);
+                    a.reward_of::<true>(be, br, be, reward_sum);
                 } else {
-                    a.reward::<false>(be, br, reset_etd, reward_sum);
+                    a.reward_of::<false>(be, br, reset_etd, reward_sum);
                 }
                 continue;
             }
@@ -636,14 +728,19 @@ pub(crate) fn run<O: Observer>(
     }
 
     // Pass 4: the objective, in step order.
-    for s in 0..max_len {
-        let dp = m.discount[s] * ev.gain[s];
-        out.e += dp;
-        out.j += if reward_on {
-            dp * (1.0 + ev.reward[s])
-        } else {
-            dp
-        };
+    let steps = m.discount[..max_len].iter().zip(&ev.gain[..max_len]);
+    if reward_on {
+        for ((&d, &g), &r) in steps.zip(&ev.reward[..max_len]) {
+            let dp = d * g;
+            out.e += dp;
+            out.j += dp * (1.0 + r);
+        }
+    } else {
+        for (&d, &g) in steps {
+            let dp = d * g;
+            out.e += dp;
+            out.j += dp;
+        }
     }
 
     if O::LINKS {

@@ -215,7 +215,10 @@ impl Grid {
     /// `(x, y)` of a cell.
     #[inline]
     pub fn xy(&self, c: Cell) -> (u16, u16) {
-        let i = (c as usize).min(MAX_CELLS - 1);
+        // Modulo MAX_CELLS, a power of two (one `and` instead of a clamp):
+        // every cell of the grid is below it.
+        const _: () = assert!(MAX_CELLS.is_power_of_two());
+        let i = c as usize & (MAX_CELLS - 1);
         (self.cx[i], self.cy[i])
     }
 

@@ -16,6 +16,8 @@ use crate::error::{check_range, Error, Param, Result};
 #[derive(Clone)]
 pub struct Vom {
     n_meetings: u32,
+    /// `n T`, steps: with `n_meetings` it determines every table.
+    scale: f32,
     exp_neg: [f32; MAX_STEPS + 1],
     inv_one_minus: [f32; MAX_STEPS + 1],
 }
@@ -24,6 +26,7 @@ impl Vom {
     /// A placeholder; for statics.
     pub const EMPTY: Vom = Vom {
         n_meetings: 1,
+        scale: 0.0,
         exp_neg: [0.0; MAX_STEPS + 1],
         inv_one_minus: [0.0; MAX_STEPS + 1],
     };
@@ -40,12 +43,13 @@ impl Vom {
             });
         }
         check_range(Param::UpdatePeriod, t_sys, 0.0, 1.0e9, false)?;
+        let scale = n_meetings as f32 * t_sys;
         let mut v = Vom {
             n_meetings,
+            scale,
             exp_neg: [0.0; MAX_STEPS + 1],
             inv_one_minus: [0.0; MAX_STEPS + 1],
         };
-        let scale = n_meetings as f32 * t_sys;
         for m in 0..=MAX_STEPS {
             let e = libm::expf(-(m as f32) / scale);
             v.exp_neg[m] = e;
@@ -57,6 +61,15 @@ impl Vom {
     /// Reference number of meetings.
     pub fn n_meetings(&self) -> u32 {
         self.n_meetings
+    }
+
+    /// What the tables are a function of: `n_meetings` and the bits of
+    /// `n T` (steps). Two `Vom`s with the same key have the same tables, so
+    /// a [`VomCurve::table`] of one serves the other ([`Vom::EMPTY`], whose
+    /// `n T` is 0, has a key of its own: [`Vom::new`] requires `T > 0`).
+    #[inline]
+    pub(crate) fn key(&self) -> [u32; 2] {
+        [self.n_meetings, self.scale.to_bits()]
     }
 
     /// VoM of an agent of `lifetime` steps (>= 1), `delta` steps after its last exchange.
@@ -117,12 +130,15 @@ impl VomCurve {
             (self.lifetime / vom.n_meetings.max(1)) as usize + 1
         };
         let t = &mut out[..k.min(MAX_STEPS + 1)];
-        // What `at` computes for each `delta < k` (`delta * n_meetings <= lifetime`).
-        let step = vom.n_meetings as usize;
-        let mut m = self.lifetime as usize;
-        for v in t.iter_mut() {
-            *v = self.below(vom, m);
-            m = m.saturating_sub(step);
+        // What `at` computes for each `delta < k` (`delta * n_meetings <=
+        // lifetime`): `below` of `m = lifetime - delta * n_meetings`, the
+        // entries `lifetime, lifetime - n, ...` of `exp_neg` (the same
+        // formula, without a clamp of `m` per entry).
+        let step = (vom.n_meetings as usize).max(1);
+        let e = &vom.exp_neg[..=(self.lifetime as usize).min(MAX_STEPS)];
+        let (exp_tau, inv) = (self.exp_tau, self.inv);
+        for (v, &em) in t.iter_mut().zip(e.iter().rev().step_by(step)) {
+            *v = ((2.0 * em - exp_tau) * inv - 1.0).clamp(-1.0, 1.0);
         }
         t
     }
