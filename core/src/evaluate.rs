@@ -171,8 +171,19 @@ pub struct Evaluator {
     tmp: [f32; MAX_STEPS + 1],
     /// Each agent's VoM by `delta`, kept for the next evaluation: a
     /// candidate usually keeps most lifetimes, so most tables are reused.
-    vom_tables: [VomTable; MAX_AGENTS],
+    vom_tables: [VomTable; KEPT_VOM_TABLES],
 }
+
+/// Agents whose VoM table an [`Evaluator`] keeps between evaluations: all,
+/// except in a 64-bit build with the `small` capacities, where the kept
+/// tables would take the C planner past `NART_PLANNER_SIZE_MAX` (64 KiB;
+/// the Cortex-M4's planner is 51,424 B with them): there each evaluation
+/// builds the tables again, with the same values.
+const KEPT_VOM_TABLES: usize = if cfg!(all(feature = "small", target_pointer_width = "64")) {
+    0
+} else {
+    MAX_AGENTS
+};
 
 /// One agent's VoM table ([`crate::vom::VomCurve::table`]) and what it was
 /// built for: `[n_meetings, n T bits, lifetime]` ([`Vom::key`] and the lifetime, steps).
@@ -226,7 +237,7 @@ impl Evaluator {
             vom: [[[f32::NAN; MAX_STEPS]; 2]; MAX_AGENTS],
             reward_i: [[0.0; MAX_STEPS]; MAX_AGENTS],
             tmp: [0.0; MAX_STEPS + 1],
-            vom_tables: [VomTable::EMPTY; MAX_AGENTS],
+            vom_tables: [VomTable::EMPTY; KEPT_VOM_TABLES],
         }
     }
 
@@ -616,7 +627,11 @@ pub(crate) fn run<O: Observer>(
             let vt: &[f32] = if vom_factor_in_table {
                 &[]
             } else {
-                ev.vom_tables[i].get(&m.vom, life[i].saturating_add(s0))
+                let lifetime = life[i].saturating_add(s0);
+                match ev.vom_tables.get_mut(i) {
+                    Some(t) => t.get(&m.vom, lifetime),
+                    None => m.vom.curve(lifetime).table(&m.vom, &mut ev.tmp),
+                }
             };
             let vom_at = |d: u16| vt.get(d as usize).copied().unwrap_or(1.0);
             let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);

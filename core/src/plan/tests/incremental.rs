@@ -480,6 +480,10 @@ fn chain_bookkeeping_matches_a_recount() {
 /// step term is `dp (1 + C(s))`; the fold keeps the cached best-CSI tables'
 /// bits equal to a full fold's.)
 #[test]
+#[cfg_attr(
+    feature = "small",
+    ignore = "needs teams of 5 agents: the small capacities hold 4"
+)]
 fn signed_zero_csi_tables_fold_in_pair_order() {
     let mut total = 0;
     let mut missions = 0;
