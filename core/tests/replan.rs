@@ -995,5 +995,4 @@ fn a_budgeted_replan_starts_from_the_best_meeting_start() {
         "{} < {best}",
         o.replanned.score()
     );
-    // Without a budget chain 0 starts from the rest (SPEC 11a), as before.
 }

@@ -13,7 +13,8 @@
 //!    updated map, steps, VoM and discount taken at absolute steps.
 //! 3. The current plan's remainder (its paths from `s0` on; a UAV with less
 //!    energy than its path needs is cut and re-extended by the battery repair)
-//!    is the start of chain 0; chains `1..N` start from attraction plans, as in
+//!    is the start of chain 0 (with a budget, the best by score of it and the
+//!    meeting starts, [`meeting_steps`]); chains `1..N` start from attraction plans, as in
 //!    [`plan`](crate::plan::plan), and the best result wins (ties: the lowest
 //!    chain). Chain 0 always holds the current remainder as its best-so-far, so
 //!    the new plan is never worse, by the score over the rest of the mission
