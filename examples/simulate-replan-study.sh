@@ -3,7 +3,8 @@
 # replanning in flight help?"): environments A and B, MUG and M-EE1 (the
 # plans of examples/simulate-study.sh, in docs/simulate-study/), shadowing 0
 # and 6 dB, no loss and UAV 1 lost at step 30, replans of 350 and 3,500
-# candidates (about 0.1 s and 1 s on a 168 MHz Cortex-M4), seed 0. Each
+# candidates (designed as about 0.1 s and 1 s on a 168 MHz Cortex-M4; about
+# 0.05 s and 0.5 s since its replan got cheaper), seed 0. Each
 # replan cell is flown with `--policy static` on the same trials too
 # (paired: the same targets, detections and link draws until a replan
 # moves a UAV).
