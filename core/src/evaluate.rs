@@ -195,9 +195,11 @@ struct VomTable {
 }
 
 impl VomTable {
-    /// No table yet (no lifetime is `u32::MAX`).
+    /// No table yet: a key of zeros, which no mission's VoM has
+    /// (`n_meetings >= 1`), and zero bytes only, so that the evaluator's
+    /// constructor fills the kept tables with one memset ([`Evaluator::new`]).
     const EMPTY: VomTable = VomTable {
-        key: [u32::MAX; 3],
+        key: [0; 3],
         len: 0,
         t: [0.0; MAX_STEPS + 1],
     };
@@ -222,22 +224,37 @@ impl Default for Evaluator {
     }
 }
 
+/// A zeroed table of `N` rows (see [`Evaluator::new`]).
+const fn zeros<T: Copy, const M: usize, const N: usize>(zero: T) -> [[T; M]; N] {
+    [[zero; M]; N]
+}
+
 impl Evaluator {
-    /// Fresh scratch.
+    /// Fresh scratch. Its tables hold zeros: every evaluation writes each
+    /// entry it reads first.
     #[inline(always)]
     pub const fn new() -> Evaluator {
+        // Nested tables are constants, so the compiler fills them with one
+        // memset each (a repeat of a repeat is a loop of copies, which makes
+        // it build the whole value on the stack before copying it).
+        const XS: [[u16; MAX_STEPS]; MAX_AGENTS] = zeros(0);
+        const BEST: [[[f32; MAX_STEPS]; 3]; MAX_AGENTS] = zeros([0.0; MAX_STEPS]);
+        const PARTNERS: [[u32; MAX_STEPS]; MAX_AGENTS] = zeros(0);
+        const VOM: [[[f32; MAX_STEPS]; 2]; MAX_AGENTS] = zeros([0.0; MAX_STEPS]);
+        const REWARD_I: [[f32; MAX_STEPS]; MAX_AGENTS] = zeros(0.0);
+        const VOM_TABLES: [VomTable; KEPT_VOM_TABLES] = [VomTable::EMPTY; KEPT_VOM_TABLES];
         Evaluator {
             visits: [0; MAX_CELLS],
             gain: [0.0; MAX_STEPS],
             reward: [0.0; MAX_STEPS],
-            xs: [[0; MAX_STEPS]; MAX_AGENTS],
-            ys: [[0; MAX_STEPS]; MAX_AGENTS],
-            best: [[[NO_LINK; MAX_STEPS]; 3]; MAX_AGENTS],
-            partners: [[0; MAX_STEPS]; MAX_AGENTS],
-            vom: [[[f32::NAN; MAX_STEPS]; 2]; MAX_AGENTS],
-            reward_i: [[0.0; MAX_STEPS]; MAX_AGENTS],
+            xs: XS,
+            ys: XS,
+            best: BEST,
+            partners: PARTNERS,
+            vom: VOM,
+            reward_i: REWARD_I,
             tmp: [0.0; MAX_STEPS + 1],
-            vom_tables: [VomTable::EMPTY; KEPT_VOM_TABLES],
+            vom_tables: VOM_TABLES,
         }
     }
 
