@@ -292,6 +292,120 @@ fn step_gain(m: &Mission, visits: &mut [u16; MAX_CELLS], explorers: &[&[Cell]], 
     poc_gain
 }
 
+/// One explorer's visit of cell `c` in [`step_gain`]'s order: its gain added
+/// to `poc_gain`, the cell's visit count raised.
+#[inline(always)]
+fn visit(m: &Mission, visits: &mut [u16; MAX_CELLS], c: Cell, poc_gain: f32) -> f32 {
+    let c = c as usize & CELL_MASK;
+    let k = visits[c];
+    visits[c] = k.saturating_add(1);
+    poc_gain + m.sensor.gain(k, m.poc[c])
+}
+
+/// [`step_gain`] of steps `1..common` into `gain[1..common]` for the
+/// explorers `ex` (in agent order; 1 to 4 of them), whose paths all reach
+/// step `common - 1`: the same visits in the same order, one loop over the
+/// paths together per number of explorers, without a length test per
+/// visit. Returns `false`, having changed nothing, for another number of
+/// explorers or when a path or `gain` is shorter than `common`.
+fn steady_gains(
+    m: &Mission,
+    visits: &mut [u16; MAX_CELLS],
+    ex: &[&[Cell]],
+    common: usize,
+    gain: &mut [f32],
+) -> bool {
+    let steps = 1..common.max(1);
+    let Some(gain) = gain.get_mut(steps.clone()) else {
+        return false;
+    };
+    let mut p: [&[Cell]; 4] = [&[]; 4];
+    for (q, e) in p.iter_mut().zip(ex) {
+        match e.get(steps.clone()) {
+            Some(e) => *q = e,
+            None => return false,
+        }
+    }
+    let [a, b, c, d] = p;
+    let v = visits;
+    match ex.len() {
+        1 => {
+            for (g, &ca) in gain.iter_mut().zip(a) {
+                *g = visit(m, v, ca, 0.0);
+            }
+        }
+        2 => {
+            for (g, (&ca, &cb)) in gain.iter_mut().zip(a.iter().zip(b)) {
+                let x = visit(m, v, ca, 0.0);
+                *g = visit(m, v, cb, x);
+            }
+        }
+        3 => {
+            for (g, ((&ca, &cb), &cc)) in gain.iter_mut().zip(a.iter().zip(b).zip(c)) {
+                let x = visit(m, v, ca, 0.0);
+                let x = visit(m, v, cb, x);
+                *g = visit(m, v, cc, x);
+            }
+        }
+        4 => {
+            let cells = a.iter().zip(b).zip(c.iter().zip(d));
+            for (g, ((&ca, &cb), (&cc, &cd))) in gain.iter_mut().zip(cells) {
+                let x = visit(m, v, ca, 0.0);
+                let x = visit(m, v, cb, x);
+                let x = visit(m, v, cc, x);
+                *g = visit(m, v, cd, x);
+            }
+        }
+        _ => return false,
+    }
+    true
+}
+
+/// The links of one pair on the fast path of [`run`] (pass 2), when each
+/// folds into one table of each agent: at each step `s` of the shortest
+/// slice, the CSI at the pair's cell offset `|yi - yj| + |xi - xj|` (`y`
+/// times the grid width, as pass 1 leaves them) in the level's table `lv`,
+/// folded as `ai[s] = max(ai[s], csi)` and `aj[s] = max(aj[s], csi)`. A
+/// function of its own, so that its slices are the loop's only pointers
+/// (inside [`run`] they were addressed from the evaluator's base, with
+/// spills; about 10 fewer instructions per step on the Cortex-M4).
+#[inline(never)]
+fn pair_links(
+    xi: &[u16],
+    yi: &[u16],
+    xj: &[u16],
+    yj: &[u16],
+    lv: &[f32; MAX_CELLS],
+    ai: &mut [f32],
+    aj: &mut [f32],
+) {
+    let pos = xi.iter().zip(yi).zip(xj.iter().zip(yj));
+    for ((((&xi, &yi), (&xj, &yj)), ai), aj) in pos.zip(ai.iter_mut()).zip(aj.iter_mut()) {
+        let off = yi.abs_diff(yj) as usize + xi.abs_diff(xj) as usize;
+        let c = lv[off & CELL_MASK];
+        *ai = fmax(*ai, c);
+        *aj = fmax(*aj, c);
+    }
+}
+
+/// The CSIs of one pair ([`pair_links`], without the folds) into `cs`, at
+/// the steps of the shortest slice.
+#[inline(never)]
+fn pair_csis(
+    xi: &[u16],
+    yi: &[u16],
+    xj: &[u16],
+    yj: &[u16],
+    lv: &[f32; MAX_CELLS],
+    cs: &mut [f32],
+) {
+    let pos = xi.iter().zip(yi).zip(xj.iter().zip(yj));
+    for (((&xi, &yi), (&xj, &yj)), c) in pos.zip(cs.iter_mut()) {
+        let off = yi.abs_diff(yj) as usize + xi.abs_diff(xj) as usize;
+        *c = lv[off & CELL_MASK];
+    }
+}
+
 /// One agent's pass of VoM and cooperation reward on the fast path (no
 /// observer): the same values as [`run`]'s general loop, compiled once with
 /// and once without the role-based loop (`ROLE`).
@@ -448,14 +562,18 @@ pub(crate) fn run<O: Observer>(
         }
     }
 
-    // Detection gains, step by step, explorers in order (visit order matters).
+    // Detection gains, step by step, explorers in order (visit order matters):
+    // step 0, then the steps every explorer's path reaches, then the rest.
     if max_len > 0 {
         ev.gain[0] = step_gain(m, &mut ev.visits, &ex0[..n_ex0], 0);
     }
-    for s in 1..max_len {
-        ev.gain[s] = step_gain(m, &mut ev.visits, &ex[..n_ex], s);
+    let ex = &ex[..n_ex];
+    let common = ex.iter().map(|p| p.len()).min().unwrap_or(0).min(max_len);
+    let steady = steady_gains(m, &mut ev.visits, ex, common, &mut ev.gain);
+    for s in if steady { common.max(1) } else { 1 }..max_len {
+        ev.gain[s] = step_gain(m, &mut ev.visits, ex, s);
     }
-    for p in &ex[..n_ex] {
+    for p in ex {
         for &c in p.iter() {
             ev.visits[c as usize & CELL_MASK] = 0;
         }
@@ -464,21 +582,23 @@ pub(crate) fn run<O: Observer>(
     let mut out = Objective::default();
     if reward_on || O::LINKS {
         // Pass 1: positions, agent by agent: x and y * width (a pair's cell
-        // offset is then |dy * w| + |dx|, without a multiply).
+        // offset is then |dy * w| + |dx|, without a multiply). A cell of the
+        // grid is `y * width + x`, so `y * width` is the cell less its `x`.
         for i in 0..n {
             let l = life[i] as usize;
             let (xs, ys) = (&mut ev.xs[i][..l], &mut ev.ys[i][..l]);
             if paths[i].len() >= l {
                 for ((x, y), &c) in xs.iter_mut().zip(ys.iter_mut()).zip(paths[i]) {
-                    let (cx, cy) = m.grid.xy(c);
+                    let cx = m.grid.xy(c).0;
                     *x = cx;
-                    *y = (cy as usize * w) as u16;
+                    *y = c.wrapping_sub(cx);
                 }
             } else {
                 for s in 0..l {
-                    let (cx, cy) = m.grid.xy(m.entity_cell(i, s).unwrap_or(0));
+                    let c = m.entity_cell(i, s).unwrap_or(0);
+                    let cx = m.grid.xy(c).0;
                     xs[s] = cx;
-                    ys[s] = (cy as usize * w) as u16;
+                    ys[s] = c.wrapping_sub(cx);
                 }
             }
         }
@@ -598,14 +718,13 @@ pub(crate) fn run<O: Observer>(
                         pi[s] |= usable << j;
                         pj[s] |= usable << i;
                     }
+                } else if more_i | more_j == 0 {
+                    // Only the first tables: each step's CSI folded at once.
+                    pair_links(xi, yi, xj, yj, lv, ai, aj);
                 } else {
-                    // Each step's CSI first, then the folds into the first
-                    // tables: two loops with few live pointers each.
-                    let pos = xi.iter().zip(yi).zip(xj.iter().zip(yj));
-                    for (((&xi, &yi), (&xj, &yj)), c) in pos.zip(cs.iter_mut()) {
-                        let off = yi.abs_diff(yj) as usize + xi.abs_diff(xj) as usize;
-                        *c = lv[off & CELL_MASK];
-                    }
+                    // Each step's CSI first (for the other tables too), then
+                    // the folds into the first tables.
+                    pair_csis(xi, yi, xj, yj, lv, cs);
                     for ((ai, aj), &c) in ai.iter_mut().zip(aj.iter_mut()).zip(cs.iter()) {
                         *ai = fmax(*ai, c);
                         *aj = fmax(*aj, c);
