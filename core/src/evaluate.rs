@@ -172,6 +172,59 @@ pub struct Evaluator {
     /// Each agent's VoM by `delta`, kept for the next evaluation: a
     /// candidate usually keeps most lifetimes, so most tables are reused.
     vom_tables: [VomTable; KEPT_VOM_TABLES],
+    /// The cell offset of two positions by their difference ([`fill_offsets`]),
+    /// for the grid `offsets_for` (`[width, height]`; `[0, 0]`: none yet).
+    offsets: [u16; OFFSET_ENTRIES],
+    offsets_for: [u16; 2],
+}
+
+/// Entries of an [`Evaluator`]'s offset table ([`fill_offsets`]): on
+/// bare-metal targets only, where reading a pair's cell offset from it
+/// instead of computing `|dy * w| + |dx|` saves about 8 of 28 instructions
+/// per pair and step of a candidate's links on the Cortex-M4, for 2 KiB of
+/// RAM with the `small` capacities (elsewhere the planner's 64 KiB bound of
+/// the C planner leaves no room with `small`, and x86 gains less). Both
+/// ways read the same CSI.
+const OFFSET_ENTRIES: usize = if cfg!(target_os = "none") {
+    4 * MAX_CELLS
+} else {
+    0
+};
+const _: () = assert!(OFFSET_ENTRIES == 0 || OFFSET_ENTRIES.is_power_of_two());
+/// An index into the offset table is taken modulo its size (no bound check).
+const OFFSET_MASK: usize = OFFSET_ENTRIES.saturating_sub(1);
+
+/// The position of cell `(x, y)` of a grid `width` cells wide, for a
+/// table of [`fill_offsets`]: `y (2 width - 1) + x`.
+#[inline(always)]
+fn offset_position(x: u16, y: u16, width: usize) -> u16 {
+    (y as usize * (2 * width - 1) + x as usize) as u16
+}
+
+/// Fills `table` so that for two cells `(xi, yi)`, `(xj, yj)` of a grid of
+/// `width x height` cells, at positions `pi`, `pj` ([`offset_position`]),
+/// `table[pi - pj + bias]` is their offset in a level's CSI table,
+/// `|yi - yj| width + |xi - xj|`, with `bias` = [`offsets_bias`]. Every
+/// difference of two cells' positions plus `bias` is below `(2 height - 1)
+/// (2 width - 1) < 4 width height`; the entries from there on are left as
+/// they are. Nothing is written when `table` is shorter.
+fn fill_offsets(table: &mut [u16], width: usize, height: usize) {
+    let pw = (2 * width).saturating_sub(1);
+    let Some(t) = table.get_mut(..(2 * height).saturating_sub(1) * pw) else {
+        return;
+    };
+    let (y0, x0) = (height.saturating_sub(1), width.saturating_sub(1));
+    for (k, o) in t.iter_mut().enumerate() {
+        let (dy, dx) = ((k / pw).abs_diff(y0), (k % pw).abs_diff(x0));
+        *o = (dy * width + dx) as u16;
+    }
+}
+
+/// The position difference of a cell to itself in a table of
+/// [`fill_offsets`]: `(height - 1) (2 width - 1) + width - 1`.
+#[inline]
+fn offsets_bias(width: usize, height: usize) -> usize {
+    height.saturating_sub(1) * (2 * width).saturating_sub(1) + width.saturating_sub(1)
 }
 
 /// Agents whose VoM table an [`Evaluator`] keeps between evaluations: all,
@@ -255,6 +308,8 @@ impl Evaluator {
             reward_i: REWARD_I,
             tmp: [0.0; MAX_STEPS + 1],
             vom_tables: VOM_TABLES,
+            offsets: [0; OFFSET_ENTRIES],
+            offsets_for: [0; 2],
         }
     }
 
@@ -385,6 +440,45 @@ fn pair_links(
         let c = lv[off & CELL_MASK];
         *ai = fmax(*ai, c);
         *aj = fmax(*aj, c);
+    }
+}
+
+/// A pair's positions on the fast path with an offset table ([`fill_offsets`]).
+struct PairCells<'a> {
+    pi: &'a [u16],
+    pj: &'a [u16],
+    bias: usize,
+    offsets: &'a [u16; OFFSET_ENTRIES],
+}
+
+impl PairCells<'_> {
+    /// The cell offset of the positions `pi` and `pj`.
+    #[inline(always)]
+    fn offset(&self, pi: u16, pj: u16) -> usize {
+        let d = (pi as usize)
+            .wrapping_add(self.bias)
+            .wrapping_sub(pj as usize);
+        self.offsets.get(d & OFFSET_MASK).copied().unwrap_or(0) as usize & CELL_MASK
+    }
+}
+
+/// [`pair_links`] with each step's cell offset read from the offset table
+/// (the same offsets, for positions of the grid's cells).
+#[inline(never)]
+fn pair_links_mapped(p: PairCells<'_>, lv: &[f32; MAX_CELLS], ai: &mut [f32], aj: &mut [f32]) {
+    let pos = p.pi.iter().zip(p.pj);
+    for (((&pi, &pj), ai), aj) in pos.zip(ai.iter_mut()).zip(aj.iter_mut()) {
+        let c = lv[p.offset(pi, pj)];
+        *ai = fmax(*ai, c);
+        *aj = fmax(*aj, c);
+    }
+}
+
+/// [`pair_csis`] with each step's cell offset read from the offset table.
+#[inline(never)]
+fn pair_csis_mapped(p: PairCells<'_>, lv: &[f32; MAX_CELLS], cs: &mut [f32]) {
+    for ((&pi, &pj), c) in p.pi.iter().zip(p.pj).zip(cs.iter_mut()) {
+        *c = lv[p.offset(pi, pj)];
     }
 }
 
@@ -584,10 +678,35 @@ pub(crate) fn run<O: Observer>(
         // Pass 1: positions, agent by agent: x and y * width (a pair's cell
         // offset is then |dy * w| + |dx|, without a multiply). A cell of the
         // grid is `y * width + x`, so `y * width` is the cell less its `x`.
+        // On the fast path with an offset table, only `ys`, holding each
+        // cell's position for the table ([`fill_offsets`]).
+        let mapped = !O::LINKS && OFFSET_ENTRIES > 0;
+        let mut bias = 0usize;
+        if mapped {
+            let hgt = m.grid.height() as usize;
+            let key = [w as u16, hgt as u16];
+            bias = offsets_bias(w, hgt);
+            if ev.offsets_for != key {
+                fill_offsets(&mut ev.offsets, w, hgt);
+                ev.offsets_for = key;
+            }
+        }
         for i in 0..n {
             let l = life[i] as usize;
             let (xs, ys) = (&mut ev.xs[i][..l], &mut ev.ys[i][..l]);
-            if paths[i].len() >= l {
+            if mapped {
+                if paths[i].len() >= l {
+                    for (y, &c) in ys.iter_mut().zip(paths[i]) {
+                        let (cx, cy) = m.grid.xy(c);
+                        *y = offset_position(cx, cy, w);
+                    }
+                } else {
+                    for (s, y) in ys.iter_mut().enumerate() {
+                        let (cx, cy) = m.grid.xy(m.entity_cell(i, s).unwrap_or(0));
+                        *y = offset_position(cx, cy, w);
+                    }
+                }
+            } else if paths[i].len() >= l {
                 for ((x, y), &c) in xs.iter_mut().zip(ys.iter_mut()).zip(paths[i]) {
                     let cx = m.grid.xy(c).0;
                     *x = cx;
@@ -717,6 +836,23 @@ pub(crate) fn run<O: Observer>(
                         let usable = (csi >= 0.0) as u32;
                         pi[s] |= usable << j;
                         pj[s] |= usable << i;
+                    }
+                } else if mapped {
+                    let offsets = &ev.offsets;
+                    let cells = PairCells {
+                        pi: yi,
+                        pj: yj,
+                        bias,
+                        offsets,
+                    };
+                    if more_i | more_j == 0 {
+                        pair_links_mapped(cells, lv, ai, aj);
+                    } else {
+                        pair_csis_mapped(cells, lv, cs);
+                        for ((ai, aj), &c) in ai.iter_mut().zip(aj.iter_mut()).zip(cs.iter()) {
+                            *ai = fmax(*ai, c);
+                            *aj = fmax(*aj, c);
+                        }
                     }
                 } else if more_i | more_j == 0 {
                     // Only the first tables: each step's CSI folded at once.
@@ -1163,4 +1299,41 @@ pub fn knowledge_at(
     };
     run(m, plan, evaluator, &mut obs);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offset_table_gives_the_cell_offsets() {
+        // Every pair of cells of a few grid shapes: the table's entry at the
+        // positions' difference is |dy| width + |dx|, worked out directly.
+        let mut t = [u16::MAX; 4 * 256];
+        for (w, h) in [
+            (1usize, 1usize),
+            (16, 16),
+            (5, 3),
+            (3, 7),
+            (256, 1),
+            (1, 256),
+            (13, 19),
+        ] {
+            t.fill(u16::MAX);
+            fill_offsets(&mut t, w, h);
+            let bias = offsets_bias(w, h);
+            for (xi, yi) in (0..w).flat_map(|x| (0..h).map(move |y| (x, y))) {
+                for (xj, yj) in (0..w).flat_map(|x| (0..h).map(move |y| (x, y))).step_by(7) {
+                    let pi = offset_position(xi as u16, yi as u16, w) as usize;
+                    let pj = offset_position(xj as u16, yj as u16, w) as usize;
+                    let want = yi.abs_diff(yj) * w + xi.abs_diff(xj);
+                    assert_eq!(
+                        t[pi + bias - pj] as usize,
+                        want,
+                        "{w} x {h}: ({xi}, {yi}) ({xj}, {yj})"
+                    );
+                }
+            }
+        }
+    }
 }
