@@ -175,21 +175,22 @@ pub struct Evaluator {
     /// The cell offset of two positions by their difference ([`fill_offsets`]),
     /// for the grid `offsets_for` (`[width, height]`; `[0, 0]`: none yet).
     offsets: [u16; OFFSET_ENTRIES],
-    offsets_for: [u16; 2],
+    offsets_for: [u16; OFFSET_KEY],
 }
 
 /// Entries of an [`Evaluator`]'s offset table ([`fill_offsets`]): on
 /// bare-metal targets only, where reading a pair's cell offset from it
-/// instead of computing `|dy * w| + |dx|` saves about 8 of 28 instructions
+/// instead of computing `|dy * w| + |dx|` saves about 6 of 28 instructions
 /// per pair and step of a candidate's links on the Cortex-M4, for 2 KiB of
-/// RAM with the `small` capacities (elsewhere the planner's 64 KiB bound of
-/// the C planner leaves no room with `small`, and x86 gains less). Both
-/// ways read the same CSI.
-const OFFSET_ENTRIES: usize = if cfg!(target_os = "none") {
-    4 * MAX_CELLS
-} else {
-    0
-};
+/// RAM with the `small` capacities (the x86-64 C planner with `small` has
+/// no 2 KiB to spare under its 64 KiB bound; hosts keep the arithmetic).
+/// Both ways read the same CSI.
+const OFFSET_ENTRIES: usize = if OFFSET_TABLE { 4 * MAX_CELLS } else { 0 };
+/// Whether an [`Evaluator`] has an offset table ([`OFFSET_ENTRIES`]).
+const OFFSET_TABLE: bool = cfg!(target_os = "none");
+/// Entries of the offset table's key (none without a table, so that hosts'
+/// evaluators keep their size).
+const OFFSET_KEY: usize = if OFFSET_TABLE { 2 } else { 0 };
 const _: () = assert!(OFFSET_ENTRIES == 0 || OFFSET_ENTRIES.is_power_of_two());
 /// An index into the offset table is taken modulo its size (no bound check).
 const OFFSET_MASK: usize = OFFSET_ENTRIES.saturating_sub(1);
@@ -285,6 +286,8 @@ const fn zeros<T: Copy, const M: usize, const N: usize>(zero: T) -> [[T; M]; N] 
 impl Evaluator {
     /// Fresh scratch. Its tables hold zeros: every evaluation writes each
     /// entry it reads first.
+    // The constants below are the point (each is one memset, in place).
+    #[allow(clippy::large_const_arrays)]
     #[inline(always)]
     pub const fn new() -> Evaluator {
         // Nested tables are constants, so the compiler fills them with one
@@ -309,7 +312,7 @@ impl Evaluator {
             tmp: [0.0; MAX_STEPS + 1],
             vom_tables: VOM_TABLES,
             offsets: [0; OFFSET_ENTRIES],
-            offsets_for: [0; 2],
+            offsets_for: [0; OFFSET_KEY],
         }
     }
 
@@ -680,15 +683,16 @@ pub(crate) fn run<O: Observer>(
         // grid is `y * width + x`, so `y * width` is the cell less its `x`.
         // On the fast path with an offset table, only `ys`, holding each
         // cell's position for the table ([`fill_offsets`]).
-        let mapped = !O::LINKS && OFFSET_ENTRIES > 0;
+        let mapped = !O::LINKS && OFFSET_TABLE;
         let mut bias = 0usize;
         if mapped {
             let hgt = m.grid.height() as usize;
             let key = [w as u16, hgt as u16];
             bias = offsets_bias(w, hgt);
-            if ev.offsets_for != key {
+            let key = &key[..OFFSET_KEY];
+            if ev.offsets_for[..] != *key {
                 fill_offsets(&mut ev.offsets, w, hgt);
-                ev.offsets_for = key;
+                ev.offsets_for.copy_from_slice(key);
             }
         }
         for i in 0..n {
