@@ -172,6 +172,60 @@ pub struct Evaluator {
     /// Each agent's VoM by `delta`, kept for the next evaluation: a
     /// candidate usually keeps most lifetimes, so most tables are reused.
     vom_tables: [VomTable; KEPT_VOM_TABLES],
+    /// The cell offset of two positions by their difference ([`fill_offsets`]),
+    /// for the grid `offsets_for` (`[width, height]`; `[0, 0]`: none yet).
+    offsets: [u16; OFFSET_ENTRIES],
+    offsets_for: [u16; OFFSET_KEY],
+}
+
+/// Entries of an [`Evaluator`]'s offset table ([`fill_offsets`]): on
+/// bare-metal targets only, where reading a pair's cell offset from it
+/// instead of computing `|dy * w| + |dx|` saves about 6 of 28 instructions
+/// per pair and step of a candidate's links on the Cortex-M4, for 2 KiB of
+/// RAM with the `small` capacities (the x86-64 C planner with `small` has
+/// no 2 KiB to spare under its 64 KiB bound; hosts keep the arithmetic).
+/// Both ways read the same CSI.
+const OFFSET_ENTRIES: usize = if OFFSET_TABLE { 4 * MAX_CELLS } else { 0 };
+/// Whether an [`Evaluator`] has an offset table ([`OFFSET_ENTRIES`]).
+const OFFSET_TABLE: bool = cfg!(target_os = "none");
+/// Entries of the offset table's key (none without a table, so that hosts'
+/// evaluators keep their size).
+const OFFSET_KEY: usize = if OFFSET_TABLE { 2 } else { 0 };
+const _: () = assert!(OFFSET_ENTRIES == 0 || OFFSET_ENTRIES.is_power_of_two());
+/// An index into the offset table is taken modulo its size (no bound check).
+const OFFSET_MASK: usize = OFFSET_ENTRIES.saturating_sub(1);
+
+/// The position of cell `(x, y)` of a grid `width` cells wide, for a
+/// table of [`fill_offsets`]: `y (2 width - 1) + x`.
+#[inline(always)]
+fn offset_position(x: u16, y: u16, width: usize) -> u16 {
+    (y as usize * (2 * width - 1) + x as usize) as u16
+}
+
+/// Fills `table` so that for two cells `(xi, yi)`, `(xj, yj)` of a grid of
+/// `width x height` cells, at positions `pi`, `pj` ([`offset_position`]),
+/// `table[pi - pj + bias]` is their offset in a level's CSI table,
+/// `|yi - yj| width + |xi - xj|`, with `bias` = [`offsets_bias`]. Every
+/// difference of two cells' positions plus `bias` is below `(2 height - 1)
+/// (2 width - 1) < 4 width height`; the entries from there on are left as
+/// they are. Nothing is written when `table` is shorter.
+fn fill_offsets(table: &mut [u16], width: usize, height: usize) {
+    let pw = (2 * width).saturating_sub(1);
+    let Some(t) = table.get_mut(..(2 * height).saturating_sub(1) * pw) else {
+        return;
+    };
+    let (y0, x0) = (height.saturating_sub(1), width.saturating_sub(1));
+    for (k, o) in t.iter_mut().enumerate() {
+        let (dy, dx) = ((k / pw).abs_diff(y0), (k % pw).abs_diff(x0));
+        *o = (dy * width + dx) as u16;
+    }
+}
+
+/// The position difference of a cell to itself in a table of
+/// [`fill_offsets`]: `(height - 1) (2 width - 1) + width - 1`.
+#[inline]
+fn offsets_bias(width: usize, height: usize) -> usize {
+    height.saturating_sub(1) * (2 * width).saturating_sub(1) + width.saturating_sub(1)
 }
 
 /// Agents whose VoM table an [`Evaluator`] keeps between evaluations: all,
@@ -195,9 +249,11 @@ struct VomTable {
 }
 
 impl VomTable {
-    /// No table yet (no lifetime is `u32::MAX`).
+    /// No table yet: a key of zeros, which no mission's VoM has
+    /// (`n_meetings >= 1`), and zero bytes only, so that the evaluator's
+    /// constructor fills the kept tables with one memset ([`Evaluator::new`]).
     const EMPTY: VomTable = VomTable {
-        key: [u32::MAX; 3],
+        key: [0; 3],
         len: 0,
         t: [0.0; MAX_STEPS + 1],
     };
@@ -222,22 +278,41 @@ impl Default for Evaluator {
     }
 }
 
+/// A zeroed table of `N` rows (see [`Evaluator::new`]).
+const fn zeros<T: Copy, const M: usize, const N: usize>(zero: T) -> [[T; M]; N] {
+    [[zero; M]; N]
+}
+
 impl Evaluator {
-    /// Fresh scratch.
+    /// Fresh scratch. Its tables hold zeros: every evaluation writes each
+    /// entry it reads first.
+    // The constants below are the point (each is one memset, in place).
+    #[allow(clippy::large_const_arrays)]
     #[inline(always)]
     pub const fn new() -> Evaluator {
+        // Nested tables are constants, so the compiler fills them with one
+        // memset each (a repeat of a repeat is a loop of copies, which makes
+        // it build the whole value on the stack before copying it).
+        const XS: [[u16; MAX_STEPS]; MAX_AGENTS] = zeros(0);
+        const BEST: [[[f32; MAX_STEPS]; 3]; MAX_AGENTS] = zeros([0.0; MAX_STEPS]);
+        const PARTNERS: [[u32; MAX_STEPS]; MAX_AGENTS] = zeros(0);
+        const VOM: [[[f32; MAX_STEPS]; 2]; MAX_AGENTS] = zeros([0.0; MAX_STEPS]);
+        const REWARD_I: [[f32; MAX_STEPS]; MAX_AGENTS] = zeros(0.0);
+        const VOM_TABLES: [VomTable; KEPT_VOM_TABLES] = [VomTable::EMPTY; KEPT_VOM_TABLES];
         Evaluator {
             visits: [0; MAX_CELLS],
             gain: [0.0; MAX_STEPS],
             reward: [0.0; MAX_STEPS],
-            xs: [[0; MAX_STEPS]; MAX_AGENTS],
-            ys: [[0; MAX_STEPS]; MAX_AGENTS],
-            best: [[[NO_LINK; MAX_STEPS]; 3]; MAX_AGENTS],
-            partners: [[0; MAX_STEPS]; MAX_AGENTS],
-            vom: [[[f32::NAN; MAX_STEPS]; 2]; MAX_AGENTS],
-            reward_i: [[0.0; MAX_STEPS]; MAX_AGENTS],
+            xs: XS,
+            ys: XS,
+            best: BEST,
+            partners: PARTNERS,
+            vom: VOM,
+            reward_i: REWARD_I,
             tmp: [0.0; MAX_STEPS + 1],
-            vom_tables: [VomTable::EMPTY; KEPT_VOM_TABLES],
+            vom_tables: VOM_TABLES,
+            offsets: [0; OFFSET_ENTRIES],
+            offsets_for: [0; OFFSET_KEY],
         }
     }
 
@@ -273,6 +348,159 @@ fn step_gain(m: &Mission, visits: &mut [u16; MAX_CELLS], explorers: &[&[Cell]], 
         }
     }
     poc_gain
+}
+
+/// One explorer's visit of cell `c` in [`step_gain`]'s order: its gain added
+/// to `poc_gain`, the cell's visit count raised.
+#[inline(always)]
+fn visit(m: &Mission, visits: &mut [u16; MAX_CELLS], c: Cell, poc_gain: f32) -> f32 {
+    let c = c as usize & CELL_MASK;
+    let k = visits[c];
+    visits[c] = k.saturating_add(1);
+    poc_gain + m.sensor.gain(k, m.poc[c])
+}
+
+/// [`step_gain`] of steps `1..common` into `gain[1..common]` for the
+/// explorers `ex` (in agent order; 1 to 4 of them), whose paths all reach
+/// step `common - 1`: the same visits in the same order, one loop over the
+/// paths together per number of explorers, without a length test per
+/// visit. Returns `false`, having changed nothing, for another number of
+/// explorers or when a path or `gain` is shorter than `common`.
+fn steady_gains(
+    m: &Mission,
+    visits: &mut [u16; MAX_CELLS],
+    ex: &[&[Cell]],
+    common: usize,
+    gain: &mut [f32],
+) -> bool {
+    let steps = 1..common.max(1);
+    let Some(gain) = gain.get_mut(steps.clone()) else {
+        return false;
+    };
+    let mut p: [&[Cell]; 4] = [&[]; 4];
+    for (q, e) in p.iter_mut().zip(ex) {
+        match e.get(steps.clone()) {
+            Some(e) => *q = e,
+            None => return false,
+        }
+    }
+    let [a, b, c, d] = p;
+    let v = visits;
+    match ex.len() {
+        1 => {
+            for (g, &ca) in gain.iter_mut().zip(a) {
+                *g = visit(m, v, ca, 0.0);
+            }
+        }
+        2 => {
+            for (g, (&ca, &cb)) in gain.iter_mut().zip(a.iter().zip(b)) {
+                let x = visit(m, v, ca, 0.0);
+                *g = visit(m, v, cb, x);
+            }
+        }
+        3 => {
+            for (g, ((&ca, &cb), &cc)) in gain.iter_mut().zip(a.iter().zip(b).zip(c)) {
+                let x = visit(m, v, ca, 0.0);
+                let x = visit(m, v, cb, x);
+                *g = visit(m, v, cc, x);
+            }
+        }
+        4 => {
+            let cells = a.iter().zip(b).zip(c.iter().zip(d));
+            for (g, ((&ca, &cb), (&cc, &cd))) in gain.iter_mut().zip(cells) {
+                let x = visit(m, v, ca, 0.0);
+                let x = visit(m, v, cb, x);
+                let x = visit(m, v, cc, x);
+                *g = visit(m, v, cd, x);
+            }
+        }
+        _ => return false,
+    }
+    true
+}
+
+/// The links of one pair on the fast path of [`run`] (pass 2), when each
+/// folds into one table of each agent: at each step `s` of the shortest
+/// slice, the CSI at the pair's cell offset `|yi - yj| + |xi - xj|` (`y`
+/// times the grid width, as pass 1 leaves them) in the level's table `lv`,
+/// folded as `ai[s] = max(ai[s], csi)` and `aj[s] = max(aj[s], csi)`. A
+/// function of its own, so that its slices are the loop's only pointers
+/// (inside [`run`] they were addressed from the evaluator's base, with
+/// spills; about 10 fewer instructions per step on the Cortex-M4).
+#[inline(never)]
+fn pair_links(
+    xi: &[u16],
+    yi: &[u16],
+    xj: &[u16],
+    yj: &[u16],
+    lv: &[f32; MAX_CELLS],
+    ai: &mut [f32],
+    aj: &mut [f32],
+) {
+    let pos = xi.iter().zip(yi).zip(xj.iter().zip(yj));
+    for ((((&xi, &yi), (&xj, &yj)), ai), aj) in pos.zip(ai.iter_mut()).zip(aj.iter_mut()) {
+        let off = yi.abs_diff(yj) as usize + xi.abs_diff(xj) as usize;
+        let c = lv[off & CELL_MASK];
+        *ai = fmax(*ai, c);
+        *aj = fmax(*aj, c);
+    }
+}
+
+/// A pair's positions on the fast path with an offset table ([`fill_offsets`]).
+struct PairCells<'a> {
+    pi: &'a [u16],
+    pj: &'a [u16],
+    bias: usize,
+    offsets: &'a [u16; OFFSET_ENTRIES],
+}
+
+impl PairCells<'_> {
+    /// The cell offset of the positions `pi` and `pj`.
+    #[inline(always)]
+    fn offset(&self, pi: u16, pj: u16) -> usize {
+        let d = (pi as usize)
+            .wrapping_add(self.bias)
+            .wrapping_sub(pj as usize);
+        self.offsets.get(d & OFFSET_MASK).copied().unwrap_or(0) as usize & CELL_MASK
+    }
+}
+
+/// [`pair_links`] with each step's cell offset read from the offset table
+/// (the same offsets, for positions of the grid's cells).
+#[inline(never)]
+fn pair_links_mapped(p: PairCells<'_>, lv: &[f32; MAX_CELLS], ai: &mut [f32], aj: &mut [f32]) {
+    let pos = p.pi.iter().zip(p.pj);
+    for (((&pi, &pj), ai), aj) in pos.zip(ai.iter_mut()).zip(aj.iter_mut()) {
+        let c = lv[p.offset(pi, pj)];
+        *ai = fmax(*ai, c);
+        *aj = fmax(*aj, c);
+    }
+}
+
+/// [`pair_csis`] with each step's cell offset read from the offset table.
+#[inline(never)]
+fn pair_csis_mapped(p: PairCells<'_>, lv: &[f32; MAX_CELLS], cs: &mut [f32]) {
+    for ((&pi, &pj), c) in p.pi.iter().zip(p.pj).zip(cs.iter_mut()) {
+        *c = lv[p.offset(pi, pj)];
+    }
+}
+
+/// The CSIs of one pair ([`pair_links`], without the folds) into `cs`, at
+/// the steps of the shortest slice.
+#[inline(never)]
+fn pair_csis(
+    xi: &[u16],
+    yi: &[u16],
+    xj: &[u16],
+    yj: &[u16],
+    lv: &[f32; MAX_CELLS],
+    cs: &mut [f32],
+) {
+    let pos = xi.iter().zip(yi).zip(xj.iter().zip(yj));
+    for (((&xi, &yi), (&xj, &yj)), c) in pos.zip(cs.iter_mut()) {
+        let off = yi.abs_diff(yj) as usize + xi.abs_diff(xj) as usize;
+        *c = lv[off & CELL_MASK];
+    }
 }
 
 /// One agent's pass of VoM and cooperation reward on the fast path (no
@@ -431,14 +659,18 @@ pub(crate) fn run<O: Observer>(
         }
     }
 
-    // Detection gains, step by step, explorers in order (visit order matters).
+    // Detection gains, step by step, explorers in order (visit order matters):
+    // step 0, then the steps every explorer's path reaches, then the rest.
     if max_len > 0 {
         ev.gain[0] = step_gain(m, &mut ev.visits, &ex0[..n_ex0], 0);
     }
-    for s in 1..max_len {
-        ev.gain[s] = step_gain(m, &mut ev.visits, &ex[..n_ex], s);
+    let ex = &ex[..n_ex];
+    let common = ex.iter().map(|p| p.len()).min().unwrap_or(0).min(max_len);
+    let steady = steady_gains(m, &mut ev.visits, ex, common, &mut ev.gain);
+    for s in if steady { common.max(1) } else { 1 }..max_len {
+        ev.gain[s] = step_gain(m, &mut ev.visits, ex, s);
     }
-    for p in &ex[..n_ex] {
+    for p in ex {
         for &c in p.iter() {
             ev.visits[c as usize & CELL_MASK] = 0;
         }
@@ -447,21 +679,49 @@ pub(crate) fn run<O: Observer>(
     let mut out = Objective::default();
     if reward_on || O::LINKS {
         // Pass 1: positions, agent by agent: x and y * width (a pair's cell
-        // offset is then |dy * w| + |dx|, without a multiply).
+        // offset is then |dy * w| + |dx|, without a multiply). A cell of the
+        // grid is `y * width + x`, so `y * width` is the cell less its `x`.
+        // On the fast path with an offset table, only `ys`, holding each
+        // cell's position for the table ([`fill_offsets`]).
+        let mapped = !O::LINKS && OFFSET_TABLE;
+        let mut bias = 0usize;
+        if mapped {
+            let hgt = m.grid.height() as usize;
+            let key = [w as u16, hgt as u16];
+            bias = offsets_bias(w, hgt);
+            let key = &key[..OFFSET_KEY];
+            if ev.offsets_for[..] != *key {
+                fill_offsets(&mut ev.offsets, w, hgt);
+                ev.offsets_for.copy_from_slice(key);
+            }
+        }
         for i in 0..n {
             let l = life[i] as usize;
             let (xs, ys) = (&mut ev.xs[i][..l], &mut ev.ys[i][..l]);
-            if paths[i].len() >= l {
+            if mapped {
+                if paths[i].len() >= l {
+                    for (y, &c) in ys.iter_mut().zip(paths[i]) {
+                        let (cx, cy) = m.grid.xy(c);
+                        *y = offset_position(cx, cy, w);
+                    }
+                } else {
+                    for (s, y) in ys.iter_mut().enumerate() {
+                        let (cx, cy) = m.grid.xy(m.entity_cell(i, s).unwrap_or(0));
+                        *y = offset_position(cx, cy, w);
+                    }
+                }
+            } else if paths[i].len() >= l {
                 for ((x, y), &c) in xs.iter_mut().zip(ys.iter_mut()).zip(paths[i]) {
-                    let (cx, cy) = m.grid.xy(c);
+                    let cx = m.grid.xy(c).0;
                     *x = cx;
-                    *y = (cy as usize * w) as u16;
+                    *y = c.wrapping_sub(cx);
                 }
             } else {
                 for s in 0..l {
-                    let (cx, cy) = m.grid.xy(m.entity_cell(i, s).unwrap_or(0));
+                    let c = m.entity_cell(i, s).unwrap_or(0);
+                    let cx = m.grid.xy(c).0;
                     xs[s] = cx;
-                    ys[s] = (cy as usize * w) as u16;
+                    ys[s] = c.wrapping_sub(cx);
                 }
             }
         }
@@ -581,14 +841,30 @@ pub(crate) fn run<O: Observer>(
                         pi[s] |= usable << j;
                         pj[s] |= usable << i;
                     }
-                } else {
-                    // Each step's CSI first, then the folds into the first
-                    // tables: two loops with few live pointers each.
-                    let pos = xi.iter().zip(yi).zip(xj.iter().zip(yj));
-                    for (((&xi, &yi), (&xj, &yj)), c) in pos.zip(cs.iter_mut()) {
-                        let off = yi.abs_diff(yj) as usize + xi.abs_diff(xj) as usize;
-                        *c = lv[off & CELL_MASK];
+                } else if mapped {
+                    let offsets = &ev.offsets;
+                    let cells = PairCells {
+                        pi: yi,
+                        pj: yj,
+                        bias,
+                        offsets,
+                    };
+                    if more_i | more_j == 0 {
+                        pair_links_mapped(cells, lv, ai, aj);
+                    } else {
+                        pair_csis_mapped(cells, lv, cs);
+                        for ((ai, aj), &c) in ai.iter_mut().zip(aj.iter_mut()).zip(cs.iter()) {
+                            *ai = fmax(*ai, c);
+                            *aj = fmax(*aj, c);
+                        }
                     }
+                } else if more_i | more_j == 0 {
+                    // Only the first tables: each step's CSI folded at once.
+                    pair_links(xi, yi, xj, yj, lv, ai, aj);
+                } else {
+                    // Each step's CSI first (for the other tables too), then
+                    // the folds into the first tables.
+                    pair_csis(xi, yi, xj, yj, lv, cs);
                     for ((ai, aj), &c) in ai.iter_mut().zip(aj.iter_mut()).zip(cs.iter()) {
                         *ai = fmax(*ai, c);
                         *aj = fmax(*aj, c);
@@ -1027,4 +1303,41 @@ pub fn knowledge_at(
     };
     run(m, plan, evaluator, &mut obs);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offset_table_gives_the_cell_offsets() {
+        // Every pair of cells of a few grid shapes: the table's entry at the
+        // positions' difference is |dy| width + |dx|, worked out directly.
+        let mut t = [u16::MAX; 4 * 256];
+        for (w, h) in [
+            (1usize, 1usize),
+            (16, 16),
+            (5, 3),
+            (3, 7),
+            (256, 1),
+            (1, 256),
+            (13, 19),
+        ] {
+            t.fill(u16::MAX);
+            fill_offsets(&mut t, w, h);
+            let bias = offsets_bias(w, h);
+            for (xi, yi) in (0..w).flat_map(|x| (0..h).map(move |y| (x, y))) {
+                for (xj, yj) in (0..w).flat_map(|x| (0..h).map(move |y| (x, y))).step_by(7) {
+                    let pi = offset_position(xi as u16, yi as u16, w) as usize;
+                    let pj = offset_position(xj as u16, yj as u16, w) as usize;
+                    let want = yi.abs_diff(yj) * w + xi.abs_diff(xj);
+                    assert_eq!(
+                        t[pi + bias - pj] as usize,
+                        want,
+                        "{w} x {h}: ({xi}, {yi}) ({xj}, {yj})"
+                    );
+                }
+            }
+        }
+    }
 }
