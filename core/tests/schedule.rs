@@ -6,7 +6,9 @@
 mod common;
 
 use common::build;
-use nartplan_core::plan::anneal::{chain_candidates, level_of, level_start, Chain, State};
+use nartplan_core::plan::anneal::{
+    chain_candidates, level_of, level_start, temperature_scale, Chain, State,
+};
 use nartplan_core::plan::{plan, Outcome, PlannerConfig, Schedule};
 use nartplan_core::{Mission, MissionBuilder, Plan, UseCase};
 
@@ -17,9 +19,9 @@ fn env_a() -> Box<Mission> {
     build(&b).unwrap()
 }
 
-/// `T_init * alpha * ... * alpha` (`l` multiplications, in order).
-fn temperature(s: &Schedule, l: u32) -> f32 {
-    let mut t = s.t_init;
+/// `(T_init * scale) * alpha * ... * alpha` (`l` multiplications, in order).
+fn temperature(s: &Schedule, l: u32, scale: f32) -> f32 {
+    let mut t = s.t_init * scale;
     for _ in 0..l {
         t *= s.alpha;
     }
@@ -91,8 +93,9 @@ fn without_a_budget_the_level_is_n_over_per_level() {
 }
 
 /// Runs chain 0 of `cfg` one candidate at a time and checks each candidate's
-/// level and temperature; returns the candidates evaluated.
-fn walk_levels(m: &Mission, cfg: &PlannerConfig) -> u64 {
+/// level and temperature (the schedule's times `scale`); returns the
+/// candidates evaluated.
+fn walk_levels(m: &Mission, cfg: &PlannerConfig, scale: f32) -> u64 {
     let s = cfg.schedule;
     let levels = s.levels();
     let b = chain_candidates(cfg, 0);
@@ -104,7 +107,7 @@ fn walk_levels(m: &Mission, cfg: &PlannerConfig) -> u64 {
         assert_eq!(chain.level(), lv, "candidate {n} of {b}");
         assert_eq!(
             chain.temperature().to_bits(),
-            temperature(&s, lv).to_bits(),
+            temperature(&s, lv, scale).to_bits(),
             "candidate {n} of {b}"
         );
         let st = chain.run(m, 1);
@@ -124,7 +127,7 @@ fn chains_run_the_whole_temperature_range_in_their_budget() {
             budget: Some(budget),
             ..PlannerConfig::default()
         };
-        assert_eq!(walk_levels(&m, &cfg), budget);
+        assert_eq!(walk_levels(&m, &cfg, 1.0), budget);
     }
     // Without a budget, a short schedule of 4 levels of 30 candidates: the
     // level is floor(n / 30), as the paper's schedule.
@@ -141,13 +144,13 @@ fn chains_run_the_whole_temperature_range_in_their_budget() {
         budget: None,
         seed: 4,
     };
-    assert_eq!(walk_levels(&m, &cfg), 150);
+    assert_eq!(walk_levels(&m, &cfg, 1.0), 150);
     // A budget larger than the schedule stretches it: 2 * 150 candidates.
     let cfg = PlannerConfig {
         budget: Some(300),
         ..cfg
     };
-    assert_eq!(walk_levels(&m, &cfg), 300);
+    assert_eq!(walk_levels(&m, &cfg, 1.0), 300);
 }
 
 #[test]
@@ -274,4 +277,63 @@ fn a_budgeted_chain_starts_from_its_best_draw() {
         chain.initial_objective().score().to_bits(),
         eval.objective(&m, &plan).score().to_bits()
     );
+}
+
+/// A 16 x 16 grid of which only the `side` x `side` block in the lower left
+/// is valid, 3 UAVs, MUG.
+fn block(side: usize) -> Box<Mission> {
+    let mut valid = [false; 256];
+    for y in 0..side {
+        for x in 0..side {
+            valid[y * 16 + x] = true;
+        }
+    }
+    let mut b = MissionBuilder::new(16, 16, 200.0);
+    b.valid = Some(&valid);
+    b.cooperation = UseCase::Mug.cooperation();
+    b.uav().unwrap().uav().unwrap().uav().unwrap();
+    build(&b).unwrap()
+}
+
+#[test]
+fn temperature_scale_rule() {
+    // (256 / n)^(3/2), 256 / n clamped to [1/16, 4]; 1 without a budget.
+    let b = Some(20_000);
+    assert_eq!(temperature_scale(&env_a(), b).to_bits(), 1.0f32.to_bits());
+    assert_eq!(temperature_scale(&env_a(), None).to_bits(), 1.0f32.to_bits());
+    // 64 cells: 4 * sqrt(4) = 8.
+    assert_eq!(temperature_scale(&block(8), b), 8.0);
+    assert_eq!(temperature_scale(&block(8), None), 1.0);
+    // 16 cells: 256 / 16 = 16, clamped to 4: 8.
+    assert_eq!(temperature_scale(&block(4), b), 8.0);
+    // 144 cells: (16 / 9)^(3/2) = 64 / 27.
+    assert!((temperature_scale(&block(12), b) - 64.0 / 27.0).abs() < 1e-6);
+}
+
+#[test]
+fn a_budgeted_chain_runs_its_temperatures_scaled_to_the_mission() {
+    // 64 valid cells: the factor is 8 (by hand, above), every level's
+    // temperature is 8 T_init times alpha, level times, and the levels are
+    // the schedule's.
+    let m = block(8);
+    for budget in [7u64, 95, 400] {
+        let cfg = PlannerConfig {
+            chains: 1,
+            budget: Some(budget),
+            ..PlannerConfig::default()
+        };
+        assert_eq!(walk_levels(&m, &cfg, 8.0), budget);
+    }
+    // Without a budget the paper's temperatures (a short schedule).
+    let cfg = PlannerConfig {
+        schedule: Schedule {
+            t_init: 1.83e-3,
+            t_end: 1.5e-3,
+            alpha: 0.954,
+            per_level: 30,
+        },
+        chains: 1,
+        ..PlannerConfig::default()
+    };
+    assert_eq!(walk_levels(&m, &cfg, 1.0), 150);
 }

@@ -84,6 +84,32 @@ pub fn start_draws(cfg: &PlannerConfig, chain: u32) -> u64 {
     }
 }
 
+/// Valid cells of the missions the paper's temperatures were set for
+/// (environments A and B, 16 x 16): their budgeted chains keep those
+/// temperatures exactly ([`temperature_scale`]).
+pub const PAPER_VALID_CELLS: usize = 256;
+
+/// The factor a chain with a budget multiplies its schedule's temperatures by
+/// (`T_init` and so every level's, `T_end` too; the levels stay the
+/// schedule's): `r^(3/2)` with `r = 256 / n` for a mission of `n` valid cells,
+/// `r` clamped to `[1/16, 4]` (so the factor to `[1/64, 8]`); exactly 1 for
+/// 256 cells, and 1 without a budget (the paper's search, byte for byte).
+///
+/// Why: a move changes `J` by about the probability of the cells it visits
+/// anew, and that falls with the mission's size (the POC is spread over more
+/// cells), so the paper's temperatures, set for 256 cells, accept too much on
+/// a larger mission. Measured at 20,000 candidates (README, "Planning with a
+/// budget"): 24 x 24, 32 x 32 and `examples/real-size.toml` (858 cells)
+/// plan 4-5 % better; 8 x 8 and 12 x 12 about 1 % better.
+pub fn temperature_scale(m: &Mission, budget: Option<u64>) -> f32 {
+    let n = m.grid().n_valid();
+    if budget.is_none() || n == 0 {
+        return 1.0;
+    }
+    let r = (PAPER_VALID_CELLS as f32 / n as f32).clamp(1.0 / 16.0, 4.0);
+    r * libm::sqrtf(r)
+}
+
 /// Candidates chain `chain` of `cfg` evaluates: its share of the budget
 /// ([`chain_budget`]) when there is one, the whole schedule
 /// (`levels * per_level`) without. The chain's schedule is fitted to this
@@ -283,7 +309,16 @@ impl Chain {
             }
         }
         self.start_from_current(m, &cfg.schedule, chain_candidates(cfg, index));
+        self.scale_temperatures(temperature_scale(m, cfg.budget));
         Ok(())
+    }
+
+    /// Right after a start: the chain's temperatures are its schedule's times
+    /// `scale` ([`temperature_scale`]; 1 leaves them as they are).
+    pub fn scale_temperatures(&mut self, scale: f32) {
+        if scale != 1.0 {
+            self.temperature = self.schedule.t_init * scale;
+        }
     }
 
     /// Checks that the global rendezvous of `m` can be met at all

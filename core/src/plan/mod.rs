@@ -16,8 +16,8 @@ pub mod stream;
 mod tests;
 
 pub use anneal::{
-    chain_budget, chain_candidates, start_draws, Chain, ChainStatus, CANDIDATES_PER_START_DRAW,
-    MAX_START_DRAWS,
+    chain_budget, chain_candidates, start_draws, temperature_scale, Chain, ChainStatus,
+    CANDIDATES_PER_START_DRAW, MAX_START_DRAWS, PAPER_VALID_CELLS,
 };
 pub use group::{
     commitments, presumed_lost, replan_group, Commitment, Commitments, GroupRendezvous,

@@ -35,7 +35,7 @@ use crate::error::{Error, Item, Result};
 use crate::evaluate::Objective;
 use crate::mission::{Mission, Remainder, RestPoc};
 use crate::path::{Path, Plan};
-use crate::plan::anneal::{chain_candidates, chain_rng, Chain};
+use crate::plan::anneal::{chain_candidates, chain_rng, temperature_scale, Chain};
 use crate::plan::group::{all_uavs, fill};
 use crate::plan::moves::{clear_visits, count_visits, repair};
 use crate::plan::{better, drive, Outcome, PlannerConfig, Progress};
@@ -447,6 +447,9 @@ pub(crate) fn replan_members(
             }
         } else {
             chain.start(rm, cfg, c)?;
+        }
+        if c == 0 || group {
+            chain.scale_temperatures(temperature_scale(rm, cfg.budget));
         }
         if drive(chain, rm, c == last, &mut done, total, progress) {
             outcome = Outcome::Cancelled;
