@@ -300,7 +300,10 @@ fn temperature_scale_rule() {
     // (256 / n)^(3/2), 256 / n clamped to [1/16, 4]; 1 without a budget.
     let b = Some(20_000);
     assert_eq!(temperature_scale(&env_a(), b).to_bits(), 1.0f32.to_bits());
-    assert_eq!(temperature_scale(&env_a(), None).to_bits(), 1.0f32.to_bits());
+    assert_eq!(
+        temperature_scale(&env_a(), None).to_bits(),
+        1.0f32.to_bits()
+    );
     // 64 cells: 4 * sqrt(4) = 8.
     assert_eq!(temperature_scale(&block(8), b), 8.0);
     assert_eq!(temperature_scale(&block(8), None), 1.0);

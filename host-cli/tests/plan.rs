@@ -325,3 +325,53 @@ fn bad_experiment_inputs_are_refused() {
         "error: cannot read experiment output no-such-file.json",
     );
 }
+
+/// Env A with only its lower-left 8 x 8 block valid (64 cells), written to
+/// `name`.
+fn block_mission(name: &str) -> PathBuf {
+    let text = std::fs::read_to_string(env_a()).unwrap();
+    let rows: Vec<String> = (0..16)
+        .map(|y| {
+            // Rows from the top (y = 15) down; '.' valid.
+            let valid = 15 - y < 8;
+            let row: String = (0..16)
+                .map(|x| if valid && x < 8 { '.' } else { '#' })
+                .collect();
+            format!("  \"{row}\",")
+        })
+        .collect();
+    let grid = format!("[grid]\nvalid = [\n{}\n]", rows.join("\n"));
+    let out = scratch(name);
+    std::fs::write(&out, text.replacen("[grid]", &grid, 1)).unwrap();
+    out
+}
+
+#[test]
+fn a_budgeted_plan_records_its_temperature_scale() {
+    // 64 valid cells: (256 / 64)^(3/2) = 8, with a budget only; 256 cells
+    // (env A): no key, the paper's temperatures.
+    let m = block_mission("block64.toml");
+    let m = m.to_str().unwrap();
+    let o = run(&["plan", m, "--budget", "400", "--chains", "1", "--json"]);
+    let v = stdout_json(&o);
+    assert_eq!(v["parameters"]["temperature_scale"], 8.0);
+    let o = run(&["plan", m, "--per-level", "2", "--chains", "1", "--json"]);
+    let v = stdout_json(&o);
+    assert!(v["parameters"].get("temperature_scale").is_none());
+    let o = run(&["plan", m, "--budget", "400", "--chains", "1"]);
+    let text = String::from_utf8_lossy(&ok(&o).stdout).to_string();
+    assert!(text.contains("temperatures x 8.0000"), "{text}");
+    let a = env_a();
+    let o = run(&[
+        "plan",
+        a.to_str().unwrap(),
+        "--budget",
+        "400",
+        "--chains",
+        "1",
+        "--json",
+    ]);
+    assert!(stdout_json(&o)["parameters"]
+        .get("temperature_scale")
+        .is_none());
+}

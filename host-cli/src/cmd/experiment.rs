@@ -621,7 +621,9 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
         case,
         trials: args.trials,
         seed: args.search.seed,
-        parameters: parameters_json(&cfg0),
+        // The paper's environments have 256 valid cells: their temperatures
+        // are never scaled (`temperature_scale` 1, no key).
+        parameters: parameters_json(&cfg0, 1.0),
     };
     let jobs: Vec<(usize, u32)> = (0..rows.len())
         .flat_map(|r| (0..args.trials).map(move |t| (r, t)))

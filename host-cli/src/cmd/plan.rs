@@ -133,13 +133,20 @@ pub fn progress_bar(quiet: bool, total: u64) -> ProgressBar {
 }
 
 /// The `"parameters"` object of a plan file: what decides the result
-/// (chains, budget, schedule), not the thread count.
-pub fn parameters_json(cfg: &PlannerConfig) -> Value {
-    json!({
+/// (chains, budget, schedule), not the thread count; with
+/// `"temperature_scale"` when a budgeted chain's temperatures were scaled to
+/// the mission's size (`temperature_scale`, the factor of
+/// [`nartplan_core::plan::temperature_scale`]; absent when it is 1).
+pub fn parameters_json(cfg: &PlannerConfig, temperature_scale: f32) -> Value {
+    let mut p = json!({
         "chains": cfg.chains,
         "budget": cfg.budget,
         "schedule": schedule_json(&cfg.schedule),
-    })
+    });
+    if temperature_scale != 1.0 {
+        p["temperature_scale"] = num(temperature_scale);
+    }
+    p
 }
 
 /// A schedule as JSON: `t_init`, `t_end`, `alpha`, `per_level`, `levels`.
@@ -211,7 +218,8 @@ pub fn write_plan_file(
     let mut keys = Map::new();
     keys.insert("metrics".into(), Value::Object(metrics_json(&metrics)));
     keys.insert("seed".into(), Value::from(cfg.seed));
-    keys.insert("parameters".into(), parameters_json(cfg));
+    let scale = nartplan_core::plan::temperature_scale(m, cfg.budget);
+    keys.insert("parameters".into(), parameters_json(cfg, scale));
     keys.insert("outcome".into(), Value::from(outcome_name(outcome)));
     keys.extend(extra(&metrics));
     let text = to_json_text(&plan_file(m, plan, keys));
@@ -282,6 +290,14 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         cfg.schedule.levels(),
         cfg.schedule.per_level
     );
+    let scale = nartplan_core::plan::temperature_scale(&lm.mission, cfg.budget);
+    if scale != 1.0 {
+        let _ = writeln!(
+            o,
+            "         temperatures x {scale:.4} with the budget ({} valid cells; plan::temperature_scale)",
+            lm.mission.grid().n_valid()
+        );
+    }
     let _ = writeln!(
         o,
         "outcome  {} (best: chain {}, J {:.6} from its attraction start's {:.6}, gain {:+.6})",
