@@ -207,8 +207,8 @@ pub struct IncrementalEvaluator {
     partners: [[u32; CACHE_STEPS]; MAX_AGENTS],
     reward_i: [[f32; CACHE_STEPS]; MAX_AGENTS],
     /// CSI of each pair at each step through the longer of its two lives
-    /// ([`NO_LINK`] once one of them has ended); while a candidate is
-    /// pending, the candidate's values from `pfrom` (the plan's saved in `n_pcsi`).
+    /// ([`NO_LINK`] once one of them has ended), of the cached plan (a
+    /// pending candidate's changed values are in `n_pcsi`).
     pcsi: [[f32; CACHE_STEPS]; MAX_PAIRS],
     /// `VoM(delta)` below the plateau ([`crate::vom::VomCurve::table`]) of
     /// each agent for the whole lifetime `vom_key[i]` (steps, with `s0`;
@@ -229,10 +229,15 @@ pub struct IncrementalEvaluator {
     link_from: [u16; MAX_AGENTS],
     /// First step of the scratch rewards, per agent.
     vom_from: [u16; MAX_AGENTS],
+    /// End of the scratch rewards, per agent (from `vom_from`): from there
+    /// on the candidate's `C_i(s)` equal the cached plan's bit for bit (the
+    /// same lifetime, links and last exchanges; [`NONE`] with `vom_from`).
+    vom_to: [u16; MAX_AGENTS],
     changed: u32,
-    /// The cached plan's CSI of the pairs with a changed agent, steps
-    /// `pfrom..pto` of each ([`NONE`]: the pair did not change), while `pcsi`
-    /// holds the candidate's there (put back by a reject).
+    /// The candidate's CSI of the pairs with a changed agent, steps
+    /// `pfrom..pto` of each ([`NONE`]: the pair did not change; before
+    /// `pfrom` the candidate's are the cached plan's, in `pcsi`), copied
+    /// into `pcsi` by an accept (a reject leaves `pcsi` as it is).
     n_pcsi: [[f32; CACHE_STEPS]; MAX_PAIRS],
     pfrom: [u16; MAX_PAIRS],
     pto: [u16; MAX_PAIRS],
@@ -327,6 +332,7 @@ impl IncrementalEvaluator {
             pos_from: [NONE; MAX_AGENTS],
             link_from: [NONE; MAX_AGENTS],
             vom_from: [NONE; MAX_AGENTS],
+            vom_to: [NONE; MAX_AGENTS],
             changed: 0,
             n_pcsi: [[NO_LINK; CACHE_STEPS]; MAX_PAIRS],
             pfrom: [NONE; MAX_PAIRS],
@@ -629,7 +635,8 @@ impl IncrementalEvaluator {
                     let c = cell_index(cells[i as usize][s]);
                     let k = visits[c];
                     poc_gain += m.sensor.gain(k, m.poc[c]);
-                    visits[c] = k.saturating_add(1);
+                    // (Counts stay below `MAX_VISITS`: no wrap.)
+                    visits[c] = k.wrapping_add(1);
                 }
                 gain[s] = poc_gain;
             }
@@ -641,7 +648,7 @@ impl IncrementalEvaluator {
                         let c = cell_index(cells[i][s]);
                         let k = visits[c];
                         poc_gain += m.sensor.gain(k, m.poc[c]);
-                        visits[c] = k.saturating_add(1);
+                        visits[c] = k.wrapping_add(1);
                     }
                 }
                 gain[s] = poc_gain;
@@ -671,10 +678,17 @@ impl IncrementalEvaluator {
                         continue;
                     }
                     let vf = (self.vom_from[i] as usize).clamp(reward_from, l);
-                    let (old, new) = (&self.reward_i[i][reward_from..vf], &sc.reward_i[i][vf..l]);
+                    let vt = (self.vom_to[i] as usize).clamp(vf, l);
+                    let (old, new, tail) = (
+                        &self.reward_i[i][reward_from..vf],
+                        &sc.reward_i[i][vf..vt],
+                        &self.reward_i[i][vt..l],
+                    );
                     let (out_old, out_new) = out.split_at_mut(vf - reward_from);
+                    let (out_new, out_tail) = out_new.split_at_mut(vt - vf);
                     fold_add(out_old, old);
                     fold_add(out_new, new);
+                    fold_add(out_tail, tail);
                 }
             }
         }
@@ -774,9 +788,11 @@ impl IncrementalEvaluator {
             self.j_sum[r.clone()].copy_from_slice(&self.scratch.vom[0][1][r]);
         }
         if self.reward_on {
-            // `pcsi` holds the candidate's values already.
             for &p in self.changed_pairs[..self.n_changed_pairs].iter() {
-                self.pfrom[p as usize] = NONE;
+                let p = p as usize;
+                let r = self.pfrom[p] as usize..self.pto[p] as usize;
+                self.pcsi[p][r.clone()].copy_from_slice(&self.n_pcsi[p][r]);
+                self.pfrom[p] = NONE;
             }
             self.n_changed_pairs = 0;
             for i in 0..self.n {
@@ -789,8 +805,9 @@ impl IncrementalEvaluator {
                     self.partners[i][lf..l].copy_from_slice(&self.scratch.partners[i][lf..l]);
                 }
                 let vf = self.vom_from[i] as usize;
-                if vf < l {
-                    self.reward_i[i][vf..l].copy_from_slice(&self.scratch.reward_i[i][vf..l]);
+                let vt = (self.vom_to[i] as usize).min(l);
+                if vf < vt {
+                    self.reward_i[i][vf..vt].copy_from_slice(&self.scratch.reward_i[i][vf..vt]);
                 }
             }
         }
@@ -808,11 +825,9 @@ impl IncrementalEvaluator {
         if FULL_ONLY || self.changed == 0 {
             return;
         }
+        // The candidate's pair CSIs were written apart (`n_pcsi`).
         for &p in self.changed_pairs[..self.n_changed_pairs].iter() {
-            let p = p as usize;
-            let r = self.pfrom[p] as usize..self.pto[p] as usize;
-            self.pcsi[p][r.clone()].copy_from_slice(&self.n_pcsi[p][r]);
-            self.pfrom[p] = NONE;
+            self.pfrom[p as usize] = NONE;
         }
         self.n_changed_pairs = 0;
         if self.visits_dirty {
@@ -837,8 +852,8 @@ impl IncrementalEvaluator {
     }
 
     /// The candidate's CSI of every pair with a changed agent, from the pair's
-    /// first changed step to the end of the longer life (into `pcsi`, the plan's
-    /// values saved in `n_pcsi`; [`NO_LINK`] where one of the two is no longer
+    /// first changed step to the end of the longer life (into `n_pcsi`, the
+    /// plan's values staying in `pcsi`; [`NO_LINK`] where one of the two is no longer
     /// active). Each pair's link is computed once, for both of its agents.
     fn pairs_of_candidate(&mut self, m: &Mission) {
         self.n_changed_pairs = 0;
@@ -866,8 +881,7 @@ impl IncrementalEvaluator {
                 .csi
                 .get(off..off.saturating_add(MAX_CELLS))
                 .and_then(|t| t.try_into().ok());
-            self.n_pcsi[p][f..to].copy_from_slice(&self.pcsi[p][f..to]);
-            let out = &mut self.pcsi[p];
+            let out = &mut self.n_pcsi[p];
             if f < len {
                 // The cell offsets first (a loop the compiler vectorises),
                 // then the table's CSIs at them.
@@ -942,6 +956,7 @@ impl IncrementalEvaluator {
                 let f = if nl > 0 { 0 } else { NONE };
                 self.link_from[j] = f;
                 self.vom_from[j] = f;
+                self.vom_to[j] = nl as u16;
             } else {
                 // Rewards change from the first step whose links differ.
                 let (o0, o1, op) = (
@@ -955,17 +970,24 @@ impl IncrementalEvaluator {
                     &sc.partners[j][first..nl],
                 );
                 // (Agents with one table for both groups: `n1 == n0`, `o1 == o0`.)
-                let diff = if self.same_groups & (1 << j) != 0 {
-                    (0..nl - first).find(|&d| n0[d].to_bits() != o0[d].to_bits() || np[d] != op[d])
+                // The first and the last step whose links differ.
+                let (diff, last) = if self.same_groups & (1 << j) != 0 {
+                    let differs =
+                        |d: usize| n0[d].to_bits() != o0[d].to_bits() || np[d] != op[d];
+                    let diff = (0..nl - first).find(|&d| differs(d));
+                    (diff, diff.and_then(|d0| (d0..nl - first).rev().find(|&d| differs(d))))
                 } else {
-                    (0..nl - first).find(|&d| {
+                    let differs = |d: usize| {
                         n0[d].to_bits() != o0[d].to_bits()
                             || n1[d].to_bits() != o1[d].to_bits()
                             || np[d] != op[d]
-                    })
+                    };
+                    let diff = (0..nl - first).find(|&d| differs(d));
+                    (diff, diff.and_then(|d0| (d0..nl - first).rev().find(|&d| differs(d))))
                 };
                 self.link_from[j] = if first < nl { first as u16 } else { NONE };
                 self.vom_from[j] = diff.map_or(NONE, |d| (first + d) as u16);
+                self.vom_to[j] = last.map_or(NONE, |d| (first + d + 1) as u16);
             }
         }
     }
@@ -983,16 +1005,28 @@ impl IncrementalEvaluator {
         pp.fill(0);
         let same = self.same_groups & (1 << j) != 0;
         for l in self.order[j][..self.n_links[j] as usize].iter() {
-            let c = &self.pcsi[l.pair as usize][first..nl];
-            // A link that does not count leaves the max as it is (every
-            // value is at least `NO_LINK`).
-            if l.etd {
-                fold_max(b0, c);
+            let p = l.pair as usize;
+            // The candidate's CSIs: the cached plan's before the pair's first
+            // changed step (all of them if it did not change), then its own.
+            let pf = (self.pfrom[p] as usize).clamp(first, nl);
+            let parts = [
+                (&self.pcsi[p][first..pf], 0..pf - first),
+                (&self.n_pcsi[p][pf..nl], pf - first..nl - first),
+            ];
+            for (c, r) in parts {
+                if c.is_empty() {
+                    continue;
+                }
+                // A link that does not count leaves the max as it is (every
+                // value is at least `NO_LINK`).
+                if l.etd {
+                    fold_max(&mut b0[r.clone()], c);
+                }
+                if l.relay && !same {
+                    fold_max(&mut b1[r.clone()], c);
+                }
+                fold_usable(&mut pp[r], c, 1u32 << l.partner);
             }
-            if l.relay && !same {
-                fold_max(b1, c);
-            }
-            fold_usable(pp, c, 1u32 << l.partner);
         }
         if same {
             b1.copy_from_slice(b0);
@@ -1001,8 +1035,8 @@ impl IncrementalEvaluator {
 
     /// [`IncrementalEvaluator::fold_links_of`] for an agent `j` that did not
     /// change and whose only changed link is the one to agent `a` (steps
-    /// `first..nl`, within the pair's changed steps, whose cached CSIs are in
-    /// `n_pcsi`): the cached plan's best CSIs and partners with that link's
+    /// `first..nl`, within the pair's changed steps, whose candidate CSIs are
+    /// in `n_pcsi`): the cached plan's best CSIs and partners with that link's
     /// new CSI. A max is updated as `max(old best, new CSI)`, exact unless the
     /// link held the max and fell; those steps are re-folded over all of `j`'s
     /// links. Needs [`IncrementalEvaluator::update_links`] (then the max of a
@@ -1011,7 +1045,7 @@ impl IncrementalEvaluator {
     fn update_links_of(&mut self, j: usize, a: usize, first: usize, nl: usize) {
         let l = self.links[j][a];
         let p = l.pair as usize;
-        let (c_old, c_new) = (&self.n_pcsi[p][first..nl], &self.pcsi[p][first..nl]);
+        let (c_old, c_new) = (&self.pcsi[p][first..nl], &self.n_pcsi[p][first..nl]);
         let sc = &mut self.scratch;
         let same = self.same_groups & (1 << j) != 0;
         let bit = 1u32 << a;
@@ -1022,7 +1056,7 @@ impl IncrementalEvaluator {
             let (new, old) = (&mut b0[first..nl], &self.best[j][0][first..nl]);
             if update_max_usable(new, old, new_p, old_p, c_old, c_new, bit) > 0 {
                 let pairs = &self.group_pairs[j][0][..self.n_group_pairs[j][0] as usize];
-                refold_max(new, old, c_old, c_new, &self.pcsi, pairs, first);
+                refold_max(new, old, c_old, c_new, &self.pcsi, pairs, p, first);
             }
             b1[first..nl].copy_from_slice(new);
             return;
@@ -1040,7 +1074,7 @@ impl IncrementalEvaluator {
             }
             if update_max(new, old, c_old, c_new) > 0 {
                 let pairs = &self.group_pairs[j][g][..self.n_group_pairs[j][g] as usize];
-                refold_max(new, old, c_old, c_new, &self.pcsi, pairs, first);
+                refold_max(new, old, c_old, c_new, &self.pcsi, pairs, p, first);
             }
         }
         update_usable(new_p, old_p, c_new, bit);
@@ -1085,6 +1119,24 @@ impl IncrementalEvaluator {
                     break;
                 }
             }
+            // From `t` on the links are the cached plan's; the rewards are too
+            // once the last exchanges agree (`sync_to`).
+            let t = (self.vom_to[i] as usize).min(l);
+            let t = if t < l {
+                let sc = &self.scratch;
+                let last = [last_etd, last_relay];
+                sync_to(
+                    &sc.partners[i][r..t],
+                    &self.partners[i][r..l],
+                    [etd_mask, relay_mask],
+                    last,
+                    r,
+                    s0,
+                )
+            } else {
+                l
+            };
+            self.vom_to[i] = t as u16;
             let sc = &mut self.scratch;
             // `VoM(delta)` below its plateau (1 from there on): the values of
             // `VomCurve::at`, one load each. The table of the cached plan's
@@ -1111,17 +1163,22 @@ impl IncrementalEvaluator {
                 }
             };
             let steps = AgentSteps {
-                best_etd: &sc.best[i][0][r..l],
-                best_relay: &sc.best[i][1][r..l],
-                partners: &sc.partners[i][r..l],
+                best_etd: &sc.best[i][0][r..t],
+                best_relay: &sc.best[i][1][r..t],
+                partners: &sc.partners[i][r..t],
                 vom: vt,
                 from: r as u16 + s0,
                 last: [last_etd, last_relay],
                 masks: [etd_mask, relay_mask],
                 role_based,
+                single: AgentSteps::single_term(
+                    role_based,
+                    self.same_groups & (1 << i) != 0,
+                    [w1, w2],
+                ),
                 w: [w1, w2],
             };
-            let out = &mut sc.reward_i[i][r..l];
+            let out = &mut sc.reward_i[i][r..t];
             // The variant's factors fixed per loop (the same term, constants folded).
             let f = |vom, csi| RewardFactors { on: true, vom, csi };
             match (factors.on, factors.vom, factors.csi) {
@@ -1241,8 +1298,10 @@ fn update_max_usable(
 
 /// The steps [`update_max`] left to re-fold (where the changed link held the
 /// max `old` and fell), re-folded over `pairs`, the links that count for the
-/// max, in the mission's pair order (`pcsi`: the candidate's CSIs; the
-/// slices start at step `first`).
+/// max, in the mission's pair order (`pcsi`: the candidate's CSIs, except
+/// those of the changed pair `changed`, `c_new`; the slices start at step
+/// `first`).
+#[allow(clippy::too_many_arguments)]
 #[inline]
 fn refold_max(
     new: &mut [f32],
@@ -1251,6 +1310,7 @@ fn refold_max(
     c_new: &[f32],
     pcsi: &[[f32; CACHE_STEPS]; MAX_PAIRS],
     pairs: &[u8],
+    changed: usize,
     first: usize,
 ) {
     let steps = new.iter_mut().zip(old).zip(c_old.iter().zip(c_new));
@@ -1259,7 +1319,8 @@ fn refold_max(
             let s = first + d;
             let mut m = NO_LINK;
             for &k in pairs.iter() {
-                m = fmax(m, pcsi[k as usize][s]);
+                let k = k as usize;
+                m = fmax(m, if k == changed { nc } else { pcsi[k][s] });
             }
             *b = m;
         }
@@ -1369,6 +1430,9 @@ struct AgentSteps<'a> {
     /// The partners whose exchange resets each kind's VoM.
     masks: [u32; 2],
     role_based: bool,
+    /// The relay term adds nothing to the explorer term's bits
+    /// ([`AgentSteps::single_term`]): only `te` is computed.
+    single: bool,
     /// `w1`, `w2`.
     w: [f32; 2],
 }
@@ -1381,16 +1445,34 @@ impl AgentSteps<'_> {
     #[inline(never)]
     fn rewards(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
         if self.role_based {
-            self.rewards_in::<true>(out, term);
+            self.rewards_in::<true, false>(out, term);
+        } else if self.single {
+            self.rewards_in::<false, true>(out, term);
         } else {
-            self.rewards_in::<false>(out, term);
+            self.rewards_in::<false, false>(out, term);
         }
     }
 
-    /// [`AgentSteps::rewards`] with `role_based` fixed (`ROLE`): without
-    /// roles, one VoM (reset by any exchange) serves both terms.
+    /// Whether an agent's relay term `tr` leaves its explorer term `te`
+    /// unchanged bit for bit, `te + tr == te`, at every step: without roles
+    /// (one VoM for both terms), with the same best CSI for both groups
+    /// (`same_group`), `w2 = +0.0` and `w1` without a sign bit. Then
+    /// `te = w1 * x` and `tr = +0.0 * x` for the same `x = VoM * CSI` (or
+    /// both 0.0 without a link): a nonzero `te` absorbs the zero, and a zero
+    /// `te` has the sign of `x`, as `tr` does, so the sum is that zero.
+    fn single_term(role_based: bool, same_group: bool, w: [f32; 2]) -> bool {
+        !role_based && same_group && w[1].to_bits() == 0 && !w[0].is_sign_negative()
+    }
+
+    /// [`AgentSteps::rewards`] with `role_based` fixed (`ROLE`; without
+    /// roles, one VoM, reset by any exchange, serves both terms) and, with
+    /// `SINGLE` ([`AgentSteps::single_term`]), the explorer term alone.
     #[inline(always)]
-    fn rewards_in<const ROLE: bool>(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
+    fn rewards_in<const ROLE: bool, const SINGLE: bool>(
+        &self,
+        out: &mut [f32],
+        term: impl Fn(f32, f32, f32) -> f32,
+    ) {
         let vom = self.vom;
         let vom_at = |delta: u16| vom.get(delta as usize).copied().unwrap_or(1.0);
         let [mut last_etd, mut last_relay] = self.last;
@@ -1416,12 +1498,16 @@ impl AgentSteps<'_> {
             } else {
                 0.0
             };
-            let tr = if cr > NO_LINK {
-                term(w2, vom_relay, cr)
+            if SINGLE {
+                out[d] = te;
             } else {
-                0.0
-            };
-            out[d] = te + tr;
+                let tr = if cr > NO_LINK {
+                    term(w2, vom_relay, cr)
+                } else {
+                    0.0
+                };
+                out[d] = te + tr;
+            }
             last_etd = if p & etd_mask != 0 { now } else { last_etd };
             if ROLE {
                 last_relay = if p & relay_mask != 0 { now } else { last_relay };
@@ -1429,6 +1515,50 @@ impl AgentSteps<'_> {
             now = now.wrapping_add(1);
         }
     }
+}
+
+/// Where an agent's rewards from step `r` on (whose links differ from the
+/// cached plan's at steps `r..t` only, `t` = `r + cand.len()`) become the
+/// cached plan's again: `C_i(s)` reads the step's links and the last
+/// exchange of each kind before it (`masks`: the partners whose exchange
+/// resets the ETD and the relay VoM; a kind of mask 0 does not count), so
+/// from `t` on it is the cached plan's once both plans' last exchanges of
+/// each kind agree: at `t` if they do there, else after the first
+/// exchange of that kind from `t` on (the same in both plans). `cand` and
+/// `cached` are the two plans' usable partners from step `r` (`cached`
+/// through the end of the life), `before` the last exchanges (mission
+/// steps, `s0` added) before `r`, the same in both. Returns a step of
+/// `t..=r + cached.len()`.
+fn sync_to(
+    cand: &[u32],
+    cached: &[u32],
+    masks: [u32; 2],
+    before: [u16; 2],
+    r: usize,
+    s0: u16,
+) -> usize {
+    let t = cand.len();
+    let l = cached.len();
+    let mut to = t;
+    for (mask, before) in masks.into_iter().zip(before) {
+        if mask == 0 {
+            continue;
+        }
+        let last = |p: &[u32]| {
+            p.iter()
+                .rposition(|&p| p & mask != 0)
+                .map_or(before, |d| (r + d) as u16 + s0)
+        };
+        if last(cand) != last(&cached[..t.min(l)]) {
+            // Past the next exchange of this kind, or the end of the life.
+            let e = cached[t.min(l)..]
+                .iter()
+                .position(|&p| p & mask != 0)
+                .map_or(l, |d| t + d + 1);
+            to = to.max(e);
+        }
+    }
+    r + to
 }
 
 /// Takes the visits of steps `from..` (explorers living `lives`, at `cells`) out of `visits`.
@@ -1450,8 +1580,9 @@ fn unvisit(
             from
         };
         for &c in cells[i][start.min(lives[i] as usize)..lives[i] as usize].iter() {
-            let c = (c as usize).min(MAX_CELLS - 1);
-            visits[c] = visits[c].saturating_sub(1);
+            // A cell of the plan is counted in `visits`: no wrap.
+            let c = cell_index(c);
+            visits[c] = visits[c].wrapping_sub(1);
         }
     }
 }
