@@ -253,10 +253,12 @@ pub struct IncrementalEvaluator {
     /// The candidate's tables, in an [`Evaluator`]'s memory (free between
     /// candidates): gains `gain`, rewards `reward`, visit counts `visits`,
     /// links `best[i][0..2]` and `partners`, `C_i(s)` in `reward_i`; the
-    /// cached plan's cells the candidate overwrote (`pos_from..life`) in `xs`;
-    /// one pair's cell offsets at each step in `ys[0]`;
-    /// `E` and `J` summed through each step in `vom[0][0]` and `vom[0][1]`.
+    /// cached plan's coordinates the candidate overwrote (`pos_from..life`)
+    /// in `xs` and `ys` (a reject copies them back, and the cells are
+    /// `xs + ys`); `E` and `J` summed through each step in `vom[0][0]` and `vom[0][1]`.
     scratch: Evaluator,
+    /// One pair's cell offsets at each step ([`cell_offsets`]).
+    offs: [u16; CACHE_STEPS],
 }
 
 impl Default for IncrementalEvaluator {
@@ -350,6 +352,7 @@ impl IncrementalEvaluator {
                 missed_rendezvous: 0,
             },
             scratch: Evaluator::new(),
+            offs: [0; CACHE_STEPS],
         }
     }
 
@@ -593,7 +596,8 @@ impl IncrementalEvaluator {
             let f = self.pos_from[i] as usize;
             let old = self.life[i] as usize;
             if f < old {
-                self.scratch.xs[i][f..old].copy_from_slice(&self.cells[i][f..old]);
+                self.scratch.xs[i][f..old].copy_from_slice(&self.xs[i][f..old]);
+                self.scratch.ys[i][f..old].copy_from_slice(&self.ys[i][f..old]);
             }
             let path: &[Cell] = plan
                 .paths
@@ -629,16 +633,27 @@ impl IncrementalEvaluator {
                 .min()
                 .unwrap_or(0)
                 .clamp(from, n_max.max(from));
-            for s in from..all {
-                let mut poc_gain = 0.0f32;
-                for &i in explorers {
-                    let c = cell_index(cells[i as usize][s]);
-                    let k = visits[c];
-                    poc_gain += m.sensor.gain(k, m.poc[c]);
-                    // (Counts stay below `MAX_VISITS`: no wrap.)
-                    visits[c] = k.wrapping_add(1);
+            // Teams of up to 4 explorers with the explorer loop unrolled.
+            let row = |k: usize| &cells[explorers[k] as usize][from..all];
+            let gain_run = &mut gain[from..all];
+            match explorers.len() {
+                1 => run_gains(m, [row(0)], visits, gain_run),
+                2 => run_gains(m, [row(0), row(1)], visits, gain_run),
+                3 => run_gains(m, [row(0), row(1), row(2)], visits, gain_run),
+                4 => run_gains(m, [row(0), row(1), row(2), row(3)], visits, gain_run),
+                _ => {
+                    for s in from..all {
+                        let mut poc_gain = 0.0f32;
+                        for &i in explorers {
+                            let c = cell_index(cells[i as usize][s]);
+                            let k = visits[c];
+                            poc_gain += m.sensor.gain(k, m.poc[c]);
+                            // (Counts stay below `MAX_VISITS`: no wrap.)
+                            visits[c] = k.wrapping_add(1);
+                        }
+                        gain[s] = poc_gain;
+                    }
                 }
-                gain[s] = poc_gain;
             }
             for s in all..n_max {
                 let mut poc_gain = 0.0f32;
@@ -816,8 +831,9 @@ impl IncrementalEvaluator {
         self.obj = self.n_obj;
     }
 
-    /// Forgets the candidate: the cached plan stays.
-    pub fn reject(&mut self, m: &Mission) {
+    /// Forgets the candidate: the cached plan stays (at a cost of a copy of
+    /// the changed UAVs' coordinates; the mission `_m` is not needed).
+    pub fn reject(&mut self, _m: &Mission) {
         if !self.pending {
             return;
         }
@@ -840,13 +856,11 @@ impl IncrementalEvaluator {
             bits &= bits - 1;
             let f = self.pos_from[i] as usize;
             let old = self.life[i] as usize;
-            let w = m.grid.width();
-            for s in f..old {
-                let c = self.scratch.xs[i][s];
-                let (x, y) = m.grid.xy(c);
-                self.cells[i][s] = c;
-                self.xs[i][s] = x;
-                self.ys[i][s] = y * w;
+            if f < old {
+                let (xs, ys) = (&mut self.xs[i][f..old], &mut self.ys[i][f..old]);
+                xs.copy_from_slice(&self.scratch.xs[i][f..old]);
+                ys.copy_from_slice(&self.scratch.ys[i][f..old]);
+                add_cells(&mut self.cells[i][f..old], xs, ys);
             }
         }
     }
@@ -885,7 +899,7 @@ impl IncrementalEvaluator {
             if f < len {
                 // The cell offsets first (a loop the compiler vectorises),
                 // then the table's CSIs at them.
-                let offs = &mut self.scratch.ys[0][f..len];
+                let offs = &mut self.offs[f..len];
                 let (xa, xb) = (&self.xs[a][f..len], &self.xs[b][f..len]);
                 let (ya, yb) = (&self.ys[a][f..len], &self.ys[b][f..len]);
                 cell_offsets(offs, xa, xb, ya, yb);
@@ -972,10 +986,12 @@ impl IncrementalEvaluator {
                 // (Agents with one table for both groups: `n1 == n0`, `o1 == o0`.)
                 // The first and the last step whose links differ.
                 let (diff, last) = if self.same_groups & (1 << j) != 0 {
-                    let differs =
-                        |d: usize| n0[d].to_bits() != o0[d].to_bits() || np[d] != op[d];
+                    let differs = |d: usize| n0[d].to_bits() != o0[d].to_bits() || np[d] != op[d];
                     let diff = (0..nl - first).find(|&d| differs(d));
-                    (diff, diff.and_then(|d0| (d0..nl - first).rev().find(|&d| differs(d))))
+                    (
+                        diff,
+                        diff.and_then(|d0| (d0..nl - first).rev().find(|&d| differs(d))),
+                    )
                 } else {
                     let differs = |d: usize| {
                         n0[d].to_bits() != o0[d].to_bits()
@@ -983,7 +999,10 @@ impl IncrementalEvaluator {
                             || np[d] != op[d]
                     };
                     let diff = (0..nl - first).find(|&d| differs(d));
-                    (diff, diff.and_then(|d0| (d0..nl - first).rev().find(|&d| differs(d))))
+                    (
+                        diff,
+                        diff.and_then(|d0| (d0..nl - first).rev().find(|&d| differs(d))),
+                    )
                 };
                 self.link_from[j] = if first < nl { first as u16 } else { NONE };
                 self.vom_from[j] = diff.map_or(NONE, |d| (first + d) as u16);
@@ -1361,6 +1380,40 @@ fn cell_offsets(offs: &mut [u16], xa: &[u16], xb: &[u16], ya: &[u16], yb: &[u16]
         .zip(ya.iter().zip(yb));
     for ((o, (&xa, &xb)), (&ya, &yb)) in steps {
         *o = ya.abs_diff(yb) + xa.abs_diff(xb);
+    }
+}
+
+/// The gains of a run of steps in which every explorer is in the mission:
+/// `rows[k]` the cells of the `k`-th explorer at those steps (in agent
+/// order), each visit counted into `visits`, each step's gains summed in
+/// explorer order (from 0.0) into `gain`.
+#[inline(always)]
+fn run_gains<const N: usize>(
+    m: &Mission,
+    rows: [&[Cell]; N],
+    visits: &mut [u16; MAX_CELLS],
+    gain: &mut [f32],
+) {
+    let n = gain.len();
+    let rows = rows.map(|r| &r[..n]);
+    for (s, g) in gain.iter_mut().enumerate() {
+        let mut poc_gain = 0.0f32;
+        for r in rows.iter() {
+            let c = cell_index(r[s]);
+            let k = visits[c];
+            poc_gain += m.sensor.gain(k, m.poc[c]);
+            // (Counts stay below `MAX_VISITS`: no wrap.)
+            visits[c] = k.wrapping_add(1);
+        }
+        *g = poc_gain;
+    }
+}
+
+/// `cells[s] = xs[s] + ys[s]`: the cells at `x` and `y * width`.
+#[inline]
+fn add_cells(cells: &mut [Cell], xs: &[u16], ys: &[u16]) {
+    for ((c, &x), &y) in cells.iter_mut().zip(xs).zip(ys) {
+        *c = x + y;
     }
 }
 
