@@ -1038,13 +1038,15 @@ impl IncrementalEvaluator {
                 }
                 // A link that does not count leaves the max as it is (every
                 // value is at least `NO_LINK`).
+                let bit = 1u32 << l.partner;
                 if l.etd {
-                    fold_max(&mut b0[r.clone()], c);
+                    fold_max_usable(&mut b0[r.clone()], &mut pp[r.clone()], c, bit);
+                } else {
+                    fold_usable(&mut pp[r.clone()], c, bit);
                 }
                 if l.relay && !same {
-                    fold_max(&mut b1[r.clone()], c);
+                    fold_max(&mut b1[r], c);
                 }
-                fold_usable(&mut pp[r], c, 1u32 << l.partner);
             }
         }
         if same {
@@ -1268,6 +1270,20 @@ impl IncrementalEvaluator {
 fn fold_usable(partners: &mut [u32], c: &[f32], bit: u32) {
     for (p, &c) in partners.iter_mut().zip(c) {
         *p |= if c >= 0.0 { bit } else { 0 };
+    }
+}
+
+/// [`fold_max`] of `b` and [`fold_usable`] of `partners` with the same
+/// link's CSIs `c`, in one pass.
+// One index over three slices cut to one length (no bound checks in the loop).
+#[allow(clippy::needless_range_loop)]
+#[inline]
+fn fold_max_usable(b: &mut [f32], partners: &mut [u32], c: &[f32], bit: u32) {
+    let n = b.len();
+    let (partners, c) = (&mut partners[..n], &c[..n]);
+    for d in 0..n {
+        b[d] = fmax(b[d], c[d]);
+        partners[d] |= if c[d] >= 0.0 { bit } else { 0 };
     }
 }
 
@@ -1498,11 +1514,14 @@ impl AgentSteps<'_> {
     #[inline(never)]
     fn rewards(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
         if self.role_based {
-            self.rewards_in::<true, false>(out, term);
+            self.rewards_in::<true, false, false>(out, term);
+        } else if self.single && self.w[0] == 1.0 {
+            // `1.0 * x == x` for every `x` (never NaN): the weight's product folds away.
+            self.rewards_in::<false, true, true>(out, term);
         } else if self.single {
-            self.rewards_in::<false, true>(out, term);
+            self.rewards_in::<false, true, false>(out, term);
         } else {
-            self.rewards_in::<false, false>(out, term);
+            self.rewards_in::<false, false, false>(out, term);
         }
     }
 
@@ -1519,9 +1538,10 @@ impl AgentSteps<'_> {
 
     /// [`AgentSteps::rewards`] with `role_based` fixed (`ROLE`; without
     /// roles, one VoM, reset by any exchange, serves both terms) and, with
-    /// `SINGLE` ([`AgentSteps::single_term`]), the explorer term alone.
+    /// `SINGLE` ([`AgentSteps::single_term`]), the explorer term alone, with
+    /// `UNIT` its weight `w1 = 1.0`.
     #[inline(always)]
-    fn rewards_in<const ROLE: bool, const SINGLE: bool>(
+    fn rewards_in<const ROLE: bool, const SINGLE: bool, const UNIT: bool>(
         &self,
         out: &mut [f32],
         term: impl Fn(f32, f32, f32) -> f32,
@@ -1531,6 +1551,7 @@ impl AgentSteps<'_> {
         let [mut last_etd, mut last_relay] = self.last;
         let [etd_mask, relay_mask] = self.masks;
         let [w1, w2] = self.w;
+        let w1 = if UNIT { 1.0 } else { w1 };
         let mut now = self.from;
         let n = out.len();
         let (best_etd, best_relay, partners) = (
@@ -1540,9 +1561,9 @@ impl AgentSteps<'_> {
         );
         for d in 0..n {
             let (ce, cr, p) = (best_etd[d], best_relay[d], partners[d]);
-            let vom_etd = vom_at(now.saturating_sub(last_etd));
+            let vom_etd = vom_at(now.wrapping_sub(last_etd));
             let vom_relay = if ROLE {
-                vom_at(now.saturating_sub(last_relay))
+                vom_at(now.wrapping_sub(last_relay))
             } else {
                 vom_etd
             };

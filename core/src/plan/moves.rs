@@ -627,9 +627,12 @@ pub(crate) fn repair_logged(
     // Extend.
     while path.len() < cap {
         let Some(&last) = path.last() else { break };
-        // The best neighbour so far: gain, cell, direction, energy.
-        let mut found = false;
-        let (mut bg, mut bc, mut bd, mut be) = (0.0f32, 0 as Cell, 0u8, 0.0f32);
+        // The best neighbour so far: gain, cell, direction, energy. Gains are
+        // finite and never negative, so the first neighbour within the budget
+        // beats the initial -inf (none found while it stays).
+        let (mut bg, mut bc, mut bd, mut be) = (f32::NEG_INFINITY, 0 as Cell, 0u8, 0.0f32);
+        // A whole table (masked, the same entries as the cells' gains), or none.
+        let table = <&[f32; MAX_CELLS]>::try_from(&*gains).ok();
         // The valid neighbours in direction order (as `Grid::neighbour` finds them).
         let mut nbs = grid.neighbour_mask(last);
         while nbs != 0 {
@@ -640,16 +643,15 @@ pub(crate) fn repair_logged(
             if e > budget {
                 continue;
             }
-            let g = match gains.get(nb as usize) {
-                Some(&g) => g,
+            let g = match table {
+                Some(t) => t[nb as usize & (MAX_CELLS - 1)],
                 None => sensor.gain(visits[nb as usize], m.poc(nb)),
             };
-            if !found || g > bg || (g == bg && nb < bc) {
-                found = true;
+            if g > bg || (g == bg && nb < bc) {
                 (bg, bc, bd, be) = (g, nb, dir, e);
             }
         }
-        if !found {
+        if bg == f32::NEG_INFINITY {
             break;
         }
         let (nb, dir, e) = (bc, bd, be);
