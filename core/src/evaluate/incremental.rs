@@ -633,14 +633,18 @@ impl IncrementalEvaluator {
                 .min()
                 .unwrap_or(0)
                 .clamp(from, n_max.max(from));
-            // Teams of up to 4 explorers with the explorer loop unrolled.
+            // Teams of up to 8 explorers with the explorer loop unrolled.
             let row = |k: usize| &cells[explorers[k] as usize][from..all];
             let gain_run = &mut gain[from..all];
             match explorers.len() {
-                1 => run_gains(m, [row(0)], visits, gain_run),
-                2 => run_gains(m, [row(0), row(1)], visits, gain_run),
-                3 => run_gains(m, [row(0), row(1), row(2)], visits, gain_run),
-                4 => run_gains(m, [row(0), row(1), row(2), row(3)], visits, gain_run),
+                1 => run_gains::<1>(m, core::array::from_fn(row), visits, gain_run),
+                2 => run_gains::<2>(m, core::array::from_fn(row), visits, gain_run),
+                3 => run_gains::<3>(m, core::array::from_fn(row), visits, gain_run),
+                4 => run_gains::<4>(m, core::array::from_fn(row), visits, gain_run),
+                5 => run_gains::<5>(m, core::array::from_fn(row), visits, gain_run),
+                6 => run_gains::<6>(m, core::array::from_fn(row), visits, gain_run),
+                7 => run_gains::<7>(m, core::array::from_fn(row), visits, gain_run),
+                8 => run_gains::<8>(m, core::array::from_fn(row), visits, gain_run),
                 _ => {
                     for s in from..all {
                         let mut poc_gain = 0.0f32;
