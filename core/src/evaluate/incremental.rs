@@ -139,7 +139,7 @@ struct Link {
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
 /// nothing between candidates and may be lent out (bounded by the
-/// capacities: 1,034,912 bytes in all at the default capacity, 29,504 with
+/// capacities: 1,035,968 bytes in all at the default capacity, 29,704 with
 /// `small`, on x86-64; on bare-metal targets, which evaluate in full, only
 /// the scratch).
 #[derive(Clone)]
