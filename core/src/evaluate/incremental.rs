@@ -605,12 +605,16 @@ impl IncrementalEvaluator {
                 .map_or(&[], |p| &p[..]);
             let new = (n_life[i] as usize).min(path.len());
             let w = m.grid.width();
-            for s in f..new {
-                let c = path[s];
-                let (x, y) = m.grid.xy(c);
-                self.cells[i][s] = c;
-                self.xs[i][s] = x;
-                self.ys[i][s] = y * w;
+            if f < new {
+                let steps = path[f..new].iter().zip(
+                    self.cells[i][f..new]
+                        .iter_mut()
+                        .zip(self.xs[i][f..new].iter_mut().zip(&mut self.ys[i][f..new])),
+                );
+                for (&c, (cell, (x, yw))) in steps {
+                    let (cx, cy) = m.grid.xy(c);
+                    (*cell, *x, *yw) = (c, cx, cy * w);
+                }
             }
         }
         // Gains, step by step, explorers in order.
