@@ -604,7 +604,11 @@ typedef struct nart_plan_config {
     uint64_t seed;
     /**
      * Cap on candidates evaluated, all chains together; 0 = no cap, the
-     * whole schedule (default 0).
+     * whole schedule (default 0). With a cap each chain's schedule is fitted
+     * to its share, it starts from the best of several attraction draws,
+     * and its temperatures are the schedule's times `(256 / valid cells)^(3/2)`
+     * (factor clamped to [1/64, 8]; 1 for the paper's 256-cell missions):
+     * README, "Planning with a budget".
      */
     uint64_t budget;
     /**
