@@ -420,7 +420,8 @@ static void planning(void) {
         size_t big[2] = {NART_MAX_STEPS + 1, 1};
         EXPECT(nart_set_plan(p, two, big, 2), NART_CAPACITY_EXCEEDED);
     }
-    two[len0 - 1] = (uint16_t)(two[len0 - 2] + 16); /* two rows away: not a move */
+    /* Two rows away on the 8 x 8 grid (up, or down from the top two rows): not a move. */
+    two[len0 - 1] = (uint16_t)(two[len0 - 2] < 48 ? two[len0 - 2] + 16 : two[len0 - 2] - 16);
     EXPECT(nart_set_plan(p, two, lens, 2), NART_INVALID_PLAN);
     CHECK(last_error_has(p, "not a move to a neighbouring cell"));
     two[len0 - 1] = 999; /* off the grid */
