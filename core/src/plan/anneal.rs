@@ -308,17 +308,9 @@ impl Chain {
                 }
             }
         }
-        self.start_from_current(m, &cfg.schedule, chain_candidates(cfg, index));
-        self.scale_temperatures(temperature_scale(m, cfg.budget));
+        let scale = temperature_scale(m, cfg.budget);
+        self.start_from_current(m, &cfg.schedule, chain_candidates(cfg, index), scale);
         Ok(())
-    }
-
-    /// Right after a start: the chain's temperatures are its schedule's times
-    /// `scale` ([`temperature_scale`]; 1 leaves them as they are).
-    pub fn scale_temperatures(&mut self, scale: f32) {
-        if scale != 1.0 {
-            self.temperature = self.schedule.t_init * scale;
-        }
     }
 
     /// Checks that the global rendezvous of `m` can be met at all
@@ -331,7 +323,8 @@ impl Chain {
     /// Starts from `plan` (which must be valid for `m`) instead of an attraction
     /// plan, to evaluate `budget` candidates: the whole temperature schedule is
     /// fitted to them (SPEC section 11; [`chain_candidates`] gives a chain's
-    /// number, `schedule.candidates()` the paper's schedule).
+    /// number, `schedule.candidates()` the paper's schedule), its temperatures
+    /// times `scale` ([`temperature_scale`]; 1: the schedule's).
     pub fn start_from(
         &mut self,
         m: &Mission,
@@ -339,15 +332,17 @@ impl Chain {
         schedule: &Schedule,
         rng: ChainRng,
         budget: u64,
+        scale: f32,
     ) {
         self.rng = rng;
         self.current.clone_from(plan);
-        self.start_from_current(m, schedule, budget);
+        self.start_from_current(m, schedule, budget, scale);
     }
 
     /// Starts from the best, by score, of `rest` (which must be valid for
     /// `m`) and the meeting starts of `m` (ties: `rest`, then the earlier
-    /// start), to evaluate `budget` candidates: a budgeted replan's chain 0
+    /// start), to evaluate `budget` candidates at the schedule's temperatures
+    /// times `scale`: a budgeted replan's chain 0
     /// ([`crate::plan::replan::meeting_steps`]). Returns the objective of `rest`.
     pub(crate) fn start_from_rest_or_meetings(
         &mut self,
@@ -356,6 +351,7 @@ impl Chain {
         schedule: &Schedule,
         rng: ChainRng,
         budget: u64,
+        scale: f32,
     ) -> Objective {
         self.rng = rng;
         self.current.clone_from(rest);
@@ -380,18 +376,20 @@ impl Chain {
                 self.current.clone_from(&self.candidate);
             }
         }
-        self.start_from_current(m, schedule, budget);
+        self.start_from_current(m, schedule, budget, scale);
         rest_obj
     }
 
-    fn start_from_current(&mut self, m: &Mission, schedule: &Schedule, budget: u64) {
+    /// Starts the search from `current`: `budget` candidates, the schedule's
+    /// temperatures times `scale` ([`temperature_scale`]).
+    fn start_from_current(&mut self, m: &Mission, schedule: &Schedule, budget: u64, scale: f32) {
         self.candidate.copy_from(&self.current);
         self.best.copy_from(&self.current);
         self.cur = self.evaluator.objective(m, &self.current);
         self.best_obj = self.cur;
         self.initial = self.cur;
         self.schedule = *schedule;
-        self.temperature = schedule.t_init;
+        self.temperature = schedule.t_init * scale;
         self.level = 0;
         self.levels = schedule.levels();
         self.next_level_at = level_start(1, self.levels, budget);

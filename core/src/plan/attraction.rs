@@ -315,27 +315,16 @@ pub fn initial_plan<R: Rng + ?Sized>(
     plan: &mut Plan,
     s: &mut AttractionScratch,
 ) {
-    walk(m, rng, plan, s, m.rendezvous_steps());
+    meeting_plan(m, rng, plan, s, m.rendezvous_steps());
 }
 
 /// The attraction start of [`initial_plan`] in its rendezvous form with the
-/// meeting steps `steps` (ascending, steps of `m`) instead of the mission's
+/// meeting steps `rv` (ascending, steps of `m`) instead of the mission's
 /// global rendezvous: with two UAVs or more, every UAV that can fly that far
-/// is in one cell with the others at each of `steps` (module docs), then the
+/// is in one cell with the others at each of `rv` (module docs), then the
 /// plain walk. A replan's meeting starts (README, "Replanning with a small
-/// budget"); with `steps` empty it is the plain attraction start.
+/// budget"); with `rv` empty it is the plain attraction start.
 pub fn meeting_plan<R: Rng + ?Sized>(
-    m: &Mission,
-    rng: &mut R,
-    plan: &mut Plan,
-    s: &mut AttractionScratch,
-    steps: &[u16],
-) {
-    walk(m, rng, plan, s, steps);
-}
-
-/// [`initial_plan`] with the rendezvous steps `rv`.
-fn walk<R: Rng + ?Sized>(
     m: &Mission,
     rng: &mut R,
     plan: &mut Plan,

@@ -422,6 +422,7 @@ pub(crate) fn replan_members(
     let mut best: Option<(Objective, u32)> = None;
     let mut current = Objective::default();
     let mut outcome = Outcome::Finished;
+    let scale = temperature_scale(rm, cfg.budget);
     for c in (0..cfg.chains).filter(|&c| runs(c)) {
         if c == 0 && !group && cfg.budget.is_some() {
             current = chain.start_from_rest_or_meetings(
@@ -430,6 +431,7 @@ pub(crate) fn replan_members(
                 &cfg.schedule,
                 chain_rng(cfg.seed, c),
                 share(c),
+                scale,
             );
         } else if c == 0 || group {
             chain.start_from(
@@ -438,6 +440,7 @@ pub(crate) fn replan_members(
                 &cfg.schedule,
                 chain_rng(cfg.seed, c),
                 share(c),
+                scale,
             );
             if c == 0 {
                 current = chain.initial_objective();
@@ -447,9 +450,6 @@ pub(crate) fn replan_members(
             }
         } else {
             chain.start(rm, cfg, c)?;
-        }
-        if c == 0 || group {
-            chain.scale_temperatures(temperature_scale(rm, cfg.budget));
         }
         if drive(chain, rm, c == last, &mut done, total, progress) {
             outcome = Outcome::Cancelled;
