@@ -295,8 +295,8 @@ impl LinkModel {
         }
     }
 
-    /// Communication strength index at `d_m` metres, in (-1, 1):
-    /// `x / (1 + |x|)` with `x = k * margin`.
+    /// Communication strength index at `d_m` metres, in (-1, 1) (in `f32`,
+    /// `[-1, 1]`: [`csi_of_margin`]): `x / (1 + |x|)` with `x = k * margin`.
     pub fn csi(&self, d_m: f32) -> f32 {
         csi_of_margin(self.params.csi_k, self.margin(d_m))
     }
@@ -324,10 +324,19 @@ impl LinkModel {
     }
 }
 
-/// The CSI smoothing `x / (1 + |x|)` of `x = k * margin`.
+/// The CSI smoothing `x / (1 + |x|)` of `x = k * margin` (`k` per dB or per
+/// metre, `margin` in dB or metres), in `[-1, 1]`. Where `k * margin`
+/// overflows `f32` (validation allows `k` and a distance-mode range up to
+/// 1e30 each) the CSI is the smoothing's limit, `-1` or `1`, not
+/// `inf / inf`: a CSI is never NaN, so its sign always decides the link. For
+/// finite `x` the value is the formula's (above `|x| = 2^24` it rounds to
+/// `+-1` anyway).
 #[inline]
 pub fn csi_of_margin(k: f32, margin: f32) -> f32 {
     let x = k * margin;
+    if x.is_infinite() {
+        return if x > 0.0 { 1.0 } else { -1.0 };
+    }
     x / (1.0 + libm::fabsf(x))
 }
 

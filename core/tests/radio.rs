@@ -298,6 +298,36 @@ fn distance_only_mode() {
     assert!(!r.usable(25.01));
 }
 
+/// `csi_k` and a distance-mode range just under validation's limit (1e30,
+/// exclusive) make `k * margin` overflow to infinity; the CSI is then the
+/// smoothing's limit (`x / (1 + |x|)` tends to +-1), not `inf / inf` = NaN,
+/// so the link inside the range is usable and its CSI is a number. By hand:
+/// the margin at 10 m is `9.9e29 + 1e-6 - 10 = 9.9e29` in f32 and
+/// `x = 9.9e29 * 9.9e29` overflows; with a 10 m range the margin at 1e30 m
+/// is about `-1e30`, `x = -inf`.
+#[test]
+fn csi_saturates_where_k_times_margin_overflows() {
+    let far = model(RadioParams {
+        csi_k: 9.9e29,
+        mode: LinkMode::Distance { range_m: 9.9e29 },
+        ..PAPER
+    });
+    assert_eq!(far.csi(10.0), 1.0);
+    assert!(far.usable(10.0));
+    let near = model(RadioParams {
+        csi_k: 9.9e29,
+        mode: LinkMode::Distance { range_m: 10.0 },
+        ..PAPER
+    });
+    assert_eq!(near.csi(1.0e30), -1.0);
+    assert!(!near.usable(1.0e30));
+    assert_eq!(csi_of_margin(f32::MAX, 2.0), 1.0);
+    assert_eq!(csi_of_margin(f32::MAX, -2.0), -1.0);
+    // Below overflow, the formula: the margin at 10 m is (10 + 1e-6) - 10, about 1e-6 in f32,
+    // so x is about 1e24 and x / (1 + x) rounds to 1.
+    assert_eq!(near.csi(10.0), 1.0);
+}
+
 #[test]
 fn normal_quantile_against_table() {
     // Standard normal quantiles, e.g. NIST/SEMATECH e-Handbook of Statistical Methods,
