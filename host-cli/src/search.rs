@@ -222,7 +222,7 @@ fn run_share(
     cfg: &PlannerConfig,
     share: &[Piece],
     take: Option<mpsc::Receiver<Box<Chain>>>,
-    hand: Option<mpsc::Sender<Box<Chain>>>,
+    hand: Option<&mpsc::Sender<Box<Chain>>>,
     slots: &Mutex<&mut Vec<Option<ChainResult>>>,
     done: &AtomicU64,
     stop: &AtomicBool,
@@ -238,9 +238,7 @@ fn run_share(
             let mut first = Box::new(Chain::new());
             start_chain(m, cfg, p.chain, &mut first)?;
             advance(m, &mut first, p.to, done, &mut || {});
-            let to = hand
-                .as_ref()
-                .ok_or_else(|| anyhow!("internal: no worker takes chain {}", p.chain))?;
+            let to = hand.ok_or_else(|| anyhow!("internal: no worker takes chain {}", p.chain))?;
             to.send(first)
                 .map_err(|_| anyhow!("the worker that ends chain {} stopped", p.chain))?;
             continue;
@@ -331,12 +329,15 @@ pub fn run_chains(
                     .name(format!("chains-{w}"))
                     .stack_size(WORKER_STACK_BYTES)
                     .spawn_scoped(s, move || {
-                        if let Err(e) = run_share(m, cfg, share, take, hand, slots, done, stop) {
+                        let r = run_share(m, cfg, share, take, hand.as_ref(), slots, done, stop);
+                        if let Err(e) = r {
                             let mut f = failure.lock().unwrap_or_else(|e| e.into_inner());
-                            // The first cause, not a worker that saw its partner stop.
                             f.get_or_insert(e);
                             stop.store(true, Ordering::Relaxed);
                         }
+                        // Only now may the worker this one hands to see it stop: a
+                        // failure is recorded before its partner's "stopped".
+                        drop(hand);
                     });
                 match worker {
                     Ok(h) => workers.push(h),
@@ -523,6 +524,32 @@ mod tests {
                 assert_eq!(a.stopped_by_budget, b.stopped_by_budget);
             }
             assert_eq!(many.iter().map(|r| r.evaluated).sum::<u64>(), 1523);
+        }
+    }
+
+    #[test]
+    fn a_chain_that_cannot_start_fails_the_run_with_its_cause() {
+        // Baseline B on a distance-only radio of 1.5 m with UAVs 2 m apart in
+        // altitude: no rendezvous can be met, so every chain's start fails.
+        // On 2 workers (3 chains: one split) the error is that cause, not a
+        // worker's partner stopping, and nothing waits forever.
+        let mut b = MissionBuilder::new(6, 6, 200.0);
+        b.cooperation = nartplan_core::UseCase::BaselineB.cooperation();
+        b.radio = nartplan_core::RadioParams {
+            mode: nartplan_core::LinkMode::Distance { range_m: 1.5 },
+            ..nartplan_core::RadioParams::PAPER_80211G
+        };
+        b.uav().unwrap().uav().unwrap();
+        let mut m = Box::new(Mission::new());
+        b.build_into(&mut m).unwrap();
+        let c = PlannerConfig {
+            chains: 3,
+            budget: Some(300),
+            ..cfg()
+        };
+        for t in [1, 2, 3] {
+            let e = run_chains(&m, &c, t, &AtomicU64::new(0), &mut || {}).unwrap_err();
+            assert!(e.to_string().contains("cannot be met"), "{t} threads: {e}");
         }
     }
 
