@@ -65,14 +65,20 @@ pub struct RouteScratch {
 const NONE: u16 = u16::MAX;
 
 impl RouteScratch {
-    /// Fresh scratch (usable in a static).
+    /// Fresh scratch (usable in a static). Zero bytes only: every search
+    /// ([`shortest_path`]) first resets the entries of the grid's cells it
+    /// reads, so the start values do not matter, and zeros let the compiler
+    /// write a scratch inside a bigger value in place with one memset (with
+    /// tables of `u16::MAX` beside tables of zeros it built the whole
+    /// attraction scratch, 6.9 KB on the Cortex-M4, on the stack and copied
+    /// it into the chain).
     #[inline(always)]
     pub const fn new() -> RouteScratch {
         RouteScratch {
-            cost: [Cost::INFINITE; MAX_CELLS],
-            prev: [NONE; MAX_CELLS],
+            cost: [Cost::ZERO; MAX_CELLS],
+            prev: [0; MAX_CELLS],
             heap: [0; MAX_CELLS],
-            pos: [NONE; MAX_CELLS],
+            pos: [0; MAX_CELLS],
             settled: [false; MAX_CELLS],
             back: [0; MAX_CELLS],
         }

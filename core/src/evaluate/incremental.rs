@@ -15,7 +15,7 @@
 //! order. A value is reused only when its inputs are bit for bit the same, so
 //! the objective equals a fresh [`Evaluator::objective`] bit for bit.
 
-use super::{fmax, fold_max, lifetimes, Evaluator, Objective, NO_LINK};
+use super::{fmax, fold_max, lifetimes, zeros, Evaluator, Objective, NO_LINK};
 use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_PAIRS, MAX_STEPS, MAX_VISITS};
 use crate::grid::Cell;
 use crate::mission::{AgentKind, Mission};
@@ -135,6 +135,16 @@ struct Link {
     relay: bool,
 }
 
+impl Link {
+    /// No link (zero bytes: pair 0, partner 0, no group).
+    const NONE: Link = Link {
+        pair: 0,
+        partner: 0,
+        etd: false,
+        relay: false,
+    };
+}
+
 /// The chain's evaluation state: the cached tables of the current plan,
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
@@ -249,14 +259,19 @@ pub struct IncrementalEvaluator {
     gain_from: usize,
     reward_from: usize,
     sum_from: usize,
-    n_obj: Objective,
     /// The candidate's tables, in an [`Evaluator`]'s memory (free between
     /// candidates): gains `gain`, rewards `reward`, visit counts `visits`,
     /// links `best[i][0..2]` and `partners`, `C_i(s)` in `reward_i`; the
     /// cached plan's coordinates the candidate overwrote (`pos_from..life`)
     /// in `xs` and `ys` (a reject copies them back, and the cells are
     /// `xs + ys`); `E` and `J` summed through each step in `vom[0][0]` and `vom[0][1]`.
+    // Declared after a `usize`, not after an `Objective`: the compiler lays
+    // fields out mostly in this order, and the padding at the end of an
+    // `Objective` next to the scratch made it build the scratch (17.6 KB
+    // on the Cortex-M4) on the stack and copy it into place
+    // ([`IncrementalEvaluator::new`]; 2 bytes of padding copied with it).
     scratch: Evaluator,
+    n_obj: Objective,
     /// One pair's cell offsets at each step ([`cell_offsets`]).
     offs: [u16; CACHE_STEPS],
 }
@@ -269,8 +284,23 @@ impl Default for IncrementalEvaluator {
 
 impl IncrementalEvaluator {
     /// An empty state; call [`IncrementalEvaluator::objective`] first.
+    // The constants below are the point (each is one memset, in place).
+    #[allow(clippy::large_const_arrays)]
     #[inline(always)]
     pub const fn new() -> IncrementalEvaluator {
+        // Nested tables are constants, as in `Evaluator::new`: a repeat of a
+        // repeat is a loop of copies, which makes the compiler build the
+        // whole value (the scratch evaluator with it) on the stack before
+        // copying it into place. The tables of `NO_LINK` stay repeats: a
+        // constant of them would be a copy of a table in flash on hosts,
+        // and on bare-metal targets they hold nothing ([`CACHE_STEPS`]).
+        const LINKS: [[Link; MAX_AGENTS]; MAX_AGENTS] = zeros(Link::NONE);
+        const GROUP_PAIRS: [[[u8; MAX_AGENTS]; 2]; CACHE_AGENTS] = zeros([0; MAX_AGENTS]);
+        const CELLS: [[Cell; CACHE_STEPS]; MAX_AGENTS] = zeros(0);
+        const PAIR_AGENTS: [[u8; 2]; MAX_PAIRS] = zeros(0);
+        const PARTNERS: [[u32; CACHE_STEPS]; MAX_AGENTS] = zeros(0);
+        const REWARD_I: [[f32; CACHE_STEPS]; MAX_AGENTS] = zeros(0.0);
+        const VOM_TAB: [[f32; VOM_ENTRIES]; VOM_AGENTS] = zeros(0.0);
         IncrementalEvaluator {
             degenerate: true,
             full: false,
@@ -284,31 +314,21 @@ impl IncrementalEvaluator {
             uavs: 0,
             reward_on: false,
             update_links: false,
-            order: [[Link {
-                pair: 0,
-                partner: 0,
-                etd: false,
-                relay: false,
-            }; MAX_AGENTS]; MAX_AGENTS],
+            order: LINKS,
             n_links: [0; MAX_AGENTS],
             link_mask: [0; MAX_AGENTS],
             same_groups: 0,
-            group_pairs: [[[0; MAX_AGENTS]; 2]; CACHE_AGENTS],
+            group_pairs: GROUP_PAIRS,
             n_group_pairs: [[0; 2]; CACHE_AGENTS],
-            links: [[Link {
-                pair: 0,
-                partner: 0,
-                etd: false,
-                relay: false,
-            }; MAX_AGENTS]; MAX_AGENTS],
-            pair_agents: [[0; 2]; MAX_PAIRS],
+            links: LINKS,
+            pair_agents: PAIR_AGENTS,
             pair_level: [0; MAX_PAIRS],
             n_pairs: 0,
             life: [0; MAX_AGENTS],
             max_len: 0,
-            cells: [[0; CACHE_STEPS]; MAX_AGENTS],
-            xs: [[0; CACHE_STEPS]; MAX_AGENTS],
-            ys: [[0; CACHE_STEPS]; MAX_AGENTS],
+            cells: CELLS,
+            xs: CELLS,
+            ys: CELLS,
             visits: [0; CACHE_CELLS],
             n_cells: 0,
             gain: [0.0; CACHE_STEPS],
@@ -316,10 +336,10 @@ impl IncrementalEvaluator {
             e_sum: [0.0; CACHE_STEPS],
             j_sum: [0.0; CACHE_STEPS],
             best: [[[NO_LINK; CACHE_STEPS]; 2]; MAX_AGENTS],
-            partners: [[0; CACHE_STEPS]; MAX_AGENTS],
-            reward_i: [[0.0; CACHE_STEPS]; MAX_AGENTS],
+            partners: PARTNERS,
+            reward_i: REWARD_I,
             pcsi: [[NO_LINK; CACHE_STEPS]; MAX_PAIRS],
-            vom_tab: [[0.0; VOM_ENTRIES]; VOM_AGENTS],
+            vom_tab: VOM_TAB,
             vom_len: [0; VOM_AGENTS],
             vom_key: [NONE; VOM_AGENTS],
             obj: Objective {
