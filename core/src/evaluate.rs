@@ -343,7 +343,7 @@ fn step_gain(m: &Mission, visits: &mut [u16; MAX_CELLS], explorers: &[&[Cell]], 
         if let Some(&c) = p.get(s) {
             let c = c as usize & CELL_MASK;
             let k = visits[c];
-            poc_gain += m.sensor.gain(k, m.poc[c]);
+            poc_gain += m.sensor.visit_gain(k, m.poc[c]);
             visits[c] = k.saturating_add(1);
         }
     }
@@ -357,7 +357,7 @@ fn visit(m: &Mission, visits: &mut [u16; MAX_CELLS], c: Cell, poc_gain: f32) -> 
     let c = c as usize & CELL_MASK;
     let k = visits[c];
     visits[c] = k.saturating_add(1);
-    poc_gain + m.sensor.gain(k, m.poc[c])
+    poc_gain + m.sensor.visit_gain(k, m.poc[c])
 }
 
 /// [`step_gain`] of steps `1..common` into `gain[1..common]` for the
@@ -542,22 +542,22 @@ impl FastAgent<'_> {
         reward_sum: &mut [f32],
     ) {
         let vt = self.vt;
-        let vom_at = |d: u16| vt.get(d as usize).copied().unwrap_or(1.0);
-        let (mut last_etd, mut last_relay) = (self.last_etd, self.last_relay);
+        let vom_at = |d: usize| vt.get(d).copied().unwrap_or(1.0);
+        // The steps since each last exchange, `now - s_i`, counted along:
+        // `s_i <= now` (a remainder mission's last exchanges are at most
+        // `s0`, mission validation; later ones are steps of this loop), so
+        // the count is the difference at every step, without a subtraction.
+        let mut d_etd = self.s0.saturating_sub(self.last_etd) as usize;
+        let mut d_relay = self.s0.saturating_sub(self.last_relay) as usize;
         let (w1, w2) = (self.w1, self.w2);
         let csi_factor = self.csi_factor;
-        let mut now = self.s0;
         let steps = be.iter().zip(br).zip(reset).zip(reward_sum.iter_mut());
         for (((&ce, &cr), &ca), r) in steps {
             let (has_etd, has_relay) = (ce > NO_LINK, cr > NO_LINK);
             if TE && TR {
                 if has_etd || has_relay {
-                    let ve = vom_at(now.saturating_sub(last_etd));
-                    let vr = if ROLE {
-                        vom_at(now.saturating_sub(last_relay))
-                    } else {
-                        ve
-                    };
+                    let ve = vom_at(d_etd);
+                    let vr = if ROLE { vom_at(d_relay) } else { ve };
                     let (fe, fr) = if csi_factor { (ce, cr) } else { (1.0, 1.0) };
                     let te = if has_etd { w1 * (ve * fe) } else { 0.0 };
                     let tr = if has_relay { w2 * (vr * fr) } else { 0.0 };
@@ -565,25 +565,27 @@ impl FastAgent<'_> {
                 }
             } else if TE {
                 if has_etd {
-                    let ve = vom_at(now.saturating_sub(last_etd));
+                    let ve = vom_at(d_etd);
                     *r += w1 * (ve * ce);
                 }
             } else if TR && has_relay {
-                let last = if ROLE { last_relay } else { last_etd };
-                let vr = vom_at(now.saturating_sub(last));
+                let d = if ROLE { d_relay } else { d_etd };
+                let vr = vom_at(d);
                 *r += w2 * (vr * cr);
             }
+            // An exchange at this step: `s_i = now`, one step before the next.
             if ROLE {
                 if TE && ce >= 0.0 {
-                    last_etd = now;
+                    d_etd = 0;
                 }
                 if TR && cr >= 0.0 {
-                    last_relay = now;
+                    d_relay = 0;
                 }
+                d_relay += 1;
             } else if ca >= 0.0 {
-                last_etd = now;
+                d_etd = 0;
             }
-            now = now.wrapping_add(1);
+            d_etd += 1;
         }
     }
 
