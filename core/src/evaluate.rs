@@ -344,7 +344,8 @@ fn step_gain(m: &Mission, visits: &mut [u16; MAX_CELLS], explorers: &[&[Cell]], 
             let c = c as usize & CELL_MASK;
             let k = visits[c];
             poc_gain += m.sensor.visit_gain(k, m.poc[c]);
-            visits[c] = k.saturating_add(1);
+            // At most `MAX_VISITS` visits in all: a count never wraps.
+            visits[c] = k.wrapping_add(1);
         }
     }
     poc_gain
@@ -356,7 +357,8 @@ fn step_gain(m: &Mission, visits: &mut [u16; MAX_CELLS], explorers: &[&[Cell]], 
 fn visit(m: &Mission, visits: &mut [u16; MAX_CELLS], c: Cell, poc_gain: f32) -> f32 {
     let c = c as usize & CELL_MASK;
     let k = visits[c];
-    visits[c] = k.saturating_add(1);
+    // At most `MAX_VISITS` visits in all: a count never wraps.
+    visits[c] = k.wrapping_add(1);
     poc_gain + m.sensor.visit_gain(k, m.poc[c])
 }
 
@@ -427,8 +429,12 @@ fn steady_gains(
 /// function of its own, so that its slices are the loop's only pointers
 /// (inside [`run`] they were addressed from the evaluator's base, with
 /// spills; about 10 fewer instructions per step on the Cortex-M4).
+///
+/// `CI` (`CJ`): the agent's table holds nothing yet, and the CSI is written
+/// instead of folded (its fold into a table of [`NO_LINK`] when no CSI is
+/// NaN, [`Mission::csi_no_nan`]: the same values; [`fold_or_write`]).
 #[inline(never)]
-fn pair_links(
+fn pair_links<const CI: bool, const CJ: bool>(
     xi: &[u16],
     yi: &[u16],
     xj: &[u16],
@@ -441,8 +447,22 @@ fn pair_links(
     for ((((&xi, &yi), (&xj, &yj)), ai), aj) in pos.zip(ai.iter_mut()).zip(aj.iter_mut()) {
         let off = yi.abs_diff(yj) as usize + xi.abs_diff(xj) as usize;
         let c = lv[off & CELL_MASK];
-        *ai = fmax(*ai, c);
-        *aj = fmax(*aj, c);
+        *ai = fold_or_write::<CI>(*ai, c);
+        *aj = fold_or_write::<CJ>(*aj, c);
+    }
+}
+
+/// A link's CSI `c` folded into a best CSI `b` (`fmax(b, c)`), or, with
+/// `WRITE`, written over it: the first link of a table of [`NO_LINK`], where
+/// `fmax(NO_LINK, c) = c` for every CSI of a table without NaN (all in
+/// `[-1, 1]`). Saves a load and a compare per step of about half the links
+/// of a team of three (the Cortex-M4's FPU has no `max`).
+#[inline(always)]
+fn fold_or_write<const WRITE: bool>(b: f32, c: f32) -> f32 {
+    if WRITE {
+        c
+    } else {
+        fmax(b, c)
     }
 }
 
@@ -468,12 +488,17 @@ impl PairCells<'_> {
 /// [`pair_links`] with each step's cell offset read from the offset table
 /// (the same offsets, for positions of the grid's cells).
 #[inline(never)]
-fn pair_links_mapped(p: PairCells<'_>, lv: &[f32; MAX_CELLS], ai: &mut [f32], aj: &mut [f32]) {
+fn pair_links_mapped<const CI: bool, const CJ: bool>(
+    p: PairCells<'_>,
+    lv: &[f32; MAX_CELLS],
+    ai: &mut [f32],
+    aj: &mut [f32],
+) {
     let pos = p.pi.iter().zip(p.pj);
     for (((&pi, &pj), ai), aj) in pos.zip(ai.iter_mut()).zip(aj.iter_mut()) {
         let c = lv[p.offset(pi, pj)];
-        *ai = fmax(*ai, c);
-        *aj = fmax(*aj, c);
+        *ai = fold_or_write::<CI>(*ai, c);
+        *aj = fold_or_write::<CJ>(*aj, c);
     }
 }
 
@@ -751,6 +776,13 @@ pub(crate) fn run<O: Observer>(
             pa[j] |= 1 << i;
         }
         let need_any = O::LINKS || !role_based;
+        // The tables of `NO_LINK` each link folds into (bit `t`: table `t`),
+        // by agent: on the fast path filled only where a fold first needs
+        // them; the first link of a table is written instead of folded
+        // ([`fold_or_write`]), and its steps past that link's are filled;
+        // tables no link wrote are filled after the links.
+        let write_first = !O::LINKS && m.csi_no_nan;
+        let mut unfilled = [0u8; MAX_AGENTS];
         let mut slot_r = [1u8; MAX_AGENTS];
         let mut slot_a = [2u8; MAX_AGENTS];
         for i in 0..n {
@@ -767,12 +799,18 @@ pub(crate) fn run<O: Observer>(
             let l = life[i] as usize;
             // Each table once (the groups often share table 0).
             let (r, a) = (slot_r[i] as usize, slot_a[i] as usize);
-            ev.best[i][0][..l].fill(NO_LINK);
-            if r != 0 {
-                ev.best[i][r][..l].fill(NO_LINK);
-            }
+            let mut t = 1u8 | 1 << r;
             if need_any && a != 0 && a != r {
-                ev.best[i][a][..l].fill(NO_LINK);
+                t |= 1 << a;
+            }
+            if write_first {
+                unfilled[i] = t;
+            } else {
+                for (k, b) in ev.best[i].iter_mut().enumerate() {
+                    if t & 1 << k != 0 {
+                        b[..l].fill(NO_LINK);
+                    }
+                }
             }
             if O::LINKS {
                 ev.partners[i][..l].fill(0);
@@ -821,6 +859,28 @@ pub(crate) fn run<O: Observer>(
             let (more_i, more_j) = (ti & !(1 << fi) & 0b110, tj & !(1 << fj) & 0b110);
             let (lo, hi) = ev.best.split_at_mut(j);
             let (bi, bj) = (&mut lo[i], &mut hi[0]);
+            let (li, lj) = (life[i] as usize, life[j] as usize);
+            // Whether the first tables are written (else each table a fold
+            // reads is filled first).
+            let simple = more_i | more_j == 0;
+            let (wi, wj) = (
+                simple && unfilled[i] & 1 << fi != 0,
+                simple && unfilled[j] & 1 << fj != 0,
+            );
+            for (k, b) in bi.iter_mut().enumerate() {
+                let folded = (!wi && k == fi) || more_i & 1 << k != 0;
+                if folded && unfilled[i] & 1 << k != 0 {
+                    b[..li].fill(NO_LINK);
+                    unfilled[i] &= !(1 << k);
+                }
+            }
+            for (k, b) in bj.iter_mut().enumerate() {
+                let folded = (!wj && k == fj) || more_j & 1 << k != 0;
+                if folded && unfilled[j] & 1 << k != 0 {
+                    b[..lj].fill(NO_LINK);
+                    unfilled[j] &= !(1 << k);
+                }
+            }
             {
                 let (ai, aj) = (&mut bi[fi][..len], &mut bj[fj][..len]);
                 let cs = &mut ev.tmp[..len];
@@ -851,8 +911,13 @@ pub(crate) fn run<O: Observer>(
                         bias,
                         offsets,
                     };
-                    if more_i | more_j == 0 {
-                        pair_links_mapped(cells, lv, ai, aj);
+                    if simple {
+                        match (wi, wj) {
+                            (false, false) => pair_links_mapped::<false, false>(cells, lv, ai, aj),
+                            (true, false) => pair_links_mapped::<true, false>(cells, lv, ai, aj),
+                            (false, true) => pair_links_mapped::<false, true>(cells, lv, ai, aj),
+                            (true, true) => pair_links_mapped::<true, true>(cells, lv, ai, aj),
+                        }
                     } else {
                         pair_csis_mapped(cells, lv, cs);
                         for ((ai, aj), &c) in ai.iter_mut().zip(aj.iter_mut()).zip(cs.iter()) {
@@ -860,9 +925,14 @@ pub(crate) fn run<O: Observer>(
                             *aj = fmax(*aj, c);
                         }
                     }
-                } else if more_i | more_j == 0 {
+                } else if simple {
                     // Only the first tables: each step's CSI folded at once.
-                    pair_links(xi, yi, xj, yj, lv, ai, aj);
+                    match (wi, wj) {
+                        (false, false) => pair_links::<false, false>(xi, yi, xj, yj, lv, ai, aj),
+                        (true, false) => pair_links::<true, false>(xi, yi, xj, yj, lv, ai, aj),
+                        (false, true) => pair_links::<false, true>(xi, yi, xj, yj, lv, ai, aj),
+                        (true, true) => pair_links::<true, true>(xi, yi, xj, yj, lv, ai, aj),
+                    }
                 } else {
                     // Each step's CSI first (for the other tables too), then
                     // the folds into the first tables.
@@ -879,6 +949,24 @@ pub(crate) fn run<O: Observer>(
                 }
                 if more_j & (1 << g) != 0 {
                     fold_max(&mut bj[g][..len], &ev.tmp[..len]);
+                }
+            }
+            // A written table: `NO_LINK` past the link's steps.
+            if wi {
+                bi[fi][len..li].fill(NO_LINK);
+                unfilled[i] &= !(1 << fi);
+            }
+            if wj {
+                bj[fj][len..lj].fill(NO_LINK);
+                unfilled[j] &= !(1 << fj);
+            }
+        }
+        // Tables no link wrote.
+        for i in 0..n {
+            let l = life[i] as usize;
+            for (k, b) in ev.best[i].iter_mut().enumerate() {
+                if unfilled[i] & 1 << k != 0 {
+                    b[..l].fill(NO_LINK);
                 }
             }
         }
