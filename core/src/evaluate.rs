@@ -600,17 +600,11 @@ impl FastAgent<'_> {
             }
             // An exchange at this step: `s_i = now`, one step before the next.
             if ROLE {
-                if TE && ce >= 0.0 {
-                    d_etd = 0;
-                }
-                if TR && cr >= 0.0 {
-                    d_relay = 0;
-                }
-                d_relay += 1;
-            } else if ca >= 0.0 {
-                d_etd = 0;
+                d_etd = if TE && ce >= 0.0 { 1 } else { d_etd + 1 };
+                d_relay = if TR && cr >= 0.0 { 1 } else { d_relay + 1 };
+            } else {
+                d_etd = if ca >= 0.0 { 1 } else { d_etd + 1 };
             }
-            d_etd += 1;
         }
     }
 
@@ -697,9 +691,17 @@ pub(crate) fn run<O: Observer>(
     for s in if steady { common.max(1) } else { 1 }..max_len {
         ev.gain[s] = step_gain(m, &mut ev.visits, ex, s);
     }
-    for p in ex {
-        for &c in p.iter() {
-            ev.visits[c as usize & CELL_MASK] = 0;
+    // The visit counts back to zeros: the whole table when it is small
+    // beside the visits (a memset: on the Cortex-M4 about 6 instructions per
+    // 16 bytes, against 4 per visit cleared), else the visited cells.
+    let n_visits: usize = ex.iter().map(|p| p.len()).sum();
+    if MAX_CELLS <= 4 * n_visits {
+        ev.visits.fill(0);
+    } else {
+        for p in ex {
+            for &c in p.iter() {
+                ev.visits[c as usize & CELL_MASK] = 0;
+            }
         }
     }
 
