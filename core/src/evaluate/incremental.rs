@@ -15,7 +15,7 @@
 //! order. A value is reused only when its inputs are bit for bit the same, so
 //! the objective equals a fresh [`Evaluator::objective`] bit for bit.
 
-use super::{fmax, fold_max, lifetimes, zeros, Evaluator, Objective, NO_LINK};
+use super::{fmax, fold_max, lifetimes, Evaluator, Objective, NO_LINK};
 use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_PAIRS, MAX_STEPS, MAX_VISITS};
 use crate::grid::Cell;
 use crate::mission::{AgentKind, Mission};
@@ -133,16 +133,6 @@ struct Link {
     etd: bool,
     /// The partner counts for this agent's `CSI^R` (it is a relay).
     relay: bool,
-}
-
-impl Link {
-    /// No link (zero bytes: pair 0, partner 0, no group).
-    const NONE: Link = Link {
-        pair: 0,
-        partner: 0,
-        etd: false,
-        relay: false,
-    };
 }
 
 /// The chain's evaluation state: the cached tables of the current plan,
@@ -284,23 +274,8 @@ impl Default for IncrementalEvaluator {
 
 impl IncrementalEvaluator {
     /// An empty state; call [`IncrementalEvaluator::objective`] first.
-    // The constants below are the point (each is one memset, in place).
-    #[allow(clippy::large_const_arrays)]
     #[inline(always)]
     pub const fn new() -> IncrementalEvaluator {
-        // Nested tables are constants, as in `Evaluator::new`: a repeat of a
-        // repeat is a loop of copies, which makes the compiler build the
-        // whole value (the scratch evaluator with it) on the stack before
-        // copying it into place. The tables of `NO_LINK` stay repeats: a
-        // constant of them would be a copy of a table in flash on hosts,
-        // and on bare-metal targets they hold nothing ([`CACHE_STEPS`]).
-        const LINKS: [[Link; MAX_AGENTS]; MAX_AGENTS] = zeros(Link::NONE);
-        const GROUP_PAIRS: [[[u8; MAX_AGENTS]; 2]; CACHE_AGENTS] = zeros([0; MAX_AGENTS]);
-        const CELLS: [[Cell; CACHE_STEPS]; MAX_AGENTS] = zeros(0);
-        const PAIR_AGENTS: [[u8; 2]; MAX_PAIRS] = zeros(0);
-        const PARTNERS: [[u32; CACHE_STEPS]; MAX_AGENTS] = zeros(0);
-        const REWARD_I: [[f32; CACHE_STEPS]; MAX_AGENTS] = zeros(0.0);
-        const VOM_TAB: [[f32; VOM_ENTRIES]; VOM_AGENTS] = zeros(0.0);
         IncrementalEvaluator {
             degenerate: true,
             full: false,
@@ -314,21 +289,31 @@ impl IncrementalEvaluator {
             uavs: 0,
             reward_on: false,
             update_links: false,
-            order: LINKS,
+            order: [[Link {
+                pair: 0,
+                partner: 0,
+                etd: false,
+                relay: false,
+            }; MAX_AGENTS]; MAX_AGENTS],
             n_links: [0; MAX_AGENTS],
             link_mask: [0; MAX_AGENTS],
             same_groups: 0,
-            group_pairs: GROUP_PAIRS,
+            group_pairs: [[[0; MAX_AGENTS]; 2]; CACHE_AGENTS],
             n_group_pairs: [[0; 2]; CACHE_AGENTS],
-            links: LINKS,
-            pair_agents: PAIR_AGENTS,
+            links: [[Link {
+                pair: 0,
+                partner: 0,
+                etd: false,
+                relay: false,
+            }; MAX_AGENTS]; MAX_AGENTS],
+            pair_agents: [[0; 2]; MAX_PAIRS],
             pair_level: [0; MAX_PAIRS],
             n_pairs: 0,
             life: [0; MAX_AGENTS],
             max_len: 0,
-            cells: CELLS,
-            xs: CELLS,
-            ys: CELLS,
+            cells: [[0; CACHE_STEPS]; MAX_AGENTS],
+            xs: [[0; CACHE_STEPS]; MAX_AGENTS],
+            ys: [[0; CACHE_STEPS]; MAX_AGENTS],
             visits: [0; CACHE_CELLS],
             n_cells: 0,
             gain: [0.0; CACHE_STEPS],
@@ -336,10 +321,10 @@ impl IncrementalEvaluator {
             e_sum: [0.0; CACHE_STEPS],
             j_sum: [0.0; CACHE_STEPS],
             best: [[[NO_LINK; CACHE_STEPS]; 2]; MAX_AGENTS],
-            partners: PARTNERS,
-            reward_i: REWARD_I,
+            partners: [[0; CACHE_STEPS]; MAX_AGENTS],
+            reward_i: [[0.0; CACHE_STEPS]; MAX_AGENTS],
             pcsi: [[NO_LINK; CACHE_STEPS]; MAX_PAIRS],
-            vom_tab: VOM_TAB,
+            vom_tab: [[0.0; VOM_ENTRIES]; VOM_AGENTS],
             vom_len: [0; VOM_AGENTS],
             vom_key: [NONE; VOM_AGENTS],
             obj: Objective {
