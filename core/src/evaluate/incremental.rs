@@ -249,14 +249,19 @@ pub struct IncrementalEvaluator {
     gain_from: usize,
     reward_from: usize,
     sum_from: usize,
-    n_obj: Objective,
     /// The candidate's tables, in an [`Evaluator`]'s memory (free between
     /// candidates): gains `gain`, rewards `reward`, visit counts `visits`,
     /// links `best[i][0..2]` and `partners`, `C_i(s)` in `reward_i`; the
     /// cached plan's coordinates the candidate overwrote (`pos_from..life`)
     /// in `xs` and `ys` (a reject copies them back, and the cells are
     /// `xs + ys`); `E` and `J` summed through each step in `vom[0][0]` and `vom[0][1]`.
+    // Declared after a `usize`, not after an `Objective`: the compiler lays
+    // fields out mostly in this order, and the padding at the end of an
+    // `Objective` next to the scratch made it build the scratch (17.6 KB
+    // on the Cortex-M4) on the stack and copy it into place
+    // ([`IncrementalEvaluator::new`]; 2 bytes of padding copied with it).
     scratch: Evaluator,
+    n_obj: Objective,
     /// One pair's cell offsets at each step ([`cell_offsets`]).
     offs: [u16; CACHE_STEPS],
 }
