@@ -575,18 +575,32 @@ impl IncrementalEvaluator {
         }
         self.visits_dirty = gain_from < max_len.max(n_max);
         if self.visits_dirty {
-            // Visits before `gain_from`: the cached plan's, less its later visits
-            // (into the scratch: a rejected candidate leaves the table as it was).
-            let nc = self.n_cells;
-            self.scratch.visits[..nc].copy_from_slice(&self.visits[..nc]);
-            unvisit(
-                &mut self.scratch.visits,
-                &self.cells,
-                self.explorers,
-                self.explorers_at_0,
-                gain_from,
-                &self.life,
-            );
+            // Visits before `gain_from` (into the scratch: a rejected candidate
+            // leaves the table as it was), by whichever passes fewer steps: the
+            // steps before it counted into the scratch's table (all zero
+            // between evaluations), or the cached plan's visits less its later
+            // ones (the same counts).
+            if 2 * gain_from <= max_len {
+                visit_before(
+                    &mut self.scratch.visits,
+                    &self.cells,
+                    self.explorers,
+                    self.explorers_at_0,
+                    gain_from,
+                    &self.life,
+                );
+            } else {
+                let nc = self.n_cells;
+                self.scratch.visits[..nc].copy_from_slice(&self.visits[..nc]);
+                unvisit(
+                    &mut self.scratch.visits,
+                    &self.cells,
+                    self.explorers,
+                    self.explorers_at_0,
+                    gain_from,
+                    &self.life,
+                );
+            }
         }
         // New positions (the old ones kept for reject and for the old links).
         let mut bits = changed & self.uavs;
@@ -1641,6 +1655,31 @@ fn sync_to(
         }
     }
     r + to
+}
+
+/// Counts the visits of steps `..to` (explorers living `lives`, at `cells`;
+/// at step 0 only those of `explorers_at_0`) into `visits`: from a table of
+/// zeros, the visits [`unvisit`] leaves of a whole plan's from `to` on.
+fn visit_before(
+    visits: &mut [u16; MAX_CELLS],
+    cells: &[[Cell; CACHE_STEPS]; MAX_AGENTS],
+    explorers: u32,
+    explorers_at_0: u32,
+    to: usize,
+    lives: &[u16; MAX_AGENTS],
+) {
+    let mut bits = explorers;
+    while bits != 0 {
+        let i = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        let start = usize::from(explorers_at_0 & (1 << i) == 0);
+        let end = to.min(lives[i] as usize);
+        for &c in cells[i][start.min(end)..end].iter() {
+            // (Counts stay below `MAX_VISITS`: no wrap.)
+            let c = cell_index(c);
+            visits[c] = visits[c].wrapping_add(1);
+        }
+    }
 }
 
 /// Takes the visits of steps `from..` (explorers living `lives`, at `cells`) out of `visits`.
