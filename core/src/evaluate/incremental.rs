@@ -58,6 +58,10 @@ const CACHE_AGENTS: usize = if FULL_ONLY { 0 } else { MAX_AGENTS };
 /// ([`IncrementalEvaluator::update_links_of`]).
 const UPDATE_FROM_LINKS: u8 = 4;
 
+/// Runs of steps up to which an agent's links are folded step by step
+/// ([`IncrementalEvaluator::fold_links_at`]: no set-up of the vectorised folds).
+const SCALAR_STEPS: usize = 4;
+
 /// No step: nothing changed.
 const NONE: u16 = u16::MAX;
 const _: () = assert!(
@@ -84,7 +88,8 @@ fn cell_index(c: Cell) -> usize {
 }
 
 /// What a move changed in a plan: the UAVs whose paths changed and, for each,
-/// the first step (cell index) that may differ.
+/// the first step (cell index) that may differ, and a run of later steps
+/// that are the same in both plans.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PlanChange {
     /// Changed UAVs, a bit mask of UAV indices.
@@ -92,6 +97,12 @@ pub struct PlanChange {
     /// First changed step of each changed UAV, by UAV index (steps before it
     /// are the same in both plans; a path may also end earlier or later).
     pub first: [u16; MAX_AGENTS],
+    /// Steps `same[u].0..same[u].1` (cell indices) of changed UAV `u` are
+    /// the same cells in both plans, which both have them: the changed
+    /// window of a move that ends before the path does (a replace, a 2-opt)
+    /// and the repair's change from its cut on. Empty (`(0, 0)`) unless
+    /// [`PlanChange::same_between`] says otherwise.
+    pub same: [(u16, u16); MAX_AGENTS],
 }
 
 impl PlanChange {
@@ -99,15 +110,18 @@ impl PlanChange {
     pub const NONE: PlanChange = PlanChange {
         mask: 0,
         first: [NONE; MAX_AGENTS],
+        same: [(0, 0); MAX_AGENTS],
     };
 
     /// Every UAV from step 0.
     pub const ALL: PlanChange = PlanChange {
         mask: u32::MAX,
         first: [0; MAX_AGENTS],
+        same: [(0, 0); MAX_AGENTS],
     };
 
-    /// Marks UAV `u` changed from step `step` on (keeping an earlier mark).
+    /// Marks UAV `u` changed from step `step` on (keeping an earlier mark;
+    /// forgetting its run of equal steps).
     #[inline]
     pub fn mark(&mut self, u: usize, step: usize) {
         if u < MAX_AGENTS {
@@ -118,6 +132,17 @@ impl PlanChange {
             } else {
                 self.first[u] = self.first[u].min(s);
             }
+            self.same[u] = (0, 0);
+        }
+    }
+
+    /// Says that steps `lo..hi` of changed UAV `u` are the same cells in
+    /// both plans (both paths have them); after the last [`PlanChange::mark`] of `u`.
+    #[inline]
+    pub fn same_between(&mut self, u: usize, lo: usize, hi: usize) {
+        if u < MAX_AGENTS && self.mask & (1 << u) != 0 && lo < hi {
+            let lim = NONE as usize - 1;
+            self.same[u] = (lo.min(lim) as u16, hi.min(lim) as u16);
         }
     }
 }
@@ -695,8 +720,9 @@ impl IncrementalEvaluator {
 
         let mut reward_from = NONE as usize;
         if self.reward_on {
-            self.links_of_candidate(m);
-            self.rewards_of_candidate(m);
+            let same = self.same_steps(m, change);
+            let split = self.links_of_candidate(m, same);
+            self.rewards_of_candidate(m, &split);
             for i in 0..n {
                 reward_from = reward_from.min(self.vom_from[i] as usize);
             }
@@ -771,6 +797,30 @@ impl IncrementalEvaluator {
             missed_rendezvous: missed,
         };
         self.n_obj
+    }
+
+    /// A run of steps `lo..hi` at which every agent of the candidate is where
+    /// it is in the cached plan, after the first changed step of the one
+    /// changed agent (a UAV whose move says so, [`PlanChange::same`], within
+    /// both its lives); `(0, 0)`: none.
+    fn same_steps(&self, m: &Mission, change: &PlanChange) -> (usize, usize) {
+        if self.changed.count_ones() != 1 {
+            return (0, 0);
+        }
+        let i = self.changed.trailing_zeros() as usize;
+        let a = &m.agents[i];
+        let u = a.uav as usize;
+        if a.kind != AgentKind::Uav || u >= MAX_AGENTS || change.mask & (1 << u) == 0 {
+            return (0, 0);
+        }
+        let (lo, hi) = change.same[u];
+        let lo = (lo as usize).max(self.pos_from[i] as usize);
+        let hi = (hi as usize).min(self.life[i].min(self.n_life[i]) as usize);
+        if lo < hi {
+            (lo, hi)
+        } else {
+            (0, 0)
+        }
     }
 
     /// The candidate's gain at step `s` of the explorers in `counting`, in
@@ -891,7 +941,10 @@ impl IncrementalEvaluator {
     /// first changed step to the end of the longer life (into `n_pcsi`, the
     /// plan's values staying in `pcsi`; [`NO_LINK`] where one of the two is no longer
     /// active). Each pair's link is computed once, for both of its agents.
-    fn pairs_of_candidate(&mut self, m: &Mission) {
+    /// At the steps `same` (an empty range or one at which every agent is
+    /// where it is in the cached plan, [`IncrementalEvaluator::same_steps`])
+    /// the cached plan's CSIs are copied.
+    fn pairs_of_candidate(&mut self, m: &Mission, same: (usize, usize)) {
         self.n_changed_pairs = 0;
         for p in 0..self.n_pairs {
             let (a, b) = (
@@ -918,7 +971,26 @@ impl IncrementalEvaluator {
                 .get(off..off.saturating_add(MAX_CELLS))
                 .and_then(|t| t.try_into().ok());
             let out = &mut self.n_pcsi[p];
-            if f < len {
+            // The steps `lo..hi` where both agents are where they are in the
+            // cached plan (and in the mission in both plans): its CSIs.
+            let lo = same.0.clamp(f, len.max(f));
+            let hi = same.1.clamp(lo, len.max(lo));
+            if lo < hi {
+                out[lo..hi].copy_from_slice(&self.pcsi[p][lo..hi]);
+            }
+            for (f, len) in [(f, lo), (hi, len)] {
+                if f >= len {
+                    continue;
+                }
+                if let (true, Some(t)) = (len - f <= SCALAR_STEPS, table) {
+                    // A short run: step by step (the same entries).
+                    for s in f..len {
+                        let dyw = self.ys[a][s].abs_diff(self.ys[b][s]);
+                        let o = dyw + self.xs[a][s].abs_diff(self.xs[b][s]);
+                        out[s] = t[o as usize & (MAX_CELLS - 1)];
+                    }
+                    continue;
+                }
                 // The cell offsets first (a loop the compiler vectorises),
                 // then the table's CSIs at them.
                 let offs = &mut self.offs[f..len];
@@ -952,10 +1024,21 @@ impl IncrementalEvaluator {
     /// did not change and has one changed link (a move of one UAV: every other
     /// agent) instead updates the cached plan's values with that link
     /// ([`IncrementalEvaluator::update_links_of`]; the same bits).
+    ///
+    /// At the steps `same` (an empty range or one at which every agent is
+    /// where it is in the cached plan, [`IncrementalEvaluator::same_steps`])
+    /// the links are the cached plan's, copied. Returns, per agent, where its
+    /// links differ in two runs with equal links between (the end of the
+    /// first, the start of the second; [`NONE`] twice: one run or none).
     // Agent indices address several per-agent tables at once.
     #[allow(clippy::needless_range_loop)]
-    fn links_of_candidate(&mut self, m: &Mission) {
-        self.pairs_of_candidate(m);
+    fn links_of_candidate(
+        &mut self,
+        m: &Mission,
+        same: (usize, usize),
+    ) -> [(u16, u16); MAX_AGENTS] {
+        self.pairs_of_candidate(m, same);
+        let mut split = [(NONE, NONE); MAX_AGENTS];
         let changed = self.changed;
         for j in 0..self.n {
             let nl = self.n_life[j] as usize;
@@ -969,18 +1052,38 @@ impl IncrementalEvaluator {
             }
             // From `first` on, this agent or one of its partners has changed.
             let first = start.min(nl);
+            // Except at `lo..hi`, the cached plan's links.
+            let lo = same.0.clamp(first, nl);
+            let hi = same.1.clamp(lo, nl);
             let one = self.link_mask[j] & changed;
             // (An agent that did not change keeps its lifetime: `ol == nl`.)
             // Measured (callgrind, chain_speed): folding is cheaper up to 3
             // links (uavs2-uavs4), updating from 4 (uavs5).
-            if self.update_links
+            let update = self.update_links
                 && self.pos_from[j] == NONE
                 && one.count_ones() == 1
-                && self.n_links[j] >= UPDATE_FROM_LINKS
-            {
-                self.update_links_of(j, one.trailing_zeros() as usize, first, nl);
-            } else {
-                self.fold_links_of(j, first, nl);
+                && self.n_links[j] >= UPDATE_FROM_LINKS;
+            for (f, t) in [(first, lo), (hi, nl)] {
+                if f >= t {
+                    continue;
+                }
+                if !update && t - f <= SCALAR_STEPS {
+                    // A short run (a replace's one step) without the folds' set-up.
+                    for s in f..t {
+                        self.fold_links_at(j, s);
+                    }
+                } else if update {
+                    self.update_links_of(j, one.trailing_zeros() as usize, f, t);
+                } else {
+                    self.fold_links_of(j, f, t);
+                }
+            }
+            let sc = &mut self.scratch;
+            if lo < hi {
+                for g in 0..2 {
+                    sc.best[j][g][lo..hi].copy_from_slice(&self.best[j][g][lo..hi]);
+                }
+                sc.partners[j][lo..hi].copy_from_slice(&self.partners[j][lo..hi]);
             }
             let sc = &mut self.scratch;
             if ol != nl {
@@ -1006,31 +1109,57 @@ impl IncrementalEvaluator {
                     &sc.partners[j][first..nl],
                 );
                 // (Agents with one table for both groups: `n1 == n0`, `o1 == o0`.)
-                // The first and the last step whose links differ.
-                let (diff, last) = if self.same_groups & (1 << j) != 0 {
+                // The first and the last step whose links differ in each run
+                // (indices from `first`).
+                let (a, b) = (0..lo - first, hi - first..nl - first);
+                let [fa, la, fb, lb] = if self.same_groups & (1 << j) != 0 {
                     let differs = |d: usize| n0[d].to_bits() != o0[d].to_bits() || np[d] != op[d];
-                    let diff = (0..nl - first).find(|&d| differs(d));
-                    (
-                        diff,
-                        diff.and_then(|d0| (d0..nl - first).rev().find(|&d| differs(d))),
-                    )
+                    diff_runs(differs, a, b)
                 } else {
                     let differs = |d: usize| {
                         n0[d].to_bits() != o0[d].to_bits()
                             || n1[d].to_bits() != o1[d].to_bits()
                             || np[d] != op[d]
                     };
-                    let diff = (0..nl - first).find(|&d| differs(d));
-                    (
-                        diff,
-                        diff.and_then(|d0| (d0..nl - first).rev().find(|&d| differs(d))),
-                    )
+                    diff_runs(differs, a, b)
                 };
+                let (diff, last) = (fa.or(fb), lb.or(la));
+                if let (Some(la), Some(fb)) = (la, fb) {
+                    split[j] = ((first + la + 1) as u16, (first + fb) as u16);
+                }
                 self.link_from[j] = if first < nl { first as u16 } else { NONE };
                 self.vom_from[j] = diff.map_or(NONE, |d| (first + d) as u16);
                 self.vom_to[j] = last.map_or(NONE, |d| (first + d + 1) as u16);
             }
         }
+        split
+    }
+
+    /// [`IncrementalEvaluator::fold_links_of`] at the one step `s` (the same
+    /// folds, in the same order).
+    #[inline]
+    fn fold_links_at(&mut self, j: usize, s: usize) {
+        let same = self.same_groups & (1 << j) != 0;
+        let (mut b0, mut b1, mut pp) = (NO_LINK, NO_LINK, 0u32);
+        for l in self.order[j][..self.n_links[j] as usize].iter() {
+            let p = l.pair as usize;
+            let c = if s < self.pfrom[p] as usize {
+                self.pcsi[p][s]
+            } else {
+                self.n_pcsi[p][s]
+            };
+            if l.etd {
+                b0 = fmax(b0, c);
+            }
+            pp |= if c >= 0.0 { 1u32 << l.partner } else { 0 };
+            if l.relay && !same {
+                b1 = fmax(b1, c);
+            }
+        }
+        let sc = &mut self.scratch;
+        sc.best[j][0][s] = b0;
+        sc.best[j][1][s] = if same { b0 } else { b1 };
+        sc.partners[j][s] = pp;
     }
 
     /// The candidate's best CSIs and usable partners of agent `j` at steps
@@ -1126,7 +1255,10 @@ impl IncrementalEvaluator {
     /// `C_i(s)` of the candidate from `vom_from` on, into the scratch (the
     /// full evaluation's terms; a term without a partner of its kind is 0, so
     /// a step without any partner gets `0 + 0`, the full evaluation's 0).
-    fn rewards_of_candidate(&mut self, m: &Mission) {
+    /// An agent whose links differ in two runs (`split`, from
+    /// [`IncrementalEvaluator::links_of_candidate`]) whose rewards agree
+    /// again before the second gets the cached plan's between them, copied.
+    fn rewards_of_candidate(&mut self, m: &Mission, split: &[(u16, u16); MAX_AGENTS]) {
         let coop = &m.cooperation;
         let (w1, w2, role_based) = (coop.w1, coop.w2, coop.role_based);
         let factors = coop.reward.factors();
@@ -1137,6 +1269,7 @@ impl IncrementalEvaluator {
         } else {
             (u32::MAX, 0)
         };
+        let masks = [etd_mask, relay_mask];
         let s0 = m.s0;
         for i in 0..self.n {
             let r = self.vom_from[i] as usize;
@@ -1145,41 +1278,48 @@ impl IncrementalEvaluator {
                 continue;
             }
             let lifetime = self.n_life[i].saturating_add(s0);
-            let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);
             // Exchanges before `r` are the cached plan's: the last of each kind.
-            let (mut etd_found, mut relay_found) = (false, relay_mask == 0);
-            for s in (0..r).rev() {
-                let p = self.partners[i][s];
-                if !etd_found && p & etd_mask != 0 {
-                    last_etd = s as u16 + s0;
-                    etd_found = true;
-                }
-                if !relay_found && p & relay_mask != 0 {
-                    last_relay = s as u16 + s0;
-                    relay_found = true;
-                }
-                if etd_found && relay_found {
-                    break;
-                }
-            }
+            let last = self.last_exchanges(m, i, r, masks);
             // From `t` on the links are the cached plan's; the rewards are too
             // once the last exchanges agree (`sync_to`).
             let t = (self.vom_to[i] as usize).min(l);
-            let t = if t < l {
-                let sc = &self.scratch;
-                let last = [last_etd, last_relay];
-                sync_to(
-                    &sc.partners[i][r..t],
-                    &self.partners[i][r..l],
-                    [etd_mask, relay_mask],
-                    last,
-                    r,
-                    s0,
-                )
-            } else {
-                l
+            let sync = |r: usize, t: usize, last: [u16; 2]| {
+                if t < l {
+                    let sc = &self.scratch;
+                    sync_to(
+                        &sc.partners[i][r..t],
+                        &self.partners[i][r..l],
+                        masks,
+                        last,
+                        r,
+                        s0,
+                    )
+                } else {
+                    l
+                }
             };
-            self.vom_to[i] = t as u16;
+            // The runs of steps whose rewards are computed, each with the last
+            // exchanges before it: two when the rewards agree again between
+            // the runs of changed links (the second's last exchanges are then
+            // the cached plan's), else one.
+            let (e1, b2) = (split[i].0 as usize, split[i].1 as usize);
+            let t1 = if e1 < b2 && b2 < t {
+                sync(r, e1, last)
+            } else {
+                usize::MAX
+            };
+            let runs = if t1 <= b2 {
+                let last2 = self.last_exchanges(m, i, b2, masks);
+                let t2 = sync(b2, t, last2);
+                let sc = &mut self.scratch;
+                sc.reward_i[i][t1..b2].copy_from_slice(&self.reward_i[i][t1..b2]);
+                self.vom_to[i] = t2 as u16;
+                [(r, t1, last), (b2, t2, last2)]
+            } else {
+                let t = sync(r, t, last);
+                self.vom_to[i] = t as u16;
+                [(r, t, last), (t, t, last)]
+            };
             let sc = &mut self.scratch;
             // `VoM(delta)` below its plateau (1 from there on): the values of
             // `VomCurve::at`, one load each. The table of the cached plan's
@@ -1205,33 +1345,69 @@ impl IncrementalEvaluator {
                     None => curve.table(&m.vom, &mut sc.tmp),
                 }
             };
-            let steps = AgentSteps {
-                best_etd: &sc.best[i][0][r..t],
-                best_relay: &sc.best[i][1][r..t],
-                partners: &sc.partners[i][r..t],
-                vom: vt,
-                from: r as u16 + s0,
-                last: [last_etd, last_relay],
-                masks: [etd_mask, relay_mask],
-                role_based,
-                single: AgentSteps::single_term(
+            for (r, t, last) in runs {
+                if r >= t {
+                    continue;
+                }
+                let steps = AgentSteps {
+                    best_etd: &sc.best[i][0][r..t],
+                    best_relay: &sc.best[i][1][r..t],
+                    partners: &sc.partners[i][r..t],
+                    vom: vt,
+                    from: r as u16 + s0,
+                    last,
+                    masks,
                     role_based,
-                    self.same_groups & (1 << i) != 0,
-                    [w1, w2],
-                ),
-                w: [w1, w2],
-            };
-            let out = &mut sc.reward_i[i][r..t];
-            // The variant's factors fixed per loop (the same term, constants folded).
-            let f = |vom, csi| RewardFactors { on: true, vom, csi };
-            match (factors.on, factors.vom, factors.csi) {
-                (false, _, _) => steps.rewards(out, |_, _, _| 0.0),
-                (true, true, true) => steps.rewards(out, |w, v, c| f(true, true).term(w, v, c)),
-                (true, true, false) => steps.rewards(out, |w, v, c| f(true, false).term(w, v, c)),
-                (true, false, true) => steps.rewards(out, |w, v, c| f(false, true).term(w, v, c)),
-                (true, false, false) => steps.rewards(out, |w, v, c| f(false, false).term(w, v, c)),
+                    single: AgentSteps::single_term(
+                        role_based,
+                        self.same_groups & (1 << i) != 0,
+                        [w1, w2],
+                    ),
+                    w: [w1, w2],
+                };
+                let out = &mut sc.reward_i[i][r..t];
+                // The variant's factors fixed per loop (the same term, constants folded).
+                let f = |vom, csi| RewardFactors { on: true, vom, csi };
+                match (factors.on, factors.vom, factors.csi) {
+                    (false, _, _) => steps.rewards(out, |_, _, _| 0.0),
+                    (true, true, true) => steps.rewards(out, |w, v, c| f(true, true).term(w, v, c)),
+                    (true, true, false) => {
+                        steps.rewards(out, |w, v, c| f(true, false).term(w, v, c))
+                    }
+                    (true, false, true) => {
+                        steps.rewards(out, |w, v, c| f(false, true).term(w, v, c))
+                    }
+                    (true, false, false) => {
+                        steps.rewards(out, |w, v, c| f(false, false).term(w, v, c))
+                    }
+                }
             }
         }
+    }
+
+    /// The last exchange of each kind (ETD, relay: the partners of `masks`;
+    /// mission steps, `s0` added) of agent `i` before step `r` in the cached
+    /// plan (the mission's start values where there is none).
+    fn last_exchanges(&self, m: &Mission, i: usize, r: usize, masks: [u32; 2]) -> [u16; 2] {
+        let [etd_mask, relay_mask] = masks;
+        let s0 = m.s0;
+        let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);
+        let (mut etd_found, mut relay_found) = (false, relay_mask == 0);
+        for s in (0..r).rev() {
+            let p = self.partners[i][s];
+            if !etd_found && p & etd_mask != 0 {
+                last_etd = s as u16 + s0;
+                etd_found = true;
+            }
+            if !relay_found && p & relay_mask != 0 {
+                last_relay = s as u16 + s0;
+                relay_found = true;
+            }
+            if etd_found && relay_found {
+                break;
+            }
+        }
+        [last_etd, last_relay]
     }
 
     /// The global-rendezvous penalty of the candidate (as the full evaluation computes it).
@@ -1680,6 +1856,21 @@ fn visit_before(
             visits[c] = visits[c].wrapping_add(1);
         }
     }
+}
+
+/// The first and the last index in `a`, and the first and the last in `b`,
+/// at which `differs` holds (`None`: nowhere in that range).
+#[inline(always)]
+fn diff_runs(
+    differs: impl Fn(usize) -> bool,
+    a: core::ops::Range<usize>,
+    b: core::ops::Range<usize>,
+) -> [Option<usize>; 4] {
+    let fa = a.clone().find(|&d| differs(d));
+    let la = fa.and_then(|d0| (d0..a.end).rev().find(|&d| differs(d)));
+    let fb = b.clone().find(|&d| differs(d));
+    let lb = fb.and_then(|d0| (d0..b.end).rev().find(|&d| differs(d)));
+    [fa, la, fb, lb]
 }
 
 /// Takes the visits of steps `from..` (explorers living `lives`, at `cells`) out of `visits`.

@@ -541,6 +541,11 @@ impl Chain {
                         );
                         self.cand_energy_from[u] = written.min(MAX_STEPS) as u16;
                         change.mark(u, keep);
+                        if one {
+                            // A move's window that ends before the repair's cut:
+                            // the cells between are the current plan's.
+                            change.same_between(u, delta.same_from as usize, keep);
+                        }
                         cut_at = keep;
                     }
                 }

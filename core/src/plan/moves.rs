@@ -128,6 +128,9 @@ pub(crate) struct VisitDelta {
     pub dirs_from: u16,
     /// See `dirs_from`.
     pub shift: i16,
+    /// From this cell on, the moved path's cells are those before the move
+    /// at the same index (a replace, a 2-opt; [`u16::MAX`]: none).
+    pub same_from: u16,
 }
 
 impl VisitDelta {
@@ -139,6 +142,7 @@ impl VisitDelta {
         added: None,
         dirs_from: u16::MAX,
         shift: 0,
+        same_from: u16::MAX,
     };
 
     fn of(
@@ -155,6 +159,15 @@ impl VisitDelta {
             added,
             dirs_from: dirs_from.min(u16::MAX as usize) as u16,
             shift: shift as i16,
+            same_from: u16::MAX,
+        }
+    }
+
+    /// `self` with the moved path's cells the same as before from `cell` on.
+    fn with_same_from(self, cell: usize) -> VisitDelta {
+        VisitDelta {
+            same_from: cell.min(u16::MAX as usize) as u16,
+            ..self
         }
     }
 }
@@ -223,7 +236,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
             let c = buf[below(rng, n)];
             plan.paths[u][i] = c;
             change.mark(u, i);
-            *delta = VisitDelta::of(u, (i, i + 1), Some(c), i + 2, 0);
+            *delta = VisitDelta::of(u, (i, i + 1), Some(c), i + 2, 0).with_same_from(i + 1);
             mine
         }
         MoveKind::Insert => {
@@ -254,7 +267,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
             let changed = uncross(grid, plan, u, rng, change, &mut hi);
             if changed != 0 {
                 *delta = if changed == mine {
-                    VisitDelta::of(u, (0, 0), None, hi + 2, 0)
+                    VisitDelta::of(u, (0, 0), None, hi + 2, 0).with_same_from(hi + 1)
                 } else {
                     VisitDelta::NONE
                 };

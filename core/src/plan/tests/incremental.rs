@@ -156,11 +156,21 @@ fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32, always: bool) -> usi
     let mut made = 0;
     for step in 0..n {
         let mut change = PlanChange::NONE;
+        let mut delta = moves::VisitDelta::NONE;
         let mut changed = 0;
         for _ in 0..8 {
             let u = moves::below(&mut rng, n_uavs);
             let kind = MOVES[moves::below(&mut rng, MOVES.len())];
-            changed = moves::apply_tracked(m, &mut cand, u, fixed[u], kind, &mut rng, &mut change);
+            changed = moves::apply_delta(
+                m,
+                &mut cand,
+                u,
+                fixed[u],
+                kind,
+                &mut rng,
+                &mut change,
+                &mut delta,
+            );
             if changed != 0 {
                 break;
             }
@@ -213,6 +223,17 @@ fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32, always: bool) -> usi
                 }
                 written[u] = w;
                 change.mark(u, keep);
+                if delta.known && changed == 1 << delta.uav {
+                    // As the chain says it: the move's window ends before the cut.
+                    change.same_between(u, delta.same_from as usize, keep);
+                    let (lo, hi) = change.same[u];
+                    let (lo, hi) = (lo as usize, hi as usize);
+                    assert_eq!(
+                        cur.paths[u].get(lo..hi),
+                        cand.paths[u].get(lo..hi),
+                        "uav{u} changed at steps {lo}..{hi}, reported the same"
+                    );
+                }
             }
         }
         let got = inc.propose(m, &cand, &change);
