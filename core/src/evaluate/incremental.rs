@@ -944,6 +944,8 @@ impl IncrementalEvaluator {
     /// At the steps `same` (an empty range or one at which every agent is
     /// where it is in the cached plan, [`IncrementalEvaluator::same_steps`])
     /// the cached plan's CSIs are copied.
+    // Steps address the two agents' coordinate tables and the pair's CSIs at once.
+    #[allow(clippy::needless_range_loop)]
     fn pairs_of_candidate(&mut self, m: &Mission, same: (usize, usize)) {
         self.n_changed_pairs = 0;
         for p in 0..self.n_pairs {
@@ -1258,6 +1260,8 @@ impl IncrementalEvaluator {
     /// An agent whose links differ in two runs (`split`, from
     /// [`IncrementalEvaluator::links_of_candidate`]) whose rewards agree
     /// again before the second gets the cached plan's between them, copied.
+    // Agent indices address several per-agent tables at once.
+    #[allow(clippy::needless_range_loop)]
     fn rewards_of_candidate(&mut self, m: &Mission, split: &[(u16, u16); MAX_AGENTS]) {
         let coop = &m.cooperation;
         let (w1, w2, role_based) = (coop.w1, coop.w2, coop.role_based);
