@@ -1329,11 +1329,21 @@ impl IncrementalEvaluator {
             // `VomCurve::at`, one load each. The table of the cached plan's
             // lifetime is kept in `vom_tab` (built once), any other is built
             // in the scratch's spare table.
+            // (A table is the lifetime's, whichever agent's slot holds it.)
             let cached = self.vom_key.get(i) == Some(&lifetime) && lifetime != NONE;
+            let keep = self.n_life[i] == self.life[i] && lifetime != NONE;
+            let other = match (
+                cached || keep || lifetime == NONE,
+                self.vom_key.get(..self.n),
+            ) {
+                (false, Some(keys)) => keys.iter().position(|&k| k == lifetime),
+                _ => None,
+            };
             let vt: &[f32] = if cached {
                 &self.vom_tab[i][..self.vom_len[i] as usize]
+            } else if let Some(o) = other {
+                &self.vom_tab[o][..self.vom_len[o] as usize]
             } else {
-                let keep = self.n_life[i] == self.life[i] && lifetime != NONE;
                 let curve = m.vom.curve(lifetime);
                 let slot = match self.vom_tab.get_mut(i) {
                     Some(t) if keep => <&mut [f32; MAX_STEPS + 1]>::try_from(&mut t[..]).ok(),
