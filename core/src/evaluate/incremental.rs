@@ -1406,7 +1406,15 @@ impl IncrementalEvaluator {
         let [etd_mask, relay_mask] = masks;
         let s0 = m.s0;
         let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);
-        let (mut etd_found, mut relay_found) = (false, relay_mask == 0);
+        if relay_mask == 0 {
+            // One kind (the single VoM): the last step with such a partner.
+            let p = &self.partners[i][..r];
+            if let Some(s) = p.iter().rposition(|&p| p & etd_mask != 0) {
+                last_etd = s as u16 + s0;
+            }
+            return [last_etd, last_relay];
+        }
+        let (mut etd_found, mut relay_found) = (false, false);
         for s in (0..r).rev() {
             let p = self.partners[i][s];
             if !etd_found && p & etd_mask != 0 {
