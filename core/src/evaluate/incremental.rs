@@ -1768,11 +1768,14 @@ impl AgentSteps<'_> {
     ) {
         let vom = self.vom;
         let vom_at = |delta: u16| vom.get(delta as usize).copied().unwrap_or(1.0);
-        let [mut last_etd, mut last_relay] = self.last;
+        let [last_etd, last_relay] = self.last;
         let [etd_mask, relay_mask] = self.masks;
         let [w1, w2] = self.w;
         let w1 = if UNIT { 1.0 } else { w1 };
-        let mut now = self.from;
+        // Steps since the last exchange of each kind (`now - last`, in u16 as
+        // the steps are): 1 after a step with an exchange, else one more.
+        let mut delta_etd = self.from.wrapping_sub(last_etd);
+        let mut delta_relay = self.from.wrapping_sub(last_relay);
         let n = out.len();
         let (best_etd, best_relay, partners) = (
             &self.best_etd[..n],
@@ -1781,12 +1784,8 @@ impl AgentSteps<'_> {
         );
         for d in 0..n {
             let (ce, cr, p) = (best_etd[d], best_relay[d], partners[d]);
-            let vom_etd = vom_at(now.wrapping_sub(last_etd));
-            let vom_relay = if ROLE {
-                vom_at(now.wrapping_sub(last_relay))
-            } else {
-                vom_etd
-            };
+            let vom_etd = vom_at(delta_etd);
+            let vom_relay = if ROLE { vom_at(delta_relay) } else { vom_etd };
             let te = if ce > NO_LINK {
                 term(w1, vom_etd, ce)
             } else {
@@ -1802,11 +1801,18 @@ impl AgentSteps<'_> {
                 };
                 out[d] = te + tr;
             }
-            last_etd = if p & etd_mask != 0 { now } else { last_etd };
+            delta_etd = if p & etd_mask != 0 {
+                1
+            } else {
+                delta_etd.wrapping_add(1)
+            };
             if ROLE {
-                last_relay = if p & relay_mask != 0 { now } else { last_relay };
+                delta_relay = if p & relay_mask != 0 {
+                    1
+                } else {
+                    delta_relay.wrapping_add(1)
+                };
             }
-            now = now.wrapping_add(1);
         }
     }
 }
