@@ -281,9 +281,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
             let k = 1 + below(rng, len - 1);
             let p = &mut plan.paths[u];
             let rest = p.len() - k;
-            for j in 0..rest {
-                p[j] = p[j + k];
-            }
+            p.copy_within(k.., 0);
             p.truncate(rest);
             change.mark(u, 0);
             *delta = VisitDelta::of(u, (0, k), None, 1, k as isize);
