@@ -1172,11 +1172,46 @@ impl IncrementalEvaluator {
         let [b0, b1, _] = &mut sc.best[j];
         let (b0, b1) = (&mut b0[first..nl], &mut b1[first..nl]);
         let pp = &mut sc.partners[j][first..nl];
-        b0.fill(NO_LINK);
-        b1.fill(NO_LINK);
-        pp.fill(0);
         let same = self.same_groups & (1 << j) != 0;
-        for l in self.order[j][..self.n_links[j] as usize].iter() {
+        let links = &self.order[j][..self.n_links[j] as usize];
+        // The first link sets what it counts for (the fold of `NO_LINK` with
+        // a CSI, never below it nor NaN, is that CSI; of 0 with a partner
+        // bit, that bit), the others fold.
+        let Some((l0, rest)) = links.split_first() else {
+            b0.fill(NO_LINK);
+            b1.fill(NO_LINK);
+            pp.fill(0);
+            return;
+        };
+        {
+            let p = l0.pair as usize;
+            let pf = (self.pfrom[p] as usize).clamp(first, nl);
+            let parts = [
+                (&self.pcsi[p][first..pf], 0..pf - first),
+                (&self.n_pcsi[p][pf..nl], pf - first..nl - first),
+            ];
+            let bit = 1u32 << l0.partner;
+            for (c, r) in parts {
+                if c.is_empty() {
+                    continue;
+                }
+                if l0.etd {
+                    set_max_usable(&mut b0[r.clone()], &mut pp[r.clone()], c, bit);
+                } else {
+                    set_usable(&mut pp[r.clone()], c, bit);
+                }
+                if l0.relay && !same {
+                    b1[r].copy_from_slice(c);
+                }
+            }
+            if !l0.etd {
+                b0.fill(NO_LINK);
+            }
+            if !l0.relay && !same {
+                b1.fill(NO_LINK);
+            }
+        }
+        for l in rest.iter() {
             let p = l.pair as usize;
             // The candidate's CSIs: the cached plan's before the pair's first
             // changed step (all of them if it did not change), then its own.
@@ -1490,6 +1525,28 @@ impl IncrementalEvaluator {
 fn fold_usable(partners: &mut [u32], c: &[f32], bit: u32) {
     for (p, &c) in partners.iter_mut().zip(c) {
         *p |= if c >= 0.0 { bit } else { 0 };
+    }
+}
+
+/// `partners[s] = bit` where the link `c[s]` is usable, else 0: [`fold_usable`] of zeros.
+#[inline]
+fn set_usable(partners: &mut [u32], c: &[f32], bit: u32) {
+    for (p, &c) in partners.iter_mut().zip(c) {
+        *p = if c >= 0.0 { bit } else { 0 };
+    }
+}
+
+/// `b = c` and [`set_usable`] in one pass: [`fold_max_usable`] of
+/// `NO_LINK` and zeros (a CSI is never below `NO_LINK` nor NaN).
+// One index over three slices cut to one length (no bound checks in the loop).
+#[allow(clippy::needless_range_loop)]
+#[inline]
+fn set_max_usable(b: &mut [f32], partners: &mut [u32], c: &[f32], bit: u32) {
+    let n = b.len();
+    let (partners, c) = (&mut partners[..n], &c[..n]);
+    for d in 0..n {
+        b[d] = c[d];
+        partners[d] = if c[d] >= 0.0 { bit } else { 0 };
     }
 }
 
