@@ -1444,7 +1444,7 @@ impl IncrementalEvaluator {
         if relay_mask == 0 {
             // One kind (the single VoM): the last step with such a partner.
             let p = &self.partners[i][..r];
-            if let Some(s) = p.iter().rposition(|&p| p & etd_mask != 0) {
+            if let Some(s) = last_with(p, etd_mask) {
                 last_etd = s as u16 + s0;
             }
             return [last_etd, last_relay];
@@ -1901,11 +1901,7 @@ fn sync_to(
         if mask == 0 {
             continue;
         }
-        let last = |p: &[u32]| {
-            p.iter()
-                .rposition(|&p| p & mask != 0)
-                .map_or(before, |d| (r + d) as u16 + s0)
-        };
+        let last = |p: &[u32]| last_with(p, mask).map_or(before, |d| (r + d) as u16 + s0);
         if last(cand) != last(&cached[..t.min(l)]) {
             // Past the next exchange of this kind, or the end of the life.
             let e = cached[t.min(l)..]
@@ -1916,6 +1912,22 @@ fn sync_to(
         }
     }
     r + to
+}
+
+/// The last index of `p` whose value has a bit of `mask` (as `rposition`),
+/// searched eight values at a time (most steps have no exchange).
+#[inline]
+fn last_with(p: &[u32], mask: u32) -> Option<usize> {
+    let (head, rest) = p.split_at(p.len() - p.len() % 8);
+    if let Some(d) = rest.iter().rposition(|&x| x & mask != 0) {
+        return Some(head.len() + d);
+    }
+    for (k, c) in head.chunks_exact(8).enumerate().rev() {
+        if c.iter().fold(0, |a, &x| a | x) & mask != 0 {
+            return c.iter().rposition(|&x| x & mask != 0).map(|d| k * 8 + d);
+        }
+    }
+    None
 }
 
 /// Counts the visits of steps `..to` (explorers living `lives`, at `cells`;
