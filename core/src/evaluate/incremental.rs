@@ -58,6 +58,10 @@ const CACHE_AGENTS: usize = if FULL_ONLY { 0 } else { MAX_AGENTS };
 /// ([`IncrementalEvaluator::update_links_of`]).
 const UPDATE_FROM_LINKS: u8 = 4;
 
+/// Runs of steps up to which an agent's links are folded step by step
+/// ([`IncrementalEvaluator::fold_links_at`]: no set-up of the vectorised folds).
+const SCALAR_STEPS: usize = 4;
+
 /// No step: nothing changed.
 const NONE: u16 = u16::MAX;
 const _: () = assert!(
@@ -84,7 +88,8 @@ fn cell_index(c: Cell) -> usize {
 }
 
 /// What a move changed in a plan: the UAVs whose paths changed and, for each,
-/// the first step (cell index) that may differ.
+/// the first step (cell index) that may differ, and a run of later steps
+/// that are the same in both plans.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PlanChange {
     /// Changed UAVs, a bit mask of UAV indices.
@@ -92,6 +97,12 @@ pub struct PlanChange {
     /// First changed step of each changed UAV, by UAV index (steps before it
     /// are the same in both plans; a path may also end earlier or later).
     pub first: [u16; MAX_AGENTS],
+    /// Steps `same[u].0..same[u].1` (cell indices) of changed UAV `u` are
+    /// the same cells in both plans, which both have them: the changed
+    /// window of a move that ends before the path does (a replace, a 2-opt)
+    /// and the repair's change from its cut on. Empty (`(0, 0)`) unless
+    /// [`PlanChange::same_between`] says otherwise.
+    pub same: [(u16, u16); MAX_AGENTS],
 }
 
 impl PlanChange {
@@ -99,15 +110,18 @@ impl PlanChange {
     pub const NONE: PlanChange = PlanChange {
         mask: 0,
         first: [NONE; MAX_AGENTS],
+        same: [(0, 0); MAX_AGENTS],
     };
 
     /// Every UAV from step 0.
     pub const ALL: PlanChange = PlanChange {
         mask: u32::MAX,
         first: [0; MAX_AGENTS],
+        same: [(0, 0); MAX_AGENTS],
     };
 
-    /// Marks UAV `u` changed from step `step` on (keeping an earlier mark).
+    /// Marks UAV `u` changed from step `step` on (keeping an earlier mark;
+    /// forgetting its run of equal steps).
     #[inline]
     pub fn mark(&mut self, u: usize, step: usize) {
         if u < MAX_AGENTS {
@@ -118,6 +132,17 @@ impl PlanChange {
             } else {
                 self.first[u] = self.first[u].min(s);
             }
+            self.same[u] = (0, 0);
+        }
+    }
+
+    /// Says that steps `lo..hi` of changed UAV `u` are the same cells in
+    /// both plans (both paths have them); after the last [`PlanChange::mark`] of `u`.
+    #[inline]
+    pub fn same_between(&mut self, u: usize, lo: usize, hi: usize) {
+        if u < MAX_AGENTS && self.mask & (1 << u) != 0 && lo < hi {
+            let lim = NONE as usize - 1;
+            self.same[u] = (lo.min(lim) as u16, hi.min(lim) as u16);
         }
     }
 }
@@ -580,18 +605,32 @@ impl IncrementalEvaluator {
         }
         self.visits_dirty = gain_from < max_len.max(n_max);
         if self.visits_dirty {
-            // Visits before `gain_from`: the cached plan's, less its later visits
-            // (into the scratch: a rejected candidate leaves the table as it was).
-            let nc = self.n_cells;
-            self.scratch.visits[..nc].copy_from_slice(&self.visits[..nc]);
-            unvisit(
-                &mut self.scratch.visits,
-                &self.cells,
-                self.explorers,
-                self.explorers_at_0,
-                gain_from,
-                &self.life,
-            );
+            // Visits before `gain_from` (into the scratch: a rejected candidate
+            // leaves the table as it was), by whichever passes fewer steps: the
+            // steps before it counted into the scratch's table (all zero
+            // between evaluations), or the cached plan's visits less its later
+            // ones (the same counts).
+            if 2 * gain_from <= max_len {
+                visit_before(
+                    &mut self.scratch.visits,
+                    &self.cells,
+                    self.explorers,
+                    self.explorers_at_0,
+                    gain_from,
+                    &self.life,
+                );
+            } else {
+                let nc = self.n_cells;
+                self.scratch.visits[..nc].copy_from_slice(&self.visits[..nc]);
+                unvisit(
+                    &mut self.scratch.visits,
+                    &self.cells,
+                    self.explorers,
+                    self.explorers_at_0,
+                    gain_from,
+                    &self.life,
+                );
+            }
         }
         // New positions (the old ones kept for reject and for the old links).
         let mut bits = changed & self.uavs;
@@ -686,8 +725,9 @@ impl IncrementalEvaluator {
 
         let mut reward_from = NONE as usize;
         if self.reward_on {
-            self.links_of_candidate(m);
-            self.rewards_of_candidate(m);
+            let same = self.same_steps(m, change);
+            let split = self.links_of_candidate(m, same);
+            self.rewards_of_candidate(m, &split);
             for i in 0..n {
                 reward_from = reward_from.min(self.vom_from[i] as usize);
             }
@@ -762,6 +802,30 @@ impl IncrementalEvaluator {
             missed_rendezvous: missed,
         };
         self.n_obj
+    }
+
+    /// A run of steps `lo..hi` at which every agent of the candidate is where
+    /// it is in the cached plan, after the first changed step of the one
+    /// changed agent (a UAV whose move says so, [`PlanChange::same`], within
+    /// both its lives); `(0, 0)`: none.
+    fn same_steps(&self, m: &Mission, change: &PlanChange) -> (usize, usize) {
+        if self.changed.count_ones() != 1 {
+            return (0, 0);
+        }
+        let i = self.changed.trailing_zeros() as usize;
+        let a = &m.agents[i];
+        let u = a.uav as usize;
+        if a.kind != AgentKind::Uav || u >= MAX_AGENTS || change.mask & (1 << u) == 0 {
+            return (0, 0);
+        }
+        let (lo, hi) = change.same[u];
+        let lo = (lo as usize).max(self.pos_from[i] as usize);
+        let hi = (hi as usize).min(self.life[i].min(self.n_life[i]) as usize);
+        if lo < hi {
+            (lo, hi)
+        } else {
+            (0, 0)
+        }
     }
 
     /// The candidate's gain at step `s` of the explorers in `counting`, in
@@ -882,7 +946,12 @@ impl IncrementalEvaluator {
     /// first changed step to the end of the longer life (into `n_pcsi`, the
     /// plan's values staying in `pcsi`; [`NO_LINK`] where one of the two is no longer
     /// active). Each pair's link is computed once, for both of its agents.
-    fn pairs_of_candidate(&mut self, m: &Mission) {
+    /// At the steps `same` (an empty range or one at which every agent is
+    /// where it is in the cached plan, [`IncrementalEvaluator::same_steps`])
+    /// the cached plan's CSIs are copied.
+    // Steps address the two agents' coordinate tables and the pair's CSIs at once.
+    #[allow(clippy::needless_range_loop)]
+    fn pairs_of_candidate(&mut self, m: &Mission, same: (usize, usize)) {
         self.n_changed_pairs = 0;
         for p in 0..self.n_pairs {
             let (a, b) = (
@@ -909,7 +978,26 @@ impl IncrementalEvaluator {
                 .get(off..off.saturating_add(MAX_CELLS))
                 .and_then(|t| t.try_into().ok());
             let out = &mut self.n_pcsi[p];
-            if f < len {
+            // The steps `lo..hi` where both agents are where they are in the
+            // cached plan (and in the mission in both plans): its CSIs.
+            let lo = same.0.clamp(f, len.max(f));
+            let hi = same.1.clamp(lo, len.max(lo));
+            if lo < hi {
+                out[lo..hi].copy_from_slice(&self.pcsi[p][lo..hi]);
+            }
+            for (f, len) in [(f, lo), (hi, len)] {
+                if f >= len {
+                    continue;
+                }
+                if let (true, Some(t)) = (len - f <= SCALAR_STEPS, table) {
+                    // A short run: step by step (the same entries).
+                    for s in f..len {
+                        let dyw = self.ys[a][s].abs_diff(self.ys[b][s]);
+                        let o = dyw + self.xs[a][s].abs_diff(self.xs[b][s]);
+                        out[s] = t[o as usize & (MAX_CELLS - 1)];
+                    }
+                    continue;
+                }
                 // The cell offsets first (a loop the compiler vectorises),
                 // then the table's CSIs at them.
                 let offs = &mut self.offs[f..len];
@@ -943,10 +1031,21 @@ impl IncrementalEvaluator {
     /// did not change and has one changed link (a move of one UAV: every other
     /// agent) instead updates the cached plan's values with that link
     /// ([`IncrementalEvaluator::update_links_of`]; the same bits).
+    ///
+    /// At the steps `same` (an empty range or one at which every agent is
+    /// where it is in the cached plan, [`IncrementalEvaluator::same_steps`])
+    /// the links are the cached plan's, copied. Returns, per agent, where its
+    /// links differ in two runs with equal links between (the end of the
+    /// first, the start of the second; [`NONE`] twice: one run or none).
     // Agent indices address several per-agent tables at once.
     #[allow(clippy::needless_range_loop)]
-    fn links_of_candidate(&mut self, m: &Mission) {
-        self.pairs_of_candidate(m);
+    fn links_of_candidate(
+        &mut self,
+        m: &Mission,
+        same: (usize, usize),
+    ) -> [(u16, u16); MAX_AGENTS] {
+        self.pairs_of_candidate(m, same);
+        let mut split = [(NONE, NONE); MAX_AGENTS];
         let changed = self.changed;
         for j in 0..self.n {
             let nl = self.n_life[j] as usize;
@@ -960,18 +1059,38 @@ impl IncrementalEvaluator {
             }
             // From `first` on, this agent or one of its partners has changed.
             let first = start.min(nl);
+            // Except at `lo..hi`, the cached plan's links.
+            let lo = same.0.clamp(first, nl);
+            let hi = same.1.clamp(lo, nl);
             let one = self.link_mask[j] & changed;
             // (An agent that did not change keeps its lifetime: `ol == nl`.)
             // Measured (callgrind, chain_speed): folding is cheaper up to 3
             // links (uavs2-uavs4), updating from 4 (uavs5).
-            if self.update_links
+            let update = self.update_links
                 && self.pos_from[j] == NONE
                 && one.count_ones() == 1
-                && self.n_links[j] >= UPDATE_FROM_LINKS
-            {
-                self.update_links_of(j, one.trailing_zeros() as usize, first, nl);
-            } else {
-                self.fold_links_of(j, first, nl);
+                && self.n_links[j] >= UPDATE_FROM_LINKS;
+            for (f, t) in [(first, lo), (hi, nl)] {
+                if f >= t {
+                    continue;
+                }
+                if !update && t - f <= SCALAR_STEPS {
+                    // A short run (a replace's one step) without the folds' set-up.
+                    for s in f..t {
+                        self.fold_links_at(j, s);
+                    }
+                } else if update {
+                    self.update_links_of(j, one.trailing_zeros() as usize, f, t);
+                } else {
+                    self.fold_links_of(j, f, t);
+                }
+            }
+            let sc = &mut self.scratch;
+            if lo < hi {
+                for g in 0..2 {
+                    sc.best[j][g][lo..hi].copy_from_slice(&self.best[j][g][lo..hi]);
+                }
+                sc.partners[j][lo..hi].copy_from_slice(&self.partners[j][lo..hi]);
             }
             let sc = &mut self.scratch;
             if ol != nl {
@@ -997,31 +1116,57 @@ impl IncrementalEvaluator {
                     &sc.partners[j][first..nl],
                 );
                 // (Agents with one table for both groups: `n1 == n0`, `o1 == o0`.)
-                // The first and the last step whose links differ.
-                let (diff, last) = if self.same_groups & (1 << j) != 0 {
+                // The first and the last step whose links differ in each run
+                // (indices from `first`).
+                let (a, b) = (0..lo - first, hi - first..nl - first);
+                let [fa, la, fb, lb] = if self.same_groups & (1 << j) != 0 {
                     let differs = |d: usize| n0[d].to_bits() != o0[d].to_bits() || np[d] != op[d];
-                    let diff = (0..nl - first).find(|&d| differs(d));
-                    (
-                        diff,
-                        diff.and_then(|d0| (d0..nl - first).rev().find(|&d| differs(d))),
-                    )
+                    diff_runs(differs, a, b)
                 } else {
                     let differs = |d: usize| {
                         n0[d].to_bits() != o0[d].to_bits()
                             || n1[d].to_bits() != o1[d].to_bits()
                             || np[d] != op[d]
                     };
-                    let diff = (0..nl - first).find(|&d| differs(d));
-                    (
-                        diff,
-                        diff.and_then(|d0| (d0..nl - first).rev().find(|&d| differs(d))),
-                    )
+                    diff_runs(differs, a, b)
                 };
+                let (diff, last) = (fa.or(fb), lb.or(la));
+                if let (Some(la), Some(fb)) = (la, fb) {
+                    split[j] = ((first + la + 1) as u16, (first + fb) as u16);
+                }
                 self.link_from[j] = if first < nl { first as u16 } else { NONE };
                 self.vom_from[j] = diff.map_or(NONE, |d| (first + d) as u16);
                 self.vom_to[j] = last.map_or(NONE, |d| (first + d + 1) as u16);
             }
         }
+        split
+    }
+
+    /// [`IncrementalEvaluator::fold_links_of`] at the one step `s` (the same
+    /// folds, in the same order).
+    #[inline]
+    fn fold_links_at(&mut self, j: usize, s: usize) {
+        let same = self.same_groups & (1 << j) != 0;
+        let (mut b0, mut b1, mut pp) = (NO_LINK, NO_LINK, 0u32);
+        for l in self.order[j][..self.n_links[j] as usize].iter() {
+            let p = l.pair as usize;
+            let c = if s < self.pfrom[p] as usize {
+                self.pcsi[p][s]
+            } else {
+                self.n_pcsi[p][s]
+            };
+            if l.etd {
+                b0 = fmax(b0, c);
+            }
+            pp |= if c >= 0.0 { 1u32 << l.partner } else { 0 };
+            if l.relay && !same {
+                b1 = fmax(b1, c);
+            }
+        }
+        let sc = &mut self.scratch;
+        sc.best[j][0][s] = b0;
+        sc.best[j][1][s] = if same { b0 } else { b1 };
+        sc.partners[j][s] = pp;
     }
 
     /// The candidate's best CSIs and usable partners of agent `j` at steps
@@ -1032,11 +1177,46 @@ impl IncrementalEvaluator {
         let [b0, b1, _] = &mut sc.best[j];
         let (b0, b1) = (&mut b0[first..nl], &mut b1[first..nl]);
         let pp = &mut sc.partners[j][first..nl];
-        b0.fill(NO_LINK);
-        b1.fill(NO_LINK);
-        pp.fill(0);
         let same = self.same_groups & (1 << j) != 0;
-        for l in self.order[j][..self.n_links[j] as usize].iter() {
+        let links = &self.order[j][..self.n_links[j] as usize];
+        // The first link sets what it counts for (the fold of `NO_LINK` with
+        // a CSI, never below it nor NaN, is that CSI; of 0 with a partner
+        // bit, that bit), the others fold.
+        let Some((l0, rest)) = links.split_first() else {
+            b0.fill(NO_LINK);
+            b1.fill(NO_LINK);
+            pp.fill(0);
+            return;
+        };
+        {
+            let p = l0.pair as usize;
+            let pf = (self.pfrom[p] as usize).clamp(first, nl);
+            let parts = [
+                (&self.pcsi[p][first..pf], 0..pf - first),
+                (&self.n_pcsi[p][pf..nl], pf - first..nl - first),
+            ];
+            let bit = 1u32 << l0.partner;
+            for (c, r) in parts {
+                if c.is_empty() {
+                    continue;
+                }
+                if l0.etd {
+                    set_max_usable(&mut b0[r.clone()], &mut pp[r.clone()], c, bit);
+                } else {
+                    set_usable(&mut pp[r.clone()], c, bit);
+                }
+                if l0.relay && !same {
+                    b1[r].copy_from_slice(c);
+                }
+            }
+            if !l0.etd {
+                b0.fill(NO_LINK);
+            }
+            if !l0.relay && !same {
+                b1.fill(NO_LINK);
+            }
+        }
+        for l in rest.iter() {
             let p = l.pair as usize;
             // The candidate's CSIs: the cached plan's before the pair's first
             // changed step (all of them if it did not change), then its own.
@@ -1117,7 +1297,12 @@ impl IncrementalEvaluator {
     /// `C_i(s)` of the candidate from `vom_from` on, into the scratch (the
     /// full evaluation's terms; a term without a partner of its kind is 0, so
     /// a step without any partner gets `0 + 0`, the full evaluation's 0).
-    fn rewards_of_candidate(&mut self, m: &Mission) {
+    /// An agent whose links differ in two runs (`split`, from
+    /// [`IncrementalEvaluator::links_of_candidate`]) whose rewards agree
+    /// again before the second gets the cached plan's between them, copied.
+    // Agent indices address several per-agent tables at once.
+    #[allow(clippy::needless_range_loop)]
+    fn rewards_of_candidate(&mut self, m: &Mission, split: &[(u16, u16); MAX_AGENTS]) {
         let coop = &m.cooperation;
         let (w1, w2, role_based) = (coop.w1, coop.w2, coop.role_based);
         let factors = coop.reward.factors();
@@ -1128,6 +1313,7 @@ impl IncrementalEvaluator {
         } else {
             (u32::MAX, 0)
         };
+        let masks = [etd_mask, relay_mask];
         let s0 = m.s0;
         for i in 0..self.n {
             let r = self.vom_from[i] as usize;
@@ -1136,51 +1322,68 @@ impl IncrementalEvaluator {
                 continue;
             }
             let lifetime = self.n_life[i].saturating_add(s0);
-            let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);
             // Exchanges before `r` are the cached plan's: the last of each kind.
-            let (mut etd_found, mut relay_found) = (false, relay_mask == 0);
-            for s in (0..r).rev() {
-                let p = self.partners[i][s];
-                if !etd_found && p & etd_mask != 0 {
-                    last_etd = s as u16 + s0;
-                    etd_found = true;
-                }
-                if !relay_found && p & relay_mask != 0 {
-                    last_relay = s as u16 + s0;
-                    relay_found = true;
-                }
-                if etd_found && relay_found {
-                    break;
-                }
-            }
+            let last = self.last_exchanges(m, i, r, masks);
             // From `t` on the links are the cached plan's; the rewards are too
             // once the last exchanges agree (`sync_to`).
             let t = (self.vom_to[i] as usize).min(l);
-            let t = if t < l {
-                let sc = &self.scratch;
-                let last = [last_etd, last_relay];
-                sync_to(
-                    &sc.partners[i][r..t],
-                    &self.partners[i][r..l],
-                    [etd_mask, relay_mask],
-                    last,
-                    r,
-                    s0,
-                )
-            } else {
-                l
+            let sync = |r: usize, t: usize, last: [u16; 2]| {
+                if t < l {
+                    let sc = &self.scratch;
+                    sync_to(
+                        &sc.partners[i][r..t],
+                        &self.partners[i][r..l],
+                        masks,
+                        last,
+                        r,
+                        s0,
+                    )
+                } else {
+                    l
+                }
             };
-            self.vom_to[i] = t as u16;
+            // The runs of steps whose rewards are computed, each with the last
+            // exchanges before it: two when the rewards agree again between
+            // the runs of changed links (the second's last exchanges are then
+            // the cached plan's), else one.
+            let (e1, b2) = (split[i].0 as usize, split[i].1 as usize);
+            let t1 = if e1 < b2 && b2 < t {
+                sync(r, e1, last)
+            } else {
+                usize::MAX
+            };
+            let runs = if t1 <= b2 {
+                let last2 = self.last_exchanges(m, i, b2, masks);
+                let t2 = sync(b2, t, last2);
+                let sc = &mut self.scratch;
+                sc.reward_i[i][t1..b2].copy_from_slice(&self.reward_i[i][t1..b2]);
+                self.vom_to[i] = t2 as u16;
+                [(r, t1, last), (b2, t2, last2)]
+            } else {
+                let t = sync(r, t, last);
+                self.vom_to[i] = t as u16;
+                [(r, t, last), (t, t, last)]
+            };
             let sc = &mut self.scratch;
             // `VoM(delta)` below its plateau (1 from there on): the values of
             // `VomCurve::at`, one load each. The table of the cached plan's
             // lifetime is kept in `vom_tab` (built once), any other is built
             // in the scratch's spare table.
+            // (A table is the lifetime's, whichever agent's slot holds it.)
             let cached = self.vom_key.get(i) == Some(&lifetime) && lifetime != NONE;
+            let keep = self.n_life[i] == self.life[i] && lifetime != NONE;
+            let other = match (
+                cached || keep || lifetime == NONE,
+                self.vom_key.get(..self.n),
+            ) {
+                (false, Some(keys)) => keys.iter().position(|&k| k == lifetime),
+                _ => None,
+            };
             let vt: &[f32] = if cached {
                 &self.vom_tab[i][..self.vom_len[i] as usize]
+            } else if let Some(o) = other {
+                &self.vom_tab[o][..self.vom_len[o] as usize]
             } else {
-                let keep = self.n_life[i] == self.life[i] && lifetime != NONE;
                 let curve = m.vom.curve(lifetime);
                 let slot = match self.vom_tab.get_mut(i) {
                     Some(t) if keep => <&mut [f32; MAX_STEPS + 1]>::try_from(&mut t[..]).ok(),
@@ -1196,33 +1399,77 @@ impl IncrementalEvaluator {
                     None => curve.table(&m.vom, &mut sc.tmp),
                 }
             };
-            let steps = AgentSteps {
-                best_etd: &sc.best[i][0][r..t],
-                best_relay: &sc.best[i][1][r..t],
-                partners: &sc.partners[i][r..t],
-                vom: vt,
-                from: r as u16 + s0,
-                last: [last_etd, last_relay],
-                masks: [etd_mask, relay_mask],
-                role_based,
-                single: AgentSteps::single_term(
+            for (r, t, last) in runs {
+                if r >= t {
+                    continue;
+                }
+                let steps = AgentSteps {
+                    best_etd: &sc.best[i][0][r..t],
+                    best_relay: &sc.best[i][1][r..t],
+                    partners: &sc.partners[i][r..t],
+                    vom: vt,
+                    from: r as u16 + s0,
+                    last,
+                    masks,
                     role_based,
-                    self.same_groups & (1 << i) != 0,
-                    [w1, w2],
-                ),
-                w: [w1, w2],
-            };
-            let out = &mut sc.reward_i[i][r..t];
-            // The variant's factors fixed per loop (the same term, constants folded).
-            let f = |vom, csi| RewardFactors { on: true, vom, csi };
-            match (factors.on, factors.vom, factors.csi) {
-                (false, _, _) => steps.rewards(out, |_, _, _| 0.0),
-                (true, true, true) => steps.rewards(out, |w, v, c| f(true, true).term(w, v, c)),
-                (true, true, false) => steps.rewards(out, |w, v, c| f(true, false).term(w, v, c)),
-                (true, false, true) => steps.rewards(out, |w, v, c| f(false, true).term(w, v, c)),
-                (true, false, false) => steps.rewards(out, |w, v, c| f(false, false).term(w, v, c)),
+                    single: AgentSteps::single_term(
+                        role_based,
+                        self.same_groups & (1 << i) != 0,
+                        [w1, w2],
+                    ),
+                    w: [w1, w2],
+                };
+                let out = &mut sc.reward_i[i][r..t];
+                // The variant's factors fixed per loop (the same term, constants folded).
+                let f = |vom, csi| RewardFactors { on: true, vom, csi };
+                match (factors.on, factors.vom, factors.csi) {
+                    (false, _, _) => steps.rewards(out, |_, _, _| 0.0),
+                    (true, true, true) => steps.rewards(out, |w, v, c| f(true, true).term(w, v, c)),
+                    (true, true, false) => {
+                        steps.rewards(out, |w, v, c| f(true, false).term(w, v, c))
+                    }
+                    (true, false, true) => {
+                        steps.rewards(out, |w, v, c| f(false, true).term(w, v, c))
+                    }
+                    (true, false, false) => {
+                        steps.rewards(out, |w, v, c| f(false, false).term(w, v, c))
+                    }
+                }
             }
         }
+    }
+
+    /// The last exchange of each kind (ETD, relay: the partners of `masks`;
+    /// mission steps, `s0` added) of agent `i` before step `r` in the cached
+    /// plan (the mission's start values where there is none).
+    fn last_exchanges(&self, m: &Mission, i: usize, r: usize, masks: [u32; 2]) -> [u16; 2] {
+        let [etd_mask, relay_mask] = masks;
+        let s0 = m.s0;
+        let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);
+        if relay_mask == 0 {
+            // One kind (the single VoM): the last step with such a partner.
+            let p = &self.partners[i][..r];
+            if let Some(s) = last_with(p, etd_mask) {
+                last_etd = s as u16 + s0;
+            }
+            return [last_etd, last_relay];
+        }
+        let (mut etd_found, mut relay_found) = (false, false);
+        for s in (0..r).rev() {
+            let p = self.partners[i][s];
+            if !etd_found && p & etd_mask != 0 {
+                last_etd = s as u16 + s0;
+                etd_found = true;
+            }
+            if !relay_found && p & relay_mask != 0 {
+                last_relay = s as u16 + s0;
+                relay_found = true;
+            }
+            if etd_found && relay_found {
+                break;
+            }
+        }
+        [last_etd, last_relay]
     }
 
     /// The global-rendezvous penalty of the candidate (as the full evaluation computes it).
@@ -1283,6 +1530,28 @@ impl IncrementalEvaluator {
 fn fold_usable(partners: &mut [u32], c: &[f32], bit: u32) {
     for (p, &c) in partners.iter_mut().zip(c) {
         *p |= if c >= 0.0 { bit } else { 0 };
+    }
+}
+
+/// `partners[s] = bit` where the link `c[s]` is usable, else 0: [`fold_usable`] of zeros.
+#[inline]
+fn set_usable(partners: &mut [u32], c: &[f32], bit: u32) {
+    for (p, &c) in partners.iter_mut().zip(c) {
+        *p = if c >= 0.0 { bit } else { 0 };
+    }
+}
+
+/// `b = c` and [`set_usable`] in one pass: [`fold_max_usable`] of
+/// `NO_LINK` and zeros (a CSI is never below `NO_LINK` nor NaN).
+// One index over three slices cut to one length (no bound checks in the loop).
+#[allow(clippy::needless_range_loop)]
+#[inline]
+fn set_max_usable(b: &mut [f32], partners: &mut [u32], c: &[f32], bit: u32) {
+    let n = b.len();
+    let (partners, c) = (&mut partners[..n], &c[..n]);
+    for d in 0..n {
+        b[d] = c[d];
+        partners[d] = if c[d] >= 0.0 { bit } else { 0 };
     }
 }
 
@@ -1561,11 +1830,14 @@ impl AgentSteps<'_> {
     ) {
         let vom = self.vom;
         let vom_at = |delta: u16| vom.get(delta as usize).copied().unwrap_or(1.0);
-        let [mut last_etd, mut last_relay] = self.last;
+        let [last_etd, last_relay] = self.last;
         let [etd_mask, relay_mask] = self.masks;
         let [w1, w2] = self.w;
         let w1 = if UNIT { 1.0 } else { w1 };
-        let mut now = self.from;
+        // Steps since the last exchange of each kind (`now - last`, in u16 as
+        // the steps are): 1 after a step with an exchange, else one more.
+        let mut delta_etd = self.from.wrapping_sub(last_etd);
+        let mut delta_relay = self.from.wrapping_sub(last_relay);
         let n = out.len();
         let (best_etd, best_relay, partners) = (
             &self.best_etd[..n],
@@ -1574,12 +1846,8 @@ impl AgentSteps<'_> {
         );
         for d in 0..n {
             let (ce, cr, p) = (best_etd[d], best_relay[d], partners[d]);
-            let vom_etd = vom_at(now.wrapping_sub(last_etd));
-            let vom_relay = if ROLE {
-                vom_at(now.wrapping_sub(last_relay))
-            } else {
-                vom_etd
-            };
+            let vom_etd = vom_at(delta_etd);
+            let vom_relay = if ROLE { vom_at(delta_relay) } else { vom_etd };
             let te = if ce > NO_LINK {
                 term(w1, vom_etd, ce)
             } else {
@@ -1595,11 +1863,18 @@ impl AgentSteps<'_> {
                 };
                 out[d] = te + tr;
             }
-            last_etd = if p & etd_mask != 0 { now } else { last_etd };
+            delta_etd = if p & etd_mask != 0 {
+                1
+            } else {
+                delta_etd.wrapping_add(1)
+            };
             if ROLE {
-                last_relay = if p & relay_mask != 0 { now } else { last_relay };
+                delta_relay = if p & relay_mask != 0 {
+                    1
+                } else {
+                    delta_relay.wrapping_add(1)
+                };
             }
-            now = now.wrapping_add(1);
         }
     }
 }
@@ -1631,11 +1906,7 @@ fn sync_to(
         if mask == 0 {
             continue;
         }
-        let last = |p: &[u32]| {
-            p.iter()
-                .rposition(|&p| p & mask != 0)
-                .map_or(before, |d| (r + d) as u16 + s0)
-        };
+        let last = |p: &[u32]| last_with(p, mask).map_or(before, |d| (r + d) as u16 + s0);
         if last(cand) != last(&cached[..t.min(l)]) {
             // Past the next exchange of this kind, or the end of the life.
             let e = cached[t.min(l)..]
@@ -1646,6 +1917,62 @@ fn sync_to(
         }
     }
     r + to
+}
+
+/// The last index of `p` whose value has a bit of `mask` (as `rposition`),
+/// searched eight values at a time (most steps have no exchange).
+#[inline]
+fn last_with(p: &[u32], mask: u32) -> Option<usize> {
+    let (head, rest) = p.split_at(p.len() - p.len() % 8);
+    if let Some(d) = rest.iter().rposition(|&x| x & mask != 0) {
+        return Some(head.len() + d);
+    }
+    for (k, c) in head.chunks_exact(8).enumerate().rev() {
+        if c.iter().fold(0, |a, &x| a | x) & mask != 0 {
+            return c.iter().rposition(|&x| x & mask != 0).map(|d| k * 8 + d);
+        }
+    }
+    None
+}
+
+/// Counts the visits of steps `..to` (explorers living `lives`, at `cells`;
+/// at step 0 only those of `explorers_at_0`) into `visits`: from a table of
+/// zeros, the visits [`unvisit`] leaves of a whole plan's from `to` on.
+fn visit_before(
+    visits: &mut [u16; MAX_CELLS],
+    cells: &[[Cell; CACHE_STEPS]; MAX_AGENTS],
+    explorers: u32,
+    explorers_at_0: u32,
+    to: usize,
+    lives: &[u16; MAX_AGENTS],
+) {
+    let mut bits = explorers;
+    while bits != 0 {
+        let i = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        let start = usize::from(explorers_at_0 & (1 << i) == 0);
+        let end = to.min(lives[i] as usize);
+        for &c in cells[i][start.min(end)..end].iter() {
+            // (Counts stay below `MAX_VISITS`: no wrap.)
+            let c = cell_index(c);
+            visits[c] = visits[c].wrapping_add(1);
+        }
+    }
+}
+
+/// The first and the last index in `a`, and the first and the last in `b`,
+/// at which `differs` holds (`None`: nowhere in that range).
+#[inline(always)]
+fn diff_runs(
+    differs: impl Fn(usize) -> bool,
+    a: core::ops::Range<usize>,
+    b: core::ops::Range<usize>,
+) -> [Option<usize>; 4] {
+    let fa = a.clone().find(|&d| differs(d));
+    let la = fa.and_then(|d0| (d0..a.end).rev().find(|&d| differs(d)));
+    let fb = b.clone().find(|&d| differs(d));
+    let lb = fb.and_then(|d0| (d0..b.end).rev().find(|&d| differs(d)));
+    [fa, la, fb, lb]
 }
 
 /// Takes the visits of steps `from..` (explorers living `lives`, at `cells`) out of `visits`.
