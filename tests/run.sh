@@ -156,6 +156,9 @@ stage_small() {
     # lints, and the core's and the C ABI's tests again (the f32-vs-f64
     # accuracy tests need 5 agents and report as skipped here).
     cargo clippy -p nartplan-core -p nartplan-ffi --features nartplan-ffi/small --all-targets -- -D warnings
+    # The bare-metal code paths (full evaluation only, masked tables) as the
+    # firmware builds them, linted for the target itself.
+    cargo clippy -p nartplan-core --target "${BARE_TARGET}" --no-default-features --features small -- -D warnings
     run_tests -p nartplan-core -p nartplan-ffi --features nartplan-ffi/small
 }
 

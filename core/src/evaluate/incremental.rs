@@ -426,9 +426,10 @@ impl IncrementalEvaluator {
             if a.kind == AgentKind::Uav {
                 self.uavs |= 1 << i;
             } else {
-                // Entities' cells do not depend on the plan: all steps, once.
+                // Entities' cells do not depend on the plan: all steps, once
+                // (`CACHE_STEPS` of them, none on bare metal).
                 let w = m.grid.width();
-                for s in 0..CACHE_STEPS {
+                for s in 0..self.cells[i].len() {
                     let c = m.entity_cell(i, s).unwrap_or(0);
                     let (x, y) = m.grid.xy(c);
                     self.cells[i][s] = c;
