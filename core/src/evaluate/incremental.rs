@@ -1936,6 +1936,30 @@ fn last_with(p: &[u32], mask: u32) -> Option<usize> {
     None
 }
 
+/// Calls `f` with the table index of the cell of every explorer's visit of
+/// steps `from..to` (explorers living `lives`, at `cells`; at step 0 only
+/// those of `explorers_at_0`), explorers in order.
+#[inline(always)]
+fn for_visits(
+    cells: &[[Cell; CACHE_STEPS]; MAX_AGENTS],
+    explorers: u32,
+    explorers_at_0: u32,
+    (from, to): (usize, usize),
+    lives: &[u16; MAX_AGENTS],
+    mut f: impl FnMut(usize),
+) {
+    let mut bits = explorers;
+    while bits != 0 {
+        let i = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        let lo = from.max(usize::from(explorers_at_0 & (1 << i) == 0));
+        let hi = to.min(lives[i] as usize);
+        for &c in cells[i][lo.min(hi)..hi].iter() {
+            f(cell_index(c));
+        }
+    }
+}
+
 /// Counts the visits of steps `..to` (explorers living `lives`, at `cells`;
 /// at step 0 only those of `explorers_at_0`) into `visits`: from a table of
 /// zeros, the visits [`unvisit`] leaves of a whole plan's from `to` on.
@@ -1947,18 +1971,10 @@ fn visit_before(
     to: usize,
     lives: &[u16; MAX_AGENTS],
 ) {
-    let mut bits = explorers;
-    while bits != 0 {
-        let i = bits.trailing_zeros() as usize;
-        bits &= bits - 1;
-        let start = usize::from(explorers_at_0 & (1 << i) == 0);
-        let end = to.min(lives[i] as usize);
-        for &c in cells[i][start.min(end)..end].iter() {
-            // (Counts stay below `MAX_VISITS`: no wrap.)
-            let c = cell_index(c);
-            visits[c] = visits[c].wrapping_add(1);
-        }
-    }
+    // (Counts stay below `MAX_VISITS`: no wrap.)
+    for_visits(cells, explorers, explorers_at_0, (0, to), lives, |c| {
+        visits[c] = visits[c].wrapping_add(1)
+    });
 }
 
 /// The first and the last index in `a`, and the first and the last in `b`,
@@ -1985,19 +2001,13 @@ fn unvisit(
     from: usize,
     lives: &[u16; MAX_AGENTS],
 ) {
-    let mut bits = explorers;
-    while bits != 0 {
-        let i = bits.trailing_zeros() as usize;
-        bits &= bits - 1;
-        let start = if from == 0 && explorers_at_0 & (1 << i) == 0 {
-            1
-        } else {
-            from
-        };
-        for &c in cells[i][start.min(lives[i] as usize)..lives[i] as usize].iter() {
-            // A cell of the plan is counted in `visits`: no wrap.
-            let c = cell_index(c);
-            visits[c] = visits[c].wrapping_sub(1);
-        }
-    }
+    // A cell of the plan is counted in `visits`: no wrap.
+    for_visits(
+        cells,
+        explorers,
+        explorers_at_0,
+        (from, usize::MAX),
+        lives,
+        |c| visits[c] = visits[c].wrapping_sub(1),
+    );
 }
