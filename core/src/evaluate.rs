@@ -431,8 +431,8 @@ fn steady_gains(
 /// spills; about 10 fewer instructions per step on the Cortex-M4).
 ///
 /// `CI` (`CJ`): the agent's table holds nothing yet, and the CSI is written
-/// instead of folded (its fold into a table of [`NO_LINK`] when no CSI is
-/// NaN, [`Mission::csi_no_nan`]: the same values; [`fold_or_write`]).
+/// instead of folded (its fold into a table of [`NO_LINK`]: the same values,
+/// as no CSI is NaN; [`fold_or_write`]).
 #[inline(never)]
 fn pair_links<const CI: bool, const CJ: bool>(
     xi: &[u16],
@@ -454,8 +454,8 @@ fn pair_links<const CI: bool, const CJ: bool>(
 
 /// A link's CSI `c` folded into a best CSI `b` (`fmax(b, c)`), or, with
 /// `WRITE`, written over it: the first link of a table of [`NO_LINK`], where
-/// `fmax(NO_LINK, c) = c` for every CSI of a table without NaN (all in
-/// `[-1, 1]`). Saves a load and a compare per step of about half the links
+/// `fmax(NO_LINK, c) = c` for every CSI (never NaN, all in `[-1, 1]`:
+/// [`crate::radio::csi_of_margin`]). Saves a load and a compare per step of about half the links
 /// of a team of three (the Cortex-M4's FPU has no `max`).
 #[inline(always)]
 fn fold_or_write<const WRITE: bool>(b: f32, c: f32) -> f32 {
@@ -783,7 +783,7 @@ pub(crate) fn run<O: Observer>(
         // them; the first link of a table is written instead of folded
         // ([`fold_or_write`]), and its steps past that link's are filled;
         // tables no link wrote are filled after the links.
-        let write_first = !O::LINKS && m.csi_no_nan;
+        let write_first = !O::LINKS;
         let mut unfilled = [0u8; MAX_AGENTS];
         let mut slot_r = [1u8; MAX_AGENTS];
         let mut slot_a = [2u8; MAX_AGENTS];

@@ -578,10 +578,6 @@ pub struct Mission {
     /// aligned: a u64 made the replan scratch 8-aligned, and writing it in
     /// `nart_replan_scratch_init` then took 13 KiB of stack on a Cortex-M4).
     pub(crate) identity: [u32; 2],
-    /// No entry of `csi` is NaN (every CSI is then in `[-1, 1]`, above the
-    /// evaluator's `NO_LINK`, so the first link folded into a table of
-    /// `NO_LINK` may be written instead: `crate::evaluate::run`).
-    pub(crate) csi_no_nan: bool,
 }
 
 impl Default for Mission {
@@ -619,7 +615,6 @@ impl Mission {
             start: [AgentStart::FRESH; MAX_AGENTS],
             geo: None,
             identity: [0; 2],
-            csi_no_nan: true,
         }
     }
 
@@ -634,8 +629,11 @@ impl Mission {
                 }
             }
         }
-        // The whole table (entries of other levels too, as the last build left them).
-        self.csi_no_nan = !self.csi.iter().any(|c| c.is_nan());
+        // Never NaN (finite distances, validated radio parameters and the CSI's
+        // limit where `k * margin` overflows: `radio::csi_of_margin`), so every
+        // CSI is in `[-1, 1]`, above the evaluator's `NO_LINK`, which lets it
+        // write a table's first link instead of folding it (`evaluate::run`).
+        debug_assert!(!self.csi.iter().any(|c| c.is_nan()), "a NaN CSI");
         self.fill_agent_tables();
     }
 
@@ -1154,7 +1152,6 @@ impl Mission {
         }
         // The CSI table keeps every altitude level of the original agents.
         out.csi.copy_from_slice(&self.csi);
-        out.csi_no_nan = self.csi_no_nan;
         out.s0 = s0;
         out.fill_agent_tables();
         out.set_identity();

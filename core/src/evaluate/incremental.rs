@@ -993,8 +993,8 @@ impl IncrementalEvaluator {
                 if let (true, Some(t)) = (len - f <= SCALAR_STEPS, table) {
                     // A short run: step by step (the same entries).
                     for s in f..len {
-                        let dyw = self.ys[a][s].abs_diff(self.ys[b][s]);
-                        let o = dyw + self.xs[a][s].abs_diff(self.xs[b][s]);
+                        let (xa, xb) = (self.xs[a][s], self.xs[b][s]);
+                        let o = cell_offset(xa, xb, self.ys[a][s], self.ys[b][s]);
                         out[s] = t[o as usize & (MAX_CELLS - 1)];
                     }
                     continue;
@@ -1669,8 +1669,14 @@ fn no_negative_zero(m: &Mission) -> bool {
         .any(|c| c.to_bits() == (-0.0f32).to_bits())
 }
 
-/// `offs[s] = |ya[s] - yb[s]| + |xa[s] - xb[s]|`: the cell offsets of a pair
-/// of agents at `x` and `y * width` (below `MAX_CELLS`).
+/// `|ya - yb| + |xa - xb|`: the cell offset of two agents at `x` and
+/// `y * width` (below `MAX_CELLS`).
+#[inline(always)]
+fn cell_offset(xa: u16, xb: u16, ya: u16, yb: u16) -> u16 {
+    ya.abs_diff(yb) + xa.abs_diff(xb)
+}
+
+/// `offs[s]` = the [`cell_offset`] of a pair of agents at step `s`.
 #[inline]
 fn cell_offsets(offs: &mut [u16], xa: &[u16], xb: &[u16], ya: &[u16], yb: &[u16]) {
     let steps = offs
@@ -1678,7 +1684,7 @@ fn cell_offsets(offs: &mut [u16], xa: &[u16], xb: &[u16], ya: &[u16], yb: &[u16]
         .zip(xa.iter().zip(xb))
         .zip(ya.iter().zip(yb));
     for ((o, (&xa, &xb)), (&ya, &yb)) in steps {
-        *o = ya.abs_diff(yb) + xa.abs_diff(xb);
+        *o = cell_offset(xa, xb, ya, yb);
     }
 }
 
