@@ -439,8 +439,9 @@ typedef struct nart_radio_params {
      */
     float link_probability;
     /**
-     * Measured loss at `d0`, dB; NaN (the default) = free-space loss. The one
-     * field where NaN is a value.
+     * Measured loss at `d0`, dB, in [-100, 400]; NaN (the default) = the
+     * free-space loss, which must be in that range too. The one field where
+     * NaN is a value.
      */
     float reference_loss_db;
     /**

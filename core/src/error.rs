@@ -72,6 +72,9 @@ pub enum Param {
     LinkProbability,
     /// Measured loss at the reference distance, dB.
     ReferenceLoss,
+    /// The free-space loss at the reference distance computed from the
+    /// frequency, the speed of light and `d0` (when no measured loss is given), dB.
+    FreeSpaceLoss,
     /// Speed of light, m/s.
     SpeedOfLight,
     /// CSI slope `k` (per dB, or per metre in distance mode).
@@ -403,6 +406,9 @@ impl Param {
             Param::ShadowingSigma => "radio.shadowing_sigma_db",
             Param::LinkProbability => "radio.link_probability",
             Param::ReferenceLoss => "radio.reference_loss_db",
+            Param::FreeSpaceLoss => {
+                "free-space loss at radio.reference_distance_m (from radio.frequency_hz and radio.speed_of_light)"
+            }
             Param::SpeedOfLight => "radio.speed_of_light",
             Param::CsiK => "radio.csi_k",
             Param::CsiEps => "radio.csi_eps",

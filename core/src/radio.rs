@@ -7,6 +7,12 @@
 
 use crate::error::{check_range, Error, Param, Result};
 
+/// Lowest loss at the reference distance `d0`, dB, measured
+/// (`reference_loss_db`) or computed (the free-space loss).
+pub const REFERENCE_LOSS_MIN_DB: f32 = -100.0;
+/// Highest loss at the reference distance `d0`, dB, measured or computed.
+pub const REFERENCE_LOSS_MAX_DB: f32 = 400.0;
+
 /// How usable links are decided.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LinkMode {
@@ -44,7 +50,9 @@ pub struct RadioParams {
     pub shadowing_sigma_db: f32,
     /// Required link probability `p` in [0.5, 1): adds a fade margin `z(p) * sigma`.
     pub link_probability: f32,
-    /// Measured loss at `d0`, dB, replacing the free-space `PL(d0)`; NaN = use free space.
+    /// Measured loss at `d0`, dB, replacing the free-space `PL(d0)`; NaN = use
+    /// free space. Either loss must be in
+    /// [[`REFERENCE_LOSS_MIN_DB`], [`REFERENCE_LOSS_MAX_DB`]].
     pub reference_loss_db: f32,
     /// Speed of light `c`, m/s.
     pub speed_of_light: f32,
@@ -237,13 +245,30 @@ impl LinkModel {
                 let pl0 = if p.reference_loss_db.is_nan() {
                     check_range(Param::Frequency, p.frequency_hz, 0.0, 1.0e15, false)?;
                     check_range(Param::SpeedOfLight, p.speed_of_light, 0.0, 1.0e12, false)?;
-                    free_space_loss_db(p.reference_distance_m, p.frequency_hz, p.speed_of_light)
+                    // Each input is in range, but together they can put the
+                    // loss anywhere, even at an infinity (lambda overflowing or
+                    // `d0 / lambda` underflowing), and an infinite power at
+                    // `d0` would make a margin `inf - inf`, a NaN CSI. The
+                    // computed loss keeps to a measured one's range.
+                    let fsl = free_space_loss_db(
+                        p.reference_distance_m,
+                        p.frequency_hz,
+                        p.speed_of_light,
+                    );
+                    check_range(
+                        Param::FreeSpaceLoss,
+                        fsl,
+                        REFERENCE_LOSS_MIN_DB,
+                        REFERENCE_LOSS_MAX_DB,
+                        true,
+                    )?;
+                    fsl
                 } else {
                     check_range(
                         Param::ReferenceLoss,
                         p.reference_loss_db,
-                        -100.0,
-                        400.0,
+                        REFERENCE_LOSS_MIN_DB,
+                        REFERENCE_LOSS_MAX_DB,
                         true,
                     )?;
                     p.reference_loss_db
@@ -281,7 +306,16 @@ impl LinkModel {
             LinkMode::Radio => {
                 let d0 = self.params.reference_distance_m;
                 let d = if d_m > d0 { d_m } else { d0 };
-                self.power_at_d0_dbm - 10.0 * self.params.path_loss_exponent * libm::log10f(d / d0)
+                let ratio = d / d0;
+                // `d / d0` overflows for a tiny `d0` (a measured reference
+                // loss lets `d0` be any positive value); the logarithms'
+                // difference is then finite where the ratio's is not.
+                let decades = if ratio.is_finite() {
+                    libm::log10f(ratio)
+                } else {
+                    libm::log10f(d) - libm::log10f(d0)
+                };
+                self.power_at_d0_dbm - 10.0 * self.params.path_loss_exponent * decades
             }
         }
     }

@@ -542,3 +542,62 @@ fn invalid_radio_values_name_their_parameter() {
     })
     .is_ok());
 }
+
+#[test]
+fn a_free_space_loss_out_of_a_measured_ones_range_is_rejected() {
+    // lambda = 1e11 / 1e-30 overflows f32: PL(d0) = 20 log10(0) = -inf, and
+    // the power at d0 would be +inf (a margin inf - inf, a NaN CSI).
+    let overflow = RadioParams {
+        reference_distance_m: 1e-40,
+        frequency_hz: 1e-30,
+        speed_of_light: 1e11,
+        ..PAPER
+    };
+    // Finite but far below -100 dB: 20 log10(4 pi 1e-9 m / 0.125 m) = -139.96 dB.
+    let tiny_d0 = RadioParams {
+        reference_distance_m: 1e-9,
+        ..PAPER
+    };
+    for p in [overflow, tiny_d0] {
+        assert_param(radio_err(p), Param::FreeSpaceLoss);
+        let mut b = MissionBuilder::new(3, 3, 10.0);
+        b.uav().unwrap();
+        b.radio = p;
+        assert_param(build(&b).err().unwrap(), Param::FreeSpaceLoss);
+    }
+    match radio_err(tiny_d0) {
+        Error::OutOfRange {
+            value, min, max, ..
+        } => {
+            assert!((value - -139.96).abs() < 0.01, "{value}");
+            assert_eq!((min, max), (-100.0, 400.0));
+        }
+        e => panic!("{e:?}"),
+    }
+    // At 1e-6 m the loss is 20 log10(4 pi 1e-6 / 0.125) = -79.96 dB: in range.
+    assert!(LinkModel::new(&RadioParams {
+        reference_distance_m: 1e-6,
+        ..PAPER
+    })
+    .is_ok());
+}
+
+#[test]
+fn a_tiny_reference_distance_keeps_a_finite_margin() {
+    // A measured loss of 0 dB at d0 = 1e-40 m, n = 0.01: at 1 m, d / d0 = 1e40
+    // overflows f32, but the loss is 10 * 0.01 * 40 = 4 dB, so
+    // ERP = 20 - 0 - 4 = 16 dBm and the margin is 16 - (-73 - 1e-6) = 89 dB.
+    let m = LinkModel::new(&RadioParams {
+        reference_distance_m: 1e-40,
+        reference_loss_db: 0.0,
+        path_loss_exponent: 0.01,
+        ..PAPER
+    })
+    .unwrap();
+    assert!((m.margin(1.0) - 89.0).abs() < 1e-3, "{}", m.margin(1.0));
+    // csi = 0.4 * 89 / (1 + 0.4 * 89) = 35.6 / 36.6.
+    assert!((m.csi(1.0) - 35.6 / 36.6).abs() < 1e-5);
+    assert!(m.usable(1.0));
+    // Beyond every finite distance the link is gone, not NaN.
+    assert_eq!(m.csi(f32::INFINITY), -1.0);
+}

@@ -93,8 +93,9 @@ pub struct nart_radio_params {
     pub shadowing_sigma_db: f32,
     /// Required link probability in [0.5, 1).
     pub link_probability: f32,
-    /// Measured loss at `d0`, dB; NaN (the default) = free-space loss. The one
-    /// field where NaN is a value.
+    /// Measured loss at `d0`, dB, in [-100, 400]; NaN (the default) = the
+    /// free-space loss, which must be in that range too. The one field where
+    /// NaN is a value.
     pub reference_loss_db: f32,
     /// Speed of light, m/s.
     pub speed_of_light: f32,
