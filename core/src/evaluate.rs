@@ -1166,6 +1166,13 @@ pub(crate) fn run<O: Observer>(
             obs.step(m, s, ev.gain[s], &v);
         }
     }
+    // Every term is bounded for a validated mission (POC, discount, VoM and
+    // CSI within [-1, 1], weights within 1e6, finite margins), so the
+    // objective and the penalty are finite; the fuzzers check it here.
+    debug_assert!(
+        out.j.is_finite() && out.penalty.is_finite(),
+        "a non-finite objective: {out:?}"
+    );
     out
 }
 

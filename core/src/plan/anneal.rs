@@ -557,6 +557,7 @@ impl Chain {
                 } else {
                     self.evaluator.propose(m, &self.candidate, &change)
                 };
+                debug_assert!(obj.score().is_finite(), "a non-finite objective: {obj:?}");
                 let delta_j = obj.score() - self.cur.score();
                 let accept = !broken
                     && (delta_j >= 0.0
