@@ -260,6 +260,29 @@ fn unknown_mission_key_is_named() {
 }
 
 #[test]
+fn a_free_space_loss_out_of_range_names_its_inputs() {
+    // 20 log10(4 pi 1e-9 m / 0.125 m) = -139.95 dB, below a measured loss's -100.
+    let m = scratch(
+        "tiny-d0.toml",
+        &format!("{SMALL}[radio]\nreference_distance_m = 1e-9\n"),
+    );
+    let plan = scratch("one-cell-d0.json", &plan_json(&[&[[0, 0]]]));
+    let o = run(&["eval", m.to_str().unwrap(), plan.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    for want in [
+        "tiny-d0.toml",
+        "radio.reference_distance_m",
+        "radio.frequency_hz",
+        "radio.speed_of_light",
+        "-139.95",
+        "[-100, 400]",
+    ] {
+        assert!(e.contains(want), "{want}: {e}");
+    }
+}
+
+#[test]
 fn core_errors_name_the_file() {
     let m = scratch("bad-pod.toml", &format!("{SMALL}[sensor]\npod = 1.5\n"));
     let plan = scratch("one-cell-b.json", &plan_json(&[&[[0, 0]]]));
