@@ -52,6 +52,18 @@ const VOM_AGENTS: usize = if VOM_SMALL { 0 } else { MAX_AGENTS };
 const VOM_ENTRIES: usize = if VOM_SMALL { 0 } else { MAX_STEPS + 1 };
 /// Agents of the per-agent link lists only the incremental path reads.
 const CACHE_AGENTS: usize = if FULL_ONLY { 0 } else { MAX_AGENTS };
+/// Entries of the gains' table of `pod * (1 - pod)^k`
+/// ([`IncrementalEvaluator::gain_pow`]): one per visit count below
+/// [`MAX_VISITS`] (a power of two there, so a count is masked into it), none
+/// on bare-metal targets and with the `small` capacities, whose memory it
+/// would grow by 1.5 KiB (the gains then read the mission's sensor: the same
+/// values).
+const GAIN_SMALL: bool = FULL_ONLY || cfg!(feature = "small");
+const GAIN_ENTRIES: usize = if GAIN_SMALL { 0 } else { MAX_VISITS };
+const _: () = assert!(
+    GAIN_SMALL || MAX_VISITS.is_power_of_two(),
+    "a visit count is masked into the gains' table"
+);
 
 /// Links from which an agent whose only changed link is a moved UAV's
 /// updates its cached best CSIs and partners instead of re-folding them
@@ -103,6 +115,13 @@ pub struct PlanChange {
     /// and the repair's change from its cut on. Empty (`(0, 0)`) unless
     /// [`PlanChange::same_between`] says otherwise.
     pub same: [(u16, u16); MAX_AGENTS],
+    /// Steps `moved[u].0..moved[u].1` (cell indices) of changed UAV `u` are
+    /// the cells of the plan before the change at `moved[u].2` steps later
+    /// (steps `moved[u].0 + moved[u].2..moved[u].1 + moved[u].2` of that
+    /// plan, which has them): the rest of a path that a remove, an insert or
+    /// a prefix drop shifted, up to the repair's cut. Empty (`(0, 0, 0)`)
+    /// unless [`PlanChange::moved_between`] says otherwise.
+    pub moved: [(u16, u16, i16); MAX_AGENTS],
 }
 
 impl PlanChange {
@@ -111,6 +130,7 @@ impl PlanChange {
         mask: 0,
         first: [NONE; MAX_AGENTS],
         same: [(0, 0); MAX_AGENTS],
+        moved: [(0, 0, 0); MAX_AGENTS],
     };
 
     /// Every UAV from step 0.
@@ -118,10 +138,11 @@ impl PlanChange {
         mask: u32::MAX,
         first: [0; MAX_AGENTS],
         same: [(0, 0); MAX_AGENTS],
+        moved: [(0, 0, 0); MAX_AGENTS],
     };
 
     /// Marks UAV `u` changed from step `step` on (keeping an earlier mark;
-    /// forgetting its run of equal steps).
+    /// forgetting its runs of equal and of shifted steps).
     #[inline]
     pub fn mark(&mut self, u: usize, step: usize) {
         if u < MAX_AGENTS {
@@ -133,6 +154,7 @@ impl PlanChange {
                 self.first[u] = self.first[u].min(s);
             }
             self.same[u] = (0, 0);
+            self.moved[u] = (0, 0, 0);
         }
     }
 
@@ -143,6 +165,24 @@ impl PlanChange {
         if u < MAX_AGENTS && self.mask & (1 << u) != 0 && lo < hi {
             let lim = NONE as usize - 1;
             self.same[u] = (lo.min(lim) as u16, hi.min(lim) as u16);
+        }
+    }
+
+    /// Says that steps `lo..hi` of changed UAV `u` are the cells of the plan
+    /// before the change at `shift` steps later (steps `lo + shift..hi +
+    /// shift` there, which that plan has); after the last
+    /// [`PlanChange::mark`] of `u`.
+    #[inline]
+    pub fn moved_between(&mut self, u: usize, lo: usize, hi: usize, shift: isize) {
+        let lim = NONE as usize - 1;
+        if u < MAX_AGENTS
+            && self.mask & (1 << u) != 0
+            && lo < hi
+            && hi <= lim
+            && lo.checked_add_signed(shift).is_some()
+            && i16::try_from(shift).is_ok()
+        {
+            self.moved[u] = (lo as u16, hi as u16, shift as i16);
         }
     }
 }
@@ -164,7 +204,7 @@ struct Link {
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
 /// nothing between candidates and may be lent out (bounded by the
-/// capacities: 1,035,968 bytes in all at the default capacity, 29,704 with
+/// capacities: 1,068,736 bytes in all at the default capacity, 29,704 with
 /// `small`, on x86-64; on bare-metal targets, which evaluate in full, only
 /// the scratch).
 #[derive(Clone)]
@@ -242,6 +282,11 @@ pub struct IncrementalEvaluator {
     vom_tab: [[f32; VOM_ENTRIES]; VOM_AGENTS],
     vom_len: [u16; VOM_AGENTS],
     vom_key: [u16; VOM_AGENTS],
+    /// `pod * (1 - pod)^k` of the mission's sensor for every visit count
+    /// `k` below [`MAX_VISITS`] (the product [`crate::detection::Sensor::gain`]
+    /// takes before the cell's POC, rounded as there: a visit's gain is the
+    /// entry times the POC, the same bits with one multiply and no clamp).
+    gain_pow: [f32; GAIN_ENTRIES],
     obj: Objective,
 
     // The candidate.
@@ -352,6 +397,7 @@ impl IncrementalEvaluator {
             vom_tab: [[0.0; VOM_ENTRIES]; VOM_AGENTS],
             vom_len: [0; VOM_AGENTS],
             vom_key: [NONE; VOM_AGENTS],
+            gain_pow: [0.0; GAIN_ENTRIES],
             obj: Objective {
                 j: 0.0,
                 e: 0.0,
@@ -498,6 +544,11 @@ impl IncrementalEvaluator {
         }
         // No VoM table yet (they are the mission's).
         self.vom_key = [NONE; VOM_AGENTS];
+        // The sensor's gains before the POC (`Sensor::gain`'s first product).
+        let pod = m.sensor.pod();
+        for (k, g) in self.gain_pow.iter_mut().enumerate() {
+            *g = pod * m.sensor.miss(k as u16);
+        }
         // An empty cached plan, then the whole plan as its change.
         self.life = [0; MAX_AGENTS];
         self.max_len = 0;
@@ -650,11 +701,29 @@ impl IncrementalEvaluator {
                 .map_or(&[], |p| &p[..]);
             let new = (n_life[i] as usize).min(path.len());
             let w = m.grid.width();
-            if f < new {
-                let steps = path[f..new].iter().zip(
-                    self.cells[i][f..new]
+            // Steps `lo..hi` are the cached plan's `sh` steps later (the
+            // move's equal or shifted steps, within both lives): copied, or
+            // left where they are; the others from their cells.
+            let (lo, hi, sh) = self.kept_steps(m, change, i, f, new);
+            if sh != 0 {
+                let src = lo.wrapping_add_signed(sh)..hi.wrapping_add_signed(sh);
+                self.cells[i].copy_within(src.clone(), lo);
+                self.xs[i].copy_within(src.clone(), lo);
+                self.ys[i].copy_within(src, lo);
+            }
+            debug_assert_eq!(
+                self.cells[i][lo..hi],
+                path[lo..hi],
+                "agent {i}: steps {lo}..{hi} reported as the cached plan's {sh} later"
+            );
+            for (a, b) in [(f, lo), (hi, new)] {
+                if a >= b {
+                    continue;
+                }
+                let steps = path[a..b].iter().zip(
+                    self.cells[i][a..b]
                         .iter_mut()
-                        .zip(self.xs[i][f..new].iter_mut().zip(&mut self.ys[i][f..new])),
+                        .zip(self.xs[i][a..b].iter_mut().zip(&mut self.ys[i][a..b])),
                 );
                 for (&c, (cell, (x, yw))) in steps {
                     let (cx, cy) = m.grid.xy(c);
@@ -674,6 +743,7 @@ impl IncrementalEvaluator {
             }
             let (cells, visits) = (&self.cells, &mut self.scratch.visits);
             let gain = &mut self.scratch.gain;
+            let pow = &self.gain_pow;
             // Every explorer is in the mission up to the shortest life: those
             // steps without a test of each life.
             let all = explorers
@@ -686,21 +756,21 @@ impl IncrementalEvaluator {
             let row = |k: usize| &cells[explorers[k] as usize][from..all];
             let gain_run = &mut gain[from..all];
             match explorers.len() {
-                1 => run_gains::<1>(m, core::array::from_fn(row), visits, gain_run),
-                2 => run_gains::<2>(m, core::array::from_fn(row), visits, gain_run),
-                3 => run_gains::<3>(m, core::array::from_fn(row), visits, gain_run),
-                4 => run_gains::<4>(m, core::array::from_fn(row), visits, gain_run),
-                5 => run_gains::<5>(m, core::array::from_fn(row), visits, gain_run),
-                6 => run_gains::<6>(m, core::array::from_fn(row), visits, gain_run),
-                7 => run_gains::<7>(m, core::array::from_fn(row), visits, gain_run),
-                8 => run_gains::<8>(m, core::array::from_fn(row), visits, gain_run),
+                1 => run_gains::<1>(m, pow, core::array::from_fn(row), visits, gain_run),
+                2 => run_gains::<2>(m, pow, core::array::from_fn(row), visits, gain_run),
+                3 => run_gains::<3>(m, pow, core::array::from_fn(row), visits, gain_run),
+                4 => run_gains::<4>(m, pow, core::array::from_fn(row), visits, gain_run),
+                5 => run_gains::<5>(m, pow, core::array::from_fn(row), visits, gain_run),
+                6 => run_gains::<6>(m, pow, core::array::from_fn(row), visits, gain_run),
+                7 => run_gains::<7>(m, pow, core::array::from_fn(row), visits, gain_run),
+                8 => run_gains::<8>(m, pow, core::array::from_fn(row), visits, gain_run),
                 _ => {
                     for s in from..all {
                         let mut poc_gain = 0.0f32;
                         for &i in explorers {
                             let c = cell_index(cells[i as usize][s]);
                             let k = visits[c];
-                            poc_gain += m.sensor.gain(k, m.poc[c]);
+                            poc_gain += visit_gain(m, pow, k, m.poc[c]);
                             // (Counts stay below `MAX_VISITS`: no wrap.)
                             visits[c] = k.wrapping_add(1);
                         }
@@ -715,7 +785,7 @@ impl IncrementalEvaluator {
                     if s < n_life[i] as usize {
                         let c = cell_index(cells[i][s]);
                         let k = visits[c];
-                        poc_gain += m.sensor.gain(k, m.poc[c]);
+                        poc_gain += visit_gain(m, pow, k, m.poc[c]);
                         visits[c] = k.wrapping_add(1);
                     }
                 }
@@ -829,6 +899,38 @@ impl IncrementalEvaluator {
         }
     }
 
+    /// The steps `lo..hi` (within `f..new`, `new` the candidate's life) of
+    /// changed UAV agent `i` whose cells are the cached plan's at `sh` steps
+    /// later, within its life ([`PlanChange::same`] with `sh` 0,
+    /// [`PlanChange::moved`]); `(f, f, 0)`: none.
+    fn kept_steps(
+        &self,
+        m: &Mission,
+        change: &PlanChange,
+        i: usize,
+        f: usize,
+        new: usize,
+    ) -> (usize, usize, isize) {
+        let u = m.agents[i].uav as usize;
+        let old = self.life[i] as usize;
+        let none = (f, f, 0);
+        if u >= MAX_AGENTS || change.mask & (1 << u) == 0 {
+            return none;
+        }
+        let (lo, hi, sh) = match (change.same[u], change.moved[u]) {
+            ((lo, hi), _) if lo < hi => (lo as usize, hi as usize, 0isize),
+            (_, (lo, hi, sh)) if lo < hi => (lo as usize, hi as usize, sh as isize),
+            _ => return none,
+        };
+        // Within `f..new`, the source within the cached life.
+        let lo = lo.max(f);
+        let hi = hi.min(new).min(old.saturating_add_signed(-sh));
+        match lo.checked_add_signed(sh) {
+            Some(_) if lo < hi => (lo, hi, sh),
+            _ => none,
+        }
+    }
+
     /// The candidate's gain at step `s` of the explorers in `counting`, in
     /// order (their visits counted into the scratch's visit table).
     fn step_gain(&mut self, m: &Mission, s: usize, mut counting: u32) -> f32 {
@@ -841,7 +943,7 @@ impl IncrementalEvaluator {
             }
             let c = (self.cells[i][s] as usize).min(MAX_CELLS - 1);
             let k = self.scratch.visits[c];
-            poc_gain += m.sensor.gain(k, m.poc[c]);
+            poc_gain += visit_gain(m, &self.gain_pow, k, m.poc[c]);
             self.scratch.visits[c] = k.saturating_add(1);
         }
         poc_gain
@@ -1691,10 +1793,12 @@ fn cell_offsets(offs: &mut [u16], xa: &[u16], xb: &[u16], ya: &[u16], yb: &[u16]
 /// The gains of a run of steps in which every explorer is in the mission:
 /// `rows[k]` the cells of the `k`-th explorer at those steps (in agent
 /// order), each visit counted into `visits`, each step's gains summed in
-/// explorer order (from 0.0) into `gain`.
+/// explorer order (from 0.0) into `gain` (each visit's gain [`visit_gain`]
+/// with the table `pow`).
 #[inline(always)]
 fn run_gains<const N: usize>(
     m: &Mission,
+    pow: &[f32; GAIN_ENTRIES],
     rows: [&[Cell]; N],
     visits: &mut [u16; MAX_CELLS],
     gain: &mut [f32],
@@ -1706,11 +1810,25 @@ fn run_gains<const N: usize>(
         for r in rows.iter() {
             let c = cell_index(r[s]);
             let k = visits[c];
-            poc_gain += m.sensor.gain(k, m.poc[c]);
+            poc_gain += visit_gain(m, pow, k, m.poc[c]);
             // (Counts stay below `MAX_VISITS`: no wrap.)
             visits[c] = k.wrapping_add(1);
         }
         *g = poc_gain;
+    }
+}
+
+/// The gain of a visit to a cell of prior `poc` already visited `k` times,
+/// `k` below [`MAX_VISITS`] (a count of one plan's visits before this one):
+/// [`crate::detection::Sensor::gain`] of `m`'s sensor, bit for bit, read from
+/// `pow` ([`IncrementalEvaluator::gain_pow`], `pod * (1 - pod)^k`) where it
+/// has entries.
+#[inline(always)]
+fn visit_gain(m: &Mission, pow: &[f32; GAIN_ENTRIES], k: u16, poc: f32) -> f32 {
+    if GAIN_SMALL {
+        m.sensor.gain(k, poc)
+    } else {
+        pow[k as usize & (MAX_VISITS - 1)] * poc
     }
 }
 

@@ -545,6 +545,9 @@ impl Chain {
                             // A move's window that ends before the repair's cut:
                             // the cells between are the current plan's.
                             change.same_between(u, delta.same_from as usize, keep);
+                            // A shifted rest up to the cut: the current plan's cells, shifted.
+                            let shift = delta.shift as isize;
+                            change.moved_between(u, delta.moved_from as usize, keep, shift);
                         }
                         cut_at = keep;
                     }

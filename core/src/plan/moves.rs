@@ -131,6 +131,10 @@ pub(crate) struct VisitDelta {
     /// From this cell on, the moved path's cells are those before the move
     /// at the same index (a replace, a 2-opt; [`u16::MAX`]: none).
     pub same_from: u16,
+    /// From this cell on, the moved path's cells are those before the move
+    /// at `shift` cells later (a remove, an insert, a prefix drop;
+    /// [`u16::MAX`]: none).
+    pub moved_from: u16,
 }
 
 impl VisitDelta {
@@ -143,6 +147,7 @@ impl VisitDelta {
         dirs_from: u16::MAX,
         shift: 0,
         same_from: u16::MAX,
+        moved_from: u16::MAX,
     };
 
     fn of(
@@ -160,6 +165,16 @@ impl VisitDelta {
             dirs_from: dirs_from.min(u16::MAX as usize) as u16,
             shift: shift as i16,
             same_from: u16::MAX,
+            moved_from: u16::MAX,
+        }
+    }
+
+    /// `self` with the moved path's cells those before at `shift` cells
+    /// later from `cell` on.
+    fn with_moved_from(self, cell: usize) -> VisitDelta {
+        VisitDelta {
+            moved_from: cell.min(u16::MAX as usize) as u16,
+            ..self
         }
     }
 
@@ -214,7 +229,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
             }
             remove_at(&mut plan.paths[u], i);
             change.mark(u, i);
-            *delta = VisitDelta::of(u, (i, i + 1), None, i + 1, 1);
+            *delta = VisitDelta::of(u, (i, i + 1), None, i + 1, 1).with_moved_from(i);
             mine
         }
         MoveKind::Replace => {
@@ -259,7 +274,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
                 return 0;
             }
             change.mark(u, i + 1);
-            *delta = VisitDelta::of(u, (0, 0), Some(c), i + 3, -1);
+            *delta = VisitDelta::of(u, (0, 0), Some(c), i + 3, -1).with_moved_from(i + 2);
             mine
         }
         MoveKind::Uncross => {
@@ -284,7 +299,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
             p.copy_within(k.., 0);
             p.truncate(rest);
             change.mark(u, 0);
-            *delta = VisitDelta::of(u, (0, k), None, 1, k as isize);
+            *delta = VisitDelta::of(u, (0, k), None, 1, k as isize).with_moved_from(0);
             mine
         }
     }

@@ -233,6 +233,18 @@ fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32, always: bool) -> usi
                         cand.paths[u].get(lo..hi),
                         "uav{u} changed at steps {lo}..{hi}, reported the same"
                     );
+                    let shift = delta.shift as isize;
+                    change.moved_between(u, delta.moved_from as usize, keep, shift);
+                    let (lo, hi, sh) = change.moved[u];
+                    let (lo, hi, sh) = (lo as usize, hi as usize, sh as isize);
+                    if lo < hi {
+                        let src = lo.wrapping_add_signed(sh)..hi.wrapping_add_signed(sh);
+                        assert_eq!(
+                            cur.paths[u].get(src),
+                            cand.paths[u].get(lo..hi),
+                            "uav{u} at steps {lo}..{hi} reported as the plan's {sh} later"
+                        );
+                    }
                 }
             }
         }
