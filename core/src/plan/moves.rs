@@ -618,7 +618,40 @@ pub(crate) fn repair_logged(
     }
     // Cut.
     let mut keep = path.len().min(r);
-    for k in r..path.len().min(cap) {
+    let end = path.len().min(cap);
+    let mut k = r;
+    'cut: while k < end {
+        // After a first move, a run of cells whose directions are known
+        // (shifted) and whose energies and directions `out` and `dirs.out`
+        // have room for: one loop without the checks of each cell (the same
+        // sums in the same order, the same cut).
+        let lo = k as isize + dirs.shift;
+        if let (Some(mut p), true, true) = (prev, k >= dirs.from, lo >= 0) {
+            let known_end = (dirs.known.len() as isize - dirs.shift).max(0) as usize;
+            let run_end = known_end.min(end).min(out.len()).min(dirs.out.len());
+            if k < run_end {
+                let (lo, n) = (lo as usize, run_end - k);
+                let src = &dirs.known[lo..lo + n];
+                let steps = src
+                    .iter()
+                    .zip(out[k..run_end].iter_mut().zip(&mut dirs.out[k..run_end]));
+                for (t, (&dir, (o, d))) in steps.enumerate() {
+                    let e = energy + costs.cost(Some(p), dir);
+                    if e > budget {
+                        prev = Some(p);
+                        keep = k + t;
+                        break 'cut;
+                    }
+                    energy = e;
+                    (*o, *d) = (e, dir);
+                    p = dir;
+                }
+                prev = Some(p);
+                keep = run_end;
+                k = run_end;
+                continue;
+            }
+        }
         let shifted = match k >= dirs.from {
             true => dirs.known.get(k.wrapping_add_signed(dirs.shift)).copied(),
             false => None,
@@ -643,6 +676,7 @@ pub(crate) fn repair_logged(
         }
         prev = Some(dir);
         keep = k + 1;
+        k += 1;
     }
     unvisit_gains(m, &path[keep..], visits, gains);
     if let Some(cut) = cut {
