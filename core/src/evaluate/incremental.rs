@@ -46,10 +46,12 @@ const CACHE_CELLS: usize = if FULL_ONLY { 0 } else { MAX_CELLS };
 /// Agents and entries of the cached VoM tables
 /// ([`IncrementalEvaluator::vom_tab`]): none on bare-metal targets and with
 /// the `small` capacities, whose memory they would grow by 1.5 KiB (the
-/// rewards then compute each table as they need it; the same values).
+/// rewards then compute each table as they need it; the same values). A
+/// table has room for the [`crate::vom::VomCurve::table`] values and the
+/// plateau's 1.0 after them ([`padded_table`]).
 const VOM_SMALL: bool = FULL_ONLY || cfg!(feature = "small");
 const VOM_AGENTS: usize = if VOM_SMALL { 0 } else { MAX_AGENTS };
-const VOM_ENTRIES: usize = if VOM_SMALL { 0 } else { MAX_STEPS + 1 };
+const VOM_ENTRIES: usize = if VOM_SMALL { 0 } else { MAX_STEPS + 2 };
 /// Agents of the per-agent link lists only the incremental path reads.
 const CACHE_AGENTS: usize = if FULL_ONLY { 0 } else { MAX_AGENTS };
 /// Entries of the gains' table of `pod * (1 - pod)^k`
@@ -204,7 +206,7 @@ struct Link {
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
 /// nothing between candidates and may be lent out (bounded by the
-/// capacities: 1,068,736 bytes in all at the default capacity, 29,704 with
+/// capacities: 1,070,856 bytes in all at the default capacity, 29,704 with
 /// `small`, on x86-64; on bare-metal targets, which evaluate in full, only
 /// the scratch).
 #[derive(Clone)]
@@ -282,6 +284,9 @@ pub struct IncrementalEvaluator {
     vom_tab: [[f32; VOM_ENTRIES]; VOM_AGENTS],
     vom_len: [u16; VOM_AGENTS],
     vom_key: [u16; VOM_AGENTS],
+    /// A candidate's VoM table of a lifetime no slot of `vom_tab` holds
+    /// ([`padded_table`]; none where `vom_tab` has none).
+    vom_spare: [f32; VOM_ENTRIES],
     /// `pod * (1 - pod)^k` of the mission's sensor for every visit count
     /// `k` below [`MAX_VISITS`] (the product [`crate::detection::Sensor::gain`]
     /// takes before the cell's POC, rounded as there: a visit's gain is the
@@ -397,6 +402,7 @@ impl IncrementalEvaluator {
             vom_tab: [[0.0; VOM_ENTRIES]; VOM_AGENTS],
             vom_len: [0; VOM_AGENTS],
             vom_key: [NONE; VOM_AGENTS],
+            vom_spare: [0.0; VOM_ENTRIES],
             gain_pow: [0.0; GAIN_ENTRIES],
             obj: Objective {
                 j: 0.0,
@@ -1471,7 +1477,8 @@ impl IncrementalEvaluator {
             // `VoM(delta)` below its plateau (1 from there on): the values of
             // `VomCurve::at`, one load each. The table of the cached plan's
             // lifetime is kept in `vom_tab` (built once), any other is built
-            // in the scratch's spare table.
+            // in `vom_spare` (each with the plateau's 1.0 after its values),
+            // or with `small` in the scratch's spare table.
             // (A table is the lifetime's, whichever agent's slot holds it.)
             let cached = self.vom_key.get(i) == Some(&lifetime) && lifetime != NONE;
             let keep = self.n_life[i] == self.life[i] && lifetime != NONE;
@@ -1482,24 +1489,29 @@ impl IncrementalEvaluator {
                 (false, Some(keys)) => keys.iter().position(|&k| k == lifetime),
                 _ => None,
             };
-            let vt: &[f32] = if cached {
-                &self.vom_tab[i][..self.vom_len[i] as usize]
+            // (`vom_tab`'s and `vom_spare`'s tables end in the plateau's 1.0.)
+            let (vt, padded): (&[f32], bool) = if cached {
+                (&self.vom_tab[i][..self.vom_len[i] as usize], true)
             } else if let Some(o) = other {
-                &self.vom_tab[o][..self.vom_len[o] as usize]
+                (&self.vom_tab[o][..self.vom_len[o] as usize], true)
             } else {
                 let curve = m.vom.curve(lifetime);
                 let slot = match self.vom_tab.get_mut(i) {
-                    Some(t) if keep => <&mut [f32; MAX_STEPS + 1]>::try_from(&mut t[..]).ok(),
+                    Some(t) if keep => padded_table(&curve, &m.vom, t),
                     _ => None,
                 };
-                match slot {
-                    Some(t) => {
-                        let k = curve.table(&m.vom, t).len();
+                let spare = match slot {
+                    Some(_) => None,
+                    None => padded_table(&curve, &m.vom, &mut self.vom_spare),
+                };
+                match (slot, spare) {
+                    (Some(k), _) => {
                         self.vom_key[i] = lifetime;
                         self.vom_len[i] = k as u16;
-                        &self.vom_tab[i][..k]
+                        (&self.vom_tab[i][..k], true)
                     }
-                    None => curve.table(&m.vom, &mut sc.tmp),
+                    (None, Some(k)) => (&self.vom_spare[..k], true),
+                    (None, None) => (curve.table(&m.vom, &mut sc.tmp), false),
                 }
             };
             for (r, t, last) in runs {
@@ -1511,6 +1523,7 @@ impl IncrementalEvaluator {
                     best_relay: &sc.best[i][1][r..t],
                     partners: &sc.partners[i][r..t],
                     vom: vt,
+                    padded,
                     from: r as u16 + s0,
                     last,
                     masks,
@@ -1832,6 +1845,24 @@ fn visit_gain(m: &Mission, pow: &[f32; GAIN_ENTRIES], k: u16, poc: f32) -> f32 {
     }
 }
 
+/// Writes `curve`'s table ([`crate::vom::VomCurve::table`]: `VoM(delta)`
+/// below the plateau) into `out` followed by the plateau's 1.0, and returns
+/// its length with that entry (`None`: `out` has no room for both, as with
+/// `small`).
+fn padded_table(
+    curve: &crate::vom::VomCurve,
+    vom: &crate::vom::Vom,
+    out: &mut [f32],
+) -> Option<usize> {
+    let t = out
+        .get_mut(..MAX_STEPS + 1)
+        .and_then(|t| <&mut [f32; MAX_STEPS + 1]>::try_from(t).ok())?;
+    let k = curve.table(vom, t).len();
+    let p = out.get_mut(k)?;
+    *p = 1.0;
+    Some(k + 1)
+}
+
 /// `cells[s] = xs[s] + ys[s]`: the cells at `x` and `y * width`.
 #[inline]
 fn add_cells(cells: &mut [Cell], xs: &[u16], ys: &[u16]) {
@@ -1899,6 +1930,8 @@ struct AgentSteps<'a> {
     partners: &'a [u32],
     /// `VoM(delta)` for `delta = 0..vom.len()`, 1 from there on.
     vom: &'a [f32],
+    /// `vom` ends in the plateau's 1.0 ([`padded_table`]).
+    padded: bool,
     /// The mission step of the first entry.
     from: u16,
     /// The last exchange of each kind (ETD, relay) before `from`.
@@ -1920,15 +1953,33 @@ impl AgentSteps<'_> {
     // instructions per candidate there).
     #[inline(never)]
     fn rewards(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
+        // The steps since each last exchange stay below `u16::MAX` over the
+        // run (at most one more per step): counted in usize with `PAD`.
+        let n = out.len();
+        let no_wrap = self
+            .last
+            .iter()
+            .all(|&l| self.from.wrapping_sub(l) as usize + n < u16::MAX as usize);
+        if !self.padded || self.vom.is_empty() || !no_wrap {
+            self.rewards_of::<false>(out, term);
+        } else {
+            self.rewards_of::<true>(out, term);
+        }
+    }
+
+    /// [`AgentSteps::rewards`] with a table that ends in the plateau's 1.0
+    /// (`PAD`) or one that stops before the plateau.
+    #[inline(always)]
+    fn rewards_of<const PAD: bool>(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
         if self.role_based {
-            self.rewards_in::<true, false, false>(out, term);
+            self.rewards_in::<true, false, false, PAD>(out, term);
         } else if self.single && self.w[0] == 1.0 {
             // `1.0 * x == x` for every `x` (never NaN): the weight's product folds away.
-            self.rewards_in::<false, true, true>(out, term);
+            self.rewards_in::<false, true, true, PAD>(out, term);
         } else if self.single {
-            self.rewards_in::<false, true, false>(out, term);
+            self.rewards_in::<false, true, false, PAD>(out, term);
         } else {
-            self.rewards_in::<false, false, false>(out, term);
+            self.rewards_in::<false, false, false, PAD>(out, term);
         }
     }
 
@@ -1946,23 +1997,37 @@ impl AgentSteps<'_> {
     /// [`AgentSteps::rewards`] with `role_based` fixed (`ROLE`; without
     /// roles, one VoM, reset by any exchange, serves both terms) and, with
     /// `SINGLE` ([`AgentSteps::single_term`]), the explorer term alone, with
-    /// `UNIT` its weight `w1 = 1.0`.
+    /// `UNIT` its weight `w1 = 1.0`; with `PAD` a table (not empty) that ends
+    /// in the plateau's 1.0, read at `min(delta, last)` (the same values).
     #[inline(always)]
-    fn rewards_in<const ROLE: bool, const SINGLE: bool, const UNIT: bool>(
+    fn rewards_in<const ROLE: bool, const SINGLE: bool, const UNIT: bool, const PAD: bool>(
         &self,
         out: &mut [f32],
         term: impl Fn(f32, f32, f32) -> f32,
     ) {
         let vom = self.vom;
-        let vom_at = |delta: u16| vom.get(delta as usize).copied().unwrap_or(1.0);
+        let last = vom.len().saturating_sub(1);
+        let vom_at = |delta: usize| {
+            let d = if PAD { delta.min(last) } else { delta };
+            vom.get(d).copied().unwrap_or(1.0)
+        };
+        // One step more (in u16 as the steps are; with `PAD` the run's counts
+        // stay below `u16::MAX`, [`AgentSteps::rewards`]: no wrap, so in usize).
+        let next = |delta: usize| {
+            if PAD {
+                delta + 1
+            } else {
+                (delta as u16).wrapping_add(1) as usize
+            }
+        };
         let [last_etd, last_relay] = self.last;
         let [etd_mask, relay_mask] = self.masks;
         let [w1, w2] = self.w;
         let w1 = if UNIT { 1.0 } else { w1 };
         // Steps since the last exchange of each kind (`now - last`, in u16 as
         // the steps are): 1 after a step with an exchange, else one more.
-        let mut delta_etd = self.from.wrapping_sub(last_etd);
-        let mut delta_relay = self.from.wrapping_sub(last_relay);
+        let mut delta_etd = self.from.wrapping_sub(last_etd) as usize;
+        let mut delta_relay = self.from.wrapping_sub(last_relay) as usize;
         let n = out.len();
         let (best_etd, best_relay, partners) = (
             &self.best_etd[..n],
@@ -1991,13 +2056,13 @@ impl AgentSteps<'_> {
             delta_etd = if p & etd_mask != 0 {
                 1
             } else {
-                delta_etd.wrapping_add(1)
+                next(delta_etd)
             };
             if ROLE {
                 delta_relay = if p & relay_mask != 0 {
                     1
                 } else {
-                    delta_relay.wrapping_add(1)
+                    next(delta_relay)
                 };
             }
         }
