@@ -42,6 +42,8 @@ impl EnergyModel {
 pub struct MoveCosts {
     cost: [[f32; 8]; 9],
     straight: f32,
+    /// The largest entry of `cost`.
+    max: f32,
 }
 
 impl MoveCosts {
@@ -49,6 +51,7 @@ impl MoveCosts {
     pub const ZERO: MoveCosts = MoveCosts {
         cost: [[0.0; 8]; 9],
         straight: 0.0,
+        max: 0.0,
     };
 
     /// The table for `model` on cells of `cell_m` metres.
@@ -67,9 +70,11 @@ impl MoveCosts {
                 *c = model.per_metre * dist + model.per_degree * turn_deg;
             }
         }
+        let max = cost.iter().flatten().fold(0.0f32, |a, &c| a.max(c));
         MoveCosts {
             cost,
             straight: model.per_metre * cell_m,
+            max,
         }
     }
 
@@ -77,6 +82,14 @@ impl MoveCosts {
     #[inline]
     pub fn cost(&self, prev: Option<u8>, dir: u8) -> f32 {
         self.cost[prev.map_or(8, |p| (p & 7) as usize)][(dir & 7) as usize]
+    }
+
+    /// The largest energy of any move (units; costs are never negative): a
+    /// sum `e` of moves with `e + max_cost() <= budget` stays within
+    /// `budget` after any move (an f32 sum is monotonic in its terms).
+    #[inline]
+    pub fn max_cost(&self) -> f32 {
+        self.max
     }
 
     /// Energy of one straight move without a turn.

@@ -695,20 +695,36 @@ pub(crate) fn repair_logged(
         let table = <&[f32; MAX_CELLS]>::try_from(&*gains).ok();
         // The valid neighbours in direction order (as `Grid::neighbour` finds them).
         let mut nbs = grid.neighbour_mask(last);
-        while nbs != 0 {
-            let dir = nbs.trailing_zeros() as u8;
-            nbs &= nbs - 1;
-            let nb = grid.neighbour_in_mask(last, dir);
-            let e = energy + costs.cost(prev, dir);
-            if e > budget {
-                continue;
+        let gain_of = |nb: Cell| match table {
+            Some(t) => t[nb as usize & (MAX_CELLS - 1)],
+            None => sensor.gain(visits[nb as usize], m.poc(nb)),
+        };
+        if energy + costs.max_cost() <= budget {
+            // Every move fits the budget: no energy per neighbour, only the
+            // chosen one's (the same choice, the same sum).
+            while nbs != 0 {
+                let dir = nbs.trailing_zeros() as u8;
+                nbs &= nbs - 1;
+                let nb = grid.neighbour_in_mask(last, dir);
+                let g = gain_of(nb);
+                if g > bg || (g == bg && nb < bc) {
+                    (bg, bc, bd) = (g, nb, dir);
+                }
             }
-            let g = match table {
-                Some(t) => t[nb as usize & (MAX_CELLS - 1)],
-                None => sensor.gain(visits[nb as usize], m.poc(nb)),
-            };
-            if g > bg || (g == bg && nb < bc) {
-                (bg, bc, bd, be) = (g, nb, dir, e);
+            be = energy + costs.cost(prev, bd);
+        } else {
+            while nbs != 0 {
+                let dir = nbs.trailing_zeros() as u8;
+                nbs &= nbs - 1;
+                let nb = grid.neighbour_in_mask(last, dir);
+                let e = energy + costs.cost(prev, dir);
+                if e > budget {
+                    continue;
+                }
+                let g = gain_of(nb);
+                if g > bg || (g == bg && nb < bc) {
+                    (bg, bc, bd, be) = (g, nb, dir, e);
+                }
             }
         }
         if bg == f32::NEG_INFINITY {
