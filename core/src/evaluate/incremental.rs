@@ -2096,8 +2096,19 @@ fn sync_to(
         if mask == 0 {
             continue;
         }
-        let last = |p: &[u32]| last_with(p, mask).map_or(before, |d| (r + d) as u16 + s0);
-        if last(cand) != last(&cached[..t.min(l)]) {
+        let agree = if t <= l {
+            // One search of both: the last exchanges agree iff at the last
+            // step with one in either plan both have one (or neither has any).
+            let cached = &cached[..t];
+            match last_with_either(cand, cached, mask) {
+                Some(d) => (cand[d] & mask != 0) == (cached[d] & mask != 0),
+                None => true,
+            }
+        } else {
+            let last = |p: &[u32]| last_with(p, mask).map_or(before, |d| (r + d) as u16 + s0);
+            last(cand) == last(&cached[..t.min(l)])
+        };
+        if !agree {
             // Past the next exchange of this kind, or the end of the life.
             let e = cached[t.min(l)..]
                 .iter()
@@ -2120,6 +2131,30 @@ fn last_with(p: &[u32], mask: u32) -> Option<usize> {
     for (k, c) in head.chunks_exact(8).enumerate().rev() {
         if c.iter().fold(0, |a, &x| a | x) & mask != 0 {
             return c.iter().rposition(|&x| x & mask != 0).map(|d| k * 8 + d);
+        }
+    }
+    None
+}
+
+/// The last index of `a` and `b` (of one length; the shorter's) at which
+/// either has a bit of `mask`, searched eight values at a time
+/// ([`last_with`] of `a[d] | b[d]`).
+#[inline]
+fn last_with_either(a: &[u32], b: &[u32], mask: u32) -> Option<usize> {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let head = n - n % 8;
+    if let Some(d) = (head..n).rev().find(|&d| (a[d] | b[d]) & mask != 0) {
+        return Some(d);
+    }
+    let chunks = a[..head].chunks_exact(8).zip(b[..head].chunks_exact(8));
+    for (k, (ca, cb)) in chunks.enumerate().rev() {
+        let any = ca.iter().zip(cb).fold(0, |acc, (&x, &y)| acc | x | y);
+        if any & mask != 0 {
+            return (0..8)
+                .rev()
+                .find(|&j| (ca[j] | cb[j]) & mask != 0)
+                .map(|j| k * 8 + j);
         }
     }
     None
