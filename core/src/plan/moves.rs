@@ -495,6 +495,39 @@ pub(crate) fn repair(
     repair_resumed(m, plan, u, visits, 0, &[], &mut []).0
 }
 
+/// The repair's cut over a run of moves of known directions `dirs` after a
+/// move in direction `prev`, from the energy `energy` (units): each move's
+/// energy summed in order into `out` and its direction into `dirs_out`
+/// while the sum stays within `budget`. Returns the moves taken and whether
+/// the budget stopped it (`energy` and `prev` then those of the last move
+/// taken). A function of its own: its loop keeps its slices in registers.
+#[inline(never)]
+fn cut_run(
+    costs: &crate::energy::MoveCosts,
+    budget: f32,
+    energy: &mut f32,
+    prev: &mut u8,
+    dirs: &[u8],
+    out: &mut [f32],
+    dirs_out: &mut [u8],
+) -> (usize, bool) {
+    let (mut e0, mut p) = (*energy, *prev);
+    let mut taken = (dirs.len().min(out.len()).min(dirs_out.len()), false);
+    let steps = dirs.iter().zip(out.iter_mut().zip(dirs_out.iter_mut()));
+    for (t, (&dir, (o, d))) in steps.enumerate() {
+        let e = e0 + costs.cost(Some(p), dir);
+        if e > budget {
+            taken = (t, true);
+            break;
+        }
+        e0 = e;
+        (*o, *d) = (e, dir);
+        p = dir;
+    }
+    (*energy, *prev) = (e0, p);
+    taken
+}
+
 /// Energy used along UAV `u`'s `path` through each of its cells, as
 /// [`repair`] sums it (`out[k]`: the moves up to cell `k`, units; `out[0]` =
 /// 0), for the cells that pass the repair's cut (within the budget and
@@ -632,22 +665,13 @@ pub(crate) fn repair_logged(
             if k < run_end {
                 let (lo, n) = (lo as usize, run_end - k);
                 let src = &dirs.known[lo..lo + n];
-                let steps = src
-                    .iter()
-                    .zip(out[k..run_end].iter_mut().zip(&mut dirs.out[k..run_end]));
-                for (t, (&dir, (o, d))) in steps.enumerate() {
-                    let e = energy + costs.cost(Some(p), dir);
-                    if e > budget {
-                        prev = Some(p);
-                        keep = k + t;
-                        break 'cut;
-                    }
-                    energy = e;
-                    (*o, *d) = (e, dir);
-                    p = dir;
-                }
+                let (o, d) = (&mut out[k..run_end], &mut dirs.out[k..run_end]);
+                let (t, cut) = cut_run(costs, budget, &mut energy, &mut p, src, o, d);
                 prev = Some(p);
-                keep = run_end;
+                keep = k + t;
+                if cut {
+                    break 'cut;
+                }
                 k = run_end;
                 continue;
             }
