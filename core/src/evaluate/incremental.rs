@@ -1807,8 +1807,9 @@ fn cell_offsets(offs: &mut [u16], xa: &[u16], xb: &[u16], ya: &[u16], yb: &[u16]
 /// `rows[k]` the cells of the `k`-th explorer at those steps (in agent
 /// order), each visit counted into `visits`, each step's gains summed in
 /// explorer order (from 0.0) into `gain` (each visit's gain [`visit_gain`]
-/// with the table `pow`).
-#[inline(always)]
+/// with the table `pow`). A function of its own: its loop keeps its
+/// pointers in registers.
+#[inline(never)]
 fn run_gains<const N: usize>(
     m: &Mission,
     pow: &[f32; GAIN_ENTRIES],
@@ -1818,7 +1819,8 @@ fn run_gains<const N: usize>(
 ) {
     let n = gain.len();
     let rows = rows.map(|r| &r[..n]);
-    for (s, g) in gain.iter_mut().enumerate() {
+    // One index over the rows and `gain`, all cut to `n` (no bound checks).
+    for s in 0..n {
         let mut poc_gain = 0.0f32;
         for r in rows.iter() {
             let c = cell_index(r[s]);
@@ -1827,7 +1829,7 @@ fn run_gains<const N: usize>(
             // (Counts stay below `MAX_VISITS`: no wrap.)
             visits[c] = k.wrapping_add(1);
         }
-        *g = poc_gain;
+        gain[s] = poc_gain;
     }
 }
 
