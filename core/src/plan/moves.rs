@@ -448,7 +448,9 @@ fn count_gains(
 ) {
     let sensor = m.sensor();
     for &c in cells {
-        let i = (c as usize).min(MAX_CELLS - 1);
+        // Masked (a power of two): the identity for every cell of a grid,
+        // which has at most `MAX_CELLS`.
+        let i = c as usize & (MAX_CELLS - 1);
         visits[i] = if add {
             visits[i].saturating_add(1)
         } else {
