@@ -46,12 +46,26 @@ const CACHE_CELLS: usize = if FULL_ONLY { 0 } else { MAX_CELLS };
 /// Agents and entries of the cached VoM tables
 /// ([`IncrementalEvaluator::vom_tab`]): none on bare-metal targets and with
 /// the `small` capacities, whose memory they would grow by 1.5 KiB (the
-/// rewards then compute each table as they need it; the same values).
+/// rewards then compute each table as they need it; the same values). A
+/// table has room for the [`crate::vom::VomCurve::table`] values and the
+/// plateau's 1.0 after them ([`padded_table`]).
 const VOM_SMALL: bool = FULL_ONLY || cfg!(feature = "small");
 const VOM_AGENTS: usize = if VOM_SMALL { 0 } else { MAX_AGENTS };
-const VOM_ENTRIES: usize = if VOM_SMALL { 0 } else { MAX_STEPS + 1 };
+const VOM_ENTRIES: usize = if VOM_SMALL { 0 } else { MAX_STEPS + 2 };
 /// Agents of the per-agent link lists only the incremental path reads.
 const CACHE_AGENTS: usize = if FULL_ONLY { 0 } else { MAX_AGENTS };
+/// Entries of the gains' table of `pod * (1 - pod)^k`
+/// ([`IncrementalEvaluator::gain_pow`]): one per visit count below
+/// [`MAX_VISITS`] (a power of two there, so a count is masked into it), none
+/// on bare-metal targets and with the `small` capacities, whose memory it
+/// would grow by 1.5 KiB (the gains then read the mission's sensor: the same
+/// values).
+const GAIN_SMALL: bool = FULL_ONLY || cfg!(feature = "small");
+const GAIN_ENTRIES: usize = if GAIN_SMALL { 0 } else { MAX_VISITS };
+const _: () = assert!(
+    GAIN_SMALL || MAX_VISITS.is_power_of_two(),
+    "a visit count is masked into the gains' table"
+);
 
 /// Links from which an agent whose only changed link is a moved UAV's
 /// updates its cached best CSIs and partners instead of re-folding them
@@ -103,6 +117,13 @@ pub struct PlanChange {
     /// and the repair's change from its cut on. Empty (`(0, 0)`) unless
     /// [`PlanChange::same_between`] says otherwise.
     pub same: [(u16, u16); MAX_AGENTS],
+    /// Steps `moved[u].0..moved[u].1` (cell indices) of changed UAV `u` are
+    /// the cells of the plan before the change at `moved[u].2` steps later
+    /// (steps `moved[u].0 + moved[u].2..moved[u].1 + moved[u].2` of that
+    /// plan, which has them): the rest of a path that a remove, an insert or
+    /// a prefix drop shifted, up to the repair's cut. Empty (`(0, 0, 0)`)
+    /// unless [`PlanChange::moved_between`] says otherwise.
+    pub moved: [(u16, u16, i16); MAX_AGENTS],
 }
 
 impl PlanChange {
@@ -111,6 +132,7 @@ impl PlanChange {
         mask: 0,
         first: [NONE; MAX_AGENTS],
         same: [(0, 0); MAX_AGENTS],
+        moved: [(0, 0, 0); MAX_AGENTS],
     };
 
     /// Every UAV from step 0.
@@ -118,10 +140,11 @@ impl PlanChange {
         mask: u32::MAX,
         first: [0; MAX_AGENTS],
         same: [(0, 0); MAX_AGENTS],
+        moved: [(0, 0, 0); MAX_AGENTS],
     };
 
     /// Marks UAV `u` changed from step `step` on (keeping an earlier mark;
-    /// forgetting its run of equal steps).
+    /// forgetting its runs of equal and of shifted steps).
     #[inline]
     pub fn mark(&mut self, u: usize, step: usize) {
         if u < MAX_AGENTS {
@@ -133,6 +156,7 @@ impl PlanChange {
                 self.first[u] = self.first[u].min(s);
             }
             self.same[u] = (0, 0);
+            self.moved[u] = (0, 0, 0);
         }
     }
 
@@ -143,6 +167,24 @@ impl PlanChange {
         if u < MAX_AGENTS && self.mask & (1 << u) != 0 && lo < hi {
             let lim = NONE as usize - 1;
             self.same[u] = (lo.min(lim) as u16, hi.min(lim) as u16);
+        }
+    }
+
+    /// Says that steps `lo..hi` of changed UAV `u` are the cells of the plan
+    /// before the change at `shift` steps later (steps `lo + shift..hi +
+    /// shift` there, which that plan has); after the last
+    /// [`PlanChange::mark`] of `u`.
+    #[inline]
+    pub fn moved_between(&mut self, u: usize, lo: usize, hi: usize, shift: isize) {
+        let lim = NONE as usize - 1;
+        if u < MAX_AGENTS
+            && self.mask & (1 << u) != 0
+            && lo < hi
+            && hi <= lim
+            && lo.checked_add_signed(shift).is_some()
+            && i16::try_from(shift).is_ok()
+        {
+            self.moved[u] = (lo as u16, hi as u16, shift as i16);
         }
     }
 }
@@ -164,7 +206,7 @@ struct Link {
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
 /// nothing between candidates and may be lent out (bounded by the
-/// capacities: 1,035,968 bytes in all at the default capacity, 29,704 with
+/// capacities: 1,070,856 bytes in all at the default capacity, 29,704 with
 /// `small`, on x86-64; on bare-metal targets, which evaluate in full, only
 /// the scratch).
 #[derive(Clone)]
@@ -242,6 +284,14 @@ pub struct IncrementalEvaluator {
     vom_tab: [[f32; VOM_ENTRIES]; VOM_AGENTS],
     vom_len: [u16; VOM_AGENTS],
     vom_key: [u16; VOM_AGENTS],
+    /// A candidate's VoM table of a lifetime no slot of `vom_tab` holds
+    /// ([`padded_table`]; none where `vom_tab` has none).
+    vom_spare: [f32; VOM_ENTRIES],
+    /// `pod * (1 - pod)^k` of the mission's sensor for every visit count
+    /// `k` below [`MAX_VISITS`] (the product [`crate::detection::Sensor::gain`]
+    /// takes before the cell's POC, rounded as there: a visit's gain is the
+    /// entry times the POC, the same bits with one multiply and no clamp).
+    gain_pow: [f32; GAIN_ENTRIES],
     obj: Objective,
 
     // The candidate.
@@ -352,6 +402,8 @@ impl IncrementalEvaluator {
             vom_tab: [[0.0; VOM_ENTRIES]; VOM_AGENTS],
             vom_len: [0; VOM_AGENTS],
             vom_key: [NONE; VOM_AGENTS],
+            vom_spare: [0.0; VOM_ENTRIES],
+            gain_pow: [0.0; GAIN_ENTRIES],
             obj: Objective {
                 j: 0.0,
                 e: 0.0,
@@ -498,6 +550,11 @@ impl IncrementalEvaluator {
         }
         // No VoM table yet (they are the mission's).
         self.vom_key = [NONE; VOM_AGENTS];
+        // The sensor's gains before the POC (`Sensor::gain`'s first product).
+        let pod = m.sensor.pod();
+        for (k, g) in self.gain_pow.iter_mut().enumerate() {
+            *g = pod * m.sensor.miss(k as u16);
+        }
         // An empty cached plan, then the whole plan as its change.
         self.life = [0; MAX_AGENTS];
         self.max_len = 0;
@@ -650,11 +707,29 @@ impl IncrementalEvaluator {
                 .map_or(&[], |p| &p[..]);
             let new = (n_life[i] as usize).min(path.len());
             let w = m.grid.width();
-            if f < new {
-                let steps = path[f..new].iter().zip(
-                    self.cells[i][f..new]
+            // Steps `lo..hi` are the cached plan's `sh` steps later (the
+            // move's equal or shifted steps, within both lives): copied, or
+            // left where they are; the others from their cells.
+            let (lo, hi, sh) = self.kept_steps(m, change, i, f, new);
+            if sh != 0 {
+                let src = lo.wrapping_add_signed(sh)..hi.wrapping_add_signed(sh);
+                self.cells[i].copy_within(src.clone(), lo);
+                self.xs[i].copy_within(src.clone(), lo);
+                self.ys[i].copy_within(src, lo);
+            }
+            debug_assert_eq!(
+                self.cells[i][lo..hi],
+                path[lo..hi],
+                "agent {i}: steps {lo}..{hi} reported as the cached plan's {sh} later"
+            );
+            for (a, b) in [(f, lo), (hi, new)] {
+                if a >= b {
+                    continue;
+                }
+                let steps = path[a..b].iter().zip(
+                    self.cells[i][a..b]
                         .iter_mut()
-                        .zip(self.xs[i][f..new].iter_mut().zip(&mut self.ys[i][f..new])),
+                        .zip(self.xs[i][a..b].iter_mut().zip(&mut self.ys[i][a..b])),
                 );
                 for (&c, (cell, (x, yw))) in steps {
                     let (cx, cy) = m.grid.xy(c);
@@ -674,6 +749,7 @@ impl IncrementalEvaluator {
             }
             let (cells, visits) = (&self.cells, &mut self.scratch.visits);
             let gain = &mut self.scratch.gain;
+            let pow = &self.gain_pow;
             // Every explorer is in the mission up to the shortest life: those
             // steps without a test of each life.
             let all = explorers
@@ -686,21 +762,21 @@ impl IncrementalEvaluator {
             let row = |k: usize| &cells[explorers[k] as usize][from..all];
             let gain_run = &mut gain[from..all];
             match explorers.len() {
-                1 => run_gains::<1>(m, core::array::from_fn(row), visits, gain_run),
-                2 => run_gains::<2>(m, core::array::from_fn(row), visits, gain_run),
-                3 => run_gains::<3>(m, core::array::from_fn(row), visits, gain_run),
-                4 => run_gains::<4>(m, core::array::from_fn(row), visits, gain_run),
-                5 => run_gains::<5>(m, core::array::from_fn(row), visits, gain_run),
-                6 => run_gains::<6>(m, core::array::from_fn(row), visits, gain_run),
-                7 => run_gains::<7>(m, core::array::from_fn(row), visits, gain_run),
-                8 => run_gains::<8>(m, core::array::from_fn(row), visits, gain_run),
+                1 => run_gains::<1>(m, pow, core::array::from_fn(row), visits, gain_run),
+                2 => run_gains::<2>(m, pow, core::array::from_fn(row), visits, gain_run),
+                3 => run_gains::<3>(m, pow, core::array::from_fn(row), visits, gain_run),
+                4 => run_gains::<4>(m, pow, core::array::from_fn(row), visits, gain_run),
+                5 => run_gains::<5>(m, pow, core::array::from_fn(row), visits, gain_run),
+                6 => run_gains::<6>(m, pow, core::array::from_fn(row), visits, gain_run),
+                7 => run_gains::<7>(m, pow, core::array::from_fn(row), visits, gain_run),
+                8 => run_gains::<8>(m, pow, core::array::from_fn(row), visits, gain_run),
                 _ => {
                     for s in from..all {
                         let mut poc_gain = 0.0f32;
                         for &i in explorers {
                             let c = cell_index(cells[i as usize][s]);
                             let k = visits[c];
-                            poc_gain += m.sensor.gain(k, m.poc[c]);
+                            poc_gain += visit_gain(m, pow, k, m.poc[c]);
                             // (Counts stay below `MAX_VISITS`: no wrap.)
                             visits[c] = k.wrapping_add(1);
                         }
@@ -715,7 +791,7 @@ impl IncrementalEvaluator {
                     if s < n_life[i] as usize {
                         let c = cell_index(cells[i][s]);
                         let k = visits[c];
-                        poc_gain += m.sensor.gain(k, m.poc[c]);
+                        poc_gain += visit_gain(m, pow, k, m.poc[c]);
                         visits[c] = k.wrapping_add(1);
                     }
                 }
@@ -829,6 +905,38 @@ impl IncrementalEvaluator {
         }
     }
 
+    /// The steps `lo..hi` (within `f..new`, `new` the candidate's life) of
+    /// changed UAV agent `i` whose cells are the cached plan's at `sh` steps
+    /// later, within its life ([`PlanChange::same`] with `sh` 0,
+    /// [`PlanChange::moved`]); `(f, f, 0)`: none.
+    fn kept_steps(
+        &self,
+        m: &Mission,
+        change: &PlanChange,
+        i: usize,
+        f: usize,
+        new: usize,
+    ) -> (usize, usize, isize) {
+        let u = m.agents[i].uav as usize;
+        let old = self.life[i] as usize;
+        let none = (f, f, 0);
+        if u >= MAX_AGENTS || change.mask & (1 << u) == 0 {
+            return none;
+        }
+        let (lo, hi, sh) = match (change.same[u], change.moved[u]) {
+            ((lo, hi), _) if lo < hi => (lo as usize, hi as usize, 0isize),
+            (_, (lo, hi, sh)) if lo < hi => (lo as usize, hi as usize, sh as isize),
+            _ => return none,
+        };
+        // Within `f..new`, the source within the cached life.
+        let lo = lo.max(f);
+        let hi = hi.min(new).min(old.saturating_add_signed(-sh));
+        match lo.checked_add_signed(sh) {
+            Some(_) if lo < hi => (lo, hi, sh),
+            _ => none,
+        }
+    }
+
     /// The candidate's gain at step `s` of the explorers in `counting`, in
     /// order (their visits counted into the scratch's visit table).
     fn step_gain(&mut self, m: &Mission, s: usize, mut counting: u32) -> f32 {
@@ -841,7 +949,7 @@ impl IncrementalEvaluator {
             }
             let c = (self.cells[i][s] as usize).min(MAX_CELLS - 1);
             let k = self.scratch.visits[c];
-            poc_gain += m.sensor.gain(k, m.poc[c]);
+            poc_gain += visit_gain(m, &self.gain_pow, k, m.poc[c]);
             self.scratch.visits[c] = k.saturating_add(1);
         }
         poc_gain
@@ -1369,7 +1477,8 @@ impl IncrementalEvaluator {
             // `VoM(delta)` below its plateau (1 from there on): the values of
             // `VomCurve::at`, one load each. The table of the cached plan's
             // lifetime is kept in `vom_tab` (built once), any other is built
-            // in the scratch's spare table.
+            // in `vom_spare` (each with the plateau's 1.0 after its values),
+            // or with `small` in the scratch's spare table.
             // (A table is the lifetime's, whichever agent's slot holds it.)
             let cached = self.vom_key.get(i) == Some(&lifetime) && lifetime != NONE;
             let keep = self.n_life[i] == self.life[i] && lifetime != NONE;
@@ -1380,24 +1489,29 @@ impl IncrementalEvaluator {
                 (false, Some(keys)) => keys.iter().position(|&k| k == lifetime),
                 _ => None,
             };
-            let vt: &[f32] = if cached {
-                &self.vom_tab[i][..self.vom_len[i] as usize]
+            // (`vom_tab`'s and `vom_spare`'s tables end in the plateau's 1.0.)
+            let (vt, padded): (&[f32], bool) = if cached {
+                (&self.vom_tab[i][..self.vom_len[i] as usize], true)
             } else if let Some(o) = other {
-                &self.vom_tab[o][..self.vom_len[o] as usize]
+                (&self.vom_tab[o][..self.vom_len[o] as usize], true)
             } else {
                 let curve = m.vom.curve(lifetime);
                 let slot = match self.vom_tab.get_mut(i) {
-                    Some(t) if keep => <&mut [f32; MAX_STEPS + 1]>::try_from(&mut t[..]).ok(),
+                    Some(t) if keep => padded_table(&curve, &m.vom, t),
                     _ => None,
                 };
-                match slot {
-                    Some(t) => {
-                        let k = curve.table(&m.vom, t).len();
+                let spare = match slot {
+                    Some(_) => None,
+                    None => padded_table(&curve, &m.vom, &mut self.vom_spare),
+                };
+                match (slot, spare) {
+                    (Some(k), _) => {
                         self.vom_key[i] = lifetime;
                         self.vom_len[i] = k as u16;
-                        &self.vom_tab[i][..k]
+                        (&self.vom_tab[i][..k], true)
                     }
-                    None => curve.table(&m.vom, &mut sc.tmp),
+                    (None, Some(k)) => (&self.vom_spare[..k], true),
+                    (None, None) => (curve.table(&m.vom, &mut sc.tmp), false),
                 }
             };
             for (r, t, last) in runs {
@@ -1409,6 +1523,7 @@ impl IncrementalEvaluator {
                     best_relay: &sc.best[i][1][r..t],
                     partners: &sc.partners[i][r..t],
                     vom: vt,
+                    padded,
                     from: r as u16 + s0,
                     last,
                     masks,
@@ -1691,27 +1806,63 @@ fn cell_offsets(offs: &mut [u16], xa: &[u16], xb: &[u16], ya: &[u16], yb: &[u16]
 /// The gains of a run of steps in which every explorer is in the mission:
 /// `rows[k]` the cells of the `k`-th explorer at those steps (in agent
 /// order), each visit counted into `visits`, each step's gains summed in
-/// explorer order (from 0.0) into `gain`.
-#[inline(always)]
+/// explorer order (from 0.0) into `gain` (each visit's gain [`visit_gain`]
+/// with the table `pow`). A function of its own: its loop keeps its
+/// pointers in registers.
+#[inline(never)]
 fn run_gains<const N: usize>(
     m: &Mission,
+    pow: &[f32; GAIN_ENTRIES],
     rows: [&[Cell]; N],
     visits: &mut [u16; MAX_CELLS],
     gain: &mut [f32],
 ) {
     let n = gain.len();
     let rows = rows.map(|r| &r[..n]);
-    for (s, g) in gain.iter_mut().enumerate() {
+    // One index over the rows and `gain`, all cut to `n` (no bound checks).
+    for s in 0..n {
         let mut poc_gain = 0.0f32;
         for r in rows.iter() {
             let c = cell_index(r[s]);
             let k = visits[c];
-            poc_gain += m.sensor.gain(k, m.poc[c]);
+            poc_gain += visit_gain(m, pow, k, m.poc[c]);
             // (Counts stay below `MAX_VISITS`: no wrap.)
             visits[c] = k.wrapping_add(1);
         }
-        *g = poc_gain;
+        gain[s] = poc_gain;
     }
+}
+
+/// The gain of a visit to a cell of prior `poc` already visited `k` times,
+/// `k` below [`MAX_VISITS`] (a count of one plan's visits before this one):
+/// [`crate::detection::Sensor::gain`] of `m`'s sensor, bit for bit, read from
+/// `pow` ([`IncrementalEvaluator::gain_pow`], `pod * (1 - pod)^k`) where it
+/// has entries.
+#[inline(always)]
+fn visit_gain(m: &Mission, pow: &[f32; GAIN_ENTRIES], k: u16, poc: f32) -> f32 {
+    if GAIN_SMALL {
+        m.sensor.gain(k, poc)
+    } else {
+        pow[k as usize & (MAX_VISITS - 1)] * poc
+    }
+}
+
+/// Writes `curve`'s table ([`crate::vom::VomCurve::table`]: `VoM(delta)`
+/// below the plateau) into `out` followed by the plateau's 1.0, and returns
+/// its length with that entry (`None`: `out` has no room for both, as with
+/// `small`).
+fn padded_table(
+    curve: &crate::vom::VomCurve,
+    vom: &crate::vom::Vom,
+    out: &mut [f32],
+) -> Option<usize> {
+    let t = out
+        .get_mut(..MAX_STEPS + 1)
+        .and_then(|t| <&mut [f32; MAX_STEPS + 1]>::try_from(t).ok())?;
+    let k = curve.table(vom, t).len();
+    let p = out.get_mut(k)?;
+    *p = 1.0;
+    Some(k + 1)
 }
 
 /// `cells[s] = xs[s] + ys[s]`: the cells at `x` and `y * width`.
@@ -1781,6 +1932,8 @@ struct AgentSteps<'a> {
     partners: &'a [u32],
     /// `VoM(delta)` for `delta = 0..vom.len()`, 1 from there on.
     vom: &'a [f32],
+    /// `vom` ends in the plateau's 1.0 ([`padded_table`]).
+    padded: bool,
     /// The mission step of the first entry.
     from: u16,
     /// The last exchange of each kind (ETD, relay) before `from`.
@@ -1802,15 +1955,33 @@ impl AgentSteps<'_> {
     // instructions per candidate there).
     #[inline(never)]
     fn rewards(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
+        // The steps since each last exchange stay below `u16::MAX` over the
+        // run (at most one more per step): counted in usize with `PAD`.
+        let n = out.len();
+        let no_wrap = self
+            .last
+            .iter()
+            .all(|&l| self.from.wrapping_sub(l) as usize + n < u16::MAX as usize);
+        if !self.padded || self.vom.is_empty() || !no_wrap {
+            self.rewards_of::<false>(out, term);
+        } else {
+            self.rewards_of::<true>(out, term);
+        }
+    }
+
+    /// [`AgentSteps::rewards`] with a table that ends in the plateau's 1.0
+    /// (`PAD`) or one that stops before the plateau.
+    #[inline(always)]
+    fn rewards_of<const PAD: bool>(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
         if self.role_based {
-            self.rewards_in::<true, false, false>(out, term);
+            self.rewards_in::<true, false, false, PAD>(out, term);
         } else if self.single && self.w[0] == 1.0 {
             // `1.0 * x == x` for every `x` (never NaN): the weight's product folds away.
-            self.rewards_in::<false, true, true>(out, term);
+            self.rewards_in::<false, true, true, PAD>(out, term);
         } else if self.single {
-            self.rewards_in::<false, true, false>(out, term);
+            self.rewards_in::<false, true, false, PAD>(out, term);
         } else {
-            self.rewards_in::<false, false, false>(out, term);
+            self.rewards_in::<false, false, false, PAD>(out, term);
         }
     }
 
@@ -1828,23 +1999,37 @@ impl AgentSteps<'_> {
     /// [`AgentSteps::rewards`] with `role_based` fixed (`ROLE`; without
     /// roles, one VoM, reset by any exchange, serves both terms) and, with
     /// `SINGLE` ([`AgentSteps::single_term`]), the explorer term alone, with
-    /// `UNIT` its weight `w1 = 1.0`.
+    /// `UNIT` its weight `w1 = 1.0`; with `PAD` a table (not empty) that ends
+    /// in the plateau's 1.0, read at `min(delta, last)` (the same values).
     #[inline(always)]
-    fn rewards_in<const ROLE: bool, const SINGLE: bool, const UNIT: bool>(
+    fn rewards_in<const ROLE: bool, const SINGLE: bool, const UNIT: bool, const PAD: bool>(
         &self,
         out: &mut [f32],
         term: impl Fn(f32, f32, f32) -> f32,
     ) {
         let vom = self.vom;
-        let vom_at = |delta: u16| vom.get(delta as usize).copied().unwrap_or(1.0);
+        let last = vom.len().saturating_sub(1);
+        let vom_at = |delta: usize| {
+            let d = if PAD { delta.min(last) } else { delta };
+            vom.get(d).copied().unwrap_or(1.0)
+        };
+        // One step more (in u16 as the steps are; with `PAD` the run's counts
+        // stay below `u16::MAX`, [`AgentSteps::rewards`]: no wrap, so in usize).
+        let next = |delta: usize| {
+            if PAD {
+                delta + 1
+            } else {
+                (delta as u16).wrapping_add(1) as usize
+            }
+        };
         let [last_etd, last_relay] = self.last;
         let [etd_mask, relay_mask] = self.masks;
         let [w1, w2] = self.w;
         let w1 = if UNIT { 1.0 } else { w1 };
         // Steps since the last exchange of each kind (`now - last`, in u16 as
         // the steps are): 1 after a step with an exchange, else one more.
-        let mut delta_etd = self.from.wrapping_sub(last_etd);
-        let mut delta_relay = self.from.wrapping_sub(last_relay);
+        let mut delta_etd = self.from.wrapping_sub(last_etd) as usize;
+        let mut delta_relay = self.from.wrapping_sub(last_relay) as usize;
         let n = out.len();
         let (best_etd, best_relay, partners) = (
             &self.best_etd[..n],
@@ -1873,13 +2058,13 @@ impl AgentSteps<'_> {
             delta_etd = if p & etd_mask != 0 {
                 1
             } else {
-                delta_etd.wrapping_add(1)
+                next(delta_etd)
             };
             if ROLE {
                 delta_relay = if p & relay_mask != 0 {
                     1
                 } else {
-                    delta_relay.wrapping_add(1)
+                    next(delta_relay)
                 };
             }
         }
@@ -1913,8 +2098,19 @@ fn sync_to(
         if mask == 0 {
             continue;
         }
-        let last = |p: &[u32]| last_with(p, mask).map_or(before, |d| (r + d) as u16 + s0);
-        if last(cand) != last(&cached[..t.min(l)]) {
+        let agree = if t <= l {
+            // One search of both: the last exchanges agree iff at the last
+            // step with one in either plan both have one (or neither has any).
+            let cached = &cached[..t];
+            match last_with_either(cand, cached, mask) {
+                Some(d) => (cand[d] & mask != 0) == (cached[d] & mask != 0),
+                None => true,
+            }
+        } else {
+            let last = |p: &[u32]| last_with(p, mask).map_or(before, |d| (r + d) as u16 + s0);
+            last(cand) == last(&cached[..t.min(l)])
+        };
+        if !agree {
             // Past the next exchange of this kind, or the end of the life.
             let e = cached[t.min(l)..]
                 .iter()
@@ -1937,6 +2133,30 @@ fn last_with(p: &[u32], mask: u32) -> Option<usize> {
     for (k, c) in head.chunks_exact(8).enumerate().rev() {
         if c.iter().fold(0, |a, &x| a | x) & mask != 0 {
             return c.iter().rposition(|&x| x & mask != 0).map(|d| k * 8 + d);
+        }
+    }
+    None
+}
+
+/// The last index of `a` and `b` (of one length; the shorter's) at which
+/// either has a bit of `mask`, searched eight values at a time
+/// ([`last_with`] of `a[d] | b[d]`).
+#[inline]
+fn last_with_either(a: &[u32], b: &[u32], mask: u32) -> Option<usize> {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let head = n - n % 8;
+    if let Some(d) = (head..n).rev().find(|&d| (a[d] | b[d]) & mask != 0) {
+        return Some(d);
+    }
+    let chunks = a[..head].chunks_exact(8).zip(b[..head].chunks_exact(8));
+    for (k, (ca, cb)) in chunks.enumerate().rev() {
+        let any = ca.iter().zip(cb).fold(0, |acc, (&x, &y)| acc | x | y);
+        if any & mask != 0 {
+            return (0..8)
+                .rev()
+                .find(|&j| (ca[j] | cb[j]) & mask != 0)
+                .map(|j| k * 8 + j);
         }
     }
     None

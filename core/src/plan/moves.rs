@@ -131,6 +131,10 @@ pub(crate) struct VisitDelta {
     /// From this cell on, the moved path's cells are those before the move
     /// at the same index (a replace, a 2-opt; [`u16::MAX`]: none).
     pub same_from: u16,
+    /// From this cell on, the moved path's cells are those before the move
+    /// at `shift` cells later (a remove, an insert, a prefix drop;
+    /// [`u16::MAX`]: none).
+    pub moved_from: u16,
 }
 
 impl VisitDelta {
@@ -143,6 +147,7 @@ impl VisitDelta {
         dirs_from: u16::MAX,
         shift: 0,
         same_from: u16::MAX,
+        moved_from: u16::MAX,
     };
 
     fn of(
@@ -160,6 +165,16 @@ impl VisitDelta {
             dirs_from: dirs_from.min(u16::MAX as usize) as u16,
             shift: shift as i16,
             same_from: u16::MAX,
+            moved_from: u16::MAX,
+        }
+    }
+
+    /// `self` with the moved path's cells those before at `shift` cells
+    /// later from `cell` on.
+    fn with_moved_from(self, cell: usize) -> VisitDelta {
+        VisitDelta {
+            moved_from: cell.min(u16::MAX as usize) as u16,
+            ..self
         }
     }
 
@@ -214,7 +229,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
             }
             remove_at(&mut plan.paths[u], i);
             change.mark(u, i);
-            *delta = VisitDelta::of(u, (i, i + 1), None, i + 1, 1);
+            *delta = VisitDelta::of(u, (i, i + 1), None, i + 1, 1).with_moved_from(i);
             mine
         }
         MoveKind::Replace => {
@@ -259,7 +274,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
                 return 0;
             }
             change.mark(u, i + 1);
-            *delta = VisitDelta::of(u, (0, 0), Some(c), i + 3, -1);
+            *delta = VisitDelta::of(u, (0, 0), Some(c), i + 3, -1).with_moved_from(i + 2);
             mine
         }
         MoveKind::Uncross => {
@@ -284,7 +299,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
             p.copy_within(k.., 0);
             p.truncate(rest);
             change.mark(u, 0);
-            *delta = VisitDelta::of(u, (0, k), None, 1, k as isize);
+            *delta = VisitDelta::of(u, (0, k), None, 1, k as isize).with_moved_from(0);
             mine
         }
     }
@@ -433,7 +448,9 @@ fn count_gains(
 ) {
     let sensor = m.sensor();
     for &c in cells {
-        let i = (c as usize).min(MAX_CELLS - 1);
+        // Masked (a power of two): the identity for every cell of a grid,
+        // which has at most `MAX_CELLS`.
+        let i = c as usize & (MAX_CELLS - 1);
         visits[i] = if add {
             visits[i].saturating_add(1)
         } else {
@@ -478,6 +495,39 @@ pub(crate) fn repair(
     visits: &mut [u16; MAX_CELLS],
 ) -> usize {
     repair_resumed(m, plan, u, visits, 0, &[], &mut []).0
+}
+
+/// The repair's cut over a run of moves of known directions `dirs` after a
+/// move in direction `prev`, from the energy `energy` (units): each move's
+/// energy summed in order into `out` and its direction into `dirs_out`
+/// while the sum stays within `budget`. Returns the moves taken and whether
+/// the budget stopped it (`energy` and `prev` then those of the last move
+/// taken). A function of its own: its loop keeps its slices in registers.
+#[inline(never)]
+fn cut_run(
+    costs: &crate::energy::MoveCosts,
+    budget: f32,
+    energy: &mut f32,
+    prev: &mut u8,
+    dirs: &[u8],
+    out: &mut [f32],
+    dirs_out: &mut [u8],
+) -> (usize, bool) {
+    let (mut e0, mut p) = (*energy, *prev);
+    let mut taken = (dirs.len().min(out.len()).min(dirs_out.len()), false);
+    let steps = dirs.iter().zip(out.iter_mut().zip(dirs_out.iter_mut()));
+    for (t, (&dir, (o, d))) in steps.enumerate() {
+        let e = e0 + costs.cost(Some(p), dir);
+        if e > budget {
+            taken = (t, true);
+            break;
+        }
+        e0 = e;
+        (*o, *d) = (e, dir);
+        p = dir;
+    }
+    (*energy, *prev) = (e0, p);
+    taken
 }
 
 /// Energy used along UAV `u`'s `path` through each of its cells, as
@@ -603,7 +653,31 @@ pub(crate) fn repair_logged(
     }
     // Cut.
     let mut keep = path.len().min(r);
-    for k in r..path.len().min(cap) {
+    let end = path.len().min(cap);
+    let mut k = r;
+    'cut: while k < end {
+        // After a first move, a run of cells whose directions are known
+        // (shifted) and whose energies and directions `out` and `dirs.out`
+        // have room for: one loop without the checks of each cell (the same
+        // sums in the same order, the same cut).
+        let lo = k as isize + dirs.shift;
+        if let (Some(mut p), true, true) = (prev, k >= dirs.from, lo >= 0) {
+            let known_end = (dirs.known.len() as isize - dirs.shift).max(0) as usize;
+            let run_end = known_end.min(end).min(out.len()).min(dirs.out.len());
+            if k < run_end {
+                let (lo, n) = (lo as usize, run_end - k);
+                let src = &dirs.known[lo..lo + n];
+                let (o, d) = (&mut out[k..run_end], &mut dirs.out[k..run_end]);
+                let (t, cut) = cut_run(costs, budget, &mut energy, &mut p, src, o, d);
+                prev = Some(p);
+                keep = k + t;
+                if cut {
+                    break 'cut;
+                }
+                k = run_end;
+                continue;
+            }
+        }
         let shifted = match k >= dirs.from {
             true => dirs.known.get(k.wrapping_add_signed(dirs.shift)).copied(),
             false => None,
@@ -628,6 +702,7 @@ pub(crate) fn repair_logged(
         }
         prev = Some(dir);
         keep = k + 1;
+        k += 1;
     }
     unvisit_gains(m, &path[keep..], visits, gains);
     if let Some(cut) = cut {
@@ -646,20 +721,36 @@ pub(crate) fn repair_logged(
         let table = <&[f32; MAX_CELLS]>::try_from(&*gains).ok();
         // The valid neighbours in direction order (as `Grid::neighbour` finds them).
         let mut nbs = grid.neighbour_mask(last);
-        while nbs != 0 {
-            let dir = nbs.trailing_zeros() as u8;
-            nbs &= nbs - 1;
-            let nb = grid.neighbour_in_mask(last, dir);
-            let e = energy + costs.cost(prev, dir);
-            if e > budget {
-                continue;
+        let gain_of = |nb: Cell| match table {
+            Some(t) => t[nb as usize & (MAX_CELLS - 1)],
+            None => sensor.gain(visits[nb as usize], m.poc(nb)),
+        };
+        if energy + costs.max_cost() <= budget {
+            // Every move fits the budget: no energy per neighbour, only the
+            // chosen one's (the same choice, the same sum).
+            while nbs != 0 {
+                let dir = nbs.trailing_zeros() as u8;
+                nbs &= nbs - 1;
+                let nb = grid.neighbour_in_mask(last, dir);
+                let g = gain_of(nb);
+                if g > bg || (g == bg && nb < bc) {
+                    (bg, bc, bd) = (g, nb, dir);
+                }
             }
-            let g = match table {
-                Some(t) => t[nb as usize & (MAX_CELLS - 1)],
-                None => sensor.gain(visits[nb as usize], m.poc(nb)),
-            };
-            if g > bg || (g == bg && nb < bc) {
-                (bg, bc, bd, be) = (g, nb, dir, e);
+            be = energy + costs.cost(prev, bd);
+        } else {
+            while nbs != 0 {
+                let dir = nbs.trailing_zeros() as u8;
+                nbs &= nbs - 1;
+                let nb = grid.neighbour_in_mask(last, dir);
+                let e = energy + costs.cost(prev, dir);
+                if e > budget {
+                    continue;
+                }
+                let g = gain_of(nb);
+                if g > bg || (g == bg && nb < bc) {
+                    (bg, bc, bd, be) = (g, nb, dir, e);
+                }
             }
         }
         if bg == f32::NEG_INFINITY {
