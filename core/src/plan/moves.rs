@@ -654,17 +654,20 @@ pub(crate) fn repair_logged(
     // Cut.
     let mut keep = path.len().min(r);
     let end = path.len().min(cap);
+    // The cells whose directions are known (shifted) and whose energies and
+    // directions `out` and `dirs.out` have room for end here (none without
+    // the direction tables, as on bare metal: one comparison per cell).
+    let run_end = ((dirs.known.len() as isize - dirs.shift).max(0) as usize)
+        .min(end)
+        .min(out.len())
+        .min(dirs.out.len());
     let mut k = r;
     'cut: while k < end {
-        // After a first move, a run of cells whose directions are known
-        // (shifted) and whose energies and directions `out` and `dirs.out`
-        // have room for: one loop without the checks of each cell (the same
-        // sums in the same order, the same cut).
+        // After a first move, a run of those cells: one loop without the
+        // checks of each cell (the same sums in the same order, the same cut).
         let lo = k as isize + dirs.shift;
-        if let (Some(mut p), true, true) = (prev, k >= dirs.from, lo >= 0) {
-            let known_end = (dirs.known.len() as isize - dirs.shift).max(0) as usize;
-            let run_end = known_end.min(end).min(out.len()).min(dirs.out.len());
-            if k < run_end {
+        if k < run_end && k >= dirs.from && lo >= 0 {
+            if let Some(mut p) = prev {
                 let (lo, n) = (lo as usize, run_end - k);
                 let src = &dirs.known[lo..lo + n];
                 let (o, d) = (&mut out[k..run_end], &mut dirs.out[k..run_end]);
