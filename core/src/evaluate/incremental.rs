@@ -202,6 +202,16 @@ struct Link {
     relay: bool,
 }
 
+impl Link {
+    /// No link (pair 0, partner 0, no group).
+    const NONE: Link = Link {
+        pair: 0,
+        partner: 0,
+        etd: false,
+        relay: false,
+    };
+}
+
 /// The chain's evaluation state: the cached tables of the current plan,
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
@@ -364,23 +374,13 @@ impl IncrementalEvaluator {
             uavs: 0,
             reward_on: false,
             update_links: false,
-            order: [[Link {
-                pair: 0,
-                partner: 0,
-                etd: false,
-                relay: false,
-            }; MAX_AGENTS]; MAX_AGENTS],
+            order: [[Link::NONE; MAX_AGENTS]; MAX_AGENTS],
             n_links: [0; MAX_AGENTS],
             link_mask: [0; MAX_AGENTS],
             same_groups: 0,
             group_pairs: [[[0; MAX_AGENTS]; 2]; CACHE_AGENTS],
             n_group_pairs: [[0; 2]; CACHE_AGENTS],
-            links: [[Link {
-                pair: 0,
-                partner: 0,
-                etd: false,
-                relay: false,
-            }; MAX_AGENTS]; MAX_AGENTS],
+            links: [[Link::NONE; MAX_AGENTS]; MAX_AGENTS],
             pair_agents: [[0; 2]; MAX_PAIRS],
             pair_level: [0; MAX_PAIRS],
             n_pairs: 0,
@@ -2140,7 +2140,7 @@ fn last_with(p: &[u32], mask: u32) -> Option<usize> {
 
 /// The last index of `a` and `b` (of one length; the shorter's) at which
 /// either has a bit of `mask`, searched eight values at a time
-/// ([`last_with`] of `a[d] | b[d]`).
+/// ([`last_with`] of `a[d] | b[d]`; one pass over both, not two).
 #[inline]
 fn last_with_either(a: &[u32], b: &[u32], mask: u32) -> Option<usize> {
     let n = a.len().min(b.len());

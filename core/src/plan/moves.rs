@@ -728,6 +728,8 @@ pub(crate) fn repair_logged(
             Some(t) => t[nb as usize & (MAX_CELLS - 1)],
             None => sensor.gain(visits[nb as usize], m.poc(nb)),
         };
+        // Two loops, not one with a loop-invariant test: one loop cost the
+        // M4's plan 1 % more instructions (594.0 -> 600.0 M).
         if energy + costs.max_cost() <= budget {
             // Every move fits the budget: no energy per neighbour, only the
             // chosen one's (the same choice, the same sum).
