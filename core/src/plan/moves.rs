@@ -605,6 +605,14 @@ pub(crate) struct Directions<'a> {
     pub out: &'a mut [u8],
 }
 
+/// The directions ([`crate::grid::DIRECTIONS`]) of a cell's neighbours in
+/// the order of their cell indices (`y` first, then `x`): `(-1, -1)`, `(0,
+/// -1)`, `(1, -1)`, `(-1, 0)`, `(1, 0)`, `(-1, 1)`, `(0, 1)`, `(1, 1)`. On a
+/// grid of width `w` their offsets are `-w - 1 < -w < -w + 1 < -1 < 1 < w - 1
+/// < w < w + 1` for `w >= 3`; for `w <= 2` two of them may meet, but never
+/// two valid ones of one cell (one needs `x = 0`, the other `x >= 1`).
+const BY_INDEX: [u8; 8] = [5, 6, 7, 4, 0, 3, 2, 1];
+
 /// [`repair_resumed`] (the same path, visits and energies), also putting the
 /// cells its cut takes off the path into `cut` (cleared first), when given:
 /// with the returned first changed cell `keep`, the repair's change of the
@@ -713,7 +721,13 @@ pub(crate) fn repair_logged(
         let _ = cut.extend_from_slice(&path[keep..]);
     }
     path.truncate(keep);
-    // Extend.
+    // Extend. The offsets of a cell's neighbours in the order of their
+    // indices ([`BY_INDEX`]; wrapping, as `Grid::neighbour_in_mask`).
+    let w = grid.width() as isize;
+    let by_index = BY_INDEX.map(|d| {
+        let (dx, dy) = crate::grid::DIRECTIONS[d as usize];
+        (dy as isize * w + dx as isize) as usize
+    });
     while path.len() < cap {
         let Some(&last) = path.last() else { break };
         // The best neighbour so far: gain, cell, direction, energy. Gains are
@@ -730,7 +744,30 @@ pub(crate) fn repair_logged(
         };
         // Two loops, not one with a loop-invariant test: one loop cost the
         // M4's plan 1 % more instructions (594.0 -> 600.0 M).
-        if energy + costs.max_cost() <= budget {
+        let fits = energy + costs.max_cost() <= budget;
+        if let (true, Some(t), false) = (fits, table, cfg!(target_os = "none")) {
+            // Every move fits, with the gains' table (hosts): all eight
+            // neighbours in the order of their cells' indices, an invalid one
+            // as -inf, so the first strictly greater gain wins and ties go to
+            // the lowest cell (the same choice; gains are finite). No loop
+            // over the mask's bits: about 8 instructions per neighbour, not 15.
+            let c = last as usize;
+            let (mut g0, mut k0) = (f32::NEG_INFINITY, 0usize);
+            for (k, (&dir, &off)) in BY_INDEX.iter().zip(&by_index).enumerate() {
+                let g = t[c.wrapping_add(off) & (MAX_CELLS - 1)];
+                let g = if nbs & (1 << dir) != 0 {
+                    g
+                } else {
+                    f32::NEG_INFINITY
+                };
+                if g > g0 {
+                    (g0, k0) = (g, k);
+                }
+            }
+            let dir = BY_INDEX[k0];
+            (bg, bc, bd) = (g0, c.wrapping_add(by_index[k0]) as Cell, dir);
+            be = energy + costs.cost(prev, dir);
+        } else if fits {
             // Every move fits the budget: no energy per neighbour, only the
             // chosen one's (the same choice, the same sum).
             while nbs != 0 {
