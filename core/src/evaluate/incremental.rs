@@ -248,7 +248,7 @@ pub struct IncrementalEvaluator {
     link_mask: [u32; MAX_AGENTS],
     /// The agents whose explorer partners are their relay partners (bit
     /// mask): their two best CSIs are the same max over the same links, folded
-    /// once (the same bits; every UAV in MUG).
+    /// once and kept in one table (the same bits; every UAV in MUG).
     same_groups: u32,
     /// The pairs of each agent's links that count for its `CSI^ETD` (0) and
     /// `CSI^R` (1), in the mission's pair order, and their numbers.
@@ -280,6 +280,9 @@ pub struct IncrementalEvaluator {
     /// `E` and `J` summed through step `s`.
     e_sum: [f32; CACHE_STEPS],
     j_sum: [f32; CACHE_STEPS],
+    /// Best CSI of each agent at each step to an explorer (0) and a relay
+    /// (1); only the first for an agent of `same_groups`, whose two are the
+    /// same ([`IncrementalEvaluator::groups`]).
     best: [[[f32; CACHE_STEPS]; 2]; MAX_AGENTS],
     partners: [[u32; CACHE_STEPS]; MAX_AGENTS],
     reward_i: [[f32; CACHE_STEPS]; MAX_AGENTS],
@@ -336,7 +339,7 @@ pub struct IncrementalEvaluator {
     sum_from: usize,
     /// The candidate's tables, in an [`Evaluator`]'s memory (free between
     /// candidates): gains `gain`, rewards `reward`, visit counts `visits`,
-    /// links `best[i][0..2]` and `partners`, `C_i(s)` in `reward_i`; the
+    /// links `best[i][0..groups(i)]` and `partners`, `C_i(s)` in `reward_i`; the
     /// cached plan's coordinates the candidate overwrote (`pos_from..life`)
     /// in `xs` and `ys` (a reject copies them back, and the cells are
     /// `xs + ys`); `E` and `J` summed through each step in `vom[0][0]` and `vom[0][1]`.
@@ -937,6 +940,19 @@ impl IncrementalEvaluator {
         }
     }
 
+    /// The best-CSI tables agent `i` keeps in the cache and the scratch: 1
+    /// when its explorer and relay partners are the same
+    /// ([`IncrementalEvaluator::same_groups`]: its `CSI^R` is its `CSI^ETD`,
+    /// read from the first table), else 2 (`CSI^ETD`, `CSI^R`).
+    #[inline(always)]
+    fn groups(&self, i: usize) -> usize {
+        if self.same_groups & (1 << i) != 0 {
+            1
+        } else {
+            2
+        }
+    }
+
     /// The candidate's gain at step `s` of the explorers in `counting`, in
     /// order (their visits counted into the scratch's visit table).
     fn step_gain(&mut self, m: &Mission, s: usize, mut counting: u32) -> f32 {
@@ -1000,7 +1016,7 @@ impl IncrementalEvaluator {
                 let l = self.n_life[i] as usize;
                 let lf = self.link_from[i] as usize;
                 if lf < l {
-                    for g in 0..2 {
+                    for g in 0..self.groups(i) {
                         self.best[i][g][lf..l].copy_from_slice(&self.scratch.best[i][g][lf..l]);
                     }
                     self.partners[i][lf..l].copy_from_slice(&self.scratch.partners[i][lf..l]);
@@ -1194,9 +1210,10 @@ impl IncrementalEvaluator {
                     self.fold_links_of(j, f, t);
                 }
             }
+            let groups = self.groups(j);
             let sc = &mut self.scratch;
             if lo < hi {
-                for g in 0..2 {
+                for g in 0..groups {
                     sc.best[j][g][lo..hi].copy_from_slice(&self.best[j][g][lo..hi]);
                 }
                 sc.partners[j][lo..hi].copy_from_slice(&self.partners[j][lo..hi]);
@@ -1204,7 +1221,7 @@ impl IncrementalEvaluator {
             let sc = &mut self.scratch;
             if ol != nl {
                 // A new lifetime changes every VoM: all steps, the unchanged ones copied.
-                for g in 0..2 {
+                for g in 0..groups {
                     sc.best[j][g][..first].copy_from_slice(&self.best[j][g][..first]);
                 }
                 sc.partners[j][..first].copy_from_slice(&self.partners[j][..first]);
@@ -1274,7 +1291,9 @@ impl IncrementalEvaluator {
         }
         let sc = &mut self.scratch;
         sc.best[j][0][s] = b0;
-        sc.best[j][1][s] = if same { b0 } else { b1 };
+        if !same {
+            sc.best[j][1][s] = b1;
+        }
         sc.partners[j][s] = pp;
     }
 
@@ -1351,9 +1370,6 @@ impl IncrementalEvaluator {
                 }
             }
         }
-        if same {
-            b1.copy_from_slice(b0);
-        }
     }
 
     /// [`IncrementalEvaluator::fold_links_of`] for an agent `j` that did not
@@ -1375,19 +1391,16 @@ impl IncrementalEvaluator {
         let (new_p, old_p) = (&mut sc.partners[j][first..nl], &self.partners[j][first..nl]);
         if same && l.etd {
             // One table, updated in one pass with the partners (the usual case).
-            let [b0, b1, _] = &mut sc.best[j];
-            let (new, old) = (&mut b0[first..nl], &self.best[j][0][first..nl]);
+            let (new, old) = (&mut sc.best[j][0][first..nl], &self.best[j][0][first..nl]);
             if update_max_usable(new, old, new_p, old_p, c_old, c_new, bit) > 0 {
                 let pairs = &self.group_pairs[j][0][..self.n_group_pairs[j][0] as usize];
                 refold_max(new, old, c_old, c_new, &self.pcsi, pairs, p, first);
             }
-            b1[first..nl].copy_from_slice(new);
             return;
         }
         for (g, counts) in [(0, l.etd), (1, l.relay)] {
-            let [b0, b1, _] = &mut sc.best[j];
             if g == 1 && same {
-                b1[first..nl].copy_from_slice(&b0[first..nl]);
+                // One table for both groups (`groups`).
                 break;
             }
             let (new, old) = (&mut sc.best[j][g][first..nl], &self.best[j][g][first..nl]);
@@ -1473,6 +1486,7 @@ impl IncrementalEvaluator {
                 self.vom_to[i] = t as u16;
                 [(r, t, last), (t, t, last)]
             };
+            let relay = self.groups(i) - 1;
             let sc = &mut self.scratch;
             // `VoM(delta)` below its plateau (1 from there on): the values of
             // `VomCurve::at`, one load each. The table of the cached plan's
@@ -1520,7 +1534,8 @@ impl IncrementalEvaluator {
                 }
                 let steps = AgentSteps {
                     best_etd: &sc.best[i][0][r..t],
-                    best_relay: &sc.best[i][1][r..t],
+                    // (One table for both groups: `groups`.)
+                    best_relay: &sc.best[i][relay][r..t],
                     partners: &sc.partners[i][r..t],
                     vom: vt,
                     padded,
