@@ -2051,8 +2051,8 @@ impl AgentSteps<'_> {
             &self.best_relay[..n],
             &self.partners[..n],
         );
-        for d in 0..n {
-            let (ce, cr, p) = (best_etd[d], best_relay[d], partners[d]);
+        // One step: its reward, then the steps since each exchange.
+        let mut step = |ce: f32, cr: f32, p: u32| -> f32 {
             let vom_etd = vom_at(delta_etd);
             let vom_relay = if ROLE { vom_at(delta_relay) } else { vom_etd };
             let te = if ce > NO_LINK {
@@ -2060,16 +2060,16 @@ impl AgentSteps<'_> {
             } else {
                 0.0
             };
-            if SINGLE {
-                out[d] = te;
+            let c = if SINGLE {
+                te
             } else {
                 let tr = if cr > NO_LINK {
                     term(w2, vom_relay, cr)
                 } else {
                     0.0
                 };
-                out[d] = te + tr;
-            }
+                te + tr
+            };
             delta_etd = if p & etd_mask != 0 {
                 1
             } else {
@@ -2082,6 +2082,27 @@ impl AgentSteps<'_> {
                     next(delta_relay)
                 };
             }
+            c
+        };
+        // Four steps at a time (one loop's counting for them), then the rest.
+        let four = n - n % 4;
+        let (quads, rest) = out.split_at_mut(four);
+        let steps = best_etd[..four]
+            .chunks_exact(4)
+            .zip(best_relay[..four].chunks_exact(4))
+            .zip(partners[..four].chunks_exact(4));
+        for (o, ((ce, cr), p)) in quads.chunks_exact_mut(4).zip(steps) {
+            o[0] = step(ce[0], cr[0], p[0]);
+            o[1] = step(ce[1], cr[1], p[1]);
+            o[2] = step(ce[2], cr[2], p[2]);
+            o[3] = step(ce[3], cr[3], p[3]);
+        }
+        let steps = best_etd[four..]
+            .iter()
+            .zip(&best_relay[four..])
+            .zip(&partners[four..]);
+        for (o, ((&ce, &cr), &p)) in rest.iter_mut().zip(steps) {
+            *o = step(ce, cr, p);
         }
     }
 }
