@@ -84,6 +84,15 @@ impl MoveCosts {
         self.cost[prev.map_or(8, |p| (p & 7) as usize)][(dir & 7) as usize]
     }
 
+    /// The energies of [`MoveCosts::cost`] as a table (units): row `prev & 7`
+    /// after a move in direction `prev`, row 8 for a first move, column `dir &
+    /// 7` for a move in direction `dir` (a loop over moves indexes it with
+    /// directions it has masked once).
+    #[inline]
+    pub(crate) fn table(&self) -> &[[f32; 8]; 9] {
+        &self.cost
+    }
+
     /// The largest energy of any move (units; costs are never negative): a
     /// sum `e` of moves with `e + max_cost() <= budget` stays within
     /// `budget` after any move (an f32 sum is monotonic in its terms).

@@ -513,21 +513,28 @@ fn cut_run(
     out: &mut [f32],
     dirs_out: &mut [u8],
 ) -> (usize, bool) {
-    let (mut e0, mut p) = (*energy, *prev);
-    let mut taken = (dirs.len().min(out.len()).min(dirs_out.len()), false);
-    let steps = dirs.iter().zip(out.iter_mut().zip(dirs_out.iter_mut()));
-    for (t, (&dir, (o, d))) in steps.enumerate() {
-        let e = e0 + costs.cost(Some(p), dir);
+    // `MoveCosts::cost`'s table, flat: entry `8 p + k` for a move in
+    // direction `k` after one in direction `p`, each masked once (`p8` = `8
+    // p`; below 64, within the table's 72 entries).
+    let flat = costs.table().as_flattened();
+    let (mut e0, mut p8) = (*energy, (*prev & 7) as usize * 8);
+    let n = dirs.len().min(out.len()).min(dirs_out.len());
+    let (dirs, out, dirs_out) = (&dirs[..n], &mut out[..n], &mut dirs_out[..n]);
+    let mut t = 0;
+    while t < n {
+        let k = (dirs[t] & 7) as usize;
+        let e = e0 + flat[(p8 | k) & 63];
         if e > budget {
-            taken = (t, true);
             break;
         }
         e0 = e;
-        (*o, *d) = (e, dir);
-        p = dir;
+        (out[t], dirs_out[t]) = (e, dirs[t]);
+        p8 = k * 8;
+        t += 1;
     }
-    (*energy, *prev) = (e0, p);
-    taken
+    // (The last move's direction, masked: the same costs after it.)
+    (*energy, *prev) = (e0, (p8 / 8) as u8);
+    (t, t < n)
 }
 
 /// Energy used along UAV `u`'s `path` through each of its cells, as
