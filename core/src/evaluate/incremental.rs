@@ -143,6 +143,14 @@ impl PlanChange {
         moved: [(0, 0, 0); MAX_AGENTS],
     };
 
+    /// Nothing changed, as [`PlanChange::NONE`] for every use: the other
+    /// fields are read only for the UAVs of `mask`, and [`PlanChange::mark`]
+    /// sets them for a UAV it adds (so they are left as they are).
+    #[inline]
+    pub fn clear(&mut self) {
+        self.mask = 0;
+    }
+
     /// Marks UAV `u` changed from step `step` on (keeping an earlier mark;
     /// forgetting its runs of equal and of shifted steps).
     #[inline]
@@ -235,6 +243,8 @@ pub struct IncrementalEvaluator {
     n_explorers: usize,
     relays: u32,
     uavs: u32,
+    /// The UAV index of each UAV agent (entities: none), for the lifetimes.
+    uav_of: [u8; MAX_AGENTS],
     reward_on: bool,
     /// The mission's CSI table holds no `-0.0`, so CSIs of equal value have
     /// equal bits and an agent's best CSI does not depend on the order of its
@@ -375,6 +385,7 @@ impl IncrementalEvaluator {
             n_explorers: 0,
             relays: 0,
             uavs: 0,
+            uav_of: [0; MAX_AGENTS],
             reward_on: false,
             update_links: false,
             order: [[Link::NONE; MAX_AGENTS]; MAX_AGENTS],
@@ -480,6 +491,7 @@ impl IncrementalEvaluator {
             }
             if a.kind == AgentKind::Uav {
                 self.uavs |= 1 << i;
+                self.uav_of[i] = a.uav;
             } else {
                 // Entities' cells do not depend on the plan: all steps, once
                 // (`CACHE_STEPS` of them, none on bare metal).
@@ -618,7 +630,8 @@ impl IncrementalEvaluator {
         }
         self.pending = true;
         let n = self.n;
-        let (n_life, n_max) = lifetimes(m, plan);
+        let (n_life, n_max) = self.lifetimes_of(plan);
+        debug_assert_eq!((n_life, n_max), lifetimes(m, plan));
         self.n_life = n_life;
         self.n_max = n_max;
         let max_len = self.max_len;
@@ -951,6 +964,24 @@ impl IncrementalEvaluator {
         } else {
             2
         }
+    }
+
+    /// [`lifetimes`] of `plan` for the cached mission (the same values:
+    /// a UAV's path length, an entity's the longest path's; steps), from its
+    /// UAV agents' indices.
+    #[inline]
+    fn lifetimes_of(&self, plan: &Plan) -> ([u16; MAX_AGENTS], usize) {
+        let max_len = plan.max_len().min(MAX_STEPS);
+        let mut life = [0u16; MAX_AGENTS];
+        for (i, l) in life.iter_mut().enumerate().take(self.n) {
+            *l = if self.uavs & (1 << i) != 0 {
+                let p = plan.paths.get(self.uav_of[i] as usize);
+                p.map_or(0, |p| p.len().min(MAX_STEPS)) as u16
+            } else {
+                max_len as u16
+            };
+        }
+        (life, max_len)
     }
 
     /// The candidate's gain at step `s` of the explorers in `counting`, in

@@ -446,9 +446,12 @@ impl Chain {
     pub fn run(&mut self, m: &Mission, max: u64) -> ChainStatus {
         let mut ran = 0u64;
         let n_uavs = m.n_uavs();
+        // Each candidate's change, cleared for the next (not a new `NONE`:
+        // 196 bytes copied per candidate).
+        let mut change = PlanChange::NONE;
         while ran < max && self.state == State::Running {
             let mut changed = 0u32;
-            let mut change = PlanChange::NONE;
+            change.clear();
             let mut delta = VisitDelta::NONE;
             for _ in 0..8 {
                 let u = if self.movable == u32::MAX {
