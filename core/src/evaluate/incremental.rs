@@ -1347,7 +1347,29 @@ impl IncrementalEvaluator {
             pp.fill(0);
             return;
         };
-        {
+        // A link's CSIs at all these steps when they are one table's (the
+        // cached plan's or the candidate's; a pair changed from `first` on or
+        // not at all, as in a move of one UAV).
+        let whole = |l: &Link| {
+            let p = l.pair as usize;
+            match (self.pfrom[p] as usize).clamp(first, nl) {
+                pf if pf == first => Some(&self.n_pcsi[p][first..nl]),
+                pf if pf == nl => Some(&self.pcsi[p][first..nl]),
+                _ => None,
+            }
+        };
+        // One table for both groups, whose first two links count for it,
+        // each whole: the two set in one pass (the first's max with the
+        // second's, the same fold in the same order).
+        let two = match (same, rest.first()) {
+            (true, Some(l1)) if l0.etd && l1.etd => whole(l0).zip(whole(l1)),
+            _ => None,
+        };
+        let rest = if let Some((c0, c1)) = two {
+            let bits = (1u32 << l0.partner, 1u32 << rest[0].partner);
+            set_max2_usable(b0, pp, c0, c1, bits);
+            &rest[1..]
+        } else {
             let p = l0.pair as usize;
             let pf = (self.pfrom[p] as usize).clamp(first, nl);
             let parts = [
@@ -1374,7 +1396,8 @@ impl IncrementalEvaluator {
             if !l0.relay && !same {
                 b1.fill(NO_LINK);
             }
-        }
+            rest
+        };
         for l in rest.iter() {
             let p = l.pair as usize;
             // The candidate's CSIs: the cached plan's before the pair's first
@@ -1714,6 +1737,21 @@ fn set_max_usable(b: &mut [f32], partners: &mut [u32], c: &[f32], bit: u32) {
     for d in 0..n {
         b[d] = c[d];
         partners[d] = if c[d] >= 0.0 { bit } else { 0 };
+    }
+}
+
+/// [`set_max_usable`] with the CSIs `c0` of partner `bits.0`, then
+/// [`fold_max_usable`] with `c1` of partner `bits.1`, in one pass.
+// One index over four slices cut to one length (no bound checks in the loop).
+#[allow(clippy::needless_range_loop)]
+#[inline]
+fn set_max2_usable(b: &mut [f32], partners: &mut [u32], c0: &[f32], c1: &[f32], bits: (u32, u32)) {
+    let n = b.len();
+    let (partners, c0, c1) = (&mut partners[..n], &c0[..n], &c1[..n]);
+    for d in 0..n {
+        b[d] = fmax(c0[d], c1[d]);
+        let p0 = if c0[d] >= 0.0 { bits.0 } else { 0 };
+        partners[d] = p0 | if c1[d] >= 0.0 { bits.1 } else { 0 };
     }
 }
 
