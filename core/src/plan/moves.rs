@@ -332,12 +332,7 @@ fn uncross<R: Rng + ?Sized>(
     let p = ay * w + bx;
     let q = by * w + ax;
     for v in 0..plan.paths.len() {
-        let path = &plan.paths[v];
-        for j in 0..path.len().saturating_sub(1) {
-            let (c, d) = (path[j], path[j + 1]);
-            if !((c == p && d == q) || (c == q && d == p)) {
-                continue;
-            }
+        if let Some(j) = find_move(&plan.paths[v], p, q) {
             if v == u {
                 // 2-opt: reverse the cells between the two moves.
                 let (lo, hi) = if i < j { (i + 1, j) } else { (j + 1, i) };
@@ -353,6 +348,28 @@ fn uncross<R: Rng + ?Sized>(
         }
     }
     0
+}
+
+/// The first `j` at which `path` moves between `p` and `q` (`(path[j],
+/// path[j + 1])` is `(p, q)` or `(q, p)`). On hosts searched eight moves at
+/// a time (a test of eight without a branch each, which the compiler
+/// vectorises; most paths have no such move); on bare metal, without
+/// vectors, one by one as before.
+fn find_move(path: &[Cell], p: Cell, q: Cell) -> Option<usize> {
+    let n = path.len().saturating_sub(1);
+    let (cs, ds) = (&path[..n], path.get(1..).unwrap_or(&[]));
+    if cfg!(target_os = "none") {
+        return (0..n).find(|&j| (cs[j] == p && ds[j] == q) || (cs[j] == q && ds[j] == p));
+    }
+    let hit = |c: Cell, d: Cell| ((c == p) & (d == q)) | ((c == q) & (d == p));
+    let head = n - n % 8;
+    let chunks = cs[..head].chunks_exact(8).zip(ds[..head].chunks_exact(8));
+    for (k, (cc, dd)) in chunks.enumerate() {
+        if cc.iter().zip(dd).fold(false, |a, (&c, &d)| a | hit(c, d)) {
+            return (0..8).find(|&t| hit(cc[t], dd[t])).map(|t| k * 8 + t);
+        }
+    }
+    (head..n).find(|&j| hit(cs[j], ds[j]))
 }
 
 /// `a' = a[..ia] + b[ib..]`, `b' = b[..ib] + a[ia..]`, each clipped to `MAX_STEPS`.
