@@ -1272,20 +1272,20 @@ impl IncrementalEvaluator {
                     &sc.best[j][1][first..nl],
                     &sc.partners[j][first..nl],
                 );
-                // (Agents with one table for both groups: `n1 == n0`, `o1 == o0`.)
+                // (Agents with one table for both groups: only the first, `groups`.)
                 // The first and the last step whose links differ in each run
                 // (indices from `first`).
                 let (a, b) = (0..lo - first, hi - first..nl - first);
                 let [fa, la, fb, lb] = if self.same_groups & (1 << j) != 0 {
                     let differs = |d: usize| n0[d].to_bits() != o0[d].to_bits() || np[d] != op[d];
-                    diff_runs(differs, a, b)
+                    diff_runs(differs, nl - first, a, b)
                 } else {
                     let differs = |d: usize| {
                         n0[d].to_bits() != o0[d].to_bits()
                             || n1[d].to_bits() != o1[d].to_bits()
                             || np[d] != op[d]
                     };
-                    diff_runs(differs, a, b)
+                    diff_runs(differs, nl - first, a, b)
                 };
                 let (diff, last) = (fa.or(fb), lb.or(la));
                 if let (Some(la), Some(fb)) = (la, fb) {
@@ -2309,13 +2309,17 @@ fn visit_before(
 }
 
 /// The first and the last index in `a`, and the first and the last in `b`,
-/// at which `differs` holds (`None`: nowhere in that range).
+/// at which `differs` holds (`None`: nowhere in that range), both ranges
+/// within `0..len` (the length of the slices `differs` reads: said, so the
+/// compiler drops their bound checks).
 #[inline(always)]
 fn diff_runs(
     differs: impl Fn(usize) -> bool,
+    len: usize,
     a: core::ops::Range<usize>,
     b: core::ops::Range<usize>,
 ) -> [Option<usize>; 4] {
+    let (a, b) = (a.start..a.end.min(len), b.start..b.end.min(len));
     let fa = a.clone().find(|&d| differs(d));
     let la = fa.and_then(|d0| (d0..a.end).rev().find(|&d| differs(d)));
     let fb = b.clone().find(|&d| differs(d));
