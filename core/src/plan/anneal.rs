@@ -1,6 +1,6 @@
 //! Simulated annealing, one chain (SPEC section 11).
 
-use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS};
+use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS, MAX_VISITS};
 use crate::error::Result;
 use crate::evaluate::{Evaluator, IncrementalEvaluator, Objective, PlanChange};
 use crate::mission::Mission;
@@ -13,14 +13,16 @@ use crate::plan::{PlannerConfig, Schedule};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro128PlusPlus;
 
-/// Cells of the chain's gain table and steps of its direction tables: none on
-/// bare-metal targets and with the `small` capacities (the repair then
-/// computes gains and directions as it goes; the same results), whose memory
-/// they would grow by about 2 KiB.
+/// Entries of the chain's gain table (the gain of a further visit of each of
+/// [`MAX_CELLS`] cells, then `pod * (1 - pod)^k` for each visit count below
+/// [`MAX_VISITS`], [`moves::fill_gains`]) and steps of its direction tables:
+/// none on bare-metal targets and with the `small` capacities (the repair
+/// then computes gains and directions as it goes; the same results), whose
+/// memory they would grow by about 2 KiB.
 const TABLE_CELLS: usize = if cfg!(any(target_os = "none", feature = "small")) {
     0
 } else {
-    MAX_CELLS
+    MAX_CELLS + MAX_VISITS
 };
 /// See [`TABLE_CELLS`].
 const TABLE_STEPS: usize = if cfg!(any(target_os = "none", feature = "small")) {
@@ -193,8 +195,9 @@ pub struct Chain {
     evaluator: IncrementalEvaluator,
     /// Team visit counts of the current plan (all UAVs, all cells), for the repair.
     visits: [u16; MAX_CELLS],
-    /// The gain a further visit of each cell would bring with `visits`
-    /// ([`moves::fill_gains`]), read by the repair's extension.
+    /// The gain a further visit of each cell would bring with `visits`, then
+    /// the sensor's `pod * (1 - pod)^k` ([`moves::fill_gains`]), read by the
+    /// repair's extension.
     gains: [f32; TABLE_CELLS],
     /// Direction of each UAV's current path into each of its cells (index
     /// into [`crate::grid::DIRECTIONS`]; from cell 1 on), for the first

@@ -1,6 +1,6 @@
 //! Neighbourhood moves and the battery repair (SPEC section 11).
 
-use crate::capacity::MAX_CELLS;
+use crate::capacity::{MAX_CELLS, MAX_VISITS};
 use crate::evaluate::PlanChange;
 use crate::grid::{Cell, Grid};
 use crate::mission::Mission;
@@ -423,11 +423,35 @@ pub(crate) fn unvisit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
 
 /// The gain a further visit of each cell would bring with the team's visit
 /// counts `visits` (`Sensor::gain`), into `gains` (as many cells as it holds:
-/// a table of [`MAX_CELLS`], or none).
+/// a table of [`MAX_CELLS`] and more, or none), and after the cells, where
+/// the table has room for them, `pod * (1 - pod)^k` for every visit count
+/// `k` below [`MAX_VISITS`] (`Sensor::gain`'s first product: [`next_gain`]).
 pub(crate) fn fill_gains(m: &Mission, visits: &[u16; MAX_CELLS], gains: &mut [f32]) {
     let sensor = m.sensor();
     for (c, (g, &v)) in gains.iter_mut().zip(visits.iter()).enumerate() {
         *g = sensor.gain(v, m.poc(c as Cell));
+    }
+    if let Some(pow) = gains.get_mut(MAX_CELLS..MAX_CELLS + MAX_VISITS) {
+        let pod = sensor.pod();
+        for (k, g) in pow.iter_mut().enumerate() {
+            *g = pod * sensor.miss(k as u16);
+        }
+    }
+}
+
+/// [`crate::detection::Sensor::gain`] of `m`'s sensor for a cell of prior
+/// `poc` visited `k` times by a plan (so `k < MAX_VISITS`), bit for bit:
+/// read from `pow` when it is the table of `pod * (1 - pod)^k` for every
+/// such `k` ([`fill_gains`]: `Sensor::gain`'s first product; the count
+/// masked, no clamp), else computed (an empty `pow`).
+#[inline(always)]
+fn next_gain(m: &Mission, pow: &[f32], k: u16, poc: f32) -> f32 {
+    match <&[f32; MAX_VISITS]>::try_from(pow) {
+        Ok(t) => {
+            debug_assert!((k as usize) < MAX_VISITS, "a plan's visits of one cell");
+            t[k as usize & (MAX_VISITS - 1)] * poc
+        }
+        Err(_) => m.sensor().gain(k, poc),
     }
 }
 
@@ -463,7 +487,8 @@ fn count_gains(
     gains: &mut [f32],
     add: bool,
 ) {
-    let sensor = m.sensor();
+    // The cells' gains, then the table of `pod * (1 - pod)^k` ([`fill_gains`]).
+    let (gains, pow) = gains.split_at_mut(MAX_CELLS.min(gains.len()));
     for &c in cells {
         // Masked (a power of two): the identity for every cell of a grid,
         // which has at most `MAX_CELLS`.
@@ -474,7 +499,7 @@ fn count_gains(
             visits[i].saturating_sub(1)
         };
         if let Some(g) = gains.get_mut(i) {
-            *g = sensor.gain(visits[i], m.poc(i as Cell));
+            *g = next_gain(m, pow, visits[i], m.poc(i as Cell));
         }
     }
 }
@@ -641,7 +666,8 @@ const BY_INDEX: [u8; 8] = [5, 6, 7, 4, 0, 3, 2, 1];
 /// cells its cut takes off the path into `cut` (cleared first), when given:
 /// with the returned first changed cell `keep`, the repair's change of the
 /// visit counts is `cut` out, the repaired path's cells from `keep` on in.
-/// With `gains` (the gains of `visits`, [`fill_gains`], or empty) the
+/// With `gains` (the gains of `visits` and the sensor's table after them,
+/// [`fill_gains`], or empty) the
 /// extension reads a cell's gain there, and the table is kept up to date;
 /// `dirs` spares the cut the direction of each move it knows.
 #[allow(clippy::too_many_arguments)]
@@ -759,7 +785,7 @@ pub(crate) fn repair_logged(
         // beats the initial -inf (none found while it stays).
         let (mut bg, mut bc, mut bd, mut be) = (f32::NEG_INFINITY, 0 as Cell, 0u8, 0.0f32);
         // A whole table (masked, the same entries as the cells' gains), or none.
-        let table = <&[f32; MAX_CELLS]>::try_from(&*gains).ok();
+        let table = gains.first_chunk::<MAX_CELLS>();
         // The valid neighbours in direction order (as `Grid::neighbour` finds them).
         let mut nbs = grid.neighbour_mask(last);
         let gain_of = |nb: Cell| match table {
@@ -831,8 +857,9 @@ pub(crate) fn repair_logged(
         }
         let _ = path.push(nb);
         visits[nb as usize] = visits[nb as usize].saturating_add(1);
-        if let Some(t) = gains.get_mut(nb as usize) {
-            *t = sensor.gain(visits[nb as usize], m.poc(nb));
+        let (cell_gains, pow) = gains.split_at_mut(MAX_CELLS.min(gains.len()));
+        if let Some(t) = cell_gains.get_mut(nb as usize) {
+            *t = next_gain(m, pow, visits[nb as usize], m.poc(nb));
         }
         energy = e;
         prev = Some(dir);
