@@ -224,7 +224,7 @@ impl Link {
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
 /// nothing between candidates and may be lent out (bounded by the
-/// capacities: 1,070,856 bytes in all at the default capacity, 29,704 with
+/// capacities: 1,070,872 bytes in all at the default capacity, 29,712 with
 /// `small`, on x86-64; on bare-metal targets, which evaluate in full, only
 /// the scratch).
 #[derive(Clone)]

@@ -167,12 +167,12 @@ pub struct ChainStatus {
     pub state: State,
 }
 
-/// One annealing chain with all its memory inline (1,344,848 B on x86-64 at
-/// the default capacity, 45,040 B with `small`; most of it the incremental
+/// One annealing chain with all its memory inline (1,412,520 B on x86-64 at
+/// the default capacity, 45,048 B with `small`; most of it the incremental
 /// evaluator's cache, which bare-metal targets do not carry; 32 KiB and
-/// 1.5 KiB of it are the commitments of a group replan, 32 KiB the repair's
-/// gain and direction tables, which neither `small` nor bare-metal targets
-/// carry).
+/// 1.5 KiB of it are the commitments of a group replan, 64 KiB the repair's
+/// gain table (with the sensor's `pod * (1 - pod)^k`) and direction tables,
+/// which neither `small` nor bare-metal targets carry).
 pub struct Chain {
     current: Plan,
     candidate: Plan,

@@ -389,7 +389,7 @@ fn sizes() {
     let pairs = MAX_AGENTS * (MAX_AGENTS - 1) / 2;
     assert!(inc <= 2 * ev + 2 * pairs * MAX_STEPS * 4 + 4096);
     if cfg!(feature = "small") {
-        // 45,040 bytes on x86-64 with the pair CSI cache and the energy
+        // 45,048 bytes on x86-64 with the pair CSI cache and the energy
         // prefixes (the bare-metal planner has no incremental cache:
         // tests/firmware).
         assert!(chain <= 44 * 1024, "Chain {chain} bytes");
