@@ -143,6 +143,14 @@ impl PlanChange {
         moved: [(0, 0, 0); MAX_AGENTS],
     };
 
+    /// Nothing changed, as [`PlanChange::NONE`] for every use: the other
+    /// fields are read only for the UAVs of `mask`, and [`PlanChange::mark`]
+    /// sets them for a UAV it adds (so they are left as they are).
+    #[inline]
+    pub fn clear(&mut self) {
+        self.mask = 0;
+    }
+
     /// Marks UAV `u` changed from step `step` on (keeping an earlier mark;
     /// forgetting its runs of equal and of shifted steps).
     #[inline]
@@ -216,7 +224,7 @@ impl Link {
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
 /// nothing between candidates and may be lent out (bounded by the
-/// capacities: 1,070,856 bytes in all at the default capacity, 29,704 with
+/// capacities: 1,070,872 bytes in all at the default capacity, 29,712 with
 /// `small`, on x86-64; on bare-metal targets, which evaluate in full, only
 /// the scratch).
 #[derive(Clone)]
@@ -235,6 +243,8 @@ pub struct IncrementalEvaluator {
     n_explorers: usize,
     relays: u32,
     uavs: u32,
+    /// The UAV index of each UAV agent (entities: none), for the lifetimes.
+    uav_of: [u8; MAX_AGENTS],
     reward_on: bool,
     /// The mission's CSI table holds no `-0.0`, so CSIs of equal value have
     /// equal bits and an agent's best CSI does not depend on the order of its
@@ -248,7 +258,7 @@ pub struct IncrementalEvaluator {
     link_mask: [u32; MAX_AGENTS],
     /// The agents whose explorer partners are their relay partners (bit
     /// mask): their two best CSIs are the same max over the same links, folded
-    /// once (the same bits; every UAV in MUG).
+    /// once and kept in one table (the same bits; every UAV in MUG).
     same_groups: u32,
     /// The pairs of each agent's links that count for its `CSI^ETD` (0) and
     /// `CSI^R` (1), in the mission's pair order, and their numbers.
@@ -280,6 +290,9 @@ pub struct IncrementalEvaluator {
     /// `E` and `J` summed through step `s`.
     e_sum: [f32; CACHE_STEPS],
     j_sum: [f32; CACHE_STEPS],
+    /// Best CSI of each agent at each step to an explorer (0) and a relay
+    /// (1); only the first for an agent of `same_groups`, whose two are the
+    /// same ([`IncrementalEvaluator::groups`]).
     best: [[[f32; CACHE_STEPS]; 2]; MAX_AGENTS],
     partners: [[u32; CACHE_STEPS]; MAX_AGENTS],
     reward_i: [[f32; CACHE_STEPS]; MAX_AGENTS],
@@ -336,7 +349,7 @@ pub struct IncrementalEvaluator {
     sum_from: usize,
     /// The candidate's tables, in an [`Evaluator`]'s memory (free between
     /// candidates): gains `gain`, rewards `reward`, visit counts `visits`,
-    /// links `best[i][0..2]` and `partners`, `C_i(s)` in `reward_i`; the
+    /// links `best[i][0..groups(i)]` and `partners`, `C_i(s)` in `reward_i`; the
     /// cached plan's coordinates the candidate overwrote (`pos_from..life`)
     /// in `xs` and `ys` (a reject copies them back, and the cells are
     /// `xs + ys`); `E` and `J` summed through each step in `vom[0][0]` and `vom[0][1]`.
@@ -372,6 +385,7 @@ impl IncrementalEvaluator {
             n_explorers: 0,
             relays: 0,
             uavs: 0,
+            uav_of: [0; MAX_AGENTS],
             reward_on: false,
             update_links: false,
             order: [[Link::NONE; MAX_AGENTS]; MAX_AGENTS],
@@ -477,6 +491,7 @@ impl IncrementalEvaluator {
             }
             if a.kind == AgentKind::Uav {
                 self.uavs |= 1 << i;
+                self.uav_of[i] = a.uav;
             } else {
                 // Entities' cells do not depend on the plan: all steps, once
                 // (`CACHE_STEPS` of them, none on bare metal).
@@ -615,7 +630,8 @@ impl IncrementalEvaluator {
         }
         self.pending = true;
         let n = self.n;
-        let (n_life, n_max) = lifetimes(m, plan);
+        let (n_life, n_max) = self.lifetimes_of(plan);
+        debug_assert_eq!((n_life, n_max), lifetimes(m, plan));
         self.n_life = n_life;
         self.n_max = n_max;
         let max_len = self.max_len;
@@ -937,6 +953,37 @@ impl IncrementalEvaluator {
         }
     }
 
+    /// The best-CSI tables agent `i` keeps in the cache and the scratch: 1
+    /// when its explorer and relay partners are the same
+    /// ([`IncrementalEvaluator::same_groups`]: its `CSI^R` is its `CSI^ETD`,
+    /// read from the first table), else 2 (`CSI^ETD`, `CSI^R`).
+    #[inline(always)]
+    fn groups(&self, i: usize) -> usize {
+        if self.same_groups & (1 << i) != 0 {
+            1
+        } else {
+            2
+        }
+    }
+
+    /// [`lifetimes`] of `plan` for the cached mission (the same values:
+    /// a UAV's path length, an entity's the longest path's; steps), from its
+    /// UAV agents' indices.
+    #[inline]
+    fn lifetimes_of(&self, plan: &Plan) -> ([u16; MAX_AGENTS], usize) {
+        let max_len = plan.max_len().min(MAX_STEPS);
+        let mut life = [0u16; MAX_AGENTS];
+        for (i, l) in life.iter_mut().enumerate().take(self.n) {
+            *l = if self.uavs & (1 << i) != 0 {
+                let p = plan.paths.get(self.uav_of[i] as usize);
+                p.map_or(0, |p| p.len().min(MAX_STEPS)) as u16
+            } else {
+                max_len as u16
+            };
+        }
+        (life, max_len)
+    }
+
     /// The candidate's gain at step `s` of the explorers in `counting`, in
     /// order (their visits counted into the scratch's visit table).
     fn step_gain(&mut self, m: &Mission, s: usize, mut counting: u32) -> f32 {
@@ -1000,7 +1047,7 @@ impl IncrementalEvaluator {
                 let l = self.n_life[i] as usize;
                 let lf = self.link_from[i] as usize;
                 if lf < l {
-                    for g in 0..2 {
+                    for g in 0..self.groups(i) {
                         self.best[i][g][lf..l].copy_from_slice(&self.scratch.best[i][g][lf..l]);
                     }
                     self.partners[i][lf..l].copy_from_slice(&self.scratch.partners[i][lf..l]);
@@ -1194,9 +1241,10 @@ impl IncrementalEvaluator {
                     self.fold_links_of(j, f, t);
                 }
             }
+            let groups = self.groups(j);
             let sc = &mut self.scratch;
             if lo < hi {
-                for g in 0..2 {
+                for g in 0..groups {
                     sc.best[j][g][lo..hi].copy_from_slice(&self.best[j][g][lo..hi]);
                 }
                 sc.partners[j][lo..hi].copy_from_slice(&self.partners[j][lo..hi]);
@@ -1204,7 +1252,7 @@ impl IncrementalEvaluator {
             let sc = &mut self.scratch;
             if ol != nl {
                 // A new lifetime changes every VoM: all steps, the unchanged ones copied.
-                for g in 0..2 {
+                for g in 0..groups {
                     sc.best[j][g][..first].copy_from_slice(&self.best[j][g][..first]);
                 }
                 sc.partners[j][..first].copy_from_slice(&self.partners[j][..first]);
@@ -1224,20 +1272,20 @@ impl IncrementalEvaluator {
                     &sc.best[j][1][first..nl],
                     &sc.partners[j][first..nl],
                 );
-                // (Agents with one table for both groups: `n1 == n0`, `o1 == o0`.)
+                // (Agents with one table for both groups: only the first, `groups`.)
                 // The first and the last step whose links differ in each run
                 // (indices from `first`).
                 let (a, b) = (0..lo - first, hi - first..nl - first);
                 let [fa, la, fb, lb] = if self.same_groups & (1 << j) != 0 {
                     let differs = |d: usize| n0[d].to_bits() != o0[d].to_bits() || np[d] != op[d];
-                    diff_runs(differs, a, b)
+                    diff_runs(differs, nl - first, a, b)
                 } else {
                     let differs = |d: usize| {
                         n0[d].to_bits() != o0[d].to_bits()
                             || n1[d].to_bits() != o1[d].to_bits()
                             || np[d] != op[d]
                     };
-                    diff_runs(differs, a, b)
+                    diff_runs(differs, nl - first, a, b)
                 };
                 let (diff, last) = (fa.or(fb), lb.or(la));
                 if let (Some(la), Some(fb)) = (la, fb) {
@@ -1274,7 +1322,9 @@ impl IncrementalEvaluator {
         }
         let sc = &mut self.scratch;
         sc.best[j][0][s] = b0;
-        sc.best[j][1][s] = if same { b0 } else { b1 };
+        if !same {
+            sc.best[j][1][s] = b1;
+        }
         sc.partners[j][s] = pp;
     }
 
@@ -1297,7 +1347,29 @@ impl IncrementalEvaluator {
             pp.fill(0);
             return;
         };
-        {
+        // A link's CSIs at all these steps when they are one table's (the
+        // cached plan's or the candidate's; a pair changed from `first` on or
+        // not at all, as in a move of one UAV).
+        let whole = |l: &Link| {
+            let p = l.pair as usize;
+            match (self.pfrom[p] as usize).clamp(first, nl) {
+                pf if pf == first => Some(&self.n_pcsi[p][first..nl]),
+                pf if pf == nl => Some(&self.pcsi[p][first..nl]),
+                _ => None,
+            }
+        };
+        // One table for both groups, whose first two links count for it,
+        // each whole: the two set in one pass (the first's max with the
+        // second's, the same fold in the same order).
+        let two = match (same, rest.first()) {
+            (true, Some(l1)) if l0.etd && l1.etd => whole(l0).zip(whole(l1)),
+            _ => None,
+        };
+        let rest = if let Some((c0, c1)) = two {
+            let bits = (1u32 << l0.partner, 1u32 << rest[0].partner);
+            set_max2_usable(b0, pp, c0, c1, bits);
+            &rest[1..]
+        } else {
             let p = l0.pair as usize;
             let pf = (self.pfrom[p] as usize).clamp(first, nl);
             let parts = [
@@ -1324,7 +1396,8 @@ impl IncrementalEvaluator {
             if !l0.relay && !same {
                 b1.fill(NO_LINK);
             }
-        }
+            rest
+        };
         for l in rest.iter() {
             let p = l.pair as usize;
             // The candidate's CSIs: the cached plan's before the pair's first
@@ -1351,9 +1424,6 @@ impl IncrementalEvaluator {
                 }
             }
         }
-        if same {
-            b1.copy_from_slice(b0);
-        }
     }
 
     /// [`IncrementalEvaluator::fold_links_of`] for an agent `j` that did not
@@ -1375,19 +1445,16 @@ impl IncrementalEvaluator {
         let (new_p, old_p) = (&mut sc.partners[j][first..nl], &self.partners[j][first..nl]);
         if same && l.etd {
             // One table, updated in one pass with the partners (the usual case).
-            let [b0, b1, _] = &mut sc.best[j];
-            let (new, old) = (&mut b0[first..nl], &self.best[j][0][first..nl]);
+            let (new, old) = (&mut sc.best[j][0][first..nl], &self.best[j][0][first..nl]);
             if update_max_usable(new, old, new_p, old_p, c_old, c_new, bit) > 0 {
                 let pairs = &self.group_pairs[j][0][..self.n_group_pairs[j][0] as usize];
                 refold_max(new, old, c_old, c_new, &self.pcsi, pairs, p, first);
             }
-            b1[first..nl].copy_from_slice(new);
             return;
         }
         for (g, counts) in [(0, l.etd), (1, l.relay)] {
-            let [b0, b1, _] = &mut sc.best[j];
             if g == 1 && same {
-                b1[first..nl].copy_from_slice(&b0[first..nl]);
+                // One table for both groups (`groups`).
                 break;
             }
             let (new, old) = (&mut sc.best[j][g][first..nl], &self.best[j][g][first..nl]);
@@ -1473,6 +1540,7 @@ impl IncrementalEvaluator {
                 self.vom_to[i] = t as u16;
                 [(r, t, last), (t, t, last)]
             };
+            let relay = self.groups(i) - 1;
             let sc = &mut self.scratch;
             // `VoM(delta)` below its plateau (1 from there on): the values of
             // `VomCurve::at`, one load each. The table of the cached plan's
@@ -1520,7 +1588,8 @@ impl IncrementalEvaluator {
                 }
                 let steps = AgentSteps {
                     best_etd: &sc.best[i][0][r..t],
-                    best_relay: &sc.best[i][1][r..t],
+                    // (One table for both groups: `groups`.)
+                    best_relay: &sc.best[i][relay][r..t],
                     partners: &sc.partners[i][r..t],
                     vom: vt,
                     padded,
@@ -1668,6 +1737,21 @@ fn set_max_usable(b: &mut [f32], partners: &mut [u32], c: &[f32], bit: u32) {
     for d in 0..n {
         b[d] = c[d];
         partners[d] = if c[d] >= 0.0 { bit } else { 0 };
+    }
+}
+
+/// [`set_max_usable`] with the CSIs `c0` of partner `bits.0`, then
+/// [`fold_max_usable`] with `c1` of partner `bits.1`, in one pass.
+// One index over four slices cut to one length (no bound checks in the loop).
+#[allow(clippy::needless_range_loop)]
+#[inline]
+fn set_max2_usable(b: &mut [f32], partners: &mut [u32], c0: &[f32], c1: &[f32], bits: (u32, u32)) {
+    let n = b.len();
+    let (partners, c0, c1) = (&mut partners[..n], &c0[..n], &c1[..n]);
+    for d in 0..n {
+        b[d] = fmax(c0[d], c1[d]);
+        let p0 = if c0[d] >= 0.0 { bits.0 } else { 0 };
+        partners[d] = p0 | if c1[d] >= 0.0 { bits.1 } else { 0 };
     }
 }
 
@@ -2036,8 +2120,8 @@ impl AgentSteps<'_> {
             &self.best_relay[..n],
             &self.partners[..n],
         );
-        for d in 0..n {
-            let (ce, cr, p) = (best_etd[d], best_relay[d], partners[d]);
+        // One step: its reward, then the steps since each exchange.
+        let mut step = |ce: f32, cr: f32, p: u32| -> f32 {
             let vom_etd = vom_at(delta_etd);
             let vom_relay = if ROLE { vom_at(delta_relay) } else { vom_etd };
             let te = if ce > NO_LINK {
@@ -2045,16 +2129,16 @@ impl AgentSteps<'_> {
             } else {
                 0.0
             };
-            if SINGLE {
-                out[d] = te;
+            let c = if SINGLE {
+                te
             } else {
                 let tr = if cr > NO_LINK {
                     term(w2, vom_relay, cr)
                 } else {
                     0.0
                 };
-                out[d] = te + tr;
-            }
+                te + tr
+            };
             delta_etd = if p & etd_mask != 0 {
                 1
             } else {
@@ -2067,6 +2151,27 @@ impl AgentSteps<'_> {
                     next(delta_relay)
                 };
             }
+            c
+        };
+        // Four steps at a time (one loop's counting for them), then the rest.
+        let four = n - n % 4;
+        let (quads, rest) = out.split_at_mut(four);
+        let steps = best_etd[..four]
+            .chunks_exact(4)
+            .zip(best_relay[..four].chunks_exact(4))
+            .zip(partners[..four].chunks_exact(4));
+        for (o, ((ce, cr), p)) in quads.chunks_exact_mut(4).zip(steps) {
+            o[0] = step(ce[0], cr[0], p[0]);
+            o[1] = step(ce[1], cr[1], p[1]);
+            o[2] = step(ce[2], cr[2], p[2]);
+            o[3] = step(ce[3], cr[3], p[3]);
+        }
+        let steps = best_etd[four..]
+            .iter()
+            .zip(&best_relay[four..])
+            .zip(&partners[four..]);
+        for (o, ((&ce, &cr), &p)) in rest.iter_mut().zip(steps) {
+            *o = step(ce, cr, p);
         }
     }
 }
@@ -2204,13 +2309,17 @@ fn visit_before(
 }
 
 /// The first and the last index in `a`, and the first and the last in `b`,
-/// at which `differs` holds (`None`: nowhere in that range).
+/// at which `differs` holds (`None`: nowhere in that range), both ranges
+/// within `0..len` (the length of the slices `differs` reads: said, so the
+/// compiler drops their bound checks).
 #[inline(always)]
 fn diff_runs(
     differs: impl Fn(usize) -> bool,
+    len: usize,
     a: core::ops::Range<usize>,
     b: core::ops::Range<usize>,
 ) -> [Option<usize>; 4] {
+    let (a, b) = (a.start..a.end.min(len), b.start..b.end.min(len));
     let fa = a.clone().find(|&d| differs(d));
     let la = fa.and_then(|d0| (d0..a.end).rev().find(|&d| differs(d)));
     let fb = b.clone().find(|&d| differs(d));

@@ -1,6 +1,6 @@
 //! Simulated annealing, one chain (SPEC section 11).
 
-use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS};
+use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS, MAX_VISITS};
 use crate::error::Result;
 use crate::evaluate::{Evaluator, IncrementalEvaluator, Objective, PlanChange};
 use crate::mission::Mission;
@@ -13,14 +13,16 @@ use crate::plan::{PlannerConfig, Schedule};
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro128PlusPlus;
 
-/// Cells of the chain's gain table and steps of its direction tables: none on
-/// bare-metal targets and with the `small` capacities (the repair then
-/// computes gains and directions as it goes; the same results), whose memory
-/// they would grow by about 2 KiB.
+/// Entries of the chain's gain table (the gain of a further visit of each of
+/// [`MAX_CELLS`] cells, then `pod * (1 - pod)^k` for each visit count below
+/// [`MAX_VISITS`], [`moves::fill_gains`]) and steps of its direction tables:
+/// none on bare-metal targets and with the `small` capacities (the repair
+/// then computes gains and directions as it goes; the same results), whose
+/// memory they would grow by about 2 KiB.
 const TABLE_CELLS: usize = if cfg!(any(target_os = "none", feature = "small")) {
     0
 } else {
-    MAX_CELLS
+    MAX_CELLS + MAX_VISITS
 };
 /// See [`TABLE_CELLS`].
 const TABLE_STEPS: usize = if cfg!(any(target_os = "none", feature = "small")) {
@@ -165,12 +167,12 @@ pub struct ChainStatus {
     pub state: State,
 }
 
-/// One annealing chain with all its memory inline (1,344,848 B on x86-64 at
-/// the default capacity, 45,040 B with `small`; most of it the incremental
+/// One annealing chain with all its memory inline (1,412,520 B on x86-64 at
+/// the default capacity, 45,048 B with `small`; most of it the incremental
 /// evaluator's cache, which bare-metal targets do not carry; 32 KiB and
-/// 1.5 KiB of it are the commitments of a group replan, 32 KiB the repair's
-/// gain and direction tables, which neither `small` nor bare-metal targets
-/// carry).
+/// 1.5 KiB of it are the commitments of a group replan, 64 KiB the repair's
+/// gain table (with the sensor's `pod * (1 - pod)^k`) and direction tables,
+/// which neither `small` nor bare-metal targets carry).
 pub struct Chain {
     current: Plan,
     candidate: Plan,
@@ -193,8 +195,9 @@ pub struct Chain {
     evaluator: IncrementalEvaluator,
     /// Team visit counts of the current plan (all UAVs, all cells), for the repair.
     visits: [u16; MAX_CELLS],
-    /// The gain a further visit of each cell would bring with `visits`
-    /// ([`moves::fill_gains`]), read by the repair's extension.
+    /// The gain a further visit of each cell would bring with `visits`, then
+    /// the sensor's `pod * (1 - pod)^k` ([`moves::fill_gains`]), read by the
+    /// repair's extension.
     gains: [f32; TABLE_CELLS],
     /// Direction of each UAV's current path into each of its cells (index
     /// into [`crate::grid::DIRECTIONS`]; from cell 1 on), for the first
@@ -446,9 +449,12 @@ impl Chain {
     pub fn run(&mut self, m: &Mission, max: u64) -> ChainStatus {
         let mut ran = 0u64;
         let n_uavs = m.n_uavs();
+        // Each candidate's change, cleared for the next (not a new `NONE`:
+        // 196 bytes copied per candidate).
+        let mut change = PlanChange::NONE;
         while ran < max && self.state == State::Running {
             let mut changed = 0u32;
-            let mut change = PlanChange::NONE;
+            change.clear();
             let mut delta = VisitDelta::NONE;
             for _ in 0..8 {
                 let u = if self.movable == u32::MAX {

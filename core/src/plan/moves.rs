@@ -1,6 +1,6 @@
 //! Neighbourhood moves and the battery repair (SPEC section 11).
 
-use crate::capacity::MAX_CELLS;
+use crate::capacity::{MAX_CELLS, MAX_VISITS};
 use crate::evaluate::PlanChange;
 use crate::grid::{Cell, Grid};
 use crate::mission::Mission;
@@ -332,12 +332,7 @@ fn uncross<R: Rng + ?Sized>(
     let p = ay * w + bx;
     let q = by * w + ax;
     for v in 0..plan.paths.len() {
-        let path = &plan.paths[v];
-        for j in 0..path.len().saturating_sub(1) {
-            let (c, d) = (path[j], path[j + 1]);
-            if !((c == p && d == q) || (c == q && d == p)) {
-                continue;
-            }
+        if let Some(j) = find_move(&plan.paths[v], p, q) {
             if v == u {
                 // 2-opt: reverse the cells between the two moves.
                 let (lo, hi) = if i < j { (i + 1, j) } else { (j + 1, i) };
@@ -353,6 +348,28 @@ fn uncross<R: Rng + ?Sized>(
         }
     }
     0
+}
+
+/// The first `j` at which `path` moves between `p` and `q` (`(path[j],
+/// path[j + 1])` is `(p, q)` or `(q, p)`). On hosts searched eight moves at
+/// a time (a test of eight without a branch each, which the compiler
+/// vectorises; most paths have no such move); on bare metal, without
+/// vectors, one by one as before.
+fn find_move(path: &[Cell], p: Cell, q: Cell) -> Option<usize> {
+    let n = path.len().saturating_sub(1);
+    let (cs, ds) = (&path[..n], path.get(1..).unwrap_or(&[]));
+    if cfg!(target_os = "none") {
+        return (0..n).find(|&j| (cs[j] == p && ds[j] == q) || (cs[j] == q && ds[j] == p));
+    }
+    let hit = |c: Cell, d: Cell| ((c == p) & (d == q)) | ((c == q) & (d == p));
+    let head = n - n % 8;
+    let chunks = cs[..head].chunks_exact(8).zip(ds[..head].chunks_exact(8));
+    for (k, (cc, dd)) in chunks.enumerate() {
+        if cc.iter().zip(dd).fold(false, |a, (&c, &d)| a | hit(c, d)) {
+            return (0..8).find(|&t| hit(cc[t], dd[t])).map(|t| k * 8 + t);
+        }
+    }
+    (head..n).find(|&j| hit(cs[j], ds[j]))
 }
 
 /// `a' = a[..ia] + b[ib..]`, `b' = b[..ib] + a[ia..]`, each clipped to `MAX_STEPS`.
@@ -406,11 +423,35 @@ pub(crate) fn unvisit(cells: &[Cell], visits: &mut [u16; MAX_CELLS]) {
 
 /// The gain a further visit of each cell would bring with the team's visit
 /// counts `visits` (`Sensor::gain`), into `gains` (as many cells as it holds:
-/// a table of [`MAX_CELLS`], or none).
+/// a table of [`MAX_CELLS`] and more, or none), and after the cells, where
+/// the table has room for them, `pod * (1 - pod)^k` for every visit count
+/// `k` below [`MAX_VISITS`] (`Sensor::gain`'s first product: [`next_gain`]).
 pub(crate) fn fill_gains(m: &Mission, visits: &[u16; MAX_CELLS], gains: &mut [f32]) {
     let sensor = m.sensor();
     for (c, (g, &v)) in gains.iter_mut().zip(visits.iter()).enumerate() {
         *g = sensor.gain(v, m.poc(c as Cell));
+    }
+    if let Some(pow) = gains.get_mut(MAX_CELLS..MAX_CELLS + MAX_VISITS) {
+        let pod = sensor.pod();
+        for (k, g) in pow.iter_mut().enumerate() {
+            *g = pod * sensor.miss(k as u16);
+        }
+    }
+}
+
+/// [`crate::detection::Sensor::gain`] of `m`'s sensor for a cell of prior
+/// `poc` visited `k` times by a plan (so `k < MAX_VISITS`), bit for bit:
+/// read from `pow` when it is the table of `pod * (1 - pod)^k` for every
+/// such `k` ([`fill_gains`]: `Sensor::gain`'s first product; the count
+/// masked, no clamp), else computed (an empty `pow`).
+#[inline(always)]
+fn next_gain(m: &Mission, pow: &[f32], k: u16, poc: f32) -> f32 {
+    match <&[f32; MAX_VISITS]>::try_from(pow) {
+        Ok(t) => {
+            debug_assert!((k as usize) < MAX_VISITS, "a plan's visits of one cell");
+            t[k as usize & (MAX_VISITS - 1)] * poc
+        }
+        Err(_) => m.sensor().gain(k, poc),
     }
 }
 
@@ -446,7 +487,8 @@ fn count_gains(
     gains: &mut [f32],
     add: bool,
 ) {
-    let sensor = m.sensor();
+    // The cells' gains, then the table of `pod * (1 - pod)^k` ([`fill_gains`]).
+    let (gains, pow) = gains.split_at_mut(MAX_CELLS.min(gains.len()));
     for &c in cells {
         // Masked (a power of two): the identity for every cell of a grid,
         // which has at most `MAX_CELLS`.
@@ -457,7 +499,7 @@ fn count_gains(
             visits[i].saturating_sub(1)
         };
         if let Some(g) = gains.get_mut(i) {
-            *g = sensor.gain(visits[i], m.poc(i as Cell));
+            *g = next_gain(m, pow, visits[i], m.poc(i as Cell));
         }
     }
 }
@@ -513,21 +555,28 @@ fn cut_run(
     out: &mut [f32],
     dirs_out: &mut [u8],
 ) -> (usize, bool) {
-    let (mut e0, mut p) = (*energy, *prev);
-    let mut taken = (dirs.len().min(out.len()).min(dirs_out.len()), false);
-    let steps = dirs.iter().zip(out.iter_mut().zip(dirs_out.iter_mut()));
-    for (t, (&dir, (o, d))) in steps.enumerate() {
-        let e = e0 + costs.cost(Some(p), dir);
+    // `MoveCosts::cost`'s table, flat: entry `8 p + k` for a move in
+    // direction `k` after one in direction `p`, each masked once (`p8` = `8
+    // p`; below 64, within the table's 72 entries).
+    let flat = costs.table().as_flattened();
+    let (mut e0, mut p8) = (*energy, (*prev & 7) as usize * 8);
+    let n = dirs.len().min(out.len()).min(dirs_out.len());
+    let (dirs, out, dirs_out) = (&dirs[..n], &mut out[..n], &mut dirs_out[..n]);
+    let mut t = 0;
+    while t < n {
+        let k = (dirs[t] & 7) as usize;
+        let e = e0 + flat[(p8 | k) & 63];
         if e > budget {
-            taken = (t, true);
             break;
         }
         e0 = e;
-        (*o, *d) = (e, dir);
-        p = dir;
+        (out[t], dirs_out[t]) = (e, dirs[t]);
+        p8 = k * 8;
+        t += 1;
     }
-    (*energy, *prev) = (e0, p);
-    taken
+    // (The last move's direction, masked: the same costs after it.)
+    (*energy, *prev) = (e0, (p8 / 8) as u8);
+    (t, t < n)
 }
 
 /// Energy used along UAV `u`'s `path` through each of its cells, as
@@ -605,11 +654,20 @@ pub(crate) struct Directions<'a> {
     pub out: &'a mut [u8],
 }
 
+/// The directions ([`crate::grid::DIRECTIONS`]) of a cell's neighbours in
+/// the order of their cell indices (`y` first, then `x`): `(-1, -1)`, `(0,
+/// -1)`, `(1, -1)`, `(-1, 0)`, `(1, 0)`, `(-1, 1)`, `(0, 1)`, `(1, 1)`. On a
+/// grid of width `w` their offsets are `-w - 1 < -w < -w + 1 < -1 < 1 < w - 1
+/// < w < w + 1` for `w >= 3`; for `w <= 2` two of them may meet, but never
+/// two valid ones of one cell (one needs `x = 0`, the other `x >= 1`).
+const BY_INDEX: [u8; 8] = [5, 6, 7, 4, 0, 3, 2, 1];
+
 /// [`repair_resumed`] (the same path, visits and energies), also putting the
 /// cells its cut takes off the path into `cut` (cleared first), when given:
 /// with the returned first changed cell `keep`, the repair's change of the
 /// visit counts is `cut` out, the repaired path's cells from `keep` on in.
-/// With `gains` (the gains of `visits`, [`fill_gains`], or empty) the
+/// With `gains` (the gains of `visits` and the sensor's table after them,
+/// [`fill_gains`], or empty) the
 /// extension reads a cell's gain there, and the table is kept up to date;
 /// `dirs` spares the cut the direction of each move it knows.
 #[allow(clippy::too_many_arguments)]
@@ -713,7 +771,13 @@ pub(crate) fn repair_logged(
         let _ = cut.extend_from_slice(&path[keep..]);
     }
     path.truncate(keep);
-    // Extend.
+    // Extend. The offsets of a cell's neighbours in the order of their
+    // indices ([`BY_INDEX`]; wrapping, as `Grid::neighbour_in_mask`).
+    let w = grid.width() as isize;
+    let by_index = BY_INDEX.map(|d| {
+        let (dx, dy) = crate::grid::DIRECTIONS[d as usize];
+        (dy as isize * w + dx as isize) as usize
+    });
     while path.len() < cap {
         let Some(&last) = path.last() else { break };
         // The best neighbour so far: gain, cell, direction, energy. Gains are
@@ -721,7 +785,7 @@ pub(crate) fn repair_logged(
         // beats the initial -inf (none found while it stays).
         let (mut bg, mut bc, mut bd, mut be) = (f32::NEG_INFINITY, 0 as Cell, 0u8, 0.0f32);
         // A whole table (masked, the same entries as the cells' gains), or none.
-        let table = <&[f32; MAX_CELLS]>::try_from(&*gains).ok();
+        let table = gains.first_chunk::<MAX_CELLS>();
         // The valid neighbours in direction order (as `Grid::neighbour` finds them).
         let mut nbs = grid.neighbour_mask(last);
         let gain_of = |nb: Cell| match table {
@@ -730,7 +794,30 @@ pub(crate) fn repair_logged(
         };
         // Two loops, not one with a loop-invariant test: one loop cost the
         // M4's plan 1 % more instructions (594.0 -> 600.0 M).
-        if energy + costs.max_cost() <= budget {
+        let fits = energy + costs.max_cost() <= budget;
+        if let (true, Some(t), false) = (fits, table, cfg!(target_os = "none")) {
+            // Every move fits, with the gains' table (hosts): all eight
+            // neighbours in the order of their cells' indices, an invalid one
+            // as -inf, so the first strictly greater gain wins and ties go to
+            // the lowest cell (the same choice; gains are finite). No loop
+            // over the mask's bits: about 8 instructions per neighbour, not 15.
+            let c = last as usize;
+            let (mut g0, mut k0) = (f32::NEG_INFINITY, 0usize);
+            for (k, (&dir, &off)) in BY_INDEX.iter().zip(&by_index).enumerate() {
+                let g = t[c.wrapping_add(off) & (MAX_CELLS - 1)];
+                let g = if nbs & (1 << dir) != 0 {
+                    g
+                } else {
+                    f32::NEG_INFINITY
+                };
+                if g > g0 {
+                    (g0, k0) = (g, k);
+                }
+            }
+            let dir = BY_INDEX[k0];
+            (bg, bc, bd) = (g0, c.wrapping_add(by_index[k0]) as Cell, dir);
+            be = energy + costs.cost(prev, dir);
+        } else if fits {
             // Every move fits the budget: no energy per neighbour, only the
             // chosen one's (the same choice, the same sum).
             while nbs != 0 {
@@ -770,8 +857,9 @@ pub(crate) fn repair_logged(
         }
         let _ = path.push(nb);
         visits[nb as usize] = visits[nb as usize].saturating_add(1);
-        if let Some(t) = gains.get_mut(nb as usize) {
-            *t = sensor.gain(visits[nb as usize], m.poc(nb));
+        let (cell_gains, pow) = gains.split_at_mut(MAX_CELLS.min(gains.len()));
+        if let Some(t) = cell_gains.get_mut(nb as usize) {
+            *t = next_gain(m, pow, visits[nb as usize], m.poc(nb));
         }
         energy = e;
         prev = Some(dir);
