@@ -9,7 +9,7 @@
 use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_STEPS};
 use crate::error::Result;
 use crate::grid::Cell;
-use crate::mission::{AgentKind, Mission};
+use crate::mission::{AgentKind, Mission, Pair};
 use crate::mission::{PAIR_I_EXPLORER, PAIR_I_RELAY, PAIR_J_EXPLORER, PAIR_J_RELAY, PAIR_UAVS};
 use crate::path::Plan;
 use crate::vom::Vom;
@@ -127,6 +127,23 @@ fn fmax(a: f32, b: f32) -> f32 {
     } else {
         a
     }
+}
+
+/// `x > NO_LINK` for an `x` that is never NaN (a best CSI), read off its
+/// bits: every float above -2.0 has bits below -2.0's (the positive ones
+/// and `-0` below `0x8000_0001`, the negative ones ordered by magnitude),
+/// every other one at or above them.
+#[inline(always)]
+fn above_no_link(x: f32) -> bool {
+    x.to_bits() < NO_LINK.to_bits()
+}
+
+/// `x >= 0.0` for an `x` that is never NaN (a usable link's CSI), read off
+/// its bits: exactly the positive floats, `+0` and `-0` (bits up to
+/// `0x8000_0000`).
+#[inline(always)]
+fn usable(x: f32) -> bool {
+    x.to_bits() <= 0x8000_0000
 }
 
 /// Lifetime of each agent (UAV: its path length; entity: the longest UAV path) and `max_path_len`.
@@ -528,6 +545,65 @@ fn pair_csis(
     }
 }
 
+/// The links of a team of three agents on the fast path of [`run`] (pass
+/// 2), when every link folds into table 0 of both agents and the pairs are
+/// `(0, 1)`, `(0, 2)`, `(1, 2)` in that order: at each step of the shortest
+/// slice, the three CSIs `c01`, `c02`, `c12` (as [`pair_links`] reads them,
+/// `lv[k]` the level table of pair `k`), and the best CSIs as the pair
+/// loop leaves them, `b0 = fmax(c01, c02)`, `b1 = fmax(c01, c12)`, `b2 =
+/// fmax(c02, c12)` (the first link of each table written, the second
+/// folded: the same operands in the same order). One loop over the three
+/// agents' positions instead of three pair loops: each position is read
+/// once a step, no table is read back, and the loop is set up once.
+#[inline(never)]
+fn team3_links(x: [&[u16]; 3], y: [&[u16]; 3], lv: [&[f32; MAX_CELLS]; 3], b: [&mut [f32]; 3]) {
+    let off = |xi: u16, yi: u16, xj: u16, yj: u16| {
+        (yi.abs_diff(yj) as usize + xi.abs_diff(xj) as usize) & CELL_MASK
+    };
+    let [b0, b1, b2] = b;
+    let pos = x[0]
+        .iter()
+        .zip(y[0])
+        .zip(x[1].iter().zip(y[1]))
+        .zip(x[2].iter().zip(y[2]));
+    let out = b0.iter_mut().zip(b1.iter_mut()).zip(b2.iter_mut());
+    for ((((&x0, &y0), (&x1, &y1)), (&x2, &y2)), ((o0, o1), o2)) in pos.zip(out) {
+        let c01 = lv[0][off(x0, y0, x1, y1)];
+        let c02 = lv[1][off(x0, y0, x2, y2)];
+        let c12 = lv[2][off(x1, y1, x2, y2)];
+        *o0 = fmax(c01, c02);
+        *o1 = fmax(c01, c12);
+        *o2 = fmax(c02, c12);
+    }
+}
+
+/// [`team3_links`] with each step's cell offset read from the offset table
+/// (positions `p` of [`offset_position`]; the same offsets).
+#[inline(never)]
+fn team3_links_mapped(
+    p: [&[u16]; 3],
+    bias: usize,
+    offsets: &[u16; OFFSET_ENTRIES],
+    lv: [&[f32; MAX_CELLS]; 3],
+    b: [&mut [f32]; 3],
+) {
+    let off = |pi: u16, pj: u16| {
+        let d = (pi as usize).wrapping_add(bias).wrapping_sub(pj as usize);
+        offsets.get(d & OFFSET_MASK).copied().unwrap_or(0) as usize & CELL_MASK
+    };
+    let [b0, b1, b2] = b;
+    let pos = p[0].iter().zip(p[1]).zip(p[2]);
+    let out = b0.iter_mut().zip(b1.iter_mut()).zip(b2.iter_mut());
+    for (((&p0, &p1), &p2), ((o0, o1), o2)) in pos.zip(out) {
+        let c01 = lv[0][off(p0, p1)];
+        let c02 = lv[1][off(p0, p2)];
+        let c12 = lv[2][off(p1, p2)];
+        *o0 = fmax(c01, c02);
+        *o1 = fmax(c01, c12);
+        *o2 = fmax(c02, c12);
+    }
+}
+
 /// One agent's pass of VoM and cooperation reward on the fast path (no
 /// observer): the same values as [`run`]'s general loop, compiled once with
 /// and once without the role-based loop (`ROLE`).
@@ -558,8 +634,15 @@ impl FastAgent<'_> {
     /// becomes `+0`), and `reward_sum[s]` is never `-0` (it starts at `+0`
     /// and a sum is `-0` only when both addends are). The one-term loops
     /// have the CSI factor; the ablation without it takes the two-term loop.
+    ///
+    /// `ONE` (without `ROLE`): `reset` is `be` (every partner of the agent
+    /// is an explorer, as in MUG), so the loop reads one table and `reset`
+    /// is not read. The link tests compare bits ([`above_no_link`],
+    /// [`usable`]): the same answers for CSIs, which are never NaN, in
+    /// integer registers (the Cortex-M4's float compares take a move of
+    /// the flags each).
     #[inline(never)]
-    fn reward<const ROLE: bool, const TE: bool, const TR: bool>(
+    fn reward<const ROLE: bool, const TE: bool, const TR: bool, const ONE: bool>(
         self,
         be: &[f32],
         br: &[f32],
@@ -576,6 +659,16 @@ impl FastAgent<'_> {
         let mut d_relay = self.s0.saturating_sub(self.last_relay) as usize;
         let (w1, w2) = (self.w1, self.w2);
         let csi_factor = self.csi_factor;
+        if ONE && !ROLE && TE && !TR {
+            for (&ce, r) in be.iter().zip(reward_sum.iter_mut()) {
+                if above_no_link(ce) {
+                    let ve = vom_at(d_etd);
+                    *r += w1 * (ve * ce);
+                }
+                d_etd = if usable(ce) { 1 } else { d_etd + 1 };
+            }
+            return;
+        }
         let steps = be.iter().zip(br).zip(reset).zip(reward_sum.iter_mut());
         for (((&ce, &cr), &ca), r) in steps {
             let (has_etd, has_relay) = (ce > NO_LINK, cr > NO_LINK);
@@ -610,18 +703,27 @@ impl FastAgent<'_> {
 
     /// [`FastAgent::reward`] with the terms of the weights that are not 0
     /// (at least one is: the pass runs only with a reward).
+    /// `one`: `reset` is `be` (without `ROLE`; see [`FastAgent::reward`]'s `ONE`).
     #[inline(always)]
     fn reward_of<const ROLE: bool>(
         self,
         be: &[f32],
         br: &[f32],
         reset: &[f32],
+        one: bool,
         reward_sum: &mut [f32],
     ) {
         match (self.w1 != 0.0, self.w2 != 0.0, self.csi_factor) {
-            (true, false, true) => self.reward::<ROLE, true, false>(be, br, reset, reward_sum),
-            (false, true, true) => self.reward::<ROLE, false, true>(be, br, reset, reward_sum),
-            _ => self.reward::<ROLE, true, true>(be, br, reset, reward_sum),
+            (true, false, true) if one && !ROLE => {
+                self.reward::<ROLE, true, false, true>(be, br, reset, reward_sum)
+            }
+            (true, false, true) => {
+                self.reward::<ROLE, true, false, false>(be, br, reset, reward_sum)
+            }
+            (false, true, true) => {
+                self.reward::<ROLE, false, true, false>(be, br, reset, reward_sum)
+            }
+            _ => self.reward::<ROLE, true, true, false>(be, br, reset, reward_sum),
         }
     }
 }
@@ -824,9 +926,91 @@ pub(crate) fn run<O: Observer>(
             (explorer as u32) | (relay as u32) << slot_r[i] | (need_any as u32) << slot_a[i]
         };
 
+        // The level's table of a pair as a whole array, read at `off &
+        // CELL_MASK`: the offset of two cells of the grid is below `width *
+        // height`, so the mask changes nothing there and the read needs no
+        // bounds check (a pair's level is below `MAX_LEVELS`: its table is whole).
+        let level_table = |p: &Pair| -> &[f32; MAX_CELLS] {
+            csi_table
+                .get(p.level_offset as usize..)
+                .and_then(|l| l.first_chunk())
+                .or_else(|| csi_table.first_chunk())
+                .unwrap_or(&[NO_LINK; MAX_CELLS])
+        };
+
+        // A team of three whose links all fold into table 0 of both agents
+        // (every UAV in MUG): the three pairs in one loop over the steps all
+        // three agents have ([`team3_links`]), then each agent's later steps
+        // folded into `NO_LINK` pair by pair (what the pair loop leaves
+        // there: a written link is its fold into `NO_LINK`, the same value);
+        // tables 1 and 2 are then filled with the tables no link wrote.
+        let team3 = !O::LINKS
+            && n == 3
+            && m.pairs.len() == 3
+            && m.pairs
+                .iter()
+                .zip([(0, 1), (0, 2), (1, 2)])
+                .all(|(p, (i, j))| {
+                    let f = p.flags;
+                    (p.i, p.j) == (i, j)
+                        && tables(i as usize, f & PAIR_J_EXPLORER != 0, f & PAIR_J_RELAY != 0) == 1
+                        && tables(j as usize, f & PAIR_I_EXPLORER != 0, f & PAIR_I_RELAY != 0) == 1
+                });
+        if team3 {
+            let common = life[..3].iter().copied().min().unwrap_or(0) as usize;
+            let lv = [
+                level_table(&m.pairs[0]),
+                level_table(&m.pairs[1]),
+                level_table(&m.pairs[2]),
+            ];
+            let [b0, b1, b2, ..] = &mut ev.best;
+            let b = [
+                &mut b0[0][..common],
+                &mut b1[0][..common],
+                &mut b2[0][..common],
+            ];
+            let y = [
+                &ev.ys[0][..common],
+                &ev.ys[1][..common],
+                &ev.ys[2][..common],
+            ];
+            if mapped {
+                team3_links_mapped(y, bias, &ev.offsets, lv, b);
+            } else {
+                let x = [
+                    &ev.xs[0][..common],
+                    &ev.xs[1][..common],
+                    &ev.xs[2][..common],
+                ];
+                team3_links(x, y, lv, b);
+            }
+            for i in 0..3 {
+                ev.best[i][0][common..life[i] as usize].fill(NO_LINK);
+                unfilled[i] &= !1;
+            }
+            for (k, (i, j)) in [(0, 1), (0, 2), (1, 2)].into_iter().enumerate() {
+                let len = life[i].min(life[j]) as usize;
+                for s in common..len {
+                    let off = if mapped {
+                        let d = (ev.ys[i][s] as usize)
+                            .wrapping_add(bias)
+                            .wrapping_sub(ev.ys[j][s] as usize);
+                        ev.offsets.get(d & OFFSET_MASK).copied().unwrap_or(0) as usize
+                    } else {
+                        ev.ys[i][s].abs_diff(ev.ys[j][s]) as usize
+                            + ev.xs[i][s].abs_diff(ev.xs[j][s]) as usize
+                    };
+                    let c = lv[k][off & CELL_MASK];
+                    ev.best[i][0][s] = fmax(ev.best[i][0][s], c);
+                    ev.best[j][0][s] = fmax(ev.best[j][0][s], c);
+                }
+            }
+        }
+
         // Pass 2: links, pair by pair: each step's CSI is folded into the
         // first table of each agent at once, and into any other from `cs`.
-        for p in m.pairs.iter() {
+        let pairs: &[Pair] = if team3 { &[] } else { &m.pairs };
+        for p in pairs.iter() {
             let (i, j) = (
                 (p.i as usize).min(MAX_AGENTS - 2),
                 (p.j as usize).min(MAX_AGENTS - 1),
@@ -836,14 +1020,7 @@ pub(crate) fn run<O: Observer>(
             }
             let len = life[i].min(life[j]) as usize;
             let level = csi_table.get(p.level_offset as usize..).unwrap_or(&[]);
-            // The level's table as a whole array, read at `off & CELL_MASK`:
-            // the offset of two cells of the grid is below `width * height`,
-            // so the mask changes nothing there and the read needs no bounds
-            // check (a pair's level is below `MAX_LEVELS`: its table is whole).
-            let lv: &[f32; MAX_CELLS] = level
-                .first_chunk()
-                .or_else(|| csi_table.first_chunk())
-                .unwrap_or(&[NO_LINK; MAX_CELLS]);
+            let lv = level_table(p);
             let f = p.flags;
             let ti = tables(i, f & PAIR_J_EXPLORER != 0, f & PAIR_J_RELAY != 0);
             let tj = tables(j, f & PAIR_I_EXPLORER != 0, f & PAIR_I_RELAY != 0);
@@ -1024,9 +1201,10 @@ pub(crate) fn run<O: Observer>(
                     csi_factor: factors.csi,
                 };
                 if role_based {
-                    a.reward_of::<true>(be, br, be, reward_sum);
+                    a.reward_of::<true>(be, br, be, false, reward_sum);
                 } else {
-                    a.reward_of::<false>(be, br, reset_etd, reward_sum);
+                    let one = slot_a[i] == 0;
+                    a.reward_of::<false>(be, br, reset_etd, one, reward_sum);
                 }
                 continue;
             }
@@ -1407,6 +1585,39 @@ pub fn knowledge_at(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn link_tests_on_bits_agree_with_the_float_compares() {
+        // Every kind of float a best-CSI table can hold (NO_LINK, CSIs in
+        // [-1, 1], both zeros) and the rest of the line, NaN excepted: the
+        // bit compares are `x > -2.0` and `x >= 0.0`.
+        let below = |x: f32| f32::from_bits(x.to_bits() + 1); // one ulp further from 0
+        let special = [
+            NO_LINK,
+            below(NO_LINK),
+            f32::from_bits(NO_LINK.to_bits() - 1),
+            -1.0,
+            1.0,
+            0.0,
+            -0.0,
+            f32::from_bits(1),
+            f32::from_bits(0x8000_0001),
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MAX,
+            f32::MIN,
+            0.25,
+            -0.25,
+            -3.0,
+        ];
+        let line = (0..2000).map(|k| -2.5 + k as f32 * 0.0025);
+        for x in special.into_iter().chain(line) {
+            assert_eq!(above_no_link(x), x > NO_LINK, "{x:e}");
+            assert_eq!(usable(x), x >= 0.0, "{x:e}");
+        }
+    }
 
     #[test]
     fn offset_table_gives_the_cell_offsets() {
