@@ -173,7 +173,11 @@ pub struct Evaluator {
     reward: [f32; MAX_STEPS],
     /// Cell coordinates of each agent at each step, as [`run`] leaves them:
     /// `x` in `xs` and `y * width` in `ys` (the cell is `xs + ys`; the
-    /// incremental evaluator keeps its own tables).
+    /// incremental evaluator keeps its own tables). On the fast path with an
+    /// offset table ([`OFFSET_TABLE`]) `xs` holds no coordinates: its first
+    /// [`MAX_CELLS`] entries are each cell's position ([`offset_position`])
+    /// for the grid `offsets_for`, and `ys` the cells of agents without a
+    /// path (entities).
     xs: [[u16; MAX_STEPS]; MAX_AGENTS],
     ys: [[u16; MAX_STEPS]; MAX_AGENTS],
     /// Best CSI of each agent at each step to an explorer (0), a relay (1), anybody (2); [`NO_LINK`] if none.
@@ -186,14 +190,22 @@ pub struct Evaluator {
     reward_i: [[f32; MAX_STEPS]; MAX_AGENTS],
     /// Scratch of one pass: a pair's CSI at each step.
     tmp: [f32; MAX_STEPS + 1],
-    /// Each agent's VoM by `delta`, kept for the next evaluation: a
-    /// candidate usually keeps most lifetimes, so most tables are reused.
+    /// VoM tables by `delta`, kept for the next evaluation ([`kept_vom_table`]):
+    /// a candidate usually keeps most lifetimes, so most tables are reused.
     vom_tables: [VomTable; KEPT_VOM_TABLES],
+    /// Reads of the kept VoM tables so far (wrapping; none without kept tables).
+    vom_clock: [u32; VOM_CLOCKS],
     /// The cell offset of two positions by their difference ([`fill_offsets`]),
     /// for the grid `offsets_for` (`[width, height]`; `[0, 0]`: none yet).
     offsets: [u16; OFFSET_ENTRIES],
+    /// The grid of `offsets` and of the positions in `xs`.
     offsets_for: [u16; OFFSET_KEY],
 }
+
+const _: () = assert!(
+    MAX_AGENTS * MAX_STEPS >= MAX_CELLS,
+    "xs holds every cell's position"
+);
 
 /// Entries of an [`Evaluator`]'s offset table ([`fill_offsets`]): on
 /// bare-metal targets only, where reading a pair's cell offset from it
@@ -209,8 +221,6 @@ const OFFSET_TABLE: bool = cfg!(target_os = "none");
 /// evaluators keep their size).
 const OFFSET_KEY: usize = if OFFSET_TABLE { 2 } else { 0 };
 const _: () = assert!(OFFSET_ENTRIES == 0 || OFFSET_ENTRIES.is_power_of_two());
-/// An index into the offset table is taken modulo its size (no bound check).
-const OFFSET_MASK: usize = OFFSET_ENTRIES.saturating_sub(1);
 
 /// The position of cell `(x, y)` of a grid `width` cells wide, for a
 /// table of [`fill_offsets`]: `y (2 width - 1) + x`.
@@ -225,7 +235,8 @@ fn offset_position(x: u16, y: u16, width: usize) -> u16 {
 /// `|yi - yj| width + |xi - xj|`, with `bias` = [`offsets_bias`]. Every
 /// difference of two cells' positions plus `bias` is below `(2 height - 1)
 /// (2 width - 1) < 4 width height`; the entries from there on are left as
-/// they are. Nothing is written when `table` is shorter.
+/// they are. Nothing is written when `table` is shorter. [`run`] keeps
+/// the table rotated left by `bias` ([`CellMap`]).
 fn fill_offsets(table: &mut [u16], width: usize, height: usize) {
     let pw = (2 * width).saturating_sub(1);
     let Some(t) = table.get_mut(..(2 * height).saturating_sub(1) * pw) else {
@@ -238,6 +249,20 @@ fn fill_offsets(table: &mut [u16], width: usize, height: usize) {
     }
 }
 
+/// The tables of a [`CellMap`] for a grid of `width x height` cells: the
+/// offsets of [`fill_offsets`] rotated left by [`offsets_bias`] (modulo the
+/// table's length, a power of two), and `pos[c]` the position of cell `c`
+/// ([`offset_position`], cell `c` at `(c mod width, c / width)`) for every
+/// cell of the grid that `pos` has room for.
+fn fill_cell_map(offsets: &mut [u16], pos: &mut [u16], width: usize, height: usize) {
+    fill_offsets(offsets, width, height);
+    let bias = offsets_bias(width, height);
+    offsets.rotate_left(bias % offsets.len().max(1));
+    for (c, p) in pos.iter_mut().enumerate().take(width * height) {
+        *p = offset_position((c % width) as u16, (c / width) as u16, width);
+    }
+}
+
 /// The position difference of a cell to itself in a table of
 /// [`fill_offsets`]: `(height - 1) (2 width - 1) + width - 1`.
 #[inline]
@@ -245,8 +270,8 @@ fn offsets_bias(width: usize, height: usize) -> usize {
     height.saturating_sub(1) * (2 * width).saturating_sub(1) + width.saturating_sub(1)
 }
 
-/// Agents whose VoM table an [`Evaluator`] keeps between evaluations: all,
-/// except in a 64-bit build with the `small` capacities, where the kept
+/// VoM tables an [`Evaluator`] keeps between evaluations
+/// ([`kept_vom_table`]): one per agent, except in a 64-bit build with the `small` capacities, where the kept
 /// tables would take the C planner past `NART_PLANNER_SIZE_MAX` (64 KiB;
 /// the Cortex-M4's planner is 51,424 B with them): there each evaluation
 /// builds the tables again, with the same values.
@@ -256,11 +281,19 @@ const KEPT_VOM_TABLES: usize = if cfg!(all(feature = "small", target_pointer_wid
     MAX_AGENTS
 };
 
-/// One agent's VoM table ([`crate::vom::VomCurve::table`]) and what it was
-/// built for: `[n_meetings, n T bits, lifetime]` ([`Vom::key`] and the lifetime, steps).
+/// The clock of the kept VoM tables ([`Evaluator`]'s `vom_clock`): none
+/// without kept tables, so that the `small` 64-bit evaluator keeps its size.
+const VOM_CLOCKS: usize = if KEPT_VOM_TABLES == 0 { 0 } else { 1 };
+
+/// A VoM table ([`crate::vom::VomCurve::table`]) and what it was built
+/// for: `[n_meetings, n T bits, lifetime]` ([`Vom::key`] and the lifetime,
+/// steps). The table is a function of its key alone.
 #[derive(Clone)]
 struct VomTable {
     key: [u32; 3],
+    /// When the table was last read ([`Evaluator`]'s `vom_clock`), to find the
+    /// least recently read one.
+    used: u32,
     len: u16,
     t: [f32; MAX_STEPS + 1],
 }
@@ -271,22 +304,55 @@ impl VomTable {
     /// constructor fills the kept tables with one memset ([`Evaluator::new`]).
     const EMPTY: VomTable = VomTable {
         key: [0; 3],
+        used: 0,
         len: 0,
         t: [0.0; MAX_STEPS + 1],
     };
 
-    /// `VoM(delta)` below the plateau for an agent of `lifetime` steps under
-    /// `vom`: the table built then, or kept from the last call with the same key.
-    #[inline]
-    fn get(&mut self, vom: &Vom, lifetime: u16) -> &[f32] {
-        let [n, scale] = vom.key();
-        let key = [n, scale, lifetime as u32];
-        if key != self.key {
-            self.len = vom.curve(lifetime).table(vom, &mut self.t).len() as u16;
-            self.key = key;
-        }
-        &self.t[..(self.len as usize).min(MAX_STEPS + 1)]
+    /// Whether the table was built for `key` (word by word: an array
+    /// compare is a call of `memcmp` on the Cortex-M4, a byte at a time).
+    #[inline(always)]
+    fn holds(&self, key: [u32; 3]) -> bool {
+        self.key[0] == key[0] && self.key[1] == key[1] && self.key[2] == key[2]
     }
+}
+
+/// `VoM(delta)` below the plateau for an agent of `lifetime` steps under
+/// `vom`, from the kept tables: one built for the same key if there is one
+/// (agents of equal lifetimes share it, and a candidate that changes a
+/// lifetime and the plan it is compared with keep one table each), else
+/// built into the least recently read one. `clock` counts the reads. `None`
+/// without kept tables.
+#[inline]
+fn kept_vom_table<'t>(
+    tables: &'t mut [VomTable; KEPT_VOM_TABLES],
+    clock: &mut [u32; VOM_CLOCKS],
+    vom: &Vom,
+    lifetime: u16,
+) -> Option<&'t [f32]> {
+    let [n, scale] = vom.key();
+    let key = [n, scale, lifetime as u32];
+    let clock = clock.first_mut()?;
+    *clock = clock.wrapping_add(1);
+    let now = *clock;
+    let k = match tables.iter().position(|t| t.holds(key)) {
+        Some(k) => k,
+        None => {
+            let mut k = 0;
+            for (j, t) in tables.iter().enumerate() {
+                if now.wrapping_sub(t.used) > now.wrapping_sub(tables[k].used) {
+                    k = j;
+                }
+            }
+            let t = tables.get_mut(k)?;
+            t.len = vom.curve(lifetime).table(vom, &mut t.t).len() as u16;
+            t.key = key;
+            k
+        }
+    };
+    let t = tables.get_mut(k)?;
+    t.used = now;
+    Some(&t.t[..(t.len as usize).min(MAX_STEPS + 1)])
 }
 
 impl Default for Evaluator {
@@ -328,6 +394,7 @@ impl Evaluator {
             reward_i: REWARD_I,
             tmp: [0.0; MAX_STEPS + 1],
             vom_tables: VOM_TABLES,
+            vom_clock: [0; VOM_CLOCKS],
             offsets: [0; OFFSET_ENTRIES],
             offsets_for: [0; OFFSET_KEY],
         }
@@ -483,37 +550,54 @@ fn fold_or_write<const WRITE: bool>(b: f32, c: f32) -> f32 {
     }
 }
 
-/// A pair's positions on the fast path with an offset table ([`fill_offsets`]).
-struct PairCells<'a> {
-    pi: &'a [u16],
-    pj: &'a [u16],
-    bias: usize,
-    offsets: &'a [u16; OFFSET_ENTRIES],
+/// Cell offsets on the fast path with an offset table: each cell's
+/// position ([`offset_position`]) and the table of [`fill_offsets`] rotated
+/// left by its `bias`, so that the offset of cells `ci`, `cj` at positions
+/// `pi`, `pj` is at `(pi - pj) mod OFFSET_ENTRIES` (the entry `pi - pj +
+/// bias` of the table as filled, which is in it for cells of the grid).
+/// `N`: the table's length, a power of two ([`OFFSET_ENTRIES`] in [`run`]).
+#[derive(Clone, Copy)]
+struct CellMap<'a, const N: usize> {
+    pos: &'a [u16; MAX_CELLS],
+    offsets: &'a [u16; N],
 }
 
-impl PairCells<'_> {
-    /// The cell offset of the positions `pi` and `pj`.
+impl<const N: usize> CellMap<'_, N> {
+    /// The cell offset `|yi - yj| width + |xi - xj|` of cells `ci` and `cj`.
     #[inline(always)]
-    fn offset(&self, pi: u16, pj: u16) -> usize {
-        let d = (pi as usize)
-            .wrapping_add(self.bias)
-            .wrapping_sub(pj as usize);
-        self.offsets.get(d & OFFSET_MASK).copied().unwrap_or(0) as usize & CELL_MASK
+    fn offset(self, ci: Cell, cj: Cell) -> usize {
+        let (pi, pj) = (
+            self.pos[ci as usize & CELL_MASK],
+            self.pos[cj as usize & CELL_MASK],
+        );
+        let d = (pi as usize).wrapping_sub(pj as usize);
+        self.offsets
+            .get(d & N.wrapping_sub(1))
+            .copied()
+            .unwrap_or(0) as usize
+            & CELL_MASK
     }
+}
+
+/// A pair's cells on the fast path with an offset table.
+struct PairCells<'a, const N: usize> {
+    ci: &'a [Cell],
+    cj: &'a [Cell],
+    map: CellMap<'a, N>,
 }
 
 /// [`pair_links`] with each step's cell offset read from the offset table
 /// (the same offsets, for positions of the grid's cells).
 #[inline(never)]
-fn pair_links_mapped<const CI: bool, const CJ: bool>(
-    p: PairCells<'_>,
+fn pair_links_mapped<const CI: bool, const CJ: bool, const N: usize>(
+    p: PairCells<'_, N>,
     lv: &[f32; MAX_CELLS],
     ai: &mut [f32],
     aj: &mut [f32],
 ) {
-    let pos = p.pi.iter().zip(p.pj);
-    for (((&pi, &pj), ai), aj) in pos.zip(ai.iter_mut()).zip(aj.iter_mut()) {
-        let c = lv[p.offset(pi, pj)];
+    let cells = p.ci.iter().zip(p.cj);
+    for (((&ci, &cj), ai), aj) in cells.zip(ai.iter_mut()).zip(aj.iter_mut()) {
+        let c = lv[p.map.offset(ci, cj)];
         *ai = fold_or_write::<CI>(*ai, c);
         *aj = fold_or_write::<CJ>(*aj, c);
     }
@@ -521,9 +605,9 @@ fn pair_links_mapped<const CI: bool, const CJ: bool>(
 
 /// [`pair_csis`] with each step's cell offset read from the offset table.
 #[inline(never)]
-fn pair_csis_mapped(p: PairCells<'_>, lv: &[f32; MAX_CELLS], cs: &mut [f32]) {
-    for ((&pi, &pj), c) in p.pi.iter().zip(p.pj).zip(cs.iter_mut()) {
-        *c = lv[p.offset(pi, pj)];
+fn pair_csis_mapped<const N: usize>(p: PairCells<'_, N>, lv: &[f32; MAX_CELLS], cs: &mut [f32]) {
+    for ((&ci, &cj), c) in p.ci.iter().zip(p.cj).zip(cs.iter_mut()) {
+        *c = lv[p.map.offset(ci, cj)];
     }
 }
 
@@ -578,23 +662,24 @@ fn team3_links(x: [&[u16]; 3], y: [&[u16]; 3], lv: [&[f32; MAX_CELLS]; 3], b: [&
 }
 
 /// [`team3_links`] with each step's cell offset read from the offset table
-/// (positions `p` of [`offset_position`]; the same offsets).
+/// (the agents' cells `c` mapped by `map`; the same offsets).
 #[inline(never)]
-fn team3_links_mapped(
-    p: [&[u16]; 3],
-    bias: usize,
-    offsets: &[u16; OFFSET_ENTRIES],
+fn team3_links_mapped<const N: usize>(
+    c: [&[Cell]; 3],
+    map: CellMap<'_, N>,
     lv: [&[f32; MAX_CELLS]; 3],
     b: [&mut [f32]; 3],
 ) {
-    let off = |pi: u16, pj: u16| {
-        let d = (pi as usize).wrapping_add(bias).wrapping_sub(pj as usize);
-        offsets.get(d & OFFSET_MASK).copied().unwrap_or(0) as usize & CELL_MASK
+    let pos = |c: Cell| map.pos[c as usize & CELL_MASK] as usize;
+    let off = |pi: usize, pj: usize| {
+        let d = pi.wrapping_sub(pj);
+        map.offsets.get(d & N.wrapping_sub(1)).copied().unwrap_or(0) as usize & CELL_MASK
     };
     let [b0, b1, b2] = b;
-    let pos = p[0].iter().zip(p[1]).zip(p[2]);
+    let cells = c[0].iter().zip(c[1]).zip(c[2]);
     let out = b0.iter_mut().zip(b1.iter_mut()).zip(b2.iter_mut());
-    for (((&p0, &p1), &p2), ((o0, o1), o2)) in pos.zip(out) {
+    for (((&c0, &c1), &c2), ((o0, o1), o2)) in cells.zip(out) {
+        let (p0, p1, p2) = (pos(c0), pos(c1), pos(c2));
         let c01 = lv[0][off(p0, p1)];
         let c02 = lv[1][off(p0, p2)];
         let c12 = lv[2][off(p1, p2)];
@@ -812,33 +897,29 @@ pub(crate) fn run<O: Observer>(
         // Pass 1: positions, agent by agent: x and y * width (a pair's cell
         // offset is then |dy * w| + |dx|, without a multiply). A cell of the
         // grid is `y * width + x`, so `y * width` is the cell less its `x`.
-        // On the fast path with an offset table, only `ys`, holding each
-        // cell's position for the table ([`fill_offsets`]).
+        // On the fast path with an offset table, none: the links read each
+        // agent's cells (a path, or an entity's cells in `ys`) and map them
+        // to positions and offsets ([`CellMap`]), whose tables are made
+        // once per grid (`xs` holds the positions there).
         let mapped = !O::LINKS && OFFSET_TABLE;
-        let mut bias = 0usize;
         if mapped {
             let hgt = m.grid.height() as usize;
             let key = [w as u16, hgt as u16];
-            bias = offsets_bias(w, hgt);
-            let key = &key[..OFFSET_KEY];
-            if ev.offsets_for[..] != *key {
-                fill_offsets(&mut ev.offsets, w, hgt);
-                ev.offsets_for.copy_from_slice(key);
+            if !ev.offsets_for.iter().zip(key).all(|(&a, b)| a == b) {
+                fill_cell_map(&mut ev.offsets, ev.xs.as_flattened_mut(), w, hgt);
+                ev.offsets_for.copy_from_slice(&key[..OFFSET_KEY]);
             }
+        } else {
+            // `xs` takes coordinates: its positions are gone.
+            ev.offsets_for.fill(0);
         }
         for i in 0..n {
             let l = life[i] as usize;
             let (xs, ys) = (&mut ev.xs[i][..l], &mut ev.ys[i][..l]);
             if mapped {
-                if paths[i].len() >= l {
-                    for (y, &c) in ys.iter_mut().zip(paths[i]) {
-                        let (cx, cy) = m.grid.xy(c);
-                        *y = offset_position(cx, cy, w);
-                    }
-                } else {
+                if paths[i].len() < l {
                     for (s, y) in ys.iter_mut().enumerate() {
-                        let (cx, cy) = m.grid.xy(m.entity_cell(i, s).unwrap_or(0));
-                        *y = offset_position(cx, cy, w);
+                        *y = m.entity_cell(i, s).unwrap_or(0);
                     }
                 }
             } else if paths[i].len() >= l {
@@ -856,6 +937,28 @@ pub(crate) fn run<O: Observer>(
                 }
             }
         }
+
+        // On the fast path with an offset table: each agent's cells at its
+        // steps, and how the links map them to offsets.
+        let mut cells: [&[Cell]; MAX_AGENTS] = [&[]; MAX_AGENTS];
+        if mapped {
+            for (i, c) in cells.iter_mut().enumerate().take(n) {
+                let l = life[i] as usize;
+                *c = if paths[i].len() >= l {
+                    &paths[i][..l]
+                } else {
+                    &ev.ys[i][..l]
+                };
+            }
+        }
+        let map = CellMap {
+            pos: ev
+                .xs
+                .as_flattened()
+                .first_chunk()
+                .unwrap_or(&[0; MAX_CELLS]),
+            offsets: &ev.offsets,
+        };
 
         // Which best-CSI table each group of agent `i` reads: group 0
         // (explorers) is table 0; group 1 (relays) is table 0 when the relay
@@ -969,14 +1072,19 @@ pub(crate) fn run<O: Observer>(
                 &mut b1[0][..common],
                 &mut b2[0][..common],
             ];
-            let y = [
-                &ev.ys[0][..common],
-                &ev.ys[1][..common],
-                &ev.ys[2][..common],
-            ];
             if mapped {
-                team3_links_mapped(y, bias, &ev.offsets, lv, b);
+                let c = [
+                    &cells[0][..common],
+                    &cells[1][..common],
+                    &cells[2][..common],
+                ];
+                team3_links_mapped(c, map, lv, b);
             } else {
+                let y = [
+                    &ev.ys[0][..common],
+                    &ev.ys[1][..common],
+                    &ev.ys[2][..common],
+                ];
                 let x = [
                     &ev.xs[0][..common],
                     &ev.xs[1][..common],
@@ -992,10 +1100,7 @@ pub(crate) fn run<O: Observer>(
                 let len = life[i].min(life[j]) as usize;
                 for s in common..len {
                     let off = if mapped {
-                        let d = (ev.ys[i][s] as usize)
-                            .wrapping_add(bias)
-                            .wrapping_sub(ev.ys[j][s] as usize);
-                        ev.offsets.get(d & OFFSET_MASK).copied().unwrap_or(0) as usize
+                        map.offset(cells[i][s], cells[j][s])
                     } else {
                         ev.ys[i][s].abs_diff(ev.ys[j][s]) as usize
                             + ev.xs[i][s].abs_diff(ev.xs[j][s]) as usize
@@ -1083,19 +1188,25 @@ pub(crate) fn run<O: Observer>(
                         pj[s] |= usable << i;
                     }
                 } else if mapped {
-                    let offsets = &ev.offsets;
                     let cells = PairCells {
-                        pi: yi,
-                        pj: yj,
-                        bias,
-                        offsets,
+                        ci: &cells[i][..len],
+                        cj: &cells[j][..len],
+                        map,
                     };
                     if simple {
                         match (wi, wj) {
-                            (false, false) => pair_links_mapped::<false, false>(cells, lv, ai, aj),
-                            (true, false) => pair_links_mapped::<true, false>(cells, lv, ai, aj),
-                            (false, true) => pair_links_mapped::<false, true>(cells, lv, ai, aj),
-                            (true, true) => pair_links_mapped::<true, true>(cells, lv, ai, aj),
+                            (false, false) => {
+                                pair_links_mapped::<false, false, OFFSET_ENTRIES>(cells, lv, ai, aj)
+                            }
+                            (true, false) => {
+                                pair_links_mapped::<true, false, OFFSET_ENTRIES>(cells, lv, ai, aj)
+                            }
+                            (false, true) => {
+                                pair_links_mapped::<false, true, OFFSET_ENTRIES>(cells, lv, ai, aj)
+                            }
+                            (true, true) => {
+                                pair_links_mapped::<true, true, OFFSET_ENTRIES>(cells, lv, ai, aj)
+                            }
                         }
                     } else {
                         pair_csis_mapped(cells, lv, cs);
@@ -1173,8 +1284,8 @@ pub(crate) fn run<O: Observer>(
                 &[]
             } else {
                 let lifetime = life[i].saturating_add(s0);
-                match ev.vom_tables.get_mut(i) {
-                    Some(t) => t.get(&m.vom, lifetime),
+                match kept_vom_table(&mut ev.vom_tables, &mut ev.vom_clock, &m.vom, lifetime) {
+                    Some(t) => t,
                     None => m.vom.curve(lifetime).table(&m.vom, &mut ev.tmp),
                 }
             };
@@ -1616,6 +1727,111 @@ mod tests {
         for x in special.into_iter().chain(line) {
             assert_eq!(above_no_link(x), x > NO_LINK, "{x:e}");
             assert_eq!(usable(x), x >= 0.0, "{x:e}");
+        }
+    }
+
+    #[test]
+    fn cell_map_gives_the_cell_offsets() {
+        // The rotated table read at the positions' difference modulo its
+        // length, for every pair of cells: |dy| width + |dx|, worked out directly.
+        let (mut t, mut pos) = ([u16::MAX; 4 * 256], [u16::MAX; 256]);
+        for (w, h) in [
+            (1usize, 1usize),
+            (16, 16),
+            (5, 3),
+            (3, 7),
+            (256, 1),
+            (1, 256),
+            (13, 19),
+        ] {
+            fill_cell_map(&mut t, &mut pos, w, h);
+            for ci in 0..w * h {
+                for cj in (0..w * h).step_by(5) {
+                    let d = (pos[ci] as usize).wrapping_sub(pos[cj] as usize) & (t.len() - 1);
+                    let want = (ci / w).abs_diff(cj / w) * w + (ci % w).abs_diff(cj % w);
+                    assert_eq!(t[d] as usize, want, "{w} x {h}: cells {ci}, {cj}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn mapped_links_equal_the_computed_ones() {
+        // The kernels with an offset table (bare metal) against those that
+        // compute |dy| width + |dx|, on random cells of a few grids: the same
+        // CSIs, maxima and writes, bit for bit.
+        use rand_core::{Rng, SeedableRng};
+        let mut r = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(12);
+        let (mut t, mut pos) = ([0u16; 4 * 256], [0u16; MAX_CELLS]);
+        let mut lvs = [[0.0f32; MAX_CELLS]; 3];
+        for (w, h) in [(16usize, 16usize), (5, 3), (1, 7), (13, 19), (256, 1)] {
+            if w * h > MAX_CELLS {
+                continue;
+            }
+            fill_cell_map(&mut t, &mut pos, w, h);
+            for lv in lvs.iter_mut() {
+                for x in lv.iter_mut() {
+                    *x = (r.next_u32() % 2001) as f32 / 1000.0 - 1.0;
+                }
+                lv[(r.next_u32() % 4) as usize] = -0.0;
+            }
+            let map = CellMap {
+                pos: &pos,
+                offsets: &t,
+            };
+            let len = 40;
+            let mut cells = [[0 as Cell; 40]; 3];
+            for c in cells.iter_mut().flatten() {
+                *c = (r.next_u32() as usize % (w * h)) as Cell;
+            }
+            let xs = cells.map(|p| p.map(|c| c % w as u16));
+            let ys = cells.map(|p| p.map(|c| c - c % w as u16));
+            let init = |k: u32| {
+                core::array::from_fn::<f32, 40, _>(|s| ((s as u32 * 7 + k) % 5) as f32 * 0.5 - 1.5)
+            };
+            // Three agents.
+            let (mut a, mut b) = ([[0.0f32; 40]; 3], [[0.0f32; 40]; 3]);
+            let lv3 = [&lvs[0], &lvs[1], &lvs[2]];
+            let [a0, a1, a2] = &mut a;
+            team3_links_mapped(
+                [&cells[0][..], &cells[1], &cells[2]],
+                map,
+                lv3,
+                [a0, a1, a2],
+            );
+            let [b0, b1, b2] = &mut b;
+            let (x, y) = ([&xs[0][..], &xs[1], &xs[2]], [&ys[0][..], &ys[1], &ys[2]]);
+            team3_links(x, y, lv3, [b0, b1, b2]);
+            assert_eq!(
+                a.map(|v| v.map(f32::to_bits)),
+                b.map(|v| v.map(f32::to_bits)),
+                "{w} x {h}"
+            );
+            // One pair, each way of writing and folding, and its CSIs alone.
+            let pc = || PairCells {
+                ci: &cells[0],
+                cj: &cells[1],
+                map,
+            };
+            macro_rules! both {
+                ($ci:literal, $cj:literal) => {{
+                    let (mut ai, mut aj, mut bi, mut bj) = (init(0), init(1), init(0), init(1));
+                    pair_links_mapped::<$ci, $cj, 1024>(pc(), &lvs[0], &mut ai, &mut aj);
+                    pair_links::<$ci, $cj>(
+                        &xs[0], &ys[0], &xs[1], &ys[1], &lvs[0], &mut bi, &mut bj,
+                    );
+                    assert_eq!(ai.map(f32::to_bits), bi.map(f32::to_bits), "{w} x {h}");
+                    assert_eq!(aj.map(f32::to_bits), bj.map(f32::to_bits), "{w} x {h}");
+                }};
+            }
+            both!(false, false);
+            both!(true, false);
+            both!(false, true);
+            both!(true, true);
+            let (mut ca, mut cb) = ([0.0f32; 40], [0.0f32; 40]);
+            pair_csis_mapped(pc(), &lvs[2], &mut ca[..len]);
+            pair_csis(&xs[0], &ys[0], &xs[1], &ys[1], &lvs[2], &mut cb[..len]);
+            assert_eq!(ca.map(f32::to_bits), cb.map(f32::to_bits), "{w} x {h}");
         }
     }
 
