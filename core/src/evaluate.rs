@@ -722,10 +722,11 @@ impl FastAgent<'_> {
     ///
     /// `ONE` (without `ROLE`): `reset` is `be` (every partner of the agent
     /// is an explorer, as in MUG), so the loop reads one table and `reset`
-    /// is not read. The link tests compare bits ([`above_no_link`],
-    /// [`usable`]): the same answers for CSIs, which are never NaN, in
-    /// integer registers (the Cortex-M4's float compares take a move of
-    /// the flags each).
+    /// is not read, and `be` ends at its last step with a link (every entry
+    /// is above [`NO_LINK`]; the steps after it add no term and reset
+    /// nothing). The exchange test compares bits ([`usable`]): the same
+    /// answers for CSIs, which are never NaN, in an integer register (the
+    /// Cortex-M4's float compares take a move of the flags each).
     #[inline(never)]
     fn reward<const ROLE: bool, const TE: bool, const TR: bool, const ONE: bool>(
         self,
@@ -746,10 +747,9 @@ impl FastAgent<'_> {
         let csi_factor = self.csi_factor;
         if ONE && !ROLE && TE && !TR {
             for (&ce, r) in be.iter().zip(reward_sum.iter_mut()) {
-                if above_no_link(ce) {
-                    let ve = vom_at(d_etd);
-                    *r += w1 * (ve * ce);
-                }
+                debug_assert!(above_no_link(ce), "a step of `be` without a link");
+                let ve = vom_at(d_etd);
+                *r += w1 * (ve * ce);
                 d_etd = if usable(ce) { 1 } else { d_etd + 1 };
             }
             return;
@@ -990,6 +990,10 @@ pub(crate) fn run<O: Observer>(
         // tables no link wrote are filled after the links.
         let write_first = !O::LINKS;
         let mut unfilled = [0u8; MAX_AGENTS];
+        // Steps up to which a link folds into table 0 of each agent (the
+        // longest common lifetime with a partner whose links go there):
+        // from there on the table holds `NO_LINK`.
+        let mut linked0 = [0u16; MAX_AGENTS];
         let mut slot_r = [1u8; MAX_AGENTS];
         let mut slot_a = [2u8; MAX_AGENTS];
         for i in 0..n {
@@ -1047,18 +1051,18 @@ pub(crate) fn run<O: Observer>(
         // folded into `NO_LINK` pair by pair (what the pair loop leaves
         // there: a written link is its fold into `NO_LINK`, the same value);
         // tables 1 and 2 are then filled with the tables no link wrote.
+        // (Every link of agent `i` folds into table 0 alone iff all its
+        // partners are explorers, `pe == pa`, so that `slot_a` is 0, and its
+        // relay partners are all of them or none, so that `slot_r` is 0 or
+        // no link goes to table 1.)
         let team3 = !O::LINKS
             && n == 3
             && m.pairs.len() == 3
             && m.pairs
                 .iter()
                 .zip([(0, 1), (0, 2), (1, 2)])
-                .all(|(p, (i, j))| {
-                    let f = p.flags;
-                    (p.i, p.j) == (i, j)
-                        && tables(i as usize, f & PAIR_J_EXPLORER != 0, f & PAIR_J_RELAY != 0) == 1
-                        && tables(j as usize, f & PAIR_I_EXPLORER != 0, f & PAIR_I_RELAY != 0) == 1
-                });
+                .all(|(p, ij)| (p.i, p.j) == ij)
+            && (0..3).all(|i| pe[i] == pa[i] && (pr[i] == pe[i] || pr[i] == 0));
         if team3 {
             let common = life[..3].iter().copied().min().unwrap_or(0) as usize;
             let lv = [
@@ -1098,6 +1102,8 @@ pub(crate) fn run<O: Observer>(
             }
             for (k, (i, j)) in [(0, 1), (0, 2), (1, 2)].into_iter().enumerate() {
                 let len = life[i].min(life[j]) as usize;
+                linked0[i] = linked0[i].max(len as u16);
+                linked0[j] = linked0[j].max(len as u16);
                 for s in common..len {
                     let off = if mapped {
                         map.offset(cells[i][s], cells[j][s])
@@ -1139,6 +1145,12 @@ pub(crate) fn run<O: Observer>(
                 }
             };
             let (fi, fj) = (first(ti), first(tj));
+            if ti & 1 != 0 {
+                linked0[i] = linked0[i].max(len as u16);
+            }
+            if tj & 1 != 0 {
+                linked0[j] = linked0[j].max(len as u16);
+            }
             // The other tables (1 and 2) each CSI folds into, from `cs`.
             let (more_i, more_j) = (ti & !(1 << fi) & 0b110, tj & !(1 << fj) & 0b110);
             let (lo, hi) = ev.best.split_at_mut(j);
@@ -1252,7 +1264,8 @@ pub(crate) fn run<O: Observer>(
             }
         }
         // Tables no link wrote.
-        for i in 0..n {
+        let any_unfilled = unfilled.iter().any(|&u| u != 0);
+        for i in (0..n).filter(|_| any_unfilled) {
             let l = life[i] as usize;
             for (k, b) in ev.best[i].iter_mut().enumerate() {
                 if unfilled[i] & 1 << k != 0 {
@@ -1315,6 +1328,13 @@ pub(crate) fn run<O: Observer>(
                     a.reward_of::<true>(be, br, be, false, reward_sum);
                 } else {
                     let one = slot_a[i] == 0;
+                    // With `one`, only the steps of table 0 with a link
+                    // (`be` from there on is `NO_LINK`: no term, no exchange).
+                    let be = if one {
+                        &be[..(linked0[i] as usize).min(l)]
+                    } else {
+                        be
+                    };
                     a.reward_of::<false>(be, br, reset_etd, one, reward_sum);
                 }
                 continue;
