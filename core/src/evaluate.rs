@@ -1057,11 +1057,8 @@ pub(crate) fn run<O: Observer>(
         // no link goes to table 1.)
         let team3 = !O::LINKS
             && n == 3
-            && m.pairs.len() == 3
-            && m.pairs
-                .iter()
-                .zip([(0, 1), (0, 2), (1, 2)])
-                .all(|(p, ij)| (p.i, p.j) == ij)
+            && matches!(&m.pairs[..], [p, q, r]
+                if (p.i, p.j, q.i, q.j, r.i, r.j) == (0, 1, 0, 2, 1, 2))
             && (0..3).all(|i| pe[i] == pa[i] && (pr[i] == pe[i] || pr[i] == 0));
         if team3 {
             let common = life[..3].iter().copied().min().unwrap_or(0) as usize;
