@@ -1747,20 +1747,24 @@ mod tests {
         }
     }
 
+    /// Grid shapes (width, height) of the offset tables' tests: square,
+    /// wide, tall, one row, one column, one cell.
+    const GRID_SHAPES: [(usize, usize); 7] = [
+        (1, 1),
+        (16, 16),
+        (5, 3),
+        (3, 7),
+        (256, 1),
+        (1, 256),
+        (13, 19),
+    ];
+
     #[test]
     fn cell_map_gives_the_cell_offsets() {
         // The rotated table read at the positions' difference modulo its
         // length, for every pair of cells: |dy| width + |dx|, worked out directly.
         let (mut t, mut pos) = ([u16::MAX; 4 * 256], [u16::MAX; 256]);
-        for (w, h) in [
-            (1usize, 1usize),
-            (16, 16),
-            (5, 3),
-            (3, 7),
-            (256, 1),
-            (1, 256),
-            (13, 19),
-        ] {
+        for (w, h) in GRID_SHAPES {
             fill_cell_map(&mut t, &mut pos, w, h);
             for ci in 0..w * h {
                 for cj in (0..w * h).step_by(5) {
@@ -1857,15 +1861,7 @@ mod tests {
         // Every pair of cells of a few grid shapes: the table's entry at the
         // positions' difference is |dy| width + |dx|, worked out directly.
         let mut t = [u16::MAX; 4 * 256];
-        for (w, h) in [
-            (1usize, 1usize),
-            (16, 16),
-            (5, 3),
-            (3, 7),
-            (256, 1),
-            (1, 256),
-            (13, 19),
-        ] {
+        for (w, h) in GRID_SHAPES {
             t.fill(u16::MAX);
             fill_offsets(&mut t, w, h);
             let bias = offsets_bias(w, h);
