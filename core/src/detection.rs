@@ -88,6 +88,17 @@ impl Sensor {
         self.pod * self.miss_pow.get(i).copied().unwrap_or(0.0) * poc
     }
 
+    /// `pod * (1 - pod)^k` into `out[k]` for every index `k` of `out` (`k`
+    /// at most [`MAX_VISITS`]): the gain of a visit per unit of POC,
+    /// [`Sensor::gain`]'s first product, so that `out[k] * poc` is `gain(k,
+    /// poc)` bit for bit (the gains' tables of the chain's repair and of the
+    /// incremental evaluator).
+    pub(crate) fn fill_gain_per_poc(&self, out: &mut [f32]) {
+        for (k, g) in out.iter_mut().enumerate() {
+            *g = self.pod * self.miss(k as u16);
+        }
+    }
+
     /// `(1 - pod)^v`: the probability that `v` visits all missed (the table every gain reads).
     #[inline]
     pub fn miss(&self, v: u16) -> f32 {

@@ -566,10 +566,7 @@ impl IncrementalEvaluator {
         // No VoM table yet (they are the mission's).
         self.vom_key = [NONE; VOM_AGENTS];
         // The sensor's gains before the POC (`Sensor::gain`'s first product).
-        let pod = m.sensor.pod();
-        for (k, g) in self.gain_pow.iter_mut().enumerate() {
-            *g = pod * m.sensor.miss(k as u16);
-        }
+        m.sensor.fill_gain_per_poc(&mut self.gain_pow);
         // An empty cached plan, then the whole plan as its change.
         self.life = [0; MAX_AGENTS];
         self.max_len = 0;

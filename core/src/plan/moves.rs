@@ -432,10 +432,7 @@ pub(crate) fn fill_gains(m: &Mission, visits: &[u16; MAX_CELLS], gains: &mut [f3
         *g = sensor.gain(v, m.poc(c as Cell));
     }
     if let Some(pow) = gains.get_mut(MAX_CELLS..MAX_CELLS + MAX_VISITS) {
-        let pod = sensor.pod();
-        for (k, g) in pow.iter_mut().enumerate() {
-            *g = pod * sensor.miss(k as u16);
-        }
+        sensor.fill_gain_per_poc(pow);
     }
 }
 
