@@ -54,6 +54,10 @@ int main(void)
     if (s != NART_OK) {
         return (int)s;
     }
+    s = fw_teams(planner2_mem, sizeof planner2_mem, FW_TEAMS_BUDGET, stdout, stderr);
+    if (s != NART_OK) {
+        return (int)s;
+    }
     s = nart_planner_deinit(p);
     if (s != NART_OK) {
         fprintf(stderr, "FAIL: nart_planner_deinit: %s\n", nart_status_str(s));

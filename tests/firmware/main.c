@@ -1,8 +1,10 @@
 /* Firmware test of nartplan on a Cortex-M4F (QEMU mps2-an386): the planner
  * in a static buffer (no malloc), environment A planned and evaluated, then
  * (phase 2) a rendezvous at step FW_S0 and a budgeted replan (its scratch
- * static too), the digests printed over semihosting. Exit code 0 on success; the failing
- * nart_status (>= 100), 2 (buffer too small) or 3 (stack overflow) otherwise.
+ * static too), (phase 3) two planner instances meeting in flight and
+ * (phase 4) two other teams planned; the digests printed over semihosting.
+ * Exit code 0 on success; the failing nart_status (>= 100), 2 (buffer too
+ * small) or 3 (stack overflow) otherwise.
  *
  * Besides the "digest " lines (compared with the host's by run.sh) it
  * prints the planner's size, the stack peak of each phase (by painting) and
@@ -60,8 +62,8 @@ int main(void)
 {
     size_t need = nart_planner_size();
     size_t align = nart_planner_align();
-    struct phase ph[8];
-    const int n_phases = 8;
+    struct phase ph[9];
+    const int n_phases = 9;
     struct nart_replan_result rr;
     uint64_t t0;
 
@@ -147,6 +149,15 @@ int main(void)
     }
     phase_end(&ph[7], "flight-meet", t0);
 
+    /* Phase 4: other teams (four UAVs; three and a mobile entity), in the
+     * second planner's memory, free again. */
+    phase_begin(&t0);
+    s = fw_teams(planner2_mem, sizeof planner2_mem, FW_TEAMS_BUDGET, stdout, stderr);
+    if (s != NART_OK) {
+        return (int)s;
+    }
+    phase_end(&ph[8], "teams", t0);
+
     s = nart_planner_deinit(p);
     if (s != NART_OK) {
         fprintf(stderr, "FAIL: nart_planner_deinit returned %ld (%s)\n", (long)s, nart_status_str(s));
@@ -157,6 +168,8 @@ int main(void)
            (unsigned long)FW_REPLAN_BUDGET, FW_REPLAN_CHAINS, FW_REPLAN_SEED);
     printf("flight meeting at step %u: budget %lu candidates, %u chains\n", (unsigned)FW_MEET,
            (unsigned long)FW_FLIGHT_BUDGET, FW_FLIGHT_CHAINS);
+    printf("teams (4 UAVs; 3 UAVs and a mobile entity): budget %lu candidates each, %u chains, seed %u\n",
+           (unsigned long)FW_TEAMS_BUDGET, FW_TEAMS_CHAINS, FW_TEAMS_SEED);
     /* Ticks as unsigned long (32 bits: 171 s at 25 MHz); newlib-nano's
      * printf has no 64-bit conversions. */
     printf("calibration %lu instructions = %lu ticks\n", 2ul * CALIBRATION_LOOPS, (unsigned long)cal);

@@ -22,10 +22,25 @@ static nart_status fail(const nart_planner *p, FILE *err, const char *what, nart
         }                                                                                \
     } while (0)
 
-nart_status fw_init(void *mem, size_t len, FILE *err, nart_planner **out)
+/* A planner for environment A's grid (16 x 16 cells of 200 m, uniform POC
+ * 0.648, defaults otherwise) with cooperation `use_case`, in `mem`. */
+static nart_status init_env_a(void *mem, size_t len, uint32_t use_case, FILE *err, nart_planner **out)
 {
     struct nart_mission_config cfg;
     nart_planner *p = NULL;
+    CHECK(NULL, nart_mission_config_default(&cfg));
+    cfg.width = 16;
+    cfg.height = 16;
+    cfg.cell_m = 200.0f;
+    cfg.poc_total = 0.648f;
+    cfg.cooperation.use_case = use_case;
+    CHECK(NULL, nart_planner_init(mem, len, &cfg, &p));
+    *out = p;
+    return NART_OK;
+}
+
+nart_status fw_init(void *mem, size_t len, FILE *err, nart_planner **out)
+{
     /* The header's capacity set (NART_CAPACITY_SMALL defined or not) must be
      * the library's, or NART_MAX_* and the buffer sizes describe another build. */
     if (nart_capacity_set() != NART_CAPACITY_SET) {
@@ -36,15 +51,7 @@ nart_status fw_init(void *mem, size_t len, FILE *err, nart_planner **out)
     }
     fprintf(stdout, "capacity set %lu: %lu agents, %lu cells, %lu steps\n", (unsigned long)NART_CAPACITY_SET,
             (unsigned long)NART_MAX_AGENTS, (unsigned long)NART_MAX_CELLS, (unsigned long)NART_MAX_STEPS);
-    CHECK(NULL, nart_mission_config_default(&cfg));
-    cfg.width = 16;
-    cfg.height = 16;
-    cfg.cell_m = 200.0f;
-    cfg.poc_total = 0.648f;
-    cfg.cooperation.use_case = NART_USE_CASE_MUG;
-    CHECK(NULL, nart_planner_init(mem, len, &cfg, &p));
-    *out = p;
-    return NART_OK;
+    return init_env_a(mem, len, NART_USE_CASE_MUG, err, out);
 }
 
 nart_status fw_build(nart_planner *p, FILE *err)
@@ -89,15 +96,15 @@ static uint32_t f32_bits(float f)
     return v.u;
 }
 
-/* Prints "digest <what> N lens a,b,c fnv1a64 0x..." for the current plan's paths. */
-static nart_status report_paths(nart_planner *p, const char *what, FILE *out, FILE *err)
+/* Prints "digest <prefix><what> N lens a,b,c fnv1a64 0x..." for the current plan's paths. */
+static nart_status report_paths(nart_planner *p, const char *prefix, const char *what, FILE *out, FILE *err)
 {
     static uint16_t cells[NART_MAX_STEPS];
     size_t n_uavs = 0;
     uint64_t h = FW_FNV_OFFSET;
 
     CHECK(p, nart_planner_uav_count(p, &n_uavs));
-    fprintf(out, "digest %s %u lens", what, (unsigned)n_uavs);
+    fprintf(out, "digest %s%s %u lens", prefix, what, (unsigned)n_uavs);
     for (size_t u = 0; u < n_uavs; u++) {
         size_t len = 0;
         CHECK(p, nart_path_cells(p, u, cells, NART_MAX_STEPS, &len));
@@ -115,25 +122,31 @@ static nart_status report_paths(nart_planner *p, const char *what, FILE *out, FI
     return NART_OK;
 }
 
-nart_status fw_report(nart_planner *p, nart_status plan_status, FILE *out, FILE *err)
+/* Phase 1's digest lines of the current plan, each "digest <prefix>...". */
+static nart_status report_plan(nart_planner *p, const char *prefix, nart_status plan_status, FILE *out, FILE *err)
 {
     struct nart_objective obj;
     struct nart_metrics m;
     nart_status s;
 
     CHECK(p, nart_planner_objective(p, &obj));
-    fprintf(out, "digest status %ld (%s)\n", (long)plan_status, nart_status_str(plan_status));
-    fprintf(out, "digest J 0x%08lx E 0x%08lx\n", (unsigned long)f32_bits(obj.j),
+    fprintf(out, "digest %sstatus %ld (%s)\n", prefix, (long)plan_status, nart_status_str(plan_status));
+    fprintf(out, "digest %sJ 0x%08lx E 0x%08lx\n", prefix, (unsigned long)f32_bits(obj.j),
             (unsigned long)f32_bits(obj.e));
-    s = report_paths(p, "paths", out, err);
+    s = report_paths(p, prefix, "paths", out, err);
     if (s != NART_OK) {
         return s;
     }
     CHECK(p, nart_evaluate(p, &m));
-    fprintf(out, "digest eval J 0x%08lx E 0x%08lx TPOC 0x%08lx EP 0x%08lx ETR %lu\n",
+    fprintf(out, "digest %seval J 0x%08lx E 0x%08lx TPOC 0x%08lx EP 0x%08lx ETR %lu\n", prefix,
             (unsigned long)f32_bits(m.j), (unsigned long)f32_bits(m.e),
             (unsigned long)f32_bits(m.tpoc), (unsigned long)f32_bits(m.ep), (unsigned long)m.etr);
     return NART_OK;
+}
+
+nart_status fw_report(nart_planner *p, nart_status plan_status, FILE *out, FILE *err)
+{
+    return report_plan(p, "", plan_status, out, err);
 }
 
 nart_status fw_rendezvous(nart_planner *p, struct fw_rendezvous *rv, FILE *out, FILE *err)
@@ -217,7 +230,7 @@ nart_status fw_report_replan(nart_planner *p, nart_status replan_status,
     CHECK(p, nart_planner_objective(p, &obj));
     fprintf(out, "digest replan whole J 0x%08lx E 0x%08lx\n", (unsigned long)f32_bits(obj.j),
             (unsigned long)f32_bits(obj.e));
-    s = report_paths(p, "replan paths", out, err);
+    s = report_paths(p, "", "replan paths", out, err);
     if (s != NART_OK) {
         return s;
     }
@@ -345,4 +358,46 @@ nart_status fw_flight(nart_planner *p, void *mem2, size_t len2, void *fmem0, voi
     }
     CHECK(p2, nart_planner_deinit(p2));
     return NART_OK;
+}
+
+/* One team of phase 4: `n_uavs` free UAVs and, if `entity`, a mobile entity. */
+static nart_status plan_team(void *mem, size_t len, const char *prefix, uint32_t use_case, int n_uavs, int entity,
+                             uint64_t budget, FILE *out, FILE *err)
+{
+    struct nart_plan_config pc;
+    nart_planner *p = NULL;
+    nart_status s = init_env_a(mem, len, use_case, err, &p);
+    if (s != NART_OK) {
+        return s;
+    }
+    for (int i = 0; i < n_uavs; i++) {
+        CHECK(p, nart_planner_add_uav(p));
+    }
+    if (entity) {
+        CHECK(p, nart_planner_add_mobile_entity(p));
+    }
+    CHECK(p, nart_planner_build(p));
+    CHECK(p, nart_plan_config_default(&pc));
+    pc.seed = FW_TEAMS_SEED;
+    pc.budget = budget;
+    pc.chains = FW_TEAMS_CHAINS;
+    nart_status ps = nart_plan(p, &pc, NULL, NULL);
+    if (!nart_status_is_ok(ps)) {
+        return fail(p, err, "nart_plan", ps);
+    }
+    s = report_plan(p, prefix, ps, out, err);
+    if (s != NART_OK) {
+        return s;
+    }
+    CHECK(p, nart_planner_deinit(p));
+    return NART_OK;
+}
+
+nart_status fw_teams(void *mem, size_t len, uint64_t budget, FILE *out, FILE *err)
+{
+    nart_status s = plan_team(mem, len, "team4 ", NART_USE_CASE_MUG, 4, 0, budget, out, err);
+    if (s != NART_OK) {
+        return s;
+    }
+    return plan_team(mem, len, "mee1 ", NART_USE_CASE_MOBILE_ENTITY_1, 3, 1, budget, out, err);
 }

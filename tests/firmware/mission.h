@@ -90,6 +90,21 @@ nart_status fw_report_replan(nart_planner *p, nart_status replan_status,
 nart_status fw_flight(nart_planner *p, void *mem2, size_t len2, void *fmem0, void *fmem1, size_t flen,
                       uint64_t budget, FILE *out, FILE *err);
 
+/* Phase 4: teams other than phase 1's three UAVs, for the evaluator's code
+ * that team does not run (a team of three in MUG has a link loop of its
+ * own): four UAVs in MUG (six pairs in the general pair loop) and three UAVs
+ * with a mobile entity on the AoI route (M-EE1: the entity's links and the
+ * relay tables). Each is planned on phase 1's grid with `budget` candidates
+ * (FW_TEAMS_CHAINS chains, seed FW_TEAMS_SEED) in `mem` (`len` bytes) and
+ * digested as phase 1 is, its lines named "digest team4 ..." and
+ * "digest mee1 ...". Returns NART_OK or the failing status (printed to `err`). */
+#ifndef FW_TEAMS_BUDGET
+#define FW_TEAMS_BUDGET 2000
+#endif
+#define FW_TEAMS_CHAINS 2
+#define FW_TEAMS_SEED 5
+nart_status fw_teams(void *mem, size_t len, uint64_t budget, FILE *out, FILE *err);
+
 /* FNV-1a 64, fed with each UAV's path in order: its length as a
  * little-endian u16, then its cells as little-endian u16 values. */
 uint64_t fw_fnv1a64(uint64_t h, const uint8_t *bytes, size_t n);
