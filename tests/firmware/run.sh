@@ -140,12 +140,32 @@ echo
 echo "== footprint (arm-none-eabi-size; text = flash, data + bss = static RAM)"
 arm-none-eabi-size "${OUT}/fw.elf" "${OUT}/fw-noplanner.elf"
 # The issue's budgets for a paper-scale mission: library code within 128 KiB
-# of flash (text with the planner minus text without), planner state within
-# 64 KiB of RAM (checked below from the firmware's nart_planner_size()).
+# of flash, planner state within 64 KiB of RAM (checked below from the
+# firmware's nart_planner_size()). The library's code is what the linker
+# map places in flash from libnartplan.a (its code, read-only data, unwind
+# index and the load image of its initialised data); the difference of the
+# two firmwares' text is printed too, but it also counts this test's own C
+# code (mission.c) and the parts of newlib only that code calls.
 fw_text="$(arm-none-eabi-size "${OUT}/fw.elf" | awk 'NR == 2 { print $1 }')"
 bare_text="$(arm-none-eabi-size "${OUT}/fw-noplanner.elf" | awk 'NR == 2 { print $1 }')"
-lib_text=$((fw_text - bare_text))
-echo "library code: ${lib_text} bytes of flash (budget 131072)"
+lib_text="$(awk '
+    function hex(s,   v, i) { s = tolower(substr(s, 3)); v = 0
+        for (i = 1; i <= length(s); i++) v = v * 16 + index("0123456789abcdef", substr(s, i, 1)) - 1
+        return v }
+    /^Linker script and memory map/ { on = 1; next }
+    !on { next }
+    # An input section: its name, then (on the same line or the next) its
+    # address, size and object.
+    /^ [.][^ ]+$/ { sec = $1; next }
+    $1 ~ /^[.]/ && $2 ~ /^0x/ { s = $1; size = $3; obj = $4 }
+    $1 ~ /^0x/ && sec != "" { s = sec; size = $2; obj = $3 }
+    { sec = "" }
+    s != "" && obj ~ /libnartplan[.]a[(]/ && s ~ /^[.](text|rodata|ARM[.]ex|data)/ { total += hex(size) }
+    { s = "" }
+    END { print total + 0 }' "${OUT}/fw.map")"
+[[ ${lib_text} -gt 0 ]] || die "no section of libnartplan.a found in ${OUT}/fw.map"
+echo "library code: ${lib_text} bytes of flash (budget 131072; the sections of libnartplan.a in fw.map)"
+echo "firmware text with the planner minus without: $((fw_text - bare_text)) bytes (with this test's own C code)"
 over_budget() {
     if [[ "${FW_CAPACITY}" == small ]]; then
         die "$1"
