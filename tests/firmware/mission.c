@@ -63,18 +63,24 @@ nart_status fw_build(nart_planner *p, FILE *err)
     return NART_OK;
 }
 
-nart_status fw_plan(nart_planner *p, uint64_t budget, FILE *err)
+/* nart_plan with the defaults but `seed`, `budget` and `chains`. */
+static nart_status plan_with(nart_planner *p, uint64_t seed, uint64_t budget, uint32_t chains, FILE *err)
 {
     struct nart_plan_config pc;
     CHECK(p, nart_plan_config_default(&pc));
-    pc.seed = FW_SEED;
+    pc.seed = seed;
     pc.budget = budget;
-    pc.chains = FW_CHAINS;
+    pc.chains = chains;
     nart_status s = nart_plan(p, &pc, NULL, NULL);
     if (!nart_status_is_ok(s)) {
         return fail(p, err, "nart_plan", s);
     }
     return s;
+}
+
+nart_status fw_plan(nart_planner *p, uint64_t budget, FILE *err)
+{
+    return plan_with(p, FW_SEED, budget, FW_CHAINS, err);
 }
 
 uint64_t fw_fnv1a64(uint64_t h, const uint8_t *bytes, size_t n)
@@ -364,7 +370,6 @@ nart_status fw_flight(nart_planner *p, void *mem2, size_t len2, void *fmem0, voi
 static nart_status plan_team(void *mem, size_t len, const char *prefix, uint32_t use_case, int n_uavs, int entity,
                              uint64_t budget, FILE *out, FILE *err)
 {
-    struct nart_plan_config pc;
     nart_planner *p = NULL;
     nart_status s = init_env_a(mem, len, use_case, err, &p);
     if (s != NART_OK) {
@@ -377,13 +382,9 @@ static nart_status plan_team(void *mem, size_t len, const char *prefix, uint32_t
         CHECK(p, nart_planner_add_mobile_entity(p));
     }
     CHECK(p, nart_planner_build(p));
-    CHECK(p, nart_plan_config_default(&pc));
-    pc.seed = FW_TEAMS_SEED;
-    pc.budget = budget;
-    pc.chains = FW_TEAMS_CHAINS;
-    nart_status ps = nart_plan(p, &pc, NULL, NULL);
+    nart_status ps = plan_with(p, FW_TEAMS_SEED, budget, FW_TEAMS_CHAINS, err);
     if (!nart_status_is_ok(ps)) {
-        return fail(p, err, "nart_plan", ps);
+        return ps;
     }
     s = report_plan(p, prefix, ps, out, err);
     if (s != NART_OK) {
