@@ -101,6 +101,15 @@ impl MoveCosts {
         self.max
     }
 
+    /// The smallest energy of any move (units): a straight move without a
+    /// turn ([`MoveCosts::straight`]; a diagonal is longer, a turn costs
+    /// more, both per unit never negative), so a sum `e` of moves with `e +
+    /// min_cost() > budget` exceeds `budget` after any move.
+    #[inline]
+    pub fn min_cost(&self) -> f32 {
+        self.straight
+    }
+
     /// Energy of one straight move without a turn.
     pub fn straight(&self) -> f32 {
         self.straight
@@ -165,5 +174,38 @@ pub fn nominal_moves(model: &EnergyModel, costs: &MoveCosts) -> u32 {
         u32::MAX
     } else {
         l as u32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn min_cost_is_the_smallest_move_energy() {
+        let models = [
+            EnergyModel::PAPER,
+            EnergyModel {
+                budget: 10.0,
+                per_metre: 0.0,
+                per_degree: 0.5,
+            },
+            EnergyModel {
+                budget: 10.0,
+                per_metre: 3.0,
+                per_degree: 0.0,
+            },
+        ];
+        for model in models {
+            for cell_m in [1.0, 37.5, 200.0] {
+                let c = MoveCosts::new(&model, cell_m);
+                let min = c
+                    .table()
+                    .iter()
+                    .flatten()
+                    .fold(f32::INFINITY, |a, &x| a.min(x));
+                assert_eq!(c.min_cost(), min, "{model:?} {cell_m}");
+            }
+        }
     }
 }

@@ -44,7 +44,10 @@ pub(crate) fn unit<R: Rng + ?Sized>(rng: &mut R) -> f32 {
     (rng.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
 }
 
-/// Valid cells adjacent to both `a` and `b` (or to `a` alone when `b` is `None`), other than `not`.
+/// Valid cells adjacent to both `a` and `b` (or to `a` alone when `b` is `None`), other than `not`,
+/// in direction order from `a` ([`Grid::neighbours`]). A neighbour's
+/// adjacency to `b` is tested on its coordinates, `a`'s moved by its
+/// direction ([`Grid::adjacent`]'s answer for cells of the grid).
 fn common_neighbours(
     grid: &Grid,
     a: Cell,
@@ -52,17 +55,38 @@ fn common_neighbours(
     not: &[Cell],
     out: &mut [Cell; 8],
 ) -> usize {
+    let (ax, ay) = grid.xy(a);
+    // `b`'s coordinates less `a`'s, less one (wrapping): a neighbour in
+    // direction `(dx, dy)` is adjacent to `b` iff `dx - bx + 1` and `dy - by
+    // + 1` are in 0..3 and not both 1 (no move).
+    let (bx, by) = match b {
+        Some(b) => {
+            let (x, y) = grid.xy(b);
+            (
+                (x as u32).wrapping_sub(ax as u32),
+                (y as u32).wrapping_sub(ay as u32),
+            )
+        }
+        None => (0, 0),
+    };
+    let mut nbs = grid.neighbour_mask(a);
     let mut n = 0;
-    for nb in grid.neighbours(a) {
+    while nbs != 0 {
+        let dir = nbs.trailing_zeros() as u8;
+        nbs &= nbs - 1;
+        let nb = grid.neighbour_in_mask(a, dir);
         if not.contains(&nb) {
             continue;
         }
-        if let Some(b) = b {
-            if !grid.adjacent(nb, b) {
+        if b.is_some() {
+            let (dx, dy) = crate::grid::DIRECTIONS[(dir & 7) as usize];
+            let ex = (dx as u32).wrapping_sub(bx).wrapping_add(1);
+            let ey = (dy as u32).wrapping_sub(by).wrapping_add(1);
+            if ex >= 3 || ey >= 3 || (ex == 1 && ey == 1) {
                 continue;
             }
         }
-        out[n] = nb;
+        out[n & 7] = nb;
         n += 1;
     }
     n
@@ -356,11 +380,11 @@ fn uncross<R: Rng + ?Sized>(
 /// vectorises; most paths have no such move); on bare metal, without
 /// vectors, one by one as before.
 fn find_move(path: &[Cell], p: Cell, q: Cell) -> Option<usize> {
+    if cfg!(target_os = "none") {
+        return find_move_one_by_one(path, p, q);
+    }
     let n = path.len().saturating_sub(1);
     let (cs, ds) = (&path[..n], path.get(1..).unwrap_or(&[]));
-    if cfg!(target_os = "none") {
-        return (0..n).find(|&j| (cs[j] == p && ds[j] == q) || (cs[j] == q && ds[j] == p));
-    }
     let hit = |c: Cell, d: Cell| ((c == p) & (d == q)) | ((c == q) & (d == p));
     let head = n - n % 8;
     let chunks = cs[..head].chunks_exact(8).zip(ds[..head].chunks_exact(8));
@@ -370,6 +394,22 @@ fn find_move(path: &[Cell], p: Cell, q: Cell) -> Option<usize> {
         }
     }
     (head..n).find(|&j| hit(cs[j], ds[j]))
+}
+
+/// [`find_move`] one move at a time (bare metal), each cell read once: a
+/// function of its own, so that its loop keeps `p`, `q` and the cell in
+/// registers.
+#[inline(never)]
+fn find_move_one_by_one(path: &[Cell], p: Cell, q: Cell) -> Option<usize> {
+    let (&first, rest) = path.split_first()?;
+    let mut c = first;
+    for (j, &d) in rest.iter().enumerate() {
+        if (c == p && d == q) || (c == q && d == p) {
+            return Some(j);
+        }
+        c = d;
+    }
+    None
 }
 
 /// `a' = a[..ia] + b[ib..]`, `b' = b[..ib] + a[ia..]`, each clipped to `MAX_STEPS`.
@@ -576,6 +616,77 @@ fn cut_run(
     (t, t < n)
 }
 
+/// The direction ([`crate::grid::DIRECTIONS`]) of a move by `(dx, dy)`, each
+/// in -1..=1, at `(dx + 1) | (dy + 1) << 2`, as [`Grid::move_direction`]
+/// finds it; 8 for no move (and at the indices of no move by one).
+const DIR_OF_DXY: [u8; 16] = {
+    let mut t = [8u8; 16];
+    let mut i = 0;
+    while i < 16 {
+        let (dx, dy) = ((i & 3) as i32 - 1, (i >> 2) as i32 - 1);
+        if let Some(d) = crate::grid::direction_of(dx, dy) {
+            t[i] = d;
+        }
+        i += 1;
+    }
+    t
+};
+
+/// The repair's cut over the moves of `cells` (each from the cell before),
+/// without tables of their directions (bare metal; the `small` capacities),
+/// after a move in direction `prev`, from the energy `energy` (units): each
+/// move's energy summed in order into `out` while the sum stays within
+/// `budget` and the cells are 8-neighbours ([`Grid::move_direction`]).
+/// Returns the moves taken and whether the budget or a non-move stopped it
+/// (`energy` and `prev` then those of the last move taken), as
+/// [`cut_run`] does with known directions: the same sums, the same cut. The
+/// coordinates of each cell are read once, not once per move it ends and
+/// once per move it starts.
+#[inline(never)]
+fn cut_cells(
+    grid: &Grid,
+    costs: &crate::energy::MoveCosts,
+    budget: f32,
+    energy: &mut f32,
+    prev: &mut u8,
+    cells: &[Cell],
+    out: &mut [f32],
+) -> (usize, bool) {
+    // `MoveCosts::cost`'s table, flat, as in [`cut_run`].
+    let flat = costs.table().as_flattened();
+    let (mut e0, mut p8) = (*energy, (*prev & 7) as usize * 8);
+    let Some((&first, cells)) = cells.split_first() else {
+        return (0, false);
+    };
+    let n = cells.len().min(out.len());
+    let (cells, out) = (&cells[..n], &mut out[..n]);
+    let (mut ax, mut ay) = grid.xy(first);
+    let mut t = 0;
+    while t < n {
+        let (bx, by) = grid.xy(cells[t]);
+        // (dx + 1, dy + 1) in 0..3 each, as `Grid::move_direction`.
+        let dx = (bx as u32).wrapping_sub(ax as u32).wrapping_add(1);
+        let dy = (by as u32).wrapping_sub(ay as u32).wrapping_add(1);
+        if dx >= 3 || dy >= 3 {
+            break;
+        }
+        let k = DIR_OF_DXY[(dx | dy << 2) as usize & 15] as usize;
+        if k >= 8 {
+            break;
+        }
+        let e = e0 + flat[(p8 | k) & 63];
+        if e > budget {
+            break;
+        }
+        e0 = e;
+        out[t] = e;
+        (ax, ay, p8) = (bx, by, k * 8);
+        t += 1;
+    }
+    (*energy, *prev) = (e0, (p8 / 8) as u8);
+    (t, t < n)
+}
+
 /// Energy used along UAV `u`'s `path` through each of its cells, as
 /// [`repair`] sums it (`out[k]`: the moves up to cell `k`, units; `out[0]` =
 /// 0), for the cells that pass the repair's cut (within the budget and
@@ -659,6 +770,33 @@ pub(crate) struct Directions<'a> {
 /// two valid ones of one cell (one needs `x = 0`, the other `x >= 1`).
 const BY_INDEX: [u8; 8] = [5, 6, 7, 4, 0, 3, 2, 1];
 
+/// The offsets (wrapping) of a cell's neighbours on a grid of width `w`
+/// in the order of [`BY_INDEX`]: `dy * w + dx` of each direction's `(dx, dy)`.
+#[inline(always)]
+fn by_index_offsets(w: usize) -> [usize; 8] {
+    let z = 0usize;
+    let up = z.wrapping_sub(w);
+    [
+        up.wrapping_sub(1),
+        up,
+        up.wrapping_add(1),
+        z.wrapping_sub(1),
+        1,
+        w.wrapping_sub(1),
+        w,
+        w + 1,
+    ]
+}
+
+/// A mask of directions (bit `d` for direction `d`, as
+/// [`Grid::neighbour_mask`]) in the order of [`BY_INDEX`]: bit `k` of the
+/// result is bit `BY_INDEX[k]` of `mask`.
+#[inline(always)]
+fn by_index_mask(mask: u8) -> u32 {
+    let m = mask as u32;
+    (m >> 5) & 0x07 | (m >> 1) & 0x08 | (m << 4) & 0x50 | (m << 2) & 0x20 | (m << 6) & 0x80
+}
+
 /// [`repair_resumed`] (the same path, visits and energies), also putting the
 /// cells its cut takes off the path into `cut` (cleared first), when given:
 /// with the returned first changed cell `keep`, the repair's change of the
@@ -716,8 +854,28 @@ pub(crate) fn repair_logged(
         .min(end)
         .min(out.len())
         .min(dirs.out.len());
+    // Without the direction tables (bare metal, `small`), the cells from
+    // where `out` has no room on go one by one.
+    let cells_end = match dirs.known.is_empty() && dirs.out.is_empty() {
+        true => end.min(out.len()),
+        false => 0,
+    };
     let mut k = r;
     'cut: while k < end {
+        // There, after a first move: the rest in one loop over the cells.
+        if k < cells_end {
+            if let Some(mut p) = prev {
+                let (cells, o) = (&path[k - 1..cells_end], &mut out[k..cells_end]);
+                let (t, cut) = cut_cells(grid, costs, budget, &mut energy, &mut p, cells, o);
+                prev = Some(p);
+                keep = k + t;
+                if cut {
+                    break 'cut;
+                }
+                k = cells_end;
+                continue;
+            }
+        }
         // After a first move, a run of those cells: one loop without the
         // checks of each cell (the same sums in the same order, the same cut).
         let lo = k as isize + dirs.shift;
@@ -770,11 +928,7 @@ pub(crate) fn repair_logged(
     path.truncate(keep);
     // Extend. The offsets of a cell's neighbours in the order of their
     // indices ([`BY_INDEX`]; wrapping, as `Grid::neighbour_in_mask`).
-    let w = grid.width() as isize;
-    let by_index = BY_INDEX.map(|d| {
-        let (dx, dy) = crate::grid::DIRECTIONS[d as usize];
-        (dy as isize * w + dx as isize) as usize
-    });
+    let by_index = by_index_offsets(grid.width() as usize);
     while path.len() < cap {
         let Some(&last) = path.last() else { break };
         // The best neighbour so far: gain, cell, direction, energy. Gains are
@@ -784,10 +938,16 @@ pub(crate) fn repair_logged(
         // A whole table (masked, the same entries as the cells' gains), or none.
         let table = gains.first_chunk::<MAX_CELLS>();
         // The valid neighbours in direction order (as `Grid::neighbour` finds them).
-        let mut nbs = grid.neighbour_mask(last);
-        let gain_of = |nb: Cell| match table {
-            Some(t) => t[nb as usize & (MAX_CELLS - 1)],
-            None => sensor.gain(visits[nb as usize], m.poc(nb)),
+        let nbs = grid.neighbour_mask(last);
+        // (Masked, as the table: the identity for every cell of a grid;
+        // `Sensor::visit_gain`: a plan's visits of a cell are below
+        // `MAX_VISITS`, the same gain as `Sensor::gain`.)
+        let gain_of = |nb: Cell| {
+            let i = nb as usize & (MAX_CELLS - 1);
+            match table {
+                Some(t) => t[i],
+                None => sensor.visit_gain(visits[i], m.poc(i as Cell)),
+            }
         };
         // Two loops, not one with a loop-invariant test: one loop cost the
         // M4's plan 1 % more instructions (594.0 -> 600.0 M).
@@ -814,32 +974,45 @@ pub(crate) fn repair_logged(
             let dir = BY_INDEX[k0];
             (bg, bc, bd) = (g0, c.wrapping_add(by_index[k0]) as Cell, dir);
             be = energy + costs.cost(prev, dir);
-        } else if fits {
-            // Every move fits the budget: no energy per neighbour, only the
-            // chosen one's (the same choice, the same sum).
-            while nbs != 0 {
-                let dir = nbs.trailing_zeros() as u8;
-                nbs &= nbs - 1;
-                let nb = grid.neighbour_in_mask(last, dir);
-                let g = gain_of(nb);
-                if g > bg || (g == bg && nb < bc) {
-                    (bg, bc, bd) = (g, nb, dir);
+        } else if fits || energy + costs.min_cost() <= budget {
+            // The valid neighbours in the order of their cells' indices (bit
+            // `k` of `idx` for direction `BY_INDEX[k]`), so the first
+            // strictly greater gain wins and ties go to the lowest cell (the
+            // same choice as in direction order with ties to the lowest
+            // cell). Where every move fits, no energy per neighbour, only
+            // the chosen one's (the same sum); else a neighbour beyond the
+            // budget is skipped (none is within it when the cheapest move
+            // is not: an f32 sum is monotonic in its terms).
+            let c = last as usize;
+            let row = &costs.table()[prev.map_or(8, |p| (p & 7) as usize)];
+            let mut idx = by_index_mask(nbs);
+            let mut bk = 8;
+            // Two loops, not one with a loop-invariant test (see above).
+            if fits {
+                while idx != 0 {
+                    let k = idx.trailing_zeros() as usize & 7;
+                    idx &= idx - 1;
+                    let g = gain_of(c.wrapping_add(by_index[k]) as Cell);
+                    if g > bg {
+                        (bg, bk) = (g, k);
+                    }
+                }
+            } else {
+                while idx != 0 {
+                    let k = idx.trailing_zeros() as usize & 7;
+                    idx &= idx - 1;
+                    if energy + row[BY_INDEX[k] as usize & 7] > budget {
+                        continue;
+                    }
+                    let g = gain_of(c.wrapping_add(by_index[k]) as Cell);
+                    if g > bg {
+                        (bg, bk) = (g, k);
+                    }
                 }
             }
-            be = energy + costs.cost(prev, bd);
-        } else {
-            while nbs != 0 {
-                let dir = nbs.trailing_zeros() as u8;
-                nbs &= nbs - 1;
-                let nb = grid.neighbour_in_mask(last, dir);
-                let e = energy + costs.cost(prev, dir);
-                if e > budget {
-                    continue;
-                }
-                let g = gain_of(nb);
-                if g > bg || (g == bg && nb < bc) {
-                    (bg, bc, bd, be) = (g, nb, dir, e);
-                }
+            if let (Some(&dir), Some(&off)) = (BY_INDEX.get(bk), by_index.get(bk)) {
+                (bc, bd) = (c.wrapping_add(off) as Cell, dir);
+                be = energy + row[dir as usize & 7];
             }
         }
         if bg == f32::NEG_INFINITY {
@@ -862,4 +1035,39 @@ pub(crate) fn repair_logged(
         prev = Some(dir);
     }
     (keep, if r == 1 { 0 } else { r })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{direction_of, DIRECTIONS};
+
+    #[test]
+    fn by_index_tables_follow_the_directions_of_by_index() {
+        for mask in 0..=255u8 {
+            let want = (0..8).fold(0u32, |a, k| a | ((mask >> BY_INDEX[k] & 1) as u32) << k);
+            assert_eq!(by_index_mask(mask), want, "mask {mask:#010b}");
+        }
+        for w in 1..40usize {
+            let want = BY_INDEX.map(|d| {
+                let (dx, dy) = DIRECTIONS[d as usize];
+                (dy as isize * w as isize + dx as isize) as usize
+            });
+            assert_eq!(by_index_offsets(w), want, "width {w}");
+        }
+    }
+
+    #[test]
+    fn direction_table_of_dx_dy_is_direction_of() {
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                let i = (dx + 1) as usize | ((dy + 1) as usize) << 2;
+                assert_eq!(
+                    DIR_OF_DXY[i],
+                    direction_of(dx, dy).unwrap_or(8),
+                    "({dx}, {dy})"
+                );
+            }
+        }
+    }
 }
