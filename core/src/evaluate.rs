@@ -147,15 +147,21 @@ fn usable(x: f32) -> bool {
 }
 
 /// Lifetime of each agent (UAV: its path length; entity: the longest UAV path) and `max_path_len`.
+///
+/// The paths' lengths are read once, into a table by UAV (0 for a UAV
+/// without a path), and the longest found in the same pass.
 pub fn lifetimes(m: &Mission, plan: &Plan) -> ([u16; MAX_AGENTS], usize) {
-    let max_len = plan.max_len().min(MAX_STEPS);
+    let mut lens = [0u16; MAX_AGENTS];
+    let mut max_len = 0;
+    for (l, p) in lens.iter_mut().zip(plan.paths.iter()) {
+        let n = p.len().min(MAX_STEPS);
+        *l = n as u16;
+        max_len = max_len.max(n);
+    }
     let mut life = [0u16; MAX_AGENTS];
-    for (i, a) in m.agents.iter().enumerate() {
-        life[i] = match a.kind {
-            AgentKind::Uav => plan
-                .paths
-                .get(a.uav as usize)
-                .map_or(0, |p| p.len().min(MAX_STEPS)) as u16,
+    for (l, a) in life.iter_mut().zip(m.agents.iter()) {
+        *l = match a.kind {
+            AgentKind::Uav => lens.get(a.uav as usize).copied().unwrap_or(0),
             _ => max_len as u16,
         };
     }

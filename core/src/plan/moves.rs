@@ -618,7 +618,7 @@ fn cut_run(
 
 /// The direction ([`crate::grid::DIRECTIONS`]) of a move by `(dx, dy)`, each
 /// in -1..=1, at `(dx + 1) | (dy + 1) << 2`, as [`Grid::move_direction`]
-/// finds it; 8 for no move (and at the indices of no move by one).
+/// finds it; 8 for no move and where `dx + 1` or `dy + 1` is 3 (a move by two).
 const DIR_OF_DXY: [u8; 16] = {
     let mut t = [8u8; 16];
     let mut i = 0;
@@ -664,10 +664,11 @@ fn cut_cells(
     let mut t = 0;
     while t < n {
         let (bx, by) = grid.xy(cells[t]);
-        // (dx + 1, dy + 1) in 0..3 each, as `Grid::move_direction`.
+        // (dx + 1, dy + 1) in 0..3 each, as `Grid::move_direction`: in
+        // 0..4 each with one test, then 3 and no move are 8 in the table.
         let dx = (bx as u32).wrapping_sub(ax as u32).wrapping_add(1);
         let dy = (by as u32).wrapping_sub(ay as u32).wrapping_add(1);
-        if dx >= 3 || dy >= 3 {
+        if dx | dy >= 4 {
             break;
         }
         let k = DIR_OF_DXY[(dx | dy << 2) as usize & 15] as usize;
@@ -1067,6 +1068,11 @@ mod tests {
                     direction_of(dx, dy).unwrap_or(8),
                     "({dx}, {dy})"
                 );
+            }
+        }
+        for (i, &d) in DIR_OF_DXY.iter().enumerate() {
+            if i & 3 == 3 || i >> 2 == 3 {
+                assert_eq!(d, 8, "index {i}");
             }
         }
     }
