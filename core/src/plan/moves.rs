@@ -44,15 +44,16 @@ pub(crate) fn unit<R: Rng + ?Sized>(rng: &mut R) -> f32 {
     (rng.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
 }
 
-/// Valid cells adjacent to both `a` and `b` (or to `a` alone when `b` is `None`), other than `not`,
-/// in direction order from `a` ([`Grid::neighbours`]). A neighbour's
-/// adjacency to `b` is tested on its coordinates, `a`'s moved by its
-/// direction ([`Grid::adjacent`]'s answer for cells of the grid).
+/// Valid cells adjacent to both `a` and `b` (or to `a` alone when `b` is `None`), other than
+/// the two cells `not` (which may be one cell twice), in direction order from `a`
+/// ([`Grid::neighbours`]). A neighbour's adjacency to `b` is tested on its
+/// coordinates, `a`'s moved by its direction ([`Grid::adjacent`]'s answer
+/// for cells of the grid), before `not`.
 fn common_neighbours(
     grid: &Grid,
     a: Cell,
     b: Option<Cell>,
-    not: &[Cell],
+    not: [Cell; 2],
     out: &mut [Cell; 8],
 ) -> usize {
     let (ax, ay) = grid.xy(a);
@@ -74,10 +75,6 @@ fn common_neighbours(
     while nbs != 0 {
         let dir = nbs.trailing_zeros() as u8;
         nbs &= nbs - 1;
-        let nb = grid.neighbour_in_mask(a, dir);
-        if not.contains(&nb) {
-            continue;
-        }
         if b.is_some() {
             let (dx, dy) = crate::grid::DIRECTIONS[(dir & 7) as usize];
             let ex = (dx as u32).wrapping_sub(bx).wrapping_add(1);
@@ -85,6 +82,10 @@ fn common_neighbours(
             if ex >= 3 || ey >= 3 || (ex == 1 && ey == 1) {
                 continue;
             }
+        }
+        let nb = grid.neighbour_in_mask(a, dir);
+        if nb == not[0] || nb == not[1] {
+            continue;
         }
         out[n & 7] = nb;
         n += 1;
@@ -263,11 +264,11 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
             }
             let n = match (i > 0, i + 1 < len) {
                 (true, true) => {
-                    common_neighbours(grid, path[i - 1], Some(path[i + 1]), &[path[i]], &mut buf)
+                    common_neighbours(grid, path[i - 1], Some(path[i + 1]), [path[i]; 2], &mut buf)
                 }
-                (true, false) => common_neighbours(grid, path[i - 1], None, &[path[i]], &mut buf),
-                (false, true) => common_neighbours(grid, path[i + 1], None, &[path[i]], &mut buf),
-                (false, false) => common_neighbours(grid, path[i], None, &[path[i]], &mut buf),
+                (true, false) => common_neighbours(grid, path[i - 1], None, [path[i]; 2], &mut buf),
+                (false, true) => common_neighbours(grid, path[i + 1], None, [path[i]; 2], &mut buf),
+                (false, false) => common_neighbours(grid, path[i], None, [path[i]; 2], &mut buf),
             };
             if n == 0 {
                 return 0;
@@ -287,7 +288,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
                 grid,
                 path[i],
                 Some(path[i + 1]),
-                &[path[i], path[i + 1]],
+                [path[i], path[i + 1]],
                 &mut buf,
             );
             if n == 0 {
