@@ -746,6 +746,19 @@ pub(crate) fn repair_resumed(
     repair_logged(m, plan, u, visits, &mut [], from, known, out, dirs, None)
 }
 
+/// UAV `u`'s budget and first turn ([`Mission::uav_budget`],
+/// [`Mission::uav_heading`]: units, a direction) from one search for its
+/// agent (the repair's, once per candidate).
+#[inline]
+fn budget_and_heading(m: &Mission, u: usize) -> (f32, Option<u8>) {
+    let start = m.uav_agent(u).and_then(|i| m.start.get(i));
+    let budget = start.map_or(m.energy.budget, |a| a.energy);
+    let heading = start.and_then(|a| a.heading);
+    debug_assert_eq!(budget.to_bits(), m.uav_budget(u).to_bits());
+    debug_assert_eq!(heading, m.uav_heading(u));
+    (budget, heading)
+}
+
 /// The move directions of a path's cells for [`repair_logged`]: the
 /// direction into cell `k` of the path before the move is `known[k]` (for
 /// `k >= 1`; the move direction from cell `k - 1`), and from cell `from` on
@@ -822,7 +835,7 @@ pub(crate) fn repair_logged(
 ) -> (usize, usize) {
     let grid = m.grid();
     let costs = m.moves();
-    let budget = m.uav_budget(u);
+    let (budget, heading) = budget_and_heading(m, u);
     let cap = m.path_capacity();
     let sensor = m.sensor();
     let Some(path) = plan.paths.get_mut(u) else {
@@ -831,7 +844,7 @@ pub(crate) fn repair_logged(
     // Resume after the known cells: their energy and the direction into the last.
     let mut r = from.min(known.len()).min(path.len()).max(1);
     let mut energy = 0.0f32;
-    let mut prev: Option<u8> = m.uav_heading(u);
+    let mut prev: Option<u8> = heading;
     if r >= 2 {
         match grid.move_direction(path[r - 2], path[r - 1]) {
             Some(dir) => {
