@@ -752,11 +752,23 @@ impl FastAgent<'_> {
         let (w1, w2) = (self.w1, self.w2);
         let csi_factor = self.csi_factor;
         if ONE && !ROLE && TE && !TR {
-            for (&ce, r) in be.iter().zip(reward_sum.iter_mut()) {
+            let mut step = |ce: f32, r: &mut f32| {
                 debug_assert!(above_no_link(ce), "a step of `be` without a link");
                 let ve = vom_at(d_etd);
                 *r += w1 * (ve * ce);
                 d_etd = if usable(ce) { 1 } else { d_etd + 1 };
+            };
+            // Two steps at a time (one loop test for both), then the last.
+            let n = be.len().min(reward_sum.len());
+            let (be, reward_sum) = (&be[..n], &mut reward_sum[..n]);
+            let mut pairs = be.chunks_exact(2).zip(reward_sum.chunks_exact_mut(2));
+            for (c, r) in &mut pairs {
+                let [r0, r1] = r else { break };
+                step(c[0], r0);
+                step(c[1], r1);
+            }
+            if n % 2 == 1 {
+                step(be[n - 1], &mut reward_sum[n - 1]);
             }
             return;
         }
