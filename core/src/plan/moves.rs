@@ -399,13 +399,16 @@ fn find_move(path: &[Cell], p: Cell, q: Cell) -> Option<usize> {
 
 /// [`find_move`] one move at a time (bare metal), each cell read once: a
 /// function of its own, so that its loop keeps `p`, `q` and the cell in
-/// registers.
+/// registers. A move's two cells are `p` and `q` iff their sum is `p + q`
+/// and the first is one of them (then the second is the other): one test
+/// for most moves.
 #[inline(never)]
 fn find_move_one_by_one(path: &[Cell], p: Cell, q: Cell) -> Option<usize> {
     let (&first, rest) = path.split_first()?;
+    let sum = p as u32 + q as u32;
     let mut c = first;
     for (j, &d) in rest.iter().enumerate() {
-        if (c == p && d == q) || (c == q && d == p) {
+        if c as u32 + d as u32 == sum && (c == p || c == q) {
             return Some(j);
         }
         c = d;
