@@ -93,10 +93,54 @@ fn common_neighbours(
     n
 }
 
+/// Removes cell `i` of `p` (none past its end): [`Path::remove`]. On bare
+/// metal the cells after it move one by one through a register
+/// ([`remove_by_swaps`]: a memmove of cells offset by one cell took the
+/// Cortex-M4 about 4 instructions a byte), on hosts with `remove`'s memmove.
 fn remove_at(p: &mut Path, i: usize) {
-    if i < p.len() {
+    if i >= p.len() {
+        return;
+    }
+    if cfg!(target_os = "none") {
+        remove_by_swaps(p, i);
+    } else {
         p.remove(i);
     }
+}
+
+/// [`Path::remove`] of cell `i < p.len()`, the cells after it moved down one
+/// by one through a register.
+fn remove_by_swaps(p: &mut Path, i: usize) {
+    let Some(mut carry) = p.pop() else { return };
+    for c in p.get_mut(i..).unwrap_or(&mut []).iter_mut().rev() {
+        core::mem::swap(c, &mut carry);
+    }
+}
+
+/// Inserts `c` into `p` before cell `i <= p.len()` ([`Path::insert`]);
+/// `false`, and `p` unchanged, when it is full. On bare metal the cells from
+/// `i` on move one by one through a register ([`insert_by_swaps`]), as in
+/// [`remove_at`].
+fn insert_at(p: &mut Path, i: usize, c: Cell) -> bool {
+    if cfg!(target_os = "none") {
+        insert_by_swaps(p, i, c)
+    } else {
+        p.insert(i, c).is_ok()
+    }
+}
+
+/// [`Path::insert`] of `c` before cell `i`, the cells from `i` on moved up
+/// one by one through a register; `false`, and `p` unchanged, when it is
+/// full or `i > p.len()`.
+fn insert_by_swaps(p: &mut Path, i: usize, c: Cell) -> bool {
+    if p.is_full() || i > p.len() {
+        return false;
+    }
+    let mut carry = c;
+    for x in p[i..].iter_mut() {
+        core::mem::swap(x, &mut carry);
+    }
+    p.push(carry).is_ok()
 }
 
 /// Applies move `kind` to UAV `u` of `plan` with random choices from `rng`.
@@ -295,7 +339,7 @@ pub(crate) fn apply_delta<R: Rng + ?Sized>(
                 return 0;
             }
             let c = buf[below(rng, n)];
-            if plan.paths[u].insert(i + 1, c).is_err() {
+            if !insert_at(&mut plan.paths[u], i + 1, c) {
                 return 0;
             }
             change.mark(u, i + 1);
@@ -1073,6 +1117,29 @@ mod tests {
             });
             assert_eq!(by_index_offsets(w), want, "width {w}");
         }
+    }
+
+    #[test]
+    fn swaps_remove_and_insert_as_the_path_does() {
+        for len in 0..12usize {
+            let p: Path = (0..len as Cell).map(|c| 100 + c).collect();
+            for i in 0..=len {
+                let (mut a, mut b) = (p.clone(), p.clone());
+                if i < len {
+                    a.remove(i);
+                    remove_by_swaps(&mut b, i);
+                    assert_eq!(a, b, "remove {i} of {len}");
+                }
+                let (mut a, mut b) = (p.clone(), p.clone());
+                assert!(a.insert(i, 7).is_ok());
+                assert!(insert_by_swaps(&mut b, i, 7));
+                assert_eq!(a, b, "insert at {i} of {len}");
+            }
+        }
+        let mut full: Path = (0..crate::capacity::MAX_STEPS as Cell).collect();
+        let before = full.clone();
+        assert!(!insert_by_swaps(&mut full, 3, 7));
+        assert_eq!(full, before);
     }
 
     #[test]
