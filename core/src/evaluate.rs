@@ -147,15 +147,21 @@ fn usable(x: f32) -> bool {
 }
 
 /// Lifetime of each agent (UAV: its path length; entity: the longest UAV path) and `max_path_len`.
+///
+/// The paths' lengths are read once, into a table by UAV (0 for a UAV
+/// without a path), and the longest found in the same pass.
 pub fn lifetimes(m: &Mission, plan: &Plan) -> ([u16; MAX_AGENTS], usize) {
-    let max_len = plan.max_len().min(MAX_STEPS);
+    let mut lens = [0u16; MAX_AGENTS];
+    let mut max_len = 0;
+    for (l, p) in lens.iter_mut().zip(plan.paths.iter()) {
+        let n = p.len().min(MAX_STEPS);
+        *l = n as u16;
+        max_len = max_len.max(n);
+    }
     let mut life = [0u16; MAX_AGENTS];
-    for (i, a) in m.agents.iter().enumerate() {
-        life[i] = match a.kind {
-            AgentKind::Uav => plan
-                .paths
-                .get(a.uav as usize)
-                .map_or(0, |p| p.len().min(MAX_STEPS)) as u16,
+    for (l, a) in life.iter_mut().zip(m.agents.iter()) {
+        *l = match a.kind {
+            AgentKind::Uav => lens.get(a.uav as usize).copied().unwrap_or(0),
             _ => max_len as u16,
         };
     }
@@ -746,11 +752,23 @@ impl FastAgent<'_> {
         let (w1, w2) = (self.w1, self.w2);
         let csi_factor = self.csi_factor;
         if ONE && !ROLE && TE && !TR {
-            for (&ce, r) in be.iter().zip(reward_sum.iter_mut()) {
+            let mut step = |ce: f32, r: &mut f32| {
                 debug_assert!(above_no_link(ce), "a step of `be` without a link");
                 let ve = vom_at(d_etd);
                 *r += w1 * (ve * ce);
                 d_etd = if usable(ce) { 1 } else { d_etd + 1 };
+            };
+            // Two steps at a time (one loop test for both), then the last.
+            let n = be.len().min(reward_sum.len());
+            let (be, reward_sum) = (&be[..n], &mut reward_sum[..n]);
+            let mut pairs = be.chunks_exact(2).zip(reward_sum.chunks_exact_mut(2));
+            for (c, r) in &mut pairs {
+                let [r0, r1] = r else { break };
+                step(c[0], r0);
+                step(c[1], r1);
+            }
+            if n % 2 == 1 {
+                step(be[n - 1], &mut reward_sum[n - 1]);
             }
             return;
         }
