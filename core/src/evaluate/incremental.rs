@@ -52,6 +52,16 @@ const CACHE_CELLS: usize = if FULL_ONLY { 0 } else { MAX_CELLS };
 const VOM_SMALL: bool = FULL_ONLY || cfg!(feature = "small");
 const VOM_AGENTS: usize = if VOM_SMALL { 0 } else { MAX_AGENTS };
 const VOM_ENTRIES: usize = if VOM_SMALL { 0 } else { MAX_STEPS + 2 };
+/// Spare VoM tables ([`IncrementalEvaluator::vom_spare`]) for a candidate's
+/// lifetime no agent's slot holds, each kept for the lifetimes of its
+/// residue (a power of two: the lifetime masked): a move's new length comes
+/// back often, and its table is then read, not built again. None where
+/// `vom_tab` has none.
+const VOM_SPARES: usize = if VOM_SMALL { 0 } else { 8 };
+const _: () = assert!(
+    VOM_SMALL || VOM_SPARES.is_power_of_two(),
+    "a lifetime is masked into the spare tables"
+);
 /// Agents of the per-agent link lists only the incremental path reads.
 const CACHE_AGENTS: usize = if FULL_ONLY { 0 } else { MAX_AGENTS };
 /// Entries of the gains' table of `pod * (1 - pod)^k`
@@ -307,9 +317,13 @@ pub struct IncrementalEvaluator {
     vom_tab: [[f32; VOM_ENTRIES]; VOM_AGENTS],
     vom_len: [u16; VOM_AGENTS],
     vom_key: [u16; VOM_AGENTS],
-    /// A candidate's VoM table of a lifetime no slot of `vom_tab` holds
-    /// ([`padded_table`]; none where `vom_tab` has none).
-    vom_spare: [f32; VOM_ENTRIES],
+    /// Candidates' VoM tables of lifetimes no slot of `vom_tab` holds
+    /// ([`padded_table`]), the one of lifetime `l` in spare `l % VOM_SPARES`
+    /// (the lifetime `spare_key` of it, [`NONE`]: none yet; its first
+    /// `spare_len` entries); none where `vom_tab` has none.
+    vom_spare: [[f32; VOM_ENTRIES]; VOM_SPARES],
+    spare_key: [u16; VOM_SPARES],
+    spare_len: [u16; VOM_SPARES],
     /// `pod * (1 - pod)^k` of the mission's sensor for every visit count
     /// `k` below [`MAX_VISITS`] (the product [`crate::detection::Sensor::gain`]
     /// takes before the cell's POC, rounded as there: a visit's gain is the
@@ -416,7 +430,9 @@ impl IncrementalEvaluator {
             vom_tab: [[0.0; VOM_ENTRIES]; VOM_AGENTS],
             vom_len: [0; VOM_AGENTS],
             vom_key: [NONE; VOM_AGENTS],
-            vom_spare: [0.0; VOM_ENTRIES],
+            vom_spare: [[0.0; VOM_ENTRIES]; VOM_SPARES],
+            spare_key: [NONE; VOM_SPARES],
+            spare_len: [0; VOM_SPARES],
             gain_pow: [0.0; GAIN_ENTRIES],
             obj: Objective {
                 j: 0.0,
@@ -565,6 +581,7 @@ impl IncrementalEvaluator {
         }
         // No VoM table yet (they are the mission's).
         self.vom_key = [NONE; VOM_AGENTS];
+        self.spare_key = [NONE; VOM_SPARES];
         // The sensor's gains before the POC (`Sensor::gain`'s first product).
         m.sensor.fill_gain_per_poc(&mut self.gain_pow);
         // An empty cached plan, then the whole plan as its change.
@@ -1541,9 +1558,10 @@ impl IncrementalEvaluator {
             let sc = &mut self.scratch;
             // `VoM(delta)` below its plateau (1 from there on): the values of
             // `VomCurve::at`, one load each. The table of the cached plan's
-            // lifetime is kept in `vom_tab` (built once), any other is built
-            // in `vom_spare` (each with the plateau's 1.0 after its values),
-            // or with `small` in the scratch's spare table.
+            // lifetime is kept in `vom_tab` (built once), any other in its
+            // spare of `vom_spare` (built when the spare holds another; each
+            // with the plateau's 1.0 after its values), or with `small` built
+            // in the scratch's spare table.
             // (A table is the lifetime's, whichever agent's slot holds it.)
             let cached = self.vom_key.get(i) == Some(&lifetime) && lifetime != NONE;
             let keep = self.n_life[i] == self.life[i] && lifetime != NONE;
@@ -1554,28 +1572,41 @@ impl IncrementalEvaluator {
                 (false, Some(keys)) => keys.iter().position(|&k| k == lifetime),
                 _ => None,
             };
+            // The lifetime's spare (none without spares: the mask of 0 - 1
+            // finds no entry).
+            let spare = lifetime as usize & VOM_SPARES.wrapping_sub(1);
+            let spare_hit = lifetime != NONE && self.spare_key.get(spare) == Some(&lifetime);
             // (`vom_tab`'s and `vom_spare`'s tables end in the plateau's 1.0.)
             let (vt, padded): (&[f32], bool) = if cached {
                 (&self.vom_tab[i][..self.vom_len[i] as usize], true)
             } else if let Some(o) = other {
                 (&self.vom_tab[o][..self.vom_len[o] as usize], true)
+            } else if spare_hit {
+                (
+                    &self.vom_spare[spare][..self.spare_len[spare] as usize],
+                    true,
+                )
             } else {
                 let curve = m.vom.curve(lifetime);
                 let slot = match self.vom_tab.get_mut(i) {
                     Some(t) if keep => padded_table(&curve, &m.vom, t),
                     _ => None,
                 };
-                let spare = match slot {
-                    Some(_) => None,
-                    None => padded_table(&curve, &m.vom, &mut self.vom_spare),
+                let in_spare = match (slot, self.vom_spare.get_mut(spare)) {
+                    (None, Some(t)) if lifetime != NONE => padded_table(&curve, &m.vom, t),
+                    _ => None,
                 };
-                match (slot, spare) {
+                match (slot, in_spare) {
                     (Some(k), _) => {
                         self.vom_key[i] = lifetime;
                         self.vom_len[i] = k as u16;
                         (&self.vom_tab[i][..k], true)
                     }
-                    (None, Some(k)) => (&self.vom_spare[..k], true),
+                    (None, Some(k)) => {
+                        self.spare_key[spare] = lifetime;
+                        self.spare_len[spare] = k as u16;
+                        (&self.vom_spare[spare][..k], true)
+                    }
                     (None, None) => (curve.table(&m.vom, &mut sc.tmp), false),
                 }
             };
