@@ -58,6 +58,16 @@ const VOM_ENTRIES: usize = if VOM_SMALL { 0 } else { MAX_STEPS + 2 };
 /// back often, and its table is then read, not built again. None where
 /// `vom_tab` has none.
 const VOM_SPARES: usize = if VOM_SMALL { 0 } else { 8 };
+/// Entries of a VoM table of `vom_tab` or `vom_spare` that hold
+/// `VoM(delta)` for every `delta` below it, the plateau's 1.0 included
+/// ([`padded_table`] fills the rest with it): a power of two, so the rewards
+/// read a `delta` below it masked, without a bound check or a clamp (1,
+/// unused, where there are no tables).
+const VOM_MASKED: usize = if VOM_SMALL { 1 } else { MAX_STEPS };
+const _: () = assert!(
+    VOM_MASKED.is_power_of_two() && (VOM_SMALL || VOM_MASKED <= VOM_ENTRIES),
+    "a step count below the table is masked into it"
+);
 const _: () = assert!(
     VOM_SMALL || VOM_SPARES.is_power_of_two(),
     "a lifetime is masked into the spare tables"
@@ -1576,16 +1586,18 @@ impl IncrementalEvaluator {
             // finds no entry).
             let spare = lifetime as usize & VOM_SPARES.wrapping_sub(1);
             let spare_hit = lifetime != NONE && self.spare_key.get(spare) == Some(&lifetime);
-            // (`vom_tab`'s and `vom_spare`'s tables end in the plateau's 1.0.)
-            let (vt, padded): (&[f32], bool) = if cached {
-                (&self.vom_tab[i][..self.vom_len[i] as usize], true)
+            // (`vom_tab`'s and `vom_spare`'s tables end in the plateau's 1.0,
+            // which fills them: `full`, their first `VOM_MASKED` entries.)
+            type Full<'t> = Option<&'t [f32; VOM_MASKED]>;
+            let (vt, full): (&[f32], Full) = if cached {
+                let t = &self.vom_tab[i];
+                (&t[..self.vom_len[i] as usize], masked(t))
             } else if let Some(o) = other {
-                (&self.vom_tab[o][..self.vom_len[o] as usize], true)
+                let t = &self.vom_tab[o];
+                (&t[..self.vom_len[o] as usize], masked(t))
             } else if spare_hit {
-                (
-                    &self.vom_spare[spare][..self.spare_len[spare] as usize],
-                    true,
-                )
+                let t = &self.vom_spare[spare];
+                (&t[..self.spare_len[spare] as usize], masked(t))
             } else {
                 let curve = m.vom.curve(lifetime);
                 let slot = match self.vom_tab.get_mut(i) {
@@ -1600,14 +1612,15 @@ impl IncrementalEvaluator {
                     (Some(k), _) => {
                         self.vom_key[i] = lifetime;
                         self.vom_len[i] = k as u16;
-                        (&self.vom_tab[i][..k], true)
+                        (&self.vom_tab[i][..k], masked(&self.vom_tab[i]))
                     }
                     (None, Some(k)) => {
                         self.spare_key[spare] = lifetime;
                         self.spare_len[spare] = k as u16;
-                        (&self.vom_spare[spare][..k], true)
+                        let t = &self.vom_spare[spare];
+                        (&t[..k], masked(t))
                     }
-                    (None, None) => (curve.table(&m.vom, &mut sc.tmp), false),
+                    (None, None) => (curve.table(&m.vom, &mut sc.tmp), None),
                 }
             };
             for (r, t, last) in runs {
@@ -1620,7 +1633,7 @@ impl IncrementalEvaluator {
                     best_relay: &sc.best[i][relay][r..t],
                     partners: &sc.partners[i][r..t],
                     vom: vt,
-                    padded,
+                    full,
                     from: r as u16 + s0,
                     last,
                     masks,
@@ -1960,9 +1973,10 @@ fn visit_gain(m: &Mission, pow: &[f32; GAIN_ENTRIES], k: u16, poc: f32) -> f32 {
 }
 
 /// Writes `curve`'s table ([`crate::vom::VomCurve::table`]: `VoM(delta)`
-/// below the plateau) into `out` followed by the plateau's 1.0, and returns
-/// its length with that entry (`None`: `out` has no room for both, as with
-/// `small`).
+/// below the plateau) into `out` followed by the plateau's 1.0, which fills
+/// the rest of `out` (so its first [`VOM_MASKED`] entries are `VoM(delta)`
+/// of every `delta` below that), and returns the table's length with one
+/// 1.0 (`None`: `out` has no room for both, as with `small`).
 fn padded_table(
     curve: &crate::vom::VomCurve,
     vom: &crate::vom::Vom,
@@ -1972,9 +1986,16 @@ fn padded_table(
         .get_mut(..MAX_STEPS + 1)
         .and_then(|t| <&mut [f32; MAX_STEPS + 1]>::try_from(t).ok())?;
     let k = curve.table(vom, t).len();
-    let p = out.get_mut(k)?;
-    *p = 1.0;
+    out.get_mut(k..).filter(|p| !p.is_empty())?.fill(1.0);
     Some(k + 1)
+}
+
+/// The first [`VOM_MASKED`] entries of a table of `vom_tab` or
+/// `vom_spare` ([`padded_table`]'s: `VoM(delta)` of every `delta` below
+/// [`VOM_MASKED`]); `None` where tables have fewer entries (none).
+#[inline(always)]
+fn masked(t: &[f32; VOM_ENTRIES]) -> Option<&[f32; VOM_MASKED]> {
+    t.get(..VOM_MASKED).and_then(|t| t.try_into().ok())
 }
 
 /// `cells[s] = xs[s] + ys[s]`: the cells at `x` and `y * width`.
@@ -2044,8 +2065,9 @@ struct AgentSteps<'a> {
     partners: &'a [u32],
     /// `VoM(delta)` for `delta = 0..vom.len()`, 1 from there on.
     vom: &'a [f32],
-    /// `vom` ends in the plateau's 1.0 ([`padded_table`]).
-    padded: bool,
+    /// The table `vom` starts, filled with the plateau's 1.0 to
+    /// [`VOM_MASKED`] entries ([`padded_table`]; `None`: `vom` alone).
+    full: Option<&'a [f32; VOM_MASKED]>,
     /// The mission step of the first entry.
     from: u16,
     /// The last exchange of each kind (ETD, relay) before `from`.
@@ -2067,33 +2089,39 @@ impl AgentSteps<'_> {
     // instructions per candidate there).
     #[inline(never)]
     fn rewards(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
-        // The steps since each last exchange stay below `u16::MAX` over the
-        // run (at most one more per step): counted in usize with `PAD`.
+        // The steps since each last exchange (at most one more per step)
+        // stay below the full table's entries over the run: read masked
+        // from it (`MASK`), counted in usize.
         let n = out.len();
-        let no_wrap = self
+        let fits = self
             .last
             .iter()
-            .all(|&l| self.from.wrapping_sub(l) as usize + n < u16::MAX as usize);
-        if !self.padded || self.vom.is_empty() || !no_wrap {
-            self.rewards_of::<false>(out, term);
-        } else {
-            self.rewards_of::<true>(out, term);
+            .all(|&l| self.from.wrapping_sub(l) as usize + n < VOM_MASKED);
+        match self.full {
+            Some(full) if fits => self.rewards_of::<true>(full, out, term),
+            _ => self.rewards_of::<false>(&[1.0; VOM_MASKED], out, term),
         }
     }
 
-    /// [`AgentSteps::rewards`] with a table that ends in the plateau's 1.0
-    /// (`PAD`) or one that stops before the plateau.
+    /// [`AgentSteps::rewards`] with the steps since each exchange below
+    /// [`VOM_MASKED`] and `full`, the whole table (`MASK`), or with `vom`
+    /// alone (`full` unread).
     #[inline(always)]
-    fn rewards_of<const PAD: bool>(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
+    fn rewards_of<const MASK: bool>(
+        &self,
+        full: &[f32; VOM_MASKED],
+        out: &mut [f32],
+        term: impl Fn(f32, f32, f32) -> f32,
+    ) {
         if self.role_based {
-            self.rewards_in::<true, false, false, PAD>(out, term);
+            self.rewards_in::<true, false, false, MASK>(full, out, term);
         } else if self.single && self.w[0] == 1.0 {
             // `1.0 * x == x` for every `x` (never NaN): the weight's product folds away.
-            self.rewards_in::<false, true, true, PAD>(out, term);
+            self.rewards_in::<false, true, true, MASK>(full, out, term);
         } else if self.single {
-            self.rewards_in::<false, true, false, PAD>(out, term);
+            self.rewards_in::<false, true, false, MASK>(full, out, term);
         } else {
-            self.rewards_in::<false, false, false, PAD>(out, term);
+            self.rewards_in::<false, false, false, MASK>(full, out, term);
         }
     }
 
@@ -2111,24 +2139,28 @@ impl AgentSteps<'_> {
     /// [`AgentSteps::rewards`] with `role_based` fixed (`ROLE`; without
     /// roles, one VoM, reset by any exchange, serves both terms) and, with
     /// `SINGLE` ([`AgentSteps::single_term`]), the explorer term alone, with
-    /// `UNIT` its weight `w1 = 1.0`; with `PAD` a table (not empty) that ends
-    /// in the plateau's 1.0, read at `min(delta, last)` (the same values).
+    /// `UNIT` its weight `w1 = 1.0`; with `MASK` the steps since each
+    /// exchange below [`VOM_MASKED`], the VoM read from `full` masked (the
+    /// same values as `vom`'s, 1.0 after them).
     #[inline(always)]
-    fn rewards_in<const ROLE: bool, const SINGLE: bool, const UNIT: bool, const PAD: bool>(
+    fn rewards_in<const ROLE: bool, const SINGLE: bool, const UNIT: bool, const MASK: bool>(
         &self,
+        full: &[f32; VOM_MASKED],
         out: &mut [f32],
         term: impl Fn(f32, f32, f32) -> f32,
     ) {
         let vom = self.vom;
-        let last = vom.len().saturating_sub(1);
         let vom_at = |delta: usize| {
-            let d = if PAD { delta.min(last) } else { delta };
-            vom.get(d).copied().unwrap_or(1.0)
+            if MASK {
+                full[delta & (VOM_MASKED - 1)]
+            } else {
+                vom.get(delta).copied().unwrap_or(1.0)
+            }
         };
-        // One step more (in u16 as the steps are; with `PAD` the run's counts
-        // stay below `u16::MAX`, [`AgentSteps::rewards`]: no wrap, so in usize).
+        // One step more (in u16 as the steps are; with `MASK` the run's
+        // counts stay below `VOM_MASKED`, [`AgentSteps::rewards`]: in usize).
         let next = |delta: usize| {
-            if PAD {
+            if MASK {
                 delta + 1
             } else {
                 (delta as u16).wrapping_add(1) as usize
@@ -2152,19 +2184,15 @@ impl AgentSteps<'_> {
         let mut step = |ce: f32, cr: f32, p: u32| -> f32 {
             let vom_etd = vom_at(delta_etd);
             let vom_relay = if ROLE { vom_at(delta_relay) } else { vom_etd };
-            let te = if ce > NO_LINK {
-                term(w1, vom_etd, ce)
-            } else {
-                0.0
-            };
+            // Each term computed, then kept where there is a link (a select,
+            // not a branch: the four steps' products are one vector).
+            let te = term(w1, vom_etd, ce);
+            let te = if ce > NO_LINK { te } else { 0.0 };
             let c = if SINGLE {
                 te
             } else {
-                let tr = if cr > NO_LINK {
-                    term(w2, vom_relay, cr)
-                } else {
-                    0.0
-                };
+                let tr = term(w2, vom_relay, cr);
+                let tr = if cr > NO_LINK { tr } else { 0.0 };
                 te + tr
             };
             delta_etd = if p & etd_mask != 0 {
