@@ -995,15 +995,32 @@ impl IncrementalEvaluator {
     /// UAV agents' indices.
     #[inline]
     fn lifetimes_of(&self, plan: &Plan) -> ([u16; MAX_AGENTS], usize) {
-        let max_len = plan.max_len().min(MAX_STEPS);
+        let paths = &plan.paths[..];
         let mut life = [0u16; MAX_AGENTS];
-        for (i, l) in life.iter_mut().enumerate().take(self.n) {
-            *l = if self.uavs & (1 << i) != 0 {
-                let p = plan.paths.get(self.uav_of[i] as usize);
-                p.map_or(0, |p| p.len().min(MAX_STEPS)) as u16
-            } else {
-                max_len as u16
-            };
+        // The UAV agents' paths, and the longest of them.
+        let mut longest = 0usize;
+        let mut bits = self.uavs;
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize & (MAX_AGENTS - 1);
+            bits &= bits - 1;
+            let p = paths.get(self.uav_of[i] as usize);
+            let l = p.map_or(0, |p| p.len().min(MAX_STEPS));
+            longest = longest.max(l);
+            life[i] = l as u16;
+        }
+        // With as many paths as UAV agents (one each, the mission's UAVs)
+        // the longest path is one of theirs.
+        let max_len = if paths.len() == self.uavs.count_ones() as usize {
+            longest
+        } else {
+            plan.max_len().min(MAX_STEPS)
+        };
+        // Entities: the longest path's.
+        let mut bits = !self.uavs & ((1u32 << self.n) - 1);
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize & (MAX_AGENTS - 1);
+            bits &= bits - 1;
+            life[i] = max_len as u16;
         }
         (life, max_len)
     }
@@ -1250,7 +1267,8 @@ impl IncrementalEvaluator {
                 && self.pos_from[j] == NONE
                 && one.count_ones() == 1
                 && self.n_links[j] >= UPDATE_FROM_LINKS;
-            for (f, t) in [(first, lo), (hi, nl)] {
+            for k in 0..2 {
+                let (f, t) = if k == 0 { (first, lo) } else { (hi, nl) };
                 if f >= t {
                     continue;
                 }
@@ -2255,7 +2273,8 @@ fn sync_to(
     let t = cand.len();
     let l = cached.len();
     let mut to = t;
-    for (mask, before) in masks.into_iter().zip(before) {
+    for k in 0..2 {
+        let (mask, before) = (masks[k], before[k]);
         if mask == 0 {
             continue;
         }
