@@ -60,13 +60,13 @@ const VOM_ENTRIES: usize = if VOM_SMALL { 0 } else { MAX_STEPS + 2 };
 const VOM_SPARES: usize = if VOM_SMALL { 0 } else { 8 };
 /// Entries of a VoM table of `vom_tab` or `vom_spare` that hold
 /// `VoM(delta)` for every `delta` below it, the plateau's 1.0 included
-/// ([`padded_table`] fills the rest with it): a power of two, so the rewards
-/// read a `delta` below it masked, without a bound check or a clamp (1,
-/// unused, where there are no tables).
-const VOM_MASKED: usize = if VOM_SMALL { 1 } else { MAX_STEPS };
+/// ([`padded_table`] fills them with it after the table's values): 256, so
+/// the rewards read a `delta` below it at its low byte, without a bound
+/// check or a clamp (1, unused, where there are no tables).
+const VOM_FULL: usize = if VOM_SMALL { 1 } else { 256 };
 const _: () = assert!(
-    VOM_MASKED.is_power_of_two() && (VOM_SMALL || VOM_MASKED <= VOM_ENTRIES),
-    "a step count below the table is masked into it"
+    VOM_SMALL || VOM_FULL <= VOM_ENTRIES,
+    "the full tables fit the VoM tables"
 );
 const _: () = assert!(
     VOM_SMALL || VOM_SPARES.is_power_of_two(),
@@ -1605,17 +1605,17 @@ impl IncrementalEvaluator {
             let spare = lifetime as usize & VOM_SPARES.wrapping_sub(1);
             let spare_hit = lifetime != NONE && self.spare_key.get(spare) == Some(&lifetime);
             // (`vom_tab`'s and `vom_spare`'s tables end in the plateau's 1.0,
-            // which fills them: `full`, their first `VOM_MASKED` entries.)
-            type Full<'t> = Option<&'t [f32; VOM_MASKED]>;
+            // which fills them: `full`, their first `VOM_FULL` entries.)
+            type Full<'t> = Option<&'t [f32; VOM_FULL]>;
             let (vt, full): (&[f32], Full) = if cached {
                 let t = &self.vom_tab[i];
-                (&t[..self.vom_len[i] as usize], masked(t))
+                (&t[..self.vom_len[i] as usize], full_table(t))
             } else if let Some(o) = other {
                 let t = &self.vom_tab[o];
-                (&t[..self.vom_len[o] as usize], masked(t))
+                (&t[..self.vom_len[o] as usize], full_table(t))
             } else if spare_hit {
                 let t = &self.vom_spare[spare];
-                (&t[..self.spare_len[spare] as usize], masked(t))
+                (&t[..self.spare_len[spare] as usize], full_table(t))
             } else {
                 let curve = m.vom.curve(lifetime);
                 let slot = match self.vom_tab.get_mut(i) {
@@ -1630,13 +1630,13 @@ impl IncrementalEvaluator {
                     (Some(k), _) => {
                         self.vom_key[i] = lifetime;
                         self.vom_len[i] = k as u16;
-                        (&self.vom_tab[i][..k], masked(&self.vom_tab[i]))
+                        (&self.vom_tab[i][..k], full_table(&self.vom_tab[i]))
                     }
                     (None, Some(k)) => {
                         self.spare_key[spare] = lifetime;
                         self.spare_len[spare] = k as u16;
                         let t = &self.vom_spare[spare];
-                        (&t[..k], masked(t))
+                        (&t[..k], full_table(t))
                     }
                     (None, None) => (curve.table(&m.vom, &mut sc.tmp), None),
                 }
@@ -1991,10 +1991,10 @@ fn visit_gain(m: &Mission, pow: &[f32; GAIN_ENTRIES], k: u16, poc: f32) -> f32 {
 }
 
 /// Writes `curve`'s table ([`crate::vom::VomCurve::table`]: `VoM(delta)`
-/// below the plateau) into `out` followed by the plateau's 1.0, which fills
-/// the rest of `out` (so its first [`VOM_MASKED`] entries are `VoM(delta)`
-/// of every `delta` below that), and returns the table's length with one
-/// 1.0 (`None`: `out` has no room for both, as with `small`).
+/// below the plateau) into `out` followed by the plateau's 1.0, at least
+/// once and up to [`VOM_FULL`] entries in all (so those are `VoM(delta)`
+/// of every `delta` below it), and returns the table's length with one
+/// 1.0 (`None`: `out` has no room for them, as with `small`).
 fn padded_table(
     curve: &crate::vom::VomCurve,
     vom: &crate::vom::Vom,
@@ -2004,16 +2004,17 @@ fn padded_table(
         .get_mut(..MAX_STEPS + 1)
         .and_then(|t| <&mut [f32; MAX_STEPS + 1]>::try_from(t).ok())?;
     let k = curve.table(vom, t).len();
-    out.get_mut(k..).filter(|p| !p.is_empty())?.fill(1.0);
+    let end = (k + 1).max(VOM_FULL);
+    out.get_mut(k..end)?.fill(1.0);
     Some(k + 1)
 }
 
-/// The first [`VOM_MASKED`] entries of a table of `vom_tab` or
+/// The first [`VOM_FULL`] entries of a table of `vom_tab` or
 /// `vom_spare` ([`padded_table`]'s: `VoM(delta)` of every `delta` below
-/// [`VOM_MASKED`]); `None` where tables have fewer entries (none).
+/// [`VOM_FULL`]); `None` where tables have fewer entries (none).
 #[inline(always)]
-fn masked(t: &[f32; VOM_ENTRIES]) -> Option<&[f32; VOM_MASKED]> {
-    t.get(..VOM_MASKED).and_then(|t| t.try_into().ok())
+fn full_table(t: &[f32; VOM_ENTRIES]) -> Option<&[f32; VOM_FULL]> {
+    t.get(..VOM_FULL).and_then(|t| t.try_into().ok())
 }
 
 /// `cells[s] = xs[s] + ys[s]`: the cells at `x` and `y * width`.
@@ -2084,8 +2085,8 @@ struct AgentSteps<'a> {
     /// `VoM(delta)` for `delta = 0..vom.len()`, 1 from there on.
     vom: &'a [f32],
     /// The table `vom` starts, filled with the plateau's 1.0 to
-    /// [`VOM_MASKED`] entries ([`padded_table`]; `None`: `vom` alone).
-    full: Option<&'a [f32; VOM_MASKED]>,
+    /// [`VOM_FULL`] entries ([`padded_table`]; `None`: `vom` alone).
+    full: Option<&'a [f32; VOM_FULL]>,
     /// The mission step of the first entry.
     from: u16,
     /// The last exchange of each kind (ETD, relay) before `from`.
@@ -2108,38 +2109,38 @@ impl AgentSteps<'_> {
     #[inline(never)]
     fn rewards(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
         // The steps since each last exchange (at most one more per step)
-        // stay below the full table's entries over the run: read masked
-        // from it (`MASK`), counted in usize.
+        // stay below the full table's entries over the run: read from it at
+        // their low byte (`FULL`), counted in usize.
         let n = out.len();
         let fits = self
             .last
             .iter()
-            .all(|&l| self.from.wrapping_sub(l) as usize + n < VOM_MASKED);
+            .all(|&l| self.from.wrapping_sub(l) as usize + n < VOM_FULL);
         match self.full {
             Some(full) if fits => self.rewards_of::<true>(full, out, term),
-            _ => self.rewards_of::<false>(&[1.0; VOM_MASKED], out, term),
+            _ => self.rewards_of::<false>(&[1.0; VOM_FULL], out, term),
         }
     }
 
     /// [`AgentSteps::rewards`] with the steps since each exchange below
-    /// [`VOM_MASKED`] and `full`, the whole table (`MASK`), or with `vom`
+    /// [`VOM_FULL`] and `full`, the whole table (`FULL`), or with `vom`
     /// alone (`full` unread).
     #[inline(always)]
-    fn rewards_of<const MASK: bool>(
+    fn rewards_of<const FULL: bool>(
         &self,
-        full: &[f32; VOM_MASKED],
+        full: &[f32; VOM_FULL],
         out: &mut [f32],
         term: impl Fn(f32, f32, f32) -> f32,
     ) {
         if self.role_based {
-            self.rewards_in::<true, false, false, MASK>(full, out, term);
+            self.rewards_in::<true, false, false, FULL>(full, out, term);
         } else if self.single && self.w[0] == 1.0 {
             // `1.0 * x == x` for every `x` (never NaN): the weight's product folds away.
-            self.rewards_in::<false, true, true, MASK>(full, out, term);
+            self.rewards_in::<false, true, true, FULL>(full, out, term);
         } else if self.single {
-            self.rewards_in::<false, true, false, MASK>(full, out, term);
+            self.rewards_in::<false, true, false, FULL>(full, out, term);
         } else {
-            self.rewards_in::<false, false, false, MASK>(full, out, term);
+            self.rewards_in::<false, false, false, FULL>(full, out, term);
         }
     }
 
@@ -2157,28 +2158,29 @@ impl AgentSteps<'_> {
     /// [`AgentSteps::rewards`] with `role_based` fixed (`ROLE`; without
     /// roles, one VoM, reset by any exchange, serves both terms) and, with
     /// `SINGLE` ([`AgentSteps::single_term`]), the explorer term alone, with
-    /// `UNIT` its weight `w1 = 1.0`; with `MASK` the steps since each
-    /// exchange below [`VOM_MASKED`], the VoM read from `full` masked (the
-    /// same values as `vom`'s, 1.0 after them).
+    /// `UNIT` its weight `w1 = 1.0`; with `FULL` the steps since each
+    /// exchange below [`VOM_FULL`], the VoM read from `full` at their low
+    /// byte (the same values as `vom`'s, 1.0 after them).
     #[inline(always)]
-    fn rewards_in<const ROLE: bool, const SINGLE: bool, const UNIT: bool, const MASK: bool>(
+    fn rewards_in<const ROLE: bool, const SINGLE: bool, const UNIT: bool, const FULL: bool>(
         &self,
-        full: &[f32; VOM_MASKED],
+        full: &[f32; VOM_FULL],
         out: &mut [f32],
         term: impl Fn(f32, f32, f32) -> f32,
     ) {
         let vom = self.vom;
         let vom_at = |delta: usize| {
-            if MASK {
-                full[delta & (VOM_MASKED - 1)]
+            if FULL {
+                // (`full` has 256 entries where it is read: no check.)
+                full.get(usize::from(delta as u8)).copied().unwrap_or(1.0)
             } else {
                 vom.get(delta).copied().unwrap_or(1.0)
             }
         };
-        // One step more (in u16 as the steps are; with `MASK` the run's
-        // counts stay below `VOM_MASKED`, [`AgentSteps::rewards`]: in usize).
+        // One step more (in u16 as the steps are; with `FULL` the run's
+        // counts stay below `VOM_FULL`, [`AgentSteps::rewards`]: in usize).
         let next = |delta: usize| {
-            if MASK {
+            if FULL {
                 delta + 1
             } else {
                 (delta as u16).wrapping_add(1) as usize
