@@ -87,6 +87,12 @@ const _: () = assert!(
     "a visit count is masked into the gains' table"
 );
 
+/// Cells of the visit table at the checkpoint step
+/// ([`IncrementalEvaluator::visits_mid`]): none on bare-metal targets and
+/// with the `small` capacities (whose memory it would grow by 512 B; the
+/// visits before a step are then counted from the start or the end only).
+const CHECK_CELLS: usize = if GAIN_SMALL { 0 } else { MAX_CELLS };
+
 /// Links from which an agent whose only changed link is a moved UAV's
 /// updates its cached best CSIs and partners instead of re-folding them
 /// ([`IncrementalEvaluator::update_links_of`]).
@@ -303,6 +309,12 @@ pub struct IncrementalEvaluator {
     ys: [[u16; CACHE_STEPS]; MAX_AGENTS],
     /// Explorers' visits of each cell over the whole plan.
     visits: [u16; CACHE_CELLS],
+    /// Explorers' visits of each cell before step `mid` (a checkpoint near
+    /// the middle of the plan, [`NONE`]: none), so a candidate's visits
+    /// before its first changed step are counted from the nearest of the
+    /// start, `mid` and the end.
+    visits_mid: [u16; CHECK_CELLS],
+    mid: u16,
     /// Cells of the grid (`width * height`, at most `MAX_CELLS`).
     n_cells: usize,
     gain: [f32; CACHE_STEPS],
@@ -428,6 +440,8 @@ impl IncrementalEvaluator {
             xs: [[0; CACHE_STEPS]; MAX_AGENTS],
             ys: [[0; CACHE_STEPS]; MAX_AGENTS],
             visits: [0; CACHE_CELLS],
+            visits_mid: [0; CHECK_CELLS],
+            mid: NONE,
             n_cells: 0,
             gain: [0.0; CACHE_STEPS],
             reward: [0.0; CACHE_STEPS],
@@ -599,6 +613,7 @@ impl IncrementalEvaluator {
         self.max_len = 0;
         self.n_cells = m.grid.len().min(MAX_CELLS);
         self.visits.fill(0);
+        self.mid = NONE;
         self.scratch.visits.fill(0);
         self.propose(m, plan, &PlanChange::ALL);
         self.accept();
@@ -708,7 +723,30 @@ impl IncrementalEvaluator {
             // steps before it counted into the scratch's table (all zero
             // between evaluations), or the cached plan's visits less its later
             // ones (the same counts).
-            if 2 * gain_from <= max_len {
+            // Or the checkpoint's visits and those between it and `gain_from`.
+            let mid = self.mid as usize;
+            let near_mid = CHECK_CELLS > 0
+                && mid != NONE as usize
+                && gain_from.abs_diff(mid) < gain_from.min(max_len - gain_from.min(max_len));
+            if near_mid {
+                let nc = self.n_cells.min(CHECK_CELLS);
+                let v = &mut self.scratch.visits;
+                v[..nc].copy_from_slice(&self.visits_mid[..nc]);
+                let (ex, ex0) = (self.explorers, self.explorers_at_0);
+                if gain_from >= mid {
+                    let r = (mid, gain_from);
+                    // (Counts stay below `MAX_VISITS`: no wrap.)
+                    for_visits(&self.cells, ex, ex0, r, &self.life, |c| {
+                        v[c] = v[c].wrapping_add(1)
+                    });
+                } else {
+                    let r = (gain_from, mid);
+                    // (A cell of the plan is counted: no wrap.)
+                    for_visits(&self.cells, ex, ex0, r, &self.life, |c| {
+                        v[c] = v[c].wrapping_sub(1)
+                    });
+                }
+            } else if 2 * gain_from <= max_len {
                 visit_before(
                     &mut self.scratch.visits,
                     &self.cells,
@@ -1066,6 +1104,21 @@ impl IncrementalEvaluator {
             self.visits[..nc].copy_from_slice(&self.scratch.visits[..nc]);
             // The scratch's visit table is all zero between evaluations.
             self.scratch.visits[..nc].fill(0);
+            // The checkpoint anew where the visits before it changed (the
+            // plan's visits less those from it on; the candidate's cells).
+            if CHECK_CELLS > 0 && (self.mid == NONE || self.gain_from < self.mid as usize) {
+                let mid = n_max / 2;
+                let nc = nc.min(CHECK_CELLS);
+                let v = &mut self.visits_mid;
+                v[..nc].copy_from_slice(&self.visits[..nc]);
+                let (ex, ex0) = (self.explorers, self.explorers_at_0);
+                let r = (mid, usize::MAX);
+                // (A cell of the plan is counted: no wrap.)
+                for_visits(&self.cells, ex, ex0, r, &self.n_life, |c| {
+                    v[c] = v[c].wrapping_sub(1)
+                });
+                self.mid = mid as u16;
+            }
         }
         if self.reward_from < n_max {
             let r = self.reward_from..n_max;
