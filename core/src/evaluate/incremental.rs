@@ -837,17 +837,44 @@ impl IncrementalEvaluator {
                 .unwrap_or(0)
                 .clamp(from, n_max.max(from));
             // Teams of up to 8 explorers with the explorer loop unrolled.
-            let row = |k: usize| &cells[explorers[k] as usize][from..all];
+            // The explorers' rows from an array of their indices (its map
+            // inlined; `array::from_fn` of the indices was a call).
+            let row = |e: u8| &cells[e as usize & (MAX_AGENTS - 1)][from..all];
+            let ids = |n: usize| &list[..n];
             let gain_run = &mut gain[from..all];
             match explorers.len() {
-                1 => run_gains::<1>(m, pow, core::array::from_fn(row), visits, gain_run),
-                2 => run_gains::<2>(m, pow, core::array::from_fn(row), visits, gain_run),
-                3 => run_gains::<3>(m, pow, core::array::from_fn(row), visits, gain_run),
-                4 => run_gains::<4>(m, pow, core::array::from_fn(row), visits, gain_run),
-                5 => run_gains::<5>(m, pow, core::array::from_fn(row), visits, gain_run),
-                6 => run_gains::<6>(m, pow, core::array::from_fn(row), visits, gain_run),
-                7 => run_gains::<7>(m, pow, core::array::from_fn(row), visits, gain_run),
-                8 => run_gains::<8>(m, pow, core::array::from_fn(row), visits, gain_run),
+                1 => {
+                    let ids: [u8; 1] = ids(1).try_into().unwrap_or([0; 1]);
+                    run_gains::<1>(m, pow, ids.map(row), visits, gain_run)
+                }
+                2 => {
+                    let ids: [u8; 2] = ids(2).try_into().unwrap_or([0; 2]);
+                    run_gains::<2>(m, pow, ids.map(row), visits, gain_run)
+                }
+                3 => {
+                    let ids: [u8; 3] = ids(3).try_into().unwrap_or([0; 3]);
+                    run_gains::<3>(m, pow, ids.map(row), visits, gain_run)
+                }
+                4 => {
+                    let ids: [u8; 4] = ids(4).try_into().unwrap_or([0; 4]);
+                    run_gains::<4>(m, pow, ids.map(row), visits, gain_run)
+                }
+                5 => {
+                    let ids: [u8; 5] = ids(5).try_into().unwrap_or([0; 5]);
+                    run_gains::<5>(m, pow, ids.map(row), visits, gain_run)
+                }
+                6 => {
+                    let ids: [u8; 6] = ids(6).try_into().unwrap_or([0; 6]);
+                    run_gains::<6>(m, pow, ids.map(row), visits, gain_run)
+                }
+                7 => {
+                    let ids: [u8; 7] = ids(7).try_into().unwrap_or([0; 7]);
+                    run_gains::<7>(m, pow, ids.map(row), visits, gain_run)
+                }
+                8 => {
+                    let ids: [u8; 8] = ids(8).try_into().unwrap_or([0; 8]);
+                    run_gains::<8>(m, pow, ids.map(row), visits, gain_run)
+                }
                 _ => {
                     for s in from..all {
                         let mut poc_gain = 0.0f32;
@@ -1372,8 +1399,7 @@ impl IncrementalEvaluator {
                 // (indices from `first`).
                 let (a, b) = (0..lo - first, hi - first..nl - first);
                 let [fa, la, fb, lb] = if self.same_groups & (1 << j) != 0 {
-                    let differs = |d: usize| n0[d].to_bits() != o0[d].to_bits() || np[d] != op[d];
-                    diff_runs(differs, nl - first, a, b)
+                    diff_runs_one(n0, o0, np, op, a, b)
                 } else {
                     let differs = |d: usize| {
                         n0[d].to_bits() != o0[d].to_bits()
@@ -2454,6 +2480,43 @@ fn diff_runs(
     let la = fa.and_then(|d0| (d0..a.end).rev().find(|&d| differs(d)));
     let fb = b.clone().find(|&d| differs(d));
     let lb = fb.and_then(|d0| (d0..b.end).rev().find(|&d| differs(d)));
+    [fa, la, fb, lb]
+}
+
+/// [`diff_runs`] of the steps where an agent's one best-CSI table `n0`
+/// differs from `o0` (bit for bit) or its partners `np` from `op`: each
+/// search over the slices zipped (no bound checks), a step's test one
+/// compare of the two differences' bits.
+#[inline(always)]
+fn diff_runs_one(
+    n0: &[f32],
+    o0: &[f32],
+    np: &[u32],
+    op: &[u32],
+    a: core::ops::Range<usize>,
+    b: core::ops::Range<usize>,
+) -> [Option<usize>; 4] {
+    let len = n0.len().min(o0.len()).min(np.len()).min(op.len());
+    let find = |r: core::ops::Range<usize>, back: bool| {
+        let r = r.start.min(len)..r.end.min(len);
+        let (n0, o0) = (&n0[r.clone()], &o0[r.clone()]);
+        let (np, op) = (&np[r.clone()], &op[r.clone()]);
+        let mut steps = n0
+            .iter()
+            .zip(o0)
+            .zip(np.iter().zip(op))
+            .map(|((n, o), (p, q))| (n.to_bits() ^ o.to_bits()) | (p ^ q) != 0);
+        let d = if back {
+            steps.rposition(|x| x)
+        } else {
+            steps.position(|x| x)
+        };
+        d.map(|d| r.start + d)
+    };
+    let fa = find(a.clone(), false);
+    let la = fa.and_then(|d0| find(d0..a.end, true));
+    let fb = find(b.clone(), false);
+    let lb = fb.and_then(|d0| find(d0..b.end, true));
     [fa, la, fb, lb]
 }
 
