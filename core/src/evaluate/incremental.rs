@@ -2125,7 +2125,34 @@ fn sum_steps(
     match reward {
         Some(reward) => {
             let reward = &reward[..n];
-            for s in 0..n {
+            // Four steps at a time: their products first (independent of
+            // the sums: one vector), then the sums in step order.
+            let four = n - n % 4;
+            let quads = discount[..four]
+                .chunks_exact(4)
+                .zip(gain[..four].chunks_exact(4))
+                .zip(reward[..four].chunks_exact(4))
+                .zip(
+                    e_out[..four]
+                        .chunks_exact_mut(4)
+                        .zip(j_out[..four].chunks_exact_mut(4)),
+                );
+            for (((d, g), r), (eo, jo)) in quads {
+                let dp = [d[0] * g[0], d[1] * g[1], d[2] * g[2], d[3] * g[3]];
+                let w = [
+                    dp[0] * (1.0 + r[0]),
+                    dp[1] * (1.0 + r[1]),
+                    dp[2] * (1.0 + r[2]),
+                    dp[3] * (1.0 + r[3]),
+                ];
+                for k in 0..4 {
+                    e += dp[k];
+                    j += w[k];
+                    eo[k] = e;
+                    jo[k] = j;
+                }
+            }
+            for s in four..n {
                 let dp = discount[s] * gain[s];
                 e += dp;
                 j += dp * (1.0 + reward[s]);
