@@ -92,6 +92,9 @@ const _: () = assert!(
 /// with the `small` capacities (whose memory it would grow by 512 B; the
 /// visits before a step are then counted from the start or the end only).
 const CHECK_CELLS: usize = if GAIN_SMALL { 0 } else { MAX_CELLS };
+/// The checkpoint's step, one where there is a checkpoint table (none: no
+/// field to carry, as on bare-metal targets).
+const CHECK_STEPS: usize = if GAIN_SMALL { 0 } else { 1 };
 
 /// Links from which an agent whose only changed link is a moved UAV's
 /// updates its cached best CSIs and partners instead of re-folding them
@@ -309,12 +312,13 @@ pub struct IncrementalEvaluator {
     ys: [[u16; CACHE_STEPS]; MAX_AGENTS],
     /// Explorers' visits of each cell over the whole plan.
     visits: [u16; CACHE_CELLS],
-    /// Explorers' visits of each cell before step `mid` (a checkpoint near
-    /// the middle of the plan, [`NONE`]: none), so a candidate's visits
-    /// before its first changed step are counted from the nearest of the
-    /// start, `mid` and the end.
+    /// Explorers' visits of each cell before step `mid[0]` (a checkpoint
+    /// near the middle of the plan, [`NONE`]: none; `mid` empty where there
+    /// is no checkpoint table), so a candidate's visits before its first
+    /// changed step are counted from the nearest of the start, the
+    /// checkpoint and the end.
     visits_mid: [u16; CHECK_CELLS],
-    mid: u16,
+    mid: [u16; CHECK_STEPS],
     /// Cells of the grid (`width * height`, at most `MAX_CELLS`).
     n_cells: usize,
     gain: [f32; CACHE_STEPS],
@@ -441,7 +445,7 @@ impl IncrementalEvaluator {
             ys: [[0; CACHE_STEPS]; MAX_AGENTS],
             visits: [0; CACHE_CELLS],
             visits_mid: [0; CHECK_CELLS],
-            mid: NONE,
+            mid: [NONE; CHECK_STEPS],
             n_cells: 0,
             gain: [0.0; CACHE_STEPS],
             reward: [0.0; CACHE_STEPS],
@@ -613,7 +617,7 @@ impl IncrementalEvaluator {
         self.max_len = 0;
         self.n_cells = m.grid.len().min(MAX_CELLS);
         self.visits.fill(0);
-        self.mid = NONE;
+        self.mid = [NONE; CHECK_STEPS];
         self.scratch.visits.fill(0);
         self.propose(m, plan, &PlanChange::ALL);
         self.accept();
@@ -724,7 +728,7 @@ impl IncrementalEvaluator {
             // between evaluations), or the cached plan's visits less its later
             // ones (the same counts).
             // Or the checkpoint's visits and those between it and `gain_from`.
-            let mid = self.mid as usize;
+            let mid = self.mid.first().map_or(NONE, |&m| m) as usize;
             let near_mid = CHECK_CELLS > 0
                 && mid != NONE as usize
                 && gain_from.abs_diff(mid) < gain_from.min(max_len - gain_from.min(max_len));
@@ -1133,7 +1137,8 @@ impl IncrementalEvaluator {
             self.scratch.visits[..nc].fill(0);
             // The checkpoint anew where the visits before it changed (the
             // plan's visits less those from it on; the candidate's cells).
-            if CHECK_CELLS > 0 && (self.mid == NONE || self.gain_from < self.mid as usize) {
+            let old_mid = self.mid.first().map_or(0, |&m| m);
+            if CHECK_CELLS > 0 && (old_mid == NONE || self.gain_from < old_mid as usize) {
                 let mid = n_max / 2;
                 let nc = nc.min(CHECK_CELLS);
                 let v = &mut self.visits_mid;
@@ -1144,7 +1149,7 @@ impl IncrementalEvaluator {
                 for_visits(&self.cells, ex, ex0, r, &self.n_life, |c| {
                     v[c] = v[c].wrapping_sub(1)
                 });
-                self.mid = mid as u16;
+                self.mid.fill(mid as u16);
             }
         }
         if self.reward_from < n_max {
