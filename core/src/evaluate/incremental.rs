@@ -253,9 +253,10 @@ impl Link {
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
 /// nothing between candidates and may be lent out (bounded by the
-/// capacities: 1,070,872 bytes in all at the default capacity, 29,712 with
-/// `small`, on x86-64; on bare-metal targets, which evaluate in full, only
-/// the scratch).
+/// capacities: 1,093,560 bytes in all at the default capacity, 29,712 with
+/// `small`, on x86-64, of which 16 KiB of spare VoM tables and the 8 KiB
+/// visit checkpoint are not carried with `small`; on bare-metal targets,
+/// which evaluate in full, only the scratch).
 #[derive(Clone)]
 pub struct IncrementalEvaluator {
     /// The plan has fewer paths than the mission has UAVs: `J` is 0.

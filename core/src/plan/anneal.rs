@@ -167,7 +167,7 @@ pub struct ChainStatus {
     pub state: State,
 }
 
-/// One annealing chain with all its memory inline (1,412,520 B on x86-64 at
+/// One annealing chain with all its memory inline (1,435,208 B on x86-64 at
 /// the default capacity, 45,048 B with `small`; most of it the incremental
 /// evaluator's cache, which bare-metal targets do not carry; 32 KiB and
 /// 1.5 KiB of it are the commitments of a group replan, 64 KiB the repair's
