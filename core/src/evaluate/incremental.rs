@@ -65,7 +65,7 @@ const VOM_SPARES: usize = if VOM_SMALL { 0 } else { 8 };
 /// check or a clamp (1, unused, where there are no tables).
 const VOM_FULL: usize = if VOM_SMALL { 1 } else { 256 };
 const _: () = assert!(
-    VOM_SMALL || VOM_FULL <= VOM_ENTRIES,
+    VOM_SMALL || VOM_ENTRIES.checked_sub(VOM_FULL).is_some(),
     "the full tables fit the VoM tables"
 );
 const _: () = assert!(
@@ -730,11 +730,11 @@ impl IncrementalEvaluator {
             // ones (the same counts).
             // Or the checkpoint's visits and those between it and `gain_from`.
             let mid = self.mid.first().map_or(NONE, |&m| m) as usize;
-            let near_mid = CHECK_CELLS > 0
+            let near_mid = !GAIN_SMALL
                 && mid != NONE as usize
                 && gain_from.abs_diff(mid) < gain_from.min(max_len - gain_from.min(max_len));
             if near_mid {
-                let nc = self.n_cells.min(CHECK_CELLS);
+                let nc = self.n_cells.min(self.visits_mid.len());
                 let v = &mut self.scratch.visits;
                 v[..nc].copy_from_slice(&self.visits_mid[..nc]);
                 let (ex, ex0) = (self.explorers, self.explorers_at_0);
@@ -1139,9 +1139,9 @@ impl IncrementalEvaluator {
             // The checkpoint anew where the visits before it changed (the
             // plan's visits less those from it on; the candidate's cells).
             let old_mid = self.mid.first().map_or(0, |&m| m);
-            if CHECK_CELLS > 0 && (old_mid == NONE || self.gain_from < old_mid as usize) {
+            if !GAIN_SMALL && (old_mid == NONE || self.gain_from < old_mid as usize) {
                 let mid = n_max / 2;
-                let nc = nc.min(CHECK_CELLS);
+                let nc = nc.min(self.visits_mid.len());
                 let v = &mut self.visits_mid;
                 v[..nc].copy_from_slice(&self.visits[..nc]);
                 let (ex, ex0) = (self.explorers, self.explorers_at_0);
