@@ -1290,7 +1290,17 @@ impl IncrementalEvaluator {
                 match table {
                     // Offsets are below the grid's cells: masked, the same entries.
                     Some(t) => {
-                        for (c, &o) in out[f..len].iter_mut().zip(offs.iter()) {
+                        // Four steps at a time (one loop's counting for them).
+                        let out = &mut out[f..len];
+                        let four = out.len() - out.len() % 4;
+                        let (quads, rest) = out.split_at_mut(four);
+                        let (oq, or) = offs.split_at(four.min(offs.len()));
+                        for (c, o) in quads.chunks_exact_mut(4).zip(oq.chunks_exact(4)) {
+                            for k in 0..4 {
+                                c[k] = t[o[k] as usize & (MAX_CELLS - 1)];
+                            }
+                        }
+                        for (c, &o) in rest.iter_mut().zip(or) {
                             *c = t[o as usize & (MAX_CELLS - 1)];
                         }
                     }
