@@ -1136,10 +1136,39 @@ impl IncrementalEvaluator {
             self.visits[..nc].copy_from_slice(&self.scratch.visits[..nc]);
             // The scratch's visit table is all zero between evaluations.
             self.scratch.visits[..nc].fill(0);
-            // The checkpoint anew where the visits before it changed (the
-            // plan's visits less those from it on; the candidate's cells).
+            // The checkpoint where the visits before it changed: by the
+            // changed UAVs' visits before it when only UAVs' visits changed
+            // (the cached plan's cells from their coordinates in the
+            // scratch, the candidate's in `cells`), else anew (the plan's
+            // visits less those from it on).
             let old_mid = self.mid.first().map_or(0, |&m| m);
-            if !GAIN_SMALL && (old_mid == NONE || self.gain_from < old_mid as usize) {
+            let by_uavs = self.changed & self.explorers & !self.uavs == 0;
+            if !GAIN_SMALL && old_mid != NONE && self.gain_from < old_mid as usize && by_uavs {
+                let mid = old_mid as usize;
+                let v = &mut self.visits_mid;
+                let mut bits = self.changed & self.explorers;
+                while bits != 0 {
+                    let i = bits.trailing_zeros() as usize & (MAX_AGENTS - 1);
+                    bits &= bits - 1;
+                    // (Step 0 counts only the explorers of `explorers_at_0`.)
+                    let z = usize::from(self.explorers_at_0 & (1 << i) == 0);
+                    let f = (self.pos_from[i] as usize).max(z);
+                    let old = mid.min(self.life[i] as usize);
+                    let (xs, ys) = (&self.scratch.xs[i], &self.scratch.ys[i]);
+                    if f < old {
+                        for (&x, &y) in xs[f..old].iter().zip(&ys[f..old]) {
+                            // (A cell of the plan is counted: no wrap.)
+                            let c = cell_index(x + y);
+                            v[c] = v[c].wrapping_sub(1);
+                        }
+                    }
+                    let new = mid.min(self.n_life[i] as usize);
+                    for &c in self.cells[i][f.min(new)..new].iter() {
+                        let c = cell_index(c);
+                        v[c] = v[c].wrapping_add(1);
+                    }
+                }
+            } else if !GAIN_SMALL && (old_mid == NONE || self.gain_from < old_mid as usize) {
                 let mid = n_max / 2;
                 let nc = nc.min(self.visits_mid.len());
                 let v = &mut self.visits_mid;
