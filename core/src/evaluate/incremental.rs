@@ -52,6 +52,26 @@ const CACHE_CELLS: usize = if FULL_ONLY { 0 } else { MAX_CELLS };
 const VOM_SMALL: bool = FULL_ONLY || cfg!(feature = "small");
 const VOM_AGENTS: usize = if VOM_SMALL { 0 } else { MAX_AGENTS };
 const VOM_ENTRIES: usize = if VOM_SMALL { 0 } else { MAX_STEPS + 2 };
+/// Spare VoM tables ([`IncrementalEvaluator::vom_spare`]) for a candidate's
+/// lifetime no agent's slot holds, each kept for the lifetimes of its
+/// residue (a power of two: the lifetime masked): a move's new length comes
+/// back often, and its table is then read, not built again. None where
+/// `vom_tab` has none.
+const VOM_SPARES: usize = if VOM_SMALL { 0 } else { 8 };
+/// Entries of a VoM table of `vom_tab` or `vom_spare` that hold
+/// `VoM(delta)` for every `delta` below it, the plateau's 1.0 included
+/// ([`padded_table`] fills them with it after the table's values): 256, so
+/// the rewards read a `delta` below it at its low byte, without a bound
+/// check or a clamp (1, unused, where there are no tables).
+const VOM_FULL: usize = if VOM_SMALL { 1 } else { 256 };
+const _: () = assert!(
+    VOM_SMALL || VOM_ENTRIES.checked_sub(VOM_FULL).is_some(),
+    "the full tables fit the VoM tables"
+);
+const _: () = assert!(
+    VOM_SMALL || VOM_SPARES.is_power_of_two(),
+    "a lifetime is masked into the spare tables"
+);
 /// Agents of the per-agent link lists only the incremental path reads.
 const CACHE_AGENTS: usize = if FULL_ONLY { 0 } else { MAX_AGENTS };
 /// Entries of the gains' table of `pod * (1 - pod)^k`
@@ -66,6 +86,15 @@ const _: () = assert!(
     GAIN_SMALL || MAX_VISITS.is_power_of_two(),
     "a visit count is masked into the gains' table"
 );
+
+/// Cells of the visit table at the checkpoint step
+/// ([`IncrementalEvaluator::visits_mid`]): none on bare-metal targets and
+/// with the `small` capacities (whose memory it would grow by 512 B; the
+/// visits before a step are then counted from the start or the end only).
+const CHECK_CELLS: usize = if GAIN_SMALL { 0 } else { MAX_CELLS };
+/// The checkpoint's step, one where there is a checkpoint table (none: no
+/// field to carry, as on bare-metal targets).
+const CHECK_STEPS: usize = if GAIN_SMALL { 0 } else { 1 };
 
 /// Links from which an agent whose only changed link is a moved UAV's
 /// updates its cached best CSIs and partners instead of re-folding them
@@ -224,9 +253,10 @@ impl Link {
 /// with the CSI of every pair at every step for the plan and for the
 /// candidate, and an [`Evaluator`] as the candidate's scratch, which holds
 /// nothing between candidates and may be lent out (bounded by the
-/// capacities: 1,070,872 bytes in all at the default capacity, 29,712 with
-/// `small`, on x86-64; on bare-metal targets, which evaluate in full, only
-/// the scratch).
+/// capacities: 1,093,560 bytes in all at the default capacity, 29,712 with
+/// `small`, on x86-64, of which 16 KiB of spare VoM tables and the 8 KiB
+/// visit checkpoint are not carried with `small`; on bare-metal targets,
+/// which evaluate in full, only the scratch).
 #[derive(Clone)]
 pub struct IncrementalEvaluator {
     /// The plan has fewer paths than the mission has UAVs: `J` is 0.
@@ -283,6 +313,13 @@ pub struct IncrementalEvaluator {
     ys: [[u16; CACHE_STEPS]; MAX_AGENTS],
     /// Explorers' visits of each cell over the whole plan.
     visits: [u16; CACHE_CELLS],
+    /// Explorers' visits of each cell before step `mid[0]` (a checkpoint
+    /// near the middle of the plan, [`NONE`]: none; `mid` empty where there
+    /// is no checkpoint table), so a candidate's visits before its first
+    /// changed step are counted from the nearest of the start, the
+    /// checkpoint and the end.
+    visits_mid: [u16; CHECK_CELLS],
+    mid: [u16; CHECK_STEPS],
     /// Cells of the grid (`width * height`, at most `MAX_CELLS`).
     n_cells: usize,
     gain: [f32; CACHE_STEPS],
@@ -307,9 +344,13 @@ pub struct IncrementalEvaluator {
     vom_tab: [[f32; VOM_ENTRIES]; VOM_AGENTS],
     vom_len: [u16; VOM_AGENTS],
     vom_key: [u16; VOM_AGENTS],
-    /// A candidate's VoM table of a lifetime no slot of `vom_tab` holds
-    /// ([`padded_table`]; none where `vom_tab` has none).
-    vom_spare: [f32; VOM_ENTRIES],
+    /// Candidates' VoM tables of lifetimes no slot of `vom_tab` holds
+    /// ([`padded_table`]), the one of lifetime `l` in spare `l % VOM_SPARES`
+    /// (the lifetime `spare_key` of it, [`NONE`]: none yet; its first
+    /// `spare_len` entries); none where `vom_tab` has none.
+    vom_spare: [[f32; VOM_ENTRIES]; VOM_SPARES],
+    spare_key: [u16; VOM_SPARES],
+    spare_len: [u16; VOM_SPARES],
     /// `pod * (1 - pod)^k` of the mission's sensor for every visit count
     /// `k` below [`MAX_VISITS`] (the product [`crate::detection::Sensor::gain`]
     /// takes before the cell's POC, rounded as there: a visit's gain is the
@@ -404,6 +445,8 @@ impl IncrementalEvaluator {
             xs: [[0; CACHE_STEPS]; MAX_AGENTS],
             ys: [[0; CACHE_STEPS]; MAX_AGENTS],
             visits: [0; CACHE_CELLS],
+            visits_mid: [0; CHECK_CELLS],
+            mid: [NONE; CHECK_STEPS],
             n_cells: 0,
             gain: [0.0; CACHE_STEPS],
             reward: [0.0; CACHE_STEPS],
@@ -416,7 +459,9 @@ impl IncrementalEvaluator {
             vom_tab: [[0.0; VOM_ENTRIES]; VOM_AGENTS],
             vom_len: [0; VOM_AGENTS],
             vom_key: [NONE; VOM_AGENTS],
-            vom_spare: [0.0; VOM_ENTRIES],
+            vom_spare: [[0.0; VOM_ENTRIES]; VOM_SPARES],
+            spare_key: [NONE; VOM_SPARES],
+            spare_len: [0; VOM_SPARES],
             gain_pow: [0.0; GAIN_ENTRIES],
             obj: Objective {
                 j: 0.0,
@@ -565,6 +610,7 @@ impl IncrementalEvaluator {
         }
         // No VoM table yet (they are the mission's).
         self.vom_key = [NONE; VOM_AGENTS];
+        self.spare_key = [NONE; VOM_SPARES];
         // The sensor's gains before the POC (`Sensor::gain`'s first product).
         m.sensor.fill_gain_per_poc(&mut self.gain_pow);
         // An empty cached plan, then the whole plan as its change.
@@ -572,6 +618,7 @@ impl IncrementalEvaluator {
         self.max_len = 0;
         self.n_cells = m.grid.len().min(MAX_CELLS);
         self.visits.fill(0);
+        self.mid = [NONE; CHECK_STEPS];
         self.scratch.visits.fill(0);
         self.propose(m, plan, &PlanChange::ALL);
         self.accept();
@@ -681,7 +728,30 @@ impl IncrementalEvaluator {
             // steps before it counted into the scratch's table (all zero
             // between evaluations), or the cached plan's visits less its later
             // ones (the same counts).
-            if 2 * gain_from <= max_len {
+            // Or the checkpoint's visits and those between it and `gain_from`.
+            let mid = self.mid.first().map_or(NONE, |&m| m) as usize;
+            let near_mid = !GAIN_SMALL
+                && mid != NONE as usize
+                && gain_from.abs_diff(mid) < gain_from.min(max_len - gain_from.min(max_len));
+            if near_mid {
+                let nc = self.n_cells.min(self.visits_mid.len());
+                let v = &mut self.scratch.visits;
+                v[..nc].copy_from_slice(&self.visits_mid[..nc]);
+                let (ex, ex0) = (self.explorers, self.explorers_at_0);
+                if gain_from >= mid {
+                    let r = (mid, gain_from);
+                    // (Counts stay below `MAX_VISITS`: no wrap.)
+                    for_visits(&self.cells, ex, ex0, r, &self.life, |c| {
+                        v[c] = v[c].wrapping_add(1)
+                    });
+                } else {
+                    let r = (gain_from, mid);
+                    // (A cell of the plan is counted: no wrap.)
+                    for_visits(&self.cells, ex, ex0, r, &self.life, |c| {
+                        v[c] = v[c].wrapping_sub(1)
+                    });
+                }
+            } else if 2 * gain_from <= max_len {
                 visit_before(
                     &mut self.scratch.visits,
                     &self.cells,
@@ -772,17 +842,44 @@ impl IncrementalEvaluator {
                 .unwrap_or(0)
                 .clamp(from, n_max.max(from));
             // Teams of up to 8 explorers with the explorer loop unrolled.
-            let row = |k: usize| &cells[explorers[k] as usize][from..all];
+            // The explorers' rows from an array of their indices (its map
+            // inlined; `array::from_fn` of the indices was a call).
+            let row = |e: u8| &cells[e as usize & (MAX_AGENTS - 1)][from..all];
+            let ids = |n: usize| &list[..n];
             let gain_run = &mut gain[from..all];
             match explorers.len() {
-                1 => run_gains::<1>(m, pow, core::array::from_fn(row), visits, gain_run),
-                2 => run_gains::<2>(m, pow, core::array::from_fn(row), visits, gain_run),
-                3 => run_gains::<3>(m, pow, core::array::from_fn(row), visits, gain_run),
-                4 => run_gains::<4>(m, pow, core::array::from_fn(row), visits, gain_run),
-                5 => run_gains::<5>(m, pow, core::array::from_fn(row), visits, gain_run),
-                6 => run_gains::<6>(m, pow, core::array::from_fn(row), visits, gain_run),
-                7 => run_gains::<7>(m, pow, core::array::from_fn(row), visits, gain_run),
-                8 => run_gains::<8>(m, pow, core::array::from_fn(row), visits, gain_run),
+                1 => {
+                    let ids: [u8; 1] = ids(1).try_into().unwrap_or([0; 1]);
+                    run_gains::<1>(m, pow, ids.map(row), visits, gain_run)
+                }
+                2 => {
+                    let ids: [u8; 2] = ids(2).try_into().unwrap_or([0; 2]);
+                    run_gains::<2>(m, pow, ids.map(row), visits, gain_run)
+                }
+                3 => {
+                    let ids: [u8; 3] = ids(3).try_into().unwrap_or([0; 3]);
+                    run_gains::<3>(m, pow, ids.map(row), visits, gain_run)
+                }
+                4 => {
+                    let ids: [u8; 4] = ids(4).try_into().unwrap_or([0; 4]);
+                    run_gains::<4>(m, pow, ids.map(row), visits, gain_run)
+                }
+                5 => {
+                    let ids: [u8; 5] = ids(5).try_into().unwrap_or([0; 5]);
+                    run_gains::<5>(m, pow, ids.map(row), visits, gain_run)
+                }
+                6 => {
+                    let ids: [u8; 6] = ids(6).try_into().unwrap_or([0; 6]);
+                    run_gains::<6>(m, pow, ids.map(row), visits, gain_run)
+                }
+                7 => {
+                    let ids: [u8; 7] = ids(7).try_into().unwrap_or([0; 7]);
+                    run_gains::<7>(m, pow, ids.map(row), visits, gain_run)
+                }
+                8 => {
+                    let ids: [u8; 8] = ids(8).try_into().unwrap_or([0; 8]);
+                    run_gains::<8>(m, pow, ids.map(row), visits, gain_run)
+                }
                 _ => {
                     for s in from..all {
                         let mut poc_gain = 0.0f32;
@@ -968,15 +1065,32 @@ impl IncrementalEvaluator {
     /// UAV agents' indices.
     #[inline]
     fn lifetimes_of(&self, plan: &Plan) -> ([u16; MAX_AGENTS], usize) {
-        let max_len = plan.max_len().min(MAX_STEPS);
+        let paths = &plan.paths[..];
         let mut life = [0u16; MAX_AGENTS];
-        for (i, l) in life.iter_mut().enumerate().take(self.n) {
-            *l = if self.uavs & (1 << i) != 0 {
-                let p = plan.paths.get(self.uav_of[i] as usize);
-                p.map_or(0, |p| p.len().min(MAX_STEPS)) as u16
-            } else {
-                max_len as u16
-            };
+        // The UAV agents' paths, and the longest of them.
+        let mut longest = 0usize;
+        let mut bits = self.uavs;
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize & (MAX_AGENTS - 1);
+            bits &= bits - 1;
+            let p = paths.get(self.uav_of[i] as usize);
+            let l = p.map_or(0, |p| p.len().min(MAX_STEPS));
+            longest = longest.max(l);
+            life[i] = l as u16;
+        }
+        // With as many paths as UAV agents (one each, the mission's UAVs)
+        // the longest path is one of theirs.
+        let max_len = if paths.len() == self.uavs.count_ones() as usize {
+            longest
+        } else {
+            plan.max_len().min(MAX_STEPS)
+        };
+        // Entities: the longest path's.
+        let mut bits = !self.uavs & ((1u32 << self.n) - 1);
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize & (MAX_AGENTS - 1);
+            bits &= bits - 1;
+            life[i] = max_len as u16;
         }
         (life, max_len)
     }
@@ -1022,6 +1136,51 @@ impl IncrementalEvaluator {
             self.visits[..nc].copy_from_slice(&self.scratch.visits[..nc]);
             // The scratch's visit table is all zero between evaluations.
             self.scratch.visits[..nc].fill(0);
+            // The checkpoint where the visits before it changed: by the
+            // changed UAVs' visits before it when only UAVs' visits changed
+            // (the cached plan's cells from their coordinates in the
+            // scratch, the candidate's in `cells`), else anew (the plan's
+            // visits less those from it on).
+            let old_mid = self.mid.first().map_or(0, |&m| m);
+            let by_uavs = self.changed & self.explorers & !self.uavs == 0;
+            if !GAIN_SMALL && old_mid != NONE && self.gain_from < old_mid as usize && by_uavs {
+                let mid = old_mid as usize;
+                let v = &mut self.visits_mid;
+                let mut bits = self.changed & self.explorers;
+                while bits != 0 {
+                    let i = bits.trailing_zeros() as usize & (MAX_AGENTS - 1);
+                    bits &= bits - 1;
+                    // (Step 0 counts only the explorers of `explorers_at_0`.)
+                    let z = usize::from(self.explorers_at_0 & (1 << i) == 0);
+                    let f = (self.pos_from[i] as usize).max(z);
+                    let old = mid.min(self.life[i] as usize);
+                    let (xs, ys) = (&self.scratch.xs[i], &self.scratch.ys[i]);
+                    if f < old {
+                        for (&x, &y) in xs[f..old].iter().zip(&ys[f..old]) {
+                            // (A cell of the plan is counted: no wrap.)
+                            let c = cell_index(x + y);
+                            v[c] = v[c].wrapping_sub(1);
+                        }
+                    }
+                    let new = mid.min(self.n_life[i] as usize);
+                    for &c in self.cells[i][f.min(new)..new].iter() {
+                        let c = cell_index(c);
+                        v[c] = v[c].wrapping_add(1);
+                    }
+                }
+            } else if !GAIN_SMALL && (old_mid == NONE || self.gain_from < old_mid as usize) {
+                let mid = n_max / 2;
+                let nc = nc.min(self.visits_mid.len());
+                let v = &mut self.visits_mid;
+                v[..nc].copy_from_slice(&self.visits[..nc]);
+                let (ex, ex0) = (self.explorers, self.explorers_at_0);
+                let r = (mid, usize::MAX);
+                // (A cell of the plan is counted: no wrap.)
+                for_visits(&self.cells, ex, ex0, r, &self.n_life, |c| {
+                    v[c] = v[c].wrapping_sub(1)
+                });
+                self.mid.fill(mid as u16);
+            }
         }
         if self.reward_from < n_max {
             let r = self.reward_from..n_max;
@@ -1160,7 +1319,17 @@ impl IncrementalEvaluator {
                 match table {
                     // Offsets are below the grid's cells: masked, the same entries.
                     Some(t) => {
-                        for (c, &o) in out[f..len].iter_mut().zip(offs.iter()) {
+                        // Four steps at a time (one loop's counting for them).
+                        let out = &mut out[f..len];
+                        let four = out.len() - out.len() % 4;
+                        let (quads, rest) = out.split_at_mut(four);
+                        let (oq, or) = offs.split_at(four.min(offs.len()));
+                        for (c, o) in quads.chunks_exact_mut(4).zip(oq.chunks_exact(4)) {
+                            for k in 0..4 {
+                                c[k] = t[o[k] as usize & (MAX_CELLS - 1)];
+                            }
+                        }
+                        for (c, &o) in rest.iter_mut().zip(or) {
                             *c = t[o as usize & (MAX_CELLS - 1)];
                         }
                     }
@@ -1223,7 +1392,8 @@ impl IncrementalEvaluator {
                 && self.pos_from[j] == NONE
                 && one.count_ones() == 1
                 && self.n_links[j] >= UPDATE_FROM_LINKS;
-            for (f, t) in [(first, lo), (hi, nl)] {
+            for k in 0..2 {
+                let (f, t) = if k == 0 { (first, lo) } else { (hi, nl) };
                 if f >= t {
                     continue;
                 }
@@ -1274,8 +1444,7 @@ impl IncrementalEvaluator {
                 // (indices from `first`).
                 let (a, b) = (0..lo - first, hi - first..nl - first);
                 let [fa, la, fb, lb] = if self.same_groups & (1 << j) != 0 {
-                    let differs = |d: usize| n0[d].to_bits() != o0[d].to_bits() || np[d] != op[d];
-                    diff_runs(differs, nl - first, a, b)
+                    diff_runs_one(n0, o0, np, op, a, b)
                 } else {
                     let differs = |d: usize| {
                         n0[d].to_bits() != o0[d].to_bits()
@@ -1541,9 +1710,10 @@ impl IncrementalEvaluator {
             let sc = &mut self.scratch;
             // `VoM(delta)` below its plateau (1 from there on): the values of
             // `VomCurve::at`, one load each. The table of the cached plan's
-            // lifetime is kept in `vom_tab` (built once), any other is built
-            // in `vom_spare` (each with the plateau's 1.0 after its values),
-            // or with `small` in the scratch's spare table.
+            // lifetime is kept in `vom_tab` (built once), any other in its
+            // spare of `vom_spare` (built when the spare holds another; each
+            // with the plateau's 1.0 after its values), or with `small` built
+            // in the scratch's spare table.
             // (A table is the lifetime's, whichever agent's slot holds it.)
             let cached = self.vom_key.get(i) == Some(&lifetime) && lifetime != NONE;
             let keep = self.n_life[i] == self.life[i] && lifetime != NONE;
@@ -1554,29 +1724,45 @@ impl IncrementalEvaluator {
                 (false, Some(keys)) => keys.iter().position(|&k| k == lifetime),
                 _ => None,
             };
-            // (`vom_tab`'s and `vom_spare`'s tables end in the plateau's 1.0.)
-            let (vt, padded): (&[f32], bool) = if cached {
-                (&self.vom_tab[i][..self.vom_len[i] as usize], true)
+            // The lifetime's spare (none without spares: the mask of 0 - 1
+            // finds no entry).
+            let spare = lifetime as usize & VOM_SPARES.wrapping_sub(1);
+            let spare_hit = lifetime != NONE && self.spare_key.get(spare) == Some(&lifetime);
+            // (`vom_tab`'s and `vom_spare`'s tables end in the plateau's 1.0,
+            // which fills them: `full`, their first `VOM_FULL` entries.)
+            type Full<'t> = Option<&'t [f32; VOM_FULL]>;
+            let (vt, full): (&[f32], Full) = if cached {
+                let t = &self.vom_tab[i];
+                (&t[..self.vom_len[i] as usize], full_table(t))
             } else if let Some(o) = other {
-                (&self.vom_tab[o][..self.vom_len[o] as usize], true)
+                let t = &self.vom_tab[o];
+                (&t[..self.vom_len[o] as usize], full_table(t))
+            } else if spare_hit {
+                let t = &self.vom_spare[spare];
+                (&t[..self.spare_len[spare] as usize], full_table(t))
             } else {
                 let curve = m.vom.curve(lifetime);
                 let slot = match self.vom_tab.get_mut(i) {
                     Some(t) if keep => padded_table(&curve, &m.vom, t),
                     _ => None,
                 };
-                let spare = match slot {
-                    Some(_) => None,
-                    None => padded_table(&curve, &m.vom, &mut self.vom_spare),
+                let in_spare = match (slot, self.vom_spare.get_mut(spare)) {
+                    (None, Some(t)) if lifetime != NONE => padded_table(&curve, &m.vom, t),
+                    _ => None,
                 };
-                match (slot, spare) {
+                match (slot, in_spare) {
                     (Some(k), _) => {
                         self.vom_key[i] = lifetime;
                         self.vom_len[i] = k as u16;
-                        (&self.vom_tab[i][..k], true)
+                        (&self.vom_tab[i][..k], full_table(&self.vom_tab[i]))
                     }
-                    (None, Some(k)) => (&self.vom_spare[..k], true),
-                    (None, None) => (curve.table(&m.vom, &mut sc.tmp), false),
+                    (None, Some(k)) => {
+                        self.spare_key[spare] = lifetime;
+                        self.spare_len[spare] = k as u16;
+                        let t = &self.vom_spare[spare];
+                        (&t[..k], full_table(t))
+                    }
+                    (None, None) => (curve.table(&m.vom, &mut sc.tmp), None),
                 }
             };
             for (r, t, last) in runs {
@@ -1589,7 +1775,7 @@ impl IncrementalEvaluator {
                     best_relay: &sc.best[i][relay][r..t],
                     partners: &sc.partners[i][r..t],
                     vom: vt,
-                    padded,
+                    full,
                     from: r as u16 + s0,
                     last,
                     masks,
@@ -1929,9 +2115,10 @@ fn visit_gain(m: &Mission, pow: &[f32; GAIN_ENTRIES], k: u16, poc: f32) -> f32 {
 }
 
 /// Writes `curve`'s table ([`crate::vom::VomCurve::table`]: `VoM(delta)`
-/// below the plateau) into `out` followed by the plateau's 1.0, and returns
-/// its length with that entry (`None`: `out` has no room for both, as with
-/// `small`).
+/// below the plateau) into `out` followed by the plateau's 1.0, at least
+/// once and up to [`VOM_FULL`] entries in all (so those are `VoM(delta)`
+/// of every `delta` below it), and returns the table's length with one
+/// 1.0 (`None`: `out` has no room for them, as with `small`).
 fn padded_table(
     curve: &crate::vom::VomCurve,
     vom: &crate::vom::Vom,
@@ -1941,9 +2128,17 @@ fn padded_table(
         .get_mut(..MAX_STEPS + 1)
         .and_then(|t| <&mut [f32; MAX_STEPS + 1]>::try_from(t).ok())?;
     let k = curve.table(vom, t).len();
-    let p = out.get_mut(k)?;
-    *p = 1.0;
+    let end = (k + 1).max(VOM_FULL);
+    out.get_mut(k..end)?.fill(1.0);
     Some(k + 1)
+}
+
+/// The first [`VOM_FULL`] entries of a table of `vom_tab` or
+/// `vom_spare` ([`padded_table`]'s: `VoM(delta)` of every `delta` below
+/// [`VOM_FULL`]); `None` where tables have fewer entries (none).
+#[inline(always)]
+fn full_table(t: &[f32; VOM_ENTRIES]) -> Option<&[f32; VOM_FULL]> {
+    t.get(..VOM_FULL).and_then(|t| t.try_into().ok())
 }
 
 /// `cells[s] = xs[s] + ys[s]`: the cells at `x` and `y * width`.
@@ -1975,7 +2170,34 @@ fn sum_steps(
     match reward {
         Some(reward) => {
             let reward = &reward[..n];
-            for s in 0..n {
+            // Four steps at a time: their products first (independent of
+            // the sums: one vector), then the sums in step order.
+            let four = n - n % 4;
+            let quads = discount[..four]
+                .chunks_exact(4)
+                .zip(gain[..four].chunks_exact(4))
+                .zip(reward[..four].chunks_exact(4))
+                .zip(
+                    e_out[..four]
+                        .chunks_exact_mut(4)
+                        .zip(j_out[..four].chunks_exact_mut(4)),
+                );
+            for (((d, g), r), (eo, jo)) in quads {
+                let dp = [d[0] * g[0], d[1] * g[1], d[2] * g[2], d[3] * g[3]];
+                let w = [
+                    dp[0] * (1.0 + r[0]),
+                    dp[1] * (1.0 + r[1]),
+                    dp[2] * (1.0 + r[2]),
+                    dp[3] * (1.0 + r[3]),
+                ];
+                for k in 0..4 {
+                    e += dp[k];
+                    j += w[k];
+                    eo[k] = e;
+                    jo[k] = j;
+                }
+            }
+            for s in four..n {
                 let dp = discount[s] * gain[s];
                 e += dp;
                 j += dp * (1.0 + reward[s]);
@@ -2013,8 +2235,9 @@ struct AgentSteps<'a> {
     partners: &'a [u32],
     /// `VoM(delta)` for `delta = 0..vom.len()`, 1 from there on.
     vom: &'a [f32],
-    /// `vom` ends in the plateau's 1.0 ([`padded_table`]).
-    padded: bool,
+    /// The table `vom` starts, filled with the plateau's 1.0 to
+    /// [`VOM_FULL`] entries ([`padded_table`]; `None`: `vom` alone).
+    full: Option<&'a [f32; VOM_FULL]>,
     /// The mission step of the first entry.
     from: u16,
     /// The last exchange of each kind (ETD, relay) before `from`.
@@ -2036,33 +2259,39 @@ impl AgentSteps<'_> {
     // instructions per candidate there).
     #[inline(never)]
     fn rewards(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
-        // The steps since each last exchange stay below `u16::MAX` over the
-        // run (at most one more per step): counted in usize with `PAD`.
+        // The steps since each last exchange (at most one more per step)
+        // stay below the full table's entries over the run: read from it at
+        // their low byte (`FULL`), counted in usize.
         let n = out.len();
-        let no_wrap = self
+        let fits = self
             .last
             .iter()
-            .all(|&l| self.from.wrapping_sub(l) as usize + n < u16::MAX as usize);
-        if !self.padded || self.vom.is_empty() || !no_wrap {
-            self.rewards_of::<false>(out, term);
-        } else {
-            self.rewards_of::<true>(out, term);
+            .all(|&l| self.from.wrapping_sub(l) as usize + n < VOM_FULL);
+        match self.full {
+            Some(full) if fits => self.rewards_of::<true>(full, out, term),
+            _ => self.rewards_of::<false>(&[1.0; VOM_FULL], out, term),
         }
     }
 
-    /// [`AgentSteps::rewards`] with a table that ends in the plateau's 1.0
-    /// (`PAD`) or one that stops before the plateau.
+    /// [`AgentSteps::rewards`] with the steps since each exchange below
+    /// [`VOM_FULL`] and `full`, the whole table (`FULL`), or with `vom`
+    /// alone (`full` unread).
     #[inline(always)]
-    fn rewards_of<const PAD: bool>(&self, out: &mut [f32], term: impl Fn(f32, f32, f32) -> f32) {
+    fn rewards_of<const FULL: bool>(
+        &self,
+        full: &[f32; VOM_FULL],
+        out: &mut [f32],
+        term: impl Fn(f32, f32, f32) -> f32,
+    ) {
         if self.role_based {
-            self.rewards_in::<true, false, false, PAD>(out, term);
+            self.rewards_in::<true, false, false, FULL>(full, out, term);
         } else if self.single && self.w[0] == 1.0 {
             // `1.0 * x == x` for every `x` (never NaN): the weight's product folds away.
-            self.rewards_in::<false, true, true, PAD>(out, term);
+            self.rewards_in::<false, true, true, FULL>(full, out, term);
         } else if self.single {
-            self.rewards_in::<false, true, false, PAD>(out, term);
+            self.rewards_in::<false, true, false, FULL>(full, out, term);
         } else {
-            self.rewards_in::<false, false, false, PAD>(out, term);
+            self.rewards_in::<false, false, false, FULL>(full, out, term);
         }
     }
 
@@ -2080,24 +2309,29 @@ impl AgentSteps<'_> {
     /// [`AgentSteps::rewards`] with `role_based` fixed (`ROLE`; without
     /// roles, one VoM, reset by any exchange, serves both terms) and, with
     /// `SINGLE` ([`AgentSteps::single_term`]), the explorer term alone, with
-    /// `UNIT` its weight `w1 = 1.0`; with `PAD` a table (not empty) that ends
-    /// in the plateau's 1.0, read at `min(delta, last)` (the same values).
+    /// `UNIT` its weight `w1 = 1.0`; with `FULL` the steps since each
+    /// exchange below [`VOM_FULL`], the VoM read from `full` at their low
+    /// byte (the same values as `vom`'s, 1.0 after them).
     #[inline(always)]
-    fn rewards_in<const ROLE: bool, const SINGLE: bool, const UNIT: bool, const PAD: bool>(
+    fn rewards_in<const ROLE: bool, const SINGLE: bool, const UNIT: bool, const FULL: bool>(
         &self,
+        full: &[f32; VOM_FULL],
         out: &mut [f32],
         term: impl Fn(f32, f32, f32) -> f32,
     ) {
         let vom = self.vom;
-        let last = vom.len().saturating_sub(1);
         let vom_at = |delta: usize| {
-            let d = if PAD { delta.min(last) } else { delta };
-            vom.get(d).copied().unwrap_or(1.0)
+            if FULL {
+                // (`full` has 256 entries where it is read: no check.)
+                full.get(usize::from(delta as u8)).copied().unwrap_or(1.0)
+            } else {
+                vom.get(delta).copied().unwrap_or(1.0)
+            }
         };
-        // One step more (in u16 as the steps are; with `PAD` the run's counts
-        // stay below `u16::MAX`, [`AgentSteps::rewards`]: no wrap, so in usize).
+        // One step more (in u16 as the steps are; with `FULL` the run's
+        // counts stay below `VOM_FULL`, [`AgentSteps::rewards`]: in usize).
         let next = |delta: usize| {
-            if PAD {
+            if FULL {
                 delta + 1
             } else {
                 (delta as u16).wrapping_add(1) as usize
@@ -2121,19 +2355,15 @@ impl AgentSteps<'_> {
         let mut step = |ce: f32, cr: f32, p: u32| -> f32 {
             let vom_etd = vom_at(delta_etd);
             let vom_relay = if ROLE { vom_at(delta_relay) } else { vom_etd };
-            let te = if ce > NO_LINK {
-                term(w1, vom_etd, ce)
-            } else {
-                0.0
-            };
+            // Each term computed, then kept where there is a link (a select,
+            // not a branch: the four steps' products are one vector).
+            let te = term(w1, vom_etd, ce);
+            let te = if ce > NO_LINK { te } else { 0.0 };
             let c = if SINGLE {
                 te
             } else {
-                let tr = if cr > NO_LINK {
-                    term(w2, vom_relay, cr)
-                } else {
-                    0.0
-                };
+                let tr = term(w2, vom_relay, cr);
+                let tr = if cr > NO_LINK { tr } else { 0.0 };
                 te + tr
             };
             delta_etd = if p & etd_mask != 0 {
@@ -2196,7 +2426,8 @@ fn sync_to(
     let t = cand.len();
     let l = cached.len();
     let mut to = t;
-    for (mask, before) in masks.into_iter().zip(before) {
+    for k in 0..2 {
+        let (mask, before) = (masks[k], before[k]);
         if mask == 0 {
             continue;
         }
@@ -2321,6 +2552,43 @@ fn diff_runs(
     let la = fa.and_then(|d0| (d0..a.end).rev().find(|&d| differs(d)));
     let fb = b.clone().find(|&d| differs(d));
     let lb = fb.and_then(|d0| (d0..b.end).rev().find(|&d| differs(d)));
+    [fa, la, fb, lb]
+}
+
+/// [`diff_runs`] of the steps where an agent's one best-CSI table `n0`
+/// differs from `o0` (bit for bit) or its partners `np` from `op`: each
+/// search over the slices zipped (no bound checks), a step's test one
+/// compare of the two differences' bits.
+#[inline(always)]
+fn diff_runs_one(
+    n0: &[f32],
+    o0: &[f32],
+    np: &[u32],
+    op: &[u32],
+    a: core::ops::Range<usize>,
+    b: core::ops::Range<usize>,
+) -> [Option<usize>; 4] {
+    let len = n0.len().min(o0.len()).min(np.len()).min(op.len());
+    let find = |r: core::ops::Range<usize>, back: bool| {
+        let r = r.start.min(len)..r.end.min(len);
+        let (n0, o0) = (&n0[r.clone()], &o0[r.clone()]);
+        let (np, op) = (&np[r.clone()], &op[r.clone()]);
+        let mut steps = n0
+            .iter()
+            .zip(o0)
+            .zip(np.iter().zip(op))
+            .map(|((n, o), (p, q))| (n.to_bits() ^ o.to_bits()) | (p ^ q) != 0);
+        let d = if back {
+            steps.rposition(|x| x)
+        } else {
+            steps.position(|x| x)
+        };
+        d.map(|d| r.start + d)
+    };
+    let fa = find(a.clone(), false);
+    let la = fa.and_then(|d0| find(d0..a.end, true));
+    let fb = find(b.clone(), false);
+    let lb = fb.and_then(|d0| find(d0..b.end, true));
     [fa, la, fb, lb]
 }
 
