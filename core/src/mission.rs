@@ -586,6 +586,18 @@ impl Default for Mission {
     }
 }
 
+/// A UAV's energy budget from its start (units; `e0` without one).
+#[inline(always)]
+fn budget_of(start: Option<&AgentStart>, e0: f32) -> f32 {
+    start.map_or(e0, |a| a.energy)
+}
+
+/// A UAV's heading before step 0 from its start (`None` without one).
+#[inline(always)]
+fn heading_of(start: Option<&AgentStart>) -> Option<u8> {
+    start.and_then(|a| a.heading)
+}
+
 impl Mission {
     /// An empty placeholder (no agents, empty grid), usable in a static; fill it with
     /// [`MissionBuilder::build_into`].
@@ -811,15 +823,24 @@ impl Mission {
     }
     /// Energy UAV `u` may spend, units (`E0` in a fresh mission).
     pub fn uav_budget(&self, u: usize) -> f32 {
-        self.uav_agent(u)
-            .and_then(|i| self.start.get(i))
-            .map_or(self.energy.budget, |a| a.energy)
+        budget_of(self.uav_start(u), self.energy.budget)
     }
     /// Direction of UAV `u`'s last move before step 0 (`None` in a fresh mission).
     pub fn uav_heading(&self, u: usize) -> Option<u8> {
-        self.uav_agent(u)
-            .and_then(|i| self.start.get(i))
-            .and_then(|a| a.heading)
+        heading_of(self.uav_start(u))
+    }
+    /// [`Mission::uav_budget`] and [`Mission::uav_heading`] from one search
+    /// for UAV `u`'s agent (units, a direction; the battery repair's, once
+    /// per candidate).
+    #[inline]
+    pub(crate) fn uav_budget_and_heading(&self, u: usize) -> (f32, Option<u8>) {
+        let start = self.uav_start(u);
+        (budget_of(start, self.energy.budget), heading_of(start))
+    }
+    /// Where UAV `u`'s agent starts (`None`: no such UAV).
+    #[inline]
+    fn uav_start(&self, u: usize) -> Option<&AgentStart> {
+        self.uav_agent(u).and_then(|i| self.start.get(i))
     }
     /// Most cells a path may have: `MAX_STEPS - s0`, so that a remainder's paths
     /// appended to the `s0` steps already flown still fit in a [`crate::Path`].

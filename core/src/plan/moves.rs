@@ -793,19 +793,6 @@ pub(crate) fn repair_resumed(
     repair_logged(m, plan, u, visits, &mut [], from, known, out, dirs, None)
 }
 
-/// UAV `u`'s budget and first turn ([`Mission::uav_budget`],
-/// [`Mission::uav_heading`]: units, a direction) from one search for its
-/// agent (the repair's, once per candidate).
-#[inline]
-fn budget_and_heading(m: &Mission, u: usize) -> (f32, Option<u8>) {
-    let start = m.uav_agent(u).and_then(|i| m.start.get(i));
-    let budget = start.map_or(m.energy.budget, |a| a.energy);
-    let heading = start.and_then(|a| a.heading);
-    debug_assert_eq!(budget.to_bits(), m.uav_budget(u).to_bits());
-    debug_assert_eq!(heading, m.uav_heading(u));
-    (budget, heading)
-}
-
 /// The move directions of a path's cells for [`repair_logged`]: the
 /// direction into cell `k` of the path before the move is `known[k]` (for
 /// `k >= 1`; the move direction from cell `k - 1`), and from cell `from` on
@@ -882,7 +869,7 @@ pub(crate) fn repair_logged(
 ) -> (usize, usize) {
     let grid = m.grid();
     let costs = m.moves();
-    let (budget, heading) = budget_and_heading(m, u);
+    let (budget, heading) = m.uav_budget_and_heading(u);
     let cap = m.path_capacity();
     let sensor = m.sensor();
     let Some(path) = plan.paths.get_mut(u) else {
