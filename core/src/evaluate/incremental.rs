@@ -729,11 +729,10 @@ impl IncrementalEvaluator {
             // between evaluations), or the cached plan's visits less its later
             // ones (the same counts).
             // Or the checkpoint's visits and those between it and `gain_from`.
-            let mid = self.mid.first().map_or(NONE, |&m| m) as usize;
-            let near_mid = !GAIN_SMALL
-                && mid != NONE as usize
-                && gain_from.abs_diff(mid) < gain_from.min(max_len - gain_from.min(max_len));
-            if near_mid {
+            let near_mid = self.checkpoint().filter(|&mid| {
+                gain_from.abs_diff(mid) < gain_from.min(max_len - gain_from.min(max_len))
+            });
+            if let Some(mid) = near_mid {
                 let nc = self.n_cells.min(self.visits_mid.len());
                 let v = &mut self.scratch.visits;
                 v[..nc].copy_from_slice(&self.visits_mid[..nc]);
@@ -842,44 +841,17 @@ impl IncrementalEvaluator {
                 .unwrap_or(0)
                 .clamp(from, n_max.max(from));
             // Teams of up to 8 explorers with the explorer loop unrolled.
-            // The explorers' rows from an array of their indices (its map
-            // inlined; `array::from_fn` of the indices was a call).
             let row = |e: u8| &cells[e as usize & (MAX_AGENTS - 1)][from..all];
-            let ids = |n: usize| &list[..n];
             let gain_run = &mut gain[from..all];
             match explorers.len() {
-                1 => {
-                    let ids: [u8; 1] = ids(1).try_into().unwrap_or([0; 1]);
-                    run_gains::<1>(m, pow, ids.map(row), visits, gain_run)
-                }
-                2 => {
-                    let ids: [u8; 2] = ids(2).try_into().unwrap_or([0; 2]);
-                    run_gains::<2>(m, pow, ids.map(row), visits, gain_run)
-                }
-                3 => {
-                    let ids: [u8; 3] = ids(3).try_into().unwrap_or([0; 3]);
-                    run_gains::<3>(m, pow, ids.map(row), visits, gain_run)
-                }
-                4 => {
-                    let ids: [u8; 4] = ids(4).try_into().unwrap_or([0; 4]);
-                    run_gains::<4>(m, pow, ids.map(row), visits, gain_run)
-                }
-                5 => {
-                    let ids: [u8; 5] = ids(5).try_into().unwrap_or([0; 5]);
-                    run_gains::<5>(m, pow, ids.map(row), visits, gain_run)
-                }
-                6 => {
-                    let ids: [u8; 6] = ids(6).try_into().unwrap_or([0; 6]);
-                    run_gains::<6>(m, pow, ids.map(row), visits, gain_run)
-                }
-                7 => {
-                    let ids: [u8; 7] = ids(7).try_into().unwrap_or([0; 7]);
-                    run_gains::<7>(m, pow, ids.map(row), visits, gain_run)
-                }
-                8 => {
-                    let ids: [u8; 8] = ids(8).try_into().unwrap_or([0; 8]);
-                    run_gains::<8>(m, pow, ids.map(row), visits, gain_run)
-                }
+                1 => run_gains::<1>(m, pow, explorer_rows(&list, row), visits, gain_run),
+                2 => run_gains::<2>(m, pow, explorer_rows(&list, row), visits, gain_run),
+                3 => run_gains::<3>(m, pow, explorer_rows(&list, row), visits, gain_run),
+                4 => run_gains::<4>(m, pow, explorer_rows(&list, row), visits, gain_run),
+                5 => run_gains::<5>(m, pow, explorer_rows(&list, row), visits, gain_run),
+                6 => run_gains::<6>(m, pow, explorer_rows(&list, row), visits, gain_run),
+                7 => run_gains::<7>(m, pow, explorer_rows(&list, row), visits, gain_run),
+                8 => run_gains::<8>(m, pow, explorer_rows(&list, row), visits, gain_run),
                 _ => {
                     for s in from..all {
                         let mut poc_gain = 0.0f32;
@@ -1060,6 +1032,18 @@ impl IncrementalEvaluator {
         }
     }
 
+    /// The step of the checkpoint of the cached plan's visits
+    /// ([`IncrementalEvaluator::visits_mid`]), if there is one.
+    #[inline(always)]
+    fn checkpoint(&self) -> Option<usize> {
+        let mid = self
+            .mid
+            .first()
+            .copied()
+            .filter(|&m| !GAIN_SMALL && m != NONE);
+        mid.map(usize::from)
+    }
+
     /// [`lifetimes`] of `plan` for the cached mission (the same values:
     /// a UAV's path length, an entity's the longest path's; steps), from its
     /// UAV agents' indices.
@@ -1141,10 +1125,10 @@ impl IncrementalEvaluator {
             // (the cached plan's cells from their coordinates in the
             // scratch, the candidate's in `cells`), else anew (the plan's
             // visits less those from it on).
-            let old_mid = self.mid.first().map_or(0, |&m| m);
+            let old_mid = self.checkpoint();
             let by_uavs = self.changed & self.explorers & !self.uavs == 0;
-            if !GAIN_SMALL && old_mid != NONE && self.gain_from < old_mid as usize && by_uavs {
-                let mid = old_mid as usize;
+            let before = |mid: usize| self.gain_from < mid;
+            if let Some(mid) = old_mid.filter(|&mid| before(mid) && by_uavs) {
                 let v = &mut self.visits_mid;
                 let mut bits = self.changed & self.explorers;
                 while bits != 0 {
@@ -1168,17 +1152,14 @@ impl IncrementalEvaluator {
                         v[c] = v[c].wrapping_add(1);
                     }
                 }
-            } else if !GAIN_SMALL && (old_mid == NONE || self.gain_from < old_mid as usize) {
+            } else if let (Some(v), true) = (
+                self.visits_mid.first_chunk_mut::<MAX_CELLS>(),
+                old_mid.is_none_or(before),
+            ) {
                 let mid = n_max / 2;
-                let nc = nc.min(self.visits_mid.len());
-                let v = &mut self.visits_mid;
                 v[..nc].copy_from_slice(&self.visits[..nc]);
                 let (ex, ex0) = (self.explorers, self.explorers_at_0);
-                let r = (mid, usize::MAX);
-                // (A cell of the plan is counted: no wrap.)
-                for_visits(&self.cells, ex, ex0, r, &self.n_life, |c| {
-                    v[c] = v[c].wrapping_sub(1)
-                });
+                unvisit(v, &self.cells, ex, ex0, mid, &self.n_life);
                 self.mid.fill(mid as u16);
             }
         }
@@ -2068,6 +2049,21 @@ fn cell_offsets(offs: &mut [u16], xa: &[u16], xb: &[u16], ya: &[u16], yb: &[u16]
     for ((o, (&xa, &xb)), (&ya, &yb)) in steps {
         *o = cell_offset(xa, xb, ya, yb);
     }
+}
+
+/// The rows `row(e)` of the first `N` explorers `e` of `list` (in order),
+/// for [`run_gains`]: an array of their indices mapped (inlined;
+/// `core::array::from_fn` of the indices was a call).
+#[inline(always)]
+fn explorer_rows<'c, const N: usize>(
+    list: &[u8; MAX_AGENTS],
+    row: impl Fn(u8) -> &'c [Cell],
+) -> [&'c [Cell]; N] {
+    let ids: [u8; N] = list
+        .get(..N)
+        .and_then(|l| l.try_into().ok())
+        .unwrap_or([0; N]);
+    ids.map(row)
 }
 
 /// The gains of a run of steps in which every explorer is in the mission:
