@@ -27,6 +27,208 @@ const _: () = assert!(MAX_AGENTS <= 32, "partner sets are u32 bit masks");
 pub(crate) const CELL_MASK: usize = MAX_CELLS - 1;
 const _: () = assert!(MAX_CELLS.is_power_of_two(), "cells are masked");
 
+/// Whether a plan's evaluation is kept ([`PlanPrefix`]) so that a
+/// candidate that changes it from some step on is evaluated from about that
+/// step ([`Resume`]): on bare-metal targets, which evaluate every candidate
+/// in full, and on hosts with the default capacities (for small teams, which
+/// evaluate in full there too). Not with `small` on a host, whose C planner
+/// has no room under its 64 KiB bound.
+pub(crate) const RESUME: bool = cfg!(target_os = "none") || !cfg!(feature = "small");
+/// Entries of [`Evaluator::ran`] and [`IncrementalEvaluator`]'s
+/// [`PlanPrefix`]: one with [`RESUME`], else none (the memory of a host's
+/// `small` planner unchanged).
+pub(crate) const RESUME_ENTRIES: usize = RESUME as usize;
+
+/// What [`run`] tells of its last evaluation for [`PlanPrefix::keep`].
+#[derive(Clone, Copy)]
+struct LastRun {
+    /// The first step evaluated, and the plan's `max_path_len`.
+    from: u16,
+    len: u16,
+    /// Whether the mission has cooperation rewards (1) or not (0).
+    reward: u32,
+    /// Each agent's lifetime less `from` (its steps evaluated).
+    life: [u16; MAX_AGENTS],
+    /// The tables of [`Evaluator::best`] whose usable CSIs reset each
+    /// agent's `s_i`: of `VoM^ETD` (the one VoM without the role-based
+    /// loop) and of `VoM^R`, plus one; 0 for a sequence the evaluation did
+    /// not read. (All zeros at first, and no padding, so that a new
+    /// evaluator is written in place: with padding the Cortex-M4 build made
+    /// it on the stack, 18 KB.)
+    resets: [[u8; 2]; MAX_AGENTS],
+}
+
+/// Where [`run`] starts a plan's evaluation: at step `from` (of the
+/// mission, whose first step is 0), with what the steps before it leave.
+/// A candidate whose agents have the same lifetimes as the plan evaluated
+/// before and the same cells before `from` has every per-step value before
+/// `from` the same (gains, links, VoM, rewards), so the evaluation from there
+/// gives the full evaluation's bits: the sums continue from the same partial
+/// sums, in step order.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Resume {
+    /// The first step evaluated.
+    pub from: usize,
+    /// `E` and `J` summed over the steps before `from` (in step order).
+    pub e: f32,
+    pub j: f32,
+    /// Each agent's last exchange (absolute steps) before `from`, for
+    /// `VoM^ETD` (or the one VoM without the role-based loop) and `VoM^R`.
+    pub last_etd: [u16; MAX_AGENTS],
+    pub last_relay: [u16; MAX_AGENTS],
+}
+
+impl Resume {
+    /// The mission's start: step 0, nothing summed, the agents' last
+    /// exchanges as the mission gives them (which [`run`] reads there).
+    pub(crate) const START: Resume = Resume {
+        from: 0,
+        e: 0.0,
+        j: 0.0,
+        last_etd: [0; MAX_AGENTS],
+        last_relay: [0; MAX_AGENTS],
+    };
+}
+
+/// Words of a bit set of steps ([`PlanPrefix`]).
+const STEP_WORDS: usize = MAX_STEPS.div_ceil(32);
+
+/// What a plan's evaluation leaves for evaluating a candidate from its
+/// first changed step ([`Resume`]): `E` and `J` summed (in step order)
+/// over the steps before each step, each agent's exchanges as a bit set of
+/// steps for each of its two `s_i` sequences, and the agents' lifetimes.
+/// Empty without [`RESUME`] (about 0.9 KB with the `small` capacities).
+#[derive(Clone)]
+pub(crate) struct PlanPrefix {
+    /// A plan's evaluation is kept.
+    kept: bool,
+    life: [u16; MAX_AGENTS],
+    len: u16,
+    /// `e[s]`, `j[s]`: the sums over the steps before step `s`.
+    e: [f32; MAX_STEPS + 1],
+    j: [f32; MAX_STEPS + 1],
+    exchanges: [[[u32; STEP_WORDS]; 2]; MAX_AGENTS],
+}
+
+impl PlanPrefix {
+    /// Nothing kept.
+    pub(crate) const NONE: PlanPrefix = PlanPrefix {
+        kept: false,
+        life: [0; MAX_AGENTS],
+        len: 0,
+        e: [0.0; MAX_STEPS + 1],
+        j: [0.0; MAX_STEPS + 1],
+        exchanges: [[[0; STEP_WORDS]; 2]; MAX_AGENTS],
+    };
+
+    /// Forgets the plan (the next evaluation is a full one).
+    pub(crate) fn clear(&mut self) {
+        self.kept = false;
+    }
+
+    /// Takes the plan of `ev`'s last evaluation: from its first step on
+    /// (before it, the plan kept so far holds), or all of it when that was
+    /// step 0.
+    pub(crate) fn keep(&mut self, ev: &Evaluator) {
+        let Some(ran) = ev.ran.first() else {
+            return;
+        };
+        let from = ran.from as usize;
+        let len = ran.len as usize;
+        if from == 0 {
+            self.life = ran.life;
+            self.len = ran.len;
+            self.kept = true;
+        } else if !self.kept {
+            return;
+        }
+        // The sums from `from` on, as pass 4 of [`run`] took them: the same
+        // operations in the same order over the products `discount * POC_s`
+        // it left in `gain` and the rewards (entry `k` is step `from + k`;
+        // the last, the totals).
+        let n = len.saturating_sub(from).min(MAX_STEPS);
+        let (Some(se), Some(sj)) = (
+            self.e.get_mut(from..=from + n),
+            self.j.get_mut(from..=from + n),
+        ) else {
+            return self.clear();
+        };
+        let (mut e, mut j) = if from == 0 {
+            (0.0, 0.0)
+        } else {
+            (se[0], sj[0])
+        };
+        let (gain, reward) = (&ev.gain[..n], &ev.reward[..n]);
+        let (Some((last_e, se)), Some((last_j, sj))) = (se.split_last_mut(), sj.split_last_mut())
+        else {
+            return self.clear();
+        };
+        if ran.reward != 0 {
+            for (((&dp, &r), se), sj) in gain.iter().zip(reward).zip(se).zip(sj) {
+                (*se, *sj) = (e, j);
+                e += dp;
+                j += dp * (1.0 + r);
+            }
+        } else {
+            for ((&dp, se), sj) in gain.iter().zip(se).zip(sj) {
+                (*se, *sj) = (e, j);
+                e += dp;
+                j += dp;
+            }
+        }
+        (*last_e, *last_j) = (e, j);
+        for (i, x) in self.exchanges.iter_mut().enumerate() {
+            for (seq, bits) in x.iter_mut().enumerate() {
+                ev.take_exchanges(i, seq, bits);
+            }
+        }
+    }
+
+    /// Where to evaluate a candidate with lifetimes `life` whose cells
+    /// before `from` are the kept plan's: from `from`, when the kept plan
+    /// has the same lifetimes and `from` is past step 0 (else `None`: in full).
+    pub(crate) fn resume(
+        &self,
+        m: &Mission,
+        life: &[u16; MAX_AGENTS],
+        from: usize,
+    ) -> Option<Resume> {
+        if !self.kept || *life != self.life {
+            return None;
+        }
+        let from = from.min(self.len as usize);
+        if from == 0 {
+            return None;
+        }
+        let mut at = Resume::START;
+        at.from = from;
+        for (i, a) in m.start.iter().enumerate().take(MAX_AGENTS) {
+            at.last_etd[i] = a.last_etd;
+            at.last_relay[i] = a.last_relay;
+        }
+        (at.e, at.j) = (*self.e.get(from)?, *self.j.get(from)?);
+        for (i, x) in self.exchanges.iter().enumerate().take(m.agents.len()) {
+            let last = |bits: &[u32; STEP_WORDS]| -> Option<u16> {
+                // The last set bit below `from`.
+                (0..from.div_ceil(32)).rev().find_map(|w| {
+                    let mut b = bits.get(w).copied().unwrap_or(0);
+                    if w * 32 + 32 > from {
+                        b &= (1u32 << (from - w * 32)) - 1;
+                    }
+                    (b != 0).then(|| (w * 32 + 31 - b.leading_zeros() as usize) as u16)
+                })
+            };
+            if let Some(s) = last(&x[0]) {
+                at.last_etd[i] = m.s0 + s;
+            }
+            if let Some(s) = last(&x[1]) {
+                at.last_relay[i] = m.s0 + s;
+            }
+        }
+        Some(at)
+    }
+}
+
 /// The objective of a plan and its global-rendezvous penalty.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Objective {
@@ -173,7 +375,8 @@ pub fn lifetimes(m: &Mission, plan: &Plan) -> ([u16; MAX_AGENTS], usize) {
 #[derive(Clone)]
 pub struct Evaluator {
     visits: [u16; MAX_CELLS],
-    /// `POC_s(s)`.
+    /// `POC_s(s)`; after an evaluation without observers (with [`RESUME`]),
+    /// `discount(s) * POC_s(s)`.
     gain: [f32; MAX_STEPS],
     /// `sum_i C_i(s)`.
     reward: [f32; MAX_STEPS],
@@ -206,6 +409,8 @@ pub struct Evaluator {
     offsets: [u16; OFFSET_ENTRIES],
     /// The grid of `offsets` and of the positions in `xs`.
     offsets_for: [u16; OFFSET_KEY],
+    /// The last evaluation's shape, for [`PlanPrefix::keep`] (none without [`RESUME`]).
+    ran: [LastRun; RESUME_ENTRIES],
 }
 
 const _: () = assert!(
@@ -403,6 +608,13 @@ impl Evaluator {
             vom_clock: [0; VOM_CLOCKS],
             offsets: [0; OFFSET_ENTRIES],
             offsets_for: [0; OFFSET_KEY],
+            ran: [LastRun {
+                from: 0,
+                len: 0,
+                reward: 0,
+                life: [0; MAX_AGENTS],
+                resets: [[0; 2]; MAX_AGENTS],
+            }; RESUME_ENTRIES],
         }
     }
 
@@ -412,7 +624,63 @@ impl Evaluator {
         if plan.paths.len() < m.n_uavs() {
             return Objective::default();
         }
-        run(m, plan, self, &mut NoObserver)
+        self.objective_from(m, plan, &Resume::START)
+    }
+
+    /// The objective of `plan` evaluated from `at.from` on: that of
+    /// [`Evaluator::objective`] when `plan` has the same lifetimes as, and
+    /// the same cells before `at.from` as, a plan whose evaluation left
+    /// `at` ([`PlanPrefix::resume`]).
+    pub(crate) fn objective_from(&mut self, m: &Mission, plan: &Plan, at: &Resume) -> Objective {
+        if plan.paths.len() < m.n_uavs() {
+            return Objective::default();
+        }
+        run(m, plan, self, &mut NoObserver, at)
+    }
+
+    /// Agent `i`'s exchanges in the last evaluation for sequence `seq` (0:
+    /// `VoM^ETD`, or the one VoM without the role-based loop; 1: `VoM^R`)
+    /// into the bit set of steps `bits` (bit `s % 32` of word `s / 32` for
+    /// step `s`): the bits from the evaluation's first step on are its,
+    /// those before are kept.
+    fn take_exchanges(&self, i: usize, seq: usize, bits: &mut [u32]) {
+        let Some(ran) = self.ran.first() else {
+            return;
+        };
+        let from = ran.from as usize;
+        for (w, b) in bits.iter_mut().enumerate().skip(from / 32) {
+            let lo = w * 32;
+            *b &= if lo >= from {
+                0
+            } else {
+                (1u32 << (from - lo)) - 1
+            };
+        }
+        let (Some(r), Some(&l)) = (ran.resets.get(i), ran.life.get(i)) else {
+            return;
+        };
+        let table = (r[seq & 1] as usize).checked_sub(1);
+        let Some(t) = self.best.get(i).and_then(|b| b.get(table?)) else {
+            return;
+        };
+        // A word's bits in a register, written when it is full and at the end.
+        let mut acc = 0u32;
+        let mut s = from;
+        for &c in t[..(l as usize).min(MAX_STEPS)].iter() {
+            acc |= (usable(c) as u32) << (s % 32);
+            if s % 32 == 31 {
+                if let Some(b) = bits.get_mut(s / 32) {
+                    *b |= acc;
+                }
+                acc = 0;
+            }
+            s += 1;
+        }
+        if s % 32 != 0 {
+            if let Some(b) = bits.get_mut(s / 32) {
+                *b |= acc;
+            }
+        }
     }
 }
 
@@ -845,6 +1113,12 @@ impl FastAgent<'_> {
 /// same values). Exchanges are read off the best CSIs (a partner is usable iff
 /// its CSI is `>= 0`, so some partner of a group is usable iff the group's
 /// best CSI is); the partner masks are built for observers only.
+///
+/// From `at.from` on ([`Resume`]; observers see every step): the passes
+/// evaluate steps `from..` as their steps `0..` (each agent's lifetime less
+/// `from`, the visits before `from` counted first, each `s_i` as `at` says),
+/// and `E` and `J` continue from `at`'s sums, so the sums are the full
+/// evaluation's in the same order.
 // Agent indices address several per-agent tables at once.
 #[allow(clippy::needless_range_loop)]
 pub(crate) fn run<O: Observer>(
@@ -852,13 +1126,32 @@ pub(crate) fn run<O: Observer>(
     plan: &Plan,
     ev: &mut Evaluator,
     obs: &mut O,
+    at: &Resume,
 ) -> Objective {
     let n = m.agents.len().min(MAX_AGENTS);
     let coop = &m.cooperation;
     let reward_on = coop.has_reward();
     let role_based = coop.role_based;
-    let (life, max_len) = lifetimes(m, plan);
-    let max_len = max_len.min(MAX_STEPS);
+    let (whole_life, whole_len) = lifetimes(m, plan);
+    let whole_len = whole_len.min(MAX_STEPS);
+    // From step `from` on (observers see every step): the passes below
+    // evaluate the steps `from..` as steps `0..` of their own, each agent's
+    // lifetime less `from`, and the sums continue from `at`'s.
+    let from = if O::LINKS { 0 } else { at.from.min(whole_len) };
+    let mut life = [0u16; MAX_AGENTS];
+    for (l, &w) in life.iter_mut().zip(&whole_life) {
+        *l = w.saturating_sub(from as u16);
+    }
+    let max_len = whole_len - from;
+    if let Some(ran) = ev.ran.first_mut() {
+        *ran = LastRun {
+            from: from as u16,
+            len: whole_len as u16,
+            reward: reward_on as u32,
+            life,
+            resets: [[0; 2]; MAX_AGENTS],
+        };
+    }
     let w = m.grid.width() as usize;
     let csi_table = &m.csi[..];
     let last_csi = csi_table.len() - 1;
@@ -868,19 +1161,32 @@ pub(crate) fn run<O: Observer>(
     let mut ex0: [&[Cell]; MAX_AGENTS] = [&[]; MAX_AGENTS];
     let (mut n_ex, mut n_ex0) = (0usize, 0usize);
     let mut paths: [&[Cell]; MAX_AGENTS] = [&[]; MAX_AGENTS];
+    // The whole paths, for the visits before `from` and the rendezvous.
+    let mut whole: [&[Cell]; MAX_AGENTS] = [&[]; MAX_AGENTS];
     for (i, a) in m.agents.iter().enumerate().take(n) {
         if a.kind == AgentKind::Uav {
             if let Some(p) = plan.paths.get(a.uav as usize) {
-                paths[i] = &p[..p.len().min(MAX_STEPS)];
+                let p = &p[..p.len().min(MAX_STEPS)];
+                whole[i] = p;
+                paths[i] = &p[from.min(p.len())..];
             }
         }
         // Explorers are UAVs (the mission builder): their cells are their paths'.
         if a.explorer {
             ex[n_ex] = paths[i];
             n_ex += 1;
-            if !m.start[i].start_visited {
+            // Past step 0 every explorer's visit counts.
+            if !m.start[i].start_visited || from > 0 {
                 ex0[n_ex0] = paths[i];
                 n_ex0 += 1;
+            }
+            // The visits before `from` (step 0's as above): counted, not gained.
+            let z = usize::from(m.start[i].start_visited);
+            let before = &whole[i][..from.min(whole[i].len())];
+            for &c in before.get(z..).unwrap_or(&[]) {
+                let c = c as usize & CELL_MASK;
+                // At most `MAX_VISITS` visits in all: a count never wraps.
+                ev.visits[c] = ev.visits[c].wrapping_add(1);
             }
         }
     }
@@ -898,14 +1204,17 @@ pub(crate) fn run<O: Observer>(
     }
     // The visit counts back to zeros: the whole table when it is small
     // beside the visits (a memset: on the Cortex-M4 about 6 instructions per
-    // 16 bytes, against 4 per visit cleared), else the visited cells.
-    let n_visits: usize = ex.iter().map(|p| p.len()).sum();
+    // 16 bytes, against 4 per visit cleared), else the visited cells (those
+    // before `from` too).
+    let n_visits: usize = ex.iter().map(|p| p.len()).sum::<usize>() + from * ex.len();
     if MAX_CELLS <= 4 * n_visits {
         ev.visits.fill(0);
     } else {
-        for p in ex {
-            for &c in p.iter() {
-                ev.visits[c as usize & CELL_MASK] = 0;
+        for (i, a) in m.agents.iter().enumerate().take(n) {
+            if a.explorer {
+                for &c in whole[i].iter() {
+                    ev.visits[c as usize & CELL_MASK] = 0;
+                }
             }
         }
     }
@@ -937,7 +1246,7 @@ pub(crate) fn run<O: Observer>(
             if mapped {
                 if paths[i].len() < l {
                     for (s, y) in ys.iter_mut().enumerate() {
-                        *y = m.entity_cell(i, s).unwrap_or(0);
+                        *y = m.entity_cell(i, from + s).unwrap_or(0);
                     }
                 }
             } else if paths[i].len() >= l {
@@ -948,7 +1257,7 @@ pub(crate) fn run<O: Observer>(
                 }
             } else {
                 for s in 0..l {
-                    let c = m.entity_cell(i, s).unwrap_or(0);
+                    let c = m.entity_cell(i, from + s).unwrap_or(0);
                     let cx = m.grid.xy(c).0;
                     xs[s] = cx;
                     ys[s] = c.wrapping_sub(cx);
@@ -1300,25 +1609,38 @@ pub(crate) fn run<O: Observer>(
         let vom_factor_in_table = !O::LINKS && !factors.vom;
         let vom_real = O::LINKS || factors.vom;
         ev.reward[..max_len].fill(0.0);
-        let s0 = m.s0;
+        // The steps evaluated are the mission's from `from` on.
+        let s0 = m.s0 + from as u16;
         for i in 0..n {
             let l = life[i] as usize;
             if !O::LINKS && pa[i] == 0 {
                 // No partner: no reward, no exchange.
                 continue;
             }
+            if let Some(ran) = ev.ran.first_mut() {
+                ran.resets[i] = if role_based {
+                    [1, slot_r[i] + 1]
+                } else {
+                    [slot_a[i] + 1, 0]
+                };
+            }
             // VoM by the steps since the last exchange; 1 past the table.
             let vt: &[f32] = if vom_factor_in_table {
                 &[]
             } else {
-                let lifetime = life[i].saturating_add(s0);
+                // (The whole lifetime, absolute.)
+                let lifetime = whole_life[i].saturating_add(m.s0);
                 match kept_vom_table(&mut ev.vom_tables, &mut ev.vom_clock, &m.vom, lifetime) {
                     Some(t) => t,
                     None => m.vom.curve(lifetime).table(&m.vom, &mut ev.tmp),
                 }
             };
             let vom_at = |d: u16| vt.get(d as usize).copied().unwrap_or(1.0);
-            let (mut last_etd, mut last_relay) = (m.start[i].last_etd, m.start[i].last_relay);
+            let (mut last_etd, mut last_relay) = if from > 0 {
+                (at.last_etd[i], at.last_relay[i])
+            } else {
+                (m.start[i].last_etd, m.start[i].last_relay)
+            };
             let be = &ev.best[i][0][..l];
             let br = &ev.best[i][slot_r[i] as usize][..l];
             // Without the role-based loop `s_i` is one sequence (`last_etd`),
@@ -1396,11 +1718,13 @@ pub(crate) fn run<O: Observer>(
         }
     }
 
-    // Global rendezvous: every pair of UAVs in the mission must have a usable link.
+    // Global rendezvous: every pair of UAVs in the mission must have a usable
+    // link (every rendezvous, from the whole paths).
     let lambda = m.miss_penalty * 0.1;
+    let (life, paths) = (&whole_life, &whole);
     for &s in m.rendezvous.iter() {
         let s = s as usize;
-        if s >= max_len {
+        if s >= whole_len {
             break;
         }
         let mut missed = false;
@@ -1434,17 +1758,31 @@ pub(crate) fn run<O: Observer>(
         }
     }
 
-    // Pass 4: the objective, in step order.
-    let steps = m.discount[..max_len].iter().zip(&ev.gain[..max_len]);
+    // Pass 4: the objective, in step order, from the sums before `from`.
+    // Without observers each step's `discount * POC_s` is left in `gain`
+    // ([`PlanPrefix::keep`] takes the sums again from it).
+    if from > 0 {
+        (out.e, out.j) = (at.e, at.j);
+    }
+    let keep = RESUME && !O::LINKS;
+    let steps = m.discount[from..whole_len]
+        .iter()
+        .zip(&mut ev.gain[..max_len]);
     if reward_on {
-        for ((&d, &g), &r) in steps.zip(&ev.reward[..max_len]) {
-            let dp = d * g;
+        for ((&d, g), &r) in steps.zip(&ev.reward[..max_len]) {
+            let dp = d * *g;
+            if keep {
+                *g = dp;
+            }
             out.e += dp;
             out.j += dp * (1.0 + r);
         }
     } else {
-        for (&d, &g) in steps {
-            let dp = d * g;
+        for (&d, g) in steps {
+            let dp = d * *g;
+            if keep {
+                *g = dp;
+            }
             out.e += dp;
             out.j += dp;
         }
@@ -1642,7 +1980,7 @@ pub fn metrics_with(
             last_step: usize::MAX,
             visitor: Some(&mut wrap),
         };
-        run(m, plan, evaluator, &mut obs)
+        run(m, plan, evaluator, &mut obs, &Resume::START)
     };
     let n = m.agents.len();
     let (life, _) = lifetimes(m, plan);
@@ -1724,7 +2062,7 @@ pub fn knowledge_at(
         last_step: step as usize,
         visitor: None,
     };
-    run(m, plan, evaluator, &mut obs);
+    run(m, plan, evaluator, &mut obs, &Resume::START);
     Ok(())
 }
 

@@ -15,7 +15,7 @@
 //! order. A value is reused only when its inputs are bit for bit the same, so
 //! the objective equals a fresh [`Evaluator::objective`] bit for bit.
 
-use super::{fmax, fold_max, lifetimes, Evaluator, Objective, NO_LINK};
+use super::{fmax, fold_max, lifetimes, Evaluator, Objective, PlanPrefix, NO_LINK, RESUME_ENTRIES};
 use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_PAIRS, MAX_STEPS, MAX_VISITS};
 use crate::grid::Cell;
 use crate::mission::{AgentKind, Mission};
@@ -30,12 +30,13 @@ use crate::reward::RewardFactors;
 pub const INCREMENTAL_FROM_AGENTS: usize = 2;
 
 /// On bare-metal targets (the Cortex-M firmware) every candidate is
-/// evaluated in full: measured on the M4 (`tests/firmware`, README), the
-/// incremental path saves 4 % of a 20,000-candidate plan's instructions and
-/// 18 % of a replan's, but its code and tables (about 8.5 KB of flash and
-/// 16 KB of RAM) would leave 4 KB of the 128 KiB flash budget and 256 bytes
-/// of the 64 KiB planner budget. Both ways give the same bits
-/// (`core/src/plan/tests/incremental.rs`), so plans do not change.
+/// evaluated in full, from its first changed step when it keeps every
+/// lifetime ([`super::PlanPrefix`]): measured on the M4 (`tests/firmware`,
+/// README, twelfth session), the incremental path takes 36 % more
+/// instructions for a 20,000-candidate plan and 33 % more for a replan, and
+/// its tables (about 16 KB of RAM) would put the planner over its 64 KiB
+/// budget. Both ways give the same bits (`core/src/plan/tests/incremental.rs`),
+/// so plans do not change.
 const FULL_ONLY: bool = cfg!(target_os = "none");
 
 /// Steps and cells of the cached tables: none where they are never used
@@ -265,6 +266,12 @@ pub struct IncrementalEvaluator {
     full: bool,
     /// Never evaluate in full (tests of the incremental path).
     always_incremental: bool,
+    /// Always evaluate in full (tests of the full path's resumed evaluations).
+    always_full: bool,
+    /// On the full path: the cached plan's evaluation, from which a
+    /// candidate is evaluated from its first changed step when it keeps every
+    /// lifetime ([`PlanPrefix::resume`]).
+    prefix: [PlanPrefix; RESUME_ENTRIES],
     n: usize,
     explorers: u32,
     explorers_at_0: u32,
@@ -419,6 +426,8 @@ impl IncrementalEvaluator {
             degenerate: true,
             full: false,
             always_incremental: false,
+            always_full: false,
+            prefix: [PlanPrefix::NONE; RESUME_ENTRIES],
             n: 0,
             explorers: 0,
             explorers_at_0: 0,
@@ -512,9 +521,16 @@ impl IncrementalEvaluator {
         // Measured (README, incremental evaluation): with cooperation rewards,
         // teams of up to 2 agents evaluate faster in full (one tight pass over one pair).
         self.full = FULL_ONLY
+            || self.always_full
             || (!self.always_incremental && self.reward_on && n < INCREMENTAL_FROM_AGENTS);
+        if let Some(p) = self.prefix.first_mut() {
+            p.clear();
+        }
         if FULL_ONLY {
             self.obj = self.scratch.objective(m, plan);
+            if let Some(p) = self.prefix.first_mut() {
+                p.keep(&self.scratch);
+            }
             return self.obj;
         }
         self.explorers = 0;
@@ -640,6 +656,16 @@ impl IncrementalEvaluator {
         self.always_incremental = always;
     }
 
+    /// Evaluates every candidate in full (`true`; from its first changed
+    /// step when it keeps every lifetime), or as
+    /// [`IncrementalEvaluator::is_incremental`] describes (`false`, the
+    /// default); takes effect at the next [`IncrementalEvaluator::objective`].
+    /// Both ways give the same bits (for tests of the full path, which
+    /// bare-metal targets take).
+    pub fn set_always_full(&mut self, always: bool) {
+        self.always_full = always;
+    }
+
     /// The objective of the cached plan.
     pub fn current(&self) -> Objective {
         self.obj
@@ -666,10 +692,24 @@ impl IncrementalEvaluator {
             return self.n_obj;
         }
         if FULL_ONLY || self.full {
-            // Full evaluation in the scratch; the cache keeps only the objective.
+            // Full evaluation in the scratch, from the first changed step
+            // when every lifetime stays; the cache keeps the objective and
+            // the sums and exchanges a later candidate resumes from.
             self.changed = 0;
             self.pending = true;
-            self.n_obj = self.scratch.objective(m, plan);
+            let mut from = usize::MAX;
+            let mut bits = change.mask;
+            while bits != 0 {
+                let u = bits.trailing_zeros() as usize & (MAX_AGENTS - 1);
+                bits &= bits - 1;
+                from = from.min(change.first[u] as usize);
+            }
+            let (life, _) = lifetimes(m, plan);
+            let at = self.prefix.first().and_then(|p| p.resume(m, &life, from));
+            self.n_obj = match at {
+                Some(at) => self.scratch.objective_from(m, plan, &at),
+                None => self.scratch.objective(m, plan),
+            };
             return self.n_obj;
         }
         self.pending = true;
@@ -1105,6 +1145,9 @@ impl IncrementalEvaluator {
         self.pending = false;
         if FULL_ONLY || self.full {
             self.obj = self.n_obj;
+            if let Some(p) = self.prefix.first_mut() {
+                p.keep(&self.scratch);
+            }
             return;
         }
         if self.changed == 0 {

@@ -125,12 +125,13 @@ fn attraction_start(m: &Mission, seed: u64, chain: u32) -> (Plan, ChainRng) {
 
 /// Runs `n` moves on an attraction plan of `m` as the chain does, accepting
 /// with probability `accept_pct` percent; checks every candidate. Returns the moves made.
-/// `always`: the incremental path whatever the team (else the chain's choice).
-fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32, always: bool) -> usize {
+/// `path`: the evaluator's path whatever the team (else the chain's choice).
+fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32, path: Path) -> usize {
     let (mut cur, mut rng) = attraction_start(m, seed, 2);
     let mut cand = cur.clone();
     let mut inc = Box::new(IncrementalEvaluator::new());
-    inc.set_always_incremental(always);
+    inc.set_always_incremental(path == Path::Incremental);
+    inc.set_always_full(path == Path::Full);
     let mut full = Box::new(Evaluator::new());
     same(
         inc.objective(m, &cur),
@@ -302,6 +303,17 @@ fn drive(m: &Mission, seed: u64, n: usize, accept_pct: u32, always: bool) -> usi
     made
 }
 
+/// Which way [`drive`] evaluates the candidates.
+#[derive(Clone, Copy, PartialEq)]
+enum Path {
+    /// As the chain chooses for the team.
+    Chain,
+    /// Incrementally.
+    Incremental,
+    /// In full, from the first changed step when every lifetime stays (bare metal's way).
+    Full,
+}
+
 /// Missions for config `k`: use case, ablation, seed.
 fn config(k: u64) -> (usize, Option<Reward>) {
     let case = (k % 7) as usize;
@@ -324,7 +336,12 @@ fn run(configs: std::ops::Range<u64>, moves_each: usize) -> usize {
         };
         built += 1;
         let accept = [5, 30, 70, 100][(k % 4) as usize];
-        total += drive(&m, k, moves_each, accept, k % 5 != 0);
+        let path = match k % 5 {
+            0 => Path::Chain,
+            1 => Path::Full,
+            _ => Path::Incremental,
+        };
+        total += drive(&m, k, moves_each, accept, path);
     }
     println!("{built} of {} missions built", configs.end - configs.start);
     total
@@ -443,7 +460,10 @@ fn remainder_missions() {
             )
             .is_ok();
         if ok {
-            total += drive(&rm, k, 400, [5, 50, 100][(k % 3) as usize], true);
+            let accept = [5, 50, 100][(k % 3) as usize];
+            for path in [Path::Incremental, Path::Full] {
+                total += drive(&rm, k, 400, accept, path);
+            }
         }
     }
     println!("{total} moves on remainder missions");
@@ -536,13 +556,15 @@ fn signed_zero_csi_tables_fold_in_pair_order() {
             }
         }
         missions += 1;
-        total += drive(
-            &m,
-            k,
-            if cfg!(miri) { 20 } else { 1_000 },
-            [5, 50, 100][(k % 3) as usize],
-            true,
-        );
+        for path in [Path::Incremental, Path::Full] {
+            total += drive(
+                &m,
+                k,
+                if cfg!(miri) { 20 } else { 1_000 },
+                [5, 50, 100][(k % 3) as usize],
+                path,
+            );
+        }
         if missions == 12 {
             break;
         }
