@@ -380,16 +380,26 @@ fn whole_and_empty_changes() {
             continue;
         };
         let (p, _) = attraction_start(&m, k, 0);
-        let mut inc = Box::new(IncrementalEvaluator::new());
-        inc.set_always_incremental(true);
-        let mut full = Box::new(Evaluator::new());
-        let want = full.objective(&m, &p);
-        same(inc.objective(&m, &p), want, "reset");
-        same(inc.propose(&m, &p, &PlanChange::NONE), want, "no change");
-        inc.reject(&m);
-        same(inc.propose(&m, &p, &PlanChange::ALL), want, "all changed");
-        inc.accept();
-        same(inc.current(), want, "after accept");
+        // Both paths: incremental, and in full (resumed at the end for no change).
+        for path in [Path::Incremental, Path::Full] {
+            let mut inc = Box::new(IncrementalEvaluator::new());
+            inc.set_always_incremental(path == Path::Incremental);
+            inc.set_always_full(path == Path::Full);
+            let mut full = Box::new(Evaluator::new());
+            let want = full.objective(&m, &p);
+            same(inc.objective(&m, &p), want, "reset");
+            same(inc.propose(&m, &p, &PlanChange::NONE), want, "no change");
+            inc.reject(&m);
+            same(
+                inc.propose(&m, &p, &PlanChange::NONE),
+                want,
+                "no change again",
+            );
+            inc.accept();
+            same(inc.propose(&m, &p, &PlanChange::ALL), want, "all changed");
+            inc.accept();
+            same(inc.current(), want, "after accept");
+        }
     }
 }
 
