@@ -96,8 +96,8 @@ const STEP_WORDS: usize = MAX_STEPS.div_ceil(32);
 /// What a plan's evaluation leaves for evaluating a candidate from its
 /// first changed step ([`Resume`]): `E` and `J` summed (in step order)
 /// over the steps before each step, each agent's exchanges as a bit set of
-/// steps for each of its two `s_i` sequences, and the agents' lifetimes.
-/// Empty without [`RESUME`] (about 0.9 KB with the `small` capacities).
+/// steps for each of its two `s_i` sequences, and the agents' lifetimes
+/// (912 B with the `small` capacities; none is kept without [`RESUME`]).
 #[derive(Clone)]
 pub(crate) struct PlanPrefix {
     /// A plan's evaluation is kept.
@@ -376,9 +376,10 @@ pub fn lifetimes(m: &Mission, plan: &Plan) -> ([u16; MAX_AGENTS], usize) {
 pub struct Evaluator {
     visits: [u16; MAX_CELLS],
     /// `POC_s(s)`; after an evaluation without observers (with [`RESUME`]),
-    /// `discount(s) * POC_s(s)`.
+    /// `discount(s) * POC_s(s)`. Entry `k` is step `from + k` of an
+    /// evaluation from step `from` ([`Resume`]).
     gain: [f32; MAX_STEPS],
-    /// `sum_i C_i(s)`.
+    /// `sum_i C_i(s)`, entry `k` for step `from + k` as `gain`.
     reward: [f32; MAX_STEPS],
     /// Cell coordinates of each agent at each step, as [`run`] leaves them:
     /// `x` in `xs` and `y * width` in `ys` (the cell is `xs + ys`; the
