@@ -710,6 +710,26 @@ fn step_gain(m: &Mission, visits: &mut [u16; MAX_CELLS], explorers: &[&[Cell]], 
     poc_gain
 }
 
+/// The visits of the explorers (agents of `m`, whose paths are `paths`) at
+/// the steps before `from` counted into `visits`, without gains (step 0's
+/// where the start is not yet visited, as [`run`] counts it): the counts an
+/// evaluation from `from` ([`Resume`]) starts its gains from. A function of
+/// its own, out of [`run`]'s registers.
+#[inline(never)]
+fn count_visits_before(m: &Mission, paths: &[&[Cell]], from: usize, visits: &mut [u16; MAX_CELLS]) {
+    for ((a, st), p) in m.agents.iter().zip(m.start.iter()).zip(paths) {
+        if !a.explorer {
+            continue;
+        }
+        let before = &p[..from.min(p.len())];
+        for &c in before.get(usize::from(st.start_visited)..).unwrap_or(&[]) {
+            let c = c as usize & CELL_MASK;
+            // At most `MAX_VISITS` visits in all: a count never wraps.
+            visits[c] = visits[c].wrapping_add(1);
+        }
+    }
+}
+
 /// One explorer's visit of cell `c` in [`step_gain`]'s order: its gain added
 /// to `poc_gain`, the cell's visit count raised.
 #[inline(always)]
@@ -1181,15 +1201,10 @@ pub(crate) fn run<O: Observer>(
                 ex0[n_ex0] = paths[i];
                 n_ex0 += 1;
             }
-            // The visits before `from` (step 0's as above): counted, not gained.
-            let z = usize::from(m.start[i].start_visited);
-            let before = &whole[i][..from.min(whole[i].len())];
-            for &c in before.get(z..).unwrap_or(&[]) {
-                let c = c as usize & CELL_MASK;
-                // At most `MAX_VISITS` visits in all: a count never wraps.
-                ev.visits[c] = ev.visits[c].wrapping_add(1);
-            }
         }
+    }
+    if from > 0 {
+        count_visits_before(m, &whole[..n], from, &mut ev.visits);
     }
 
     // Detection gains, step by step, explorers in order (visit order matters):
