@@ -625,18 +625,23 @@ impl Evaluator {
         if plan.paths.len() < m.n_uavs() {
             return Objective::default();
         }
-        self.objective_from(m, plan, &Resume::START)
+        self.objective_after(m, plan, None)
     }
 
-    /// The objective of `plan` evaluated from `at.from` on: that of
-    /// [`Evaluator::objective`] when `plan` has the same lifetimes as, and
-    /// the same cells before `at.from` as, a plan whose evaluation left
-    /// `at` ([`PlanPrefix::resume`]).
-    pub(crate) fn objective_from(&mut self, m: &Mission, plan: &Plan, at: &Resume) -> Objective {
+    /// The objective of [`Evaluator::objective`] for a `plan` whose cells
+    /// before step `from` are those of the plan `prefix` kept: evaluated from
+    /// `from` on when `plan` also keeps its lifetimes ([`PlanPrefix::resume`],
+    /// decided on the lifetimes [`run`] takes anyway), else in full.
+    pub(crate) fn objective_after(
+        &mut self,
+        m: &Mission,
+        plan: &Plan,
+        resume: Option<(&PlanPrefix, usize)>,
+    ) -> Objective {
         if plan.paths.len() < m.n_uavs() {
             return Objective::default();
         }
-        run(m, plan, self, &mut NoObserver, at)
+        run(m, plan, self, &mut NoObserver, resume)
     }
 
     /// Agent `i`'s exchanges in the last evaluation for sequence `seq` (0:
@@ -1135,11 +1140,12 @@ impl FastAgent<'_> {
 /// its CSI is `>= 0`, so some partner of a group is usable iff the group's
 /// best CSI is); the partner masks are built for observers only.
 ///
-/// From `at.from` on ([`Resume`]; observers see every step): the passes
-/// evaluate steps `from..` as their steps `0..` (each agent's lifetime less
-/// `from`, the visits before `from` counted first, each `s_i` as `at` says),
-/// and `E` and `J` continue from `at`'s sums, so the sums are the full
-/// evaluation's in the same order.
+/// With `resume` (a kept plan and the candidate's first changed step;
+/// observers see every step), from where [`PlanPrefix::resume`] says
+/// ([`Resume`]): the passes evaluate steps `from..` as their steps `0..`
+/// (each agent's lifetime less `from`, the visits before `from` counted
+/// first, each `s_i` as the kept plan's), and `E` and `J` continue from the
+/// kept sums, so the sums are the full evaluation's in the same order.
 // Agent indices address several per-agent tables at once.
 #[allow(clippy::needless_range_loop)]
 pub(crate) fn run<O: Observer>(
@@ -1147,7 +1153,7 @@ pub(crate) fn run<O: Observer>(
     plan: &Plan,
     ev: &mut Evaluator,
     obs: &mut O,
-    at: &Resume,
+    resume: Option<(&PlanPrefix, usize)>,
 ) -> Objective {
     let n = m.agents.len().min(MAX_AGENTS);
     let coop = &m.cooperation;
@@ -1158,7 +1164,12 @@ pub(crate) fn run<O: Observer>(
     // From step `from` on (observers see every step): the passes below
     // evaluate the steps `from..` as steps `0..` of their own, each agent's
     // lifetime less `from`, and the sums continue from `at`'s.
-    let from = if O::LINKS { 0 } else { at.from.min(whole_len) };
+    let at = match resume {
+        Some((prefix, first)) if !O::LINKS => prefix.resume(m, &whole_life, first),
+        _ => None,
+    };
+    let at = at.unwrap_or(Resume::START);
+    let from = at.from.min(whole_len);
     let mut life = [0u16; MAX_AGENTS];
     for (l, &w) in life.iter_mut().zip(&whole_life) {
         *l = w.saturating_sub(from as u16);
@@ -1996,7 +2007,7 @@ pub fn metrics_with(
             last_step: usize::MAX,
             visitor: Some(&mut wrap),
         };
-        run(m, plan, evaluator, &mut obs, &Resume::START)
+        run(m, plan, evaluator, &mut obs, None)
     };
     let n = m.agents.len();
     let (life, _) = lifetimes(m, plan);
@@ -2078,7 +2089,7 @@ pub fn knowledge_at(
         last_step: step as usize,
         visitor: None,
     };
-    run(m, plan, evaluator, &mut obs, &Resume::START);
+    run(m, plan, evaluator, &mut obs, None);
     Ok(())
 }
 

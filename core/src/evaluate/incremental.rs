@@ -704,12 +704,8 @@ impl IncrementalEvaluator {
                 bits &= bits - 1;
                 from = from.min(change.first[u] as usize);
             }
-            let (life, _) = lifetimes(m, plan);
-            let at = self.prefix.first().and_then(|p| p.resume(m, &life, from));
-            self.n_obj = match at {
-                Some(at) => self.scratch.objective_from(m, plan, &at),
-                None => self.scratch.objective(m, plan),
-            };
+            let resume = self.prefix.first().map(|p| (p, from));
+            self.n_obj = self.scratch.objective_after(m, plan, resume);
             return self.n_obj;
         }
         self.pending = true;
