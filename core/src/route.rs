@@ -16,15 +16,6 @@ pub struct Cost {
 }
 
 impl Cost {
-    const ZERO: Cost = Cost {
-        straight: 0,
-        diagonal: 0,
-    };
-    const INFINITE: Cost = Cost {
-        straight: u32::MAX,
-        diagonal: u32::MAX,
-    };
-
     /// Whether `self < other` by the value `a + b sqrt(2)`, exactly, in integers.
     pub fn less_than(self, other: Cost) -> bool {
         let p = self.straight as i64 - other.straight as i64;
@@ -37,50 +28,73 @@ impl Cost {
         }
     }
 
-    fn plus(self, diagonal: bool) -> Cost {
-        if diagonal {
-            Cost {
-                straight: self.straight,
-                diagonal: self.diagonal + 1,
-            }
-        } else {
-            Cost {
-                straight: self.straight + 1,
-                diagonal: self.diagonal,
-            }
+    /// The cost as one integer that orders as [`Cost::less_than`] does:
+    /// `a * 2^40 + b * round(sqrt(2) * 2^40)` for a cost of fewer than 2^16
+    /// moves of each kind (`None` otherwise). The search compares these, one
+    /// `u64` comparison instead of two of `less_than`'s.
+    ///
+    /// Why the order is exact: two different costs differ by `|p + q
+    /// sqrt(2)|` moves (`p`, `q` the differences of their counts, below 2^16
+    /// in size), which is `|p^2 - 2 q^2| / |p - q sqrt(2)|`, at least `1 /
+    /// (2^16 * 2.42)` as `p^2 - 2 q^2` is a non-zero integer (`sqrt(2)` is
+    /// irrational): more than 6.9e6 units of 2^-40 moves. A key is off the
+    /// exact value times 2^40 by at most `b / 2 < 2^15` units (the rounding of
+    /// `sqrt(2) * 2^40`), so two keys differ the way their values do, and
+    /// only equal costs have equal keys. The largest key is below 2^58.
+    pub fn key(self) -> Option<u64> {
+        if self.straight >= 1 << 16 || self.diagonal >= 1 << 16 {
+            return None;
         }
+        Some(((self.straight as u64) << 40) + self.diagonal as u64 * SQRT2_KEY)
     }
 }
 
+/// `round(sqrt(2) * 2^40)`: a diagonal move in [`Cost::key`]'s units.
+const SQRT2_KEY: u64 = 1_554_944_255_988;
+/// A straight move in [`Cost::key`]'s units.
+const STRAIGHT_KEY: u64 = 1 << 40;
+/// No path found yet: above every key of a search (a path has fewer than
+/// 2^16 moves: `Cell` is `u16`).
+const UNREACHED: u64 = u64::MAX;
+
 /// Working memory of the route search (about 14 KiB at the default capacity).
+///
+/// Between two searches the costs of the first `clean` cells are
+/// unreached (`u64::MAX`) and their heap positions none (`u16::MAX`): a search resets only the
+/// cells it reached (those it settled, listed in `back`, and those left in
+/// its heap), not the whole grid, and a search on a grid of more cells
+/// first resets the rest.
 pub struct RouteScratch {
-    cost: [Cost; MAX_CELLS],
+    /// Each cell's best cost so far, as [`Cost::key`].
+    cost: [u64; MAX_CELLS],
+    /// Each reached cell's predecessor on its best path (read only along
+    /// the settled cells of the search that set it).
     prev: [u16; MAX_CELLS],
     heap: [u16; MAX_CELLS],
     pos: [u16; MAX_CELLS],
-    settled: [bool; MAX_CELLS],
+    /// The cells settled, in order (to reset them after the search).
     back: [u16; MAX_CELLS],
+    /// Cells `0..clean` are reset (see above).
+    clean: u16,
 }
 
 const NONE: u16 = u16::MAX;
 
 impl RouteScratch {
-    /// Fresh scratch (usable in a static). Zero bytes only: every search
-    /// ([`shortest_path`]) first resets the entries of the grid's cells it
-    /// reads, so the start values do not matter, and zeros let the compiler
-    /// write a scratch inside a bigger value in place with one memset (with
-    /// tables of `u16::MAX` beside tables of zeros it built the whole
-    /// attraction scratch, 6.9 KB on the Cortex-M4, on the stack and copied
-    /// it into the chain).
+    /// Fresh scratch (usable in a static). Zero bytes only (no cell reset
+    /// yet: `clean` is 0), so the compiler writes a scratch inside a bigger
+    /// value in place with one memset (with tables of `u16::MAX` beside
+    /// tables of zeros it built the whole attraction scratch, 6.9 KB on the
+    /// Cortex-M4, on the stack and copied it into the chain).
     #[inline(always)]
     pub const fn new() -> RouteScratch {
         RouteScratch {
-            cost: [Cost::ZERO; MAX_CELLS],
+            cost: [0; MAX_CELLS],
             prev: [0; MAX_CELLS],
             heap: [0; MAX_CELLS],
             pos: [0; MAX_CELLS],
-            settled: [false; MAX_CELLS],
             back: [0; MAX_CELLS],
+            clean: 0,
         }
     }
 }
@@ -98,9 +112,9 @@ struct Heap<'a> {
 }
 
 impl Heap<'_> {
+    /// Whether `a` comes before `b`: a lower cost, or the same cost and a lower cell.
     fn key_less(&self, a: u16, b: u16) -> bool {
-        let (ca, cb) = (self.s.cost[a as usize], self.s.cost[b as usize]);
-        ca.less_than(cb) || (!cb.less_than(ca) && a < b)
+        (self.s.cost[a as usize], a) < (self.s.cost[b as usize], b)
     }
     fn swap(&mut self, i: usize, j: usize) {
         self.s.heap.swap(i, j);
@@ -182,16 +196,19 @@ pub(crate) fn shortest_path(
             return true;
         }
     }
-    let n = grid.len();
-    s.cost[..n].iter_mut().for_each(|c| *c = Cost::INFINITE);
-    s.prev[..n].iter_mut().for_each(|p| *p = NONE);
-    s.pos[..n].iter_mut().for_each(|p| *p = NONE);
-    s.settled[..n].iter_mut().for_each(|v| *v = false);
-    s.cost[from as usize] = Cost::ZERO;
+    let n = grid.len().min(MAX_CELLS);
+    if n > s.clean as usize {
+        s.cost[..n].fill(UNREACHED);
+        s.pos[..n].fill(NONE);
+        s.clean = n as u16;
+    }
+    s.cost[from as usize] = 0;
+    let mut settled = 0;
     let mut heap = Heap { s, len: 0 };
     heap.push_or_decrease(from);
     while let Some(c) = heap.pop() {
-        heap.s.settled[c as usize] = true;
+        heap.s.back[settled] = c;
+        settled += 1;
         if c == to {
             break;
         }
@@ -200,33 +217,58 @@ pub(crate) fn shortest_path(
             let Some(nb) = grid.neighbour(c, dir) else {
                 continue;
             };
-            if heap.s.settled[nb as usize] || !allowed(nb) {
-                continue;
-            }
-            let cand = base.plus(dir % 2 == 1);
-            if cand.less_than(heap.s.cost[nb as usize]) {
+            // Fewer than 2^16 moves on any path (`Cell` is `u16`): no key
+            // overflows. A settled neighbour never passes the cost test (it
+            // was settled at a cost no higher than `base`), so it needs no test
+            // of its own.
+            let cand = base
+                + if dir % 2 == 1 {
+                    SQRT2_KEY
+                } else {
+                    STRAIGHT_KEY
+                };
+            if cand < heap.s.cost[nb as usize] && allowed(nb) {
                 heap.s.cost[nb as usize] = cand;
                 heap.s.prev[nb as usize] = c;
                 heap.push_or_decrease(nb);
             }
         }
     }
-    let s = heap.s;
-    if !s.settled[to as usize] {
-        return false;
+    let (s, left) = (heap.s, heap.len);
+    // `to` is reached when it was settled (the search ends there, or it was
+    // never pushed).
+    let found = s.cost[to as usize] != UNREACHED;
+    if found {
+        // The path's cells `to` back to `from` (not included): as many as fit
+        // in `out`, the first ones, written from the last back.
+        let mut len = 0;
+        let mut c = to;
+        while c != from {
+            len += 1;
+            c = s.prev[c as usize];
+        }
+        let start = out.len();
+        let keep = len.min(out.capacity() - start);
+        let _ = out.resize(start + keep, from);
+        let mut c = to;
+        for _ in keep..len {
+            c = s.prev[c as usize];
+        }
+        for o in out[start..].iter_mut().rev() {
+            *o = c;
+            c = s.prev[c as usize];
+        }
     }
-    // Walk back from `to`, then append forwards.
-    let mut len = 0;
-    let mut c = to;
-    while c != from {
-        s.back[len] = c;
-        len += 1;
-        c = s.prev[c as usize];
+    // The cells reached back to unreached: those settled (their heap
+    // positions are `NONE` again) and those left in the heap.
+    for &c in &s.back[..settled] {
+        s.cost[c as usize] = UNREACHED;
     }
-    for i in (0..len).rev() {
-        let _ = out.push(s.back[i]);
+    for i in 0..left {
+        let c = s.heap[i] as usize;
+        (s.cost[c], s.pos[c]) = (UNREACHED, NONE);
     }
-    true
+    found
 }
 
 /// The closed circuit through `vertices` (SPEC section 10), without its final
@@ -279,6 +321,7 @@ fn circuit_over(
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
 
     #[test]
@@ -296,5 +339,201 @@ mod tests {
         assert!(c(0, 7).less_than(c(10, 0)));
         assert!(c(14, 0).less_than(c(0, 10)));
         assert!(!c(3, 1).less_than(c(3, 1)));
+    }
+
+    /// SPEC 10's search, written plainly: the unsettled reached cell of
+    /// least (cost, index) settles next (a scan, no heap), its neighbours in
+    /// direction order take it as predecessor on a strictly lower cost
+    /// (compared with `Cost::less_than`). The path `from -> to` without its
+    /// first cell, or `None`.
+    fn reference_path(
+        grid: &Grid,
+        allowed: &dyn Fn(Cell) -> bool,
+        from: Cell,
+        to: Cell,
+    ) -> Option<std::vec::Vec<Cell>> {
+        let n = grid.len();
+        let mut cost: std::vec::Vec<Option<Cost>> = std::vec![None; n];
+        let mut prev = std::vec![NONE; n];
+        let mut settled = std::vec![false; n];
+        cost[from as usize] = Some(Cost {
+            straight: 0,
+            diagonal: 0,
+        });
+        loop {
+            let mut next: Option<(Cost, usize)> = None;
+            for c in 0..n {
+                if let (Some(k), false) = (cost[c], settled[c]) {
+                    if next.is_none_or(|(b, _)| k.less_than(b)) {
+                        next = Some((k, c));
+                    }
+                }
+            }
+            let (k, c) = next?;
+            settled[c] = true;
+            if c == to as usize {
+                break;
+            }
+            for dir in 0..8u8 {
+                let Some(nb) = grid.neighbour(c as Cell, dir) else {
+                    continue;
+                };
+                if settled[nb as usize] || !allowed(nb) {
+                    continue;
+                }
+                let cand = if dir % 2 == 1 {
+                    Cost {
+                        diagonal: k.diagonal + 1,
+                        ..k
+                    }
+                } else {
+                    Cost {
+                        straight: k.straight + 1,
+                        ..k
+                    }
+                };
+                if cost[nb as usize].is_none_or(|o| cand.less_than(o)) {
+                    cost[nb as usize] = Some(cand);
+                    prev[nb as usize] = c as u16;
+                }
+            }
+        }
+        let mut path = std::vec![];
+        let mut c = to;
+        while c != from {
+            path.push(c);
+            c = prev[c as usize];
+        }
+        path.reverse();
+        Some(path)
+    }
+
+    /// `shortest_path` finds SPEC 10's path, the reference search's, on one
+    /// scratch reused across random grids (sizes up and down, invalid cells,
+    /// `allowed` a random subset), pairs of cells (reachable or not, equal,
+    /// adjacent) and outputs partly full (the path clipped to what fits).
+    #[test]
+    #[cfg_attr(miri, ignore)]
+    fn reused_search_finds_the_reference_paths() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = |m: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % m
+        };
+        let mut s = std::boxed::Box::new(RouteScratch::new());
+        let (mut found, mut missing, mut clipped) = (0, 0, 0);
+        for case in 0..400 {
+            let side = if case % 10 == 0 { 64 } else { 17 };
+            let w = 1 + next(side) as u16;
+            let h = (1 + next(side) as u16).min((MAX_CELLS / w as usize) as u16);
+            let n = w as usize * h as usize;
+            let valid: std::vec::Vec<bool> = (0..n).map(|_| next(6) != 0).collect();
+            let Ok(grid) = Grid::new(w, h, 100.0, Some(&valid)) else {
+                continue;
+            };
+            let open: std::vec::Vec<bool> = (0..n).map(|_| next(8) != 0).collect();
+            let allowed = |c: Cell| grid.is_valid(c) && open[c as usize];
+            for _ in 0..20 {
+                let from = next(n as u64) as Cell;
+                let to = if next(4) == 0 {
+                    grid.neighbours(from).next().unwrap_or(from)
+                } else {
+                    next(n as u64) as Cell
+                };
+                let mut out: Vec<Cell, MAX_STEPS> = Vec::new();
+                let pre = if next(3) == 0 {
+                    MAX_STEPS - next(48) as usize
+                } else {
+                    0
+                };
+                for _ in 0..pre {
+                    let _ = out.push(7);
+                }
+                let got = shortest_path(&grid, &allowed, from, to, &mut s, &mut out);
+                // The adjacent shortcut, as the search takes it.
+                let want = if grid.neighbours(from).any(|c| c == to) && allowed(to) {
+                    Some(std::vec![to])
+                } else {
+                    reference_path(&grid, &allowed, from, to)
+                };
+                assert_eq!(
+                    got,
+                    want.is_some(),
+                    "case {case}: {w} x {h}, {from} -> {to}"
+                );
+                assert!(out[..pre].iter().all(|&c| c == 7));
+                let want = want.unwrap_or_default();
+                let fit = want.len().min(MAX_STEPS - pre);
+                assert_eq!(
+                    &out[pre..],
+                    &want[..fit],
+                    "case {case}: {w} x {h}, {from} -> {to}"
+                );
+                found += usize::from(got && want.len() > 1);
+                missing += usize::from(!got);
+                clipped += usize::from(fit < want.len());
+            }
+        }
+        assert!(
+            found > 1500 && missing > 300 && clipped > 100,
+            "{found} {missing} {clipped}"
+        );
+    }
+
+    /// `Cost::key` orders as `less_than` does: on the closest pairs of values
+    /// (the convergents `p / q` of sqrt(2) and their neighbours, up to 2^16
+    /// moves), on random pairs of every size, and on equal costs; beyond 2^16
+    /// moves of a kind there is no key.
+    #[test]
+    fn keys_order_as_the_exact_comparison() {
+        let c = |a: u32, b: u32| Cost {
+            straight: a,
+            diagonal: b,
+        };
+        let agree = |x: Cost, y: Cost| {
+            let (kx, ky) = (x.key().unwrap(), y.key().unwrap());
+            assert_eq!(kx < ky, x.less_than(y), "{x:?} {y:?}");
+            assert_eq!(ky < kx, y.less_than(x), "{x:?} {y:?}");
+            assert_eq!(kx == ky, x == y, "{x:?} {y:?}");
+        };
+        // Convergents of sqrt(2): p^2 - 2 q^2 = +-1, so p straight moves and
+        // q diagonal ones are the closest values there are.
+        let (mut p, mut q) = (1u32, 1u32);
+        let mut pairs = 0;
+        while p < 1 << 16 {
+            for (dp, dq) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                let top = |n: u32| ((1u32 << 16) - 1).saturating_sub(n);
+                for (a, b) in [(0, 0), (7, 5), (top(p + dp), top(q + dq))] {
+                    if a + p + dp < 1 << 16 && b + q + dq < 1 << 16 {
+                        agree(c(a + p + dp, b), c(a, b + q + dq));
+                        pairs += 1;
+                    }
+                }
+            }
+            (p, q) = (p + 2 * q, p + q);
+        }
+        assert!(pairs > 40, "{pairs}");
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |bits: u32| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 20) as u32 & ((1 << bits) - 1)
+        };
+        for k in 0..if cfg!(miri) { 2_000 } else { 200_000 } {
+            let bits = 1 + k % 16;
+            let x = c(next(bits), next(bits));
+            let y = if k % 3 == 0 {
+                x
+            } else {
+                c(next(bits), next(bits))
+            };
+            agree(x, y);
+        }
+        assert_eq!(c(1 << 16, 0).key(), None);
+        assert_eq!(c(0, 1 << 16).key(), None);
+        assert!(c((1 << 16) - 1, (1 << 16) - 1).key().unwrap() < 1 << 58);
     }
 }
