@@ -12,8 +12,12 @@
 mod common;
 
 use common::build;
-use nartplan_core::plan::replan::{replan, state_at, Rendezvous, ReplanOutcome, ReplanScratch};
-use nartplan_core::plan::{plan, Chain, Outcome, PlannerConfig, Schedule};
+use nartplan_core::plan::replan::{
+    assemble, prepare, replan, state_at, Rendezvous, ReplanOutcome, ReplanScratch,
+};
+use nartplan_core::plan::{
+    better, chain_candidates, plan, Chain, Outcome, PlannerConfig, Schedule,
+};
 use nartplan_core::{
     metrics, Error, Evaluator, Knowledge, KnownVisits, LastExchange, Mission, MissionBuilder,
     Objective, Param, Plan, RadioParams, Remainder, RestPoc, UavState, UseCase,
@@ -605,6 +609,86 @@ fn deterministic() {
     assert_eq!(oa.candidates, ob.candidates);
     let (d, _) = c.run(&c.at(None), &cfg(Some(1200), 78), &mut s2);
     assert_ne!(a, d, "another seed explores differently");
+}
+
+/// `replan` in its parts, as a host runs them on threads: `prepare`, then
+/// every chain started by `start_chain` on a fresh `Chain` of its own, in
+/// reverse order, run to its end; the best by `better` (ties to the lowest
+/// chain); `assemble`. The same plan, objectives and counts as `replan`, with
+/// and without a budget, with budgets that leave chains out (5 candidates
+/// for 7 chains), with lost UAVs and a repaired rest.
+#[test]
+fn the_parts_on_chains_of_their_own_are_replan() {
+    let c = Case::new(UseCase::Mug, 21, &[1]);
+    let tired = {
+        let mut c = Case::new(UseCase::BaselineA, 4, &[]);
+        c.states[2].energy *= 0.5;
+        c
+    };
+    let cases: [(&Case, PlannerConfig); 5] = [
+        (&c, cfg(Some(2000), 3)),
+        (&c, cfg(None, 8)),
+        (
+            &c,
+            PlannerConfig {
+                chains: 7,
+                ..cfg(Some(5), 1)
+            },
+        ),
+        (
+            &c,
+            PlannerConfig {
+                chains: 4,
+                ..cfg(Some(1003), 2)
+            },
+        ),
+        (&tired, cfg(Some(900), 6)),
+    ];
+    let mut repaired = 0;
+    for (k, (c, cfg)) in cases.iter().enumerate() {
+        let at = c.at(None);
+        let mut scratch = Box::new(ReplanScratch::new());
+        let (want, o) = c.run(&at, cfg, &mut scratch);
+        repaired += usize::from(o.repaired);
+
+        let mut scratch = Box::new(ReplanScratch::new());
+        let mut lent = Box::new(Chain::new());
+        let search = prepare(&c.m, &at, cfg, &mut scratch, &mut lent).unwrap();
+        assert_eq!(search.repaired, o.repaired, "case {k}");
+        let n = search.chains(cfg);
+        assert_eq!(n, cfg.active_chains(), "case {k}");
+        let mut results = vec![];
+        let mut current = None;
+        for i in (0..n).rev() {
+            let mut chain = Box::new(Chain::new());
+            let rest = search.start_chain(&scratch, cfg, i, &mut chain).unwrap();
+            assert_eq!(rest.is_some(), i == 0, "case {k}, chain {i}");
+            current = current.or(rest);
+            let status = chain.run(scratch.mission(), u64::MAX);
+            assert_eq!(status.ran, chain_candidates(cfg, i), "case {k}, chain {i}");
+            results.push((
+                i,
+                chain.best_objective(),
+                chain.best_plan().clone(),
+                status.ran,
+            ));
+        }
+        results.reverse();
+        let mut best = 0;
+        for (i, r) in results.iter().enumerate() {
+            if better(&r.1, r.0, &results[best].1, results[best].0) {
+                best = i;
+            }
+        }
+        let mut got = Plan::new();
+        assemble(&at, &results[best].2, &mut got).unwrap();
+        assert_eq!(got, want, "case {k}");
+        assert!(same_objective(&results[best].1, &o.replanned), "case {k}");
+        assert!(same_objective(&current.unwrap(), &o.current), "case {k}");
+        let ran: u64 = results.iter().map(|r| r.3).sum();
+        assert_eq!(ran, o.candidates, "case {k}");
+    }
+    assert_eq!(repaired, 1, "the tired UAV's rest is repaired");
 }
 
 /// A UAV with less energy than its planned path needs: the current remainder is

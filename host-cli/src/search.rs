@@ -164,6 +164,10 @@ pub fn shares(candidates: &[u64], threads: usize) -> Vec<Vec<Piece>> {
     out
 }
 
+/// Starts chain `index` of a run in `chain` (a plan's: [`Chain::start`]; a
+/// replan's: `ReplanSearch::start_chain`). Called on the worker threads.
+pub type StartChain<'a> = dyn Fn(u32, &mut Chain) -> Result<()> + Sync + 'a;
+
 /// Starts chain `index` of `cfg` in `chain`.
 fn start_chain(m: &Mission, cfg: &PlannerConfig, index: u32, chain: &mut Chain) -> Result<()> {
     chain
@@ -200,13 +204,13 @@ fn result_of(index: u32, chain: &Chain) -> ChainResult {
 /// it evaluates to `done` and calling `tick` as it goes.
 fn run_chain(
     m: &Mission,
-    cfg: &PlannerConfig,
+    start: &StartChain<'_>,
     index: u32,
     chain: &mut Chain,
     done: &AtomicU64,
     tick: &mut dyn FnMut(),
 ) -> Result<ChainResult> {
-    start_chain(m, cfg, index, chain)?;
+    start(index, chain)?;
     advance(m, chain, u64::MAX, done, tick);
     Ok(result_of(index, chain))
 }
@@ -220,6 +224,7 @@ fn run_chain(
 fn run_share(
     m: &Mission,
     cfg: &PlannerConfig,
+    start: &StartChain<'_>,
     share: &[Piece],
     take: Option<mpsc::Receiver<Box<Chain>>>,
     hand: Option<&mpsc::Sender<Box<Chain>>>,
@@ -236,7 +241,7 @@ fn run_share(
         if p.from == 0 && p.to < len {
             // A first part: run in a box of its own, then handed on.
             let mut first = Box::new(Chain::new());
-            start_chain(m, cfg, p.chain, &mut first)?;
+            start(p.chain, &mut first)?;
             advance(m, &mut first, p.to, done, &mut || {});
             let to = hand.ok_or_else(|| anyhow!("internal: no worker takes chain {}", p.chain))?;
             to.send(first)
@@ -244,7 +249,7 @@ fn run_share(
             continue;
         }
         let chain: &mut Chain = if p.from == 0 {
-            start_chain(m, cfg, p.chain, &mut own)?;
+            start(p.chain, &mut own)?;
             &mut own
         } else {
             let from = take
@@ -288,14 +293,31 @@ pub fn run_chains(
     on_tick: &mut dyn FnMut(),
 ) -> Result<Vec<ChainResult>> {
     let cfg = &checked_config(*cfg)?;
+    // Only the chains with at least one candidate take part (SPEC 11 budgets,
+    // as `plan::plan` runs them).
+    let start = |c: u32, chain: &mut Chain| start_chain(m, cfg, c, chain);
+    run_chains_with(m, cfg, cfg.active_chains(), &start, threads, done, on_tick)
+}
+
+/// Runs chains `0..n` of `cfg` on the mission `m`, each started by `start`
+/// and given [`chain_candidates`] of `cfg` (at least one each), on `threads`
+/// worker threads as [`search`] does, and returns each chain's result, in
+/// chain order. A replan's chains run here with the replan's `start`.
+pub fn run_chains_with(
+    m: &Mission,
+    cfg: &PlannerConfig,
+    n: u32,
+    start: &StartChain<'_>,
+    threads: usize,
+    done: &AtomicU64,
+    on_tick: &mut dyn FnMut(),
+) -> Result<Vec<ChainResult>> {
     if threads > MAX_THREADS {
         return Err(anyhow!(
             "--threads {threads} is more than the most threads, {MAX_THREADS}"
         ));
     }
-    // Only the chains with at least one candidate take part (SPEC 11 budgets,
-    // as `plan::plan` runs them).
-    let active = cfg.active_chains();
+    let active = n.max(1);
     let n = active as usize;
     // Never more threads than chains; storage per chain only after the checks.
     let threads = threads.clamp(1, n);
@@ -303,10 +325,12 @@ pub fn run_chains(
     if threads == 1 {
         let mut chain = Box::new(Chain::new());
         for c in 0..active {
-            results[c as usize] = Some(run_chain(m, cfg, c, &mut chain, done, on_tick)?);
+            results[c as usize] = Some(run_chain(m, start, c, &mut chain, done, on_tick)?);
         }
     } else {
-        let candidates: Vec<u64> = (0..active).map(|c| chain_candidates(cfg, c)).collect();
+        let candidates: Vec<u64> = (0..active)
+            .map(|c| chain_candidates(cfg, c).max(1))
+            .collect();
         let plan = shares(&candidates, threads);
         // Worker w + 1 hands the first part of a split chain to worker w.
         let mut hands: Vec<Option<mpsc::Sender<Box<Chain>>>> = Vec::new();
@@ -329,7 +353,8 @@ pub fn run_chains(
                     .name(format!("chains-{w}"))
                     .stack_size(WORKER_STACK_BYTES)
                     .spawn_scoped(s, move || {
-                        let r = run_share(m, cfg, share, take, hand.as_ref(), slots, done, stop);
+                        let r =
+                            run_share(m, cfg, start, share, take, hand.as_ref(), slots, done, stop);
                         if let Err(e) = r {
                             let mut f = failure.lock().unwrap_or_else(|e| e.into_inner());
                             f.get_or_insert(e);

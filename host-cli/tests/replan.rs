@@ -116,6 +116,42 @@ fn deterministic() {
     assert_eq!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
 }
 
+/// The chains run on worker threads (3 chains of 667, 667 and 666
+/// candidates on 2 threads, one of them split between the two workers; with
+/// `--threads 4`, three workers of one chain each): the same file as on one.
+#[test]
+fn thread_count_does_not_change_the_replan() {
+    let args = ["--seed", "5", "--lost", "0"];
+    let one = replan_to("threads-1.json", &[&args[..], &["--threads", "1"]].concat());
+    for t in ["2", "4"] {
+        let more = replan_to(
+            &format!("threads-{t}.json"),
+            &[&args[..], &["--threads", t]].concat(),
+        );
+        assert_eq!(
+            std::fs::read(&one).unwrap(),
+            std::fs::read(&more).unwrap(),
+            "{t} threads"
+        );
+    }
+    let o = ok(run(&[
+        "replan",
+        example("env-a.toml").to_str().unwrap(),
+        example("env-a.plan.json").to_str().unwrap(),
+        "--at",
+        "30",
+        "--budget",
+        "300",
+        "--chains",
+        "3",
+        "--threads",
+        "2",
+        "--quiet",
+    ]));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(text.contains("on 2 threads"), "{text}");
+}
+
 #[test]
 fn a_lost_uav_stops_at_s0() {
     let out = replan_to("lost.json", &["--lost", "1"]);

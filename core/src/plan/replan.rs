@@ -258,6 +258,143 @@ pub(crate) fn replan_members(
     out: &mut Plan,
     progress: &mut dyn FnMut(Progress) -> bool,
 ) -> Result<ReplanOutcome> {
+    let search = prepare_members(m, at, members, cfg, scratch, chain)?;
+    let chains = search.chains(cfg);
+    let total: u64 = (0..chains).map(|c| chain_candidates(cfg, c)).sum();
+    let mut done = 0u64;
+    let mut best: Option<(Objective, u32)> = None;
+    let mut current = Objective::default();
+    let mut outcome = Outcome::Finished;
+    for c in 0..chains {
+        if let Some(rest) = search.start_chain(scratch, cfg, c, chain)? {
+            current = rest;
+        }
+        let rm = &scratch.mission;
+        if drive(chain, rm, c + 1 == chains, &mut done, total, progress) {
+            outcome = Outcome::Cancelled;
+        }
+        if chain.stopped_by_budget() && outcome == Outcome::Finished {
+            outcome = Outcome::BudgetReached;
+        }
+        let obj = chain.best_objective();
+        if best.is_none_or(|(b, ib)| better(&obj, c, &b, ib)) {
+            scratch.best.clone_from(chain.best_plan());
+            best = Some((obj, c));
+        }
+        if outcome == Outcome::Cancelled {
+            break;
+        }
+    }
+    assemble(at, &scratch.best, out)?;
+    Ok(ReplanOutcome {
+        current,
+        repaired: search.repaired,
+        replanned: best.map(|b| b.0).unwrap_or(current),
+        outcome,
+        candidates: done,
+    })
+}
+
+/// A replan prepared by [`prepare`]: the remainder mission and the current
+/// rest are in the [`ReplanScratch`], and its chains
+/// ([`ReplanSearch::start_chain`]) may run on any [`Chain`], one after
+/// another or on threads: each chain's result depends only on the inputs,
+/// the configuration and its index. [`replan`] is [`prepare`], the chains
+/// `0..chains` in order (the best by [`better`], ties to the lowest index:
+/// [`ReplanOutcome::replanned`]), then [`assemble`] of the winner's plan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReplanSearch {
+    /// The current rest had to be repaired ([`ReplanOutcome::repaired`]).
+    pub repaired: bool,
+    /// The remainder mission's UAVs that the chains move (bit per UAV).
+    rest_members: u32,
+    /// Some flying UAVs are frozen (group replanning, SPEC 11a).
+    group: bool,
+    /// The chains' temperature factor ([`temperature_scale`]).
+    scale: f32,
+}
+
+impl ReplanSearch {
+    /// How many chains run: chains `0..n`, those with at least one candidate
+    /// of `cfg`'s budget ([`chain_candidates`]; chain 0 always).
+    pub fn chains(&self, cfg: &PlannerConfig) -> u32 {
+        (1..cfg.chains)
+            .take_while(|&c| chain_candidates(cfg, c) > 0)
+            .count() as u32
+            + 1
+    }
+
+    /// Starts chain `c` of the replan in `chain`, on the remainder mission
+    /// (`scratch.mission()`) to evaluate [`chain_candidates`]`(cfg, c)`
+    /// candidates; run it there with [`Chain::run`]. Chain 0 starts from the
+    /// current rest (with a budget and no frozen UAV, the best of it and the
+    /// meeting starts, [`meeting_steps`]) and returns the current rest's
+    /// objective ([`ReplanOutcome::current`]); the others start from
+    /// attraction plans (group replanning: the current rest, each with its
+    /// own stream) and return `None`. `scratch` and `cfg` must be those of
+    /// the [`prepare`] that made `self`.
+    pub fn start_chain(
+        &self,
+        scratch: &ReplanScratch,
+        cfg: &PlannerConfig,
+        c: u32,
+        chain: &mut Chain,
+    ) -> Result<Option<Objective>> {
+        let rm = &scratch.mission;
+        let share = chain_candidates(cfg, c);
+        let rng = chain_rng(cfg.seed, c);
+        if c == 0 && !self.group && cfg.budget.is_some() {
+            let rest = &scratch.current;
+            let current =
+                chain.start_from_rest_or_meetings(rm, rest, &cfg.schedule, rng, share, self.scale);
+            return Ok(Some(current));
+        }
+        if c == 0 || self.group {
+            chain.start_from(rm, &scratch.current, &cfg.schedule, rng, share, self.scale);
+            if self.group {
+                // The links of the current rest between members and frozen
+                // UAVs are commitments, kept by every chain.
+                let all = all_uavs(rm.n_uavs());
+                fill(
+                    rm,
+                    &scratch.current,
+                    0,
+                    self.rest_members,
+                    all,
+                    chain.commitments_mut(),
+                );
+                chain.constrain(rm, self.rest_members);
+            }
+            return Ok((c == 0).then(|| chain.initial_objective()));
+        }
+        chain.start(rm, cfg, c)?;
+        Ok(None)
+    }
+}
+
+/// Steps 1 to 3 of [`replan`] (module docs): checks the inputs, builds the
+/// remainder mission and the current rest into `scratch` (`chain` lends its
+/// working memory to check the rest's rendezvous), and returns what its
+/// chains start from. The errors are [`replan`]'s.
+pub fn prepare(
+    m: &Mission,
+    at: &Rendezvous<'_>,
+    cfg: &PlannerConfig,
+    scratch: &mut ReplanScratch,
+    chain: &mut Chain,
+) -> Result<ReplanSearch> {
+    prepare_members(m, at, u32::MAX, cfg, scratch, chain)
+}
+
+/// [`prepare`] for a meeting of the UAVs of `members` ([`replan_members`]).
+fn prepare_members(
+    m: &Mission,
+    at: &Rendezvous<'_>,
+    members: u32,
+    cfg: &PlannerConfig,
+    scratch: &mut ReplanScratch,
+    chain: &mut Chain,
+) -> Result<ReplanSearch> {
     cfg.validate()?;
     m.validate_plan(at.plan)?;
     if at.states.len() != m.n_uavs() {
@@ -396,82 +533,26 @@ pub(crate) fn replan_members(
 
     // Rendezvous of the rest that no plan can meet are reported before the search.
     chain.check_rendezvous(rm)?;
+    Ok(ReplanSearch {
+        repaired,
+        rest_members: all_uavs(rm.n_uavs()) & !rest_frozen,
+        group: rest_frozen != 0,
+        scale: temperature_scale(rm, cfg.budget),
+    })
+}
 
-    // Group replanning: the links of the current rest between members and
-    // frozen UAVs are commitments (kept by every chain's start, the current rest).
-    let rest_members = all_uavs(rm.n_uavs()) & !rest_frozen;
-    let group = rest_frozen != 0;
-    if group {
-        fill(
-            rm,
-            &scratch.current,
-            0,
-            rest_members,
-            all_uavs(rm.n_uavs()),
-            chain.commitments_mut(),
-        );
-    }
-
-    // Chain 0 from the current remainder, the others from attraction plans
-    // (group replanning: from the current remainder too, each with its stream).
-    let share = |c: u32| chain_candidates(cfg, c);
-    let runs = |c: u32| c == 0 || share(c) > 0;
-    let total: u64 = (0..cfg.chains).filter(|&c| runs(c)).map(share).sum();
-    let last = (0..cfg.chains).rev().find(|&c| runs(c)).unwrap_or(0);
-    let mut done = 0u64;
-    let mut best: Option<(Objective, u32)> = None;
-    let mut current = Objective::default();
-    let mut outcome = Outcome::Finished;
-    let scale = temperature_scale(rm, cfg.budget);
-    for c in (0..cfg.chains).filter(|&c| runs(c)) {
-        if c == 0 && !group && cfg.budget.is_some() {
-            current = chain.start_from_rest_or_meetings(
-                rm,
-                &scratch.current,
-                &cfg.schedule,
-                chain_rng(cfg.seed, c),
-                share(c),
-                scale,
-            );
-        } else if c == 0 || group {
-            chain.start_from(
-                rm,
-                &scratch.current,
-                &cfg.schedule,
-                chain_rng(cfg.seed, c),
-                share(c),
-                scale,
-            );
-            if c == 0 {
-                current = chain.initial_objective();
-            }
-            if group {
-                chain.constrain(rm, rest_members);
-            }
-        } else {
-            chain.start(rm, cfg, c)?;
-        }
-        if drive(chain, rm, c == last, &mut done, total, progress) {
-            outcome = Outcome::Cancelled;
-        }
-        if chain.stopped_by_budget() && outcome == Outcome::Finished {
-            outcome = Outcome::BudgetReached;
-        }
-        let obj = chain.best_objective();
-        if best.is_none_or(|(b, ib)| better(&obj, c, &b, ib)) {
-            scratch.best.clone_from(chain.best_plan());
-            best = Some((obj, c));
-        }
-        if outcome == Outcome::Cancelled {
-            break;
-        }
-    }
-
+/// Step 4 of [`replan`]: the whole new plan into `out`, each flying UAV's
+/// path up to step `s0` of `at.plan` followed by its path in `rest` (the
+/// winning plan of the remainder mission, flying UAVs in order), a lost
+/// UAV's path cut after `s0`. `out` is untouched on an error
+/// ([`Error::CapacityExceeded`]: a path longer than the capacity).
+pub fn assemble(at: &Rendezvous<'_>, rest: &Plan, out: &mut Plan) -> Result<()> {
+    let s0 = at.s0 as usize;
     // The whole plan: the past unchanged, then the new remainder (checked to fit
     // before `out` is touched; the remainder's path capacity guarantees it).
-    let mut rest = scratch.best.paths.iter();
+    let mut futures = rest.paths.iter();
     for entry in at.plan.paths.iter().zip(at.states) {
-        let (past, future) = pieces(entry, &mut rest, s0);
+        let (past, future) = pieces(entry, &mut futures, s0);
         if past.len() + future.len() > MAX_STEPS {
             return Err(Error::CapacityExceeded {
                 what: Item::PathSteps,
@@ -481,19 +562,13 @@ pub(crate) fn replan_members(
         }
     }
     out.paths.clear();
-    let mut rest = scratch.best.paths.iter();
+    let mut futures = rest.paths.iter();
     for entry in at.plan.paths.iter().zip(at.states) {
-        let (past, future) = pieces(entry, &mut rest, s0);
+        let (past, future) = pieces(entry, &mut futures, s0);
         let mut p = Path::new();
         let _ = p.extend_from_slice(past);
         let _ = p.extend_from_slice(future);
         let _ = out.paths.push(p);
     }
-    Ok(ReplanOutcome {
-        current,
-        repaired,
-        replanned: best.map(|b| b.0).unwrap_or(current),
-        outcome,
-        candidates: done,
-    })
+    Ok(())
 }

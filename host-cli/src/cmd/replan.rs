@@ -14,7 +14,13 @@ use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Result};
 use clap::Args;
-use nartplan_core::plan::replan::{replan, state_at, Rendezvous, ReplanScratch};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
+
+use nartplan_core::plan::replan::{
+    assemble, prepare, state_at, Rendezvous, ReplanScratch, ReplanSearch,
+};
+use nartplan_core::plan::ReplanOutcome;
 use nartplan_core::plan::{Chain, PlannerConfig};
 use nartplan_core::{Cell, KnownVisits, LastExchange, Objective};
 use serde_json::{json, Map, Value};
@@ -25,7 +31,9 @@ use crate::mission_file::load_mission;
 use crate::output::check_target;
 use crate::plan_file::load_plan;
 use crate::report::{emit, num};
-use crate::search::{budget_cap, checked_config, outcome_name, total_candidates};
+use crate::search::{
+    budget_cap, checked_config, default_threads, outcome_name, pick, run_chains_with, MAX_THREADS,
+};
 
 /// Arguments of `nartplan replan`.
 #[derive(Args, Debug)]
@@ -54,6 +62,10 @@ pub struct ReplanArgs {
     /// 1, 15); 15 without a budget.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub chains: Option<u32>,
+    /// Worker threads, 1 to 256, never more than the chains (default: the
+    /// available parallelism). Does not change the result.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_THREADS as i64))]
+    pub threads: Option<u32>,
     /// Cap on candidates evaluated, all chains together; 0 means no cap, the
     /// whole schedule, as `budget = 0` in the C API (default: no cap).
     #[arg(long, value_name = "CANDIDATES")]
@@ -76,6 +88,20 @@ pub struct ReplanArgs {
 /// `J`, `E` and the penalty of an objective as JSON.
 fn objective_json(o: &Objective) -> Value {
     json!({ "J": num(o.j), "E": num(o.e), "penalty": num(o.penalty) })
+}
+
+/// [`prepare`] with a chain of its own for the check of the rest's
+/// rendezvous, gone when it returns (a debug build keeps a `Chain` being
+/// boxed on the stack of the function that boxes it, 1.4 MiB; the chains
+/// that run are boxed further down).
+fn prepared(
+    m: &nartplan_core::Mission,
+    at: &Rendezvous<'_>,
+    cfg: &PlannerConfig,
+    scratch: &mut ReplanScratch,
+) -> nartplan_core::Result<ReplanSearch> {
+    let mut chain = Box::new(Chain::new());
+    prepare(m, at, cfg, scratch, &mut chain)
 }
 
 /// Runs `nartplan replan`.
@@ -172,25 +198,56 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
         seed: args.seed,
     })?;
     let mut scratch = Box::new(ReplanScratch::new());
-    let mut chain = Box::new(Chain::new());
     let mut new_plan = nartplan_core::Plan::new();
-    let bar = progress_bar(args.quiet, total_candidates(&cfg));
+    let failed = |e: nartplan_core::Error| anyhow!("cannot replan at step {s0}: {e}");
+    // The core's replan (`plan::replan::replan`) in its three parts, its
+    // chains on worker threads: the same plan for any number of threads.
+    let search = prepared(m, &at, &cfg, &mut scratch).map_err(failed)?;
+    let chains = search.chains(&cfg);
+    let threads = args
+        .threads
+        .map_or_else(default_threads, |t| t as usize)
+        .min(chains as usize);
+    let total: u64 = (0..chains)
+        .map(|c| nartplan_core::plan::chain_candidates(&cfg, c))
+        .sum();
+    let bar = progress_bar(args.quiet, total);
+    let done = AtomicU64::new(0);
+    let current: Mutex<Option<Objective>> = Mutex::new(None);
+    let start = |c: u32, chain: &mut Chain| -> Result<()> {
+        let rest = search
+            .start_chain(&scratch, &cfg, c, chain)
+            .map_err(failed)?;
+        if let Some(rest) = rest {
+            *current.lock().unwrap_or_else(|e| e.into_inner()) = Some(rest);
+        }
+        Ok(())
+    };
     let t0 = std::time::Instant::now();
-    let o = replan(
-        m,
-        &at,
+    let results = run_chains_with(
+        scratch.mission(),
         &cfg,
-        &mut scratch,
-        &mut chain,
-        &mut new_plan,
-        &mut |p| {
-            bar.set_position(p.done);
-            true
-        },
+        chains,
+        &start,
+        threads,
+        &done,
+        &mut || bar.set_position(done.load(Ordering::Relaxed)),
     );
     let wall = t0.elapsed();
     bar.finish_and_clear();
-    let o = o.map_err(|e| anyhow!("cannot replan at step {s0}: {e}"))?;
+    let r = pick(results?)?;
+    assemble(&at, &r.winner.plan, &mut new_plan).map_err(failed)?;
+    let current = current
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+        .ok_or_else(|| anyhow!("internal: chain 0 of the replan did not start"))?;
+    let o = ReplanOutcome {
+        current,
+        repaired: search.repaired,
+        replanned: r.winner.best,
+        outcome: r.outcome,
+        candidates: r.evaluated,
+    };
     let written = write_plan_file(
         &lm,
         &new_plan,
@@ -244,12 +301,14 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
     );
     let _ = writeln!(
         out,
-        "search   seed {}, {} chains, {} ({} candidates in {:.2} s)",
+        "search   seed {}, {} chains, {} ({} candidates in {:.2} s on {} thread{})",
         cfg.seed,
         cfg.chains,
         outcome_name(o.outcome),
         o.candidates,
-        wall.as_secs_f64()
+        wall.as_secs_f64(),
+        threads,
+        if threads == 1 { "" } else { "s" }
     );
     emit(&out)
 }
