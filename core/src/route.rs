@@ -59,11 +59,11 @@ const UNREACHED: u64 = u64::MAX;
 
 /// Working memory of the route search (about 14 KiB at the default capacity).
 ///
-/// Between two searches the costs of the first `clean` cells are
-/// unreached (`u64::MAX`) and their heap positions none (`u16::MAX`): a search resets only the
-/// cells it reached (those it settled, listed in `back`, and those left in
-/// its heap), not the whole grid, and a search on a grid of more cells
-/// first resets the rest.
+/// Between two searches the costs of the first `clean` cells are unreached
+/// (`u64::MAX`) and their heap positions none (`u16::MAX`): a search resets
+/// only the cells it reached (those it settled, listed in `back`, and those
+/// left in its heap), not the whole grid, and a search on a grid of more
+/// cells first resets the rest.
 pub struct RouteScratch {
     /// Each cell's best cost so far, as [`Cost::key`].
     cost: [u64; MAX_CELLS],

@@ -691,6 +691,45 @@ fn the_parts_on_chains_of_their_own_are_replan() {
     assert_eq!(repaired, 1, "the tired UAV's rest is repaired");
 }
 
+/// The parts used carelessly do not panic: a chain started on a scratch no
+/// `prepare` filled (an empty remainder mission), with another
+/// configuration, or past the chains; `assemble` of a rest with too few or
+/// too many paths (the missing futures are empty, the extra ones unused).
+#[test]
+fn the_parts_misused_do_not_panic() {
+    let c = Case::new(UseCase::Mug, 2, &[]);
+    let at = c.at(None);
+    let mut scratch = Box::new(ReplanScratch::new());
+    let mut chain = Box::new(Chain::new());
+    let search = prepare(&c.m, &at, &cfg(Some(300), 1), &mut scratch, &mut chain).unwrap();
+    let fresh = Box::new(ReplanScratch::new());
+    for budget in [None, Some(7), Some(300)] {
+        for i in [0, 1, 2, 9] {
+            let cfg = PlannerConfig {
+                chains: 3,
+                ..cfg(budget, 5)
+            };
+            for sc in [&fresh, &scratch] {
+                let mut ch = Box::new(Chain::new());
+                if search.start_chain(sc, &cfg, i, &mut ch).is_ok() {
+                    let _ = ch.run(sc.mission(), 50);
+                }
+            }
+        }
+    }
+    let mut out = Plan::new();
+    let short = Plan::from_slices(&[&[c.plan.paths[0][S0 as usize]][..]]).unwrap();
+    assemble(&at, &short, &mut out).unwrap();
+    assert_eq!(out.paths.len(), c.m.n_uavs());
+    let whole = rest_of(&c.plan, &c.states, S0);
+    let mut more = whole.clone();
+    more.push_path(&whole.paths[0]).unwrap();
+    assemble(&at, &more, &mut out).unwrap();
+    let mut want = Plan::new();
+    assemble(&at, &whole, &mut want).unwrap();
+    assert_eq!(out, want);
+}
+
 /// A UAV with less energy than its planned path needs: the current remainder is
 /// repaired (cut to the energy left), and the result fits the new budget.
 #[test]

@@ -511,6 +511,21 @@ fn huge_chain_counts_and_thread_counts_are_errors_not_aborts() {
         ],
         &["chains"],
     );
+    for t in ["0", "5000"] {
+        fails_with(
+            &[
+                "replan",
+                p(&m),
+                p(&plan),
+                "--at",
+                "10",
+                "--threads",
+                t,
+                "-q",
+            ],
+            &["--threads"],
+        );
+    }
 }
 
 // ---- 4. Nonsense rejected ----
