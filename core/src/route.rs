@@ -236,8 +236,8 @@ pub(crate) fn shortest_path(
     }
     let (s, left) = (heap.s, heap.len);
     // `to` is reached when it was settled (the search ends there, or it was
-    // never pushed).
-    let found = s.cost[to as usize] != UNREACHED;
+    // never pushed); a cell off the grid never is.
+    let found = (to as usize) < n && s.cost[to as usize] != UNREACHED;
     if found {
         // The path's cells `to` back to `from` (not included): as many as fit
         // in `out`, the first ones, written from the last back.
