@@ -480,6 +480,13 @@ mod tests {
             found > 1500 && missing > 300 && clipped > 100,
             "{found} {missing} {clipped}"
         );
+        // A target off the grid is never found, whatever the scratch holds.
+        let grid = Grid::new(4, 3, 100.0, None).unwrap();
+        for to in [12, 13, 4095, u16::MAX] {
+            let mut out: Vec<Cell, MAX_STEPS> = Vec::new();
+            assert!(!shortest_path(&grid, &|_| true, 5, to, &mut s, &mut out));
+            assert!(out.is_empty());
+        }
     }
 
     /// `Cost::key` orders as `less_than` does: on the closest pairs of values
