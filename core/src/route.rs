@@ -57,7 +57,8 @@ const STRAIGHT_KEY: u64 = 1 << 40;
 /// 2^16 moves: `Cell` is `u16`).
 const UNREACHED: u64 = u64::MAX;
 
-/// Working memory of the route search (about 14 KiB at the default capacity).
+/// Working memory of the route search: 16 bytes a cell (64 KiB at the
+/// default capacity, 4 KiB with `small`).
 ///
 /// Between two searches the costs of the first `clean` cells are unreached
 /// (`u64::MAX`) and their heap positions none (`u16::MAX`): a search resets

@@ -655,8 +655,7 @@ fn the_parts_on_chains_of_their_own_are_replan() {
         let mut lent = Box::new(Chain::new());
         let search = prepare(&c.m, &at, cfg, &mut scratch, &mut lent).unwrap();
         assert_eq!(search.repaired, o.repaired, "case {k}");
-        let n = search.chains(cfg);
-        assert_eq!(n, cfg.active_chains(), "case {k}");
+        let n = cfg.active_chains();
         let mut results = vec![];
         let mut current = None;
         for i in (0..n).rev() {

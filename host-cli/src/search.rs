@@ -300,7 +300,8 @@ pub fn run_chains(
 }
 
 /// Runs chains `0..n` of `cfg` on the mission `m`, each started by `start`
-/// and given [`chain_candidates`] of `cfg` (at least one each), on `threads`
+/// and given [`chain_candidates`] of `cfg` (at least one each: `n` at most
+/// [`PlannerConfig::active_chains`] of a valid `cfg`), on `threads`
 /// worker threads as [`search`] does, and returns each chain's result, in
 /// chain order. A replan's chains run here with the replan's `start`.
 pub fn run_chains_with(
@@ -317,7 +318,10 @@ pub fn run_chains_with(
             "--threads {threads} is more than the most threads, {MAX_THREADS}"
         ));
     }
-    let active = n.max(1);
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let active = n;
     let n = active as usize;
     // Never more threads than chains; storage per chain only after the checks.
     let threads = threads.clamp(1, n);
@@ -328,9 +332,7 @@ pub fn run_chains_with(
             results[c as usize] = Some(run_chain(m, start, c, &mut chain, done, on_tick)?);
         }
     } else {
-        let candidates: Vec<u64> = (0..active)
-            .map(|c| chain_candidates(cfg, c).max(1))
-            .collect();
+        let candidates: Vec<u64> = (0..active).map(|c| chain_candidates(cfg, c)).collect();
         let plan = shares(&candidates, threads);
         // Worker w + 1 hands the first part of a split chain to worker w.
         let mut hands: Vec<Option<mpsc::Sender<Box<Chain>>>> = Vec::new();
@@ -434,6 +436,14 @@ pub fn outcome_name(o: Outcome) -> &'static str {
 /// The number of threads to use by default: the host's available parallelism.
 pub fn default_threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get().min(MAX_THREADS))
+}
+
+/// The worker threads of a `--threads` option (`None`: [`default_threads`]),
+/// at most [`MAX_THREADS`].
+pub fn threads_or_default(threads: Option<u32>) -> usize {
+    threads
+        .map_or_else(default_threads, |t| t as usize)
+        .min(MAX_THREADS)
 }
 
 #[cfg(test)]

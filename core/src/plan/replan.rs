@@ -259,7 +259,7 @@ pub(crate) fn replan_members(
     progress: &mut dyn FnMut(Progress) -> bool,
 ) -> Result<ReplanOutcome> {
     let search = prepare_members(m, at, members, cfg, scratch, chain)?;
-    let chains = search.chains(cfg);
+    let chains = cfg.active_chains();
     let total: u64 = (0..chains).map(|c| chain_candidates(cfg, c)).sum();
     let mut done = 0u64;
     let mut best: Option<(Objective, u32)> = None;
@@ -300,8 +300,9 @@ pub(crate) fn replan_members(
 /// ([`ReplanSearch::start_chain`]) may run on any [`Chain`], one after
 /// another or on threads: each chain's result depends only on the inputs,
 /// the configuration and its index. [`replan`] is [`prepare`], the chains
-/// `0..chains` in order (the best by [`better`], ties to the lowest index:
-/// [`ReplanOutcome::replanned`]), then [`assemble`] of the winner's plan.
+/// `0..cfg.active_chains()` (those with a candidate) in order (the best by
+/// [`better`], ties to the lowest index: [`ReplanOutcome::replanned`]), then
+/// [`assemble`] of the winner's plan.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReplanSearch {
     /// The current rest had to be repaired ([`ReplanOutcome::repaired`]).
@@ -315,15 +316,6 @@ pub struct ReplanSearch {
 }
 
 impl ReplanSearch {
-    /// How many chains run: chains `0..n`, those with at least one candidate
-    /// of `cfg`'s budget ([`chain_candidates`]; chain 0 always).
-    pub fn chains(&self, cfg: &PlannerConfig) -> u32 {
-        (1..cfg.chains)
-            .take_while(|&c| chain_candidates(cfg, c) > 0)
-            .count() as u32
-            + 1
-    }
-
     /// Starts chain `c` of the replan in `chain`, on the remainder mission
     /// (`scratch.mission()`) to evaluate [`chain_candidates`]`(cfg, c)`
     /// candidates; run it there with [`Chain::run`]. Chain 0 starts from the

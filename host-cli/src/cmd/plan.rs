@@ -20,7 +20,7 @@ use crate::output::{check_target, is_stdout, write_output};
 use crate::plan_file::{plan_file, to_json_text};
 use crate::report::{emit, metrics_json, num};
 use crate::search::{
-    budget_cap, checked_config, default_threads, outcome_name, search, total_candidates,
+    budget_cap, checked_config, outcome_name, search, threads_or_default, total_candidates,
     SearchResult, MAX_THREADS,
 };
 
@@ -103,9 +103,7 @@ impl SearchArgs {
 
     /// Worker threads to use (at most [`MAX_THREADS`]).
     pub fn threads(&self) -> usize {
-        self.threads
-            .map_or_else(default_threads, |t| t as usize)
-            .min(MAX_THREADS)
+        threads_or_default(self.threads)
     }
 
     /// A progress bar on stderr over `total` candidates, hidden with

@@ -32,7 +32,8 @@ use crate::output::check_target;
 use crate::plan_file::load_plan;
 use crate::report::{emit, num};
 use crate::search::{
-    budget_cap, checked_config, default_threads, outcome_name, pick, run_chains_with, MAX_THREADS,
+    budget_cap, checked_config, outcome_name, pick, run_chains_with, threads_or_default,
+    total_candidates, MAX_THREADS,
 };
 
 /// Arguments of `nartplan replan`.
@@ -203,15 +204,9 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
     // The core's replan (`plan::replan::replan`) in its three parts, its
     // chains on worker threads: the same plan for any number of threads.
     let search = prepared(m, &at, &cfg, &mut scratch).map_err(failed)?;
-    let chains = search.chains(&cfg);
-    let threads = args
-        .threads
-        .map_or_else(default_threads, |t| t as usize)
-        .min(chains as usize);
-    let total: u64 = (0..chains)
-        .map(|c| nartplan_core::plan::chain_candidates(&cfg, c))
-        .sum();
-    let bar = progress_bar(args.quiet, total);
+    let chains = cfg.active_chains();
+    let threads = threads_or_default(args.threads).min(chains as usize);
+    let bar = progress_bar(args.quiet, total_candidates(&cfg));
     let done = AtomicU64::new(0);
     let current: Mutex<Option<Objective>> = Mutex::new(None);
     let start = |c: u32, chain: &mut Chain| -> Result<()> {

@@ -20,7 +20,7 @@ use crate::cmd::experiment::Shard;
 use crate::mission_file::{load_mission, LoadedMission};
 use crate::plan_file::load_plan;
 use crate::report::emit;
-use crate::search::{checked_config, default_threads};
+use crate::search::{checked_config, threads_or_default};
 use crate::sim::plot::{check_svg_path, curves_svg, Curves};
 use crate::sim::stats::Tally;
 use crate::sim::{Flight, Scratch, TrialResult};
@@ -580,7 +580,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 .is_none_or(|s| t % s.n as u64 == (s.k - 1) as u64)
         })
         .collect();
-    let threads = args.threads.map_or_else(default_threads, |t| t as usize);
+    let threads = threads_or_default(args.threads);
     let bar = progress_bar(args.quiet, trials.len() as u64);
     let results = fly(&flight, args.seed, &trials, threads, &bar)?;
     let mut tally = Tally::default();
