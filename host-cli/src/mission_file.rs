@@ -56,7 +56,9 @@ pub struct MissionFile {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeoSection {
-    /// `[lat, lon]` of the grid's corner `(0 m, 0 m)`, degrees (WGS84).
+    /// `[lat, lon]` of the grid's corner `(0 m, 0 m)`, degrees (WGS84);
+    /// exactly two numbers (an altitude is `home_alt_m`).
+    #[serde(deserialize_with = "exact::geo_origin")]
     pub origin: [f64; 2],
     /// The grid's +y axis, degrees clockwise from true north (default 0).
     pub rotation_deg: Option<f64>,
@@ -76,7 +78,8 @@ pub struct GridSection {
     pub cell_m: Option<f32>,
     /// Valid mask, rows top-down (first row = `y = height - 1`), `.` valid, `#` invalid.
     pub valid: Option<Vec<String>>,
-    /// AoI vertices `[x, y]` of the mobile entity's route.
+    /// AoI vertices `[x, y]` of the mobile entity's route (each exactly two integers).
+    #[serde(default, deserialize_with = "exact::grid_aoi")]
     pub aoi: Option<Vec<[i64; 2]>>,
     /// Altitude step `dz` between agents, metres (default 2).
     pub altitude_step_m: Option<f32>,
@@ -182,7 +185,7 @@ pub struct RadioSection {
     pub shadowing_sigma_db: Option<f32>,
     /// Required link probability in [0.5, 1).
     pub link_probability: Option<f32>,
-    /// Measured loss at `d0`, dB (absent: free space).
+    /// Measured loss at `d0`, dB, finite (absent: free space).
     pub reference_loss_db: Option<f32>,
     /// Speed of light, m/s.
     pub speed_of_light: Option<f32>,
@@ -246,10 +249,139 @@ impl From<AgentKindName> for AgentKind {
 pub struct AgentSection {
     /// uav | static-ee | mobile-ee.
     pub kind: AgentKindName,
-    /// Fixed start cell of a UAV.
+    /// Fixed start cell `[x, y]` of a UAV (exactly two integers).
+    #[serde(default, deserialize_with = "exact::agent_start")]
     pub start: Option<[i64; 2]>,
-    /// Cell of a static entity.
+    /// Cell `[x, y]` of a static entity (exactly two integers).
+    #[serde(default, deserialize_with = "exact::agent_cell")]
     pub cell: Option<[i64; 2]>,
+}
+
+/// Fixed-length arrays of the mission file, read so that a wrong length is
+/// an error naming the key and the length expected. (The `toml`
+/// deserializer leaves elements past an array's length unread without a
+/// word, so `start = [1, 0, 2, 7, "x"]` would be the cell `[1, 0]`: a typo
+/// must not pass silently, FORMATS.md.)
+mod exact {
+    use std::fmt;
+    use std::marker::PhantomData;
+
+    use serde::de::{DeserializeSeed, Deserializer, Error, IgnoredAny, SeqAccess, Visitor};
+    use serde::Deserialize;
+
+    /// Reads an array of exactly `N` values of `T`; `key` and `shape`
+    /// (e.g. `"agent.start"`, `"[x, y]"`) name it in errors.
+    struct Exact<'k, T, const N: usize> {
+        key: &'k str,
+        shape: &'static str,
+        kind: &'static str,
+        _t: PhantomData<T>,
+    }
+
+    impl<'k, T, const N: usize> Exact<'k, T, N> {
+        fn new(key: &'k str, shape: &'static str, kind: &'static str) -> Self {
+            Exact {
+                key,
+                shape,
+                kind,
+                _t: PhantomData,
+            }
+        }
+    }
+
+    impl<'de, T: Deserialize<'de>, const N: usize> Visitor<'de> for Exact<'_, T, N> {
+        type Value = [T; N];
+
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            write!(
+                f,
+                "{} = {}: an array of exactly {N} {}",
+                self.key, self.shape, self.kind
+            )
+        }
+
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<[T; N], A::Error> {
+            let mut got: Vec<T> = Vec::with_capacity(N);
+            while got.len() < N {
+                match seq.next_element()? {
+                    Some(v) => got.push(v),
+                    None => break,
+                }
+            }
+            let mut len = got.len();
+            while seq.next_element::<IgnoredAny>()?.is_some() {
+                len += 1;
+            }
+            if len != N {
+                return Err(A::Error::custom(format!(
+                    "{} has {len} value{}, expected exactly {N} {} ({})",
+                    self.key,
+                    if len == 1 { "" } else { "s" },
+                    self.kind,
+                    self.shape
+                )));
+            }
+            got.try_into()
+                .map_err(|_| A::Error::custom(format!("{}: expected {N} values", self.key)))
+        }
+    }
+
+    impl<'de, T: Deserialize<'de>, const N: usize> DeserializeSeed<'de> for Exact<'_, T, N> {
+        type Value = [T; N];
+
+        fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<[T; N], D::Error> {
+            d.deserialize_seq(self)
+        }
+    }
+
+    /// `[geo] origin = [lat, lon]`.
+    pub fn geo_origin<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+        Exact::new("geo.origin", "[lat, lon]", "numbers (degrees)").deserialize(d)
+    }
+
+    /// `[[agent]] start = [x, y]`.
+    pub fn agent_start<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[i64; 2]>, D::Error> {
+        Exact::new("agent.start", "[x, y]", "integers (a cell)")
+            .deserialize(d)
+            .map(Some)
+    }
+
+    /// `[[agent]] cell = [x, y]`.
+    pub fn agent_cell<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[i64; 2]>, D::Error> {
+        Exact::new("agent.cell", "[x, y]", "integers (a cell)")
+            .deserialize(d)
+            .map(Some)
+    }
+
+    /// `[grid] aoi = [[x, y], ...]`: each vertex exactly two integers.
+    pub fn grid_aoi<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Option<Vec<[i64; 2]>>, D::Error> {
+        struct Vertices;
+        impl<'de> Visitor<'de> for Vertices {
+            type Value = Vec<[i64; 2]>;
+
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("grid.aoi = [[x, y], ...]: an array of cells")
+            }
+
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut out = Vec::new();
+                loop {
+                    let key = format!("grid.aoi vertex {}", out.len());
+                    match seq.next_element_seed(Exact::<i64, 2>::new(
+                        &key,
+                        "[x, y]",
+                        "integers (a cell)",
+                    ))? {
+                        Some(v) => out.push(v),
+                        None => return Ok(out),
+                    }
+                }
+            }
+        }
+        d.deserialize_seq(Vertices).map(Some)
+    }
 }
 
 /// Owned POC source (the core's [`PocSource`] borrows).
@@ -461,6 +593,16 @@ pub fn radio_params(r: Option<&RadioSection>, use_case: UseCase) -> Result<Radio
     set(&mut p.fade_margin_db, r.fade_margin_db);
     set(&mut p.shadowing_sigma_db, r.shadowing_sigma_db);
     set(&mut p.link_probability, r.link_probability);
+    // The core reads a NaN `reference_loss_db` as "absent: free space", so an
+    // explicit non-finite value must not reach it (it would pass as that).
+    if let Some(v) = r.reference_loss_db {
+        if !v.is_finite() {
+            bail!(
+                "radio.reference_loss_db = {v}: must be a finite number of dB \
+                 (leave the key out for the free-space loss)"
+            );
+        }
+    }
     set(&mut p.reference_loss_db, r.reference_loss_db);
     set(&mut p.speed_of_light, r.speed_of_light);
     set(&mut p.csi_k, r.csi_k);
@@ -798,6 +940,59 @@ mod tests {
                 .unwrap_err()
                 .to_string();
         assert!(e.contains("rot"), "{e}");
+    }
+
+    #[test]
+    fn fixed_length_arrays_refuse_a_wrong_length() {
+        const GRID: &str = "[grid]\nwidth = 4\nheight = 4\n";
+        let err = |text: &str| parse_mission(text).unwrap_err().to_string();
+        // Too many, too few, and a stray element after the two wanted.
+        for (tail, key, got) in [
+            ("[[agent]]\nkind = \"uav\"\nstart = [1, 0, 2, 7, \"x\"]\n", "agent.start", 5),
+            ("[[agent]]\nkind = \"uav\"\nstart = [1]\n", "agent.start", 1),
+            ("[[agent]]\nkind = \"static-ee\"\ncell = [1, 1, 1]\n", "agent.cell", 3),
+            ("[geo]\norigin = [38.7, -9.1, 100.0]\n", "geo.origin", 3),
+        ] {
+            let e = err(&format!("{GRID}{tail}"));
+            assert!(
+                e.contains(&format!("{key} has {got} value")) && e.contains("exactly 2"),
+                "{tail}: {e}"
+            );
+        }
+        // The second AoI vertex has 4 values.
+        let e = err("[grid]\nwidth = 4\nheight = 4\naoi = [[0, 0], [3, 3, 9, 9]]\n");
+        assert!(
+            e.contains("grid.aoi vertex 1 has 4 values") && e.contains("exactly 2"),
+            "{e}"
+        );
+        // The right lengths still read as before.
+        let s = parse_mission(&format!(
+            "[grid]\nwidth = 4\nheight = 4\naoi = [[0, 0], [3, 3]]\n\
+             [geo]\norigin = [38.7, -9.1]\n[[agent]]\nkind = \"uav\"\nstart = [1, 2]\n\
+             [[agent]]\nkind = \"static-ee\"\ncell = [3, 0]\n"
+        ))
+        .unwrap();
+        assert_eq!(s.aoi, vec![(0, 0), (3, 3)]);
+        assert_eq!(s.agents[0].cell, Some((1, 2)));
+        assert_eq!(s.agents[1].cell, Some((3, 0)));
+        let g = s.geo.unwrap();
+        assert_eq!((g.origin_lat_deg, g.origin_lon_deg), (38.7, -9.1));
+    }
+
+    #[test]
+    fn a_non_finite_reference_loss_is_refused() {
+        for v in ["nan", "inf", "-inf"] {
+            let e = parse_mission(&format!(
+                "[grid]\nwidth = 2\nheight = 2\n[radio]\nreference_loss_db = {v}\n"
+            ))
+            .unwrap_err()
+            .to_string();
+            assert!(e.contains("radio.reference_loss_db") && e.contains("finite"), "{v}: {e}");
+        }
+        // A measured value is taken as given.
+        let s = parse_mission("[grid]\nwidth = 2\nheight = 2\n[radio]\nreference_loss_db = 40.5\n")
+            .unwrap();
+        assert_eq!(s.radio.reference_loss_db, 40.5);
     }
 
     #[test]
