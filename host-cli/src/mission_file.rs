@@ -354,9 +354,7 @@ mod exact {
     }
 
     /// `[grid] aoi = [[x, y], ...]`: each vertex exactly two integers.
-    pub fn grid_aoi<'de, D: Deserializer<'de>>(
-        d: D,
-    ) -> Result<Option<Vec<[i64; 2]>>, D::Error> {
+    pub fn grid_aoi<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<[i64; 2]>>, D::Error> {
         struct Vertices;
         impl<'de> Visitor<'de> for Vertices {
             type Value = Vec<[i64; 2]>;
@@ -948,9 +946,17 @@ mod tests {
         let err = |text: &str| parse_mission(text).unwrap_err().to_string();
         // Too many, too few, and a stray element after the two wanted.
         for (tail, key, got) in [
-            ("[[agent]]\nkind = \"uav\"\nstart = [1, 0, 2, 7, \"x\"]\n", "agent.start", 5),
+            (
+                "[[agent]]\nkind = \"uav\"\nstart = [1, 0, 2, 7, \"x\"]\n",
+                "agent.start",
+                5,
+            ),
             ("[[agent]]\nkind = \"uav\"\nstart = [1]\n", "agent.start", 1),
-            ("[[agent]]\nkind = \"static-ee\"\ncell = [1, 1, 1]\n", "agent.cell", 3),
+            (
+                "[[agent]]\nkind = \"static-ee\"\ncell = [1, 1, 1]\n",
+                "agent.cell",
+                3,
+            ),
             ("[geo]\norigin = [38.7, -9.1, 100.0]\n", "geo.origin", 3),
         ] {
             let e = err(&format!("{GRID}{tail}"));
@@ -987,7 +993,10 @@ mod tests {
             ))
             .unwrap_err()
             .to_string();
-            assert!(e.contains("radio.reference_loss_db") && e.contains("finite"), "{v}: {e}");
+            assert!(
+                e.contains("radio.reference_loss_db") && e.contains("finite"),
+                "{v}: {e}"
+            );
         }
         // A measured value is taken as given.
         let s = parse_mission("[grid]\nwidth = 2\nheight = 2\n[radio]\nreference_loss_db = 40.5\n")

@@ -323,6 +323,263 @@ fn a_qgroundcontrol_plan_and_its_geofences() {
     assert_eq!(n_valid(&t), 25);
 }
 
+/// A QGroundControl plan with an optional survey polygon and geofences:
+/// polygons `(inclusion, [(lat, lon), ...])`, circles `(inclusion, (lat, lon), radius_m)`.
+fn qgc_plan_file(
+    dir: &Path,
+    name: &str,
+    survey: Option<&[(f64, f64)]>,
+    polygons: &[(bool, &[(f64, f64)])],
+    circles: &[(bool, (f64, f64), f64)],
+) -> PathBuf {
+    let ring = |r: &[(f64, f64)]| -> Value {
+        Value::Array(
+            r.iter()
+                .map(|&(lat, lon)| serde_json::json!([lat, lon]))
+                .collect(),
+        )
+    };
+    let items: Vec<Value> = survey
+        .iter()
+        .map(|r| {
+            serde_json::json!({"type": "ComplexItem", "complexItemType": "survey",
+                               "version": 5, "polygon": ring(r)})
+        })
+        .collect();
+    let polys: Vec<Value> = polygons
+        .iter()
+        .map(|(inc, r)| serde_json::json!({"inclusion": inc, "version": 1, "polygon": ring(r)}))
+        .collect();
+    let circs: Vec<Value> = circles
+        .iter()
+        .map(|&(inc, (lat, lon), r)| {
+            serde_json::json!({"inclusion": inc, "version": 1,
+                               "circle": {"center": [lat, lon], "radius": r}})
+        })
+        .collect();
+    let doc = serde_json::json!({
+        "fileType": "Plan", "version": 1, "groundStation": "QGroundControl",
+        "mission": {"items": items, "version": 2},
+        "geoFence": {"version": 2, "circles": circs, "polygons": polys},
+        "rallyPoints": {"points": [], "version": 2}
+    });
+    write(dir, name, &doc.to_string())
+}
+
+/// `(lat, lon)` of the centre of cell `(x, y)` of an unrotated grid with
+/// corner `(lat0, lon0)`: `(y + 0.5) cell_m / M` north and
+/// `(x + 0.5) cell_m / (N cos lat0)` east (within centimetres over 1 km
+/// near the equator, where these tests lie).
+fn cell_centre(t: &toml::Value, x: usize, y: usize) -> (f64, f64) {
+    let (lat0, lon0) = origin(t);
+    let cell = t["grid"]["cell_m"].as_float().unwrap();
+    let north = (y as f64 + 0.5) * cell;
+    let east = (x as f64 + 0.5) * cell;
+    (
+        lat0 + (north / m_radius(lat0)).to_degrees(),
+        lon0 + (east / (n_radius(lat0) * lat0.to_radians().cos())).to_degrees(),
+    )
+}
+
+#[test]
+fn qgroundcontrol_circles_and_inclusion_fences_limit_the_area() {
+    // The survey square 0..0.009 N x 0..0.009 E: 1001.9 m east
+    // (a sin(0.009 deg)), 995.2 m north (M(0) * 0.009 deg); cells of 100 m
+    // make an 11 x 10 grid whose last column (centres at 1050 m) is outside:
+    // 100 valid cells.
+    let dir = scratch_dir("qgc-fences");
+    let sq: &[(f64, f64)] = &[(0.0, 0.0), (0.0, 0.009), (0.009, 0.009), (0.009, 0.0)];
+    let alone = qgc_plan_file(&dir, "alone.plan", Some(sq), &[], &[]);
+    let (_, t) = grid(&[s(&alone), "--cell", "100"], &dir);
+    assert_eq!((size(&t), n_valid(&t)), ((11, 10), 100));
+
+    // An exclusion circle of 230 m around the point 500 m east, 500 m north
+    // of the corner: the cell centres (50 + 100 i, 50 + 100 j) within 230 m
+    // of it are i, j in 3..=6 (at most 212.1 m; the next ones out are at
+    // 254.9 m): 16 no-fly cells, 84 valid.
+    let c = (
+        (500.0 / m_radius(0.0)).to_degrees(),
+        (500.0 / n_radius(0.0)).to_degrees(),
+    );
+    let excl = qgc_plan_file(&dir, "excl.plan", Some(sq), &[], &[(false, c, 230.0)]);
+    let (_, t) = grid(&[s(&excl), "--cell", "100"], &dir);
+    assert_eq!(size(&t), (11, 10));
+    for y in 0..10 {
+        for x in 0..10 {
+            let barred = (3..=6).contains(&x) && (3..=6).contains(&y);
+            assert_eq!(valid(&t, x, y), !barred, "exclusion circle: cell {x} {y}");
+        }
+    }
+    assert_eq!(n_valid(&t), 84);
+
+    // An inclusion polygon over the survey's west half (0..0.0045 E,
+    // 500.9 m): the area is the survey limited to it, a 6 x 10 grid whose
+    // last column (centres at 550 m) is outside: 50 valid cells.
+    let west: &[(f64, f64)] = &[(0.0, 0.0), (0.0, 0.0045), (0.009, 0.0045), (0.009, 0.0)];
+    let incl = qgc_plan_file(&dir, "incl.plan", Some(sq), &[(true, west)], &[]);
+    let (_, t) = grid(&[s(&incl), "--cell", "100"], &dir);
+    assert_eq!(size(&t), (6, 10));
+    for y in 0..10 {
+        for x in 0..6 {
+            assert_eq!(valid(&t, x, y), x < 5, "inclusion polygon: cell {x} {y}");
+        }
+    }
+
+    // An inclusion circle of 300 m around the same point, and an exclusion
+    // circle of 100 m inside it: a cell is valid exactly when its centre is
+    // within 300 m of the point and more than 100 m from it (geodesic
+    // distances; centres within 2 m of either circle are not judged).
+    let both = qgc_plan_file(
+        &dir,
+        "both.plan",
+        Some(sq),
+        &[],
+        &[(true, c, 300.0), (false, c, 100.0)],
+    );
+    let (_, t) = grid(&[s(&both), "--cell", "50"], &dir);
+    let (w, h) = size(&t);
+    // The grid covers the inclusion circle only: 600 m / 50 m = 12 cells a side.
+    assert!(
+        (12..=13).contains(&w) && (12..=13).contains(&h),
+        "{w} x {h}"
+    );
+    let g = Geodesic::wgs84();
+    let mut judged = 0;
+    for y in 0..h as usize {
+        for x in 0..w as usize {
+            let (lat, lon) = cell_centre(&t, x, y);
+            let d: f64 = g.inverse(c.0, c.1, lat, lon);
+            if (d - 300.0).abs() < 2.0 || (d - 100.0).abs() < 2.0 {
+                continue;
+            }
+            judged += 1;
+            assert_eq!(
+                valid(&t, x, y),
+                d < 300.0 && d > 100.0,
+                "cell {x} {y} at {d:.1} m from the circles' centre"
+            );
+        }
+    }
+    assert!(judged > 100, "{judged}");
+}
+
+#[test]
+fn bad_geofence_circles_are_named() {
+    let dir = scratch_dir("qgc-bad-circles");
+    let out = dir.join("never.toml");
+    let sq: &[(f64, f64)] = &[(0.0, 0.0), (0.0, 0.009), (0.009, 0.009), (0.009, 0.0)];
+    let cases: Vec<(Value, &str)> = vec![
+        (
+            serde_json::json!({"center": [0.004, 0.004], "radius": 0}),
+            "radius 0 m",
+        ),
+        (
+            serde_json::json!({"center": [0.004, 0.004], "radius": -5}),
+            "radius -5 m",
+        ),
+        (
+            serde_json::json!({"center": [0.004, 0.004], "radius": 2.0e6}),
+            "at most",
+        ),
+        (serde_json::json!({"center": [0.004, 0.004]}), "`radius`"),
+        (
+            serde_json::json!({"center": [95.0, 0.004], "radius": 50}),
+            "latitude 95",
+        ),
+        (
+            serde_json::json!({"center": [0.004], "radius": 50}),
+            "`center`",
+        ),
+        (
+            serde_json::json!({"center": [89.9, 0.0], "radius": 50000}),
+            "pole",
+        ),
+    ];
+    for (k, (circle, needle)) in cases.into_iter().enumerate() {
+        let p = qgc_plan_file(&dir, &format!("c{k}.plan"), Some(sq), &[], &[]);
+        let mut doc: Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+        doc["geoFence"]["circles"] =
+            serde_json::json!([{"inclusion": false, "version": 1, "circle": circle}]);
+        std::fs::write(&p, doc.to_string()).unwrap();
+        let o = run(&["grid", s(&p), "--cell", "100", "-o", s(&out)]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{circle} passed");
+        assert!(
+            err.contains(&format!("c{k}.plan geofence circle 0 (exclusion)"))
+                && err.contains(needle),
+            "{circle}: {needle:?} not in {err}"
+        );
+        assert!(!out.exists());
+    }
+    // A survey outside its only inclusion fence leaves nothing to search.
+    let far: &[(f64, f64)] = &[(1.0, 1.0), (1.0, 1.009), (1.009, 1.009), (1.009, 1.0)];
+    let p = qgc_plan_file(&dir, "apart.plan", Some(sq), &[(true, far)], &[]);
+    let o = run(&["grid", s(&p), "--cell", "100", "-o", s(&out)]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success()
+            && err.contains("apart.plan")
+            && err.contains("outside every inclusion geofence"),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_antimeridian_crossing_is_named() {
+    let dir = scratch_dir("antimeridian");
+    let out = dir.join("never.toml");
+    let gj = polygon_file(
+        &dir,
+        "am.geojson",
+        &[&[
+            (179.99, 0.0),
+            (-179.99, 0.0),
+            (-179.99, 0.01),
+            (179.99, 0.01),
+            (179.99, 0.0),
+        ]],
+    );
+    let plan = qgc_plan_file(
+        &dir,
+        "am.plan",
+        Some(&[
+            (0.0, 179.99),
+            (0.0, -179.99),
+            (0.01, -179.99),
+            (0.01, 179.99),
+        ]),
+        &[],
+        &[],
+    );
+    for (area, name) in [(&gj, "am.geojson"), (&plan, "am.plan")] {
+        let o = run(&["grid", s(area), "--cell", "200", "-o", s(&out)]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{name} passed");
+        assert!(
+            err.contains(name) && err.contains("antimeridian") && err.contains("179.99 to -179.99"),
+            "{name}: {err}"
+        );
+        assert!(!out.exists());
+    }
+    // As a no-fly zone too.
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let o = run(&[
+        "grid",
+        s(&area),
+        "--cell",
+        "200",
+        "--no-fly",
+        s(&gj),
+        "-o",
+        s(&out),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("am.geojson") && err.contains("antimeridian"),
+        "{err}"
+    );
+}
+
 #[test]
 fn no_fly_files_several_per_flag_and_poc_points() {
     let dir = scratch_dir("nofly");

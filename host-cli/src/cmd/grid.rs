@@ -92,8 +92,9 @@ fn parse_cell(s: &str) -> Result<f64, String> {
 #[command(group(clap::ArgGroup::new("side").required(true).args(["cell", "footprint"])))]
 pub struct GridArgs {
     /// The search area: GeoJSON (Polygon / MultiPolygon features, lon/lat;
-    /// holes are no-fly) or a QGroundControl `.plan` (its survey polygon or
-    /// inclusion geofence; exclusion geofences are no-fly).
+    /// holes are no-fly) or a QGroundControl `.plan` (its survey polygon
+    /// limited to its inclusion geofences, or either alone; exclusion
+    /// geofences, polygons and circles, are no-fly).
     pub area: PathBuf,
     /// Side of a cell, metres.
     #[arg(long, value_name = "M", value_parser = parse_cell, allow_hyphen_values = true)]

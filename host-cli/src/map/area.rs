@@ -1,20 +1,41 @@
 //! Reading polygons: GeoJSON (RFC 7946, `[lon, lat]` positions) Polygon and
 //! MultiPolygon geometries, bare or in a Feature or FeatureCollection, and
 //! QGroundControl `.plan` files (`[lat, lon]` pairs): the polygon of a
-//! Survey complex item, the inclusion geofences, and the exclusion geofences
-//! as no-fly zones.
+//! Survey complex item, the inclusion geofences (polygons and circles), and
+//! the exclusion geofences (polygons and circles) as no-fly zones.
+//!
+//! The area of a `.plan`: its survey polygons limited to (intersected with,
+//! `geo`'s `BooleanOps`) the union of its inclusion geofences when it has
+//! both; the survey polygons alone, or the inclusion geofences alone, when it
+//! has only one kind. A geofence circle (`{"circle": {"center": [lat, lon],
+//! "radius": m}, "inclusion": b}`) is taken as a polygon of
+//! [`CIRCLE_VERTICES`] vertices placed on WGS84 geodesics from its centre:
+//! around the circle for an exclusion (vertices at `r / cos(pi / n)`, so the
+//! whole circle is no-fly), inside it for an inclusion (vertices at `r`, so
+//! the area never passes the fence).
 //!
 //! Polygons stay in degrees here (`x` = longitude, `y` = latitude), each
 //! checked by `geo`'s `Validation` (closed rings of 3 distinct points or
 //! more, no self-intersection, holes inside the shell) and named by file and
-//! feature in every error.
+//! feature in every error. A ring whose longitude jumps by more than 180
+//! degrees from one vertex to the next crosses the antimeridian (or spans
+//! more than half the globe): an error saying so, as RFC 7946 (section
+//! 3.1.9) asks such a polygon to be split in two.
 
 use std::path::Path;
 
 use anyhow::{anyhow, bail, Result};
-use geo::{Coord, LineString, Polygon, Validation};
+use geo::{BooleanOps, Coord, LineString, MultiPolygon, Polygon, Validation};
+use geographiclib_rs::{DirectGeodesic, Geodesic};
 use geojson::{GeoJson, Geometry, Value as GeoValue};
 use serde_json::Value;
+
+/// Vertices of the polygon that stands for a geofence circle.
+pub const CIRCLE_VERTICES: usize = 72;
+
+/// Largest radius of a geofence circle, metres (1000 km: far beyond any
+/// geofence, and small enough for its polygon to stay a polygon in degrees).
+pub const MAX_CIRCLE_RADIUS_M: f64 = 1.0e6;
 
 /// A polygon in degrees (`x` = longitude east, `y` = latitude north), with
 /// where it came from for messages.
@@ -141,11 +162,36 @@ fn checked(lat: f64, lon: f64, what: &str) -> Result<Coord<f64>> {
     Ok(Coord { x: lon, y: lat })
 }
 
+/// Refuses a ring whose longitude jumps by more than 180 degrees between
+/// neighbouring vertices (the closing edge included): it crosses the
+/// antimeridian, which a polygon in longitude and latitude cannot.
+fn check_antimeridian(ring: &[Coord<f64>], what: &str) -> Result<()> {
+    let n = ring.len();
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[(i + 1) % n]);
+        if (b.x - a.x).abs() > 180.0 {
+            bail!(
+                "{what}: the ring's longitude jumps from {} to {} (vertices {i} and {}), more than 180 degrees: \
+                 the polygon crosses the antimeridian (longitude 180), which is not supported; \
+                 split it into one polygon east and one west of the antimeridian (RFC 7946, section 3.1.9)",
+                a.x,
+                b.x,
+                (i + 1) % n
+            );
+        }
+    }
+    Ok(())
+}
+
 fn lonlat_polygon(rings: &[Vec<Vec<f64>>], what: &str) -> Result<NamedPolygon> {
     let mut ls = Vec::new();
     for ring in rings {
-        let pts: Result<Vec<Coord<f64>>> = ring.iter().map(|p| lonlat(p, what)).collect();
-        ls.push(LineString::new(pts?));
+        let pts: Vec<Coord<f64>> = ring
+            .iter()
+            .map(|p| lonlat(p, what))
+            .collect::<Result<_>>()?;
+        check_antimeridian(&pts, what)?;
+        ls.push(LineString::new(pts));
     }
     if ls.is_empty() {
         bail!("{what}: a polygon needs an outer ring");
@@ -183,16 +229,69 @@ fn latlon_ring(v: &Value, what: &str) -> Result<Polygon<f64>> {
             pair.ok_or_else(|| anyhow!("{what}: a vertex must be [lat, lon], got {p}"))?;
         ring.push(checked(lat, lon, what)?);
     }
+    check_antimeridian(&ring, what)?;
     Ok(Polygon::new(LineString::new(ring), Vec::new()))
 }
 
-/// The polygons of a QGroundControl plan: every Survey item's polygon and
-/// every inclusion geofence make the area; the exclusion geofences are no-fly.
+/// A QGroundControl geofence circle `{"center": [lat, lon], "radius": m}`
+/// as a polygon ([`CIRCLE_VERTICES`] vertices): around the circle when
+/// `around` (an exclusion), inside it otherwise (an inclusion).
+fn circle_polygon(c: &Value, around: bool, what: &str) -> Result<Polygon<f64>> {
+    let centre = c
+        .get("center")
+        .and_then(Value::as_array)
+        .and_then(|a| match a[..] {
+            [ref lat, ref lon] => Some((lat.as_f64()?, lon.as_f64()?)),
+            _ => None,
+        })
+        .ok_or_else(|| anyhow!("{what}: `center` must be [lat, lon] (two numbers)"))?;
+    let centre = checked(centre.0, centre.1, &format!("{what}: centre"))?;
+    let radius = c
+        .get("radius")
+        .and_then(Value::as_f64)
+        .ok_or_else(|| anyhow!("{what}: `radius` must be a number of metres"))?;
+    if !(radius.is_finite() && radius > 0.0 && radius <= MAX_CIRCLE_RADIUS_M) {
+        bail!("{what}: radius {radius} m must be above 0 and at most {MAX_CIRCLE_RADIUS_M} m");
+    }
+    // A meridian degree is 110.57 to 111.69 km: 110 km is a bound from below.
+    if centre.y.abs() + radius / 110_000.0 >= 90.0 {
+        bail!("{what}: the circle of {radius} m around latitude {} reaches a pole, which is not supported", centre.y);
+    }
+    let n = CIRCLE_VERTICES;
+    let r = if around {
+        radius / (std::f64::consts::PI / n as f64).cos()
+    } else {
+        radius
+    };
+    let g = Geodesic::wgs84();
+    let ring: Vec<Coord<f64>> = (0..n)
+        .map(|k| {
+            let (lat, lon) = g.direct(centre.y, centre.x, 360.0 * k as f64 / n as f64, r);
+            Coord { x: lon, y: lat }
+        })
+        .collect();
+    check_antimeridian(&ring, what)?;
+    Ok(Polygon::new(LineString::new(ring), Vec::new()))
+}
+
+/// The union of `polys`, one polygon at a time (each valid by itself; a
+/// multipolygon's parts may not overlap, so they are not passed together).
+fn union_of(polys: &[NamedPolygon]) -> MultiPolygon<f64> {
+    polys.iter().fold(MultiPolygon::new(Vec::new()), |acc, p| {
+        acc.union(&MultiPolygon::new(vec![p.polygon.clone()]))
+    })
+}
+
+/// The polygons of a QGroundControl plan (module docs): the survey polygons
+/// limited to the inclusion geofences (polygons and circles) make the area;
+/// the exclusion geofences (polygons and circles) are no-fly.
 pub fn plan_polygons(v: &Value, name: &str) -> Result<MapArea> {
     if v.get("fileType").and_then(Value::as_str) != Some("Plan") {
         bail!("{name}: not a QGroundControl plan (\"fileType\": \"Plan\" missing)");
     }
-    let mut m = MapArea::default();
+    let mut surveys = Vec::new();
+    let mut inclusion = Vec::new();
+    let mut no_fly = Vec::new();
     let items = v
         .pointer("/mission/items")
         .and_then(Value::as_array)
@@ -209,34 +308,71 @@ pub fn plan_polygons(v: &Value, name: &str) -> Result<MapArea> {
             .get("polygon")
             .or_else(|| it.pointer("/TransectStyleComplexItem/polygon"))
             .ok_or_else(|| anyhow!("{what}: has no `polygon`"))?;
-        m.area
-            .push(valid_polygon(latlon_ring(poly, &what)?, &what)?);
+        surveys.push(valid_polygon(latlon_ring(poly, &what)?, &what)?);
     }
-    let fences = v
-        .pointer("/geoFence/polygons")
-        .and_then(Value::as_array)
-        .map(Vec::as_slice)
-        .unwrap_or(&[]);
-    for (i, f) in fences.iter().enumerate() {
-        let inclusion = f.get("inclusion").and_then(Value::as_bool).unwrap_or(true);
-        let what = format!(
-            "{name} geofence polygon {i} ({})",
-            if inclusion { "inclusion" } else { "exclusion" }
-        );
+    let list = |key: &str| {
+        v.pointer(key)
+            .and_then(Value::as_array)
+            .map(Vec::as_slice)
+            .unwrap_or(&[])
+    };
+    let kind = |inclusion: bool| if inclusion { "inclusion" } else { "exclusion" };
+    for (i, f) in list("/geoFence/polygons").iter().enumerate() {
+        let incl = f.get("inclusion").and_then(Value::as_bool).unwrap_or(true);
+        let what = format!("{name} geofence polygon {i} ({})", kind(incl));
         let poly = f
             .get("polygon")
             .ok_or_else(|| anyhow!("{what}: has no `polygon`"))?;
         let p = valid_polygon(latlon_ring(poly, &what)?, &what)?;
-        if inclusion {
-            m.area.push(p);
+        if incl {
+            inclusion.push(p);
         } else {
-            m.no_fly.push(p);
+            no_fly.push(p);
         }
     }
-    if m.area.is_empty() {
-        bail!("{name}: no survey polygon and no inclusion geofence: no area to search");
+    for (i, f) in list("/geoFence/circles").iter().enumerate() {
+        let incl = f.get("inclusion").and_then(Value::as_bool).unwrap_or(true);
+        let what = format!("{name} geofence circle {i} ({})", kind(incl));
+        let c = f
+            .get("circle")
+            .ok_or_else(|| anyhow!("{what}: has no `circle`"))?;
+        let p = valid_polygon(circle_polygon(c, !incl, &what)?, &what)?;
+        if incl {
+            inclusion.push(p);
+        } else {
+            no_fly.push(p);
+        }
     }
-    Ok(m)
+    let area = match (surveys.is_empty(), inclusion.is_empty()) {
+        (true, true) => {
+            bail!("{name}: no survey polygon and no inclusion geofence: no area to search")
+        }
+        (false, true) => surveys,
+        (true, false) => inclusion,
+        (false, false) => {
+            let limited = union_of(&surveys).intersection(&union_of(&inclusion));
+            if limited.0.is_empty() {
+                bail!(
+                    "{name}: the survey polygon lies outside every inclusion geofence: no area to search"
+                );
+            }
+            let n = limited.0.len();
+            limited
+                .0
+                .into_iter()
+                .enumerate()
+                .map(|(k, polygon)| NamedPolygon {
+                    name: if n == 1 {
+                        format!("{name} survey within the inclusion geofences")
+                    } else {
+                        format!("{name} survey within the inclusion geofences, part {k}")
+                    },
+                    polygon,
+                })
+                .collect()
+        }
+    };
+    Ok(MapArea { area, no_fly })
 }
 
 #[cfg(test)]
