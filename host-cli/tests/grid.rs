@@ -694,6 +694,39 @@ fn bad_inputs_are_named_and_nothing_is_written() {
             vec![s(&area), "--cell", "200", "--uavs", "0"],
             vec!["--uavs 0"],
         ),
+        // --total is a probability: finite, in (0, 1] (0 holds no target).
+        (
+            vec![s(&area), "--cell", "200", "--total", "nan"],
+            vec!["--total", "(0, 1]", "nan"],
+        ),
+        (
+            vec![s(&area), "--cell", "200", "--total", "1.5"],
+            vec!["--total", "(0, 1]"],
+        ),
+        (
+            vec![s(&area), "--cell", "200", "--total", "0"],
+            vec!["--total", "(0, 1]"],
+        ),
+        (
+            vec![s(&area), "--cell", "200", "--total", "inf"],
+            vec!["--total", "(0, 1]"],
+        ),
+        (
+            vec![s(&area), "--cell", "200", "--rotation", "nan"],
+            vec!["--rotation"],
+        ),
+        (
+            vec![s(&area), "--cell", "200", "--home-alt", "inf"],
+            vec!["--home-alt"],
+        ),
+        (vec![s(&area), "--cell", "nan"], vec!["cell side"]),
+        (vec![s(&area), "--footprint", "nan,60,10"], vec!["altitude"]),
+        (vec![s(&area), "--footprint", "100,60,nan"], vec!["overlap"]),
+        // A footprint of 2 * 1e9 * tan(30 deg) = 1.15e9 m: past the 1e6 m a cell may have.
+        (
+            vec![s(&area), "--footprint", "1e9,60,0"],
+            vec!["--footprint", "(0, 1000000]"],
+        ),
     ];
     for (args, needles) in cases {
         let mut a = vec!["grid"];

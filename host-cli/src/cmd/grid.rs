@@ -80,9 +80,23 @@ pub fn parse_footprint(s: &str) -> Result<Footprint, String> {
 
 fn parse_cell(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 && v <= 1.0e6 => Ok(v),
+        Ok(v) if v.is_finite() && v > 0.0 && v <= MAX_CELL_M => Ok(v),
         _ => Err(format!(
             "a cell side is a number of metres in (0, 1e6], got \"{s}\""
+        )),
+    }
+}
+
+/// Largest cell side, metres (`--cell`, and the side a `--footprint` gives).
+pub const MAX_CELL_M: f64 = 1.0e6;
+
+/// `--total`: a probability, finite, in (0, 1] (a POC of total 0 holds no
+/// target, which the core refuses).
+fn parse_total(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 1.0 => Ok(v),
+        _ => Err(format!(
+            "the total probability is a number in (0, 1], got \"{s}\""
         )),
     }
 }
@@ -117,8 +131,8 @@ pub struct GridArgs {
     /// (a Gaussian mixture in metres); default uniform.
     #[arg(long, value_name = "F.geojson")]
     pub poc: Option<PathBuf>,
-    /// Total probability that the target is in the area (`poc.total`).
-    #[arg(long, value_name = "P", default_value_t = 1.0)]
+    /// Total probability that the target is in the area (`poc.total`), in (0, 1].
+    #[arg(long, value_name = "P", default_value_t = 1.0, value_parser = parse_total, allow_hyphen_values = true)]
     pub total: f32,
     /// Number of UAVs (`[[agent]]` entries).
     #[arg(long, value_name = "N", default_value_t = 3)]
@@ -189,8 +203,18 @@ pub fn run(args: &GridArgs) -> Result<()> {
     };
     // The mission holds cell_m as f32: rasterise with the value it will read.
     let cell_m = cell_m as f32 as f64;
-    if !(cell_m.is_finite() && cell_m > 0.0) {
-        bail!("the cell side {cell_m} m is not a positive number of metres");
+    if !(cell_m.is_finite() && cell_m > 0.0 && cell_m <= MAX_CELL_M) {
+        bail!(
+            "the cell side {cell_m} m{} is not a number of metres in (0, {MAX_CELL_M}]",
+            if args.cell.is_none() {
+                " of --footprint"
+            } else {
+                ""
+            }
+        );
+    }
+    if !(args.total.is_finite() && args.total > 0.0 && args.total <= 1.0) {
+        bail!("--total {} must be a probability in (0, 1]", args.total);
     }
     if !args.rotation.is_finite() || !(-360.0..=360.0).contains(&args.rotation) {
         bail!("--rotation {} must be in -360..360 degrees", args.rotation);
