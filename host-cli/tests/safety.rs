@@ -595,6 +595,38 @@ fn seeds_that_would_wrap_are_errors() {
 }
 
 #[test]
+fn experiment_trials_past_the_limit_are_errors_before_any_work() {
+    let base = [
+        "experiment",
+        "--env",
+        "a",
+        "--case",
+        "all",
+        "--budget",
+        "10",
+        "-q",
+    ];
+    for n in ["10001", "4294967295"] {
+        let mut a = base.to_vec();
+        a.extend(["--trials", n]);
+        fails_with(&a, &["--trials", n, "1..=10000"]);
+    }
+    // A merge input claiming more trials than a run may have is refused too
+    // (it would list billions of missing trials).
+    let (d, _, _) = workdir();
+    let mut a = base.to_vec();
+    a.extend(["--trials", "1", "--shard", "1/1"]);
+    let mut v: Value = serde_json::from_slice(&ok(&run(&a)).stdout).unwrap();
+    v["trials"] = Value::from(4_000_000_000u64);
+    let f = d.path().join("big.json");
+    std::fs::write(&f, v.to_string()).unwrap();
+    fails_with(
+        &["experiment", "merge", p(&f)],
+        &["big.json", "\"trials\" must be 1 to 10000"],
+    );
+}
+
+#[test]
 fn export_rejects_grids_over_a_pole_and_impossible_altitudes() {
     let (d, m, plan) = workdir();
     let out = d.path().join("out");

@@ -380,6 +380,41 @@ fn bad_inputs_are_named() {
     assert!(err(&["simulate", m, p, "--plot", "a.png"]).contains("only SVG"));
 }
 
+/// Peak resident memory of process `pid`, KiB (`VmHWM` of /proc).
+fn peak_rss_kib(pid: u32) -> u64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .unwrap()
+}
+
+#[test]
+fn memory_does_not_grow_with_the_trials() {
+    // 10^10 trials: a list of their numbers alone would be 80 GB. The run
+    // tallies as it flies, so after a second it holds what 100 trials hold.
+    let (m, p) = small_files();
+    for extra in [&[][..], &["--shard", "2/3"][..]] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_nartplan"))
+            .args(["simulate", m.to_str().unwrap(), p.to_str().unwrap()])
+            .args(["--trials", "10000000000", "--threads", "2", "--quiet"])
+            .args(extra)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        let running = child.try_wait().unwrap().is_none();
+        let peak = running.then(|| peak_rss_kib(child.id()));
+        let _ = child.kill();
+        let _ = child.wait();
+        assert!(running, "{extra:?}: simulate stopped early");
+        let peak = peak.unwrap();
+        assert!(peak < 64 * 1024, "{extra:?}: peak RSS {peak} KiB");
+    }
+}
+
 #[test]
 fn help_gives_the_formats_usage() {
     let out = ok(run(&["simulate", "--help"]));

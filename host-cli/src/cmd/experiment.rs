@@ -63,6 +63,13 @@ impl Env {
     }
 }
 
+/// Most trials per row (`--trials`). Every trial is a whole plan search
+/// whose result is kept for the output, so the runs are bounded: 10,000
+/// trials of the seven rows of `--case all` are 70,000 results, about
+/// 45 MB of `--json` (some 640 bytes a trial), within the 64 MiB that
+/// `experiment merge` reads ([`crate::input::EXPERIMENT_FILE_MAX_BYTES`]).
+pub const MAX_TRIALS: u32 = 10_000;
+
 /// `--shard K/N`: trials `t` with `t % N == K - 1`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
@@ -104,9 +111,9 @@ pub struct ExperimentArgs {
     /// `all` (the seven), `ablation` (MUG reward variants) or `weights` (M-EE1 w1/w2 sweep).
     #[arg(long, required = true, value_name = "NAME|all|ablation|weights")]
     pub case: Option<String>,
-    /// Trials per row; trial t uses seed + t (an error if seed + trials - 1
+    /// Trials per row, 1 to 10000; trial t uses seed + t (an error if seed + trials - 1
     /// would pass 2^64 - 1).
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=MAX_TRIALS as i64))]
     pub trials: u32,
     /// Print JSON (always, with per-trial results, for `--shard`).
     #[arg(long)]
@@ -753,7 +760,12 @@ fn header_of(v: &Value) -> Result<Header> {
     Ok(Header {
         env,
         case: s("case")?.to_string(),
-        trials: u32::try_from(u("trials")?).map_err(|_| anyhow!("\"trials\" too large"))?,
+        trials: u32::try_from(u("trials")?)
+            .ok()
+            .filter(|t| (1..=MAX_TRIALS).contains(t))
+            .ok_or_else(|| {
+                anyhow!("\"trials\" must be 1 to {MAX_TRIALS}, as `experiment --trials` allows")
+            })?,
         seed: u("seed")?,
         parameters: v
             .get("parameters")

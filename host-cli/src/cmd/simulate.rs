@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 
 use anyhow::{anyhow, bail, Context, Result};
@@ -23,7 +23,7 @@ use crate::report::emit;
 use crate::search::{checked_config, threads_or_default};
 use crate::sim::plot::{check_svg_path, curves_svg, Curves};
 use crate::sim::stats::Tally;
-use crate::sim::{Flight, Scratch, TrialResult};
+use crate::sim::{Flight, Scratch};
 
 /// What the UAVs do in flight.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -99,7 +99,8 @@ pub struct SimulateArgs {
     /// The plan file (JSON), valid for the mission.
     #[arg(required = true)]
     pub plan: Option<PathBuf>,
-    /// Flights (trials); trial t draws from its own random stream of --seed.
+    /// Flights (trials), 1 to 2^64 - 1; trial t draws from its own random stream
+    /// of --seed. The trials are tallied as they are flown: memory does not grow with N.
     #[arg(long, value_name = "N", default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
     pub trials: u64,
     /// Seed of the trials' random streams.
@@ -428,21 +429,63 @@ fn progress_bar(quiet: bool, total: u64) -> ProgressBar {
     bar
 }
 
-/// Flies `trials` (trial numbers) of `flight` on `threads` threads; the
-/// results in the order of `trials`.
+/// The trial numbers a run flies: `count` numbers `first, first + step,
+/// ...` (every trial, or those of one `--shard`). Generated as they are
+/// flown, never stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TrialSet {
+    /// The first trial number.
+    pub first: u64,
+    /// Between one trial number and the next.
+    pub step: u64,
+    /// Trials in the set.
+    pub count: u64,
+}
+
+impl TrialSet {
+    /// Trials `t < trials` (with a shard `K/N`: those with `t % N == K - 1`).
+    pub fn of(trials: u64, shard: Option<Shard>) -> TrialSet {
+        match shard {
+            None => TrialSet {
+                first: 0,
+                step: 1,
+                count: trials,
+            },
+            Some(s) => {
+                let (k, n) = (s.k as u64, s.n as u64);
+                TrialSet {
+                    first: k - 1,
+                    step: n,
+                    count: trials / n + u64::from(trials % n >= k),
+                }
+            }
+        }
+    }
+
+    /// The `i`-th trial number (`i < count`, so it is below the run's trials).
+    pub fn nth(&self, i: u64) -> u64 {
+        self.first + i * self.step
+    }
+}
+
+/// Flies the trials of `set` of `flight` on `threads` threads and tallies
+/// them. Each worker tallies the trials it flies and the tallies are
+/// added at the end: a tally is integer counts, so the sum does not depend
+/// on which thread flew which trial, and memory does not grow with the
+/// number of trials.
 pub fn fly(
     flight: &Flight,
     seed: u64,
-    trials: &[u64],
+    set: TrialSet,
     threads: usize,
     bar: &ProgressBar,
-) -> Result<Vec<TrialResult>> {
-    const CHUNK: usize = 32;
-    let next = AtomicUsize::new(0);
+) -> Result<Tally> {
+    const CHUNK: u64 = 32;
+    let next = AtomicU64::new(0);
     let done = AtomicU64::new(0);
-    let results: Mutex<Vec<TrialResult>> = Mutex::new(vec![TrialResult::default(); trials.len()]);
+    let total: Mutex<Tally> = Mutex::new(Tally::default());
     let failure: Mutex<Option<anyhow::Error>> = Mutex::new(None);
-    let threads = threads.clamp(1, trials.len().div_ceil(CHUNK).max(1));
+    let threads = (threads as u64).clamp(1, set.count.div_ceil(CHUNK).max(1)) as usize;
     std::thread::scope(|s| -> Result<()> {
         let mut workers = Vec::with_capacity(threads);
         for i in 0..threads {
@@ -451,34 +494,35 @@ pub fn fly(
                 .stack_size(crate::search::WORKER_STACK_BYTES)
                 .spawn_scoped(s, || {
                     let mut scratch = Scratch::new();
-                    let mut local = Vec::with_capacity(CHUNK);
-                    loop {
+                    let mut local = Tally::default();
+                    'chunks: loop {
                         let start = next.fetch_add(CHUNK, Ordering::Relaxed);
-                        if start >= trials.len() {
+                        if start >= set.count {
                             break;
                         }
-                        let end = (start + CHUNK).min(trials.len());
-                        local.clear();
-                        for &t in &trials[start..end] {
-                            match flight.run(seed, t, &mut scratch) {
-                                Ok(r) => local.push(r),
+                        let end = start.saturating_add(CHUNK).min(set.count);
+                        for i in start..end {
+                            match flight.run(seed, set.nth(i), &mut scratch) {
+                                Ok(r) => local.add(&r),
                                 Err(e) => {
                                     *failure.lock().unwrap_or_else(|e| e.into_inner()) = Some(e);
-                                    next.store(trials.len(), Ordering::Relaxed);
-                                    return;
+                                    next.store(set.count, Ordering::Relaxed);
+                                    break 'chunks;
                                 }
                             }
                         }
-                        results.lock().unwrap_or_else(|e| e.into_inner())[start..end]
-                            .copy_from_slice(&local);
-                        done.fetch_add((end - start) as u64, Ordering::Relaxed);
+                        done.fetch_add(end - start, Ordering::Relaxed);
                     }
+                    total
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .merge(&local);
                 });
             match spawned {
                 Ok(w) => workers.push(w),
                 Err(e) => {
                     // Stop the workers already running; the scope joins them.
-                    next.store(trials.len(), Ordering::Relaxed);
+                    next.store(set.count, Ordering::Relaxed);
                     return Err(anyhow!("cannot start worker thread {i} of {threads}: {e}"));
                 }
             }
@@ -493,7 +537,7 @@ pub fn fly(
     if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return Err(e);
     }
-    Ok(results.into_inner().unwrap_or_else(|e| e.into_inner()))
+    Ok(total.into_inner().unwrap_or_else(|e| e.into_inner()))
 }
 
 /// The curves of a JSON result read back (for `--compare`).
@@ -574,19 +618,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         trials: args.trials,
         budget,
     };
-    let trials: Vec<u64> = (0..args.trials)
-        .filter(|&t| {
-            args.shard
-                .is_none_or(|s| t % s.n as u64 == (s.k - 1) as u64)
-        })
-        .collect();
+    let set = TrialSet::of(args.trials, args.shard);
     let threads = threads_or_default(args.threads);
-    let bar = progress_bar(args.quiet, trials.len() as u64);
-    let results = fly(&flight, args.seed, &trials, threads, &bar)?;
-    let mut tally = Tally::default();
-    for r in &results {
-        tally.add(r);
-    }
+    let bar = progress_bar(args.quiet, set.count);
+    let tally = fly(&flight, args.seed, set, threads, &bar)?;
     if let Some(path) = &args.plot {
         let (detected, reported) = tally.curves(flight.steps());
         let mut runs = vec![Curves {
@@ -644,8 +679,7 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
         )
         .with_context(|| label.clone())?;
         // Trials t < trials with t mod n = k - 1.
-        let (k, n) = (shard.k as u64, shard.n as u64);
-        let expected = h.trials / n + u64::from(h.trials % n >= k);
+        let expected = TrialSet::of(h.trials, Some(shard)).count;
         if t.trials != expected {
             bail!(
                 "{label}: shard {}/{} of {} trials should hold {expected} trials, it holds {}",
@@ -701,6 +735,21 @@ mod tests {
             assert!(parse_loss(bad).is_err(), "{bad}");
         }
         assert_eq!(parse_shard("2/3"), Ok(Shard { k: 2, n: 3 }));
+        // 10 trials in 4 shards: 0 4 8 | 1 5 9 | 2 6 | 3 7.
+        let numbers = |s: TrialSet| (0..s.count).map(|i| s.nth(i)).collect::<Vec<_>>();
+        let shard = |k, n| Some(Shard { k, n });
+        assert_eq!(numbers(TrialSet::of(10, shard(1, 4))), [0, 4, 8]);
+        assert_eq!(numbers(TrialSet::of(10, shard(2, 4))), [1, 5, 9]);
+        assert_eq!(numbers(TrialSet::of(10, shard(3, 4))), [2, 6]);
+        assert_eq!(numbers(TrialSet::of(10, shard(4, 4))), [3, 7]);
+        assert_eq!(numbers(TrialSet::of(2, shard(3, 4))), Vec::<u64>::new());
+        assert_eq!(numbers(TrialSet::of(3, None)), [0, 1, 2]);
+        // The largest run is counted, not listed.
+        let all = TrialSet::of(u64::MAX, shard(1, 1));
+        assert_eq!(
+            (all.count, all.nth(all.count - 1)),
+            (u64::MAX, u64::MAX - 1)
+        );
         assert!(parse_shard("4/3").is_err());
         assert!(parse_sigma("-1").is_err() && parse_sigma("nan").is_err());
         assert_eq!(parse_sigma("6"), Ok(6.0));
