@@ -2,9 +2,12 @@
 //!
 //! [`write_output`] refuses, before touching anything, a target that is not
 //! a regular file (a device such as `/dev/null` or `/dev/full`, a FIFO, a
-//! socket, a directory) and a target that is the same file (same device and
-//! inode, so also through a symlink or a hard link) as one of the command's
-//! inputs. Otherwise it writes a temporary file created exclusively
+//! socket, a directory), an existing file that is read-only (no write
+//! permission bit) or that the user may not write (the kernel's answer to
+//! opening it for writing), and a target that is the same file (same device
+//! and inode, so also through a symlink or a hard link) as one of the
+//! command's inputs; [`check_distinct`] refuses two outputs of one command
+//! that are the same file. Otherwise it writes a temporary file created exclusively
 //! (`O_CREAT | O_EXCL`) under an unpredictable name beside the target
 //! (`tempfile`), syncs it to disk, gives it the mode of the file it replaces
 //! (else `0666 & !umask`), renames it over the target and syncs the
@@ -71,6 +74,24 @@ pub fn check_target(path: &Path, inputs: &[&Path]) -> Result<()> {
             if let Some(kind) = not_regular(&meta) {
                 bail!("refusing to write {shown}: it is {kind}, not a regular file; nothing was written");
             }
+            // The rename below would replace a file the user may not write
+            // (the directory's permission is what a rename needs): refuse it.
+            let mode = meta.permissions().mode();
+            if mode & 0o222 == 0 {
+                bail!(
+                    "refusing to write {shown}: it is read-only (mode {:04o}); \
+                     make it writable or remove it first; nothing was written",
+                    mode & 0o7777
+                );
+            }
+            if let Err(e) = std::fs::OpenOptions::new().write(true).open(path) {
+                if e.kind() == std::io::ErrorKind::PermissionDenied {
+                    bail!(
+                        "refusing to write {shown}: you may not write it ({e}); \
+                         nothing was written"
+                    );
+                }
+            }
             for input in inputs {
                 if let Ok(im) = std::fs::metadata(input) {
                     if im.dev() == meta.dev() && im.ino() == meta.ino() {
@@ -89,6 +110,40 @@ pub fn check_target(path: &Path, inputs: &[&Path]) -> Result<()> {
     let dir = parent_dir(path);
     if !dir.is_dir() {
         bail!("cannot write {shown}: {} is not a directory", dir.display());
+    }
+    Ok(())
+}
+
+/// Whether `a` and `b` name the same file: the same device and inode when
+/// both exist, else the same name in the same (canonical) directory.
+fn same_file(a: &Path, b: &Path) -> bool {
+    if let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+        return ma.dev() == mb.dev() && ma.ino() == mb.ino();
+    }
+    let place = |p: &Path| {
+        let dir = std::fs::canonicalize(parent_dir(p)).unwrap_or_else(|_| parent_dir(p).into());
+        (dir, p.file_name().map(|n| n.to_os_string()))
+    };
+    place(a) == place(b)
+}
+
+/// Checks that no two of a command's `outputs` (`(option, path)`, e.g.
+/// `("--series", f)`) are the same file, where the second write would
+/// replace the first; standard output (`-`) is the caller's to check.
+/// Touches nothing.
+pub fn check_distinct(outputs: &[(&str, &Path)]) -> Result<()> {
+    for (i, &(oa, a)) in outputs.iter().enumerate() {
+        for &(ob, b) in &outputs[i + 1..] {
+            if !is_stdout(a) && !is_stdout(b) && same_file(a, b) {
+                bail!(
+                    "refusing to write {}: {oa} and {ob} name the same file ({} and {}); \
+                     the second would overwrite the first; nothing was written",
+                    b.display(),
+                    a.display(),
+                    b.display()
+                );
+            }
+        }
     }
     Ok(())
 }
@@ -200,5 +255,46 @@ mod tests {
         let e = write_output(Path::new("/dev/null"), b"x", &[]).unwrap_err();
         assert!(e.to_string().contains("character device"), "{e}");
         assert_eq!(std::fs::read_to_string(&input).unwrap(), "keep");
+    }
+
+    #[test]
+    fn refuses_a_read_only_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("out.json");
+        std::fs::write(&p, "old").unwrap();
+        std::fs::set_permissions(&p, Permissions::from_mode(0o444)).unwrap();
+        // Even for root, who could open it: the mode says read-only.
+        let e = write_output(&p, b"new", &[]).unwrap_err().to_string();
+        assert!(
+            e.contains(&p.display().to_string()) && e.contains("read-only (mode 0444)"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        // Writable again, it is replaced as before.
+        std::fs::set_permissions(&p, Permissions::from_mode(0o644)).unwrap();
+        write_output(&p, b"new", &[]).unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
+    }
+
+    #[test]
+    fn two_outputs_naming_one_file_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("f.out");
+        // The same name written two ways, before the file exists.
+        let b = dir.path().join(".").join("f.out");
+        let e = check_distinct(&[("--series", &a), ("-o", &b)])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--series and -o name the same file"), "{e}");
+        // A hard link is the same file too.
+        std::fs::write(&a, "x").unwrap();
+        let link = dir.path().join("g.out");
+        std::fs::hard_link(&a, &link).unwrap();
+        assert!(check_distinct(&[("--series", &a), ("-o", &link)]).is_err());
+        // Different files, and standard output twice (the caller's rule), pass.
+        let c = dir.path().join("h.out");
+        check_distinct(&[("--series", &a), ("-o", &c)]).unwrap();
+        check_distinct(&[("--series", Path::new("-")), ("-o", Path::new("-"))]).unwrap();
     }
 }

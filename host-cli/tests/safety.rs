@@ -183,6 +183,125 @@ fn an_output_over_an_input_is_refused() {
 }
 
 #[test]
+fn two_outputs_naming_one_file_are_refused() {
+    let (d, m, plan) = workdir();
+    let f = d.path().join("f.out");
+    // Neither file exists yet: nothing is written.
+    fails_with(
+        &["eval", p(&m), p(&plan), "--series", p(&f), "-o", p(&f)],
+        &[
+            "--series and -o name the same file",
+            "f.out",
+            "nothing was written",
+        ],
+    );
+    assert!(!f.exists());
+    // Through a hard link, the existing file is kept as it was.
+    std::fs::write(&f, "old").unwrap();
+    let g = d.path().join("g.out");
+    std::fs::hard_link(&f, &g).unwrap();
+    fails_with(
+        &["eval", p(&m), p(&plan), "--series", p(&f), "-o", p(&g)],
+        &["--series and -o name the same file"],
+    );
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), "old");
+    // Two files: both written.
+    let h = d.path().join("h.out");
+    ok(&run(&[
+        "eval",
+        p(&m),
+        p(&plan),
+        "--series",
+        p(&f),
+        "-o",
+        p(&h),
+    ]));
+    assert!(std::fs::read_to_string(&f).unwrap().contains(','));
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&h).unwrap()).unwrap();
+    assert!(v["metrics"].is_object());
+    // export: two UAVs' files that are one file (a symlink) are refused before any is written.
+    let out = d.path().join("exp");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("uav0.waypoints"), "keep").unwrap();
+    std::os::unix::fs::symlink("uav0.waypoints", out.join("uav1.waypoints")).unwrap();
+    fails_with(
+        &[
+            "export",
+            p(&m),
+            p(&plan),
+            "--format",
+            "wpl",
+            "--origin",
+            "38.7,-9.1",
+            "-o",
+            p(&out),
+        ],
+        &["the uav0 file and the uav1 file name the same file"],
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("uav0.waypoints")).unwrap(),
+        "keep"
+    );
+}
+
+/// The effective user id of this process (from /proc).
+fn euid() -> u32 {
+    std::fs::read_to_string("/proc/self/status")
+        .unwrap()
+        .lines()
+        .find_map(|l| l.strip_prefix("Uid:"))
+        .and_then(|v| v.split_whitespace().nth(1)?.parse().ok())
+        .unwrap()
+}
+
+#[test]
+fn a_read_only_target_is_refused_and_kept() {
+    use std::os::unix::fs::PermissionsExt as _;
+    let (d, m, _) = workdir();
+    let out = d.path().join("out.json");
+    std::fs::write(&out, "old").unwrap();
+    std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o444)).unwrap();
+    fails_with(
+        &plan_args(p(&m), p(&out)),
+        &["refusing to write", "out.json", "read-only (mode 0444)"],
+    );
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "old");
+    assert_eq!(
+        std::fs::metadata(&out).unwrap().permissions().mode() & 0o777,
+        0o444
+    );
+
+    // A file of another user that this user may not write (mode 0644,
+    // owned by root, written by `nobody` in a directory everyone may write):
+    // only testable when running as root, through setpriv.
+    let setpriv = Path::new("/usr/bin/setpriv");
+    if euid() != 0 || !setpriv.exists() {
+        return;
+    }
+    std::fs::set_permissions(d.path(), std::fs::Permissions::from_mode(0o777)).unwrap();
+    std::fs::set_permissions(&m, std::fs::Permissions::from_mode(0o644)).unwrap();
+    std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o644)).unwrap();
+    let o = std::process::Command::new(setpriv)
+        .args(["--reuid=65534", "--regid=65534", "--clear-groups"])
+        .arg(env!("CARGO_BIN_EXE_nartplan"))
+        .args(plan_args(p(&m), p(&out)))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    if err.contains("Permission denied") && err.contains("nartplan") && !err.contains("refusing") {
+        return; // the binary's own directory is closed to nobody: nothing to test here
+    }
+    assert!(!o.status.success(), "nobody replaced root's file");
+    assert!(
+        err.contains("out.json") && err.contains("you may not write it"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "old");
+    let meta = std::fs::metadata(&out).unwrap();
+    assert_eq!(std::os::unix::fs::MetadataExt::uid(&meta), 0);
+}
+
+#[test]
 fn planted_symlinks_at_the_old_temporary_names_are_not_followed() {
     let (d, m, _) = workdir();
     let precious = d.path().join("precious.txt");

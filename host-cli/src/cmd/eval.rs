@@ -9,7 +9,7 @@ use nartplan_core::{Error as CoreError, Knowledge, Metrics, Mission, Plan, StepR
 use serde_json::{Map, Value};
 
 use crate::mission_file::{load_mission, LoadedMission};
-use crate::output::{check_target, is_stdout, write_output};
+use crate::output::{check_distinct, check_target, is_stdout, write_output};
 use crate::plan_file::{agent_names, load_plan, plan_file, to_json_text, PlanFile};
 use crate::report::{emit, metrics_json};
 
@@ -24,11 +24,13 @@ pub struct EvalArgs {
     #[arg(long)]
     pub json: bool,
     /// Write the per-step, per-agent series (VoM, CSI, EAK, reports, partners) as CSV
-    /// (`-`: standard output). Never over a device, a FIFO or an input.
+    /// (`-`: standard output). Never over a device, a FIFO, a read-only file, an input
+    /// or the `-o` file.
     #[arg(long, value_name = "FILE")]
     pub series: Option<PathBuf>,
     /// Write the plan back out, every agent at every step, with its `"metrics"`
-    /// (`-`: standard output). Never over a device, a FIFO or an input.
+    /// (`-`: standard output). Never over a device, a FIFO, a read-only file, an input
+    /// or the `--series` file.
     #[arg(short = 'o', long, value_name = "FILE")]
     pub output: Option<PathBuf>,
 }
@@ -165,6 +167,13 @@ pub fn run(args: &EvalArgs) -> Result<()> {
     for out in &outputs {
         check_target(out, &inputs)?;
     }
+    let named: Vec<(&str, &Path)> = args
+        .series
+        .iter()
+        .map(|p| ("--series", p.as_path()))
+        .chain(args.output.iter().map(|p| ("-o", p.as_path())))
+        .collect();
+    check_distinct(&named)?;
     let on_stdout = outputs.iter().filter(|p| is_stdout(p)).count();
     if on_stdout > 1 || (on_stdout == 1 && args.json) {
         bail!("only one of --series -, -o - and --json can use standard output");

@@ -45,7 +45,7 @@ use nartplan_core::Mission;
 use serde_json::{json, Value};
 
 use crate::mission_file::load_mission;
-use crate::output::{check_target, is_stdout, write_output};
+use crate::output::{check_distinct, check_target, is_stdout, write_output};
 use crate::plan_file::{agent_names, load_plan};
 use crate::report::emit;
 
@@ -550,10 +550,21 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         Format::Qgc => args.output.join(format!("{name}.plan")),
         Format::Wpl => args.output.join(format!("{name}.waypoints")),
     };
-    // Every target checked before the first is written.
-    for (name, _) in &all {
-        check_target(&file_of(name), &inputs)?;
+    // Every target checked before the first is written, each against the
+    // inputs and against the others (a symlink or hard link between two).
+    let files: Vec<(String, PathBuf)> = all
+        .iter()
+        .map(|(name, _)| (format!("the {name} file"), file_of(name)))
+        .collect();
+    for (_, f) in &files {
+        check_target(f, &inputs)?;
     }
+    check_distinct(
+        &files
+            .iter()
+            .map(|(n, f)| (n.as_str(), f.as_path()))
+            .collect::<Vec<_>>(),
+    )?;
     let cruise = args.cruise_speed.unwrap_or(SPEED_M_S);
     let mut report = String::new();
     for (u, (name, wps)) in all.iter().enumerate() {
