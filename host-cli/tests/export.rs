@@ -305,4 +305,58 @@ fn clear_errors() {
         .assert()
         .failure()
         .stderr(predicates::str::contains("LAT,LON"));
+    // Speeds below 0.1 m/s (1e-30 would be written as 0.000000) or above 1000 m/s.
+    for (opt, v) in [
+        ("--cruise-speed", "1e-30"),
+        ("--cruise-speed", "0.099"),
+        ("--cruise-speed", "1001"),
+        ("--cruise-speed", "nan"),
+        ("--max-speed", "0.05"),
+    ] {
+        let mut c = nartplan();
+        base(&mut c);
+        c.args(["--origin", ORIGIN, "--format", "wpl", "-o"])
+            .arg(dir.path().join("speeds"));
+        if opt == "--max-speed" {
+            c.args(["--cruise-speed", "10"]);
+        }
+        c.args([opt, v])
+            .assert()
+            .failure()
+            .stderr(predicates::str::contains(format!(
+                "{opt} {}",
+                v.parse::<f64>().unwrap()
+            )))
+            .stderr(predicates::str::contains("[0.1, 1000]"));
+        assert!(!dir.path().join("speeds").exists());
+    }
+    // The slowest speed: a straight 200 m leg in 2000 s, written as 0.100000.
+    let mut c = nartplan();
+    base(&mut c);
+    c.args([
+        "--origin",
+        ORIGIN,
+        "--format",
+        "wpl",
+        "--cruise-speed",
+        "0.1",
+        "-o",
+    ])
+    .arg(dir.path().join("slow"))
+    .assert()
+    .success();
+    let text = std::fs::read_to_string(dir.path().join("slow/uav0.waypoints")).unwrap();
+    let speeds: Vec<f64> = text
+        .lines()
+        .filter(|l| l.split('\t').nth(3) == Some("178"))
+        .map(|l| l.split('\t').nth(5).unwrap().parse().unwrap())
+        .collect();
+    assert!(!speeds.is_empty());
+    for v in speeds {
+        // Straight legs at 0.1 m/s, diagonals at sqrt(2) * 0.1.
+        assert!(
+            (v - 0.1).abs() < 1e-6 || (v - 0.1 * 2f64.sqrt()).abs() < 1e-6,
+            "{v}"
+        );
+    }
 }

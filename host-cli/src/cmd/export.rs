@@ -204,10 +204,10 @@ pub struct ExportArgs {
     pub firmware: Firmware,
     /// Fly in step: every step lasts `cell_m / M_S` seconds, each leg at
     /// its length over that time (diagonals faster by sqrt 2), written as
-    /// `MAV_CMD_DO_CHANGE_SPEED` items.
+    /// `MAV_CMD_DO_CHANGE_SPEED` items. In [0.1, 1000] m/s.
     #[arg(long, value_name = "M_S")]
     pub cruise_speed: Option<f64>,
-    /// Highest leg speed with `--cruise-speed`, m/s: above it the step
+    /// Highest leg speed with `--cruise-speed`, m/s, in [0.1, 1000]: above it the step
     /// time grows for every UAV.
     #[arg(long, value_name = "M_S", requires = "cruise_speed")]
     pub max_speed: Option<f64>,
@@ -605,9 +605,15 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     emit(&report)
 }
 
+/// Slowest `--cruise-speed` / `--max-speed`, m/s: a leg's speed is written
+/// with 6 decimals, and a speed that prints as 0 would stop the aircraft.
+pub const MIN_SPEED_M_S: f64 = 0.1;
+/// Fastest `--cruise-speed` / `--max-speed`, m/s.
+pub const MAX_SPEED_M_S: f64 = 1000.0;
+
 fn check_speed(what: &str, v: f64) -> Result<()> {
-    if !(v.is_finite() && v > 0.0 && v <= 1000.0) {
-        bail!("{what} {v}: a speed is a number of m/s in (0, 1000]");
+    if !(v.is_finite() && (MIN_SPEED_M_S..=MAX_SPEED_M_S).contains(&v)) {
+        bail!("{what} {v}: a speed is a number of m/s in [{MIN_SPEED_M_S}, {MAX_SPEED_M_S}]");
     }
     Ok(())
 }
