@@ -2,8 +2,10 @@
 //! per kind of file, and short parse-error messages.
 //!
 //! [`read_bytes`] reads at most `limit + 1` bytes (`take`), so `/dev/zero`,
-//! a FIFO or a huge file stops at the limit and fails at once with the limit
-//! in the message, instead of filling memory. The limits of mission and plan
+//! a FIFO or pipe that sends too much, or a huge file stops at the limit and
+//! fails as soon as it is passed, with the limit in the message, instead of
+//! filling memory. (Opening a FIFO waits until a writer opens it, as for
+//! any reader: pipes such as `<(cat m.toml)` are inputs too.) The limits of mission and plan
 //! files follow the core's capacity constants ([`MAX_CELLS`], [`MAX_AGENTS`],
 //! [`MAX_STEPS`]) with a per-cell, per-agent and per-step allowance, so a
 //! larger capacity set raises them by itself; a message can be no longer than
