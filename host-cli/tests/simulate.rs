@@ -378,6 +378,26 @@ fn bad_inputs_are_named() {
     assert!(err(&["simulate", m, p, "--lose", "x"]).contains("UAV@STEP"));
     assert!(err(&["simulate", m, p, "--shadowing-sigma=-1"]).contains("standard deviation"));
     assert!(err(&["simulate", m, p, "--plot", "a.png"]).contains("only SVG"));
+    // Options that would be ignored are errors naming them.
+    let e = err(&["simulate", m, p, "--budget", "500"]);
+    assert!(
+        e.contains("--budget") && e.contains("--policy replan"),
+        "{e}"
+    );
+    let e = err(&["simulate", m, p, "--policy", "static", "--budget", "500"]);
+    assert!(
+        e.contains("--budget") && e.contains("--policy replan"),
+        "{e}"
+    );
+    let e = err(&["simulate", m, p, "--lose", "0@5", "0@7"]);
+    assert!(
+        e.contains("--lose 0@5 and --lose 0@7") && e.contains("UAV 0 is lost twice"),
+        "{e}"
+    );
+    let e = err(&["simulate", m, p, "--label", "x"]);
+    assert!(e.contains("--label") && e.contains("--plot"), "{e}");
+    let e = err(&["simulate", m, p, "--compare", "x.json"]);
+    assert!(e.contains("--compare") && e.contains("--plot"), "{e}");
 }
 
 /// Peak resident memory of process `pid`, KiB (`VmHWM` of /proc).

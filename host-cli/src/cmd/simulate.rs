@@ -109,14 +109,14 @@ pub struct SimulateArgs {
     /// static: fly the plan; replan: every UAV runs its own flight agent and UAVs that meet replan (SPEC 11a).
     #[arg(long, value_name = "static|replan", value_enum, default_value_t = Policy::Static)]
     pub policy: Policy,
-    /// UAV lost from step STEP on (no detections, no links), e.g. 1@30. Repeatable.
+    /// UAV lost from step STEP on (no detections, no links), e.g. 1@30. Repeatable, one per UAV.
     #[arg(long, value_name = "UAV@STEP", num_args = 1.., value_parser = parse_loss)]
     pub lose: Vec<Loss>,
     /// Log-normal shadowing of every link, dB (metres of range in distance mode);
     /// 0: the planner's deterministic rule (usable iff csi >= 0).
     #[arg(long, value_name = "DB", default_value_t = 0.0, value_parser = parse_sigma)]
     pub shadowing_sigma: f64,
-    /// Candidates of each replan (with --policy replan; default 3500, about 1 s on a 168 MHz Cortex-M4).
+    /// Candidates of each replan (only with --policy replan; default 3500, about 1 s on a 168 MHz Cortex-M4).
     #[arg(long, value_name = "CANDIDATES", value_parser = clap::value_parser!(u64).range(1..))]
     pub budget: Option<u64>,
     /// Worker threads, 1 to 256 (default: the available parallelism). Does not change the result.
@@ -129,7 +129,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
     /// With --plot: also draw the curves of these `simulate --json` outputs. Repeatable.
-    #[arg(long, value_name = "RESULT.json", num_args = 1.., requires = "plot")]
+    #[arg(long, value_name = "RESULT.json", num_args = 1..)]
     pub compare: Vec<PathBuf>,
     /// With --plot: this run's name in the legend (default: the plan file's name).
     #[arg(long, value_name = "TEXT")]
@@ -570,6 +570,24 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         (Some(m), Some(p)) => (m, p),
         _ => bail!("give the mission file and the plan file"),
     };
+    // (Checked here rather than by clap's `requires`, whose message would
+    // name only the missing --plot.)
+    if args.plot.is_none() {
+        if args.label.is_some() {
+            bail!(
+                "--label names this run in the plot's legend: it applies only with --plot FILE.svg"
+            );
+        }
+        if !args.compare.is_empty() {
+            bail!("--compare adds runs to the plot: it applies only with --plot FILE.svg");
+        }
+    }
+    if args.budget.is_some() && args.policy != Policy::Replan {
+        bail!(
+            "--budget is the candidates of each replan: it applies only with --policy replan \
+             (the static policy never replans)"
+        );
+    }
     if let Some(p) = &args.plot {
         check_svg_path(p)?;
     }
@@ -583,6 +601,18 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 l.uav,
                 l.step,
                 n_uavs.saturating_sub(1)
+            );
+        }
+    }
+    for (i, a) in args.lose.iter().enumerate() {
+        if let Some(b) = args.lose[..i].iter().find(|b| b.uav == a.uav) {
+            bail!(
+                "--lose {}@{} and --lose {}@{}: UAV {} is lost twice; give one step per UAV",
+                b.uav,
+                b.step,
+                a.uav,
+                a.step,
+                a.uav
             );
         }
     }
