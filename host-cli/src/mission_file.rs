@@ -972,11 +972,11 @@ mod tests {
             "{e}"
         );
         // The right lengths still read as before.
-        let s = parse_mission(&format!(
+        let s = parse_mission(
             "[grid]\nwidth = 4\nheight = 4\naoi = [[0, 0], [3, 3]]\n\
              [geo]\norigin = [38.7, -9.1]\n[[agent]]\nkind = \"uav\"\nstart = [1, 2]\n\
-             [[agent]]\nkind = \"static-ee\"\ncell = [3, 0]\n"
-        ))
+             [[agent]]\nkind = \"static-ee\"\ncell = [3, 0]\n",
+        )
         .unwrap();
         assert_eq!(s.aoi, vec![(0, 0), (3, 3)]);
         assert_eq!(s.agents[0].cell, Some((1, 2)));
