@@ -379,20 +379,19 @@ fn bad_inputs_are_named() {
     assert!(err(&["simulate", m, p, "--shadowing-sigma=-1"]).contains("standard deviation"));
     assert!(err(&["simulate", m, p, "--plot", "a.png"]).contains("only SVG"));
     // Options that would be ignored are errors naming them.
-    let e = err(&["simulate", m, p, "--budget", "500"]);
-    assert!(
-        e.contains("--budget") && e.contains("--policy replan"),
-        "{e}"
-    );
-    let e = err(&["simulate", m, p, "--policy", "static", "--budget", "500"]);
-    assert!(
-        e.contains("--budget") && e.contains("--policy replan"),
-        "{e}"
-    );
     let e = err(&["simulate", m, p, "--lose", "0@5", "0@7"]);
     assert!(
         e.contains("--lose 0@5 and --lose 0@7") && e.contains("UAV 0 is lost twice"),
         "{e}"
+    );
+    // One budget for both policies (a script's loop) runs; the static
+    // policy says the budget is unused.
+    let o = run(&["simulate", m, p, "--trials", "3", "--budget", "500"]);
+    assert!(o.status.success(), "{o:?}");
+    let note = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        note.contains("--budget") && note.contains("--policy static"),
+        "{note}"
     );
     let e = err(&["simulate", m, p, "--label", "x"]);
     assert!(e.contains("--label") && e.contains("--plot"), "{e}");

@@ -5,6 +5,7 @@
 
 use std::fmt::Write as _;
 use std::io::IsTerminal as _;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
@@ -582,10 +583,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             bail!("--compare adds runs to the plot: it applies only with --plot FILE.svg");
         }
     }
-    if args.budget.is_some() && args.policy != Policy::Replan {
-        bail!(
-            "--budget is the candidates of each replan: it applies only with --policy replan \
-             (the static policy never replans)"
+    if args.budget.is_some() && args.policy != Policy::Replan && !args.quiet {
+        // A note, not an error: FORMATS.md lists `--budget` beside
+        // `--policy static|replan`, and a script may pass one budget to both.
+        let _ = writeln!(
+            std::io::stderr(),
+            "note: --budget is the candidates of each replan: unused with --policy static, which never replans"
         );
     }
     if let Some(p) = &args.plot {
