@@ -476,6 +476,12 @@ fn dev_zero_fails_fast_as_mission_plan_and_message() {
         &["pack", "/dev/zero", "-o", "-"],
         &["/dev/zero is larger than"],
     );
+    // A radio file goes through the same reader (not "neither a profile
+    // nor a file"); its limit is a mission file's.
+    fails_with(
+        &["link", "--radio", "/dev/zero", "--distance", "100"],
+        &["radio file /dev/zero is larger than 606208 bytes"],
+    );
 }
 
 #[test]

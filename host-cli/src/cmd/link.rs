@@ -46,7 +46,9 @@ pub fn resolve_radio(arg: &str) -> Result<(RadioParams, String)> {
         return Ok((p.params, p.name.to_string()));
     }
     let path = Path::new(arg);
-    if !path.is_file() {
+    // Anything that exists goes to the one reader (a FIFO, `<(...)`, a
+    // device: read up to the limit or refused there, with the limit named).
+    if !path.exists() {
         let names: Vec<&str> = PROFILES.iter().map(|p| p.name).collect();
         bail!(
             "--radio {arg}: neither a built-in profile ({}) nor a file",
