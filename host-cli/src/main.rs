@@ -37,7 +37,7 @@ enum Command {
     /// Unpack a binary message into a mission (TOML), plan (JSON) or knowledge snapshot (JSON).
     Unpack(pack::UnpackArgs),
     /// Draw a plan on its POC map (SVG): paths, exchanges, entities, legend, scale, metrics.
-    Render(render::PictureArgs),
+    Render(render::RenderArgs),
     /// Plot every agent's VoM, CSI and EAK over the mission (SVG), exchanges marked.
     Plot(render::PictureArgs),
     /// Write one mission per UAV for ground-control software (QGroundControl .plan or QGC WPL 110).

@@ -338,4 +338,15 @@ fn only_svg_is_written_and_errors_are_clear() {
         .failure()
         .stderr(predicates::str::contains("invalid plan"));
     assert!(!dir.path().join("s.svg").exists());
+    // `--axes` is the map's: `plot`, whose axes are steps, refuses it
+    // (it used to take it and ignore it).
+    nartplan()
+        .arg("plot")
+        .args([&m, &p])
+        .args(["--axes", "cells", "-o"])
+        .arg(dir.path().join("s.svg"))
+        .assert()
+        .failure()
+        .stderr(predicates::str::contains("--axes"));
+    assert!(!dir.path().join("s.svg").exists());
 }

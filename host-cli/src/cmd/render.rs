@@ -23,9 +23,17 @@ pub struct PictureArgs {
     /// The picture to write (SVG, `.svg`; `-`: standard output). Never one of the inputs.
     #[arg(short = 'o', long, value_name = "FILE.svg")]
     pub output: PathBuf,
-    /// Axis labels of `render`: metres from the grid corner (with a `[geo]`
-    /// frame: along the grid's axes, the corner's latitude and longitude
-    /// named), or cell indices.
+}
+
+/// Arguments of `nartplan render`: a picture's, and its axes.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// The mission, the plan and the picture to write.
+    #[command(flatten)]
+    pub picture: PictureArgs,
+    /// Axis labels: metres from the grid corner (with a `[geo]` frame: along
+    /// the grid's axes, the corner's latitude and longitude named), or cell
+    /// indices.
     #[arg(long, value_enum, default_value = "metres")]
     pub axes: AxesUnit,
 }
@@ -102,13 +110,14 @@ fn load(args: &PictureArgs) -> Result<(LoadedMission, Trace)> {
 
 /// Runs `nartplan render`: the POC heat map with every agent's path, the
 /// exchanges, the entities, a legend, a scale bar and the main metrics.
-pub fn run_render(args: &PictureArgs) -> Result<()> {
+pub fn run_render(r: &RenderArgs) -> Result<()> {
+    let args = &r.picture;
     let (lm, trace) = load(args)?;
     let scene = MapScene {
         mission: &lm.mission,
         trace: &trace,
         title: title(&lm, &args.plan),
-        axes: map_axes(&lm.mission, args.axes),
+        axes: map_axes(&lm.mission, r.axes),
     };
     render_map(&args.output, &[&args.mission, &args.plan], &scene)
 }
