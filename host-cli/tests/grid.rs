@@ -1050,3 +1050,15 @@ fn repeatable_options_take_several_values() {
     .unwrap();
     assert_eq!(r.a.lost, vec![0, 2, 1]);
 }
+
+#[test]
+fn the_total_is_written_as_given() {
+    // `--total 0.8` is an f32; written as its shortest decimal, not as the
+    // f64 of the f32 (0.800000011920929).
+    let dir = scratch_dir("total");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let (out, t) = grid(&[s(&area), "--cell", "200", "--total", "0.8"], &dir);
+    assert_eq!(t["poc"]["kind"].as_str(), Some("uniform"));
+    let text = std::fs::read_to_string(out).unwrap();
+    assert!(text.contains("\ntotal = 0.8\n"), "{text}");
+}

@@ -254,10 +254,7 @@ pub fn run(args: &GridArgs) -> Result<()> {
     )
     .with_context(|| args.area.display().to_string())?;
     let poc = match &args.poc {
-        None => format!(
-            "kind = \"uniform\"\ntotal = {}",
-            toml_f64(args.total as f64)
-        ),
+        None => format!("kind = \"uniform\"\ntotal = {:?}", args.total),
         Some(p) => {
             let pts = load_points(p, &r.frame)?;
             let comps: Vec<String> = pts
