@@ -52,8 +52,12 @@ pub fn budget_cap(budget: Option<u64>) -> Option<u64> {
 /// limit. Call it before allocating anything per chain.
 pub fn checked_config(cfg: PlannerConfig) -> Result<PlannerConfig> {
     cfg.validate().map_err(|e| {
+        let budget = match cfg.budget {
+            Some(b) => format!("--budget {b}"),
+            None => "no --budget".to_string(),
+        };
         anyhow!(
-            "invalid planner configuration (--chains {}, --budget): {e}",
+            "invalid planner configuration (--chains {}, {budget}): {e}",
             cfg.chains
         )
     })?;

@@ -141,6 +141,12 @@ fn bad_plan_inputs_are_refused() {
     let mission = env_a();
     let m = mission.to_str().unwrap();
     fails_with(&["plan", m, "--chains", "0"], "--chains");
+    // The configuration's error names both options with their values.
+    fails_with(
+        &["plan", m, "--chains", "4097", "--budget", "10"],
+        "(--chains 4097, --budget 10): capacity exceeded: 4097 annealing chains requested, at most 4096",
+    );
+    fails_with(&["plan", m, "--chains", "0"], "(--chains 0, no --budget)");
     fails_with(&["plan", m, "--threads", "0"], "--threads");
     fails_with(
         &["plan", m, "--alpha", "1.5", "--budget", "10"],
