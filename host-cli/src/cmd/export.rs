@@ -45,7 +45,7 @@ use nartplan_core::Mission;
 use serde_json::{json, Value};
 
 use crate::mission_file::load_mission;
-use crate::output::{check_target, is_stdout, write_output};
+use crate::output::{check_distinct, check_target, is_stdout, write_output};
 use crate::plan_file::{agent_names, load_plan};
 use crate::report::emit;
 
@@ -204,10 +204,10 @@ pub struct ExportArgs {
     pub firmware: Firmware,
     /// Fly in step: every step lasts `cell_m / M_S` seconds, each leg at
     /// its length over that time (diagonals faster by sqrt 2), written as
-    /// `MAV_CMD_DO_CHANGE_SPEED` items.
+    /// `MAV_CMD_DO_CHANGE_SPEED` items. In [0.1, 1000] m/s.
     #[arg(long, value_name = "M_S")]
     pub cruise_speed: Option<f64>,
-    /// Highest leg speed with `--cruise-speed`, m/s: above it the step
+    /// Highest leg speed with `--cruise-speed`, m/s, in [0.1, 1000]: above it the step
     /// time grows for every UAV.
     #[arg(long, value_name = "M_S", requires = "cruise_speed")]
     pub max_speed: Option<f64>,
@@ -550,10 +550,21 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         Format::Qgc => args.output.join(format!("{name}.plan")),
         Format::Wpl => args.output.join(format!("{name}.waypoints")),
     };
-    // Every target checked before the first is written.
-    for (name, _) in &all {
-        check_target(&file_of(name), &inputs)?;
+    // Every target checked before the first is written, each against the
+    // inputs and against the others (a symlink or hard link between two).
+    let files: Vec<(String, PathBuf)> = all
+        .iter()
+        .map(|(name, _)| (format!("the {name} file"), file_of(name)))
+        .collect();
+    for (_, f) in &files {
+        check_target(f, &inputs)?;
     }
+    check_distinct(
+        &files
+            .iter()
+            .map(|(n, f)| (n.as_str(), f.as_path()))
+            .collect::<Vec<_>>(),
+    )?;
     let cruise = args.cruise_speed.unwrap_or(SPEED_M_S);
     let mut report = String::new();
     for (u, (name, wps)) in all.iter().enumerate() {
@@ -594,9 +605,15 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     emit(&report)
 }
 
+/// Slowest `--cruise-speed` / `--max-speed`, m/s: a leg's speed is written
+/// with 6 decimals, and a speed that prints as 0 would stop the aircraft.
+pub const MIN_SPEED_M_S: f64 = 0.1;
+/// Fastest `--cruise-speed` / `--max-speed`, m/s.
+pub const MAX_SPEED_M_S: f64 = 1000.0;
+
 fn check_speed(what: &str, v: f64) -> Result<()> {
-    if !(v.is_finite() && v > 0.0 && v <= 1000.0) {
-        bail!("{what} {v}: a speed is a number of m/s in (0, 1000]");
+    if !(v.is_finite() && (MIN_SPEED_M_S..=MAX_SPEED_M_S).contains(&v)) {
+        bail!("{what} {v}: a speed is a number of m/s in [{MIN_SPEED_M_S}, {MAX_SPEED_M_S}]");
     }
     Ok(())
 }
