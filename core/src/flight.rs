@@ -461,9 +461,18 @@ impl FlightAgent {
         encode_plan_delta(&msg, out).map_err(FlightError::Wire)
     }
 
-    /// Checks received message `r` against this agent's mission and team.
-    fn check_received(&self, m: &Mission, r: &Received<'_>) -> Result<(), WireError> {
-        let k = r.knowledge;
+    /// Checks a teammate's knowledge message (its snapshot `k` and the
+    /// revisions it carried) against this agent's mission and team: the
+    /// snapshot's own consistency, then the mission identity
+    /// ([`WireError::WrongMission`]), the team and grid sizes, the number of
+    /// revisions. [`FlightAgent::meet`] checks every received knowledge
+    /// message with it; a caller that reads teammates' revisions for
+    /// [`FlightAgent::delta_for`] checks them with it first.
+    pub fn check_peer(
+        &self,
+        k: &KnowledgeSnapshot,
+        revisions: &Revisions,
+    ) -> Result<(), WireError> {
         k.check()?;
         if k.mission != self.mission {
             return Err(WireError::WrongMission {
@@ -477,13 +486,19 @@ impl FlightAgent {
                 expected: self.know.n_agents as usize * self.know.cells as usize,
             });
         }
-        let n = r.revisions.n;
+        let n = revisions.n;
         if n != 0 && n != self.n_uavs {
             return Err(WireError::RevisionCountMismatch {
                 got: n as usize,
                 expected: self.n_uavs as usize,
             });
         }
+        Ok(())
+    }
+
+    /// Checks received message `r` against this agent's mission and team.
+    fn check_received(&self, m: &Mission, r: &Received<'_>) -> Result<(), WireError> {
+        self.check_peer(r.knowledge, r.revisions)?;
         if let Some(d) = r.delta {
             d.check()?;
             if d.mission != self.mission {

@@ -52,14 +52,19 @@ fn received_err(index: usize, error: nartplan_core::wire::WireError) -> SessionE
 }
 
 impl FlightState {
-    /// Decodes the peers' knowledge messages `msgs` into the peer slots; the
-    /// number of peers decoded.
+    /// Decodes the peers' knowledge messages `msgs` into the peer slots and
+    /// checks each against the agent's mission and team as a meeting does
+    /// ([`FlightAgent::check_peer`]: a message of another mission is
+    /// `WrongMission`); the number of peers decoded.
     fn decode_peers(&mut self, msgs: &[&[u8]]) -> Result<usize, SessionError> {
         if msgs.len() > MAX_AGENTS - 1 {
             return Err(too_many(msgs.len()));
         }
         for (i, m) in msgs.iter().enumerate() {
             decode_knowledge_revised(m, &mut self.peers[i], &mut self.revs[i])
+                .map_err(|e| received_err(i, e))?;
+            self.agent
+                .check_peer(&self.peers[i], &self.revs[i])
                 .map_err(|e| received_err(i, e))?;
         }
         Ok(msgs.len())
