@@ -13,9 +13,13 @@
 //! `NART_INVALID_PLAN`.
 //!
 //! A count that does not match (`CellCountMismatch`, `StateCountMismatch`,
-//! `ExchangeCountMismatch`) is `NART_INVALID_ARGUMENT` on every path: the
-//! count is an argument of the call (or a field of a received mission) that
-//! disagrees with the grid or the team, not a bad value of the mission.
+//! `ExchangeCountMismatch`) is `NART_INVALID_ARGUMENT` where the count is
+//! an argument of the call that disagrees with the grid or the team, not a
+//! bad value of the mission. In a received mission (`Content::Mission`) no
+//! argument is wrong: a per-cell table whose length is not its own grid's is
+//! a malformed payload, `NART_BAD_MESSAGE` (what `nart_planner_load_mission`
+//! documents for a message that is not well formed), as is any other error
+//! that would be `NART_INVALID_ARGUMENT` there.
 #![forbid(unsafe_code)]
 
 use crate::session::{Refusal, SessionError};
@@ -136,13 +140,19 @@ pub(crate) fn wire_status(e: &WireError, what: Content) -> nart_status {
         | WireError::Malformed => NART_BAD_MESSAGE,
         WireError::Invalid(Error::CapacityExceeded { .. }) => NART_CAPACITY_EXCEEDED,
         WireError::Invalid(e) => match what {
-            Content::Mission => core_status(e, Input::Mission),
+            // A received mission inconsistent with itself (a table of
+            // another length than its grid's): a malformed payload.
+            Content::Mission => match core_status(e, Input::Mission) {
+                NART_INVALID_ARGUMENT => NART_BAD_MESSAGE,
+                s => s,
+            },
             Content::Plan => core_status(e, Input::Plan),
             Content::Knowledge => NART_BAD_MESSAGE,
             Content::Capture => NART_OUT_OF_RANGE,
         },
         WireError::GridMismatch { .. } | WireError::TeamMismatch { .. } => match what {
             Content::Plan => NART_INVALID_PLAN,
+            Content::Mission => NART_BAD_MESSAGE,
             _ => NART_INVALID_ARGUMENT,
         },
         WireError::WrongMission { .. } => NART_WRONG_MISSION,
@@ -151,6 +161,7 @@ pub(crate) fn wire_status(e: &WireError, what: Content) -> nart_status {
         // A received message of another team size than the mission's.
         WireError::RevisionCountMismatch { .. } | WireError::UavOutOfRange { .. } => match what {
             Content::Plan => NART_INVALID_PLAN,
+            Content::Mission => NART_BAD_MESSAGE,
             _ => NART_INVALID_ARGUMENT,
         },
         WireError::DeltaOrder { .. } | WireError::RevisionNotNewer { .. } => NART_BAD_MESSAGE,
@@ -497,7 +508,7 @@ mod tests {
                     expected: 2,
                 },
                 [
-                    NART_INVALID_ARGUMENT,
+                    NART_BAD_MESSAGE,
                     NART_INVALID_PLAN,
                     NART_INVALID_ARGUMENT,
                     NART_INVALID_ARGUMENT,
@@ -506,7 +517,7 @@ mod tests {
             (
                 WireError::UavOutOfRange { uav: 3, n_uavs: 2 },
                 [
-                    NART_INVALID_ARGUMENT,
+                    NART_BAD_MESSAGE,
                     NART_INVALID_PLAN,
                     NART_INVALID_ARGUMENT,
                     NART_INVALID_ARGUMENT,
@@ -527,7 +538,7 @@ mod tests {
                     expected: 2,
                 },
                 [
-                    NART_INVALID_ARGUMENT,
+                    NART_BAD_MESSAGE,
                     NART_INVALID_PLAN,
                     NART_INVALID_ARGUMENT,
                     NART_INVALID_ARGUMENT,
@@ -539,7 +550,7 @@ mod tests {
                     expected: 4,
                 },
                 [
-                    NART_INVALID_ARGUMENT,
+                    NART_BAD_MESSAGE,
                     NART_INVALID_PLAN,
                     NART_INVALID_ARGUMENT,
                     NART_INVALID_ARGUMENT,
@@ -576,15 +587,33 @@ mod tests {
                 assert_eq!(wire_status(e, *what), want[k], "{e:?} in {what:?}");
             }
         }
-        // Every wire content error of a mission is the core error's status.
+        // Every wire content error of a mission is the core error's status
+        // (that of `nart_planner_build`), except that a received mission has
+        // no argument to blame: what is an argument's error at build (a count
+        // that does not match) is a malformed message there.
         for e in all_core_errors() {
             if !matches!(e, Error::CapacityExceeded { .. }) {
+                let want = match expected(&e)[0] {
+                    NART_INVALID_ARGUMENT => NART_BAD_MESSAGE,
+                    s => s,
+                };
                 assert_eq!(
                     wire_status(&WireError::Invalid(e), Content::Mission),
-                    core_status(&e, Input::Mission)
+                    want,
+                    "{e:?} in a received mission"
                 );
             }
         }
+        // The counts: a per-cell table of another length than the grid's.
+        let count = Error::CellCountMismatch {
+            expected: 72,
+            got: 64,
+        };
+        assert_eq!(
+            wire_status(&WireError::Invalid(count), Content::Mission),
+            NART_BAD_MESSAGE
+        );
+        assert_eq!(core_status(&count, Input::Mission), NART_INVALID_ARGUMENT);
     }
 
     #[test]
