@@ -155,6 +155,12 @@
 #define NART_MAX_GAUSSIANS 8
 
 /**
+ * Most annealing chains of one planning run (`nart_plan_config.chains`),
+ * in both capacity sets: more is `NART_CAPACITY_EXCEEDED`.
+ */
+#define NART_MAX_CHAINS 4096
+
+/**
  * Bytes of the longest message `nart_planner_last_error` returns, NUL included.
  */
 #define NART_ERROR_CAPACITY 256
@@ -613,7 +619,10 @@ typedef struct nart_plan_config {
      */
     uint64_t budget;
     /**
-     * Independent annealing chains, at least 1 (default 15).
+     * Independent annealing chains, from 1 to `NART_MAX_CHAINS` (4096;
+     * default 15): 0 is `NART_OUT_OF_RANGE`, more than `NART_MAX_CHAINS`
+     * is `NART_CAPACITY_EXCEEDED` (`nart_plan`, `nart_replan`,
+     * `nart_flight_meet`).
      */
     uint32_t chains;
     /**
@@ -1298,8 +1307,10 @@ typedef struct nart_replan_result {
 #define NART_PANIC 110
 
 /**
- * The planner pointer does not point to an initialised planner (never
- * initialised, or already deinitialised).
+ * A handle (a planner, a replan scratch or a flight) does not point to an
+ * initialised object of its type (never initialised, or already ended).
+ * Where a call takes several handles, `nart_planner_last_error` names the
+ * one that is not (when the planner itself is live).
  */
 #define NART_INVALID_HANDLE 111
 
@@ -1312,7 +1323,8 @@ typedef struct nart_replan_result {
  * A received message is not a well-formed nartplan message: bad magic, a
  * format version this build does not read, an unknown kind, a length field
  * above the kind's worst case or not matching the bytes given, a malformed
- * payload, or (knowledge snapshots) inconsistent content.
+ * payload, or content inconsistent with itself (a knowledge snapshot's; a
+ * mission whose per-cell tables do not match its grid).
  * `nart_planner_last_error` says which.
  */
 #define NART_BAD_MESSAGE 113
@@ -2022,8 +2034,13 @@ nart_status nart_planner_build(struct nart_planner *p);
  * budget ran out; the plan is valid), `NART_CANCELLED` (the plan is the
  * valid best so far) — after these the planner is "planned"; or
  * `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE` (not
- * built), `NART_OUT_OF_RANGE` (0 chains, a bad schedule: see
- * `nart_planner_last_error`), leaving any previous plan as it was.
+ * built), `NART_BAD_ALIGNMENT` (`cfg`), `NART_OUT_OF_RANGE` (0 chains, a
+ * bad schedule), `NART_CAPACITY_EXCEEDED` (`cfg->chains`
+ * above `NART_MAX_CHAINS`), `NART_INVALID_MISSION` (a global-rendezvous
+ * mission whose rendezvous no plan can meet, e.g. two UAVs without a
+ * usable link even in the same cell: reported before the search, SPEC
+ * section 9), leaving any previous plan as it was; the reason is in
+ * `nart_planner_last_error`.
  *
  * Allocates nothing. **Blocks**: CPU-bound for as long as the budget or
  * schedule says (the paper's full schedule: 15 x 252k candidates); use the
@@ -2242,11 +2259,19 @@ nart_status nart_flight_knowledge_message(const struct nart_flight *f,
  * `n_peers` of them, at most `NART_MAX_AGENTS - 1`) do; a delta without
  * entries when they are all up to date.
  *
+ * Each message is checked as `nart_flight_meet` checks a knowledge
+ * message, with the same statuses and texts: it must have been made in
+ * this flight's mission (its mission identity) by a team and grid of its
+ * size.
+ *
  * Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`,
  * `NART_WRONG_STATE`, `NART_CAPACITY_EXCEEDED` (`n_peers`), a received
  * message's status (`NART_TRUNCATED`, `NART_BAD_CRC`, `NART_WRONG_KIND`,
- * `NART_BAD_MESSAGE`: its index in `nart_flight_last_error`),
- * `NART_BUFFER_TOO_SMALL` (the needed length written to `*written`).
+ * `NART_BAD_MESSAGE`, `NART_WRONG_MISSION` (made for another mission),
+ * `NART_INVALID_ARGUMENT` (another team or grid size): its index in
+ * `nart_flight_last_error`), `NART_BUFFER_TOO_SMALL` (the needed length
+ * written to `*written`); `buf` and `*written` are untouched on an error
+ * other than `NART_BUFFER_TOO_SMALL`.
  * Allocates nothing, does not block.
  *
  * # Safety
@@ -2280,13 +2305,16 @@ nart_status nart_flight_delta_message(struct nart_flight *f,
  * the plan is valid), writing `*out`; or, with the flight unchanged (a
  * failed replan after the merge keeps the merge) and the reason in
  * `nart_planner_last_error`: `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`,
- * `NART_INVALID_HANDLE` (`p` or `f`), `NART_WRONG_STATE` (`p` without a
+ * `NART_INVALID_HANDLE` (`p` or `f`; the last error names `f` when the
+ * planner is live), `NART_WRONG_STATE` (`p` without a
  * mission, or either inside another call), `NART_WRONG_MISSION` (`p`'s
  * mission, or a message's, is not the flight's), `NART_OUT_OF_RANGE`
  * (`step` is not the step observed last; a configuration value),
  * `NART_INVALID_ARGUMENT` (`members` without this UAV or naming a UAV the
  * mission lacks; a message of another grid or team), `NART_CAPACITY_EXCEEDED`
- * (`n_msgs`, or more messages of a kind than teammates), a message's status
+ * (`n_msgs`, more messages of a kind than teammates, or `replan->chains`
+ * above `NART_MAX_CHAINS`), `NART_INVALID_MISSION` (with `replan`: global
+ * rendezvous of the rest that no plan can meet), a message's status
  * (`NART_TRUNCATED`, `NART_BAD_CRC`, `NART_WRONG_KIND` (a delta without a
  * knowledge message too), `NART_BAD_MESSAGE`).
  *
@@ -2521,10 +2549,12 @@ nart_status nart_planner_encode_mission(const struct nart_planner *p,
  * received mission.
  *
  * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_TRUNCATED`,
- * `NART_BAD_MESSAGE`, `NART_BAD_CRC`, `NART_WRONG_KIND` (not a mission), and
- * for content that does not validate the statuses of `nart_planner_build`
- * (`NART_OUT_OF_RANGE`, `NART_CAPACITY_EXCEEDED`, `NART_INVALID_MISSION`),
- * the reason in `nart_planner_last_error`. On any error the planner is as
+ * `NART_BAD_MESSAGE` (including a payload inconsistent with itself, such
+ * as a per-cell table whose length is not its grid's), `NART_BAD_CRC`,
+ * `NART_WRONG_KIND` (not a mission), and for content that does not
+ * validate the statuses of `nart_planner_build` (`NART_OUT_OF_RANGE`,
+ * `NART_CAPACITY_EXCEEDED`, `NART_INVALID_MISSION`), the reason in
+ * `nart_planner_last_error`. On any error the planner is as
  * it was (state, mission, plan).
  *
  * Allocates nothing; does not block (a few milliseconds; it uses about
@@ -2793,7 +2823,8 @@ nart_status nart_replan_scratch_deinit(struct nart_replan_scratch *s);
  * the valid best so far), writing `*out`; or, with the plan, the knowledge
  * and `*out` unchanged and the reason in `nart_planner_last_error`:
  * `NART_NULL_POINTER` (`s`, `at`, `cfg` or `out` NULL, or an array NULL with
- * a nonzero count), `NART_INVALID_HANDLE` (`p` or `s` not live),
+ * a nonzero count), `NART_INVALID_HANDLE` (`p` or `s` not live; the last
+ * error names `s` when the planner is live),
  * `NART_WRONG_STATE` (no plan, or the planner or `s` inside another call),
  * `NART_BAD_ALIGNMENT`,
  * `NART_INVALID_ARGUMENT` (a count that is not the UAV, agent or cell
@@ -2803,8 +2834,9 @@ nart_status nart_replan_scratch_deinit(struct nart_replan_scratch *s);
  * `NART_NO_FLYING_UAV`, `NART_OUT_OF_RANGE` (an energy NaN or outside
  * `[0, E0]`, a last exchange after `s0`, `knowledge_agent` past the
  * agents, a bad POC value or a map above 1, a bad schedule or 0 chains),
- * `NART_CAPACITY_EXCEEDED`, `NART_INVALID_MISSION` (global rendezvous of
- * the rest that no plan can meet).
+ * `NART_CAPACITY_EXCEEDED` (`cfg->chains` above `NART_MAX_CHAINS`),
+ * `NART_INVALID_MISSION` (global rendezvous of the rest that no plan can
+ * meet, reported before the search as by `nart_plan`).
  *
  * Allocates nothing (the scratch is the caller's). **Blocks**: CPU-bound for
  * as long as the budget or schedule says; use the budget or the callback to

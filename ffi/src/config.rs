@@ -193,7 +193,10 @@ pub struct nart_plan_config {
     /// (factor clamped to [1/64, 8]; 1 for the paper's 256-cell missions):
     /// README, "Planning with a budget".
     pub budget: u64,
-    /// Independent annealing chains, at least 1 (default 15).
+    /// Independent annealing chains, from 1 to `NART_MAX_CHAINS` (4096;
+    /// default 15): 0 is `NART_OUT_OF_RANGE`, more than `NART_MAX_CHAINS`
+    /// is `NART_CAPACITY_EXCEEDED` (`nart_plan`, `nart_replan`,
+    /// `nart_flight_meet`).
     pub chains: u32,
     /// Temperature schedule (default: the paper's).
     pub schedule: nart_schedule,

@@ -100,6 +100,9 @@ pub const NART_MAX_MOBILE_ENTITIES: usize = 1;
 pub const NART_MAX_MEETINGS: usize = 64;
 /// Most Gaussian components of a POC mixture.
 pub const NART_MAX_GAUSSIANS: usize = 8;
+/// Most annealing chains of one planning run (`nart_plan_config.chains`),
+/// in both capacity sets: more is `NART_CAPACITY_EXCEEDED`.
+pub const NART_MAX_CHAINS: usize = 4096;
 /// Bytes of the longest message `nart_planner_last_error` returns, NUL included.
 pub const NART_ERROR_CAPACITY: usize = 256;
 
@@ -113,6 +116,7 @@ const _: () = {
     assert!(NART_MAX_AOI_VERTICES == c::MAX_AOI_VERTICES);
     assert!(NART_MAX_MOBILE_ENTITIES == c::MAX_MOBILE_ENTITIES);
     assert!(NART_MAX_MEETINGS == c::MAX_MEETINGS);
+    assert!(NART_MAX_CHAINS == c::MAX_CHAINS);
     assert!(NART_VERSION_MAJOR == parse_u32(env!("CARGO_PKG_VERSION_MAJOR")));
     assert!(NART_VERSION_MINOR == parse_u32(env!("CARGO_PKG_VERSION_MINOR")));
     assert!(NART_VERSION_PATCH == parse_u32(env!("CARGO_PKG_VERSION_PATCH")));

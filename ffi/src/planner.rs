@@ -406,6 +406,24 @@ pub(crate) struct BadArg {
     /// What is wrong with its value, when it is not the status's usual
     /// problem (an enumeration value that is not a `NART_*` constant).
     pub(crate) what: Option<&'static str>,
+    /// For a count or a length past its bound: the value given and the
+    /// bound, both named in the text (the bound wins over `what`).
+    pub(crate) bound: Option<Bound>,
+}
+
+/// A count or length of an argument and the bound it broke.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Bound {
+    /// Which element of the parameter, for a per-element count (`lens[2]`).
+    pub(crate) index: Option<usize>,
+    /// The value given.
+    pub(crate) given: usize,
+    /// The bound: the most allowed, or (`NART_BUFFER_TOO_SMALL`) the least needed.
+    pub(crate) limit: usize,
+    /// What the value counts, plural (`"cells in one path"`, `"bytes"`).
+    pub(crate) unit: &'static str,
+    /// The bound's name in the header (`"NART_MAX_STEPS"`, `"nart_flight_size()"`).
+    pub(crate) name: &'static str,
 }
 
 impl BadArg {
@@ -415,7 +433,41 @@ impl BadArg {
             status,
             param,
             what: None,
+            bound: None,
         }
+    }
+
+    /// A count or length `given` of parameter `param` past `limit` (the
+    /// header's `name`): at most `limit` allowed, or, for
+    /// `NART_BUFFER_TOO_SMALL`, at least `limit` needed.
+    pub(crate) const fn bound(
+        status: nart_status,
+        param: &'static str,
+        given: usize,
+        limit: usize,
+        unit: &'static str,
+        name: &'static str,
+    ) -> BadArg {
+        BadArg {
+            status,
+            param,
+            what: None,
+            bound: Some(Bound {
+                index: None,
+                given,
+                limit,
+                unit,
+                name,
+            }),
+        }
+    }
+
+    /// As [`BadArg::bound`], about element `index` of the parameter.
+    pub(crate) fn at(mut self, index: usize) -> BadArg {
+        if let Some(b) = &mut self.bound {
+            b.index = Some(index);
+        }
+        self
     }
 
     /// What is wrong with it, for the last error.
@@ -431,6 +483,22 @@ impl BadArg {
     }
 }
 
+/// A caller array refused by [`slice_in`] / [`slice_out`] as an argument:
+/// the pointer `ptr` for a NULL or misaligned one; for one too long its
+/// count `count` = `n` against `max` (the header's `name`, counting `unit`)
+/// with the status `too_long`.
+pub(crate) fn array_arg(
+    b: BadArray,
+    too_long: nart_status,
+    ptr: &'static str,
+    (count, n, max, unit, name): (&'static str, usize, usize, &'static str, &'static str),
+) -> BadArg {
+    match b {
+        BadArray::TooLong => BadArg::bound(too_long, count, n, max, unit, name),
+        _ => BadArg::new(b.status(too_long), ptr),
+    }
+}
+
 /// A C value of parameter `param` converted by `config`'s checked
 /// conversions (`use_case_of`, `flag_of`, ...): their refusal as a [`BadArg`].
 pub(crate) fn conv<T>(
@@ -441,6 +509,7 @@ pub(crate) fn conv<T>(
         status,
         param,
         what: Some(what),
+        bound: None,
     })
 }
 
@@ -499,11 +568,36 @@ const POISONED_TEXT: &str = "the planner is unusable after an internal error (a 
 /// Records a refused argument of entry point `function`.
 #[inline(never)]
 fn fail_arg(error: &ErrorSlot, function: &str, bad: BadArg) -> nart_status {
-    match bad.what {
-        Some(what) => error.set(format_args!("{function}: {what}")),
-        None => error.set(format_args!("{function}: {} {}", bad.param, bad.problem())),
+    match (bad.bound, bad.what) {
+        (Some(b), _) => error.set(format_args!(
+            "{function}: {}",
+            Described(bad.param, b, bad.status)
+        )),
+        (None, Some(what)) => error.set(format_args!("{function}: {what}")),
+        (None, None) => error.set(format_args!("{function}: {} {}", bad.param, bad.problem())),
     }
     bad.status
+}
+
+/// The text of a count or length past its bound, as `fail_arg` writes it:
+/// `"lens[0] = 8193 cells in one path: at most 512 supported (NART_MAX_STEPS)"`,
+/// `"len = 99 bytes is too small: at least 100 needed (nart_flight_size())"`.
+struct Described(&'static str, Bound, nart_status);
+
+impl fmt::Display for Described {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Described(param, b, status) = *self;
+        f.write_str(param)?;
+        if let Some(i) = b.index {
+            write!(f, "[{i}]")?;
+        }
+        write!(f, " = {} {}", b.given, b.unit)?;
+        if status == NART_BUFFER_TOO_SMALL {
+            write!(f, " is too small: at least {} needed ({})", b.limit, b.name)
+        } else {
+            write!(f, ": at most {} supported ({})", b.limit, b.name)
+        }
+    }
 }
 
 /// The status of `done` of entry point `function`; a failure's text goes
@@ -1207,6 +1301,7 @@ fn agent_of(spec: &nart_agent_spec) -> Result<(AgentKind, Option<(i32, i32)>), B
                 status: NART_INVALID_ARGUMENT,
                 param: "spec",
                 what: Some("agent kind is not a NART_AGENT_* value"),
+                bound: None,
             })
         }
     };
@@ -1247,13 +1342,16 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
                 s.begin_valid_mask(n)?;
                 // SAFETY: the caller promises `n` readable bytes at `mask`; `n`
                 // is the grid's cell count, within the capacity.
-                let v = slice_in(mask, n, MAX_CELLS)
-                    .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "mask"))?;
+                let v = slice_in(mask, n, MAX_CELLS).map_err(|b| {
+                    let count = ("n", n, MAX_CELLS, "cells", "NART_MAX_CELLS");
+                    array_arg(b, NART_CAPACITY_EXCEEDED, "mask", count)
+                })?;
                 if v.iter().any(|&f| f > 1) {
                     return Err(BadArg {
                         status: NART_INVALID_ARGUMENT,
                         param: "mask",
                         what: Some("valid mask values must be 0 or 1"),
+                        bound: None,
                     }
                     .into());
                 }
@@ -1326,8 +1424,10 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
 ) -> nart_status {
     let args = arg(values, "values").and_then(|()| {
         // SAFETY: the caller promises `n` readable floats at `values`.
-        unsafe { slice_in(values, n, MAX_CELLS) }
-            .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "values"))
+        unsafe { slice_in(values, n, MAX_CELLS) }.map_err(|b| {
+            let count = ("n", n, MAX_CELLS, "values", "NART_MAX_CELLS");
+            array_arg(b, NART_CAPACITY_EXCEEDED, "values", count)
+        })
     });
     // A negative total: the values as given.
     let total = if total < 0.0 { None } else { Some(total) };
@@ -1364,8 +1464,16 @@ pub unsafe extern "C" fn nart_planner_set_poc_gaussians(
     let args = arg(components, "components")
         .and_then(|()| {
             // SAFETY: the caller promises `n` readable values at `components`.
-            unsafe { slice_in(components, n, NART_MAX_GAUSSIANS) }
-                .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "components"))
+            unsafe { slice_in(components, n, NART_MAX_GAUSSIANS) }.map_err(|b| {
+                let count = (
+                    "n",
+                    n,
+                    NART_MAX_GAUSSIANS,
+                    "components",
+                    "NART_MAX_GAUSSIANS",
+                );
+                array_arg(b, NART_CAPACITY_EXCEEDED, "components", count)
+            })
         })
         .map(|c| {
             let mut v: Vec<Gaussian, NART_MAX_GAUSSIANS> = Vec::new();
@@ -1706,8 +1814,13 @@ pub unsafe extern "C" fn nart_planner_build(p: *mut nart_planner) -> nart_status
 /// budget ran out; the plan is valid), `NART_CANCELLED` (the plan is the
 /// valid best so far) — after these the planner is "planned"; or
 /// `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_WRONG_STATE` (not
-/// built), `NART_OUT_OF_RANGE` (0 chains, a bad schedule: see
-/// `nart_planner_last_error`), leaving any previous plan as it was.
+/// built), `NART_BAD_ALIGNMENT` (`cfg`), `NART_OUT_OF_RANGE` (0 chains, a
+/// bad schedule), `NART_CAPACITY_EXCEEDED` (`cfg->chains`
+/// above `NART_MAX_CHAINS`), `NART_INVALID_MISSION` (a global-rendezvous
+/// mission whose rendezvous no plan can meet, e.g. two UAVs without a
+/// usable link even in the same cell: reported before the search, SPEC
+/// section 9), leaving any previous plan as it was; the reason is in
+/// `nart_planner_last_error`.
 ///
 /// Allocates nothing. **Blocks**: CPU-bound for as long as the budget or
 /// schedule says (the paper's full schedule: 15 x 252k candidates); use the
@@ -1763,11 +1876,26 @@ pub unsafe extern "C" fn nart_set_plan(
     let args = arg(cells, "cells").and(arg(lens, "lens")).and_then(|()| {
         // SAFETY: the caller promises `n_paths` values at `lens`; at most
         // MAX_AGENTS of them are sliced.
-        let lens = unsafe { slice_in(lens, n_paths, MAX_AGENTS) }
-            .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "lens"))?;
-        let total = lens.iter().fold(0usize, |t, &l| t.saturating_add(l));
-        // SAFETY: the caller promises the sum of `lens` values at `cells`; no
-        // more than a plan's capacity are sliced.
+        let lens = unsafe { slice_in(lens, n_paths, MAX_AGENTS) }.map_err(|b| {
+            let count = ("n_paths", n_paths, MAX_AGENTS, "paths", "NART_MAX_AGENTS");
+            array_arg(b, NART_CAPACITY_EXCEEDED, "lens", count)
+        })?;
+        // Each path within a path's capacity (so their sum is within a plan's).
+        if let Some((i, &l)) = lens.iter().enumerate().find(|(_, &l)| l > MAX_STEPS) {
+            let unit = "cells in one path";
+            let b = BadArg::bound(
+                NART_CAPACITY_EXCEEDED,
+                "lens",
+                l,
+                MAX_STEPS,
+                unit,
+                "NART_MAX_STEPS",
+            );
+            return Err(b.at(i));
+        }
+        let total = lens.iter().sum::<usize>();
+        // SAFETY: the caller promises the sum of `lens` values at `cells`; at
+        // most a plan's capacity (each path's, checked above) are sliced.
         let cells = unsafe { slice_in(cells, total, MAX_AGENTS * MAX_STEPS) }
             .map_err(|b| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), "cells"))?;
         Ok((cells, lens))

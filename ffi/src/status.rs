@@ -45,15 +45,18 @@ pub const NART_BAD_ALIGNMENT: nart_status = 109;
 /// An internal error (a Rust panic) was caught; the planner is unusable
 /// until deinitialised. Never returned by a correct library.
 pub const NART_PANIC: nart_status = 110;
-/// The planner pointer does not point to an initialised planner (never
-/// initialised, or already deinitialised).
+/// A handle (a planner, a replan scratch or a flight) does not point to an
+/// initialised object of its type (never initialised, or already ended).
+/// Where a call takes several handles, `nart_planner_last_error` names the
+/// one that is not (when the planner itself is live).
 pub const NART_INVALID_HANDLE: nart_status = 111;
 /// The heap allocation of `nart_planner_new` failed.
 pub const NART_OUT_OF_MEMORY: nart_status = 112;
 /// A received message is not a well-formed nartplan message: bad magic, a
 /// format version this build does not read, an unknown kind, a length field
 /// above the kind's worst case or not matching the bytes given, a malformed
-/// payload, or (knowledge snapshots) inconsistent content.
+/// payload, or content inconsistent with itself (a knowledge snapshot's; a
+/// mission whose per-cell tables do not match its grid).
 /// `nart_planner_last_error` says which.
 pub const NART_BAD_MESSAGE: nart_status = 113;
 /// A received message's CRC-32 does not match its bytes: it was damaged.
@@ -122,7 +125,7 @@ pub fn status_text(status: nart_status) -> &'static CStr {
         NART_NOT_FOUND => c"not found",
         NART_BAD_ALIGNMENT => c"memory is misaligned",
         NART_PANIC => c"internal error (a panic was caught)",
-        NART_INVALID_HANDLE => c"not an initialised planner",
+        NART_INVALID_HANDLE => c"not an initialised handle (planner, replan scratch or flight)",
         NART_OUT_OF_MEMORY => c"out of memory",
         NART_BAD_MESSAGE => c"not a well-formed message (magic, version, kind, length or payload)",
         NART_BAD_CRC => c"the message's CRC does not match: it was damaged",

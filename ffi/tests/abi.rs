@@ -85,6 +85,8 @@ fn capacity_macros_match_the_core() {
         ("NART_MAX_STEPS", nartplan_core::MAX_STEPS),
         ("NART_MAX_AOI_VERTICES", nartplan_core::MAX_AOI_VERTICES),
         ("NART_MAX_MEETINGS", nartplan_core::MAX_MEETINGS),
+        // The chains of one run: the same in both capacity sets.
+        ("NART_MAX_CHAINS", nartplan_core::MAX_CHAINS),
         ("NART_PLANNER_SIZE_MAX", NART_PLANNER_SIZE_MAX),
         ("NART_PLANNER_ALIGN_MAX", NART_PLANNER_ALIGN_MAX),
         ("NART_REPLAN_SCRATCH_SIZE_MAX", NART_REPLAN_SCRATCH_SIZE_MAX),
@@ -192,4 +194,61 @@ fn radio_profiles_round_trip() {
         (got.reference_loss_db, want.reference_loss_db) = (0.0, 0.0); // NaN != NaN
         assert_eq!(got, want, "{}", p.name);
     }
+}
+
+/// The doc comment the header gives function `name` (the `/** ... */` block
+/// just before its declaration).
+fn doc_of(h: &str, name: &str) -> String {
+    let decl = format!("\nnart_status {name}(");
+    let at = h
+        .find(&decl)
+        .unwrap_or_else(|| panic!("no declaration of {name} in include/nartplan.h"));
+    let start = h[..at]
+        .rfind("/**")
+        .unwrap_or_else(|| panic!("no doc comment before {name}"));
+    h[start..at].to_string()
+}
+
+#[test]
+fn statuses_the_calls_return_are_documented() {
+    // Each pair: a status a call is known to return (tests/c: errors.c,
+    // messages.c, flight.c) that its header documentation must list.
+    let h = header();
+    for (function, status) in [
+        // A rendezvous no plan can meet, refused before the search (SPEC 9).
+        ("nart_plan", "NART_INVALID_MISSION"),
+        ("nart_replan", "NART_INVALID_MISSION"),
+        ("nart_flight_meet", "NART_INVALID_MISSION"),
+        // More chains than NART_MAX_CHAINS.
+        ("nart_plan", "NART_CAPACITY_EXCEEDED"),
+        ("nart_plan", "NART_MAX_CHAINS"),
+        ("nart_replan", "NART_MAX_CHAINS"),
+        ("nart_flight_meet", "NART_MAX_CHAINS"),
+        // A mission message inconsistent with itself.
+        ("nart_planner_load_mission", "NART_BAD_MESSAGE"),
+        // A teammate's knowledge message of another mission.
+        ("nart_flight_delta_message", "NART_WRONG_MISSION"),
+        ("nart_flight_meet", "NART_WRONG_MISSION"),
+    ] {
+        assert!(
+            doc_of(&h, function).contains(status),
+            "{function}'s documentation does not list {status}"
+        );
+    }
+    // The chains' bound is documented on the field it bounds.
+    let field = h
+        .find("uint32_t chains;")
+        .expect("nart_plan_config.chains in the header");
+    let doc = &h[h[..field].rfind("/**").unwrap()..field];
+    assert!(doc.contains("NART_MAX_CHAINS"), "chains: {doc}");
+}
+
+#[test]
+fn invalid_handle_text_is_not_the_planners_alone() {
+    // Replan scratches and flights return NART_INVALID_HANDLE too.
+    let t = status_text(NART_INVALID_HANDLE).to_str().unwrap();
+    assert!(
+        t.contains("planner") && t.contains("replan scratch") && t.contains("flight"),
+        "{t}"
+    );
 }

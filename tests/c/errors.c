@@ -50,6 +50,9 @@ static void statuses(void) {
     check(named, "every status has its own text", __LINE__);
     check(distinct, "status texts are distinct", __LINE__);
     CHECK(strcmp(nart_status_str(12345), "unknown status") == 0);
+    /* Flights and replan scratches return it too: its text is not the planner's alone. */
+    CHECK(strstr(nart_status_str(NART_INVALID_HANDLE), "replan scratch") != NULL);
+    CHECK(strstr(nart_status_str(NART_INVALID_HANDLE), "flight") != NULL);
     CHECK(strcmp(nart_status_str(-1), "unknown status") == 0);
     CHECK(NART_OK == 0 && NART_BUDGET_REACHED == 1 && NART_CANCELLED == 2);
     CHECK(nart_status_is_ok(NART_BUDGET_REACHED) && nart_status_is_ok(NART_CANCELLED));
@@ -547,8 +550,112 @@ static void last_errors(void) {
     EXPECT(nart_planner_deinit(p), NART_OK);
 }
 
+/* Global rendezvous no plan can meet: Baseline B (distance links of 10 m
+ * range, 2 m between UAV altitude levels) with 7 UAVs flying at 2, 4, ...,
+ * 14 m puts UAVs 0 and 6 12 m apart even in the same cell, beyond the range:
+ * nart_plan refuses the mission before the search, with the status its
+ * header documents (SPEC 9), and no plan is made. */
+static void unmeetable(void) {
+    nart_mission_config cfg;
+    nart_plan_config run;
+    nart_planner *p;
+    uint16_t cells[NART_MAX_STEPS];
+    size_t len = 0;
+    int i;
+    nart_mission_config_default(&cfg);
+    cfg.cooperation.use_case = NART_USE_CASE_BASELINE_B;
+    p = fresh(&cfg);
+    for (i = 0; i < 7; i++) EXPECT(nart_planner_add_uav(p), NART_OK);
+    EXPECT(nart_planner_build(p), NART_OK);
+    nart_plan_config_for_budget(2000, &run);
+    EXPECT(nart_plan(p, &run, NULL, NULL), NART_INVALID_MISSION);
+    CHECK(last_error_has(p, "cannot be met"));
+    CHECK(last_error_has(p, "UAVs 0 and 6"));
+    EXPECT(nart_path_cells(p, 0, cells, NART_MAX_STEPS, &len), NART_WRONG_STATE); /* no plan */
+    EXPECT(nart_planner_deinit(p), NART_OK);
+}
+
+/* The chains' capacity is published and named by the refusal. */
+static void chains_capacity(void) {
+    nart_mission_config cfg;
+    nart_plan_config run;
+    nart_planner *p;
+    CHECK(NART_MAX_CHAINS == 4096);
+    nart_mission_config_default(&cfg);
+    cfg.width = 4;
+    cfg.height = 4;
+    p = fresh(&cfg);
+    EXPECT(nart_planner_add_uav(p), NART_OK);
+    EXPECT(nart_planner_build(p), NART_OK);
+    nart_plan_config_for_budget(8, &run);
+    run.chains = NART_MAX_CHAINS + 1;
+    EXPECT(nart_plan(p, &run, NULL, NULL), NART_CAPACITY_EXCEEDED);
+    CHECK(last_error_has(p, "4097 annealing chains"));
+    CHECK(last_error_has(p, "at most 4096"));
+    run.chains = NART_MAX_CHAINS; /* the bound itself is accepted (8 chains run: the budget) */
+    EXPECT(nart_plan(p, &run, NULL, NULL), NART_BUDGET_REACHED);
+    EXPECT(nart_planner_deinit(p), NART_OK);
+}
+
+/* Counts past a capacity: the text names the parameter, the value and the
+ * limit by its header name. */
+static void capacity_texts(void) {
+    nart_mission_config cfg;
+    nart_planner *p;
+    static uint16_t cells[NART_MAX_AGENTS * NART_MAX_STEPS + 1];
+    static float values[NART_MAX_CELLS + 1];
+    static uint8_t big[NART_MESSAGE_MAX_BYTES + 1];
+    nart_gaussian g[NART_MAX_GAUSSIANS + 1];
+    size_t lens[NART_MAX_AGENTS + 1] = {0};
+    char want[NART_ERROR_CAPACITY];
+    memset(g, 0, sizeof g);
+    nart_mission_config_default(&cfg);
+    p = fresh(&cfg);
+    EXPECT(nart_planner_add_uav(p), NART_OK);
+    EXPECT(nart_planner_add_uav(p), NART_OK);
+    EXPECT(nart_planner_build(p), NART_OK);
+    /* One path longer than a plan's whole capacity (16 x 512 = 8192 cells):
+     * the path is blamed, not cells. */
+    lens[0] = NART_MAX_STEPS * NART_MAX_AGENTS + 1;
+    lens[1] = 0;
+    EXPECT(nart_set_plan(p, cells, lens, 2), NART_CAPACITY_EXCEEDED);
+    snprintf(want, sizeof want, "nart_set_plan: lens[0] = %d cells in one path: at most %d supported (NART_MAX_STEPS)",
+             NART_MAX_STEPS * NART_MAX_AGENTS + 1, NART_MAX_STEPS);
+    CHECK(last_error_is(p, want));
+    lens[0] = 1;
+    lens[1] = NART_MAX_STEPS + 1;
+    EXPECT(nart_set_plan(p, cells, lens, 2), NART_CAPACITY_EXCEEDED);
+    snprintf(want, sizeof want, "nart_set_plan: lens[1] = %d cells in one path: at most %d supported (NART_MAX_STEPS)",
+             NART_MAX_STEPS + 1, NART_MAX_STEPS);
+    CHECK(last_error_is(p, want));
+    EXPECT(nart_set_plan(p, cells, lens, NART_MAX_AGENTS + 1), NART_CAPACITY_EXCEEDED);
+    snprintf(want, sizeof want, "nart_set_plan: n_paths = %d paths: at most %d supported (NART_MAX_AGENTS)",
+             NART_MAX_AGENTS + 1, NART_MAX_AGENTS);
+    CHECK(last_error_is(p, want));
+    EXPECT(nart_planner_set_poc_map(p, values, NART_MAX_CELLS + 1, 0.5f), NART_CAPACITY_EXCEEDED);
+    snprintf(want, sizeof want,
+             "nart_planner_set_poc_map: n = %d values: at most %d supported (NART_MAX_CELLS)",
+             NART_MAX_CELLS + 1, NART_MAX_CELLS);
+    CHECK(last_error_is(p, want));
+    EXPECT(nart_planner_set_poc_gaussians(p, g, NART_MAX_GAUSSIANS + 1, 0.5f), NART_CAPACITY_EXCEEDED);
+    snprintf(want, sizeof want,
+             "nart_planner_set_poc_gaussians: n = %d components: at most %d supported (NART_MAX_GAUSSIANS)",
+             NART_MAX_GAUSSIANS + 1, NART_MAX_GAUSSIANS);
+    CHECK(last_error_is(p, want));
+    /* A received message longer than any message. */
+    EXPECT(nart_planner_load_mission(p, big, sizeof big), NART_BAD_MESSAGE);
+    snprintf(want, sizeof want,
+             "nart_planner_load_mission: len = %d bytes: at most %d supported (NART_MESSAGE_MAX_BYTES)",
+             NART_MESSAGE_MAX_BYTES + 1, NART_MESSAGE_MAX_BYTES);
+    CHECK(last_error_is(p, want));
+    EXPECT(nart_planner_deinit(p), NART_OK);
+}
+
 int main(void) {
     statuses();
+    unmeetable();
+    chains_capacity();
+    capacity_texts();
     defaults();
     init_errors();
     handles();

@@ -88,6 +88,16 @@ static void errors(nart_planner **p, nart_flight **f) {
     EXPECT(nart_flight_init(flight_mem[N], NART_FLIGHT_SIZE_MAX, NULL, 0, &g), NART_NULL_POINTER);
     EXPECT(nart_flight_init(flight_mem[N], 16, p[0], 0, &g), NART_BUFFER_TOO_SMALL);
     CHECK(last_error_has(p[0], "len"));
+    {
+        /* One byte short: the text names len, its value and the size needed. */
+        char want[NART_ERROR_CAPACITY];
+        snprintf(want, sizeof want,
+                 "nart_flight_init: len = %zu bytes is too small: at least %zu needed (nart_flight_size())",
+                 nart_flight_size() - 1, nart_flight_size());
+        EXPECT(nart_flight_init(flight_mem[N], nart_flight_size() - 1, p[0], 0, &g),
+               NART_BUFFER_TOO_SMALL);
+        CHECK(last_error_has(p[0], want));
+    }
     EXPECT(nart_flight_init(flight_mem[N] + 1, NART_FLIGHT_SIZE_MAX - 1, p[0], 0, &g),
            NART_BAD_ALIGNMENT);
     EXPECT(nart_flight_init(flight_mem[N], NART_FLIGHT_SIZE_MAX, p[0], N, &g), NART_OUT_OF_RANGE);
@@ -133,9 +143,28 @@ static void errors(nart_planner **p, nart_flight **f) {
         EXPECT(nart_flight_meet(f[0], p[0], LATER, 0x1, msgs, lens, 1, NULL, &out),
                NART_WRONG_MISSION);
         CHECK(last_error_has(p[0], "received message 0"));
+        /* The delta for it is refused the same way: same status, same text
+         * after the function's name, nothing written. */
+        {
+            char meet_why[NART_ERROR_CAPACITY], delta_why[NART_ERROR_CAPACITY];
+            const char *m = "nart_flight_meet: ", *dl = "nart_flight_delta_message: ";
+            size_t untouched = 12345;
+            CHECK(nart_planner_last_error(p[0], meet_why, sizeof meet_why) == NART_OK);
+            EXPECT(nart_flight_delta_message(f[0], msgs, lens, 1, delta[2], sizeof delta[2],
+                                             &untouched),
+                   NART_WRONG_MISSION);
+            CHECK(untouched == 12345);
+            CHECK(nart_flight_last_error(f[0], delta_why, sizeof delta_why) == NART_OK);
+            CHECK(strncmp(meet_why, m, strlen(m)) == 0 && strncmp(delta_why, dl, strlen(dl)) == 0);
+            CHECK(strcmp(meet_why + strlen(m), delta_why + strlen(dl)) == 0);
+            CHECK(strstr(delta_why, "another mission") != NULL);
+        }
         EXPECT(nart_flight_deinit(g), NART_OK);
         EXPECT(nart_flight_deinit(g), NART_INVALID_HANDLE);
         EXPECT(nart_flight_observe(g, 0), NART_INVALID_HANDLE);
+        /* A meeting with the ended flight names f, not the live planner. */
+        EXPECT(nart_flight_meet(g, p[0], LATER, 0x1, NULL, NULL, 0, NULL, &out), NART_INVALID_HANDLE);
+        CHECK(last_error_has(p[0], "nart_flight_meet: f is not an initialised flight"));
         nart_planner_deinit(other);
     } else {
         CHECK(!"the four-UAV planner builds and plans");

@@ -310,6 +310,24 @@ int main(void) {
     EXPECT(nart_message_kind(buf, full_len - 1, &kind), NART_OK); /* the envelope is intact */
     EXPECT(nart_planner_load_mission(b, buf, full_len - 1), NART_BAD_MESSAGE);
     CHECK(last_error_has(b, "malformed"));
+    /* A payload inconsistent with itself, its envelope intact: the width (the
+     * payload's first byte, a one-byte varint) 8 -> 9 makes a 9 x 8 = 72-cell
+     * grid, while the valid mask and POC tables still hold 8 x 8 = 64 values.
+     * A malformed message (no argument of the call is wrong), not
+     * NART_INVALID_ARGUMENT; the planner is as it was. */
+    memcpy(buf, mission_full, full_len);
+    CHECK(buf[10] == 8);
+    buf[10] = 9;
+    reseal(buf, full_len);
+    EXPECT(nart_message_kind(buf, full_len, &kind), NART_OK);
+    EXPECT(nart_planner_load_mission(b, buf, full_len), NART_BAD_MESSAGE);
+    CHECK(last_error_has(b, "64 values"));
+    CHECK(last_error_has(b, "72 cells"));
+    {
+        nart_objective still;
+        EXPECT(nart_planner_objective(b, &still), NART_OK); /* still planned, same plan */
+        CHECK(bits(still.j) == bits(oa.j));
+    }
 
     /* Truncation: any prefix is NART_TRUNCATED. */
     {

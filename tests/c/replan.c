@@ -361,6 +361,13 @@ int main(void) {
 
     EXPECT(nart_replan_scratch_deinit(sc), NART_OK);
     EXPECT(nart_replan(p, sc, &rv, &rrun, NULL, NULL, &rr), NART_INVALID_HANDLE);
+    /* The ended scratch is named, not the live planner. */
+    CHECK(last_error_has(p, "nart_replan: s is not an initialised replan scratch"));
+    {
+        size_t n = 0;
+        EXPECT(nart_planner_uav_count(p, &n), NART_OK); /* the planner is fine */
+        CHECK(n == n_uavs);
+    }
     EXPECT(nart_replan_scratch_deinit(sc), NART_INVALID_HANDLE);
     EXPECT(nart_planner_deinit(p), NART_OK);
     return finish();

@@ -241,8 +241,17 @@ pub unsafe extern "C" fn nart_flight_init(
         let f = mem.cast::<nart_flight>();
         arg(f.cast_const(), "mem")?;
         arg(out.cast_const(), "out")?;
-        if len < nart_flight_size() {
-            return Err(BadArg::new(NART_BUFFER_TOO_SMALL, "len"));
+        let need = nart_flight_size();
+        if len < need {
+            let name = "nart_flight_size()";
+            return Err(BadArg::bound(
+                NART_BUFFER_TOO_SMALL,
+                "len",
+                len,
+                need,
+                "bytes",
+                name,
+            ));
         }
         Ok(f)
     })();
@@ -345,10 +354,20 @@ unsafe fn encode_out(
     Ok(NART_OK)
 }
 
+/// The names of `nart_flight_delta_message`'s message list.
+const PEER_NAMES: ListNames = ("peer_msgs", "peer_lens", "n_peers", "NART_MAX_AGENTS - 1");
+/// The names of `nart_flight_meet`'s message list.
+const MEET_NAMES: ListNames = ("msgs", "lens", "n_msgs", "NART_FLIGHT_MAX_MESSAGES");
+
+/// The parameter names of a message list: the messages, their lengths,
+/// their count, and the header's name of the count's bound.
+type ListNames = (&'static str, &'static str, &'static str, &'static str);
+
 /// A caller's list of `n` messages (`msgs[i]`, `lens[i]` bytes), checked
 /// before any slice is formed: `NART_NULL_POINTER` for a NULL array or
 /// message, `NART_CAPACITY_EXCEEDED` for more than `max` messages,
-/// `NART_BAD_MESSAGE` for a length above `NART_MESSAGE_MAX_BYTES`.
+/// `NART_BAD_MESSAGE` for a length above `NART_MESSAGE_MAX_BYTES`; the
+/// refusal names the parameter (`names`) and the bound.
 ///
 /// # Safety
 /// `msgs` and `lens` are NULL or readable for `n` values, each `msgs[i]` NULL
@@ -358,23 +377,28 @@ unsafe fn message_list<'a>(
     lens: *const usize,
     n: usize,
     max: usize,
-    param: &'static str,
+    (msgs_param, lens_param, count, max_name): ListNames,
 ) -> Result<Vec<&'a [u8], NART_FLIGHT_MAX_MESSAGES>, BadArg> {
-    let bad = |b: BadArray| BadArg::new(b.status(NART_CAPACITY_EXCEEDED), param);
+    let bad = |param: &'static str| {
+        move |b: BadArray| {
+            let count = (count, n, max, "messages", max_name);
+            array_arg(b, NART_CAPACITY_EXCEEDED, param, count)
+        }
+    };
     // SAFETY: forwarded caller contract.
-    let ptrs = unsafe { slice_in(msgs, n, max) }.map_err(bad)?;
+    let ptrs = unsafe { slice_in(msgs, n, max) }.map_err(bad(msgs_param))?;
     // SAFETY: as above.
-    let lens = unsafe { slice_in(lens, n, max) }.map_err(bad)?;
+    let lens = unsafe { slice_in(lens, n, max) }.map_err(bad(lens_param))?;
     let mut out = Vec::new();
-    for (&p, &len) in ptrs.iter().zip(lens) {
+    for (i, (&p, &len)) in ptrs.iter().zip(lens).enumerate() {
         if p.is_null() {
-            return Err(BadArg::new(NART_NULL_POINTER, param));
+            return Err(BadArg::new(NART_NULL_POINTER, msgs_param));
         }
         // SAFETY: forwarded caller contract (bytes need no alignment).
-        let m = unsafe { slice_in(p, len, wire::MAX_MESSAGE_BYTES) }.map_err(|_| BadArg {
-            status: NART_BAD_MESSAGE,
-            param,
-            what: Some("a message length is above NART_MESSAGE_MAX_BYTES"),
+        let m = unsafe { slice_in(p, len, wire::MAX_MESSAGE_BYTES) }.map_err(|_| {
+            let name = "NART_MESSAGE_MAX_BYTES";
+            let max = wire::MAX_MESSAGE_BYTES;
+            BadArg::bound(NART_BAD_MESSAGE, lens_param, len, max, "bytes", name).at(i)
         })?;
         // At most `max <= NART_FLIGHT_MAX_MESSAGES` (slice_in's bound).
         let _ = out.push(m);
@@ -426,11 +450,19 @@ pub unsafe extern "C" fn nart_flight_knowledge_message(
 /// `n_peers` of them, at most `NART_MAX_AGENTS - 1`) do; a delta without
 /// entries when they are all up to date.
 ///
+/// Each message is checked as `nart_flight_meet` checks a knowledge
+/// message, with the same statuses and texts: it must have been made in
+/// this flight's mission (its mission identity) by a team and grid of its
+/// size.
+///
 /// Returns `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`, `NART_INVALID_HANDLE`,
 /// `NART_WRONG_STATE`, `NART_CAPACITY_EXCEEDED` (`n_peers`), a received
 /// message's status (`NART_TRUNCATED`, `NART_BAD_CRC`, `NART_WRONG_KIND`,
-/// `NART_BAD_MESSAGE`: its index in `nart_flight_last_error`),
-/// `NART_BUFFER_TOO_SMALL` (the needed length written to `*written`).
+/// `NART_BAD_MESSAGE`, `NART_WRONG_MISSION` (made for another mission),
+/// `NART_INVALID_ARGUMENT` (another team or grid size): its index in
+/// `nart_flight_last_error`), `NART_BUFFER_TOO_SMALL` (the needed length
+/// written to `*written`); `buf` and `*written` are untouched on an error
+/// other than `NART_BUFFER_TOO_SMALL`.
 /// Allocates nothing, does not block.
 ///
 /// # Safety
@@ -450,7 +482,7 @@ pub unsafe extern "C" fn nart_flight_delta_message(
     let args = (|| {
         arg(written.cast_const(), "written")?;
         // SAFETY: forwarded caller contract.
-        unsafe { message_list(peer_msgs, peer_lens, n_peers, MAX_AGENTS - 1, "peer_msgs") }
+        unsafe { message_list(peer_msgs, peer_lens, n_peers, MAX_AGENTS - 1, PEER_NAMES) }
     })();
     // SAFETY: forwarded caller contract.
     unsafe {
@@ -477,13 +509,16 @@ pub unsafe extern "C" fn nart_flight_delta_message(
 /// the plan is valid), writing `*out`; or, with the flight unchanged (a
 /// failed replan after the merge keeps the merge) and the reason in
 /// `nart_planner_last_error`: `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`,
-/// `NART_INVALID_HANDLE` (`p` or `f`), `NART_WRONG_STATE` (`p` without a
+/// `NART_INVALID_HANDLE` (`p` or `f`; the last error names `f` when the
+/// planner is live), `NART_WRONG_STATE` (`p` without a
 /// mission, or either inside another call), `NART_WRONG_MISSION` (`p`'s
 /// mission, or a message's, is not the flight's), `NART_OUT_OF_RANGE`
 /// (`step` is not the step observed last; a configuration value),
 /// `NART_INVALID_ARGUMENT` (`members` without this UAV or naming a UAV the
 /// mission lacks; a message of another grid or team), `NART_CAPACITY_EXCEEDED`
-/// (`n_msgs`, or more messages of a kind than teammates), a message's status
+/// (`n_msgs`, more messages of a kind than teammates, or `replan->chains`
+/// above `NART_MAX_CHAINS`), `NART_INVALID_MISSION` (with `replan`: global
+/// rendezvous of the rest that no plan can meet), a message's status
 /// (`NART_TRUNCATED`, `NART_BAD_CRC`, `NART_WRONG_KIND` (a delta without a
 /// knowledge message too), `NART_BAD_MESSAGE`).
 ///
@@ -516,7 +551,8 @@ pub unsafe extern "C" fn nart_flight_meet(
             Some(unsafe { arg_read(replan, "replan") }?.to_core())
         };
         // SAFETY: forwarded caller contract.
-        let msgs = unsafe { message_list(msgs, lens, n_msgs, NART_FLIGHT_MAX_MESSAGES, "msgs") }?;
+        let msgs =
+            unsafe { message_list(msgs, lens, n_msgs, NART_FLIGHT_MAX_MESSAGES, MEET_NAMES) }?;
         Ok((cfg, msgs))
     })();
     // SAFETY: forwarded caller contract.
@@ -528,7 +564,19 @@ pub unsafe extern "C" fn nart_flight_meet(
             // SAFETY: non-NULL, aligned; the caller promises a flight's memory.
             let (_held, _, state) = match lock_flight(f, true) {
                 Ok(v) => v,
-                Err(st) => return Ok(st),
+                Err(st) => return Err(BadArg {
+                    status: st,
+                    param: "f",
+                    what: Some(match st {
+                        NART_WRONG_STATE => {
+                            "f is inside another call (from another thread): \
+                                 nothing was done"
+                        }
+                        _ => "f is not an initialised flight (never initialised, or already ended)",
+                    }),
+                    bound: None,
+                }
+                .into()),
             };
             // SAFETY: the flight's writer guard is held until `_held` drops.
             let st = &mut *state;

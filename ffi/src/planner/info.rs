@@ -230,18 +230,25 @@ pub unsafe extern "C" fn nart_planner_rendezvous_all_meet(
 ) -> nart_status {
     const F: &str = "nart_planner_rendezvous_all_meet";
     let args = arg(out.cast_const(), "out").and_then(|()| {
-        let bad = |param: &'static str| {
-            move |b: BadArray| BadArg::new(b.status(NART_INVALID_ARGUMENT), param)
+        let bad = |param: &'static str, count| {
+            move |b: BadArray| array_arg(b, NART_INVALID_ARGUMENT, param, count)
         };
+        let agents = |count, n| (count, n, MAX_AGENTS, "entries", "NART_MAX_AGENTS");
         // SAFETY: (and the next two) the caller promises each array writable
         // for its count, used by nothing else during the call; no slice is
         // formed past a capacity bound.
-        let st = unsafe { slice_out(states, n_states, MAX_AGENTS) }.map_err(bad("states"))?;
+        let st = unsafe { slice_out(states, n_states, MAX_AGENTS) }
+            .map_err(bad("states", agents("n_states", n_states)))?;
         // SAFETY: as above.
-        let lx = unsafe { slice_out(last_exchange, n_last_exchange, MAX_AGENTS) }
-            .map_err(bad("last_exchange"))?;
+        let lx = unsafe { slice_out(last_exchange, n_last_exchange, MAX_AGENTS) }.map_err(bad(
+            "last_exchange",
+            agents("n_last_exchange", n_last_exchange),
+        ))?;
         // SAFETY: as above.
-        let vs = unsafe { slice_out(visits, n_visits, MAX_CELLS) }.map_err(bad("visits"))?;
+        let vs = unsafe { slice_out(visits, n_visits, MAX_CELLS) }.map_err(bad(
+            "visits",
+            ("n_visits", n_visits, MAX_CELLS, "entries", "NART_MAX_CELLS"),
+        ))?;
         Ok((st, lx, vs))
     });
     // SAFETY: forwarded caller contract.

@@ -121,13 +121,12 @@ unsafe fn message<'a>(msg: *const u8, len: usize) -> Result<&'a [u8], nart_statu
 /// As [`message`].
 unsafe fn message_arg<'a>(msg: *const u8, len: usize) -> Result<&'a [u8], BadArg> {
     // SAFETY: forwarded caller contract.
-    unsafe { message(msg, len) }.map_err(|status| BadArg {
-        status,
-        param: "msg",
-        what: match status {
-            NART_BAD_MESSAGE => Some("msg: the length is above NART_MESSAGE_MAX_BYTES"),
-            _ => None,
-        },
+    unsafe { message(msg, len) }.map_err(|status| match status {
+        NART_BAD_MESSAGE => {
+            let (max, name) = (wire::MAX_MESSAGE_BYTES, "NART_MESSAGE_MAX_BYTES");
+            BadArg::bound(status, "len", len, max, "bytes", name)
+        }
+        _ => BadArg::new(status, "msg"),
     })
 }
 
@@ -223,10 +222,12 @@ pub unsafe extern "C" fn nart_planner_encode_mission(
 /// received mission.
 ///
 /// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_TRUNCATED`,
-/// `NART_BAD_MESSAGE`, `NART_BAD_CRC`, `NART_WRONG_KIND` (not a mission), and
-/// for content that does not validate the statuses of `nart_planner_build`
-/// (`NART_OUT_OF_RANGE`, `NART_CAPACITY_EXCEEDED`, `NART_INVALID_MISSION`),
-/// the reason in `nart_planner_last_error`. On any error the planner is as
+/// `NART_BAD_MESSAGE` (including a payload inconsistent with itself, such
+/// as a per-cell table whose length is not its grid's), `NART_BAD_CRC`,
+/// `NART_WRONG_KIND` (not a mission), and for content that does not
+/// validate the statuses of `nart_planner_build` (`NART_OUT_OF_RANGE`,
+/// `NART_CAPACITY_EXCEEDED`, `NART_INVALID_MISSION`), the reason in
+/// `nart_planner_last_error`. On any error the planner is as
 /// it was (state, mission, plan).
 ///
 /// Allocates nothing; does not block (a few milliseconds; it uses about
@@ -364,6 +365,7 @@ pub unsafe extern "C" fn nart_planner_encode_knowledge(
             status: NART_OUT_OF_RANGE,
             param: "step",
             what: Some("step and last-exchange steps must be at most 65535"),
+            bound: None,
         })
     };
     let args =

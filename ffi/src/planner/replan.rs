@@ -152,6 +152,7 @@ fn state_of(s: &nart_uav_state) -> Result<UavState, BadArg> {
                 status: NART_INVALID_ARGUMENT,
                 param: "at->states",
                 what: Some("a UAV state's heading must be -1 (none) or 0..7"),
+                bound: None,
             })
         }
     };
@@ -413,7 +414,8 @@ pub unsafe extern "C" fn nart_replan_scratch_deinit(s: *mut nart_replan_scratch)
 /// the valid best so far), writing `*out`; or, with the plan, the knowledge
 /// and `*out` unchanged and the reason in `nart_planner_last_error`:
 /// `NART_NULL_POINTER` (`s`, `at`, `cfg` or `out` NULL, or an array NULL with
-/// a nonzero count), `NART_INVALID_HANDLE` (`p` or `s` not live),
+/// a nonzero count), `NART_INVALID_HANDLE` (`p` or `s` not live; the last
+/// error names `s` when the planner is live),
 /// `NART_WRONG_STATE` (no plan, or the planner or `s` inside another call),
 /// `NART_BAD_ALIGNMENT`,
 /// `NART_INVALID_ARGUMENT` (a count that is not the UAV, agent or cell
@@ -423,8 +425,9 @@ pub unsafe extern "C" fn nart_replan_scratch_deinit(s: *mut nart_replan_scratch)
 /// `NART_NO_FLYING_UAV`, `NART_OUT_OF_RANGE` (an energy NaN or outside
 /// `[0, E0]`, a last exchange after `s0`, `knowledge_agent` past the
 /// agents, a bad POC value or a map above 1, a bad schedule or 0 chains),
-/// `NART_CAPACITY_EXCEEDED`, `NART_INVALID_MISSION` (global rendezvous of
-/// the rest that no plan can meet).
+/// `NART_CAPACITY_EXCEEDED` (`cfg->chains` above `NART_MAX_CHAINS`),
+/// `NART_INVALID_MISSION` (global rendezvous of the rest that no plan can
+/// meet, reported before the search as by `nart_plan`).
 ///
 /// Allocates nothing (the scratch is the caller's). **Blocks**: CPU-bound for
 /// as long as the budget or schedule says; use the budget or the callback to
@@ -454,21 +457,27 @@ pub unsafe extern "C" fn nart_replan(
         // SAFETY: as above.
         let cfg = unsafe { arg_read(cfg, "cfg") }?;
         arg(out.cast_const(), "out")?;
-        let bad = |param: &'static str| {
-            move |b: BadArray| BadArg::new(b.status(NART_INVALID_ARGUMENT), param)
+        let bad = |param: &'static str, count| {
+            move |b: BadArray| array_arg(b, NART_INVALID_ARGUMENT, param, count)
         };
+        let agents = |count, n| (count, n, MAX_AGENTS, "entries", "NART_MAX_AGENTS");
+        let cells = |count, n| (count, n, MAX_CELLS, "entries", "NART_MAX_CELLS");
         // SAFETY: (and the next three) the caller promises each array NULL or
         // readable for its count; no slice is formed past a capacity bound.
-        let states =
-            unsafe { slice_in(at.states, at.n_states, MAX_AGENTS) }.map_err(bad("at->states"))?;
+        let states = unsafe { slice_in(at.states, at.n_states, MAX_AGENTS) }
+            .map_err(bad("at->states", agents("at->n_states", at.n_states)))?;
         // SAFETY: as above.
-        let last = unsafe { slice_in(at.last_exchange, at.n_last_exchange, MAX_AGENTS) }
-            .map_err(bad("at->last_exchange"))?;
+        let last =
+            unsafe { slice_in(at.last_exchange, at.n_last_exchange, MAX_AGENTS) }.map_err(bad(
+                "at->last_exchange",
+                agents("at->n_last_exchange", at.n_last_exchange),
+            ))?;
         // SAFETY: as above.
-        let visits =
-            unsafe { slice_in(at.visits, at.n_visits, MAX_CELLS) }.map_err(bad("at->visits"))?;
+        let visits = unsafe { slice_in(at.visits, at.n_visits, MAX_CELLS) }
+            .map_err(bad("at->visits", cells("at->n_visits", at.n_visits)))?;
         // SAFETY: as above.
-        let poc = unsafe { slice_in(at.poc, at.n_poc, MAX_CELLS) }.map_err(bad("at->poc"))?;
+        let poc = unsafe { slice_in(at.poc, at.n_poc, MAX_CELLS) }
+            .map_err(bad("at->poc", cells("at->n_poc", at.n_poc)))?;
         let mut st: Vec<UavState, MAX_AGENTS> = Vec::new();
         for x in states {
             // At most MAX_AGENTS (the slice's bound).
@@ -494,6 +503,7 @@ pub unsafe extern "C" fn nart_replan(
                     } else {
                         "knowledge_agent must be -1 (use visits) or an agent index"
                     }),
+                    bound: None,
                 })
             }
         };
@@ -511,18 +521,25 @@ pub unsafe extern "C" fn nart_replan(
             |pl, (s0, st, lx, known, poc, pc)| {
                 // SAFETY: non-NULL, aligned; the caller promises the memory of a
                 // scratch (maybe never initialised: the magic says).
-                let (_held, inner) = match lock_scratch(s) {
-                    Ok(v) => v,
-                    Err(NART_WRONG_STATE) => {
-                        return Err(BadArg {
-                            status: NART_WRONG_STATE,
+                let (_held, inner) =
+                    match lock_scratch(s) {
+                        Ok(v) => v,
+                        Err(st) => return Err(BadArg {
+                            status: st,
                             param: "s",
-                            what: Some("the replan scratch is in use by another nart_replan call"),
+                            what: Some(match st {
+                                NART_WRONG_STATE => {
+                                    "the replan scratch is in use by another nart_replan call"
+                                }
+                                _ => {
+                                    "s is not an initialised replan scratch (never initialised, \
+                                     or already ended)"
+                                }
+                            }),
+                            bound: None,
                         }
-                        .into())
-                    }
-                    Err(st) => return Ok(st),
-                };
+                        .into()),
+                    };
                 // SAFETY: the scratch's guard is held until `_held` drops.
                 let sc = &mut *inner;
                 let o = pl.replan(sc, s0, &st, &lx, known, poc, &pc, &mut cb)?;
