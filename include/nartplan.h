@@ -1267,10 +1267,10 @@ typedef struct nart_replan_result {
 #define NART_BUFFER_TOO_SMALL 103
 
 /**
- * The call is not allowed in the planner's current state (e.g. planning
+ * The call is not allowed in the handle's current state (e.g. planning
  * before `nart_planner_build`, reading a path before planning), or the
- * planner (or replan scratch) is inside another call: re-entrant from a
- * progress callback, or from another thread. Nothing was changed.
+ * planner, replan scratch or flight is inside another call: re-entrant
+ * from a progress callback, or from another thread. Nothing was changed.
  */
 #define NART_WRONG_STATE 104
 

@@ -26,10 +26,10 @@ pub const NART_OUT_OF_RANGE: nart_status = 102;
 /// An output buffer is too small; where the function has a length
 /// out-parameter, the needed length was written to it.
 pub const NART_BUFFER_TOO_SMALL: nart_status = 103;
-/// The call is not allowed in the planner's current state (e.g. planning
+/// The call is not allowed in the handle's current state (e.g. planning
 /// before `nart_planner_build`, reading a path before planning), or the
-/// planner (or replan scratch) is inside another call: re-entrant from a
-/// progress callback, or from another thread. Nothing was changed.
+/// planner, replan scratch or flight is inside another call: re-entrant
+/// from a progress callback, or from another thread. Nothing was changed.
 pub const NART_WRONG_STATE: nart_status = 104;
 /// More of something than a compile-time capacity (`NART_MAX_*`) allows.
 pub const NART_CAPACITY_EXCEEDED: nart_status = 105;
@@ -118,7 +118,7 @@ pub fn status_text(status: nart_status) -> &'static CStr {
         NART_INVALID_ARGUMENT => c"invalid argument (unknown enumeration value, flag or count)",
         NART_OUT_OF_RANGE => c"a number or an index is out of range (NaN included)",
         NART_BUFFER_TOO_SMALL => c"the output buffer is too small",
-        NART_WRONG_STATE => c"call not allowed in the planner's current state",
+        NART_WRONG_STATE => c"call not allowed in the handle's current state (planner, replan scratch or flight), or the handle is inside another call",
         NART_CAPACITY_EXCEEDED => c"a compile-time capacity (NART_MAX_*) is exceeded",
         NART_INVALID_MISSION => c"the mission is invalid",
         NART_INVALID_PLAN => c"the plan does not fit the mission",
