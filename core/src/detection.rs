@@ -1,7 +1,7 @@
 //! Detection gains and detection probability (SPEC section 5).
 
 use crate::capacity::MAX_VISITS;
-use crate::error::{check_range, Param, Result};
+use crate::error::{check_range, Bounds, Param, Result};
 
 /// The sensor: `pod` and the table `(1 - pod)^k` for every possible visit count.
 ///
@@ -41,16 +41,7 @@ impl Sensor {
 
     /// A sensor with probability of detection `pod` in (0, 1].
     pub fn new(pod: f32) -> Result<Sensor> {
-        check_range(Param::Pod, pod, 0.0, 1.0, true)?;
-        if pod == 0.0 {
-            return Err(crate::Error::OutOfRange {
-                what: Param::Pod,
-                value: pod,
-                min: 0.0,
-                max: 1.0,
-                inclusive: false,
-            });
-        }
+        check_range(Param::Pod, pod, 0.0, 1.0, Bounds::OpenMin)?;
         let mut s = Sensor {
             pod,
             miss_pow: [0.0; MISS_ENTRIES],

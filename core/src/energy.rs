@@ -1,6 +1,6 @@
 //! Move energy and path energy (SPEC section 4).
 
-use crate::error::{check_range, Param, Result};
+use crate::error::{check_range, Bounds, Param, Result};
 use crate::grid::{Cell, Grid};
 
 /// Energy model of a UAV: `per_metre * distance_m + per_degree * turn_deg` per move.
@@ -30,9 +30,21 @@ impl EnergyModel {
 
     /// Checks every field is finite and non-negative (budget positive).
     pub fn validate(&self) -> Result<()> {
-        check_range(Param::EnergyBudget, self.budget, 0.0, 1.0e12, false)?;
-        check_range(Param::EnergyPerMetre, self.per_metre, 0.0, 1.0e9, true)?;
-        check_range(Param::EnergyPerDegree, self.per_degree, 0.0, 1.0e9, true)?;
+        check_range(Param::EnergyBudget, self.budget, 0.0, 1.0e12, Bounds::Open)?;
+        check_range(
+            Param::EnergyPerMetre,
+            self.per_metre,
+            0.0,
+            1.0e9,
+            Bounds::Closed,
+        )?;
+        check_range(
+            Param::EnergyPerDegree,
+            self.per_degree,
+            0.0,
+            1.0e9,
+            Bounds::Closed,
+        )?;
         Ok(())
     }
 }

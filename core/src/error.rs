@@ -106,8 +106,10 @@ pub enum Param {
     GaussianWeight(u16),
     /// Centre (x or y) of Gaussian POC component `k`, cells.
     GaussianCentre(u16),
-    /// Annealing temperature (`T_init`, `T_end`).
-    Temperature,
+    /// Initial annealing temperature `T_init`.
+    InitialTemperature,
+    /// Final annealing temperature `T_end` (at most `T_init`).
+    FinalTemperature,
     /// Annealing cooling factor `alpha`.
     Cooling,
     /// Annealing candidates per temperature level `L_k`.
@@ -116,6 +118,47 @@ pub enum Param {
     Chains,
     /// Energy a UAV still has at the start of a remainder mission, units.
     RemainingEnergy,
+}
+
+/// Which ends of an [`Error::OutOfRange`] range are allowed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bounds {
+    /// `min <= value <= max`: `[min, max]`.
+    Closed,
+    /// `min < value < max`: `(min, max)`.
+    Open,
+    /// `min < value <= max`: `(min, max]`.
+    OpenMin,
+    /// `min <= value < max`: `[min, max)`.
+    OpenMax,
+}
+
+impl Bounds {
+    /// Whether `min` itself is allowed.
+    pub const fn min_allowed(self) -> bool {
+        matches!(self, Bounds::Closed | Bounds::OpenMax)
+    }
+
+    /// Whether `max` itself is allowed.
+    pub const fn max_allowed(self) -> bool {
+        matches!(self, Bounds::Closed | Bounds::OpenMin)
+    }
+
+    /// Whether `value` lies in the range from `min` to `max` with these
+    /// ends (never for NaN).
+    pub fn contains(self, value: f32, min: f32, max: f32) -> bool {
+        let above = if self.min_allowed() {
+            value >= min
+        } else {
+            value > min
+        };
+        let below = if self.max_allowed() {
+            value <= max
+        } else {
+            value < max
+        };
+        above && below
+    }
 }
 
 /// Why a mission, a plan or a parameter was rejected.
@@ -132,7 +175,11 @@ pub enum Error {
         requested: usize,
     },
     /// A numeric parameter outside its range (NaN and infinities included).
-    /// `min`/`max` are the bounds; `inclusive` says whether they are allowed.
+    /// `min`/`max` are the bounds; `bounds` says which of them are allowed.
+    /// A bound of `f32::INFINITY` (or `-f32::INFINITY`) means no limit on
+    /// that side (the message then reads "must be at least 1", "must be
+    /// finite and greater than 0"). A parameter that counts something
+    /// ([`Param::is_integer`]) prints its value and bounds as integers.
     OutOfRange {
         /// The parameter.
         what: Param,
@@ -142,8 +189,8 @@ pub enum Error {
         min: f32,
         /// Upper bound.
         max: f32,
-        /// Whether the bounds themselves are allowed.
-        inclusive: bool,
+        /// Which of the bounds are themselves allowed.
+        bounds: Bounds,
     },
     /// The grid has no cells.
     EmptyGrid,
@@ -383,6 +430,19 @@ impl fmt::Display for Item {
 }
 
 impl Param {
+    /// Whether the parameter counts something (cells, meetings, candidates,
+    /// chains): its value and bounds are whole numbers and print as such.
+    pub const fn is_integer(self) -> bool {
+        matches!(
+            self,
+            Param::GridWidth
+                | Param::GridHeight
+                | Param::Meetings
+                | Param::CandidatesPerLevel
+                | Param::Chains
+        )
+    }
+
     /// The parameter's name as it appears in a mission file.
     pub const fn name(self) -> &'static str {
         match self {
@@ -424,9 +484,10 @@ impl Param {
             Param::GaussianSigma(_) => "poc.components.sigma",
             Param::GaussianWeight(_) => "poc.components.weight",
             Param::GaussianCentre(_) => "poc.components.x/y",
-            Param::Temperature => "schedule temperature (t_init, t_end)",
+            Param::InitialTemperature => "schedule t_init",
+            Param::FinalTemperature => "schedule t_end",
             Param::Cooling => "schedule alpha",
-            Param::CandidatesPerLevel => "schedule candidates per level",
+            Param::CandidatesPerLevel => "schedule per_level (candidates per level)",
             Param::Chains => "chains",
             Param::RemainingEnergy => "uav state energy (remaining, units)",
         }
@@ -451,10 +512,10 @@ impl fmt::Display for Error {
                 f,
                 "capacity exceeded: {requested} {what} requested, at most {limit} supported"
             ),
-            Error::OutOfRange { what, value, min, max, inclusive } => {
-                let (l, r) = if inclusive { ('[', ']') } else { ('(', ')') };
-                let (value, min, max) = (Num(value), Num(min), Num(max));
-                write!(f, "{what} = {value} is out of range: must be in {l}{min}, {max}{r}")
+            Error::OutOfRange { what, value, min, max, bounds } => {
+                let int = what.is_integer();
+                write!(f, "{what} = {} is out of range: must be ", Value(value, int))?;
+                write_range(f, min, max, bounds, int)
             }
             Error::EmptyGrid => f.write_str("the grid has no cells (width or height is 0)"),
             Error::NoValidCells => f.write_str("the grid has no valid cell"),
@@ -592,6 +653,60 @@ impl fmt::Display for Error {
     }
 }
 
+/// A value in a message: an integer when `int` (a parameter that counts
+/// something) and it is a whole number, else [`Num`].
+struct Value(f32, bool);
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Value(x, int) = *self;
+        // Every whole f32 of magnitude below 2^63 converts exactly.
+        if int && x.is_finite() && x.abs() < 9.2e18 && (x as i64) as f32 == x {
+            write!(f, "{}", x as i64)
+        } else {
+            Num(x).fmt(f)
+        }
+    }
+}
+
+/// The allowed range of an [`Error::OutOfRange`], after "must be ": an
+/// interval (`in (0, 1]`), or a one-sided statement when a bound is infinite
+/// (`at least 1`, `finite and greater than 0`, `at most 5`).
+fn write_range(
+    f: &mut fmt::Formatter<'_>,
+    min: f32,
+    max: f32,
+    bounds: Bounds,
+    int: bool,
+) -> fmt::Result {
+    let (lo, hi) = (Value(min, int), Value(max, int));
+    let below = min == f32::NEG_INFINITY;
+    let above = max == f32::INFINITY;
+    let finite = match (below, above) {
+        (true, true) => !bounds.min_allowed() || !bounds.max_allowed(),
+        (true, false) => !bounds.min_allowed(),
+        (false, true) => !bounds.max_allowed(),
+        (false, false) => false,
+    };
+    if below && above {
+        return f.write_str(if finite { "finite" } else { "a number" });
+    }
+    if finite {
+        f.write_str("finite and ")?;
+    }
+    match (below, above) {
+        (false, true) if bounds.min_allowed() => write!(f, "at least {lo}"),
+        (false, true) => write!(f, "greater than {lo}"),
+        (true, false) if bounds.max_allowed() => write!(f, "at most {hi}"),
+        (true, false) => write!(f, "less than {hi}"),
+        _ => {
+            let l = if bounds.min_allowed() { '[' } else { '(' };
+            let r = if bounds.max_allowed() { ']' } else { ')' };
+            write!(f, "in {l}{lo}, {hi}{r}")
+        }
+    }
+}
+
 /// A heading for messages: its index, or "none".
 fn write_heading(f: &mut fmt::Formatter<'_>, h: Option<u8>) -> fmt::Result {
     match h {
@@ -603,20 +718,17 @@ fn write_heading(f: &mut fmt::Formatter<'_>, h: Option<u8>) -> fmt::Result {
 /// Result with the core's [`Error`].
 pub type Result<T> = core::result::Result<T, Error>;
 
-/// Checks `min < value < max` (exclusive) or `min <= value <= max`, rejecting NaN.
+/// Checks that `value` lies between `min` and `max` with the ends `bounds`
+/// allows ([`Bounds::contains`]; NaN never does), else the
+/// [`Error::OutOfRange`] that states exactly that range.
 pub(crate) fn check_range(
     what: Param,
     value: f32,
     min: f32,
     max: f32,
-    inclusive: bool,
+    bounds: Bounds,
 ) -> Result<f32> {
-    let ok = if inclusive {
-        value >= min && value <= max
-    } else {
-        value > min && value < max
-    };
-    if ok {
+    if bounds.contains(value, min, max) {
         Ok(value)
     } else {
         Err(Error::OutOfRange {
@@ -624,7 +736,7 @@ pub(crate) fn check_range(
             value,
             min,
             max,
-            inclusive,
+            bounds,
         })
     }
 }
@@ -748,8 +860,118 @@ impl fmt::Display for Num {
 #[cfg(test)]
 mod tests {
     extern crate std;
-    use super::Num;
+    use super::{Bounds, Error, Num, Param};
     use std::string::{String, ToString};
+
+    fn out_of_range(what: Param, value: f32, min: f32, max: f32, bounds: Bounds) -> String {
+        Error::OutOfRange {
+            what,
+            value,
+            min,
+            max,
+            bounds,
+        }
+        .to_string()
+    }
+
+    #[test]
+    fn each_end_of_a_range_printed_as_it_is() {
+        let pod = |b| out_of_range(Param::Pod, 2.0, 0.0, 1.0, b);
+        assert_eq!(
+            pod(Bounds::Closed),
+            "sensor.pod = 2 is out of range: must be in [0, 1]"
+        );
+        assert_eq!(
+            pod(Bounds::Open),
+            "sensor.pod = 2 is out of range: must be in (0, 1)"
+        );
+        assert_eq!(
+            pod(Bounds::OpenMin),
+            "sensor.pod = 2 is out of range: must be in (0, 1]"
+        );
+        assert_eq!(
+            pod(Bounds::OpenMax),
+            "sensor.pod = 2 is out of range: must be in [0, 1)"
+        );
+    }
+
+    #[test]
+    fn an_infinite_bound_is_no_limit() {
+        let inf = f32::INFINITY;
+        let t = |b| out_of_range(Param::InitialTemperature, 0.0, 0.0, inf, b);
+        assert_eq!(
+            t(Bounds::Open),
+            "schedule t_init = 0 is out of range: must be finite and greater than 0"
+        );
+        assert_eq!(
+            t(Bounds::OpenMin),
+            "schedule t_init = 0 is out of range: must be greater than 0"
+        );
+        assert_eq!(
+            t(Bounds::Closed),
+            "schedule t_init = 0 is out of range: must be at least 0"
+        );
+        let w = |b| out_of_range(Param::W1, 9.0, -inf, 5.0, b);
+        assert_eq!(
+            w(Bounds::Closed),
+            "cooperation.w1 = 9 is out of range: must be at most 5"
+        );
+        assert_eq!(
+            w(Bounds::OpenMax),
+            "cooperation.w1 = 9 is out of range: must be less than 5"
+        );
+        assert_eq!(
+            w(Bounds::Open),
+            "cooperation.w1 = 9 is out of range: must be finite and less than 5"
+        );
+    }
+
+    #[test]
+    fn counts_print_as_integers() {
+        // 12,345,678 and 2^24 = 16,777,216 are exact in f32; Num would give
+        // 6 digits (1.23457e7).
+        assert_eq!(
+            out_of_range(
+                Param::Chains,
+                12_345_678.0,
+                1.0,
+                16_777_216.0,
+                Bounds::Closed
+            ),
+            "chains = 12345678 is out of range: must be in [1, 16777216]"
+        );
+        assert_eq!(
+            out_of_range(Param::Meetings, 0.0, 1.0, f32::INFINITY, Bounds::Closed),
+            "cooperation.n_meetings = 0 is out of range: must be at least 1"
+        );
+        // A parameter that is not a count keeps the 6-digit printer.
+        assert_eq!(
+            out_of_range(Param::EnergyBudget, 12_345_678.0, 0.0, 1e7, Bounds::Closed),
+            "energy.budget = 1.23457e7 is out of range: must be in [0, 1e7]"
+        );
+        // A fraction given for a count prints as it is.
+        assert_eq!(
+            out_of_range(Param::Chains, 0.5, 1.0, 4096.0, Bounds::Closed),
+            "chains = 0.5 is out of range: must be in [1, 4096]"
+        );
+    }
+
+    #[test]
+    fn bounds_contain_what_they_print() {
+        for (b, lo, hi) in [
+            (Bounds::Closed, true, true),
+            (Bounds::Open, false, false),
+            (Bounds::OpenMin, false, true),
+            (Bounds::OpenMax, true, false),
+        ] {
+            assert_eq!(b.contains(0.0, 0.0, 1.0), lo, "{b:?} at min");
+            assert_eq!(b.contains(1.0, 0.0, 1.0), hi, "{b:?} at max");
+            assert!(b.contains(0.5, 0.0, 1.0), "{b:?} inside");
+            assert!(!b.contains(-0.1, 0.0, 1.0), "{b:?} below");
+            assert!(!b.contains(1.1, 0.0, 1.0), "{b:?} above");
+            assert!(!b.contains(f32::NAN, 0.0, 1.0), "{b:?} NaN");
+        }
+    }
 
     fn show(x: f32) -> String {
         Num(x).to_string()

@@ -1,7 +1,7 @@
 //! Cells, neighbours and geometry (SPEC sections 2 and 4).
 
 use crate::capacity::MAX_CELLS;
-use crate::error::{check_range, Error, Param, Result};
+use crate::error::{check_range, Bounds, Error, Param, Result};
 
 /// Smallest side of a cell, metres: 1 cm, below any sensor footprint a
 /// search plans for (and `1e-45` would put every agent in range of every other).
@@ -128,7 +128,13 @@ impl Grid {
             return Err(Error::EmptyGrid);
         }
         let n = cell_count(width, height)?;
-        check_range(Param::CellSize, cell_m, CELL_M_MIN, CELL_M_MAX, true)?;
+        check_range(
+            Param::CellSize,
+            cell_m,
+            CELL_M_MIN,
+            CELL_M_MAX,
+            Bounds::Closed,
+        )?;
         let mut g = Grid {
             width,
             height,

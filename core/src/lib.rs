@@ -48,7 +48,7 @@ pub mod vom;
 pub mod wire;
 
 pub use capacity::*;
-pub use error::{Error, Item, Param, Result};
+pub use error::{Bounds, Error, Item, Param, Result};
 pub use evaluate::{knowledge_at, metrics, AgentStep, Evaluator, Metrics, Objective, StepRecord};
 pub use geo::GeoFrame;
 pub use grid::{Cell, Grid};

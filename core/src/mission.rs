@@ -12,7 +12,7 @@ use crate::capacity::{
 };
 use crate::detection::Sensor;
 use crate::energy::{self, first_bad_step, nominal_moves, EnergyModel, MoveCosts};
-use crate::error::{check_range, Error, Item, Param, Result};
+use crate::error::{check_range, Bounds, Error, Item, Param, Result};
 use crate::geo::{GeoFrame, StoredFrame};
 use crate::grid::{Cell, Grid};
 use crate::knowledge::Knowledge;
@@ -345,7 +345,7 @@ impl<'a> MissionBuilder<'a> {
             self.altitude_step_m,
             0.0,
             ALTITUDE_STEP_MAX_M,
-            true,
+            Bounds::Closed,
         )?;
         let sensor = Sensor::new(self.pod)?;
         self.energy.validate()?;
@@ -1042,7 +1042,7 @@ impl Mission {
                 st.energy,
                 0.0,
                 self.uav_budget(u),
-                true,
+                Bounds::Closed,
             )?;
         }
         if flying == 0 {

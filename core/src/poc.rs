@@ -1,7 +1,7 @@
 //! Prior probability of containment (POC) maps (SPEC sections 2 and 15).
 
 use crate::capacity::MAX_CELLS;
-use crate::error::{check_range, Error, Param, Result};
+use crate::error::{check_range, Bounds, Error, Param, Result};
 use crate::grid::Grid;
 
 /// Tolerance on `sum POC <= 1` for rounding in f32 sums of generated maps.
@@ -62,7 +62,7 @@ fn check_total(total: f32) -> Result<f32> {
     if total == 0.0 {
         return Err(Error::PocNoMass);
     }
-    check_total_bounds(total)
+    check_range(Param::PocTotal, total, 0.0, 1.0, Bounds::OpenMin)
 }
 
 /// The bounds of a POC total, `[0, 1]` ([`Error::OutOfRange`] on
@@ -70,7 +70,7 @@ fn check_total(total: f32) -> Result<f32> {
 /// before the map is made, when a total of 0 is refused as a map with no
 /// mass ([`Error::PocNoMass`]).
 pub fn check_total_bounds(total: f32) -> Result<f32> {
-    check_range(Param::PocTotal, total, 0.0, 1.0, true)
+    check_range(Param::PocTotal, total, 0.0, 1.0, Bounds::Closed)
 }
 
 /// One POC value, of cell `(x, y)`: finite and non-negative, probability
@@ -90,10 +90,34 @@ pub fn check_value(x: u16, y: u16, value: f32) -> Result<f32> {
 pub fn check_components(components: &[Gaussian]) -> Result<()> {
     for (k, g) in components.iter().enumerate() {
         let k = k.min(u16::MAX as usize) as u16;
-        check_range(Param::GaussianSigma(k), g.sigma, SIGMA_MIN, SIGMA_MAX, true)?;
-        check_range(Param::GaussianWeight(k), g.weight, 0.0, WEIGHT_MAX, true)?;
-        check_range(Param::GaussianCentre(k), g.x, -CENTRE_MAX, CENTRE_MAX, true)?;
-        check_range(Param::GaussianCentre(k), g.y, -CENTRE_MAX, CENTRE_MAX, true)?;
+        check_range(
+            Param::GaussianSigma(k),
+            g.sigma,
+            SIGMA_MIN,
+            SIGMA_MAX,
+            Bounds::Closed,
+        )?;
+        check_range(
+            Param::GaussianWeight(k),
+            g.weight,
+            0.0,
+            WEIGHT_MAX,
+            Bounds::Closed,
+        )?;
+        check_range(
+            Param::GaussianCentre(k),
+            g.x,
+            -CENTRE_MAX,
+            CENTRE_MAX,
+            Bounds::Closed,
+        )?;
+        check_range(
+            Param::GaussianCentre(k),
+            g.y,
+            -CENTRE_MAX,
+            CENTRE_MAX,
+            Bounds::Closed,
+        )?;
     }
     Ok(())
 }
@@ -182,7 +206,7 @@ fn check_scale(sum: f32, total: f32) -> Result<f32> {
             value: sum,
             min: total / f32::MAX,
             max: f32::MAX,
-            inclusive: true,
+            bounds: Bounds::Closed,
         })
     }
 }

@@ -5,7 +5,7 @@
 //! planner's tables, the metrics, the C API and the CLI all call
 //! [`LinkModel::margin`] (through [`LinkModel::csi`] and friends).
 
-use crate::error::{check_range, Error, Param, Result};
+use crate::error::{check_range, Bounds, Param, Result};
 
 /// Lowest loss at the reference distance `d0`, dB, measured
 /// (`reference_loss_db`) or computed (the free-space loss).
@@ -194,11 +194,11 @@ impl LinkModel {
     /// Validates `p` and derives the constant part of the link budget.
     pub fn new(p: &RadioParams) -> Result<LinkModel> {
         const BIG: f32 = 1.0e30;
-        check_range(Param::CsiK, p.csi_k, 0.0, BIG, false)?;
-        check_range(Param::CsiEps, p.csi_eps, 0.0, 1.0e6, true)?;
+        check_range(Param::CsiK, p.csi_k, 0.0, BIG, Bounds::Open)?;
+        check_range(Param::CsiEps, p.csi_eps, 0.0, 1.0e6, Bounds::Closed)?;
         match p.mode {
             LinkMode::Distance { range_m } => {
-                check_range(Param::Range, range_m, 0.0, BIG, false)?;
+                check_range(Param::Range, range_m, 0.0, BIG, Bounds::Open)?;
                 Ok(LinkModel {
                     params: *p,
                     power_at_d0_dbm: 0.0,
@@ -206,45 +206,73 @@ impl LinkModel {
                 })
             }
             LinkMode::Radio => {
-                check_range(Param::TxPower, p.tx_power_dbm, -200.0, 200.0, true)?;
-                check_range(Param::TxGain, p.tx_gain_dbi, -100.0, 100.0, true)?;
-                check_range(Param::RxGain, p.rx_gain_dbi, -100.0, 100.0, true)?;
-                check_range(Param::Sensitivity, p.sensitivity_dbm, -300.0, 100.0, true)?;
+                check_range(
+                    Param::TxPower,
+                    p.tx_power_dbm,
+                    -200.0,
+                    200.0,
+                    Bounds::Closed,
+                )?;
+                check_range(Param::TxGain, p.tx_gain_dbi, -100.0, 100.0, Bounds::Closed)?;
+                check_range(Param::RxGain, p.rx_gain_dbi, -100.0, 100.0, Bounds::Closed)?;
+                check_range(
+                    Param::Sensitivity,
+                    p.sensitivity_dbm,
+                    -300.0,
+                    100.0,
+                    Bounds::Closed,
+                )?;
                 check_range(
                     Param::PathLossExponent,
                     p.path_loss_exponent,
                     0.0,
                     20.0,
-                    false,
+                    Bounds::Open,
                 )?;
                 check_range(
                     Param::ReferenceDistance,
                     p.reference_distance_m,
                     0.0,
                     1.0e6,
-                    false,
+                    Bounds::Open,
                 )?;
-                check_range(Param::SystemLoss, p.system_loss_db, 0.0, 300.0, true)?;
-                check_range(Param::FadeMargin, p.fade_margin_db, 0.0, 300.0, true)?;
+                check_range(
+                    Param::SystemLoss,
+                    p.system_loss_db,
+                    0.0,
+                    300.0,
+                    Bounds::Closed,
+                )?;
+                check_range(
+                    Param::FadeMargin,
+                    p.fade_margin_db,
+                    0.0,
+                    300.0,
+                    Bounds::Closed,
+                )?;
                 check_range(
                     Param::ShadowingSigma,
                     p.shadowing_sigma_db,
                     0.0,
                     100.0,
-                    true,
+                    Bounds::Closed,
                 )?;
-                if !(p.link_probability >= 0.5 && p.link_probability < 1.0) {
-                    return Err(Error::OutOfRange {
-                        what: Param::LinkProbability,
-                        value: p.link_probability,
-                        min: 0.5,
-                        max: 1.0,
-                        inclusive: false,
-                    });
-                }
+                check_range(
+                    Param::LinkProbability,
+                    p.link_probability,
+                    0.5,
+                    1.0,
+                    Bounds::OpenMax,
+                )?;
                 let pl0 = if p.reference_loss_db.is_nan() {
-                    check_range(Param::Frequency, p.frequency_hz, 0.0, 1.0e15, false)?;
-                    check_range(Param::SpeedOfLight, p.speed_of_light, 0.0, 1.0e12, false)?;
+                    check_range(Param::Frequency, p.frequency_hz, 0.0, 1.0e15, Bounds::Open)?;
+                    check_range(
+                        Param::SpeedOfLight,
+                        p.speed_of_light,
+                        0.0,
+                        1.0e12,
+                        Bounds::Open,
+                    )?;
                     // Each input is in range, but together they can put the
                     // loss anywhere, even at an infinity (lambda overflowing or
                     // `d0 / lambda` underflowing), and an infinite power at
@@ -260,7 +288,7 @@ impl LinkModel {
                         fsl,
                         REFERENCE_LOSS_MIN_DB,
                         REFERENCE_LOSS_MAX_DB,
-                        true,
+                        Bounds::Closed,
                     )?;
                     fsl
                 } else {
@@ -269,7 +297,7 @@ impl LinkModel {
                         p.reference_loss_db,
                         REFERENCE_LOSS_MIN_DB,
                         REFERENCE_LOSS_MAX_DB,
-                        true,
+                        Bounds::Closed,
                     )?;
                     p.reference_loss_db
                 };

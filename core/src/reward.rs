@@ -1,6 +1,6 @@
 //! Cooperation configuration, use cases and the cooperation reward (SPEC sections 9 and 14).
 
-use crate::error::{check_range, Param, Result};
+use crate::error::{check_range, Bounds, Param, Result};
 
 /// Ablation variant of the cooperation reward (SPEC section 9).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -190,9 +190,9 @@ impl Cooperation {
 
     /// Checks the weights and the discount (VoM parameters are checked by [`crate::vom::Vom::new`]).
     pub fn validate(&self) -> Result<()> {
-        check_range(Param::W1, self.w1, -1.0e6, 1.0e6, true)?;
-        check_range(Param::W2, self.w2, -1.0e6, 1.0e6, true)?;
-        check_range(Param::Discount, self.discount, 0.0, 100.0, true)?;
+        check_range(Param::W1, self.w1, -1.0e6, 1.0e6, Bounds::Closed)?;
+        check_range(Param::W2, self.w2, -1.0e6, 1.0e6, Bounds::Closed)?;
+        check_range(Param::Discount, self.discount, 0.0, 100.0, Bounds::Closed)?;
         Ok(())
     }
 

@@ -10,7 +10,7 @@
 //! `m = 0..=MAX_STEPS`, built once per mission.
 
 use crate::capacity::MAX_STEPS;
-use crate::error::{check_range, Error, Param, Result};
+use crate::error::{check_range, Bounds, Error, Param, Result};
 
 /// The VoM of one mission: tables of `e^(-m/(n T))` and `1 / (1 - e^(-m/(n T)))`.
 #[derive(Clone)]
@@ -38,11 +38,11 @@ impl Vom {
                 what: Param::Meetings,
                 value: 0.0,
                 min: 1.0,
-                max: u32::MAX as f32,
-                inclusive: true,
+                max: f32::INFINITY,
+                bounds: Bounds::Closed,
             });
         }
-        check_range(Param::UpdatePeriod, t_sys, 0.0, 1.0e9, false)?;
+        check_range(Param::UpdatePeriod, t_sys, 0.0, 1.0e9, Bounds::Open)?;
         let scale = n_meetings as f32 * t_sys;
         let mut v = Vom {
             n_meetings,

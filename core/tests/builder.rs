@@ -3,8 +3,8 @@
 mod common;
 use common::*;
 use nartplan_core::{
-    AgentKind, AgentSpec, Error, Item, MissionBuilder, Param, Plan, PocSource, UseCase, MAX_AGENTS,
-    MAX_AOI_VERTICES, MAX_CELLS, MAX_MEETINGS, MAX_STEPS,
+    AgentKind, AgentSpec, Bounds, Error, Item, MissionBuilder, Param, Plan, PocSource, UseCase,
+    MAX_AGENTS, MAX_AOI_VERTICES, MAX_CELLS, MAX_MEETINGS, MAX_STEPS,
 };
 
 fn with_uav(w: u16, h: u16) -> MissionBuilder<'static> {
@@ -492,7 +492,7 @@ fn gaussian_components_out_of_range_name_their_index() {
         let comps = [good, Gaussian { sigma, ..good }];
         let e = mixture(&comps).err().unwrap();
         assert!(
-            matches!(e, Error::OutOfRange { what: Param::GaussianSigma(1), min, max, inclusive: true, .. }
+            matches!(e, Error::OutOfRange { what: Param::GaussianSigma(1), min, max, bounds: Bounds::Closed, .. }
                 if min == 1e-3 && max == 1e4),
             "{sigma}: {e:?}"
         );
@@ -561,7 +561,7 @@ fn physically_absurd_sizes_are_out_of_range() {
         b.cell_m = c;
         let e = build(&b).err().unwrap();
         assert!(
-            matches!(e, Error::OutOfRange { what: Param::CellSize, min, max, inclusive: true, .. }
+            matches!(e, Error::OutOfRange { what: Param::CellSize, min, max, bounds: Bounds::Closed, .. }
                 if min == 0.01 && max == 1e5),
             "{c}: {e:?}"
         );

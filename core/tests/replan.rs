@@ -19,8 +19,8 @@ use nartplan_core::plan::{
     better, chain_candidates, plan, Chain, Outcome, PlannerConfig, Schedule,
 };
 use nartplan_core::{
-    metrics, Error, Evaluator, Knowledge, KnownVisits, LastExchange, Mission, MissionBuilder,
-    Objective, Param, Plan, RadioParams, Remainder, RestPoc, UavState, UseCase,
+    metrics, Bounds, Error, Evaluator, Knowledge, KnownVisits, LastExchange, Mission,
+    MissionBuilder, Objective, Param, Plan, RadioParams, Remainder, RestPoc, UavState, UseCase,
 };
 
 /// A short schedule so debug-mode tests stay fast: 4 levels of 150 candidates.
@@ -872,7 +872,7 @@ fn bad_inputs_get_exact_errors() {
             value,
             min,
             max,
-            inclusive: true,
+            bounds: Bounds::Closed,
         } => {
             assert!(value.is_nan());
             assert_eq!((min, max), (0.0, 2000.0));

@@ -214,7 +214,7 @@ pub(crate) fn refusal_status(r: &Refusal) -> nart_status {
 mod tests {
     use super::*;
     use nartplan_core::wire::Kind;
-    use nartplan_core::{Item, Param};
+    use nartplan_core::{Bounds, Item, Param};
 
     const INPUTS: [Input; 4] = [Input::Mission, Input::Plan, Input::Rendezvous, Input::Step];
     const CONTENTS: [Content; 4] = [
@@ -239,7 +239,7 @@ mod tests {
                 value: 2.0,
                 min: 0.0,
                 max: 1.0,
-                inclusive: true,
+                bounds: Bounds::OpenMin,
             },
             Error::EmptyGrid,
             Error::NoValidCells,

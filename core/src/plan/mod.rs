@@ -26,7 +26,7 @@ pub use group::{
 pub use replan::{replan, Rendezvous, ReplanOutcome, ReplanScratch};
 
 use crate::capacity::MAX_CHAINS;
-use crate::error::{check_range, Error, Item, Param, Result};
+use crate::error::{check_range, Bounds, Error, Item, Param, Result};
 use crate::evaluate::Objective;
 use crate::mission::Mission;
 use crate::path::Plan;
@@ -34,13 +34,14 @@ use crate::path::Plan;
 /// The simulated-annealing temperature schedule.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Schedule {
-    /// Initial temperature `T_init` (objective units).
+    /// Initial temperature `T_init` (objective units), finite and above 0.
     pub t_init: f32,
-    /// Final temperature `T_end`: the schedule ends once `T < T_end`.
+    /// Final temperature `T_end`, in `(0, T_init]`: the schedule ends once
+    /// `T < T_end`.
     pub t_end: f32,
     /// Cooling factor per level, in (0, 1).
     pub alpha: f32,
-    /// Candidates per temperature level `L_k`.
+    /// Candidates per temperature level `L_k`, at least 1.
     pub per_level: u32,
 }
 
@@ -53,34 +54,32 @@ impl Schedule {
         per_level: 2653,
     };
 
-    /// Checks the schedule makes sense.
+    /// Checks the schedule makes sense: `t_init` finite and greater than 0,
+    /// `t_end` in `(0, t_init]`, `alpha` in `(0, 1)`, `per_level` at least 1
+    /// ([`Error::OutOfRange`] naming the field).
     pub fn validate(&self) -> Result<()> {
-        if !(self.t_init > 0.0 && self.t_init.is_finite()) {
-            return Err(Error::OutOfRange {
-                what: Param::Temperature,
-                value: self.t_init,
-                min: 0.0,
-                max: f32::INFINITY,
-                inclusive: false,
-            });
-        }
-        if !(self.t_end > 0.0 && self.t_end <= self.t_init) {
-            return Err(Error::OutOfRange {
-                what: Param::Temperature,
-                value: self.t_end,
-                min: 0.0,
-                max: self.t_init,
-                inclusive: true,
-            });
-        }
-        check_range(Param::Cooling, self.alpha, 0.0, 1.0, false)?;
+        check_range(
+            Param::InitialTemperature,
+            self.t_init,
+            0.0,
+            f32::INFINITY,
+            Bounds::Open,
+        )?;
+        check_range(
+            Param::FinalTemperature,
+            self.t_end,
+            0.0,
+            self.t_init,
+            Bounds::OpenMin,
+        )?;
+        check_range(Param::Cooling, self.alpha, 0.0, 1.0, Bounds::Open)?;
         if self.per_level == 0 {
             return Err(Error::OutOfRange {
                 what: Param::CandidatesPerLevel,
                 value: 0.0,
                 min: 1.0,
-                max: u32::MAX as f32,
-                inclusive: true,
+                max: f32::INFINITY,
+                bounds: Bounds::Closed,
             });
         }
         Ok(())
@@ -140,7 +139,7 @@ impl PlannerConfig {
                 value: 0.0,
                 min: 1.0,
                 max: MAX_CHAINS as f32,
-                inclusive: true,
+                bounds: Bounds::Closed,
             });
         }
         if self.chains as usize > MAX_CHAINS {

@@ -380,7 +380,7 @@ impl MissionWire {
                         value: scale,
                         min: 0.0,
                         max: f32::MAX,
-                        inclusive: true,
+                        bounds: crate::Bounds::Closed,
                     }
                     .into());
                 }
