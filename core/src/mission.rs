@@ -1073,7 +1073,6 @@ impl Mission {
                         got: values.len(),
                     });
                 }
-                let mut sum = 0.0f32;
                 for (c, &p) in values.iter().enumerate() {
                     if !self.grid.is_valid(c as Cell) {
                         continue;
@@ -1082,11 +1081,11 @@ impl Mission {
                         let (x, y) = self.grid.xy(c as Cell);
                         return Err(Error::InvalidPoc { x, y, value: p });
                     }
-                    sum += p;
                 }
-                if sum > 1.0 + poc::TOTAL_TOLERANCE || !sum.is_finite() {
-                    return Err(Error::PocTotalAboveOne { total: sum });
-                }
+                let valid = |&(c, _): &(usize, &f32)| self.grid.is_valid(c as Cell);
+                poc::check_total_at_most_one(
+                    values.iter().enumerate().filter(valid).map(|(_, &p)| p),
+                )?;
             }
             RestPoc::Discounted(KnownVisits::Knowledge { agent, .. }) if agent >= n_agents => {
                 return Err(Error::NoSuchAgent {

@@ -4,7 +4,10 @@ use crate::capacity::MAX_CELLS;
 use crate::error::{check_range, Bounds, Error, Param, Result};
 use crate::grid::Grid;
 
-/// Tolerance on `sum POC <= 1` for rounding in f32 sums of generated maps.
+/// Tolerance on `sum POC <= 1`, for the rounding of the values of generated
+/// or rescaled maps (each value is rounded to f32: relative 6e-8). The sum
+/// itself is taken in f64 ([`check_total_at_most_one`]), so the rounding of
+/// a long f32 sum does not count against the map.
 pub const TOTAL_TOLERANCE: f32 = 1e-5;
 
 /// Smallest standard deviation of a Gaussian component, cells. Below it the
@@ -230,6 +233,26 @@ pub fn rescale_table(values: &mut [f32], sum: f32, total: Option<f32>) -> Result
     Ok(())
 }
 
+/// Checks that `values` (finite and non-negative, as [`check_value`]
+/// accepts) sum to at most `1 + TOTAL_TOLERANCE`, else
+/// [`Error::PocTotalAboveOne`] with their sum.
+///
+/// The sum is taken in f64: every f32 converts exactly and [`MAX_CELLS`]
+/// additions round by less than 1e-12 relative, so this sees the values'
+/// true total. An f32 sum would not: adding 700 or more values of a uniform
+/// map of total 1 rounds the sum above `1 + 1e-5` by itself, although the
+/// values (`1 / n` each, rounded) add up to 1 within 6e-8.
+pub fn check_total_at_most_one(values: impl Iterator<Item = f32>) -> Result<()> {
+    let total: f64 = values.map(f64::from).sum();
+    if total <= 1.0 + f64::from(TOTAL_TOLERANCE) {
+        Ok(())
+    } else {
+        Err(Error::PocTotalAboveOne {
+            total: total as f32,
+        })
+    }
+}
+
 /// Checks that every valid cell's value is finite and non-negative; values on
 /// invalid cells are set to 0. Returns the sum (not checked against 1).
 pub fn validate_values(grid: &Grid, poc: &mut [f32]) -> Result<f32> {
@@ -252,14 +275,15 @@ pub fn validate_values(grid: &Grid, poc: &mut [f32]) -> Result<f32> {
 }
 
 /// Checks a POC map (indexed by cell) as [`validate_values`] does, that it
-/// sums to at most 1 (plus [`TOTAL_TOLERANCE`]) and that it holds some mass
+/// sums to at most 1 (plus [`TOTAL_TOLERANCE`], the sum taken in f64 by
+/// [`check_total_at_most_one`]) and that it holds some mass
 /// ([`Error::PocNoMass`]: a tiny total spread over many cells can round every
-/// value to 0, a map no message could carry). Returns the sum.
+/// value to 0, a map no message could carry). Returns the sum in f32 (the
+/// values added in cell order, as the planner adds them).
 pub fn validate(grid: &Grid, poc: &mut [f32]) -> Result<f32> {
     let sum = validate_values(grid, poc)?;
-    if sum > 1.0 + TOTAL_TOLERANCE || !sum.is_finite() {
-        return Err(Error::PocTotalAboveOne { total: sum });
-    }
+    // `validate_values` set the invalid cells to 0.
+    check_total_at_most_one(poc.iter().take(grid.len()).copied())?;
     if sum <= 0.0 {
         return Err(Error::PocNoMass);
     }
