@@ -192,6 +192,19 @@ pub enum Error {
         /// Which of the bounds are themselves allowed.
         bounds: Bounds,
     },
+    /// An annealing schedule that needs more temperature levels than
+    /// [`crate::plan::MAX_LEVELS`]: `t_init * alpha^k` (computed by repeated
+    /// multiplication in f32) is still at least `t_end` after `limit` levels.
+    ScheduleTooLong {
+        /// The initial temperature `T_init`.
+        t_init: f32,
+        /// The final temperature `T_end`.
+        t_end: f32,
+        /// The cooling factor `alpha`.
+        alpha: f32,
+        /// The most levels a schedule may have ([`crate::plan::MAX_LEVELS`]).
+        limit: u32,
+    },
     /// The grid has no cells.
     EmptyGrid,
     /// The grid has no valid cell.
@@ -517,6 +530,13 @@ impl fmt::Display for Error {
                 write!(f, "{what} = {} is out of range: must be ", Value(value, int))?;
                 write_range(f, min, max, bounds, int)
             }
+            Error::ScheduleTooLong { t_init, t_end, alpha, limit } => write!(
+                f,
+                "the schedule (t_init = {}, t_end = {}, alpha = {}) needs more than {limit} temperature levels, the most supported: t_init * alpha^k stays >= t_end; lower alpha or raise t_end",
+                Num(t_init),
+                Num(t_end),
+                Num(alpha)
+            ),
             Error::EmptyGrid => f.write_str("the grid has no cells (width or height is 0)"),
             Error::NoValidCells => f.write_str("the grid has no valid cell"),
             Error::CellCountMismatch { expected, got } => write!(

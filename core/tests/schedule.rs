@@ -9,8 +9,8 @@ use common::build;
 use nartplan_core::plan::anneal::{
     chain_candidates, level_of, level_start, temperature_scale, Chain, State,
 };
-use nartplan_core::plan::{plan, Outcome, PlannerConfig, Schedule};
-use nartplan_core::{Mission, MissionBuilder, Plan, UseCase};
+use nartplan_core::plan::{plan, Outcome, PlannerConfig, Schedule, MAX_LEVELS};
+use nartplan_core::{Error, Mission, MissionBuilder, Plan, UseCase};
 
 fn env_a() -> Box<Mission> {
     let mut b = MissionBuilder::new(16, 16, 200.0);
@@ -339,4 +339,91 @@ fn a_budgeted_chain_runs_its_temperatures_scaled_to_the_mission() {
         ..PlannerConfig::default()
     };
     assert_eq!(walk_levels(&m, &cfg, 1.0), 150);
+}
+
+/// `T_init * alpha^k` by repeated multiplication in f32 (SPEC 11), `k` times.
+fn cooled(t_init: f32, alpha: f32, k: u32) -> f32 {
+    (0..k).fold(t_init, |t, _| t * alpha)
+}
+
+/// A schedule that needs more than `MAX_LEVELS` levels is an error naming
+/// its temperatures, alpha and the cap, not a schedule cut short; `levels`
+/// stays total (no panic, at most the cap).
+#[test]
+fn a_schedule_longer_than_the_cap_is_refused() {
+    // alpha = 0.999999 with the paper's temperatures: ln(2.11e-5 / 1.83e-3)
+    // / ln(0.999999) = 4.46 million levels.
+    let long = Schedule {
+        alpha: 0.999_999,
+        ..Schedule::PAPER
+    };
+    let e = long.validate().unwrap_err();
+    assert_eq!(
+        e,
+        Error::ScheduleTooLong {
+            t_init: 1.83e-3,
+            t_end: 2.11e-5,
+            alpha: 0.999_999,
+            limit: 1_000_000
+        }
+    );
+    let text = e.to_string();
+    for part in [
+        "t_init = 0.00183",
+        "t_end = 2.11e-5",
+        "alpha = 0.999999",
+        "more than 1000000 temperature levels",
+    ] {
+        assert!(text.contains(part), "{text:?} lacks {part:?}");
+    }
+    assert_eq!(long.levels(), MAX_LEVELS);
+    let cfg = PlannerConfig {
+        schedule: long,
+        ..PlannerConfig::default()
+    };
+    assert_eq!(cfg.validate(), Err(e));
+
+    // The largest alpha below 1 (1 - 2^-24): the product can stall in f32;
+    // refused all the same, and `levels` ends.
+    let stalled = Schedule {
+        t_init: 1.0,
+        t_end: 0.25,
+        alpha: 1.0 - 2f32.powi(-24),
+        per_level: 1,
+    };
+    assert!(matches!(
+        stalled.validate(),
+        Err(Error::ScheduleTooLong { .. })
+    ));
+    assert_eq!(stalled.levels(), MAX_LEVELS);
+}
+
+/// The cap is exact: with `T_end` the temperature after `MAX_LEVELS - 1`
+/// coolings the schedule has `MAX_LEVELS` levels and is accepted; with
+/// `T_end` the one after `MAX_LEVELS` coolings it would need one more.
+#[test]
+fn a_schedule_of_exactly_the_cap_is_accepted() {
+    let alpha = 0.99999f32;
+    let last = cooled(1.0, alpha, MAX_LEVELS - 1);
+    let next = last * alpha;
+    assert!(next < last && next > 0.0, "{last} {next}");
+    let at_cap = Schedule {
+        t_init: 1.0,
+        t_end: last,
+        alpha,
+        per_level: 1,
+    };
+    assert_eq!(at_cap.validate(), Ok(()));
+    assert_eq!(at_cap.levels(), MAX_LEVELS);
+    let over = Schedule {
+        t_end: next,
+        ..at_cap
+    };
+    assert!(matches!(
+        over.validate(),
+        Err(Error::ScheduleTooLong {
+            limit: 1_000_000,
+            ..
+        })
+    ));
 }

@@ -68,7 +68,7 @@ pub(crate) fn core_status(e: &Error, input: Input) -> nart_status {
     }
     match e {
         Error::CapacityExceeded { .. } => NART_CAPACITY_EXCEEDED,
-        Error::OutOfRange { .. } => NART_OUT_OF_RANGE,
+        Error::OutOfRange { .. } | Error::ScheduleTooLong { .. } => NART_OUT_OF_RANGE,
         Error::EmptyGrid
         | Error::NoValidCells
         | Error::WrongAgentKind { .. }
@@ -227,7 +227,7 @@ mod tests {
     /// One value of every variant of the core's `Error` (30 today). `expected`
     /// names every variant; `Error` is `#[non_exhaustive]`, so a variant the
     /// core adds later compiles, and must be added here and there.
-    fn all_core_errors() -> [Error; 35] {
+    fn all_core_errors() -> [Error; 36] {
         [
             Error::CapacityExceeded {
                 what: Item::Agents,
@@ -240,6 +240,12 @@ mod tests {
                 min: 0.0,
                 max: 1.0,
                 bounds: Bounds::OpenMin,
+            },
+            Error::ScheduleTooLong {
+                t_init: 1.83e-3,
+                t_end: 2.11e-5,
+                alpha: 0.999_999,
+                limit: 1_000_000,
             },
             Error::EmptyGrid,
             Error::NoValidCells,
@@ -345,6 +351,7 @@ mod tests {
         match e {
             Error::CapacityExceeded { .. } => [NART_CAPACITY_EXCEEDED; 4],
             Error::OutOfRange { .. } => [R, P, R, R],
+            Error::ScheduleTooLong { .. } => [R, P, R, R],
             Error::EmptyGrid => [M, P, M, M],
             Error::NoValidCells => [M, P, M, M],
             Error::CellCountMismatch { .. } => [A, P, A, A],

@@ -31,13 +31,17 @@ use crate::evaluate::Objective;
 use crate::mission::Mission;
 use crate::path::Plan;
 
+/// The most temperature levels a [`Schedule`] may have (one million:
+/// the paper's schedule has 95).
+pub const MAX_LEVELS: u32 = 1_000_000;
+
 /// The simulated-annealing temperature schedule.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Schedule {
     /// Initial temperature `T_init` (objective units), finite and above 0.
     pub t_init: f32,
     /// Final temperature `T_end`, in `(0, T_init]`: the schedule ends once
-    /// `T < T_end`.
+    /// `T < T_end`, after at most [`MAX_LEVELS`] levels.
     pub t_end: f32,
     /// Cooling factor per level, in (0, 1).
     pub alpha: f32,
@@ -56,7 +60,11 @@ impl Schedule {
 
     /// Checks the schedule makes sense: `t_init` finite and greater than 0,
     /// `t_end` in `(0, t_init]`, `alpha` in `(0, 1)`, `per_level` at least 1
-    /// ([`Error::OutOfRange`] naming the field).
+    /// ([`Error::OutOfRange`] naming the field), and at most [`MAX_LEVELS`]
+    /// temperature levels ([`Error::ScheduleTooLong`]: with `alpha` close
+    /// to 1 the temperature falls so slowly that it would still be above
+    /// `t_end` after the cap, e.g. `alpha = 0.999999` with the paper's
+    /// temperatures needs about 4.5 million levels).
     pub fn validate(&self) -> Result<()> {
         check_range(
             Param::InitialTemperature,
@@ -82,18 +90,38 @@ impl Schedule {
                 bounds: Bounds::Closed,
             });
         }
+        if self.count_levels().is_none() {
+            return Err(Error::ScheduleTooLong {
+                t_init: self.t_init,
+                t_end: self.t_end,
+                alpha: self.alpha,
+                limit: MAX_LEVELS,
+            });
+        }
         Ok(())
     }
 
-    /// Number of temperature levels: `T_init * alpha^k >= T_end`, computed by repeated multiplication.
+    /// Number of temperature levels: `T_init * alpha^k >= T_end`, computed
+    /// by repeated multiplication in f32. Total for any schedule: it counts
+    /// at most [`MAX_LEVELS`] (a schedule that needs more is refused by
+    /// [`Schedule::validate`]).
     pub fn levels(&self) -> u32 {
+        self.count_levels().unwrap_or(MAX_LEVELS)
+    }
+
+    /// The levels `levels` counts, or `None` when the temperature is still
+    /// at least `T_end` after [`MAX_LEVELS`] of them (NaN never is).
+    fn count_levels(&self) -> Option<u32> {
         let mut t = self.t_init;
         let mut n = 0u32;
-        while t >= self.t_end && n < 1_000_000 {
+        while t >= self.t_end {
+            if n == MAX_LEVELS {
+                return None;
+            }
             n += 1;
             t *= self.alpha;
         }
-        n
+        Some(n)
     }
 
     /// Candidates of the whole schedule for one chain.

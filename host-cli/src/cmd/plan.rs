@@ -55,16 +55,18 @@ pub struct SearchArgs {
 /// each one not given is the paper's (SPEC 11).
 #[derive(Args, Debug, Clone, Default)]
 pub struct ScheduleArgs {
-    /// Initial temperature T_init (default: the paper's 1.83e-3).
+    /// Initial temperature T_init, finite and above 0 (default: the paper's 1.83e-3).
     #[arg(long, value_name = "T")]
     pub t_init: Option<f32>,
-    /// Final temperature T_end (default: the paper's 2.11e-5).
+    /// Final temperature T_end, in (0, T_init] (default: the paper's 2.11e-5).
     #[arg(long, value_name = "T")]
     pub t_end: Option<f32>,
-    /// Cooling factor per level (default: the paper's 0.954).
+    /// Cooling factor per level, in (0, 1) (default: the paper's 0.954); the
+    /// schedule may have at most 1,000,000 levels (T_init * alpha^k >= T_end),
+    /// so an alpha close to 1 needs a higher T_end.
     #[arg(long)]
     pub alpha: Option<f32>,
-    /// Candidates per temperature level L_k (default: 2653).
+    /// Candidates per temperature level L_k, at least 1 (default: 2653).
     #[arg(long, value_name = "L")]
     pub per_level: Option<u32>,
 }
