@@ -324,14 +324,30 @@ impl<'a> MissionBuilder<'a> {
             cell: None,
         })
     }
-    /// Appends an AoI vertex `(x, y)`.
+    /// Appends an AoI vertex `(x, y)`. With [`MAX_AOI_VERTICES`] already
+    /// held, [`Error::CapacityExceeded`] counting the vertices held and this
+    /// one (to add a list and have the error count the whole list, use
+    /// [`MissionBuilder::aoi_vertices`]).
     pub fn aoi_vertex(&mut self, x: i32, y: i32) -> Result<&mut Self> {
-        let n = self.aoi.len();
-        self.aoi.push((x, y)).map_err(|_| Error::CapacityExceeded {
-            what: Item::AoiVertices,
-            limit: MAX_AOI_VERTICES,
-            requested: n + 1,
-        })?;
+        self.aoi_vertices(&[(x, y)])
+    }
+
+    /// Appends the AoI vertices `vertices` `(x, y)` in order; when they do
+    /// not all fit, none is added and [`Error::CapacityExceeded`] counts the
+    /// vertices held and all of those given.
+    pub fn aoi_vertices(&mut self, vertices: &[(i32, i32)]) -> Result<&mut Self> {
+        let requested = self.aoi.len().saturating_add(vertices.len());
+        if requested > MAX_AOI_VERTICES {
+            return Err(Error::CapacityExceeded {
+                what: Item::AoiVertices,
+                limit: MAX_AOI_VERTICES,
+                requested,
+            });
+        }
+        for &v in vertices {
+            // Fits: checked above.
+            let _ = self.aoi.push(v);
+        }
         Ok(self)
     }
 

@@ -190,6 +190,36 @@ fn capacities() {
             requested: 17
         })
     );
+    // A list of 100 vertices: the error counts the 100 given, and none is added.
+    let mut b = with_uav(3, 3);
+    let hundred: Vec<(i32, i32)> = (0..100).map(|k| (k % 3, k / 3 % 3)).collect();
+    let e = b.aoi_vertices(&hundred).err().unwrap();
+    assert_eq!(
+        e,
+        Error::CapacityExceeded {
+            what: Item::AoiVertices,
+            limit: MAX_AOI_VERTICES,
+            requested: 100
+        }
+    );
+    assert_eq!(
+        e.to_string(),
+        "capacity exceeded: 100 AoI vertices requested, at most 16 supported"
+    );
+    assert!(b.aoi.is_empty());
+    // Held vertices count too: 10 held and 10 more given are 20.
+    b.aoi_vertices(&hundred[..10]).unwrap();
+    assert_eq!(
+        b.aoi_vertices(&hundred[10..20]).err(),
+        Some(Error::CapacityExceeded {
+            what: Item::AoiVertices,
+            limit: MAX_AOI_VERTICES,
+            requested: 20
+        })
+    );
+    assert_eq!(&b.aoi[..], &hundred[..10]);
+    b.aoi_vertices(&hundred[10..16]).unwrap();
+    assert_eq!(&b.aoi[..], &hundred[..16]);
 
     let mut b = with_uav(3, 3);
     b.cooperation = UseCase::BaselineC.cooperation();

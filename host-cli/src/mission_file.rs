@@ -332,9 +332,8 @@ impl MissionSpec {
         b.radio = self.radio;
         b.cooperation = self.cooperation;
         b.geo = self.geo;
-        for &(x, y) in &self.aoi {
-            b.aoi_vertex(x, y).map_err(|e| anyhow!("grid.aoi: {e}"))?;
-        }
+        b.aoi_vertices(&self.aoi)
+            .map_err(|e| anyhow!("grid.aoi: {e}"))?;
         for (i, a) in self.agents.iter().enumerate() {
             if b.agents.push(*a).is_err() {
                 bail!(
