@@ -12,7 +12,7 @@ use crate::capacity::{
 };
 use crate::detection::Sensor;
 use crate::energy::{self, first_bad_step, nominal_moves, EnergyModel, MoveCosts};
-use crate::error::{check_range, Error, Item, Param, Result};
+use crate::error::{check_range, Bounds, Error, Item, Param, Result};
 use crate::geo::{GeoFrame, StoredFrame};
 use crate::grid::{Cell, Grid};
 use crate::knowledge::Knowledge;
@@ -324,14 +324,30 @@ impl<'a> MissionBuilder<'a> {
             cell: None,
         })
     }
-    /// Appends an AoI vertex `(x, y)`.
+    /// Appends an AoI vertex `(x, y)`. With [`MAX_AOI_VERTICES`] already
+    /// held, [`Error::CapacityExceeded`] counting the vertices held and this
+    /// one (to add a list and have the error count the whole list, use
+    /// [`MissionBuilder::aoi_vertices`]).
     pub fn aoi_vertex(&mut self, x: i32, y: i32) -> Result<&mut Self> {
-        let n = self.aoi.len();
-        self.aoi.push((x, y)).map_err(|_| Error::CapacityExceeded {
-            what: Item::AoiVertices,
-            limit: MAX_AOI_VERTICES,
-            requested: n + 1,
-        })?;
+        self.aoi_vertices(&[(x, y)])
+    }
+
+    /// Appends the AoI vertices `vertices` `(x, y)` in order; when they do
+    /// not all fit, none is added and [`Error::CapacityExceeded`] counts the
+    /// vertices held and all of those given.
+    pub fn aoi_vertices(&mut self, vertices: &[(i32, i32)]) -> Result<&mut Self> {
+        let requested = self.aoi.len().saturating_add(vertices.len());
+        if requested > MAX_AOI_VERTICES {
+            return Err(Error::CapacityExceeded {
+                what: Item::AoiVertices,
+                limit: MAX_AOI_VERTICES,
+                requested,
+            });
+        }
+        for &v in vertices {
+            // Fits: checked above.
+            let _ = self.aoi.push(v);
+        }
         Ok(self)
     }
 
@@ -345,7 +361,7 @@ impl<'a> MissionBuilder<'a> {
             self.altitude_step_m,
             0.0,
             ALTITUDE_STEP_MAX_M,
-            true,
+            Bounds::Closed,
         )?;
         let sensor = Sensor::new(self.pod)?;
         self.energy.validate()?;
@@ -1042,7 +1058,7 @@ impl Mission {
                 st.energy,
                 0.0,
                 self.uav_budget(u),
-                true,
+                Bounds::Closed,
             )?;
         }
         if flying == 0 {
@@ -1073,7 +1089,6 @@ impl Mission {
                         got: values.len(),
                     });
                 }
-                let mut sum = 0.0f32;
                 for (c, &p) in values.iter().enumerate() {
                     if !self.grid.is_valid(c as Cell) {
                         continue;
@@ -1082,11 +1097,11 @@ impl Mission {
                         let (x, y) = self.grid.xy(c as Cell);
                         return Err(Error::InvalidPoc { x, y, value: p });
                     }
-                    sum += p;
                 }
-                if sum > 1.0 + poc::TOTAL_TOLERANCE || !sum.is_finite() {
-                    return Err(Error::PocTotalAboveOne { total: sum });
-                }
+                let valid = |&(c, _): &(usize, &f32)| self.grid.is_valid(c as Cell);
+                poc::check_total_at_most_one(
+                    values.iter().enumerate().filter(valid).map(|(_, &p)| p),
+                )?;
             }
             RestPoc::Discounted(KnownVisits::Knowledge { agent, .. }) if agent >= n_agents => {
                 return Err(Error::NoSuchAgent {

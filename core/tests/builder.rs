@@ -3,8 +3,8 @@
 mod common;
 use common::*;
 use nartplan_core::{
-    AgentKind, AgentSpec, Error, Item, MissionBuilder, Param, Plan, PocSource, UseCase, MAX_AGENTS,
-    MAX_AOI_VERTICES, MAX_CELLS, MAX_MEETINGS, MAX_STEPS,
+    AgentKind, AgentSpec, Bounds, Error, Item, MissionBuilder, Param, Plan, PocSource, UseCase,
+    MAX_AGENTS, MAX_AOI_VERTICES, MAX_CELLS, MAX_MEETINGS, MAX_STEPS,
 };
 
 fn with_uav(w: u16, h: u16) -> MissionBuilder<'static> {
@@ -190,6 +190,36 @@ fn capacities() {
             requested: 17
         })
     );
+    // A list of 100 vertices: the error counts the 100 given, and none is added.
+    let mut b = with_uav(3, 3);
+    let hundred: Vec<(i32, i32)> = (0..100).map(|k| (k % 3, k / 3 % 3)).collect();
+    let e = b.aoi_vertices(&hundred).err().unwrap();
+    assert_eq!(
+        e,
+        Error::CapacityExceeded {
+            what: Item::AoiVertices,
+            limit: MAX_AOI_VERTICES,
+            requested: 100
+        }
+    );
+    assert_eq!(
+        e.to_string(),
+        "capacity exceeded: 100 AoI vertices requested, at most 16 supported"
+    );
+    assert!(b.aoi.is_empty());
+    // Held vertices count too: 10 held and 10 more given are 20.
+    b.aoi_vertices(&hundred[..10]).unwrap();
+    assert_eq!(
+        b.aoi_vertices(&hundred[10..20]).err(),
+        Some(Error::CapacityExceeded {
+            what: Item::AoiVertices,
+            limit: MAX_AOI_VERTICES,
+            requested: 20
+        })
+    );
+    assert_eq!(&b.aoi[..], &hundred[..10]);
+    b.aoi_vertices(&hundred[10..16]).unwrap();
+    assert_eq!(&b.aoi[..], &hundred[..16]);
 
     let mut b = with_uav(3, 3);
     b.cooperation = UseCase::BaselineC.cooperation();
@@ -492,7 +522,7 @@ fn gaussian_components_out_of_range_name_their_index() {
         let comps = [good, Gaussian { sigma, ..good }];
         let e = mixture(&comps).err().unwrap();
         assert!(
-            matches!(e, Error::OutOfRange { what: Param::GaussianSigma(1), min, max, inclusive: true, .. }
+            matches!(e, Error::OutOfRange { what: Param::GaussianSigma(1), min, max, bounds: Bounds::Closed, .. }
                 if min == 1e-3 && max == 1e4),
             "{sigma}: {e:?}"
         );
@@ -561,7 +591,7 @@ fn physically_absurd_sizes_are_out_of_range() {
         b.cell_m = c;
         let e = build(&b).err().unwrap();
         assert!(
-            matches!(e, Error::OutOfRange { what: Param::CellSize, min, max, inclusive: true, .. }
+            matches!(e, Error::OutOfRange { what: Param::CellSize, min, max, bounds: Bounds::Closed, .. }
                 if min == 0.01 && max == 1e5),
             "{c}: {e:?}"
         );

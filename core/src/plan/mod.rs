@@ -26,21 +26,26 @@ pub use group::{
 pub use replan::{replan, Rendezvous, ReplanOutcome, ReplanScratch};
 
 use crate::capacity::MAX_CHAINS;
-use crate::error::{check_range, Error, Item, Param, Result};
+use crate::error::{check_range, Bounds, Error, Item, Param, Result};
 use crate::evaluate::Objective;
 use crate::mission::Mission;
 use crate::path::Plan;
 
+/// The most temperature levels a [`Schedule`] may have (one million:
+/// the paper's schedule has 95).
+pub const MAX_LEVELS: u32 = 1_000_000;
+
 /// The simulated-annealing temperature schedule.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Schedule {
-    /// Initial temperature `T_init` (objective units).
+    /// Initial temperature `T_init` (objective units), finite and above 0.
     pub t_init: f32,
-    /// Final temperature `T_end`: the schedule ends once `T < T_end`.
+    /// Final temperature `T_end`, in `(0, T_init]`: the schedule ends once
+    /// `T < T_end`, after at most [`MAX_LEVELS`] levels.
     pub t_end: f32,
     /// Cooling factor per level, in (0, 1).
     pub alpha: f32,
-    /// Candidates per temperature level `L_k`.
+    /// Candidates per temperature level `L_k`, at least 1.
     pub per_level: u32,
 }
 
@@ -53,48 +58,70 @@ impl Schedule {
         per_level: 2653,
     };
 
-    /// Checks the schedule makes sense.
+    /// Checks the schedule makes sense: `t_init` finite and greater than 0,
+    /// `t_end` in `(0, t_init]`, `alpha` in `(0, 1)`, `per_level` at least 1
+    /// ([`Error::OutOfRange`] naming the field), and at most [`MAX_LEVELS`]
+    /// temperature levels ([`Error::ScheduleTooLong`]: with `alpha` close
+    /// to 1 the temperature falls so slowly that it would still be above
+    /// `t_end` after the cap, e.g. `alpha = 0.999999` with the paper's
+    /// temperatures needs about 4.5 million levels).
     pub fn validate(&self) -> Result<()> {
-        if !(self.t_init > 0.0 && self.t_init.is_finite()) {
-            return Err(Error::OutOfRange {
-                what: Param::Temperature,
-                value: self.t_init,
-                min: 0.0,
-                max: f32::INFINITY,
-                inclusive: false,
-            });
-        }
-        if !(self.t_end > 0.0 && self.t_end <= self.t_init) {
-            return Err(Error::OutOfRange {
-                what: Param::Temperature,
-                value: self.t_end,
-                min: 0.0,
-                max: self.t_init,
-                inclusive: true,
-            });
-        }
-        check_range(Param::Cooling, self.alpha, 0.0, 1.0, false)?;
+        check_range(
+            Param::InitialTemperature,
+            self.t_init,
+            0.0,
+            f32::INFINITY,
+            Bounds::Open,
+        )?;
+        check_range(
+            Param::FinalTemperature,
+            self.t_end,
+            0.0,
+            self.t_init,
+            Bounds::OpenMin,
+        )?;
+        check_range(Param::Cooling, self.alpha, 0.0, 1.0, Bounds::Open)?;
         if self.per_level == 0 {
             return Err(Error::OutOfRange {
                 what: Param::CandidatesPerLevel,
                 value: 0.0,
                 min: 1.0,
-                max: u32::MAX as f32,
-                inclusive: true,
+                max: f32::INFINITY,
+                bounds: Bounds::Closed,
+            });
+        }
+        if self.count_levels().is_none() {
+            return Err(Error::ScheduleTooLong {
+                t_init: self.t_init,
+                t_end: self.t_end,
+                alpha: self.alpha,
+                limit: MAX_LEVELS,
             });
         }
         Ok(())
     }
 
-    /// Number of temperature levels: `T_init * alpha^k >= T_end`, computed by repeated multiplication.
+    /// Number of temperature levels: `T_init * alpha^k >= T_end`, computed
+    /// by repeated multiplication in f32. Total for any schedule: it counts
+    /// at most [`MAX_LEVELS`] (a schedule that needs more is refused by
+    /// [`Schedule::validate`]).
     pub fn levels(&self) -> u32 {
+        self.count_levels().unwrap_or(MAX_LEVELS)
+    }
+
+    /// The levels `levels` counts, or `None` when the temperature is still
+    /// at least `T_end` after [`MAX_LEVELS`] of them (NaN never is).
+    fn count_levels(&self) -> Option<u32> {
         let mut t = self.t_init;
         let mut n = 0u32;
-        while t >= self.t_end && n < 1_000_000 {
+        while t >= self.t_end {
+            if n == MAX_LEVELS {
+                return None;
+            }
             n += 1;
             t *= self.alpha;
         }
-        n
+        Some(n)
     }
 
     /// Candidates of the whole schedule for one chain.
@@ -140,7 +167,7 @@ impl PlannerConfig {
                 value: 0.0,
                 min: 1.0,
                 max: MAX_CHAINS as f32,
-                inclusive: true,
+                bounds: Bounds::Closed,
             });
         }
         if self.chains as usize > MAX_CHAINS {
