@@ -161,6 +161,12 @@
 #define NART_MAX_CHAINS 4096
 
 /**
+ * Most temperature levels of a schedule (`nart_schedule`), in both
+ * capacity sets: a schedule that needs more is `NART_OUT_OF_RANGE`.
+ */
+#define NART_MAX_LEVELS 1000000
+
+/**
  * Bytes of the longest message `nart_planner_last_error` returns, NUL included.
  */
 #define NART_ERROR_CAPACITY 256
@@ -584,15 +590,19 @@ typedef struct nart_mission_config {
  */
 typedef struct nart_schedule {
     /**
-     * Initial temperature `T_init`, objective units (default 1.83e-3).
+     * Initial temperature `T_init`, objective units, finite and > 0
+     * (default 1.83e-3).
      */
     float t_init;
     /**
-     * Final temperature `T_end` (default 2.11e-5).
+     * Final temperature `T_end`, in (0, `t_init`] (default 2.11e-5).
      */
     float t_end;
     /**
-     * Cooling factor per level, in (0, 1) (default 0.954).
+     * Cooling factor per level, in (0, 1) (default 0.954). The schedule
+     * runs from `t_init` down to below `t_end` in at most
+     * `NART_MAX_LEVELS` levels: a longer one (`alpha` too close to 1 for
+     * the two temperatures) is `NART_OUT_OF_RANGE`.
      */
     float alpha;
     /**

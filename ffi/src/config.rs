@@ -170,11 +170,15 @@ pub struct nart_mission_config {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct nart_schedule {
-    /// Initial temperature `T_init`, objective units (default 1.83e-3).
+    /// Initial temperature `T_init`, objective units, finite and > 0
+    /// (default 1.83e-3).
     pub t_init: f32,
-    /// Final temperature `T_end` (default 2.11e-5).
+    /// Final temperature `T_end`, in (0, `t_init`] (default 2.11e-5).
     pub t_end: f32,
-    /// Cooling factor per level, in (0, 1) (default 0.954).
+    /// Cooling factor per level, in (0, 1) (default 0.954). The schedule
+    /// runs from `t_init` down to below `t_end` in at most
+    /// `NART_MAX_LEVELS` levels: a longer one (`alpha` too close to 1 for
+    /// the two temperatures) is `NART_OUT_OF_RANGE`.
     pub alpha: f32,
     /// Candidates per temperature level `L_k` (default 2653).
     pub per_level: u32,

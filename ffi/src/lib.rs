@@ -103,6 +103,9 @@ pub const NART_MAX_GAUSSIANS: usize = 8;
 /// Most annealing chains of one planning run (`nart_plan_config.chains`),
 /// in both capacity sets: more is `NART_CAPACITY_EXCEEDED`.
 pub const NART_MAX_CHAINS: usize = 4096;
+/// Most temperature levels of a schedule (`nart_schedule`), in both
+/// capacity sets: a schedule that needs more is `NART_OUT_OF_RANGE`.
+pub const NART_MAX_LEVELS: u32 = 1_000_000;
 /// Bytes of the longest message `nart_planner_last_error` returns, NUL included.
 pub const NART_ERROR_CAPACITY: usize = 256;
 
@@ -117,6 +120,7 @@ const _: () = {
     assert!(NART_MAX_MOBILE_ENTITIES == c::MAX_MOBILE_ENTITIES);
     assert!(NART_MAX_MEETINGS == c::MAX_MEETINGS);
     assert!(NART_MAX_CHAINS == c::MAX_CHAINS);
+    assert!(NART_MAX_LEVELS == c::plan::MAX_LEVELS);
     assert!(NART_VERSION_MAJOR == parse_u32(env!("CARGO_PKG_VERSION_MAJOR")));
     assert!(NART_VERSION_MINOR == parse_u32(env!("CARGO_PKG_VERSION_MINOR")));
     assert!(NART_VERSION_PATCH == parse_u32(env!("CARGO_PKG_VERSION_PATCH")));

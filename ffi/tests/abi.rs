@@ -87,6 +87,8 @@ fn capacity_macros_match_the_core() {
         ("NART_MAX_MEETINGS", nartplan_core::MAX_MEETINGS),
         // The chains of one run: the same in both capacity sets.
         ("NART_MAX_CHAINS", nartplan_core::MAX_CHAINS),
+        // The levels of one schedule: the same in both capacity sets.
+        ("NART_MAX_LEVELS", nartplan_core::plan::MAX_LEVELS as usize),
         ("NART_PLANNER_SIZE_MAX", NART_PLANNER_SIZE_MAX),
         ("NART_PLANNER_ALIGN_MAX", NART_PLANNER_ALIGN_MAX),
         ("NART_REPLAN_SCRATCH_SIZE_MAX", NART_REPLAN_SCRATCH_SIZE_MAX),
