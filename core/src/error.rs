@@ -680,9 +680,14 @@ struct Value(f32, bool);
 impl fmt::Display for Value {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let Value(x, int) = *self;
-        // Every whole f32 of magnitude below 2^63 converts exactly.
-        if int && x.is_finite() && x.abs() < 9.2e18 && (x as i64) as f32 == x {
-            write!(f, "{}", x as i64)
+        // A whole f32 in the range of `u32` (or, negative, of `i32`)
+        // converts exactly; those two printers are linked anyway, a 64-bit
+        // one would add 0.3 KB of flash on the M4 for counts no capacity
+        // reaches.
+        if int && (0.0..4_294_967_296.0).contains(&x) && (x as u32) as f32 == x {
+            write!(f, "{}", x as u32)
+        } else if int && (-2_147_483_648.0..0.0).contains(&x) && (x as i32) as f32 == x {
+            write!(f, "{}", x as i32)
         } else {
             Num(x).fmt(f)
         }
@@ -973,6 +978,18 @@ mod tests {
         assert_eq!(
             out_of_range(Param::Chains, 0.5, 1.0, 4096.0, Bounds::Closed),
             "chains = 0.5 is out of range: must be in [1, 4096]"
+        );
+        // Negative, and the largest u32 range: whole values from -2^31 to
+        // 2^32 - 256 (the last f32 below 2^32) print as integers; below
+        // -2^31 or from 2^32 on (5e9) they take the 6-digit printer (no
+        // capacity or range of the mission reaches them).
+        assert_eq!(
+            out_of_range(Param::Chains, -3.0, 1.0, 4_294_967_040.0, Bounds::Closed),
+            "chains = -3 is out of range: must be in [1, 4294967040]"
+        );
+        assert_eq!(
+            out_of_range(Param::Chains, 5e9, 1.0, 4096.0, Bounds::Closed),
+            "chains = 5e9 is out of range: must be in [1, 4096]"
         );
     }
 

@@ -235,21 +235,32 @@ pub fn rescale_table(values: &mut [f32], sum: f32, total: Option<f32>) -> Result
 
 /// Checks that `values` (finite and non-negative, as [`check_value`]
 /// accepts) sum to at most `1 + TOTAL_TOLERANCE`, else
-/// [`Error::PocTotalAboveOne`] with their sum.
+/// [`Error::PocTotalAboveOne`] with their sum (in f32, for the message).
 ///
-/// The sum is taken in f64: every f32 converts exactly and [`MAX_CELLS`]
-/// additions round by less than 1e-12 relative, so this sees the values'
-/// true total. An f32 sum would not: adding 700 or more values of a uniform
-/// map of total 1 rounds the sum above `1 + 1e-5` by itself, although the
-/// values (`1 / n` each, rounded) add up to 1 within 6e-8.
+/// The check sees the values' true total, not the rounding of a long f32
+/// sum: adding 700 or more values of a uniform map of total 1 in f32 rounds
+/// the sum above `1 + 1e-5` by itself, although the values (`1 / n` each,
+/// rounded) add up to 1 within 6e-8. Each value is taken in fixed point, in
+/// units of 2^-40 (the product by 2^40 is exact in f32; the conversion cuts
+/// less than one unit), and the units are added in a `u64`: exact, and
+/// [`MAX_CELLS`] cuts move the total by less than 4e-9, far below the
+/// tolerance. (Integers rather than f64: a Cortex-M4 has no double-precision
+/// unit, and its software f64 addition would cost the library 0.9 KB.)
 pub fn check_total_at_most_one(values: impl Iterator<Item = f32>) -> Result<()> {
-    let total: f64 = values.map(f64::from).sum();
-    if total <= 1.0 + f64::from(TOTAL_TOLERANCE) {
+    /// 2^40: one unit of the fixed-point sum is 2^-40.
+    const UNIT: f32 = (1u64 << 40) as f32;
+    // `1 + TOTAL_TOLERANCE` in units (exact: a product by a power of two).
+    let limit = ((1.0 + TOTAL_TOLERANCE) * UNIT) as u64;
+    let (mut units, mut sum) = (0u64, 0.0f32);
+    for v in values {
+        // A value far above 1 saturates the conversion and the sum: refused.
+        units = units.saturating_add((v * UNIT) as u64);
+        sum += v;
+    }
+    if units <= limit {
         Ok(())
     } else {
-        Err(Error::PocTotalAboveOne {
-            total: total as f32,
-        })
+        Err(Error::PocTotalAboveOne { total: sum })
     }
 }
 
