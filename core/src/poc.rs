@@ -6,8 +6,9 @@ use crate::grid::Grid;
 
 /// Tolerance on `sum POC <= 1`, for the rounding of the values of generated
 /// or rescaled maps (each value is rounded to f32: relative 6e-8). The sum
-/// itself is taken in f64 ([`check_total_at_most_one`]), so the rounding of
-/// a long f32 sum does not count against the map.
+/// itself is taken in fixed point, to within 4e-9
+/// ([`check_total_at_most_one`]), so the rounding of a long f32 sum does not
+/// count against the map.
 pub const TOTAL_TOLERANCE: f32 = 1e-5;
 
 /// Smallest standard deviation of a Gaussian component, cells. Below it the
@@ -286,7 +287,7 @@ pub fn validate_values(grid: &Grid, poc: &mut [f32]) -> Result<f32> {
 }
 
 /// Checks a POC map (indexed by cell) as [`validate_values`] does, that it
-/// sums to at most 1 (plus [`TOTAL_TOLERANCE`], the sum taken in f64 by
+/// sums to at most 1 (plus [`TOTAL_TOLERANCE`], the sum taken in fixed point by
 /// [`check_total_at_most_one`]) and that it holds some mass
 /// ([`Error::PocNoMass`]: a tiny total spread over many cells can round every
 /// value to 0, a map no message could carry). Returns the sum in f32 (the
