@@ -71,8 +71,14 @@ const MESSAGE_CHARS: usize = 160;
 /// limit is passed, with the limit in the message.
 pub fn read_bytes(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>> {
     let shown = path.display();
-    let too_large =
-        || anyhow!("{what} {shown} is larger than {limit} bytes, the most a {what} may hold");
+    // "an area file", "an experiment output", "a mission file".
+    let article = match what.chars().next() {
+        Some('a' | 'e' | 'i' | 'o' | 'u') => "an",
+        _ => "a",
+    };
+    let too_large = || {
+        anyhow!("{what} {shown} is larger than {limit} bytes, the most {article} {what} may hold")
+    };
     let file = std::fs::File::open(path).with_context(|| format!("cannot read {what} {shown}"))?;
     if let Ok(meta) = file.metadata() {
         if meta.is_dir() {

@@ -482,6 +482,11 @@ fn dev_zero_fails_fast_as_mission_plan_and_message() {
         &["link", "--radio", "/dev/zero", "--distance", "100"],
         &["radio file /dev/zero is larger than 606208 bytes"],
     );
+    // A map file's limit, 16 MiB, with its article right.
+    fails_with(
+        &["grid", "/dev/zero", "--cell", "200"],
+        &["area file /dev/zero is larger than 16777216 bytes, the most an area file may hold"],
+    );
 }
 
 #[test]
