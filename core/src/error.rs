@@ -707,12 +707,8 @@ fn write_range(
     let (lo, hi) = (Value(min, int), Value(max, int));
     let below = min == f32::NEG_INFINITY;
     let above = max == f32::INFINITY;
-    let finite = match (below, above) {
-        (true, true) => !bounds.min_allowed() || !bounds.max_allowed(),
-        (true, false) => !bounds.min_allowed(),
-        (false, true) => !bounds.max_allowed(),
-        (false, false) => false,
-    };
+    // An excluded infinite bound excludes the infinity itself.
+    let finite = (below && !bounds.min_allowed()) || (above && !bounds.max_allowed());
     if below && above {
         return f.write_str(if finite { "finite" } else { "a number" });
     }
