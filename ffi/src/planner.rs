@@ -483,6 +483,28 @@ impl BadArg {
     }
 }
 
+/// A handle argument other than the planner (`param`: a replan scratch, a
+/// flight) whose guard could not be taken, with status `status`: the text
+/// `busy` for `NART_WRONG_STATE` (inside another call), `ended` otherwise
+/// (`NART_INVALID_HANDLE`: never initialised, or already ended).
+pub(crate) fn handle_arg(
+    status: nart_status,
+    param: &'static str,
+    busy: &'static str,
+    ended: &'static str,
+) -> BadArg {
+    BadArg {
+        status,
+        param,
+        what: Some(if status == NART_WRONG_STATE {
+            busy
+        } else {
+            ended
+        }),
+        bound: None,
+    }
+}
+
 /// A caller array refused by [`slice_in`] / [`slice_out`] as an argument:
 /// the pointer `ptr` for a NULL or misaligned one; for one too long its
 /// count `count` = `n` against `max` (the header's `name`, counting `unit`)

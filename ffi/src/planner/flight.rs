@@ -562,22 +562,14 @@ pub unsafe extern "C" fn nart_flight_meet(
                 return Err(SessionError::WrongState(Need::Mission).into());
             }
             // SAFETY: non-NULL, aligned; the caller promises a flight's memory.
-            let (_held, _, state) = match lock_flight(f, true) {
-                Ok(v) => v,
-                Err(st) => return Err(BadArg {
-                    status: st,
-                    param: "f",
-                    what: Some(match st {
-                        NART_WRONG_STATE => {
-                            "f is inside another call (from another thread): \
-                                 nothing was done"
-                        }
-                        _ => "f is not an initialised flight (never initialised, or already ended)",
-                    }),
-                    bound: None,
-                }
-                .into()),
-            };
+            let (_held, _, state) = lock_flight(f, true).map_err(|st| {
+                handle_arg(
+                    st,
+                    "f",
+                    "f is inside another call (from another thread): nothing was done",
+                    "f is not an initialised flight (never initialised, or already ended)",
+                )
+            })?;
             // SAFETY: the flight's writer guard is held until `_held` drops.
             let st = &mut *state;
             let mt = st.meet(&s.mission, &mut s.chain, step, members, &msgs, cfg.as_ref())?;

@@ -521,25 +521,14 @@ pub unsafe extern "C" fn nart_replan(
             |pl, (s0, st, lx, known, poc, pc)| {
                 // SAFETY: non-NULL, aligned; the caller promises the memory of a
                 // scratch (maybe never initialised: the magic says).
-                let (_held, inner) =
-                    match lock_scratch(s) {
-                        Ok(v) => v,
-                        Err(st) => return Err(BadArg {
-                            status: st,
-                            param: "s",
-                            what: Some(match st {
-                                NART_WRONG_STATE => {
-                                    "the replan scratch is in use by another nart_replan call"
-                                }
-                                _ => {
-                                    "s is not an initialised replan scratch (never initialised, \
-                                     or already ended)"
-                                }
-                            }),
-                            bound: None,
-                        }
-                        .into()),
-                    };
+                let (_held, inner) = lock_scratch(s).map_err(|st| {
+                    handle_arg(
+                        st,
+                        "s",
+                        "the replan scratch is in use by another nart_replan call",
+                        "s is not an initialised replan scratch (never initialised, or already ended)",
+                    )
+                })?;
                 // SAFETY: the scratch's guard is held until `_held` drops.
                 let sc = &mut *inner;
                 let o = pl.replan(sc, s0, &st, &lx, known, poc, &pc, &mut cb)?;
