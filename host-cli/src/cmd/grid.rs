@@ -213,9 +213,6 @@ pub fn run(args: &GridArgs) -> Result<()> {
             }
         );
     }
-    if !(args.total.is_finite() && args.total > 0.0 && args.total <= 1.0) {
-        bail!("--total {} must be a probability in (0, 1]", args.total);
-    }
     if !args.rotation.is_finite() || !(-360.0..=360.0).contains(&args.rotation) {
         bail!("--rotation {} must be in -360..360 degrees", args.rotation);
     }
