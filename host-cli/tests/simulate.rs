@@ -318,6 +318,29 @@ fn json_keys_threads_and_exact_merge() {
     assert!(String::from_utf8_lossy(&e.stderr).contains("3/3"));
     let e = run(&["simulate", "merge", &files[0], &files[0], &files[1]]);
     assert!(String::from_utf8_lossy(&e.stderr).contains("also"));
+    // A shard whose histogram holds a step past the run's is refused, naming
+    // the histogram and the run's length (the header's "steps").
+    let mut forged: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&files[2]).unwrap()).unwrap();
+    let steps = forged["steps"].as_u64().unwrap();
+    let det = &mut forged["histograms"]["detection_step"];
+    let last = det.as_array().unwrap().len() - 1;
+    det[last][0] = serde_json::json!(steps);
+    let f = scratch("forged.json");
+    std::fs::write(&f, forged.to_string()).unwrap();
+    let e = run(&[
+        "simulate",
+        "merge",
+        &files[0],
+        &files[1],
+        f.to_str().unwrap(),
+    ]);
+    assert!(!e.status.success());
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert!(
+        err.contains("detection_step") && err.contains(&format!("{steps} steps")),
+        "{err}"
+    );
 }
 
 #[test]

@@ -711,6 +711,7 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
                 .ok_or_else(|| anyhow!("{label}: no \"histograms\""))?,
         )
         .with_context(|| label.clone())?;
+        t.check_steps(h.steps).with_context(|| label.clone())?;
         // Trials t < trials with t mod n = k - 1.
         let expected = TrialSet::of(h.trials, Some(shard)).count;
         if t.trials != expected {

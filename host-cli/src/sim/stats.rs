@@ -176,6 +176,27 @@ impl Tally {
         self.disagreed = self.disagreed.saturating_add(o.disagreed);
     }
 
+    /// Checks that every step a tally holds (detection, report, delay) lies
+    /// in a run of `steps` steps (`0..steps`): a shard read from a file is
+    /// checked against its header's `steps`.
+    pub fn check_steps(&self, steps: u64) -> Result<()> {
+        for (key, h) in [
+            ("detection_step", &self.detection),
+            ("report_step", &self.report),
+            ("report_delay", &self.delay),
+        ] {
+            if let Some((&v, _)) = h.last_key_value() {
+                if u64::from(v) >= steps {
+                    return Err(anyhow!(
+                        "\"histograms\".\"{key}\" holds step {v}, past the run's {steps} steps (at most {})",
+                        steps.saturating_sub(1)
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Trials with a detection.
     pub fn detected(&self) -> u64 {
         count(&self.detection)
