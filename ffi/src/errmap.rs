@@ -235,7 +235,7 @@ mod tests {
         Content::Capture,
     ];
 
-    /// One value of every variant of the core's `Error` (30 today). `expected`
+    /// One value of every variant of the core's `Error` (36 today, the array's length). `expected`
     /// names every variant; `Error` is `#[non_exhaustive]`, so a variant the
     /// core adds later compiles, and must be added here and there.
     fn all_core_errors() -> [Error; 36] {
