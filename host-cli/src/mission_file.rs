@@ -10,6 +10,7 @@
 //! map is drawn: the first row is `y = height - 1`. They are converted here to
 //! the core's cell index `c = y * width + x`.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
@@ -475,6 +476,27 @@ impl MissionSpec {
         Ok(b)
     }
 
+    /// A remark on a mission that is valid but probably not what its author
+    /// meant: a use case whose relay entity (SPEC 14) the mission lacks. The
+    /// mission plans as written (S-EE without a static-ee has no relay, so its
+    /// relay term is 0 and, with its `w1 = 0`, `J = E`; M-EE1/2 without a
+    /// mobile-ee has only the UAVs as relays); the CLI prints it as a note.
+    pub fn remark(&self) -> Option<String> {
+        let has = |k: AgentKind| self.agents.iter().any(|a| a.kind == k);
+        let name = self.use_case.name();
+        match self.use_case {
+            UseCase::StaticEntity if !has(AgentKind::StaticEntity) => Some(format!(
+                "cooperation.use_case = \"{name}\" names a static-ee agent as the relay, and the mission has none: no agent relays, so the relay term (w2) is 0 at every step"
+            )),
+            UseCase::MobileEntity1 | UseCase::MobileEntity2 if !has(AgentKind::MobileEntity) => {
+                Some(format!(
+                    "cooperation.use_case = \"{name}\" names a mobile-ee agent as a relay, and the mission has none: only the UAVs relay"
+                ))
+            }
+            _ => None,
+        }
+    }
+
     /// Builds and validates the core mission (boxed: it is about 350 KiB).
     pub fn build(&self) -> Result<Box<Mission>> {
         let b = self.builder()?;
@@ -512,6 +534,9 @@ pub fn load_mission(path: impl AsRef<Path>) -> Result<LoadedMission> {
     let mission = spec
         .build()
         .with_context(|| format!("{}: invalid mission", path.display()))?;
+    if let Some(r) = spec.remark() {
+        let _ = writeln!(std::io::stderr(), "note: {}: {r}", path.display());
+    }
     Ok(LoadedMission {
         path: path.to_path_buf(),
         source,

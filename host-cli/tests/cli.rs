@@ -543,3 +543,49 @@ fn external_entities_in_plans() {
     let e = stderr(&o);
     assert!(e.contains("\"gs\"") && e.contains("step 2"), "{e}");
 }
+
+/// A use case that names a relay entity the mission lacks plans as written,
+/// with a note naming the use case. SPEC 9 and 14: S-EE has `w1 = 0` and the
+/// static entity as its only relay, so without one every relay term is 0 and
+/// `J = E` exactly.
+#[test]
+fn a_use_case_without_its_entity_gets_a_note() {
+    let env_a = std::fs::read_to_string(examples().join("env-a.toml")).unwrap();
+    // The example sets w1, w2 and the reward explicitly; the use case alone here.
+    let bare: String = env_a
+        .lines()
+        .filter(|l| !l.starts_with("w1 ") && !l.starts_with("w2 ") && !l.starts_with("role_based "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let plan = examples().join("env-a.plan.json");
+    let plan = plan.to_str().unwrap();
+    for (case, entity) in [
+        ("s-ee", "static-ee"),
+        ("m-ee1", "mobile-ee"),
+        ("m-ee2", "mobile-ee"),
+    ] {
+        let m = scratch(
+            &format!("no-entity-{case}.toml"),
+            &bare.replace("use_case = \"mug\"", &format!("use_case = \"{case}\"")),
+        );
+        let o = run(&["eval", m.to_str().unwrap(), plan, "--json"]);
+        let v = stdout_json(&o);
+        let err = stderr(&o);
+        assert!(
+            err.contains("note: ") && err.contains(&format!("\"{case}\"")) && err.contains(entity),
+            "{case}: {err}"
+        );
+        if case == "s-ee" {
+            assert_eq!(v["J"], v["E"], "S-EE without an entity: J = E");
+        }
+    }
+    // The example as given (MUG) gets no note.
+    let o = run(&[
+        "eval",
+        examples().join("env-a.toml").to_str().unwrap(),
+        plan,
+        "--json",
+    ]);
+    stdout_json(&o);
+    assert!(!stderr(&o).contains("note:"), "{}", stderr(&o));
+}
