@@ -22,6 +22,7 @@ import sys
 import tempfile
 import time
 
+sys.dont_write_bytecode = True
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import spec_eval  # noqa: E402
 
@@ -107,11 +108,18 @@ SCENARIOS = [
     ("m-ee2", {}),
     ("m-ee1", {"role_based": True, "reward": "csi"}),
     ("m-ee2", {"reward": "vom"}),
+    # A static entity in a use case whose relays it is not: it still links,
+    # exchanges and reports (SPEC 6, 7), but is neither explorer nor relay.
+    ("mug", {"+static-ee": True}),
+    ("baseline-a", {"+static-ee": True}),
+    ("m-ee1", {"+static-ee": True}),
 ]
 
 
 def gen_case(rng, scenario):
     use_case, coop_over = scenario
+    coop_over = dict(coop_over)
+    extra_see = coop_over.pop("+static-ee", False)
     W, H = rng.randint(3, 12), rng.randint(3, 12)
     n = W * H
     mobile = use_case.startswith("m-ee")
@@ -235,8 +243,8 @@ def gen_case(rng, scenario):
         else:
             starts.append(None)
         agents.append(a)
-    if use_case == "s-ee":
-        n_see = rng.choices([0, 1, 2], [1, 8, 1])[0]
+    if use_case == "s-ee" or extra_see:
+        n_see = 1 if extra_see else rng.choices([0, 1, 2], [1, 8, 1])[0]
         for _ in range(n_see):
             c = rng.choice(vcells)
             agents.insert(rng.randint(0, len(agents)), {"kind": "static-ee", "cell": [c % W, c // W]})
@@ -284,6 +292,64 @@ def gen_case(rng, scenario):
     return text, json.dumps(plan)
 
 
+def special_cases():
+    """Hand-made cases at the edges of SPEC 4 and 6: (name, mission, plan,
+    expect) with expect "ok" (both evaluate), "invalid" (both refuse) or
+    "ambiguous" (a link on its threshold)."""
+    def mission(grid, energy=None, radio=None, coop=None, agents=None):
+        sec = {"grid": grid, "poc": {"kind": "uniform", "total": 0.5},
+               "energy": energy, "radio": radio, "cooperation": coop or {"use_case": "mug"}}
+        return toml_text(sec, agents or [{"kind": "uav"}])
+
+    def plan(*paths, entities=()):
+        ag = [{"name": f"uav{i}", "kind": "uav", "cells": [list(c) for c in p]} for i, p in enumerate(paths)]
+        ag += [{"name": f"e{i}", "kind": k, "cells": [list(c) for c in cells]}
+               for i, (k, cells) in enumerate(entities)]
+        return json.dumps({"format": "nartplan-plan", "version": 1, "agents": ag})
+
+    line = [(x, 0) for x in range(6)]
+    g8 = {"width": 8, "height": 3, "cell_m": 200.0}
+    paper = {"per_metre": 0.1164, "per_degree": 0.0173}
+    out = [
+        # Five straight 200 m moves cost exactly the budget 116.4 (SPEC 4's f32 tolerance).
+        ("budget-exact", mission(g8, dict(paper, budget=116.4)), plan(line), "ok"),
+        # Three moves and one 90 degree turn: 3 * 23.28 + 90 * 0.0173 = 71.397.
+        ("budget-exact-turn", mission(g8, dict(paper, budget=71.397)),
+         plan([(0, 0), (1, 0), (2, 0), (2, 1)]), "ok"),
+        ("budget-over", mission(g8, dict(paper, budget=116.39)), plan(line), "invalid"),
+        ("not-adjacent", mission(g8), plan([(0, 0), (2, 0)]), "invalid"),
+        ("stay-is-not-a-move", mission(g8), plan([(0, 0), (0, 0)]), "invalid"),
+        ("invalid-cell", mission(dict(g8, valid=["........", "........", ".#......"])),
+         plan([(0, 0), (1, 0)]), "invalid"),
+        ("wrong-start", mission(g8, agents=[{"kind": "uav", "start": [3, 1]}]),
+         plan([(0, 0), (1, 0)]), "invalid"),
+        ("fixed-start", mission(g8, agents=[{"kind": "uav", "start": [3, 1]}, {"kind": "uav"}]),
+         plan([(3, 1), (4, 2)], [(7, 0), (6, 1), (5, 1)]), "ok"),
+        # Distance mode on its threshold: cells of 6 m, dz 8 m, range 10 m; UAVs 0 and 1 in
+        # neighbouring cells are sqrt(6^2 + 8^2) = 10 m apart (usable, d <= R + eps).
+        ("distance-tie", mission({"width": 4, "height": 4, "cell_m": 6.0, "altitude_step_m": 8.0},
+                                 radio={"mode": "distance", "range_m": 10.0},
+                                 agents=[{"kind": "uav"}, {"kind": "uav"}]),
+         plan([(0, 0), (1, 0), (2, 0)], [(1, 0), (2, 0), (2, 1)]), "ambiguous"),
+        # Radio links closer than the reference distance d0 = 10 m (evaluated at d0).
+        ("below-d0", mission({"width": 3, "height": 3, "cell_m": 4.0},
+                             radio={"reference_distance_m": 10.0, "tx_power_dbm": -20.0},
+                             agents=[{"kind": "uav"}, {"kind": "uav"}, {"kind": "uav"}]),
+         plan([(0, 0), (1, 1), (2, 2)], [(0, 0), (1, 1), (1, 2)], [(2, 2), (1, 1), (0, 0)]), "ok"),
+        # The S-EE use case without a static entity: no relay at all, J = E.
+        ("s-ee-without-entity", mission(g8, coop={"use_case": "s-ee"}, agents=[{"kind": "uav"}] * 2),
+         plan(line, [(7, 2), (6, 2), (5, 1)]), "ok"),
+        # A listed static entity at its cell, every step.
+        ("s-ee-listed", mission(g8, coop={"use_case": "s-ee"},
+                                agents=[{"kind": "uav"}, {"kind": "static-ee", "cell": [4, 1]}]),
+         plan(line, entities=[("static-ee", [(4, 1)] * 6)]), "ok"),
+        ("s-ee-misplaced", mission(g8, coop={"use_case": "s-ee"},
+                                   agents=[{"kind": "uav"}, {"kind": "static-ee", "cell": [4, 1]}]),
+         plan(line, entities=[("static-ee", [(4, 2)])]), "invalid"),
+    ]
+    return out
+
+
 # ---------------------------------------------------------------------------
 # Running and comparing
 # ---------------------------------------------------------------------------
@@ -304,6 +370,7 @@ def check(case, mpath, ppath, binary, counts, failures, verbose):
         m = spec_eval.load_mission(mpath)
         plan = spec_eval.load_plan(ppath, m)
         ref = spec_eval.evaluate(m, plan)
+        ref["J_tol"] = spec_eval.j_tolerance(m, ref)
     except spec_eval.OutOfScope as e:
         counts["out of scope"] += 1
         print(f"out of scope {case}: {e}")
@@ -319,7 +386,8 @@ def check(case, mpath, ppath, binary, counts, failures, verbose):
                                f"    {mpath} {ppath}"))
         return False
     use = m.use_case
-    got, err = spec_eval.run_program(binary, mpath, ppath)
+    spath = ppath[: -len(".plan.json")] + ".series.csv"
+    got, err = spec_eval.run_program(binary, mpath, ppath, spath)
     if got is None:
         msg = f"MISMATCH {case}: nartplan refused a plan the reference accepts: {err}\n    {mpath} {ppath}"
         failures.append((case, msg))
@@ -327,6 +395,10 @@ def check(case, mpath, ppath, binary, counts, failures, verbose):
     bad = spec_eval.compare(ref, got)
     if "missed_rendezvous" in got and m.rendezvous and got["missed_rendezvous"] != ref["missed"]:
         bad.append(("missed_rendezvous", ref["missed"], got["missed_rendezvous"]))
+    sbad = spec_eval.compare_series(m, ref, spec_eval.read_series(spath))
+    if sbad:
+        shown = "; ".join(f"step {s} agent {i} {k}: {x!r} vs {y!r}" for s, i, k, x, y in sbad[:4])
+        bad.append(("series", f"{len(sbad)} value(s) differ, first: {shown}", spath))
     counts[use] += 1
     if ref["ambiguous"]:
         counts["ambiguous"] += 1
@@ -397,6 +469,24 @@ def main(argv):
                 counts["bundled"] += 1
                 check(f"examples/{name}", mission, os.path.join(ex, name), a.nartplan, counts, failures,
                       a.verbose)
+
+    for name, text, plan, expect in special_cases():
+        case = "special-" + name
+        mpath = os.path.join(tmp, case + ".toml")
+        ppath = os.path.join(tmp, case + ".plan.json")
+        with open(mpath, "w") as f:
+            f.write(text)
+        with open(ppath, "w") as f:
+            f.write(plan)
+        before = len(failures), counts["invalid (both refuse)"], counts["ambiguous"]
+        check(case, mpath, ppath, a.nartplan, counts, failures, a.verbose)
+        after = len(failures), counts["invalid (both refuse)"], counts["ambiguous"]
+        if after[0] == before[0]:
+            got = {"invalid": after[1] > before[1], "ambiguous": after[2] > before[2]}
+            if expect in got and not got[expect]:
+                failures.append((case, f"MISMATCH {case}: expected {expect}; {mpath} {ppath}"))
+            if expect == "ok" and (got["invalid"]):
+                failures.append((case, f"MISMATCH {case}: expected a valid plan; {mpath} {ppath}"))
 
     rng = random.Random(a.seed)
     for k in range(a.cases):

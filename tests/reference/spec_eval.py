@@ -395,6 +395,21 @@ def smooth_sign(x):
     return x / (1.0 + abs(x))
 
 
+# The f32 program's error on a link margin: a few ulp of the link budget's
+# terms (up to ~150 dB: ulp 1.5e-5 dB) in radio mode; in distance mode a few
+# ulp of the distances (relative 6e-8). A CSI is x / (1 + |x|) with x = k *
+# margin, so its error is at most k times the margin's.
+MARGIN_TOL_DB = 5e-5
+MARGIN_TOL_REL_M = 2e-7
+
+
+def margin_tol(m):
+    if m.distance_mode:
+        span = m.cell_m * math.hypot(m.W, m.H) + m.dz * (len(m.agents) + 1)
+        return MARGIN_TOL_REL_M * (m.range_m + span) + 1e-7
+    return MARGIN_TOL_DB
+
+
 # Margins this close to the usability threshold are "ambiguous": f32 and f64
 # may decide the link differently (dB in radio mode, metres in distance mode).
 AMBIGUOUS_DB = 1e-3
@@ -467,7 +482,9 @@ def evaluate(m, plan):
             alt.append(m.dz * n_agents)
             life.append(max_len)
     explorer = [k == "uav" for k in kinds]
-    relay = [k in m.relay_kinds for k in kinds]
+    # SPEC 3: external entities are always relays; UAVs are relays when the
+    # use case says so (SPEC 14's last column).
+    relay = [k != "uav" or "uav" in m.relay_kinds for k in kinds]
 
     taus = [life[i] / m.n_meetings for i in range(n_agents)]
     last_any = [0] * n_agents   # s_i of the single VoM
@@ -488,6 +505,16 @@ def evaluate(m, plan):
         t_r = l_nom // (m.n_meetings + 1)
         rdv = {k * t_r for k in range(1, m.n_meetings + 1)}
 
+    vcells = [c for c in range(m.W * m.H) if m.valid[c]]
+
+    def p_detect(i, c):
+        v = sum(hc[i][nn][c] for nn in range(n_agents))
+        return 1.0 - (1.0 - m.pod) ** v
+
+    def eak_of(i):
+        return sum(p_detect(i, c) for c in vcells) / len(vcells)
+
+    series = []
     for s in range(max_len):
         active = [s < life[i] for i in range(n_agents)]
         # Gains (SPEC 5): agent index order, explorers only.
@@ -526,8 +553,10 @@ def evaluate(m, plan):
                 missed += 1
         # Cooperation (SPEC 8, 9), with each s_i as before this step's exchanges.
         sum_c = sum_abs_c = 0.0
+        rows = [dict(step=s, agent=i, active=active[i]) for i in range(n_agents)]
         for i in range(n_agents):
             if not active[i]:
+                rows[i]["reward"] = 0.0
                 continue
             if m.role_based:
                 v_etd = vom(s - last_etd[i], taus[i], m.t_sys)
@@ -535,6 +564,11 @@ def evaluate(m, plan):
             else:
                 v_etd = v_rel = vom(s - last_any[i], taus[i], m.t_sys)
             partners = [j for j in range(n_agents) if j != i and active[j]]
+            row = rows[i]
+            row.update(cell=pos[i][s], vom_etd=v_etd, vom_relay=v_rel,
+                       csi=max((csi[(i, j)] for j in partners), default=None),
+                       csi_etd=max((csi[(i, j)] for j in partners if explorer[j]), default=None),
+                       csi_relay=max((csi[(i, j)] for j in partners if relay[j]), default=None))
             c_i = 0.0
             for w, v, group in ((m.w1, v_etd, explorer), (m.w2, v_rel, relay)):
                 members = [csi[(i, j)] for j in partners if group[j]]
@@ -549,6 +583,7 @@ def evaluate(m, plan):
                     c_i += w * v
                 else:
                     c_i += w * v * k_csi
+            row["reward"] = c_i
             sum_c += c_i
             sum_abs_c += abs(c_i)
         disc = math.exp(-m.discount * s)
@@ -572,19 +607,18 @@ def evaluate(m, plan):
                 if relay[j]:
                     last_rel[i] = s
                 for nn in range(n_agents):
-                    row, other = hc[i][nn], before[j][nn]
+                    mine, other = hc[i][nn], before[j][nn]
                     for c in range(m.W * m.H):
-                        if other[c] > row[c]:
-                            row[c] = other[c]
+                        if other[c] > mine[c]:
+                            mine[c] = other[c]
+        for i in range(n_agents):
+            rows[i].update(poc_gain=poc_s, eak=eak_of(i), reports=reports[i],
+                           partners=sorted(j for j in range(n_agents)
+                                           if j != i and usable.get((i, j), False)))
+        series.extend(rows)
 
     # Knowledge metrics (SPEC 5, 13) at the end of the mission.
-    vcells = [c for c in range(m.W * m.H) if m.valid[c]]
-
-    def p_detect(i, c):
-        v = sum(hc[i][nn][c] for nn in range(n_agents))
-        return 1.0 - (1.0 - m.pod) ** v
-
-    eak = [sum(p_detect(i, c) for c in vcells) / len(vcells) for i in range(n_agents)]
+    eak = [eak_of(i) for i in range(n_agents)]
     eik = sum(min(p_detect(i, c) for i in range(n_agents)) for c in vcells) / len(vcells)
     expl = [i for i in range(n_agents) if explorer[i]]
     etr = sum(reports[i] for i in expl)
@@ -595,7 +629,7 @@ def evaluate(m, plan):
         "lifetimes": [len(p) for p in paths], "energy_used": energy_used, "reports": reports,
         "S": S, "ambiguous": ambiguous, "missed": missed, "route": route,
         "rendezvous_steps": sorted(x for x in rdv if x < max_len),
-        "pairs": n_active_pairs, "usable_pairs": n_usable,
+        "series": series, "pairs": n_active_pairs, "usable_pairs": n_usable,
     }
 
 
@@ -609,11 +643,20 @@ TOL_J = 1e-4
 TOL_REL = 1e-5
 
 
-def run_program(binary, mission, plan):
-    r = subprocess.run([binary, "eval", mission, plan, "--json"], capture_output=True, text=True)
+def run_program(binary, mission, plan, series=None):
+    extra = ["--series", series] if series else []
+    r = subprocess.run([binary, "eval", mission, plan, "--json"] + extra, capture_output=True, text=True)
     if r.returncode != 0:
         return None, r.stderr.strip()
     return json.loads(r.stdout), None
+
+
+def j_tolerance(m, ref):
+    """TOL_J relative to S, plus what the CSI's conditioning adds: each C_i
+    can be off by (|w1| + |w2|) k margin_tol, weighted like E."""
+    n = len(m.agents)
+    csi_part = n * (abs(m.w1) + abs(m.w2)) * m.csi_k * margin_tol(m) * ref["E"]
+    return TOL_J * max(ref["S"], 1e-12) + csi_part + 1e-9
 
 
 def compare(ref, got):
@@ -624,7 +667,7 @@ def compare(ref, got):
         if b is None or abs(a - b) > TOL_REL * max(abs(a), 1e-12) + 1e-9:
             bad.append((key, a, b))
     a, b = ref["J"], got.get("J")
-    if b is None or abs(a - b) > TOL_J * max(ref["S"], 1e-12) + 1e-9:
+    if b is None or abs(a - b) > ref["J_tol"]:
         bad.append(("J", a, b))
     if got.get("ETR") != ref["ETR"]:
         bad.append(("ETR", ref["ETR"], got.get("ETR")))
@@ -641,6 +684,56 @@ def compare(ref, got):
     return bad
 
 
+SERIES_TOL = 1e-5   # absolute, on values in [-1, 1] (VoM, CSI) or [0, 1] (EAK)
+
+
+def read_series(path):
+    with open(path) as f:
+        lines = f.read().splitlines()
+    head = lines[0].split(",")
+    return [dict(zip(head, ln.split(","))) for ln in lines[1:]]
+
+
+def compare_series(m, ref, rows):
+    """(step, agent, column, reference, program) of the first disagreements."""
+    bad = []
+    if len(rows) != len(ref["series"]):
+        return [(None, None, "rows", len(ref["series"]), len(rows))]
+    wsum = abs(m.w1) + abs(m.w2)
+    csi_tol = SERIES_TOL + m.csi_k * margin_tol(m)
+    for r, g in zip(ref["series"], rows):
+        def num(key, tol):
+            a, b = r.get(key), g[key]
+            if a is None:
+                if b != "":
+                    bad.append((r["step"], r["agent"], key, None, b))
+                return
+            if b == "" or abs(a - float(b)) > tol:
+                bad.append((r["step"], r["agent"], key, a, b))
+        if int(g["step"]) != r["step"] or int(g["agent"]) != r["agent"]:
+            return [(r["step"], r["agent"], "order", (r["step"], r["agent"]), (g["step"], g["agent"]))]
+        if (g["active"] == "1") != r["active"]:
+            bad.append((r["step"], r["agent"], "active", r["active"], g["active"]))
+            continue
+        num("poc_gain", TOL_REL * max(abs(r["poc_gain"]), 1e-12) + 1e-12)
+        num("eak", SERIES_TOL)
+        num("reward", csi_tol * max(wsum, 1e-12))
+        if int(g["reports"]) != r["reports"]:
+            bad.append((r["step"], r["agent"], "reports", r["reports"], g["reports"]))
+        if r["active"]:
+            c = r["cell"]
+            if (int(g["x"]), int(g["y"])) != (c % m.W, c // m.W):
+                bad.append((r["step"], r["agent"], "cell", (c % m.W, c // m.W), (g["x"], g["y"])))
+            for key in ("vom_etd", "vom_relay"):
+                num(key, SERIES_TOL)
+            for key in ("csi", "csi_etd", "csi_relay"):
+                num(key, csi_tol)
+        names = g["partners"].split(";") if g["partners"] else []
+        if len(names) != len(r["partners"]):
+            bad.append((r["step"], r["agent"], "partners", r["partners"], g["partners"]))
+    return bad
+
+
 def main(argv):
     import argparse
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -650,7 +743,8 @@ def main(argv):
     a = ap.parse_args(argv)
     m = load_mission(a.mission)
     ref = evaluate(m, load_plan(a.plan, m))
-    out = {k: v for k, v in ref.items() if k != "route"}
+    ref["J_tol"] = j_tolerance(m, ref)
+    out = {k: v for k, v in ref.items() if k not in ("route", "series")}
     print(json.dumps(out, indent=1))
     if a.nartplan:
         got, err = run_program(a.nartplan, a.mission, a.plan)
