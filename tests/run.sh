@@ -187,6 +187,18 @@ stage_cli_smoke() {
     cargo run --release -p nartplan-cli -- eval "${mission}" "${plan}"
 }
 
+stage_reference() {
+    # An independent f64 evaluator written from SPEC.md alone
+    # (tests/reference/spec_eval.py) against `nartplan eval --json --series`
+    # on seeded random missions and plans and the bundled examples.
+    have python3 || skip_stage "PYTHON3 NOT FOUND: the reference evaluator (tests/reference) needs Python 3.11+"
+    python3 -c 'import tomllib' 2>/dev/null \
+        || skip_stage "PYTHON3 HAS NO tomllib ($(python3 --version 2>&1)): the reference evaluator needs Python 3.11+"
+    cargo build --release -p nartplan-cli
+    local target_dir="${CARGO_TARGET_DIR:-${ROOT}/target}"
+    python3 tests/reference/run.py --nartplan "${target_dir}/release/nartplan"
+}
+
 stage_c_abi() {
     # C11 and C++17 callers, error statuses, sanitizers, double include,
     # zero heap allocations, pkg-config, CMake, the header regeneration check.
@@ -226,6 +238,7 @@ else
     run_stage doctests   "cargo test --workspace --doc"
     run_stage bare_metal "core for ${BARE_TARGET} (no std, no alloc)"
     run_stage cli_smoke  "CLI: nartplan eval examples/env-a.toml examples/env-a.plan.json"
+    run_stage reference  "SPEC.md's objective in Python (f64) against nartplan eval (tests/reference/run.py)"
     run_stage c_abi      "C and C++ callers of the C ABI (tests/c/run.sh)"
     run_stage firmware   "Cortex-M4F firmware under QEMU (tests/firmware/run.sh)"
     run_stage fuzz       "cargo-fuzz: every decoder, ${FUZZ_SECONDS:-60}s each (fuzz/run.sh)"

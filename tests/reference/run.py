@@ -18,6 +18,7 @@ import math
 import os
 import random
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -500,6 +501,19 @@ def main(argv):
         with open(ppath, "w") as f:
             f.write(plan)
         check(case, mpath, ppath, a.nartplan, counts, failures, a.verbose)
+        # Every fourth mission also with a plan of the planner (small
+        # budget): optimised plans gather the UAVs and sit on link edges.
+        if k % 4 == 0:
+            pp = os.path.join(tmp, case + "-planned.plan.json")
+            r = subprocess.run([a.nartplan, "plan", mpath, "--budget", "3000", "--chains", "2",
+                                "--seed", str(k), "-o", pp], capture_output=True, text=True)
+            if r.returncode != 0:
+                counts["planner refused"] += 1
+                if a.verbose:
+                    print(f"planner refused {case}: {r.stderr.strip()}")
+            else:
+                counts["planned"] += 1
+                check(case + "-planned", mpath, pp, a.nartplan, counts, failures, a.verbose)
 
     print()
     print("cases per use case: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
