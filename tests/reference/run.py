@@ -348,6 +348,30 @@ def special_cases():
                                    agents=[{"kind": "uav"}, {"kind": "static-ee", "cell": [4, 1]}]),
          plan(line, entities=[("static-ee", [(4, 2)])]), "invalid"),
     ]
+    # The mobile entity on degenerate grids and AoI lists (SPEC 10), and a
+    # crowd of 14 UAVs with a static entity.
+    uav = {"kind": "uav"}
+    mee = {"kind": "mobile-ee"}
+    mc = {"use_case": "m-ee1", "n_meetings": 3}
+    out += [
+        ("mee-1x5", mission({"width": 1, "height": 5, "cell_m": 50.0}, coop=mc, agents=[uav, mee, uav]),
+         plan([(0, 0), (0, 1), (0, 2)], [(0, 4), (0, 3), (0, 2), (0, 1), (0, 0), (0, 1)]), "ok"),
+        ("mee-5x1", mission({"width": 5, "height": 1, "cell_m": 50.0}, coop=dict(mc, use_case="m-ee2"),
+                            agents=[uav, mee]),
+         plan([(4, 0), (3, 0), (2, 0), (1, 0), (0, 0), (1, 0), (2, 0)]), "ok"),
+        ("mee-aoi-one-vertex", mission({"width": 6, "height": 6, "cell_m": 50.0, "aoi": [[2, 2]]},
+                                       coop=mc, agents=[uav, uav, mee]),
+         plan([(0, 0), (1, 1), (2, 2), (3, 3)], [(5, 5), (4, 4)]), "ok"),
+        ("mee-aoi-inner-vertex", mission({"width": 6, "height": 6, "cell_m": 50.0,
+                                          "aoi": [[0, 0], [3, 3], [5, 0]]},
+                                         coop=mc, agents=[uav, mee, uav]),
+         plan([(0, 5), (1, 4), (2, 3), (3, 2), (4, 1), (5, 0), (5, 1)], [(2, 2), (2, 3)]), "ok"),
+        ("crowd", mission({"width": 8, "height": 8, "cell_m": 50.0}, radio={"tx_power_dbm": -5.0},
+                          coop={"use_case": "s-ee", "n_meetings": 7, "t_sys": 0.1},
+                          agents=[uav] * 14 + [{"kind": "static-ee", "cell": [3, 3]}]),
+         plan(*[[(k + i // 8, i % 8) for k in range(1 + i % 5)] for i in range(14)]),
+         "ok"),
+    ]
     return out
 
 

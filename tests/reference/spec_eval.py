@@ -747,11 +747,21 @@ def main(argv):
     out = {k: v for k, v in ref.items() if k not in ("route", "series")}
     print(json.dumps(out, indent=1))
     if a.nartplan:
-        got, err = run_program(a.nartplan, a.mission, a.plan)
-        if got is None:
-            print(f"nartplan refused the plan: {err}")
-            return 1
-        bad = compare(ref, got)
+        import os
+        import tempfile
+        with tempfile.TemporaryDirectory() as tmp:
+            spath = os.path.join(tmp, "series.csv")
+            got, err = run_program(a.nartplan, a.mission, a.plan, spath)
+            if got is None:
+                print(f"nartplan refused the plan: {err}")
+                return 1
+            bad = compare(ref, got)
+            sbad = compare_series(m, ref, read_series(spath))
+        for s, i, k, x, y in sbad[:20]:
+            print(f"MISMATCH series step {s} agent {i} {k}: reference {x!r}, nartplan {y!r}")
+        if len(sbad) > 20:
+            print(f"... {len(sbad)} series values differ")
+        bad += [("series", len(sbad), None)] if sbad else []
         for key, x, y in bad:
             print(f"MISMATCH {key}: reference {x}, nartplan {y}")
         if ref["ambiguous"]:
