@@ -546,8 +546,10 @@ def main(argv):
         print(f"known difference listed: {k}: {reason}")
     for _, msg in failures:
         print(msg)
-    print(f"{len(failures)} mismatch(es); {time.time() - t0:.1f}s; cases in {tmp}")
-    if not failures and not a.keep:
+    keep = bool(failures or a.keep)
+    where = f"cases in {tmp}" if keep else "cases removed"
+    print(f"{len(failures)} mismatch(es); {time.time() - t0:.1f}s; {where}")
+    if not keep:
         shutil.rmtree(tmp, ignore_errors=True)
     return 1 if failures else 0
 
