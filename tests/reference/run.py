@@ -390,7 +390,7 @@ def describe(case, kind_note, bad, ref, got, mpath, ppath):
 shape = collections.Counter()
 
 
-def check(case, mpath, ppath, binary, counts, failures, verbose):
+def check(case, mpath, ppath, binary, counts, failures, verbose, tmp):
     try:
         m = spec_eval.load_mission(mpath)
         plan = spec_eval.load_plan(ppath, m)
@@ -411,7 +411,8 @@ def check(case, mpath, ppath, binary, counts, failures, verbose):
                                f"    {mpath} {ppath}"))
         return False
     use = m.use_case
-    spath = ppath[: -len(".plan.json")] + ".series.csv"
+    # The series goes to the work directory (never beside a bundled example).
+    spath = os.path.join(tmp, case.replace("/", "_") + ".series.csv")
     got, err = spec_eval.run_program(binary, mpath, ppath, spath)
     if got is None:
         msg = f"MISMATCH {case}: nartplan refused a plan the reference accepts: {err}\n    {mpath} {ppath}"
@@ -493,7 +494,7 @@ def main(argv):
             if os.path.exists(mission):
                 counts["bundled"] += 1
                 check(f"examples/{name}", mission, os.path.join(ex, name), a.nartplan, counts, failures,
-                      a.verbose)
+                      a.verbose, tmp)
 
     for name, text, plan, expect in special_cases():
         case = "special-" + name
@@ -504,7 +505,7 @@ def main(argv):
         with open(ppath, "w") as f:
             f.write(plan)
         before = len(failures), counts["invalid (both refuse)"], counts["ambiguous"]
-        check(case, mpath, ppath, a.nartplan, counts, failures, a.verbose)
+        check(case, mpath, ppath, a.nartplan, counts, failures, a.verbose, tmp)
         after = len(failures), counts["invalid (both refuse)"], counts["ambiguous"]
         if after[0] == before[0]:
             got = {"invalid": after[1] > before[1], "ambiguous": after[2] > before[2]}
@@ -524,7 +525,7 @@ def main(argv):
             f.write(text)
         with open(ppath, "w") as f:
             f.write(plan)
-        check(case, mpath, ppath, a.nartplan, counts, failures, a.verbose)
+        check(case, mpath, ppath, a.nartplan, counts, failures, a.verbose, tmp)
         # Every fourth mission also with a plan of the planner (small
         # budget): optimised plans gather the UAVs and sit on link edges.
         if k % 4 == 0:
@@ -537,7 +538,7 @@ def main(argv):
                     print(f"planner refused {case}: {r.stderr.strip()}")
             else:
                 counts["planned"] += 1
-                check(case + "-planned", mpath, pp, a.nartplan, counts, failures, a.verbose)
+                check(case + "-planned", mpath, pp, a.nartplan, counts, failures, a.verbose, tmp)
 
     print()
     print("cases per use case: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
