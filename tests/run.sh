@@ -94,10 +94,10 @@ stage_setup() {
     else
         echo "rustup not found: assuming clippy, rustfmt and ${BARE_TARGET} are installed"
     fi
-    # System packages the C, firmware and export stages need (Debian, as root).
+    # System packages the C, firmware, export and reference stages need (Debian, as root).
     local pkgs=() tool pkg
     for tool_pkg in cmake:cmake pkg-config:pkg-config arm-none-eabi-gcc:gcc-arm-none-eabi \
-                    qemu-system-arm:qemu-system-arm; do
+                    qemu-system-arm:qemu-system-arm python3:python3; do
         tool="${tool_pkg%%:*}"; pkg="${tool_pkg#*:}"
         have "${tool}" || pkgs+=("${pkg}")
     done
