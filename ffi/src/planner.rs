@@ -1588,6 +1588,10 @@ pub unsafe extern "C" fn nart_planner_set_cooperation(
 }
 
 /// Sets the use case (`NART_USE_CASE_*`); overrides already set stay.
+/// A use case whose relay entity the mission lacks plans as written:
+/// `NART_USE_CASE_STATIC_ENTITY` without a static entity has no relay (with the use
+/// case's own weights, `J = E`);
+/// the mobile-entity use cases without a mobile entity have only the UAVs as relays.
 ///
 /// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`, `NART_INVALID_ARGUMENT`.
 /// Back to "configuring". Allocates nothing, does not block.
