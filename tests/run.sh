@@ -163,8 +163,10 @@ stage_small() {
 }
 
 stage_doctests() {
-    # nextest does not run doctests.
+    # nextest does not run doctests. Then the API docs, with every warning
+    # (a broken or ambiguous link, a link to a private item) an error.
     cargo test --workspace --doc
+    RUSTDOCFLAGS="${RUSTDOCFLAGS:-} -D warnings" cargo doc --no-deps --workspace
 }
 
 stage_bare_metal() {
@@ -235,7 +237,7 @@ else
     run_stage clippy     "cargo clippy --workspace --all-targets -- -D warnings"
     run_stage tests      "workspace tests (cargo nextest run, or cargo test)"
     run_stage small      "core and C ABI with the microcontroller capacities (feature small)"
-    run_stage doctests   "cargo test --workspace --doc"
+    run_stage doctests   "cargo test --workspace --doc; cargo doc without warnings"
     run_stage bare_metal "core for ${BARE_TARGET} (no std, no alloc)"
     run_stage cli_smoke  "CLI: nartplan eval examples/env-a.toml examples/env-a.plan.json"
     run_stage reference  "SPEC.md's objective in Python (f64) against nartplan eval (tests/reference/run.py)"

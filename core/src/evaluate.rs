@@ -1,7 +1,7 @@
 //! Exact evaluation of a plan: the objective `J` and every metric of SPEC
 //! section 13, with the per-step series (SPEC sections 5, 7, 9 and 13).
 //!
-//! One step loop ([`run`]) computes detection gains, links, VoM, CSI and the
+//! One step loop (`run`) computes detection gains, links, VoM, CSI and the
 //! cooperation reward; the fast objective ([`Evaluator::objective`]) and the
 //! full metrics ([`metrics`]) both drive it, the latter with an observer that
 //! also merges knowledge. `J` never needs the knowledge tables.
@@ -2067,7 +2067,7 @@ pub fn metrics_with(
 /// What every agent knows after the exchanges of step `step` when the team
 /// flies `plan` (SPEC sections 5 and 7): the knowledge a UAV holds at a
 /// rendezvous in the middle of the mission, the input of a replan there
-/// ([`crate::plan::replan`]). Steps count from the mission's first step; a
+/// ([`crate::plan::replan()`]). Steps count from the mission's first step; a
 /// `step` at or past the end gives the end of the plan (what [`metrics`]
 /// leaves in its table).
 ///

@@ -1,5 +1,5 @@
 //! The C boundary of the planner object: the `nart_planner` handle (its
-//! call guard, its last error and the [`Session`] behind them, all in one
+//! call guard, its last error and the `Session` behind them, all in one
 //! block of caller-owned memory), the shared checks of pointer arguments,
 //! and the entry points of the life cycle. The life cycle itself and every
 //! check of the values are the session's (`crate::session`); an entry point

@@ -317,7 +317,7 @@ impl Chain {
     }
 
     /// Checks that the global rendezvous of `m` can be met at all
-    /// ([`check_rendezvous`](crate::plan::attraction::check_rendezvous)), with
+    /// ([`crate::plan::attraction::check_rendezvous`]), with
     /// the chain's working memory. Missions without rendezvous pass.
     pub fn check_rendezvous(&mut self, m: &Mission) -> Result<()> {
         check_rendezvous(m, &mut self.init)

@@ -46,7 +46,7 @@ pub struct ReplanArgs {
     /// The rendezvous step s0: everything up to it stays as planned.
     #[arg(long, value_name = "S0")]
     pub at: u16,
-    /// A UAV (index, as in the plan's "uav<index>") lost at s0: its path ends
+    /// A UAV (index, as in the plan's `"uav<index>"`) lost at s0: its path ends
     /// there and the others take over its area. Repeatable, several per
     /// flag: `--lost 0 2`.
     #[arg(long, value_name = "UAV", num_args = 1.., action = clap::ArgAction::Append)]

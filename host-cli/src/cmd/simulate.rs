@@ -45,7 +45,7 @@ impl Policy {
     }
 }
 
-/// `--lose UAV@STEP`: UAV index (as in the plan's "uav<index>") and step.
+/// `--lose UAV@STEP`: UAV index (as in the plan's `"uav<index>"`) and step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Loss {
     /// UAV index.
