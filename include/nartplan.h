@@ -346,6 +346,11 @@
  */
 #define NART_MESSAGE_KIND_KNOWLEDGE 4
 
+/**
+ * `nart_message_kind`: a plan delta (`nart_flight_delta_message`).
+ */
+#define NART_MESSAGE_KIND_PLAN_DELTA 5
+
 #if !defined(NART_CAPACITY_SMALL)
 /**
  * An upper bound of `nart_replan_scratch_size()` on every supported target:
@@ -2508,11 +2513,14 @@ nart_status nart_planner_rendezvous_all_meet(const struct nart_planner *p,
  * (`NART_MESSAGE_KIND_*`): use it to dispatch a received message to the
  * right loader. The payload is not decoded.
  *
- * Returns `NART_NULL_POINTER` (`msg` or `kind_out` NULL), `NART_TRUNCATED`
- * (fewer bytes than the header says: wait for more), `NART_BAD_MESSAGE`
- * (bad magic, unsupported version, unknown kind, length field above the
- * kind's worst case, or bytes after the CRC), `NART_BAD_CRC` (damaged).
- * `*kind_out` is written only on `NART_OK`.
+ * Returns `NART_NULL_POINTER` (`msg` or `kind_out` NULL),
+ * `NART_BAD_ALIGNMENT` (`kind_out`), `NART_TRUNCATED` (fewer bytes than
+ * the header says: wait for more), `NART_BAD_MESSAGE` (`len` above
+ * `NART_MESSAGE_MAX_BYTES`, bad magic, unsupported version, unknown kind,
+ * length field above the kind's worst case, or bytes after the CRC),
+ * `NART_BAD_CRC` (damaged). `*kind_out` is written only on `NART_OK`:
+ * `NART_MESSAGE_KIND_MISSION`, `_MISSION_COMPACT`, `_PLAN`, `_KNOWLEDGE`
+ * or `_PLAN_DELTA` (a flight's plan delta).
  *
  * Allocates nothing, does not block, thread-safe.
  *

@@ -229,6 +229,22 @@ int main(void) {
                                          &delta_len[i]),
                NART_OK);
     }
+    /* nart_message_kind tells the two messages of a meeting apart (a delta
+     * was kind 5 without a macro, found by fuzz/fuzz_targets/flight.rs). */
+    {
+        uint32_t kind = 0;
+        uint64_t spot[2];
+        EXPECT(nart_message_kind(know[0], know_len[0], &kind), NART_OK);
+        CHECK(kind == NART_MESSAGE_KIND_KNOWLEDGE);
+        EXPECT(nart_message_kind(delta[0], delta_len[0], &kind), NART_OK);
+        CHECK(kind == NART_MESSAGE_KIND_PLAN_DELTA);
+        /* A misaligned out-parameter: NART_BAD_ALIGNMENT, nothing written. */
+        spot[0] = spot[1] = 0;
+        EXPECT(nart_message_kind(delta[0], delta_len[0],
+                                 (uint32_t *)(void *)((unsigned char *)spot + 1)),
+               NART_BAD_ALIGNMENT);
+        CHECK(spot[0] == 0 && spot[1] == 0);
+    }
     nart_plan_config_default(&budget);
     budget.budget = 3000;
     budget.chains = 2;

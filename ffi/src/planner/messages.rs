@@ -52,6 +52,8 @@ pub const NART_MESSAGE_KIND_MISSION_COMPACT: u32 = 2;
 pub const NART_MESSAGE_KIND_PLAN: u32 = 3;
 /// `nart_message_kind`: one agent's knowledge snapshot.
 pub const NART_MESSAGE_KIND_KNOWLEDGE: u32 = 4;
+/// `nart_message_kind`: a plan delta (`nart_flight_delta_message`).
+pub const NART_MESSAGE_KIND_PLAN_DELTA: u32 = 5;
 
 // The header's numbers are literals; these keep them equal to the core's.
 const _: () = {
@@ -63,6 +65,7 @@ const _: () = {
     assert!(NART_MESSAGE_KIND_MISSION_COMPACT == Kind::MissionCompact as u32);
     assert!(NART_MESSAGE_KIND_PLAN == Kind::Plan as u32);
     assert!(NART_MESSAGE_KIND_KNOWLEDGE == Kind::Knowledge as u32);
+    assert!(NART_MESSAGE_KIND_PLAN_DELTA == Kind::PlanDelta as u32);
 };
 
 /// Runs an encoder twice: first into no room at all, which writes nothing
@@ -135,11 +138,14 @@ unsafe fn message_arg<'a>(msg: *const u8, len: usize) -> Result<&'a [u8], BadArg
 /// (`NART_MESSAGE_KIND_*`): use it to dispatch a received message to the
 /// right loader. The payload is not decoded.
 ///
-/// Returns `NART_NULL_POINTER` (`msg` or `kind_out` NULL), `NART_TRUNCATED`
-/// (fewer bytes than the header says: wait for more), `NART_BAD_MESSAGE`
-/// (bad magic, unsupported version, unknown kind, length field above the
-/// kind's worst case, or bytes after the CRC), `NART_BAD_CRC` (damaged).
-/// `*kind_out` is written only on `NART_OK`.
+/// Returns `NART_NULL_POINTER` (`msg` or `kind_out` NULL),
+/// `NART_BAD_ALIGNMENT` (`kind_out`), `NART_TRUNCATED` (fewer bytes than
+/// the header says: wait for more), `NART_BAD_MESSAGE` (`len` above
+/// `NART_MESSAGE_MAX_BYTES`, bad magic, unsupported version, unknown kind,
+/// length field above the kind's worst case, or bytes after the CRC),
+/// `NART_BAD_CRC` (damaged). `*kind_out` is written only on `NART_OK`:
+/// `NART_MESSAGE_KIND_MISSION`, `_MISSION_COMPACT`, `_PLAN`, `_KNOWLEDGE`
+/// or `_PLAN_DELTA` (a flight's plan delta).
 ///
 /// Allocates nothing, does not block, thread-safe.
 ///
