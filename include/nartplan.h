@@ -5,6 +5,10 @@
  * Conventions: functions return a nart_status (NART_OK = 0); results go to
  * out-parameters written only on success; the object comes first, then
  * inputs, then outputs; enumerations are uint32_t values with NART_* macros.
+ * Every pointer argument is checked before use, whether or not a function's
+ * list of statuses names it: NULL is NART_NULL_POINTER, and a pointer not
+ * aligned for its type (a handle, an out-parameter, an array) is
+ * NART_BAD_ALIGNMENT.
  * The planner lives in caller memory: nart_planner_size()/nart_planner_align()
  * and nart_planner_init(). No function allocates, except nart_planner_new.
  */

@@ -349,3 +349,45 @@ fn statuses() {
         );
     }
 }
+
+/// A misaligned pointer is `NART_BAD_ALIGNMENT` wherever it is passed (the
+/// header's conventions), though the setters' and fillers' own lists name
+/// only `NART_NULL_POINTER`: a misaligned planner for the frame's setters
+/// (found by fuzz/fuzz_targets/geo.rs), a misaligned out-parameter for the
+/// fillers; nothing is written.
+#[test]
+fn misaligned_pointers_are_bad_alignment() {
+    let mut buf = Vec::new();
+    unsafe {
+        let (p, _) = env_a(&mut buf);
+        let off = p.cast::<u8>().wrapping_add(1).cast::<nart_planner>();
+        assert_eq!(
+            nart_planner_set_geo_frame(off, LAT, LON, ROT, HOME),
+            NART_BAD_ALIGNMENT
+        );
+        assert_eq!(nart_planner_clear_geo_frame(off), NART_BAD_ALIGNMENT);
+        // The planner itself was not touched: no frame, no last error.
+        assert_eq!(last_error(p), "");
+        assert_eq!(nart_planner_build(p), NART_OK);
+        let mut f = MaybeUninit::<nart_geo_frame>::uninit();
+        assert_eq!(nart_planner_geo_frame(p, f.as_mut_ptr()), NART_NOT_FOUND);
+
+        #[repr(C, align(16))]
+        struct Spot([u8; 512]);
+        let mut spot = Spot([0xA5; 512]);
+        let out = spot.0.as_mut_ptr().wrapping_add(1);
+        assert_eq!(nart_mission_config_default(out.cast()), NART_BAD_ALIGNMENT);
+        assert_eq!(nart_radio_params_default(out.cast()), NART_BAD_ALIGNMENT);
+        assert_eq!(nart_cooperation_config_default(out.cast()), NART_BAD_ALIGNMENT);
+        assert_eq!(nart_schedule_default(out.cast()), NART_BAD_ALIGNMENT);
+        assert_eq!(nart_plan_config_default(out.cast()), NART_BAD_ALIGNMENT);
+        assert_eq!(nart_plan_config_for_budget(1000, out.cast()), NART_BAD_ALIGNMENT);
+        assert_eq!(
+            nart_radio_profile(c"lora-sf7".as_ptr(), out.cast()),
+            NART_BAD_ALIGNMENT
+        );
+        assert_eq!(nart_rendezvous_default(out.cast()), NART_BAD_ALIGNMENT);
+        assert!(spot.0.iter().all(|&b| b == 0xA5), "written through a misaligned pointer");
+        assert_eq!(nart_planner_deinit(p), NART_OK);
+    }
+}
