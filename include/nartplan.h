@@ -1574,7 +1574,7 @@ nart_status nart_planner_geo_frame(const struct nart_planner *p, struct nart_geo
  * Returns `NART_NULL_POINTER` (`p` or `needed` NULL, or `out` NULL with a
  * path to copy), `NART_INVALID_HANDLE`, `NART_WRONG_STATE` (no plan),
  * `NART_OUT_OF_RANGE` (`uav` >= the number of UAVs, or `base_alt_m` not a
- * finite number of at most 100000 m), `NART_NOT_FOUND` (the mission has no
+ * finite number within -100000..=100000 m), `NART_NOT_FOUND` (the mission has no
  * geographic frame: `nart_planner_set_geo_frame` before the build),
  * `NART_BAD_ALIGNMENT`, `NART_BUFFER_TOO_SMALL` (`cap` below the length:
  * the length is written to `*needed`, `out` untouched). A path has at most
@@ -2331,8 +2331,8 @@ nart_status nart_flight_delta_message(struct nart_flight *f,
  * (`step` is not the step observed last; a configuration value),
  * `NART_INVALID_ARGUMENT` (`members` without this UAV or naming a UAV the
  * mission lacks; a message of another grid or team), `NART_CAPACITY_EXCEEDED`
- * (`n_msgs`, more messages of a kind than teammates, or `replan->chains`
- * above `NART_MAX_CHAINS`), `NART_INVALID_MISSION` (with `replan`: global
+ * (`n_msgs`, more than `NART_MAX_AGENTS - 1` messages of a kind, or
+ * `replan->chains` above `NART_MAX_CHAINS`), `NART_INVALID_MISSION` (with `replan`: global
  * rendezvous of the rest that no plan can meet), a message's status
  * (`NART_TRUNCATED`, `NART_BAD_CRC`, `NART_WRONG_KIND` (a delta without a
  * knowledge message too), `NART_BAD_MESSAGE`).

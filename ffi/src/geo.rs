@@ -240,7 +240,7 @@ unsafe fn read_geo_path<T>(
 /// Returns `NART_NULL_POINTER` (`p` or `needed` NULL, or `out` NULL with a
 /// path to copy), `NART_INVALID_HANDLE`, `NART_WRONG_STATE` (no plan),
 /// `NART_OUT_OF_RANGE` (`uav` >= the number of UAVs, or `base_alt_m` not a
-/// finite number of at most 100000 m), `NART_NOT_FOUND` (the mission has no
+/// finite number within -100000..=100000 m), `NART_NOT_FOUND` (the mission has no
 /// geographic frame: `nart_planner_set_geo_frame` before the build),
 /// `NART_BAD_ALIGNMENT`, `NART_BUFFER_TOO_SMALL` (`cap` below the length:
 /// the length is written to `*needed`, `out` untouched). A path has at most

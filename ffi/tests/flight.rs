@@ -245,3 +245,38 @@ fn two_instances_meet_and_agree_in_any_message_order() {
         }
     });
 }
+
+/// The bound on a meeting's messages of one kind is `NART_MAX_AGENTS - 1`,
+/// not the team's teammates: in a team of three, three copies of one
+/// teammate's knowledge message merge (as one), sixteen are
+/// `NART_CAPACITY_EXCEEDED` and change nothing (the header said "more
+/// messages of a kind than teammates"; the flight fuzz target sends such
+/// meetings).
+#[test]
+fn messages_of_a_kind_are_bounded_by_the_capacity_not_the_team() {
+    big_stack(|| unsafe {
+        let mut pm = block(nart_planner_size(), nart_planner_align());
+        let mut fm: Vec<_> = (0..2)
+            .map(|_| block(nart_flight_size(), nart_flight_align()))
+            .collect();
+        let p = planner(&mut pm);
+        let f = [flight(&mut fm[0], p, 0), flight(&mut fm[1], p, 1)];
+        for &g in &f {
+            assert_eq!(nart_flight_observe(g, 0), NART_OK);
+        }
+        let k = knowledge(f[1]);
+        let (s, _) = meet(f[0], p, 0, 0b011, &[&k, &k, &k], None);
+        assert_eq!(s, NART_OK);
+        let merged = knowledge(f[0]);
+        let before = digest(f[0]);
+        let many: Vec<&[u8]> = vec![&k[..]; NART_MAX_AGENTS];
+        let (s, _) = meet(f[0], p, 0, 0b011, &many, None);
+        assert_eq!(s, NART_CAPACITY_EXCEEDED);
+        assert_eq!(knowledge(f[0]), merged);
+        assert_eq!(digest(f[0]), before);
+        for &g in &f {
+            assert_eq!(nart_flight_deinit(g), NART_OK);
+        }
+        assert_eq!(nart_planner_deinit(p), NART_OK);
+    });
+}

@@ -516,8 +516,8 @@ pub unsafe extern "C" fn nart_flight_delta_message(
 /// (`step` is not the step observed last; a configuration value),
 /// `NART_INVALID_ARGUMENT` (`members` without this UAV or naming a UAV the
 /// mission lacks; a message of another grid or team), `NART_CAPACITY_EXCEEDED`
-/// (`n_msgs`, more messages of a kind than teammates, or `replan->chains`
-/// above `NART_MAX_CHAINS`), `NART_INVALID_MISSION` (with `replan`: global
+/// (`n_msgs`, more than `NART_MAX_AGENTS - 1` messages of a kind, or
+/// `replan->chains` above `NART_MAX_CHAINS`), `NART_INVALID_MISSION` (with `replan`: global
 /// rendezvous of the rest that no plan can meet), a message's status
 /// (`NART_TRUNCATED`, `NART_BAD_CRC`, `NART_WRONG_KIND` (a delta without a
 /// knowledge message too), `NART_BAD_MESSAGE`).
