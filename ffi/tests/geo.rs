@@ -378,16 +378,25 @@ fn misaligned_pointers_are_bad_alignment() {
         let out = spot.0.as_mut_ptr().wrapping_add(1);
         assert_eq!(nart_mission_config_default(out.cast()), NART_BAD_ALIGNMENT);
         assert_eq!(nart_radio_params_default(out.cast()), NART_BAD_ALIGNMENT);
-        assert_eq!(nart_cooperation_config_default(out.cast()), NART_BAD_ALIGNMENT);
+        assert_eq!(
+            nart_cooperation_config_default(out.cast()),
+            NART_BAD_ALIGNMENT
+        );
         assert_eq!(nart_schedule_default(out.cast()), NART_BAD_ALIGNMENT);
         assert_eq!(nart_plan_config_default(out.cast()), NART_BAD_ALIGNMENT);
-        assert_eq!(nart_plan_config_for_budget(1000, out.cast()), NART_BAD_ALIGNMENT);
+        assert_eq!(
+            nart_plan_config_for_budget(1000, out.cast()),
+            NART_BAD_ALIGNMENT
+        );
         assert_eq!(
             nart_radio_profile(c"lora-sf7".as_ptr(), out.cast()),
             NART_BAD_ALIGNMENT
         );
         assert_eq!(nart_rendezvous_default(out.cast()), NART_BAD_ALIGNMENT);
-        assert!(spot.0.iter().all(|&b| b == 0xA5), "written through a misaligned pointer");
+        assert!(
+            spot.0.iter().all(|&b| b == 0xA5),
+            "written through a misaligned pointer"
+        );
         assert_eq!(nart_planner_deinit(p), NART_OK);
     }
 }
