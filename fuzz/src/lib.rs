@@ -1,5 +1,7 @@
 //! Helpers shared by the fuzz targets.
 
+pub mod flight;
+
 use nartplan_core::wire;
 use nartplan_core::Mission;
 
