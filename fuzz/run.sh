@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every fuzz target (nartplan's message decoders, the fragment
-# reassembler, the C API and its in-flight calls) for N seconds each
+# reassembler, the C API, its in-flight calls and its geographic calls and
+# helpers) for N seconds each
 # (default 60), installing cargo-fuzz and the nightly toolchain if missing.
 # The committed seeds in fuzz/corpus/<target>/ are read, never written: new
 # inputs go to a scratch corpus under fuzz/target/. A crash fails the script
@@ -19,7 +20,7 @@ if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
     cargo install cargo-fuzz --locked
 fi
 
-targets=(envelope decode_mission decode_plan decode_knowledge decode_plan_delta build_mission reassemble c_api flight)
+targets=(envelope decode_mission decode_plan decode_knowledge decode_plan_delta build_mission reassemble c_api flight geo)
 for t in "${targets[@]}"; do
     scratch="$here/target/scratch-corpus/$t"
     mkdir -p "$scratch" "$here/corpus/$t"

@@ -1,5 +1,5 @@
-//! Writes the seed corpus of the `flight` fuzz target
-//! (`fuzz/corpus/flight/`): a few operation sequences
+//! Writes the seed corpora of the `flight` and `geo` fuzz targets
+//! (`fuzz/corpus/flight/`, `fuzz/corpus/geo/`): a few operation sequences
 //! written by name, encoded as the bytes `arbitrary` reads them from, each
 //! checked by decoding it back.
 //!
@@ -9,18 +9,155 @@ use arbitrary::{Arbitrary, Unstructured};
 use nartplan_fuzz::flight::{
     Encode, Input, Len, Members, Msg, Mutation, Op, Planner, Ptr, Replan, Step, Who,
 };
+use nartplan_fuzz::geo::{self, Val};
 use std::path::Path;
 
 fn main() {
     let dir = std::env::args().nth(1).unwrap_or_else(|| "corpus".into());
     let dir = Path::new(&dir);
     flight(&dir.join("flight"));
+    geo(&dir.join("geo"));
 }
 
 fn write(dir: &Path, name: &str, bytes: &[u8], what: &str) {
     std::fs::create_dir_all(dir).unwrap();
     std::fs::write(dir.join(name), bytes).unwrap();
     println!("{}/{name}: {} bytes, {what}", dir.display(), bytes.len());
+}
+
+fn geo(dir: &Path) {
+    use geo::Op::*;
+    let frame = SetFrame {
+        lat: Val::Raw(38.7369),
+        lon: Val::Raw(-9.1427),
+        rotation: Val::Raw(30.0),
+        home: Val::Raw(95.5),
+    };
+    let path = |items, cap| Path {
+        items,
+        uav: 1,
+        base: Val::Raw(50.0),
+        cap,
+        out: Ptr::Valid,
+        needed: Ptr::Valid,
+    };
+    let seeds: Vec<(&str, Vec<geo::Op>)> = vec![
+        // A frame, the build, the plan, its waypoints and items; the mission
+        // through its message and the frame read back.
+        (
+            "frame-waypoints",
+            vec![
+                frame,
+                Build,
+                Plan {
+                    budget: 200,
+                    seed: 1,
+                },
+                GetFrame(Ptr::Valid),
+                path(false, Len::Exact),
+                path(true, Len::Exact),
+                Reload(true),
+                GetFrame(Ptr::Valid),
+                path(true, Len::Small(3)),
+            ],
+        ),
+        // Values at and past the limits, NaN, infinities; bad buffers.
+        (
+            "limits",
+            vec![
+                SetFrame {
+                    lat: Val::Limit(true),
+                    lon: Val::Limit(false),
+                    rotation: Val::Limit(true),
+                    home: Val::Limit(false),
+                },
+                SetFrame {
+                    lat: Val::Past(false),
+                    lon: Val::Zero,
+                    rotation: Val::Zero,
+                    home: Val::Zero,
+                },
+                SetFrame {
+                    lat: Val::Zero,
+                    lon: Val::Nan,
+                    rotation: Val::Inf(true),
+                    home: Val::Past(true),
+                },
+                Build,
+                Plan {
+                    budget: 50,
+                    seed: 2,
+                },
+                Path {
+                    items: false,
+                    uav: 0,
+                    base: Val::Nan,
+                    cap: Len::Exact,
+                    out: Ptr::Valid,
+                    needed: Ptr::Valid,
+                },
+                Path {
+                    items: true,
+                    uav: 0,
+                    base: Val::Limit(true),
+                    cap: Len::Huge,
+                    out: Ptr::Misaligned,
+                    needed: Ptr::Valid,
+                },
+                GetFrame(Ptr::Misaligned),
+                ClearFrame,
+                Build,
+                GetFrame(Ptr::Valid),
+                BadPlanner(3),
+            ],
+        ),
+        // The pure helpers.
+        (
+            "helpers",
+            vec![
+                Default {
+                    which: 0,
+                    out: Ptr::Valid,
+                },
+                Default {
+                    which: 3,
+                    out: Ptr::Null,
+                },
+                ForBudget {
+                    budget: 2_000_000,
+                    out: Ptr::Valid,
+                },
+                Profile {
+                    name: 4,
+                    out: Ptr::Valid,
+                },
+                Profile {
+                    name: 6,
+                    out: Ptr::Valid,
+                },
+                StatusStr(119),
+                StatusStr(-1),
+                Constants,
+                Reinit {
+                    width: 23,
+                    height: 0,
+                    cell_m: 5000.0,
+                    uavs: 2,
+                },
+            ],
+        ),
+    ];
+    for (name, ops) in seeds {
+        let mut bytes = Vec::new();
+        geo::encode_ops(&ops, &mut bytes);
+        let back = Vec::<geo::Op>::arbitrary_take_rest(Unstructured::new(&bytes)).expect("decodes");
+        assert_eq!(
+            format!("{back:?}"),
+            format!("{ops:?}"),
+            "{name}: the bytes decode to another input"
+        );
+        write(dir, name, &bytes, &format!("{} operations", ops.len()));
+    }
 }
 
 fn flight(dir: &Path) {

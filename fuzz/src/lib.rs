@@ -1,6 +1,7 @@
 //! Helpers shared by the fuzz targets.
 
 pub mod flight;
+pub mod geo;
 
 use nartplan_core::wire;
 use nartplan_core::Mission;
