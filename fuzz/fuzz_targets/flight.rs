@@ -289,6 +289,11 @@ fn merge_only(before: &Snap, after: &Snap, uav: usize, what: &str) {
     }
 }
 
+/// A flight-only call as `Ctx::flight_call` makes it: on the buffers, the
+/// flight, and its state before (when live); returns the status and what it wrote.
+type FlightCall<'a> =
+    dyn FnMut(&mut Bufs, *mut nart_flight, Option<&Snap>) -> (nart_status, Vec<u8>) + 'a;
+
 /// One flight slot: caller memory, the handle, and what the harness knows.
 struct Slot {
     /// `nart_flight_size() + 16` bytes aligned to 16.
@@ -625,7 +630,7 @@ impl Ctx {
         who: Who,
         function: &str,
         table: &[nart_status],
-        call: &mut dyn FnMut(&mut Bufs, *mut nart_flight, Option<&Snap>) -> (nart_status, Vec<u8>),
+        call: &mut FlightCall<'_>,
     ) -> (nart_status, Vec<u8>, Option<usize>) {
         let (f, slot) = self.handle(who);
         let live = slot.is_some_and(|i| self.slots[i].live);

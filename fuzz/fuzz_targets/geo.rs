@@ -579,7 +579,6 @@ impl Ctx {
                     };
                     assert!(!ok(s), "{name} on a bad planner: {s}");
                     documented(name, op, s, table);
-                    return;
                 }
             }
         }
