@@ -1053,7 +1053,12 @@ impl Ctx {
                     run.chains = 1;
                     let s = nart_plan(self.p, &run, Some(busy), (&mut b as *mut Busy).cast());
                     agrees("nart_plan", op, s, &planner_error(self.p));
-                    assert!(ok(s), "nart_plan: {s}");
+                    // Without a built mission (`MainWeights` without a build)
+                    // it plans nothing and calls nothing back.
+                    assert!(
+                        ok(s) || (s == NART_WRONG_STATE && b.statuses.is_empty()),
+                        "nart_plan: {s}"
+                    );
                     if let [meet, init, digest] = b.statuses[..] {
                         BUSY.fetch_add(1, Relaxed);
                         // The planner is inside nart_plan: both refused at once.
