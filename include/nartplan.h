@@ -5,6 +5,10 @@
  * Conventions: functions return a nart_status (NART_OK = 0); results go to
  * out-parameters written only on success; the object comes first, then
  * inputs, then outputs; enumerations are uint32_t values with NART_* macros.
+ * Every pointer argument is checked before use, whether or not a function's
+ * list of statuses names it: NULL is NART_NULL_POINTER, and a pointer not
+ * aligned for its type (a handle, an out-parameter, an array) is
+ * NART_BAD_ALIGNMENT.
  * The planner lives in caller memory: nart_planner_size()/nart_planner_align()
  * and nart_planner_init(). No function allocates, except nart_planner_new.
  */
@@ -345,6 +349,11 @@
  * `nart_message_kind`: one agent's knowledge snapshot.
  */
 #define NART_MESSAGE_KIND_KNOWLEDGE 4
+
+/**
+ * `nart_message_kind`: a plan delta (`nart_flight_delta_message`).
+ */
+#define NART_MESSAGE_KIND_PLAN_DELTA 5
 
 #if !defined(NART_CAPACITY_SMALL)
 /**
@@ -1565,7 +1574,7 @@ nart_status nart_planner_geo_frame(const struct nart_planner *p, struct nart_geo
  * Returns `NART_NULL_POINTER` (`p` or `needed` NULL, or `out` NULL with a
  * path to copy), `NART_INVALID_HANDLE`, `NART_WRONG_STATE` (no plan),
  * `NART_OUT_OF_RANGE` (`uav` >= the number of UAVs, or `base_alt_m` not a
- * finite number of at most 100000 m), `NART_NOT_FOUND` (the mission has no
+ * finite number within -100000..=100000 m), `NART_NOT_FOUND` (the mission has no
  * geographic frame: `nart_planner_set_geo_frame` before the build),
  * `NART_BAD_ALIGNMENT`, `NART_BUFFER_TOO_SMALL` (`cap` below the length:
  * the length is written to `*needed`, `out` untouched). A path has at most
@@ -2326,8 +2335,8 @@ nart_status nart_flight_delta_message(struct nart_flight *f,
  * (`step` is not the step observed last; a configuration value),
  * `NART_INVALID_ARGUMENT` (`members` without this UAV or naming a UAV the
  * mission lacks; a message of another grid or team), `NART_CAPACITY_EXCEEDED`
- * (`n_msgs`, more messages of a kind than teammates, or `replan->chains`
- * above `NART_MAX_CHAINS`), `NART_INVALID_MISSION` (with `replan`: global
+ * (`n_msgs`, more than `NART_MAX_AGENTS - 1` messages of a kind, or
+ * `replan->chains` above `NART_MAX_CHAINS`), `NART_INVALID_MISSION` (with `replan`: global
  * rendezvous of the rest that no plan can meet), a message's status
  * (`NART_TRUNCATED`, `NART_BAD_CRC`, `NART_WRONG_KIND` (a delta without a
  * knowledge message too), `NART_BAD_MESSAGE`).
@@ -2512,11 +2521,14 @@ nart_status nart_planner_rendezvous_all_meet(const struct nart_planner *p,
  * (`NART_MESSAGE_KIND_*`): use it to dispatch a received message to the
  * right loader. The payload is not decoded.
  *
- * Returns `NART_NULL_POINTER` (`msg` or `kind_out` NULL), `NART_TRUNCATED`
- * (fewer bytes than the header says: wait for more), `NART_BAD_MESSAGE`
- * (bad magic, unsupported version, unknown kind, length field above the
- * kind's worst case, or bytes after the CRC), `NART_BAD_CRC` (damaged).
- * `*kind_out` is written only on `NART_OK`.
+ * Returns `NART_NULL_POINTER` (`msg` or `kind_out` NULL),
+ * `NART_BAD_ALIGNMENT` (`kind_out`), `NART_TRUNCATED` (fewer bytes than
+ * the header says: wait for more), `NART_BAD_MESSAGE` (`len` above
+ * `NART_MESSAGE_MAX_BYTES`, bad magic, unsupported version, unknown kind,
+ * length field above the kind's worst case, or bytes after the CRC),
+ * `NART_BAD_CRC` (damaged). `*kind_out` is written only on `NART_OK`:
+ * `NART_MESSAGE_KIND_MISSION`, `_MISSION_COMPACT`, `_PLAN`, `_KNOWLEDGE`
+ * or `_PLAN_DELTA` (a flight's plan delta).
  *
  * Allocates nothing, does not block, thread-safe.
  *

@@ -1,5 +1,8 @@
 //! Helpers shared by the fuzz targets.
 
+pub mod flight;
+pub mod geo;
+
 use nartplan_core::wire;
 use nartplan_core::Mission;
 
