@@ -584,9 +584,11 @@ impl FlightAgent {
     /// adopts newer paths, then, when `replan` is given, replans with the
     /// group with that configuration (its seed is replaced by
     /// [`meeting_seed`]), `scratch` and `chain` as working memory, `progress`
-    /// as in [`crate::plan::plan`] (module docs). Every received message is
-    /// checked before anything changes; on an error of the replan the merge
-    /// stands and the plan is the merged one.
+    /// as in [`crate::plan::plan`] (module docs). Every received message and
+    /// the replan's configuration ([`PlannerConfig::validate`]) are checked
+    /// before anything changes; on a later error of the replan (e.g. a
+    /// rendezvous of the rest no plan can meet) the merge stands and the plan
+    /// is the merged one.
     #[allow(clippy::too_many_arguments)]
     pub fn meet(
         &mut self,
@@ -626,6 +628,11 @@ impl FlightAgent {
                     index: i.min(255) as u8,
                     error,
                 })?;
+        }
+        // The replan's settings too, before anything changes: a refused
+        // configuration leaves the agent as it was.
+        if let Some(cfg) = replan {
+            cfg.validate()?;
         }
 
         // 1. Knowledge, elementwise max (SPEC 7); the meeting is an exchange.

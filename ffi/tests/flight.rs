@@ -280,3 +280,55 @@ fn messages_of_a_kind_are_bounded_by_the_capacity_not_the_team() {
         assert_eq!(nart_planner_deinit(p), NART_OK);
     });
 }
+
+/// A meeting whose replan settings are refused changes nothing: the settings
+/// are checked before the merge (before, the knowledge was merged and the
+/// teammates' paths adopted, then the error returned).
+#[test]
+fn refused_replan_settings_leave_the_flight_as_it_was() {
+    big_stack(|| unsafe {
+        let mut pm = block(nart_planner_size(), nart_planner_align());
+        let mut fm: Vec<_> = (0..2)
+            .map(|_| block(nart_flight_size(), nart_flight_align()))
+            .collect();
+        let p = planner(&mut pm);
+        let f = [flight(&mut fm[0], p, 0), flight(&mut fm[1], p, 1)];
+        for s in 0..=10 {
+            for &g in &f {
+                assert_eq!(nart_flight_observe(g, s), NART_OK);
+            }
+        }
+        let k = knowledge(f[1]);
+        let d = delta(f[1], &[&knowledge(f[0])]);
+        let (know0, digest0) = (knowledge(f[0]), digest(f[0]));
+        let good = config(200, 3);
+        let mut no_chains = good;
+        no_chains.chains = 0;
+        let mut nan_alpha = good;
+        nan_alpha.schedule.alpha = f32::NAN;
+        let mut hot_end = good;
+        hot_end.schedule.t_end = 2.0 * hot_end.schedule.t_init;
+        let mut too_many = good;
+        too_many.chains = NART_MAX_CHAINS as u32 + 1;
+        for (cfg, want) in [
+            (no_chains, NART_OUT_OF_RANGE),
+            (nan_alpha, NART_OUT_OF_RANGE),
+            (hot_end, NART_OUT_OF_RANGE),
+            (too_many, NART_CAPACITY_EXCEEDED),
+        ] {
+            let (s, _) = meet(f[0], p, 10, 0b011, &[&k, &d], Some(&cfg));
+            assert_eq!(s, want);
+            assert_eq!(knowledge(f[0]), know0, "the knowledge is not merged");
+            assert_eq!(digest(f[0]), digest0, "no path is adopted");
+        }
+        // The same meeting merge-only does change the flight: the checks
+        // above would see a merge.
+        let (s, _) = meet(f[0], p, 10, 0b011, &[&k, &d], None);
+        assert_eq!(s, NART_OK);
+        assert_ne!(knowledge(f[0]), know0);
+        for &g in &f {
+            assert_eq!(nart_flight_deinit(g), NART_OK);
+        }
+        assert_eq!(nart_planner_deinit(p), NART_OK);
+    });
+}

@@ -506,8 +506,9 @@ pub unsafe extern "C" fn nart_flight_delta_message(
 /// NULL: merge only. Writes `*out`.
 ///
 /// Returns `NART_OK`, `NART_BUDGET_REACHED` (the replan used its budget:
-/// the plan is valid), writing `*out`; or, with the flight unchanged (a
-/// failed replan after the merge keeps the merge) and the reason in
+/// the plan is valid), writing `*out`; or, with the flight unchanged (the
+/// messages and `replan`'s values are checked before the merge; a replan
+/// that fails after it, `NART_INVALID_MISSION`, keeps the merge) and the reason in
 /// `nart_planner_last_error`: `NART_NULL_POINTER`, `NART_BAD_ALIGNMENT`,
 /// `NART_INVALID_HANDLE` (`p` or `f`; the last error names `f` when the
 /// planner is live), `NART_WRONG_STATE` (`p` without a
