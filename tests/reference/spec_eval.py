@@ -225,7 +225,13 @@ def centre(m, c):
 
 def path_energy(m, cells):
     """Summed energy of a path's moves (f64); raises Invalid on a bad path."""
-    e = 0.0
+    return sum(move_energies(m, cells))
+
+
+def move_energies(m, cells):
+    """The energy of each move of a path (f64, SPEC 4): move k goes from
+    cells[k] to cells[k + 1], its turn from move k - 1's heading."""
+    out = []
     prev = None
     for a, b in zip(cells, cells[1:]):
         dx, dy = b % m.W - a % m.W, b // m.W - a // m.W
@@ -237,9 +243,9 @@ def path_energy(m, cells):
         if prev is not None:
             k = abs(d - prev) % 8
             turn = 45.0 * min(k, 8 - k)
-        e += m.per_metre * dist + m.per_degree * turn
+        out.append(m.per_metre * dist + m.per_degree * turn)
         prev = d
-    return e
+    return out
 
 
 # ---------------------------------------------------------------------------
@@ -416,9 +422,68 @@ AMBIGUOUS_DB = 1e-3
 AMBIGUOUS_M = 1e-4
 
 
-def evaluate(m, plan):
+def rendezvous_steps(m):
+    """The global rendezvous steps s_k = k T_R of Baselines B and C (SPEC 9),
+    k = 1..n_meetings; none in the other use cases.
+
+    GUESS: L_nom = floor(E0 / (per_metre * cell_m)), the whole straight
+    moves E0 pays for."""
+    if not m.rendezvous:
+        return []
+    l_nom = math.floor(m.budget / (m.per_metre * m.cell_m))
+    t_r = l_nom // (m.n_meetings + 1)
+    return [k * t_r for k in range(1, m.n_meetings + 1)]
+
+
+def link_margin(m, d):
+    """The margin of a link over d metres (SPEC 6): usable iff >= 0; the CSI
+    is smooth_sign(csi_k * margin). Metres in distance-only mode, dB in
+    radio mode."""
+    if m.distance_mode:
+        return m.range_m - d + m.csi_eps
+    erp = m.erp0 - 10.0 * m.n_exp * math.log10(max(d, m.d0) / m.d0)
+    return erp - (m.c_min - m.csi_eps)
+
+
+class Rest:
+    """The remainder mission of a replan at step `s0` (SPEC 11a), in absolute
+    steps. Its gains use `prior` (POC' of SPEC 11a) with visits counted from
+    the first step of the rest; each VoM's last exchange is the meeting at
+    `s0`; agent i's tau is `(s0 + L_i) / n_meetings` with `L_i` its
+    remainder lifetime (`lifetime_i - s0`, the cells from its s0 cell on).
+    Made by `rest_of`.
+
+    GUESS: step `s0` belongs to the flown part, not to the rest: the visits
+    known at `s0` are those of steps `0..=s0` (SPEC 5 adds a step's own
+    visits before its exchanges, and the meeting is an exchange at `s0`),
+    so POC' already discounts them and the rest is steps `s0 + 1 ..`
+    (counting step s0's gains again would double them, against "a later
+    visit's gain equals the original mission's").
+
+    GUESS: "tau = (s0 + L) / n_meetings with L the new whole lifetime": L is
+    read as the remainder mission's own lifetime (its path from the s0
+    cell), so `s0 + L` is the new whole path's length and tau is SPEC 8's
+    `lifetime / n_meetings` of the new whole plan. Read literally (L the
+    whole path's length) `s0 + L` would count the flown steps twice."""
+
+    def __init__(self, s0, prior):
+        self.s0, self.prior = s0, prior
+        self.first = s0 + 1     # the first step of the rest (GUESS above)
+        self.last = s0          # every agent's last exchange: the meeting
+
+    def tau_life(self, lifetime):
+        """`s0 + L` of SPEC 11a for an agent of whole lifetime `lifetime`."""
+        return self.s0 + (lifetime - self.s0)
+
+
+def evaluate(m, plan, rest=None, knowledge=True):
     """Every metric this reference computes, plus `S` (the scale of J's
-    error), `ambiguous` (links near the threshold) and `missed` (rendezvous)."""
+    error), `ambiguous` (links near the threshold) and `missed` (rendezvous).
+    With `rest` (a `Rest`), the sums run over that remainder mission only
+    (SPEC 11a); without, over the whole mission (first step 0, POC, last
+    exchanges at 0, tau = lifetime / n_meetings). `knowledge=False` skips
+    the knowledge tables (SPEC 9: J does not need them): EAK, ETAK and EIK
+    are then None."""
     kinds = [a["kind"] for a in m.agents]
     n_uav = kinds.count("uav")
     if n_uav == 0:
@@ -486,10 +551,14 @@ def evaluate(m, plan):
     # use case says so (SPEC 14's last column).
     relay = [k != "uav" or "uav" in m.relay_kinds for k in kinds]
 
+    first, prior, last0 = 0, m.poc, 0
     taus = [life[i] / m.n_meetings for i in range(n_agents)]
-    last_any = [0] * n_agents   # s_i of the single VoM
-    last_etd = [0] * n_agents   # role-based: exchanges with explorers
-    last_rel = [0] * n_agents   # role-based: exchanges with relays
+    if rest is not None:
+        first, prior, last0 = rest.first, rest.prior, rest.last
+        taus = [rest.tau_life(life[i]) / m.n_meetings for i in range(n_agents)]
+    last_any = [last0] * n_agents   # s_i of the single VoM
+    last_etd = [last0] * n_agents   # role-based: exchanges with explorers
+    last_rel = [last0] * n_agents   # role-based: exchanges with relays
 
     visits = [0] * (m.W * m.H)
     seen = set()
@@ -499,11 +568,7 @@ def evaluate(m, plan):
     ambiguous = []
     missed = 0
     n_active_pairs = n_usable = 0
-    rdv = set()
-    if m.rendezvous:
-        l_nom = math.floor(m.budget / (m.per_metre * m.cell_m))
-        t_r = l_nom // (m.n_meetings + 1)
-        rdv = {k * t_r for k in range(1, m.n_meetings + 1)}
+    rdv = set(rendezvous_steps(m))
 
     vcells = [c for c in range(m.W * m.H) if m.valid[c]]
 
@@ -515,14 +580,14 @@ def evaluate(m, plan):
         return sum(p_detect(i, c) for c in vcells) / len(vcells)
 
     series = []
-    for s in range(max_len):
+    for s in range(first, max_len):
         active = [s < life[i] for i in range(n_agents)]
         # Gains (SPEC 5): agent index order, explorers only.
         poc_s = 0.0
         for i in range(n_agents):
             if active[i] and explorer[i]:
                 c = pos[i][s]
-                poc_s += m.pod * (1.0 - m.pod) ** visits[c] * m.poc[c]
+                poc_s += m.pod * (1.0 - m.pod) ** visits[c] * prior[c]
                 visits[c] += 1
                 seen.add(c)
         # Links (SPEC 6) between every pair of active agents.
@@ -534,14 +599,8 @@ def evaluate(m, plan):
                     continue
                 (xi, yi), (xj, yj) = centre(m, pos[i][s]), centre(m, pos[j][s])
                 d = math.sqrt((xi - xj) ** 2 + (yi - yj) ** 2 + (alt[i] - alt[j]) ** 2)
-                if m.distance_mode:
-                    margin = m.range_m - d + m.csi_eps
-                    near = abs(margin) < AMBIGUOUS_M
-                else:
-                    erp = m.erp0 - 10.0 * m.n_exp * math.log10(max(d, m.d0) / m.d0)
-                    margin = erp - (m.c_min - m.csi_eps)
-                    near = abs(margin) < AMBIGUOUS_DB
-                if near:
+                margin = link_margin(m, d)
+                if abs(margin) < (AMBIGUOUS_M if m.distance_mode else AMBIGUOUS_DB):
                     ambiguous.append((s, i, j, margin))
                 csi[(i, j)] = csi[(j, i)] = smooth_sign(m.csi_k * margin)
                 usable[(i, j)] = usable[(j, i)] = margin >= 0.0
@@ -595,7 +654,7 @@ def evaluate(m, plan):
         for i in range(n_agents):
             if active[i] and explorer[i]:
                 hc[i][i][pos[i][s]] += 1
-        before = [[row[:] for row in hc[i]] for i in range(n_agents)]
+        before = [[row[:] for row in hc[i]] for i in range(n_agents)] if knowledge else None
         for i in range(n_agents):
             for j in range(n_agents):
                 if i == j or not usable.get((i, j), False):
@@ -606,31 +665,90 @@ def evaluate(m, plan):
                     last_etd[i] = s
                 if relay[j]:
                     last_rel[i] = s
-                for nn in range(n_agents):
+                for nn in range(n_agents if knowledge else 0):
                     mine, other = hc[i][nn], before[j][nn]
                     for c in range(m.W * m.H):
                         if other[c] > mine[c]:
                             mine[c] = other[c]
         for i in range(n_agents):
-            rows[i].update(poc_gain=poc_s, eak=eak_of(i), reports=reports[i],
+            rows[i].update(poc_gain=poc_s, eak=eak_of(i) if knowledge else None, reports=reports[i],
                            partners=sorted(j for j in range(n_agents)
                                            if j != i and usable.get((i, j), False)))
         series.extend(rows)
 
     # Knowledge metrics (SPEC 5, 13) at the end of the mission.
-    eak = [eak_of(i) for i in range(n_agents)]
-    eik = sum(min(p_detect(i, c) for i in range(n_agents)) for c in vcells) / len(vcells)
+    if knowledge:
+        eak = [eak_of(i) for i in range(n_agents)]
+        etak = sum(eak) / n_agents
+        eik = sum(min(p_detect(i, c) for i in range(n_agents)) for c in vcells) / len(vcells)
+    else:
+        etak = eik = None
     expl = [i for i in range(n_agents) if explorer[i]]
     etr = sum(reports[i] for i in expl)
     eart = sum((life[i] / reports[i]) if reports[i] else life[i] for i in expl) / len(expl)
     return {
         "J": J, "E": E, "TPOC": 100.0 * tpoc, "EP": len(seen) / m.n_valid,
-        "ETR": etr, "EART": eart, "ETAK": sum(eak) / n_agents, "EIK": eik,
+        "ETR": etr, "EART": eart, "ETAK": etak, "EIK": eik,
         "lifetimes": [len(p) for p in paths], "energy_used": energy_used, "reports": reports,
         "S": S, "ambiguous": ambiguous, "missed": missed, "route": route,
         "rendezvous_steps": sorted(x for x in rdv if x < max_len),
         "series": series, "pairs": n_active_pairs, "usable_pairs": n_usable,
     }
+
+
+# ---------------------------------------------------------------------------
+# Replanning at a rendezvous (SPEC 11a)
+# ---------------------------------------------------------------------------
+
+def known_visits(m, plan, s0):
+    """v(c): the visits of every explorer (every UAV, lost ones included) at
+    steps 0..=s0 of `plan` (SPEC 5, 11a), as they are all known once every
+    agent meets at s0: each explorer adds its own visit of step s0 before
+    the meeting's exchange."""
+    v = [0] * (m.W * m.H)
+    for path in plan["uav"]:
+        for c in path[: s0 + 1]:
+            v[c] += 1
+    return v
+
+
+def rest_prior(m, plan, s0, updated=None):
+    """POC' of SPEC 11a: POC(c) (1 - pod)^v(c) with v the known visits of
+    `plan` at s0; an updated map `updated` (a list per cell) replaces it.
+
+    GUESS: "an updated map replaces POC" is read as replacing the prior of
+    the rest, POC', as a whole (the map is what is believed at s0, a search
+    already accounted for), not POC inside the formula (it would then be
+    discounted by the visits again)."""
+    if updated is not None:
+        return [updated[c] if m.valid[c] else 0.0 for c in range(m.W * m.H)]
+    v = known_visits(m, plan, s0)
+    return [m.poc[c] * (1.0 - m.pod) ** v[c] for c in range(m.W * m.H)]
+
+
+def without_lost(plan, s0, lost):
+    """The plan with each lost UAV's path ended at s0 (SPEC 11a)."""
+    out = {k: [list(p) for p in v] for k, v in plan.items()}
+    for u in lost:
+        out["uav"][u] = out["uav"][u][: s0 + 1]
+    return out
+
+
+def rest_of(m, current, s0, updated=None):
+    """The remainder mission of a replan of `current` at s0 (SPEC 11a)."""
+    return Rest(s0, rest_prior(m, current, s0, updated))
+
+
+def evaluate_rest(m, current, plan, s0, lost=(), updated=None):
+    """J, E, ... over the rest (SPEC 11a) of `plan` (default: the current
+    plan, its lost UAVs' paths ended at s0), the prior from the current
+    plan's visits at s0 (or the `updated` map)."""
+    rest = rest_of(m, current, s0, updated)
+    if plan is None:
+        plan = without_lost(current, s0, lost)
+    ref = evaluate(m, plan, rest, knowledge=False)
+    ref["J_tol"] = j_tolerance(m, ref)
+    return ref
 
 
 # ---------------------------------------------------------------------------
