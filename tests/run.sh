@@ -192,13 +192,19 @@ stage_cli_smoke() {
 stage_reference() {
     # An independent f64 evaluator written from SPEC.md alone
     # (tests/reference/spec_eval.py) against `nartplan eval --json --series`
-    # on seeded random missions and plans and the bundled examples.
+    # on seeded random missions and plans and the bundled examples, and
+    # against `nartplan replan` and `plan`'s rendezvous (replan.py).
     have python3 || skip_stage "PYTHON3 NOT FOUND: the reference evaluator (tests/reference) needs Python 3.11+"
     python3 -c 'import tomllib' 2>/dev/null \
         || skip_stage "PYTHON3 HAS NO tomllib ($(python3 --version 2>&1)): the reference evaluator needs Python 3.11+"
     cargo build --release -p nartplan-cli
     local target_dir="${CARGO_TARGET_DIR:-${ROOT}/target}"
-    python3 tests/reference/run.py --nartplan "${target_dir}/release/nartplan"
+    local rc=0
+    python3 tests/reference/run.py --nartplan "${target_dir}/release/nartplan" || rc=1
+    # `nartplan replan` (SPEC 11a) and the rendezvous of Baselines B and C
+    # (SPEC 9) against the same reference; run even when run.py failed.
+    python3 tests/reference/replan.py --nartplan "${target_dir}/release/nartplan" || rc=1
+    return "${rc}"
 }
 
 stage_c_abi() {
@@ -240,7 +246,7 @@ else
     run_stage doctests   "cargo test --workspace --doc; cargo doc without warnings"
     run_stage bare_metal "core for ${BARE_TARGET} (no std, no alloc)"
     run_stage cli_smoke  "CLI: nartplan eval examples/env-a.toml examples/env-a.plan.json"
-    run_stage reference  "SPEC.md's objective in Python (f64) against nartplan eval (tests/reference/run.py)"
+    run_stage reference  "SPEC.md's objective in Python (f64) against nartplan eval and replan (tests/reference/run.py, replan.py)"
     run_stage c_abi      "C and C++ callers of the C ABI (tests/c/run.sh)"
     run_stage firmware   "Cortex-M4F firmware under QEMU (tests/firmware/run.sh)"
     run_stage fuzz       "cargo-fuzz: every decoder, ${FUZZ_SECONDS:-60}s each (fuzz/run.sh)"

@@ -106,6 +106,7 @@ class Checker:
         self.failures = []      # (case, message)
         self.notes = []         # messages worth reading, not failures
         self.messages = {}      # kind of refusal -> (first case, its message)
+        self.seen = set()       # cases that agreed or disagreed (for KNOWN)
 
     def path(self, name):
         return os.path.join(self.tmp, name.replace("/", "_"))
@@ -113,6 +114,7 @@ class Checker:
     def fail(self, case, bad, files):
         """Record the disagreements `bad` [(what, reference, nartplan)] of a
         case (or list it as known)."""
+        self.seen.add(case)
         lines = [f"{case}: {' '.join(files)}"]
         lines += [f"    {k}: reference {a!r}, nartplan {b!r}" for k, a, b in bad]
         if case in KNOWN:
@@ -122,6 +124,7 @@ class Checker:
             self.failures.append((case, "MISMATCH " + "\n".join(lines)))
 
     def agreed(self, case):
+        self.seen.add(case)
         if case in KNOWN:
             print(f"known difference {case} now AGREES: remove it from KNOWN ({KNOWN[case]})")
 
@@ -240,8 +243,28 @@ class Checker:
                 bad.append((f"{side}.penalty > 0 (a rendezvous of the rest missed)",
                             f"missed {ref['missed']}", got.get("penalty")))
         # 5. Never worse (SPEC 11a), and no rendezvous lost (SPEC 9).
-        if ref_a["J"] < ref_b["J"] - (ref_a["J_tol"] + ref_b["J_tol"]):
-            bad.append(("after.J >= before.J", f"before {ref_b['J']!r}", f"after {ref_a['J']!r}"))
+        tol = ref_a["J_tol"] + ref_b["J_tol"]
+        if not (m.rendezvous and ref_b["missed"]):
+            if ref_a["J"] < ref_b["J"] - tol:
+                bad.append(("after.J >= before.J", f"before {ref_b['J']!r}", f"after {ref_a['J']!r}"))
+        else:
+            # SPEC 11a promises "never worse by J", SPEC 9 that "any plan
+            # meeting all rendezvous beats any plan that misses one". From a
+            # current rest that misses one they conflict; the reference
+            # takes SPEC 9's side (the rendezvous are "a requirement"): the
+            # optimised score J - penalty is never worse, J may drop.
+            self.counts["replans from a rest missing a rendezvous (score checked, not J)"] += 1
+            pa, pb = rp["after"].get("penalty", 0.0), rp["before"].get("penalty", 0.0)
+            if ref_a["J"] - pa < ref_b["J"] - pb - tol - spec_eval.TOL_REL * (pa + pb):
+                bad.append(("after.J - after.penalty >= before.J - before.penalty",
+                            f"before {ref_b['J']!r} - {pb!r}", f"after {ref_a['J']!r} - {pa!r}"))
+            if ref_a["J"] < ref_b["J"] - tol:
+                self.counts["replans from a rest missing a rendezvous: J lower"] += 1
+            if ref_a["missed"]:
+                self.counts["replans from a rest missing a rendezvous: the new rest misses some too"] += 1
+                self.notes.append(f"{case}: the new rest misses {ref_a['missed']} rendezvous of "
+                                  f"{[x for x in ref_a['rendezvous_steps'] if x > s0]} (the current rest "
+                                  f"{ref_b['missed']}); J {ref_b['J']:.6g} -> {ref_a['J']:.6g}")
         if m.rendezvous and ref_b["missed"] == 0 and ref_a["missed"] > 0:
             bad.append(("rendezvous of the rest missed (the current rest met them)", 0, ref_a["missed"]))
         if m.rendezvous:
@@ -503,6 +526,11 @@ def main(argv):
                     if refused and not refused[1]:
                         ck.failures.append((case, f"MISMATCH {case}: nartplan plan refused a mission whose "
                                                   f"rendezvous can be met: {refused[0]}"))
+            # The bundled MUG plan as the current plan of a B/C mission: a
+            # current rest that misses rendezvous (a penalty).
+            for s0 in (0, 10):
+                ck.replan(f"env-{e}-{uc}-mugplan-at{s0}", mp, os.path.join(ex, f"env-{e}.plan.json"), s0,
+                          budget=1000, seed=s0)
             pp = ck.path(f"env-{e}-{uc}-b1000-s0.plan.json")
             if os.path.exists(pp):
                 for s0, lost in ((17, ()), (20, (1,)), (50, (0,))):
@@ -513,7 +541,7 @@ def main(argv):
     # the planner with a small budget, three replans each.
     for k in range(a.cases):
         scen = run.SCENARIOS[k % len(run.SCENARIOS)]
-        text, _ = run.gen_case(rng, scen)
+        text, walk = run.gen_case(rng, scen)
         case = f"case{k:03d}"
         mp = ck.path(case + ".toml")
         with open(mp, "w") as f:
@@ -554,6 +582,15 @@ def main(argv):
                     f.write(with_poc(mp, rng))
             ck.replan(f"{case}-at{s0}-lost{''.join(map(str, lost))}{'-poc' if poc else ''}", mp, pp, s0, lost,
                       poc, budget=rng.choice([50, 300, 1000]), seed=k + j, chains=rng.choice([None, None, 2]))
+        if m.rendezvous:
+            # The generator's random walks miss rendezvous: a current rest
+            # with a penalty (SPEC 9: a plan meeting them beats any missing).
+            wp = ck.path(case + "-walk.plan.json")
+            with open(wp, "w") as f:
+                f.write(walk)
+            wlast = min(len(p) for p in spec_eval.load_plan(wp, m)["uav"]) - 1
+            for s0 in sorted({0, wlast // 2}):
+                ck.replan(f"{case}-walk-at{s0}", mp, wp, s0, budget=1000, seed=k)
         if max(lens) - 1 > last:
             ck.replan(f"{case}-landed", mp, pp, max(lens) - 1, expect_refusal="a UAV no longer flying at s0")
 
@@ -618,6 +655,8 @@ def main(argv):
         print("note: " + n)
     for k, reason in sorted(KNOWN.items()):
         print(f"known difference listed: {k}: {reason}")
+        if k not in ck.seen:
+            print(f"known difference {k} was NOT RUN (the generator changed?): update KNOWN")
     for _, msg in ck.failures:
         print(msg)
     keep = bool(ck.failures or a.keep)
