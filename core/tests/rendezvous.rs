@@ -274,3 +274,85 @@ fn a_replan_between_rendezvous_meets_the_rest() {
         );
     }
 }
+
+#[test]
+fn a_replan_from_a_rest_that_misses_the_rendezvous_meets_them() {
+    use nartplan_core::plan::replan::{replan, state_at, ReplanScratch};
+    use nartplan_core::plan::{Rendezvous, Schedule};
+    use nartplan_core::{KnownVisits, LastExchange};
+    // A MUG plan of env A flown as Baseline B or C (the same grid and UAVs):
+    // its rest after step 10 misses the rendezvous at 17, 34, 51 and 68
+    // (steps 7, 24, 41, 58 of the remainder). SPEC 9 asks every chain to
+    // start meeting them, chain 0 too (SPEC 11a starts it from the current
+    // rest): one chain, any budget or none, meets them all.
+    let mug = env(false, UseCase::Mug);
+    let mut chain = Box::new(Chain::new());
+    let mut current = Plan::new();
+    let cfg = PlannerConfig {
+        chains: 1,
+        budget: Some(2000),
+        seed: 1,
+        ..PlannerConfig::default()
+    };
+    plan(&mug, &cfg, &mut chain, &mut current, &mut |_| true).unwrap();
+    let s0 = 10u16;
+    let short = Schedule {
+        per_level: 20,
+        ..Schedule::PAPER
+    };
+    let mut scratch = Box::new(ReplanScratch::new());
+    let mut ev = Box::new(Evaluator::new());
+    for case in [UseCase::BaselineB, UseCase::BaselineC] {
+        let m = env(false, case);
+        let states: Vec<_> = (0..3)
+            .map(|u| state_at(&m, &current, u, s0).unwrap())
+            .collect();
+        let mut visits = vec![0u16; 256];
+        for p in current.paths.iter() {
+            for &c in &p[..=s0 as usize] {
+                visits[c as usize] += 1;
+            }
+        }
+        let last = vec![LastExchange { etd: s0, relay: 0 }; 3];
+        let at = Rendezvous {
+            plan: &current,
+            s0,
+            states: &states,
+            visits: KnownVisits::Counts(&visits),
+            last_exchange: &last,
+            poc: None,
+        };
+        for budget in [Some(1u64), Some(1000), None] {
+            let cfg = PlannerConfig {
+                schedule: short,
+                chains: 1,
+                budget,
+                seed: 3,
+            };
+            let mut out = Plan::new();
+            let o = replan(
+                &m,
+                &at,
+                &cfg,
+                &mut scratch,
+                &mut chain,
+                &mut out,
+                &mut |_| true,
+            )
+            .unwrap();
+            assert!(
+                o.current.missed_rendezvous > 0,
+                "{case:?}: the current rest misses a rendezvous"
+            );
+            assert_eq!(
+                o.replanned.missed_rendezvous, 0,
+                "{case:?}, budget {budget:?}"
+            );
+            assert_eq!(
+                ev.objective(&m, &out).missed_rendezvous,
+                0,
+                "{case:?}, budget {budget:?}"
+            );
+        }
+    }
+}

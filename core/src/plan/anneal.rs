@@ -342,11 +342,52 @@ impl Chain {
         self.start_from_current(m, schedule, budget, scale);
     }
 
+    /// Starts from `rest` (which must be valid for `m`), or from the
+    /// attraction start of `m`'s global rendezvous when `rest` misses one of
+    /// them and that start scores higher ([`Chain::meet_mandated`]), to
+    /// evaluate `budget` candidates at the schedule's temperatures times
+    /// `scale`: an unbudgeted replan's chain 0. Returns the objective of `rest`.
+    pub(crate) fn start_from_rest(
+        &mut self,
+        m: &Mission,
+        rest: &Plan,
+        schedule: &Schedule,
+        rng: ChainRng,
+        budget: u64,
+        scale: f32,
+    ) -> Objective {
+        self.rng = rng;
+        self.current.clone_from(rest);
+        let rest_obj = self.evaluator.objective(m, &self.current);
+        self.meet_mandated(m, rest_obj);
+        self.start_from_current(m, schedule, budget, scale);
+        rest_obj
+    }
+
+    /// When `current` (of objective `obj`) misses a global rendezvous of `m`
+    /// (SPEC section 9), replaces it by the attraction start that meets them
+    /// ([`initial_plan`]'s rendezvous form) if that scores higher: a replan's
+    /// chain 0 starts from a plan that meets every mandated rendezvous even
+    /// when the current plan's rest does not (SPEC 9 over SPEC 11a's "from
+    /// the current plan's rest"). The remainder mission's start cells are
+    /// fixed, so the start draws nothing from the chain's stream.
+    fn meet_mandated(&mut self, m: &Mission, obj: Objective) {
+        if obj.missed_rendezvous == 0 {
+            return;
+        }
+        initial_plan(m, &mut self.rng, &mut self.candidate, &mut self.init);
+        if self.evaluator.objective(m, &self.candidate).score() > obj.score() {
+            self.current.clone_from(&self.candidate);
+        }
+    }
+
     /// Starts from the best, by score, of `rest` (which must be valid for
     /// `m`) and the meeting starts of `m` (ties: `rest`, then the earlier
-    /// start), to evaluate `budget` candidates at the schedule's temperatures
-    /// times `scale`: a budgeted replan's chain 0
-    /// ([`crate::plan::replan::meeting_steps`]). Returns the objective of `rest`.
+    /// start), then, when that best misses a global rendezvous of `m`, the
+    /// start that meets them ([`Chain::meet_mandated`]), to evaluate `budget`
+    /// candidates at the schedule's temperatures times `scale`: a budgeted
+    /// replan's chain 0 ([`crate::plan::replan::meeting_steps`]). Returns the
+    /// objective of `rest`.
     pub(crate) fn start_from_rest_or_meetings(
         &mut self,
         m: &Mission,
@@ -360,6 +401,7 @@ impl Chain {
         self.current.clone_from(rest);
         let rest_obj = self.evaluator.objective(m, &self.current);
         let mut best = rest_obj.score();
+        let mut best_obj = rest_obj;
         let mut steps = heapless::Vec::new();
         for k in 1..=crate::plan::replan::MEETING_STARTS {
             crate::plan::replan::meeting_steps(m, k, &mut steps);
@@ -373,12 +415,14 @@ impl Chain {
                 &mut self.init,
                 &steps,
             );
-            let score = self.evaluator.objective(m, &self.candidate).score();
-            if score > best {
-                best = score;
+            let obj = self.evaluator.objective(m, &self.candidate);
+            if obj.score() > best {
+                best = obj.score();
+                best_obj = obj;
                 self.current.clone_from(&self.candidate);
             }
         }
+        self.meet_mandated(m, best_obj);
         self.start_from_current(m, schedule, budget, scale);
         rest_obj
     }

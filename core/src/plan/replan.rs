@@ -14,10 +14,13 @@
 //! 3. The current plan's remainder (its paths from `s0` on; a UAV with less
 //!    energy than its path needs is cut and re-extended by the battery repair)
 //!    is the start of chain 0 (with a budget, the best by score of it and the
-//!    meeting starts, [`meeting_steps`]); chains `1..N` start from attraction plans, as in
+//!    meeting starts, [`meeting_steps`]; when that misses a global rendezvous
+//!    of the rest, the attraction start that meets them if it scores higher,
+//!    so Baselines B and C start every chain meeting them, SPEC section 9);
+//!    chains `1..N` start from attraction plans, as in
 //!    [`plan`](crate::plan::plan), and the best result wins (ties: the lowest
-//!    chain). Chain 0 always holds the current remainder as its best-so-far, so
-//!    the new plan is never worse, by the score over the rest of the mission
+//!    chain). Chain 0 starts from the current remainder or a start of higher
+//!    score, so the new plan is never worse, by the score over the rest of the mission
 //!    (`J` minus any rendezvous penalty, on the remainder mission), than the
 //!    current remainder. A chain whose share of the budget is 0 does not run
 //!    (a budget of 0 itself is an error, [`Error::ZeroBudget`]: `None` is no cap).
@@ -320,7 +323,9 @@ impl ReplanSearch {
     /// (`scratch.mission()`) to evaluate [`chain_candidates`]`(cfg, c)`
     /// candidates; run it there with [`Chain::run`]. Chain 0 starts from the
     /// current rest (with a budget and no frozen UAV, the best of it and the
-    /// meeting starts, [`meeting_steps`]) and returns the current rest's
+    /// meeting starts, [`meeting_steps`]; with no frozen UAV, a rest that
+    /// misses a global rendezvous gives way to the start that meets them,
+    /// SPEC section 9) and returns the current rest's
     /// objective ([`ReplanOutcome::current`]); the others start from
     /// attraction plans (group replanning: the current rest, each with its
     /// own stream) and return `None`. `scratch` and `cfg` must be those of
@@ -341,22 +346,25 @@ impl ReplanSearch {
                 chain.start_from_rest_or_meetings(rm, rest, &cfg.schedule, rng, share, self.scale);
             return Ok(Some(current));
         }
-        if c == 0 || self.group {
+        if c == 0 && !self.group {
+            let rest = &scratch.current;
+            let current = chain.start_from_rest(rm, rest, &cfg.schedule, rng, share, self.scale);
+            return Ok(Some(current));
+        }
+        if self.group {
             chain.start_from(rm, &scratch.current, &cfg.schedule, rng, share, self.scale);
-            if self.group {
-                // The links of the current rest between members and frozen
-                // UAVs are commitments, kept by every chain.
-                let all = all_uavs(rm.n_uavs());
-                fill(
-                    rm,
-                    &scratch.current,
-                    0,
-                    self.rest_members,
-                    all,
-                    chain.commitments_mut(),
-                );
-                chain.constrain(rm, self.rest_members);
-            }
+            // The links of the current rest between members and frozen UAVs
+            // are commitments, kept by every chain.
+            let all = all_uavs(rm.n_uavs());
+            fill(
+                rm,
+                &scratch.current,
+                0,
+                self.rest_members,
+                all,
+                chain.commitments_mut(),
+            );
+            chain.constrain(rm, self.rest_members);
             return Ok((c == 0).then(|| chain.initial_objective()));
         }
         chain.start(rm, cfg, c)?;
