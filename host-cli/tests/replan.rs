@@ -203,13 +203,55 @@ fn an_updated_poc_map_is_taken() {
     assert!(top_visits > 0, "nobody heads for the sighting");
 }
 
+/// A UAV whose path ends before s0 has landed: the replan leaves it out (its
+/// path as it was, a note naming it) and replans the others.
+#[test]
+fn a_uav_landed_before_s0_is_left_out() {
+    let mut plan = read_json(&example("env-a.plan.json"));
+    let uav1 = plan["agents"]
+        .as_array_mut()
+        .unwrap()
+        .iter_mut()
+        .find(|a| a["name"] == "uav1")
+        .unwrap();
+    uav1["cells"].as_array_mut().unwrap().truncate(25);
+    let short = scratch("landed.plan.json");
+    std::fs::write(&short, serde_json::to_string(&plan).unwrap()).unwrap();
+    let out = scratch("landed-new.json");
+    let _ = std::fs::remove_file(&out);
+    let o = ok(run(&[
+        "replan",
+        example("env-a.toml").to_str().unwrap(),
+        short.to_str().unwrap(),
+        "--at",
+        "30",
+        "--budget",
+        "500",
+        "--quiet",
+        "-o",
+        out.to_str().unwrap(),
+    ]));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("uav1's path ends at step 24 (before --at 30)"),
+        "{err}"
+    );
+    let new = read_json(&out);
+    assert_eq!(cells(&new, "uav1"), cells(&plan, "uav1"));
+    for u in ["uav0", "uav2"] {
+        assert_eq!(cells(&new, u)[..=30], cells(&plan, u)[..=30], "{u}");
+    }
+    assert_eq!(new["replan"]["landed"], serde_json::json!([1]));
+    assert_eq!(new["replan"]["lost"], serde_json::json!([]));
+}
+
 #[test]
 fn bad_inputs_name_the_problem_and_write_nothing() {
     let small = scratch("small.toml");
     let text = std::fs::read_to_string(example("env-a.toml")).unwrap();
     std::fs::write(&small, text.replace("width = 16", "width = 15")).unwrap();
     for (extra, needle) in [
-        (vec!["--at", "300"], "step 300"),
+        (vec!["--at", "300"], "--at 300: no UAV is still flying"),
         (vec!["--at", "30", "--lost", "3"], "--lost 3"),
         (
             vec!["--at", "30", "--lost", "0", "--lost", "1", "--lost", "2"],

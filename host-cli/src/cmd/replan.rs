@@ -22,7 +22,7 @@ use nartplan_core::plan::replan::{
 };
 use nartplan_core::plan::ReplanOutcome;
 use nartplan_core::plan::{Chain, PlannerConfig};
-use nartplan_core::{Cell, KnownVisits, LastExchange, Objective};
+use nartplan_core::{Cell, KnownVisits, LastExchange, Objective, UavState};
 use serde_json::{json, Map, Value};
 
 use crate::cmd::eval;
@@ -43,7 +43,9 @@ pub struct ReplanArgs {
     pub mission: PathBuf,
     /// The current plan (JSON), valid for the mission.
     pub plan: PathBuf,
-    /// The rendezvous step s0: everything up to it stays as planned.
+    /// The rendezvous step s0: everything up to it stays as planned. A UAV
+    /// whose path ends before s0 has landed: it is left out of the rest, as a
+    /// lost one (with a note).
     #[arg(long, value_name = "S0")]
     pub at: u16,
     /// A UAV (index, as in the plan's `"uav<index>"`) lost at s0: its path ends
@@ -132,14 +134,38 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
         }
     }
     let s0 = args.at;
+    // A UAV whose path ends before s0 has landed (SPEC 13: its lifetime is
+    // its path's length): like a lost one it is not in the rest, its path unchanged.
+    let landed: Vec<usize> = (0..n_uavs)
+        .filter(|&u| current.paths[u].len() <= s0 as usize && !args.lost.contains(&u))
+        .collect();
+    if !landed.is_empty() && (0..n_uavs).all(|u| landed.contains(&u) || args.lost.contains(&u)) {
+        bail!(
+            "--at {s0}: no UAV is still flying then (the plan's longest path has {} cells, steps 0 to {}; lost: {:?})",
+            current.paths.iter().map(|p| p.len()).max().unwrap_or(0),
+            current.paths.iter().map(|p| p.len()).max().unwrap_or(1).saturating_sub(1),
+            args.lost
+        );
+    }
+    for &u in &landed {
+        eprintln!(
+            "note: uav{u}'s path ends at step {} (before --at {s0}): it has landed and is not in the replan",
+            current.paths[u].len().saturating_sub(1)
+        );
+    }
     let mut states = Vec::with_capacity(n_uavs);
     for u in 0..n_uavs {
-        let mut st = state_at(m, &current, u, s0).map_err(|e| {
-            anyhow!(
-                "--at {s0}: {e} (every UAV must still be flying at the rendezvous; the plan's shortest path has {} cells)",
-                current.paths.iter().map(|p| p.len()).min().unwrap_or(0)
-            )
-        })?;
+        if current.paths[u].len() <= s0 as usize {
+            // Landed, or lost after its path ended: not flying, nothing to take over from.
+            states.push(UavState {
+                cell: current.paths[u].last().copied().unwrap_or(0),
+                heading: None,
+                energy: 0.0,
+                flying: false,
+            });
+            continue;
+        }
+        let mut st = state_at(m, &current, u, s0).map_err(|e| anyhow!("--at {s0}: {e}"))?;
         st.flying = !args.lost.contains(&u);
         states.push(st);
     }
@@ -256,6 +282,7 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
                     "from": args.plan.display().to_string(),
                     "s0": s0,
                     "lost": args.lost,
+                    "landed": landed,
                     "poc": args.poc.as_ref().map(|p| p.display().to_string()),
                     "before": objective_json(&o.current),
                     "after": objective_json(&o.replanned),
@@ -274,9 +301,14 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
     let _ = writeln!(out);
     let _ = writeln!(
         out,
-        "replan   at step {s0} of {}, lost UAVs {:?}, prior {}",
+        "replan   at step {s0} of {}, lost UAVs {:?}{}, prior {}",
         args.plan.display(),
         args.lost,
+        if landed.is_empty() {
+            String::new()
+        } else {
+            format!(", landed {landed:?}")
+        },
         args.poc.as_ref().map_or(
             "the mission's map discounted by the visits so far".to_string(),
             |p| format!("the map of {}", p.display())
