@@ -160,9 +160,12 @@ class Checker:
         if chains:
             args += ["--chains", chains]
         rc, out, err = program(self.binary, *args, "--json", "-q")
+        # A UAV whose path ends before s0 has landed: not in the rest (like a
+        # lost one, SPEC 11a's "flying or lost"), its path unchanged.
+        landed = [u for u, p in enumerate(cur["uav"]) if len(p) <= s0 and u not in lost]
         if expect_refusal is not None:
-            # SPEC 11a does not say what a replan at a step where a UAV has
-            # landed, or with every UAV lost, returns: the program refuses.
+            # SPEC 11a does not say what a replan at a step where no UAV
+            # flies, or with every UAV lost, returns: the program refuses.
             if rc == 0:
                 self.notes.append(f"{case}: replan accepted ({expect_refusal}); not checked")
             else:
@@ -193,6 +196,10 @@ class Checker:
         bad = []
         if rp.get("s0") != s0 or sorted(rp.get("lost", [])) != sorted(lost):
             bad.append(("replan.s0/lost", (s0, sorted(lost)), (rp.get("s0"), rp.get("lost"))))
+        if rp.get("landed", []) != landed:
+            bad.append(("replan.landed", landed, rp.get("landed")))
+        if landed:
+            self.counts["replans with a UAV landed before s0"] += 1
         try:
             new = spec_eval.load_plan(npath, m)
         except spec_eval.Invalid as e:
@@ -207,10 +214,14 @@ class Checker:
         for u in range(n_uav):
             if new["uav"][u][: s0 + 1] != cur["uav"][u][: s0 + 1]:
                 bad.append((f"uav{u} steps 0..={s0}", cur["uav"][u][: s0 + 1], new["uav"][u][: s0 + 1]))
-        # 2. A lost UAV's path ends at s0.
+        # 2. A lost UAV's path ends at s0; a landed one's is unchanged.
         for u in lost:
-            if len(new["uav"][u]) != s0 + 1:
-                bad.append((f"lost uav{u} path length", s0 + 1, len(new["uav"][u])))
+            want = min(s0 + 1, len(cur["uav"][u]))
+            if len(new["uav"][u]) != want:
+                bad.append((f"lost uav{u} path length", want, len(new["uav"][u])))
+        for u in landed:
+            if new["uav"][u] != cur["uav"][u]:
+                bad.append((f"landed uav{u} path", cur["uav"][u], new["uav"][u]))
         # 3. Energy (SPEC 4, 11a): the whole path within E0; the rest, with
         # its heading at s0 (the turn of its first move), within E0 minus
         # the flown path's energy.
@@ -509,7 +520,7 @@ def main(argv):
                               (n - 1, (), None)):
             ck.replan(f"env-{e}-at{s0}-lost{''.join(map(str, lost))}{'-poc' if poc else ''}", mp, pp, s0,
                       lost, poc, budget=1000, seed=s0)
-        ck.replan(f"env-{e}-landed", mp, pp, n, expect_refusal="a UAV no longer flying at s0")
+        ck.replan(f"env-{e}-none-flying", mp, pp, n, expect_refusal="no UAV flying at s0")
         ck.replan(f"env-{e}-all-lost", mp, pp, 10, (0, 1, 2), expect_refusal="every UAV lost")
 
     # --- Env A and B as Baselines B and C: plans (rendezvous) and replans.
@@ -592,7 +603,7 @@ def main(argv):
             for s0 in sorted({0, wlast // 2}):
                 ck.replan(f"{case}-walk-at{s0}", mp, wp, s0, budget=1000, seed=k)
         if max(lens) - 1 > last:
-            ck.replan(f"{case}-landed", mp, pp, max(lens) - 1, expect_refusal="a UAV no longer flying at s0")
+            ck.replan(f"{case}-landed", mp, pp, max(lens) - 1)
 
     # --- More random Baseline B/C missions, budgets 1 to 1000.
     for k in range(12):
