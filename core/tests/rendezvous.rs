@@ -356,3 +356,86 @@ fn a_replan_from_a_rest_that_misses_the_rendezvous_meets_them() {
         }
     }
 }
+
+#[test]
+fn a_replan_whose_rest_meets_the_rendezvous_by_links_starts_every_chain_from_it() {
+    use nartplan_core::plan::replan::{replan, state_at, ReplanScratch};
+    use nartplan_core::plan::{Rendezvous, Schedule};
+    use nartplan_core::{KnownVisits, LastExchange};
+    // 8 x 3 cells of 200 m, links up to 450 m, UAVs fixed at (0, 1) and
+    // (4, 1), 800 m apart: after one move each they can be 400 m apart but
+    // never in one cell, so the one-cell check refuses the mission. The
+    // current plan below meets every rendezvous by links (400 m at step 1,
+    // one cell at 2, 283 m at 3 and 4): a replan at step 0 keeps them met.
+    let mut b = MissionBuilder::new(8, 3, 200.0);
+    b.energy.budget = 120.0;
+    b.cooperation = UseCase::BaselineC.cooperation();
+    b.radio = distance_radio(450.0);
+    b.uav_at(0, 1).unwrap().uav_at(4, 1).unwrap();
+    let m = build(&b).unwrap();
+    assert_eq!(m.rendezvous_steps(), &[1, 2, 3, 4]);
+    let mut chain = Box::new(Chain::new());
+    assert!(chain.check_rendezvous(&m).is_err());
+    let cell = |x: u16, y: u16| y * 8 + x;
+    let current = Plan::from_slices(&[
+        &[
+            cell(0, 1),
+            cell(1, 1),
+            cell(2, 1),
+            cell(3, 1),
+            cell(4, 1),
+            cell(5, 1),
+        ],
+        &[cell(4, 1), cell(3, 1), cell(2, 1), cell(2, 2), cell(3, 2)],
+    ])
+    .unwrap();
+    let mut ev = Box::new(Evaluator::new());
+    assert_eq!(ev.objective(&m, &current).missed_rendezvous, 0);
+    let states: Vec<_> = (0..2)
+        .map(|u| state_at(&m, &current, u, 0).unwrap())
+        .collect();
+    let mut visits = vec![0u16; 24];
+    visits[cell(0, 1) as usize] = 1;
+    visits[cell(4, 1) as usize] = 1;
+    let last = vec![LastExchange { etd: 0, relay: 0 }; 2];
+    let at = Rendezvous {
+        plan: &current,
+        s0: 0,
+        states: &states,
+        visits: KnownVisits::Counts(&visits),
+        last_exchange: &last,
+        poc: None,
+    };
+    let short = Schedule {
+        per_level: 20,
+        ..Schedule::PAPER
+    };
+    let mut scratch = Box::new(ReplanScratch::new());
+    for budget in [Some(1u64), Some(300), None] {
+        let cfg = PlannerConfig {
+            schedule: short,
+            chains: 3,
+            budget,
+            seed: 4,
+        };
+        let mut out = Plan::new();
+        let o = replan(
+            &m,
+            &at,
+            &cfg,
+            &mut scratch,
+            &mut chain,
+            &mut out,
+            &mut |_| true,
+        )
+        .unwrap();
+        assert_eq!(o.current.missed_rendezvous, 0);
+        assert_eq!(o.replanned.missed_rendezvous, 0, "budget {budget:?}");
+        assert_eq!(
+            ev.objective(&m, &out).missed_rendezvous,
+            0,
+            "budget {budget:?}"
+        );
+        assert!(o.replanned.score() >= o.current.score());
+    }
+}

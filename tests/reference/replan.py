@@ -65,19 +65,14 @@ KNOWN = {
     # can meet them". The reference evaluates rdv-witness (UAVs 400 m
     # apart at step 1, in one cell at 2, 283 m apart at 3 and 4): no
     # rendezvous missed; so does `nartplan eval` ("missed rendezvous 0 of 4").
+    # (`replan` no longer refuses where the current rest meets them: its
+    # chains then start from the rest; rdv-witness-replan-at0 and
+    # case021-at13-lost checked that and agree.)
     "rdv-link-without-common-cell": "plan refuses a mission whose rendezvous can be met (no common cell, links in range)",
-    # The same check in `replan`: the current rest meets every rendezvous
-    # of the rest, and SPEC 11a's first chain starts from it.
-    "rdv-witness-replan-at0": "replan refuses though the current rest meets every rendezvous (no common cell)",
-    # The same check, for a UAV that cannot fly to s_k at all: UAV 3 has
-    # 0.03 energy units left at s0 = 13 (a move costs 0.6), so at the
-    # rendezvous step 15 only UAV 4 is in the mission and SPEC 9 has no
-    # pair to link; the program asks every UAV to reach one cell at step 15.
     # The same check on a random mission: fixed starts (4, 2) and (0, 4) of
     # 200 m cells, a radio of ~1.16 km range: in range from step 0; the
     # witness stays in range through the rendezvous at steps 1-4.
     "rdv01-b1": "plan refuses a mission whose rendezvous can be met (no common cell, links in range)",
-    "case021-at13-lost": "replan refuses though the current rest meets every rendezvous (a UAV without energy for s_k)",
 }
 # run.check (the whole-plan comparison) consults run.KNOWN: share the list.
 run.KNOWN = KNOWN

@@ -314,6 +314,9 @@ pub struct ReplanSearch {
     rest_members: u32,
     /// Some flying UAVs are frozen (group replanning, SPEC 11a).
     group: bool,
+    /// Every chain starts from the current rest: it meets the rest's global
+    /// rendezvous, which the attraction start cannot meet in one cell.
+    from_rest: bool,
     /// The chains' temperature factor ([`temperature_scale`]).
     scale: f32,
 }
@@ -325,7 +328,9 @@ impl ReplanSearch {
     /// current rest (with a budget and no frozen UAV, the best of it and the
     /// meeting starts, [`meeting_steps`]; with no frozen UAV, a rest that
     /// misses a global rendezvous gives way to the start that meets them,
-    /// SPEC section 9) and returns the current rest's
+    /// SPEC section 9; when the attraction start cannot meet them in one
+    /// cell but the current rest meets them, every chain starts from the
+    /// rest) and returns the current rest's
     /// objective ([`ReplanOutcome::current`]); the others start from
     /// attraction plans (group replanning: the current rest, each with its
     /// own stream) and return `None`. `scratch` and `cfg` must be those of
@@ -350,6 +355,11 @@ impl ReplanSearch {
             let rest = &scratch.current;
             let current = chain.start_from_rest(rm, rest, &cfg.schedule, rng, share, self.scale);
             return Ok(Some(current));
+        }
+        if self.from_rest && !self.group {
+            // Chains 1..N from the rest too, each with its own stream.
+            chain.start_from(rm, &scratch.current, &cfg.schedule, rng, share, self.scale);
+            return Ok(None);
         }
         if self.group {
             chain.start_from(rm, &scratch.current, &cfg.schedule, rng, share, self.scale);
@@ -531,12 +541,26 @@ fn prepare_members(
         rm.validate_plan(&scratch.current)?;
     }
 
-    // Rendezvous of the rest that no plan can meet are reported before the search.
-    chain.check_rendezvous(rm)?;
+    // Rendezvous of the rest that no plan can meet are reported before the
+    // search. The check asks the UAVs that can fly to a rendezvous to reach
+    // one cell there; a current rest that meets every rendezvous (by links,
+    // or because the UAVs that cannot get there end their paths before) is
+    // a plan that meets them: then every chain starts from it instead.
+    let from_rest = match chain.check_rendezvous(rm) {
+        Ok(()) => false,
+        Err(e) => {
+            let rest = chain.evaluator_mut().objective(rm, &scratch.current);
+            if rest.missed_rendezvous != 0 {
+                return Err(e);
+            }
+            true
+        }
+    };
     Ok(ReplanSearch {
         repaired,
         rest_members: all_uavs(rm.n_uavs()) & !rest_frozen,
         group: rest_frozen != 0,
+        from_rest,
         scale: temperature_scale(rm, cfg.budget),
     })
 }
