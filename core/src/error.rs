@@ -415,12 +415,15 @@ pub enum Error {
     },
     /// A global rendezvous (Baselines B and C) that no plan can meet, found
     /// before the search: two UAVs have no usable link even in the same cell
-    /// (at their altitude difference), or no cell can be reached at exactly
-    /// that step by every UAV with a fixed start cell that can fly that far.
+    /// (at their altitude difference), or the UAVs with a fixed start cell
+    /// that can fly that far cannot all be, at exactly that step, in one
+    /// cell or in one meeting area (the cells around a centre within which
+    /// every two UAVs have a usable link; `plan::attraction`).
     RendezvousUnmeetable {
         /// The rendezvous step (absolute, from the start of the mission).
         step: u16,
-        /// The two UAVs without a link in one cell; `None`: no common cell in reach.
+        /// The two UAVs without a link in one cell; `None`: no common cell or
+        /// meeting area in reach.
         uavs: Option<(u8, u8)>,
     },
 }
@@ -667,7 +670,7 @@ impl fmt::Display for Error {
             ),
             Error::RendezvousUnmeetable { step, uavs: None } => write!(
                 f,
-                "the rendezvous at step {step} cannot be met: no cell can be reached at exactly that step by every UAV with a fixed start cell"
+                "the rendezvous at step {step} cannot be met: the UAVs with a fixed start cell cannot all reach, at exactly that step, one cell or the cells around one within link range of each other"
             ),
         }
     }

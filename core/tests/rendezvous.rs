@@ -358,15 +358,13 @@ fn a_replan_from_a_rest_that_misses_the_rendezvous_meets_them() {
 }
 
 #[test]
-fn a_replan_whose_rest_meets_the_rendezvous_by_links_starts_every_chain_from_it() {
-    use nartplan_core::plan::replan::{replan, state_at, ReplanScratch};
-    use nartplan_core::plan::{Rendezvous, Schedule};
-    use nartplan_core::{KnownVisits, LastExchange};
+fn rendezvous_links_can_meet_but_no_cell_can_are_met_in_a_meeting_area() {
     // 8 x 3 cells of 200 m, links up to 450 m, UAVs fixed at (0, 1) and
-    // (4, 1), 800 m apart: after one move each they can be 400 m apart but
-    // never in one cell, so the one-cell check refuses the mission. The
-    // current plan below meets every rendezvous by links (400 m at step 1,
-    // one cell at 2, 283 m at 3 and 4): a replan at step 0 keeps them met.
+    // (4, 1), 800 m apart, rendezvous at steps 1 to 4: after one move each
+    // they can be 400 m apart (a usable link) but never in one cell. Two
+    // cells within one cell (dx² + dy² <= 1) of a centre are at most 2
+    // cells apart, 400 m: usable; so the start meets step 1 around the
+    // centre, and every plan, whatever the budget, misses none.
     let mut b = MissionBuilder::new(8, 3, 200.0);
     b.energy.budget = 120.0;
     b.cooperation = UseCase::BaselineC.cooperation();
@@ -375,28 +373,62 @@ fn a_replan_whose_rest_meets_the_rendezvous_by_links_starts_every_chain_from_it(
     let m = build(&b).unwrap();
     assert_eq!(m.rendezvous_steps(), &[1, 2, 3, 4]);
     let mut chain = Box::new(Chain::new());
+    chain.check_rendezvous(&m).unwrap();
+    let mut ev = Box::new(Evaluator::new());
+    for (budget, chains) in [(1u64, 1u32), (10, 1), (1000, 3)] {
+        let cfg = PlannerConfig {
+            chains,
+            budget: Some(budget),
+            seed: 6,
+            ..PlannerConfig::default()
+        };
+        let mut best = Plan::new();
+        let (obj, _) = plan(&m, &cfg, &mut chain, &mut best, &mut |_| true).unwrap();
+        assert_eq!(obj.missed_rendezvous, 0, "budget {budget}");
+        assert_eq!(ev.objective(&m, &best).missed_rendezvous, 0);
+        // Both UAVs fly through the last rendezvous.
+        assert!(best.paths.iter().all(|p| p.len() > 4), "budget {budget}");
+    }
+    // With links only up to 350 m (< 400 m) step 1 cannot be met at all.
+    b.radio = distance_radio(350.0);
+    let m = build(&b).unwrap();
+    assert_eq!(
+        chain.check_rendezvous(&m),
+        Err(Error::RendezvousUnmeetable {
+            step: 1,
+            uavs: None
+        })
+    );
+}
+
+#[test]
+fn a_replan_whose_rest_meets_the_rendezvous_starts_every_chain_from_it() {
+    use nartplan_core::plan::replan::{replan, state_at, ReplanScratch};
+    use nartplan_core::plan::{Rendezvous, Schedule};
+    use nartplan_core::{KnownVisits, LastExchange};
+    // The UAVs fixed at opposite corners of 16 x 16 cells cannot meet at
+    // step 5 (the check refuses the mission, as above), but the current
+    // plan's paths end at step 1: at the rendezvous no pair is in the
+    // mission (SPEC 9), so the rest meets them, and a replan from it must
+    // not be refused: its chains start from it and keep them met.
+    let mut b = MissionBuilder::new(16, 16, 200.0);
+    b.energy.budget = 600.0;
+    b.cooperation = UseCase::BaselineC.cooperation();
+    b.uav_at(0, 0).unwrap().uav_at(15, 15).unwrap();
+    let m = build(&b).unwrap();
+    let mut chain = Box::new(Chain::new());
     assert!(chain.check_rendezvous(&m).is_err());
-    let cell = |x: u16, y: u16| y * 8 + x;
-    let current = Plan::from_slices(&[
-        &[
-            cell(0, 1),
-            cell(1, 1),
-            cell(2, 1),
-            cell(3, 1),
-            cell(4, 1),
-            cell(5, 1),
-        ],
-        &[cell(4, 1), cell(3, 1), cell(2, 1), cell(2, 2), cell(3, 2)],
-    ])
-    .unwrap();
+    let cell = |x: u16, y: u16| y * 16 + x;
+    let current =
+        Plan::from_slices(&[&[cell(0, 0), cell(1, 0)], &[cell(15, 15), cell(14, 15)]]).unwrap();
     let mut ev = Box::new(Evaluator::new());
     assert_eq!(ev.objective(&m, &current).missed_rendezvous, 0);
     let states: Vec<_> = (0..2)
         .map(|u| state_at(&m, &current, u, 0).unwrap())
         .collect();
-    let mut visits = vec![0u16; 24];
-    visits[cell(0, 1) as usize] = 1;
-    visits[cell(4, 1) as usize] = 1;
+    let mut visits = vec![0u16; 256];
+    visits[cell(0, 0) as usize] = 1;
+    visits[cell(15, 15) as usize] = 1;
     let last = vec![LastExchange { etd: 0, relay: 0 }; 2];
     let at = Rendezvous {
         plan: &current,

@@ -57,22 +57,12 @@ ROOT = run.ROOT
 # Known differences: case name -> reason. Each is still run and printed; a
 # listed case that agrees again is reported (so the list can shrink).
 KNOWN = {
-    # `nartplan plan` refuses a mission whose rendezvous can be met. Its
-    # check before the search ("no cell can be reached at exactly that step
-    # by every UAV with a fixed start cell") asks for one cell every UAV
-    # can reach at s_k; SPEC 9 asks only for a usable link between every
-    # pair of UAVs in the mission at s_k, and refuses only when "no start
-    # can meet them". The reference evaluates rdv-witness (UAVs 400 m
-    # apart at step 1, in one cell at 2, 283 m apart at 3 and 4): no
-    # rendezvous missed; so does `nartplan eval` ("missed rendezvous 0 of 4").
-    # (`replan` no longer refuses where the current rest meets them: its
-    # chains then start from the rest; rdv-witness-replan-at0 and
-    # case021-at13-lost checked that and agree.)
-    "rdv-link-without-common-cell": "plan refuses a mission whose rendezvous can be met (no common cell, links in range)",
-    # The same check on a random mission: fixed starts (4, 2) and (0, 4) of
-    # 200 m cells, a radio of ~1.16 km range: in range from step 0; the
-    # witness stays in range through the rendezvous at steps 1-4.
-    "rdv01-b1": "plan refuses a mission whose rendezvous can be met (no common cell, links in range)",
+    # Empty. Listed here until the program was fixed: `nartplan plan`
+    # refused missions whose rendezvous links can meet but no common cell
+    # can (rdv-link-without-common-cell, rdv01-b1; its check asked for one
+    # cell every UAV can reach at s_k, SPEC 9 asks for a usable link between
+    # every pair), and `replan` refused rests that met every rendezvous
+    # (rdv-witness-replan-at0, case021-at13-lost).
 }
 # run.check (the whole-plan comparison) consults run.KNOWN: share the list.
 run.KNOWN = KNOWN

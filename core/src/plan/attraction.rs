@@ -23,6 +23,19 @@
 //! mission at the later rendezvous (SPEC section 9 counts only pairs in the
 //! mission), so the start never misses one. After the last rendezvous the
 //! walk is the plain attraction walk.
+//!
+//! Where no cell can gather the UAVs at `s_1` (fixed starts too far apart
+//! for `s_1` moves) but links can, the global rendezvous are met in a
+//! *meeting area*: the valid cells within `sqrt(q)` cells of a centre, `q`
+//! the largest with every offset `dx² + dy² <= 4 q` usable for every pair
+//! of UAVs ([`meeting_radius_q`]; two cells of the area are at most `2
+//! sqrt(q)` cells apart, so every pair in it is linked). The centre is the
+//! cell whose area every UAV reaches with the earliest latest arrival (the
+//! walks' parity search run from the whole area); after a meeting in an
+//! area the next meeting is chosen the same way from where the UAVs are,
+//! in one cell if they can gather in one. The plain rendezvous start (one
+//! cell) is unchanged wherever it exists. [`check_rendezvous`] refuses a
+//! mission only when neither exists.
 
 use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_MEETINGS, MAX_STEPS};
 use crate::error::{Error, Result};
@@ -53,7 +66,15 @@ pub struct AttractionScratch {
     /// Shortest walk from the current source, by parity of its length, then
     /// cell, in moves (`u8::MAX`: none shorter than 255 moves).
     walk: [[u8; MAX_CELLS]; 2],
+    /// The last [`AREA_CACHE`] results of [`area_meeting`](Self::area_meeting)
+    /// with `q > 0`: (key of its inputs, cell + 1 or 0 for none). A chain's
+    /// start draws repeat them (fixed starts walk the same way).
+    area_cache: [(u64, u16); AREA_CACHE],
+    area_next: u8,
 }
+
+/// Results of meeting-area searches kept ([`AttractionScratch`]).
+const AREA_CACHE: usize = 8;
 
 impl Default for AttractionScratch {
     fn default() -> Self {
@@ -74,6 +95,8 @@ impl AttractionScratch {
             gain_max: 0.0,
             route: RouteScratch::new(),
             walk: [[u8::MAX; MAX_CELLS]; 2],
+            area_cache: [(0, 0); AREA_CACHE],
+            area_next: 0,
         }
     }
 
@@ -83,14 +106,24 @@ impl AttractionScratch {
     /// end of the longest path, counts as out of reach). Breadth-first, one
     /// sweep over the cells per length.
     fn parity_walks(&mut self, m: &Mission, src: Cell) {
+        self.area_walks(m, src, 0);
+    }
+
+    /// [`parity_walks`](Self::parity_walks) from every valid cell of the
+    /// meeting area of `centre` with squared radius `q` ([`area_cells`]; `q`
+    /// = 0: `centre` alone): the shortest walk of each parity from the
+    /// area to every cell.
+    fn area_walks(&mut self, m: &Mission, centre: Cell, q: u32) {
         let g = m.grid();
         let n = g.len().min(MAX_CELLS);
         self.walk[0][..n].fill(u8::MAX);
         self.walk[1][..n].fill(u8::MAX);
-        if src as usize >= n || !g.is_valid(src) {
+        if centre as usize >= n || !g.is_valid(centre) {
             return;
         }
-        self.walk[0][src as usize] = 0;
+        for c in area_cells(m, centre, q) {
+            self.walk[0][c as usize] = 0;
+        }
         for d in 0..u8::MAX - 1 {
             let (p, q) = ((d & 1) as usize, ((d + 1) & 1) as usize);
             let mut grew = false;
@@ -150,6 +183,72 @@ impl AttractionScratch {
         best.map(|b| b.2)
     }
 
+    /// [`first_meeting`](Self::first_meeting) for meeting areas of squared
+    /// radius `q` ([`area_cells`]): the valid cell whose area every UAV of
+    /// `from` can be in at exactly step `step` with the earliest latest
+    /// arrival (ties: highest POC, then lowest index); `q` = 0 is
+    /// `first_meeting` itself.
+    fn area_meeting(&mut self, m: &Mission, from: &[Cell], step: u16, q: u32) -> Option<Cell> {
+        if q == 0 {
+            return self.first_meeting(m, from, step);
+        }
+        if from.is_empty() {
+            return None;
+        }
+        // FNV-1a of the inputs (the mission by its identity, a hash of its content).
+        let mut key = 0xcbf2_9ce4_8422_2325u64;
+        let words = [m.identity(), u64::from(q), u64::from(step)];
+        for w in words.into_iter().chain(from.iter().map(|&c| u64::from(c))) {
+            key = (key ^ w).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        let key = key.max(1);
+        if let Some(&(_, c)) = self.area_cache.iter().find(|e| e.0 == key) {
+            return c.checked_sub(1);
+        }
+        let found = self.area_search(m, from, step, q);
+        let slot = self.area_next as usize % AREA_CACHE;
+        self.area_cache[slot] = (key, found.map_or(0, |c| c + 1));
+        self.area_next = ((slot + 1) % AREA_CACHE) as u8;
+        found
+    }
+
+    /// The search of [`area_meeting`](Self::area_meeting) for `q > 0`: per
+    /// UAV of `from`, one parity search and, per cell, a scan of its area
+    /// (at most `cells² x UAVs` reads, as many as the areas hold: about
+    /// 0.1 s for 4 UAVs on 64 x 64 cells with areas as large as the grid).
+    fn area_search(&mut self, m: &Mission, from: &[Cell], step: u16, q: u32) -> Option<Cell> {
+        let g = m.grid();
+        let n = g.len().min(MAX_CELLS);
+        self.queue[..n].fill(0);
+        let p = (step & 1) as usize;
+        for &c in from {
+            self.parity_walks(m, c);
+            for centre in 0..n as Cell {
+                if !g.is_valid(centre) {
+                    continue;
+                }
+                let arrival = area_cells(m, centre, q)
+                    .map(|a| self.walk[p][a as usize])
+                    .min()
+                    .map_or(u16::MAX, |d| if d == u8::MAX { u16::MAX } else { d as u16 });
+                let l = &mut self.queue[centre as usize];
+                *l = (*l).max(arrival);
+            }
+        }
+        let mut best: Option<(u16, f32, Cell)> = None;
+        for c in 0..n as Cell {
+            let l = self.queue[c as usize];
+            if !g.is_valid(c) || l > step {
+                continue;
+            }
+            let poc = m.poc(c);
+            if best.is_none_or(|(bl, bp, _)| l < bl || (l == bl && poc > bp)) {
+                best = Some((l, poc, c));
+            }
+        }
+        best.map(|b| b.2)
+    }
+
     /// Labels the 8-connected components of valid cells (labels from 1; 0 = invalid).
     fn label_components(&mut self, m: &Mission) {
         let g = m.grid();
@@ -180,6 +279,103 @@ impl AttractionScratch {
     }
 }
 
+/// The squared radius `q` (cells²) of the largest meeting area in which
+/// every two UAVs of `m` have a usable link wherever they are (SPEC 6, the
+/// evaluation's `CSI >= 0`): two cells within `sqrt(q)` cells of a centre
+/// are at most `2 sqrt(q)` apart, so every offset `(dx, dy)` with `dx² + dy²
+/// <= 4 q` must be usable at every UAV pair's altitude difference. 0 when
+/// only one cell is sure (or with fewer than two UAVs).
+fn meeting_radius_q(m: &Mission) -> u32 {
+    let g = m.grid();
+    let (w, h) = (g.width(), g.height());
+    let n = m.n_uavs().min(MAX_AGENTS);
+    if n < 2 {
+        return 0;
+    }
+    // Whether offset cell `c` (from cell 0) is unusable for some pair.
+    let unusable_at = |c: Cell| {
+        (0..n).any(|a| {
+            ((a + 1)..n).any(|b| match (m.uav_agent(a), m.uav_agent(b)) {
+                (Some(i), Some(j)) => m.csi(0, c, m.level_diff(i, j)) < 0.0,
+                _ => false,
+            })
+        })
+    };
+    // The smallest squared offset without a usable link, for some pair.
+    let mut unusable = u32::MAX;
+    for dy in 0..h {
+        for dx in 0..w {
+            let d2 = dx as u32 * dx as u32 + dy as u32 * dy as u32;
+            if d2 < unusable && unusable_at(dy * w + dx) {
+                unusable = d2;
+            }
+        }
+    }
+    if unusable == u32::MAX {
+        // Every offset of the grid is usable: an area as large as the grid.
+        return w as u32 * w as u32 + h as u32 * h as u32;
+    }
+    unusable.saturating_sub(1) / 4
+}
+
+/// The valid cells of the meeting area of `centre` with squared radius `q`
+/// (cells²): those whose offset `(dx, dy)` from it has `dx² + dy² <= q`
+/// (`q` = 0: `centre` alone), row by row.
+fn area_cells(m: &Mission, centre: Cell, q: u32) -> AreaCells<'_> {
+    let g = m.grid();
+    let (w, h) = (g.width() as i32, g.height() as i32);
+    let (cx, cy) = (g.xy(centre).0 as i32, g.xy(centre).1 as i32);
+    // q <= w² + h² <= 2 * 4096² fits an i32, as do the offsets' squares.
+    let q = q.min(i32::MAX as u32) as i32;
+    let r = libm::sqrtf(q as f32) as i32 + 1;
+    let x0 = (cx - r).max(0);
+    AreaCells {
+        g,
+        cx,
+        cy,
+        q,
+        x0,
+        x1: (cx + r).min(w - 1),
+        y1: (cy + r).min(h - 1),
+        x: x0,
+        y: (cy - r).max(0),
+    }
+}
+
+/// The iterator of [`area_cells`].
+struct AreaCells<'a> {
+    g: &'a crate::grid::Grid,
+    cx: i32,
+    cy: i32,
+    q: i32,
+    x0: i32,
+    x1: i32,
+    y1: i32,
+    x: i32,
+    y: i32,
+}
+
+impl Iterator for AreaCells<'_> {
+    type Item = Cell;
+    fn next(&mut self) -> Option<Cell> {
+        while self.y <= self.y1 {
+            if self.x > self.x1 {
+                self.x = self.x0;
+                self.y += 1;
+                continue;
+            }
+            let (x, y) = (self.x, self.y);
+            self.x += 1;
+            let (dx, dy) = (x - self.cx, y - self.cy);
+            let c = (y * self.g.width() as i32 + x) as Cell;
+            if dx * dx + dy * dy <= self.q && self.g.is_valid(c) {
+                return Some(c);
+            }
+        }
+        None
+    }
+}
+
 /// The rendezvous steps the start must meet: those `>= 1` (step 0 of a
 /// remainder mission is behind it) that a path of the mission can reach.
 fn targets<'a>(m: &Mission, steps: &'a [u16]) -> impl Iterator<Item = u16> + 'a {
@@ -197,11 +393,12 @@ fn can_fly(m: &Mission, u: usize, steps: u16) -> bool {
 
 /// Checks, before a search, that the global rendezvous of `m` can be met
 /// (SPEC section 9): every two UAVs have a usable link in the same cell at
-/// their altitude difference, and some cell can be reached at exactly the
-/// first rendezvous step by every UAV with a fixed start cell that can fly
-/// that many moves (the others can start anywhere, or are not in the mission
-/// then). Later rendezvous can then be met from the first one's cell. A
-/// mission without rendezvous (or with one UAV) passes.
+/// their altitude difference, and some cell, or some meeting area (module
+/// docs), can be reached at exactly the first rendezvous step by every UAV
+/// with a fixed start cell that can fly that many moves (the others can
+/// start anywhere, or are not in the mission then). Later rendezvous can
+/// then be met from the first one's meeting. A mission without rendezvous
+/// (or with one UAV) passes.
 ///
 /// Errors: [`Error::RendezvousUnmeetable`] naming the first rendezvous step
 /// (absolute) and, for a link too short, the two UAVs.
@@ -236,7 +433,10 @@ pub fn check_rendezvous(m: &Mission, s: &mut AttractionScratch) -> Result<()> {
             }
         }
     }
-    if fixed.len() >= 2 && s.first_meeting(m, &fixed, s1).is_none() {
+    if fixed.len() >= 2
+        && s.first_meeting(m, &fixed, s1).is_none()
+        && s.area_meeting(m, &fixed, s1, meeting_radius_q(m)).is_none()
+    {
         return Err(Error::RendezvousUnmeetable { step, uavs: None });
     }
     Ok(())
@@ -315,7 +515,7 @@ pub fn initial_plan<R: Rng + ?Sized>(
     plan: &mut Plan,
     s: &mut AttractionScratch,
 ) {
-    meeting_plan(m, rng, plan, s, m.rendezvous_steps());
+    walk_plan(m, rng, plan, s, m.rendezvous_steps(), true);
 }
 
 /// The attraction start of [`initial_plan`] in its rendezvous form with the
@@ -330,6 +530,20 @@ pub fn meeting_plan<R: Rng + ?Sized>(
     plan: &mut Plan,
     s: &mut AttractionScratch,
     rv: &[u16],
+) {
+    walk_plan(m, rng, plan, s, rv, false);
+}
+
+/// [`meeting_plan`]; with `areas` (the mission's global rendezvous, which
+/// must be met), a first rendezvous no cell can gather the UAVs for is met
+/// in a meeting area instead (module docs).
+fn walk_plan<R: Rng + ?Sized>(
+    m: &Mission,
+    rng: &mut R,
+    plan: &mut Plan,
+    s: &mut AttractionScratch,
+    rv: &[u16],
+    areas: bool,
 ) {
     let g = m.grid();
     let (w, h) = (g.width() as usize, g.height() as usize);
@@ -374,10 +588,10 @@ pub fn meeting_plan<R: Rng + ?Sized>(
             stopped: false,
         });
     }
-    let mut meetings: Vec<(u16, Cell), MAX_MEETINGS> = Vec::new();
+    let mut meetings: Vec<Meeting, MAX_MEETINGS> = Vec::new();
     let rendezvous = n >= 2 && targets(m, rv).next().is_some();
     if rendezvous {
-        first_meeting_cell(m, s, rv, &mut starts, &drawn, &mut meetings);
+        first_meeting_cell(m, s, rv, &mut starts, &drawn, areas, &mut meetings);
     }
     for &start in starts.iter() {
         let mut p = Path::new();
@@ -434,7 +648,8 @@ fn first_meeting_cell(
     rv: &[u16],
     starts: &mut [Cell],
     drawn: &[bool; MAX_AGENTS],
-    meetings: &mut Vec<(u16, Cell), MAX_MEETINGS>,
+    areas: bool,
+    meetings: &mut Vec<Meeting, MAX_MEETINGS>,
 ) {
     let Some(s1) = targets(m, rv).next() else {
         return;
@@ -462,9 +677,56 @@ fn first_meeting_cell(
         }
         cell = s.first_meeting(m, &flyers(starts), s1);
     }
-    if let Some(c) = cell {
-        let _ = meetings.push((s1, c));
+    let mut q = 0;
+    if cell.is_none() && areas {
+        q = meeting_radius_q(m);
+        cell = s.area_meeting(m, &flyers(starts), s1, q);
     }
+    if let Some(c) = cell {
+        let _ = meetings.push(Meeting {
+            step: s1,
+            cell: c,
+            q,
+        });
+    }
+}
+
+/// A meeting of the start: at step `step`, in cell `cell` (`q` = 0) or in
+/// its meeting area of squared radius `q` ([`area_cells`]).
+#[derive(Clone, Copy)]
+struct Meeting {
+    step: u16,
+    cell: Cell,
+    q: u32,
+}
+
+/// The meeting of step `step` after a meeting in an area, at step
+/// `prev_step`: chosen as the first one is, from where the UAVs of the walk
+/// are (those `moving`, at `prev_step`): one cell if they can gather in
+/// one, else an area of squared radius `q`.
+#[allow(clippy::too_many_arguments)]
+fn next_area_meeting(
+    m: &Mission,
+    s: &mut AttractionScratch,
+    plan: &Plan,
+    moving: &[bool; MAX_AGENTS],
+    prev_step: u16,
+    step: u16,
+    q: u32,
+) -> Option<Meeting> {
+    let cap = m.path_capacity();
+    let mut at: Vec<Cell, MAX_AGENTS> = Vec::new();
+    for (p, &moves) in plan.paths.iter().zip(moving) {
+        if moves && p.len() < cap && p.len() == prev_step as usize + 1 {
+            let _ = at.push(p[p.len() - 1]);
+        }
+    }
+    let gap = step.saturating_sub(prev_step);
+    if let Some(cell) = s.first_meeting(m, &at, gap) {
+        return Some(Meeting { step, cell, q: 0 });
+    }
+    let cell = s.area_meeting(m, &at, gap, q)?;
+    Some(Meeting { step, cell, q })
 }
 
 /// The meeting cell of rendezvous step `step` after the meeting at `prev` at
@@ -547,7 +809,7 @@ fn meeting_walk(
     rv: &[u16],
     plan: &mut Plan,
     walkers: &mut [Walker],
-    meetings: &mut Vec<(u16, Cell), MAX_MEETINGS>,
+    meetings: &mut Vec<Meeting, MAX_MEETINGS>,
 ) {
     let g = m.grid();
     let cap = m.path_capacity();
@@ -560,6 +822,11 @@ fn meeting_walk(
     let mut loaded: Option<usize> = None;
     loop {
         let mut moved = false;
+        // Who still moves as the round starts (a meeting after one in an
+        // area is chosen from where they are; the first walker of a round
+        // chooses it, before anybody moved or stopped in it).
+        let moving: [bool; MAX_AGENTS] =
+            core::array::from_fn(|v| walkers.get(v).is_some_and(|w| !w.stopped));
         for (u, wk) in walkers.iter_mut().enumerate() {
             let path = &plan.paths[u];
             if path.len() >= cap || wk.stopped {
@@ -573,17 +840,26 @@ fn meeting_walk(
             let meeting = match next_target {
                 None => None,
                 Some(st) => {
-                    let k = meetings.iter().position(|&(ms, _)| ms == st);
+                    let k = meetings.iter().position(|mt| mt.step == st);
                     let k = match k {
                         Some(k) => Some(k),
-                        None => meetings.last().copied().and_then(|(ps, pc)| {
-                            let c = next_meeting_cell(m, s, pc, ps, st)?;
+                        None => meetings.last().copied().and_then(|prev| {
+                            let next = if prev.q == 0 {
+                                let cell = next_meeting_cell(m, s, prev.cell, prev.step, st)?;
+                                Meeting {
+                                    step: st,
+                                    cell,
+                                    q: 0,
+                                }
+                            } else {
+                                next_area_meeting(m, s, plan, &moving, prev.step, st, prev.q)?
+                            };
                             loaded = None;
-                            meetings.push((st, c)).ok()?;
+                            meetings.push(next).ok()?;
                             Some(meetings.len() - 1)
                         }),
                     };
-                    k.map(|k| (k, st, meetings[k].1))
+                    k.map(|k| (k, st, meetings[k].cell))
                 }
             };
             let Some((k, st, cell)) = meeting else {
@@ -603,7 +879,7 @@ fn meeting_walk(
                 continue;
             };
             if loaded != Some(k) {
-                s.parity_walks(m, cell);
+                s.area_walks(m, cell, meetings[k].q);
                 loaded = Some(k);
             }
             // After the move: `left` moves to the meeting, and the energy of a
