@@ -342,15 +342,20 @@ impl Chain {
         self.start_from_current(m, schedule, budget, scale);
     }
 
-    /// Starts from `rest` (which must be valid for `m`), or from the
-    /// attraction start of `m`'s global rendezvous when `rest` misses one of
-    /// them and that start scores higher ([`Chain::meet_mandated`]), to
-    /// evaluate `budget` candidates at the schedule's temperatures times
-    /// `scale`: an unbudgeted replan's chain 0. Returns the objective of `rest`.
+    /// A replan's chain 0 (without frozen UAVs): starts from `rest` (which
+    /// must be valid for `m`), with `meeting_starts` (a budgeted replan) the
+    /// best, by score, of it and the meeting starts of `m` (ties: `rest`,
+    /// then the earlier start, [`crate::plan::replan::meeting_steps`]); then,
+    /// when that misses a global rendezvous of `m`, the start that meets them
+    /// if it scores higher ([`Chain::meet_mandated`]); to evaluate `budget`
+    /// candidates at the schedule's temperatures times `scale`. Returns the
+    /// objective of `rest`.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn start_from_rest(
         &mut self,
         m: &Mission,
         rest: &Plan,
+        meeting_starts: bool,
         schedule: &Schedule,
         rng: ChainRng,
         budget: u64,
@@ -359,7 +364,30 @@ impl Chain {
         self.rng = rng;
         self.current.clone_from(rest);
         let rest_obj = self.evaluator.objective(m, &self.current);
-        self.meet_mandated(m, rest_obj);
+        let mut best = rest_obj;
+        let mut steps = heapless::Vec::new();
+        for k in 1..=crate::plan::replan::MEETING_STARTS {
+            if !meeting_starts {
+                break;
+            }
+            crate::plan::replan::meeting_steps(m, k, &mut steps);
+            if steps.is_empty() {
+                continue;
+            }
+            meeting_plan(
+                m,
+                &mut self.rng,
+                &mut self.candidate,
+                &mut self.init,
+                &steps,
+            );
+            let obj = self.evaluator.objective(m, &self.candidate);
+            if obj.score() > best.score() {
+                best = obj;
+                self.current.clone_from(&self.candidate);
+            }
+        }
+        self.meet_mandated(m, best);
         self.start_from_current(m, schedule, budget, scale);
         rest_obj
     }
@@ -379,52 +407,6 @@ impl Chain {
         if self.evaluator.objective(m, &self.candidate).score() > obj.score() {
             self.current.clone_from(&self.candidate);
         }
-    }
-
-    /// Starts from the best, by score, of `rest` (which must be valid for
-    /// `m`) and the meeting starts of `m` (ties: `rest`, then the earlier
-    /// start), then, when that best misses a global rendezvous of `m`, the
-    /// start that meets them ([`Chain::meet_mandated`]), to evaluate `budget`
-    /// candidates at the schedule's temperatures times `scale`: a budgeted
-    /// replan's chain 0 ([`crate::plan::replan::meeting_steps`]). Returns the
-    /// objective of `rest`.
-    pub(crate) fn start_from_rest_or_meetings(
-        &mut self,
-        m: &Mission,
-        rest: &Plan,
-        schedule: &Schedule,
-        rng: ChainRng,
-        budget: u64,
-        scale: f32,
-    ) -> Objective {
-        self.rng = rng;
-        self.current.clone_from(rest);
-        let rest_obj = self.evaluator.objective(m, &self.current);
-        let mut best = rest_obj.score();
-        let mut best_obj = rest_obj;
-        let mut steps = heapless::Vec::new();
-        for k in 1..=crate::plan::replan::MEETING_STARTS {
-            crate::plan::replan::meeting_steps(m, k, &mut steps);
-            if steps.is_empty() {
-                continue;
-            }
-            meeting_plan(
-                m,
-                &mut self.rng,
-                &mut self.candidate,
-                &mut self.init,
-                &steps,
-            );
-            let obj = self.evaluator.objective(m, &self.candidate);
-            if obj.score() > best {
-                best = obj.score();
-                best_obj = obj;
-                self.current.clone_from(&self.candidate);
-            }
-        }
-        self.meet_mandated(m, best_obj);
-        self.start_from_current(m, schedule, budget, scale);
-        rest_obj
     }
 
     /// Starts the search from `current`: `budget` candidates, the schedule's

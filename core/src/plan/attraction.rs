@@ -169,8 +169,17 @@ impl AttractionScratch {
                 *l = (*l).max(if d == u8::MAX { u16::MAX } else { d as u16 });
             }
         }
+        self.earliest_meeting(m, step)
+    }
+
+    /// The valid cell of earliest latest arrival in `queue` (filled by
+    /// [`first_meeting`](Self::first_meeting) or
+    /// [`area_search`](Self::area_search)) at most `step` (ties: highest POC,
+    /// then lowest index); `None` when there is none.
+    fn earliest_meeting(&self, m: &Mission, step: u16) -> Option<Cell> {
+        let g = m.grid();
         let mut best: Option<(u16, f32, Cell)> = None;
-        for c in 0..n as Cell {
+        for c in 0..g.len().min(MAX_CELLS) as Cell {
             let l = self.queue[c as usize];
             if !g.is_valid(c) || l > step {
                 continue;
@@ -235,18 +244,7 @@ impl AttractionScratch {
                 *l = (*l).max(arrival);
             }
         }
-        let mut best: Option<(u16, f32, Cell)> = None;
-        for c in 0..n as Cell {
-            let l = self.queue[c as usize];
-            if !g.is_valid(c) || l > step {
-                continue;
-            }
-            let poc = m.poc(c);
-            if best.is_none_or(|(bl, bp, _)| l < bl || (l == bl && poc > bp)) {
-                best = Some((l, poc, c));
-            }
-        }
-        best.map(|b| b.2)
+        self.earliest_meeting(m, step)
     }
 
     /// Labels the 8-connected components of valid cells (labels from 1; 0 = invalid).

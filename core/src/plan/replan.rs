@@ -345,15 +345,11 @@ impl ReplanSearch {
         let rm = &scratch.mission;
         let share = chain_candidates(cfg, c);
         let rng = chain_rng(cfg.seed, c);
-        if c == 0 && !self.group && cfg.budget.is_some() {
-            let rest = &scratch.current;
-            let current =
-                chain.start_from_rest_or_meetings(rm, rest, &cfg.schedule, rng, share, self.scale);
-            return Ok(Some(current));
-        }
         if c == 0 && !self.group {
             let rest = &scratch.current;
-            let current = chain.start_from_rest(rm, rest, &cfg.schedule, rng, share, self.scale);
+            let meetings = cfg.budget.is_some();
+            let current =
+                chain.start_from_rest(rm, rest, meetings, &cfg.schedule, rng, share, self.scale);
             return Ok(Some(current));
         }
         if self.from_rest && !self.group {
