@@ -8,9 +8,12 @@ mod common;
 use common::{build, distance_radio};
 use nartplan_core::plan::anneal::{chain_rng, Chain};
 use nartplan_core::plan::attraction::{initial_plan, AttractionScratch};
-use nartplan_core::plan::{plan, PlannerConfig};
+use nartplan_core::plan::replan::{replan, state_at, ReplanScratch};
+use nartplan_core::plan::{plan, PlannerConfig, Rendezvous, ReplanOutcome, Schedule};
 use nartplan_core::poc::Gaussian;
-use nartplan_core::{Error, Evaluator, Mission, MissionBuilder, Plan, PocSource, UseCase};
+use nartplan_core::{
+    Error, Evaluator, KnownVisits, LastExchange, Mission, MissionBuilder, Plan, PocSource, UseCase,
+};
 
 /// Environment B's POC mixture (`examples/env-b.toml`).
 const ENV_B: [Gaussian; 3] = [
@@ -207,11 +210,75 @@ fn a_link_too_short_for_co_located_uavs_is_reported() {
     chain.start(&m, &PlannerConfig::default(), 0).unwrap();
 }
 
+/// Replans `current` at step `s0` with every UAV flying and meeting there
+/// (states from the plan, every UAV's visits of steps `0..=s0` known, last
+/// exchanges at `etd`), once per configuration of `cfgs`: for each, the
+/// outcome, the new plan (checked by a fresh evaluation to miss no
+/// rendezvous) and the remainder mission's rendezvous steps.
+fn replans_meet(
+    m: &Mission,
+    current: &Plan,
+    s0: u16,
+    etd: u16,
+    cfgs: &[PlannerConfig],
+) -> Vec<(ReplanOutcome, Vec<u16>)> {
+    let n = m.n_uavs();
+    let states: Vec<_> = (0..n)
+        .map(|u| state_at(m, current, u, s0).unwrap())
+        .collect();
+    let mut visits = vec![0u16; m.grid().len()];
+    for p in current.paths.iter() {
+        for &c in &p[..=(s0 as usize).min(p.len() - 1)] {
+            visits[c as usize] += 1;
+        }
+    }
+    let last = vec![LastExchange { etd, relay: 0 }; m.agents().len()];
+    let at = Rendezvous {
+        plan: current,
+        s0,
+        states: &states,
+        visits: KnownVisits::Counts(&visits),
+        last_exchange: &last,
+        poc: None,
+    };
+    let mut scratch = Box::new(ReplanScratch::new());
+    let mut chain = Box::new(Chain::new());
+    let mut ev = Box::new(Evaluator::new());
+    cfgs.iter()
+        .map(|cfg| {
+            let mut out = Plan::new();
+            let o = replan(m, &at, cfg, &mut scratch, &mut chain, &mut out, &mut |_| {
+                true
+            })
+            .unwrap();
+            assert_eq!(o.replanned.missed_rendezvous, 0, "{cfg:?}");
+            assert_eq!(ev.objective(m, &out).missed_rendezvous, 0, "{cfg:?}");
+            assert!(o.replanned.score() >= o.current.score(), "{cfg:?}");
+            (o, scratch.mission().rendezvous_steps().to_vec())
+        })
+        .collect()
+}
+
+/// Configurations of `chains` chains with the budgets given (`None`: the
+/// paper's levels with 20 candidates each, a short whole schedule).
+fn configs(chains: u32, budgets: &[Option<u64>], seed: u64) -> Vec<PlannerConfig> {
+    let short = Schedule {
+        per_level: 20,
+        ..Schedule::PAPER
+    };
+    budgets
+        .iter()
+        .map(|&budget| PlannerConfig {
+            schedule: short,
+            chains,
+            budget,
+            seed,
+        })
+        .collect()
+}
+
 #[test]
 fn a_replan_between_rendezvous_meets_the_rest() {
-    use nartplan_core::plan::replan::{replan, state_at, ReplanScratch};
-    use nartplan_core::plan::Rendezvous;
-    use nartplan_core::{KnownVisits, LastExchange};
     // Baseline B on env A, planned then replanned at step 20 (between the
     // rendezvous at 17 and 34): the rest (34, 51, 68 are steps 14, 31, 48 of
     // the remainder) is met by every chain's result, whatever the budget.
@@ -226,60 +293,22 @@ fn a_replan_between_rendezvous_meets_the_rest() {
     };
     let (obj, _) = plan(&m, &cfg, &mut chain, &mut current, &mut |_| true).unwrap();
     assert_eq!(obj.missed_rendezvous, 0);
-    let s0 = 20u16;
-    let states: Vec<_> = (0..3)
-        .map(|u| state_at(&m, &current, u, s0).unwrap())
-        .collect();
-    let mut visits = vec![0u16; 256];
-    for p in current.paths.iter() {
-        for &c in &p[..=s0 as usize] {
-            visits[c as usize] += 1;
-        }
-    }
-    let last = vec![LastExchange { etd: 17, relay: 0 }; 3];
-    let at = Rendezvous {
-        plan: &current,
-        s0,
-        states: &states,
-        visits: KnownVisits::Counts(&visits),
-        last_exchange: &last,
-        poc: None,
-    };
-    let mut scratch = Box::new(ReplanScratch::new());
-    let mut ev = Box::new(Evaluator::new());
-    for (budget, chains) in [(1u64, 1u32), (100, 3), (1000, 4)] {
-        let cfg = PlannerConfig {
+    let cfgs: Vec<PlannerConfig> = [(1u64, 1u32), (100, 3), (1000, 4)]
+        .iter()
+        .map(|&(budget, chains)| PlannerConfig {
             chains,
             budget: Some(budget),
             seed: 2,
             ..PlannerConfig::default()
-        };
-        let mut out = Plan::new();
-        let o = replan(
-            &m,
-            &at,
-            &cfg,
-            &mut scratch,
-            &mut chain,
-            &mut out,
-            &mut |_| true,
-        )
-        .unwrap();
-        assert_eq!(scratch.mission().rendezvous_steps(), &[14, 31, 48]);
-        assert_eq!(o.replanned.missed_rendezvous, 0, "budget {budget}");
-        assert_eq!(
-            ev.objective(&m, &out).missed_rendezvous,
-            0,
-            "budget {budget}"
-        );
+        })
+        .collect();
+    for (_, steps) in replans_meet(&m, &current, 20, 17, &cfgs) {
+        assert_eq!(steps, [14, 31, 48]);
     }
 }
 
 #[test]
 fn a_replan_from_a_rest_that_misses_the_rendezvous_meets_them() {
-    use nartplan_core::plan::replan::{replan, state_at, ReplanScratch};
-    use nartplan_core::plan::{Rendezvous, Schedule};
-    use nartplan_core::{KnownVisits, LastExchange};
     // A MUG plan of env A flown as Baseline B or C (the same grid and UAVs):
     // its rest after step 10 misses the rendezvous at 17, 34, 51 and 68
     // (steps 7, 24, 41, 58 of the remainder). SPEC 9 asks every chain to
@@ -295,63 +324,13 @@ fn a_replan_from_a_rest_that_misses_the_rendezvous_meets_them() {
         ..PlannerConfig::default()
     };
     plan(&mug, &cfg, &mut chain, &mut current, &mut |_| true).unwrap();
-    let s0 = 10u16;
-    let short = Schedule {
-        per_level: 20,
-        ..Schedule::PAPER
-    };
-    let mut scratch = Box::new(ReplanScratch::new());
-    let mut ev = Box::new(Evaluator::new());
     for case in [UseCase::BaselineB, UseCase::BaselineC] {
         let m = env(false, case);
-        let states: Vec<_> = (0..3)
-            .map(|u| state_at(&m, &current, u, s0).unwrap())
-            .collect();
-        let mut visits = vec![0u16; 256];
-        for p in current.paths.iter() {
-            for &c in &p[..=s0 as usize] {
-                visits[c as usize] += 1;
-            }
-        }
-        let last = vec![LastExchange { etd: s0, relay: 0 }; 3];
-        let at = Rendezvous {
-            plan: &current,
-            s0,
-            states: &states,
-            visits: KnownVisits::Counts(&visits),
-            last_exchange: &last,
-            poc: None,
-        };
-        for budget in [Some(1u64), Some(1000), None] {
-            let cfg = PlannerConfig {
-                schedule: short,
-                chains: 1,
-                budget,
-                seed: 3,
-            };
-            let mut out = Plan::new();
-            let o = replan(
-                &m,
-                &at,
-                &cfg,
-                &mut scratch,
-                &mut chain,
-                &mut out,
-                &mut |_| true,
-            )
-            .unwrap();
+        let cfgs = configs(1, &[Some(1), Some(1000), None], 3);
+        for (o, _) in replans_meet(&m, &current, 10, 10, &cfgs) {
             assert!(
                 o.current.missed_rendezvous > 0,
                 "{case:?}: the current rest misses a rendezvous"
-            );
-            assert_eq!(
-                o.replanned.missed_rendezvous, 0,
-                "{case:?}, budget {budget:?}"
-            );
-            assert_eq!(
-                ev.objective(&m, &out).missed_rendezvous,
-                0,
-                "{case:?}, budget {budget:?}"
             );
         }
     }
@@ -403,9 +382,6 @@ fn rendezvous_links_can_meet_but_no_cell_can_are_met_in_a_meeting_area() {
 
 #[test]
 fn a_replan_whose_rest_meets_the_rendezvous_starts_every_chain_from_it() {
-    use nartplan_core::plan::replan::{replan, state_at, ReplanScratch};
-    use nartplan_core::plan::{Rendezvous, Schedule};
-    use nartplan_core::{KnownVisits, LastExchange};
     // The UAVs fixed at opposite corners of 16 x 16 cells cannot meet at
     // step 5 (the check refuses the mission, as above), but the current
     // plan's paths end at step 1: at the rendezvous no pair is in the
@@ -423,51 +399,8 @@ fn a_replan_whose_rest_meets_the_rendezvous_starts_every_chain_from_it() {
         Plan::from_slices(&[&[cell(0, 0), cell(1, 0)], &[cell(15, 15), cell(14, 15)]]).unwrap();
     let mut ev = Box::new(Evaluator::new());
     assert_eq!(ev.objective(&m, &current).missed_rendezvous, 0);
-    let states: Vec<_> = (0..2)
-        .map(|u| state_at(&m, &current, u, 0).unwrap())
-        .collect();
-    let mut visits = vec![0u16; 256];
-    visits[cell(0, 0) as usize] = 1;
-    visits[cell(15, 15) as usize] = 1;
-    let last = vec![LastExchange { etd: 0, relay: 0 }; 2];
-    let at = Rendezvous {
-        plan: &current,
-        s0: 0,
-        states: &states,
-        visits: KnownVisits::Counts(&visits),
-        last_exchange: &last,
-        poc: None,
-    };
-    let short = Schedule {
-        per_level: 20,
-        ..Schedule::PAPER
-    };
-    let mut scratch = Box::new(ReplanScratch::new());
-    for budget in [Some(1u64), Some(300), None] {
-        let cfg = PlannerConfig {
-            schedule: short,
-            chains: 3,
-            budget,
-            seed: 4,
-        };
-        let mut out = Plan::new();
-        let o = replan(
-            &m,
-            &at,
-            &cfg,
-            &mut scratch,
-            &mut chain,
-            &mut out,
-            &mut |_| true,
-        )
-        .unwrap();
+    let cfgs = configs(3, &[Some(1), Some(300), None], 4);
+    for (o, _) in replans_meet(&m, &current, 0, 0, &cfgs) {
         assert_eq!(o.current.missed_rendezvous, 0);
-        assert_eq!(o.replanned.missed_rendezvous, 0, "budget {budget:?}");
-        assert_eq!(
-            ev.objective(&m, &out).missed_rendezvous,
-            0,
-            "budget {budget:?}"
-        );
-        assert!(o.replanned.score() >= o.current.score());
     }
 }
