@@ -28,7 +28,7 @@
 //! for `s_1` moves) but links can, the global rendezvous are met in a
 //! *meeting area*: the valid cells within `sqrt(q)` cells of a centre, `q`
 //! the largest with every offset `dx² + dy² <= 4 q` usable for every pair
-//! of UAVs ([`meeting_radius_q`]; two cells of the area are at most `2
+//! of UAVs (`meeting_radius_q`; two cells of the area are at most `2
 //! sqrt(q)` cells apart, so every pair in it is linked). The centre is the
 //! cell whose area every UAV reaches with the earliest latest arrival (the
 //! walks' parity search run from the whole area); after a meeting in an
