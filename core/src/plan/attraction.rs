@@ -195,13 +195,10 @@ impl AttractionScratch {
     /// [`first_meeting`](Self::first_meeting) for meeting areas of squared
     /// radius `q` ([`area_cells`]): the valid cell whose area every UAV of
     /// `from` can be in at exactly step `step` with the earliest latest
-    /// arrival (ties: highest POC, then lowest index); `q` = 0 is
-    /// `first_meeting` itself.
+    /// arrival (ties: highest POC, then lowest index). `None` for `q` = 0
+    /// (one cell is `first_meeting`'s, which every caller asks first).
     fn area_meeting(&mut self, m: &Mission, from: &[Cell], step: u16, q: u32) -> Option<Cell> {
-        if q == 0 {
-            return self.first_meeting(m, from, step);
-        }
-        if from.is_empty() {
+        if q == 0 || from.is_empty() {
             return None;
         }
         // FNV-1a of the inputs (the mission by its identity, a hash of its content).

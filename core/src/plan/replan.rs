@@ -315,7 +315,7 @@ pub struct ReplanSearch {
     /// Some flying UAVs are frozen (group replanning, SPEC 11a).
     group: bool,
     /// Every chain starts from the current rest: it meets the rest's global
-    /// rendezvous, which the attraction start cannot meet in one cell.
+    /// rendezvous, which the attraction start can meet in no cell or area.
     from_rest: bool,
     /// The chains' temperature factor ([`temperature_scale`]).
     scale: f32,
@@ -328,8 +328,8 @@ impl ReplanSearch {
     /// current rest (with a budget and no frozen UAV, the best of it and the
     /// meeting starts, [`meeting_steps`]; with no frozen UAV, a rest that
     /// misses a global rendezvous gives way to the start that meets them,
-    /// SPEC section 9; when the attraction start cannot meet them in one
-    /// cell but the current rest meets them, every chain starts from the
+    /// SPEC section 9; when the attraction start can meet them in no cell
+    /// or area but the current rest meets them, every chain starts from the
     /// rest) and returns the current rest's
     /// objective ([`ReplanOutcome::current`]); the others start from
     /// attraction plans (group replanning: the current rest, each with its
@@ -352,25 +352,23 @@ impl ReplanSearch {
                 chain.start_from_rest(rm, rest, meetings, &cfg.schedule, rng, share, self.scale);
             return Ok(Some(current));
         }
-        if self.from_rest && !self.group {
-            // Chains 1..N from the rest too, each with its own stream.
+        if self.group || self.from_rest {
+            // Every chain from the current rest, each with its own stream.
             chain.start_from(rm, &scratch.current, &cfg.schedule, rng, share, self.scale);
-            return Ok(None);
-        }
-        if self.group {
-            chain.start_from(rm, &scratch.current, &cfg.schedule, rng, share, self.scale);
-            // The links of the current rest between members and frozen UAVs
-            // are commitments, kept by every chain.
-            let all = all_uavs(rm.n_uavs());
-            fill(
-                rm,
-                &scratch.current,
-                0,
-                self.rest_members,
-                all,
-                chain.commitments_mut(),
-            );
-            chain.constrain(rm, self.rest_members);
+            if self.group {
+                // The links of the current rest between members and frozen
+                // UAVs are commitments, kept by every chain.
+                let all = all_uavs(rm.n_uavs());
+                fill(
+                    rm,
+                    &scratch.current,
+                    0,
+                    self.rest_members,
+                    all,
+                    chain.commitments_mut(),
+                );
+                chain.constrain(rm, self.rest_members);
+            }
             return Ok((c == 0).then(|| chain.initial_objective()));
         }
         chain.start(rm, cfg, c)?;
@@ -539,9 +537,9 @@ fn prepare_members(
 
     // Rendezvous of the rest that no plan can meet are reported before the
     // search. The check asks the UAVs that can fly to a rendezvous to reach
-    // one cell there; a current rest that meets every rendezvous (by links,
-    // or because the UAVs that cannot get there end their paths before) is
-    // a plan that meets them: then every chain starts from it instead.
+    // one cell or meeting area there; a current rest that meets every
+    // rendezvous (e.g. because the UAVs that cannot get there end their
+    // paths before) is a plan that meets them: then every chain starts from it.
     let from_rest = match chain.check_rendezvous(rm) {
         Ok(()) => false,
         Err(e) => {

@@ -140,10 +140,10 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
         .filter(|&u| current.paths[u].len() <= s0 as usize && !args.lost.contains(&u))
         .collect();
     if !landed.is_empty() && (0..n_uavs).all(|u| landed.contains(&u) || args.lost.contains(&u)) {
+        let longest = current.paths.iter().map(|p| p.len()).max().unwrap_or(0);
         bail!(
-            "--at {s0}: no UAV is still flying then (the plan's longest path has {} cells, steps 0 to {}; lost: {:?})",
-            current.paths.iter().map(|p| p.len()).max().unwrap_or(0),
-            current.paths.iter().map(|p| p.len()).max().unwrap_or(1).saturating_sub(1),
+            "--at {s0}: no UAV is still flying then (the plan's longest path has {longest} cells, steps 0 to {}; lost: {:?})",
+            longest.saturating_sub(1),
             args.lost
         );
     }
