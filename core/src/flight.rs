@@ -27,10 +27,16 @@
 //!
 //! 1. Merges the received knowledge, elementwise max (SPEC 7), and takes
 //!    `s0` as its last exchange.
-//! 2. Adopts newer paths from the received deltas ([`crate::revision::apply_delta`],
-//!    repeated until nothing more applies, so the order of the messages does
-//!    not matter); a path that would make the plan invalid for the mission is
-//!    not adopted. Its own path it never takes from others.
+//! 2. Adopts newer paths from the received deltas (as
+//!    [`crate::revision::apply_delta`] would, repeated until nothing more
+//!    applies); a path that would make the plan invalid for the mission is
+//!    not adopted. Its own path it never takes from others. The order of the
+//!    messages does not matter: when teammates offer one UAV's path at the
+//!    same revision with different cells (a conflict: they computed
+//!    different plans, e.g. after a lost message), the version that UAV sent
+//!    itself wins, else the one with the lowest FNV-1a digest of its cells;
+//!    the UAV's own version also replaces a different one held at its
+//!    revision, so a split team converges on what the UAV flies.
 //! 3. On a replan step, replans with the group
 //!    ([`replan_group`]) from inputs every
 //!    member derives identically from the merged knowledge and the merged plan:
@@ -76,8 +82,7 @@ use crate::plan::group::{commitments, presumed_lost, replan_group, Commitments, 
 use crate::plan::replan::{state_at, Rendezvous, ReplanOutcome, ReplanScratch};
 use crate::plan::{PlannerConfig, Progress};
 use crate::revision::{
-    apply_delta, delta_fit, fnv1a, plan_digest, DeltaFit, Merge, PathDelta, Revision, Revisions,
-    FNV_OFFSET,
+    delta_fit, fnv1a, plan_digest, DeltaFit, Merge, PathDelta, Revision, Revisions, FNV_OFFSET,
 };
 use crate::wire::{
     encode_knowledge_revised, encode_plan_delta, KnowledgeSnapshot, PlanDeltaMessage, WireError,
@@ -103,6 +108,18 @@ pub enum FlightError {
         step: u16,
         /// The step expected.
         expected: u16,
+    },
+    /// A meeting at `step` before any step was observed.
+    NothingObserved {
+        /// The step given.
+        step: u16,
+    },
+    /// `step` is past the end of the UAV's path (`len` cells: steps `0..len`).
+    PathEnded {
+        /// The step given.
+        step: u16,
+        /// Cells of the UAV's path.
+        len: u16,
     },
     /// The members mask does not contain this agent's UAV, or names a UAV the
     /// mission does not have.
@@ -145,6 +162,15 @@ impl fmt::Display for FlightError {
             FlightError::StepOrder { step, expected } => {
                 write!(f, "step {step} given, step {expected} expected")
             }
+            FlightError::NothingObserved { step } => write!(
+                f,
+                "a meeting at step {step}, but no step has been observed yet (a meeting is at the step observed last)"
+            ),
+            FlightError::PathEnded { step, len } => write!(
+                f,
+                "step {step} is past the end of the UAV's path ({len} cells, steps 0 to {}): nothing to observe",
+                len.saturating_sub(1)
+            ),
             FlightError::BadMembers {
                 members,
                 uav,
@@ -238,6 +264,21 @@ pub fn meeting_seed(mission: u64, s0: u16, members: u32, revs: &Revisions) -> u6
         if members & (1 << u) != 0 {
             h = fnv1a(h, &revs.get(u).to_le_bytes());
         }
+    }
+    h
+}
+
+/// How [`FlightAgent::adopt`] ranks the entries for one UAV: revision, then
+/// sent by the UAV itself, then the lower FNV-1a digest ([`cells_digest`]) of
+/// the path it makes (bitwise not: higher ranks first).
+type EntryRank = (Revision, bool, u64);
+
+/// The FNV-1a digest (64 bits) of the path `prefix` then `cells` (each cell
+/// a u16, little-endian).
+fn cells_digest(prefix: &[u16], cells: &[u16]) -> u64 {
+    let mut h = FNV_OFFSET;
+    for &c in prefix.iter().chain(cells) {
+        h = fnv1a(h, &c.to_le_bytes());
     }
     h
 }
@@ -381,12 +422,10 @@ impl FlightAgent {
         }
         let path = &self.plan.paths[self.uav as usize];
         let Some(&cell) = path.get(step as usize) else {
-            return Err(Error::StepBeyondPath {
-                uav: self.uav,
+            return Err(FlightError::PathEnded {
                 step,
                 len: path.len() as u16,
-            }
-            .into());
+            });
         };
         let cells = self.know.cells as usize;
         let i = self.agent as usize * cells + (cell as usize).min(cells.saturating_sub(1));
@@ -480,10 +519,16 @@ impl FlightAgent {
                 found: k.mission,
             });
         }
-        if (k.n_agents, k.cells) != (self.know.n_agents, self.know.cells) {
+        if k.cells != self.know.cells {
             return Err(WireError::GridMismatch {
-                got: k.n_agents as usize * k.cells as usize,
-                expected: self.know.n_agents as usize * self.know.cells as usize,
+                got: k.cells as usize,
+                expected: self.know.cells as usize,
+            });
+        }
+        if k.n_agents != self.know.n_agents {
+            return Err(WireError::TeamMismatch {
+                got: k.n_agents as usize,
+                expected: self.know.n_agents as usize,
             });
         }
         let n = revisions.n;
@@ -524,49 +569,26 @@ impl FlightAgent {
         Ok(())
     }
 
-    /// Adopts what the received deltas offer, until nothing more applies.
+    /// Adopts what the received deltas offer, until nothing more applies, in
+    /// a way that does not depend on the order of `received`. Of the entries
+    /// for one UAV that apply to the path held, the best by [`EntryRank`] is
+    /// adopted unless it would make the plan invalid (then none is): the
+    /// highest revision; at one revision the entry the UAV sent itself (it
+    /// flies that path), else the path with the lowest FNV-1a digest. The
+    /// UAV's own entry also replaces a different path held at its revision.
+    /// Entries at one revision with different paths are conflicts, whichever
+    /// of them is kept.
     fn adopt(&mut self, m: &Mission, received: &[Received<'_>]) -> Merge {
         let mut merge = Merge::default();
-        let entries = received
+        let entries: usize = received
             .iter()
             .map(|r| r.delta.map_or(0, |d| d.entries.len()))
-            .sum::<usize>();
+            .sum();
         let mut old = Path::new();
         for _ in 0..=entries {
             let mut changed = false;
-            for e in received
-                .iter()
-                .filter_map(|r| r.delta)
-                .flat_map(|d| d.entries.iter())
-            {
-                let u = e.uav as usize;
-                let bit = 1u32 << u;
-                if u == self.uav as usize {
-                    // A UAV's own path changes only in the replans it takes part in.
-                    if e.revision > self.revs.get(u) {
-                        merge.ignored |= bit;
-                    }
-                    continue;
-                }
-                let held = self.revs.get(u);
-                if delta_fit(e, &self.plan.paths[u], held) != DeltaFit::Adopt {
-                    let r = apply_delta(&mut self.plan, &mut self.revs, e);
-                    merge.ignored |= r.ignored;
-                    merge.conflicts |= r.conflicts;
-                    continue;
-                }
-                copy_path(&mut old, &self.plan.paths[u]);
-                apply_delta(&mut self.plan, &mut self.revs, e);
-                if m.validate_plan(&self.plan).is_ok() {
-                    merge.adopted |= bit;
-                    self.base[u] = e.base;
-                    self.from[u] = e.from;
-                    changed = true;
-                } else {
-                    copy_path(&mut self.plan.paths[u], &old);
-                    self.revs.rev[u] = held;
-                    merge.ignored |= bit;
-                }
+            for u in 0..(self.n_uavs as usize).min(MAX_AGENTS) {
+                changed |= self.adopt_for(m, received, u, &mut merge, &mut old);
             }
             if !changed {
                 break;
@@ -574,8 +596,75 @@ impl FlightAgent {
         }
         // Entries that were ignored in a pass but adopted later are adopted.
         merge.ignored &= !merge.adopted;
-        merge.conflicts &= !merge.adopted;
         merge
+    }
+
+    /// One pass of [`FlightAgent::adopt`] for UAV `u`'s path (`old`: room for
+    /// a copy): whether it adopted an entry.
+    fn adopt_for(
+        &mut self,
+        m: &Mission,
+        received: &[Received<'_>],
+        u: usize,
+        merge: &mut Merge,
+        old: &mut Path,
+    ) -> bool {
+        let bit = 1u32 << u;
+        let owner = m.uav_agent(u);
+        let held = self.revs.get(u);
+        let path = &self.plan.paths[u];
+        let held_digest = cells_digest(path, &[]);
+        let mut best: Option<(EntryRank, &PathDelta)> = None;
+        for r in received {
+            let Some(d) = r.delta else {
+                continue;
+            };
+            let own = owner == Some(r.knowledge.agent as usize);
+            for e in d.entries.iter().filter(|e| e.uav as usize == u) {
+                let fit = delta_fit(e, path, held);
+                let prefix = &path[..(e.from as usize).min(path.len())];
+                let digest = cells_digest(prefix, &e.cells);
+                let differs = fit == DeltaFit::Same && digest != held_digest;
+                if differs {
+                    merge.conflicts |= bit;
+                }
+                let candidate = match fit {
+                    // A UAV's own path changes only in the replans it takes part in.
+                    _ if u == self.uav as usize => {
+                        if e.revision > held {
+                            merge.ignored |= bit;
+                        }
+                        false
+                    }
+                    DeltaFit::Adopt => true,
+                    DeltaFit::Same => own && differs,
+                    DeltaFit::Stale | DeltaFit::NeedsWhole => {
+                        merge.ignored |= bit;
+                        false
+                    }
+                };
+                let rank = (e.revision, own, !digest);
+                if candidate && best.is_none_or(|(r, _)| rank > r) {
+                    best = Some((rank, e));
+                }
+            }
+        }
+        let Some((_, e)) = best else {
+            return false;
+        };
+        copy_path(old, path);
+        let path = &mut self.plan.paths[u];
+        path.truncate((e.from as usize).min(path.len()));
+        if path.extend_from_slice(&e.cells).is_ok() && m.validate_plan(&self.plan).is_ok() {
+            self.revs.rev[u] = e.revision;
+            merge.adopted |= bit;
+            self.base[u] = e.base;
+            self.from[u] = e.from;
+            return true;
+        }
+        copy_path(&mut self.plan.paths[u], old);
+        merge.ignored |= bit;
+        false
     }
 
     /// A meeting at step `step` (the step observed last) of the UAVs in
@@ -602,11 +691,13 @@ impl FlightAgent {
         progress: &mut dyn FnMut(Progress) -> bool,
     ) -> Result<Meeting, FlightError> {
         self.check_mission(m)?;
-        let observed = self.next_step.checked_sub(1);
-        if observed != Some(step) {
+        let Some(observed) = self.next_step.checked_sub(1) else {
+            return Err(FlightError::NothingObserved { step });
+        };
+        if observed != step {
             return Err(FlightError::StepOrder {
                 step,
-                expected: observed.unwrap_or(0),
+                expected: observed,
             });
         }
         let n_uavs = self.n_uavs as usize;

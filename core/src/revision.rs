@@ -100,8 +100,9 @@ pub struct Merge {
     /// Entries ignored: not newer than the revision held (stale or equal), or a
     /// delta whose base is not the revision held, or whose prefix does not fit.
     pub ignored: u32,
-    /// Equal revisions with different paths (the merge kept its own): members
-    /// of one meeting computed different plans.
+    /// Equal revisions with different paths: members of one meeting computed
+    /// different plans (a flight meeting keeps the version the UAV sent
+    /// itself, else the lowest digest; [`merge_plans`] keeps its own).
     pub conflicts: u32,
 }
 

@@ -591,3 +591,156 @@ fn a_non_member_is_presumed_lost_by_the_documented_rule() {
     }
     assert_eq!(seen, [true, true], "both outcomes occur");
 }
+
+/// What `sender` sends to an agent holding `to`: its knowledge with
+/// revisions (through the wire format) and its delta for `to`.
+fn sent_to(m: &Mission, sender: &FlightAgent, to: &Revisions) -> Sent {
+    let mut buf = vec![0u8; wire::MAX_MESSAGE_BYTES];
+    let n = sender.outgoing_knowledge(&mut buf).unwrap();
+    let mut knowledge = Box::new(KnowledgeSnapshot::new());
+    let mut revisions = Revisions::new();
+    wire::decode_knowledge_revised_for(&buf[..n], m, &mut knowledge, &mut revisions).unwrap();
+    let mut delta = Box::new(PlanDeltaMessage::new());
+    sender.delta_for(&[to], &mut delta);
+    Sent {
+        knowledge,
+        revisions,
+        delta,
+    }
+}
+
+/// `u` meets at `step` with `members`, hearing `sent` in that order (no replan).
+fn hear(
+    m: &Mission,
+    u: &mut Uav,
+    step: u16,
+    members: u32,
+    sent: &[&Sent],
+) -> nartplan_core::flight::Meeting {
+    let received: Vec<Received> = sent
+        .iter()
+        .map(|s| Received {
+            knowledge: &s.knowledge,
+            revisions: &s.revisions,
+            delta: Some(&s.delta),
+        })
+        .collect();
+    u.agent
+        .meet(
+            m,
+            step,
+            members,
+            &received,
+            None,
+            &mut u.scratch,
+            &mut u.chain,
+            &mut |_| true,
+        )
+        .unwrap()
+}
+
+#[test]
+fn conflicting_versions_of_a_path_are_reported_and_resolved_in_any_order() {
+    // Two teams fly the same plan; in team a UAVs 0 and 1 replan together at
+    // S0, in team b UAVs 1 and 2 (without UAV 0): each team now holds its own
+    // revision 1 of UAV 1's path (the team split of a lost message).
+    let m = env_a(4);
+    let p = base_plan(&m, 4);
+    let (mut a, mut b, mut c) = (team(&m, &p), team(&m, &p), team(&m, &p));
+    for t in [&mut a, &mut b, &mut c] {
+        fly(t, 0, S0);
+    }
+    meet(&m, &mut a, S0, 0b0011, &[], Some(&CFG));
+    meet(&m, &mut b, S0, 0b0110, &[], Some(&CFG));
+    let (va, vb) = (
+        a[0].agent.plan().paths[1].clone(),
+        b[2].agent.plan().paths[1].clone(),
+    );
+    assert_eq!(a[0].agent.revisions().get(1), 1);
+    assert_eq!(b[2].agent.revisions().get(1), 1);
+    assert_ne!(va, vb, "the two meetings made different paths for UAV 1");
+    // The version with the lower FNV-1a digest (of its cells, u16
+    // little-endian) wins when neither sender is UAV 1.
+    let digest = |p: &nartplan_core::Path| {
+        p.iter()
+            .fold(0xcbf2_9ce4_8422_2325, |h, c| fnv1a(h, &c.to_le_bytes()))
+    };
+    let lower = if digest(&va) < digest(&vb) { &va } else { &vb };
+    let fresh = Revisions::initial(4);
+    let s1 = S0 + 1;
+    for t in [&mut a, &mut b, &mut c] {
+        fly(t, s1, s1);
+    }
+    // UAV 3 (holding revision 0 of everything) hears UAV 0 of team a and UAV
+    // 2 of team b, in both orders, on two agents of the same state.
+    let (from_a0, from_b2) = (
+        sent_to(&m, &a[0].agent, &fresh),
+        sent_to(&m, &b[2].agent, &fresh),
+    );
+    let mut twin = team(&m, &p);
+    fly(&mut twin, 0, s1);
+    let x = hear(&m, &mut c[3], s1, 0b1101, &[&from_a0, &from_b2]);
+    let y = hear(&m, &mut twin[3], s1, 0b1101, &[&from_b2, &from_a0]);
+    assert_eq!(x, y, "the same meeting, whatever the order of the messages");
+    assert_eq!(
+        x.merge.conflicts, 0b0010,
+        "UAV 1's two versions are a conflict"
+    );
+    assert_eq!(x.merge.adopted, 0b0111);
+    assert_eq!(&c[3].agent.plan().paths[1], lower);
+    assert_eq!(c[3].agent.plan(), twin[3].agent.plan());
+    // Then UAV 3 hears UAV 1 of team b (the path's owner): its version
+    // replaces the one held at the same revision, with the conflict reported.
+    let s2 = s1 + 1;
+    for t in [&mut a, &mut b, &mut c] {
+        fly(t, s2, s2);
+    }
+    let mut owner = sent_to(&m, &b[1].agent, &fresh);
+    let z = hear(&m, &mut c[3], s2, 0b1010, &[&owner]);
+    assert_eq!(
+        z.merge.conflicts & 0b0010,
+        if lower == &vb { 0 } else { 0b0010 }
+    );
+    assert_eq!(c[3].agent.plan().paths[1], vb);
+    assert_eq!(c[3].agent.revisions().get(1), 1);
+    // And the owner's version beats another one sent with it at that revision.
+    let s3 = s2 + 1;
+    for t in [&mut a, &mut b] {
+        fly(t, s3, s3);
+    }
+    fly(&mut twin, s2, s3);
+    owner = sent_to(&m, &b[1].agent, &fresh);
+    let other = sent_to(&m, &a[0].agent, &fresh);
+    let w = hear(&m, &mut twin[3], s3, 0b1011, &[&other, &owner]);
+    assert_eq!(w.merge.conflicts & 0b0010, 0b0010);
+    assert_eq!(twin[3].agent.plan().paths[1], vb);
+}
+
+#[test]
+fn a_meeting_before_any_step_and_a_step_past_the_path_are_named() {
+    let m = env_a(2);
+    let p = base_plan(&m, 6);
+    let mut t = team(&m, &p);
+    let u = &mut t[0];
+    let got = u.agent.meet(
+        &m,
+        0,
+        0b11,
+        &[],
+        None,
+        &mut u.scratch,
+        &mut u.chain,
+        &mut |_| true,
+    );
+    assert_eq!(got.err(), Some(FlightError::NothingObserved { step: 0 }));
+    let len = p.paths[0].len() as u16;
+    for s in 0..len {
+        u.agent.observe(s).unwrap();
+    }
+    assert_eq!(
+        u.agent.observe(len),
+        Err(FlightError::PathEnded { step: len, len })
+    );
+    let text = FlightError::PathEnded { step: len, len }.to_string();
+    assert!(text.contains(&format!("steps 0 to {}", len - 1)), "{text}");
+}

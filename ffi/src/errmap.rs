@@ -194,7 +194,9 @@ pub(crate) fn flight_status(e: &FlightError, input: Input) -> nart_status {
     match e {
         FlightError::NotStarted => NART_WRONG_STATE,
         FlightError::WrongMission { .. } => NART_WRONG_MISSION,
-        FlightError::StepOrder { .. } => NART_OUT_OF_RANGE,
+        FlightError::StepOrder { .. }
+        | FlightError::NothingObserved { .. }
+        | FlightError::PathEnded { .. } => NART_OUT_OF_RANGE,
         FlightError::BadMembers { .. } => NART_INVALID_ARGUMENT,
         FlightError::Received { error, .. } | FlightError::Wire(error) => {
             wire_status(error, Content::Knowledge)
@@ -635,7 +637,7 @@ mod tests {
             len: 3,
         };
         // Rows: the status about a Rendezvous (a meeting) and a Step (observe).
-        let rows: [(FlightError, [nart_status; 2]); 9] = [
+        let rows: [(FlightError, [nart_status; 2]); 11] = [
             (FlightError::NotStarted, [NART_WRONG_STATE; 2]),
             (
                 FlightError::WrongMission {
@@ -649,6 +651,14 @@ mod tests {
                     step: 3,
                     expected: 2,
                 },
+                [NART_OUT_OF_RANGE; 2],
+            ),
+            (
+                FlightError::NothingObserved { step: 0 },
+                [NART_OUT_OF_RANGE; 2],
+            ),
+            (
+                FlightError::PathEnded { step: 9, len: 3 },
                 [NART_OUT_OF_RANGE; 2],
             ),
             (
@@ -692,6 +702,8 @@ mod tests {
                 FlightError::NotStarted
                 | FlightError::WrongMission { .. }
                 | FlightError::StepOrder { .. }
+                | FlightError::NothingObserved { .. }
+                | FlightError::PathEnded { .. }
                 | FlightError::BadMembers { .. }
                 | FlightError::Received { .. }
                 | FlightError::Core(_)
