@@ -90,6 +90,12 @@ fn with_frame(m: &Mission, frame: GeoFrame) -> Box<Mission> {
     msg[6..10].copy_from_slice(&len.to_le_bytes());
     msg.extend_from_slice(&[0; 4]);
     reseal(&mut msg);
+    // The decoded mission takes the identity the message carries (the
+    // frameless one's): carry its own content's instead, as a sender would.
+    let own = wire::mission_identity(&decode_mission(&msg).unwrap());
+    let at = msg.len() - wire::CRC_BYTES - 8;
+    msg[at..at + 8].copy_from_slice(&own.to_le_bytes());
+    reseal(&mut msg);
     decode_mission(&msg).unwrap()
 }
 
@@ -747,7 +753,7 @@ fn env_a_payload() -> Vec<u8> {
 }
 
 /// The payload with its AoI/agents/POC tail replaced (no frame, and an
-/// identity of zeros: the exact form's identity is recomputed from its content).
+/// identity of zeros: only validation is tested with it).
 fn with_tail(p: &[u8], aoi: &[u8], agents: &[u8], poc: &[u8]) -> Vec<u8> {
     let mut v = p[..p.len() - 22].to_vec();
     v.extend_from_slice(aoi);
@@ -1347,6 +1353,17 @@ fn a_compact_mission_keeps_the_senders_identity() {
             .identity(),
         a.identity()
     );
+    // Relayed: the receiver of the compact form sends the exact form on; its
+    // receiver's mission is the relay's bit for bit, identity included (the
+    // first sender's), so the first sender's knowledge loads there too.
+    let relayed = decode_mission(&encode_mission(&compact, Form::Full)).unwrap();
+    assert_eq!(relayed.identity(), a.identity());
+    assert_eq!(relayed.poc_map(), compact.poc_map());
+    assert_eq!(
+        encode_mission(&relayed, Form::Full),
+        encode_mission(&compact, Form::Full)
+    );
+    wire::decode_knowledge_for(&msg, &relayed, &mut out).unwrap();
 }
 
 #[test]

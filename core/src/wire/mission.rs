@@ -144,7 +144,9 @@ impl GeoWire {
 /// content, then the frame, then the identity of the mission it was encoded
 /// from ([`Mission::identity`], little-endian): a receiver's decoded mission
 /// takes it, so the plans and knowledge of the sender's mission load there,
-/// also from the compact form, whose quantised POC map would hash otherwise.
+/// also from the compact form, whose quantised POC map would hash otherwise,
+/// and from the exact form of a mission that came in the compact form (a
+/// relay: the first sender's identity travels on).
 #[derive(Serialize)]
 pub(super) struct MissionV2<'a> {
     body: &'a MissionWire,
@@ -507,9 +509,12 @@ pub fn decode_mission(bytes: &[u8], out: &mut Mission) -> Result<Form, WireError
         (geo, Some(u64::from_le_bytes(identity)))
     };
     wire.build_into(env.kind, geo, out)?;
-    // The exact form's identity is its content's (as built); the compact
-    // form takes the sender's, which its quantised map would not give.
-    if let (Some(id), Kind::MissionCompact) = (identity, env.kind) {
+    // Both forms take the sender's identity: the compact form's quantised map
+    // would hash otherwise, and so would the exact form relayed by a
+    // receiver of the compact one (its content is the quantised map, its
+    // identity the first sender's). For a mission as built the exact form's
+    // content hashes to the identity it carries.
+    if let Some(id) = identity {
         out.adopt_identity(id);
     }
     Ok(if env.kind == Kind::Mission {

@@ -47,10 +47,11 @@
 //! so it is the same on every target and for a mission decoded from its
 //! exact message ([`Form::Full`]). [`decode_plan_for`] and [`decode_knowledge_for`]
 //! refuse a message of another mission with [`WireError::WrongMission`],
-//! even when its grid and team match. A mission decoded from the compact
-//! form of a version-2 mission message takes the identity the message
-//! carries, the sender's (its POC map is quantised, so its content hashes
-//! otherwise): it accepts the sender's plans and knowledge.
+//! even when its grid and team match. A mission decoded from a version-2
+//! mission message takes the identity the message carries, the sender's: it
+//! accepts the sender's plans and knowledge also when it came in the compact
+//! form (its POC map is quantised, so its content hashes otherwise) or was
+//! relayed in the exact form by a receiver of the compact one.
 //! Each failure is its own [`WireError`]; decoding never
 //! panics and never accepts damaged data (the fuzz targets in `fuzz/` and the
 //! tests in `core/tests/wire.rs` hold this).
