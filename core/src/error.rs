@@ -530,7 +530,14 @@ impl fmt::Display for Error {
             ),
             Error::OutOfRange { what, value, min, max, bounds } => {
                 let int = what.is_integer();
-                write!(f, "{what} = {} is out of range: must be ", Value(value, int))?;
+                if int {
+                    write!(f, "{what} = {} is out of range: must be ", Value(value, int))?;
+                } else {
+                    // The bound it is past, so a value just past it shows as such.
+                    let over = value > max || (value == max && !bounds.max_allowed());
+                    let past = Past::new(value, if over { max } else { min });
+                    write!(f, "{what} = {past} is out of range: must be ")?;
+                }
                 write_range(f, min, max, bounds, int)
             }
             Error::ScheduleTooLong { t_init, t_end, alpha, limit } => write!(
@@ -538,7 +545,7 @@ impl fmt::Display for Error {
                 "the schedule (t_init = {}, t_end = {}, alpha = {}) needs more than {limit} temperature levels, the most supported: t_init * alpha^k stays >= t_end; lower alpha or raise t_end",
                 Num(t_init),
                 Num(t_end),
-                Num(alpha)
+                Past::new(alpha, 1.0)
             ),
             Error::EmptyGrid => f.write_str("the grid has no cells (width or height is 0)"),
             Error::NoValidCells => f.write_str("the grid has no valid cell"),
@@ -552,7 +559,7 @@ impl fmt::Display for Error {
                 Num(value)
             ),
             Error::PocTotalAboveOne { total } => {
-                write!(f, "the POC map sums to {}: must be at most 1", Num(total))
+                write!(f, "the POC map sums to {}: must be at most 1", Past::new(total, 1.0))
             }
             Error::PocNoMass => f.write_str(
                 "the POC map has no mass (poc.total is 0, or every valid cell's value is 0): it must hold some probability",
@@ -881,11 +888,66 @@ impl fmt::Display for Num {
     }
 }
 
+/// A value refused against `bound`, in an error message: as [`Num`], unless
+/// it is within `5e-6` of the bound, relatively (where its 6 digits may be
+/// the bound's: `1.0000001` against `1`), then `bound + d` or `bound - d`
+/// with `d` the exact difference (exact in f32 for values within a factor
+/// 2, Sterbenz), so a message never shows a refused value as the bound
+/// itself (an `f64` input closer to its bound than f32 resolves shows as the
+/// bound).
+pub struct Past {
+    /// The value refused.
+    value: f32,
+    /// The bound it is past.
+    bound: f32,
+}
+
+impl Past {
+    /// `value` against `bound`.
+    pub fn new(value: f32, bound: f32) -> Past {
+        Past { value, bound }
+    }
+}
+
+impl fmt::Display for Past {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (x, b) = (self.value, self.bound);
+        let d = x - b;
+        // NaN fails the comparison; a finite value is never refused against
+        // an infinite bound.
+        if d != 0.0 && d.abs() <= 5e-6 * b.abs() {
+            let sign = if d > 0.0 { '+' } else { '-' };
+            write!(f, "{} {sign} {}", Num(b), Num(d.abs()))
+        } else {
+            Num(x).fmt(f)
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     extern crate std;
-    use super::{Bounds, Error, Num, Param};
+    use super::{Bounds, Error, Num, Param, Past};
     use std::string::{String, ToString};
+
+    #[test]
+    fn a_value_just_past_its_bound_is_not_shown_as_the_bound() {
+        // 1.0000001 is the f32 after 1 (1 + 2^-23 = 1.00000012); its 6 digits are "1".
+        let next = f32::from_bits(1.0f32.to_bits() + 1);
+        assert_eq!(Past::new(next, 1.0).to_string(), "1 + 1.19209e-7");
+        let below = f32::from_bits(1.0f32.to_bits() - 1);
+        assert_eq!(Past::new(below, 1.0).to_string(), "1 - 5.96046e-8");
+        assert_eq!(Past::new(2.0, 1.0).to_string(), "2");
+        assert_eq!(Past::new(-1.5, -1.0).to_string(), "-1.5");
+        assert_eq!(
+            out_of_range(Param::PocTotal, next, 0.0, 1.0, Bounds::Closed),
+            "poc.total = 1 + 1.19209e-7 is out of range: must be in [0, 1]"
+        );
+        assert_eq!(
+            out_of_range(Param::PocTotal, -1e-9, 0.0, 1.0, Bounds::Closed),
+            "poc.total = -1e-9 is out of range: must be in [0, 1]"
+        );
+    }
 
     fn out_of_range(what: Param, value: f32, min: f32, max: f32, bounds: Bounds) -> String {
         Error::OutOfRange {

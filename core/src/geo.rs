@@ -28,7 +28,7 @@
 //! Pure functions, no state, no panics: invalid frames are refused by
 //! [`GeoFrame::new`] with a [`GeoError`] naming the value and its limit.
 
-use crate::error::Num;
+use crate::error::{Num, Past};
 
 /// Semi-major axis of the WGS84 ellipsoid, metres.
 pub const WGS84_A: f64 = 6_378_137.0;
@@ -78,11 +78,15 @@ impl core::fmt::Display for GeoError {
     // flash to the Cortex-M library.
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         let n = |v: f64| Num(v as f32);
+        // A value against the bound `limit` of its sign (`Past`: just past
+        // it, it shows as `limit + d`; in f32, as every number of a message:
+        // f64 arithmetic would link soft-float code on the Cortex-M4).
+        let past = |v: f64, limit: f64| Past::new(v as f32, limit.copysign(v) as f32);
         match *self {
             GeoError::Latitude { value, limit } => write!(
                 f,
                 "origin latitude {} degrees is outside -{}..{} (no grid at a pole)",
-                n(value),
+                past(value, limit),
                 n(limit),
                 n(limit)
             ),
@@ -90,16 +94,20 @@ impl core::fmt::Display for GeoError {
                 write!(
                     f,
                     "origin longitude {} degrees is outside -180..180",
-                    n(value)
+                    past(value, 180.0)
                 )
             }
             GeoError::Rotation { value } => {
-                write!(f, "rotation {} degrees is outside -360..360", n(value))
+                write!(
+                    f,
+                    "rotation {} degrees is outside -360..360",
+                    past(value, 360.0)
+                )
             }
             GeoError::HomeAltitude { value, limit } => write!(
                 f,
                 "home altitude {} m is outside -{}..{}",
-                n(value),
+                past(value, limit),
                 n(limit),
                 n(limit)
             ),

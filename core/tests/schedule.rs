@@ -371,7 +371,9 @@ fn a_schedule_longer_than_the_cap_is_refused() {
     for part in [
         "t_init = 0.00183",
         "t_end = 2.11e-5",
-        "alpha = 0.999999",
+        // alpha within 5e-6 of 1 shows as 1 minus the difference: the f32
+        // nearest 0.999999 is 1 - 17 / 2^24 = 1 - 1.01328e-6.
+        "alpha = 1 - 1.01328e-6",
         "more than 1000000 temperature levels",
     ] {
         assert!(text.contains(part), "{text:?} lacks {part:?}");
