@@ -948,7 +948,9 @@ typedef struct nart_flight_meeting {
      */
     uint32_t ignored;
     /**
-     * UAVs of received entries in conflict (equal revisions, different paths).
+     * UAVs of received entries in conflict (equal revisions, different
+     * paths): the version the UAV sent itself is kept, else the one with the
+     * lowest FNV-1a digest of its cells, in any order of the messages.
      */
     uint32_t conflicts;
     /**
@@ -1649,10 +1651,11 @@ size_t nart_planner_align(void);
  * Allocates nothing (the no-malloc path), does not block (it clears about
  * 200 KiB). Thread-safe for distinct `mem`. Stack: some large tables are
  * still built on the caller's stack before they are copied into `mem`;
- * with the default (host) capacities this needs about 0.75 MiB of stack
- * (measured on x86-64: 640 KiB fails, 768 KiB works), so call it from a
- * thread with at least 2 MiB (a glibc main thread has 8 MiB); with
- * `NART_CAPACITY_SMALL` about 40 KiB (the firmware test's measured peak).
+ * with the default (host) capacities this needs about 0.8 MiB of stack
+ * (measured on x86-64: 804 KiB; `tests/c/stack.c` checks it stays within
+ * 1 MiB), so call it from a thread with at least 2 MiB (a glibc main
+ * thread has 8 MiB); with `NART_CAPACITY_SMALL` about 16 KiB (the firmware
+ * test's measured peak on the Cortex-M4).
  *
  * # Safety
  * `mem` is NULL or valid for writes of `len` bytes and not otherwise used
@@ -1829,8 +1832,9 @@ nart_status nart_planner_set_poc_uniform(struct nart_planner *p, float total);
  * be at most 1, checked at build).
  *
  * Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`,
- * `NART_CAPACITY_EXCEEDED`, `NART_INVALID_ARGUMENT` (`n` is not width *
- * height), `NART_OUT_OF_RANGE` (a NaN, infinite or negative value; `total`
+ * `NART_CAPACITY_EXCEEDED` (grid above `NART_MAX_CELLS`),
+ * `NART_INVALID_ARGUMENT` (`n` is not width * height), `NART_OUT_OF_RANGE`
+ * (a NaN, infinite or negative value; `total`
  * NaN or above 1). Back to "configuring". Allocates nothing, does not block.
  *
  * # Safety
@@ -2039,8 +2043,10 @@ nart_status nart_planner_clear_aoi(struct nart_planner *p);
  * else: no UAV, a cell not valid, a POC map above 1, a disconnected
  * route, ...). On success the planner is "built" (no plan yet).
  *
- * Allocates nothing; does not block (a few milliseconds; it uses about
- * 20 KiB of stack). Concurrent calls on the same planner get `NART_WRONG_STATE`.
+ * Allocates nothing; does not block (a few milliseconds). Stack: about
+ * 230 KiB with the default capacities on x86-64 (`tests/c/stack.c`: within
+ * 320 KiB), about 16 KiB with `NART_CAPACITY_SMALL` on the Cortex-M4 (the
+ * firmware test's peak). Concurrent calls on the same planner get `NART_WRONG_STATE`.
  *
  * # Safety
  * `p` is NULL or a planner handle (live, or ended with its memory left as it was).
@@ -2543,9 +2549,12 @@ nart_status nart_message_kind(const uint8_t *msg, size_t len, uint32_t *kind_out
  * map) into `out` (room for `cap` bytes) and writes the message length to
  * `*len`: at most `NART_MISSION_MAX_BYTES`. `compact` = 0 sends every value
  * exactly (`NART_MESSAGE_KIND_MISSION`: the receiver's mission equals this
- * one bit for bit); 1 quantises the POC map to 16 bits of its largest
- * value, rounded down (`NART_MESSAGE_KIND_MISSION_COMPACT`: each value
- * loses at most about 1.5e-5 of the largest; a uniform map is exact).
+ * one bit for bit, its identity included); 1 quantises the POC map to 16
+ * bits of its largest value, rounded down
+ * (`NART_MESSAGE_KIND_MISSION_COMPACT`: each value loses at most about
+ * 1.5e-5 of the largest; a uniform map is exact). Both forms carry this
+ * mission's identity, so a mission received in the compact form and sent
+ * on in either form still takes the first sender's plans and knowledge.
  *
  * Returns `NART_NULL_POINTER` (`p` or `len` NULL, or `out` NULL with
  * `cap` enough), `NART_INVALID_HANDLE`, `NART_WRONG_STATE` (no mission:
@@ -2553,8 +2562,9 @@ nart_status nart_message_kind(const uint8_t *msg, size_t len, uint32_t *kind_out
  * `NART_BUFFER_TOO_SMALL` (the needed length is written to `*len`, `out`
  * untouched; pass `out = NULL, cap = 0` to ask).
  *
- * Allocates nothing, does not block (it uses about 12 KiB of stack); may
- * run concurrently with other readers of the same planner.
+ * Allocates nothing, does not block (it uses about 40 KiB of stack with the
+ * default capacities on x86-64, `tests/c/stack.c`: within 64 KiB); may run
+ * concurrently with other readers of the same planner.
  *
  * # Safety
  * `p` is NULL or a live planner not written during the call; `out` is NULL
@@ -2585,7 +2595,9 @@ nart_status nart_planner_encode_mission(const struct nart_planner *p,
  * it was (state, mission, plan).
  *
  * Allocates nothing; does not block (a few milliseconds; it uses about
- * 20 KiB of stack, as `nart_planner_build`). Not thread-safe for the same planner.
+ * 270 KiB of stack with the default capacities on x86-64, `tests/c/stack.c`:
+ * within 320 KiB, so not from a thread of 256 KiB). Not thread-safe for the
+ * same planner.
  *
  * # Safety
  * `p` is NULL or a live planner, not used by another thread during the
@@ -2867,7 +2879,9 @@ nart_status nart_replan_scratch_deinit(struct nart_replan_scratch *s);
  *
  * Allocates nothing (the scratch is the caller's). **Blocks**: CPU-bound for
  * as long as the budget or schedule says; use the budget or the callback to
- * bound it. Uses about as much stack as `nart_evaluate`. Concurrent calls on
+ * bound it. Stack: about 46 KiB with the default capacities on x86-64
+ * (`tests/c/stack.c`: within 64 KiB; `nart_evaluate` about 9 KiB), about
+ * 4.5 KiB with `NART_CAPACITY_SMALL` on the Cortex-M4. Concurrent calls on
  * the same planner or scratch get `NART_WRONG_STATE`.
  *
  * # Safety

@@ -424,6 +424,8 @@ pub(crate) struct Bound {
     pub(crate) unit: &'static str,
     /// The bound's name in the header (`"NART_MAX_STEPS"`, `"nart_flight_size()"`).
     pub(crate) name: &'static str,
+    /// The count must be 0 or exactly `limit` (a per-cell table).
+    pub(crate) exact: bool,
 }
 
 impl BadArg {
@@ -458,8 +460,25 @@ impl BadArg {
                 limit,
                 unit,
                 name,
+                exact: false,
             }),
         }
+    }
+
+    /// `NART_INVALID_ARGUMENT`: count `given` of parameter `param` is neither
+    /// 0 nor `expected` (the header's `name`).
+    pub(crate) const fn zero_or(
+        param: &'static str,
+        given: usize,
+        expected: usize,
+        unit: &'static str,
+        name: &'static str,
+    ) -> BadArg {
+        let mut b = BadArg::bound(NART_INVALID_ARGUMENT, param, given, expected, unit, name);
+        if let Some(bound) = &mut b.bound {
+            bound.exact = true;
+        }
+        b
     }
 
     /// As [`BadArg::bound`], about element `index` of the parameter.
@@ -614,7 +633,9 @@ impl fmt::Display for Described {
             write!(f, "[{i}]")?;
         }
         write!(f, " = {} {}", b.given, b.unit)?;
-        if status == NART_BUFFER_TOO_SMALL {
+        if b.exact {
+            write!(f, ": must be 0 or {} ({})", b.limit, b.name)
+        } else if status == NART_BUFFER_TOO_SMALL {
             write!(f, " is too small: at least {} needed ({})", b.limit, b.name)
         } else {
             write!(f, ": at most {} supported ({})", b.limit, b.name)
@@ -736,7 +757,7 @@ unsafe fn call<A>(
     // SAFETY: forwarded caller contract.
     let (_held, error, state) = match unsafe { lock(p, true) } {
         Ok(v) => v,
-        Err(s) => return args.err().map_or(s, |b| b.status),
+        Err(s) => return s,
     };
     // SAFETY: the writer guard is held, so no other reference to the session
     // exists until `_held` drops at the end of this function.
@@ -779,7 +800,7 @@ pub(crate) unsafe fn with_planner_ref<A>(
     // SAFETY: forwarded caller contract.
     let (_held, error, state) = match unsafe { lock(p, false) } {
         Ok(v) => v,
-        Err(s) => return args.err().map_or(s, |b| b.status),
+        Err(s) => return s,
     };
     // SAFETY: a reader guard is held: no call that writes runs until `_held`
     // drops, so shared references (other readers') are all there is; the
@@ -942,10 +963,11 @@ pub extern "C" fn nart_planner_align() -> usize {
 /// Allocates nothing (the no-malloc path), does not block (it clears about
 /// 200 KiB). Thread-safe for distinct `mem`. Stack: some large tables are
 /// still built on the caller's stack before they are copied into `mem`;
-/// with the default (host) capacities this needs about 0.75 MiB of stack
-/// (measured on x86-64: 640 KiB fails, 768 KiB works), so call it from a
-/// thread with at least 2 MiB (a glibc main thread has 8 MiB); with
-/// `NART_CAPACITY_SMALL` about 40 KiB (the firmware test's measured peak).
+/// with the default (host) capacities this needs about 0.8 MiB of stack
+/// (measured on x86-64: 804 KiB; `tests/c/stack.c` checks it stays within
+/// 1 MiB), so call it from a thread with at least 2 MiB (a glibc main
+/// thread has 8 MiB); with `NART_CAPACITY_SMALL` about 16 KiB (the firmware
+/// test's measured peak on the Cortex-M4).
 ///
 /// # Safety
 /// `mem` is NULL or valid for writes of `len` bytes and not otherwise used
@@ -1361,7 +1383,7 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
             |s, ()| {
                 // The count against the grid first (a grid above the capacity
                 // is refused as such), then the slice, then the flags.
-                s.begin_valid_mask(n)?;
+                s.check_cell_count(n)?;
                 // SAFETY: the caller promises `n` readable bytes at `mask`; `n`
                 // is the grid's cell count, within the capacity.
                 let v = slice_in(mask, n, MAX_CELLS).map_err(|b| {
@@ -1431,8 +1453,9 @@ pub unsafe extern "C" fn nart_planner_set_poc_uniform(
 /// be at most 1, checked at build).
 ///
 /// Returns `NART_NULL_POINTER`, `NART_INVALID_HANDLE`,
-/// `NART_CAPACITY_EXCEEDED`, `NART_INVALID_ARGUMENT` (`n` is not width *
-/// height), `NART_OUT_OF_RANGE` (a NaN, infinite or negative value; `total`
+/// `NART_CAPACITY_EXCEEDED` (grid above `NART_MAX_CELLS`),
+/// `NART_INVALID_ARGUMENT` (`n` is not width * height), `NART_OUT_OF_RANGE`
+/// (a NaN, infinite or negative value; `total`
 /// NaN or above 1). Back to "configuring". Allocates nothing, does not block.
 ///
 /// # Safety
@@ -1444,21 +1467,27 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
     n: usize,
     total: f32,
 ) -> nart_status {
-    let args = arg(values, "values").and_then(|()| {
-        // SAFETY: the caller promises `n` readable floats at `values`.
-        unsafe { slice_in(values, n, MAX_CELLS) }.map_err(|b| {
-            let count = ("n", n, MAX_CELLS, "values", "NART_MAX_CELLS");
-            array_arg(b, NART_CAPACITY_EXCEEDED, "values", count)
-        })
-    });
     // A negative total: the values as given.
     let total = if total < 0.0 { None } else { Some(total) };
     // SAFETY: forwarded caller contract.
     unsafe {
-        configure(p, "nart_planner_set_poc_map", args, |s, v| {
-            s.set_poc_map(v, total)?;
-            Ok(NART_OK)
-        })
+        configure(
+            p,
+            "nart_planner_set_poc_map",
+            arg(values, "values"),
+            |s, ()| {
+                // The count against the grid first, as for the valid mask.
+                s.check_cell_count(n)?;
+                // SAFETY: the caller promises `n` readable floats at `values`; `n`
+                // is the grid's cell count, within the capacity.
+                let v = slice_in(values, n, MAX_CELLS).map_err(|b| {
+                    let count = ("n", n, MAX_CELLS, "values", "NART_MAX_CELLS");
+                    array_arg(b, NART_CAPACITY_EXCEEDED, "values", count)
+                })?;
+                s.set_poc_map(v, total)?;
+                Ok(NART_OK)
+            },
+        )
     }
 }
 
@@ -1815,8 +1844,10 @@ pub unsafe extern "C" fn nart_planner_clear_aoi(p: *mut nart_planner) -> nart_st
 /// else: no UAV, a cell not valid, a POC map above 1, a disconnected
 /// route, ...). On success the planner is "built" (no plan yet).
 ///
-/// Allocates nothing; does not block (a few milliseconds; it uses about
-/// 20 KiB of stack). Concurrent calls on the same planner get `NART_WRONG_STATE`.
+/// Allocates nothing; does not block (a few milliseconds). Stack: about
+/// 230 KiB with the default capacities on x86-64 (`tests/c/stack.c`: within
+/// 320 KiB), about 16 KiB with `NART_CAPACITY_SMALL` on the Cortex-M4 (the
+/// firmware test's peak). Concurrent calls on the same planner get `NART_WRONG_STATE`.
 ///
 /// # Safety
 /// `p` is NULL or a planner handle (live, or ended with its memory left as it was).

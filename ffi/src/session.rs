@@ -30,7 +30,7 @@ use crate::NART_MAX_GAUSSIANS;
 use core::fmt;
 use heapless::Vec;
 use nartplan_core::capacity::{MAX_AGENTS, MAX_AOI_VERTICES, MAX_CELLS};
-use nartplan_core::error::Num;
+use nartplan_core::error::{Num, Past};
 use nartplan_core::evaluate::{self, Metrics};
 use nartplan_core::geo::{GeoError, GeoFrame, StoredFrame, MAX_HOME_ALT_M};
 use nartplan_core::grid::{self, Grid};
@@ -192,12 +192,15 @@ impl fmt::Display for Describe<'_> {
                 } => write!(f, "{function}: {name} = {got}, the mission needs {expected}"),
                 Refusal::NoGeoFrame => write!(f, "{function}: the mission has no geographic frame"),
                 Refusal::GeoFrame(e) => write!(f, "geographic frame: {e}"),
-                Refusal::BaseAltitude(v) => write!(
-                    f,
-                    "base_alt_m = {} m is outside -{max}..{max}",
-                    Num(v as f32),
-                    max = Num(MAX_HOME_ALT_M as f32)
-                ),
+                Refusal::BaseAltitude(v) => {
+                    // In f32: f64 arithmetic would link soft-float code on the M4.
+                    let past = Past::new(v as f32, MAX_HOME_ALT_M.copysign(v) as f32);
+                    write!(
+                        f,
+                        "base_alt_m = {past} m is outside -{max}..{max}",
+                        max = Num(MAX_HOME_ALT_M as f32)
+                    )
+                }
                 Refusal::NonFinitePosition { x_m, y_m } => write!(
                     f,
                     "{function}: x_m = {}, y_m = {} must be finite",
@@ -417,9 +420,10 @@ impl Session {
 
     // --- Settings -------------------------------------------------------
 
-    /// The first step of setting a valid mask of `n` flags: back to
-    /// configuring, and `n` must be the grid's cell count.
-    pub(crate) fn begin_valid_mask(&mut self, n: usize) -> SessionResult<usize> {
+    /// The first step of setting a per-cell table of `n` values (the valid
+    /// mask, the POC map): back to configuring, and `n` must be the grid's
+    /// cell count.
+    pub(crate) fn check_cell_count(&mut self, n: usize) -> SessionResult<usize> {
         self.touch();
         let (w, h) = self.dims();
         grid::table_len(w, h, n).map_err(core_err(Input::Mission))

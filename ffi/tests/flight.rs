@@ -332,3 +332,79 @@ fn refused_replan_settings_leave_the_flight_as_it_was() {
         assert_eq!(nart_planner_deinit(p), NART_OK);
     });
 }
+
+/// The flight's last error text.
+unsafe fn flight_error(f: *const nart_flight) -> String {
+    let mut buf = [0 as core::ffi::c_char; NART_ERROR_CAPACITY];
+    // SAFETY: forwarded; `buf` is writable for its length.
+    unsafe {
+        assert_eq!(
+            nart_flight_last_error(f, buf.as_mut_ptr(), buf.len()),
+            NART_OK
+        );
+        core::ffi::CStr::from_ptr(buf.as_ptr())
+            .to_string_lossy()
+            .into_owned()
+    }
+}
+
+#[test]
+fn readers_of_one_flight_run_together_and_misuse_is_named() {
+    big_stack(|| unsafe {
+        let mut pm = block(nart_planner_size(), nart_planner_align());
+        let mut fm = block(nart_flight_size(), nart_flight_align());
+        let p = planner(&mut pm);
+        let f = flight(&mut fm, p, 0);
+        // A meeting before any step was observed says so.
+        let (s, _) = meet(f, p, 0, 0b011, &[], None);
+        assert_eq!(s, NART_OUT_OF_RANGE);
+        // (A meeting's refusal is the planner's last error: it takes both.)
+        let mut buf = [0 as core::ffi::c_char; NART_ERROR_CAPACITY];
+        assert_eq!(
+            nart_planner_last_error(p, buf.as_mut_ptr(), buf.len()),
+            NART_OK
+        );
+        let text = core::ffi::CStr::from_ptr(buf.as_ptr()).to_string_lossy();
+        assert!(text.contains("no step has been observed yet"), "{text}");
+        // Past the end of the UAV's path: the text gives its last step.
+        let len = path(f, 0).len() as u16;
+        for step in 0..len {
+            assert_eq!(nart_flight_observe(f, step), NART_OK);
+        }
+        assert_eq!(nart_flight_observe(f, len), NART_OUT_OF_RANGE);
+        let text = flight_error(f);
+        assert!(text.contains(&format!("steps 0 to {}", len - 1)), "{text}");
+        // Two threads read the flight at once: the const readers share its
+        // guard, so neither is refused.
+        let addr = f as usize;
+        let readers: Vec<_> = (0..2)
+            .map(|t| {
+                std::thread::spawn(move || {
+                    let f = addr as *const nart_flight;
+                    let (mut d, mut r, mut n) = (0u64, 0u32, 0usize);
+                    let mut cells = vec![0u16; NART_MAX_STEPS];
+                    let mut refused = 0;
+                    for _ in 0..20_000 {
+                        let s = if t == 0 {
+                            nart_flight_digest(f, &mut d)
+                        } else {
+                            nart_flight_path_cells(f, 1, cells.as_mut_ptr(), cells.len(), &mut n)
+                                .max(nart_flight_revision(f, 1, &mut r))
+                        };
+                        refused += usize::from(s != NART_OK);
+                    }
+                    refused
+                })
+            })
+            .collect();
+        for h in readers {
+            assert_eq!(h.join().unwrap(), 0, "a reader was refused");
+        }
+        // A bad argument on an ended flight gets the handle's status.
+        assert_eq!(nart_flight_deinit(f), NART_OK);
+        assert_eq!(
+            nart_flight_digest(f, core::ptr::null_mut()),
+            NART_INVALID_HANDLE
+        );
+    });
+}

@@ -64,6 +64,9 @@ unsafe extern "C" fn reenter(user: *mut c_void, _done: u64, _total: u64) -> i32 
             nart_plan(p, &run, None, core::ptr::null_mut()),
             nart_planner_add_uav(p),
             nart_planner_uav_count(p, &mut n),
+            // The handle's state wins over a bad argument too.
+            nart_planner_uav_count(p, core::ptr::null_mut()),
+            nart_planner_set_use_case(p, 99),
             nart_planner_last_error(p, buf.as_mut_ptr(), buf.len()),
         ]);
         seen.text = core::ffi::CStr::from_ptr(buf.as_ptr())
@@ -106,9 +109,31 @@ fn calls_from_the_progress_callback_are_refused() {
         );
         assert!(len >= 1);
         assert_eq!(cells[0], 3 + 2 * 4); // its fixed start (3, 2)
+                                         // A per-cell table's count is checked against the grid (4 x 3) first:
+                                         // any other count is not width * height, within the capacity or not.
+        let poc = [0.05f32; 12];
+        assert_eq!(
+            nart_planner_set_poc_map(p, poc.as_ptr(), 11, -1.0),
+            NART_INVALID_ARGUMENT
+        );
+        assert_eq!(
+            nart_planner_set_poc_map(p, poc.as_ptr(), NART_MAX_CELLS + 1, -1.0),
+            NART_INVALID_ARGUMENT
+        );
+        assert_eq!(nart_planner_set_poc_map(p, poc.as_ptr(), 12, -1.0), NART_OK);
         assert_eq!(nart_planner_deinit(p), NART_OK);
         assert_eq!(nart_planner_deinit(p), NART_INVALID_HANDLE);
         assert_eq!(nart_planner_build(p), NART_INVALID_HANDLE);
+        // On the ended planner, bad arguments too get the handle's status.
+        assert_eq!(
+            nart_planner_uav_count(p, core::ptr::null_mut()),
+            NART_INVALID_HANDLE
+        );
+        assert_eq!(nart_planner_set_use_case(p, 99), NART_INVALID_HANDLE);
+        assert_eq!(
+            nart_planner_add_agent(p, core::ptr::null()),
+            NART_INVALID_HANDLE
+        );
     }
 }
 

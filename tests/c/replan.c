@@ -225,6 +225,14 @@ int main(void) {
     bad.knowledge_agent = -1;
     bad.n_visits = 10;
     EXPECT(nart_replan(p, sc, &bad, &rrun, NULL, NULL, &rr), NART_INVALID_ARGUMENT);
+    /* The text names the count and the grid's cells (0 or width * height). */
+    CHECK(last_error_has(p, "at->n_visits = 10 entries: must be 0 or 256 (width * height)"));
+    for (i = 0; i < CELLS; i++) poc[i] = 0.01f;
+    bad = rv;
+    bad.poc = poc;
+    bad.n_poc = 10;
+    EXPECT(nart_replan(p, sc, &bad, &rrun, NULL, NULL, &rr), NART_INVALID_ARGUMENT);
+    CHECK(last_error_has(p, "at->n_poc = 10 entries: must be 0 or 256 (width * height)"));
     bad = rv;
     bad.states = bad_st;
     memcpy(bad_st, st, sizeof st);

@@ -39,6 +39,9 @@
 #               tests/c/flight.cpp: the same meeting through nart::flight
 #   helpers     the mission getters, UAV states from telemetry and the all-meet
 #               rendezvous helper against hand-worked values
+#   stack       the stack of init, build, load/encode mission, evaluate and
+#               replan, measured on a painted thread stack, within the
+#               header's bounds (tests/c/stack.c)
 #   sanitizers  errors, guards, messages, replan, flight, helpers and example again under
 #               -fsanitize=address,undefined
 #   include     the header from two C++ (and two C) translation units linked together
@@ -289,6 +292,11 @@ step_flight() {
     run "${OUT}/flight-cxx"
 }
 
+step_stack() {
+    cc_c "${OUT}/stack" tests/c/stack.c -pthread
+    run "${OUT}/stack"
+}
+
 step_helpers() {
     cc_c "${OUT}/helpers" tests/c/helpers.c
     run "${OUT}/helpers"
@@ -417,6 +425,7 @@ step geo
 step replan
 step flight
 step helpers
+step stack
 step sanitizers
 step include
 step noalloc

@@ -77,7 +77,9 @@ pub struct nart_flight_meeting {
     /// UAVs of received delta entries that were ignored (stale, not
     /// applicable, invalid for the mission, or this UAV's own path).
     pub ignored: u32,
-    /// UAVs of received entries in conflict (equal revisions, different paths).
+    /// UAVs of received entries in conflict (equal revisions, different
+    /// paths): the version the UAV sent itself is kept, else the one with the
+    /// lowest FNV-1a digest of its cells, in any order of the messages.
     pub conflicts: u32,
     /// UAVs of which a teammate holds a newer revision than this agent after
     /// the merge (a delta was missing): this member's replan may differ.
@@ -131,8 +133,8 @@ unsafe fn lock_flight<'a>(
 }
 
 /// Runs `g` on the state of the flight behind `f` with the checked
-/// arguments `args`, holding its guard (alone: the calls on one flight never
-/// run together), the last error cleared first and set on failure.
+/// arguments `args`, holding its writer guard (alone: no other call on the
+/// flight runs meanwhile), the last error cleared first and set on failure.
 ///
 /// # Safety
 /// As [`lock_flight`].
@@ -142,20 +144,49 @@ unsafe fn with_flight<A>(
     args: Result<A, BadArg>,
     g: impl FnOnce(&mut FlightState, A) -> Done,
 ) -> nart_status {
+    // SAFETY: forwarded caller contract; with the writer guard held no other
+    // reference to the state exists.
+    unsafe { flight_call(f, function, args, true, |st, a| g(&mut *st, a)) }
+}
+
+/// As [`with_flight`], read-only: readers may run together, never with a
+/// call that writes (the error slot has its own lock).
+///
+/// # Safety
+/// As [`lock_flight`].
+unsafe fn with_flight_ref<A>(
+    f: *const nart_flight,
+    function: &'static str,
+    args: Result<A, BadArg>,
+    g: impl FnOnce(&FlightState, A) -> Done,
+) -> nart_status {
+    // SAFETY: forwarded caller contract; with a reader guard held only shared
+    // references to the state exist.
+    unsafe { flight_call(f, function, args, false, |st, a| g(&*st, a)) }
+}
+
+/// [`with_flight`] and [`with_flight_ref`]: `g` gets the state's pointer
+/// with the guard (`write`: the writer's) held.
+///
+/// # Safety
+/// As [`lock_flight`]; `g` makes only the references the guard allows.
+unsafe fn flight_call<A>(
+    f: *const nart_flight,
+    function: &'static str,
+    args: Result<A, BadArg>,
+    write: bool,
+    g: impl FnOnce(*mut FlightState, A) -> Done,
+) -> nart_status {
     // SAFETY: forwarded caller contract.
-    let (_held, error, state) = match unsafe { lock_flight(f, true) } {
+    let (_held, error, state) = match unsafe { lock_flight(f, write) } {
         Ok(v) => v,
-        Err(s) => return args.err().map_or(s, |b| b.status),
+        Err(s) => return s,
     };
     let a = match start(error, Stage::Planned, function, args) {
         Ok(a) => a,
         Err(s) => return s,
     };
-    let status = match catch(|| {
-        // SAFETY: the writer guard is held: no other reference exists.
-        let st = unsafe { &mut *state };
-        g(st, a)
-    }) {
+    let status = match catch(|| g(state, a)) {
         Some(done) => settle(error, function, done),
         None => NART_PANIC,
     };
@@ -427,12 +458,11 @@ pub unsafe extern "C" fn nart_flight_knowledge_message(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_flight(
+        with_flight_ref(
             f,
             "nart_flight_knowledge_message",
             arg(written, "written"),
             |st, ()| {
-                let st = &*st;
                 encode_out(buf, len, written, |out| {
                     st.agent
                         .outgoing_knowledge(out)
@@ -620,8 +650,7 @@ pub unsafe extern "C" fn nart_flight_path_cells(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_flight(f, "nart_flight_path_cells", arg(len, "len"), |st, ()| {
-            let st = &*st;
+        with_flight_ref(f, "nart_flight_path_cells", arg(len, "len"), |st, ()| {
             let path = flight_path(st, uav)?;
             read_path(path, cells, cap, len, |c| c)
         })
@@ -653,7 +682,7 @@ fn flight_path(st: &FlightState, uav: usize) -> Result<&[u16], SessionError> {
 pub unsafe extern "C" fn nart_flight_digest(f: *const nart_flight, out: *mut u64) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_flight(f, "nart_flight_digest", arg(out, "out"), |st, ()| {
+        with_flight_ref(f, "nart_flight_digest", arg(out, "out"), |st, ()| {
             Ok(write_out(out, st.agent.digest()))
         })
     }
@@ -675,8 +704,7 @@ pub unsafe extern "C" fn nart_flight_revision(
 ) -> nart_status {
     // SAFETY: forwarded caller contract.
     unsafe {
-        with_flight(f, "nart_flight_revision", arg(out, "out"), |st, ()| {
-            let st = &*st;
+        with_flight_ref(f, "nart_flight_revision", arg(out, "out"), |st, ()| {
             flight_path(st, uav)?;
             Ok(write_out(out, st.agent.revisions().get(uav)))
         })

@@ -179,9 +179,12 @@ pub unsafe extern "C" fn nart_message_kind(
 /// map) into `out` (room for `cap` bytes) and writes the message length to
 /// `*len`: at most `NART_MISSION_MAX_BYTES`. `compact` = 0 sends every value
 /// exactly (`NART_MESSAGE_KIND_MISSION`: the receiver's mission equals this
-/// one bit for bit); 1 quantises the POC map to 16 bits of its largest
-/// value, rounded down (`NART_MESSAGE_KIND_MISSION_COMPACT`: each value
-/// loses at most about 1.5e-5 of the largest; a uniform map is exact).
+/// one bit for bit, its identity included); 1 quantises the POC map to 16
+/// bits of its largest value, rounded down
+/// (`NART_MESSAGE_KIND_MISSION_COMPACT`: each value loses at most about
+/// 1.5e-5 of the largest; a uniform map is exact). Both forms carry this
+/// mission's identity, so a mission received in the compact form and sent
+/// on in either form still takes the first sender's plans and knowledge.
 ///
 /// Returns `NART_NULL_POINTER` (`p` or `len` NULL, or `out` NULL with
 /// `cap` enough), `NART_INVALID_HANDLE`, `NART_WRONG_STATE` (no mission:
@@ -189,8 +192,9 @@ pub unsafe extern "C" fn nart_message_kind(
 /// `NART_BUFFER_TOO_SMALL` (the needed length is written to `*len`, `out`
 /// untouched; pass `out = NULL, cap = 0` to ask).
 ///
-/// Allocates nothing, does not block (it uses about 12 KiB of stack); may
-/// run concurrently with other readers of the same planner.
+/// Allocates nothing, does not block (it uses about 40 KiB of stack with the
+/// default capacities on x86-64, `tests/c/stack.c`: within 64 KiB); may run
+/// concurrently with other readers of the same planner.
 ///
 /// # Safety
 /// `p` is NULL or a live planner not written during the call; `out` is NULL
@@ -237,7 +241,9 @@ pub unsafe extern "C" fn nart_planner_encode_mission(
 /// it was (state, mission, plan).
 ///
 /// Allocates nothing; does not block (a few milliseconds; it uses about
-/// 20 KiB of stack, as `nart_planner_build`). Not thread-safe for the same planner.
+/// 270 KiB of stack with the default capacities on x86-64, `tests/c/stack.c`:
+/// within 320 KiB, so not from a thread of 256 KiB). Not thread-safe for the
+/// same planner.
 ///
 /// # Safety
 /// `p` is NULL or a live planner, not used by another thread during the

@@ -431,7 +431,9 @@ pub unsafe extern "C" fn nart_replan_scratch_deinit(s: *mut nart_replan_scratch)
 ///
 /// Allocates nothing (the scratch is the caller's). **Blocks**: CPU-bound for
 /// as long as the budget or schedule says; use the budget or the callback to
-/// bound it. Uses about as much stack as `nart_evaluate`. Concurrent calls on
+/// bound it. Stack: about 46 KiB with the default capacities on x86-64
+/// (`tests/c/stack.c`: within 64 KiB; `nart_evaluate` about 9 KiB), about
+/// 4.5 KiB with `NART_CAPACITY_SMALL` on the Cortex-M4. Concurrent calls on
 /// the same planner or scratch get `NART_WRONG_STATE`.
 ///
 /// # Safety
@@ -531,6 +533,23 @@ pub unsafe extern "C" fn nart_replan(
                 })?;
                 // SAFETY: the scratch's guard is held until `_held` drops.
                 let sc = &mut *inner;
+                // The per-cell tables' counts, each named (the core's
+                // refusal would not say which table).
+                let cells = pl.mission()?.grid().len();
+                let n_visits = match known {
+                    Known::Counts(v) => v.len(),
+                    _ => 0,
+                };
+                for (param, n) in [
+                    ("at->n_visits", n_visits),
+                    ("at->n_poc", poc.map_or(0, <[f32]>::len)),
+                ] {
+                    if n != 0 && n != cells {
+                        return Err(
+                            BadArg::zero_or(param, n, cells, "entries", "width * height").into(),
+                        );
+                    }
+                }
                 let o = pl.replan(sc, s0, &st, &lx, known, poc, &pc, &mut cb)?;
                 let res = nart_replan_result {
                     before: objective_out(&o.current),
