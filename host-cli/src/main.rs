@@ -19,6 +19,9 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Link budget of a radio at given distances (SPEC 6).
+    #[command(
+        override_usage = "nartplan link --radio <PROFILE|FILE> [--distance <M>...] [--json]\n       nartplan link --list [--json]"
+    )]
     Link(link::LinkArgs),
     /// List the built-in radio profiles with their sources.
     Profiles(link::ProfilesArgs),

@@ -151,17 +151,15 @@ impl PlanFile {
             }
             for (&idx, &mi) in listed.iter().zip(&mission_idx) {
                 let cells = &self.agents[idx].cells;
+                // The mission gives an entity's cells: a listing is checked
+                // against them, step by step from step 0 (FORMATS' example
+                // lists a prefix); a static entity may list its one cell.
                 let one_cell = kind == AgentKind::StaticEntity && cells.len() == 1;
-                if !one_cell && cells.len() != max_len {
+                if !one_cell && cells.len() > max_len {
                     bail!(
-                        "{}: {} cells, the mission lasts {max_len} steps{}",
+                        "{}: {} cells, the mission lasts {max_len} steps (list at most one cell per step)",
                         self.label(idx),
                         cells.len(),
-                        if kind == AgentKind::StaticEntity {
-                            " (list one cell or one per step)"
-                        } else {
-                            ""
-                        }
                     );
                 }
                 for (s, &c) in cells.iter().enumerate() {

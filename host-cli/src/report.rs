@@ -17,6 +17,17 @@ pub fn emit(text: &str) -> anyhow::Result<()> {
     }
 }
 
+/// `n` things in a summary line: `1 chain`, `2 chains` (`word` singular, an
+/// `s` added for any other count).
+pub struct Count<'a>(pub u64, pub &'a str);
+
+impl std::fmt::Display for Count<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let Count(n, word) = *self;
+        write!(f, "{n} {word}{}", if n == 1 { "" } else { "s" })
+    }
+}
+
 /// An `f32` as a JSON number with its shortest decimal form (`0.648`, not
 /// `0.6480000019073486`); NaN and infinities become `null`.
 pub fn num(x: f32) -> Value {

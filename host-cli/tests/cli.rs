@@ -214,6 +214,53 @@ fn wrong_number_of_uavs_and_bad_format_are_errors() {
     assert!(stderr(&o).contains("broken.json"));
 }
 
+/// FORMATS.md's plan file example, verbatim: its mobile entity lists 2 cells
+/// of a 3-step mission (its lifetime is the longest UAV path, SPEC 3), the
+/// first two of the route SPEC 10 gives it (from the corner (0, 0) to the
+/// next corner, (15, 0), along the bottom row); a listing past the mission's
+/// steps, or off the route, is an error naming the entity.
+#[test]
+fn the_formats_example_plan_is_accepted() {
+    let m = scratch(
+        "formats-m-ee1.toml",
+        "[grid]\nwidth = 16\nheight = 16\ncell_m = 200.0\n[poc]\nkind = \"uniform\"\ntotal = 0.648\n\
+         [cooperation]\nuse_case = \"m-ee1\"\n[[agent]]\nkind = \"uav\"\n[[agent]]\nkind = \"mobile-ee\"\n",
+    );
+    let example = r#"{
+  "format": "nartplan-plan",
+  "version": 1,
+  "agents": [
+    {"name": "uav0", "kind": "uav", "cells": [[0, 0], [1, 1], [2, 1]]},
+    {"name": "mee", "kind": "mobile-ee", "cells": [[0, 0], [1, 0]]}
+  ]
+}"#;
+    let p = scratch("formats-example.plan.json", example);
+    let v = eval_json(&m, &p);
+    assert_eq!(v["lifetimes"], serde_json::json!([3]));
+    let long = scratch(
+        "formats-long.plan.json",
+        &example.replace("[[0, 0], [1, 0]]", "[[0, 0], [1, 0], [2, 0], [3, 0]]"),
+    );
+    let o = run(&["eval", m.to_str().unwrap(), long.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("4 cells, the mission lasts 3 steps"),
+        "{}",
+        stderr(&o)
+    );
+    let off = scratch(
+        "formats-off.plan.json",
+        &example.replace("[[0, 0], [1, 0]]", "[[0, 0], [0, 1]]"),
+    );
+    let o = run(&["eval", m.to_str().unwrap(), off.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("step 1: cell [0, 1] differs"),
+        "{}",
+        stderr(&o)
+    );
+}
+
 #[test]
 fn extra_plan_keys_are_accepted() {
     let o = bad_plan("extra.json", |v| {

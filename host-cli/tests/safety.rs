@@ -780,11 +780,16 @@ fn export_rejects_grids_over_a_pole_and_impossible_altitudes() {
         fails_with(&r, needles);
     };
     // Env A: 16 x 16 cells of 200 m; from the corner its farthest point is
-    // 3200 * sqrt(2) = 4525.48 m away, 4525.48 / 110574 = 0.0409 degrees:
-    // |LAT| <= 89.5 - 0.0409 = 89.4591.
-    fail(export("89.99,0", &[]), &["--origin", "pole", "89.4591"]);
-    fail(export("-89.46,0", &[]), &["89.4591"]);
-    // From the centre: 2262.74 m, |LAT| <= 89.5 - 0.0205 = 89.4795.
+    // 3200 * sqrt(2) = 4525.483 m away, 4525.483 / 110574 = 0.0409272
+    // degrees: |LAT| <= 89.5 - 0.0409272 = 89.4590728, shown rounded down
+    // (89.4590, itself accepted).
+    fail(
+        export("89.99,0", &[]),
+        &["--origin", "pole", "89.4590 degrees"],
+    );
+    fail(export("-89.46,0", &[]), &["89.4590 degrees"]);
+    fail(export("89.45908,0", &[]), &["89.4590 degrees"]);
+    // From the centre: 2262.74 m, |LAT| <= 89.5 - 0.0204636 = 89.4795364.
     fail(export("89.48,0", &["--origin-at", "centre"]), &["89.4795"]);
     assert!(!out.exists(), "nothing written");
     let ok_run = |args: Vec<String>| {
@@ -792,6 +797,7 @@ fn export_rejects_grids_over_a_pole_and_impossible_altitudes() {
         ok(&run(&r));
     };
     ok_run(export("89.45,0", &[]));
+    ok_run(export("89.4590,0", &[]));
     ok_run(export("-89.47,0", &["--origin-at", "centre"]));
     // Altitudes.
     fail(

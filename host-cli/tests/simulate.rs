@@ -408,14 +408,21 @@ fn bad_inputs_are_named() {
         "{e}"
     );
     // One budget for both policies (a script's loop) runs; the static
-    // policy says the budget is unused.
-    let o = run(&["simulate", m, p, "--trials", "3", "--budget", "500"]);
-    assert!(o.status.success(), "{o:?}");
-    let note = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        note.contains("--budget") && note.contains("--policy static"),
-        "{note}"
-    );
+    // policy says the budget is unused, also with `--quiet` (which only
+    // drops the progress bar).
+    for quiet in [false, true] {
+        let mut a = vec!["simulate", m, p, "--trials", "3", "--budget", "500"];
+        if quiet {
+            a.push("--quiet");
+        }
+        let o = run(&a);
+        assert!(o.status.success(), "{o:?}");
+        let note = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            note.contains("--budget") && note.contains("--policy static"),
+            "quiet {quiet}: {note}"
+        );
+    }
     let e = err(&["simulate", m, p, "--label", "x"]);
     assert!(e.contains("--label") && e.contains("--plot"), "{e}");
     let e = err(&["simulate", m, p, "--compare", "x.json"]);

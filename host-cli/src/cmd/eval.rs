@@ -11,7 +11,7 @@ use serde_json::{Map, Value};
 use crate::mission_file::{load_mission, LoadedMission};
 use crate::output::{check_distinct, check_target, is_stdout, write_output};
 use crate::plan_file::{agent_names, load_plan, plan_file, to_json_text, PlanFile};
-use crate::report::{emit, metrics_json};
+use crate::report::{emit, metrics_json, Count};
 
 /// Arguments of `nartplan eval`.
 #[derive(Args, Debug)]
@@ -212,12 +212,12 @@ pub fn table(lm: &LoadedMission, plan_path: &std::path::Path, x: &Metrics) -> St
     let nv = m.grid().n_valid();
     let _ = writeln!(
         o,
-        "mission  {} (use case {}, {} UAVs, {} agents, {} valid cells)",
+        "mission  {} (use case {}, {}, {}, {})",
         lm.path.display(),
         lm.use_case_name(),
-        m.n_uavs(),
-        m.agents().len(),
-        nv
+        Count(m.n_uavs() as u64, "UAV"),
+        Count(m.agents().len() as u64, "agent"),
+        Count(nv as u64, "valid cell")
     );
     let _ = writeln!(o, "plan     {}", plan_path.display());
     let _ = writeln!(o, "J        {:.6}   objective", x.j);

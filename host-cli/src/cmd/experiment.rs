@@ -27,7 +27,7 @@ use serde_json::{json, Map, Value};
 use crate::cmd::plan::{parameters_json, SearchArgs};
 use crate::mission_file::{MissionSpec, PocSpec};
 use crate::output::check_target;
-use crate::report::{emit, num};
+use crate::report::{emit, num, Count};
 use crate::search::{outcome_name, search, total_candidates};
 
 /// The metrics of a row, in table order: keys of `"mean"` and `"sd"`.
@@ -487,14 +487,14 @@ pub fn table(h: &Header, rows: &[RowStats]) -> String {
     let p = &h.parameters;
     let _ = writeln!(
         o,
-        "environment {} ({}), 3 UAVs, case {}, {} trials (seeds {}..), {} chains, budget {} candidates per plan",
+        "environment {} ({}), 3 UAVs, case {}, {} (seeds {}..), {} chains, budget {} candidates per plan",
         h.env.name().to_uppercase(),
         match h.env {
             Env::A => "uniform POC 0.648",
             Env::B => "Gaussian-mixture POC 0.648",
         },
         h.case,
-        h.trials,
+        Count(h.trials.into(), "trial"),
         h.seed,
         p["chains"],
         if p["budget"].is_null() { "unlimited".to_string() } else { p["budget"].to_string() },
@@ -704,10 +704,10 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
             .map(|r| (r.name.clone(), r.metrics.to_vec()))
             .collect();
         let title = format!(
-            "environment {}, --case {}: mean ± sd over {} trials (TPOC in %, EART in steps)",
+            "environment {}, --case {}: mean ± sd over {} (TPOC in %, EART in steps)",
             env.name().to_uppercase(),
             header.case,
-            args.trials
+            Count(args.trials.into(), "trial")
         );
         crate::charts::experiment_chart(path, &title, &METRICS, &bars)?;
     }
@@ -721,10 +721,10 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
     let mut o = table(&header, &stats);
     let _ = writeln!(
         o,
-        "wall time {:.1} s on {threads} thread{} ({} plans)",
+        "wall time {:.1} s on {} ({})",
         wall.as_secs_f64(),
-        if threads == 1 { "" } else { "s" },
-        jobs.len()
+        Count(threads as u64, "thread"),
+        Count(jobs.len() as u64, "plan")
     );
     emit(&o)
 }

@@ -447,11 +447,13 @@ pub fn check_grid_latitude(
     };
     let max_lat = MAX_GRID_LAT_DEG - d / METRES_PER_DEG_LAT_MIN;
     if origin.lat.abs() > max_lat {
+        // Printed rounded down, so the figure shown is itself accepted.
+        let shown = (max_lat * 1e4).floor() / 1e4;
         bail!(
             "{what} latitude {} is too near a pole for this grid: it reaches {:.0} m from its origin, \
              and the grid must stay within {MAX_GRID_LAT_DEG} degrees of latitude \
              (|LAT| + {:.0} m / {METRES_PER_DEG_LAT_MIN} m per degree <= {MAX_GRID_LAT_DEG}), \
-             so |LAT| must be at most {max_lat:.4} degrees",
+             so |LAT| must be at most {shown:.4} degrees",
             origin.lat,
             d,
             d

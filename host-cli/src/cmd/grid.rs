@@ -69,7 +69,7 @@ pub fn parse_footprint(s: &str) -> Result<Footprint, String> {
         ));
     }
     if !(0.0..100.0).contains(&overlap_pct) {
-        return Err(format!("overlap {overlap_pct} % must be in 0..100"));
+        return Err(format!("overlap {overlap_pct} % must be in [0, 100)"));
     }
     Ok(Footprint {
         alt_m,

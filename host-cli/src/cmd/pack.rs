@@ -33,7 +33,7 @@ pub struct PackArgs {
     /// A mission file (`.toml`) or a plan file (`.json`, needs `--mission`).
     pub input: PathBuf,
     /// The binary message to write (`-`: standard output); written whole or
-    /// not at all, never over a device, a FIFO or an input.
+    /// not at all, never over a device, a FIFO, a directory, a read-only file or an input.
     #[arg(short = 'o', long, value_name = "FILE")]
     pub output: PathBuf,
     /// The mission of a plan file.
@@ -51,7 +51,7 @@ pub struct UnpackArgs {
     /// The binary message.
     pub input: PathBuf,
     /// Where to write the mission TOML / plan JSON (default or `-`: standard
-    /// output); written whole or not at all, never over a device, a FIFO or an input.
+    /// output); written whole or not at all, never over a device, a FIFO, a directory, a read-only file or an input.
     #[arg(short = 'o', long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// For a plan: the mission it is for (validates the plan, adds external entities).

@@ -18,7 +18,7 @@ use crate::cmd::eval;
 use crate::mission_file::{load_mission, LoadedMission};
 use crate::output::{check_target, is_stdout, write_output};
 use crate::plan_file::{plan_file, to_json_text};
-use crate::report::{emit, metrics_json, num};
+use crate::report::{emit, metrics_json, num, Count};
 use crate::search::{
     budget_cap, checked_config, outcome_name, search, threads_or_default, total_candidates,
     SearchResult, MAX_THREADS,
@@ -166,7 +166,7 @@ pub struct PlanArgs {
     /// The mission file (TOML).
     pub mission: PathBuf,
     /// Write the plan file (JSON) here (`-`: standard output); it is written
-    /// whole or not at all, and never over a device, a FIFO or an input.
+    /// whole or not at all, and never over a device, a FIFO, a directory, a read-only file or an input.
     #[arg(short = 'o', long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// Print the plan file (JSON) on stdout instead of a summary.
@@ -280,9 +280,9 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     let _ = writeln!(o);
     let _ = writeln!(
         o,
-        "search   seed {}, {} chains, budget {}, schedule T {:e} -> {:e}, alpha {}, {} x {} candidates",
+        "search   seed {}, {}, budget {}, schedule T {:e} -> {:e}, alpha {}, {} x {} candidates",
         cfg.seed,
-        cfg.chains,
+        Count(u64::from(cfg.chains), "chain"),
         cfg.budget.map_or("none".to_string(), |b| b.to_string()),
         cfg.schedule.t_init,
         cfg.schedule.t_end,

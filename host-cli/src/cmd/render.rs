@@ -92,11 +92,11 @@ fn file_name(p: &Path) -> String {
 /// The first title line: plan, mission, use case and team.
 fn title(lm: &LoadedMission, plan: &Path) -> String {
     format!(
-        "{} on {}: use case {}, {} UAVs",
+        "{} on {}: use case {}, {}",
         file_name(plan),
         file_name(&lm.path),
         lm.use_case_name().to_uppercase(),
-        lm.mission.n_uavs()
+        crate::report::Count(lm.mission.n_uavs() as u64, "UAV")
     )
 }
 

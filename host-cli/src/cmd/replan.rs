@@ -30,7 +30,7 @@ use crate::cmd::plan::{progress_bar, write_plan_file, ScheduleArgs};
 use crate::mission_file::load_mission;
 use crate::output::check_target;
 use crate::plan_file::load_plan;
-use crate::report::{emit, num};
+use crate::report::{emit, num, Count};
 use crate::search::{
     budget_cap, checked_config, outcome_name, pick, run_chains_with, threads_or_default,
     total_candidates, MAX_THREADS,
@@ -63,7 +63,7 @@ pub struct ReplanArgs {
     /// Annealing chains (the first starts from the current plan's rest; 1 to
     /// 4096). Default: the core's rule for the budget, clamp(budget / 500000,
     /// 1, 15); 15 without a budget.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long)]
     pub chains: Option<u32>,
     /// Worker threads, 1 to 256, never more than the chains (default: the
     /// available parallelism). Does not change the result.
@@ -77,7 +77,7 @@ pub struct ReplanArgs {
     #[command(flatten)]
     pub schedule: ScheduleArgs,
     /// Write the new plan file (JSON) here (`-`: standard output); it is written
-    /// whole or not at all, and never over a device, a FIFO or an input.
+    /// whole or not at all, and never over a device, a FIFO, a directory, a read-only file or an input.
     #[arg(short = 'o', long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// Print the new plan file (JSON) on stdout instead of a summary.
@@ -328,14 +328,13 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
     );
     let _ = writeln!(
         out,
-        "search   seed {}, {} chains, {} ({} candidates in {:.2} s on {} thread{})",
+        "search   seed {}, {}, {} ({} in {:.2} s on {})",
         cfg.seed,
-        cfg.chains,
+        Count(u64::from(cfg.chains), "chain"),
         outcome_name(o.outcome),
-        o.candidates,
+        Count(o.candidates, "candidate"),
         wall.as_secs_f64(),
-        threads,
-        if threads == 1 { "" } else { "s" }
+        Count(threads as u64, "thread"),
     );
     emit(&out)
 }

@@ -20,7 +20,7 @@ use serde_json::{json, Map, Value};
 use crate::cmd::experiment::Shard;
 use crate::mission_file::{load_mission, LoadedMission};
 use crate::plan_file::load_plan;
-use crate::report::emit;
+use crate::report::{emit, Count};
 use crate::search::{checked_config, threads_or_default};
 use crate::sim::plot::{check_svg_path, curves_svg, Curves};
 use crate::sim::stats::Tally;
@@ -102,7 +102,7 @@ pub struct SimulateArgs {
     pub plan: Option<PathBuf>,
     /// Flights (trials), 1 to 2^64 - 1; trial t draws from its own random stream
     /// of --seed. The trials are tallied as they are flown: memory does not grow with N.
-    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = super::at_least_one)]
     pub trials: u64,
     /// Seed of the trials' random streams.
     #[arg(long, value_name = "N", default_value_t = 0)]
@@ -118,7 +118,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "DB", default_value_t = 0.0, value_parser = parse_sigma)]
     pub shadowing_sigma: f64,
     /// Candidates of each replan (only with --policy replan; default 3500, about 1 s on a 168 MHz Cortex-M4).
-    #[arg(long, value_name = "CANDIDATES", value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_name = "CANDIDATES", value_parser = super::at_least_one)]
     pub budget: Option<u64>,
     /// Worker threads, 1 to 256 (default: the available parallelism). Does not change the result.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=crate::search::MAX_THREADS as i64))]
@@ -349,8 +349,8 @@ fn table(h: &Header, t: &Tally) -> String {
     };
     let _ = writeln!(
         o,
-        "{} trials, policy {}, seed {}, shadowing {} dB, lost: {lose}, {} steps",
-        t.trials,
+        "{}, policy {}, seed {}, shadowing {} dB, lost: {lose}, {} steps",
+        Count(t.trials, "trial"),
         h.policy.name(),
         h.seed,
         h.sigma,
@@ -583,7 +583,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             bail!("--compare adds runs to the plot: it applies only with --plot FILE.svg");
         }
     }
-    if args.budget.is_some() && args.policy != Policy::Replan && !args.quiet {
+    if args.budget.is_some() && args.policy != Policy::Replan {
         // A note, not an error: FORMATS.md lists `--budget` beside
         // `--policy static|replan`, and a script may pass one budget to both.
         let _ = writeln!(
@@ -667,8 +667,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             runs.push(curves_of(&v, file_label(c)).with_context(|| c.display().to_string())?);
         }
         let title = format!(
-            "{} trials, shadowing {} dB, lost: {}: detected (solid) and reported (dashed) by each step",
-            args.trials,
+            "{}, shadowing {} dB, lost: {}: detected (solid) and reported (dashed) by each step",
+            Count(args.trials, "trial"),
             args.shadowing_sigma,
             if header.lose.is_empty() {
                 "none".into()
