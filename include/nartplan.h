@@ -2343,8 +2343,7 @@ nart_status nart_flight_delta_message(struct nart_flight *f,
  * `NART_INVALID_ARGUMENT` (`members` without this UAV or naming a UAV the
  * mission lacks; a message of another grid or team), `NART_CAPACITY_EXCEEDED`
  * (`n_msgs`, more than `NART_MAX_AGENTS - 1` messages of a kind, or
- * `replan->chains` above `NART_MAX_CHAINS`), `NART_INVALID_MISSION` (with `replan`: global
- * rendezvous of the rest that no plan can meet), a message's status
+ * `replan->chains` above `NART_MAX_CHAINS`), a message's status
  * (`NART_TRUNCATED`, `NART_BAD_CRC`, `NART_WRONG_KIND` (a delta without a
  * knowledge message too), `NART_BAD_MESSAGE`).
  *
@@ -2873,9 +2872,11 @@ nart_status nart_replan_scratch_deinit(struct nart_replan_scratch *s);
  * `NART_NO_FLYING_UAV`, `NART_OUT_OF_RANGE` (an energy NaN or outside
  * `[0, E0]`, a last exchange after `s0`, `knowledge_agent` past the
  * agents, a bad POC value or a map above 1, a bad schedule or 0 chains),
- * `NART_CAPACITY_EXCEEDED` (`cfg->chains` above `NART_MAX_CHAINS`),
- * `NART_INVALID_MISSION` (global rendezvous of the rest that no plan can
- * meet, reported before the search as by `nart_plan`).
+ * `NART_CAPACITY_EXCEEDED` (`cfg->chains` above `NART_MAX_CHAINS`). Global
+ * rendezvous of the rest that no start can be steered to meet are not an
+ * error here (unlike `nart_plan`): every chain then starts from the current
+ * rest, and `after` (never below `before` by score) tells how many are
+ * missed.
  *
  * Allocates nothing (the scratch is the caller's). **Blocks**: CPU-bound for
  * as long as the budget or schedule says; use the budget or the callback to

@@ -1896,7 +1896,9 @@ fn eak(k: &Knowledge, m: &Mission, i: usize) -> f32 {
 /// [`metrics_with`] and [`knowledge_at`], so the step loop is compiled once
 /// for both (flash on a microcontroller).
 struct KnowledgeObserver<'k, 'v> {
-    k: &'k mut Knowledge,
+    /// The knowledge the steps' exchanges build (`EAK` of each step), or
+    /// none: the steps only, `eak` NaN ([`visit_steps`]).
+    k: Option<&'k mut Knowledge>,
     last_step: usize,
     visitor: Option<&'v mut dyn FnMut(&StepRecord)>,
 }
@@ -1907,7 +1909,9 @@ impl Observer for KnowledgeObserver<'_, '_> {
         if s > self.last_step {
             return;
         }
-        record_step(self.k, m, &v.active, &v.cell, &v.partners);
+        if let Some(k) = self.k.as_deref_mut() {
+            record_step(k, m, &v.active, &v.cell, &v.partners);
+        }
         let Some(visitor) = self.visitor.as_mut() else {
             return;
         };
@@ -1925,7 +1929,7 @@ impl Observer for KnowledgeObserver<'_, '_> {
                 csi: undefined(v.csi[i]),
                 reward: v.reward[i],
                 partners: v.partners[i],
-                eak: eak(self.k, m, i),
+                eak: self.k.as_deref().map_or(f32::NAN, |k| eak(k, m, i)),
                 reports: v.reports[i],
             };
         }
@@ -1982,6 +1986,27 @@ pub fn metrics(
     metrics_with(m, plan, knowledge, &mut ev, visitor)
 }
 
+/// Validates `plan` and shows `visitor` each step of its exact evaluation
+/// (VoM, CSI, exchanges, as [`metrics_with`] does) without building the
+/// knowledge: every `eak` is NaN. For what depends on the links only (the
+/// last exchanges of a flight meeting), at a fraction of the cost (the
+/// knowledge merges are most of an evaluation's with many agents).
+pub fn visit_steps(
+    m: &Mission,
+    plan: &Plan,
+    evaluator: &mut Evaluator,
+    visitor: &mut dyn FnMut(&StepRecord),
+) -> Result<()> {
+    m.validate_plan(plan)?;
+    let mut obs = KnowledgeObserver {
+        k: None,
+        last_step: usize::MAX,
+        visitor: Some(visitor),
+    };
+    run(m, plan, evaluator, &mut obs, None);
+    Ok(())
+}
+
 /// [`metrics`] with caller-provided evaluation memory (for small stacks).
 pub fn metrics_with(
     m: &Mission,
@@ -2003,7 +2028,7 @@ pub fn metrics_with(
     };
     let obj = {
         let mut obs = KnowledgeObserver {
-            k: knowledge,
+            k: Some(knowledge),
             last_step: usize::MAX,
             visitor: Some(&mut wrap),
         };
@@ -2085,7 +2110,7 @@ pub fn knowledge_at(
     m.validate_plan(plan)?;
     knowledge.clear();
     let mut obs = KnowledgeObserver {
-        k: knowledge,
+        k: Some(knowledge),
         last_step: step as usize,
         visitor: None,
     };

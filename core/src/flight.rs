@@ -73,8 +73,7 @@ use core::fmt;
 
 use crate::capacity::{MAX_AGENTS, MAX_CELLS};
 use crate::error::Error;
-use crate::evaluate::{metrics_with, Evaluator};
-use crate::knowledge::Knowledge;
+use crate::evaluate::{visit_steps, Evaluator};
 use crate::mission::{KnownVisits, LastExchange, Mission, UavState};
 use crate::path::{copy_path, Path, Plan};
 use crate::plan::anneal::Chain;
@@ -219,13 +218,12 @@ pub struct Meeting {
 }
 
 /// Working memory of a meeting's replan (no heap, usable in a `static`):
-/// 1,779,072 bytes at the default capacities on x86-64 (the knowledge table the
-/// plan's evaluation fills, 1 MiB, and the remainder mission are most of it),
-/// 33,800 bytes with the feature `small`. The annealing [`Chain`] comes apart.
+/// 769,896 bytes at the default capacities on x86-64 (the remainder mission
+/// is most of it), 30,376 bytes with the feature `small`. The annealing
+/// [`Chain`] comes apart.
 pub struct FlightScratch {
     replan: ReplanScratch,
     evaluator: Evaluator,
-    knowledge: Knowledge,
     commitments: Commitments,
     plan: Plan,
     visits: [u16; MAX_CELLS],
@@ -244,7 +242,6 @@ impl FlightScratch {
         FlightScratch {
             replan: ReplanScratch::new(),
             evaluator: Evaluator::new(),
-            knowledge: Knowledge::new(),
             commitments: Commitments::new(),
             plan: Plan::new(),
             visits: [0; MAX_CELLS],
@@ -675,9 +672,10 @@ impl FlightAgent {
     /// [`meeting_seed`]), `scratch` and `chain` as working memory, `progress`
     /// as in [`crate::plan::plan`] (module docs). Every received message and
     /// the replan's configuration ([`PlannerConfig::validate`]) are checked
-    /// before anything changes; on a later error of the replan (e.g. a
-    /// rendezvous of the rest no plan can meet) the merge stands and the plan
-    /// is the merged one.
+    /// before anything changes; on a later error of the replan the merge
+    /// stands and the plan is the merged one. Global rendezvous of the rest
+    /// that no start can be steered to meet do not stop the replan: its
+    /// chains start from the merged plan's rest ([`crate::plan::replan::replan`]).
     #[allow(clippy::too_many_arguments)]
     pub fn meet(
         &mut self,
@@ -844,29 +842,23 @@ impl FlightAgent {
             explorers |= u32::from(a.explorer) << i;
             relays |= u32::from(a.relay) << i;
         }
-        metrics_with(
-            m,
-            &self.plan,
-            &mut scratch.knowledge,
-            &mut scratch.evaluator,
-            &mut |r| {
-                if r.step > s0 {
-                    return;
+        visit_steps(m, &self.plan, &mut scratch.evaluator, &mut |r| {
+            if r.step > s0 {
+                return;
+            }
+            for (i, a) in r.agents.iter().enumerate().take(n_agents) {
+                let p = a.partners;
+                if !a.active || p == 0 {
+                    continue;
                 }
-                for (i, a) in r.agents.iter().enumerate().take(n_agents) {
-                    let p = a.partners;
-                    if !a.active || p == 0 {
-                        continue;
-                    }
-                    if !coop.role_based || p & explorers != 0 {
-                        lx[i].etd = r.step;
-                    }
-                    if coop.role_based && p & relays != 0 {
-                        lx[i].relay = r.step;
-                    }
+                if !coop.role_based || p & explorers != 0 {
+                    lx[i].etd = r.step;
                 }
-            },
-        )?;
+                if coop.role_based && p & relays != 0 {
+                    lx[i].relay = r.step;
+                }
+            }
+        })?;
         for u in (0..n_uavs).filter(|&u| members & (1 << u) != 0) {
             if let Some(i) = m.uav_agent(u) {
                 lx[i] = LastExchange { etd: s0, relay: s0 };

@@ -404,3 +404,69 @@ fn a_replan_whose_rest_meets_the_rendezvous_starts_every_chain_from_it() {
         assert_eq!(o.current.missed_rendezvous, 0);
     }
 }
+
+#[test]
+fn a_replan_whose_rendezvous_cannot_be_met_returns_the_best_it_finds() {
+    // The UAVs of the mission above fly on to step 5 apart (the current rest
+    // misses the rendezvous at step 5, which no start can meet: 15 cells in
+    // 5 steps). A replan in flight cannot refuse to replan: every chain
+    // starts from the rest, and the result is never below it by score
+    // (SPEC 11a), whatever the budget.
+    let mut b = MissionBuilder::new(16, 16, 200.0);
+    b.energy.budget = 600.0;
+    b.cooperation = UseCase::BaselineC.cooperation();
+    b.uav_at(0, 0).unwrap().uav_at(15, 15).unwrap();
+    let m = build(&b).unwrap();
+    let cell = |x: u16, y: u16| y * 16 + x;
+    let a: Vec<u16> = (0..7).map(|x| cell(x, 0)).collect();
+    let z: Vec<u16> = (0..7).map(|x| cell(15 - x, 15)).collect();
+    let current = Plan::from_slices(&[&a, &z]).unwrap();
+    let mut ev = Box::new(Evaluator::new());
+    let before = ev.objective(&m, &current);
+    assert!(
+        before.missed_rendezvous > 0,
+        "the current plan misses step 5"
+    );
+    let states: Vec<_> = (0..2)
+        .map(|u| state_at(&m, &current, u, 1).unwrap())
+        .collect();
+    let mut visits = vec![0u16; m.grid().len()];
+    for p in current.paths.iter() {
+        for &c in &p[..=1] {
+            visits[c as usize] += 1;
+        }
+    }
+    let last = vec![LastExchange::default(); m.agents().len()];
+    let at = Rendezvous {
+        plan: &current,
+        s0: 1,
+        states: &states,
+        visits: KnownVisits::Counts(&visits),
+        last_exchange: &last,
+        poc: None,
+    };
+    let mut scratch = Box::new(ReplanScratch::new());
+    let mut chain = Box::new(Chain::new());
+    for cfg in configs(2, &[Some(1), Some(500), None], 6) {
+        let mut out = Plan::new();
+        let o = replan(
+            &m,
+            &at,
+            &cfg,
+            &mut scratch,
+            &mut chain,
+            &mut out,
+            &mut |_| true,
+        )
+        .unwrap_or_else(|e| panic!("{cfg:?}: {e}"));
+        assert!(o.replanned.score() >= o.current.score(), "{cfg:?}");
+        assert!(
+            o.replanned.missed_rendezvous > 0,
+            "{cfg:?}: step 5 cannot be met"
+        );
+        assert_eq!(m.validate_plan(&out).map(|_| ()), Ok(()));
+        // The past is kept.
+        assert_eq!(&out.paths[0][..2], &a[..2]);
+        assert_eq!(&out.paths[1][..2], &z[..2]);
+    }
+}

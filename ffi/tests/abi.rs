@@ -217,10 +217,9 @@ fn statuses_the_calls_return_are_documented() {
     // messages.c, flight.c) that its header documentation must list.
     let h = header();
     for (function, status) in [
-        // A rendezvous no plan can meet, refused before the search (SPEC 9).
+        // A rendezvous no plan can meet, refused before the search (SPEC 9);
+        // a replan (nart_replan, nart_flight_meet) replans from the rest instead.
         ("nart_plan", "NART_INVALID_MISSION"),
-        ("nart_replan", "NART_INVALID_MISSION"),
-        ("nart_flight_meet", "NART_INVALID_MISSION"),
         // More chains than NART_MAX_CHAINS.
         ("nart_plan", "NART_CAPACITY_EXCEEDED"),
         ("nart_plan", "NART_MAX_CHAINS"),

@@ -535,21 +535,15 @@ fn prepare_members(
         rm.validate_plan(&scratch.current)?;
     }
 
-    // Rendezvous of the rest that no plan can meet are reported before the
-    // search. The check asks the UAVs that can fly to a rendezvous to reach
-    // one cell or meeting area there; a current rest that meets every
-    // rendezvous (e.g. because the UAVs that cannot get there end their
-    // paths before) is a plan that meets them: then every chain starts from it.
-    let from_rest = match chain.check_rendezvous(rm) {
-        Ok(()) => false,
-        Err(e) => {
-            let rest = chain.evaluator_mut().objective(rm, &scratch.current);
-            if rest.missed_rendezvous != 0 {
-                return Err(e);
-            }
-            true
-        }
-    };
+    // The rendezvous of the rest: the check asks the UAVs that can fly to a
+    // rendezvous to reach one cell or meeting area there. When it fails, no
+    // attraction start can be steered to meet them, and every chain starts
+    // from the current rest instead: it may meet them (e.g. because the UAVs
+    // that cannot get there end their paths before), and if it does not, the
+    // search still returns the best plan it finds, never below the rest by
+    // score (the penalty counts the misses). A replan in flight cannot refuse
+    // to replan: the UAVs fly on either way.
+    let from_rest = chain.check_rendezvous(rm).is_err();
     Ok(ReplanSearch {
         repaired,
         rest_members: all_uavs(rm.n_uavs()) & !rest_frozen,

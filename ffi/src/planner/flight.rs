@@ -548,8 +548,7 @@ pub unsafe extern "C" fn nart_flight_delta_message(
 /// `NART_INVALID_ARGUMENT` (`members` without this UAV or naming a UAV the
 /// mission lacks; a message of another grid or team), `NART_CAPACITY_EXCEEDED`
 /// (`n_msgs`, more than `NART_MAX_AGENTS - 1` messages of a kind, or
-/// `replan->chains` above `NART_MAX_CHAINS`), `NART_INVALID_MISSION` (with `replan`: global
-/// rendezvous of the rest that no plan can meet), a message's status
+/// `replan->chains` above `NART_MAX_CHAINS`), a message's status
 /// (`NART_TRUNCATED`, `NART_BAD_CRC`, `NART_WRONG_KIND` (a delta without a
 /// knowledge message too), `NART_BAD_MESSAGE`).
 ///

@@ -425,9 +425,11 @@ pub unsafe extern "C" fn nart_replan_scratch_deinit(s: *mut nart_replan_scratch)
 /// `NART_NO_FLYING_UAV`, `NART_OUT_OF_RANGE` (an energy NaN or outside
 /// `[0, E0]`, a last exchange after `s0`, `knowledge_agent` past the
 /// agents, a bad POC value or a map above 1, a bad schedule or 0 chains),
-/// `NART_CAPACITY_EXCEEDED` (`cfg->chains` above `NART_MAX_CHAINS`),
-/// `NART_INVALID_MISSION` (global rendezvous of the rest that no plan can
-/// meet, reported before the search as by `nart_plan`).
+/// `NART_CAPACITY_EXCEEDED` (`cfg->chains` above `NART_MAX_CHAINS`). Global
+/// rendezvous of the rest that no start can be steered to meet are not an
+/// error here (unlike `nart_plan`): every chain then starts from the current
+/// rest, and `after` (never below `before` by score) tells how many are
+/// missed.
 ///
 /// Allocates nothing (the scratch is the caller's). **Blocks**: CPU-bound for
 /// as long as the budget or schedule says; use the budget or the callback to
