@@ -136,11 +136,7 @@ fn fixed_starts_meet_half_way() {
     // E0 = 600: L_nom = floor(600 / 23.28) = floor(25.8) = 25, T_R = floor(25 / 5) = 5,
     // rendezvous at 5, 10, 15, 20. UAVs fixed 10 cells apart on row 0 can meet
     // only at (5, 0) at step 5: 5 straight moves each.
-    let mut b = MissionBuilder::new(16, 16, 200.0);
-    b.energy.budget = 600.0;
-    b.cooperation = UseCase::BaselineC.cooperation();
-    b.uav_at(0, 0).unwrap().uav_at(10, 0).unwrap();
-    let m = build(&b).unwrap();
+    let m = two_fixed(10, 0);
     assert_eq!(m.rendezvous_steps(), &[5, 10, 15, 20]);
     let mut rng = chain_rng(1, 0);
     let mut p = Plan::new();
@@ -156,11 +152,7 @@ fn fixed_starts_meet_half_way() {
 fn rendezvous_out_of_reach_are_reported_before_the_search() {
     // As above, but the UAVs are fixed at opposite corners, 15 cells apart:
     // no cell is within 5 moves of both.
-    let mut b = MissionBuilder::new(16, 16, 200.0);
-    b.energy.budget = 600.0;
-    b.cooperation = UseCase::BaselineC.cooperation();
-    b.uav_at(0, 0).unwrap().uav_at(15, 15).unwrap();
-    let m = build(&b).unwrap();
+    let m = two_fixed(15, 15);
     let mut chain = Box::new(Chain::new());
     let mut best = Plan::new();
     let mut calls = 0;
@@ -215,15 +207,15 @@ fn a_link_too_short_for_co_located_uavs_is_reported() {
 /// exchanges at `etd`), once per configuration of `cfgs`: for each, the
 /// outcome, the new plan (checked by a fresh evaluation to miss no
 /// rendezvous) and the remainder mission's rendezvous steps.
-fn replans_meet(
+/// A replan's inputs at `s0` from `current`: each UAV's state, the visits
+/// of steps `0..=s0`, every agent's last exchange with an explorer at `etd`.
+fn inputs(
     m: &Mission,
     current: &Plan,
     s0: u16,
     etd: u16,
-    cfgs: &[PlannerConfig],
-) -> Vec<(ReplanOutcome, Vec<u16>)> {
-    let n = m.n_uavs();
-    let states: Vec<_> = (0..n)
+) -> (Vec<nartplan_core::UavState>, Vec<u16>, Vec<LastExchange>) {
+    let states = (0..m.n_uavs())
         .map(|u| state_at(m, current, u, s0).unwrap())
         .collect();
     let mut visits = vec![0u16; m.grid().len()];
@@ -233,6 +225,27 @@ fn replans_meet(
         }
     }
     let last = vec![LastExchange { etd, relay: 0 }; m.agents().len()];
+    (states, visits, last)
+}
+
+/// 16 x 16 cells of 200 m, `E0` = 600 (rendezvous at steps 5, 10, 15, 20),
+/// Baseline C, one UAV fixed at (0, 0) and one at `(x, y)`.
+fn two_fixed(x: i32, y: i32) -> Box<Mission> {
+    let mut b = MissionBuilder::new(16, 16, 200.0);
+    b.energy.budget = 600.0;
+    b.cooperation = UseCase::BaselineC.cooperation();
+    b.uav_at(0, 0).unwrap().uav_at(x, y).unwrap();
+    build(&b).unwrap()
+}
+
+fn replans_meet(
+    m: &Mission,
+    current: &Plan,
+    s0: u16,
+    etd: u16,
+    cfgs: &[PlannerConfig],
+) -> Vec<(ReplanOutcome, Vec<u16>)> {
+    let (states, visits, last) = inputs(m, current, s0, etd);
     let at = Rendezvous {
         plan: current,
         s0,
@@ -387,11 +400,7 @@ fn a_replan_whose_rest_meets_the_rendezvous_starts_every_chain_from_it() {
     // plan's paths end at step 1: at the rendezvous no pair is in the
     // mission (SPEC 9), so the rest meets them, and a replan from it must
     // not be refused: its chains start from it and keep them met.
-    let mut b = MissionBuilder::new(16, 16, 200.0);
-    b.energy.budget = 600.0;
-    b.cooperation = UseCase::BaselineC.cooperation();
-    b.uav_at(0, 0).unwrap().uav_at(15, 15).unwrap();
-    let m = build(&b).unwrap();
+    let m = two_fixed(15, 15);
     let mut chain = Box::new(Chain::new());
     assert!(chain.check_rendezvous(&m).is_err());
     let cell = |x: u16, y: u16| y * 16 + x;
@@ -412,11 +421,7 @@ fn a_replan_whose_rendezvous_cannot_be_met_returns_the_best_it_finds() {
     // 5 steps). A replan in flight cannot refuse to replan: every chain
     // starts from the rest, and the result is never below it by score
     // (SPEC 11a), whatever the budget.
-    let mut b = MissionBuilder::new(16, 16, 200.0);
-    b.energy.budget = 600.0;
-    b.cooperation = UseCase::BaselineC.cooperation();
-    b.uav_at(0, 0).unwrap().uav_at(15, 15).unwrap();
-    let m = build(&b).unwrap();
+    let m = two_fixed(15, 15);
     let cell = |x: u16, y: u16| y * 16 + x;
     let a: Vec<u16> = (0..7).map(|x| cell(x, 0)).collect();
     let z: Vec<u16> = (0..7).map(|x| cell(15 - x, 15)).collect();
@@ -427,16 +432,7 @@ fn a_replan_whose_rendezvous_cannot_be_met_returns_the_best_it_finds() {
         before.missed_rendezvous > 0,
         "the current plan misses step 5"
     );
-    let states: Vec<_> = (0..2)
-        .map(|u| state_at(&m, &current, u, 1).unwrap())
-        .collect();
-    let mut visits = vec![0u16; m.grid().len()];
-    for p in current.paths.iter() {
-        for &c in &p[..=1] {
-            visits[c as usize] += 1;
-        }
-    }
-    let last = vec![LastExchange::default(); m.agents().len()];
+    let (states, visits, last) = inputs(&m, &current, 1, 0);
     let at = Rendezvous {
         plan: &current,
         s0: 1,

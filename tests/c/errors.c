@@ -632,11 +632,10 @@ static void capacity_texts(void) {
     snprintf(want, sizeof want, "nart_set_plan: n_paths = %d paths: at most %d supported (NART_MAX_AGENTS)",
              NART_MAX_AGENTS + 1, NART_MAX_AGENTS);
     CHECK(last_error_is(p, want));
-    EXPECT(nart_planner_set_poc_map(p, values, NART_MAX_CELLS + 1, 0.5f), NART_CAPACITY_EXCEEDED);
-    snprintf(want, sizeof want,
-             "nart_planner_set_poc_map: n = %d values: at most %d supported (NART_MAX_CELLS)",
-             NART_MAX_CELLS + 1, NART_MAX_CELLS);
-    CHECK(last_error_is(p, want));
+    /* A POC map's count is checked against the grid first, as the valid mask's. */
+    EXPECT(nart_planner_set_poc_map(p, values, NART_MAX_CELLS + 1, 0.5f), NART_INVALID_ARGUMENT);
+    snprintf(want, sizeof want, "a per-cell table has %d values", NART_MAX_CELLS + 1);
+    CHECK(last_error_has(p, want));
     EXPECT(nart_planner_set_poc_gaussians(p, g, NART_MAX_GAUSSIANS + 1, 0.5f), NART_CAPACITY_EXCEEDED);
     snprintf(want, sizeof want,
              "nart_planner_set_poc_gaussians: n = %d components: at most %d supported (NART_MAX_GAUSSIANS)",

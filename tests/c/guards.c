@@ -461,7 +461,7 @@ static void huge_lengths(void) {
 
     /* Settings. */
     EXPECT(nart_planner_set_valid_mask(p, mask, SIZE_MAX), NART_INVALID_ARGUMENT);
-    EXPECT(nart_planner_set_poc_map(p, values, SIZE_MAX, 0.5f), NART_CAPACITY_EXCEEDED);
+    EXPECT(nart_planner_set_poc_map(p, values, SIZE_MAX, 0.5f), NART_INVALID_ARGUMENT);
     EXPECT(nart_planner_set_poc_gaussians(p, g, SIZE_MAX, 0.5f), NART_CAPACITY_EXCEEDED);
     EXPECT(nart_planner_deinit(p), NART_OK);
 }
