@@ -28,6 +28,18 @@ impl std::fmt::Display for Count<'_> {
     }
 }
 
+/// A number for a message, as the user would write it: `{}` (`200`,
+/// `-9.25`), but in scientific notation (`1e300`, `1e-300`) when it is
+/// very large or very small, where `{}` would print hundreds of digits.
+pub fn shown(x: f64) -> String {
+    let a = x.abs();
+    if x.is_finite() && x != 0.0 && !(1e-5..1e15).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// An `f32` as a JSON number with its shortest decimal form (`0.648`, not
 /// `0.6480000019073486`); NaN and infinities become `null`.
 pub fn num(x: f32) -> Value {
@@ -80,5 +92,19 @@ mod tests {
         assert_eq!(num(0.648).to_string(), "0.648");
         assert_eq!(num(f32::NAN), Value::Null);
         assert_eq!(num(2.0).to_string(), "2.0");
+    }
+
+    #[test]
+    fn huge_and_tiny_numbers_are_shown_in_scientific_notation() {
+        assert_eq!(shown(1e300), "1e300");
+        assert_eq!(shown(-1e300), "-1e300");
+        assert_eq!(shown(1e-300), "1e-300");
+        assert_eq!(shown(2.5e15), "2.5e15");
+        assert_eq!(shown(99999.0), "99999");
+        assert_eq!(shown(-9.25), "-9.25");
+        assert_eq!(shown(0.0), "0");
+        assert_eq!(shown(0.001), "0.001");
+        assert_eq!(shown(f64::NAN), "NaN");
+        assert_eq!(shown(f64::INFINITY), "inf");
     }
 }

@@ -305,13 +305,14 @@ fn clear_errors() {
         .assert()
         .failure()
         .stderr(predicates::str::contains("LAT,LON"));
-    // Speeds below 0.1 m/s (1e-30 would be written as 0.000000) or above 1000 m/s.
-    for (opt, v) in [
-        ("--cruise-speed", "1e-30"),
-        ("--cruise-speed", "0.099"),
-        ("--cruise-speed", "1001"),
-        ("--cruise-speed", "nan"),
-        ("--max-speed", "0.05"),
+    // Speeds below 0.1 m/s (1e-30 would be written as 0.000000) or above
+    // 1000 m/s, each named as given (a tiny one in scientific notation).
+    for (opt, v, shown) in [
+        ("--cruise-speed", "1e-30", "1e-30"),
+        ("--cruise-speed", "0.099", "0.099"),
+        ("--cruise-speed", "1001", "1001"),
+        ("--cruise-speed", "nan", "NaN"),
+        ("--max-speed", "0.05", "0.05"),
     ] {
         let mut c = nartplan();
         base(&mut c);
@@ -323,10 +324,7 @@ fn clear_errors() {
         c.args([opt, v])
             .assert()
             .failure()
-            .stderr(predicates::str::contains(format!(
-                "{opt} {}",
-                v.parse::<f64>().unwrap()
-            )))
+            .stderr(predicates::str::contains(format!("{opt} {shown}:")))
             .stderr(predicates::str::contains("[0.1, 1000]"));
         assert!(!dir.path().join("speeds").exists());
     }

@@ -725,7 +725,7 @@ fn bad_inputs_are_named_and_nothing_is_written() {
         // A footprint of 2 * 1e9 * tan(30 deg) = 1.15e9 m: past the 1e6 m a cell may have.
         (
             vec![s(&area), "--footprint", "1e9,60,0"],
-            vec!["--footprint", "(0, 1000000]"],
+            vec!["--footprint", "[0.01, 1000000]"],
         ),
     ];
     for (args, needles) in cases {
@@ -1061,4 +1061,60 @@ fn the_total_is_written_as_given() {
     assert_eq!(t["poc"]["kind"].as_str(), Some("uniform"));
     let text = std::fs::read_to_string(out).unwrap();
     assert!(text.contains("\ntotal = 0.8\n"), "{text}");
+}
+
+/// Runs `nartplan args` expecting a failure (an exit code, no panic) and
+/// returns its standard error.
+#[track_caller]
+fn fails(args: &[&str]) -> String {
+    let o = run(args);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!o.status.success(), "{args:?} succeeded");
+    // An exit code (1, or clap's 2 for a bad option value), not a signal.
+    assert!(o.status.code().is_some(), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    err
+}
+
+/// Audit #15: a value far out of range is shown as given, in scientific
+/// notation when huge or tiny, never as hundreds of digits or as its f32 (0).
+#[test]
+fn huge_and_tiny_values_are_shown_readably() {
+    let dir = scratch_dir("huge");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let out = dir.join("never.toml");
+    let short = |e: &str| assert!(e.len() < 400, "{} bytes: {e}", e.len());
+    let e = fails(&["grid", s(&area), "--cell", "1e-300", "-o", s(&out)]);
+    assert!(e.contains("1e-300") && e.contains("[0.01, 1000000]"), "{e}");
+    assert!(!e.contains(" 0 m"), "{e}");
+    // A footprint whose side is far below the core's 0.01 m.
+    let e = fails(&["grid", s(&area), "--footprint", "1e-10,60,0", "-o", s(&out)]);
+    assert!(e.contains("e-10 m of --footprint"), "{e}");
+    let e = fails(&["grid", s(&area), "--cell", "200", "--rotation", "1e300"]);
+    assert!(e.contains("--rotation 1e300 must be in -360..360"), "{e}");
+    short(&e);
+    let far = polygon_file(
+        &dir,
+        "far.geojson",
+        &[&[(0.0, 0.0), (1e300, 0.0), (0.0, 1.0), (0.0, 0.0)]],
+    );
+    let e = fails(&["grid", s(&far), "--cell", "200", "-o", s(&out)]);
+    assert!(e.contains("longitude 1e300 is outside -180..180"), "{e}");
+    short(&e);
+    let e = fails(&[
+        "export",
+        s(&root().join("examples/env-a.toml")),
+        s(&root().join("examples/env-a.plan.json")),
+        "--origin",
+        "38.7,-9.1",
+        "--base-alt",
+        "1e300",
+        "--format",
+        "wpl",
+        "-o",
+        s(&dir.join("x")),
+    ]);
+    assert!(e.contains("--base-alt 1e300 m is outside"), "{e}");
+    short(&e);
+    assert!(!out.exists());
 }

@@ -318,6 +318,21 @@ fn json_keys_threads_and_exact_merge() {
     assert!(String::from_utf8_lossy(&e.stderr).contains("3/3"));
     let e = run(&["simulate", "merge", &files[0], &files[0], &files[1]]);
     assert!(String::from_utf8_lossy(&e.stderr).contains("also"));
+    // A "shard" present but past the limit is named as such (not as missing).
+    let mut huge: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&files[2]).unwrap()).unwrap();
+    huge["shard"] = serde_json::json!("1/18446744073709551615");
+    let f = scratch("huge-shard.json");
+    std::fs::write(&f, huge.to_string()).unwrap();
+    let e = run(&["simulate", "merge", f.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert!(
+        !e.status.success()
+            && err.contains("\"shard\"")
+            && err.contains("more than 4294967295")
+            && !err.contains("no \"shard\""),
+        "{err}"
+    );
     // A shard whose histogram holds a step past the run's is refused, naming
     // the histogram and the run's length (the header's "steps").
     let mut forged: serde_json::Value =
@@ -399,6 +414,15 @@ fn bad_inputs_are_named() {
     assert!(err(&["simulate", m, p, "--policy", "replan", "--budget", "0"]).contains("--budget"));
     assert!(err(&["simulate", m, p, "--lose", "3@4"]).contains("--lose 3@4"));
     assert!(err(&["simulate", m, p, "--lose", "x"]).contains("UAV@STEP"));
+    // Audit #15: a step or a shard count too large for its counter names
+    // the limit: 2^16 - 1 = 65535 steps, 2^32 - 1 = 4294967295 shards.
+    let e = err(&["simulate", m, p, "--lose", "1@65536"]);
+    assert!(e.contains("step 65536 is more than 65535"), "{e}");
+    let e = err(&["simulate", m, p, "--shard", "1/4294967296"]);
+    assert!(e.contains("4294967296 is more than 4294967295"), "{e}");
+    let e = err(&["simulate", m, p, "--shard", "4294967296/1"]);
+    assert!(e.contains("4294967296 is more than 4294967295"), "{e}");
+    assert!(err(&["simulate", m, p, "--shard", "3/2"]).contains("1 <= K <= N"));
     assert!(err(&["simulate", m, p, "--shadowing-sigma=-1"]).contains("standard deviation"));
     assert!(err(&["simulate", m, p, "--plot", "a.png"]).contains("only SVG"));
     // Options that would be ignored are errors naming them.

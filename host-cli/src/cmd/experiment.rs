@@ -86,11 +86,28 @@ impl Shard {
     }
 }
 
-fn parse_shard(s: &str) -> Result<Shard, String> {
+/// Whether `t` is a whole number (decimal digits, no sign), however large.
+pub fn is_whole(t: &str) -> bool {
+    !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit())
+}
+
+/// Parses `--shard K/N` (of `experiment` and `simulate`): `1 <= K <= N`,
+/// both below 2^32; each error names the rule broken.
+pub fn parse_shard(s: &str) -> Result<Shard, String> {
     let bad = || format!("\"{s}\" is not K/N with 1 <= K <= N (e.g. 2/4)");
     let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let k: u32 = k.trim().parse().map_err(|_| bad())?;
-    let n: u32 = n.trim().parse().map_err(|_| bad())?;
+    let (k, n) = (k.trim(), n.trim());
+    let big = |t: &str| {
+        format!(
+            "\"{s}\": {t} is more than {}, the largest K and N (N < 2^32)",
+            u32::MAX
+        )
+    };
+    let parse = |t: &str| -> Result<u32, String> {
+        t.parse()
+            .map_err(|_| if is_whole(t) { big(t) } else { bad() })
+    };
+    let (k, n) = (parse(k)?, parse(n)?);
     if n == 0 || k == 0 || k > n {
         return Err(bad());
     }

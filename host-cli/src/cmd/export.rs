@@ -47,7 +47,7 @@ use serde_json::{json, Value};
 use crate::mission_file::load_mission;
 use crate::output::{check_distinct, check_target, is_stdout, write_output};
 use crate::plan_file::{agent_names, load_plan};
-use crate::report::emit;
+use crate::report::{emit, shown};
 
 /// `MAV_CMD_NAV_WAYPOINT`.
 pub const MAV_CMD_NAV_WAYPOINT: u16 = 16;
@@ -117,14 +117,21 @@ pub fn parse_origin(s: &str) -> Result<Origin, String> {
         0.0
     };
     if !(-90.0..=90.0).contains(&lat) {
-        return Err(format!("latitude {lat} is outside -90..90 degrees"));
+        return Err(format!(
+            "latitude {} is outside -90..90 degrees",
+            shown(lat)
+        ));
     }
     if !(-180.0..=180.0).contains(&lon) {
-        return Err(format!("longitude {lon} is outside -180..180 degrees"));
+        return Err(format!(
+            "longitude {} is outside -180..180 degrees",
+            shown(lon)
+        ));
     }
     if !(HOME_ALT_MIN_M..=HOME_ALT_MAX_M).contains(&alt) {
         return Err(format!(
-            "home altitude {alt} m is outside {HOME_ALT_MIN_M}..{HOME_ALT_MAX_M} m above mean sea level"
+            "home altitude {} m is outside {HOME_ALT_MIN_M}..{HOME_ALT_MAX_M} m above mean sea level",
+            shown(alt)
         ));
     }
     Ok(Origin { lat, lon, alt })
@@ -471,7 +478,10 @@ pub fn check_altitudes(
     base_alt: f64,
 ) -> Result<()> {
     if !(REL_ALT_MIN_M..=REL_ALT_MAX_M).contains(&base_alt) {
-        bail!("--base-alt {base_alt} m is outside {REL_ALT_MIN_M}..{REL_ALT_MAX_M} m above home");
+        bail!(
+            "--base-alt {} m is outside {REL_ALT_MIN_M}..{REL_ALT_MAX_M} m above home",
+            shown(base_alt)
+        );
     }
     for (name, wps) in all {
         for w in wps {
@@ -479,16 +489,16 @@ pub fn check_altitudes(
                 bail!(
                     "{name} would fly at {} m above home (--base-alt plus its altitude level), \
                      outside {REL_ALT_MIN_M}..{REL_ALT_MAX_M} m",
-                    w.alt
+                    shown(w.alt)
                 );
             }
             if origin.alt + w.alt < HOME_ALT_MIN_M {
                 bail!(
                     "{name} would fly at {} m above mean sea level (home {} m, {} m above home), \
                      below {HOME_ALT_MIN_M} m",
-                    origin.alt + w.alt,
-                    origin.alt,
-                    w.alt
+                    shown(origin.alt + w.alt),
+                    shown(origin.alt),
+                    shown(w.alt)
                 );
             }
         }
@@ -615,7 +625,10 @@ pub const MAX_SPEED_M_S: f64 = 1000.0;
 
 fn check_speed(what: &str, v: f64) -> Result<()> {
     if !(v.is_finite() && (MIN_SPEED_M_S..=MAX_SPEED_M_S).contains(&v)) {
-        bail!("{what} {v}: a speed is a number of m/s in [{MIN_SPEED_M_S}, {MAX_SPEED_M_S}]");
+        bail!(
+            "{what} {}: a speed is a number of m/s in [{MIN_SPEED_M_S}, {MAX_SPEED_M_S}]",
+            shown(v)
+        );
     }
     Ok(())
 }

@@ -26,7 +26,7 @@ use crate::map::poc::load_points;
 use crate::map::raster::{rasterise, Raster};
 use crate::mission_file::parse_mission;
 use crate::output::{check_target, write_output};
-use crate::report::emit;
+use crate::report::{emit, shown};
 
 /// A camera footprint: flying height, horizontal field of view, overlap.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,15 +80,25 @@ pub fn parse_footprint(s: &str) -> Result<Footprint, String> {
 
 fn parse_cell(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 && v <= MAX_CELL_M => Ok(v),
+        Ok(v) if cell_side_ok(v) => Ok(v),
         _ => Err(format!(
-            "a cell side is a number of metres in (0, 1e6], got \"{s}\""
+            "a cell side is a number of metres in [{}, {}], got \"{s}\"",
+            MIN_CELL_M,
+            shown(MAX_CELL_M)
         )),
     }
 }
 
 /// Largest cell side, metres (`--cell`, and the side a `--footprint` gives).
 pub const MAX_CELL_M: f64 = 1.0e6;
+/// Smallest cell side, metres: the core's ([`nartplan_core::grid::CELL_M_MIN`]).
+pub const MIN_CELL_M: f32 = nartplan_core::grid::CELL_M_MIN;
+
+/// Whether `v` metres is a cell side `grid` takes: within
+/// [`MIN_CELL_M`]..[`MAX_CELL_M`] as the mission file's `f32` holds it.
+fn cell_side_ok(v: f64) -> bool {
+    v.is_finite() && v <= MAX_CELL_M && (v as f32) >= MIN_CELL_M
+}
 
 /// `--total`: a probability, finite, in (0, 1] (a POC of total 0 holds no
 /// target, which the core refuses).
@@ -201,25 +211,31 @@ pub fn run(args: &GridArgs) -> Result<()> {
         (None, Some(fp)) => fp.cell_m(),
         (None, None) => bail!("give --cell M or --footprint ALT_M,HFOV_DEG,OVERLAP_PCT"),
     };
-    // The mission holds cell_m as f32: rasterise with the value it will read.
-    let cell_m = cell_m as f32 as f64;
-    if !(cell_m.is_finite() && cell_m > 0.0 && cell_m <= MAX_CELL_M) {
+    // The value given is named (not its f32, which may be 0).
+    if !cell_side_ok(cell_m) {
         bail!(
-            "the cell side {cell_m} m{} is not a number of metres in (0, {MAX_CELL_M}]",
+            "the cell side {} m{} is not a number of metres in [{MIN_CELL_M}, {}]",
+            shown(cell_m),
             if args.cell.is_none() {
                 " of --footprint"
             } else {
                 ""
-            }
+            },
+            shown(MAX_CELL_M)
         );
     }
+    // The mission holds cell_m as f32: rasterise with the value it will read.
+    let cell_m = cell_m as f32 as f64;
     if !args.rotation.is_finite() || !(-360.0..=360.0).contains(&args.rotation) {
-        bail!("--rotation {} must be in -360..360 degrees", args.rotation);
+        bail!(
+            "--rotation {} must be in -360..360 degrees",
+            shown(args.rotation)
+        );
     }
     if !args.home_alt.is_finite() || args.home_alt.abs() > nartplan_core::geo::MAX_HOME_ALT_M {
         bail!(
             "--home-alt {} must be a number of metres within {}",
-            args.home_alt,
+            shown(args.home_alt),
             nartplan_core::geo::MAX_HOME_ALT_M
         );
     }

@@ -17,7 +17,7 @@ use nartplan_core::plan::{default_chains, PlannerConfig, Schedule};
 use nartplan_core::Plan;
 use serde_json::{json, Map, Value};
 
-use crate::cmd::experiment::Shard;
+use crate::cmd::experiment::{is_whole, parse_shard, Shard};
 use crate::mission_file::{load_mission, LoadedMission};
 use crate::plan_file::load_plan;
 use crate::report::{emit, Count};
@@ -57,21 +57,20 @@ pub struct Loss {
 fn parse_loss(s: &str) -> Result<Loss, String> {
     let bad = || format!("\"{s}\" is not UAV@STEP (e.g. 1@30: UAV 1 lost from step 30 on)");
     let (u, st) = s.split_once('@').ok_or_else(bad)?;
-    Ok(Loss {
-        uav: u.trim().parse().map_err(|_| bad())?,
-        step: st.trim().parse().map_err(|_| bad())?,
-    })
-}
-
-fn parse_shard(s: &str) -> Result<Shard, String> {
-    let bad = || format!("\"{s}\" is not K/N with 1 <= K <= N (e.g. 2/4)");
-    let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let k: u32 = k.trim().parse().map_err(|_| bad())?;
-    let n: u32 = n.trim().parse().map_err(|_| bad())?;
-    if n == 0 || k == 0 || k > n {
-        return Err(bad());
-    }
-    Ok(Shard { k, n })
+    let (u, st) = (u.trim(), st.trim());
+    let uav = u.parse().map_err(|_| bad())?;
+    let step = st.parse().map_err(|_| {
+        if is_whole(st) {
+            // UAV@STEP, with a step past the largest a step counter holds.
+            format!(
+                "\"{s}\": step {st} is more than {}, the largest STEP",
+                u16::MAX
+            )
+        } else {
+            bad()
+        }
+    })?;
+    Ok(Loss { uav, step })
 }
 
 fn parse_sigma(s: &str) -> Result<f64, String> {
@@ -701,11 +700,13 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
         let label = path.display().to_string();
         let v = read_json(path)?;
         let h = Header::from_json(&v).with_context(|| label.clone())?;
-        let shard = v
-            .get("shard")
-            .and_then(Value::as_str)
-            .and_then(|s| parse_shard(s).ok())
-            .ok_or_else(|| anyhow!("{label}: no \"shard\": not a `simulate --shard K/N` output"))?;
+        let shard = match v.get("shard") {
+            None => bail!("{label}: no \"shard\": not a `simulate --shard K/N` output"),
+            Some(Value::String(s)) => {
+                parse_shard(s).map_err(|e| anyhow!("{label}: \"shard\" {e}"))?
+            }
+            Some(other) => bail!("{label}: \"shard\" is {other}, not a \"K/N\" string"),
+        };
         let t = Tally::from_histograms_json(
             v.get("histograms")
                 .ok_or_else(|| anyhow!("{label}: no \"histograms\""))?,

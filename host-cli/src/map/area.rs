@@ -30,6 +30,8 @@ use geographiclib_rs::{DirectGeodesic, Geodesic};
 use geojson::{GeoJson, Geometry, Value as GeoValue};
 use serde_json::Value;
 
+use crate::report::shown;
+
 /// Vertices of the polygon that stands for a geofence circle.
 pub const CIRCLE_VERTICES: usize = 72;
 
@@ -154,10 +156,13 @@ fn lonlat(p: &[f64], what: &str) -> Result<Coord<f64>> {
 /// A checked coordinate from latitude and longitude in degrees.
 fn checked(lat: f64, lon: f64, what: &str) -> Result<Coord<f64>> {
     if !lat.is_finite() || !(-90.0..=90.0).contains(&lat) {
-        bail!("{what}: latitude {lat} is outside -90..90 degrees");
+        bail!("{what}: latitude {} is outside -90..90 degrees", shown(lat));
     }
     if !lon.is_finite() || !(-180.0..=180.0).contains(&lon) {
-        bail!("{what}: longitude {lon} is outside -180..180 degrees");
+        bail!(
+            "{what}: longitude {} is outside -180..180 degrees",
+            shown(lon)
+        );
     }
     Ok(Coord { x: lon, y: lat })
 }
@@ -251,7 +256,10 @@ fn circle_polygon(c: &Value, around: bool, what: &str) -> Result<Polygon<f64>> {
         .and_then(Value::as_f64)
         .ok_or_else(|| anyhow!("{what}: `radius` must be a number of metres"))?;
     if !(radius.is_finite() && radius > 0.0 && radius <= MAX_CIRCLE_RADIUS_M) {
-        bail!("{what}: radius {radius} m must be above 0 and at most {MAX_CIRCLE_RADIUS_M} m");
+        bail!(
+            "{what}: radius {} m must be above 0 and at most {MAX_CIRCLE_RADIUS_M} m",
+            shown(radius)
+        );
     }
     // A meridian degree is 110.57 to 111.69 km: 110 km is a bound from below.
     if centre.y.abs() + radius / 110_000.0 >= 90.0 {

@@ -15,6 +15,7 @@ use nartplan_core::geo::GeoFrame;
 use nartplan_core::poc::Gaussian;
 
 use super::area::read_text;
+use crate::report::shown;
 
 /// One Gaussian in metres of the grid.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -68,7 +69,11 @@ pub fn load_points(path: &Path, frame: &GeoFrame) -> Result<Vec<PointSource>> {
         };
         let (lon, lat) = (p[0], p[1]);
         if !(-90.0..=90.0).contains(&lat) || !(-180.0..=180.0).contains(&lon) {
-            bail!("{what}: [{lon}, {lat}] is not a longitude, latitude in degrees");
+            bail!(
+                "{what}: [{}, {}] is not a longitude, latitude in degrees",
+                shown(lon),
+                shown(lat)
+            );
         }
         let prop = |k: &str| f.properties.as_ref().and_then(|m| m.get(k));
         let num = |k: &str| -> Result<Option<f64>> {
@@ -83,11 +88,14 @@ pub fn load_points(path: &Path, frame: &GeoFrame) -> Result<Vec<PointSource>> {
         let sigma_m = num("sigma_m")?
             .ok_or_else(|| anyhow!("{what}: property `sigma_m` (metres) is required"))?;
         if !(sigma_m.is_finite() && sigma_m > 0.0) {
-            bail!("{what}: sigma_m = {sigma_m} must be a positive number of metres");
+            bail!(
+                "{what}: sigma_m = {} must be a positive number of metres",
+                shown(sigma_m)
+            );
         }
         let weight = num("weight")?.unwrap_or(1.0);
         if !(weight.is_finite() && weight >= 0.0) {
-            bail!("{what}: weight = {weight} must be a number >= 0");
+            bail!("{what}: weight = {} must be a number >= 0", shown(weight));
         }
         let (x_m, y_m) = frame.latlon_to_grid(lat, lon);
         out.push(PointSource {

@@ -20,6 +20,7 @@ use geo::{BoundingRect, Centroid, Contains, Coord, Intersects, MapCoords, MultiP
 use nartplan_core::geo::GeoFrame;
 
 use super::area::NamedPolygon;
+use crate::report::shown;
 
 /// A rasterised area.
 #[derive(Clone, Debug)]
@@ -114,8 +115,11 @@ pub fn rasterise(
             side *= 1.001;
         }
         bail!(
-            "the area's bounding box is {w_m:.0} m x {h_m:.0} m: cells of {cell_m} m make a {w:.0} x {h:.0} grid of {:.0} cells, more than the capacity of {max_cells} cells (use a cell side of at least {:.1} m)",
-            w * h,
+            "the area's bounding box is {w_m:.0} m x {h_m:.0} m: cells of {} m make a {} x {} grid of {} cells, more than the capacity of {max_cells} cells (use a cell side of at least {:.1} m)",
+            shown(cell_m),
+            shown(w),
+            shown(h),
+            shown(w * h),
             (side * 10.0).ceil() / 10.0
         );
     }
