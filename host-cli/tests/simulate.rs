@@ -497,3 +497,116 @@ fn help_gives_the_formats_usage() {
     assert!(out.contains("nartplan simulate merge <files...>"));
     assert!(ok(run(&["--help"])).contains("simulate"));
 }
+
+/// Runs `simulate` with `args` and 10^10 trials (hours of flying) and
+/// returns its standard error once it has failed. The failure must come
+/// before any trial: a run still going after 60 s fails the test.
+fn fails_before_flying(args: &[&str]) -> String {
+    use std::io::Read as _;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_nartplan"))
+        .arg("simulate")
+        .args(args)
+        .args(["--trials", "10000000000", "--threads", "1", "--quiet"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let (mut out, mut err) = (String::new(), String::new());
+            child
+                .stdout
+                .take()
+                .unwrap()
+                .read_to_string(&mut out)
+                .unwrap();
+            child
+                .stderr
+                .take()
+                .unwrap()
+                .read_to_string(&mut err)
+                .unwrap();
+            assert!(!status.success(), "{args:?} succeeded");
+            assert_eq!(status.code(), Some(1), "{args:?}: {err}");
+            assert!(out.is_empty(), "{args:?} printed {out}");
+            return err;
+        }
+        if t0.elapsed() > std::time::Duration::from_secs(60) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{args:?}: still flying after 60 s: the check waits for the trials");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+}
+
+/// Audit #5: the `--plot` target gets every output check and every
+/// `--compare` file is read and checked before the first trial flies, so
+/// a bad one never throws a run away.
+#[test]
+fn plot_and_compare_files_are_checked_before_any_trial() {
+    let (m, p) = small_files();
+    let (m, p) = (m.to_str().unwrap(), p.to_str().unwrap());
+    let dir = tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap();
+    let at = |name: &str| dir.path().join(name);
+    let sp = |p: &Path| p.to_str().unwrap().to_string();
+
+    // A directory that does not exist.
+    let nodir = sp(&at("nodir/c.svg"));
+    let e = fails_before_flying(&[m, p, "--plot", &nodir]);
+    assert!(e.contains("nodir is not a directory"), "{e}");
+    // A read-only file: refused and left as it was.
+    let ro = at("ro.svg");
+    std::fs::write(&ro, "old").unwrap();
+    std::fs::set_permissions(&ro, std::os::unix::fs::PermissionsExt::from_mode(0o444)).unwrap();
+    let e = fails_before_flying(&[m, p, "--plot", &sp(&ro)]);
+    assert!(e.contains("read-only (mode 0444)"), "{e}");
+    assert_eq!(std::fs::read_to_string(&ro).unwrap(), "old");
+    // A directory, a device and an input, each under an .svg name.
+    let d = at("d.svg");
+    std::fs::create_dir(&d).unwrap();
+    let e = fails_before_flying(&[m, p, "--plot", &sp(&d)]);
+    assert!(e.contains("it is a directory"), "{e}");
+    let dev = at("dev.svg");
+    std::os::unix::fs::symlink("/dev/null", &dev).unwrap();
+    let e = fails_before_flying(&[m, p, "--plot", &sp(&dev)]);
+    assert!(e.contains("character device"), "{e}");
+    let link = at("plan-link.svg");
+    std::os::unix::fs::symlink(p, &link).unwrap();
+    let e = fails_before_flying(&[m, p, "--plot", &sp(&link)]);
+    assert!(e.contains("same file as the input"), "{e}");
+    // A --compare file is an input too.
+    let result = at("result.svg");
+    std::fs::write(&result, "{}").unwrap();
+    let e = fails_before_flying(&[m, p, "--plot", &sp(&result), "--compare", &sp(&result)]);
+    assert!(e.contains("same file as the input"), "{e}");
+    assert_eq!(std::fs::read_to_string(&result).unwrap(), "{}");
+
+    // --compare files: missing, not a result, a result whose histogram
+    // holds a step past its own run's steps.
+    let svg = sp(&at("c.svg"));
+    let e = fails_before_flying(&[m, p, "--plot", &svg, "--compare", &sp(&at("none.json"))]);
+    assert!(e.contains("none.json") && e.contains("cannot read"), "{e}");
+    let e = fails_before_flying(&[m, p, "--plot", &svg, "--compare", p]);
+    assert!(e.contains("not a `simulate --json` output"), "{e}");
+    let mut v: Value = serde_json::from_str(&ok(run(&[
+        "simulate", m, p, "--trials", "20", "--json", "--quiet",
+    ])))
+    .unwrap();
+    let steps = v["steps"].as_u64().unwrap();
+    // The last bin moved to the run's length, its count kept.
+    let det = &mut v["histograms"]["detection_step"];
+    let last = det.as_array().unwrap().len() - 1;
+    det[last][0] = serde_json::json!(steps);
+    let forged = at("forged.json");
+    std::fs::write(&forged, v.to_string()).unwrap();
+    let e = fails_before_flying(&[m, p, "--plot", &svg, "--compare", &sp(&forged)]);
+    assert!(
+        e.contains("forged.json")
+            && e.contains("detection_step")
+            && e.contains(&format!("past the run's {steps} steps")),
+        "{e}"
+    );
+    assert!(!at("c.svg").exists());
+}

@@ -19,6 +19,7 @@ use serde_json::{json, Map, Value};
 
 use crate::cmd::experiment::{is_whole, parse_shard, Shard};
 use crate::mission_file::{load_mission, LoadedMission};
+use crate::output::check_target;
 use crate::plan_file::load_plan;
 use crate::report::{emit, Count};
 use crate::search::{checked_config, threads_or_default};
@@ -540,13 +541,15 @@ pub fn fly(
     Ok(total.into_inner().unwrap_or_else(|e| e.into_inner()))
 }
 
-/// The curves of a JSON result read back (for `--compare`).
+/// The curves of a JSON result read back (for `--compare`), its histograms
+/// checked against its own run's steps (as `simulate merge` checks them).
 fn curves_of(v: &Value, label: String) -> Result<Curves> {
     let h = Header::from_json(v)?;
     let t = Tally::from_histograms_json(
         v.get("histograms")
             .ok_or_else(|| anyhow!("no \"histograms\": not a `simulate --json` output"))?,
     )?;
+    t.check_steps(h.steps)?;
     let (detected, reported) = t.curves(h.steps as usize);
     Ok(Curves {
         label,
@@ -590,10 +593,25 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             "note: --budget is the candidates of each replan: unused with --policy static, which never replans"
         );
     }
+    // Every input: the plot is never written over one of them.
+    let mut inputs: Vec<&Path> = vec![mission.as_path(), plan_path.as_path()];
+    inputs.extend(args.compare.iter().map(PathBuf::as_path));
     if let Some(p) = &args.plot {
+        // The plot target is checked before any trial flies (as `plan -o`
+        // and `eval --series` are), so a bad target never throws a run away.
         check_svg_path(p)?;
+        check_target(p, &inputs)?;
     }
     let (lm, plan) = load_inputs(mission, plan_path)?;
+    // The `--compare` runs are read and checked before any trial flies too.
+    let compared = args
+        .compare
+        .iter()
+        .map(|c| {
+            let v = read_json(c)?;
+            curves_of(&v, file_label(c)).with_context(|| c.display().to_string())
+        })
+        .collect::<Result<Vec<Curves>>>()?;
     let m = &*lm.mission;
     let n_uavs = m.n_uavs();
     for l in &args.lose {
@@ -661,10 +679,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             detected,
             reported,
         }];
-        for c in &args.compare {
-            let v = read_json(c)?;
-            runs.push(curves_of(&v, file_label(c)).with_context(|| c.display().to_string())?);
-        }
+        runs.extend(compared);
         let title = format!(
             "{}, shadowing {} dB, lost: {}: detected (solid) and reported (dashed) by each step",
             Count(args.trials, "trial"),
@@ -675,13 +690,6 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 header.lose.join(", ")
             }
         );
-        let mut inputs: Vec<&Path> = args
-            .mission
-            .iter()
-            .chain(&args.plan)
-            .map(PathBuf::as_path)
-            .collect();
-        inputs.extend(args.compare.iter().map(PathBuf::as_path));
         write_file(path, &curves_svg(&title, &runs)?, &inputs)?;
     }
     if args.json || args.shard.is_some() {
