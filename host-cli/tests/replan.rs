@@ -261,6 +261,15 @@ fn bad_inputs_name_the_problem_and_write_nothing() {
             vec!["--at", "30", "--poc", small.to_str().unwrap()],
             "15 x 16",
         ),
+        // Audit #13: a UAV lost twice, in one flag or two.
+        (
+            vec!["--at", "30", "--lost", "1", "1"],
+            "--lost 1 1: UAV 1 is lost twice",
+        ),
+        (
+            vec!["--at", "30", "--lost", "0", "--lost", "2", "--lost", "0"],
+            "--lost 0 2 0: UAV 0 is lost twice",
+        ),
         (vec!["--at", "30", "--chains", "0"], "--chains"),
         (vec!["--at", "30", "--alpha", "1.5"], "--alpha"),
         (vec!["--at", "30", "--t-init=-1"], "--t-init"),

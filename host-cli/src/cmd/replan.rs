@@ -133,6 +133,15 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
             );
         }
     }
+    for (i, &u) in args.lost.iter().enumerate() {
+        if args.lost[..i].contains(&u) {
+            let given: Vec<String> = args.lost.iter().map(usize::to_string).collect();
+            bail!(
+                "--lost {}: UAV {u} is lost twice; give each lost UAV once",
+                given.join(" ")
+            );
+        }
+    }
     let s0 = args.at;
     // A UAV whose path ends before s0 has landed (SPEC 13: its lifetime is
     // its path's length): like a lost one it is not in the rest, its path unchanged.
