@@ -250,6 +250,9 @@ fn bad_inputs_name_the_problem_and_write_nothing() {
     let small = scratch("small.toml");
     let text = std::fs::read_to_string(example("env-a.toml")).unwrap();
     std::fs::write(&small, text.replace("width = 16", "width = 15")).unwrap();
+    let coarse = scratch("coarse.toml");
+    assert!(text.contains("cell_m = 200.0"));
+    std::fs::write(&coarse, text.replace("cell_m = 200.0", "cell_m = 100.0")).unwrap();
     for (extra, needle) in [
         (vec!["--at", "300"], "--at 300: no UAV is still flying"),
         (vec!["--at", "30", "--lost", "3"], "--lost 3"),
@@ -269,6 +272,11 @@ fn bad_inputs_name_the_problem_and_write_nothing() {
         (
             vec!["--at", "30", "--lost", "0", "--lost", "2", "--lost", "0"],
             "--lost 0 2 0: UAV 0 is lost twice",
+        ),
+        // Audit #14: the same width x height of 100 m cells is another area.
+        (
+            vec!["--at", "30", "--poc", coarse.to_str().unwrap()],
+            "its cells are 100 m, the mission's 200 m",
         ),
         (vec!["--at", "30", "--chains", "0"], "--chains"),
         (vec!["--at", "30", "--alpha", "1.5"], "--alpha"),
@@ -309,4 +317,60 @@ fn the_schedule_options_are_taken() {
     // levels: the smallest k with 8e-3 * 0.954^k < 2.11e-5, worked out
     // from the formula: ln(2.11e-5 / 8e-3) / ln(0.954) = 126.03, so 127.
     assert_eq!(s["levels"], 127);
+}
+
+/// Audit #14: when the mission and the `--poc` map both have a `[geo]`
+/// frame, the frames must be the same (the error names both); a map
+/// without one is taken on its grid alone.
+#[test]
+fn a_poc_map_elsewhere_on_earth_is_refused() {
+    let text = std::fs::read_to_string(example("env-a.toml")).unwrap();
+    let with_geo = |name: &str, lat: f64| {
+        let p = scratch(name);
+        std::fs::write(
+            &p,
+            format!(
+                "{text}\n[geo]\norigin = [{lat:?}, -9.1]\nrotation_deg = 0.0\nhome_alt_m = 50.0\n"
+            ),
+        )
+        .unwrap();
+        p
+    };
+    let mission = with_geo("geo-mission.toml", 38.7);
+    let there = with_geo("geo-there.toml", 38.8);
+    let same = with_geo("geo-same.toml", 38.7);
+    let plan = example("env-a.plan.json");
+    let out = scratch("geo-new.json");
+    let replan = |poc: &Path| {
+        let _ = std::fs::remove_file(&out);
+        run(&[
+            "replan",
+            mission.to_str().unwrap(),
+            plan.to_str().unwrap(),
+            "--at",
+            "30",
+            "--budget",
+            "200",
+            "--chains",
+            "1",
+            "--quiet",
+            "--poc",
+            poc.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
+    };
+    let o = replan(&there);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("[geo] frame is origin [38.8, -9.1], rotation_deg 0, home_alt_m 50")
+            && err.contains("the mission's origin [38.7, -9.1], rotation_deg 0, home_alt_m 50"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    ok(replan(&same));
+    assert!(out.exists());
+    // No frame in the map: only its grid is compared.
+    ok(replan(&example("env-a.toml")));
 }

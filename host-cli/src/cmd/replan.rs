@@ -93,6 +93,14 @@ fn objective_json(o: &Objective) -> Value {
     json!({ "J": num(o.j), "E": num(o.e), "penalty": num(o.penalty) })
 }
 
+/// A `[geo]` frame as the mission file writes it.
+fn frame_text(f: &nartplan_core::geo::GeoFrame) -> String {
+    format!(
+        "origin [{}, {}], rotation_deg {}, home_alt_m {}",
+        f.origin_lat_deg, f.origin_lon_deg, f.rotation_deg, f.home_alt_m
+    )
+}
+
 /// [`prepare`] with a chain of its own for the check of the rest's
 /// rendezvous, gone when it returns (a debug build keeps a `Chain` being
 /// boxed on the stack of the function that boxes it, 1.4 MiB; the chains
@@ -209,6 +217,23 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
                     m.grid().width(),
                     m.grid().height()
                 );
+            }
+            let (side, ours) = (g.cell_m(), m.grid().cell_m());
+            if side != ours {
+                bail!(
+                    "--poc {}: its cells are {side} m, the mission's {ours} m: not the same grid",
+                    path.display()
+                );
+            }
+            if let (Some(a), Some(b)) = (other.mission.geo(), m.geo()) {
+                if a != b {
+                    bail!(
+                        "--poc {}: its [geo] frame is {}, the mission's {}: not the same grid",
+                        path.display(),
+                        frame_text(&a),
+                        frame_text(&b)
+                    );
+                }
             }
             Some(
                 (0..g.len())
