@@ -1076,6 +1076,97 @@ fn fails(args: &[&str]) -> String {
     err
 }
 
+/// Audit #10: a home altitude outside export's -500..9,000 m is refused by
+/// `grid --home-alt` and, from a mission's `[geo] home_alt_m`, by `export`.
+#[test]
+fn home_altitudes_outside_exports_limits_are_refused() {
+    let dir = scratch_dir("home-alt");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    for alt in ["9000", "-500"] {
+        let (_, t) = grid(&[s(&area), "--cell", "200", "--home-alt", alt], &dir);
+        assert_eq!(
+            t["geo"]["home_alt_m"].as_float(),
+            Some(alt.parse::<f64>().unwrap())
+        );
+    }
+    let out = dir.join("never.toml");
+    for alt in ["9000.5", "-500.5", "99999", "1e300"] {
+        let e = fails(&[
+            "grid",
+            s(&area),
+            "--cell",
+            "200",
+            &format!("--home-alt={alt}"),
+            "-o",
+            s(&out),
+        ]);
+        assert!(
+            e.contains("--home-alt")
+                && e.contains(&format!("home altitude {alt} m is outside -500..9000 m")),
+            "{alt}: {e}"
+        );
+        assert!(!out.exists());
+    }
+
+    let mission = |name: &str, home: f64| {
+        write(
+            &dir,
+            name,
+            &format!(
+                "[grid]\nwidth = 4\nheight = 4\ncell_m = 200.0\n\
+                 [geo]\norigin = [38.7, -9.1]\nhome_alt_m = {home:?}\n\
+                 [[agent]]\nkind = \"uav\"\n"
+            ),
+        )
+    };
+    let p = write(
+        &dir,
+        "p.json",
+        r#"{"format": "nartplan-plan", "version": 1,
+            "agents": [{"name": "uav0", "kind": "uav", "cells": [[0, 0], [1, 0]]}]}"#,
+    );
+    for home in [99999.0, 9000.5, -500.5] {
+        let m = mission("high.toml", home);
+        let to = dir.join("high");
+        let e = fails(&["export", s(&m), s(&p), "--format", "wpl", "-o", s(&to)]);
+        assert!(
+            e.contains("high.toml")
+                && e.contains("[geo] home_alt_m")
+                && e.contains(&format!("home altitude {home} m is outside -500..9000 m")),
+            "{home}: {e}"
+        );
+        assert!(!to.exists(), "{home}: the output directory was made");
+        // --origin gives the home altitude: the frame's is not used.
+        let to = dir.join("origin");
+        ok(run(&[
+            "export",
+            s(&m),
+            s(&p),
+            "--format",
+            "wpl",
+            "--origin",
+            "38.7,-9.1,100",
+            "-o",
+            s(&to),
+        ]));
+    }
+    // At the limit: the home item (line 2) is at 9000 m above mean sea level.
+    let m = mission("top.toml", 9000.0);
+    let to = dir.join("top");
+    ok(run(&[
+        "export",
+        s(&m),
+        s(&p),
+        "--format",
+        "wpl",
+        "-o",
+        s(&to),
+    ]));
+    let wpl = std::fs::read_to_string(to.join("uav0.waypoints")).unwrap();
+    let home = wpl.lines().nth(1).unwrap();
+    assert_eq!(home.split('\t').nth(10), Some("9000.000"), "{home}");
+}
+
 /// Audit #15: a value far out of range is shown as given, in scientific
 /// notation when huge or tiny, never as hundreds of digits or as its f32 (0).
 #[test]

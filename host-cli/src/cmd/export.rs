@@ -128,13 +128,22 @@ pub fn parse_origin(s: &str) -> Result<Origin, String> {
             shown(lon)
         ));
     }
-    if !(HOME_ALT_MIN_M..=HOME_ALT_MAX_M).contains(&alt) {
+    check_home_alt(alt)?;
+    Ok(Origin { lat, lon, alt })
+}
+
+/// Checks a home altitude (the ALT of `--origin`, a mission's `[geo]
+/// home_alt_m`, `grid --home-alt`), metres above mean sea level, against
+/// [`HOME_ALT_MIN_M`]..[`HOME_ALT_MAX_M`]; the error names the value and
+/// the limits (the caller says where the value came from).
+pub fn check_home_alt(alt: f64) -> Result<(), String> {
+    if !(alt.is_finite() && (HOME_ALT_MIN_M..=HOME_ALT_MAX_M).contains(&alt)) {
         return Err(format!(
             "home altitude {} m is outside {HOME_ALT_MIN_M}..{HOME_ALT_MAX_M} m above mean sea level",
             shown(alt)
         ));
     }
-    Ok(Origin { lat, lon, alt })
+    Ok(())
 }
 
 /// Output format of `nartplan export`.
@@ -648,6 +657,12 @@ pub fn frame_of(args: &ExportArgs, m: &Mission) -> Result<(GeoFrame, Origin, Ori
             if args.origin_at != OriginAt::Corner {
                 bail!("--origin-at applies to --origin: the mission's [geo] origin is the grid corner");
             }
+            check_home_alt(g.home_alt_m).map_err(|e| {
+                anyhow!(
+                    "{}: the mission's [geo] home_alt_m: {e}",
+                    args.mission.display()
+                )
+            })?;
             let home = Origin {
                 lat: g.origin_lat_deg,
                 lon: g.origin_lon_deg,

@@ -21,6 +21,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{ArgAction, Args};
 
+use crate::cmd::export::check_home_alt;
 use crate::map::area::{load_area, load_no_fly, NamedPolygon};
 use crate::map::poc::load_points;
 use crate::map::raster::{rasterise, Raster};
@@ -232,13 +233,8 @@ pub fn run(args: &GridArgs) -> Result<()> {
             shown(args.rotation)
         );
     }
-    if !args.home_alt.is_finite() || args.home_alt.abs() > nartplan_core::geo::MAX_HOME_ALT_M {
-        bail!(
-            "--home-alt {} must be a number of metres within {}",
-            shown(args.home_alt),
-            nartplan_core::geo::MAX_HOME_ALT_M
-        );
-    }
+    // `export`'s limits on a home altitude (the frame's `home_alt_m`).
+    check_home_alt(args.home_alt).map_err(|e| anyhow!("--home-alt: {e}"))?;
     if args.uavs == 0 || args.uavs > nartplan_core::MAX_AGENTS {
         bail!(
             "--uavs {}: a mission has 1 to {} UAVs",
