@@ -1167,6 +1167,59 @@ fn home_altitudes_outside_exports_limits_are_refused() {
     assert_eq!(home.split('\t').nth(10), Some("9000.000"), "{home}");
 }
 
+/// Audit #7: `grid` refuses an area whose grid `export` would refuse as
+/// too near a pole: the rule `|LAT| + D / 110574 m <= 89.5` at the grid's
+/// corner, `D` the corner's distance to the farthest grid corner.
+#[test]
+fn grid_refuses_a_grid_too_near_a_pole_for_export() {
+    let dir = scratch_dir("pole");
+    // 1.5 degrees of longitude by 0.02 of latitude. At 89.40..89.47 N the
+    // south edge spans N cos(lat) sin(1.5 deg) = 1550..1754 m east
+    // (N = 6399594 m near the pole: 2 cells of 1000 m) and the box
+    // 0.02 deg x 6399594 m x pi / 180 = 2234 m north, plus a bulge of the
+    // parallel of about 20 m (3 cells): 2 x 3 cells, so
+    // D = 1000 sqrt(2^2 + 3^2) m and |LAT| <= 89.5 - D / 110574 = 89.46739.
+    let bound = 89.5 - 1000.0 * 13f64.sqrt() / 110_574.0;
+    let shown = format!("{:.4}", (bound * 1e4).floor() / 1e4);
+    assert_eq!(shown, "89.4673");
+    // The corner at 89.47 N: below 89.5, but past the bound.
+    let near = polygon_file(&dir, "near.geojson", &[&rect(0.0, 89.47, 1.5, 89.49)]);
+    let out = dir.join("near.toml");
+    let e = fails(&["grid", s(&near), "--cell", "1000", "-o", s(&out)]);
+    assert!(
+        e.contains("near.geojson")
+            && e.contains("too near a pole")
+            && e.contains(&format!("|LAT| must be at most {shown} degrees")),
+        "{e}"
+    );
+    assert!(!out.exists());
+    // The corner at 89.40 N: within the bound; `export` flies the plan.
+    let ok_area = polygon_file(&dir, "ok.geojson", &[&rect(0.0, 89.40, 1.5, 89.42)]);
+    let (m, t) = grid(&[s(&ok_area), "--cell", "1000", "--uavs", "1"], &dir);
+    assert_eq!(size(&t), (2, 3));
+    let plan = dir.join("p.json");
+    ok(run(&[
+        "plan",
+        s(&m),
+        "--budget",
+        "50",
+        "--chains",
+        "1",
+        "-q",
+        "-o",
+        s(&plan),
+    ]));
+    ok(run(&[
+        "export",
+        s(&m),
+        s(&plan),
+        "--format",
+        "wpl",
+        "-o",
+        s(&dir.join("wpl")),
+    ]));
+}
+
 /// Audit #15: a value far out of range is shown as given, in scientific
 /// notation when huge or tiny, never as hundreds of digits or as its f32 (0).
 #[test]

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{ArgAction, Args};
 
-use crate::cmd::export::check_home_alt;
+use crate::cmd::export::{check_grid_latitude, check_home_alt, Origin, OriginAt};
 use crate::map::area::{load_area, load_no_fly, NamedPolygon};
 use crate::map::poc::load_points;
 use crate::map::raster::{rasterise, Raster};
@@ -291,14 +291,32 @@ pub fn run(args: &GridArgs) -> Result<()> {
         .unwrap_or_default();
     let text = mission_text(&r, &source, &poc, args.uavs)?;
     // The mission must load as written: parse it back and build it.
-    parse_mission(&text)
-        .and_then(|spec| spec.build().map(|_| ()))
+    let mission = parse_mission(&text)
+        .and_then(|spec| spec.build())
         .map_err(|e| {
             anyhow!(
                 "the mission made from {} is invalid: {e:#}",
                 args.area.display()
             )
         })?;
+    // `export` must be able to fly it: its rule for the whole grid near a pole.
+    let corner = Origin {
+        lat: r.frame.origin_lat_deg,
+        lon: r.frame.origin_lon_deg,
+        alt: r.frame.home_alt_m,
+    };
+    check_grid_latitude(
+        &mission,
+        corner,
+        OriginAt::Corner,
+        "the grid's corner ([geo] origin)",
+    )
+    .with_context(|| {
+        format!(
+            "{}: `export` could not place this grid on Earth",
+            args.area.display()
+        )
+    })?;
     match &args.output {
         Some(path) => {
             write_output(path, text.as_bytes(), &inputs)?;
