@@ -1220,6 +1220,54 @@ fn grid_refuses_a_grid_too_near_a_pole_for_export() {
     ]));
 }
 
+/// Audit #6: a `--poc` file of more point features than a mission's POC
+/// may hold (one Gaussian per cell of the core's capacity) is refused,
+/// naming the file, the count and the limit; at the limit the mission is
+/// written and loads as every other command loads it.
+#[test]
+fn too_many_poc_points_are_refused() {
+    let dir = scratch_dir("poc-many");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let points = |name: &str, n: usize| {
+        let feats: Vec<&str> = vec![
+            r#"{"type": "Feature", "properties": {"weight": 1, "sigma_m": 300}, "geometry": {"type": "Point", "coordinates": [0.009, 0.009]}}"#;
+            n
+        ];
+        write(
+            &dir,
+            name,
+            &format!(
+                r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
+                feats.join(",\n")
+            ),
+        )
+    };
+    let limit = nartplan_core::MAX_CELLS;
+    let over = points("over.geojson", limit + 1);
+    let out = dir.join("never.toml");
+    let e = fails(&[
+        "grid",
+        s(&area),
+        "--cell",
+        "200",
+        "--poc",
+        s(&over),
+        "-o",
+        s(&out),
+    ]);
+    assert!(
+        e.contains("over.geojson")
+            && e.contains(&format!("{} point features", limit + 1))
+            && e.contains(&format!("more than the {limit}")),
+        "{e}"
+    );
+    assert!(!out.exists());
+    let full = points("full.geojson", limit);
+    let (m, t) = grid(&[s(&area), "--cell", "200", "--poc", s(&full)], &dir);
+    assert_eq!(t["poc"]["components"].as_array().map(Vec::len), Some(limit));
+    nartplan_cli::mission_file::load_mission(&m).unwrap();
+}
+
 /// Audit #15: a value far out of range is shown as given, in scientific
 /// notation when huge or tiny, never as hundreds of digits or as its f32 (0).
 #[test]

@@ -22,6 +22,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::{ArgAction, Args};
 
 use crate::cmd::export::{check_grid_latitude, check_home_alt, Origin, OriginAt};
+use crate::input::MISSION_FILE_MAX_BYTES;
 use crate::map::area::{load_area, load_no_fly, NamedPolygon};
 use crate::map::poc::load_points;
 use crate::map::raster::{rasterise, Raster};
@@ -299,6 +300,15 @@ pub fn run(args: &GridArgs) -> Result<()> {
                 args.area.display()
             )
         })?;
+    // ... and every other command must read it (`--poc` points are capped
+    // above; this is the file's own limit).
+    if text.len() as u64 > MISSION_FILE_MAX_BYTES {
+        bail!(
+            "the mission made from {} would be {} bytes, more than the {MISSION_FILE_MAX_BYTES} bytes a mission file may hold",
+            args.area.display(),
+            text.len()
+        );
+    }
     // `export` must be able to fly it: its rule for the whole grid near a pole.
     let corner = Origin {
         lat: r.frame.origin_lat_deg,

@@ -17,6 +17,15 @@ use nartplan_core::poc::Gaussian;
 use super::area::read_text;
 use crate::report::shown;
 
+/// Most point features of one `--poc` file: one Gaussian component per
+/// cell of the core's capacity ([`nartplan_core::MAX_CELLS`]), what a
+/// mission file's size limit allows for
+/// ([`crate::input::MISSION_BYTES_PER_CELL`] per cell: a `poc.values`
+/// entry or a component). The core itself bounds neither; the C API's
+/// `NART_MAX_GAUSSIANS` (8) bounds only `nart_planner_set_poc_gaussians`,
+/// not a mission file (a mission reaches the aircraft as its POC map).
+pub const MAX_POC_POINTS: usize = nartplan_core::MAX_CELLS;
+
 /// One Gaussian in metres of the grid.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointSource {
@@ -56,6 +65,13 @@ pub fn load_points(path: &Path, frame: &GeoFrame) -> Result<Vec<PointSource>> {
             bail!("{name}: a bare geometry has no `sigma_m`: give Point features with properties `weight` and `sigma_m`")
         }
     };
+    if features.len() > MAX_POC_POINTS {
+        bail!(
+            "{name}: {} point features, more than the {MAX_POC_POINTS} Gaussian components a mission's POC may hold \
+             (one per cell of the core's capacity): merge nearby points, or give fewer",
+            features.len()
+        );
+    }
     let mut out = Vec::new();
     for (i, f) in features.iter().enumerate() {
         let what = format!("{name} feature {i}");
