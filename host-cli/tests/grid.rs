@@ -1076,6 +1076,41 @@ fn fails(args: &[&str]) -> String {
     err
 }
 
+/// A GeoJSON FeatureCollection of one Polygon feature per ring.
+fn features_file(dir: &Path, name: &str, rings: &[Vec<(f64, f64)>]) -> PathBuf {
+    let feats: Vec<String> = rings
+        .iter()
+        .map(|r| {
+            let pts: Vec<String> = r.iter().map(|(x, y)| format!("[{x}, {y}]")).collect();
+            format!(
+                r#"{{"type": "Feature", "properties": {{}}, "geometry": {{"type": "Polygon", "coordinates": [[{}]]}}}}"#,
+                pts.join(", ")
+            )
+        })
+        .collect();
+    write(
+        dir,
+        name,
+        &format!(
+            r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
+            feats.join(",\n")
+        ),
+    )
+}
+
+/// A closed ring of `n` vertices (`n + 1` positions) on a circle of
+/// `r_deg` degrees around `(lon, lat)`.
+fn circle_ring(lon: f64, lat: f64, r_deg: f64, n: usize) -> Vec<(f64, f64)> {
+    let mut v: Vec<(f64, f64)> = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            (lon + r_deg * a.cos(), lat + r_deg * a.sin())
+        })
+        .collect();
+    v.push(v[0]);
+    v
+}
+
 /// Audit #10: a home altitude outside export's -500..9,000 m is refused by
 /// `grid --home-alt` and, from a mission's `[geo] home_alt_m`, by `export`.
 #[test]
@@ -1266,6 +1301,85 @@ fn too_many_poc_points_are_refused() {
     let (m, t) = grid(&[s(&area), "--cell", "200", "--poc", s(&full)], &dir);
     assert_eq!(t["poc"]["components"].as_array().map(Vec::len), Some(limit));
     nartplan_cli::mission_file::load_mission(&m).unwrap();
+}
+
+/// Audit #4: a map file of more than 20,000 polygon vertices (the closing
+/// repeat of a ring's first position not counted) is refused at once,
+/// naming the file, the count and the cap, whether it is the area, a
+/// `--no-fly` file or a QGroundControl plan.
+#[test]
+fn map_files_over_the_vertex_cap_are_refused() {
+    let dir = scratch_dir("vertices");
+    let cap = 20_000;
+    let out = dir.join("never.toml");
+    let big = features_file(
+        &dir,
+        "big.geojson",
+        &[circle_ring(0.01, 0.01, 0.009, cap + 1)],
+    );
+    let small = polygon_file(&dir, "small.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let needles = |e: &str, file: &str, n: usize| {
+        assert!(
+            e.contains(file)
+                && e.contains(&format!("{n} polygon vertices"))
+                && e.contains(&format!("more than the {cap}"))
+                && e.contains("simplify the outline"),
+            "{e}"
+        );
+    };
+    let t0 = std::time::Instant::now();
+    let e = fails(&["grid", s(&big), "--cell", "200", "-o", s(&out)]);
+    needles(&e, "big.geojson", cap + 1);
+    let e = fails(&[
+        "grid",
+        s(&small),
+        "--cell",
+        "200",
+        "--no-fly",
+        s(&big),
+        "-o",
+        s(&out),
+    ]);
+    needles(&e, "big.geojson", cap + 1);
+    // A QGroundControl survey polygon: [lat, lon] pairs, no closing repeat.
+    let ring: Vec<String> = circle_ring(0.01, 0.01, 0.009, cap + 1)[..cap + 1]
+        .iter()
+        .map(|(lon, lat)| format!("[{lat}, {lon}]"))
+        .collect();
+    let plan = write(
+        &dir,
+        "big.plan",
+        &format!(
+            r#"{{"fileType": "Plan", "version": 1, "mission": {{"items": [
+                {{"type": "ComplexItem", "complexItemType": "survey", "polygon": [{}]}}]}},
+                "geoFence": {{"circles": [], "polygons": []}}}}"#,
+            ring.join(", ")
+        ),
+    );
+    let e = fails(&["grid", s(&plan), "--cell", "200", "-o", s(&out)]);
+    needles(&e, "big.plan", cap + 1);
+    // Refused before any polygon is checked: the check of one 20,001-vertex
+    // polygon alone takes seconds.
+    assert!(t0.elapsed().as_secs() < 20, "{:?}", t0.elapsed());
+    assert!(!out.exists());
+    // The cap is for the whole file: 5000 polygons of 4 vertices (an area
+    // square and 4999 small squares inside it) are exactly 20,000 and pass;
+    // one square more is 20,004.
+    let square = |lon: f64, lat: f64, d: f64| rect(lon, lat, lon + d, lat + d);
+    let mut rings = vec![square(0.0, 0.0, 0.0179)];
+    rings.extend((0..4999).map(|i| {
+        square(
+            0.001 + 0.0002 * (i % 70) as f64,
+            0.001 + 0.0002 * (i / 70) as f64,
+            0.0001,
+        )
+    }));
+    let at_cap = features_file(&dir, "at-cap.geojson", &rings);
+    grid(&[s(&at_cap), "--cell", "200"], &dir);
+    rings.push(square(0.0155, 0.0155, 0.0001));
+    let over = features_file(&dir, "over.geojson", &rings);
+    let e = fails(&["grid", s(&over), "--cell", "200", "-o", s(&out)]);
+    needles(&e, "over.geojson", cap + 4);
 }
 
 /// Audit #15: a value far out of range is shown as given, in scientific

@@ -39,6 +39,75 @@ pub const CIRCLE_VERTICES: usize = 72;
 /// geofence, and small enough for its polygon to stay a polygon in degrees).
 pub const MAX_CIRCLE_RADIUS_M: f64 = 1.0e6;
 
+/// Most polygon vertices of one map file (an area file, a `--no-fly` file,
+/// a `.plan`): every ring's vertices (its positions, less the repeat of the
+/// first at the end that closes a GeoJSON ring), and [`CIRCLE_VERTICES`]
+/// per geofence circle. `geo`'s validity check of a polygon takes time growing
+/// with the square of its vertices: 10,000 took 0.66 s, 20,000 3.2 s and
+/// 40,000 10.6 s (release build, 2-core machine), so this keeps one file's
+/// check within a few seconds.
+pub const MAX_MAP_VERTICES: usize = 20_000;
+
+/// Refuses a map file of more than [`MAX_MAP_VERTICES`] vertices, before
+/// any of its polygons is checked.
+fn check_vertex_count(n: usize, name: &str) -> Result<()> {
+    if n > MAX_MAP_VERTICES {
+        bail!(
+            "{name}: {n} polygon vertices, more than the {MAX_MAP_VERTICES} one map file may hold \
+             (checking a polygon takes time growing with the square of its vertices): \
+             simplify the outline to at most {MAX_MAP_VERTICES} vertices \
+             (e.g. QGIS's Simplify, `ogr2ogr -simplify TOLERANCE`, or mapshaper)"
+        );
+    }
+    Ok(())
+}
+
+/// The vertices of a ring of `n` positions: the closing repeat of the
+/// first is not one.
+fn ring_vertices<T: PartialEq>(ring: &[T]) -> usize {
+    match ring {
+        [first, .., last] if first == last => ring.len() - 1,
+        _ => ring.len(),
+    }
+}
+
+/// The polygon vertices of a GeoJSON geometry, every ring's (other
+/// geometries hold none; they are refused later).
+fn geometry_vertices(g: &Geometry) -> usize {
+    match &g.value {
+        GeoValue::Polygon(rings) => rings.iter().map(|r| ring_vertices(r)).sum(),
+        GeoValue::MultiPolygon(polys) => polys.iter().flatten().map(|r| ring_vertices(r)).sum(),
+        GeoValue::GeometryCollection(gs) => gs.iter().map(geometry_vertices).sum(),
+        _ => 0,
+    }
+}
+
+/// The polygon vertices of a QGroundControl plan: its survey polygons,
+/// geofence polygons and [`CIRCLE_VERTICES`] per geofence circle.
+fn plan_vertices(v: &Value) -> usize {
+    let len = |p: Option<&Value>| p.and_then(Value::as_array).map_or(0, |r| ring_vertices(r));
+    let list = |key: &str| {
+        v.pointer(key)
+            .and_then(Value::as_array)
+            .map(Vec::as_slice)
+            .unwrap_or(&[])
+    };
+    let surveys: usize = list("/mission/items")
+        .iter()
+        .filter(|it| is_survey(it))
+        .map(|it| {
+            len(it
+                .get("polygon")
+                .or_else(|| it.pointer("/TransectStyleComplexItem/polygon")))
+        })
+        .sum();
+    let fences: usize = list("/geoFence/polygons")
+        .iter()
+        .map(|f| len(f.get("polygon")))
+        .sum();
+    surveys + fences + list("/geoFence/circles").len() * CIRCLE_VERTICES
+}
+
 /// A polygon in degrees (`x` = longitude east, `y` = latitude north), with
 /// where it came from for messages.
 #[derive(Clone, Debug)]
@@ -104,6 +173,17 @@ pub fn geojson_polygons(text: &str, name: &str) -> Result<Vec<NamedPolygon>> {
     let gj: GeoJson = text
         .parse()
         .map_err(|e| anyhow!("{name}: not GeoJSON: {e}"))?;
+    let vertices = match &gj {
+        GeoJson::Geometry(g) => geometry_vertices(g),
+        GeoJson::Feature(f) => f.geometry.as_ref().map_or(0, geometry_vertices),
+        GeoJson::FeatureCollection(fc) => fc
+            .features
+            .iter()
+            .filter_map(|f| f.geometry.as_ref())
+            .map(geometry_vertices)
+            .sum(),
+    };
+    check_vertex_count(vertices, name)?;
     let mut out = Vec::new();
     match gj {
         GeoJson::Geometry(g) => geometry_polygons(&g, name, &mut out)?,
@@ -290,6 +370,12 @@ fn union_of(polys: &[NamedPolygon]) -> MultiPolygon<f64> {
     })
 }
 
+/// Whether a `.plan` mission item is a survey (its polygon is area).
+fn is_survey(it: &Value) -> bool {
+    it.get("type").and_then(Value::as_str) == Some("ComplexItem")
+        && it.get("complexItemType").and_then(Value::as_str) == Some("survey")
+}
+
 /// The polygons of a QGroundControl plan (module docs): the survey polygons
 /// limited to the inclusion geofences (polygons and circles) make the area;
 /// the exclusion geofences (polygons and circles) are no-fly.
@@ -297,6 +383,7 @@ pub fn plan_polygons(v: &Value, name: &str) -> Result<MapArea> {
     if v.get("fileType").and_then(Value::as_str) != Some("Plan") {
         bail!("{name}: not a QGroundControl plan (\"fileType\": \"Plan\" missing)");
     }
+    check_vertex_count(plan_vertices(v), name)?;
     let mut surveys = Vec::new();
     let mut inclusion = Vec::new();
     let mut no_fly = Vec::new();
@@ -306,9 +393,7 @@ pub fn plan_polygons(v: &Value, name: &str) -> Result<MapArea> {
         .map(Vec::as_slice)
         .unwrap_or(&[]);
     for (i, it) in items.iter().enumerate() {
-        let is_survey = it.get("type").and_then(Value::as_str) == Some("ComplexItem")
-            && it.get("complexItemType").and_then(Value::as_str) == Some("survey");
-        if !is_survey {
+        if !is_survey(it) {
             continue;
         }
         let what = format!("{name} mission item {i} (survey)");
