@@ -1382,6 +1382,40 @@ fn map_files_over_the_vertex_cap_are_refused() {
     needles(&e, "over.geojson", cap + 4);
 }
 
+/// Audit #11: the capacity error gives a cell side that fits, at most
+/// 0.1 % (plus the 0.1 m it is rounded up by) above the smallest that
+/// does (README, "From a map to the aircraft"), and not always the
+/// smallest itself.
+#[test]
+fn the_capacity_error_gives_a_side_that_fits() {
+    let dir = scratch_dir("capacity");
+    let area = root().join("examples/search-area.geojson");
+    let out = dir.join("never.toml");
+    let e = fails(&["grid", s(&area), "--cell", "1", "-o", s(&out)]);
+    let side: f64 = e
+        .split("use a cell side of at least ")
+        .nth(1)
+        .and_then(|r| r.split(" m").next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no side in {e}"));
+    grid(&[s(&area), "--cell", &side.to_string()], &dir);
+    // The smallest side s* that fits is at least (side - 0.1) / 1.001: a
+    // side below that does not fit.
+    let below = (side - 0.1) / 1.001 - 0.01;
+    let e = fails(&[
+        "grid",
+        s(&area),
+        "--cell",
+        &below.to_string(),
+        "-o",
+        s(&out),
+    ]);
+    assert!(e.contains("capacity of 4096 cells"), "{e}");
+    // Here a side 0.1 m smaller fits too (README's example).
+    assert_eq!(side, 41.7);
+    grid(&[s(&area), "--cell", "41.6"], &dir);
+}
+
 /// Audit #15: a value far out of range is shown as given, in scientific
 /// notation when huge or tiny, never as hundreds of digits or as its f32 (0).
 #[test]
