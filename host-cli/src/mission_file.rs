@@ -523,6 +523,64 @@ impl LoadedMission {
     pub fn use_case_name(&self) -> &'static str {
         self.spec.use_case.name()
     }
+
+    /// A note when the mission's global rendezvous (Baselines B and C) lost
+    /// steps to the path horizon: the core places rendezvous `k` at step
+    /// `k T_R`, `T_R = L_nom / (n_meetings + 1)` (`L_nom` the straight moves
+    /// the energy budget flies), and keeps only those below
+    /// [`nartplan_core::MAX_STEPS`], the most steps a path has; `None` when
+    /// every one of the `n_meetings` is kept (or the mission has none).
+    pub fn rendezvous_note(&self) -> Option<String> {
+        let m = &*self.mission;
+        let c = m.cooperation();
+        if !c.global_rendezvous {
+            return None;
+        }
+        let n = c.n_meetings;
+        let l_nom = nartplan_core::energy::nominal_moves(m.energy(), m.moves());
+        let t_r = l_nom / (n + 1);
+        let horizon = nartplan_core::MAX_STEPS as u64;
+        let dropped = (1..=u64::from(n))
+            .filter(|&k| k * u64::from(t_r) >= horizon)
+            .count();
+        if dropped == 0 {
+            return None;
+        }
+        let kept = m.rendezvous_steps();
+        let steps: Vec<String> = kept.iter().map(u16::to_string).collect();
+        let (l_text, fix) = if m.moves().straight() <= 0.0 {
+            (
+                "L_nom unbounded: a straight move costs no energy, energy.per_metre = 0"
+                    .to_string(),
+                "give energy.per_metre > 0",
+            )
+        } else {
+            (
+                format!("L_nom = {l_nom} moves: T_R = {t_r}"),
+                "lower energy.budget",
+            )
+        };
+        Some(format!(
+            "use case {} meets at global rendezvous every T_R = L_nom / (n_meetings + 1) steps ({l_text}), \
+             but a path has at most {horizon} steps (the path horizon): \
+             {} of its n_meetings = {n} rendezvous steps remain{}; the {dropped} at step {horizon} or later \
+             are dropped; {fix} to keep them",
+            self.use_case_name(),
+            kept.len(),
+            if steps.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", steps.join(", "))
+            },
+        ))
+    }
+
+    /// Prints [`Self::rendezvous_note`] on standard error, if any.
+    pub fn print_rendezvous_note(&self) {
+        if let Some(r) = self.rendezvous_note() {
+            let _ = writeln!(std::io::stderr(), "note: {}: {r}", self.path.display());
+        }
+    }
 }
 
 /// Reads, parses and validates a mission file. Errors name the file and,

@@ -381,3 +381,85 @@ fn a_budgeted_plan_records_its_temperature_scale() {
         .get("temperature_scale")
         .is_none());
 }
+
+/// Env A as Baseline C (global rendezvous, n_meetings = 4) with `edit`
+/// applied to its text, written to `name`.
+fn baseline_c(name: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(env_a()).unwrap();
+    let mut out = String::new();
+    for line in text.lines() {
+        let key = line.split('=').next().unwrap_or("").trim();
+        match key {
+            "use_case" => out.push_str("use_case = \"baseline-c\"\n"),
+            "w1" | "w2" | "role_based" | "reward" => {}
+            _ => {
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+    }
+    let p = scratch(name);
+    std::fs::write(&p, edit(out)).unwrap();
+    p
+}
+
+/// Audit #8: `plan` and `eval` say when the path horizon (512 steps) drops
+/// rendezvous steps of a use case with global rendezvous. Steps are
+/// `k T_R`, `T_R = L_nom / (n_meetings + 1)`, `L_nom` the straight moves of
+/// the energy budget; with env A's 23.28 units per 200 m move (0.1164 per
+/// metre), worked out by hand:
+/// - budget 2000: L_nom = floor(85.9) = 85, T_R = 17: 17, 34, 51, 68, all kept, no note;
+/// - budget 25000: L_nom = floor(1073.88) = 1073, T_R = 214: 214, 428 kept, 642 and 856 not;
+/// - per_metre = 0: L_nom unbounded, none kept.
+#[test]
+fn rendezvous_steps_past_the_horizon_get_a_note() {
+    let plan = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/env-a.plan.json");
+    let plan = plan.to_str().unwrap();
+    let stderr = |args: &[&str]| {
+        let o = run(args);
+        String::from_utf8_lossy(&ok(&o).stderr).into_owned()
+    };
+    let paper = baseline_c("bc-paper.toml", |t| t);
+    let e = stderr(&["eval", paper.to_str().unwrap(), plan]);
+    assert!(!e.contains("rendezvous"), "{e}");
+
+    let far = baseline_c("bc-25k.toml", |t| {
+        t.replace("budget = 2000.0", "budget = 25000.0")
+    });
+    let far = far.to_str().unwrap();
+    let want = [
+        "bc-25k.toml",
+        "use case baseline-c",
+        "L_nom = 1073 moves: T_R = 214",
+        "2 of its n_meetings = 4 rendezvous steps remain (214, 428)",
+        "the 2 at step 512 or later are dropped",
+        "lower energy.budget",
+    ];
+    for args in [
+        vec!["eval", far, plan],
+        vec!["plan", far, "--budget", "200", "--chains", "1", "-q"],
+    ] {
+        let e = stderr(&args);
+        for w in want {
+            assert!(e.contains(w), "{args:?}: {w:?} not in {e}");
+        }
+    }
+    let free = baseline_c("bc-pm0.toml", |t| {
+        t.replace("per_metre = 0.1164", "per_metre = 0.0")
+    });
+    let free = free.to_str().unwrap();
+    for args in [
+        vec!["eval", free, plan],
+        vec!["plan", free, "--budget", "100", "--chains", "1", "-q"],
+    ] {
+        let e = stderr(&args);
+        for w in [
+            "use case baseline-c",
+            "energy.per_metre = 0",
+            "0 of its n_meetings = 4 rendezvous steps remain;",
+            "the 4 at step 512 or later are dropped",
+        ] {
+            assert!(e.contains(w), "{args:?}: {w:?} not in {e}");
+        }
+    }
+}

@@ -179,6 +179,7 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         bail!("only one of --series -, -o - and --json can use standard output");
     }
     let lm = load_mission(&args.mission)?;
+    lm.print_rendezvous_note();
     let (file, plan) = load_plan(&args.plan, &lm.mission)?;
     let mut series = args.series.as_ref().map(|_| String::new());
     let metrics = evaluate(&lm, &file, &plan, &args.plan, series.as_mut())?;

@@ -248,6 +248,7 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         check_target(out, &[&args.mission])?;
     }
     let lm = load_mission(&args.mission)?;
+    lm.print_rendezvous_note();
     let m = &*lm.mission;
     let cfg = args.search.config(args.search.seed)?;
     let (r, wall) = run_search(m, &cfg, &args.search)?;
