@@ -725,7 +725,7 @@ fn bad_inputs_are_named_and_nothing_is_written() {
         // A footprint of 2 * 1e9 * tan(30 deg) = 1.15e9 m: past the 1e6 m a cell may have.
         (
             vec![s(&area), "--footprint", "1e9,60,0"],
-            vec!["--footprint", "(0, 1000000]"],
+            vec!["--footprint", "[0.01, 1000000]"],
         ),
     ];
     for (args, needles) in cases {
@@ -1061,4 +1061,400 @@ fn the_total_is_written_as_given() {
     assert_eq!(t["poc"]["kind"].as_str(), Some("uniform"));
     let text = std::fs::read_to_string(out).unwrap();
     assert!(text.contains("\ntotal = 0.8\n"), "{text}");
+}
+
+/// Runs `nartplan args` expecting a failure (an exit code, no panic) and
+/// returns its standard error.
+#[track_caller]
+fn fails(args: &[&str]) -> String {
+    let o = run(args);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!o.status.success(), "{args:?} succeeded");
+    // An exit code (1, or clap's 2 for a bad option value), not a signal.
+    assert!(o.status.code().is_some(), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    err
+}
+
+/// A GeoJSON FeatureCollection of one Polygon feature per ring.
+fn features_file(dir: &Path, name: &str, rings: &[Vec<(f64, f64)>]) -> PathBuf {
+    let feats: Vec<String> = rings
+        .iter()
+        .map(|r| {
+            let pts: Vec<String> = r.iter().map(|(x, y)| format!("[{x}, {y}]")).collect();
+            format!(
+                r#"{{"type": "Feature", "properties": {{}}, "geometry": {{"type": "Polygon", "coordinates": [[{}]]}}}}"#,
+                pts.join(", ")
+            )
+        })
+        .collect();
+    write(
+        dir,
+        name,
+        &format!(
+            r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
+            feats.join(",\n")
+        ),
+    )
+}
+
+/// A closed ring of `n` vertices (`n + 1` positions) on a circle of
+/// `r_deg` degrees around `(lon, lat)`.
+fn circle_ring(lon: f64, lat: f64, r_deg: f64, n: usize) -> Vec<(f64, f64)> {
+    let mut v: Vec<(f64, f64)> = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            (lon + r_deg * a.cos(), lat + r_deg * a.sin())
+        })
+        .collect();
+    v.push(v[0]);
+    v
+}
+
+/// Audit #10: a home altitude outside export's -500..9,000 m is refused by
+/// `grid --home-alt` and, from a mission's `[geo] home_alt_m`, by `export`.
+#[test]
+fn home_altitudes_outside_exports_limits_are_refused() {
+    let dir = scratch_dir("home-alt");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    for alt in ["9000", "-500"] {
+        let (_, t) = grid(&[s(&area), "--cell", "200", "--home-alt", alt], &dir);
+        assert_eq!(
+            t["geo"]["home_alt_m"].as_float(),
+            Some(alt.parse::<f64>().unwrap())
+        );
+    }
+    let out = dir.join("never.toml");
+    for alt in ["9000.5", "-500.5", "99999", "1e300"] {
+        let e = fails(&[
+            "grid",
+            s(&area),
+            "--cell",
+            "200",
+            &format!("--home-alt={alt}"),
+            "-o",
+            s(&out),
+        ]);
+        assert!(
+            e.contains("--home-alt")
+                && e.contains(&format!("home altitude {alt} m is outside -500..9000 m")),
+            "{alt}: {e}"
+        );
+        assert!(!out.exists());
+    }
+
+    let mission = |name: &str, home: f64| {
+        write(
+            &dir,
+            name,
+            &format!(
+                "[grid]\nwidth = 4\nheight = 4\ncell_m = 200.0\n\
+                 [geo]\norigin = [38.7, -9.1]\nhome_alt_m = {home:?}\n\
+                 [[agent]]\nkind = \"uav\"\n"
+            ),
+        )
+    };
+    let p = write(
+        &dir,
+        "p.json",
+        r#"{"format": "nartplan-plan", "version": 1,
+            "agents": [{"name": "uav0", "kind": "uav", "cells": [[0, 0], [1, 0]]}]}"#,
+    );
+    for home in [99999.0, 9000.5, -500.5] {
+        let m = mission("high.toml", home);
+        let to = dir.join("high");
+        let e = fails(&["export", s(&m), s(&p), "--format", "wpl", "-o", s(&to)]);
+        assert!(
+            e.contains("high.toml")
+                && e.contains("[geo] home_alt_m")
+                && e.contains(&format!("home altitude {home} m is outside -500..9000 m")),
+            "{home}: {e}"
+        );
+        assert!(!to.exists(), "{home}: the output directory was made");
+        // --origin gives the home altitude: the frame's is not used.
+        let to = dir.join("origin");
+        ok(run(&[
+            "export",
+            s(&m),
+            s(&p),
+            "--format",
+            "wpl",
+            "--origin",
+            "38.7,-9.1,100",
+            "-o",
+            s(&to),
+        ]));
+    }
+    // At the limit: the home item (line 2) is at 9000 m above mean sea level.
+    let m = mission("top.toml", 9000.0);
+    let to = dir.join("top");
+    ok(run(&[
+        "export",
+        s(&m),
+        s(&p),
+        "--format",
+        "wpl",
+        "-o",
+        s(&to),
+    ]));
+    let wpl = std::fs::read_to_string(to.join("uav0.waypoints")).unwrap();
+    let home = wpl.lines().nth(1).unwrap();
+    assert_eq!(home.split('\t').nth(10), Some("9000.000"), "{home}");
+}
+
+/// Audit #7: `grid` refuses an area whose grid `export` would refuse as
+/// too near a pole: the rule `|LAT| + D / 110574 m <= 89.5` at the grid's
+/// corner, `D` the corner's distance to the farthest grid corner.
+#[test]
+fn grid_refuses_a_grid_too_near_a_pole_for_export() {
+    let dir = scratch_dir("pole");
+    // 1.5 degrees of longitude by 0.02 of latitude. At 89.40..89.47 N the
+    // south edge spans N cos(lat) sin(1.5 deg) = 1550..1754 m east
+    // (N = 6399594 m near the pole: 2 cells of 1000 m) and the box
+    // 0.02 deg x 6399594 m x pi / 180 = 2234 m north, plus a bulge of the
+    // parallel of about 20 m (3 cells): 2 x 3 cells, so
+    // D = 1000 sqrt(2^2 + 3^2) m and |LAT| <= 89.5 - D / 110574 = 89.46739.
+    let bound = 89.5 - 1000.0 * 13f64.sqrt() / 110_574.0;
+    let shown = format!("{:.4}", (bound * 1e4).floor() / 1e4);
+    assert_eq!(shown, "89.4673");
+    // The corner at 89.47 N: below 89.5, but past the bound.
+    let near = polygon_file(&dir, "near.geojson", &[&rect(0.0, 89.47, 1.5, 89.49)]);
+    let out = dir.join("near.toml");
+    let e = fails(&["grid", s(&near), "--cell", "1000", "-o", s(&out)]);
+    assert!(
+        e.contains("near.geojson")
+            && e.contains("too near a pole")
+            && e.contains(&format!("|LAT| must be at most {shown} degrees")),
+        "{e}"
+    );
+    assert!(!out.exists());
+    // The corner at 89.40 N: within the bound; `export` flies the plan.
+    let ok_area = polygon_file(&dir, "ok.geojson", &[&rect(0.0, 89.40, 1.5, 89.42)]);
+    let (m, t) = grid(&[s(&ok_area), "--cell", "1000", "--uavs", "1"], &dir);
+    assert_eq!(size(&t), (2, 3));
+    let plan = dir.join("p.json");
+    ok(run(&[
+        "plan",
+        s(&m),
+        "--budget",
+        "50",
+        "--chains",
+        "1",
+        "-q",
+        "-o",
+        s(&plan),
+    ]));
+    ok(run(&[
+        "export",
+        s(&m),
+        s(&plan),
+        "--format",
+        "wpl",
+        "-o",
+        s(&dir.join("wpl")),
+    ]));
+}
+
+/// Audit #6: a `--poc` file of more point features than a mission's POC
+/// may hold (one Gaussian per cell of the core's capacity) is refused,
+/// naming the file, the count and the limit; at the limit the mission is
+/// written and loads as every other command loads it.
+#[test]
+fn too_many_poc_points_are_refused() {
+    let dir = scratch_dir("poc-many");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let points = |name: &str, n: usize| {
+        let feats: Vec<&str> = vec![
+            r#"{"type": "Feature", "properties": {"weight": 1, "sigma_m": 300}, "geometry": {"type": "Point", "coordinates": [0.009, 0.009]}}"#;
+            n
+        ];
+        write(
+            &dir,
+            name,
+            &format!(
+                r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
+                feats.join(",\n")
+            ),
+        )
+    };
+    let limit = nartplan_core::MAX_CELLS;
+    let over = points("over.geojson", limit + 1);
+    let out = dir.join("never.toml");
+    let e = fails(&[
+        "grid",
+        s(&area),
+        "--cell",
+        "200",
+        "--poc",
+        s(&over),
+        "-o",
+        s(&out),
+    ]);
+    assert!(
+        e.contains("over.geojson")
+            && e.contains(&format!("{} point features", limit + 1))
+            && e.contains(&format!("more than the {limit}")),
+        "{e}"
+    );
+    assert!(!out.exists());
+    let full = points("full.geojson", limit);
+    let (m, t) = grid(&[s(&area), "--cell", "200", "--poc", s(&full)], &dir);
+    assert_eq!(t["poc"]["components"].as_array().map(Vec::len), Some(limit));
+    nartplan_cli::mission_file::load_mission(&m).unwrap();
+}
+
+/// Audit #4: a map file of more than 20,000 polygon vertices (the closing
+/// repeat of a ring's first position not counted) is refused at once,
+/// naming the file, the count and the cap, whether it is the area, a
+/// `--no-fly` file or a QGroundControl plan.
+#[test]
+fn map_files_over_the_vertex_cap_are_refused() {
+    let dir = scratch_dir("vertices");
+    let cap = 20_000;
+    let out = dir.join("never.toml");
+    let big = features_file(
+        &dir,
+        "big.geojson",
+        &[circle_ring(0.01, 0.01, 0.009, cap + 1)],
+    );
+    let small = polygon_file(&dir, "small.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let needles = |e: &str, file: &str, n: usize| {
+        assert!(
+            e.contains(file)
+                && e.contains(&format!("{n} polygon vertices"))
+                && e.contains(&format!("more than the {cap}"))
+                && e.contains("simplify the outline"),
+            "{e}"
+        );
+    };
+    let t0 = std::time::Instant::now();
+    let e = fails(&["grid", s(&big), "--cell", "200", "-o", s(&out)]);
+    needles(&e, "big.geojson", cap + 1);
+    let e = fails(&[
+        "grid",
+        s(&small),
+        "--cell",
+        "200",
+        "--no-fly",
+        s(&big),
+        "-o",
+        s(&out),
+    ]);
+    needles(&e, "big.geojson", cap + 1);
+    // A QGroundControl survey polygon: [lat, lon] pairs, no closing repeat.
+    let ring: Vec<String> = circle_ring(0.01, 0.01, 0.009, cap + 1)[..cap + 1]
+        .iter()
+        .map(|(lon, lat)| format!("[{lat}, {lon}]"))
+        .collect();
+    let plan = write(
+        &dir,
+        "big.plan",
+        &format!(
+            r#"{{"fileType": "Plan", "version": 1, "mission": {{"items": [
+                {{"type": "ComplexItem", "complexItemType": "survey", "polygon": [{}]}}]}},
+                "geoFence": {{"circles": [], "polygons": []}}}}"#,
+            ring.join(", ")
+        ),
+    );
+    let e = fails(&["grid", s(&plan), "--cell", "200", "-o", s(&out)]);
+    needles(&e, "big.plan", cap + 1);
+    // Refused before any polygon is checked: the check of one 20,001-vertex
+    // polygon alone takes seconds.
+    assert!(t0.elapsed().as_secs() < 20, "{:?}", t0.elapsed());
+    assert!(!out.exists());
+    // The cap is for the whole file: 5000 polygons of 4 vertices (an area
+    // square and 4999 small squares inside it) are exactly 20,000 and pass;
+    // one square more is 20,004.
+    let square = |lon: f64, lat: f64, d: f64| rect(lon, lat, lon + d, lat + d);
+    let mut rings = vec![square(0.0, 0.0, 0.0179)];
+    rings.extend((0..4999).map(|i| {
+        square(
+            0.001 + 0.0002 * (i % 70) as f64,
+            0.001 + 0.0002 * (i / 70) as f64,
+            0.0001,
+        )
+    }));
+    let at_cap = features_file(&dir, "at-cap.geojson", &rings);
+    grid(&[s(&at_cap), "--cell", "200"], &dir);
+    rings.push(square(0.0155, 0.0155, 0.0001));
+    let over = features_file(&dir, "over.geojson", &rings);
+    let e = fails(&["grid", s(&over), "--cell", "200", "-o", s(&out)]);
+    needles(&e, "over.geojson", cap + 4);
+}
+
+/// Audit #11: the capacity error gives a cell side that fits, at most
+/// 0.1 % (plus the 0.1 m it is rounded up by) above the smallest that
+/// does (README, "From a map to the aircraft"), and not always the
+/// smallest itself.
+#[test]
+fn the_capacity_error_gives_a_side_that_fits() {
+    let dir = scratch_dir("capacity");
+    let area = root().join("examples/search-area.geojson");
+    let out = dir.join("never.toml");
+    let e = fails(&["grid", s(&area), "--cell", "1", "-o", s(&out)]);
+    let side: f64 = e
+        .split("use a cell side of at least ")
+        .nth(1)
+        .and_then(|r| r.split(" m").next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no side in {e}"));
+    grid(&[s(&area), "--cell", &side.to_string()], &dir);
+    // The smallest side s* that fits is at least (side - 0.1) / 1.001: a
+    // side below that does not fit.
+    let below = (side - 0.1) / 1.001 - 0.01;
+    let e = fails(&[
+        "grid",
+        s(&area),
+        "--cell",
+        &below.to_string(),
+        "-o",
+        s(&out),
+    ]);
+    assert!(e.contains("capacity of 4096 cells"), "{e}");
+    // Here a side 0.1 m smaller fits too (README's example).
+    assert_eq!(side, 41.7);
+    grid(&[s(&area), "--cell", "41.6"], &dir);
+}
+
+/// Audit #15: a value far out of range is shown as given, in scientific
+/// notation when huge or tiny, never as hundreds of digits or as its f32 (0).
+#[test]
+fn huge_and_tiny_values_are_shown_readably() {
+    let dir = scratch_dir("huge");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let out = dir.join("never.toml");
+    let short = |e: &str| assert!(e.len() < 400, "{} bytes: {e}", e.len());
+    let e = fails(&["grid", s(&area), "--cell", "1e-300", "-o", s(&out)]);
+    assert!(e.contains("1e-300") && e.contains("[0.01, 1000000]"), "{e}");
+    assert!(!e.contains(" 0 m"), "{e}");
+    // A footprint whose side is far below the core's 0.01 m.
+    let e = fails(&["grid", s(&area), "--footprint", "1e-10,60,0", "-o", s(&out)]);
+    assert!(e.contains("e-10 m of --footprint"), "{e}");
+    let e = fails(&["grid", s(&area), "--cell", "200", "--rotation", "1e300"]);
+    assert!(e.contains("--rotation 1e300 must be in -360..360"), "{e}");
+    short(&e);
+    let far = polygon_file(
+        &dir,
+        "far.geojson",
+        &[&[(0.0, 0.0), (1e300, 0.0), (0.0, 1.0), (0.0, 0.0)]],
+    );
+    let e = fails(&["grid", s(&far), "--cell", "200", "-o", s(&out)]);
+    assert!(e.contains("longitude 1e300 is outside -180..180"), "{e}");
+    short(&e);
+    let e = fails(&[
+        "export",
+        s(&root().join("examples/env-a.toml")),
+        s(&root().join("examples/env-a.plan.json")),
+        "--origin",
+        "38.7,-9.1",
+        "--base-alt",
+        "1e300",
+        "--format",
+        "wpl",
+        "-o",
+        s(&dir.join("x")),
+    ]);
+    assert!(e.contains("--base-alt 1e300 m is outside"), "{e}");
+    short(&e);
+    assert!(!out.exists());
 }

@@ -47,7 +47,7 @@ use serde_json::{json, Value};
 use crate::mission_file::load_mission;
 use crate::output::{check_distinct, check_target, is_stdout, write_output};
 use crate::plan_file::{agent_names, load_plan};
-use crate::report::emit;
+use crate::report::{emit, shown};
 
 /// `MAV_CMD_NAV_WAYPOINT`.
 pub const MAV_CMD_NAV_WAYPOINT: u16 = 16;
@@ -117,17 +117,33 @@ pub fn parse_origin(s: &str) -> Result<Origin, String> {
         0.0
     };
     if !(-90.0..=90.0).contains(&lat) {
-        return Err(format!("latitude {lat} is outside -90..90 degrees"));
-    }
-    if !(-180.0..=180.0).contains(&lon) {
-        return Err(format!("longitude {lon} is outside -180..180 degrees"));
-    }
-    if !(HOME_ALT_MIN_M..=HOME_ALT_MAX_M).contains(&alt) {
         return Err(format!(
-            "home altitude {alt} m is outside {HOME_ALT_MIN_M}..{HOME_ALT_MAX_M} m above mean sea level"
+            "latitude {} is outside -90..90 degrees",
+            shown(lat)
         ));
     }
+    if !(-180.0..=180.0).contains(&lon) {
+        return Err(format!(
+            "longitude {} is outside -180..180 degrees",
+            shown(lon)
+        ));
+    }
+    check_home_alt(alt)?;
     Ok(Origin { lat, lon, alt })
+}
+
+/// Checks a home altitude (the ALT of `--origin`, a mission's `[geo]
+/// home_alt_m`, `grid --home-alt`), metres above mean sea level, against
+/// [`HOME_ALT_MIN_M`]..[`HOME_ALT_MAX_M`]; the error names the value and
+/// the limits (the caller says where the value came from).
+pub fn check_home_alt(alt: f64) -> Result<(), String> {
+    if !(alt.is_finite() && (HOME_ALT_MIN_M..=HOME_ALT_MAX_M).contains(&alt)) {
+        return Err(format!(
+            "home altitude {} m is outside {HOME_ALT_MIN_M}..{HOME_ALT_MAX_M} m above mean sea level",
+            shown(alt)
+        ));
+    }
+    Ok(())
 }
 
 /// Output format of `nartplan export`.
@@ -471,7 +487,10 @@ pub fn check_altitudes(
     base_alt: f64,
 ) -> Result<()> {
     if !(REL_ALT_MIN_M..=REL_ALT_MAX_M).contains(&base_alt) {
-        bail!("--base-alt {base_alt} m is outside {REL_ALT_MIN_M}..{REL_ALT_MAX_M} m above home");
+        bail!(
+            "--base-alt {} m is outside {REL_ALT_MIN_M}..{REL_ALT_MAX_M} m above home",
+            shown(base_alt)
+        );
     }
     for (name, wps) in all {
         for w in wps {
@@ -479,16 +498,16 @@ pub fn check_altitudes(
                 bail!(
                     "{name} would fly at {} m above home (--base-alt plus its altitude level), \
                      outside {REL_ALT_MIN_M}..{REL_ALT_MAX_M} m",
-                    w.alt
+                    shown(w.alt)
                 );
             }
             if origin.alt + w.alt < HOME_ALT_MIN_M {
                 bail!(
                     "{name} would fly at {} m above mean sea level (home {} m, {} m above home), \
                      below {HOME_ALT_MIN_M} m",
-                    origin.alt + w.alt,
-                    origin.alt,
-                    w.alt
+                    shown(origin.alt + w.alt),
+                    shown(origin.alt),
+                    shown(w.alt)
                 );
             }
         }
@@ -615,7 +634,10 @@ pub const MAX_SPEED_M_S: f64 = 1000.0;
 
 fn check_speed(what: &str, v: f64) -> Result<()> {
     if !(v.is_finite() && (MIN_SPEED_M_S..=MAX_SPEED_M_S).contains(&v)) {
-        bail!("{what} {v}: a speed is a number of m/s in [{MIN_SPEED_M_S}, {MAX_SPEED_M_S}]");
+        bail!(
+            "{what} {}: a speed is a number of m/s in [{MIN_SPEED_M_S}, {MAX_SPEED_M_S}]",
+            shown(v)
+        );
     }
     Ok(())
 }
@@ -635,6 +657,12 @@ pub fn frame_of(args: &ExportArgs, m: &Mission) -> Result<(GeoFrame, Origin, Ori
             if args.origin_at != OriginAt::Corner {
                 bail!("--origin-at applies to --origin: the mission's [geo] origin is the grid corner");
             }
+            check_home_alt(g.home_alt_m).map_err(|e| {
+                anyhow!(
+                    "{}: the mission's [geo] home_alt_m: {e}",
+                    args.mission.display()
+                )
+            })?;
             let home = Origin {
                 lat: g.origin_lat_deg,
                 lon: g.origin_lon_deg,

@@ -21,12 +21,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{ArgAction, Args};
 
+use crate::cmd::export::{check_grid_latitude, check_home_alt, Origin, OriginAt};
+use crate::input::MISSION_FILE_MAX_BYTES;
 use crate::map::area::{load_area, load_no_fly, NamedPolygon};
 use crate::map::poc::load_points;
 use crate::map::raster::{rasterise, Raster};
 use crate::mission_file::parse_mission;
 use crate::output::{check_target, write_output};
-use crate::report::emit;
+use crate::report::{emit, shown};
 
 /// A camera footprint: flying height, horizontal field of view, overlap.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,15 +82,25 @@ pub fn parse_footprint(s: &str) -> Result<Footprint, String> {
 
 fn parse_cell(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 && v <= MAX_CELL_M => Ok(v),
+        Ok(v) if cell_side_ok(v) => Ok(v),
         _ => Err(format!(
-            "a cell side is a number of metres in (0, 1e6], got \"{s}\""
+            "a cell side is a number of metres in [{}, {}], got \"{s}\"",
+            MIN_CELL_M,
+            shown(MAX_CELL_M)
         )),
     }
 }
 
 /// Largest cell side, metres (`--cell`, and the side a `--footprint` gives).
 pub const MAX_CELL_M: f64 = 1.0e6;
+/// Smallest cell side, metres: the core's ([`nartplan_core::grid::CELL_M_MIN`]).
+pub const MIN_CELL_M: f32 = nartplan_core::grid::CELL_M_MIN;
+
+/// Whether `v` metres is a cell side `grid` takes: within
+/// [`MIN_CELL_M`]..[`MAX_CELL_M`] as the mission file's `f32` holds it.
+fn cell_side_ok(v: f64) -> bool {
+    v.is_finite() && v <= MAX_CELL_M && (v as f32) >= MIN_CELL_M
+}
 
 /// `--total`: a probability, finite, in (0, 1] (a POC of total 0 holds no
 /// target, which the core refuses).
@@ -201,28 +213,29 @@ pub fn run(args: &GridArgs) -> Result<()> {
         (None, Some(fp)) => fp.cell_m(),
         (None, None) => bail!("give --cell M or --footprint ALT_M,HFOV_DEG,OVERLAP_PCT"),
     };
-    // The mission holds cell_m as f32: rasterise with the value it will read.
-    let cell_m = cell_m as f32 as f64;
-    if !(cell_m.is_finite() && cell_m > 0.0 && cell_m <= MAX_CELL_M) {
+    // The value given is named (not its f32, which may be 0).
+    if !cell_side_ok(cell_m) {
         bail!(
-            "the cell side {cell_m} m{} is not a number of metres in (0, {MAX_CELL_M}]",
+            "the cell side {} m{} is not a number of metres in [{MIN_CELL_M}, {}]",
+            shown(cell_m),
             if args.cell.is_none() {
                 " of --footprint"
             } else {
                 ""
-            }
+            },
+            shown(MAX_CELL_M)
         );
     }
+    // The mission holds cell_m as f32: rasterise with the value it will read.
+    let cell_m = cell_m as f32 as f64;
     if !args.rotation.is_finite() || !(-360.0..=360.0).contains(&args.rotation) {
-        bail!("--rotation {} must be in -360..360 degrees", args.rotation);
-    }
-    if !args.home_alt.is_finite() || args.home_alt.abs() > nartplan_core::geo::MAX_HOME_ALT_M {
         bail!(
-            "--home-alt {} must be a number of metres within {}",
-            args.home_alt,
-            nartplan_core::geo::MAX_HOME_ALT_M
+            "--rotation {} must be in -360..360 degrees",
+            shown(args.rotation)
         );
     }
+    // `export`'s limits on a home altitude (the frame's `home_alt_m`).
+    check_home_alt(args.home_alt).map_err(|e| anyhow!("--home-alt: {e}"))?;
     if args.uavs == 0 || args.uavs > nartplan_core::MAX_AGENTS {
         bail!(
             "--uavs {}: a mission has 1 to {} UAVs",
@@ -279,14 +292,41 @@ pub fn run(args: &GridArgs) -> Result<()> {
         .unwrap_or_default();
     let text = mission_text(&r, &source, &poc, args.uavs)?;
     // The mission must load as written: parse it back and build it.
-    parse_mission(&text)
-        .and_then(|spec| spec.build().map(|_| ()))
+    let mission = parse_mission(&text)
+        .and_then(|spec| spec.build())
         .map_err(|e| {
             anyhow!(
                 "the mission made from {} is invalid: {e:#}",
                 args.area.display()
             )
         })?;
+    // ... and every other command must read it (`--poc` points are capped
+    // above; this is the file's own limit).
+    if text.len() as u64 > MISSION_FILE_MAX_BYTES {
+        bail!(
+            "the mission made from {} would be {} bytes, more than the {MISSION_FILE_MAX_BYTES} bytes a mission file may hold",
+            args.area.display(),
+            text.len()
+        );
+    }
+    // `export` must be able to fly it: its rule for the whole grid near a pole.
+    let corner = Origin {
+        lat: r.frame.origin_lat_deg,
+        lon: r.frame.origin_lon_deg,
+        alt: r.frame.home_alt_m,
+    };
+    check_grid_latitude(
+        &mission,
+        corner,
+        OriginAt::Corner,
+        "the grid's corner ([geo] origin)",
+    )
+    .with_context(|| {
+        format!(
+            "{}: `export` could not place this grid on Earth",
+            args.area.display()
+        )
+    })?;
     match &args.output {
         Some(path) => {
             write_output(path, text.as_bytes(), &inputs)?;

@@ -17,8 +17,9 @@ use nartplan_core::plan::{default_chains, PlannerConfig, Schedule};
 use nartplan_core::Plan;
 use serde_json::{json, Map, Value};
 
-use crate::cmd::experiment::Shard;
+use crate::cmd::experiment::{is_whole, parse_shard, Shard};
 use crate::mission_file::{load_mission, LoadedMission};
+use crate::output::check_target;
 use crate::plan_file::load_plan;
 use crate::report::{emit, Count};
 use crate::search::{checked_config, threads_or_default};
@@ -57,21 +58,20 @@ pub struct Loss {
 fn parse_loss(s: &str) -> Result<Loss, String> {
     let bad = || format!("\"{s}\" is not UAV@STEP (e.g. 1@30: UAV 1 lost from step 30 on)");
     let (u, st) = s.split_once('@').ok_or_else(bad)?;
-    Ok(Loss {
-        uav: u.trim().parse().map_err(|_| bad())?,
-        step: st.trim().parse().map_err(|_| bad())?,
-    })
-}
-
-fn parse_shard(s: &str) -> Result<Shard, String> {
-    let bad = || format!("\"{s}\" is not K/N with 1 <= K <= N (e.g. 2/4)");
-    let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let k: u32 = k.trim().parse().map_err(|_| bad())?;
-    let n: u32 = n.trim().parse().map_err(|_| bad())?;
-    if n == 0 || k == 0 || k > n {
-        return Err(bad());
-    }
-    Ok(Shard { k, n })
+    let (u, st) = (u.trim(), st.trim());
+    let uav = u.parse().map_err(|_| bad())?;
+    let step = st.parse().map_err(|_| {
+        if is_whole(st) {
+            // UAV@STEP, with a step past the largest a step counter holds.
+            format!(
+                "\"{s}\": step {st} is more than {}, the largest STEP",
+                u16::MAX
+            )
+        } else {
+            bad()
+        }
+    })?;
+    Ok(Loss { uav, step })
 }
 
 fn parse_sigma(s: &str) -> Result<f64, String> {
@@ -541,13 +541,15 @@ pub fn fly(
     Ok(total.into_inner().unwrap_or_else(|e| e.into_inner()))
 }
 
-/// The curves of a JSON result read back (for `--compare`).
+/// The curves of a JSON result read back (for `--compare`), its histograms
+/// checked against its own run's steps (as `simulate merge` checks them).
 fn curves_of(v: &Value, label: String) -> Result<Curves> {
     let h = Header::from_json(v)?;
     let t = Tally::from_histograms_json(
         v.get("histograms")
             .ok_or_else(|| anyhow!("no \"histograms\": not a `simulate --json` output"))?,
     )?;
+    t.check_steps(h.steps)?;
     let (detected, reported) = t.curves(h.steps as usize);
     Ok(Curves {
         label,
@@ -591,10 +593,25 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             "note: --budget is the candidates of each replan: unused with --policy static, which never replans"
         );
     }
+    // Every input: the plot is never written over one of them.
+    let mut inputs: Vec<&Path> = vec![mission.as_path(), plan_path.as_path()];
+    inputs.extend(args.compare.iter().map(PathBuf::as_path));
     if let Some(p) = &args.plot {
+        // The plot target is checked before any trial flies (as `plan -o`
+        // and `eval --series` are), so a bad target never throws a run away.
         check_svg_path(p)?;
+        check_target(p, &inputs)?;
     }
     let (lm, plan) = load_inputs(mission, plan_path)?;
+    // The `--compare` runs are read and checked before any trial flies too.
+    let compared = args
+        .compare
+        .iter()
+        .map(|c| {
+            let v = read_json(c)?;
+            curves_of(&v, file_label(c)).with_context(|| c.display().to_string())
+        })
+        .collect::<Result<Vec<Curves>>>()?;
     let m = &*lm.mission;
     let n_uavs = m.n_uavs();
     for l in &args.lose {
@@ -662,10 +679,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             detected,
             reported,
         }];
-        for c in &args.compare {
-            let v = read_json(c)?;
-            runs.push(curves_of(&v, file_label(c)).with_context(|| c.display().to_string())?);
-        }
+        runs.extend(compared);
         let title = format!(
             "{}, shadowing {} dB, lost: {}: detected (solid) and reported (dashed) by each step",
             Count(args.trials, "trial"),
@@ -676,13 +690,6 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 header.lose.join(", ")
             }
         );
-        let mut inputs: Vec<&Path> = args
-            .mission
-            .iter()
-            .chain(&args.plan)
-            .map(PathBuf::as_path)
-            .collect();
-        inputs.extend(args.compare.iter().map(PathBuf::as_path));
         write_file(path, &curves_svg(&title, &runs)?, &inputs)?;
     }
     if args.json || args.shard.is_some() {
@@ -701,11 +708,13 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
         let label = path.display().to_string();
         let v = read_json(path)?;
         let h = Header::from_json(&v).with_context(|| label.clone())?;
-        let shard = v
-            .get("shard")
-            .and_then(Value::as_str)
-            .and_then(|s| parse_shard(s).ok())
-            .ok_or_else(|| anyhow!("{label}: no \"shard\": not a `simulate --shard K/N` output"))?;
+        let shard = match v.get("shard") {
+            None => bail!("{label}: no \"shard\": not a `simulate --shard K/N` output"),
+            Some(Value::String(s)) => {
+                parse_shard(s).map_err(|e| anyhow!("{label}: \"shard\" {e}"))?
+            }
+            Some(other) => bail!("{label}: \"shard\" is {other}, not a \"K/N\" string"),
+        };
         let t = Tally::from_histograms_json(
             v.get("histograms")
                 .ok_or_else(|| anyhow!("{label}: no \"histograms\""))?,

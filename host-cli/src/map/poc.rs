@@ -15,6 +15,16 @@ use nartplan_core::geo::GeoFrame;
 use nartplan_core::poc::Gaussian;
 
 use super::area::read_text;
+use crate::report::shown;
+
+/// Most point features of one `--poc` file: one Gaussian component per
+/// cell of the core's capacity ([`nartplan_core::MAX_CELLS`]), what a
+/// mission file's size limit allows for
+/// ([`crate::input::MISSION_BYTES_PER_CELL`] per cell: a `poc.values`
+/// entry or a component). The core itself bounds neither; the C API's
+/// `NART_MAX_GAUSSIANS` (8) bounds only `nart_planner_set_poc_gaussians`,
+/// not a mission file (a mission reaches the aircraft as its POC map).
+pub const MAX_POC_POINTS: usize = nartplan_core::MAX_CELLS;
 
 /// One Gaussian in metres of the grid.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,6 +65,13 @@ pub fn load_points(path: &Path, frame: &GeoFrame) -> Result<Vec<PointSource>> {
             bail!("{name}: a bare geometry has no `sigma_m`: give Point features with properties `weight` and `sigma_m`")
         }
     };
+    if features.len() > MAX_POC_POINTS {
+        bail!(
+            "{name}: {} point features, more than the {MAX_POC_POINTS} Gaussian components a mission's POC may hold \
+             (one per cell of the core's capacity): merge nearby points, or give fewer",
+            features.len()
+        );
+    }
     let mut out = Vec::new();
     for (i, f) in features.iter().enumerate() {
         let what = format!("{name} feature {i}");
@@ -68,7 +85,11 @@ pub fn load_points(path: &Path, frame: &GeoFrame) -> Result<Vec<PointSource>> {
         };
         let (lon, lat) = (p[0], p[1]);
         if !(-90.0..=90.0).contains(&lat) || !(-180.0..=180.0).contains(&lon) {
-            bail!("{what}: [{lon}, {lat}] is not a longitude, latitude in degrees");
+            bail!(
+                "{what}: [{}, {}] is not a longitude, latitude in degrees",
+                shown(lon),
+                shown(lat)
+            );
         }
         let prop = |k: &str| f.properties.as_ref().and_then(|m| m.get(k));
         let num = |k: &str| -> Result<Option<f64>> {
@@ -83,11 +104,14 @@ pub fn load_points(path: &Path, frame: &GeoFrame) -> Result<Vec<PointSource>> {
         let sigma_m = num("sigma_m")?
             .ok_or_else(|| anyhow!("{what}: property `sigma_m` (metres) is required"))?;
         if !(sigma_m.is_finite() && sigma_m > 0.0) {
-            bail!("{what}: sigma_m = {sigma_m} must be a positive number of metres");
+            bail!(
+                "{what}: sigma_m = {} must be a positive number of metres",
+                shown(sigma_m)
+            );
         }
         let weight = num("weight")?.unwrap_or(1.0);
         if !(weight.is_finite() && weight >= 0.0) {
-            bail!("{what}: weight = {weight} must be a number >= 0");
+            bail!("{what}: weight = {} must be a number >= 0", shown(weight));
         }
         let (x_m, y_m) = frame.latlon_to_grid(lat, lon);
         out.push(PointSource {
