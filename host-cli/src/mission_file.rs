@@ -866,15 +866,26 @@ pub fn spec_from_file(f: &MissionFile) -> Result<MissionSpec> {
 
     let geo = match &f.geo {
         None => None,
-        Some(g) => Some(
+        Some(g) => Some({
+            // NaN or an infinity is not a place (the core's range text would
+            // say "outside -89.5..89.5 (no grid at a pole)").
+            let values = [
+                ("origin latitude", g.origin[0]),
+                ("origin longitude", g.origin[1]),
+                ("rotation_deg", g.rotation_deg.unwrap_or(0.0)),
+                ("home_alt_m", g.home_alt_m.unwrap_or(0.0)),
+            ];
+            if let Some((what, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
+                bail!("[geo]: {what} is {v}: it must be a finite number");
+            }
             GeoFrame::new(
                 g.origin[0],
                 g.origin[1],
                 g.rotation_deg.unwrap_or(0.0),
                 g.home_alt_m.unwrap_or(0.0),
             )
-            .map_err(|e| anyhow!("[geo]: {e}"))?,
-        ),
+            .map_err(|e| anyhow!("[geo]: {e}"))?
+        }),
     };
 
     let pod = f.sensor.as_ref().and_then(|s| s.pod).unwrap_or(0.63);

@@ -636,3 +636,27 @@ fn a_use_case_without_its_entity_gets_a_note() {
     stdout_json(&o);
     assert!(!stderr(&o).contains("note:"), "{}", stderr(&o));
 }
+
+/// A `[geo]` value that is not a number is named as such (not as a latitude
+/// "at a pole", the range the frame's check would state).
+#[test]
+fn a_geo_frame_of_nan_is_not_a_place() {
+    for (key, text) in [
+        ("origin latitude", "origin = [nan, 0.0]"),
+        ("origin longitude", "origin = [38.7, inf]"),
+        ("rotation_deg", "origin = [38.7, -9.1]\nrotation_deg = nan"),
+    ] {
+        let m = scratch(
+            &format!("geo-nan-{}.toml", key.replace(' ', "-")),
+            &format!("[grid]\nwidth = 4\nheight = 4\ncell_m = 100.0\n[geo]\n{text}\n[[agent]]\nkind = \"uav\"\n"),
+        );
+        let o = run(&["plan", m.to_str().unwrap(), "--budget", "10", "-q"]);
+        assert_eq!(o.status.code(), Some(1));
+        let e = stderr(&o);
+        assert!(
+            e.contains(key) && e.contains("must be a finite number"),
+            "{e}"
+        );
+        assert!(!e.contains("pole"), "{e}");
+    }
+}
