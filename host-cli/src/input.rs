@@ -58,8 +58,51 @@ pub const MESSAGE_MAX_BYTES: u64 = wire::MAX_MESSAGE_BYTES as u64;
 pub const MAP_FILE_MAX_BYTES: u64 = 16 * 1024 * 1024;
 
 /// Largest `experiment --json` output read by `experiment merge`, bytes
-/// (64 MiB: about 100,000 trials of `--case all`).
+/// (64 MiB: 10,000 trials of `--case all`, the most `--trials` gives, are
+/// about 32 MB).
 pub const EXPERIMENT_FILE_MAX_BYTES: u64 = 64 * 1024 * 1024;
+/// Most JSON tokens ([`check_json_tokens`]) of an `experiment --json`
+/// output: 10,000 trials of `--case all` hold 2.2 million.
+pub const EXPERIMENT_FILE_MAX_TOKENS: usize = 3_000_000;
+/// Largest `simulate --json` result read (`simulate merge`, `--compare`),
+/// bytes: its histograms hold at most a bin per step (a few KB for the
+/// paper's missions).
+pub const SIMULATE_FILE_MAX_BYTES: u64 = 4 * 1024 * 1024;
+/// Most JSON tokens of a `simulate --json` result (every histogram full at
+/// the 512-step capacity holds a few thousand).
+pub const SIMULATE_FILE_MAX_TOKENS: usize = 100_000;
+
+/// Refuses JSON `text` (of the file `name`, `what`: "a simulate result") of more than `limit`
+/// tokens before it is parsed. A token is a `,`, `:`, `[` or `{` outside a
+/// string, about one per value or member. A parsed value costs about 200
+/// bytes, so a file within its byte limit made of tiny arrays (`[0,0]` 11
+/// million times) would take gigabytes; with the limit, memory stays
+/// below about `200 * limit` bytes.
+pub fn check_json_tokens(text: &str, limit: usize, name: &str, what: &str) -> Result<()> {
+    let (mut n, mut in_string, mut escaped) = (0usize, false, false);
+    for &b in text.as_bytes() {
+        if in_string {
+            match b {
+                _ if escaped => escaped = false,
+                b'\\' => escaped = true,
+                b'"' => in_string = false,
+                _ => {}
+            }
+        } else {
+            match b {
+                b'"' => in_string = true,
+                b',' | b':' | b'[' | b'{' => n += 1,
+                _ => {}
+            }
+        }
+    }
+    if n > limit {
+        bail!(
+            "{name}: {n} JSON tokens (values and members), more than the {limit} {what} may hold: not a file nartplan wrote"
+        );
+    }
+    Ok(())
+}
 
 /// Most characters of an offending line quoted in a parse error.
 pub const EXCERPT_CHARS: usize = 80;
@@ -235,5 +278,19 @@ mod tests {
         std::fs::write(&p, [1u8; 100]).unwrap();
         assert_eq!(read_bytes(&p, 100, "file").unwrap().len(), 100);
         assert!(read_bytes(&p, 99, "file").is_err());
+    }
+
+    #[test]
+    fn json_tokens_are_counted_outside_strings() {
+        use super::check_json_tokens;
+        // Outside strings: `{` twice, `[` once, `,` twice and `:` three
+        // times, 8; the key's `,[{:` after its escaped quote are not counted.
+        let text = r#"{"a": [1, 2], "b\",[{:": {"c": 3}}"#;
+        assert!(check_json_tokens(text, 8, "t.json", "a test file").is_ok());
+        let e = check_json_tokens(text, 7, "t.json", "a test file").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "t.json: 8 JSON tokens (values and members), more than the 7 a test file may hold: not a file nartplan wrote"
+        );
     }
 }

@@ -356,6 +356,26 @@ fn json_keys_threads_and_exact_merge() {
         err.contains("detection_step") && err.contains(&format!("{steps} steps")),
         "{err}"
     );
+    // A shard padded with 40,000 zero-count bins (240 KB, 120,000 tokens: a
+    // `[`, a `,` inside and one after each) is refused before it is parsed:
+    // parsed, a hostile file of tiny arrays takes gigabytes.
+    let mut padded = std::fs::read_to_string(&files[2]).unwrap();
+    let at = padded.find("\"detection_step\": [").unwrap() + "\"detection_step\": [".len();
+    padded.insert_str(at, &"[0,0],".repeat(40_000));
+    let f = scratch("padded.json");
+    std::fs::write(&f, padded).unwrap();
+    let e = run(&[
+        "simulate",
+        "merge",
+        &files[0],
+        &files[1],
+        f.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert!(
+        !e.status.success() && err.contains("JSON tokens") && err.contains("more than the 100000"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -803,6 +803,12 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
             crate::input::EXPERIMENT_FILE_MAX_BYTES,
             "experiment output",
         )?;
+        crate::input::check_json_tokens(
+            &text,
+            crate::input::EXPERIMENT_FILE_MAX_TOKENS,
+            &label,
+            "an experiment output",
+        )?;
         let v: Value = serde_json::from_str(&text)
             .map_err(|e| crate::input::json_error(&text, &e).context(label.clone()))?;
         let h = header_of(&v).with_context(|| label.clone())?;

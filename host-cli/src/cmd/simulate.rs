@@ -180,8 +180,14 @@ fn load_inputs(mission: &Path, plan: &Path) -> Result<(LoadedMission, Plan)> {
 fn read_json(path: &Path) -> Result<Value> {
     let text = crate::input::read_text(
         path,
-        crate::input::EXPERIMENT_FILE_MAX_BYTES,
+        crate::input::SIMULATE_FILE_MAX_BYTES,
         "simulate result",
+    )?;
+    crate::input::check_json_tokens(
+        &text,
+        crate::input::SIMULATE_FILE_MAX_TOKENS,
+        &path.display().to_string(),
+        "a simulate result",
     )?;
     serde_json::from_str(&text)
         .map_err(|e| crate::input::json_error(&text, &e).context(path.display().to_string()))
