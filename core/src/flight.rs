@@ -81,7 +81,8 @@ use crate::plan::group::{commitments, presumed_lost, replan_group, Commitments, 
 use crate::plan::replan::{state_at, Rendezvous, ReplanOutcome, ReplanScratch};
 use crate::plan::{PlannerConfig, Progress};
 use crate::revision::{
-    delta_fit, fnv1a, plan_digest, DeltaFit, Merge, PathDelta, Revision, Revisions, FNV_OFFSET,
+    delta_fit, fnv1a, fnv1a_cells, plan_digest, DeltaFit, Merge, PathDelta, Revision, Revisions,
+    FNV_OFFSET,
 };
 use crate::wire::{
     encode_knowledge_revised, encode_plan_delta, KnowledgeSnapshot, PlanDeltaMessage, WireError,
@@ -273,11 +274,7 @@ type EntryRank = (Revision, bool, u64);
 /// The FNV-1a digest (64 bits) of the path `prefix` then `cells` (each cell
 /// a u16, little-endian).
 fn cells_digest(prefix: &[u16], cells: &[u16]) -> u64 {
-    let mut h = FNV_OFFSET;
-    for &c in prefix.iter().chain(cells) {
-        h = fnv1a(h, &c.to_le_bytes());
-    }
-    h
+    fnv1a_cells(fnv1a_cells(FNV_OFFSET, prefix), cells)
 }
 
 /// One UAV's on-board state (module docs): 82,264 bytes at the default

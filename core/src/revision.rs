@@ -245,6 +245,17 @@ pub(crate) fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
 /// FNV-1a, 64 bits: offset basis.
 pub(crate) const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
+/// FNV-1a, 64 bits, continued from `h` over `cells` (each a u16,
+/// little-endian). Not inlined: one copy in flash for its callers (plan
+/// digests, a flight meeting's entries).
+#[inline(never)]
+pub(crate) fn fnv1a_cells(mut h: u64, cells: &[u16]) -> u64 {
+    for &c in cells {
+        h = fnv1a(h, &c.to_le_bytes());
+    }
+    h
+}
+
 /// A digest of a plan and its revisions, for the members of a meeting to
 /// compare the plans they computed (equal plans, equal digests): the 64-bit
 /// FNV-1a hash of, little-endian, the number of paths (u16), then per UAV its
@@ -254,9 +265,7 @@ pub fn plan_digest(plan: &Plan, revs: &Revisions) -> u64 {
     for (u, p) in plan.paths.iter().enumerate() {
         h = fnv1a(h, &revs.get(u).to_le_bytes());
         h = fnv1a(h, &(p.len() as u16).to_le_bytes());
-        for &c in p.iter() {
-            h = fnv1a(h, &c.to_le_bytes());
-        }
+        h = fnv1a_cells(h, p);
     }
     h
 }

@@ -1352,6 +1352,29 @@ fn agent_of(spec: &nart_agent_spec) -> Result<(AgentKind, Option<(i32, i32)>), B
     Ok((kind, has_cell.then_some((spec.x, spec.y))))
 }
 
+/// A per-cell table from C (`ptr`, parameter `param`, `n` entries counted as
+/// `unit`): the count against the grid first (a grid above the capacity is
+/// refused as such, any other count than width * height as
+/// `NART_INVALID_ARGUMENT`), then the slice. Back to "configuring".
+///
+/// # Safety
+/// `ptr` is NULL or valid for reading `n` values.
+unsafe fn cell_table<'a, T>(
+    s: &mut Session,
+    ptr: *const T,
+    n: usize,
+    param: &'static str,
+    unit: &'static str,
+) -> Result<&'a [T], Failure> {
+    s.check_cell_count(n)?;
+    // SAFETY: forwarded caller contract; `n` is the grid's cell count,
+    // within the capacity.
+    unsafe { slice_in(ptr, n, MAX_CELLS) }.map_err(|b| {
+        let count = ("n", n, MAX_CELLS, unit, "NART_MAX_CELLS");
+        array_arg(b, NART_CAPACITY_EXCEEDED, param, count).into()
+    })
+}
+
 /// The agent adders' common part.
 fn add_agent(s: &mut Session, (kind, cell): (AgentKind, Option<(i32, i32)>)) -> Done {
     s.add_agent(kind, cell)?;
@@ -1381,15 +1404,8 @@ pub unsafe extern "C" fn nart_planner_set_valid_mask(
             "nart_planner_set_valid_mask",
             arg(mask, "mask"),
             |s, ()| {
-                // The count against the grid first (a grid above the capacity
-                // is refused as such), then the slice, then the flags.
-                s.check_cell_count(n)?;
-                // SAFETY: the caller promises `n` readable bytes at `mask`; `n`
-                // is the grid's cell count, within the capacity.
-                let v = slice_in(mask, n, MAX_CELLS).map_err(|b| {
-                    let count = ("n", n, MAX_CELLS, "cells", "NART_MAX_CELLS");
-                    array_arg(b, NART_CAPACITY_EXCEEDED, "mask", count)
-                })?;
+                // SAFETY: the caller promises `n` readable bytes at `mask`.
+                let v = cell_table(s, mask, n, "mask", "cells")?;
                 if v.iter().any(|&f| f > 1) {
                     return Err(BadArg {
                         status: NART_INVALID_ARGUMENT,
@@ -1476,14 +1492,8 @@ pub unsafe extern "C" fn nart_planner_set_poc_map(
             "nart_planner_set_poc_map",
             arg(values, "values"),
             |s, ()| {
-                // The count against the grid first, as for the valid mask.
-                s.check_cell_count(n)?;
-                // SAFETY: the caller promises `n` readable floats at `values`; `n`
-                // is the grid's cell count, within the capacity.
-                let v = slice_in(values, n, MAX_CELLS).map_err(|b| {
-                    let count = ("n", n, MAX_CELLS, "values", "NART_MAX_CELLS");
-                    array_arg(b, NART_CAPACITY_EXCEEDED, "values", count)
-                })?;
+                // SAFETY: the caller promises `n` readable floats at `values`.
+                let v = cell_table(s, values, n, "values", "values")?;
                 s.set_poc_map(v, total)?;
                 Ok(NART_OK)
             },

@@ -539,14 +539,14 @@ impl LoadedMission {
         let n = c.n_meetings;
         let l_nom = nartplan_core::energy::nominal_moves(m.energy(), m.moves());
         let t_r = l_nom / (n + 1);
-        let horizon = nartplan_core::MAX_STEPS as u64;
-        let dropped = (1..=u64::from(n))
-            .filter(|&k| k * u64::from(t_r) >= horizon)
-            .count();
-        if dropped == 0 {
+        let horizon = nartplan_core::MAX_STEPS;
+        // The steps the core kept (`T_R = 0` puts every rendezvous at step 0,
+        // one step: not the horizon's doing).
+        let kept = m.rendezvous_steps();
+        let dropped = (n as usize).saturating_sub(kept.len());
+        if dropped == 0 || t_r == 0 {
             return None;
         }
-        let kept = m.rendezvous_steps();
         let steps: Vec<String> = kept.iter().map(u16::to_string).collect();
         let (l_text, fix) = if m.moves().straight() <= 0.0 {
             (
