@@ -638,6 +638,60 @@ fn no_fly_files_several_per_flag_and_poc_points() {
     }
 }
 
+/// A `--poc` point's `sigma_m` outside the core's 0.001..10000 cells is
+/// named as written, in metres: on the 200 m grid that is 0.2 m to 2000 km.
+#[test]
+fn a_poc_spread_out_of_range_is_named_in_metres() {
+    let dir = scratch_dir("poc-sigma");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let out = dir.join("never.toml");
+    let feature = |sigma_m: &str| {
+        format!(
+            r#"{{"type": "Feature", "properties": {{"weight": 1, "sigma_m": {sigma_m}}},
+                "geometry": {{"type": "Point", "coordinates": [0.009, 0.009]}}}}"#
+        )
+    };
+    for (sigma_m, want) in [
+        (
+            "0.1",
+            "sigma_m 0.1 m is below 0.2 m (0.001 cells of the 200 m grid): sigma_m must be in 0.2..2000000 m on this grid",
+        ),
+        (
+            "3e6",
+            "sigma_m 3000000 m is above 2000000 m (10000 cells of the 200 m grid): sigma_m must be in 0.2..2000000 m on this grid",
+        ),
+    ] {
+        let feats: Vec<String> = ["400", "400", "400", sigma_m]
+            .iter()
+            .map(|v| feature(v))
+            .collect();
+        let poc = write(
+            &dir,
+            "poc.geojson",
+            &format!(
+                r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
+                feats.join(",\n")
+            ),
+        );
+        let e = fails(&[
+            "grid",
+            s(&area),
+            "--cell",
+            "200",
+            "--poc",
+            s(&poc),
+            "-o",
+            s(&out),
+        ]);
+        assert_eq!(
+            e.trim_end(),
+            format!("error: {} feature 3: {want}", poc.display()),
+            "{sigma_m}"
+        );
+        assert!(!out.exists());
+    }
+}
+
 #[test]
 fn bad_inputs_are_named_and_nothing_is_written() {
     let dir = scratch_dir("bad");

@@ -24,7 +24,7 @@ use clap::{ArgAction, Args};
 use crate::cmd::export::{check_grid_latitude, check_home_alt, Origin, OriginAt};
 use crate::input::MISSION_FILE_MAX_BYTES;
 use crate::map::area::{load_area, load_no_fly, NamedPolygon};
-use crate::map::poc::load_points;
+use crate::map::poc::{components, load_points};
 use crate::map::raster::{rasterise, Raster};
 use crate::mission_file::parse_mission;
 use crate::output::{check_target, write_output};
@@ -267,10 +267,9 @@ pub fn run(args: &GridArgs) -> Result<()> {
         None => format!("kind = \"uniform\"\ntotal = {:?}", args.total),
         Some(p) => {
             let pts = load_points(p, &r.frame)?;
-            let comps: Vec<String> = pts
+            let comps: Vec<String> = components(&pts, r.cell_m, &p.display().to_string())?
                 .iter()
-                .map(|q| {
-                    let g = q.in_cells(r.cell_m);
+                .map(|g| {
                     format!(
                         "  {{ x = {:?}, y = {:?}, sigma = {:?}, weight = {:?} }},",
                         g.x, g.y, g.sigma, g.weight

@@ -12,7 +12,7 @@ use std::path::Path;
 use anyhow::{anyhow, bail, Result};
 use geojson::{GeoJson, Value as GeoValue};
 use nartplan_core::geo::GeoFrame;
-use nartplan_core::poc::Gaussian;
+use nartplan_core::poc::{Gaussian, SIGMA_MAX, SIGMA_MIN};
 
 use super::area::read_text;
 use crate::report::shown;
@@ -49,6 +49,50 @@ impl PointSource {
             weight: self.weight as f32,
         }
     }
+}
+
+/// An `f32` as the `f64` of its shortest decimal form (`1e-3`, not
+/// `0.0010000000474974513`), for a bound shown in a message.
+fn decimal(x: f32) -> f64 {
+    format!("{x}").parse().unwrap_or(f64::from(x))
+}
+
+/// The components of `points` (read from `name` by [`load_points`], point
+/// `i` from feature `i`) in cells of `cell_m` metres, each checked against
+/// the core's range of `sigma` in cells ([`SIGMA_MIN`]..=[`SIGMA_MAX`],
+/// `nartplan_core::poc::check_components`, the same `f32` test), so that a
+/// spread out of range is named as the user wrote it: the feature, its
+/// `sigma_m` and the range in metres on this grid.
+pub fn components(points: &[PointSource], cell_m: f64, name: &str) -> Result<Vec<Gaussian>> {
+    let cell = cell_m as f32;
+    let (lo, hi) = (decimal(SIGMA_MIN), decimal(SIGMA_MAX));
+    let cell_d = decimal(cell);
+    // The bounds in metres, shown to f32 precision (0.0333, not 0.033299999999999996).
+    let metres = |cells: f64| shown(decimal((cells * cell_d) as f32));
+    points
+        .iter()
+        .enumerate()
+        .map(|(i, q)| {
+            let g = q.in_cells(cell_m);
+            let (side, bound) = if g.sigma < SIGMA_MIN {
+                ("below", lo)
+            } else if g.sigma > SIGMA_MAX {
+                ("above", hi)
+            } else {
+                return Ok(g);
+            };
+            bail!(
+                "{name} feature {i}: sigma_m {} m is {side} {} m ({} cells of the {} m grid): \
+                 sigma_m must be in {}..{} m on this grid",
+                shown(q.sigma_m),
+                metres(bound),
+                shown(bound),
+                shown(cell_d),
+                metres(lo),
+                metres(hi)
+            )
+        })
+        .collect()
 }
 
 /// Reads the point features of a GeoJSON file into the frame's metres.
@@ -125,4 +169,51 @@ pub fn load_points(path: &Path, frame: &GeoFrame) -> Result<Vec<PointSource>> {
         bail!("{name}: no Point feature");
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(sigma_m: f64) -> PointSource {
+        PointSource {
+            x_m: 500.0,
+            y_m: 500.0,
+            sigma_m,
+            weight: 1.0,
+        }
+    }
+
+    /// The core takes sigma in 0.001..=10000 cells: on a 200 m grid,
+    /// 0.2 m to 2,000 km, both ends allowed.
+    #[test]
+    fn a_spread_out_of_the_cores_range_is_named_in_metres() {
+        let ok = components(&[point(0.2), point(2.0e6)], 200.0, "p.geojson").unwrap();
+        assert_eq!(ok.len(), 2);
+        let e = components(&[point(400.0), point(0.15)], 200.0, "p.geojson")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "p.geojson feature 1: sigma_m 0.15 m is below 0.2 m (0.001 cells of the 200 m grid): \
+             sigma_m must be in 0.2..2000000 m on this grid"
+        );
+        let e = components(&[point(2.5e6)], 200.0, "p.geojson")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "p.geojson feature 0: sigma_m 2500000 m is above 2000000 m (10000 cells of the 200 m grid): \
+             sigma_m must be in 0.2..2000000 m on this grid"
+        );
+        // 12.5 m cells: 0.0125 m to 125 km.
+        let e = components(&[point(0.01)], 12.5, "p.geojson")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "p.geojson feature 0: sigma_m 0.01 m is below 0.0125 m (0.001 cells of the 12.5 m grid): \
+             sigma_m must be in 0.0125..125000 m on this grid"
+        );
+    }
 }
