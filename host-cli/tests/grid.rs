@@ -524,6 +524,56 @@ fn bad_geofence_circles_are_named() {
     );
 }
 
+/// A geofence circle below 1 cm (the smallest cell side) is named as too
+/// small, with its radius and the smallest that works, instead of the
+/// "self-intersection" its collapsed polygon showed at a few nanometres;
+/// 1 cm itself is a circle.
+#[test]
+fn a_tiny_geofence_circle_is_named_too_small() {
+    let dir = scratch_dir("qgc-tiny-circle");
+    let out = dir.join("never.toml");
+    let sq: &[(f64, f64)] = &[(0.0, 0.0), (0.0, 0.009), (0.009, 0.009), (0.009, 0.0)];
+    for (k, (inclusion, centre, radius, kind, shown)) in [
+        (false, (45.5, 10.3), 1e-9, "exclusion", "1e-9"),
+        (true, (0.004, 0.004), 0.005, "inclusion", "0.005"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let p = qgc_plan_file(
+            &dir,
+            &format!("t{k}.plan"),
+            Some(sq),
+            &[],
+            &[(inclusion, centre, radius)],
+        );
+        let e = fails(&["grid", s(&p), "--cell", "100", "-o", s(&out)]);
+        assert_eq!(
+            e.trim_end(),
+            format!(
+                "error: {} geofence circle 0 ({kind}): radius {shown} m is too small: \
+                 a geofence circle needs at least 0.01 m, the smallest cell side of any grid \
+                 (far below it, at a few nanometres, its 72-vertex polygon collapses in degrees \
+                 and crosses itself)",
+                p.display()
+            )
+        );
+        assert!(!out.exists());
+    }
+    // 1 cm around a point of the survey (445 m east, 442 m north of the
+    // corner; the nearest cell centre, at 450 m, 450 m, is 9 m away) bars
+    // no cell of 100 m.
+    let p = qgc_plan_file(
+        &dir,
+        "cm.plan",
+        Some(sq),
+        &[],
+        &[(false, (0.004, 0.004), 0.01)],
+    );
+    let (_, t) = grid(&[s(&p), "--cell", "100"], &dir);
+    assert_eq!((size(&t), n_valid(&t)), ((11, 10), 100));
+}
+
 #[test]
 fn an_antimeridian_crossing_is_named() {
     let dir = scratch_dir("antimeridian");

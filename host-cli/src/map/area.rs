@@ -12,7 +12,8 @@
 //! [`CIRCLE_VERTICES`] vertices placed on WGS84 geodesics from its centre:
 //! around the circle for an exclusion (vertices at `r / cos(pi / n)`, so the
 //! whole circle is no-fly), inside it for an inclusion (vertices at `r`, so
-//! the area never passes the fence).
+//! the area never passes the fence); its radius is at least
+//! [`MIN_CIRCLE_RADIUS_M`] (1 cm) and at most [`MAX_CIRCLE_RADIUS_M`].
 //!
 //! Polygons stay in degrees here (`x` = longitude, `y` = latitude), each
 //! checked by `geo`'s `Validation` (closed rings of 3 distinct points or
@@ -34,6 +35,16 @@ use crate::report::shown;
 
 /// Vertices of the polygon that stands for a geofence circle.
 pub const CIRCLE_VERTICES: usize = 72;
+
+/// Smallest radius of a geofence circle, metres: 1 cm, the core's smallest
+/// cell side ([`nartplan_core::grid::CELL_M_MIN`]), so a circle below it is
+/// below the resolution of any grid. Far below it the circle cannot be drawn
+/// at all: its vertices, `2 r sin(pi / 72) = 0.087 r` apart, are held in f64
+/// degrees, whose steps are up to about 3e-9 m (a latitude near 90, a longitude
+/// near 180), so at a few nanometres of radius they snap onto the same few
+/// values and the ring crosses itself (`geo`'s `Validation`: a
+/// "self-intersection"). At 1 cm they are some 3e5 such steps apart anywhere.
+pub const MIN_CIRCLE_RADIUS_M: f64 = 0.01;
 
 /// Largest radius of a geofence circle, metres (1000 km: far beyond any
 /// geofence, and small enough for its polygon to stay a polygon in degrees).
@@ -341,6 +352,14 @@ fn circle_polygon(c: &Value, around: bool, what: &str) -> Result<Polygon<f64>> {
             shown(radius)
         );
     }
+    if radius < MIN_CIRCLE_RADIUS_M {
+        bail!(
+            "{what}: radius {} m is too small: a geofence circle needs at least {MIN_CIRCLE_RADIUS_M} m, \
+             the smallest cell side of any grid (far below it, at a few nanometres, \
+             its {CIRCLE_VERTICES}-vertex polygon collapses in degrees and crosses itself)",
+            shown(radius)
+        );
+    }
     // A meridian degree is 110.57 to 111.69 km: 110 km is a bound from below.
     if centre.y.abs() + radius / 110_000.0 >= 90.0 {
         bail!("{what}: the circle of {radius} m around latitude {} reaches a pole, which is not supported", centre.y);
@@ -481,6 +500,31 @@ mod tests {
             e.contains("a.geojson") && e.contains("Point is not a polygon"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn the_smallest_circle_is_the_cores_smallest_cell() {
+        assert_eq!(MIN_CIRCLE_RADIUS_M as f32, nartplan_core::grid::CELL_M_MIN);
+    }
+
+    /// A circle at the smallest radius is a valid polygon wherever a circle
+    /// may lie: where f64 degrees are coarsest (longitude 180, latitude
+    /// near 90) and at the pole limit.
+    #[test]
+    fn a_one_centimetre_circle_is_a_polygon_everywhere() {
+        for (lat, lon) in [
+            (0.0, 179.9),
+            (0.0, -179.9),
+            (89.99, 179.9),
+            (-89.99, 0.0),
+            (45.5, 10.3),
+        ] {
+            for around in [false, true] {
+                let c = serde_json::json!({"center": [lat, lon], "radius": MIN_CIRCLE_RADIUS_M});
+                let p = circle_polygon(&c, around, "c").unwrap();
+                assert!(p.check_validation().is_ok(), "{lat} {lon} {around}");
+            }
+        }
     }
 
     #[test]
