@@ -40,6 +40,18 @@ pub fn shown(x: f64) -> String {
     }
 }
 
+/// An `f32` as the `f64` of its shortest decimal form (`1e-3`, not
+/// `0.0010000000474974513`; `1e-40`, not `9.99994610111476e-41`): the
+/// number the user wrote, for a message or a bound computed from it.
+pub fn decimal(x: f32) -> f64 {
+    format!("{x}").parse().unwrap_or(f64::from(x))
+}
+
+/// An `f32` for a message: its shortest decimal form, in [`shown`]'s notation.
+pub fn shown_f32(x: f32) -> String {
+    shown(decimal(x))
+}
+
 /// An `f32` as a JSON number with its shortest decimal form (`0.648`, not
 /// `0.6480000019073486`); NaN and infinities become `null`.
 pub fn num(x: f32) -> Value {
@@ -106,5 +118,13 @@ mod tests {
         assert_eq!(shown(0.001), "0.001");
         assert_eq!(shown(f64::NAN), "NaN");
         assert_eq!(shown(f64::INFINITY), "inf");
+    }
+
+    #[test]
+    fn an_f32_is_shown_as_written() {
+        assert_eq!(shown_f32(1e-40), "1e-40");
+        assert_eq!(shown_f32(0.954), "0.954");
+        assert_eq!(shown_f32(f32::MIN_POSITIVE), "1.1754944e-38");
+        assert_eq!(decimal(1e-3), 0.001);
     }
 }

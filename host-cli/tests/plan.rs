@@ -332,6 +332,59 @@ fn bad_experiment_inputs_are_refused() {
     );
 }
 
+/// A schedule whose temperature stops falling above T_end is named by what
+/// the user gave, not as more than the 1,000,000-level cap. By hand: a
+/// subnormal f32 is m 2^-149; times 0.954 it rounds to m again once
+/// m 0.046 < 1/2, so from 1e-40 it stops at m = 10, 1.4e-44, and never
+/// falls below 1e-45 (1 2^-149).
+#[test]
+fn a_temperature_that_stops_falling_is_named() {
+    let (mission, plan) = (env_a(), env_a().with_file_name("env-a.plan.json"));
+    let (m, p) = (mission.to_str().unwrap(), plan.to_str().unwrap());
+    let subnormal = "error: invalid schedule: --t-init 1e-40 is below the smallest normal f32, \
+        1.1754944e-38, where the temperature T_init * alpha^k (repeated f32 multiplication) has \
+        too few digits: with the default --alpha 0.954 it stops falling at 1.4e-44, which times \
+        alpha rounds back to 1.4e-44, so it never falls below --t-end 1e-45; give a --t-end above \
+        1.4e-44, or temperatures of at least 1.1754944e-38";
+    let out = scratch("never-stuck.json");
+    let _ = std::fs::remove_file(&out);
+    let o = out.to_str().unwrap();
+    let schedule = ["--t-init", "1e-40", "--t-end", "1e-45", "--budget", "100"];
+    let exp = ["experiment", "--env", "a", "--case", "mug", "--trials", "1"];
+    for base in [
+        vec!["plan", m, "-o", o],
+        vec!["replan", m, p, "--at", "30", "-o", o],
+        exp.to_vec(),
+    ] {
+        let mut args = base.clone();
+        args.extend_from_slice(&schedule);
+        let r = run(&args);
+        assert!(!r.status.success(), "{args:?} succeeded");
+        assert_eq!(
+            String::from_utf8_lossy(&r.stderr).trim_end(),
+            subnormal,
+            "{base:?}"
+        );
+        assert!(!out.exists());
+    }
+    // A normal T_init whose temperature falls into the subnormals.
+    let r = run(&[
+        "plan", m, "--t-init", "0.001", "--t-end", "1e-45", "--alpha", "0.954", "-o", o,
+    ]);
+    assert_eq!(
+        String::from_utf8_lossy(&r.stderr).trim_end(),
+        "error: invalid schedule: the temperature T_init * alpha^k (repeated f32 multiplication) \
+         from --t-init 0.001 with --alpha 0.954 falls below the smallest normal f32, 1.1754944e-38, \
+         where it has too few digits, and stops falling at 1.4e-44, which times alpha rounds back \
+         to 1.4e-44, so it never falls below --t-end 1e-45; give a --t-end above 1.4e-44"
+    );
+    // T_end just above where it stops (11 2^-149 = 1.5e-44) plans.
+    ok(&run(&[
+        "plan", m, "--t-init", "1e-40", "--t-end", "1.5e-44", "--budget", "100", "-q", "-o", o,
+    ]));
+    let _ = std::fs::remove_file(&out);
+}
+
 /// Env A with only its lower-left 8 x 8 block valid (64 cells), written to
 /// `name`.
 fn block_mission(name: &str) -> PathBuf {

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use anyhow::{anyhow, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use nartplan_core::plan::{default_chains, Outcome, PlannerConfig, Schedule};
+use nartplan_core::plan::{default_chains, Outcome, PlannerConfig, Schedule, MAX_LEVELS};
 use nartplan_core::{Knowledge, Metrics, Plan};
 use serde_json::{json, Map, Value};
 
@@ -18,7 +18,7 @@ use crate::cmd::eval;
 use crate::mission_file::{load_mission, LoadedMission};
 use crate::output::{check_target, is_stdout, write_output};
 use crate::plan_file::{plan_file, to_json_text};
-use crate::report::{emit, metrics_json, num, Count};
+use crate::report::{emit, metrics_json, num, shown_f32, Count};
 use crate::search::{
     budget_cap, checked_config, outcome_name, search, threads_or_default, total_candidates,
     SearchResult, MAX_THREADS,
@@ -83,10 +83,82 @@ impl ScheduleArgs {
             per_level: self.per_level.unwrap_or(p.per_level),
         };
         schedule.validate().map_err(|e| {
-            anyhow!("invalid schedule (--t-init, --t-end, --alpha, --per-level): {e}")
+            // The level cap: with its temperature stuck above T_end (see
+            // `stalled_at`) the schedule is not long but endless.
+            let stuck = match e {
+                nartplan_core::Error::ScheduleTooLong { .. } => stalled_at(&schedule),
+                _ => None,
+            };
+            match stuck {
+                Some(t) => anyhow!("invalid schedule: {}", self.stall_message(&schedule, t)),
+                None => anyhow!("invalid schedule (--t-init, --t-end, --alpha, --per-level): {e}"),
+            }
         })?;
         Ok(schedule)
     }
+
+    /// Why `schedule`, whose temperature stops falling at `t` above its
+    /// `t_end` ([`stalled_at`]), never ends: naming the options as given
+    /// (or their defaults), the temperature it stops at and, when it is
+    /// subnormal, the smallest normal `f32`.
+    fn stall_message(&self, schedule: &Schedule, t: f32) -> String {
+        let opt = |flag: &str, given: Option<f32>, value: f32| match given {
+            Some(_) => format!("{flag} {}", shown_f32(value)),
+            None => format!("the default {flag} {}", shown_f32(value)),
+        };
+        let (t_init, t_end, alpha) = (
+            opt("--t-init", self.t_init, schedule.t_init),
+            opt("--t-end", self.t_end, schedule.t_end),
+            opt("--alpha", self.alpha, schedule.alpha),
+        );
+        let (stop, normal) = (shown_f32(t), shown_f32(f32::MIN_POSITIVE));
+        let stuck = format!(
+            "stops falling at {stop}, which times alpha rounds back to {stop}, \
+             so it never falls below {t_end}; give a --t-end above {stop}"
+        );
+        if schedule.t_init < f32::MIN_POSITIVE {
+            format!(
+                "{t_init} is below the smallest normal f32, {normal}, where the temperature \
+                 T_init * alpha^k (repeated f32 multiplication) has too few digits: with {alpha} it \
+                 {stuck}, or temperatures of at least {normal}"
+            )
+        } else if t < f32::MIN_POSITIVE {
+            format!(
+                "the temperature T_init * alpha^k (repeated f32 multiplication) from {t_init} \
+                 with {alpha} falls below the smallest normal f32, {normal}, where it has too few \
+                 digits, and {stuck}"
+            )
+        } else {
+            format!(
+                "the temperature T_init * alpha^k (repeated f32 multiplication) from {t_init} \
+                 with {alpha} {stuck}"
+            )
+        }
+    }
+}
+
+/// Where the temperature of `s` stops falling, if it does before falling
+/// below `t_end`: the first `T_init * alpha^k` (repeated multiplication in
+/// f32, as [`Schedule::levels`] counts the levels) at least `t_end` that
+/// `alpha` leaves unchanged. Below the smallest normal f32 a temperature is
+/// a multiple of 2^-149 (1.4e-45), and `m 2^-149 * alpha` rounds back to
+/// itself once `m (1 - alpha) < 1/2`: with the paper's alpha of 0.954 at
+/// `m = 10`, 1.4e-44. `None` when the temperature falls below `t_end` first
+/// or is still falling after [`MAX_LEVELS`] levels (the schedule is then
+/// long, not stuck).
+fn stalled_at(s: &Schedule) -> Option<f32> {
+    let mut t = s.t_init;
+    for _ in 0..=MAX_LEVELS {
+        if t < s.t_end {
+            return None;
+        }
+        let next = t * s.alpha;
+        if next == t {
+            return Some(t);
+        }
+        t = next;
+    }
+    None
 }
 
 impl SearchArgs {
@@ -322,4 +394,35 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         }
     );
     emit(&o)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `m` times 2^-149, the smallest subnormal f32.
+    fn sub(m: u32) -> f32 {
+        f32::from_bits(m)
+    }
+
+    /// Below the smallest normal f32 a temperature is `m 2^-149`; times
+    /// alpha it is `round(m alpha)`, the same `m` once `m (1 - alpha) < 1/2`:
+    /// alpha 0.954 from any start above stops at m = 10 (11 * 0.954 = 10.49
+    /// rounds to 10, 10 * 0.954 = 9.54 back to 10); alpha 0.99 at m = 50
+    /// (49.50000048 rounds up); alpha 0.5 never stops (m = 1 falls to 0).
+    #[test]
+    fn where_the_temperature_stops_falling() {
+        let s = |t_init: f32, t_end: f32, alpha: f32| Schedule {
+            t_init,
+            t_end,
+            alpha,
+            per_level: 1,
+        };
+        assert_eq!(stalled_at(&s(1e-40, 1e-45, 0.954)), Some(sub(10)));
+        assert_eq!(stalled_at(&s(1e-3, sub(10), 0.954)), Some(sub(10)));
+        assert_eq!(stalled_at(&s(1e-3, sub(11), 0.954)), None);
+        assert_eq!(stalled_at(&s(1e-40, 1e-44, 0.99)), Some(sub(50)));
+        assert_eq!(stalled_at(&s(1e-38, 1e-45, 0.5)), None);
+        assert_eq!(stalled_at(&Schedule::PAPER), None);
+    }
 }

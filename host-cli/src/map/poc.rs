@@ -15,7 +15,7 @@ use nartplan_core::geo::GeoFrame;
 use nartplan_core::poc::{Gaussian, SIGMA_MAX, SIGMA_MIN};
 
 use super::area::read_text;
-use crate::report::shown;
+use crate::report::{decimal, shown};
 
 /// Most point features of one `--poc` file: one Gaussian component per
 /// cell of the core's capacity ([`nartplan_core::MAX_CELLS`]), what a
@@ -49,12 +49,6 @@ impl PointSource {
             weight: self.weight as f32,
         }
     }
-}
-
-/// An `f32` as the `f64` of its shortest decimal form (`1e-3`, not
-/// `0.0010000000474974513`), for a bound shown in a message.
-fn decimal(x: f32) -> f64 {
-    format!("{x}").parse().unwrap_or(f64::from(x))
 }
 
 /// The components of `points` (read from `name` by [`load_points`], point
