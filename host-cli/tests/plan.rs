@@ -309,6 +309,12 @@ fn experiment_csv_and_table() {
     for name in ["w1=1,w2=0", "w1=0.7,w2=0.3", "w1=0,w2=1"] {
         assert!(text.contains(name), "{text}");
     }
+    // One trial has no standard deviation: each of the 10 columns of a row
+    // reads mean±n/a, none ±0.
+    for row in text.lines().filter(|l| l.trim_start().starts_with("w1=")) {
+        assert_eq!(row.matches("±n/a").count(), 10, "{row}");
+    }
+    assert!(!text.contains("±0."), "{text}");
 }
 
 #[test]

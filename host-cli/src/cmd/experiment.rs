@@ -494,11 +494,19 @@ pub fn output_json(h: &Header, shard: Option<Shard>, rows: &[RowStats]) -> Value
 /// Significant decimals of each metric in the table.
 const DECIMALS: [usize; 8] = [4, 2, 3, 1, 1, 3, 3, 4];
 
-fn pm(s: (f64, f64), d: usize) -> String {
-    format!("{:.d$}±{:.d$}", s.0, s.1)
+/// `mean±sd` to `d` decimals; `mean±n/a` over fewer than 2 trials, whose
+/// sample standard deviation is undefined (the JSON and CSV keep
+/// [`mean_sd`]'s 0 there: FORMATS gives `sd` as numbers).
+fn pm(s: (f64, f64), d: usize, trials: usize) -> String {
+    if trials < 2 {
+        format!("{:.d$}±n/a", s.0)
+    } else {
+        format!("{:.d$}±{:.d$}", s.0, s.1)
+    }
 }
 
-/// The readable table: one line per row, `mean±sd` of each metric.
+/// The readable table: one line per row, `mean±sd` of each metric
+/// (`mean±n/a` for a row of one trial).
 pub fn table(h: &Header, rows: &[RowStats]) -> String {
     let mut o = String::new();
     let p = &h.parameters;
@@ -537,10 +545,16 @@ pub fn table(h: &Header, rows: &[RowStats]) -> String {
     let _ = writeln!(o, "{}", line.trim_end());
     for r in rows {
         let mut line = format!("{:>16} ", r.name);
+        let n = r.trials.len();
         for (k, s) in r.metrics.iter().enumerate() {
-            let _ = write!(line, "{:>w$} ", pm(*s, DECIMALS[k]), w = widths[k + 1]);
+            let _ = write!(line, "{:>w$} ", pm(*s, DECIMALS[k], n), w = widths[k + 1]);
         }
-        let _ = write!(line, "{:>15} {:>15}", pm(r.j_initial, 4), pm(r.gain, 4));
+        let _ = write!(
+            line,
+            "{:>15} {:>15}",
+            pm(r.j_initial, 4, n),
+            pm(r.gain, 4, n)
+        );
         let _ = writeln!(o, "{}", line.trim_end());
     }
     let missed: Vec<String> = rows
@@ -959,6 +973,67 @@ mod tests {
         assert_eq!(m, 2.5);
         assert!((s - (5.0f64 / 3.0).sqrt()).abs() < 1e-12);
         assert_eq!(mean_sd(&[7.0]), (7.0, 0.0));
+    }
+
+    fn trial(t: u32, values: [f64; 8], j_initial: f64) -> Trial {
+        Trial {
+            trial: t,
+            seed: t as u64,
+            values,
+            j_initial,
+            missed_rendezvous: 0,
+            info: Map::new(),
+        }
+    }
+
+    fn header(trials: u32) -> Header {
+        Header {
+            env: Env::A,
+            case: "mug".into(),
+            trials,
+            seed: 0,
+            parameters: json!({"chains": 1, "budget": 200}),
+        }
+    }
+
+    /// One trial has no sample standard deviation: the table says n/a, not
+    /// ±0; two trials keep their sd (|a - b| / sqrt(2)).
+    #[test]
+    fn one_trial_has_no_sd_in_the_table() {
+        let v = [0.25, 33.5, 0.75, 8.0, 32.5, 0.5, 0.25, 0.5];
+        let one = RowStats::new("mug".into(), vec![trial(0, v, 0.25)]);
+        let text = table(&header(1), &[one]);
+        let row = text.lines().nth(2).unwrap();
+        assert_eq!(
+            row.split_whitespace().collect::<Vec<_>>(),
+            [
+                "mug",
+                "0.2500±n/a",
+                "33.50±n/a",
+                "0.750±n/a",
+                "8.0±n/a",
+                "32.5±n/a",
+                "0.500±n/a",
+                "0.250±n/a",
+                "0.5000±n/a",
+                "0.2500±n/a",
+                "0.2500±n/a"
+            ]
+        );
+        let mut w = v;
+        w[0] = 0.75; // E: 0.25 and 0.75, sd 0.5 / sqrt(2) = 0.3536
+        let two = RowStats::new("mug".into(), vec![trial(0, v, 0.25), trial(1, w, 0.25)]);
+        let text = table(&header(2), &[two]);
+        let row: Vec<&str> = text.lines().nth(2).unwrap().split_whitespace().collect();
+        assert_eq!(row[1], "0.5000±0.3536");
+        assert_eq!(row[2], "33.50±0.00");
+        // The CSV keeps the documented number: 0 for one trial.
+        let one = RowStats::new("mug".into(), vec![trial(0, v, 0.25)]);
+        assert!(csv(&[one])
+            .lines()
+            .nth(1)
+            .unwrap()
+            .starts_with("\"mug\",1,0.25,0.0,33.5,0.0,"));
     }
 
     #[test]
