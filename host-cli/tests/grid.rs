@@ -524,6 +524,56 @@ fn bad_geofence_circles_are_named() {
     );
 }
 
+/// A geofence circle below 1 cm (the smallest cell side) is named as too
+/// small, with its radius and the smallest that works, instead of the
+/// "self-intersection" its collapsed polygon showed at a few nanometres;
+/// 1 cm itself is a circle.
+#[test]
+fn a_tiny_geofence_circle_is_named_too_small() {
+    let dir = scratch_dir("qgc-tiny-circle");
+    let out = dir.join("never.toml");
+    let sq: &[(f64, f64)] = &[(0.0, 0.0), (0.0, 0.009), (0.009, 0.009), (0.009, 0.0)];
+    for (k, (inclusion, centre, radius, kind, shown)) in [
+        (false, (45.5, 10.3), 1e-9, "exclusion", "1e-9"),
+        (true, (0.004, 0.004), 0.005, "inclusion", "0.005"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let p = qgc_plan_file(
+            &dir,
+            &format!("t{k}.plan"),
+            Some(sq),
+            &[],
+            &[(inclusion, centre, radius)],
+        );
+        let e = fails(&["grid", s(&p), "--cell", "100", "-o", s(&out)]);
+        assert_eq!(
+            e.trim_end(),
+            format!(
+                "error: {} geofence circle 0 ({kind}): radius {shown} m is too small: \
+                 a geofence circle needs at least 0.01 m, the smallest cell side of any grid \
+                 (far below it, at a few nanometres, its 72-vertex polygon collapses in degrees \
+                 and crosses itself)",
+                p.display()
+            )
+        );
+        assert!(!out.exists());
+    }
+    // 1 cm around a point of the survey (445 m east, 442 m north of the
+    // corner; the nearest cell centre, at 450 m, 450 m, is 9 m away) bars
+    // no cell of 100 m.
+    let p = qgc_plan_file(
+        &dir,
+        "cm.plan",
+        Some(sq),
+        &[],
+        &[(false, (0.004, 0.004), 0.01)],
+    );
+    let (_, t) = grid(&[s(&p), "--cell", "100"], &dir);
+    assert_eq!((size(&t), n_valid(&t)), ((11, 10), 100));
+}
+
 #[test]
 fn an_antimeridian_crossing_is_named() {
     let dir = scratch_dir("antimeridian");
@@ -635,6 +685,60 @@ fn no_fly_files_several_per_flag_and_poc_points() {
     let c = &a["poc"]["components"][0];
     for (k, want) in [("x", -0.5), ("y", -0.5), ("sigma", 2.0), ("weight", 0.25)] {
         assert!((c[k].as_float().unwrap() - want).abs() < 1e-6, "{k}: {c}");
+    }
+}
+
+/// A `--poc` point's `sigma_m` outside the core's 0.001..10000 cells is
+/// named as written, in metres: on the 200 m grid that is 0.2 m to 2000 km.
+#[test]
+fn a_poc_spread_out_of_range_is_named_in_metres() {
+    let dir = scratch_dir("poc-sigma");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let out = dir.join("never.toml");
+    let feature = |sigma_m: &str| {
+        format!(
+            r#"{{"type": "Feature", "properties": {{"weight": 1, "sigma_m": {sigma_m}}},
+                "geometry": {{"type": "Point", "coordinates": [0.009, 0.009]}}}}"#
+        )
+    };
+    for (sigma_m, want) in [
+        (
+            "0.1",
+            "sigma_m 0.1 m is below 0.2 m (0.001 cells of the 200 m grid): sigma_m must be in 0.2..2000000 m on this grid",
+        ),
+        (
+            "3e6",
+            "sigma_m 3000000 m is above 2000000 m (10000 cells of the 200 m grid): sigma_m must be in 0.2..2000000 m on this grid",
+        ),
+    ] {
+        let feats: Vec<String> = ["400", "400", "400", sigma_m]
+            .iter()
+            .map(|v| feature(v))
+            .collect();
+        let poc = write(
+            &dir,
+            "poc.geojson",
+            &format!(
+                r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
+                feats.join(",\n")
+            ),
+        );
+        let e = fails(&[
+            "grid",
+            s(&area),
+            "--cell",
+            "200",
+            "--poc",
+            s(&poc),
+            "-o",
+            s(&out),
+        ]);
+        assert_eq!(
+            e.trim_end(),
+            format!("error: {} feature 3: {want}", poc.display()),
+            "{sigma_m}"
+        );
+        assert!(!out.exists());
     }
 }
 
