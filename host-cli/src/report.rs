@@ -58,10 +58,7 @@ pub fn num(x: f32) -> Value {
     if !x.is_finite() {
         return Value::Null;
     }
-    format!("{x}")
-        .parse::<f64>()
-        .map(Value::from)
-        .unwrap_or(Value::Null)
+    Value::from(decimal(x))
 }
 
 /// The metrics object of `eval` (and of a plan file's `"metrics"`):

@@ -510,9 +510,10 @@ fn pm(s: (f64, f64), d: usize, trials: usize) -> String {
 pub fn table(h: &Header, rows: &[RowStats]) -> String {
     let mut o = String::new();
     let p = &h.parameters;
-    let _ = writeln!(
+    let _ =
+        writeln!(
         o,
-        "environment {} ({}), 3 UAVs, case {}, {} (seeds {}..), {} chains, budget {} candidates per plan",
+        "environment {} ({}), 3 UAVs, case {}, {} (seeds {}..), {}, budget {} candidates per plan",
         h.env.name().to_uppercase(),
         match h.env {
             Env::A => "uniform POC 0.648",
@@ -521,7 +522,10 @@ pub fn table(h: &Header, rows: &[RowStats]) -> String {
         h.case,
         Count(h.trials.into(), "trial"),
         h.seed,
-        p["chains"],
+        match p["chains"].as_u64() {
+            Some(n) => Count(n, "chain").to_string(),
+            None => format!("{} chains", p["chains"]),
+        },
         if p["budget"].is_null() { "unlimited".to_string() } else { p["budget"].to_string() },
     );
     let widths = [16usize, 15, 13, 13, 11, 11, 13, 13, 15, 15, 15];
@@ -1003,6 +1007,13 @@ mod tests {
         let v = [0.25, 33.5, 0.75, 8.0, 32.5, 0.5, 0.25, 0.5];
         let one = RowStats::new("mug".into(), vec![trial(0, v, 0.25)]);
         let text = table(&header(1), &[one]);
+        assert!(
+            text.lines()
+                .next()
+                .unwrap()
+                .contains("case mug, 1 trial (seeds 0..), 1 chain, budget 200 candidates"),
+            "{text}"
+        );
         let row = text.lines().nth(2).unwrap();
         assert_eq!(
             row.split_whitespace().collect::<Vec<_>>(),
