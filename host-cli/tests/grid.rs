@@ -742,6 +742,82 @@ fn a_poc_spread_out_of_range_is_named_in_metres() {
     }
 }
 
+/// A `--poc` point the core cannot use is named as written: the file, the
+/// feature, its lon/lat and `sigma_m` in metres, or its `weight` and the
+/// core's range (0..1e6), not as `poc.components[3]` in cells.
+/// By hand: on this 10 x 10 grid of 200 m cells from (0, 0), cell centres lie
+/// at 100, 300, ..., 1900 m; [0.009, 0.009] is about 1002 m east and 995 m
+/// north, 95 m or more from every centre, so a spread of 0.2 m (0.001 cells,
+/// in range) puts exp(-(95 / 0.2)^2 / 2) = 0 on every cell.
+#[test]
+fn a_poc_point_that_reaches_no_cell_or_weighs_too_much_is_named() {
+    let dir = scratch_dir("poc-reach");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let out = dir.join("never.toml");
+    let feature = |props: &str| {
+        format!(
+            r#"{{"type": "Feature", "properties": {{{props}}},
+                "geometry": {{"type": "Point", "coordinates": [0.009, 0.009]}}}}"#
+        )
+    };
+    let fine = r#""weight": 1, "sigma_m": 400"#;
+    for (last, want) in [
+        (
+            r#""weight": 1, "sigma_m": 0.2"#,
+            "the point at [0.009, 0.009] (lon, lat) with sigma_m 0.2 m contributes nothing to \
+             the grid: it is too far from every valid cell centre of the 200 m grid for its \
+             sigma_m (the POC is taken at cell centres): give a larger sigma_m, or a point \
+             nearer a valid cell",
+        ),
+        (
+            r#""weight": 1e7, "sigma_m": 400"#,
+            "weight 10000000 is above 1000000: weight must be in 0..1000000 \
+             (weights are relative: scale every point's down by the same factor)",
+        ),
+    ] {
+        let feats: Vec<String> = [fine, fine, fine, last]
+            .iter()
+            .map(|p| feature(p))
+            .collect();
+        let poc = write(
+            &dir,
+            "poc.geojson",
+            &format!(
+                r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
+                feats.join(",\n")
+            ),
+        );
+        let e = fails(&[
+            "grid",
+            s(&area),
+            "--cell",
+            "200",
+            "--poc",
+            s(&poc),
+            "-o",
+            s(&out),
+        ]);
+        assert_eq!(
+            e.trim_end(),
+            format!("error: {} feature 3: {want}", poc.display()),
+            "{last}"
+        );
+        assert!(!out.exists());
+    }
+    // The core's bounds are closed: a weight of 1e6 makes the mission.
+    let feats = [fine, r#""weight": 1e6, "sigma_m": 400"#].map(feature);
+    let poc = write(
+        &dir,
+        "poc.geojson",
+        &format!(
+            r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
+            feats.join(",\n")
+        ),
+    );
+    let (_, t) = grid(&[s(&area), "--cell", "200", "--poc", s(&poc)], &dir);
+    assert_eq!(t["poc"]["components"][1]["weight"].as_float(), Some(1e6));
+}
+
 #[test]
 fn bad_inputs_are_named_and_nothing_is_written() {
     let dir = scratch_dir("bad");

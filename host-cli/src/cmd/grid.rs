@@ -20,11 +20,12 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{ArgAction, Args};
+use nartplan_core::Grid;
 
 use crate::cmd::export::{check_grid_latitude, check_home_alt, Origin, OriginAt};
 use crate::input::MISSION_FILE_MAX_BYTES;
 use crate::map::area::{load_area, load_no_fly, NamedPolygon};
-use crate::map::poc::{components, load_points};
+use crate::map::poc::{check_reach, components, load_points};
 use crate::map::raster::{rasterise, Raster};
 use crate::mission_file::parse_mission;
 use crate::output::{check_target, write_output};
@@ -267,7 +268,14 @@ pub fn run(args: &GridArgs) -> Result<()> {
         None => format!("kind = \"uniform\"\ntotal = {:?}", args.total),
         Some(p) => {
             let pts = load_points(p, &r.frame)?;
-            let comps: Vec<String> = components(&pts, r.cell_m, &p.display().to_string())?
+            let name = p.display().to_string();
+            let comps = components(&pts, r.cell_m, &name)?;
+            // The grid the mission will hold; should it not build, the
+            // mission's own build below names why.
+            if let Ok(g) = Grid::new(r.width, r.height, r.cell_m as f32, Some(&r.valid)) {
+                check_reach(&pts, &comps, &g, &name, &shown(r.cell_m))?;
+            }
+            let comps: Vec<String> = comps
                 .iter()
                 .map(|g| {
                     format!(

@@ -12,10 +12,13 @@ use std::path::Path;
 use anyhow::{anyhow, bail, Result};
 use geojson::{GeoJson, Value as GeoValue};
 use nartplan_core::geo::GeoFrame;
-use nartplan_core::poc::{Gaussian, SIGMA_MAX, SIGMA_MIN};
+use nartplan_core::poc::{
+    gaussian_mixture, Gaussian, CENTRE_MAX, SIGMA_MAX, SIGMA_MIN, WEIGHT_MAX,
+};
+use nartplan_core::{Error, Grid, MAX_CELLS};
 
 use super::area::read_text;
-use crate::report::{decimal, shown};
+use crate::report::{decimal, shown, shown_f32};
 
 /// Most point features of one `--poc` file: one Gaussian component per
 /// cell of the core's capacity ([`nartplan_core::MAX_CELLS`]), what a
@@ -29,6 +32,10 @@ pub const MAX_POC_POINTS: usize = nartplan_core::MAX_CELLS;
 /// One Gaussian in metres of the grid.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointSource {
+    /// Longitude of the point as the file gives it, degrees.
+    pub lon: f64,
+    /// Latitude of the point as the file gives it, degrees.
+    pub lat: f64,
     /// Centre, grid metres from the corner.
     pub x_m: f64,
     /// Centre, grid metres from the corner.
@@ -53,30 +60,32 @@ impl PointSource {
 
 /// The components of `points` (read from `name` by [`load_points`], point
 /// `i` from feature `i`) in cells of `cell_m` metres, each checked against
-/// the core's range of `sigma` in cells ([`SIGMA_MIN`]..=[`SIGMA_MAX`],
-/// `nartplan_core::poc::check_components`, the same `f32` test), so that a
-/// spread out of range is named as the user wrote it: the feature, its
-/// `sigma_m` and the range in metres on this grid.
+/// the core's ranges (`nartplan_core::poc::check_components`, the same `f32`
+/// tests in the same order), so that a field out of range is named as the
+/// user wrote it: the feature, and its `sigma_m` with the range in metres on
+/// this grid ([`SIGMA_MIN`]..=[`SIGMA_MAX`] cells), its `weight` with the
+/// range `0..=`[`WEIGHT_MAX`], or its position with the [`CENTRE_MAX`]
+/// cells a centre may lie from cell `(0, 0)`.
 pub fn components(points: &[PointSource], cell_m: f64, name: &str) -> Result<Vec<Gaussian>> {
     let cell = cell_m as f32;
     let (lo, hi) = (decimal(SIGMA_MIN), decimal(SIGMA_MAX));
     let cell_d = decimal(cell);
     // The bounds in metres, shown to f32 precision (0.0333, not 0.033299999999999996).
     let metres = |cells: f64| shown(decimal((cells * cell_d) as f32));
-    points
-        .iter()
-        .enumerate()
-        .map(|(i, q)| {
-            let g = q.in_cells(cell_m);
-            let (side, bound) = if g.sigma < SIGMA_MIN {
-                ("below", lo)
-            } else if g.sigma > SIGMA_MAX {
-                ("above", hi)
-            } else {
-                return Ok(g);
-            };
+    let mut out = Vec::with_capacity(points.len());
+    for (i, q) in points.iter().enumerate() {
+        let g = q.in_cells(cell_m);
+        let what = format!("{name} feature {i}");
+        let sigma_out = if g.sigma < SIGMA_MIN {
+            Some(("below", lo))
+        } else if g.sigma > SIGMA_MAX {
+            Some(("above", hi))
+        } else {
+            None
+        };
+        if let Some((side, bound)) = sigma_out {
             bail!(
-                "{name} feature {i}: sigma_m {} m is {side} {} m ({} cells of the {} m grid): \
+                "{what}: sigma_m {} m is {side} {} m ({} cells of the {} m grid): \
                  sigma_m must be in {}..{} m on this grid",
                 shown(q.sigma_m),
                 metres(bound),
@@ -84,9 +93,70 @@ pub fn components(points: &[PointSource], cell_m: f64, name: &str) -> Result<Vec
                 shown(cell_d),
                 metres(lo),
                 metres(hi)
+            );
+        }
+        // `load_points` refused a negative weight; the core's upper bound, on the f32.
+        if g.weight > WEIGHT_MAX {
+            bail!(
+                "{what}: weight {} is above {}: weight must be in 0..{} \
+                 (weights are relative: scale every point's down by the same factor)",
+                shown(q.weight),
+                shown_f32(WEIGHT_MAX),
+                shown_f32(WEIGHT_MAX)
+            );
+        }
+        if !(g.x.abs() <= CENTRE_MAX && g.y.abs() <= CENTRE_MAX) {
+            bail!(
+                "{what}: the point at [{}, {}] (lon, lat) lies more than {} cells \
+                 ({} m on the {} m grid) from the centre of cell (0, 0) along a grid axis, \
+                 farther than a component's centre may be: give points near the area",
+                shown(q.lon),
+                shown(q.lat),
+                shown_f32(CENTRE_MAX),
+                metres(decimal(CENTRE_MAX)),
+                shown(cell_d)
+            );
+        }
+        out.push(g);
+    }
+    Ok(out)
+}
+
+/// Checks that every component of `comps` (from `points`, read from `name`,
+/// by [`components`]) with a positive weight adds something to a valid cell
+/// of `grid`, by the core's own test (`nartplan_core::poc::gaussian_mixture`:
+/// the density at some valid cell centre is above 0 in `f32`), so that a
+/// point too far from every valid cell for its spread is named as the user
+/// wrote it: the feature, its position (lon, lat) and its `sigma_m`.
+/// `cell` is the cell side as the user gave it, for the message. Any other
+/// error of the mixture is left to the mission's own build to name.
+pub fn check_reach(
+    points: &[PointSource],
+    comps: &[Gaussian],
+    grid: &Grid,
+    name: &str,
+    cell: &str,
+) -> Result<()> {
+    let mut scratch = Box::new([0.0f32; MAX_CELLS]);
+    // The total only scales the map, after the test: 1 is as good as any.
+    match gaussian_mixture(grid, comps, 1.0, &mut scratch) {
+        Err(Error::ComponentOffGrid { component, .. }) => {
+            let i = usize::from(component);
+            let Some(q) = points.get(i) else {
+                return Ok(());
+            };
+            bail!(
+                "{name} feature {i}: the point at [{}, {}] (lon, lat) with sigma_m {} m \
+                 contributes nothing to the grid: it is too far from every valid cell centre \
+                 of the {cell} m grid for its sigma_m (the POC is taken at cell centres): \
+                 give a larger sigma_m, or a point nearer a valid cell",
+                shown(q.lon),
+                shown(q.lat),
+                shown(q.sigma_m)
             )
-        })
-        .collect()
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Reads the point features of a GeoJSON file into the frame's metres.
@@ -153,6 +223,8 @@ pub fn load_points(path: &Path, frame: &GeoFrame) -> Result<Vec<PointSource>> {
         }
         let (x_m, y_m) = frame.latlon_to_grid(lat, lon);
         out.push(PointSource {
+            lon,
+            lat,
             x_m,
             y_m,
             sigma_m,
@@ -171,6 +243,8 @@ mod tests {
 
     fn point(sigma_m: f64) -> PointSource {
         PointSource {
+            lon: 0.0045,
+            lat: 0.0045,
             x_m: 500.0,
             y_m: 500.0,
             sigma_m,
@@ -208,6 +282,89 @@ mod tests {
             e,
             "p.geojson feature 0: sigma_m 0.01 m is below 0.0125 m (0.001 cells of the 12.5 m grid): \
              sigma_m must be in 0.0125..125000 m on this grid"
+        );
+    }
+
+    fn at(x_m: f64, y_m: f64, sigma_m: f64, weight: f64) -> PointSource {
+        PointSource {
+            lon: -9.25,
+            lat: 38.5,
+            x_m,
+            y_m,
+            sigma_m,
+            weight,
+        }
+    }
+
+    /// The core takes weights in 0..=1e6 (relative): 1e6 itself passes,
+    /// 1e7 is named with the feature and the range.
+    #[test]
+    fn a_weight_out_of_the_cores_range_is_named() {
+        let ok = components(&[at(500.0, 500.0, 400.0, 1e6)], 200.0, "p.geojson").unwrap();
+        assert_eq!(ok[0].weight, 1e6);
+        let e = components(
+            &[at(500.0, 500.0, 400.0, 1.0), at(500.0, 500.0, 400.0, 1e7)],
+            200.0,
+            "p.geojson",
+        )
+        .unwrap_err()
+        .to_string();
+        assert_eq!(
+            e,
+            "p.geojson feature 1: weight 10000000 is above 1000000: weight must be in 0..1000000 \
+             (weights are relative: scale every point's down by the same factor)"
+        );
+    }
+
+    /// A centre may lie at most 1e6 cells from cell (0, 0)'s centre: on a
+    /// 1 cm grid, 10 km. A point 20 km east is x = 2,000,000 - 0.5 cells.
+    #[test]
+    fn a_point_too_far_for_a_centre_is_named_by_its_position() {
+        let e = components(&[at(20_000.0, 0.3, 1.0, 1.0)], 0.01, "p.geojson")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "p.geojson feature 0: the point at [-9.25, 38.5] (lon, lat) lies more than 1000000 cells \
+             (10000 m on the 0.01 m grid) from the centre of cell (0, 0) along a grid axis, \
+             farther than a component's centre may be: give points near the area"
+        );
+    }
+
+    /// Two 200 m cells side by side, centres at x = 100 m and 300 m. A
+    /// point at 200 m with sigma_m 0.2 m (0.001 cells) is 100 m = 500
+    /// sigmas from both centres: its density there, exp(-125000), is 0 in
+    /// f32. At 100 m, on a centre, it reaches its cell; a weight of 0 adds
+    /// nothing anywhere and is not asked to.
+    #[test]
+    fn a_point_that_reaches_no_valid_cell_is_named_as_written() {
+        let grid = Grid::new(2, 1, 200.0, None).unwrap();
+        let pts = [
+            at(100.0, 100.0, 0.2, 1.0),
+            at(200.0, 100.0, 0.2, 0.0),
+            at(200.0, 100.0, 0.2, 1.0),
+        ];
+        let comps = components(&pts, 200.0, "p.geojson").unwrap();
+        check_reach(&pts[..2], &comps[..2], &grid, "p.geojson", "200").unwrap();
+        let e = check_reach(&pts, &comps, &grid, "p.geojson", "200")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "p.geojson feature 2: the point at [-9.25, 38.5] (lon, lat) with sigma_m 0.2 m \
+             contributes nothing to the grid: it is too far from every valid cell centre of the \
+             200 m grid for its sigma_m (the POC is taken at cell centres): give a larger \
+             sigma_m, or a point nearer a valid cell"
+        );
+        // Only valid cells count: with cell (0, 0) invalid, the point on its
+        // centre reaches nothing either.
+        let right = Grid::new(2, 1, 200.0, Some(&[false, true])).unwrap();
+        let e = check_reach(&pts[..1], &comps[..1], &right, "p.geojson", "200")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("p.geojson feature 0: the point at [-9.25, 38.5]"),
+            "{e}"
         );
     }
 }
