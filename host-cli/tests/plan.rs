@@ -391,6 +391,63 @@ fn a_temperature_that_stops_falling_is_named() {
     let _ = std::fs::remove_file(&out);
 }
 
+/// A `--t-init` below the default T_end (2.11e-5, the paper's) names the
+/// default `--t-end`, the `--t-init` as written and what to give instead,
+/// in `plan`, `replan` and `experiment` alike; with only `--t-end` given
+/// above the default T_init (1.83e-3) the roles turn, and with both given
+/// both are named as written.
+#[test]
+fn a_t_end_above_t_init_names_the_options() {
+    let (mission, plan) = (env_a(), env_a().with_file_name("env-a.plan.json"));
+    let (m, p) = (mission.to_str().unwrap(), plan.to_str().unwrap());
+    let out = scratch("never-t-end.json");
+    let _ = std::fs::remove_file(&out);
+    let o = out.to_str().unwrap();
+    let exp = ["experiment", "--env", "a", "--case", "mug", "--trials", "1"];
+    let cases: [(&[&str], &str); 3] = [
+        (
+            &["--t-init", "1e-40"],
+            "error: invalid schedule: the default --t-end 2.11e-5 is above --t-init 1e-40, and \
+             T_end must be in (0, T_init]: give a --t-end of at most 1e-40 (or a --t-init of at \
+             least 2.11e-5)",
+        ),
+        (
+            &["--t-end", "0.01"],
+            "error: invalid schedule: --t-end 0.01 is above the default --t-init 1.83e-3, and \
+             T_end must be in (0, T_init]: give a --t-init of at least 0.01 (or a --t-end of at \
+             most 1.83e-3)",
+        ),
+        (
+            &["--t-init", "0.001", "--t-end", "0.002"],
+            "error: invalid schedule: --t-end 0.002 is above --t-init 0.001, and T_end must be in \
+             (0, T_init]: give a --t-end of at most 0.001 or a --t-init of at least 0.002",
+        ),
+    ];
+    for (schedule, want) in cases {
+        for base in [
+            vec!["plan", m, "-o", o],
+            vec!["replan", m, p, "--at", "30", "-o", o],
+            exp.to_vec(),
+        ] {
+            let mut args = base.clone();
+            args.extend_from_slice(schedule);
+            let r = run(&args);
+            assert!(!r.status.success(), "{args:?} succeeded");
+            assert_eq!(
+                String::from_utf8_lossy(&r.stderr).trim_end(),
+                want,
+                "{args:?}"
+            );
+            assert!(!out.exists());
+        }
+    }
+    // What the first message says to give plans: T_end = T_init is allowed.
+    ok(&run(&[
+        "plan", m, "--t-init", "1e-40", "--t-end", "1e-40", "--budget", "100", "-q", "-o", o,
+    ]));
+    let _ = std::fs::remove_file(&out);
+}
+
 /// Env A with only its lower-left 8 x 8 block valid (64 cells), written to
 /// `name`.
 fn block_mission(name: &str) -> PathBuf {

@@ -11,14 +11,14 @@ use anyhow::{anyhow, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nartplan_core::plan::{default_chains, Outcome, PlannerConfig, Schedule, MAX_LEVELS};
-use nartplan_core::{Knowledge, Metrics, Plan};
+use nartplan_core::{Knowledge, Metrics, Param, Plan};
 use serde_json::{json, Map, Value};
 
 use crate::cmd::eval;
 use crate::mission_file::{load_mission, LoadedMission};
 use crate::output::{check_target, is_stdout, write_output};
 use crate::plan_file::{plan_file, to_json_text};
-use crate::report::{emit, metrics_json, num, shown_f32, Count};
+use crate::report::{decimal, emit, metrics_json, num, shown_f32, Count};
 use crate::search::{
     budget_cap, checked_config, outcome_name, search, threads_or_default, total_candidates,
     SearchResult, MAX_THREADS,
@@ -83,18 +83,81 @@ impl ScheduleArgs {
             per_level: self.per_level.unwrap_or(p.per_level),
         };
         schedule.validate().map_err(|e| {
-            // The level cap: with its temperature stuck above T_end (see
-            // `stalled_at`) the schedule is not long but endless.
-            let stuck = match e {
-                nartplan_core::Error::ScheduleTooLong { .. } => stalled_at(&schedule),
+            let message = match e {
+                // The level cap: with its temperature stuck above T_end (see
+                // `stalled_at`) the schedule is not long but endless.
+                nartplan_core::Error::ScheduleTooLong { .. } => {
+                    stalled_at(&schedule).map(|t| self.stall_message(&schedule, t))
+                }
+                // T_end above T_init, often the default T_end under a
+                // lowered --t-init: named by the options, not as a range.
+                nartplan_core::Error::OutOfRange {
+                    what: Param::FinalTemperature,
+                    ..
+                } if schedule.t_end > schedule.t_init => Some(self.t_end_above_message(&schedule)),
                 _ => None,
             };
-            match stuck {
-                Some(t) => anyhow!("invalid schedule: {}", self.stall_message(&schedule, t)),
+            match message {
+                Some(m) => anyhow!("invalid schedule: {m}"),
                 None => anyhow!("invalid schedule (--t-init, --t-end, --alpha, --per-level): {e}"),
             }
         })?;
         Ok(schedule)
+    }
+
+    /// Why `schedule`, whose `t_end` is above its `t_init`, is refused:
+    /// naming both options as given (or their defaults) and the values
+    /// that would do for the one to change (the default's, when only one
+    /// was given).
+    fn t_end_above_message(&self, schedule: &Schedule) -> String {
+        let (end, init) = (schedule.t_end, schedule.t_init);
+        let (at_most, at_least) = (
+            Self::shown_temperature(self.t_init, init),
+            Self::shown_temperature(self.t_end, end),
+        );
+        let fix = match (self.t_init, self.t_end) {
+            (Some(_), None) => format!(
+                "give a --t-end of at most {at_most} (or a --t-init of at least {at_least})"
+            ),
+            (None, Some(_)) => format!(
+                "give a --t-init of at least {at_least} (or a --t-end of at most {at_most})"
+            ),
+            _ => {
+                format!("give a --t-end of at most {at_most} or a --t-init of at least {at_least}")
+            }
+        };
+        format!(
+            "{} is above {}, and T_end must be in (0, T_init]: {fix}",
+            Self::named(
+                "--t-end",
+                self.t_end,
+                Self::shown_temperature(self.t_end, end)
+            ),
+            Self::named(
+                "--t-init",
+                self.t_init,
+                Self::shown_temperature(self.t_init, init)
+            ),
+        )
+    }
+
+    /// An option for a message: `--t-init 1e-40` when given, `the default
+    /// --t-end 2.11e-5` when not; `value` is its value as shown.
+    fn named(flag: &str, given: Option<f32>, value: String) -> String {
+        match given {
+            Some(_) => format!("{flag} {value}"),
+            None => format!("the default {flag} {value}"),
+        }
+    }
+
+    /// A temperature for a message: as the user wrote it when given (its
+    /// shortest decimal form, `1e-40`, `0.001`), else as `--help` writes
+    /// the default (`2.11e-5`, `1.83e-3`).
+    fn shown_temperature(given: Option<f32>, value: f32) -> String {
+        match given {
+            Some(_) => shown_f32(value),
+            None => format!("{:e}", decimal(value)),
+        }
     }
 
     /// Why `schedule`, whose temperature stops falling at `t` above its
@@ -102,14 +165,18 @@ impl ScheduleArgs {
     /// (or their defaults), the temperature it stops at and, when it is
     /// subnormal, the smallest normal `f32`.
     fn stall_message(&self, schedule: &Schedule, t: f32) -> String {
-        let opt = |flag: &str, given: Option<f32>, value: f32| match given {
-            Some(_) => format!("{flag} {}", shown_f32(value)),
-            None => format!("the default {flag} {}", shown_f32(value)),
-        };
         let (t_init, t_end, alpha) = (
-            opt("--t-init", self.t_init, schedule.t_init),
-            opt("--t-end", self.t_end, schedule.t_end),
-            opt("--alpha", self.alpha, schedule.alpha),
+            Self::named(
+                "--t-init",
+                self.t_init,
+                Self::shown_temperature(self.t_init, schedule.t_init),
+            ),
+            Self::named(
+                "--t-end",
+                self.t_end,
+                Self::shown_temperature(self.t_end, schedule.t_end),
+            ),
+            Self::named("--alpha", self.alpha, shown_f32(schedule.alpha)),
         );
         let (stop, normal) = (shown_f32(t), shown_f32(f32::MIN_POSITIVE));
         let stuck = format!(
