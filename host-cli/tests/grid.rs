@@ -1596,6 +1596,47 @@ fn the_capacity_error_gives_a_side_that_fits() {
     grid(&[s(&area), "--cell", "41.6"], &dir);
 }
 
+/// The cell side is named as the user wrote it, not as the f32 the mission
+/// holds (0.01 is 0.009999999776482582 in f32, 20.1 is 20.100000381469727).
+/// By hand: the triangle (0, 0), (0.0001, 0), (0, 0.0001) degrees at the
+/// equator spans a sin(0.0001 deg) = 11.132 m east and a (1 - e^2) 0.0001 deg
+/// = 11.057 m north. In 1 cm cells that is ceil(1113.2) x ceil(1105.7) =
+/// 1114 x 1106 = 1232084 cells; 64 x 64 cells fit from 11.132 / 64 = 0.174 m,
+/// which the search (from sqrt(11.132 * 11.057 / 4096) = 0.1734 m, 0.1 % a
+/// step) passes at 0.1741 m, rounded up to 0.2 m. One 20.1 m cell has its
+/// centre at (10.05, 10.05) m, beyond the hypotenuse (10.05 / 11.132 +
+/// 10.05 / 11.057 = 1.81 > 1).
+#[test]
+fn the_cell_side_is_named_as_given() {
+    let dir = scratch_dir("cell-given");
+    let tri = polygon_file(
+        &dir,
+        "tri.geojson",
+        &[&[(0.0, 0.0), (0.0001, 0.0), (0.0, 0.0001), (0.0, 0.0)]],
+    );
+    let out = dir.join("never.toml");
+    let e = fails(&["grid", s(&tri), "--cell", "0.01", "-o", s(&out)]);
+    assert_eq!(
+        e.trim_end(),
+        format!(
+            "error: {}: the area's bounding box is 11 m x 11 m: cells of 0.01 m make a \
+             1114 x 1106 grid of 1232084 cells, more than the capacity of 4096 cells \
+             (use a cell side of at least 0.2 m)",
+            tri.display()
+        )
+    );
+    let e = fails(&["grid", s(&tri), "--cell", "20.1", "-o", s(&out)]);
+    assert_eq!(
+        e.trim_end(),
+        format!(
+            "error: {}: no cell centre of the 1 x 1 grid of 20.1 m cells lies in the area: \
+             the mission would have no valid cell",
+            tri.display()
+        )
+    );
+    assert!(!out.exists());
+}
+
 /// Audit #15: a value far out of range is shown as given, in scientific
 /// notation when huge or tiny, never as hundreds of digits or as its f32 (0).
 #[test]

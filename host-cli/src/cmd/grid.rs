@@ -26,7 +26,7 @@ use crate::cmd::export::{check_grid_latitude, check_home_alt, Origin, OriginAt};
 use crate::input::MISSION_FILE_MAX_BYTES;
 use crate::map::area::{load_area, load_no_fly, NamedPolygon};
 use crate::map::poc::{check_reach, components, load_points};
-use crate::map::raster::{rasterise, Raster};
+use crate::map::raster::{rasterise, CellSide, Raster};
 use crate::mission_file::parse_mission;
 use crate::output::{check_target, write_output};
 use crate::report::{emit, shown};
@@ -176,11 +176,11 @@ pub fn mission_text(r: &Raster, source: &str, poc: &str, uavs: usize) -> Result<
         "# Made by `nartplan grid` from {source}: {} x {} cells of {} m, {} valid.",
         r.width,
         r.height,
-        r.cell_m,
+        r.cell.m,
         r.valid.iter().filter(|&&v| v).count()
     )?;
     writeln!(s, "\n[grid]\nwidth = {}\nheight = {}", r.width, r.height)?;
-    writeln!(s, "cell_m = {:?}", r.cell_m as f32)?;
+    writeln!(s, "cell_m = {:?}", r.cell.m as f32)?;
     writeln!(s, "valid = [")?;
     let w = r.width as usize;
     for y in (0..r.height as usize).rev() {
@@ -227,8 +227,9 @@ pub fn run(args: &GridArgs) -> Result<()> {
             shown(MAX_CELL_M)
         );
     }
-    // The mission holds cell_m as f32: rasterise with the value it will read.
-    let cell_m = cell_m as f32 as f64;
+    // The mission holds cell_m as f32: rasterise with the value it will
+    // read, and name the side as given.
+    let cell = CellSide::new(cell_m);
     if !args.rotation.is_finite() || !(-360.0..=360.0).contains(&args.rotation) {
         bail!(
             "--rotation {} must be in -360..360 degrees",
@@ -260,7 +261,7 @@ pub fn run(args: &GridArgs) -> Result<()> {
         &no_fly,
         args.rotation,
         args.home_alt,
-        cell_m,
+        cell,
         nartplan_core::MAX_CELLS,
     )
     .with_context(|| args.area.display().to_string())?;
@@ -269,11 +270,11 @@ pub fn run(args: &GridArgs) -> Result<()> {
         Some(p) => {
             let pts = load_points(p, &r.frame)?;
             let name = p.display().to_string();
-            let comps = components(&pts, r.cell_m, &name)?;
+            let comps = components(&pts, r.cell, &name)?;
             // The grid the mission will hold; should it not build, the
             // mission's own build below names why.
-            if let Ok(g) = Grid::new(r.width, r.height, r.cell_m as f32, Some(&r.valid)) {
-                check_reach(&pts, &comps, &g, &name, &shown(r.cell_m))?;
+            if let Ok(g) = Grid::new(r.width, r.height, r.cell.m as f32, Some(&r.valid)) {
+                check_reach(&pts, &comps, &g, &name, r.cell)?;
             }
             let comps: Vec<String> = comps
                 .iter()
@@ -342,7 +343,7 @@ pub fn run(args: &GridArgs) -> Result<()> {
                 path.display(),
                 r.width,
                 r.height,
-                r.cell_m,
+                r.cell.m,
                 r.valid.iter().filter(|&&v| v).count(),
                 r.frame.origin_lat_deg,
                 r.frame.origin_lon_deg

@@ -18,6 +18,7 @@ use nartplan_core::poc::{
 use nartplan_core::{Error, Grid, MAX_CELLS};
 
 use super::area::read_text;
+use super::raster::CellSide;
 use crate::report::{decimal, shown, shown_f32};
 
 /// Most point features of one `--poc` file: one Gaussian component per
@@ -59,17 +60,19 @@ impl PointSource {
 }
 
 /// The components of `points` (read from `name` by [`load_points`], point
-/// `i` from feature `i`) in cells of `cell_m` metres, each checked against
+/// `i` from feature `i`) in cells of side `cell.m`, each checked against
 /// the core's ranges (`nartplan_core::poc::check_components`, the same `f32`
 /// tests in the same order), so that a field out of range is named as the
 /// user wrote it: the feature, and its `sigma_m` with the range in metres on
 /// this grid ([`SIGMA_MIN`]..=[`SIGMA_MAX`] cells), its `weight` with the
 /// range `0..=`[`WEIGHT_MAX`], or its position with the [`CENTRE_MAX`]
-/// cells a centre may lie from cell `(0, 0)`.
-pub fn components(points: &[PointSource], cell_m: f64, name: &str) -> Result<Vec<Gaussian>> {
-    let cell = cell_m as f32;
+/// cells a centre may lie from cell `(0, 0)`. The grid is named by its side
+/// as given.
+pub fn components(points: &[PointSource], cell: CellSide, name: &str) -> Result<Vec<Gaussian>> {
+    let cell_m = cell.m;
     let (lo, hi) = (decimal(SIGMA_MIN), decimal(SIGMA_MAX));
-    let cell_d = decimal(cell);
+    let cell_d = decimal(cell_m as f32);
+    let grid = cell.shown();
     // The bounds in metres, shown to f32 precision (0.0333, not 0.033299999999999996).
     let metres = |cells: f64| shown(decimal((cells * cell_d) as f32));
     let mut out = Vec::with_capacity(points.len());
@@ -90,7 +93,7 @@ pub fn components(points: &[PointSource], cell_m: f64, name: &str) -> Result<Vec
                 shown(q.sigma_m),
                 metres(bound),
                 shown(bound),
-                shown(cell_d),
+                grid,
                 metres(lo),
                 metres(hi)
             );
@@ -114,7 +117,7 @@ pub fn components(points: &[PointSource], cell_m: f64, name: &str) -> Result<Vec
                 shown(q.lat),
                 shown_f32(CENTRE_MAX),
                 metres(decimal(CENTRE_MAX)),
-                shown(cell_d)
+                grid
             );
         }
         out.push(g);
@@ -127,15 +130,15 @@ pub fn components(points: &[PointSource], cell_m: f64, name: &str) -> Result<Vec
 /// of `grid`, by the core's own test (`nartplan_core::poc::gaussian_mixture`:
 /// the density at some valid cell centre is above 0 in `f32`), so that a
 /// point too far from every valid cell for its spread is named as the user
-/// wrote it: the feature, its position (lon, lat) and its `sigma_m`.
-/// `cell` is the cell side as the user gave it, for the message. Any other
-/// error of the mixture is left to the mission's own build to name.
+/// wrote it: the feature, its position (lon, lat) and its `sigma_m`, on
+/// the grid of side `cell` as given. Any other error of the mixture is left
+/// to the mission's own build to name.
 pub fn check_reach(
     points: &[PointSource],
     comps: &[Gaussian],
     grid: &Grid,
     name: &str,
-    cell: &str,
+    cell: CellSide,
 ) -> Result<()> {
     let mut scratch = Box::new([0.0f32; MAX_CELLS]);
     // The total only scales the map, after the test: 1 is as good as any.
@@ -148,11 +151,12 @@ pub fn check_reach(
             bail!(
                 "{name} feature {i}: the point at [{}, {}] (lon, lat) with sigma_m {} m \
                  contributes nothing to the grid: it is too far from every valid cell centre \
-                 of the {cell} m grid for its sigma_m (the POC is taken at cell centres): \
+                 of the {} m grid for its sigma_m (the POC is taken at cell centres): \
                  give a larger sigma_m, or a point nearer a valid cell",
                 shown(q.lon),
                 shown(q.lat),
-                shown(q.sigma_m)
+                shown(q.sigma_m),
+                cell.shown()
             )
         }
         _ => Ok(()),
@@ -256,17 +260,26 @@ mod tests {
     /// 0.2 m to 2,000 km, both ends allowed.
     #[test]
     fn a_spread_out_of_the_cores_range_is_named_in_metres() {
-        let ok = components(&[point(0.2), point(2.0e6)], 200.0, "p.geojson").unwrap();
+        let ok = components(
+            &[point(0.2), point(2.0e6)],
+            CellSide::new(200.0),
+            "p.geojson",
+        )
+        .unwrap();
         assert_eq!(ok.len(), 2);
-        let e = components(&[point(400.0), point(0.15)], 200.0, "p.geojson")
-            .unwrap_err()
-            .to_string();
+        let e = components(
+            &[point(400.0), point(0.15)],
+            CellSide::new(200.0),
+            "p.geojson",
+        )
+        .unwrap_err()
+        .to_string();
         assert_eq!(
             e,
             "p.geojson feature 1: sigma_m 0.15 m is below 0.2 m (0.001 cells of the 200 m grid): \
              sigma_m must be in 0.2..2000000 m on this grid"
         );
-        let e = components(&[point(2.5e6)], 200.0, "p.geojson")
+        let e = components(&[point(2.5e6)], CellSide::new(200.0), "p.geojson")
             .unwrap_err()
             .to_string();
         assert_eq!(
@@ -275,13 +288,28 @@ mod tests {
              sigma_m must be in 0.2..2000000 m on this grid"
         );
         // 12.5 m cells: 0.0125 m to 125 km.
-        let e = components(&[point(0.01)], 12.5, "p.geojson")
+        let e = components(&[point(0.01)], CellSide::new(12.5), "p.geojson")
             .unwrap_err()
             .to_string();
         assert_eq!(
             e,
             "p.geojson feature 0: sigma_m 0.01 m is below 0.0125 m (0.001 cells of the 12.5 m grid): \
              sigma_m must be in 0.0125..125000 m on this grid"
+        );
+    }
+
+    /// The grid is named by its side as given: 200.00000001 m is 200 in
+    /// f32, so the bounds are those of a 200 m grid, but the message says
+    /// what the user wrote.
+    #[test]
+    fn the_grid_is_named_by_its_side_as_given() {
+        let e = components(&[point(0.1)], CellSide::new(200.00000001), "p.geojson")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "p.geojson feature 0: sigma_m 0.1 m is below 0.2 m (0.001 cells of the 200.00000001 m grid): \
+             sigma_m must be in 0.2..2000000 m on this grid"
         );
     }
 
@@ -300,11 +328,16 @@ mod tests {
     /// 1e7 is named with the feature and the range.
     #[test]
     fn a_weight_out_of_the_cores_range_is_named() {
-        let ok = components(&[at(500.0, 500.0, 400.0, 1e6)], 200.0, "p.geojson").unwrap();
+        let ok = components(
+            &[at(500.0, 500.0, 400.0, 1e6)],
+            CellSide::new(200.0),
+            "p.geojson",
+        )
+        .unwrap();
         assert_eq!(ok[0].weight, 1e6);
         let e = components(
             &[at(500.0, 500.0, 400.0, 1.0), at(500.0, 500.0, 400.0, 1e7)],
-            200.0,
+            CellSide::new(200.0),
             "p.geojson",
         )
         .unwrap_err()
@@ -320,9 +353,13 @@ mod tests {
     /// 1 cm grid, 10 km. A point 20 km east is x = 2,000,000 - 0.5 cells.
     #[test]
     fn a_point_too_far_for_a_centre_is_named_by_its_position() {
-        let e = components(&[at(20_000.0, 0.3, 1.0, 1.0)], 0.01, "p.geojson")
-            .unwrap_err()
-            .to_string();
+        let e = components(
+            &[at(20_000.0, 0.3, 1.0, 1.0)],
+            CellSide::new(0.01),
+            "p.geojson",
+        )
+        .unwrap_err()
+        .to_string();
         assert_eq!(
             e,
             "p.geojson feature 0: the point at [-9.25, 38.5] (lon, lat) lies more than 1000000 cells \
@@ -344,9 +381,16 @@ mod tests {
             at(200.0, 100.0, 0.2, 0.0),
             at(200.0, 100.0, 0.2, 1.0),
         ];
-        let comps = components(&pts, 200.0, "p.geojson").unwrap();
-        check_reach(&pts[..2], &comps[..2], &grid, "p.geojson", "200").unwrap();
-        let e = check_reach(&pts, &comps, &grid, "p.geojson", "200")
+        let comps = components(&pts, CellSide::new(200.0), "p.geojson").unwrap();
+        check_reach(
+            &pts[..2],
+            &comps[..2],
+            &grid,
+            "p.geojson",
+            CellSide::new(200.0),
+        )
+        .unwrap();
+        let e = check_reach(&pts, &comps, &grid, "p.geojson", CellSide::new(200.0))
             .unwrap_err()
             .to_string();
         assert_eq!(
@@ -359,9 +403,15 @@ mod tests {
         // Only valid cells count: with cell (0, 0) invalid, the point on its
         // centre reaches nothing either.
         let right = Grid::new(2, 1, 200.0, Some(&[false, true])).unwrap();
-        let e = check_reach(&pts[..1], &comps[..1], &right, "p.geojson", "200")
-            .unwrap_err()
-            .to_string();
+        let e = check_reach(
+            &pts[..1],
+            &comps[..1],
+            &right,
+            "p.geojson",
+            CellSide::new(200.0),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(
             e.starts_with("p.geojson feature 0: the point at [-9.25, 38.5]"),
             "{e}"

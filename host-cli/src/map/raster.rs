@@ -22,6 +22,33 @@ use nartplan_core::geo::GeoFrame;
 use super::area::NamedPolygon;
 use crate::report::shown;
 
+/// A cell side: the metres the grid is made with (the mission file's `f32`,
+/// as an `f64`) and the side as the user gave it (`--cell`, or what
+/// `--footprint` makes), which every message shows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellSide {
+    /// The side the grid uses, metres: `given` rounded to `f32`.
+    pub m: f64,
+    /// The side as given, metres.
+    pub given: f64,
+}
+
+impl CellSide {
+    /// The side `given` metres, used as the mission file will hold it.
+    pub fn new(given: f64) -> CellSide {
+        CellSide {
+            m: given as f32 as f64,
+            given,
+        }
+    }
+
+    /// The side for a message, as given: `0.01`, not its `f32`
+    /// (`0.009999999776482582`).
+    pub fn shown(&self) -> String {
+        shown(self.given)
+    }
+}
+
 /// A rasterised area.
 #[derive(Clone, Debug)]
 pub struct Raster {
@@ -31,8 +58,8 @@ pub struct Raster {
     pub width: u16,
     /// Height, cells.
     pub height: u16,
-    /// Side of a cell, metres.
-    pub cell_m: f64,
+    /// Side of a cell, metres: the mission's (`cell.m`) and as given.
+    pub cell: CellSide,
     /// Valid cells by index `y * width + x`.
     pub valid: Vec<bool>,
     /// The area's extent in the frame, metres (east-ish, north-ish along the grid axes).
@@ -89,17 +116,19 @@ pub fn fit_frame(
     Ok((frame, b.2.max(0.0), b.3.max(0.0)))
 }
 
-/// The grid of `cell_m`-metre cells over `area` minus `no_fly`, in the frame
-/// of [`fit_frame`]. Errors: more cells than the core's capacity (naming the
-/// count, the limit and the smallest cell side that fits), no valid cell.
+/// The grid of cells of side `cell.m` over `area` minus `no_fly`, in the
+/// frame of [`fit_frame`]. Errors (naming the side as given): more cells than
+/// the core's capacity (naming the count, the limit and the smallest cell
+/// side that fits), no valid cell.
 pub fn rasterise(
     area: &[NamedPolygon],
     no_fly: &[NamedPolygon],
     rotation_deg: f64,
     home_alt_m: f64,
-    cell_m: f64,
+    cell: CellSide,
     max_cells: usize,
 ) -> Result<Raster> {
+    let cell_m = cell.m;
     let (frame, w_m, h_m) = fit_frame(area, rotation_deg, home_alt_m)?;
     let cells =
         |side: f64| -> (f64, f64) { ((w_m / side).ceil().max(1.0), (h_m / side).ceil().max(1.0)) };
@@ -116,7 +145,7 @@ pub fn rasterise(
         }
         bail!(
             "the area's bounding box is {w_m:.0} m x {h_m:.0} m: cells of {} m make a {} x {} grid of {} cells, more than the capacity of {max_cells} cells (use a cell side of at least {:.1} m)",
-            shown(cell_m),
+            cell.shown(),
             shown(w),
             shown(h),
             shown(w * h),
@@ -139,7 +168,8 @@ pub fn rasterise(
     if !valid.iter().any(|&v| v) {
         let zones: Vec<&str> = no_fly.iter().map(|p| p.name.as_str()).collect();
         bail!(
-            "no cell centre of the {width} x {height} grid of {cell_m} m cells lies in the area{}: the mission would have no valid cell",
+            "no cell centre of the {width} x {height} grid of {} m cells lies in the area{}: the mission would have no valid cell",
+            cell.shown(),
             if zones.is_empty() {
                 String::new()
             } else {
@@ -151,7 +181,7 @@ pub fn rasterise(
         frame,
         width,
         height,
-        cell_m,
+        cell,
         valid,
         extent_m: (w_m, h_m),
     })
