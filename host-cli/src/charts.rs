@@ -860,14 +860,35 @@ pub fn plot_series(path: &Path, inputs: &[&Path], trace: &Trace, title: &str) ->
     })
 }
 
+/// One row (use case) of an experiment chart.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChartRow {
+    /// The row's name, for the legend.
+    pub name: String,
+    /// Trials the statistics are over.
+    pub trials: usize,
+    /// `(mean, sd)` of each metric, in the chart's column order.
+    pub values: Vec<(f64, f64)>,
+}
+
+/// The error bar of a bar of mean `mean` and sample standard deviation `sd`
+/// over `trials` trials: `(mean - sd, mean + sd)`, or none below 2 trials
+/// (the sample standard deviation is undefined there: the table prints
+/// `±n/a`), nor for an `sd` that is not finite and above 0 (a bar of no length).
+pub fn error_bar(mean: f64, sd: f64, trials: usize) -> Option<(f64, f64)> {
+    (trials >= 2 && mean.is_finite() && sd.is_finite() && sd > 0.0)
+        .then_some((mean - sd, mean + sd))
+}
+
 /// Draws an experiment's results: one panel per metric, one bar per row
-/// (use case) with its mean and an error bar of ± one standard deviation.
-/// `metrics` names the columns; each row is `(name, [(mean, sd); metrics.len()])`.
+/// (use case) with its mean and an error bar of ± one standard deviation
+/// where [`error_bar`] gives one. `metrics` names the columns; each row has
+/// a `(mean, sd)` per metric.
 pub fn experiment_chart(
     path: &Path,
     title: &str,
     metrics: &[&str],
-    rows: &[(String, Vec<(f64, f64)>)],
+    rows: &[ChartRow],
 ) -> Result<()> {
     if rows.is_empty() || metrics.is_empty() {
         bail!("nothing to plot: no rows or no metrics");
@@ -888,16 +909,20 @@ pub fn experiment_chart(
         let panels = grid_area.split_evenly((panel_rows, cols));
         let n = rows.len() as f64;
         for (k, name) in metrics.iter().enumerate() {
-            let vals: Vec<(f64, f64)> = rows
+            let vals: Vec<(f64, Option<(f64, f64)>)> = rows
                 .iter()
-                .map(|(_, v)| v.get(k).copied().unwrap_or((f64::NAN, f64::NAN)))
+                .map(|r| {
+                    let (mean, sd) = r.values.get(k).copied().unwrap_or((f64::NAN, f64::NAN));
+                    (mean, error_bar(mean, sd, r.trials))
+                })
                 .collect();
-            let finite = vals.iter().filter(|(m, _)| m.is_finite());
-            let lo = finite
-                .clone()
-                .map(|(m, s)| m - s.max(0.0))
-                .fold(0.0f64, f64::min);
-            let hi = finite.map(|(m, s)| m + s.max(0.0)).fold(0.0f64, f64::max);
+            // The panel spans every bar and every error bar drawn.
+            let ends = vals
+                .iter()
+                .filter(|(m, _)| m.is_finite())
+                .map(|&(m, bar)| bar.unwrap_or((m, m)));
+            let lo = ends.clone().map(|(a, _)| a).fold(0.0f64, f64::min);
+            let hi = ends.map(|(_, b)| b).fold(0.0f64, f64::max);
             let span = (hi - lo).max(1e-9);
             let (lo, hi) = (
                 if lo < 0.0 { lo - 0.08 * span } else { 0.0 },
@@ -917,7 +942,7 @@ pub fn experiment_chart(
                 .label_style(("sans-serif", 12))
                 .y_label_formatter(&|v| fmt_scaled(*v, hi - lo))
                 .draw()?;
-            for (r, &(mean, sd)) in vals.iter().enumerate() {
+            for (r, &(mean, bar)) in vals.iter().enumerate() {
                 if !mean.is_finite() {
                     continue;
                 }
@@ -927,8 +952,7 @@ pub fn experiment_chart(
                     [(x + 0.12, 0.0), (x + 0.88, mean)],
                     c.filled(),
                 )))?;
-                if sd.is_finite() && sd > 0.0 {
-                    let (a, b) = (mean - sd, mean + sd);
+                if let Some((a, b)) = bar {
                     let mid = x + 0.5;
                     chart.draw_series([
                         PathElement::new(vec![(mid, a), (mid, b)], BLACK.stroke_width(1)),
@@ -945,7 +969,7 @@ pub fn experiment_chart(
             }
         }
         let font = ("sans-serif", 14).into_font().color(&BLACK);
-        for (r, (name, _)) in rows.iter().enumerate() {
+        for (r, ChartRow { name, .. }) in rows.iter().enumerate() {
             let (col, line) = ((r % 4) as i32, (r / 4) as i32);
             let (x, y) = (30 + col * 290, 8 + line * 30);
             let c = BAR_COLOURS[r % BAR_COLOURS.len()];
@@ -967,6 +991,21 @@ mod tests {
         assert_eq!(nice_length(2000.0), 2000.0);
         assert_eq!(metres_label(1000.0), "1 km");
         assert_eq!(metres_label(500.0), "500 m");
+    }
+
+    /// One trial has no sample standard deviation: no error bar, as the
+    /// table's `±n/a`, whatever sd is passed; from 2 trials `mean ± sd`,
+    /// unless sd is 0 (identical trials) or not a number.
+    #[test]
+    fn error_bars_need_two_trials_and_a_spread() {
+        assert_eq!(error_bar(0.25, 0.0, 1), None);
+        assert_eq!(error_bar(0.25, 0.1, 1), None);
+        assert_eq!(error_bar(0.25, 0.1, 0), None);
+        assert_eq!(error_bar(0.5, 0.25, 2), Some((0.25, 0.75)));
+        assert_eq!(error_bar(-1.0, 0.5, 5), Some((-1.5, -0.5)));
+        assert_eq!(error_bar(0.25, 0.0, 5), None);
+        assert_eq!(error_bar(0.25, f64::NAN, 5), None);
+        assert_eq!(error_bar(f64::NAN, 0.1, 5), None);
     }
 
     #[test]

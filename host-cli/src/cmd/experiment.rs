@@ -24,6 +24,7 @@ use nartplan_core::reward::USE_CASES;
 use nartplan_core::{AgentKind, AgentSpec, Knowledge, RadioParams, Reward, UseCase};
 use serde_json::{json, Map, Value};
 
+use crate::charts::ChartRow;
 use crate::cmd::plan::{parameters_json, SearchArgs};
 use crate::mission_file::{MissionSpec, PocSpec};
 use crate::output::check_target;
@@ -734,9 +735,13 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
         .map(|(r, t)| RowStats::new(r.name.clone(), t))
         .collect();
     if let Some(path) = &args.plot {
-        let bars: Vec<(String, Vec<(f64, f64)>)> = stats
+        let bars: Vec<ChartRow> = stats
             .iter()
-            .map(|r| (r.name.clone(), r.metrics.to_vec()))
+            .map(|r| ChartRow {
+                name: r.name.clone(),
+                trials: r.trials.len(),
+                values: r.metrics.to_vec(),
+            })
             .collect();
         let title = format!(
             "environment {}, --case {}: mean ± sd over {} (TPOC in %, EART in steps)",
