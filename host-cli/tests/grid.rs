@@ -1635,6 +1635,13 @@ fn the_cell_side_is_named_as_given() {
         )
     );
     assert!(!out.exists());
+    // The mission file's first line names the side as given too: 5.1 m, not
+    // its f32 5.099999904632568 (the [grid] table holds the f32, 5.1).
+    let made = dir.join("made.toml");
+    ok(run(&["grid", s(&tri), "--cell", "5.1", "-o", s(&made)]));
+    let text = std::fs::read_to_string(&made).unwrap();
+    let first = text.lines().next().unwrap();
+    assert!(first.contains(" cells of 5.1 m, "), "{first}");
 }
 
 /// Audit #15: a value far out of range is shown as given, in scientific

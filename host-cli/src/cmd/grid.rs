@@ -176,7 +176,7 @@ pub fn mission_text(r: &Raster, source: &str, poc: &str, uavs: usize) -> Result<
         "# Made by `nartplan grid` from {source}: {} x {} cells of {} m, {} valid.",
         r.width,
         r.height,
-        r.cell.m,
+        r.cell.shown(),
         r.valid.iter().filter(|&&v| v).count()
     )?;
     writeln!(s, "\n[grid]\nwidth = {}\nheight = {}", r.width, r.height)?;
