@@ -579,3 +579,41 @@ fn rendezvous_steps_past_the_horizon_get_a_note() {
         }
     }
 }
+
+/// The benchmark missions of `docs/bench` (the README's issue 12 table)
+/// still load and are what their names say: K UAVs on a 32 x 32 grid with
+/// 4,000 units each (more than env A's 2,000 is used), and Baseline A's
+/// three UAVs.
+#[test]
+fn the_benchmark_missions_load() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/bench");
+    for k in [2usize, 3, 5, 8] {
+        let m = dir.join(format!("uavs{k}.toml"));
+        let o = run(&["plan", m.to_str().unwrap(), "--budget", "50", "--json"]);
+        let p = stdout_json(&o);
+        let used = p["metrics"]["energy_used"].as_array().unwrap();
+        assert_eq!(used.len(), k, "uavs{k}");
+        let most = used.iter().map(|e| e.as_f64().unwrap()).fold(0.0, f64::max);
+        assert!(most > 2000.0 && most <= 4000.0, "uavs{k}: {most}");
+        // Cells are [x, y], all on the 32 x 32 grid; some past env A's 16 x 16.
+        let cells: Vec<(u64, u64)> = p["agents"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|a| a["cells"].as_array().unwrap().clone())
+            .map(|c| (c[0].as_u64().unwrap(), c[1].as_u64().unwrap()))
+            .collect();
+        assert!(cells.iter().all(|&(x, y)| x < 32 && y < 32), "uavs{k}");
+        let beyond = cells.iter().any(|&(x, y)| x >= 16 || y >= 16);
+        assert!(beyond, "uavs{k}");
+    }
+    let m = dir.join("baseline-a.toml");
+    let p = stdout_json(&run(&[
+        "plan",
+        m.to_str().unwrap(),
+        "--budget",
+        "50",
+        "--json",
+    ]));
+    assert_eq!(p["metrics"]["energy_used"].as_array().unwrap().len(), 3);
+}
