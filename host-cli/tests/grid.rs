@@ -688,58 +688,68 @@ fn no_fly_files_several_per_flag_and_poc_points() {
     }
 }
 
+/// A POC file of Point features at [0.009, 0.009] with these properties.
+fn poc_points(dir: &Path, props: &[&str]) -> PathBuf {
+    let feats: Vec<String> = props
+        .iter()
+        .map(|p| {
+            format!(
+                r#"{{"type": "Feature", "properties": {{{p}}},
+                "geometry": {{"type": "Point", "coordinates": [0.009, 0.009]}}}}"#
+            )
+        })
+        .collect();
+    write(
+        dir,
+        "poc.geojson",
+        &format!(
+            r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
+            feats.join(",\n")
+        ),
+    )
+}
+
+/// `grid` of the 10 x 10 area of 200 m cells with three fine `--poc`
+/// points and a fourth of properties `last`: asserts that it fails with
+/// `want` about feature 3 and writes nothing.
+fn fourth_poc_point_fails(name: &str, last: &str, want: &str) {
+    let dir = scratch_dir(name);
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let out = dir.join("never.toml");
+    let fine = r#""weight": 1, "sigma_m": 400"#;
+    let poc = poc_points(&dir, &[fine, fine, fine, last]);
+    let e = fails(&[
+        "grid",
+        s(&area),
+        "--cell",
+        "200",
+        "--poc",
+        s(&poc),
+        "-o",
+        s(&out),
+    ]);
+    assert_eq!(
+        e.trim_end(),
+        format!("error: {} feature 3: {want}", poc.display()),
+        "{last}"
+    );
+    assert!(!out.exists());
+}
+
 /// A `--poc` point's `sigma_m` outside the core's 0.001..10000 cells is
 /// named as written, in metres: on the 200 m grid that is 0.2 m to 2000 km.
 #[test]
 fn a_poc_spread_out_of_range_is_named_in_metres() {
-    let dir = scratch_dir("poc-sigma");
-    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
-    let out = dir.join("never.toml");
-    let feature = |sigma_m: &str| {
-        format!(
-            r#"{{"type": "Feature", "properties": {{"weight": 1, "sigma_m": {sigma_m}}},
-                "geometry": {{"type": "Point", "coordinates": [0.009, 0.009]}}}}"#
-        )
-    };
-    for (sigma_m, want) in [
-        (
-            "0.1",
-            "sigma_m 0.1 m is below 0.2 m (0.001 cells of the 200 m grid): sigma_m must be in 0.2..2000000 m on this grid",
-        ),
-        (
-            "3e6",
-            "sigma_m 3000000 m is above 2000000 m (10000 cells of the 200 m grid): sigma_m must be in 0.2..2000000 m on this grid",
-        ),
-    ] {
-        let feats: Vec<String> = ["400", "400", "400", sigma_m]
-            .iter()
-            .map(|v| feature(v))
-            .collect();
-        let poc = write(
-            &dir,
-            "poc.geojson",
-            &format!(
-                r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
-                feats.join(",\n")
-            ),
-        );
-        let e = fails(&[
-            "grid",
-            s(&area),
-            "--cell",
-            "200",
-            "--poc",
-            s(&poc),
-            "-o",
-            s(&out),
-        ]);
-        assert_eq!(
-            e.trim_end(),
-            format!("error: {} feature 3: {want}", poc.display()),
-            "{sigma_m}"
-        );
-        assert!(!out.exists());
-    }
+    fourth_poc_point_fails(
+        "poc-sigma-low",
+        r#""weight": 1, "sigma_m": 0.1"#,
+        "sigma_m 0.1 m is below 0.2 m (0.001 cells of the 200 m grid): sigma_m must be in 0.2..2000000 m on this grid",
+    );
+    fourth_poc_point_fails(
+        "poc-sigma-high",
+        r#""weight": 1, "sigma_m": 3e6"#,
+        "sigma_m 3000000 m is above 2000000 m (10000 cells of the 200 m grid): sigma_m must be in 0.2..2000000 m on this grid",
+    );
 }
 
 /// A `--poc` point the core cannot use is named as written: the file, the
@@ -751,68 +761,29 @@ fn a_poc_spread_out_of_range_is_named_in_metres() {
 /// in range) puts exp(-(95 / 0.2)^2 / 2) = 0 on every cell.
 #[test]
 fn a_poc_point_that_reaches_no_cell_or_weighs_too_much_is_named() {
-    let dir = scratch_dir("poc-reach");
-    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
-    let out = dir.join("never.toml");
-    let feature = |props: &str| {
-        format!(
-            r#"{{"type": "Feature", "properties": {{{props}}},
-                "geometry": {{"type": "Point", "coordinates": [0.009, 0.009]}}}}"#
-        )
-    };
-    let fine = r#""weight": 1, "sigma_m": 400"#;
-    for (last, want) in [
-        (
-            r#""weight": 1, "sigma_m": 0.2"#,
-            "the point at [0.009, 0.009] (lon, lat) with sigma_m 0.2 m contributes nothing to \
-             the grid: it is too far from every valid cell centre of the 200 m grid for its \
-             sigma_m (the POC is taken at cell centres): give a larger sigma_m, or a point \
-             nearer a valid cell",
-        ),
-        (
-            r#""weight": 1e7, "sigma_m": 400"#,
-            "weight 10000000 is above 1000000: weight must be in 0..1000000 \
-             (weights are relative: scale every point's down by the same factor)",
-        ),
-    ] {
-        let feats: Vec<String> = [fine, fine, fine, last]
-            .iter()
-            .map(|p| feature(p))
-            .collect();
-        let poc = write(
-            &dir,
-            "poc.geojson",
-            &format!(
-                r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
-                feats.join(",\n")
-            ),
-        );
-        let e = fails(&[
-            "grid",
-            s(&area),
-            "--cell",
-            "200",
-            "--poc",
-            s(&poc),
-            "-o",
-            s(&out),
-        ]);
-        assert_eq!(
-            e.trim_end(),
-            format!("error: {} feature 3: {want}", poc.display()),
-            "{last}"
-        );
-        assert!(!out.exists());
-    }
+    fourth_poc_point_fails(
+        "poc-reach",
+        r#""weight": 1, "sigma_m": 0.2"#,
+        "the point at [0.009, 0.009] (lon, lat) with sigma_m 0.2 m contributes nothing to \
+         the grid: it is too far from every valid cell centre of the 200 m grid for its \
+         sigma_m (the POC is taken at cell centres): give a larger sigma_m, or a point \
+         nearer a valid cell",
+    );
+    fourth_poc_point_fails(
+        "poc-weight",
+        r#""weight": 1e7, "sigma_m": 400"#,
+        "weight 10000000 is above 1000000: weight must be in 0..1000000 \
+         (weights are relative: scale every point's down by the same factor)",
+    );
     // The core's bounds are closed: a weight of 1e6 makes the mission.
-    let feats = [fine, r#""weight": 1e6, "sigma_m": 400"#].map(feature);
-    let poc = write(
+    let dir = scratch_dir("poc-weight-max");
+    let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
+    let poc = poc_points(
         &dir,
-        "poc.geojson",
-        &format!(
-            r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
-            feats.join(",\n")
-        ),
+        &[
+            r#""weight": 1, "sigma_m": 400"#,
+            r#""weight": 1e6, "sigma_m": 400"#,
+        ],
     );
     let (_, t) = grid(&[s(&area), "--cell", "200", "--poc", s(&poc)], &dir);
     assert_eq!(t["poc"]["components"][1]["weight"].as_float(), Some(1e6));
