@@ -265,18 +265,16 @@ pub fn run(args: &GridArgs) -> Result<()> {
         nartplan_core::MAX_CELLS,
     )
     .with_context(|| args.area.display().to_string())?;
+    // The `--poc` points as read and as components, kept to name a point
+    // the mission's build refuses.
+    let mut points = None;
     let poc = match &args.poc {
         None => format!("kind = \"uniform\"\ntotal = {:?}", args.total),
         Some(p) => {
             let pts = load_points(p, &r.frame)?;
             let name = p.display().to_string();
             let comps = components(&pts, r.cell, &name)?;
-            // The grid the mission will hold; should it not build, the
-            // mission's own build below names why.
-            if let Ok(g) = Grid::new(r.width, r.height, r.cell.m as f32, Some(&r.valid)) {
-                check_reach(&pts, &comps, &g, &name, r.cell)?;
-            }
-            let comps: Vec<String> = comps
+            let lines: Vec<String> = comps
                 .iter()
                 .map(|g| {
                     format!(
@@ -285,11 +283,12 @@ pub fn run(args: &GridArgs) -> Result<()> {
                     )
                 })
                 .collect();
+            points = Some((name, pts, comps));
             format!(
                 "kind = \"gaussian-mixture\"\ntotal = {:?}\n# from {}: points in grid cells (x = metres / cell_m - 0.5), sigma = sigma_m / cell_m\ncomponents = [\n{}\n]",
                 args.total,
                 p.display(),
-                comps.join("\n")
+                lines.join("\n")
             )
         }
     };
@@ -303,10 +302,18 @@ pub fn run(args: &GridArgs) -> Result<()> {
     let mission = parse_mission(&text)
         .and_then(|spec| spec.build())
         .map_err(|e| {
-            anyhow!(
-                "the mission made from {} is invalid: {e:#}",
-                args.area.display()
-            )
+            // A `--poc` point that reaches no valid cell, named as written
+            // (the core names the component in cells).
+            let unreached = points.as_ref().and_then(|(name, pts, comps)| {
+                let g = Grid::new(r.width, r.height, r.cell.m as f32, Some(&r.valid)).ok()?;
+                check_reach(pts, comps, &g, name, r.cell).err()
+            });
+            unreached.unwrap_or_else(|| {
+                anyhow!(
+                    "the mission made from {} is invalid: {e:#}",
+                    args.area.display()
+                )
+            })
         })?;
     // ... and every other command must read it (`--poc` points are capped
     // above; this is the file's own limit).

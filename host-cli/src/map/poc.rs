@@ -132,7 +132,8 @@ pub fn components(points: &[PointSource], cell: CellSide, name: &str) -> Result<
 /// point too far from every valid cell for its spread is named as the user
 /// wrote it: the feature, its position (lon, lat) and its `sigma_m`, on
 /// the grid of side `cell` as given. Any other error of the mixture is left
-/// to the mission's own build to name.
+/// to the mission's own build to name; `grid` asks this only when that build
+/// fails.
 pub fn check_reach(
     points: &[PointSource],
     comps: &[Gaussian],
