@@ -257,6 +257,13 @@ mod tests {
         }
     }
 
+    /// The error of [`components`] for `points` on cells of `side` metres.
+    fn refused(points: &[PointSource], side: f64) -> String {
+        components(points, CellSide::new(side), "p.geojson")
+            .unwrap_err()
+            .to_string()
+    }
+
     /// The core takes sigma in 0.001..=10000 cells: on a 200 m grid,
     /// 0.2 m to 2,000 km, both ends allowed.
     #[test]
@@ -268,30 +275,20 @@ mod tests {
         )
         .unwrap();
         assert_eq!(ok.len(), 2);
-        let e = components(
-            &[point(400.0), point(0.15)],
-            CellSide::new(200.0),
-            "p.geojson",
-        )
-        .unwrap_err()
-        .to_string();
+        let e = refused(&[point(400.0), point(0.15)], 200.0);
         assert_eq!(
             e,
             "p.geojson feature 1: sigma_m 0.15 m is below 0.2 m (0.001 cells of the 200 m grid): \
              sigma_m must be in 0.2..2000000 m on this grid"
         );
-        let e = components(&[point(2.5e6)], CellSide::new(200.0), "p.geojson")
-            .unwrap_err()
-            .to_string();
+        let e = refused(&[point(2.5e6)], 200.0);
         assert_eq!(
             e,
             "p.geojson feature 0: sigma_m 2500000 m is above 2000000 m (10000 cells of the 200 m grid): \
              sigma_m must be in 0.2..2000000 m on this grid"
         );
         // 12.5 m cells: 0.0125 m to 125 km.
-        let e = components(&[point(0.01)], CellSide::new(12.5), "p.geojson")
-            .unwrap_err()
-            .to_string();
+        let e = refused(&[point(0.01)], 12.5);
         assert_eq!(
             e,
             "p.geojson feature 0: sigma_m 0.01 m is below 0.0125 m (0.001 cells of the 12.5 m grid): \
@@ -304,9 +301,7 @@ mod tests {
     /// what the user wrote.
     #[test]
     fn the_grid_is_named_by_its_side_as_given() {
-        let e = components(&[point(0.1)], CellSide::new(200.00000001), "p.geojson")
-            .unwrap_err()
-            .to_string();
+        let e = refused(&[point(0.1)], 200.00000001);
         assert_eq!(
             e,
             "p.geojson feature 0: sigma_m 0.1 m is below 0.2 m (0.001 cells of the 200.00000001 m grid): \
@@ -336,13 +331,10 @@ mod tests {
         )
         .unwrap();
         assert_eq!(ok[0].weight, 1e6);
-        let e = components(
+        let e = refused(
             &[at(500.0, 500.0, 400.0, 1.0), at(500.0, 500.0, 400.0, 1e7)],
-            CellSide::new(200.0),
-            "p.geojson",
-        )
-        .unwrap_err()
-        .to_string();
+            200.0,
+        );
         assert_eq!(
             e,
             "p.geojson feature 1: weight 10000000 is above 1000000: weight must be in 0..1000000 \
@@ -354,13 +346,7 @@ mod tests {
     /// 1 cm grid, 10 km. A point 20 km east is x = 2,000,000 - 0.5 cells.
     #[test]
     fn a_point_too_far_for_a_centre_is_named_by_its_position() {
-        let e = components(
-            &[at(20_000.0, 0.3, 1.0, 1.0)],
-            CellSide::new(0.01),
-            "p.geojson",
-        )
-        .unwrap_err()
-        .to_string();
+        let e = refused(&[at(20_000.0, 0.3, 1.0, 1.0)], 0.01);
         assert_eq!(
             e,
             "p.geojson feature 0: the point at [-9.25, 38.5] (lon, lat) lies more than 1000000 cells \
