@@ -29,6 +29,9 @@ def has_option(binary, command, option):
     return option in text
 
 
+# The replan's --threads came later: a build without it runs one thread.
+replan_threads = {b: has_option(path, 'replan', '--threads') for b, path in builds.items()}
+
 jobs = []
 for case in ['baseline-a', 'uavs2', 'uavs3', 'uavs5', 'uavs8']:
     jobs.append((f'chain {case}', ['plan', f'docs/bench/{case}.toml', '--chains', '1',
@@ -38,7 +41,6 @@ jobs.insert(0, ('chain env-a', ['plan', 'examples/env-a.toml', '--chains', '1',
 for threads in ['1', '2']:
     jobs.append((f'paper plan {threads} thread(s)',
                  ['plan', 'examples/env-a.toml', '--threads', threads], None))
-# The replan's --threads came later: a build without it runs one thread.
 replan = ['replan', 'examples/env-a.toml', 'examples/env-a.plan.json', '--at', '30', '--lost', '1']
 jobs.append(('replan 1 thread', replan, None))
 
@@ -47,9 +49,7 @@ for r in range(rounds):
     for name, args, _ in jobs:
         order = ['old', 'new'] if r % 2 == 0 else ['new', 'old']
         for b in order:
-            extra = []
-            if name.startswith('replan') and has_option(builds[b], 'replan', '--threads'):
-                extra = ['--threads', '1']
+            extra = ['--threads', '1'] if name.startswith('replan') and replan_threads[b] else []
             out = os.path.join(out_dir, f'{name.replace(" ", "_")}-{b}.json')
             t0 = time.perf_counter()
             subprocess.run([builds[b]] + args + extra + ['--quiet', '-o', out], check=True,
