@@ -124,8 +124,15 @@ ARM_FLAGS=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -O2 -g -st
 ARM_LINK=(--specs=nano.specs --specs=rdimon.specs -nostartfiles -T "${HERE}/an386.ld"
     -Wl,--gc-sections -Wl,-z,noexecstack -Wl,--no-warn-rwx-segments)
 
+# The C library's memory routines before the archive: libnartplan.a carries
+# compiler-builtins' copies of `__aeabi_memcpy` and the like (3.8 KB), and the
+# archive's own objects are found first for its own calls unless the symbols
+# are already defined. newlib's `memcpy`/`memmove` are in the firmware anyway
+# (its stdio calls them), so with this the firmware is 3.4 KB smaller and
+# nothing is linked twice. `-lc` is newlib-nano's under nano.specs.
+MEM_FROM_LIBC=(-Wl,-u,__aeabi_memcpy,-u,__aeabi_memmove,-u,__aeabi_memset,-u,__aeabi_memclr -lc)
 run arm-none-eabi-gcc "${ARM_FLAGS[@]}" "${ARM_LINK[@]}" -Wl,-Map="${OUT}/fw.map" \
-    "${HERE}/startup.c" "${HERE}/main.c" "${HERE}/mission.c" "${FW_LIB}" -o "${OUT}/fw.elf" ||
+    "${HERE}/startup.c" "${HERE}/main.c" "${HERE}/mission.c" "${MEM_FROM_LIBC[@]}" "${FW_LIB}" -o "${OUT}/fw.elf" ||
     die "arm-none-eabi-gcc could not build the firmware"
 # The same firmware without the planner: the difference is the library's cost.
 run arm-none-eabi-gcc "${ARM_FLAGS[@]}" "${ARM_LINK[@]}" \
