@@ -30,7 +30,8 @@
 //! 2. Adopts newer paths from the received deltas (as
 //!    [`crate::revision::apply_delta`] would, repeated until nothing more
 //!    applies); a path that would make the plan invalid for the mission is
-//!    not adopted. Its own path it never takes from others. The order of the
+//!    not adopted (the next best entry for that UAV is tried instead). Its
+//!    own path it never takes from others. The order of the
 //!    messages does not matter: when teammates offer one UAV's path at the
 //!    same revision with different cells (a conflict: they computed
 //!    different plans, e.g. after a lost message), the version that UAV sent
@@ -566,7 +567,8 @@ impl FlightAgent {
     /// Adopts what the received deltas offer, until nothing more applies, in
     /// a way that does not depend on the order of `received`. Of the entries
     /// for one UAV that apply to the path held, the best by [`EntryRank`] is
-    /// adopted unless it would make the plan invalid (then none is): the
+    /// adopted unless it would make the plan invalid (then the next best is
+    /// tried, and so on): the
     /// highest revision; at one revision the entry the UAV sent itself (it
     /// flies that path), else the path with the lowest FNV-1a digest. The
     /// UAV's own entry also replaces a different path held at its revision.
@@ -603,6 +605,42 @@ impl FlightAgent {
         merge: &mut Merge,
         old: &mut Path,
     ) -> bool {
+        // The best entry below `ceiling` (the rank of one that made the plan
+        // invalid), until one is adopted or none is left: each try lowers
+        // the ceiling, so there are at most as many as entries.
+        let mut ceiling: Option<EntryRank> = None;
+        loop {
+            let Some((rank, e)) = self.best_entry(m, received, u, merge, ceiling) else {
+                return false;
+            };
+            let bit = 1u32 << u;
+            copy_path(old, &self.plan.paths[u]);
+            let path = &mut self.plan.paths[u];
+            path.truncate((e.from as usize).min(path.len()));
+            if path.extend_from_slice(&e.cells).is_ok() && m.validate_plan(&self.plan).is_ok() {
+                self.revs.rev[u] = e.revision;
+                merge.adopted |= bit;
+                self.base[u] = e.base;
+                self.from[u] = e.from;
+                return true;
+            }
+            copy_path(&mut self.plan.paths[u], old);
+            merge.ignored |= bit;
+            ceiling = Some(rank);
+        }
+    }
+
+    /// The entry for UAV `u`'s path that [`FlightAgent::adopt`] would take,
+    /// of those ranked below `ceiling` (all without one), with its rank;
+    /// notes conflicts and ignored entries in `merge`.
+    fn best_entry<'r>(
+        &self,
+        m: &Mission,
+        received: &[Received<'r>],
+        u: usize,
+        merge: &mut Merge,
+        ceiling: Option<EntryRank>,
+    ) -> Option<(EntryRank, &'r PathDelta)> {
         let bit = 1u32 << u;
         let owner = m.uav_agent(u);
         let held = self.revs.get(u);
@@ -638,27 +676,15 @@ impl FlightAgent {
                     }
                 };
                 let rank = (e.revision, own, !digest);
-                if candidate && best.is_none_or(|(r, _)| rank > r) {
+                if candidate
+                    && ceiling.is_none_or(|c| rank < c)
+                    && best.is_none_or(|(r, _)| rank > r)
+                {
                     best = Some((rank, e));
                 }
             }
         }
-        let Some((_, e)) = best else {
-            return false;
-        };
-        copy_path(old, path);
-        let path = &mut self.plan.paths[u];
-        path.truncate((e.from as usize).min(path.len()));
-        if path.extend_from_slice(&e.cells).is_ok() && m.validate_plan(&self.plan).is_ok() {
-            self.revs.rev[u] = e.revision;
-            merge.adopted |= bit;
-            self.base[u] = e.base;
-            self.from[u] = e.from;
-            return true;
-        }
-        copy_path(&mut self.plan.paths[u], old);
-        merge.ignored |= bit;
-        false
+        best
     }
 
     /// A meeting at step `step` (the step observed last) of the UAVs in

@@ -3,7 +3,8 @@
 //! and replan together compute byte-identical plans; a member that missed a
 //! message computes another plan (the digests differ); disjoint simultaneous
 //! meetings merge by revisions at a later meeting; a stale revision is never
-//! adopted.
+//! adopted, and an entry that would make the plan invalid gives way to the
+//! next best.
 //!
 //! Expected values are worked out independently: the seed from its
 //! documented rule (FNV-1a written here from its definition), the all-member
@@ -714,6 +715,53 @@ fn conflicting_versions_of_a_path_are_reported_and_resolved_in_any_order() {
     let w = hear(&m, &mut twin[3], s3, 0b1011, &[&other, &owner]);
     assert_eq!(w.merge.conflicts & 0b0010, 0b0010);
     assert_eq!(twin[3].agent.plan().paths[1], vb);
+}
+
+#[test]
+fn an_entry_that_would_make_the_plan_invalid_gives_way_to_the_next_best() {
+    // UAVs 0 and 1 replan together at S0: both hold revision 1 of UAV 1's
+    // path. UAV 3 (revision 0 of everything) then hears UAV 1's honest delta
+    // and UAV 0's, tampered: UAV 1's path at revision 2, jumping 8 cells.
+    let m = env_a(4);
+    let p = base_plan(&m, 4);
+    let mut a = team(&m, &p);
+    fly(&mut a, 0, S0);
+    meet(&m, &mut a, S0, 0b0011, &[], Some(&CFG));
+    let honest_path = a[1].agent.plan().paths[1].clone();
+    assert_eq!(a[1].agent.revisions().get(1), 1);
+    assert_ne!(honest_path, p.paths[1], "the replan changed UAV 1's path");
+    let s1 = S0 + 1;
+    fly(&mut a, s1, s1);
+    let fresh = Revisions::initial(4);
+    let honest = sent_to(&m, &a[1].agent, &fresh);
+    let mut tampered = sent_to(&m, &a[0].agent, &fresh);
+    let e = tampered
+        .delta
+        .entries
+        .iter_mut()
+        .find(|e| e.uav == 1)
+        .expect("UAV 0 sends UAV 1's new path");
+    e.revision = 2;
+    let c0 = e.cells[0];
+    e.cells.clear();
+    e.cells.extend_from_slice(&[c0, (c0 + 8) % 256]).unwrap();
+    // Alone, the tampered entry is not adopted: UAV 1's path stays revision 0.
+    let mut alone = team(&m, &p);
+    fly(&mut alone, 0, s1);
+    let x = hear(&m, &mut alone[3], s1, 0b1011, &[&tampered]);
+    assert_eq!(x.merge.adopted & 0b0010, 0);
+    assert_eq!(x.merge.ignored & 0b0010, 0b0010);
+    assert_eq!(alone[3].agent.plan().paths[1], p.paths[1]);
+    assert_eq!(alone[3].agent.revisions().get(1), 0);
+    // With the honest delta, in either order, revision 1 is adopted.
+    for order in [[&tampered, &honest], [&honest, &tampered]] {
+        let mut c = team(&m, &p);
+        fly(&mut c, 0, s1);
+        let y = hear(&m, &mut c[3], s1, 0b1011, &order);
+        assert_eq!(y.merge.adopted & 0b0010, 0b0010);
+        assert_eq!(c[3].agent.plan().paths[1], honest_path);
+        assert_eq!(c[3].agent.revisions().get(1), 1);
+    }
 }
 
 #[test]
