@@ -3,7 +3,7 @@
 use std::io::Write as _;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory as _, FromArgMatches as _, Parser, Subcommand};
 use nartplan_cli::cmd::{
     eval, experiment, export, grid, link, pack, plan, render, replan, simulate,
 };
@@ -49,8 +49,20 @@ enum Command {
     Grid(grid::GridArgs),
 }
 
+/// `cmd` with every option that takes a value taking a negative number
+/// after a space too (`--t-end -1`, `--budget -5`), so the value reaches its
+/// own check and error instead of being read as an unknown option.
+fn negative_numbers(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|a| match a.get_action().takes_values() {
+        true => a.allow_negative_numbers(true),
+        false => a,
+    })
+    .mut_subcommands(negative_numbers)
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let matches = negative_numbers(Cli::command()).get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let result = match &cli.command {
         Command::Link(a) => link::run(a),
         Command::Profiles(a) => link::list_profiles(a.json),

@@ -448,6 +448,80 @@ fn a_t_end_above_t_init_names_the_options() {
     let _ = std::fs::remove_file(&out);
 }
 
+/// A schedule option out of its range is named as given, with its range
+/// (SPEC 11: T_init finite and above 0, T_end in (0, T_init], alpha in
+/// (0, 1), L_k at least 1), in `plan`, `replan` and `experiment` alike; a
+/// negative value after a space reaches that check (and a negative count
+/// the option's own parse error), not clap's "unexpected argument".
+#[test]
+fn a_schedule_option_out_of_range_is_named_with_its_range() {
+    let (mission, plan) = (env_a(), env_a().with_file_name("env-a.plan.json"));
+    let (m, p) = (mission.to_str().unwrap(), plan.to_str().unwrap());
+    let out = scratch("never-range.json");
+    let _ = std::fs::remove_file(&out);
+    let o = out.to_str().unwrap();
+    let exp = ["experiment", "--env", "a", "--case", "mug", "--trials", "1"];
+    let t_end = "is out of range: T_end must be in (0, T_init], with T_init";
+    let cases: [(&[&str], String); 7] = [
+        (
+            &["--t-end", "0"],
+            format!("--t-end 0 {t_end} the default --t-init 1.83e-3"),
+        ),
+        (
+            &["--t-end", "-1"],
+            format!("--t-end -1 {t_end} the default --t-init 1.83e-3"),
+        ),
+        (
+            &["--t-init", "0.001", "--t-end", "-0.5"],
+            format!("--t-end -0.5 {t_end} --t-init 0.001"),
+        ),
+        (
+            &["--t-init", "-1"],
+            "--t-init -1 is out of range: T_init must be finite and above 0".into(),
+        ),
+        (
+            &["--t-init", "inf"],
+            "--t-init inf is out of range: T_init must be finite and above 0".into(),
+        ),
+        (
+            &["--alpha", "1"],
+            "--alpha 1 is out of range: alpha must be in (0, 1)".into(),
+        ),
+        (
+            &["--per-level", "0"],
+            "--per-level 0 is out of range: L_k must be at least 1".into(),
+        ),
+    ];
+    for (schedule, want) in cases {
+        for base in [
+            vec!["plan", m, "-o", o],
+            vec!["replan", m, p, "--at", "30", "-o", o],
+            exp.to_vec(),
+        ] {
+            let mut args = base.clone();
+            args.extend_from_slice(schedule);
+            let r = run(&args);
+            assert!(!r.status.success(), "{args:?} succeeded");
+            assert_eq!(
+                String::from_utf8_lossy(&r.stderr).trim_end(),
+                format!("error: invalid schedule: {want}"),
+                "{args:?}"
+            );
+            assert!(!out.exists());
+        }
+    }
+    // Counts: their own parse errors, naming the option and the value.
+    fails_with(
+        &["plan", m, "--per-level", "-3", "-o", o],
+        "invalid value '-3' for '--per-level <L>'",
+    );
+    fails_with(
+        &["plan", m, "--budget", "-5", "-o", o],
+        "invalid value '-5' for '--budget <CANDIDATES>'",
+    );
+    assert!(!out.exists());
+}
+
 /// Env A with only its lower-left 8 x 8 block valid (64 cells), written to
 /// `name`.
 fn block_mission(name: &str) -> PathBuf {

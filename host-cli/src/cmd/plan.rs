@@ -95,6 +95,9 @@ impl ScheduleArgs {
                     what: Param::FinalTemperature,
                     ..
                 } if schedule.t_end > schedule.t_init => Some(self.t_end_above_message(&schedule)),
+                nartplan_core::Error::OutOfRange { what, .. } => {
+                    self.out_of_range_message(&schedule, what)
+                }
                 _ => None,
             };
             match message {
@@ -141,9 +144,44 @@ impl ScheduleArgs {
         )
     }
 
+    /// Why option `what` of `schedule` is refused, naming it as given with
+    /// its range (the range of `--t-end` with the `--t-init` it ends at);
+    /// `None` for a parameter that is not one of the four options.
+    fn out_of_range_message(&self, schedule: &Schedule, what: Param) -> Option<String> {
+        let message = match what {
+            Param::InitialTemperature => format!(
+                "{} is out of range: T_init must be finite and above 0",
+                Self::named("--t-init", self.t_init, shown_f32(schedule.t_init))
+            ),
+            Param::FinalTemperature => format!(
+                "{} is out of range: T_end must be in (0, T_init], with T_init {}",
+                Self::named("--t-end", self.t_end, shown_f32(schedule.t_end)),
+                Self::named(
+                    "--t-init",
+                    self.t_init,
+                    Self::shown_temperature(self.t_init, schedule.t_init)
+                ),
+            ),
+            Param::Cooling => format!(
+                "{} is out of range: alpha must be in (0, 1)",
+                Self::named("--alpha", self.alpha, shown_f32(schedule.alpha))
+            ),
+            Param::CandidatesPerLevel => format!(
+                "{} is out of range: L_k must be at least 1",
+                Self::named(
+                    "--per-level",
+                    self.per_level,
+                    schedule.per_level.to_string()
+                )
+            ),
+            _ => return None,
+        };
+        Some(message)
+    }
+
     /// An option for a message: `--t-init 1e-40` when given, `the default
     /// --t-end 2.11e-5` when not; `value` is its value as shown.
-    fn named(flag: &str, given: Option<f32>, value: String) -> String {
+    fn named<T>(flag: &str, given: Option<T>, value: String) -> String {
         match given {
             Some(_) => format!("{flag} {value}"),
             None => format!("the default {flag} {value}"),
