@@ -988,7 +988,9 @@ mod tests {
         let mut plan = Box::new(Plan::new());
         let mut rng = crate::plan::anneal::chain_rng(1, 0);
         let mut built = 0;
-        for case in 0..300 {
+        // Under Miri (tests/miri.sh) a few cases: 300 take hours there.
+        let (cases, min_built) = if cfg!(miri) { (4, 1) } else { (300, 251) };
+        for case in 0..cases {
             let w = 1 + (next(&mut seed) % 16) as u16;
             let h = 1 + (next(&mut seed) % 16) as u16;
             let n = w as usize * h as usize;
@@ -1034,6 +1036,6 @@ mod tests {
                 );
             }
         }
-        assert!(built > 250, "only {built} missions built");
+        assert!(built >= min_built, "only {built} of {cases} missions built");
     }
 }
