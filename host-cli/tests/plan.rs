@@ -338,6 +338,33 @@ fn bad_experiment_inputs_are_refused() {
     );
 }
 
+/// `plan`, `replan` and `experiment` of env A with the schedule options
+/// `schedule` each fail with exactly `want` on stderr and write nothing
+/// (their output would be scratch file `name`).
+fn schedule_refused(name: &str, schedule: &[&str], want: &str) {
+    let (mission, plan) = (env_a(), env_a().with_file_name("env-a.plan.json"));
+    let (m, p) = (mission.to_str().unwrap(), plan.to_str().unwrap());
+    let out = scratch(name);
+    let _ = std::fs::remove_file(&out);
+    let o = out.to_str().unwrap();
+    for base in [
+        vec!["plan", m, "-o", o],
+        vec!["replan", m, p, "--at", "30", "-o", o],
+        vec!["experiment", "--env", "a", "--case", "mug", "--trials", "1"],
+    ] {
+        let mut args = base.clone();
+        args.extend_from_slice(schedule);
+        let r = run(&args);
+        assert!(!r.status.success(), "{args:?} succeeded");
+        assert_eq!(
+            String::from_utf8_lossy(&r.stderr).trim_end(),
+            want,
+            "{args:?}"
+        );
+        assert!(!out.exists());
+    }
+}
+
 /// A schedule whose temperature stops falling above T_end is named by what
 /// the user gave, not as more than the 1,000,000-level cap. By hand: a
 /// subnormal f32 is m 2^-149; times 0.954 it rounds to m again once
@@ -345,34 +372,17 @@ fn bad_experiment_inputs_are_refused() {
 /// falls below 1e-45 (1 2^-149).
 #[test]
 fn a_temperature_that_stops_falling_is_named() {
-    let (mission, plan) = (env_a(), env_a().with_file_name("env-a.plan.json"));
-    let (m, p) = (mission.to_str().unwrap(), plan.to_str().unwrap());
+    let mission = env_a();
+    let m = mission.to_str().unwrap();
     let subnormal = "error: invalid schedule: --t-init 1e-40 is below the smallest normal f32, \
         1.1754944e-38, where the temperature T_init * alpha^k (repeated f32 multiplication) has \
         too few digits: with the default --alpha 0.954 it stops falling at 1.4e-44, which times \
         alpha rounds back to 1.4e-44, so it never falls below --t-end 1e-45; give a --t-end above \
         1.4e-44, or temperatures of at least 1.1754944e-38";
-    let out = scratch("never-stuck.json");
-    let _ = std::fs::remove_file(&out);
-    let o = out.to_str().unwrap();
     let schedule = ["--t-init", "1e-40", "--t-end", "1e-45", "--budget", "100"];
-    let exp = ["experiment", "--env", "a", "--case", "mug", "--trials", "1"];
-    for base in [
-        vec!["plan", m, "-o", o],
-        vec!["replan", m, p, "--at", "30", "-o", o],
-        exp.to_vec(),
-    ] {
-        let mut args = base.clone();
-        args.extend_from_slice(&schedule);
-        let r = run(&args);
-        assert!(!r.status.success(), "{args:?} succeeded");
-        assert_eq!(
-            String::from_utf8_lossy(&r.stderr).trim_end(),
-            subnormal,
-            "{base:?}"
-        );
-        assert!(!out.exists());
-    }
+    schedule_refused("never-stuck.json", &schedule, subnormal);
+    let out = scratch("never-stuck.json");
+    let o = out.to_str().unwrap();
     // A normal T_init whose temperature falls into the subnormals.
     let r = run(&[
         "plan", m, "--t-init", "0.001", "--t-end", "1e-45", "--alpha", "0.954", "-o", o,
@@ -398,12 +408,6 @@ fn a_temperature_that_stops_falling_is_named() {
 /// both are named as written.
 #[test]
 fn a_t_end_above_t_init_names_the_options() {
-    let (mission, plan) = (env_a(), env_a().with_file_name("env-a.plan.json"));
-    let (m, p) = (mission.to_str().unwrap(), plan.to_str().unwrap());
-    let out = scratch("never-t-end.json");
-    let _ = std::fs::remove_file(&out);
-    let o = out.to_str().unwrap();
-    let exp = ["experiment", "--env", "a", "--case", "mug", "--trials", "1"];
     let cases: [(&[&str], &str); 3] = [
         (
             &["--t-init", "1e-40"],
@@ -424,23 +428,12 @@ fn a_t_end_above_t_init_names_the_options() {
         ),
     ];
     for (schedule, want) in cases {
-        for base in [
-            vec!["plan", m, "-o", o],
-            vec!["replan", m, p, "--at", "30", "-o", o],
-            exp.to_vec(),
-        ] {
-            let mut args = base.clone();
-            args.extend_from_slice(schedule);
-            let r = run(&args);
-            assert!(!r.status.success(), "{args:?} succeeded");
-            assert_eq!(
-                String::from_utf8_lossy(&r.stderr).trim_end(),
-                want,
-                "{args:?}"
-            );
-            assert!(!out.exists());
-        }
+        schedule_refused("never-t-end.json", schedule, want);
     }
+    let mission = env_a();
+    let m = mission.to_str().unwrap();
+    let out = scratch("never-t-end.json");
+    let o = out.to_str().unwrap();
     // What the first message says to give plans: T_end = T_init is allowed.
     ok(&run(&[
         "plan", m, "--t-init", "1e-40", "--t-end", "1e-40", "--budget", "100", "-q", "-o", o,
@@ -455,12 +448,6 @@ fn a_t_end_above_t_init_names_the_options() {
 /// the option's own parse error), not clap's "unexpected argument".
 #[test]
 fn a_schedule_option_out_of_range_is_named_with_its_range() {
-    let (mission, plan) = (env_a(), env_a().with_file_name("env-a.plan.json"));
-    let (m, p) = (mission.to_str().unwrap(), plan.to_str().unwrap());
-    let out = scratch("never-range.json");
-    let _ = std::fs::remove_file(&out);
-    let o = out.to_str().unwrap();
-    let exp = ["experiment", "--env", "a", "--case", "mug", "--trials", "1"];
     let t_end = "is out of range: T_end must be in (0, T_init], with T_init";
     let cases: [(&[&str], String); 7] = [
         (
@@ -493,23 +480,13 @@ fn a_schedule_option_out_of_range_is_named_with_its_range() {
         ),
     ];
     for (schedule, want) in cases {
-        for base in [
-            vec!["plan", m, "-o", o],
-            vec!["replan", m, p, "--at", "30", "-o", o],
-            exp.to_vec(),
-        ] {
-            let mut args = base.clone();
-            args.extend_from_slice(schedule);
-            let r = run(&args);
-            assert!(!r.status.success(), "{args:?} succeeded");
-            assert_eq!(
-                String::from_utf8_lossy(&r.stderr).trim_end(),
-                format!("error: invalid schedule: {want}"),
-                "{args:?}"
-            );
-            assert!(!out.exists());
-        }
+        let want = format!("error: invalid schedule: {want}");
+        schedule_refused("never-range.json", schedule, &want);
     }
+    let mission = env_a();
+    let m = mission.to_str().unwrap();
+    let out = scratch("never-range.json");
+    let o = out.to_str().unwrap();
     // Counts: their own parse errors, naming the option and the value.
     fails_with(
         &["plan", m, "--per-level", "-3", "-o", o],
