@@ -492,7 +492,14 @@ fn chain_bookkeeping_matches_a_recount() {
     use crate::plan::{Chain, PlannerConfig, Schedule};
     let mut chain = Box::new(Chain::new());
     let mut checked = 0usize;
-    for seed in 0..48u64 {
+    // Under Miri (tests/miri.sh) 2 missions of 50 candidates: 48 of 1,500
+    // take hours there.
+    let (seeds, candidates, min_checked) = if cfg!(miri) {
+        (2, 50, 50)
+    } else {
+        (48, 1500, 30_000)
+    };
+    for seed in 0..seeds {
         let Some(m) = mission(1000 + seed, seed as usize, None) else {
             continue;
         };
@@ -507,7 +514,7 @@ fn chain_bookkeeping_matches_a_recount() {
                 Schedule::PAPER
             },
             chains: 1,
-            budget: Some(1500),
+            budget: Some(candidates),
             seed,
         };
         if chain.start(&m, &cfg, 0).is_err() {
@@ -518,7 +525,7 @@ fn chain_bookkeeping_matches_a_recount() {
             None,
             "seed {seed} at the start"
         );
-        for k in 0..1500 {
+        for k in 0..candidates {
             chain.run(&m, 1);
             assert_eq!(
                 chain.bookkeeping_error(&m),
@@ -528,7 +535,7 @@ fn chain_bookkeeping_matches_a_recount() {
             checked += 1;
         }
     }
-    assert!(checked >= 30_000, "{checked} candidates checked");
+    assert!(checked >= min_checked, "{checked} candidates checked");
 }
 
 /// A CSI table with both signed zeros (`-0.0 == +0.0`, but a running `max`
