@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every fuzz target (nartplan's message decoders, the fragment
 # reassembler, the C API, its in-flight calls and its geographic calls and
-# helpers) for N seconds each
+# helpers, the CLI's readers of users' files) for N seconds each
 # (default 60), installing cargo-fuzz and the nightly toolchain if missing.
 # The committed seeds in fuzz/corpus/<target>/ are read, never written: new
 # inputs go to a scratch corpus under fuzz/target/. A crash fails the script
@@ -20,10 +20,27 @@ if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
     cargo install cargo-fuzz --locked
 fi
 
-targets=(envelope decode_mission decode_plan decode_knowledge decode_plan_delta build_mission reassemble c_api flight geo)
+targets=(envelope decode_mission decode_plan decode_knowledge decode_plan_delta build_mission reassemble c_api flight geo host_files)
+
+# host_files' seeds: the repository's own example files, each after the byte
+# that picks its reader (0 mission, 1 plan, 2 GeoJSON area, 3 .plan area).
+seed_host_files() {
+    local dir="$1" root="$here/.."
+    seed() { { printf "\\x$1"; cat "$root/$2"; } >"$dir/$3"; }
+    seed 00 examples/env-a.toml mission-env-a
+    seed 00 examples/real-size.toml mission-real-size
+    seed 01 examples/env-a.plan.json plan-env-a
+    seed 02 examples/search-area.geojson area-search
+    seed 02 host-cli/tests/fixtures/square_hole.geojson area-square-hole
+    seed 03 host-cli/tests/fixtures/survey.plan plan-survey
+}
+
 for t in "${targets[@]}"; do
     scratch="$here/target/scratch-corpus/$t"
     mkdir -p "$scratch" "$here/corpus/$t"
+    if [ "$t" = host_files ]; then
+        seed_host_files "$scratch"
+    fi
     echo "== fuzz $t for ${secs}s"
     start=$(date +%s)
     log="$here/target/scratch-corpus/$t.log"

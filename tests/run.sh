@@ -221,8 +221,9 @@ stage_firmware() {
 }
 
 stage_fuzz() {
-    # Every message decoder and the mission builder under libFuzzer (nightly),
-    # FUZZ_SECONDS each (default 60).
+    # Every message decoder, the mission builder, the C API and the CLI's
+    # readers of users' files under libFuzzer (nightly), FUZZ_SECONDS each
+    # (default 60).
     bash fuzz/run.sh "${FUZZ_SECONDS:-60}"
 }
 
@@ -249,7 +250,7 @@ else
     run_stage reference  "SPEC.md's objective in Python (f64) against nartplan eval and replan (tests/reference/run.py, replan.py)"
     run_stage c_abi      "C and C++ callers of the C ABI (tests/c/run.sh)"
     run_stage firmware   "Cortex-M4F firmware under QEMU (tests/firmware/run.sh)"
-    run_stage fuzz       "cargo-fuzz: every decoder, ${FUZZ_SECONDS:-60}s each (fuzz/run.sh)"
+    run_stage fuzz       "cargo-fuzz: every decoder, the C API, the CLI's file readers, ${FUZZ_SECONDS:-60}s each (fuzz/run.sh)"
 fi
 
 banner "SUMMARY ($(( $(date +%s) - T0 ))s)"
