@@ -428,7 +428,13 @@ fn sizes() {
 #[test]
 fn remainder_missions() {
     let mut total = 0;
-    for k in 0..if cfg!(miri) { 2 } else { 140 } {
+    // Under Miri (tests/miri.sh) 2 missions of 20 moves a path.
+    let (missions, moves, min_total) = if cfg!(miri) {
+        (2, 20, 1)
+    } else {
+        (140, 400, 10_000)
+    };
+    for k in 0..missions {
         let (case, reward) = config(k);
         let Some(m) = mission(0xbead + k, case, reward) else {
             continue;
@@ -472,12 +478,12 @@ fn remainder_missions() {
         if ok {
             let accept = [5, 50, 100][(k % 3) as usize];
             for path in [Path::Incremental, Path::Full] {
-                total += drive(&rm, k, 400, accept, path);
+                total += drive(&rm, k, moves, accept, path);
             }
         }
     }
     println!("{total} moves on remainder missions");
-    assert!(total > 10_000, "only {total} moves");
+    assert!(total >= min_total, "only {total} moves");
 }
 
 /// The chain's own bookkeeping (issue 12): after every candidate of
@@ -557,6 +563,12 @@ fn chain_bookkeeping_matches_a_recount() {
 fn signed_zero_csi_tables_fold_in_pair_order() {
     let mut total = 0;
     let mut missions = 0;
+    // Under Miri (tests/miri.sh) 2 missions of 20 moves a path.
+    let (most, moves, min_missions, min_total) = if cfg!(miri) {
+        (2, 20, 1, 1)
+    } else {
+        (12, 1_000, 6, 5_000)
+    };
     for k in 0..if cfg!(miri) { 40 } else { 400 } {
         let (case, reward) = config(k);
         let Some(mut m) = mission(0x2e50 + k, case, reward) else {
@@ -574,19 +586,16 @@ fn signed_zero_csi_tables_fold_in_pair_order() {
         }
         missions += 1;
         for path in [Path::Incremental, Path::Full] {
-            total += drive(
-                &m,
-                k,
-                if cfg!(miri) { 20 } else { 1_000 },
-                [5, 50, 100][(k % 3) as usize],
-                path,
-            );
+            total += drive(&m, k, moves, [5, 50, 100][(k % 3) as usize], path);
         }
-        if missions == 12 {
+        if missions == most {
             break;
         }
     }
     println!("{total} moves on {missions} missions with signed zeros");
-    assert!(missions >= 6, "only {missions} missions of 5+ agents");
-    assert!(total > 5_000, "only {total} moves");
+    assert!(
+        missions >= min_missions,
+        "only {missions} missions of 5+ agents"
+    );
+    assert!(total >= min_total, "only {total} moves");
 }
