@@ -23,7 +23,8 @@ fi
 targets=(envelope decode_mission decode_plan decode_knowledge decode_plan_delta build_mission reassemble c_api flight geo host_files)
 
 # host_files' seeds: the repository's own example files, each after the byte
-# that picks its reader (0 mission, 1 plan, 2 GeoJSON area, 3 .plan area).
+# that picks its reader (0 mission, 1 plan, 2 GeoJSON area, 3 .plan area,
+# 4 radio file, 5 POC points).
 seed_host_files() {
     local dir="$1" root="$here/.."
     seed() { { printf "\\x$1"; cat "$root/$2"; } >"$dir/$3"; }
@@ -33,6 +34,8 @@ seed_host_files() {
     seed 02 examples/search-area.geojson area-search
     seed 02 host-cli/tests/fixtures/square_hole.geojson area-square-hole
     seed 03 host-cli/tests/fixtures/survey.plan plan-survey
+    seed 04 examples/radio-lora.toml radio-lora
+    seed 05 examples/search-poc.geojson poc-search
 }
 
 for t in "${targets[@]}"; do

@@ -168,6 +168,12 @@ pub fn check_reach(
 pub fn load_points(path: &Path, frame: &GeoFrame) -> Result<Vec<PointSource>> {
     let name = path.display().to_string();
     let text = read_text(path, "POC file")?;
+    parse_points(&text, &name, frame)
+}
+
+/// The point features of GeoJSON text (errors name the file `name`) in the
+/// frame's metres.
+pub fn parse_points(text: &str, name: &str, frame: &GeoFrame) -> Result<Vec<PointSource>> {
     let gj: GeoJson = text
         .parse()
         .map_err(|e| anyhow!("{name}: not GeoJSON: {e}"))?;
