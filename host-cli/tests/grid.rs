@@ -49,6 +49,18 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     p
 }
 
+/// A GeoJSON FeatureCollection of `feats` (each a Feature's JSON) in `dir/name`.
+fn feature_collection(dir: &Path, name: &str, feats: &[String]) -> PathBuf {
+    write(
+        dir,
+        name,
+        &format!(
+            r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
+            feats.join(",\n")
+        ),
+    )
+}
+
 fn run(args: &[&str]) -> Output {
     bin().args(args).output().unwrap()
 }
@@ -688,8 +700,8 @@ fn no_fly_files_several_per_flag_and_poc_points() {
     }
 }
 
-/// A POC file of Point features at [0.009, 0.009] with these properties.
-fn poc_points(dir: &Path, props: &[&str]) -> PathBuf {
+/// A POC file `dir/name` of Point features at [0.009, 0.009] with these properties.
+fn poc_points(dir: &Path, name: &str, props: &[&str]) -> PathBuf {
     let feats: Vec<String> = props
         .iter()
         .map(|p| {
@@ -699,14 +711,7 @@ fn poc_points(dir: &Path, props: &[&str]) -> PathBuf {
             )
         })
         .collect();
-    write(
-        dir,
-        "poc.geojson",
-        &format!(
-            r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
-            feats.join(",\n")
-        ),
-    )
+    feature_collection(dir, name, &feats)
 }
 
 /// `grid` of the 10 x 10 area of 200 m cells with three fine `--poc`
@@ -717,7 +722,7 @@ fn fourth_poc_point_fails(name: &str, last: &str, want: &str) {
     let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
     let out = dir.join("never.toml");
     let fine = r#""weight": 1, "sigma_m": 400"#;
-    let poc = poc_points(&dir, &[fine, fine, fine, last]);
+    let poc = poc_points(&dir, "poc.geojson", &[fine, fine, fine, last]);
     let e = fails(&[
         "grid",
         s(&area),
@@ -780,6 +785,7 @@ fn a_poc_point_that_reaches_no_cell_or_weighs_too_much_is_named() {
     let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
     let poc = poc_points(
         &dir,
+        "poc.geojson",
         &[
             r#""weight": 1, "sigma_m": 400"#,
             r#""weight": 1e6, "sigma_m": 400"#,
@@ -1239,14 +1245,7 @@ fn features_file(dir: &Path, name: &str, rings: &[Vec<(f64, f64)>]) -> PathBuf {
             )
         })
         .collect();
-    write(
-        dir,
-        name,
-        &format!(
-            r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
-            feats.join(",\n")
-        ),
-    )
+    feature_collection(dir, name, &feats)
 }
 
 /// A closed ring of `n` vertices (`n + 1` positions) on a circle of
@@ -1414,20 +1413,8 @@ fn grid_refuses_a_grid_too_near_a_pole_for_export() {
 fn too_many_poc_points_are_refused() {
     let dir = scratch_dir("poc-many");
     let area = polygon_file(&dir, "a.geojson", &[&rect(0.0, 0.0, 0.0179, 0.0179)]);
-    let points = |name: &str, n: usize| {
-        let feats: Vec<&str> = vec![
-            r#"{"type": "Feature", "properties": {"weight": 1, "sigma_m": 300}, "geometry": {"type": "Point", "coordinates": [0.009, 0.009]}}"#;
-            n
-        ];
-        write(
-            &dir,
-            name,
-            &format!(
-                r#"{{"type": "FeatureCollection", "features": [{}]}}"#,
-                feats.join(",\n")
-            ),
-        )
-    };
+    let fine = r#""weight": 1, "sigma_m": 300"#;
+    let points = |name: &str, n: usize| poc_points(&dir, name, &vec![fine; n]);
     let limit = nartplan_core::MAX_CELLS;
     let over = points("over.geojson", limit + 1);
     let out = dir.join("never.toml");
