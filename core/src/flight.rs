@@ -608,12 +608,12 @@ impl FlightAgent {
         // The best entry below `ceiling` (the rank of one that made the plan
         // invalid), until one is adopted or none is left: each try lowers
         // the ceiling, so there are at most as many as entries.
+        let bit = 1u32 << u;
         let mut ceiling: Option<EntryRank> = None;
         loop {
             let Some((rank, e)) = self.best_entry(m, received, u, merge, ceiling) else {
                 return false;
             };
-            let bit = 1u32 << u;
             copy_path(old, &self.plan.paths[u]);
             let path = &mut self.plan.paths[u];
             path.truncate((e.from as usize).min(path.len()));
