@@ -149,6 +149,30 @@ pub fn level_start(level: u32, levels: u32, candidates: u64) -> u64 {
     n.min(u64::MAX as u128) as u64
 }
 
+/// The smallest positive draw of [`moves::unit`] (24 random bits): `2^-24`.
+pub(crate) const SMALLEST_DRAW: f32 = 1.0 / 16_777_216.0;
+
+/// An exponent at or below which `e^x` is below [`SMALLEST_DRAW`]: `e^-17`
+/// is 4.14e-8, and `libm::expf` is within one unit in the last place of it
+/// (the test `no_exponential_below_the_floor_reaches_the_smallest_draw`
+/// checks every `f32` from here down to where `expf` is 0).
+pub(crate) const METROPOLIS_FLOOR: f32 = -17.0;
+
+/// Metropolis acceptance of a worse candidate (SPEC section 11): whether the
+/// draw `u` ([`moves::unit`]) is below `e^x`, `x = (J_new - J) / T`. Where
+/// `x <= -17` every positive draw is at least `2^-24`, above `e^x`, so the
+/// answer is no without computing the exponential; only a draw of 0 needs
+/// it. The same answer as `u < libm::expf(x)` for every `u` and `x`: at the
+/// cold end of the schedule most worse candidates are there, and the
+/// exponential was 2 % of a chain's time on environment A.
+#[inline]
+pub(crate) fn metropolis(u: f32, x: f32) -> bool {
+    if x <= METROPOLIS_FLOOR && u >= SMALLEST_DRAW {
+        return false;
+    }
+    u < libm::expf(x)
+}
+
 /// Whether a chain is still running.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum State {
@@ -596,7 +620,7 @@ impl Chain {
                 let delta_j = obj.score() - self.cur.score();
                 let accept = !broken
                     && (delta_j >= 0.0
-                        || unit(&mut self.rng) < libm::expf(delta_j / self.temperature));
+                        || metropolis(unit(&mut self.rng), delta_j / self.temperature));
                 if !accept && one {
                     // The visits back: the repair's cut in, its extension out, the move undone.
                     let u = delta.uav as usize;

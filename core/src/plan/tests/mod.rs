@@ -6,6 +6,7 @@ extern crate std;
 use crate::{Error, Mission, MissionBuilder};
 use std::boxed::Box;
 
+mod anneal;
 mod incremental;
 mod moves;
 
