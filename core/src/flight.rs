@@ -35,7 +35,9 @@
 //!    messages does not matter: when teammates offer one UAV's path at the
 //!    same revision with different cells (a conflict: they computed
 //!    different plans, e.g. after a lost message), the version that UAV sent
-//!    itself wins, else the one with the lowest FNV-1a digest of its cells;
+//!    itself wins, else the one with the lowest FNV-1a digest of its cells
+//!    (two paths of one digest: the one lower cell by cell); a conflict is
+//!    found by comparing the cells, not the digests;
 //!    the UAV's own version also replaces a different one held at its
 //!    revision, so a split team converges on what the UAV flies.
 //! 3. On a replan step, replans with the group
@@ -269,8 +271,30 @@ pub fn meeting_seed(mission: u64, s0: u16, members: u32, revs: &Revisions) -> u6
 
 /// How [`FlightAgent::adopt`] ranks the entries for one UAV: revision, then
 /// sent by the UAV itself, then the lower FNV-1a digest ([`cells_digest`]) of
-/// the path it makes (bitwise not: higher ranks first).
+/// the path it makes (bitwise not: higher ranks first). Entries of one rank
+/// go by [`outranks`].
 type EntryRank = (Revision, bool, u64);
+
+/// Whether entry `a` ranks above entry `b` (each with its [`EntryRank`]) for
+/// a UAV whose path held is `held`: the higher rank; at one rank (one
+/// digest, so nearly always one path) the path it makes that is lower cell
+/// by cell, then the lower `from` and `base`. A total order on the paths
+/// and their origin, so a digest that two different paths share (a
+/// collision, or one crafted) cannot make the order of the messages decide.
+fn outranks(held: &[u16], a: (EntryRank, &PathDelta), b: (EntryRank, &PathDelta)) -> bool {
+    fn made<'a>(held: &'a [u16], e: &'a PathDelta) -> impl Iterator<Item = &'a u16> {
+        held[..(e.from as usize).min(held.len())]
+            .iter()
+            .chain(e.cells.iter())
+    }
+    match a.0.cmp(&b.0) {
+        core::cmp::Ordering::Equal => match made(held, a.1).cmp(made(held, b.1)) {
+            core::cmp::Ordering::Equal => (a.1.from, a.1.base) < (b.1.from, b.1.base),
+            o => o == core::cmp::Ordering::Less,
+        },
+        o => o == core::cmp::Ordering::Greater,
+    }
+}
 
 /// The FNV-1a digest (64 bits) of the path `prefix` then `cells` (each cell
 /// a u16, little-endian).
@@ -570,7 +594,8 @@ impl FlightAgent {
     /// adopted unless it would make the plan invalid (then the next best is
     /// tried, and so on): the
     /// highest revision; at one revision the entry the UAV sent itself (it
-    /// flies that path), else the path with the lowest FNV-1a digest. The
+    /// flies that path), else the path with the lowest FNV-1a digest (then
+    /// [`outranks`]). The
     /// UAV's own entry also replaces a different path held at its revision.
     /// Entries at one revision with different paths are conflicts, whichever
     /// of them is kept.
@@ -609,7 +634,7 @@ impl FlightAgent {
         // invalid), until one is adopted or none is left: each try lowers
         // the ceiling, so there are at most as many as entries.
         let bit = 1u32 << u;
-        let mut ceiling: Option<EntryRank> = None;
+        let mut ceiling: Option<(EntryRank, &PathDelta)> = None;
         loop {
             let Some((rank, e)) = self.best_entry(m, received, u, merge, ceiling) else {
                 return false;
@@ -626,26 +651,27 @@ impl FlightAgent {
             }
             copy_path(&mut self.plan.paths[u], old);
             merge.ignored |= bit;
-            ceiling = Some(rank);
+            ceiling = Some((rank, e));
         }
     }
 
     /// The entry for UAV `u`'s path that [`FlightAgent::adopt`] would take,
-    /// of those ranked below `ceiling` (all without one), with its rank;
-    /// notes conflicts and ignored entries in `merge`.
+    /// of those ranked below `ceiling` (all without one; [`outranks`]), with
+    /// its rank; notes conflicts and ignored entries in `merge`. A conflict is
+    /// an entry at the revision held whose path differs from the path held,
+    /// cell by cell.
     fn best_entry<'r>(
         &self,
         m: &Mission,
         received: &[Received<'r>],
         u: usize,
         merge: &mut Merge,
-        ceiling: Option<EntryRank>,
+        ceiling: Option<(EntryRank, &'r PathDelta)>,
     ) -> Option<(EntryRank, &'r PathDelta)> {
         let bit = 1u32 << u;
         let owner = m.uav_agent(u);
         let held = self.revs.get(u);
         let path = &self.plan.paths[u];
-        let held_digest = cells_digest(path, &[]);
         let mut best: Option<(EntryRank, &PathDelta)> = None;
         for r in received {
             let Some(d) = r.delta else {
@@ -654,9 +680,9 @@ impl FlightAgent {
             let own = owner == Some(r.knowledge.agent as usize);
             for e in d.entries.iter().filter(|e| e.uav as usize == u) {
                 let fit = delta_fit(e, path, held);
-                let prefix = &path[..(e.from as usize).min(path.len())];
-                let digest = cells_digest(prefix, &e.cells);
-                let differs = fit == DeltaFit::Same && digest != held_digest;
+                let from = (e.from as usize).min(path.len());
+                let digest = cells_digest(&path[..from], &e.cells);
+                let differs = fit == DeltaFit::Same && path[from..] != e.cells[..];
                 if differs {
                     merge.conflicts |= bit;
                 }
@@ -677,8 +703,8 @@ impl FlightAgent {
                 };
                 let rank = (e.revision, own, !digest);
                 if candidate
-                    && ceiling.is_none_or(|c| rank < c)
-                    && best.is_none_or(|(r, _)| rank > r)
+                    && ceiling.is_none_or(|c| outranks(path, c, (rank, e)))
+                    && best.is_none_or(|b| outranks(path, (rank, e), b))
                 {
                     best = Some((rank, e));
                 }
@@ -926,5 +952,51 @@ impl FlightAgent {
         self.revs.bump(members);
         self.plan.copy_from(&scratch.plan);
         Ok((seed, out, lost))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{outranks, EntryRank, PathDelta};
+    use crate::path::Path;
+
+    fn entry(revision: u32, base: u32, from: u16, cells: &[u16]) -> PathDelta {
+        let mut p = Path::new();
+        p.extend_from_slice(cells).unwrap();
+        PathDelta {
+            uav: 1,
+            revision,
+            base,
+            from,
+            cells: p,
+        }
+    }
+
+    /// Two entries of one rank, as if their paths' digests collided: the
+    /// path lower cell by cell wins whichever is offered first, then the
+    /// lower `from`; a higher rank wins whatever its cells.
+    #[test]
+    fn entries_of_one_rank_go_by_their_cells_then_their_origin() {
+        let held = [5u16, 6, 7, 8];
+        let rank: EntryRank = (2, false, 0x1234);
+        // Paths 5 6 1 9 and 5 6 2 0 (both from step 2 of the path held).
+        let (a, b) = (entry(2, 1, 2, &[1, 9]), entry(2, 1, 2, &[2, 0]));
+        assert!(outranks(&held, (rank, &a), (rank, &b)));
+        assert!(!outranks(&held, (rank, &b), (rank, &a)));
+        // The prefix counts: 5 6 7 0 (from 3) against 5 6 2 0 (from 2).
+        let c = entry(2, 1, 3, &[0]);
+        assert!(outranks(&held, (rank, &b), (rank, &c)));
+        assert!(!outranks(&held, (rank, &c), (rank, &b)));
+        // One path, two origins: the whole path (from 0) wins.
+        let (whole, delta) = (entry(2, 0, 0, &[5, 6, 7, 0]), entry(2, 1, 3, &[0]));
+        assert!(outranks(&held, (rank, &whole), (rank, &delta)));
+        assert!(!outranks(&held, (rank, &delta), (rank, &whole)));
+        // The same entry does not outrank itself.
+        assert!(!outranks(&held, (rank, &a), (rank, &a)));
+        // A higher revision, a UAV's own entry, a lower digest win first.
+        for higher in [(3, false, 0x1234), (2, true, 0x1234), (2, false, 0x1235)] {
+            assert!(outranks(&held, (higher, &b), (rank, &a)));
+            assert!(!outranks(&held, (rank, &a), (higher, &b)));
+        }
     }
 }
