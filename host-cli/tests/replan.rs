@@ -255,6 +255,19 @@ fn bad_inputs_name_the_problem_and_write_nothing() {
     std::fs::write(&coarse, text.replace("cell_m = 200.0", "cell_m = 100.0")).unwrap();
     for (extra, needle) in [
         (vec!["--at", "300"], "--at 300: no UAV is still flying"),
+        // Past a step counter's range: named against the plan, as 300 is.
+        (
+            vec!["--at", "100000"],
+            "--at 100000: no UAV is still flying then (the plan's longest path has",
+        ),
+        (
+            vec!["--at", "-3"],
+            "\"-3\" is not a step: a whole number, 0 or more",
+        ),
+        (
+            vec!["--at", "99999999999999999999"],
+            "is past every path: a plan has at most",
+        ),
         (vec!["--at", "30", "--lost", "3"], "--lost 3"),
         (
             vec!["--at", "30", "--lost", "0", "--lost", "1", "--lost", "2"],

@@ -46,8 +46,9 @@ pub struct ReplanArgs {
     /// The rendezvous step s0: everything up to it stays as planned. A UAV
     /// whose path ends before s0 has landed: it is left out of the rest, as a
     /// lost one (with a note).
-    #[arg(long, value_name = "S0")]
-    pub at: u16,
+    /// (Any whole number: one past every path is named against the plan.)
+    #[arg(long, value_name = "S0", value_parser = parse_step)]
+    pub at: u64,
     /// A UAV (index, as in the plan's `"uav<index>"`) lost at s0: its path ends
     /// there and the others take over its area. Repeatable, several per
     /// flag: `--lost 0 2`.
@@ -86,6 +87,19 @@ pub struct ReplanArgs {
     /// No progress bar.
     #[arg(long, short = 'q')]
     pub quiet: bool,
+}
+
+/// Parses `--at`: a whole number of steps (past the plan's paths: named
+/// against the plan later).
+fn parse_step(s: &str) -> Result<u64, String> {
+    s.parse::<u64>()
+        .map_err(|_| match crate::cmd::experiment::is_whole(s) {
+            true => format!(
+                "\"{s}\" is past every path: a plan has at most {} steps",
+                nartplan_core::capacity::MAX_STEPS
+            ),
+            false => format!("\"{s}\" is not a step: a whole number, 0 or more"),
+        })
 }
 
 /// `J`, `E` and the penalty of an objective as JSON.
@@ -150,20 +164,25 @@ pub fn run(args: &ReplanArgs) -> Result<()> {
             );
         }
     }
-    let s0 = args.at;
+    let at = args.at;
     // A UAV whose path ends before s0 has landed (SPEC 13: its lifetime is
     // its path's length): like a lost one it is not in the rest, its path unchanged.
     let landed: Vec<usize> = (0..n_uavs)
-        .filter(|&u| current.paths[u].len() <= s0 as usize && !args.lost.contains(&u))
+        .filter(|&u| current.paths[u].len() as u64 <= at && !args.lost.contains(&u))
         .collect();
-    if !landed.is_empty() && (0..n_uavs).all(|u| landed.contains(&u) || args.lost.contains(&u)) {
-        let longest = current.paths.iter().map(|p| p.len()).max().unwrap_or(0);
+    let longest = current.paths.iter().map(|p| p.len()).max().unwrap_or(0);
+    let past_every_path = at >= longest as u64;
+    if (!landed.is_empty() && (0..n_uavs).all(|u| landed.contains(&u) || args.lost.contains(&u)))
+        || past_every_path
+    {
         bail!(
-            "--at {s0}: no UAV is still flying then (the plan's longest path has {longest} cells, steps 0 to {}; lost: {:?})",
+            "--at {at}: no UAV is still flying then (the plan's longest path has {longest} cells, steps 0 to {}; lost: {:?})",
             longest.saturating_sub(1),
             args.lost
         );
     }
+    // Below the longest path's length, which fits a step.
+    let s0 = u16::try_from(at).map_err(|_| anyhow!("--at {at}: past every path"))?;
     for &u in &landed {
         eprintln!(
             "note: uav{u}'s path ends at step {} (before --at {s0}): it has landed and is not in the replan",
