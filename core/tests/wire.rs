@@ -256,6 +256,53 @@ fn crc32_check_value() {
     assert_eq!(wire::crc32(b""), 0);
 }
 
+/// CRC-32 bit by bit from its definition (reflected, polynomial
+/// 0xEDB88320, register and result inverted): no table.
+fn crc32_bitwise(bytes: &[u8]) -> u32 {
+    let mut c = !0u32;
+    for &b in bytes {
+        c ^= u32::from(b);
+        for _ in 0..8 {
+            c = if c & 1 != 0 {
+                (c >> 1) ^ 0xEDB8_8320
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+/// The table-driven CRC (eight bytes at a time on hosts, one at a time with
+/// `small`) equals the definition for every length from 0 to 300 bytes and
+/// every start within a word, over pseudo-random bytes, and for a knowledge
+/// message's size (about 26 KB).
+#[test]
+fn crc32_matches_its_definition_at_every_length_and_alignment() {
+    let mut x = 0x2545_f491_4f6c_dd1du64;
+    let bytes: Vec<u8> = (0..26_400)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 24) as u8
+        })
+        .collect();
+    for start in 0..8 {
+        for len in 0..=300 {
+            let b = &bytes[start..start + len];
+            assert_eq!(
+                wire::crc32(b),
+                crc32_bitwise(b),
+                "start {start}, {len} bytes"
+            );
+        }
+    }
+    assert_eq!(wire::crc32(&bytes), crc32_bitwise(&bytes));
+    // "123456789" then 0xCBF43926 (the catalogue's value) from the definition too.
+    assert_eq!(crc32_bitwise(b"123456789"), 0xCBF4_3926);
+}
+
 #[test]
 fn envelope_layout() {
     let msg = encode_plan(&Plan::from_slices(&[&[0, 1]]).unwrap(), 4, 4);

@@ -514,7 +514,8 @@ impl fmt::Display for WireError {
     }
 }
 
-/// CRC-32/ISO-HDLC lookup table (polynomial 0xEDB88320, reflected).
+/// CRC-32/ISO-HDLC lookup table (polynomial 0xEDB88320, reflected): entry
+/// `b` is the CRC register after byte `b` from 0.
 const CRC_TABLE: [u32; 256] = {
     let mut t = [0u32; 256];
     let mut i = 0;
@@ -535,13 +536,67 @@ const CRC_TABLE: [u32; 256] = {
     t
 };
 
+/// The eight tables of slicing-by-8 (hosts, 8 KiB): `t[0]` is
+/// [`CRC_TABLE`], `t[k][b]` the register after byte `b` then `k` zero
+/// bytes, so eight bytes fold in with eight independent lookups.
+#[cfg(not(any(target_os = "none", feature = "small")))]
+const CRC_TABLES: [[u32; 256]; 8] = {
+    let mut t = [[0u32; 256]; 8];
+    t[0] = CRC_TABLE;
+    let mut k = 1;
+    while k < 8 {
+        let mut i = 0;
+        while i < 256 {
+            let c = t[k - 1][i];
+            t[k][i] = (c >> 8) ^ CRC_TABLE[(c & 0xFF) as usize];
+            i += 1;
+        }
+        k += 1;
+    }
+    t
+};
+
 /// CRC-32 (IEEE 802.3 / zlib): `crc32(b"123456789") == 0xCBF4_3926`.
+/// Byte by byte from one 1 KiB table on bare metal and with the `small`
+/// capacities (flash); eight bytes at a time from [`CRC_TABLES`] on hosts
+/// (about 5x faster; knowledge messages of a large grid are tens of KB): the
+/// same CRC.
 pub fn crc32(bytes: &[u8]) -> u32 {
-    let mut c = !0u32;
+    !crc32_update(!0u32, bytes)
+}
+
+/// The CRC register `c` after `bytes`, one at a time.
+#[cfg(any(target_os = "none", feature = "small"))]
+fn crc32_update(mut c: u32, bytes: &[u8]) -> u32 {
     for &b in bytes {
         c = CRC_TABLE[((c ^ b as u32) & 0xFF) as usize] ^ (c >> 8);
     }
-    !c
+    c
+}
+
+/// The CRC register `c` after `bytes`, eight at a time (slicing-by-8).
+#[cfg(not(any(target_os = "none", feature = "small")))]
+fn crc32_update(mut c: u32, bytes: &[u8]) -> u32 {
+    let t = &CRC_TABLES;
+    let words = bytes.chunks_exact(8);
+    let rest = words.remainder();
+    for w in words {
+        let lo = c ^ u32::from_le_bytes([w[0], w[1], w[2], w[3]]);
+        let hi = u32::from_le_bytes([w[4], w[5], w[6], w[7]]);
+        let b = |x: u32, s: u32| ((x >> s) & 0xFF) as usize;
+        c = t[7][b(lo, 0)]
+            ^ t[6][b(lo, 8)]
+            ^ t[5][b(lo, 16)]
+            ^ t[4][b(lo, 24)]
+            ^ t[3][b(hi, 0)]
+            ^ t[2][b(hi, 8)]
+            ^ t[1][b(hi, 16)]
+            ^ t[0][b(hi, 24)];
+    }
+    for &b in rest {
+        c = CRC_TABLE[((c ^ b as u32) & 0xFF) as usize] ^ (c >> 8);
+    }
+    c
 }
 
 /// A checked envelope: its kind and payload.
