@@ -1879,17 +1879,45 @@ fn record_step(k: &mut Knowledge, m: &Mission, active: &[bool], cell: &[Cell], p
     k.exchange(&partners[..n], m.grid.len());
 }
 
-/// `EAK_i`: mean over valid cells of `P_detect(i, c)`.
+/// `EAK_i`: mean over valid cells of `P_detect(i, c)`, summed in cell
+/// order. The visits agent `i` knows of ([`Knowledge::known_visits`]) are
+/// added up row by row over a run of [`EAK_RUN`] cells first (contiguous
+/// reads, a loop the compiler vectorises; a sum of integers in any order is
+/// the same sum), then each valid cell's probability is added in order.
 fn eak(k: &Knowledge, m: &Mission, i: usize) -> f32 {
-    let n = m.agents.len();
+    let n = m.agents.len().min(MAX_AGENTS);
+    let cells = m.grid.len().min(MAX_CELLS);
+    let Some(rows) = k.hc.get(i) else {
+        return 0.0;
+    };
     let mut sum = 0.0f32;
-    for c in 0..m.grid.len() {
-        if m.grid.is_valid(c as Cell) {
-            sum += m.sensor.p_detect(k.known_visits(i, c as Cell, n));
+    let mut known = [0u16; EAK_RUN];
+    let mut lo = 0;
+    while lo < cells {
+        let hi = (lo + EAK_RUN).min(cells);
+        let run = &mut known[..hi - lo];
+        run.fill(0);
+        for row in rows.iter().take(n) {
+            for (v, &h) in run.iter_mut().zip(&row[lo..hi]) {
+                *v += u16::from(h);
+            }
         }
+        for (c, &v) in (lo..hi).zip(run.iter()) {
+            if m.grid.is_valid(c as Cell) {
+                sum += m.sensor.p_detect(v);
+            }
+        }
+        lo = hi;
     }
     sum / m.grid.n_valid() as f32
 }
+
+/// Cells of one run of [`eak`] (its counts: 512 B on the stack).
+const EAK_RUN: usize = 256;
+const _: () = assert!(
+    MAX_AGENTS * u8::MAX as usize <= u16::MAX as usize,
+    "a cell's known visits fit a u16"
+);
 
 /// Merges knowledge step by step (up to `last_step`, inclusive) and, with a
 /// visitor, shows it every step with its EAK. One observer type for
