@@ -95,8 +95,8 @@ pub fn phi(x: f64) -> f64 {
 /// The whole step's exchanges through the wire format (SPEC 7, simultaneous):
 /// every agent `i` with `partners[i] != 0` encodes its knowledge `hc[i]` as
 /// a knowledge message taken at `step` (its last exchange `last[i]`), then
-/// every agent decodes each partner's message and merges it into its own
-/// knowledge. All of the simulator's use of the wire API is here.
+/// each message is decoded and merged into the knowledge of every partner of
+/// its sender. All of the simulator's use of the wire API is here.
 // Agent indices address several per-agent tables at once.
 #[allow(clippy::needless_range_loop)]
 pub fn exchange_messages(
@@ -124,13 +124,17 @@ pub fn exchange_messages(
         lens[i] = encode_knowledge(snap, buf)
             .map_err(|e| anyhow!("internal error: encoding agent {i}'s knowledge: {e}"))?;
     }
-    for i in 0..n {
-        let mut p = partners[i];
-        while p != 0 {
-            let j = p.trailing_zeros() as usize;
-            p &= p - 1;
-            decode_knowledge_for(&msgs[j][..lens[j]], m, snap)
-                .map_err(|e| anyhow!("internal error: agent {j}'s message: {e}"))?;
+    // Each message is decoded once and merged into every partner of its
+    // sender: each of them would decode the same bytes to the same snapshot,
+    // and a merge takes maxima, so the order of the merges does not matter.
+    for j in 0..n {
+        let receivers = (0..n).filter(|&i| partners[i] & (1 << j) != 0);
+        if receivers.clone().next().is_none() {
+            continue;
+        }
+        decode_knowledge_for(&msgs[j][..lens[j]], m, snap)
+            .map_err(|e| anyhow!("internal error: agent {j}'s message: {e}"))?;
+        for i in receivers {
             nartplan_core::wire::merge_into(k, i, snap)
                 .map_err(|e| anyhow!("internal error: merging agent {j}'s message: {e}"))?;
         }
