@@ -558,7 +558,7 @@ const CRC_TABLES: [[u32; 256]; 8] = {
 
 /// CRC-32 (IEEE 802.3 / zlib): `crc32(b"123456789") == 0xCBF4_3926`.
 /// Byte by byte from one 1 KiB table on bare metal and with the `small`
-/// capacities (flash); eight bytes at a time from [`CRC_TABLES`] on hosts
+/// capacities (flash); eight bytes at a time from eight tables on hosts
 /// (about 5x faster; knowledge messages of a large grid are tens of KB): the
 /// same CRC.
 pub fn crc32(bytes: &[u8]) -> u32 {
