@@ -62,6 +62,16 @@ pub struct AttractionScratch {
     rows_bounded: bool,
     /// The highest gain of a first visit of any cell, `pod * max POC`.
     gain_max: f32,
+    /// The highest gain of a first visit of the cells of each block of a
+    /// row ([`BLOCK_CELLS`] cells; block `b` of row `y` at `y * blocks + b`,
+    /// `blocks = ceil(width / BLOCK_CELLS)`), a bound of every gain in the
+    /// block, so [`most_attractive`] may skip a block whose bound cannot
+    /// reach its best (none on bare metal and with `small`, whose grids are
+    /// small enough to scan).
+    block_gain_max: [f32; BLOCK_BOUNDS],
+    /// Each row of `decay` falls with `dx` (checked), so the block's nearest
+    /// column bounds the decay of its cells.
+    cols_bounded: bool,
     route: RouteScratch,
     /// Shortest walk from the current source, by parity of its length, then
     /// cell, in moves (`u8::MAX`: none shorter than 255 moves).
@@ -75,6 +85,19 @@ pub struct AttractionScratch {
 
 /// Results of meeting-area searches kept ([`AttractionScratch`]).
 const AREA_CACHE: usize = 8;
+
+/// Cells of a block of [`AttractionScratch::block_gain_max`].
+const BLOCK_CELLS: usize = 16;
+
+/// Blocks of [`AttractionScratch`]'s bounds: as many as a grid can have on
+/// hosts (16 KiB; `height * ceil(width / 16)` is at most `MAX_CELLS / 8`
+/// from a width of 16 on, and `height` below it), none on bare metal and
+/// with `small`.
+const BLOCK_BOUNDS: usize = if cfg!(any(target_os = "none", feature = "small")) {
+    0
+} else {
+    MAX_CELLS
+};
 
 impl Default for AttractionScratch {
     fn default() -> Self {
@@ -93,10 +116,71 @@ impl AttractionScratch {
             decay: [0.0; MAX_CELLS],
             rows_bounded: false,
             gain_max: 0.0,
+            block_gain_max: [0.0; BLOCK_BOUNDS],
+            cols_bounded: false,
             route: RouteScratch::new(),
             walk: [[u8::MAX; MAX_CELLS]; 2],
             area_cache: [(0, 0); AREA_CACHE],
             area_next: 0,
+        }
+    }
+
+    /// One more visit of cell `c`; its block's bound
+    /// ([`AttractionScratch::block_gain_max`]) falls to the highest gain of
+    /// the block's cells now.
+    fn visit(&mut self, m: &Mission, c: Cell) {
+        let i = c as usize;
+        if let Some(v) = self.visits.get_mut(i) {
+            *v += 1;
+        }
+        if self.cols_bounded {
+            let w = m.grid().width().max(1) as usize;
+            let (y, b) = (i / w, i % w / BLOCK_CELLS);
+            let bound = self.block_bound(m, y, b);
+            if let Some(t) = self.block_gain_max.get_mut(y * w.div_ceil(BLOCK_CELLS) + b) {
+                *t = bound;
+            }
+        }
+    }
+
+    /// The highest gain, at the visits now, of the cells of block `b` of row
+    /// `y` ([`AttractionScratch::block_gain_max`]).
+    fn block_bound(&self, m: &Mission, y: usize, b: usize) -> f32 {
+        let w = m.grid().width() as usize;
+        let (x0, x1) = (b * BLOCK_CELLS, ((b + 1) * BLOCK_CELLS).min(w));
+        let (lo, hi) = (y * w + x0, y * w + x1);
+        let (sensor, poc) = (m.sensor(), m.poc_map());
+        let (Some(visits), Some(poc)) = (self.visits.get(lo..hi), poc.get(lo..hi)) else {
+            return f32::INFINITY;
+        };
+        visits
+            .iter()
+            .zip(poc)
+            .map(|(&k, &p)| sensor.gain(k, p))
+            .fold(0.0f32, |a, g| if g > a { g } else { a })
+    }
+
+    /// Every block's bound at the visits now, where the decay's rows fall
+    /// with `dx` and the table has room (`cols_bounded`; none on bare metal
+    /// and with `small`). A gain only falls with visits, so [`visit`]
+    /// keeps them.
+    ///
+    /// [`visit`]: AttractionScratch::visit
+    fn refresh_block_bounds(&mut self, m: &Mission) {
+        let g = m.grid();
+        let (w, h) = (g.width() as usize, g.height() as usize);
+        let blocks = w.div_ceil(BLOCK_CELLS);
+        self.cols_bounded = self.block_gain_max.len() >= h * blocks
+            && (0..h).all(|dy| {
+                let row = self.decay.get(dy * w..(dy + 1) * w).unwrap_or(&[]);
+                row.windows(2).all(|d| d[1] <= d[0])
+            });
+        if self.cols_bounded {
+            for y in 0..h {
+                for b in 0..blocks {
+                    self.block_gain_max[y * blocks + b] = self.block_bound(m, y, b);
+                }
+            }
         }
     }
 
@@ -562,6 +646,7 @@ fn walk_plan<R: Rng + ?Sized>(
     s.gain_max = m.sensor().gain(0, poc_max);
     s.label_components(m);
     s.visits[..g.len()].fill(0);
+    s.refresh_block_bounds(m);
     plan.paths.clear();
     let n = m.n_uavs();
     let mut walkers: Vec<Walker, { crate::MAX_AGENTS }> = Vec::new();
@@ -592,7 +677,7 @@ fn walk_plan<R: Rng + ?Sized>(
         let mut p = Path::new();
         let _ = p.push(start);
         let _ = plan.paths.push(p);
-        s.visits[start as usize] += 1;
+        s.visit(m, start);
     }
     if rendezvous {
         meeting_walk(m, s, rv, plan, &mut walkers, &mut meetings);
@@ -623,7 +708,7 @@ fn plain_walk(m: &Mission, s: &mut AttractionScratch, plan: &mut Plan, walkers: 
             wk.energy = e;
             wk.heading = Some(dir);
             let _ = plan.paths[u].push(next);
-            s.visits[next as usize] += 1;
+            s.visit(m, next);
             moved = true;
         }
         if !moved {
@@ -748,7 +833,9 @@ fn next_meeting_cell(
 /// bound `gain_max * decay[dy * width]` is below the best found (no farther
 /// cell can reach it: every gain is at most `gain_max`, every decay of a
 /// farther row at most that entry, and f32 products of non-negative values
-/// are monotone), so the choice is that of a scan of every cell.
+/// are monotone), and within a row skips a block of cells whose bound
+/// `block_gain_max * decay` at its nearest column is below it, so the choice
+/// is that of a scan of every cell.
 fn most_attractive(
     m: &Mission,
     s: &AttractionScratch,
@@ -765,6 +852,10 @@ fn most_attractive(
     let h = n / w;
     // The best attraction so far and its cell (`u32::MAX`: none).
     let mut best = (f32::NEG_INFINITY, u32::MAX);
+    let blocks = w.div_ceil(BLOCK_CELLS);
+    // Blocks may be skipped: every gain of a block is at most its bound and
+    // every decay of its cells at most that of its nearest column.
+    let by_block = s.rows_bounded && s.cols_bounded;
     let row_scan = |y: usize, dy: usize, best: &mut (f32, u32)| {
         let row = y * w;
         // The decay of this row's offsets `|dy| * width + |dx|`.
@@ -774,12 +865,33 @@ fn most_attractive(
             &s.visits[row..row + w],
             &poc[row..row + w],
         );
-        for x in 0..w {
-            let d = decay.get(x.abs_diff(fx)).copied().unwrap_or(0.0);
-            let a = sensor.gain(visits[x], p[x]) * d;
-            let c = (row + x) as u32;
-            if (a > best.0 || (a == best.0 && c < best.1)) && eligible(c as Cell, comp[x]) {
-                *best = (a, c);
+        for b in 0..blocks {
+            let (x0, x1) = (b * BLOCK_CELLS, ((b + 1) * BLOCK_CELLS).min(w));
+            if by_block {
+                // The block's nearest column to `from`'s.
+                let dx = match fx {
+                    f if f < x0 => x0 - f,
+                    f if f >= x1 => f - (x1 - 1),
+                    _ => 0,
+                };
+                let bound = s
+                    .block_gain_max
+                    .get(y * blocks + b)
+                    .copied()
+                    .unwrap_or(f32::INFINITY)
+                    * decay.get(dx).copied().unwrap_or(f32::INFINITY);
+                // Below the best: no cell of the block can hold it, nor tie.
+                if bound < best.0 {
+                    continue;
+                }
+            }
+            for x in x0..x1 {
+                let d = decay.get(x.abs_diff(fx)).copied().unwrap_or(0.0);
+                let a = sensor.gain(visits[x], p[x]) * d;
+                let c = (row + x) as u32;
+                if (a > best.0 || (a == best.0 && c < best.1)) && eligible(c as Cell, comp[x]) {
+                    *best = (a, c);
+                }
             }
         }
     };
@@ -869,7 +981,7 @@ fn meeting_walk(
                 wk.energy = e;
                 wk.heading = Some(dir);
                 let _ = plan.paths[u].push(next);
-                s.visits[next as usize] += 1;
+                s.visit(m, next);
                 moved = true;
                 continue;
             };
@@ -931,7 +1043,7 @@ fn meeting_walk(
             wk.energy = e;
             wk.heading = Some(dir);
             let _ = plan.paths[u].push(next);
-            s.visits[next as usize] += 1;
+            s.visit(m, next);
             moved = true;
         }
         if !moved {
@@ -990,16 +1102,19 @@ mod tests {
         let mut built = 0;
         // Under Miri (tests/miri.sh) a few cases: 300 take hours there.
         let (cases, min_built) = if cfg!(miri) { (4, 1) } else { (300, 251) };
+        // Up to 40 cells wide where the capacity allows (three blocks of
+        // `most_attractive`'s bounds in a row), else 16.
+        let widths = if MAX_CELLS >= 40 * 16 { 40 } else { 16 };
         for case in 0..cases {
-            let w = 1 + (next(&mut seed) % 16) as u16;
+            let w = 1 + (next(&mut seed) % widths) as u16;
             let h = 1 + (next(&mut seed) % 16) as u16;
             let n = w as usize * h as usize;
-            let mut valid = [true; 256];
+            let mut valid = [true; 640];
             for v in valid[..n].iter_mut() {
                 *v = next(&mut seed) % 5 != 0;
             }
             valid[0] = true;
-            let mut values = [0.0f32; 256];
+            let mut values = [0.0f32; 640];
             for v in values[..n].iter_mut() {
                 *v = (next(&mut seed) % 1000) as f32;
             }
@@ -1020,20 +1135,28 @@ mod tests {
             built += 1;
             // The scratch's tables as a walk leaves them: a start, then visits.
             initial_plan(&m, &mut rng, &mut plan, &mut s);
-            for c in 0..n {
-                s.visits[c] = (next(&mut seed) % 4) as u16 * u16::from(next(&mut seed) % 3 == 0);
-            }
-            for from in 0..n as Cell {
-                if !m.grid().is_valid(from) {
-                    continue;
+            // The block bounds as the walk's visits kept them, then bounds
+            // made afresh for other visits.
+            for fresh in [false, true] {
+                if fresh {
+                    for c in 0..n {
+                        s.visits[c] =
+                            (next(&mut seed) % 4) as u16 * u16::from(next(&mut seed) % 3 == 0);
+                    }
+                    s.refresh_block_bounds(&m);
                 }
-                let comp = s.component[from as usize];
-                let fast = most_attractive(&m, &s, from, |c, k| c != from && k == comp);
-                assert_eq!(
-                    fast,
-                    every_cell(&m, &s, from, comp),
-                    "case {case}, {w} x {h}, from {from}"
-                );
+                for from in 0..n as Cell {
+                    if !m.grid().is_valid(from) {
+                        continue;
+                    }
+                    let comp = s.component[from as usize];
+                    let fast = most_attractive(&m, &s, from, |c, k| c != from && k == comp);
+                    assert_eq!(
+                        fast,
+                        every_cell(&m, &s, from, comp),
+                        "case {case}, {w} x {h}, from {from}, fresh bounds {fresh}"
+                    );
+                }
             }
         }
         assert!(built >= min_built, "only {built} of {cases} missions built");
