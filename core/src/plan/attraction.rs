@@ -47,7 +47,8 @@ use crate::route::{shortest_path, RouteScratch};
 use heapless::Vec;
 use rand_core::Rng;
 
-/// Working memory of the initialiser (about 24 KiB at the default capacity).
+/// Working memory of the initialiser: 131,216 B on x86-64 at the default
+/// capacity (16 KiB of it the scan's bounds by block), 7,312 B with `small`.
 pub struct AttractionScratch {
     visits: [u16; MAX_CELLS],
     component: [u16; MAX_CELLS],
