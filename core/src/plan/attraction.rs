@@ -94,11 +94,11 @@ const BLOCK_CELLS: usize = 16;
 /// hosts (16 KiB; `height * ceil(width / 16)` is at most `MAX_CELLS / 8`
 /// from a width of 16 on, and `height` below it), none on bare metal and
 /// with `small`.
-const BLOCK_BOUNDS: usize = if cfg!(any(target_os = "none", feature = "small")) {
-    0
-} else {
-    MAX_CELLS
-};
+const BLOCK_BOUNDS: usize = if BLOCKS_ON { MAX_CELLS } else { 0 };
+
+/// Whether the scan has bounds by block at all (hosts): a constant, so the
+/// bare-metal code is the plain scan, without the blocks' loop.
+const BLOCKS_ON: bool = !cfg!(any(target_os = "none", feature = "small"));
 
 impl Default for AttractionScratch {
     fn default() -> Self {
@@ -129,12 +129,18 @@ impl AttractionScratch {
     /// One more visit of cell `c`; its block's bound
     /// ([`AttractionScratch::block_gain_max`]) falls to the highest gain of
     /// the block's cells now.
+    #[inline(always)]
     fn visit(&mut self, m: &Mission, c: Cell) {
         let i = c as usize;
+        if !BLOCKS_ON {
+            // (The walk's plain increment: its index is a cell of the grid.)
+            self.visits[i] += 1;
+            return;
+        }
         if let Some(v) = self.visits.get_mut(i) {
             *v += 1;
         }
-        if self.cols_bounded {
+        if BLOCKS_ON && self.cols_bounded {
             let w = m.grid().width().max(1) as usize;
             let (y, b) = (i / w, i % w / BLOCK_CELLS);
             let bound = self.block_bound(m, y, b);
@@ -168,6 +174,10 @@ impl AttractionScratch {
     ///
     /// [`visit`]: AttractionScratch::visit
     fn refresh_block_bounds(&mut self, m: &Mission) {
+        if !BLOCKS_ON {
+            self.cols_bounded = false;
+            return;
+        }
         let g = m.grid();
         let (w, h) = (g.width() as usize, g.height() as usize);
         let blocks = w.div_ceil(BLOCK_CELLS);
@@ -856,7 +866,7 @@ fn most_attractive(
     let blocks = w.div_ceil(BLOCK_CELLS);
     // Blocks may be skipped: every gain of a block is at most its bound and
     // every decay of its cells at most that of its nearest column.
-    let by_block = s.rows_bounded && s.cols_bounded;
+    let by_block = BLOCKS_ON && s.rows_bounded && s.cols_bounded;
     let row_scan = |y: usize, dy: usize, best: &mut (f32, u32)| {
         let row = y * w;
         // The decay of this row's offsets `|dy| * width + |dx|`.
@@ -866,8 +876,30 @@ fn most_attractive(
             &s.visits[row..row + w],
             &poc[row..row + w],
         );
+        let consider = |x: usize, best: &mut (f32, u32)| {
+            let d = decay.get(x.abs_diff(fx)).copied().unwrap_or(0.0);
+            let a = sensor.gain(visits[x], p[x]) * d;
+            let c = (row + x) as u32;
+            if (a > best.0 || (a == best.0 && c < best.1)) && eligible(c as Cell, comp[x]) {
+                *best = (a, c);
+            }
+        };
+        if !BLOCKS_ON {
+            // Bare metal, `small`: the plain scan of the row.
+            for x in 0..w {
+                consider(x, best);
+            }
+            return;
+        }
+        // Without bounds (a decay that does not fall with `dx`): the whole
+        // row as one block.
+        let (blocks, block) = if by_block {
+            (blocks, BLOCK_CELLS)
+        } else {
+            (1, w)
+        };
         for b in 0..blocks {
-            let (x0, x1) = (b * BLOCK_CELLS, ((b + 1) * BLOCK_CELLS).min(w));
+            let (x0, x1) = (b * block, ((b + 1) * block).min(w));
             if by_block {
                 // The block's nearest column to `from`'s.
                 let dx = match fx {
@@ -887,12 +919,7 @@ fn most_attractive(
                 }
             }
             for x in x0..x1 {
-                let d = decay.get(x.abs_diff(fx)).copied().unwrap_or(0.0);
-                let a = sensor.gain(visits[x], p[x]) * d;
-                let c = (row + x) as u32;
-                if (a > best.0 || (a == best.0 && c < best.1)) && eligible(c as Cell, comp[x]) {
-                    *best = (a, c);
-                }
+                consider(x, best);
             }
         }
     };
