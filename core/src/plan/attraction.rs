@@ -140,7 +140,7 @@ impl AttractionScratch {
         if let Some(v) = self.visits.get_mut(i) {
             *v += 1;
         }
-        if BLOCKS_ON && self.cols_bounded {
+        if self.cols_bounded {
             let w = m.grid().width().max(1) as usize;
             let (y, b) = (i / w, i % w / BLOCK_CELLS);
             let bound = self.block_bound(m, y, b);
