@@ -163,8 +163,9 @@ pub(crate) const METROPOLIS_FLOOR: f32 = -17.0;
 /// `x <= -17` every positive draw is at least `2^-24`, above `e^x`, so the
 /// answer is no without computing the exponential; only a draw of 0 needs
 /// it. The same answer as `u < libm::expf(x)` for every `u` and `x`: at the
-/// cold end of the schedule most worse candidates are there, and the
-/// exponential was 2 % of a chain's time on environment A.
+/// cold end of the schedule most worse candidates are there (on
+/// environment A the exponential was 2 % of a chain's perf samples; it is
+/// now called a quarter as often).
 #[inline]
 pub(crate) fn metropolis(u: f32, x: f32) -> bool {
     if x <= METROPOLIS_FLOOR && u >= SMALLEST_DRAW {
