@@ -157,7 +157,9 @@ pub struct PathDelta {
     pub uav: u8,
     /// The revision of the path sent.
     pub revision: Revision,
-    /// The revision it replaces (below `revision`); unused when `from` is 0.
+    /// The revision it replaces (below `revision`); a receiver rebuilding the
+    /// path does not use it when `from` is 0 (a whole path), a flight meeting
+    /// ranking entries of one path does ([`crate::flight`]).
     pub base: Revision,
     /// First step sent; the path's steps `..from` are the base path's.
     pub from: u16,

@@ -47,8 +47,8 @@ use crate::route::{shortest_path, RouteScratch};
 use heapless::Vec;
 use rand_core::Rng;
 
-/// Working memory of the initialiser: 131,216 B on x86-64 at the default
-/// capacity (16 KiB of it the scan's bounds by block), 7,312 B with `small`.
+/// Working memory of the initialiser: 116,880 B on x86-64 at the default
+/// capacity (2 KiB of it the scan's bounds by block), 7,312 B with `small`.
 pub struct AttractionScratch {
     visits: [u16; MAX_CELLS],
     component: [u16; MAX_CELLS],
@@ -67,8 +67,8 @@ pub struct AttractionScratch {
     /// row ([`BLOCK_CELLS`] cells; block `b` of row `y` at `y * blocks + b`,
     /// `blocks = ceil(width / BLOCK_CELLS)`), a bound of every gain in the
     /// block, so [`most_attractive`] may skip a block whose bound cannot
-    /// reach its best (none on bare metal and with `small`, whose grids are
-    /// small enough to scan).
+    /// reach its best (grids at least [`BLOCK_CELLS`] wide; none on bare
+    /// metal and with `small`, whose grids are small enough to scan).
     block_gain_max: [f32; BLOCK_BOUNDS],
     /// Each row of `decay` falls with `dx` (checked), so the block's nearest
     /// column bounds the decay of its cells.
@@ -90,11 +90,12 @@ const AREA_CACHE: usize = 8;
 /// Cells of a block of [`AttractionScratch::block_gain_max`].
 const BLOCK_CELLS: usize = 16;
 
-/// Blocks of [`AttractionScratch`]'s bounds: as many as a grid can have on
-/// hosts (16 KiB; `height * ceil(width / 16)` is at most `MAX_CELLS / 8`
-/// from a width of 16 on, and `height` below it), none on bare metal and
-/// with `small`.
-const BLOCK_BOUNDS: usize = if BLOCKS_ON { MAX_CELLS } else { 0 };
+/// Blocks of [`AttractionScratch`]'s bounds: as many as a grid at least
+/// [`BLOCK_CELLS`] wide can have on hosts (2 KiB: `height * ceil(width /
+/// 16)` is at most `height * width / 8` there), none on bare metal and with
+/// `small`. A narrower grid has no bounds (one block per row would be a
+/// table of up to `MAX_CELLS` rows for little gain).
+const BLOCK_BOUNDS: usize = if BLOCKS_ON { MAX_CELLS / 8 } else { 0 };
 
 /// Whether the scan has bounds by block at all (hosts): a constant, so the
 /// bare-metal code is the plain scan, without the blocks' loop.
@@ -153,7 +154,7 @@ impl AttractionScratch {
     /// The highest gain, at the visits now, of the cells of block `b` of row
     /// `y` ([`AttractionScratch::block_gain_max`]).
     fn block_bound(&self, m: &Mission, y: usize, b: usize) -> f32 {
-        let w = m.grid().width() as usize;
+        let w = m.grid().width().max(1) as usize;
         let (x0, x1) = (b * BLOCK_CELLS, ((b + 1) * BLOCK_CELLS).min(w));
         let (lo, hi) = (y * w + x0, y * w + x1);
         let (sensor, poc) = (m.sensor(), m.poc_map());
@@ -167,10 +168,10 @@ impl AttractionScratch {
             .fold(0.0f32, |a, g| if g > a { g } else { a })
     }
 
-    /// Every block's bound at the visits now, where the decay's rows fall
-    /// with `dx` and the table has room (`cols_bounded`; none on bare metal
-    /// and with `small`). A gain only falls with visits, so [`visit`]
-    /// keeps them.
+    /// Every block's bound at the visits now, where the grid is at least
+    /// [`BLOCK_CELLS`] wide, the decay's rows fall with `dx` and the table
+    /// has room (`cols_bounded`; none on bare metal and with `small`).
+    /// [`visit`] keeps them.
     ///
     /// [`visit`]: AttractionScratch::visit
     fn refresh_block_bounds(&mut self, m: &Mission) {
@@ -181,7 +182,8 @@ impl AttractionScratch {
         let g = m.grid();
         let (w, h) = (g.width() as usize, g.height() as usize);
         let blocks = w.div_ceil(BLOCK_CELLS);
-        self.cols_bounded = self.block_gain_max.len() >= h * blocks
+        self.cols_bounded = w >= BLOCK_CELLS
+            && self.block_gain_max.len() >= h * blocks
             && (0..h).all(|dy| {
                 let row = self.decay.get(dy * w..(dy + 1) * w).unwrap_or(&[]);
                 row.windows(2).all(|d| d[1] <= d[0])
@@ -891,14 +893,15 @@ fn most_attractive(
             }
             return;
         }
-        // Without bounds (a decay that does not fall with `dx`): the whole
+        // Without bounds (a grid narrower than a block, a decay whose rows
+        // do not bound the farther ones or do not fall with `dx`): the whole
         // row as one block.
-        let (blocks, block) = if by_block {
+        let (n_blocks, block) = if by_block {
             (blocks, BLOCK_CELLS)
         } else {
             (1, w)
         };
-        for b in 0..blocks {
+        for b in 0..n_blocks {
             let (x0, x1) = (b * block, ((b + 1) * block).min(w));
             if by_block {
                 // The block's nearest column to `from`'s.

@@ -46,7 +46,8 @@ pub struct ReplanArgs {
     /// The rendezvous step s0: everything up to it stays as planned. A UAV
     /// whose path ends before s0 has landed: it is left out of the rest, as a
     /// lost one (with a note).
-    /// (Any whole number: one past every path is named against the plan.)
+    /// (Any whole number: one past every path is named against the plan's
+    /// longest path; one past 2^64, against the capacity of a plan.)
     #[arg(long, value_name = "S0", value_parser = parse_step)]
     pub at: u64,
     /// A UAV (index, as in the plan's `"uav<index>"`) lost at s0: its path ends
@@ -92,14 +93,16 @@ pub struct ReplanArgs {
 /// Parses `--at`: a whole number of steps (past the plan's paths: named
 /// against the plan later).
 fn parse_step(s: &str) -> Result<u64, String> {
-    s.parse::<u64>()
-        .map_err(|_| match crate::cmd::experiment::is_whole(s) {
-            true => format!(
+    s.parse::<u64>().map_err(|_| {
+        if crate::cmd::experiment::is_whole(s) {
+            format!(
                 "\"{s}\" is past every path: a plan has at most {} steps",
                 nartplan_core::capacity::MAX_STEPS
-            ),
-            false => format!("\"{s}\" is not a step: a whole number, 0 or more"),
-        })
+            )
+        } else {
+            format!("\"{s}\" is not a step: a whole number, 0 or more")
+        }
+    })
 }
 
 /// `J`, `E` and the penalty of an objective as JSON.

@@ -67,8 +67,8 @@ fn metropolis_answers_as_the_exponential() {
             assert_eq!(metropolis(u, x), u < libm::expf(x), "u {u:e}, x {x:e}");
         }
     }
-    // A draw of 0 passes every finite exponent (expf of it is positive
-    // down to -103.97), any other draw none below the floor.
+    // A draw of 0 passes every exponent whose `expf` is positive (down to
+    // about -103.97), any other draw none at or below the floor.
     assert!(metropolis(0.0, -50.0));
     assert!(!metropolis(SMALLEST_DRAW, -17.0));
     assert!(metropolis(SMALLEST_DRAW, -16.0)); // e^-16 = 1.125e-7 > 2^-24
