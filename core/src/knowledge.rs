@@ -70,8 +70,8 @@ impl Knowledge {
         let cells = cells.min(MAX_CELLS);
         // The counts before the exchange, a run of cells at a time (a bounded
         // copy on the stack), then each agent's row folded with its
-        // partners' by a max without a branch (loops the compiler
-        // vectorises; a max of counts in any order is the same count).
+        // partners' ([`fold_max`]; a max of counts in any order is the same
+        // count).
         let mut before = [[0u8; EXCHANGE_RUN]; MAX_AGENTS];
         for nn in 0..a {
             let mut lo = 0;
@@ -86,14 +86,22 @@ impl Knowledge {
                         let j = p.trailing_zeros() as usize;
                         p &= p - 1;
                         let theirs = &before[j & (MAX_AGENTS - 1)][..hi - lo];
-                        for (mine, &t) in self.hc[i][nn][lo..hi].iter_mut().zip(theirs) {
-                            *mine = (*mine).max(t);
-                        }
+                        fold_max(&mut self.hc[i][nn][lo..hi], theirs);
                     }
                 }
                 lo = hi;
             }
         }
+    }
+}
+
+/// `mine[c] = max(mine[c], theirs[c])` over the shorter of the two: a max
+/// without a branch, one loop the compiler vectorises (the exchange's and a
+/// received snapshot's merge, [`crate::wire::merge_into`]).
+#[inline]
+pub(crate) fn fold_max(mine: &mut [u8], theirs: &[u8]) {
+    for (m, &t) in mine.iter_mut().zip(theirs) {
+        *m = (*m).max(t);
     }
 }
 

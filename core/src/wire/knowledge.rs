@@ -231,10 +231,7 @@ pub fn merge_into(
     let cells = snap.cells as usize;
     for n in 0..snap.n_agents as usize {
         let theirs = &snap.counts[n * cells..(n + 1) * cells];
-        // A max without a branch: one loop the compiler vectorises.
-        for (mine, &t) in k.hc[agent][n][..cells].iter_mut().zip(theirs) {
-            *mine = (*mine).max(t);
-        }
+        crate::knowledge::fold_max(&mut k.hc[agent][n][..cells], theirs);
     }
     Ok(())
 }

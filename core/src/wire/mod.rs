@@ -566,12 +566,17 @@ pub fn crc32(bytes: &[u8]) -> u32 {
 }
 
 /// The CRC register `c` after `bytes`, one at a time.
-#[cfg(any(target_os = "none", feature = "small"))]
-fn crc32_update(mut c: u32, bytes: &[u8]) -> u32 {
+fn crc32_bytes(mut c: u32, bytes: &[u8]) -> u32 {
     for &b in bytes {
         c = CRC_TABLE[((c ^ b as u32) & 0xFF) as usize] ^ (c >> 8);
     }
     c
+}
+
+/// The CRC register `c` after `bytes` (bare metal, `small`: one at a time).
+#[cfg(any(target_os = "none", feature = "small"))]
+fn crc32_update(c: u32, bytes: &[u8]) -> u32 {
+    crc32_bytes(c, bytes)
 }
 
 /// The CRC register `c` after `bytes`, eight at a time (slicing-by-8).
@@ -593,10 +598,7 @@ fn crc32_update(mut c: u32, bytes: &[u8]) -> u32 {
             ^ t[1][b(hi, 16)]
             ^ t[0][b(hi, 24)];
     }
-    for &b in rest {
-        c = CRC_TABLE[((c ^ b as u32) & 0xFF) as usize] ^ (c >> 8);
-    }
-    c
+    crc32_bytes(c, rest)
 }
 
 /// A checked envelope: its kind and payload.
