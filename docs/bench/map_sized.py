@@ -10,9 +10,11 @@ valid, 8 UAVs of about 400 steps, the example's no-fly zone and POC
 points), made by the new build; its plan is the new build's
 1,000,000-candidate plan (one chain, seed 1). Per round and build, wall
 clock of: `eval` of that plan; `plan --budget 20000` (default chains, seed
-= round); `simulate --trials 100`. Prints the median of each and the median
-of the rounds' old / new ratios (this machine's speed varies by tens of
-percent from hour to hour: only ratios from one run mean something).
+= round); `simulate --trials 100`; `simulate --trials 2 --policy replan
+--threads 1` (the in-flight loop: UAVs that meet replan). Prints the median
+of each and the median of the rounds' old / new ratios (this machine's
+speed varies by tens of percent from hour to hour: only ratios from one run
+mean something).
 """
 import os
 import statistics
@@ -45,6 +47,9 @@ jobs = {
                                             '--seed', str(r), '-q', '-o', o],
     'simulate --trials 100': lambda b, r, o: [b, 'simulate', mission, plan, '--trials', '100',
                                               '--json'],
+    'simulate --trials 2 --policy replan': lambda b, r, o: [b, 'simulate', mission, plan,
+                                                            '--trials', '2', '--policy', 'replan',
+                                                            '--threads', '1', '--json'],
 }
 times = {(j, b): [] for j in jobs for b in ('old', 'new')}
 ratios = {j: [] for j in jobs}

@@ -494,6 +494,15 @@ impl Chain {
         for u in 0..m.n_uavs().min(MAX_AGENTS) {
             self.agent_of[u] = m.uav_agent(u).unwrap_or(0) as u8;
         }
+        // `group::breaks` skips the steps where a candidate has the current
+        // plan's cells: the current plan must keep every commitment.
+        debug_assert!(!group::breaks(
+            m,
+            &self.commits,
+            &self.agent_of,
+            &self.current,
+            &PlanChange::ALL
+        ));
     }
 
     /// Evaluates up to `max` candidates.

@@ -76,12 +76,16 @@ pub struct Commitment {
     pub step: u16,
 }
 
+/// Words of a bit set over the steps (one bit per step).
+const STEP_WORDS: usize = MAX_STEPS.div_ceil(64);
+
 /// The commitments of a meeting ([`commitments`]): for every step and UAV,
 /// the mask of UAVs it is committed to at that step (member to non-member
-/// and back). Fixed size: one `u32` mask per UAV and step
-/// (`MAX_STEPS * MAX_AGENTS` masks: 32 KiB at the default capacity, 1.5 KiB
-/// with `small`), so every commitment a plan can have fits and no capacity
-/// can be exceeded.
+/// and back), and for every UAV the set of its committed steps. Fixed size:
+/// one `u32` mask per UAV and step (`MAX_STEPS * MAX_AGENTS` masks: 32 KiB
+/// at the default capacity, 1.5 KiB with `small`) and one bit per UAV and
+/// step (1 KiB, 64 B with `small`), so every commitment a plan can have
+/// fits and no capacity can be exceeded.
 #[derive(Clone)]
 pub struct Commitments {
     /// The meeting step; commitments are at steps after it.
@@ -92,6 +96,9 @@ pub struct Commitments {
     pub(crate) members: u32,
     /// `links[t][u]`, bit `v`: UAVs `u` and `v` are committed at step `t`.
     pub(crate) links: [[u32; MAX_AGENTS]; MAX_STEPS],
+    /// `steps[u]`, bit `t`: UAV `u` has a commitment at step `t`
+    /// (`links[t][u] != 0`), so a check visits the committed steps only.
+    pub(crate) steps: [[u64; STEP_WORDS]; MAX_AGENTS],
 }
 
 impl Default for Commitments {
@@ -109,6 +116,7 @@ impl Commitments {
             end: 0,
             members: 0,
             links: [[0; MAX_AGENTS]; MAX_STEPS],
+            steps: [[0; STEP_WORDS]; MAX_AGENTS],
         }
     }
 
@@ -118,6 +126,7 @@ impl Commitments {
         for row in self.links[..end].iter_mut() {
             *row = [0; MAX_AGENTS];
         }
+        self.steps = [[0; STEP_WORDS]; MAX_AGENTS];
         self.end = 0;
         self.members = 0;
         self.s0 = 0;
@@ -181,6 +190,17 @@ impl Commitments {
             })
     }
 
+    /// The steps from `from` on at which UAV `u` has a commitment, in
+    /// increasing order (none for a UAV index without one).
+    pub(crate) fn steps_from(&self, u: usize, from: usize) -> CommittedSteps<'_> {
+        let words = self.steps.get(u).map_or(&[][..], |w| &w[..]);
+        let w = from / 64;
+        let bits = words
+            .get(w)
+            .map_or(0, |&word| word & (u64::MAX << (from % 64)));
+        CommittedSteps { words, w, bits }
+    }
+
     /// Committed steps of the pair `(member, non_member)` in `(after, upto]`.
     pub fn committed_steps(&self, member: usize, non_member: usize, after: u16, upto: u16) -> u16 {
         let from = after.saturating_add(1);
@@ -191,6 +211,30 @@ impl Commitments {
         (from..=to)
             .filter(|&t| self.linked(member, non_member, t))
             .count() as u16
+    }
+}
+
+/// The committed steps of a UAV ([`Commitments::steps_from`]).
+pub(crate) struct CommittedSteps<'a> {
+    /// The UAV's bit set of committed steps.
+    words: &'a [u64],
+    /// The word of `bits`.
+    w: usize,
+    /// The steps of word `w` not yet returned.
+    bits: u64,
+}
+
+impl Iterator for CommittedSteps<'_> {
+    type Item = usize;
+
+    fn next(&mut self) -> Option<usize> {
+        while self.bits == 0 {
+            self.w += 1;
+            self.bits = *self.words.get(self.w)?;
+        }
+        let t = self.w * 64 + self.bits.trailing_zeros() as usize;
+        self.bits &= self.bits - 1;
+        Some(t)
     }
 }
 
@@ -233,7 +277,10 @@ pub(crate) fn undo(candidate: &mut Plan, current: &Plan, change: &PlanChange) {
 /// mission `m`, steps from its step 0): some UAV of `change`, from its first
 /// changed step on, at a committed step, has no cell or no usable link
 /// ([`Mission::linked`]) to the UAV it is committed to. `agent_of` maps UAV
-/// indices to agent indices of `m`.
+/// indices to agent indices of `m`. `change` is relative to a plan that
+/// keeps every commitment (a chain's current plan): a committed step at
+/// which both UAVs have that plan's cells ([`PlanChange::same`], or a UAV
+/// outside `change`) keeps its link and is not looked at again.
 pub(crate) fn breaks(
     m: &Mission,
     c: &Commitments,
@@ -241,18 +288,33 @@ pub(crate) fn breaks(
     candidate: &Plan,
     change: &PlanChange,
 ) -> bool {
-    let end = (c.end as usize).min(MAX_STEPS);
+    // Whether UAV `v` has the plan's cell at step `t`.
+    let kept = |v: usize, t: usize| {
+        change.mask & (1 << v) == 0
+            || change
+                .same
+                .get(v)
+                .is_some_and(|&(lo, hi)| lo as usize <= t && t < hi as usize)
+    };
     let mut bits = change.mask & all_uavs(candidate.paths.len().min(MAX_AGENTS));
     while bits != 0 {
         let u = bits.trailing_zeros() as usize;
         bits &= bits - 1;
         let path = &candidate.paths[u];
         let from = change.first.get(u).map_or(0, |&f| f as usize);
-        for (t, row) in c.links.iter().enumerate().take(end).skip(from) {
-            let mut partners = row[u];
+        for t in c.steps_from(u, from) {
+            let mut partners = c.links.get(t).map_or(0, |row| row[u]);
+            let u_kept = kept(u, t);
+            if u_kept {
+                // The partners outside the change keep their cells too.
+                partners &= change.mask;
+            }
             while partners != 0 {
                 let v = partners.trailing_zeros() as usize;
                 partners &= partners - 1;
+                if u_kept && kept(v, t) {
+                    continue;
+                }
                 let (Some(&a), Some(&b), Some(&j)) = (
                     path.get(t),
                     candidate.paths.get(v).and_then(|p| p.get(t)),
@@ -330,6 +392,8 @@ pub(crate) fn fill(
                 if m.linked(iu, iv, pu[t], pv[t]) {
                     out.links[t][u] |= 1 << v;
                     out.links[t][v] |= 1 << u;
+                    out.steps[u][t / 64] |= 1 << (t % 64);
+                    out.steps[v][t / 64] |= 1 << (t % 64);
                     end = end.max(t + 1);
                 }
             }

@@ -7,6 +7,7 @@ use crate::{Error, Mission, MissionBuilder};
 use std::boxed::Box;
 
 mod anneal;
+mod group;
 mod incremental;
 mod moves;
 
