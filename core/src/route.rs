@@ -1,5 +1,6 @@
-//! The mobile external entity's route: exact-cost Dijkstra between AoI
-//! vertices on a bounded heap (SPEC section 10).
+//! The mobile external entity's route: exact-cost shortest paths between
+//! AoI vertices (SPEC section 10's, Dijkstra's, found by an A* search) on a
+//! bounded heap; the attraction start's next move by the same search.
 
 use crate::capacity::{MAX_CELLS, MAX_STEPS};
 use crate::error::{Error, Result};
@@ -68,9 +69,8 @@ const UNREACHED: u64 = u64::MAX;
 pub struct RouteScratch {
     /// Each cell's best cost so far, as [`Cost::key`].
     cost: [u64; MAX_CELLS],
-    /// Each reached cell's predecessor on its best path (read only along
-    /// the settled cells of the search that set it).
-    prev: [u16; MAX_CELLS],
+    /// The last search's path, from its target back (its start not included).
+    path: [u16; MAX_CELLS],
     heap: [u16; MAX_CELLS],
     pos: [u16; MAX_CELLS],
     /// The cells settled, in order (to reset them after the search).
@@ -91,7 +91,7 @@ impl RouteScratch {
     pub const fn new() -> RouteScratch {
         RouteScratch {
             cost: [0; MAX_CELLS],
-            prev: [0; MAX_CELLS],
+            path: [0; MAX_CELLS],
             heap: [0; MAX_CELLS],
             pos: [0; MAX_CELLS],
             back: [0; MAX_CELLS],
@@ -178,9 +178,10 @@ impl Heap<'_> {
     }
 }
 
-/// Shortest path `from -> to` over cells where `allowed` holds; appends it
-/// to `out` without its first cell. Returns false if `to` cannot be reached.
-/// Cells past `MAX_STEPS` in `out` are dropped (the route is clipped to the mission anyway).
+/// Shortest path `from -> to` over cells where `allowed` holds (SPEC
+/// section 10's: [`search`]); appends it to `out` without its first cell.
+/// Returns false if `to` cannot be reached. Cells past `MAX_STEPS` in `out`
+/// are dropped (the route is clipped to the mission anyway).
 pub(crate) fn shortest_path(
     grid: &Grid,
     allowed: &dyn Fn(Cell) -> bool,
@@ -189,75 +190,152 @@ pub(crate) fn shortest_path(
     s: &mut RouteScratch,
     out: &mut Vec<Cell, MAX_STEPS>,
 ) -> bool {
+    let Some(len) = search(grid, allowed, from, to, s) else {
+        return false;
+    };
+    // The first cells of the path, as many as fit (`s.path` holds it from
+    // `to` back).
+    let keep = len.min(out.capacity() - out.len());
+    for &c in s.path[..len].iter().rev().take(keep) {
+        let _ = out.push(c);
+    }
+    true
+}
+
+/// The first cell after `from` of the path [`shortest_path`] finds from
+/// `from` to `to` (`None` where it finds none, or none is needed: `to` is
+/// `from`): a walk's next move towards a target (the attraction start).
+pub(crate) fn first_move(
+    grid: &Grid,
+    allowed: &dyn Fn(Cell) -> bool,
+    from: Cell,
+    to: Cell,
+    s: &mut RouteScratch,
+) -> Option<Cell> {
+    let len = search(grid, allowed, from, to, s)?;
+    len.checked_sub(1).map(|last| s.path[last])
+}
+
+/// SPEC section 10's shortest path `from -> to` over cells where `allowed`
+/// holds, by an A* search: its cells from `to` back to `from` (not
+/// included) into `s.path`, and their number; `None` when `to` cannot be
+/// reached (or either cell is off the grid).
+///
+/// Why it is SPEC's path, Dijkstra's: Dijkstra settles cells by (cost, cell
+/// index), and a cell's predecessor is the first settled neighbour that
+/// reaches it at its final cost, so the path, traced back from `to`, takes
+/// at each cell the neighbour `p` of least (cost, index) among those with
+/// `cost(p) + move = cost(cell)`. Every such neighbour lies on a shortest
+/// path to `to`, so its `f = cost + h` is at most `cost(to)`, with `h` the
+/// distance ignoring invalid cells (`|dx - dy|` straight moves and
+/// `min(dx, dy)` diagonal ones, in [`Cost::key`]'s units: a consistent
+/// bound, exactly, as keys add and order as the costs do). The search
+/// settles every cell of `f <= cost(to)` (it stops when the least `f` left
+/// is above it), each at its exact cost, and traces the path back by that
+/// rule. On an open grid it settles the cells of the shortest paths only,
+/// not every cell as near as the target.
+fn search(
+    grid: &Grid,
+    allowed: &dyn Fn(Cell) -> bool,
+    from: Cell,
+    to: Cell,
+    s: &mut RouteScratch,
+) -> Option<usize> {
     // A neighbour reached in one move: that move is the only shortest path
-    // (cost 1 or sqrt 2, any other at least 2), the one the search finds.
+    // (cost 1 or sqrt 2, any other at least 2).
     for dir in 0..8u8 {
         if grid.neighbour(from, dir) == Some(to) && allowed(to) {
-            let _ = out.push(to);
-            return true;
+            s.path[0] = to;
+            return Some(1);
         }
     }
     let n = grid.len().min(MAX_CELLS);
+    if from as usize >= n || to as usize >= n {
+        return None;
+    }
     if n > s.clean as usize {
         s.cost[..n].fill(UNREACHED);
         s.pos[..n].fill(NONE);
         s.clean = n as u16;
     }
-    s.cost[from as usize] = 0;
+    let (tx, ty) = grid.xy(to);
+    // The bound on the cost from `c` to `to`, a key.
+    let bound = |c: Cell| {
+        let (x, y) = grid.xy(c);
+        let (dx, dy) = (x.abs_diff(tx) as u64, y.abs_diff(ty) as u64);
+        let (lo, hi) = (dx.min(dy), dx.max(dy));
+        (hi - lo) * STRAIGHT_KEY + lo * SQRT2_KEY
+    };
+    // A move's key by its direction's parity (odd: diagonal).
+    let step = |dir: u8| {
+        if dir % 2 == 1 {
+            SQRT2_KEY
+        } else {
+            STRAIGHT_KEY
+        }
+    };
+    // `cost` holds `f = cost + bound` during the search: the heap orders by
+    // it. Fewer than 2^16 moves on any path (`Cell` is `u16`): no key
+    // overflows.
+    s.cost[from as usize] = bound(from);
     let mut settled = 0;
     let mut heap = Heap { s, len: 0 };
     heap.push_or_decrease(from);
-    while let Some(c) = heap.pop() {
+    // `cost(to)` once `to` is settled.
+    let mut limit = UNREACHED;
+    while heap.len > 0 && heap.s.cost[heap.s.heap[0] as usize] <= limit {
+        let Some(c) = heap.pop() else { break };
         heap.s.back[settled] = c;
         settled += 1;
+        let f = heap.s.cost[c as usize];
         if c == to {
-            break;
+            limit = f;
         }
-        let base = heap.s.cost[c as usize];
+        let base = f - bound(c);
         for dir in 0..8u8 {
             let Some(nb) = grid.neighbour(c, dir) else {
                 continue;
             };
-            // Fewer than 2^16 moves on any path (`Cell` is `u16`): no key
-            // overflows. A settled neighbour never passes the cost test (it
-            // was settled at a cost no higher than `base`), so it needs no test
-            // of its own.
-            let cand = base
-                + if dir % 2 == 1 {
-                    SQRT2_KEY
-                } else {
-                    STRAIGHT_KEY
-                };
+            let cand = base + step(dir) + bound(nb);
             if cand < heap.s.cost[nb as usize] && allowed(nb) {
                 heap.s.cost[nb as usize] = cand;
-                heap.s.prev[nb as usize] = c;
                 heap.push_or_decrease(nb);
             }
         }
     }
     let (s, left) = (heap.s, heap.len);
-    // `to` is reached when it was settled (the search ends there, or it was
-    // never pushed); a cell off the grid never is.
-    let found = (to as usize) < n && s.cost[to as usize] != UNREACHED;
-    if found {
-        // The path's cells `to` back to `from` (not included): as many as fit
-        // in `out`, the first ones, written from the last back.
-        let mut len = 0;
-        let mut c = to;
-        while c != from {
-            len += 1;
-            c = s.prev[c as usize];
+    // A settled cell's exact cost (`None`: not settled).
+    let cost = |s: &RouteScratch, c: Cell| {
+        let i = c as usize;
+        (s.cost[i] != UNREACHED && s.pos[i] == NONE).then(|| s.cost[i] - bound(c))
+    };
+    // Traced back from `to` (not when it was not reached).
+    let mut len = 0;
+    let mut c = to;
+    let mut found = limit != UNREACHED && c == from;
+    while let Some(k) = cost(s, c).filter(|_| limit != UNREACHED && c != from) {
+        s.path[len] = c;
+        len += 1;
+        // `from` (cost 0, the least) when it is the predecessor: a
+        // neighbour whether or not it is valid itself.
+        if grid.move_direction(c, from).is_some_and(|d| step(d) == k) {
+            found = true;
+            break;
         }
-        let start = out.len();
-        let keep = len.min(out.capacity() - start);
-        let _ = out.resize(start + keep, from);
-        let mut c = to;
-        for _ in keep..len {
-            c = s.prev[c as usize];
+        let mut pred: Option<(u64, Cell)> = None;
+        for dir in 0..8u8 {
+            let Some(p) = grid.neighbour(c, dir) else {
+                continue;
+            };
+            if let Some(kp) = cost(s, p) {
+                if kp + step(dir) == k && pred.is_none_or(|b| (kp, p) < b) {
+                    pred = Some((kp, p));
+                }
+            }
         }
-        for o in out[start..].iter_mut().rev() {
-            *o = c;
-            c = s.prev[c as usize];
+        match pred {
+            Some((_, p)) => c = p,
+            None => break,
         }
     }
     // The cells reached back to unreached: those settled (their heap
@@ -269,7 +347,7 @@ pub(crate) fn shortest_path(
         let c = s.heap[i] as usize;
         (s.cost[c], s.pos[c]) = (UNREACHED, NONE);
     }
-    found
+    found.then_some(len)
 }
 
 /// The closed circuit through `vertices` (SPEC section 10), without its final
@@ -487,6 +565,69 @@ mod tests {
             let mut out: Vec<Cell, MAX_STEPS> = Vec::new();
             assert!(!shortest_path(&grid, &|_| true, 5, to, &mut s, &mut out));
             assert!(out.is_empty());
+        }
+    }
+
+    /// `first_move` is the first cell of the reference search's path, on one
+    /// scratch reused with `shortest_path` across random grids: open ones (every cell
+    /// valid and allowed: the most ties), with invalid cells, with a random
+    /// `allowed`, sizes up and down, pairs of cells reachable or not, equal,
+    /// adjacent, and starts on cells that are not valid.
+    #[test]
+    #[cfg_attr(miri, ignore)]
+    fn first_move_is_the_first_cell_of_the_shortest_path() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |m: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % m
+        };
+        let mut s = std::boxed::Box::new(RouteScratch::new());
+        let (mut moved, mut none) = (0, 0);
+        for case in 0..600 {
+            let side = if case % 10 == 0 { 64 } else { 24 };
+            let w = 1 + next(side) as u16;
+            let h = (1 + next(side) as u16).min((MAX_CELLS / w as usize) as u16);
+            let n = w as usize * h as usize;
+            let kind = case % 3;
+            let valid: std::vec::Vec<bool> = (0..n).map(|_| kind == 0 || next(6) != 0).collect();
+            let Ok(grid) = Grid::new(w, h, 100.0, Some(&valid)) else {
+                continue;
+            };
+            let open: std::vec::Vec<bool> = (0..n).map(|_| kind != 2 || next(8) != 0).collect();
+            let allowed = |c: Cell| grid.is_valid(c) && open[c as usize];
+            for _ in 0..20 {
+                let from = next(n as u64) as Cell;
+                let to = match next(6) {
+                    0 => grid.neighbours(from).next().unwrap_or(from),
+                    1 => from,
+                    _ => next(n as u64) as Cell,
+                };
+                // The adjacent shortcut, as the search takes it.
+                let want = if grid.neighbours(from).any(|c| c == to) && allowed(to) {
+                    Some(to)
+                } else {
+                    reference_path(&grid, &allowed, from, to).and_then(|p| p.first().copied())
+                };
+                let got = first_move(&grid, &allowed, from, to, &mut s);
+                // The same scratch between the searches of both kinds.
+                if next(2) == 0 {
+                    let mut out: Vec<Cell, MAX_STEPS> = Vec::new();
+                    let _ = shortest_path(&grid, &allowed, to, from, &mut s, &mut out);
+                }
+                assert_eq!(got, want, "case {case}: {w} x {h}, {from} -> {to}");
+                moved += usize::from(
+                    got.is_some_and(|c| !grid.neighbours(from).any(|x| x == to) && c != to),
+                );
+                none += usize::from(got.is_none());
+            }
+        }
+        assert!(moved > 3000 && none > 500, "{moved} {none}");
+        // Off the grid: no move, whatever the scratch holds.
+        let grid = Grid::new(4, 3, 100.0, None).unwrap();
+        for (from, to) in [(5, 12), (5, u16::MAX), (12, 5), (u16::MAX, 0)] {
+            assert_eq!(first_move(&grid, &|_| true, from, to, &mut s), None);
         }
     }
 

@@ -37,13 +37,13 @@
 //! cell) is unchanged wherever it exists. [`check_rendezvous`] refuses a
 //! mission only when neither exists.
 
-use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_MEETINGS, MAX_STEPS};
+use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_MEETINGS};
 use crate::error::{Error, Result};
 use crate::grid::Cell;
 use crate::mission::Mission;
 use crate::path::{Path, Plan};
 use crate::plan::moves::unit;
-use crate::route::{shortest_path, RouteScratch};
+use crate::route::{first_move, RouteScratch};
 use heapless::Vec;
 use rand_core::Rng;
 
@@ -571,20 +571,13 @@ fn draw_start<R: Rng + ?Sized>(m: &Mission, rng: &mut R) -> Cell {
 
 /// The first move from `cur` towards the most attractive cell (SPEC section
 /// 11): the next cell and the move's direction, `None` when there is none.
-fn attraction_move(
-    m: &Mission,
-    s: &mut AttractionScratch,
-    cur: Cell,
-    step_buf: &mut Vec<Cell, MAX_STEPS>,
-) -> Option<(Cell, u8)> {
+fn attraction_move(m: &Mission, s: &mut AttractionScratch, cur: Cell) -> Option<(Cell, u8)> {
     let g = m.grid();
     let comp = s.component[(cur as usize).min(MAX_CELLS - 1)];
     let target = most_attractive(m, s, cur, |c, component| c != cur && component == comp)?;
-    step_buf.clear();
-    if !shortest_path(g, &|c| g.is_valid(c), cur, target, &mut s.route, step_buf) {
-        return None;
-    }
-    let next = *step_buf.first()?;
+    // The first move of the shortest path (SPEC 10's search), by a search
+    // that settles the cells of the shortest paths only.
+    let next = first_move(g, &|c| g.is_valid(c), cur, target, &mut s.route)?;
     let dir = g.move_direction(cur, next)?;
     Some((next, dir))
 }
@@ -702,7 +695,6 @@ fn walk_plan<R: Rng + ?Sized>(
 /// The plain attraction walk (SPEC section 11), until no UAV can move in a whole round.
 fn plain_walk(m: &Mission, s: &mut AttractionScratch, plan: &mut Plan, walkers: &mut [Walker]) {
     let cap = m.path_capacity();
-    let mut step_buf: Vec<Cell, MAX_STEPS> = Vec::new();
     loop {
         let mut moved = false;
         for (u, wk) in walkers.iter_mut().enumerate() {
@@ -711,7 +703,7 @@ fn plain_walk(m: &Mission, s: &mut AttractionScratch, plan: &mut Plan, walkers: 
                 continue;
             }
             let cur = path[path.len() - 1];
-            let Some((next, dir)) = attraction_move(m, s, cur, &mut step_buf) else {
+            let Some((next, dir)) = attraction_move(m, s, cur) else {
                 continue;
             };
             let e = wk.energy + m.moves().cost(wk.heading, dir);
@@ -955,7 +947,6 @@ fn meeting_walk(
     // The reserve kept per step: a move after a U-turn, straight or diagonal.
     let per_step = m.moves().cost(Some(4), 0);
     let per_diagonal = m.moves().cost(Some(5), 1);
-    let mut step_buf: Vec<Cell, MAX_STEPS> = Vec::new();
     // Index in `meetings` of the cell `s.walk` holds the walks from.
     let mut loaded: Option<usize> = None;
     loop {
@@ -1002,7 +993,7 @@ fn meeting_walk(
             };
             let Some((k, st, cell)) = meeting else {
                 // After the last rendezvous (or none can be met): the plain walk.
-                let Some((next, dir)) = attraction_move(m, s, cur, &mut step_buf) else {
+                let Some((next, dir)) = attraction_move(m, s, cur) else {
                     continue;
                 };
                 let e = wk.energy + m.moves().cost(wk.heading, dir);
@@ -1033,7 +1024,7 @@ fn meeting_walk(
                 e + reserve <= budget
             };
             let mut choice = None;
-            if let Some((next, dir)) = attraction_move(m, s, cur, &mut step_buf) {
+            if let Some((next, dir)) = attraction_move(m, s, cur) {
                 let e = wk.energy + m.moves().cost(wk.heading, dir);
                 if s.reaches(next, left) && keeps(next, e) {
                     choice = Some((next, dir, e));

@@ -64,7 +64,9 @@ fn committed_steps_and_breaks_match_a_scan_of_every_step() {
     let mut c = Box::new(Commitments::new());
     let mut s = Stream(0x9e37_79b9_7f4a_7c15);
     let (mut broken, mut kept) = (0, 0);
-    for round in 0..40 {
+    // Under Miri 1 round of 20 candidates, every 16th first step.
+    let (rounds, candidates, stride) = if cfg!(miri) { (1, 20, 16) } else { (40, 50, 1) };
+    for round in 0..rounds {
         let paths: Vec<Vec<u16>> = (0..3).map(|_| cells(&mut s, len)).collect();
         let current = Box::new(Plan::from_slices(&[&paths[0], &paths[1], &paths[2]]).unwrap());
         // Members 0 and 1 (round 0: UAV 0 only), UAV 2 frozen.
@@ -72,7 +74,7 @@ fn committed_steps_and_breaks_match_a_scan_of_every_step() {
         fill(&m, &current, 0, members, all_uavs(3), &mut c);
         assert!(!c.is_empty());
         for u in 0..3 {
-            for from in 0..=len + 1 {
+            for from in (0..=len + 1).step_by(stride) {
                 let by_bits: Vec<usize> = c.steps_from(u, from).collect();
                 let by_scan: Vec<usize> =
                     (from..MAX_STEPS).filter(|&t| c.links[t][u] != 0).collect();
@@ -80,7 +82,7 @@ fn committed_steps_and_breaks_match_a_scan_of_every_step() {
             }
         }
         assert!(!breaks(&m, &c, &agent_of, &current, &PlanChange::ALL));
-        for _ in 0..50 {
+        for _ in 0..candidates {
             // Change members from a first step, keeping a window of the
             // current cells (or none), sometimes ending the path early.
             let mut candidate = current.clone();
@@ -119,5 +121,8 @@ fn committed_steps_and_breaks_match_a_scan_of_every_step() {
         }
     }
     // Both answers were exercised.
-    assert!(broken > 100 && kept > 100, "broken {broken}, kept {kept}");
+    assert!(
+        broken > candidates * rounds / 10 && kept > candidates * rounds / 10,
+        "broken {broken}, kept {kept}"
+    );
 }
