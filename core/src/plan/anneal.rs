@@ -265,6 +265,10 @@ impl Chain {
     #[inline(always)]
     pub fn new() -> Chain {
         Chain {
+            // First: built after the others, LLVM built the commitments in a
+            // stack temporary (2.1 KB more stack at `nart_planner_init` on
+            // the Cortex-M4); first, they are written in place.
+            commits: Commitments::new(),
             current: Plan::new(),
             candidate: Plan::new(),
             best: Plan::new(),
@@ -309,7 +313,6 @@ impl Chain {
             state: State::Done,
             movable: u32::MAX,
             constrained: false,
-            commits: Commitments::new(),
             agent_of: [0; MAX_AGENTS],
         }
     }

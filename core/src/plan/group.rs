@@ -77,7 +77,11 @@ pub struct Commitment {
 }
 
 /// Words of a bit set over the steps (one bit per step).
-const STEP_WORDS: usize = MAX_STEPS.div_ceil(64);
+const STEP_WORDS: usize = MAX_STEPS.div_ceil(WORD_BITS);
+
+/// Steps of a word of [`Commitments::steps`] (`u32`: the commitments'
+/// alignment stays 4, as of their masks).
+const WORD_BITS: usize = u32::BITS as usize;
 
 /// The commitments of a meeting ([`commitments`]): for every step and UAV,
 /// the mask of UAVs it is committed to at that step (member to non-member
@@ -98,7 +102,7 @@ pub struct Commitments {
     pub(crate) links: [[u32; MAX_AGENTS]; MAX_STEPS],
     /// `steps[u]`, bit `t`: UAV `u` has a commitment at step `t`
     /// (`links[t][u] != 0`), so a check visits the committed steps only.
-    pub(crate) steps: [[u64; STEP_WORDS]; MAX_AGENTS],
+    pub(crate) steps: [[u32; STEP_WORDS]; MAX_AGENTS],
 }
 
 impl Default for Commitments {
@@ -194,10 +198,10 @@ impl Commitments {
     /// increasing order (none for a UAV index without one).
     pub(crate) fn steps_from(&self, u: usize, from: usize) -> CommittedSteps<'_> {
         let words = self.steps.get(u).map_or(&[][..], |w| &w[..]);
-        let w = from / 64;
+        let w = from / WORD_BITS;
         let bits = words
             .get(w)
-            .map_or(0, |&word| word & (u64::MAX << (from % 64)));
+            .map_or(0, |&word| word & (u32::MAX << (from % WORD_BITS)));
         CommittedSteps { words, w, bits }
     }
 
@@ -217,11 +221,11 @@ impl Commitments {
 /// The committed steps of a UAV ([`Commitments::steps_from`]).
 pub(crate) struct CommittedSteps<'a> {
     /// The UAV's bit set of committed steps.
-    words: &'a [u64],
+    words: &'a [u32],
     /// The word of `bits`.
     w: usize,
     /// The steps of word `w` not yet returned.
-    bits: u64,
+    bits: u32,
 }
 
 impl Iterator for CommittedSteps<'_> {
@@ -232,7 +236,7 @@ impl Iterator for CommittedSteps<'_> {
             self.w += 1;
             self.bits = *self.words.get(self.w)?;
         }
-        let t = self.w * 64 + self.bits.trailing_zeros() as usize;
+        let t = self.w * WORD_BITS + self.bits.trailing_zeros() as usize;
         self.bits &= self.bits - 1;
         Some(t)
     }
@@ -392,8 +396,8 @@ pub(crate) fn fill(
                 if m.linked(iu, iv, pu[t], pv[t]) {
                     out.links[t][u] |= 1 << v;
                     out.links[t][v] |= 1 << u;
-                    out.steps[u][t / 64] |= 1 << (t % 64);
-                    out.steps[v][t / 64] |= 1 << (t % 64);
+                    out.steps[u][t / WORD_BITS] |= 1 << (t % WORD_BITS);
+                    out.steps[v][t / WORD_BITS] |= 1 << (t % WORD_BITS);
                     end = end.max(t + 1);
                 }
             }
