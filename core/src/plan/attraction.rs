@@ -57,6 +57,10 @@ pub struct AttractionScratch {
     queue: [u16; MAX_CELLS],
     /// `exp(-0.1 * dist / cell_m)` by offset `|dy| * width + |dx|`.
     decay: [f32; MAX_CELLS],
+    /// The grid's `(width, height)` `decay` and `rows_bounded` were built
+    /// for (`(0, 0)`: none yet): they depend on nothing else, so a chain's
+    /// start draws build them once.
+    decay_dims: (u16, u16),
     /// `decay[dy * width]` bounds the decay of every offset `|dy'| >= dy`
     /// (checked when the table is built), so [`most_attractive`] may stop at
     /// the first row whose bound cannot reach its best.
@@ -116,6 +120,7 @@ impl AttractionScratch {
             component: [0; MAX_CELLS],
             queue: [0; MAX_CELLS],
             decay: [0.0; MAX_CELLS],
+            decay_dims: (0, 0),
             rows_bounded: false,
             gain_max: 0.0,
             block_gain_max: [0.0; BLOCK_BOUNDS],
@@ -632,19 +637,22 @@ fn walk_plan<R: Rng + ?Sized>(
 ) {
     let g = m.grid();
     let (w, h) = (g.width() as usize, g.height() as usize);
-    for dy in 0..h {
-        for dx in 0..w {
-            let d = libm::sqrtf((dx * dx + dy * dy) as f32);
-            s.decay[dy * w + dx] = libm::expf(-0.1 * d);
+    if s.decay_dims != (g.width(), g.height()) {
+        for dy in 0..h {
+            for dx in 0..w {
+                let d = libm::sqrtf((dx * dx + dy * dy) as f32);
+                s.decay[dy * w + dx] = libm::expf(-0.1 * d);
+            }
         }
+        // A row's first entry (`dx` = 0) is its largest and no later row's
+        // entries exceed it: true of `expf` here, checked rather than assumed.
+        s.rows_bounded = (0..h).all(|dy| {
+            let first = s.decay[dy * w];
+            s.decay[dy * w..(dy + 1) * w].iter().all(|&d| d <= first)
+                && (dy == 0 || first <= s.decay[(dy - 1) * w])
+        });
+        s.decay_dims = (g.width(), g.height());
     }
-    // A row's first entry (`dx` = 0) is its largest and no later row's
-    // entries exceed it: true of `expf` here, checked rather than assumed.
-    s.rows_bounded = (0..h).all(|dy| {
-        let first = s.decay[dy * w];
-        s.decay[dy * w..(dy + 1) * w].iter().all(|&d| d <= first)
-            && (dy == 0 || first <= s.decay[(dy - 1) * w])
-    });
     let poc_max = m
         .poc_map()
         .iter()
