@@ -487,6 +487,17 @@ mod tests {
         Some(path)
     }
 
+    /// A deterministic stream (xorshift64 from `seed`): each call a number
+    /// below its argument.
+    fn stream(mut seed: u64) -> impl FnMut(u64) -> u64 {
+        move |m: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % m
+        }
+    }
+
     /// `shortest_path` finds SPEC 10's path, the reference search's, on one
     /// scratch reused across random grids (sizes up and down, invalid cells,
     /// `allowed` a random subset), pairs of cells (reachable or not, equal,
@@ -494,13 +505,7 @@ mod tests {
     #[test]
     #[cfg_attr(miri, ignore)]
     fn reused_search_finds_the_reference_paths() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = |m: u64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed % m
-        };
+        let mut next = stream(0x9e37_79b9_7f4a_7c15u64);
         let mut s = std::boxed::Box::new(RouteScratch::new());
         let (mut found, mut missing, mut clipped) = (0, 0, 0);
         for case in 0..400 {
@@ -568,21 +573,16 @@ mod tests {
         }
     }
 
-    /// `first_move` is the first cell of the reference search's path, on one
-    /// scratch reused with `shortest_path` across random grids: open ones (every cell
-    /// valid and allowed: the most ties), with invalid cells, with a random
-    /// `allowed`, sizes up and down, pairs of cells reachable or not, equal,
-    /// adjacent, and starts on cells that are not valid.
+    /// `first_move` is the first cell of the reference search's path, on
+    /// one scratch reused with `shortest_path` across random grids: open
+    /// ones (every cell valid and allowed: the most ties), with invalid
+    /// cells, with a random `allowed`, sizes up and down, pairs of cells
+    /// reachable or not, equal, adjacent, and starts on cells that are not
+    /// valid.
     #[test]
     #[cfg_attr(miri, ignore)]
     fn first_move_is_the_first_cell_of_the_shortest_path() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = |m: u64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed % m
-        };
+        let mut next = stream(0x2545_f491_4f6c_dd1du64);
         let mut s = std::boxed::Box::new(RouteScratch::new());
         let (mut moved, mut none) = (0, 0);
         for case in 0..600 {
