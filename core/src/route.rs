@@ -296,6 +296,10 @@ fn search(
             let Some(nb) = grid.neighbour(c, dir) else {
                 continue;
             };
+            // A settled neighbour never passes the cost test: it was settled
+            // at its exact cost, and the bound is consistent, so its `f` is
+            // at most `cand` (each cell settles once: `back` and `path` hold
+            // at most the grid's cells).
             let cand = base + step(dir) + bound(nb);
             if cand < heap.s.cost[nb as usize] && allowed(nb) {
                 heap.s.cost[nb as usize] = cand;

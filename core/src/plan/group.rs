@@ -88,7 +88,7 @@ const WORD_BITS: usize = u32::BITS as usize;
 /// and back), and for every UAV the set of its committed steps. Fixed size:
 /// one `u32` mask per UAV and step (`MAX_STEPS * MAX_AGENTS` masks: 32 KiB
 /// at the default capacity, 1.5 KiB with `small`) and one bit per UAV and
-/// step (1 KiB, 64 B with `small`), so every commitment a plan can have
+/// step (1 KiB, 48 B with `small`), so every commitment a plan can have
 /// fits and no capacity can be exceeded.
 #[derive(Clone)]
 pub struct Commitments {

@@ -74,7 +74,10 @@ fn committed_steps_and_breaks_match_a_scan_of_every_step() {
         fill(&m, &current, 0, members, all_uavs(3), &mut c);
         assert!(!c.is_empty());
         for u in 0..3 {
-            for from in (0..=len + 1).step_by(stride) {
+            // Every start (under Miri every 16th), the last steps of the
+            // capacity and past it.
+            let ends = [MAX_STEPS - 1, MAX_STEPS, MAX_STEPS + 31, u16::MAX as usize];
+            for from in (0..=len + 1).step_by(stride).chain(ends) {
                 let by_bits: Vec<usize> = c.steps_from(u, from).collect();
                 let by_scan: Vec<usize> =
                     (from..MAX_STEPS).filter(|&t| c.links[t][u] != 0).collect();
