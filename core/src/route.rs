@@ -253,6 +253,9 @@ fn search(
     if from as usize >= n || to as usize >= n {
         return None;
     }
+    if from == to {
+        return Some(0);
+    }
     if n > s.clean as usize {
         s.cost[..n].fill(UNREACHED);
         s.pos[..n].fill(NONE);
@@ -316,8 +319,8 @@ fn search(
     // Traced back from `to` (not when it was not reached).
     let mut len = 0;
     let mut c = to;
-    let mut found = limit != UNREACHED && c == from;
-    while let Some(k) = cost(s, c).filter(|_| limit != UNREACHED && c != from) {
+    let mut found = false;
+    while let Some(k) = cost(s, c).filter(|_| limit != UNREACHED) {
         s.path[len] = c;
         len += 1;
         // `from` (cost 0, the least) when it is the predecessor: a

@@ -39,7 +39,7 @@
 
 use crate::capacity::{MAX_AGENTS, MAX_CELLS, MAX_MEETINGS};
 use crate::error::{Error, Result};
-use crate::grid::Cell;
+use crate::grid::{Cell, Grid};
 use crate::mission::Mission;
 use crate::path::{Path, Plan};
 use crate::plan::moves::unit;
@@ -57,9 +57,9 @@ pub struct AttractionScratch {
     queue: [u16; MAX_CELLS],
     /// `exp(-0.1 * dist / cell_m)` by offset `|dy| * width + |dx|`.
     decay: [f32; MAX_CELLS],
-    /// The grid's `(width, height)` `decay` and `rows_bounded` were built
-    /// for (`(0, 0)`: none yet): they depend on nothing else, so a chain's
-    /// start draws build them once.
+    /// The grid's `(width, height)` `decay`, `rows_bounded` and
+    /// `cols_bounded` were built for (`(0, 0)`: none yet;
+    /// [`AttractionScratch::build_decay`]).
     decay_dims: (u16, u16),
     /// `decay[dy * width]` bounds the decay of every offset `|dy'| >= dy`
     /// (checked when the table is built), so [`most_attractive`] may stop at
@@ -173,26 +173,54 @@ impl AttractionScratch {
             .fold(0.0f32, |a, g| if g > a { g } else { a })
     }
 
-    /// Every block's bound at the visits now, where the grid is at least
-    /// [`BLOCK_CELLS`] wide, the decay's rows fall with `dx` and the table
-    /// has room (`cols_bounded`; none on bare metal and with `small`).
+    /// The decay table of grid `g`'s size and what bounds it gives
+    /// (`rows_bounded`, `cols_bounded`): they depend on the width and
+    /// height only, so they are built when those change (`decay_dims`), not
+    /// for each start draw.
+    fn build_decay(&mut self, g: &Grid) {
+        if self.decay_dims == (g.width(), g.height()) {
+            return;
+        }
+        let (w, h) = (g.width() as usize, g.height() as usize);
+        for dy in 0..h {
+            for dx in 0..w {
+                let d = libm::sqrtf((dx * dx + dy * dy) as f32);
+                self.decay[dy * w + dx] = libm::expf(-0.1 * d);
+            }
+        }
+        let decay = &self.decay;
+        // A row's first entry (`dx` = 0) is its largest and no later row's
+        // entries exceed it: true of `expf` here, checked rather than assumed.
+        self.rows_bounded = (0..h).all(|dy| {
+            let first = decay[dy * w];
+            decay[dy * w..(dy + 1) * w].iter().all(|&d| d <= first)
+                && (dy == 0 || first <= decay[(dy - 1) * w])
+        });
+        // Bounds by block where the grid is at least [`BLOCK_CELLS`] wide,
+        // the table has room and every row falls with `dx` (none on bare
+        // metal and with `small`).
+        self.cols_bounded = BLOCKS_ON
+            && w >= BLOCK_CELLS
+            && self.block_gain_max.len() >= h * w.div_ceil(BLOCK_CELLS)
+            && (0..h).all(|dy| {
+                let row = decay.get(dy * w..(dy + 1) * w).unwrap_or(&[]);
+                row.windows(2).all(|d| d[1] <= d[0])
+            });
+        self.decay_dims = (g.width(), g.height());
+    }
+
+    /// Every block's bound at the visits now, where the decay table has
+    /// bounds by block (`cols_bounded`, [`AttractionScratch::build_decay`]).
     /// [`visit`] keeps them.
     ///
     /// [`visit`]: AttractionScratch::visit
     fn refresh_block_bounds(&mut self, m: &Mission) {
         if !BLOCKS_ON {
-            self.cols_bounded = false;
             return;
         }
         let g = m.grid();
         let (w, h) = (g.width() as usize, g.height() as usize);
         let blocks = w.div_ceil(BLOCK_CELLS);
-        self.cols_bounded = w >= BLOCK_CELLS
-            && self.block_gain_max.len() >= h * blocks
-            && (0..h).all(|dy| {
-                let row = self.decay.get(dy * w..(dy + 1) * w).unwrap_or(&[]);
-                row.windows(2).all(|d| d[1] <= d[0])
-            });
         if self.cols_bounded {
             for y in 0..h {
                 for b in 0..blocks {
@@ -636,23 +664,7 @@ fn walk_plan<R: Rng + ?Sized>(
     areas: bool,
 ) {
     let g = m.grid();
-    let (w, h) = (g.width() as usize, g.height() as usize);
-    if s.decay_dims != (g.width(), g.height()) {
-        for dy in 0..h {
-            for dx in 0..w {
-                let d = libm::sqrtf((dx * dx + dy * dy) as f32);
-                s.decay[dy * w + dx] = libm::expf(-0.1 * d);
-            }
-        }
-        // A row's first entry (`dx` = 0) is its largest and no later row's
-        // entries exceed it: true of `expf` here, checked rather than assumed.
-        s.rows_bounded = (0..h).all(|dy| {
-            let first = s.decay[dy * w];
-            s.decay[dy * w..(dy + 1) * w].iter().all(|&d| d <= first)
-                && (dy == 0 || first <= s.decay[(dy - 1) * w])
-        });
-        s.decay_dims = (g.width(), g.height());
-    }
+    s.build_decay(g);
     let poc_max = m
         .poc_map()
         .iter()
